@@ -1,0 +1,780 @@
+"""The PROFETA Execution Machine (PEM): Algorithm 1 of the paper, rules R01-R16.
+
+One :meth:`Engine.step` is one cycle, made of named steps, each citing the
+rule it implements (SEMANTICS.md):
+
+1. :meth:`_apply_external_input` -- R15
+2. :meth:`_poll_sensors` -- R01 (1)
+3. :meth:`_take_event` -- R01 (2), R02, R03, R06
+4. :meth:`_run_intentions` -- R01 (3), R07-R14
+
+:meth:`Engine.run` loops over cycles and idles without spinning (R16).
+The engine knows nothing about terminals or files: it reports diagnostics
+to a reporter and trace events to observers.
+"""
+
+from __future__ import annotations
+
+import copy
+import threading
+from collections import deque
+from enum import Enum
+from typing import Any, Callable
+
+from . import ir
+from .clock import Clock, RealClock
+from .errors import Diagnostic, PlanFailure, Severity
+from .ir import BeliefKind, TriggerKind
+from .kb import AddResult, Fact, KnowledgeBase
+from .pyexec import run_statement
+from .report import StderrReporter
+from .runtime import CompiledPlan, Event, Intention, Op, PlanLibrary, Unground, substitute
+from .terms import Var, freeze_args, match_args
+from .trace import TraceEvent, TraceKind
+
+__all__ = ["Engine", "RunResult"]
+
+_ADD, _DEL, _ACHIEVE, _FAIL = TriggerKind.ADD, TriggerKind.DEL, TriggerKind.ACHIEVE, TriggerKind.FAIL
+_START = "start"
+
+
+class RunResult(Enum):
+    """Why :meth:`Engine.run` returned."""
+
+    HALTED = "halted"
+    """``halt()`` ran."""
+    STOPPED = "stopped"
+    """``stop()`` was called."""
+    CYCLE_LIMIT = "cycle_limit"
+    """``max_cycles`` cycles ran."""
+    TIME_LIMIT = "time_limit"
+    """The engine clock reached ``until``, or ``wall_timeout`` real seconds passed."""
+    IDLE = "idle"
+    """Nothing left to do (only with ``stop_when_idle``)."""
+    INTERRUPTED = "interrupted"
+    """Ctrl-C."""
+
+
+class Engine:
+    """One PROFETA agent: KB, plan library, sensors, event queue, intentions, stage.
+
+    Several engines can live in one process; nothing is shared between them.
+
+    Args:
+        clock: where time comes from; :class:`~profeta_lang.clock.RealClock` by default.
+        poll_period: seconds between sensor polls while idle (R16).
+        reporter: receives every :class:`~profeta_lang.errors.Diagnostic`
+            (failures, warnings); by default they are printed on stderr.
+    """
+
+    def __init__(
+        self,
+        clock: Clock | None = None,
+        *,
+        poll_period: float = 0.01,
+        reporter: Callable[[Diagnostic], None] | None = None,
+    ):
+        self.clock: Clock = clock or RealClock()
+        self.poll_period = poll_period
+        self.reporter = reporter if reporter is not None else StderrReporter()
+        self.kb = KnowledgeBase()
+        self._library = PlanLibrary()
+        self._sensors: list[Any] = []
+        self._async_sensors: list[list] = []  # [sensor, next_due]
+        self._eq: deque[Event] = deque()
+        self._pending_add: dict[tuple, Event] = {}  # belief identity -> its queued +b (R05)
+        self._is: list[Intention] = []
+        self._inbox: deque[tuple] = deque()
+        self._wake = threading.Event()
+        self._stop = threading.Event()
+        self._halted = False
+        self._observers: list[Callable[[TraceEvent], None]] = []
+        self._kinds: dict[str, BeliefKind] = {_START: BeliefKind.REACTOR}
+        self._async_lock = threading.Lock()
+        self._async_pending = 0
+        self._executor: Any = None
+        self._sensor_threads: list[threading.Thread] = []
+        self.stage: str | None = None
+        self.cycle = 0
+        self.failures = 0
+        self.warnings = 0
+        self.program_options: dict[str, Any] = {}
+
+    # ================================================================ set-up
+
+    def load(self, program: ir.Program) -> None:
+        """Add a whole program: its plans, then its sensors, beliefs and goals (in order)."""
+        for decl in program.declarations:
+            kind = _DECL_TO_BELIEF.get(decl.kind)
+            if kind is not None:
+                self._kinds[decl.name] = kind
+        for plan in program.plans:
+            self.add_plan(plan)
+        for item in program.setup:
+            if isinstance(item, ir.SensorSpec):
+                self.add_sensor(item.factory(*item.args))
+            elif isinstance(item, ir.InitialBelief):
+                self.assert_belief(item.atom, kind=item.kind)
+            elif isinstance(item, ir.InitialGoal):
+                self.achieve(item.atom)
+        self.program_options.update(program.options)
+
+    def add_plan(self, plan: ir.Plan) -> None:
+        """Append one plan, in program order."""
+        t = plan.trigger
+        if t.belief_kind is not None:
+            self._kinds.setdefault(t.atom.name, t.belief_kind)
+        for step in plan.body:
+            if isinstance(step, (ir.AddBelief, ir.DelBelief)):
+                self._kinds.setdefault(step.atom.name, step.kind)
+        self._library.add(plan)
+
+    @property
+    def plans(self) -> tuple[ir.Plan, ...]:
+        """Every plan, in program order."""
+        return self._library.plans
+
+    def stages(self) -> list[str]:
+        """Every stage that has plans, in order of first appearance."""
+        return self._library.stages()
+
+    def add_sensor(self, sensor: Any) -> None:
+        """Add a sensor; synchronous ones are polled each cycle in the order added (R01)."""
+        sensor._engine = self
+        if getattr(sensor, "period", None) is not None and _is_async_sensor(sensor):
+            self._async_sensors.append([sensor, self.clock.now() + float(sensor.period)])
+        else:
+            self._sensors.append(sensor)
+
+    @property
+    def sensors(self) -> tuple:
+        """Every sensor, synchronous first."""
+        return tuple(self._sensors) + tuple(s for s, _ in self._async_sensors)
+
+    def add_observer(self, fn: Callable[[TraceEvent], None]) -> None:
+        """Call ``fn`` with every :class:`~profeta_lang.trace.TraceEvent`."""
+        self._observers.append(fn)
+
+    def remove_observer(self, fn: Callable[[TraceEvent], None]) -> None:
+        """Stop calling ``fn``."""
+        self._observers.remove(fn)
+
+    # ================================================================ external input (R15)
+
+    def assert_belief(self, belief: Any, *, kind: BeliefKind | None = None) -> None:
+        """Assert a belief from outside (thread-safe); applied at the start of the next cycle."""
+        name, args, bkind = self._ground(belief, kind)
+        self._inbox.append(("add", name, args, bkind))
+        self._wake.set()
+
+    add_belief = assert_belief
+
+    def retract_belief(self, belief: Any, *, kind: BeliefKind | None = None) -> None:
+        """Retract a belief from outside (thread-safe); applied at the start of the next cycle."""
+        name, args, bkind = self._ground(belief, kind)
+        self._inbox.append(("del", name, args, bkind))
+        self._wake.set()
+
+    def achieve(self, goal: Any) -> None:
+        """Ask for a goal from outside (thread-safe); it enters EQ at the next cycle."""
+        name, args = _name_args(goal)
+        self._inbox.append(("achieve", name, args, None))
+        self._wake.set()
+
+    def stop(self) -> None:
+        """Make :meth:`run` return after the current cycle (callable from any thread)."""
+        self._stop.set()
+        self._wake.set()
+
+    def halt(self) -> None:
+        """Stop at once, abandoning the rest of IS (the built-in ``halt()``, R16).
+
+        Called from a plan step, the step's intention loop ends right after it;
+        from another thread, the engine stops before its next step.
+        """
+        self._halted = True
+        self._wake.set()
+
+    @property
+    def halted(self) -> bool:
+        """True once ``halt()`` ran."""
+        return self._halted
+
+    def _ground(self, belief: Any, kind: BeliefKind | None) -> tuple[str, tuple, BeliefKind]:
+        name, args = _name_args(belief)
+        if kind is None:
+            kind = getattr(belief, "kind", None)
+            if not isinstance(kind, BeliefKind):
+                kind = self._kinds.get(name, BeliefKind.BELIEF)
+        return name, args, kind
+
+    # ================================================================ the cycle
+
+    def step(self) -> None:
+        """Run exactly one cycle of Algorithm 1 (R01)."""
+        if self._halted:
+            return
+        self.cycle += 1
+        if self._observers:
+            self._emit(TraceKind.CYCLE)
+        self._apply_external_input()
+        self._poll_sensors()
+        self._take_event()
+        self._run_intentions()
+
+    def _apply_external_input(self) -> None:
+        """R15: queued external input takes effect in arrival order, before sensor polling."""
+        self._wake.clear()
+        inbox = self._inbox
+        while inbox:
+            op, name, args, kind = inbox.popleft()
+            if self._observers:
+                self._emit(TraceKind.INPUT, op=op, atom=ir.Atom(name, args))
+            if op == "add":
+                self._assert(name, args, kind)
+            elif op == "del":
+                self._retract(name, args)
+            elif op == "achieve":
+                self._eq.append(Event(_ACHIEVE, name, args))
+            elif op == "call":
+                name()  # a callable queued by an async worker (its own report)
+
+    def _poll_sensors(self) -> None:
+        """R01 (1): poll every synchronous sensor once, in order; async ones when due (virtual time)."""
+        for sensor in self._sensors:
+            self._apply_sensor(sensor)
+        if self._async_sensors and not self._sensor_threads:
+            now = self.clock.now()
+            for entry in self._async_sensors:
+                sensor, due = entry
+                if now >= due:
+                    period = max(float(sensor.period), 1e-9)
+                    while entry[1] <= now:
+                        entry[1] += period
+                    self._apply_sensor(sensor)
+
+    def _apply_sensor(self, sensor: Any) -> None:
+        try:
+            result = sensor.sense()
+        except Exception as exc:  # R15: reported, the engine goes on
+            self._report(Severity.ERROR, f"sensor {type(sensor).__name__} raised {_describe(exc)}", _code_span(sensor.sense))
+            return
+        if result is None:
+            return
+        if self._observers:
+            self._emit(TraceKind.SENSOR, sensor=type(sensor).__name__, result=result)
+        self._apply_change(result, sensor)
+
+    def _apply_change(self, result: Any, source: Any) -> None:
+        """Apply what a sensor returned: a belief, ``+b``, ``-b``, or a list of those."""
+        if isinstance(result, (list, tuple)):
+            for item in result:
+                self._apply_change(item, source)
+            return
+        change = getattr(result, "belief", None)
+        if change is not None and getattr(result, "kind", None) in (_ADD, _DEL):
+            name, args, kind = self._ground(change, None)
+            if result.kind is _ADD:
+                self._assert(name, args, kind)
+            else:
+                self._retract(name, args)
+            return
+        if isinstance(getattr(result, "kind", None), BeliefKind):
+            name, args, kind = self._ground(result, None)
+            self._assert(name, args, kind)
+            return
+        self._report(
+            Severity.ERROR,
+            f"sensor {type(source).__name__} returned {result!r}; expected None, a belief, +b, -b or a list",
+            _code_span(source.sense),
+        )
+
+    def _take_event(self) -> None:
+        """R01 (2): take at most one event; the first applicable plan becomes an intention (R02).
+
+        A reactor's belief is removed silently right after selection (R06).
+        """
+        eq = self._eq
+        while eq:
+            event = eq.popleft()
+            if event.cancelled:
+                continue
+            if event.kind is _ADD:
+                key = (event.name, freeze_args(event.args))
+                if self._pending_add.get(key) is event:
+                    del self._pending_add[key]
+            if self._observers:
+                self._emit(TraceKind.EVENT, event=event)
+            chosen = self._select(event.kind, event.name, event.args, event)
+            if event.kind is _ADD and event.belief_kind is BeliefKind.REACTOR:
+                if self.kb.remove(event.name, event.args) and self._observers:
+                    self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(event.name, event.args, BeliefKind.REACTOR), silent=True)
+            if chosen is not None:
+                plan, bindings = chosen
+                goal = (event.name, event.args) if event.kind is _ACHIEVE else None
+                self._is.append(Intention(plan, bindings, event, goal))
+            elif event.kind is _ACHIEVE:
+                self._report(Severity.WARNING, f"no applicable plan for goal {ir.Atom(event.name, event.args)}", None)
+            return
+
+    def _run_intentions(self) -> None:
+        """R01 (3): run the intention at the head of IS until IS is empty (R07-R14)."""
+        stack = self._is
+        observed = self._observers
+        while stack:
+            current = stack[-1]
+            plan = current.plan
+            pc = current.pc
+            if pc >= plan.length:  # R07: an empty body is popped with nothing run
+                stack.pop()
+                continue
+            step = plan.steps[pc]
+            current.pc = pc + 1
+            if pc + 1 == plan.length:  # R07: popped BEFORE its last step runs
+                stack.pop()
+            if observed:
+                self._emit(TraceKind.STEP, step=step[1], plan=plan.plan, bindings=dict(current.bindings))
+            try:
+                self._run_step(step, current)
+            except Unground as exc:
+                msg = (
+                    f"argument {exc.position + 1} of {step[1]} is "
+                    + ("`_`" if exc.var == "_" else f'the unbound variable "{exc.var}"')
+                    + " (body arguments must be ground, R14)"
+                )
+                self._fail(current, step, msg)
+            except PlanFailure as exc:
+                self._fail(current, step, str(exc) or "fail() called")
+            except Exception as exc:
+                self._fail(current, step, f"{_step_label(step)} raised {_describe(exc)}")
+            if self._halted:  # R16: halt() abandons the rest of IS at once
+                stack.clear()
+                if observed:
+                    self._emit(TraceKind.HALT)
+                return
+
+    def _run_step(self, step: tuple, current: Intention) -> None:
+        op = step[0]
+        if op == Op.STATEMENT:  # R13
+            current.bindings = run_statement(step[1], current.plan.namespace, current.bindings)
+            return
+        args = step[2] if step[3] is None else substitute(step[2], current.bindings)
+        if op == Op.ACTION:
+            self._run_action(step, args)
+        elif op == Op.ACHIEVE:  # R10
+            chosen = self._select(_ACHIEVE, step[4], args, None)
+            if chosen is None:
+                self._report(
+                    Severity.WARNING,
+                    f"no applicable plan for goal {ir.Atom(step[4], args)}; the plan goes on",
+                    _plan_span(current.plan, step),
+                )
+            else:
+                plan, bindings = chosen
+                self._is.append(Intention(plan, bindings, None, (step[4], args)))
+        elif op == Op.ADD:  # R04
+            self._assert(step[4], args, step[5])
+        elif op == Op.DEL:  # R05, R09
+            if self._retract(step[4], args):
+                self._cancel_intentions(step[4], args, current)
+        elif op == Op.DROP:  # R11
+            self._drop_goal(step[4], args)
+        elif op == Op.SET_STAGE:  # R08
+            self.set_stage(args[0])
+
+    def _run_action(self, step: tuple, args: tuple) -> None:
+        action = step[4]
+        if step[5] and not self.clock.virtual:
+            # AsyncAction: its own copy runs on a worker; the plan goes on at once.
+            action = copy.copy(action)
+            action._args = args
+            action._engine = self
+            self._submit_async(action, step)
+            return
+        action._args = args
+        action._engine = self
+        action.execute()
+
+    # ================================================================ KB updates (R04-R06, R08)
+
+    def _assert(self, name: str, args: tuple, kind: BeliefKind) -> None:
+        """R04: add ``b`` and enqueue ``+b``; a present singleton is replaced with no event."""
+        result = self.kb.add(name, args, kind)
+        if result is AddResult.ADDED:
+            event = Event(_ADD, name, args, kind)
+            self._eq.append(event)
+            self._pending_add[(name, freeze_args(args))] = event
+            if self._observers:
+                self._emit(TraceKind.BELIEF_ADDED, fact=Fact(name, args, kind))
+        elif result is AddResult.REPLACED and self._observers:
+            self._emit(TraceKind.BELIEF_REPLACED, fact=Fact(name, args, kind))
+
+    def _retract(self, name: str, args: tuple) -> bool:
+        """R05: remove a present ``b``; cancel its queued ``+b`` or else enqueue ``-b``.
+
+        Returns whether ``b`` was present (retracting an absent belief does nothing).
+        """
+        kind = self.kb.kind_of(name) or BeliefKind.BELIEF
+        if not self.kb.remove(name, args):
+            return False
+        if self._observers:
+            self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(name, args, kind), silent=False)
+        pending = self._pending_add.pop((name, freeze_args(args)), None)
+        if pending is not None:
+            pending.cancelled = True
+            if self._observers:
+                self._emit(TraceKind.EVENT_CANCELLED, event=pending)
+        else:
+            self._eq.append(Event(_DEL, name, args, kind))
+        return True
+
+    def set_stage(self, stage: Any) -> None:
+        """R08: enter ``stage`` and assert the reactor ``start()``."""
+        old, self.stage = self.stage, stage
+        if self._observers:
+            self._emit(TraceKind.STAGE, old=old, new=stage)
+        self._assert(_START, (), BeliefKind.REACTOR)
+
+    # ================================================================ plans and intentions
+
+    def _select(self, kind: TriggerKind, name: str, args: tuple, event: Event | None) -> tuple | None:
+        """R02, R03: the first plan (global + current stage, program order) that applies."""
+        for plan in self._library.candidates(kind, name, len(args), self.stage):
+            if plan.trigger_simple:
+                bindings = {a.name: v for a, v in zip(plan.trigger_args, args)}
+            else:
+                bindings = match_args(plan.trigger_args, args, {})
+                if bindings is None:
+                    continue
+            if plan.context:
+                try:
+                    bindings = self._solve(plan.context, 0, bindings)
+                except Exception as exc:  # R12: a raising guard makes its plan inapplicable
+                    self._report(Severity.ERROR, f"guard raised {_describe(exc)}; plan skipped", plan.plan.span)
+                    continue
+                if bindings is None:
+                    continue
+            if self._observers:
+                self._emit(TraceKind.PLAN, plan=plan.plan, bindings=dict(bindings), event=event or ir.Atom(name, args))
+            return plan, bindings
+        if self._observers:
+            self._emit(TraceKind.NO_PLAN, event=event or ir.Atom(name, args))
+        return None
+
+    def _solve(self, items: tuple, i: int, bindings: dict) -> dict | None:
+        """R03: left-to-right conjunction with backtracking; the first solution's bindings."""
+        if i == len(items):
+            return bindings
+        item = items[i]
+        if item[0]:  # a guard
+            return self._solve(items, i + 1, bindings) if item[1].evaluate(bindings) else None
+        _, name, pattern, arity, var_names, has_anon = item
+        if not has_anon and all(v in bindings for v in var_names):
+            # Ground under the bindings: one hash probe, no scan.
+            args = tuple(bindings[a.name] if type(a) is Var else a for a in pattern)
+            if self.kb.contains(name, args):
+                return self._solve(items, i + 1, bindings)
+            return None
+        for values in self.kb.candidates(name, arity):
+            extended = match_args(pattern, values, bindings)
+            if extended is not None:
+                solution = self._solve(items, i + 1, extended)
+                if solution is not None:
+                    return solution
+        return None
+
+    def _cancel_intentions(self, name: str, args: tuple, current: Intention) -> None:
+        """R09: drop the intentions chosen by ``+b`` for this belief, except the running one."""
+        stack = self._is
+        if not stack:
+            return
+        kept = [
+            e
+            for e in stack
+            if e is current
+            or e.trigger is None
+            or e.trigger.kind is not _ADD
+            or e.trigger.name != name
+            or e.trigger.args != args
+        ]
+        if len(kept) != len(stack):
+            if self._observers:
+                self._emit(TraceKind.INTENTIONS_DROPPED, count=len(stack) - len(kept), reason=f"-{ir.Atom(name, args)}")
+            stack[:] = kept
+
+    def _drop_goal(self, name: str, args: tuple) -> None:
+        """R11: pop IS down to the entry achieving the goal, then push a ``-goal`` plan."""
+        stack = self._is
+        goal = (name, args)
+        for i in range(len(stack) - 1, -1, -1):
+            if stack[i].goal == goal:
+                if self._observers:
+                    self._emit(TraceKind.INTENTIONS_DROPPED, count=len(stack) - i, reason=f"-{ir.Atom(name, args)}")
+                del stack[i:]
+                break
+        chosen = self._select(_FAIL, name, args, None)
+        if chosen is not None:
+            plan, bindings = chosen
+            stack.append(Intention(plan, bindings, None, None))
+
+    def _fail(self, entry: Intention, step: tuple, message: str) -> None:
+        """R12: the goal whose plan was running fails; ``-g`` is handled at once or propagates."""
+        stack = self._is
+        # Drop the failing entry and whatever is above it (if R07 has not popped it already).
+        for i in range(len(stack) - 1, -1, -1):
+            if stack[i] is entry:
+                del stack[i:]
+                break
+        goal = entry.goal
+        if goal is None:
+            goal = self._pop_nearest_goal()
+        where = _plan_span(entry.plan, step)
+        suffix = f"; goal {ir.Atom(*goal)} fails" if goal else ""
+        self._report(Severity.ERROR, f"{message}{suffix}", where, goal=goal, plan=entry.plan.plan)
+        while goal is not None:
+            chosen = self._select(_FAIL, goal[0], goal[1], None)
+            if chosen is not None:
+                plan, bindings = chosen
+                stack.append(Intention(plan, bindings, None, None))
+                return
+            goal = self._pop_nearest_goal()
+        stack.clear()
+
+    def _pop_nearest_goal(self) -> tuple | None:
+        """Remove the nearest goal entry below the head (and all above it); its goal, or None."""
+        stack = self._is
+        for i in range(len(stack) - 1, -1, -1):
+            if stack[i].goal is not None:
+                goal = stack[i].goal
+                del stack[i:]
+                return goal
+        return None
+
+    # ================================================================ async work
+
+    def _submit_async(self, action: Any, step: tuple) -> None:
+        from concurrent.futures import ThreadPoolExecutor
+
+        if self._executor is None:
+            self._executor = ThreadPoolExecutor(max_workers=4, thread_name_prefix="profeta-async")
+        with self._async_lock:
+            self._async_pending += 1
+
+        def work() -> None:
+            try:
+                action.execute()
+            except Exception as exc:  # R15: reported; the engine goes on
+                self._report(Severity.ERROR, f"async action {action.name} raised {_describe(exc)}", step[1].atom.span)
+            finally:
+                with self._async_lock:
+                    self._async_pending -= 1
+                self._wake.set()
+
+        self._executor.submit(work)
+
+    def _start_sensor_threads(self) -> None:
+        if self.clock.virtual or not self._async_sensors or self._sensor_threads:
+            return
+        for sensor, _ in self._async_sensors:
+            t = threading.Thread(target=self._sensor_loop, args=(sensor,), daemon=True, name=f"profeta-{type(sensor).__name__}")
+            self._sensor_threads.append(t)
+            t.start()
+
+    def _sensor_loop(self, sensor: Any) -> None:
+        period = max(float(sensor.period), 0.0005)
+        while not self._stop.wait(period):
+            try:
+                result = sensor.sense()
+            except Exception as exc:
+                self._report(Severity.ERROR, f"sensor {type(sensor).__name__} raised {_describe(exc)}", _code_span(sensor.sense))
+                continue
+            if result is not None:
+                self._inbox.append(("call", lambda r=result: self._apply_change(r, sensor), None, None))
+                self._wake.set()
+
+    def _stop_threads(self) -> None:
+        if self._sensor_threads:
+            self._stop.set()
+            for t in self._sensor_threads:
+                t.join(timeout=1.0)
+            self._sensor_threads.clear()
+        if self._executor is not None:
+            self._executor.shutdown(wait=True)
+            self._executor = None
+
+    # ================================================================ run (R16)
+
+    def idle(self) -> bool:
+        """True when EQ, IS and the external input queue are empty and no async work is pending."""
+        return not self._eq and not self._is and not self._inbox and self._async_pending == 0
+
+    def run(
+        self,
+        max_cycles: int | None = None,
+        until: float | None = None,
+        wall_timeout: float | None = None,
+        stop_when_idle: bool = False,
+    ) -> RunResult:
+        """Run cycles until halted, stopped, a limit is reached, or (optionally) idle (R16).
+
+        Args:
+            max_cycles: stop after this many cycles (counted from this call).
+            until: stop when the engine clock reaches this time.
+            wall_timeout: stop after this many real seconds.
+            stop_when_idle: return IDLE when nothing is left to do and no
+                sensor could ever change that.
+        """
+        import time as _time
+
+        self._stop.clear()
+        start_cycle = self.cycle
+        wall_end = None if wall_timeout is None else _time.monotonic() + wall_timeout
+        clock = self.clock
+        self._start_sensor_threads()
+        try:
+            while True:
+                if self._halted:
+                    return RunResult.HALTED
+                if self._stop.is_set():
+                    return RunResult.STOPPED
+                if max_cycles is not None and self.cycle - start_cycle >= max_cycles:
+                    return RunResult.CYCLE_LIMIT
+                if (until is not None and clock.now() >= until) or (wall_end is not None and _time.monotonic() >= wall_end):
+                    return RunResult.TIME_LIMIT
+                started = clock.now()
+                self.step()
+                if self._halted:
+                    return RunResult.HALTED
+                if self._eq or self._inbox:
+                    continue  # R16: while EQ holds events, cycles follow at once
+                has_sensors = bool(self._sensors or self._async_sensors)
+                if stop_when_idle and not has_sensors and self.idle():
+                    return RunResult.IDLE
+                self._idle_wait(started, until, wall_end)
+        except KeyboardInterrupt:
+            return RunResult.INTERRUPTED
+        finally:
+            self._stop_threads()
+
+    def _idle_wait(self, started: float, until: float | None, wall_end: float | None) -> None:
+        """Wait without spinning: the rest of the polling period, or until input arrives."""
+        import time as _time
+
+        clock = self.clock
+        timeout: float | None = None
+        if self._sensors:
+            timeout = max(0.0, self.poll_period - (clock.now() - started))
+        elif self._async_sensors and not self._sensor_threads:
+            timeout = max(0.0, min(due for _, due in self._async_sensors) - clock.now())
+        if until is not None:
+            left = until - clock.now()
+            timeout = left if timeout is None else min(timeout, left)
+        if clock.virtual:
+            if timeout is not None:
+                clock.wait(self._wake, timeout)
+                return
+            # Nothing timed: only another thread can bring work; wait in real time.
+            real = None if wall_end is None else max(0.0, wall_end - _time.monotonic())
+            self._wake.wait(real)
+            return
+        if wall_end is not None:
+            left = max(0.0, wall_end - _time.monotonic())
+            timeout = left if timeout is None else min(timeout, left)
+        clock.wait(self._wake, timeout)
+
+    # ================================================================ reporting
+
+    def _report(self, severity: Severity, message: str, span: ir.Span | None, **extra: Any) -> None:
+        diag = Diagnostic(severity, message, span)
+        if severity is Severity.ERROR:
+            self.failures += 1
+        else:
+            self.warnings += 1
+        if self._observers:
+            kind = TraceKind.FAILURE if severity is Severity.ERROR else TraceKind.WARNING
+            self._emit(kind, diagnostic=diag, **extra)
+        try:
+            self.reporter(diag)
+        except Exception:  # a broken reporter must not take the engine down
+            pass
+
+    def _emit(self, kind: TraceKind, **data: Any) -> None:
+        event = TraceEvent(kind, self.cycle, self.clock.now(), data)
+        for fn in tuple(self._observers):
+            try:
+                fn(event)
+            except Exception:
+                pass
+
+    # ================================================================ inspection
+
+    def intentions(self) -> list[Intention]:
+        """The intention stack, bottom first (for REPLs and tests)."""
+        return list(self._is)
+
+    def events(self) -> list[Event]:
+        """The queued events, oldest first (cancelled ones left out)."""
+        return [e for e in self._eq if not e.cancelled]
+
+    def __repr__(self) -> str:
+        return f"<Engine stage={self.stage!r} cycle={self.cycle} plans={len(self._library)} beliefs={len(self.kb)}>"
+
+
+# ==================================================================== helpers
+
+_DECL_TO_BELIEF = {
+    ir.DeclKind.BELIEF: BeliefKind.BELIEF,
+    ir.DeclKind.SINGLETON: BeliefKind.SINGLETON,
+    ir.DeclKind.REACTOR: BeliefKind.REACTOR,
+}
+
+
+def _is_async_sensor(sensor: Any) -> bool:
+    from .entities import AsyncSensor
+
+    return isinstance(sensor, AsyncSensor)
+
+
+def _name_args(value: Any) -> tuple[str, tuple]:
+    """``(name, ground args)`` of a DSL value, an IR atom, a Fact or a ``(name, args)`` pair."""
+    if isinstance(value, ir.Atom):
+        if not value.ground:
+            raise ValueError(f"{value} is not ground: external input takes constants only")
+        return value.name, value.args
+    name = getattr(value, "name", None)
+    args = getattr(value, "args", None)
+    if isinstance(name, str) and isinstance(args, tuple):
+        return name, args
+    if isinstance(value, tuple) and len(value) == 2 and isinstance(value[0], str):
+        return value[0], tuple(value[1])
+    raise TypeError(f"expected a belief or goal, got {value!r}")
+
+
+def _describe(exc: BaseException) -> str:
+    text = str(exc)
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+def _step_label(step: tuple) -> str:
+    if step[0] == Op.ACTION:
+        return f"action {step[1].atom.name}"
+    if step[0] == Op.STATEMENT:
+        return f"statement {step[1]}"
+    return f"step {step[1]}"
+
+
+def _plan_span(plan: CompiledPlan, step: tuple) -> ir.Span | None:
+    node = step[1]
+    span = getattr(node, "span", None)
+    if span is None:
+        atom = getattr(node, "atom", None)
+        span = getattr(atom, "span", None)
+    return span or plan.plan.span
+
+
+def _code_span(fn: Any) -> ir.Span | None:
+    code = getattr(getattr(fn, "__func__", fn), "__code__", None)
+    if code is None:
+        return None
+    return ir.Span(code.co_filename, code.co_firstlineno, 1)
+

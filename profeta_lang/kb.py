@@ -1,0 +1,182 @@
+"""The knowledge base: ground beliefs indexed by name and arity (SEMANTICS.md R04-R06).
+
+Each ``(name, arity)`` has its own insertion-ordered bucket keyed by the
+(frozen) argument tuple, so:
+
+* a ground look-up or retract is one hash probe (no scan at all);
+* a pattern look-up visits only beliefs of that name and arity, oldest first;
+* a singleton is found by name in one probe.
+
+The KB itself raises no events: it reports what an operation did and the
+engine decides which event follows (R04, R05).
+"""
+
+from __future__ import annotations
+
+from enum import Enum
+from typing import Any, Iterator
+
+from .ir import Atom, BeliefKind
+from .terms import freeze_args, match_args
+
+__all__ = ["Fact", "AddResult", "KnowledgeBase"]
+
+
+class AddResult(Enum):
+    """What :meth:`KnowledgeBase.add` did."""
+
+    ADDED = "added"
+    """A new belief entered the KB (the engine raises ``+b``)."""
+    PRESENT = "present"
+    """That very belief was already there: nothing changed."""
+    REPLACED = "replaced"
+    """A singleton's instance was replaced in place (no event, R04)."""
+
+
+class Fact:
+    """A ground belief as the KB holds it: name, arguments and kind."""
+
+    __slots__ = ("name", "args", "kind")
+
+    def __init__(self, name: str, args: tuple, kind: BeliefKind = BeliefKind.BELIEF):
+        self.name = name
+        self.args = args
+        self.kind = kind
+
+    @property
+    def arity(self) -> int:
+        """Number of arguments."""
+        return len(self.args)
+
+    def atom(self) -> Atom:
+        """This fact as a ground IR atom."""
+        return Atom(self.name, self.args)
+
+    def __eq__(self, other: object) -> bool:
+        name = getattr(other, "name", None)
+        args = getattr(other, "args", None)
+        return isinstance(name, str) and name == self.name and args == self.args
+
+    def __hash__(self) -> int:
+        return hash((self.name, freeze_args(self.args)))
+
+    def __str__(self) -> str:
+        return str(Atom(self.name, self.args))
+
+    def __repr__(self) -> str:
+        return f"Fact({self})"
+
+
+class KnowledgeBase:
+    """Beliefs, singleton beliefs and reactors, indexed by ``(name, arity)``."""
+
+    __slots__ = ("_buckets", "_kinds", "_singletons", "_size")
+
+    def __init__(self) -> None:
+        # (name, arity) -> {frozen args: args}; dicts keep insertion order,
+        # which is the "oldest first" order of R03.
+        self._buckets: dict[tuple[str, int], dict[Any, tuple]] = {}
+        self._kinds: dict[str, BeliefKind] = {}
+        # singleton name -> (arity, frozen args) of its one instance
+        self._singletons: dict[str, tuple[int, Any]] = {}
+        self._size = 0
+
+    # ------------------------------------------------------------ changes
+
+    def add(self, name: str, args: tuple, kind: BeliefKind = BeliefKind.BELIEF) -> AddResult:
+        """Assert a ground belief; see :class:`AddResult` for the outcomes."""
+        key = freeze_args(args)
+        if kind is BeliefKind.SINGLETON:
+            old = self._singletons.get(name)
+            if old is not None:
+                if old == (len(args), key):
+                    return AddResult.PRESENT
+                old_bucket = self._buckets[(name, old[0])]
+                del old_bucket[old[1]]
+                self._buckets.setdefault((name, len(args)), {})[key] = args
+                self._singletons[name] = (len(args), key)
+                return AddResult.REPLACED
+            self._singletons[name] = (len(args), key)
+        bucket = self._buckets.get((name, len(args)))
+        if bucket is None:
+            bucket = self._buckets[(name, len(args))] = {}
+        elif key in bucket:
+            return AddResult.PRESENT
+        bucket[key] = args
+        self._kinds[name] = kind
+        self._size += 1
+        return AddResult.ADDED
+
+    def remove(self, name: str, args: tuple) -> bool:
+        """Retract a ground belief; False (and nothing done) when it is absent."""
+        bucket = self._buckets.get((name, len(args)))
+        if not bucket:
+            return False
+        key = freeze_args(args)
+        if bucket.pop(key, None) is None:  # values are tuples, never None
+            return False
+        self._size -= 1
+        single = self._singletons.get(name)
+        if single is not None and single == (len(args), key):
+            del self._singletons[name]
+        return True
+
+    def clear(self) -> None:
+        """Forget every belief."""
+        self._buckets.clear()
+        self._kinds.clear()
+        self._singletons.clear()
+        self._size = 0
+
+    # ------------------------------------------------------------ queries
+
+    def contains(self, name: str, args: tuple) -> bool:
+        """True when this exact ground belief is present (one hash probe)."""
+        bucket = self._buckets.get((name, len(args)))
+        return bucket is not None and freeze_args(args) in bucket
+
+    def singleton(self, name: str) -> tuple | None:
+        """The arguments of singleton ``name``'s instance, or None."""
+        single = self._singletons.get(name)
+        if single is None:
+            return None
+        return self._buckets[(name, single[0])][single[1]]
+
+    def candidates(self, name: str, arity: int) -> Any:
+        """The argument tuples of every belief ``name/arity``, oldest first (a live view)."""
+        bucket = self._buckets.get((name, arity))
+        return bucket.values() if bucket else ()
+
+    def kind_of(self, name: str) -> BeliefKind | None:
+        """The kind the belief ``name`` was asserted with, if ever."""
+        return self._kinds.get(name)
+
+    def query(self, pattern: Atom | Any, bindings: dict | None = None) -> list[Fact]:
+        """Every belief matching ``pattern`` (an IR atom or a DSL belief), oldest first."""
+        atom = pattern if isinstance(pattern, Atom) else pattern.atom()
+        kind = self._kinds.get(atom.name, BeliefKind.BELIEF)
+        start = bindings or {}
+        return [
+            Fact(atom.name, args, kind)
+            for args in self.candidates(atom.name, atom.arity)
+            if match_args(atom.args, args, start) is not None
+        ]
+
+    def __len__(self) -> int:
+        return self._size
+
+    def __iter__(self) -> Iterator[Fact]:
+        for (name, _arity), bucket in self._buckets.items():
+            kind = self._kinds.get(name, BeliefKind.BELIEF)
+            for args in bucket.values():
+                yield Fact(name, args, kind)
+
+    def __contains__(self, item: Any) -> bool:
+        name = getattr(item, "name", None)
+        args = getattr(item, "args", None)
+        if not isinstance(name, str) or not isinstance(args, tuple):
+            return False
+        return self.contains(name, args)
+
+    def __repr__(self) -> str:
+        return "KnowledgeBase([" + ", ".join(str(f) for f in self) + "])"

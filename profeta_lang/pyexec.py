@@ -1,0 +1,168 @@
+"""Embedded Python: guards (R03) and statements (R13), compiled once, run with bindings.
+
+Both front ends build their :class:`~profeta_lang.ir.Guard` and
+:class:`~profeta_lang.ir.Statement` nodes here, so that a guard means the
+same thing whether it was a Python ``lambda`` in the DSL or text in a
+``.pfa`` file: the plan's bindings are laid over the globals of the module
+(or file) that defines the plan.
+"""
+
+from __future__ import annotations
+
+import ast
+import linecache
+import types
+from typing import Any, Callable, Mapping
+
+from .errors import ProfetaSyntaxError
+from .ir import Guard, Span, Statement
+from .terms import is_var_name
+
+__all__ = ["Scope", "guard_from_lambda", "guard_from_source", "statement_from_source", "run_statement"]
+
+
+class Scope(dict):
+    """A dict of bindings that falls back to a module's globals for other names.
+
+    CPython looks names up through ``__getitem__`` (hence ``__missing__``)
+    when a function's globals are a dict subclass, so a guard or statement
+    sees ``C`` from the bindings and ``N`` from its module without the module
+    dict being copied on every evaluation.
+    """
+
+    __slots__ = ("_globals",)
+
+    def __init__(self, bindings: Mapping[str, Any], namespace: dict):
+        super().__init__(bindings)
+        self._globals = namespace
+
+    def __missing__(self, key: str) -> Any:
+        return self._globals[key]
+
+
+def _canonical(expr: str) -> str:
+    try:
+        return ast.unparse(ast.parse(expr.strip(), mode="eval"))
+    except SyntaxError:
+        return expr.strip()
+
+
+# ---------------------------------------------------------------- guards
+
+
+def guard_from_lambda(fn: Callable[[], Any], span: Span | None = None) -> Guard:
+    """A guard from a zero-argument Python function (the DSL's ``lambda: P >= 50``)."""
+    code = fn.__code__
+    if code.co_argcount or code.co_kwonlyargcount:
+        raise TypeError("a guard takes no parameters: write (lambda: <condition>)")
+    namespace = fn.__globals__
+    closure = fn.__closure__
+    defaults = fn.__defaults__
+    function_type = types.FunctionType
+
+    def evaluate(bindings: Mapping[str, Any]) -> Any:
+        return function_type(code, Scope(bindings, namespace), None, defaults, closure)()
+
+    return Guard(_lambda_source(fn), evaluate, span or _code_span(code))
+
+
+def guard_from_source(expr: str, namespace: dict, span: Span | None = None) -> Guard:
+    """A guard from expression text (the ``.pfa`` front end); a syntax error carries its position."""
+    code = _compile(expr, "eval", span)
+
+    def evaluate(bindings: Mapping[str, Any]) -> Any:
+        return eval(code, namespace, dict(bindings))
+
+    return Guard(_canonical(expr), evaluate, span)
+
+
+# ---------------------------------------------------------------- statements
+
+
+def statement_from_source(source: str, span: Span | None = None) -> Statement:
+    """Compile a body statement once (R13); a syntax error carries its position."""
+    return Statement(source, _compile(source, "exec", span), span)
+
+
+def run_statement(stmt: Statement, namespace: dict, bindings: Mapping[str, Any]) -> dict[str, Any]:
+    """Run ``stmt`` with ``bindings`` over ``namespace``; return the new bindings (R13).
+
+    The bindings afterwards are exactly the variable-named entries of the
+    statement's local scope; other names it assigns are scratch.
+    """
+    scope = Scope(bindings, namespace)
+    exec(stmt.code, scope)
+    return {k: v for k, v in scope.items() if is_var_name(k)}
+
+
+def _compile(text: str, mode: str, span: Span | None) -> types.CodeType:
+    filename = span.file if span else "<plan>"
+    try:
+        return compile(text.strip() if mode == "eval" else _dedent(text), filename, mode)
+    except SyntaxError as exc:
+        raise _syntax_error(exc, text, span, mode) from None
+
+
+def _dedent(text: str) -> str:
+    import textwrap
+
+    return textwrap.dedent(text).strip("\n")
+
+
+def _syntax_error(exc: SyntaxError, text: str, span: Span | None, mode: str) -> ProfetaSyntaxError:
+    what = "guard" if mode == "eval" else "Python statement"
+    where = None
+    if span is not None:
+        # Map the offset inside the snippet onto the file; snippets on one
+        # line are the common case, so only that one is exact.
+        line_in = (exc.lineno or 1) - 1
+        col_in = (exc.offset or 1) - 1
+        line = span.line + line_in
+        column = (span.column + col_in) if line_in == 0 else col_in + 1
+        where = Span(span.file, line, column)
+    msg = exc.msg or "invalid syntax"
+    hint = None
+    if mode == "eval" and "=" in text and "==" not in text and "invalid syntax" in msg:
+        hint = "a guard compares with `==`; `=` is assignment"
+    return ProfetaSyntaxError(f"Python syntax error in {what}: {msg}", where, hint)
+
+
+# ---------------------------------------------------------------- lambda source
+
+_AST_CACHE: dict[str, ast.AST | None] = {}
+
+
+def _code_span(code: types.CodeType) -> Span:
+    return Span(code.co_filename, code.co_firstlineno, 1)
+
+
+def _lambda_source(fn: Callable[[], Any]) -> str:
+    """The canonical text of a lambda's body, found in its file's AST; a stable stand-in otherwise."""
+    code = fn.__code__
+    fallback = f"<guard {code.co_name} at {code.co_filename}:{code.co_firstlineno}>"
+    tree = _AST_CACHE.get(code.co_filename, ...)
+    if tree is ...:
+        text = "".join(linecache.getlines(code.co_filename))
+        try:
+            tree = ast.parse(text) if text else None
+        except SyntaxError:
+            tree = None
+        _AST_CACHE[code.co_filename] = tree
+    if tree is None:
+        return fallback
+    candidates = [
+        n for n in ast.walk(tree) if isinstance(n, ast.Lambda) and n.lineno == code.co_firstlineno and not n.args.args
+    ]
+    if not candidates:
+        return fallback
+    if len(candidates) > 1:
+        positions = [(ln, col) for ln, _, col, _ in code.co_positions() if ln is not None and col is not None]
+
+        def inside(node: ast.Lambda) -> bool:
+            body = node.body
+            start = (body.lineno, body.col_offset)
+            end = (body.end_lineno or body.lineno, body.end_col_offset or 0)
+            return any(start <= p < end for p in positions)
+
+        candidates = [n for n in candidates if inside(n)] or candidates[:1]
+    return ast.unparse(candidates[0].body)

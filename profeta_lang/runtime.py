@@ -1,0 +1,232 @@
+"""Run-time forms of the IR: compiled plans, the plan library, events and intentions.
+
+The engine never interprets IR nodes on its hot path. Each :class:`ir.Plan`
+is compiled once into a :class:`CompiledPlan` whose steps are small tuples
+``(opcode, ...)`` and whose argument lists are either reused constant tuples
+or recipes for substitution.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from . import ir
+from .ir import TriggerKind
+from .terms import Var, freeze_args
+
+__all__ = [
+    "Op",
+    "CompiledPlan",
+    "PlanLibrary",
+    "Event",
+    "Intention",
+    "Unground",
+    "substitute",
+]
+
+
+class Op:
+    """Opcodes of compiled body steps (plain ints: the dispatch is on the hot path)."""
+
+    ACTION = 0
+    ADD = 1
+    DEL = 2
+    ACHIEVE = 3
+    DROP = 4
+    SET_STAGE = 5
+    STATEMENT = 6
+
+
+class Unground(Exception):
+    """A body argument is an unbound variable or ``_`` (R14)."""
+
+    def __init__(self, var: str, position: int):
+        super().__init__(var, position)
+        self.var = var
+        self.position = position
+
+
+def _recipe(args: tuple) -> tuple | None:
+    """None when ``args`` hold no variable (reuse them as they are), else the args themselves."""
+    return args if any(type(a) is Var for a in args) else None
+
+
+def substitute(args: tuple, bindings: dict) -> tuple:
+    """``args`` with every variable replaced by its binding; raises :class:`Unground` (R14)."""
+    out = []
+    for i, a in enumerate(args):
+        if type(a) is Var:
+            try:
+                if a.name == "_":
+                    raise KeyError
+                out.append(bindings[a.name])
+            except KeyError:
+                raise Unground(a.name, i) from None
+        else:
+            out.append(a)
+    return tuple(out)
+
+
+class CompiledPlan:
+    """A plan ready to run: trigger pattern, context items and opcode steps."""
+
+    __slots__ = ("plan", "order", "trigger_args", "trigger_simple", "context", "steps", "namespace", "length")
+
+    def __init__(self, plan: ir.Plan, order: int):
+        self.plan = plan
+        self.order = order
+        self.namespace = plan.namespace
+        targs = plan.trigger.atom.args
+        self.trigger_args = targs
+        # A trigger whose arguments are distinct named variables binds by zip.
+        names = [a.name for a in targs if type(a) is Var]
+        self.trigger_simple = (
+            len(names) == len(targs) and "_" not in names and len(set(names)) == len(names)
+        )
+        self.context = tuple(_compile_context(c) for c in plan.context)
+        self.steps = tuple(_compile_step(s) for s in plan.body)
+        self.length = len(self.steps)
+
+
+def _compile_context(item: ir.ContextItem) -> tuple:
+    if isinstance(item, ir.Guard):
+        return (True, item)
+    atom = item.atom
+    var_names = tuple({a.name for a in atom.args if type(a) is Var})
+    has_anon = any(type(a) is Var and a.name == "_" for a in atom.args)
+    return (False, atom.name, atom.args, len(atom.args), var_names, has_anon)
+
+
+def _compile_step(step: ir.Step) -> tuple:
+    if isinstance(step, ir.ActionCall):
+        impl = step.impl
+        proto = impl.__new__(impl)
+        is_async = getattr(impl, "_profeta_async", False)
+        return (Op.ACTION, step, step.atom.args, _recipe(step.atom.args), proto, is_async)
+    if isinstance(step, ir.AddBelief):
+        return (Op.ADD, step, step.atom.args, _recipe(step.atom.args), step.atom.name, step.kind)
+    if isinstance(step, ir.DelBelief):
+        return (Op.DEL, step, step.atom.args, _recipe(step.atom.args), step.atom.name, step.kind)
+    if isinstance(step, ir.Achieve):
+        return (Op.ACHIEVE, step, step.atom.args, _recipe(step.atom.args), step.atom.name)
+    if isinstance(step, ir.DropGoal):
+        return (Op.DROP, step, step.atom.args, _recipe(step.atom.args), step.atom.name)
+    if isinstance(step, ir.SetStage):
+        args = (step.stage,)
+        return (Op.SET_STAGE, step, args, _recipe(args))
+    if isinstance(step, ir.Statement):
+        return (Op.STATEMENT, step)
+    raise TypeError(f"not a plan step: {step!r}")
+
+
+class PlanLibrary:
+    """Plans indexed by (trigger kind, name, arity) and stage.
+
+    ``candidates`` returns, for an event and the current stage, the global
+    plans and that stage's plans merged in program order (R02). The merged
+    list is built once per key and stage and cached, so selecting a plan
+    never looks at plans with another trigger.
+    """
+
+    __slots__ = ("_plans", "_index", "_merged")
+
+    def __init__(self) -> None:
+        self._plans: list[CompiledPlan] = []
+        # (kind, name, arity) -> {stage or None: [CompiledPlan]}
+        self._index: dict[tuple, dict[str | None, list[CompiledPlan]]] = {}
+        self._merged: dict[tuple, list[CompiledPlan]] = {}
+
+    def add(self, plan: ir.Plan) -> CompiledPlan:
+        """Compile ``plan`` and append it in program order."""
+        compiled = CompiledPlan(plan, len(self._plans))
+        self._plans.append(compiled)
+        t = plan.trigger
+        key = (t.kind, t.atom.name, t.atom.arity)
+        self._index.setdefault(key, {}).setdefault(plan.stage, []).append(compiled)
+        self._merged.clear()
+        return compiled
+
+    def clear(self) -> None:
+        """Forget every plan."""
+        self._plans.clear()
+        self._index.clear()
+        self._merged.clear()
+
+    @property
+    def plans(self) -> tuple[ir.Plan, ...]:
+        """The IR plans in program order."""
+        return tuple(c.plan for c in self._plans)
+
+    def stages(self) -> list[str]:
+        """Every stage that has plans, in order of first appearance."""
+        seen: dict[str, None] = {}
+        for c in self._plans:
+            if c.plan.stage is not None:
+                seen.setdefault(c.plan.stage, None)
+        return list(seen)
+
+    def candidates(self, kind: TriggerKind, name: str, arity: int, stage: str | None) -> list[CompiledPlan]:
+        """Global + ``stage`` plans for this trigger, in program order."""
+        mkey = (kind, name, arity, stage)
+        merged = self._merged.get(mkey)
+        if merged is None:
+            by_stage = self._index.get((kind, name, arity))
+            if not by_stage:
+                merged = []
+            else:
+                merged = list(by_stage.get(None, ()))
+                if stage is not None and stage in by_stage:
+                    merged = sorted(merged + by_stage[stage], key=lambda c: c.order)
+            self._merged[mkey] = merged
+        return merged
+
+    def __len__(self) -> int:
+        return len(self._plans)
+
+
+class Event:
+    """An event in EQ: ``+b``, ``-b`` or a goal to achieve, with the values as raised (R04)."""
+
+    __slots__ = ("kind", "name", "args", "belief_kind", "cancelled")
+
+    def __init__(self, kind: TriggerKind, name: str, args: tuple, belief_kind: ir.BeliefKind | None = None):
+        self.kind = kind
+        self.name = name
+        self.args = args
+        self.belief_kind = belief_kind
+        self.cancelled = False
+
+    def key(self) -> tuple:
+        """The identity of the belief this event is about."""
+        return (self.name, freeze_args(self.args))
+
+    def __str__(self) -> str:
+        prefix = {TriggerKind.ADD: "+", TriggerKind.DEL: "-", TriggerKind.ACHIEVE: "", TriggerKind.FAIL: "-"}
+        return prefix[self.kind] + str(ir.Atom(self.name, self.args))
+
+    def __repr__(self) -> str:
+        return f"Event({self})"
+
+
+class Intention:
+    """An entry of IS: a chosen plan, its bindings, where it is, and why it runs.
+
+    ``goal`` is ``(name, args)`` for a goal plan (the goal it achieves, R11,
+    R12) and None otherwise; ``trigger`` is the event that chose it, for R09.
+    """
+
+    __slots__ = ("plan", "bindings", "pc", "trigger", "goal")
+
+    def __init__(self, plan: CompiledPlan, bindings: dict, trigger: Event | None, goal: tuple | None):
+        self.plan = plan
+        self.bindings = bindings
+        self.pc = 0
+        self.trigger = trigger
+        self.goal = goal
+
+    def remaining(self) -> tuple:
+        """The IR steps still to run."""
+        return self.plan.plan.body[self.pc :]
+
+    def __repr__(self) -> str:
+        return f"Intention({self.plan.plan.trigger}, pc={self.pc})"

@@ -1,0 +1,61 @@
+"""Trace events: what the engine tells its observers, cycle by cycle.
+
+The engine builds these only when someone observes (``Engine.add_observer``),
+so an unobserved run pays nothing. Renderers (CLI ``--trace``, the REPL,
+JSON lines) live elsewhere; this module only defines the data.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+from typing import Any
+
+__all__ = ["TraceKind", "TraceEvent"]
+
+
+class TraceKind(Enum):
+    """The kinds of trace event, in the order they tend to happen in a cycle."""
+
+    CYCLE = "cycle"
+    """A cycle starts."""
+    INPUT = "input"
+    """External input applied (R15): ``op``, ``atom``."""
+    SENSOR = "sensor"
+    """A sensor returned something: ``sensor``, ``result``."""
+    EVENT = "event"
+    """The event taken from EQ this cycle: ``event``."""
+    PLAN = "plan"
+    """A plan was chosen: ``plan`` (ir.Plan), ``bindings``, ``for`` (event or goal)."""
+    NO_PLAN = "no_plan"
+    """No plan applied to an event or goal: ``event``."""
+    STEP = "step"
+    """A body step is about to run: ``step`` (ir step), ``args``, ``plan``."""
+    BELIEF_ADDED = "belief_added"
+    """A belief entered the KB: ``fact``."""
+    BELIEF_REPLACED = "belief_replaced"
+    """A singleton was replaced in place: ``fact``, ``old``."""
+    BELIEF_REMOVED = "belief_removed"
+    """A belief left the KB: ``fact``, ``silent`` (reactor consumed)."""
+    EVENT_CANCELLED = "event_cancelled"
+    """A queued ``+b`` was cancelled by ``-b`` (R05): ``event``."""
+    INTENTIONS_DROPPED = "intentions_dropped"
+    """Intentions removed from IS (R09, R11, R12): ``count``, ``reason``."""
+    STAGE = "stage"
+    """The stage changed: ``old``, ``new``."""
+    FAILURE = "failure"
+    """A failure was reported: ``diagnostic``, ``goal`` (or None)."""
+    WARNING = "warning"
+    """A warning was reported: ``diagnostic``."""
+    HALT = "halt"
+    """``halt()`` ran."""
+
+
+@dataclass(frozen=True, slots=True)
+class TraceEvent:
+    """One trace event: its kind, the cycle number, the engine-clock time and its data."""
+
+    kind: TraceKind
+    cycle: int
+    time: float
+    data: dict[str, Any] = field(default_factory=dict)
