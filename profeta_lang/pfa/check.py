@@ -1,0 +1,304 @@
+"""Checks on a compiled program: mistakes that parse and compile but are surely wrong.
+
+Each check reads only the IR (plus argument positions the compiler kept)
+and runs in time linear in the program:
+
+* ``set_stage`` to a stage that does not exist; a stage nothing enters;
+* a plan that can never be chosen (an earlier plan in its scope has the same
+  trigger and no context, R02);
+* a variable used before anything binds it (R14), and one bound and never used;
+* a ``+`` trigger on a singleton that plans replace (it fires only once, R04).
+"""
+
+from __future__ import annotations
+
+import ast
+import difflib
+from typing import Any
+
+from .. import ir
+from ..errors import Diagnostic, Severity
+from ..ir import BeliefKind, Span, TriggerKind
+from ..terms import Var, is_var_name
+
+__all__ = ["check"]
+
+
+def check(program: ir.Program, compiled: Any) -> list[Diagnostic]:
+    """Every finding on ``program``; ``compiled`` is the :class:`~.compiler.Compiled` it came from."""
+    out: list[Diagnostic] = []
+    plans = compiled.plans if compiled is not None else program.plans
+    stages = dict(compiled.stages) if compiled is not None else {s: None for s in program.stages}
+    arg_spans = compiled.arg_spans if compiled is not None else {}
+    _check_stages(plans, stages, out)
+    _check_shadowed(plans, out)
+    for plan in plans:
+        _check_variables(plan, arg_spans, out)
+    _check_singletons(plans, program.setup, out)
+    return out
+
+
+def _err(out: list, msg: str, span: Span | None, hint: str | None = None, code: str | None = None) -> None:
+    out.append(Diagnostic(Severity.ERROR, msg, span, hint, code))
+
+
+def _warn(out: list, msg: str, span: Span | None, hint: str | None = None, code: str | None = None) -> None:
+    out.append(Diagnostic(Severity.WARNING, msg, span, hint, code))
+
+
+# ---------------------------------------------------------------- stages
+
+
+def _check_stages(plans: tuple, stages: dict, out: list) -> None:
+    entered: set = set()
+    for plan in plans:
+        for step in plan.body:
+            if isinstance(step, ir.SetStage):
+                target = step.stage
+                if type(target) is Var:
+                    entered.add(None)  # a computed stage: any stage may be entered
+                    continue
+                entered.add(target)
+                if target not in stages:
+                    close = difflib.get_close_matches(str(target), [str(s) for s in stages], n=1)
+                    hint = f'did you mean "{close[0]}"?' if close else (
+                        f'add `stage("{target}")` before the plans of that stage' if isinstance(target, str) else None
+                    )
+                    _err(out, f"there is no stage {ir.format_term(target)}", step.span, hint, "stage")
+    if None in entered:
+        return
+    for name, span in stages.items():
+        if name not in entered:
+            _warn(
+                out,
+                f'no `set_stage("{name}")` enters stage "{name}": its plans can never run',
+                span,
+                None,
+                "stage",
+            )
+
+
+# ---------------------------------------------------------------- shadowed plans
+
+
+def _generality(atom: ir.Atom) -> str:
+    """``general`` when every argument is a distinct variable, ``ground`` when none is, else ``mixed``."""
+    names = []
+    for a in atom.args:
+        if type(a) is Var:
+            names.append(a.name)
+        else:
+            return "ground" if all(type(b) is not Var for b in atom.args) else "mixed"
+    named = [n for n in names if n != "_"]
+    return "general" if len(named) == len(set(named)) else "mixed"
+
+
+def _check_shadowed(plans: tuple, out: list) -> None:
+    general: dict[tuple, ir.Plan] = {}
+    exact: dict[tuple, ir.Plan] = {}
+    for plan in plans:
+        t = plan.trigger
+        key = (t.kind, t.atom.name, t.atom.arity)
+        gen = _generality(t.atom)
+        try:
+            exact_key = (key, tuple(_norm(a) for a in t.atom.args))
+            hash(exact_key)
+        except TypeError:
+            exact_key = None
+        shadow = None
+        for scope in (plan.stage, None) if plan.stage is not None else (None,):
+            shadow = general.get((key, scope))
+            if shadow is None and exact_key is not None:
+                shadow = exact.get((exact_key, scope))
+            if shadow is not None:
+                break
+        if shadow is not None:
+            where = "the global plan" if shadow.stage is None and plan.stage is not None else "the plan"
+            line = shadow.span.line if shadow.span else "?"
+            _warn(
+                out,
+                f"this plan can never be chosen: {where} at line {line} has the same trigger and no context",
+                plan.span,
+                "the first applicable plan wins (R02): put the more specific plan first, or give the earlier one a context",
+                "unreachable",
+            )
+            continue
+        if plan.context:
+            continue
+        if gen == "general":
+            general.setdefault((key, plan.stage), plan)
+        if exact_key is not None:
+            exact.setdefault((exact_key, plan.stage), plan)
+
+
+def _norm(a: Any) -> Any:
+    if type(a) is Var:
+        return ("<var>",) if a.name == "_" else ("<var>", a.name)
+    return (type(a).__name__, a)
+
+
+# ---------------------------------------------------------------- variables
+
+
+class _Vars:
+    __slots__ = ("bound", "uses", "first")
+
+    def __init__(self) -> None:
+        self.bound: set[str] = set()
+        self.uses: dict[str, int] = {}
+        self.first: dict[str, Span | None] = {}
+
+    def see(self, name: str, span: Span | None) -> None:
+        self.uses[name] = self.uses.get(name, 0) + 1
+        self.first.setdefault(name, span)
+
+
+def _atom_vars(atom: ir.Atom, arg_spans: dict):
+    spans = arg_spans.get(id(atom), ())
+    for i, a in enumerate(atom.args):
+        if type(a) is Var:
+            span = spans[i] if i < len(spans) and spans[i] is not None else atom.span
+            yield a.name, span
+
+
+def _py_names(source: str, mode: str) -> tuple[list[str], list[str]]:
+    """(names read, names assigned) in a Python snippet, in source order."""
+    try:
+        tree = ast.parse(source.strip() if mode == "eval" else _dedent(source), mode=mode)
+    except SyntaxError:
+        return [], []
+    loads, stores = [], []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name):
+            (stores if isinstance(node.ctx, (ast.Store, ast.Del)) else loads).append(node.id)
+    return loads, stores
+
+
+def _dedent(text: str) -> str:
+    import textwrap
+
+    return textwrap.dedent(text).strip("\n")
+
+
+def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
+    v = _Vars()
+    ns = plan.namespace
+    # Trigger and belief queries bind; guards, statements and steps use.
+    for name, span in _atom_vars(plan.trigger.atom, arg_spans):
+        if name != "_":
+            v.see(name, span)
+            v.bound.add(name)
+    for item in plan.context:
+        if isinstance(item, ir.BeliefQuery):
+            for name, span in _atom_vars(item.atom, arg_spans):
+                if name != "_":
+                    v.see(name, span)
+                    v.bound.add(name)
+        else:
+            loads, _ = _py_names(item.source, "eval")
+            for name in loads:
+                if not is_var_name(name) or name in ns:
+                    continue
+                v.see(name, item.span)
+                if name not in v.bound:
+                    _err(
+                        out,
+                        f'variable "{name}" is used in this guard, but nothing before it binds it',
+                        item.span,
+                        f'bind "{name}" in the trigger or in a belief earlier in the context',
+                        "unbound",
+                    )
+                    v.bound.add(name)
+    for step in plan.body:
+        if isinstance(step, ir.Statement):
+            loads, stores = _py_names(step.source, "exec")
+            store_set = set(stores)
+            for name in loads:
+                if not is_var_name(name) or name in ns:
+                    continue
+                v.see(name, step.span)
+                if name not in v.bound and name not in store_set:
+                    _err(
+                        out,
+                        f'variable "{name}" is used in this statement, but nothing before it binds it',
+                        step.span,
+                        f'bind "{name}" in the trigger or the context, or assign it in an earlier statement',
+                        "unbound",
+                    )
+                    v.bound.add(name)
+            for name in stores:
+                if is_var_name(name):
+                    v.see(name, step.span)
+                    v.bound.add(name)
+            continue
+        if isinstance(step, ir.SetStage):
+            if type(step.stage) is Var:
+                _use(v, step.stage.name, step.span, out, "set_stage")
+            continue
+        atom = getattr(step, "atom", None)
+        if atom is None:
+            continue
+        for name, span in _atom_vars(atom, arg_spans):
+            _use(v, name, span, out, atom.name)
+    for name, count in v.uses.items():
+        if count == 1 and name in v.bound:
+            _warn(
+                out,
+                f'variable "{name}" is bound here but never used',
+                v.first.get(name),
+                'write "_" when any value will do',
+                "unused",
+            )
+
+
+def _use(v: _Vars, name: str, span: Span | None, out: list, where: str) -> None:
+    if name == "_":
+        _err(
+            out,
+            f'`"_"` cannot be an argument of `{where}` in a body: a step needs values (R14)',
+            span,
+            "use a variable bound in the trigger or the context",
+            "unbound",
+        )
+        return
+    v.see(name, span)
+    if name not in v.bound:
+        _err(
+            out,
+            f'variable "{name}" is used here, but nothing before it binds it',
+            span,
+            f'bind "{name}" in the trigger or the context, or assign it in a Python statement; '
+            f'a constant string starts with a lowercase letter',
+            "unbound",
+        )
+        v.bound.add(name)
+
+
+# ---------------------------------------------------------------- singletons
+
+
+def _check_singletons(plans: tuple, setup: tuple, out: list) -> None:
+    replaced: dict[str, int] = {}
+    for plan in plans:
+        for step in plan.body:
+            if isinstance(step, ir.AddBelief) and step.kind is BeliefKind.SINGLETON:
+                replaced[step.atom.name] = replaced.get(step.atom.name, 0) + 1
+    initial: dict[str, int] = {}
+    for item in setup:
+        if isinstance(item, ir.InitialBelief) and item.kind is BeliefKind.SINGLETON:
+            initial[item.atom.name] = initial.get(item.atom.name, 0) + 1
+    for plan in plans:
+        t = plan.trigger
+        if t.kind is TriggerKind.ADD and t.belief_kind is BeliefKind.SINGLETON:
+            name = t.atom.name
+            if replaced.get(name, 0) + initial.get(name, 0) >= 2 or (replaced.get(name) and initial.get(name)) or (
+                replaced.get(name, 0) >= 1
+            ):
+                _warn(
+                    out,
+                    f"`+{name}(...)` fires only when {name} is first asserted: {name} is a singleton, and "
+                    f"asserting it again replaces it without an event (R04)",
+                    t.atom.span or plan.span,
+                    f"make {name} an ordinary belief or a reactor if each assertion should trigger this plan",
+                    "singleton",
+                )

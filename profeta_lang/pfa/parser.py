@@ -1,0 +1,533 @@
+"""Parse ``.pfa`` text into a :class:`~.syntax.File`, with errors in a user's words.
+
+The grammar is ``grammar/profeta.lark`` (shipped in the wheel as
+``profeta_lang/_data/grammar/profeta.lark``). Parsing is LALR(1). On a
+syntax error the logical line that holds it is blanked out and the file is
+parsed again, so that one run reports every broken line (up to
+:data:`MAX_ERRORS`).
+"""
+
+from __future__ import annotations
+
+import ast
+import re
+from functools import lru_cache
+from pathlib import Path
+
+from lark import Lark, Token, Transformer, v_args
+from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+from lark.indenter import DedentError, Indenter
+
+from ..errors import Diagnostic, ProfetaSyntaxError, Severity
+from ..ir import Span
+from . import syntax as S
+from .messages import describe_character, describe_unexpected
+
+__all__ = ["grammar_path", "parse", "parse_or_raise", "MAX_ERRORS"]
+
+#: Stop reporting syntax errors in one file after this many.
+MAX_ERRORS = 30
+
+
+def grammar_path() -> Path:
+    """Where ``profeta.lark`` is: inside the installed package, else in the checkout."""
+    here = Path(__file__).resolve().parent.parent
+    installed = here / "_data" / "grammar" / "profeta.lark"
+    if installed.is_file():
+        return installed
+    return here.parent / "grammar" / "profeta.lark"
+
+
+class _PfaIndenter(Indenter):
+    NL_type = "_NL"
+    OPEN_PAREN_types = ["LPAR", "LSQB"]
+    CLOSE_PAREN_types = ["RPAR", "RSQB"]
+    INDENT_type = "_INDENT"
+    DEDENT_type = "_DEDENT"
+    tab_len = 8
+
+
+@lru_cache(maxsize=1)
+def _lark() -> Lark:
+    return Lark(
+        grammar_path().read_text(encoding="utf-8"),
+        parser="lalr",
+        lexer="contextual",
+        postlex=_PfaIndenter(),
+        propagate_positions=False,
+        maybe_placeholders=False,
+    )
+
+
+@lru_cache(maxsize=1)
+def _literals() -> dict[str, str]:
+    out = {}
+    for t in _lark().terminals:
+        if t.pattern.type == "str":
+            out[t.name] = t.pattern.value
+    return out
+
+
+# ---------------------------------------------------------------- tree -> syntax
+
+
+def _tok_span(path: str, tok: Token) -> Span:
+    return Span(path, tok.line, tok.column, tok.end_line, tok.end_column)
+
+
+def _join(path: str, a: Span | None, b: Span | None) -> Span | None:
+    if a is None:
+        return b
+    if b is None:
+        return a
+    return Span(path, a.line, a.column, b.end_line, b.end_column)
+
+
+_LAMBDA_HEAD = re.compile(r"\(\s*lambda\s*:")
+
+
+class _ToSyntax(Transformer):
+    """Lark tree -> :mod:`.syntax` nodes, each with its span."""
+
+    def __init__(self, path: str):
+        super().__init__(visit_tokens=False)
+        self.path = path
+
+    def _s(self, tok: Token) -> Span:
+        return _tok_span(self.path, tok)
+
+    # values
+    def string(self, c):
+        tok = c[0]
+        return S.Str(ast.literal_eval(str(tok)), str(tok), self._s(tok))
+
+    def number(self, c):
+        tok = c[0]
+        return S.Num(ast.literal_eval(str(tok).replace("_", "")), str(tok), self._s(tok))
+
+    def signed_number(self, c):
+        sign, tok = c
+        value = ast.literal_eval(str(tok).replace("_", ""))
+        if str(sign) == "-":
+            value = -value
+        return S.Num(value, str(sign) + str(tok), _join(self.path, self._s(sign), self._s(tok)))
+
+    def name(self, c):
+        return S.Name(str(c[0]), self._s(c[0]))
+
+    def list(self, c):
+        # c: values; the brackets are filtered out, so the span is the items'.
+        span = c[0].span if c else None
+        if c:
+            span = _join(self.path, c[0].span, c[-1].span)
+        return S.ListV(tuple(c), span)
+
+    def call(self, c):
+        name = c[0]
+        args = tuple(c[1:])
+        span = self._s(name)
+        end = args[-1].span if args and args[-1].span else span
+        full = Span(self.path, span.line, span.column, end.end_line, (end.end_column or 0) + (1 if args else 2))
+        return S.Call(str(name), args, full, span)
+
+    def signed(self, c):
+        sign, call = c
+        return S.Signed(str(sign), call, _join(self.path, self._s(sign), call.span))
+
+    def guard(self, c):
+        tok = c[0]
+        raw = str(tok)
+        m = _LAMBDA_HEAD.match(raw)
+        inner = raw[m.end() : -1]
+        lead = len(inner) - len(inner.lstrip())
+        before = raw[: m.end() + lead]
+        nl = before.count("\n")
+        if nl:
+            col = len(before) - before.rfind("\n")
+        else:
+            col = tok.column + len(before)
+        expr_span = Span(self.path, tok.line + nl, col)
+        return S.GuardText(inner.strip(), raw, self._s(tok), expr_span)
+
+    # plans
+    def trigger(self, c):
+        if len(c) == 2:
+            return (str(c[0]), c[1], self._s(c[0]))
+        return ("", c[0], c[0].span)
+
+    def context(self, c):
+        out = []
+        for item in c:
+            if isinstance(item, tuple) and item and item[0] == "ctx":
+                out.extend(item[1])
+            else:
+                out.append(item)
+        return ("ctx", tuple(out))
+
+    def body_list(self, c):
+        return tuple(c)
+
+    def body_name(self, c):
+        return S.Name(str(c[0]), self._s(c[0]))
+
+    def plan(self, c):
+        sign, head, start = c[0]
+        context = ()
+        body = c[-1]
+        if len(c) == 3:
+            context = c[1][1]
+        return S.Plan(sign, head, context, body, Span(self.path, start.line, start.column))
+
+    def instance(self, c):
+        return S.Instance(c[0], c[0].span)
+
+    def stage(self, c):
+        return S.Stage(c[0], c[0].span and Span(self.path, c[0].span.line, max(1, c[0].span.column - 6)))
+
+    # groups
+    def def_block(self, c):
+        name = c[0]
+        params = []
+        body = []
+        for item in c[1:]:
+            if isinstance(item, Token) and item.type == "NAME":
+                params.append(item)
+            else:
+                body.append(item)
+        return S.Def(
+            str(name),
+            tuple(str(p) for p in params),
+            tuple(body),
+            self._s(name),
+            tuple(self._s(p) for p in params),
+        )
+
+    def _branch(self, c):
+        cond = c[0]
+        return (str(cond).strip(), self._s(cond), tuple(c[1:]))
+
+    if_branch = _branch
+    elif_branch = _branch
+
+    def else_branch(self, c):
+        return (None, None, tuple(c))
+
+    def if_block(self, c):
+        first = c[0][1]
+        return S.If(tuple(c), first)
+
+    def pass_(self, c):
+        return S.Pass(None)
+
+    # declarations
+    def decl_kind(self, c):
+        return c[0]
+
+    def decl_item(self, c):
+        return S.DeclItem(str(c[0]), int(str(c[1])) if str(c[1]).isdigit() else -1, self._s(c[0]))
+
+    def decl_missing_arity(self, c):
+        return S.DeclItem(str(c[0]), None, self._s(c[0]))
+
+    def decl(self, c):
+        kind = c[0]
+        return S.Decl(str(kind), tuple(c[1:]), self._s(kind))
+
+    def dotted(self, c):
+        return (".".join(str(t) for t in c), self._s(c[0]))
+
+    def import_module(self, c):
+        module, span = c[0]
+        alias = str(c[1]) if len(c) > 1 else None
+        return S.ImportModule(module, alias, span)
+
+    def import_name(self, c):
+        return (str(c[0]), str(c[1]) if len(c) > 1 else None)
+
+    def import_from(self, c):
+        module, span = c[0]
+        if len(c) == 2 and isinstance(c[1], Token) and c[1].type == "STAR":
+            return S.ImportFrom(module, (), True, span)
+        return S.ImportFrom(module, tuple(c[1:]), False, span)
+
+    def include(self, c):
+        return S.Include(c[0], c[0].span)
+
+    # setup
+    def sensor(self, c):
+        return S.SensorLine(c[0], c[0].span)
+
+    def believe(self, c):
+        return S.Believe(c[0], c[0].span)
+
+    def achieve(self, c):
+        return S.AchieveLine(c[0], c[0].span)
+
+    def const(self, c):
+        return S.Const(str(c[0]), c[1], self._s(c[0]))
+
+    def option(self, c):
+        return S.Option(str(c[0]), c[1], self._s(c[0]))
+
+    def profeta_call(self, c):
+        return S.ProfetaCall(str(c[1]), tuple(c[2:]), self._s(c[0]))
+
+    def start(self, c):
+        return list(c)
+
+
+# ---------------------------------------------------------------- logical lines
+
+_OPEN = {"(": ")", "[": "]"}
+_CLOSE = {")": "(", "]": "["}
+_STMT_START = re.compile(r"[+\-]?\s*[A-Za-z_]")
+
+
+def _scan_brackets(lines: list[str]) -> list[tuple[int, int, str]]:
+    """Brackets left open at the end of a statement that another statement follows.
+
+    Returns (line, column, bracket) for each open bracket that a later
+    line, indented no deeper than the statement it belongs to and looking
+    like a new statement, shows was never closed.
+    """
+    problems = []
+    stack: list[tuple[int, int, str]] = []
+    stmt_indent = 0
+    i = 0
+    n = len(lines)
+    in_triple: str | None = None
+    while i < n:
+        line = lines[i]
+        stripped = line.lstrip()
+        indent = len(line) - len(stripped)
+        if in_triple is None and stack and stripped and not stripped.startswith("#"):
+            if indent <= stmt_indent and _STMT_START.match(stripped) and not stripped.startswith(("]", ")")):
+                problems.append(stack[0])
+                stack = []
+        if in_triple is None and not stack and stripped and not stripped.startswith("#"):
+            prev = lines[i - 1].rstrip() if i else ""
+            if not prev.endswith("\\"):
+                stmt_indent = indent
+        j = 0
+        while j < len(line):
+            ch = line[j]
+            if in_triple is not None:
+                k = line.find(in_triple, j)
+                if k < 0:
+                    break
+                in_triple = None
+                j = k + 3
+                continue
+            if ch == "#":
+                break
+            if ch in "\"'":
+                if line.startswith(ch * 3, j):
+                    in_triple = ch * 3
+                    j += 3
+                    continue
+                k = j + 1
+                while k < len(line) and line[k] != ch:
+                    k += 2 if line[k] == "\\" else 1
+                j = k + 1
+                continue
+            if ch in _OPEN:
+                stack.append((i + 1, j + 1, ch))
+            elif ch in _CLOSE:
+                if stack and stack[-1][2] == _CLOSE[ch]:
+                    stack.pop()
+            j += 1
+        i += 1
+    return problems
+
+
+def _logical_extent(lines: list[str], line_no: int) -> tuple[int, int]:
+    """First and last line (1-based) of the logical line that holds ``line_no``."""
+    line_no = max(1, min(line_no, len(lines)))
+    start = line_no
+    # Go up over continuation lines: those after a backslash, or more
+    # indented than the statement and inside brackets.
+    while start > 1:
+        prev = lines[start - 2].rstrip()
+        cur = lines[start - 1]
+        cur_indent = len(cur) - len(cur.lstrip())
+        if prev.endswith("\\"):
+            start -= 1
+            continue
+        if prev.endswith(("[", "(", ",", "&", ">>", "/")) and cur.strip() and cur_indent > 0:
+            start -= 1
+            continue
+        if cur.lstrip().startswith(("]", ")", ">>", "/", "&")):
+            start -= 1
+            continue
+        break
+    end = line_no
+    while end < len(lines):
+        cur = lines[end - 1].rstrip()
+        nxt = lines[end]
+        nxt_s = nxt.strip()
+        if cur.endswith("\\") or cur.endswith(("[", "(", ",", "&", ">>", "/")):
+            if nxt_s:
+                end += 1
+                continue
+        if nxt_s.startswith(("]", ")", ">>", "&")):
+            end += 1
+            continue
+        break
+    return start, end
+
+
+def _blank(lines: list[str], start: int, end: int) -> None:
+    for k in range(start - 1, end):
+        lines[k] = ""
+
+
+# ---------------------------------------------------------------- entry points
+
+
+def _line_text(lines: list[str], line: int) -> str:
+    if 1 <= line <= len(lines):
+        return lines[line - 1]
+    return ""
+
+
+def _diagnose(exc: Exception, path: str, lines: list[str]) -> Diagnostic:
+    if isinstance(exc, UnexpectedCharacters):
+        text = _line_text(lines, exc.line)
+        col = exc.column
+        before = text[: col - 1]
+        char = text[col - 1] if 0 < col <= len(text) else "\n"
+        msg, hint = describe_character(char, before, text[col - 1 :])
+        return Diagnostic(Severity.ERROR, msg, Span(path, exc.line, col), hint, "syntax")
+    if isinstance(exc, UnexpectedToken):
+        tok = exc.token
+        expected = set(exc.expected) if exc.expected else set()
+        if getattr(exc, "interactive_parser", None) is not None:
+            try:
+                expected = set(exc.interactive_parser.accepts()) or expected
+            except Exception:
+                pass
+        line = tok.line if tok.line is not None and tok.line > 0 else len(lines)
+        col = tok.column if tok.column is not None and tok.column > 0 else 1
+        if tok.type in ("_NL",) and tok.line is not None:
+            # A newline token starts at the end of the line it ends.
+            text = _line_text(lines, line)
+            col = len(text.rstrip()) + 1
+            code_part = text.split("#", 1)[0].rstrip() if "#" in text else text.rstrip()
+            col = len(code_part) + 1
+        if tok.type in ("_INDENT", "_DEDENT") or tok.type == "$END":
+            line, col = _after_last_code(lines, line)
+            if tok.type == "_INDENT":
+                line = tok.line or line
+                text = _line_text(lines, line)
+                col = len(text) - len(text.lstrip()) + 1
+        context = _line_text(lines, line)[: col - 1]
+        if tok.type == "_NL" or not context.strip():
+            context = _prev_code(lines, line, col)
+        msg, hint = describe_unexpected(expected, tok.type, str(tok), _literals(), context)
+        return Diagnostic(Severity.ERROR, msg, Span(path, line, col), hint, "syntax")
+    if isinstance(exc, UnexpectedEOF):
+        line, col = _after_last_code(lines, len(lines))
+        return Diagnostic(Severity.ERROR, "unexpected end of file", Span(path, line, col), "is a `]` or `)` missing?", "syntax")
+    if isinstance(exc, DedentError):
+        m = re.search(r"line (\d+)", str(exc))
+        return Diagnostic(
+            Severity.ERROR,
+            "this line's indentation matches no enclosing block",
+            Span(path, int(m.group(1)) if m else 1, 1),
+            "indent the lines of a `def` or `if` block by the same amount",
+            "syntax",
+        )
+    return Diagnostic(Severity.ERROR, f"cannot parse this file: {exc}", Span(path, 1, 1), None, "syntax")
+
+
+def _after_last_code(lines: list[str], upto: int) -> tuple[int, int]:
+    k = min(upto, len(lines))
+    while k > 1 and not lines[k - 1].strip():
+        k -= 1
+    text = lines[k - 1] if lines else ""
+    return k, len(text.rstrip()) + 1
+
+
+def _prev_code(lines: list[str], line: int, col: int) -> str:
+    text = _line_text(lines, line)[: col - 1]
+    if text.strip():
+        return text
+    k = line - 1
+    while k >= 1:
+        t = lines[k - 1].split("#", 1)[0]
+        if t.strip():
+            return t
+        k -= 1
+    return ""
+
+
+def parse(text: str, path: str = "<string>") -> tuple[S.File | None, list[Diagnostic]]:
+    """Parse ``text``; return the file (None when it has errors) and every syntax error found."""
+    if not text.endswith("\n"):
+        text += "\n"
+    lines = text.split("\n")
+    diagnostics: list[Diagnostic] = []
+    for line, col, bracket in _scan_brackets(lines):
+        closer = _OPEN[bracket]
+        diagnostics.append(
+            Diagnostic(
+                Severity.ERROR,
+                f"this `{bracket}` is never closed",
+                Span(path, line, col),
+                f"add `{closer}` at the end of the {'body' if bracket == '[' else 'arguments'}",
+                "syntax",
+            )
+        )
+        start, end = _logical_extent(lines, line)
+        _blank(lines, start, end)
+    seen_lines: set[int] = set()
+    for _ in range(MAX_ERRORS + 1):
+        current = "\n".join(lines)
+        try:
+            tree = _lark().parse(current)
+        except (UnexpectedInput, DedentError) as exc:
+            diag = _diagnose(exc, path, lines)
+            line = diag.span.line if diag.span else 1
+            if line in seen_lines and not lines[line - 1].strip():
+                # Blanking did not help (an error at end of file or in layout): stop.
+                diagnostics.append(diag)
+                break
+            seen_lines.add(line)
+            diagnostics.append(diag)
+            start, end = _logical_extent(lines, line)
+            if all(not lines[k - 1].strip() for k in range(start, end + 1)):
+                break
+            _blank(lines, start, end)
+            continue
+        if diagnostics:
+            return None, _dedupe(diagnostics)
+        try:
+            items = _ToSyntax(path).transform(tree)
+        except VisitError as exc:
+            orig = exc.orig_exc
+            if isinstance(orig, (ValueError, SyntaxError)):
+                return None, [Diagnostic(Severity.ERROR, f"bad literal: {orig}", Span(path, 1, 1), None, "syntax")]
+            raise orig from None
+        return S.File(path, tuple(items)), []
+    return None, _dedupe(diagnostics)
+
+
+def _dedupe(diags: list[Diagnostic]) -> list[Diagnostic]:
+    seen = set()
+    out = []
+    for d in diags:
+        key = (d.span.line if d.span else 0, d.message)
+        if key not in seen:
+            seen.add(key)
+            out.append(d)
+    out.sort(key=lambda d: (d.span.line, d.span.column) if d.span else (0, 0))
+    return out[:MAX_ERRORS]
+
+
+def parse_or_raise(text: str, path: str = "<string>") -> S.File:
+    """Parse ``text`` or raise :class:`ProfetaSyntaxError` for its first error."""
+    tree, diags = parse(text, path)
+    if tree is None:
+        d = diags[0]
+        raise ProfetaSyntaxError(d.message, d.span, d.hint, d.code)
+    return tree
