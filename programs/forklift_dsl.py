@@ -88,10 +88,8 @@ def main(argv: list[str] | None = None) -> int:
     drive_and_avoid(dijkstra_move_to, "p", [report_and_halt()])
 
     stage(None)
-    for s in sensors():
+    for s in sensors():  # DepotMap (the bring_to map), then the sensors of Table 2
         PROFETA.add_sensor(s)
-    for b in bring_to_beliefs():
-        PROFETA.add_belief(b)
     PROFETA.achieve(pick_new_pallet())
     PROFETA.run()
     return exit_status()

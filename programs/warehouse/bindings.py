@@ -4,8 +4,7 @@ A program plugs the world in with three calls (the DSL spelling; a ``.pfa``
 program imports the same names)::
 
     from warehouse import *
-    for s in sensors(): PROFETA.add_sensor(s)          # Table 2, in a fixed order
-    for b in bring_to_beliefs(): PROFETA.add_belief(b)  # the scenario's bring_to map
+    for s in sensors(): PROFETA.add_sensor(s)   # DepotMap (bring_to), then Table 2
     ...
     PROFETA.run()
     sys.exit(exit_status())
@@ -19,6 +18,8 @@ that first polls or calls it.
 Motion actions only *queue* a command and return at once, so they are
 plain :class:`Action` s that never block the plan (the paper's asynchronous
 driving actions); what happened is reported later by the sensors.
+``wait_seconds`` is the engine's built-in; the world notices the silence
+it causes (see :meth:`World.sync`).
 """
 
 from __future__ import annotations
@@ -37,11 +38,11 @@ __all__ = [
     "pose", "pallet", "pallet_type", "path_completed", "obstacle", "bump", "lift", "bring_to",
     # sensors (Table 2)
     "PathSensor", "PoseSensor", "PalletScanner", "PalletIdentifier", "ObstacleScanner",
-    "ForkBumpers", "LiftSensor",
+    "ForkBumpers", "LiftSensor", "DepotMap",
     # actions (Table 3, plus alarm and the end of the run)
     "dijkstra_move_to", "dijkstra_move_to_excluding", "move_to", "rotate_to", "forward_slow",
     "stop_robot", "activate_scanner", "stop_scanner", "identify_pallet_type", "activate_bumpers",
-    "lift_up", "lift_down", "lift_stop", "wait_seconds", "alarm", "report_and_halt",
+    "lift_up", "lift_down", "lift_stop", "alarm", "report_and_halt",
     # plugging in
     "current_world", "set_world", "reset_world", "sensors", "bring_to_beliefs", "exit_status",
     "SVG_ENV", "REAL_TIME_ENV",
@@ -222,9 +223,27 @@ class LiftSensor(_WorldSensor):
         return lift(h) if h is not None else None
 
 
+class DepotMap(_WorldSensor):
+    """Asserts the warehouse's bring_to(T, D) map once, at the first poll.
+
+    The paper makes the type-to-depot association "dynamic ... established
+    at run-time through suitable beliefs": here the warehouse system
+    announces it, from the scenario, so .pfa and DSL programs get it alike.
+    """
+
+    def __init__(self) -> None:
+        self._done = False
+
+    def read(self, world: World) -> Any:
+        if self._done:
+            return None
+        self._done = True
+        return [bring_to(t, d) for t, d in world.scenario.bring_to]
+
+
 def sensors() -> list[Sensor]:
     """Fresh instances of the Table 2 sensors, in the order a program adds them."""
-    return [PathSensor(), PoseSensor(), PalletScanner(), PalletIdentifier(), ObstacleScanner(), ForkBumpers(), LiftSensor()]
+    return [DepotMap(), PathSensor(), PoseSensor(), PalletScanner(), PalletIdentifier(), ObstacleScanner(), ForkBumpers(), LiftSensor()]
 
 
 # ---------------------------------------------------------------- actions
@@ -344,18 +363,6 @@ class lift_stop(_WorldAction):
     def act(self, world: World) -> str:
         world.lift.stop()
         return f"lift at {world.lift.height_mm / 10:.1f} cm"
-
-
-class wait_seconds(_WorldAction):
-    """wait_seconds(S): block the program for S seconds on the engine's clock (logged)."""
-
-    def act(self, world: World) -> None:
-        return None
-
-    def execute(self) -> None:
-        super().execute()
-        if current_world().outcome is None and self.engine is not None:
-            self.engine.clock.sleep(float(self[0]))
 
 
 class alarm(_WorldAction):

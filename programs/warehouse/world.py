@@ -60,6 +60,8 @@ OBSTACLE_RANGE = 2.5
 CORRIDOR = 0.6
 #: The motion layer's own safety field (m): it will not drive closer to a person.
 SAFETY_RANGE = 0.8
+#: A gap between two polls this long (ms) is logged: the program was blocked.
+SILENCE_MS = 500
 #: The robot is parked when this close (m) to ``p`` and still.
 PARK_TOLERANCE = 0.1
 
@@ -211,7 +213,12 @@ class World:
         if engine is not None and self._engine is None:
             self.bind(engine)
         if self._clock is not None:
-            self.advance_to_ms(_ms(self._clock.now() - self._origin))
+            t_ms = _ms(self._clock.now() - self._origin)
+            if t_ms - self.t_ms >= SILENCE_MS and self.outcome is None:
+                # Only a blocking action (wait_seconds) keeps sensors unpolled this long.
+                gap = t_ms - t_ms % DT_MS - self.t_ms
+                self.log(f"program blocked for {gap // 1000}.{gap % 1000:03d} s (no sensor polled)")
+            self.advance_to_ms(t_ms)
             if self.real_time and getattr(self._clock, "virtual", False):
                 lag = self.now - self._wall.now()
                 if lag > 0:
@@ -524,7 +531,10 @@ class World:
         sys.stderr.write(f"wall time: {self._wall.now():.3f} s\n")
         sys.stderr.flush()
         if self._engine is not None:
-            self._engine.halt()
+            try:
+                self._engine.halt(self.outcome.exit_status)  # an engine that carries an exit status
+            except TypeError:
+                self._engine.halt()
         return self.outcome
 
     def _print_summary(self) -> None:
