@@ -1,0 +1,27 @@
+"""The ``.pfa`` plan language: parse, compile to the Plan IR, check, format.
+
+>>> from profeta_lang.pfa import load_program
+>>> program = load_program("forklift.pfa")      # doctest: +SKIP
+>>> engine.load(program)                         # doctest: +SKIP
+
+See ``docs/language.md`` for the language.
+"""
+
+from __future__ import annotations
+
+from ..errors import ProfetaSyntaxError, SemanticError, Severity
+from ..ir import Program
+from .compiler import Compiled, compile_file, compile_text, stdlib_dir
+from .parser import grammar_path, parse
+
+__all__ = ["Compiled", "compile_file", "compile_text", "load_program", "parse", "grammar_path", "stdlib_dir"]
+
+
+def load_program(path: str, text: str | None = None) -> Program:
+    """Compile ``path`` and return its program; raise the first error (syntax or semantic)."""
+    result = compile_file(path, text)
+    if result.program is None:
+        first = next(d for d in result.diagnostics if d.severity is Severity.ERROR)
+        cls = ProfetaSyntaxError if first.code in ("syntax", "python") else SemanticError
+        raise cls(first.message, first.span, first.hint, first.code)
+    return result.program

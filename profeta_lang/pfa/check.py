@@ -32,10 +32,21 @@ def check(program: ir.Program, compiled: Any) -> list[Diagnostic]:
     arg_spans = compiled.arg_spans if compiled is not None else {}
     _check_stages(plans, stages, out)
     _check_shadowed(plans, out)
+    sites = compiled.plan_sites if compiled is not None else {}
     for plan in plans:
-        _check_variables(plan, arg_spans, out)
+        found: list[Diagnostic] = []
+        _check_variables(plan, arg_spans, found)
+        site = sites.get(id(plan))
+        if site:
+            found = [_at_site(d, site) for d in found]
+        out.extend(found)
     _check_singletons(plans, program.setup, out)
     return out
+
+
+def _at_site(d: Diagnostic, site: str) -> Diagnostic:
+    note = f"in the plan group instantiated by {site}"
+    return Diagnostic(d.severity, d.message, d.span, f"{d.hint} ({note})" if d.hint else note, d.code)
 
 
 def _err(out: list, msg: str, span: Span | None, hint: str | None = None, code: str | None = None) -> None:
@@ -141,9 +152,10 @@ def _norm(a: Any) -> Any:
 
 
 class _Vars:
-    __slots__ = ("bound", "uses", "first")
+    __slots__ = ("bound", "uses", "first", "errored")
 
     def __init__(self) -> None:
+        self.errored: set[str] = set()
         self.bound: set[str] = set()
         self.uses: dict[str, int] = {}
         self.first: dict[str, Span | None] = {}
@@ -209,6 +221,7 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
                         "unbound",
                     )
                     v.bound.add(name)
+                    v.errored.add(name)
     for step in plan.body:
         if isinstance(step, ir.Statement):
             loads, stores = _py_names(step.source, "exec")
@@ -226,6 +239,7 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
                         "unbound",
                     )
                     v.bound.add(name)
+                    v.errored.add(name)
             for name in stores:
                 if is_var_name(name):
                     v.see(name, step.span)
@@ -241,7 +255,7 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
         for name, span in _atom_vars(atom, arg_spans):
             _use(v, name, span, out, atom.name)
     for name, count in v.uses.items():
-        if count == 1 and name in v.bound:
+        if count == 1 and name in v.bound and name not in v.errored:
             _warn(
                 out,
                 f'variable "{name}" is bound here but never used',
@@ -272,6 +286,7 @@ def _use(v: _Vars, name: str, span: Span | None, out: list, where: str) -> None:
             "unbound",
         )
         v.bound.add(name)
+        v.errored.add(name)
 
 
 # ---------------------------------------------------------------- singletons

@@ -184,6 +184,8 @@ class Compiled:
     entities: dict[str, Entity] = field(default_factory=dict)
     plans: tuple[ir.Plan, ...] = ()
     """The plans compiled, even when other lines have errors."""
+    plan_sites: dict[int, str] = field(default_factory=dict)
+    """id(plan) -> where its plan group was instantiated."""
 
     @property
     def ok(self) -> bool:
@@ -209,16 +211,23 @@ class Compiler:
         self.stages: dict[str, Span | None] = {}
         self.arg_spans: dict[int, tuple] = {}
         self.used_arity: dict[str, tuple[int, Span | None]] = {}
-        self._errors_at_start = 0
+        self.sites: list[str] = []
+        """Where the plan group being expanded was instantiated (innermost last)."""
+        self.plan_sites: dict[int, str] = {}
         self._install_builtins()
 
     # ------------------------------------------------------------ reporting
 
     def error(self, message: str, span: Span | None, hint: str | None = None, code: str | None = None) -> None:
-        self.diagnostics.append(Diagnostic(Severity.ERROR, message, span, hint, code))
+        self.diagnostics.append(Diagnostic(Severity.ERROR, message, span, self._site_hint(hint), code))
 
     def warning(self, message: str, span: Span | None, hint: str | None = None, code: str | None = None) -> None:
-        self.diagnostics.append(Diagnostic(Severity.WARNING, message, span, hint, code))
+        self.diagnostics.append(Diagnostic(Severity.WARNING, message, span, self._site_hint(hint), code))
+
+    def _site_hint(self, hint: str | None) -> str | None:
+        if not self.sites:
+            return hint
+        return _with_site(hint, self.sites[-1])
 
     def fail(self, message: str, span: Span | None, hint: str | None = None, code: str | None = None) -> None:
         self.error(message, span, hint, code)
@@ -710,7 +719,11 @@ class Compiler:
                 "arity",
             )
         values = {p: self.value_of(a, env, unit, group_arg=True) for p, a in zip(definition.params, call.args)}
-        self._emit_lines(definition.body, def_unit, values, stage, depth + 1, toplevel=False, emitted=set())
+        self.sites.append(f"`{call.name}(...)` at {call.span}")
+        try:
+            self._emit_lines(definition.body, def_unit, values, stage, depth + 1, toplevel=False, emitted=set())
+        finally:
+            self.sites.pop()
 
     # ------------------------------------------------------------ plans
 
@@ -738,7 +751,10 @@ class Compiler:
                 pass
         if trigger is None or any(d.severity is Severity.ERROR for d in self.diagnostics[before:]):
             return None
-        return ir.Plan(trigger, tuple(context), tuple(body), stage, node.span, namespace)
+        plan = ir.Plan(trigger, tuple(context), tuple(body), stage, node.span, namespace)
+        if self.sites:
+            self.plan_sites[id(plan)] = self.sites[-1]
+        return plan
 
     def _trigger(self, node: S.Plan, unit: Unit, env: dict) -> ir.Trigger:
         head = node.head
@@ -837,7 +853,13 @@ class Compiler:
                     "beliefs, goals and actions in a body are always written with brackets",
                     "syntax",
                 )
-            self.fail(f"unknown name `{item.id}` in the body", item.span, None, "undeclared")
+            close = difflib.get_close_matches(item.id, list(self.entities), n=1, cutoff=0.6)
+            self.fail(
+                f"unknown name `{item.id}` in the body",
+                item.span,
+                (f"did you mean `{close[0]}()`?" if close else "an action is called with brackets: `name()`"),
+                "undeclared",
+            )
         if isinstance(item, S.Signed):
             call = item.call
             ent = self.entity_for(call, env, "body " + item.sign)
@@ -997,6 +1019,11 @@ class Compiler:
 # ---------------------------------------------------------------- helpers
 
 
+def _with_site(hint: str | None, site: str) -> str:
+    note = f"in the plan group instantiated by {site}"
+    return f"{hint} ({note})" if hint else note
+
+
 def _public_names(module: Any) -> list[str]:
     names = getattr(module, "__all__", None)
     if names is None:
@@ -1056,7 +1083,9 @@ def compile_file(path: str, text: str | None = None) -> Compiled:
         setup=tuple(comp.setup),
         options=dict(comp.options),
     )
-    result = Compiled(None, comp.diagnostics, comp.stages, comp.arg_spans, comp.entities, tuple(comp.plans))
+    result = Compiled(
+        None, comp.diagnostics, comp.stages, comp.arg_spans, comp.entities, tuple(comp.plans), comp.plan_sites
+    )
     if not any(d.severity is Severity.ERROR for d in comp.diagnostics if d.code == "syntax"):
         result.diagnostics.extend(check(program, result))
     result.diagnostics.sort(key=_order)

@@ -29,7 +29,7 @@ TERMINAL_WORDS: dict[str, str] = {
 }
 
 # Order in which expected items are listed (the most helpful first).
-_ORDER = ["RSHIFT", "SLASH", "LSQB", "RSQB", "COMMA", "RPAR", "LPAR", "AMPERSAND"]
+_ORDER = [">>", "/", "[", "]", ",", ")", "(", "&"]
 
 
 def words_for(name: str, literal: str | None) -> str:
@@ -71,78 +71,92 @@ def describe_unexpected(
         context: the text of the line before the token (for hints).
     """
     got = _shown(token_type, value)
-    exp = set(expected)
+    # Speak of fixed tokens by their text: {">>", "/", "_NL", "NAME", ...}.
+    exp = {literals.get(n, n) for n in expected}
+    tok = literals.get(token_type, token_type)
     hint = None
     before = context.rstrip()
 
-    if "RSHIFT" in exp and "SLASH" in exp:
+    if tok == ":" and re.search(r"lambda\s*$", before):
+        return (
+            "the brackets of this guard do not balance",
+            "write the guard as `(lambda: <condition>)`, with as many `)` as `(`",
+        )
+    if ">>" in exp and "/" in exp:
         msg = f"expected `>>` or `/` after the trigger, found {got}"
-        if token_type == "LSQB":
+        if tok == "[":
             hint = "a plan is `trigger >> [ body ]`: add `>>` before `[`"
-        elif token_type == "_NL":
+        elif tok == "_NL":
             hint = "a plan needs a body: `trigger >> [ ... ]`; an initial belief is written `believe b(...)`"
-        elif token_type == "NAME" and value == "and":
-            hint = "a context joins its conditions with `&`, after `/`"
+        elif tok == "NAME" and value == "and":
+            hint = "a context starts with `/` and joins its conditions with `&`"
+        elif tok == ">":
+            hint = "the body comes after `>>` (two `>`)"
         return msg, hint
-    if "RSHIFT" in exp and "AMPERSAND" in exp:
+    if ">>" in exp and "&" in exp:
         msg = f"expected `>>` or `&` after the context condition, found {got}"
-        if token_type == "LSQB":
+        if tok == "[":
             hint = "add `>>` between the context and the body"
-        elif token_type == "NAME" and value == "and":
-            hint = "conditions are joined with `&`, not `and`"
-        elif token_type == "LPAR" or token_type == "NAME":
+        elif tok == "NAME" and value in ("and", "or"):
+            hint = "conditions are joined with `&`, not `and`; for `or`, write two plans"
+        elif tok in ("(", "NAME", "LAMBDA"):
             hint = "conditions are joined with `&`"
         return msg, hint
-    if exp >= {"LSQB", "NAME"} and before.endswith(">>"):
+    if {"[", "NAME"} <= exp and before.endswith(">>"):
         msg = f"expected `[` to start the plan's body after `>>`, found {got}"
-        if token_type in ("_NL", "$END"):
+        if tok in ("_NL", "$END"):
             hint = "write the body in brackets: `>> [ action(), +belief() ]`; use `>> []` for nothing"
+        elif tok == "(":
+            hint = "a body is written in square brackets: `>> [ ... ]`"
         return msg, hint
-    if "RSQB" in exp and "COMMA" in exp:
+    if "]" in exp and "," in exp:
         msg = f"expected `,` or `]` in the list, found {got}"
-        if token_type in ("_NL", "$END", "_DEDENT"):
+        if tok in ("_NL", "$END", "_DEDENT"):
             hint = "is a `]` missing at the end of the body?"
-        elif token_type in ("NAME", "SIGN", "STRING"):
+        elif tok in ("NAME", "SIGN", "STRING"):
             hint = "separate the items with `,` (or is a `]` missing on an earlier line?)"
+        elif tok == ">>":
+            hint = "is a `]` missing before `>>`?"
         return msg, hint
-    if "RPAR" in exp and "COMMA" in exp:
+    if ")" in exp and "," in exp:
         msg = f"expected `,` or `)` in the arguments, found {got}"
-        if token_type in ("_NL", "$END"):
+        if tok in ("_NL", "$END"):
             hint = "is a `)` missing?"
-        elif token_type == "NAME" or token_type == "STRING":
+        elif tok in ("NAME", "STRING", "NUMBER"):
             hint = "separate the arguments with `,`"
+        elif tok in (">>", "/", "]"):
+            hint = "is a `)` missing before it?"
         return msg, hint
-    if exp == {"STRING"} and token_type == "NAME":
+    if exp == {"STRING"} and tok == "NAME":
         return f"expected a string, found {got}", f'stage names are strings: write "{value}" in quotes'
-    if "LPAR" in exp and token_type in ("_NL", "COMMA", "RSQB", "$END") and re.search(r"[A-Za-z0-9_]$", before):
+    if "(" in exp and tok in ("_NL", ",", "]", "$END", ">>", "/") and re.search(r"[A-Za-z0-9_]$", before):
         name = re.search(r"[A-Za-z_][A-Za-z0-9_]*$", before)
         what = name.group(0) if name else "name"
         return (
             f"expected `(` after `{what}`",
             f"beliefs, goals and actions are always called: write `{what}()`",
         )
-    if token_type == "NUMBER" and "NUMBER" not in exp and before.endswith("/") is False and "/" in literals.values():
-        pass
-    if exp == {"NUMBER"} and token_type in ("_NL", "COMMA"):
-        return "expected the arity (a number) after `/`", "write `name/N`, N being the number of arguments"
-    if token_type == "_INDENT":
+    if exp == {"NUMBER"}:
+        return f"expected the number of arguments after `/`, found {got}", "write `name/N`, for example `pose/3`"
+    if tok == "_INDENT":
         return "unexpected indentation", "only the lines inside `def` and `if` blocks are indented"
-    if token_type == "NAME" and value in ("lambda",):
+    if tok == "NAME" and value == "lambda":
         return "a guard must be in brackets", "write `(lambda: <condition>)`"
-    if token_type == "NAME" and "LPAR" not in exp and "COLON" in exp:
-        pass
+    if tok == "_NL" and ":" in exp:
+        return "expected `:` at the end of this line", "`def`, `if`, `elif` and `else` lines end with `:`"
+    if tok == "=" and "=" not in exp:
+        hint = "constants are written `const NAME = value`; a guard compares with `==`"
 
     names = sorted(exp, key=lambda n: (_ORDER.index(n) if n in _ORDER else len(_ORDER), n))
     words = []
     for n in names:
-        w = words_for(n, literals.get(n))
+        w = TERMINAL_WORDS.get(n) or (f"`{n}`" if n not in expected else words_for(n, None))
         if w not in words:
             words.append(w)
-    if len(words) > 6:
-        words = words[:6] + ["..."]
+    if len(words) > 6 or not words:
         msg = f"unexpected {got}"
     else:
-        msg = f"expected {_join(words)}, found {got}" if words else f"unexpected {got}"
+        msg = f"expected {_join(words)}, found {got}"
     return msg, hint
 
 

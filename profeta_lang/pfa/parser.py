@@ -417,7 +417,7 @@ def _diagnose(exc: Exception, path: str, lines: list[str]) -> Diagnostic:
         if tok.type in ("_INDENT", "_DEDENT") or tok.type == "$END":
             line, col = _after_last_code(lines, line)
             if tok.type == "_INDENT":
-                line = tok.line or line
+                line = _next_code_line(lines, tok.line or 1)
                 text = _line_text(lines, line)
                 col = len(text) - len(text.lstrip()) + 1
         context = _line_text(lines, line)[: col - 1]
@@ -438,6 +438,16 @@ def _diagnose(exc: Exception, path: str, lines: list[str]) -> Diagnostic:
             "syntax",
         )
     return Diagnostic(Severity.ERROR, f"cannot parse this file: {exc}", Span(path, 1, 1), None, "syntax")
+
+
+def _next_code_line(lines: list[str], line: int) -> int:
+    k = line + 1
+    while k <= len(lines):
+        t = lines[k - 1].strip()
+        if t and not t.startswith("#"):
+            return k
+        k += 1
+    return line
 
 
 def _after_last_code(lines: list[str], upto: int) -> tuple[int, int]:
@@ -462,7 +472,12 @@ def _prev_code(lines: list[str], line: int, col: int) -> str:
 
 
 def parse(text: str, path: str = "<string>") -> tuple[S.File | None, list[Diagnostic]]:
-    """Parse ``text``; return the file (None when it has errors) and every syntax error found."""
+    """Parse ``text``; return the file and every syntax error found.
+
+    When there are errors, the file returned holds only the lines that parse
+    (None when even that failed); a caller that needs the whole file must
+    check that the list of errors is empty.
+    """
     if not text.endswith("\n"):
         text += "\n"
     lines = text.split("\n")
@@ -499,8 +514,6 @@ def parse(text: str, path: str = "<string>") -> tuple[S.File | None, list[Diagno
                 break
             _blank(lines, start, end)
             continue
-        if diagnostics:
-            return None, _dedupe(diagnostics)
         try:
             items = _ToSyntax(path).transform(tree)
         except VisitError as exc:
@@ -508,7 +521,9 @@ def parse(text: str, path: str = "<string>") -> tuple[S.File | None, list[Diagno
             if isinstance(orig, (ValueError, SyntaxError)):
                 return None, [Diagnostic(Severity.ERROR, f"bad literal: {orig}", Span(path, 1, 1), None, "syntax")]
             raise orig from None
-        return S.File(path, tuple(items)), []
+        # With syntax errors, the tree holds the lines that parse (the broken ones blanked
+        # out), so that the compiler can still report what is wrong in the others.
+        return S.File(path, tuple(items)), _dedupe(diagnostics)
     return None, _dedupe(diagnostics)
 
 
@@ -527,7 +542,7 @@ def _dedupe(diags: list[Diagnostic]) -> list[Diagnostic]:
 def parse_or_raise(text: str, path: str = "<string>") -> S.File:
     """Parse ``text`` or raise :class:`ProfetaSyntaxError` for its first error."""
     tree, diags = parse(text, path)
-    if tree is None:
+    if diags:
         d = diags[0]
         raise ProfetaSyntaxError(d.message, d.span, d.hint, d.code)
     return tree

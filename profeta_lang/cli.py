@@ -1,0 +1,348 @@
+"""The ``profeta`` command: ``run``, ``check`` and ``fmt`` for ``.pfa`` programs.
+
+Subcommands are registered in :data:`COMMANDS` (name -> (configure, handler)),
+so new ones (``repl``, ``graph``) plug in without touching the others.
+
+Exit codes:
+
+==== =====================================================================
+0    ``run``: the program called ``halt()`` (or went idle with ``--until-idle``);
+     ``check``/``fmt``: nothing to report
+1    ``check``: errors found; ``fmt --check``: a file would change
+2    wrong command line
+3    the program could not be loaded (syntax or semantic errors, import failures)
+4    runtime abort: the engine stopped on an unexpected exception
+124  ``run``: a cycle or wall-time limit was reached before ``halt()``
+130  interrupted (Ctrl-C)
+==== =====================================================================
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import traceback
+from pathlib import Path
+from typing import Any, Callable
+
+from .errors import Diagnostic, Severity
+from .report import render
+
+__all__ = ["main", "COMMANDS", "EXIT_OK", "EXIT_FINDINGS", "EXIT_USAGE", "EXIT_LOAD", "EXIT_ABORT", "EXIT_LIMIT", "EXIT_INTERRUPTED"]
+
+EXIT_OK = 0
+EXIT_FINDINGS = 1
+EXIT_USAGE = 2
+EXIT_LOAD = 3
+EXIT_ABORT = 4
+EXIT_LIMIT = 124
+EXIT_INTERRUPTED = 130
+
+Handler = Callable[[argparse.Namespace], int]
+COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handler]] = {}
+
+
+def command(name: str, help: str, configure: Callable[[argparse.ArgumentParser], None]) -> Callable:
+    """Register subcommand ``name``: decorate ``handler(args) -> exit code``; ``configure`` adds its options."""
+
+    def wrap(handler: Handler) -> Handler:
+        COMMANDS[name] = (help, configure, handler)
+        return handler
+
+    return wrap
+
+
+def _version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("profeta_lang")
+    except Exception:
+        from . import __version__
+
+        return __version__
+
+
+# ---------------------------------------------------------------- output
+
+
+def _stderr(text: str) -> None:
+    sys.stderr.write(text + "\n")
+    sys.stderr.flush()
+
+
+def _count(diags: list[Diagnostic]) -> tuple[int, int]:
+    errors = sum(1 for d in diags if d.severity is Severity.ERROR)
+    warnings = sum(1 for d in diags if d.severity is Severity.WARNING)
+    return errors, warnings
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
+def _diag_json(d: Diagnostic) -> dict:
+    s = d.span
+    return {
+        "file": s.file if s else None,
+        "line": s.line if s else None,
+        "column": s.column if s else None,
+        "end_line": s.end_line if s else None,
+        "end_column": s.end_column if s else None,
+        "severity": d.severity.value,
+        "message": d.message,
+        "hint": d.hint,
+        "code": d.code,
+    }
+
+
+def _compile(path: str):
+    from .pfa import compile_file
+
+    return compile_file(path)
+
+
+# ---------------------------------------------------------------- check
+
+
+def _configure_check(p: argparse.ArgumentParser) -> None:
+    p.add_argument("files", nargs="+", metavar="FILE", help=".pfa files to check")
+    p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
+    p.add_argument("--werror", action="store_true", help="treat warnings as errors (exit 1)")
+    p.add_argument("--no-warnings", action="store_true", help="report errors only")
+
+
+@command("check", "find mistakes in .pfa files without running them", _configure_check)
+def cmd_check(args: argparse.Namespace) -> int:
+    everything: list[Diagnostic] = []
+    for path in args.files:
+        if not Path(path).is_file():
+            everything.append(Diagnostic(Severity.ERROR, f"no such file: {path}", None, None, "io"))
+            continue
+        result = _compile(path)
+        everything.extend(result.diagnostics)
+    if args.no_warnings:
+        everything = [d for d in everything if d.severity is Severity.ERROR]
+    errors, warnings = _count(everything)
+    if args.format == "json":
+        payload = {
+            "files": list(args.files),
+            "diagnostics": [_diag_json(d) for d in everything],
+            "errors": errors,
+            "warnings": warnings,
+        }
+        sys.stdout.write(json.dumps(payload, indent=2) + "\n")
+    else:
+        for d in everything:
+            sys.stdout.write(render(d) + "\n")
+        if everything:
+            sys.stdout.write(f"{_plural(errors, 'error')}, {_plural(warnings, 'warning')}\n")
+    sys.stdout.flush()
+    if errors or (args.werror and warnings):
+        return EXIT_FINDINGS
+    return EXIT_OK
+
+
+
+
+# ---------------------------------------------------------------- run
+
+
+def _configure_run(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", metavar="FILE.pfa", help="the program to run")
+    p.add_argument("--max-cycles", type=int, default=None, metavar="N", help="stop after N cycles")
+    p.add_argument("--timeout", type=float, default=None, metavar="SECONDS", help="stop after SECONDS of wall time")
+    p.add_argument("--until", type=float, default=None, metavar="T", help="stop when the engine clock reaches T")
+    clock = p.add_mutually_exclusive_group()
+    clock.add_argument("--virtual-time", dest="virtual", action="store_true", default=None,
+                       help="run on a virtual clock (the default when the program says `option virtual_time = True`)")
+    clock.add_argument("--real-time", dest="virtual", action="store_false", help="run on the real clock")
+    p.add_argument("--until-idle", action="store_true", help="stop (exit 0) when nothing is left to do")
+    verbosity = p.add_mutually_exclusive_group()
+    verbosity.add_argument("-q", "--quiet", action="store_true", help="no warnings, only errors, on stderr")
+    verbosity.add_argument("-v", "--verbose", action="store_true", help="trace every cycle's event, plan and step on stderr")
+
+
+def _make_reporter(quiet: bool) -> Callable[[Diagnostic], None]:
+    def report(d: Diagnostic) -> None:
+        if quiet and d.severity is not Severity.ERROR:
+            return
+        _stderr(render(d))
+
+    return report
+
+
+def _trace_printer() -> Callable[[Any], None]:
+    from .trace import TraceKind
+
+    shown = {
+        TraceKind.EVENT: lambda e: f"event {e.data.get('event')}",
+        TraceKind.PLAN: lambda e: f"plan  {e.data.get('plan')}",
+        TraceKind.NO_PLAN: lambda e: f"no plan for {e.data.get('event')}",
+        TraceKind.STEP: lambda e: f"step  {e.data.get('step')}",
+        TraceKind.STAGE: lambda e: f"stage {e.data.get('old')} -> {e.data.get('new')}",
+        TraceKind.HALT: lambda e: "halt",
+        TraceKind.SENSOR: lambda e: f"sensor {e.data.get('sensor')}: {e.data.get('result')!r}",
+        TraceKind.INPUT: lambda e: f"input {e.data.get('op')} {e.data.get('atom')}",
+    }
+
+    def observe(event: Any) -> None:
+        fmt = shown.get(event.kind)
+        if fmt is not None:
+            try:
+                text = fmt(event)
+            except Exception:
+                text = str(event.kind.value)
+            _stderr(f"[{event.cycle:>5} t={event.time:.3f}] {text}")
+
+    return observe
+
+
+@command("run", "load, check and run a .pfa program", _configure_run)
+def cmd_run(args: argparse.Namespace) -> int:
+    from .clock import RealClock, VirtualClock
+    from .engine import Engine, RunResult
+
+    path = args.file
+    if not Path(path).is_file():
+        _stderr(f"profeta: no such file: {path}")
+        return EXIT_LOAD
+    result = _compile(path)
+    for d in result.diagnostics:
+        if d.severity is Severity.ERROR or not args.quiet:
+            _stderr(render(d))
+    if result.program is None:
+        errors, _ = _count(result.diagnostics)
+        _stderr(f"profeta: {path} not run: {_plural(errors, 'error')}")
+        return EXIT_LOAD
+    program = result.program
+    options = dict(program.options)
+    virtual = args.virtual if args.virtual is not None else bool(options.get("virtual_time", False))
+    clock = VirtualClock() if virtual else RealClock()
+    kwargs: dict[str, Any] = {"reporter": _make_reporter(args.quiet)}
+    if "poll_period" in options:
+        kwargs["poll_period"] = float(options["poll_period"])
+    engine = Engine(clock, **kwargs)
+    if args.verbose:
+        engine.add_observer(_trace_printer())
+    try:
+        engine.load(program)
+    except KeyboardInterrupt:
+        return EXIT_INTERRUPTED
+    except Exception as exc:
+        _stderr(f"profeta: {path}: loading the program failed: {type(exc).__name__}: {exc}")
+        if args.verbose:
+            traceback.print_exc()
+        return EXIT_LOAD
+    max_cycles = args.max_cycles if args.max_cycles is not None else options.get("max_cycles")
+    timeout = args.timeout if args.timeout is not None else options.get("wall_timeout")
+    try:
+        outcome = engine.run(
+            max_cycles=max_cycles, until=args.until, wall_timeout=timeout, stop_when_idle=args.until_idle
+        )
+    except KeyboardInterrupt:
+        outcome = RunResult.INTERRUPTED
+    except Exception as exc:  # an engine bug or a BaseException from user code
+        _stderr(f"profeta: runtime abort: {type(exc).__name__}: {exc}")
+        if args.verbose:
+            traceback.print_exc()
+        return EXIT_ABORT
+    sys.stdout.flush()
+    if outcome in (RunResult.HALTED, RunResult.IDLE, RunResult.STOPPED):
+        return EXIT_OK
+    if outcome is RunResult.INTERRUPTED:
+        _stderr("profeta: interrupted")
+        return EXIT_INTERRUPTED
+    if outcome is RunResult.CYCLE_LIMIT:
+        _stderr(f"profeta: stopped after {max_cycles} cycles without halt()")
+    else:
+        _stderr("profeta: time limit reached without halt()")
+    return EXIT_LIMIT
+
+
+
+
+# ---------------------------------------------------------------- fmt
+
+
+def _configure_fmt(p: argparse.ArgumentParser) -> None:
+    p.add_argument("files", nargs="+", metavar="FILE", help=".pfa files to format in place")
+    p.add_argument("--check", action="store_true", help="only report the files that would change (exit 1)")
+
+
+@command("fmt", "rewrite .pfa files in canonical layout", _configure_fmt)
+def cmd_fmt(args: argparse.Namespace) -> int:
+    from .pfa.fmt import format_text
+
+    status = EXIT_OK
+    for path in args.files:
+        try:
+            text = Path(path).read_text(encoding="utf-8")
+        except OSError as exc:
+            _stderr(f"profeta: cannot read {path}: {exc.strerror or exc}")
+            status = EXIT_LOAD
+            continue
+        formatted, diags = format_text(text, path)
+        if formatted is None:
+            for d in diags:
+                _stderr(render(d))
+            _stderr(f"profeta: {path} not formatted: it does not parse")
+            status = max(status, EXIT_LOAD) if status != EXIT_FINDINGS else EXIT_LOAD
+            continue
+        if formatted == text:
+            continue
+        if args.check:
+            sys.stdout.write(f"{path}: would be reformatted\n")
+            status = status or EXIT_FINDINGS
+        else:
+            Path(path).write_text(formatted, encoding="utf-8")
+            sys.stdout.write(f"{path}: reformatted\n")
+    return status
+
+
+
+
+# ---------------------------------------------------------------- main
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every registered subcommand."""
+    parser = argparse.ArgumentParser(
+        prog="profeta",
+        description="PROFETA: BDI programs for robots. Run, check and format .pfa plan files.",
+    )
+    parser.add_argument("--version", action="version", version=f"profeta {_version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (help_text, configure, _handler) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        configure(p)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``profeta`` console script; returns the exit code."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:
+        return int(exc.code) if isinstance(exc.code, int) else EXIT_USAGE
+    if not args.command:
+        parser.print_help(sys.stderr)
+        return EXIT_USAGE
+    handler = COMMANDS[args.command][2]
+    try:
+        return handler(args)
+    except KeyboardInterrupt:
+        _stderr("profeta: interrupted")
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        return EXIT_OK
+
+
+def _entry() -> None:  # pragma: no cover - console script shim
+    sys.exit(main())
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())
