@@ -180,7 +180,7 @@ def _trace_printer() -> Callable[[Any], None]:
         TraceKind.EVENT: lambda e: f"event {e.data.get('event')}",
         TraceKind.PLAN: lambda e: f"plan  {e.data.get('plan')}",
         TraceKind.NO_PLAN: lambda e: f"no plan for {e.data.get('event')}",
-        TraceKind.STEP: lambda e: f"step  {e.data.get('step')}",
+        TraceKind.STEP: lambda e: f"step  {_step_text(e.data)}",
         TraceKind.STAGE: lambda e: f"stage {e.data.get('old')} -> {e.data.get('new')}",
         TraceKind.HALT: lambda e: "halt",
         TraceKind.SENSOR: lambda e: f"sensor {e.data.get('sensor')}: {e.data.get('result')!r}",
@@ -197,6 +197,21 @@ def _trace_printer() -> Callable[[Any], None]:
             _stderr(f"[{event.cycle:>5} t={event.time:.3f}] {text}")
 
     return observe
+
+
+def _step_text(data: dict) -> str:
+    from .terms import format_term
+
+    from .terms import Var
+
+    step = data.get("step")
+    bindings = data.get("bindings") or {}
+    atom = getattr(step, "atom", None)
+    if atom is None:
+        return str(step)
+    args = [bindings.get(a.name, a) if type(a) is Var else a for a in atom.args]
+    sign = {"AddBelief": "+", "DelBelief": "-", "DropGoal": "-"}.get(type(step).__name__, "")
+    return f"{sign}{atom.name}({', '.join(format_term(a) for a in args)})"
 
 
 @command("run", "load, check and run a .pfa program", _configure_run)

@@ -173,16 +173,29 @@ def _atom_vars(atom: ir.Atom, arg_spans: dict):
             yield a.name, span
 
 
-def _py_names(source: str, mode: str) -> tuple[list[str], list[str]]:
-    """(names read, names assigned) in a Python snippet, in source order."""
+def _py_names(source: str, mode: str, span: Span | None = None, offset: int = 0) -> tuple[list, list[str]]:
+    """([(name, span)] read, [names] assigned) in a Python snippet.
+
+    ``span`` is where the snippet's first character is in the file and
+    ``offset`` how many characters come before it there (a quote).
+    """
+    text = source.strip() if mode == "eval" else _dedent(source)
     try:
-        tree = ast.parse(source.strip() if mode == "eval" else _dedent(source), mode=mode)
+        tree = ast.parse(text, mode=mode)
     except SyntaxError:
         return [], []
+    lead = len(source) - len(source.lstrip()) if mode == "exec" and "\n" not in source.strip() else 0
     loads, stores = [], []
     for node in ast.walk(tree):
         if isinstance(node, ast.Name):
-            (stores if isinstance(node.ctx, (ast.Store, ast.Del)) else loads).append(node.id)
+            if isinstance(node.ctx, (ast.Store, ast.Del)):
+                stores.append(node.id)
+            else:
+                where = span
+                if span is not None and node.lineno == 1:
+                    col = span.column + offset + lead + node.col_offset
+                    where = Span(span.file, span.line, col, span.line, col + len(node.id))
+                loads.append((node.id, where))
     return loads, stores
 
 
@@ -207,16 +220,16 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
                     v.see(name, span)
                     v.bound.add(name)
         else:
-            loads, _ = _py_names(item.source, "eval")
-            for name in loads:
+            loads, _ = _py_names(item.source, "eval", item.span)
+            for name, where in loads:
                 if not is_var_name(name) or name in ns:
                     continue
-                v.see(name, item.span)
+                v.see(name, where)
                 if name not in v.bound:
                     _err(
                         out,
                         f'variable "{name}" is used in this guard, but nothing before it binds it',
-                        item.span,
+                        where,
                         f'bind "{name}" in the trigger or in a belief earlier in the context',
                         "unbound",
                     )
@@ -224,17 +237,17 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
                     v.errored.add(name)
     for step in plan.body:
         if isinstance(step, ir.Statement):
-            loads, stores = _py_names(step.source, "exec")
+            loads, stores = _py_names(step.source, "exec", step.span, 1)
             store_set = set(stores)
-            for name in loads:
+            for name, where in loads:
                 if not is_var_name(name) or name in ns:
                     continue
-                v.see(name, step.span)
+                v.see(name, where)
                 if name not in v.bound and name not in store_set:
                     _err(
                         out,
                         f'variable "{name}" is used in this statement, but nothing before it binds it',
-                        step.span,
+                        where,
                         f'bind "{name}" in the trigger or the context, or assign it in an earlier statement',
                         "unbound",
                     )

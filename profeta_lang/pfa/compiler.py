@@ -1088,6 +1088,10 @@ def compile_file(path: str, text: str | None = None) -> Compiled:
     )
     if not any(d.severity is Severity.ERROR for d in comp.diagnostics if d.code == "syntax"):
         result.diagnostics.extend(check(program, result))
+    if any(d.code == "import" for d in result.diagnostics):
+        # A module that failed to import would have defined names: do not bury
+        # the real error under "unknown name" for each of them.
+        result.diagnostics[:] = [d for d in result.diagnostics if d.code != "undeclared"]
     result.diagnostics.sort(key=_order)
     if result.ok:
         result.program = program

@@ -373,6 +373,16 @@ def _logical_extent(lines: list[str], line_no: int) -> tuple[int, int]:
             end += 1
             continue
         break
+    head = lines[start - 1]
+    if re.match(r"\s*(def|if|elif|else)\b", head):
+        # A broken block header takes its block with it: its lines would only
+        # give "unexpected indentation" errors.
+        indent = len(head) - len(head.lstrip())
+        while end < len(lines):
+            nxt = lines[end]
+            if nxt.strip() and len(nxt) - len(nxt.lstrip()) <= indent:
+                break
+            end += 1
     return start, end
 
 

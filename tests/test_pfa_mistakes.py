@@ -1,0 +1,50 @@
+"""Known mistakes -> diagnostics: the table in tests/data/pfa/mistakes.txt, one case per test."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from profeta_lang.errors import Severity
+from profeta_lang.pfa import compile_text
+
+TABLE = Path(__file__).parent / "data" / "pfa" / "mistakes.txt"
+_EXPECT = re.compile(r"(\d+):(\d+): (error|warning): (.*?)(?: \| hint: (.*))?$")
+
+
+def _cases():
+    text = TABLE.read_text(encoding="utf-8")
+    for block in re.split(r"^=== ", text, flags=re.M)[1:]:
+        name, rest = block.split("\n", 1)
+        source, expect = rest.split("--- expect\n", 1)
+        wanted = []
+        for line in expect.splitlines():
+            line = line.strip()
+            if not line:
+                continue
+            m = _EXPECT.match(line)
+            assert m, f"bad expectation in {name!r}: {line!r}"
+            wanted.append((int(m.group(1)), int(m.group(2)), Severity(m.group(3)), m.group(4), m.group(5)))
+        yield pytest.param(source, wanted, id=name.strip())
+
+
+@pytest.mark.parametrize("source, wanted", list(_cases()))
+def test_known_mistake(source, wanted, tmp_path):
+    path = tmp_path / "case.pfa"
+    path.write_text(source, encoding="utf-8")
+    found = compile_text(source, str(path)).diagnostics
+    got = [(d.span.line, d.span.column, d.severity, d.message, d.hint or "") for d in found]
+
+    def matches(w, g):
+        return w[:3] == g[:3] and w[3] in g[3] and (w[4] is None or w[4] in g[4])
+
+    for w in wanted:
+        assert any(matches(w, g) for g in got), f"expected {w}, got {got}"
+    errors = [g for g in got if g[2] is Severity.ERROR]
+    wanted_errors = [w for w in wanted if w[2] is Severity.ERROR]
+    assert len(errors) == len(wanted_errors), f"errors: {errors}"
+    for d in found:
+        assert d.span is not None and d.span.line >= 1 and d.span.column >= 1
+        assert "__ANON" not in d.message and "Token(" not in d.message
