@@ -50,13 +50,16 @@ def drive_and_avoid(move_command, target, next_actions):
         +obstacle() / moving_to(target) >> [stop_robot(), wait_seconds(30), drive_to(target)]
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, world: World | None = None) -> int:
+    """Run Program 1; ``world`` replaces the one the options would make (tests). Returns the exit status."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", help="scenario name or file (default: $PROFETA_SCENARIO or 'default')")
     ap.add_argument("--svg", metavar="FILE", help="write a picture of the run to FILE")
     ap.add_argument("--real-time", action="store_true", help="run at wall-clock speed (same log)")
     opts = ap.parse_args(argv)
-    set_world(World(load_scenario(opts.scenario), real_time=opts.real_time, svg_path=opts.svg))
+    if world is None:
+        world = World(load_scenario(opts.scenario), real_time=opts.real_time, svg_path=opts.svg)
+    set_world(world)
 
     PROFETA.start(VirtualClock())
 

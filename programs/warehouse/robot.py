@@ -93,8 +93,8 @@ class _Active:
     travelled: float = 0.0
     sign: float = 1.0
     speed: float = CRUISE_SPEED
-    steps_driven: int = 0
-    """Substeps that actually moved the robot forward or back."""
+    drive_steps: int = 0
+    """Substeps spent going straight (moving, or held where it is)."""
 
 
 #: limit(active, old_point, new_point) -> the point the robot may reach (may equal old_point).
@@ -192,10 +192,8 @@ class MotionController:
             a.travelled = s
         else:
             a.travelled += distance(old, allowed)
-        moved = distance(old, allowed)
-        if moved > 0.0:
-            a.steps_driven += 1
-            self.odometer += moved
+        a.drive_steps += 1
+        self.odometer += distance(old, allowed)
         self.pose.x, self.pose.y = allowed
         if a.travelled >= a.length:
             self._finish()

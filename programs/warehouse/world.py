@@ -341,7 +341,7 @@ class World:
     def _watch_front(self) -> None:
         """The front scanner: a person ahead while driving straight on is reported once per command."""
         m = self.motion
-        if not m.driving_forward or m.active is None or m.active.steps_driven < 1:
+        if not m.driving_forward or m.active is None or m.active.drive_steps < 1:
             return
         pose = m.pose
         for person in self.persons:
