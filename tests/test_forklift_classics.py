@@ -1,0 +1,44 @@
+"""The small classics in programs/ (hello, factorial, counting): golden output, .pfa and DSL alike.
+
+Each ``programs/<name>.pfa`` other than the forklift has a DSL twin
+``programs/<name>_dsl.py`` and an expected output
+``tests/golden/forklift/classics/<name>.out``. Both run as a user would run
+them (``profeta run`` and ``python``) and must print exactly that.
+Regenerate with ``PROFETA_REGEN_GOLDEN=1`` (see tests/golden/forklift/README.md).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+PROGRAMS = ROOT / "programs"
+GOLDEN = ROOT / "tests" / "golden" / "forklift" / "classics"
+REGEN = os.environ.get("PROFETA_REGEN_GOLDEN") == "1"
+CLASSICS = sorted(p.stem for p in PROGRAMS.glob("*.pfa") if p.stem != "forklift")
+
+
+def _run(argv: list[str]) -> bytes:
+    proc = subprocess.run(argv, cwd=ROOT, capture_output=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr.decode()
+    return proc.stdout
+
+
+@pytest.mark.parametrize("name", CLASSICS)
+def test_classic_program_golden_output(name):
+    pfa = _run([sys.executable, "-m", "profeta_lang.cli", "run", "-q", str(PROGRAMS / f"{name}.pfa")])
+    dsl = _run([sys.executable, str(PROGRAMS / f"{name}_dsl.py")])
+    golden = GOLDEN / f"{name}.out"
+    if REGEN:
+        golden.write_bytes(pfa)
+    assert pfa == golden.read_bytes()
+    assert dsl == pfa
+
+
+def test_the_classics_are_there():
+    assert {"hello", "factorial", "counting"} <= set(CLASSICS)
