@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import re
+import warnings
 from functools import lru_cache
 from pathlib import Path
 
@@ -99,7 +100,10 @@ class _ToSyntax(Transformer):
     # values
     def string(self, c):
         tok = c[0]
-        return S.Str(ast.literal_eval(str(tok)), str(tok), self._s(tok))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "\d" in a string means what Python makes of it
+            value = ast.literal_eval(str(tok))
+        return S.Str(value, str(tok), self._s(tok))
 
     def number(self, c):
         tok = c[0]

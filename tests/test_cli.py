@@ -1,0 +1,133 @@
+"""The `profeta` command: run, check, fmt, exit codes and output streams."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from profeta_lang.cli import EXIT_FINDINGS, EXIT_LIMIT, EXIT_LOAD, EXIT_OK, main
+
+DATA = Path(__file__).parent / "data" / "pfa"
+EXAMPLES = DATA / "examples"
+
+
+def _write(tmp_path: Path, text: str, name: str = "prog.pfa") -> str:
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return str(path)
+
+
+def test_run_hello_halts_with_exit_0(capsys):
+    assert main(["run", str(EXAMPLES / "hello.pfa")]) == EXIT_OK
+    out = capsys.readouterr()
+    assert out.out == "hello, world\n"
+
+
+def test_run_tutorial_examples(capsys):
+    assert main(["run", str(EXAMPLES / "countdown.pfa")]) == EXIT_OK
+    assert capsys.readouterr().out == "3\n2\n1\nlift-off\n"
+    assert main(["run", str(EXAMPLES / "stages.pfa"), "-q"]) == EXIT_OK
+    assert capsys.readouterr().out == "in a\nin b\n"
+
+
+def test_run_module_next_to_the_file(capsys):
+    code = main(["run", str(EXAMPLES / "beeper.pfa"), "--max-cycles", "20", "--virtual-time", "-q"])
+    assert code == EXIT_LIMIT
+    out = capsys.readouterr()
+    assert out.out.count("beep once\npressed\n") == 3
+    assert "20 cycles" in out.err
+
+
+def test_run_load_error_exit_code_and_stderr(tmp_path, capsys):
+    path = _write(tmp_path, "goal g/0\ng() >> [ nope() ]\n")
+    assert main(["run", path]) == EXIT_LOAD
+    out = capsys.readouterr()
+    assert out.out == ""
+    assert "prog.pfa:2:10: error: unknown name `nope`" in out.err
+    assert "Traceback" not in out.err
+
+
+def test_run_verbose_traces_on_stderr(capsys):
+    assert main(["run", str(EXAMPLES / "hello.pfa"), "-v"]) == EXIT_OK
+    out = capsys.readouterr()
+    assert out.out == "hello, world\n"
+    assert 'step  show_line("hello,", "world")' in out.err
+
+
+def test_run_until_idle(tmp_path, capsys):
+    path = _write(tmp_path, 'goal g/0\ng() >> [ show_line("once") ]\nachieve g()\n')
+    assert main(["run", path, "--until-idle"]) == EXIT_OK
+    assert capsys.readouterr().out == "once\n"
+
+
+def test_check_clean_and_dirty(tmp_path, capsys):
+    assert main(["check", str(EXAMPLES / "hello.pfa")]) == EXIT_OK
+    assert capsys.readouterr().out == ""
+    bad = _write(tmp_path, 'belief b/1\n+b("X") [ show_line("X") ]\n+c() >> []\n')
+    assert main(["check", bad]) == EXIT_FINDINGS
+    out = capsys.readouterr().out
+    lines = out.splitlines()
+    assert lines[0].endswith("prog.pfa:2:9: error: expected `>>` or `/` after the trigger, found `[`")
+    assert lines[1] == '    +b("X") [ show_line("X") ]'
+    assert lines[2] == "            ^"
+    assert "prog.pfa:3:2: error: unknown name `c`" in out
+    assert out.rstrip().endswith("2 errors, 0 warnings")
+
+
+def test_check_warnings_only_exit_0_unless_werror(tmp_path, capsys):
+    path = _write(tmp_path, 'belief b/2\n+b("X", "Y") >> [ show_line("X") ]\n')
+    assert main(["check", path]) == EXIT_OK
+    assert 'warning: variable "Y" is bound here but never used' in capsys.readouterr().out
+    assert main(["check", "--werror", path]) == EXIT_FINDINGS
+
+
+def test_check_json(tmp_path, capsys):
+    path = _write(tmp_path, "goal g/0\ng() >> [ set_stage(\"nowhere\") ]\n")
+    assert main(["check", "--format", "json", path]) == EXIT_FINDINGS
+    payload = json.loads(capsys.readouterr().out)
+    assert payload["errors"] == 1
+    (d,) = payload["diagnostics"]
+    assert (d["line"], d["column"], d["severity"]) == (2, 10, "error")
+    assert d["message"] == 'there is no stage "nowhere"'
+
+
+def test_check_several_files_and_missing_file(tmp_path, capsys):
+    good = str(EXAMPLES / "hello.pfa")
+    assert main(["check", good, str(tmp_path / "missing.pfa")]) == EXIT_FINDINGS
+    assert "no such file" in capsys.readouterr().out
+
+
+def test_fmt_check_and_rewrite(tmp_path, capsys):
+    path = _write(tmp_path, 'goal g/0\ng()>>[show_line( 1 )]\n')
+    assert main(["fmt", "--check", path]) == EXIT_FINDINGS
+    assert Path(path).read_text() == 'goal g/0\ng()>>[show_line( 1 )]\n'
+    assert main(["fmt", path]) == EXIT_OK
+    assert Path(path).read_text() == "goal g/0\ng() >> [ show_line(1) ]\n"
+    assert main(["fmt", "--check", path]) == EXIT_OK
+
+
+def test_version_and_usage(capsys):
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.startswith("profeta ")
+    assert main([]) == 2
+    assert main(["run"]) == 2
+
+
+def test_console_script_from_another_folder(tmp_path):
+    """The installed (or checked-out) package finds its grammar from any folder."""
+    env = dict(os.environ)
+    repo = Path(__file__).resolve().parent.parent
+    env["PYTHONPATH"] = str(repo) + os.pathsep + env.get("PYTHONPATH", "")
+    shutil.copy(EXAMPLES / "hello.pfa", tmp_path / "hello.pfa")
+    proc = subprocess.run(
+        [sys.executable, "-m", "profeta_lang.cli", "run", "hello.pfa"],
+        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=60,
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == "hello, world\n"
