@@ -364,3 +364,87 @@ def test_log_lines_are_stamped_with_fixed_width_simulated_time():
     lines = w.out.getvalue().splitlines()
     assert lines[0] == "[  12.340] bob steps onto road s1-s2 at (16.50, 3.00)"
     assert lines[1] == "[  13.340] bob leaves road s1-s2"
+
+
+# ---------------------------------------------------------------- on an engine's clock, picture
+
+
+class _FakeEngine:
+    """Just what the world uses of an engine: a clock, a stage, halt()."""
+
+    def __init__(self):
+        from profeta_lang.clock import VirtualClock
+
+        self.clock = VirtualClock()
+        self.stage = None
+        self.halted_with = None
+
+    def halt(self, status=0):
+        self.halted_with = status
+
+
+def test_sync_follows_the_engine_clock_and_logs_stage_changes_and_long_silences():
+    w = make_world()
+    eng = _FakeEngine()
+    w.sync(eng)
+    eng.stage = "area-scan"
+    eng.clock.sleep(0.01)
+    w.sync()
+    eng.clock.sleep(30.0)
+    w.sync()
+    assert w.t_ms == 30010
+    assert w.out.getvalue().splitlines() == [
+        "[   0.010] stage area-scan",
+        "[   0.010] program blocked for 30.000 s (no sensor polled)",
+    ]
+
+
+def test_time_limit_ends_the_run_as_failed_and_halts_the_engine():
+    w = World(parse_scenario({"pallets": {"c1": "a"}, "bring_to": {"a": "dep1"}, "time_limit": 5}), out=io.StringIO())
+    eng = _FakeEngine()
+    w.sync(eng)
+    eng.clock.sleep(6.0)
+    w.sync()
+    assert w.outcome is not None and not w.outcome.ok
+    assert w.outcome.problems[0].startswith("time limit of 5 s reached")
+    assert eng.halted_with == 1
+    assert "result: FAILED" in w.out.getvalue()
+
+
+def test_real_time_pacing_sleeps_on_the_wall_clock_only():
+    class Wall:
+        def __init__(self):
+            self.slept = []
+
+        def now(self):
+            return 0.0
+
+        def sleep(self, s):
+            self.slept.append(s)
+
+    w = make_world()
+    w.real_time = True
+    eng = _FakeEngine()
+    w.sync(eng)
+    w._wall = Wall()
+    eng.clock.sleep(2.0)
+    w.sync()
+    assert w._wall.slept == [pytest.approx(2.0)]
+
+
+def test_svg_picture_is_well_formed_and_deterministic():
+    import xml.dom.minidom
+
+    from warehouse.svg import render_svg
+
+    def picture():
+        w = make_world(pallets={"c3": "a"}, obstacles=[{"name": "bob", "segment": ["s1", "s2"], "time": 0, "duration": 9}])
+        w.drive_route("dep2")
+        w.advance(30.0)
+        return render_svg(w)
+
+    svg = picture()
+    doc = xml.dom.minidom.parseString(svg)
+    assert doc.documentElement.tagName == "svg"
+    assert len(doc.getElementsByTagName("polyline")) == 1  # the path driven
+    assert svg == picture()

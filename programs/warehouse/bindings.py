@@ -1,7 +1,8 @@
 """The PROFETA side of the warehouse: Table 2's beliefs and sensors, Table 3's actions.
 
-A program plugs the world in with three calls (the DSL spelling; a ``.pfa``
-program imports the same names)::
+A program plugs the world in like this (the DSL spelling; a ``.pfa`` program
+writes ``from warehouse import *`` and one ``sensor`` line per sensor, in the
+same order)::
 
     from warehouse import *
     for s in sensors(): PROFETA.add_sensor(s)   # DepotMap (bring_to), then Table 2
