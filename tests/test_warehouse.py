@@ -448,3 +448,11 @@ def test_svg_picture_is_well_formed_and_deterministic():
     assert doc.documentElement.tagName == "svg"
     assert len(doc.getElementsByTagName("polyline")) == 1  # the path driven
     assert svg == picture()
+
+
+def test_an_action_with_no_route_logs_why_and_fails():
+    w = bindings.set_world(make_world())
+    action = bindings.dijkstra_move_to_excluding("start", 3.0, 22.0)
+    with pytest.raises(NoRoute):
+        action.execute()
+    assert 'dijkstra_move_to_excluding("start", 3.0, 22.0): no route: cannot reach start while excluding start' in w.out.getvalue()

@@ -31,6 +31,7 @@ from typing import Any
 from profeta_lang.entities import Action, Belief, Reactor, Sensor, SingletonBelief
 
 from .geometry import fmt_num
+from .graph import NoRoute
 from .scenario import load_scenario
 from .world import World, format_args
 
@@ -258,8 +259,12 @@ class _WorldAction(Action):
         w.sync(self.engine)
         if w.outcome is not None:
             return
-        detail = self.act(w)
         call = f"{self.name}({format_args(tuple(self))})"
+        try:
+            detail = self.act(w)
+        except NoRoute as exc:
+            w.log(f"{call}: no route: {exc}")
+            raise  # the action fails: the engine reports it (R12)
         w.log(f"{call}: {detail}" if detail else call)
 
     def act(self, world: World) -> str | None:  # pragma: no cover - overridden
