@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import io
-import json
 import sys
 from pathlib import Path
 
@@ -18,7 +17,7 @@ if str(PROGRAMS) not in sys.path:
 from warehouse import bindings  # noqa: E402
 from warehouse.geometry import Point, distance  # noqa: E402
 from warehouse.graph import Graph, NoRoute  # noqa: E402
-from warehouse.layout import NODES, STATIONS, build_graph  # noqa: E402
+from warehouse.layout import NODES, build_graph  # noqa: E402
 from warehouse.robot import Pose  # noqa: E402
 from warehouse.scenario import SCENARIO_DIR, ScenarioError, load_scenario, parse_scenario, select_scenario  # noqa: E402
 from warehouse.world import OBSTACLE_RANGE, SAFETY_RANGE, World  # noqa: E402

@@ -25,7 +25,7 @@ from profeta_lang.clock import RealClock
 
 from .geometry import Point, distance, fmt_num, heading_delta, unit
 from .graph import Graph, NoRoute, Route
-from .layout import DEPOT_RADIUS, DEPOTS, NODES, PARKING, SLOT_OFFSET, STATIONS, build_graph
+from .layout import DEPOT_RADIUS, DEPOTS, NODES, PARKING, SLOT_OFFSET, build_graph
 from .robot import Command, CommandKind, Lift, MotionController, Pose
 from .scenario import Scenario
 
