@@ -20,6 +20,7 @@ SEEDS += [p.read_text(encoding="utf-8") for p in sorted((DATA / "examples").glob
 PIECES = list('()[]"\'+-/&>:,=\\\n #!.*_') + [
     ">>", "(lambda: ", "def ", "if ", "else:", "stage(", "    ", '"X"', "goal ", '"""', "belief b/1\n",
     "include ", "import ", "sensor ", "achieve ", "const ", "option ", "PROFETA.", "set_stage(", "\t",
+    "0777", "1_", '"\\N"', "1e", "(lambda: (", "elif ", "pass", "@", "\r\n", "'" * 3,
 ]
 
 CHECK = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])

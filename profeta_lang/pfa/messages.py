@@ -127,6 +127,8 @@ def describe_unexpected(
         elif tok in (">>", "/", "]"):
             hint = "is a `)` missing before it?"
         return msg, hint
+    if ")" in exp and tok in (">>", "/", "]", "_NL", "$END", "&"):
+        return f"expected `)` to close the arguments, found {got}", "is a `)` missing?"
     if exp == {"STRING"} and tok == "NAME":
         return f"expected a string, found {got}", f'stage names are strings: write "{value}" in quotes'
     if "(" in exp and tok in ("_NL", ",", "]", "$END", ">>", "/") and re.search(r"[A-Za-z0-9_]$", before):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import re
+import threading
 import warnings
 from functools import lru_cache
 from pathlib import Path
@@ -50,6 +51,7 @@ class _PfaIndenter(Indenter):
 
 @lru_cache(maxsize=1)
 def _lark() -> Lark:
+    """The parser, with the tree-to-syntax transformer applied while parsing (no tree is built)."""
     return Lark(
         grammar_path().read_text(encoding="utf-8"),
         parser="lalr",
@@ -57,7 +59,11 @@ def _lark() -> Lark:
         postlex=_PfaIndenter(),
         propagate_positions=False,
         maybe_placeholders=False,
+        transformer=_TRANSFORMER,
     )
+
+
+_PARSE_LOCK = threading.Lock()
 
 
 @lru_cache(maxsize=1)
@@ -87,6 +93,15 @@ def _join(path: str, a: Span | None, b: Span | None) -> Span | None:
 _LAMBDA_HEAD = re.compile(r"\(\s*lambda\s*:")
 
 
+class _BadLiteral(Exception):
+    """A string or number token that Python does not accept (a leading zero, a bad escape)."""
+
+    def __init__(self, message: str, span: Span):
+        super().__init__(message)
+        self.message = message
+        self.span = span
+
+
 class _ToSyntax(Transformer):
     """Lark tree -> :mod:`.syntax` nodes, each with its span."""
 
@@ -100,18 +115,28 @@ class _ToSyntax(Transformer):
     # values
     def string(self, c):
         tok = c[0]
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # "\d" in a string means what Python makes of it
-            value = ast.literal_eval(str(tok))
-        return S.Str(value, str(tok), self._s(tok))
+        raw = str(tok)
+        if len(raw) >= 2 and raw[0] == '"' and "\\" not in raw and raw[:3] != '"""':
+            return S.Str(raw[1:-1], raw, self._s(tok))  # the common case, without literal_eval
+        return S.Str(self._literal(tok), raw, self._s(tok))
+
+    def _literal(self, tok: Token) -> object:
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # "\d" in a string means what Python makes of it
+                return ast.literal_eval(str(tok))
+        except (ValueError, SyntaxError) as exc:
+            what = "string" if tok.type == "STRING" else "number"
+            detail = getattr(exc, "msg", None) or str(exc)
+            raise _BadLiteral(f"this {what} is not valid Python: {detail}", self._s(tok)) from None
 
     def number(self, c):
         tok = c[0]
-        return S.Num(ast.literal_eval(str(tok).replace("_", "")), str(tok), self._s(tok))
+        return S.Num(self._literal(tok), str(tok), self._s(tok))
 
     def signed_number(self, c):
         sign, tok = c
-        value = ast.literal_eval(str(tok).replace("_", ""))
+        value = self._literal(tok)
         if str(sign) == "-":
             value = -value
         return S.Num(value, str(sign) + str(tok), _join(self.path, self._s(sign), self._s(tok)))
@@ -278,6 +303,9 @@ class _ToSyntax(Transformer):
 
     def start(self, c):
         return list(c)
+
+
+_TRANSFORMER = _ToSyntax("<string>")
 
 
 # ---------------------------------------------------------------- logical lines
@@ -513,9 +541,18 @@ def parse(text: str, path: str = "<string>") -> tuple[S.File | None, list[Diagno
     for _ in range(MAX_ERRORS + 1):
         current = "\n".join(lines)
         try:
-            tree = _lark().parse(current)
-        except (UnexpectedInput, DedentError) as exc:
-            diag = _diagnose(exc, path, lines)
+            with _PARSE_LOCK:
+                _TRANSFORMER.path = path
+                items = _lark().parse(current)
+        except (UnexpectedInput, DedentError, _BadLiteral, VisitError) as exc:
+            if isinstance(exc, VisitError):
+                if not isinstance(exc.orig_exc, _BadLiteral):
+                    raise exc.orig_exc from None
+                exc = exc.orig_exc
+            if isinstance(exc, _BadLiteral):
+                diag = Diagnostic(Severity.ERROR, exc.message, exc.span, None, "syntax")
+            else:
+                diag = _diagnose(exc, path, lines)
             line = diag.span.line if diag.span else 1
             if line in seen_lines and not lines[line - 1].strip():
                 # Blanking did not help (an error at end of file or in layout): stop.
@@ -528,13 +565,6 @@ def parse(text: str, path: str = "<string>") -> tuple[S.File | None, list[Diagno
                 break
             _blank(lines, start, end)
             continue
-        try:
-            items = _ToSyntax(path).transform(tree)
-        except VisitError as exc:
-            orig = exc.orig_exc
-            if isinstance(orig, (ValueError, SyntaxError)):
-                return None, [Diagnostic(Severity.ERROR, f"bad literal: {orig}", Span(path, 1, 1), None, "syntax")]
-            raise orig from None
         # With syntax errors, the tree holds the lines that parse (the broken ones blanked
         # out), so that the compiler can still report what is wrong in the others.
         return S.File(path, tuple(items)), _dedupe(diagnostics)
