@@ -650,19 +650,23 @@ class Engine:
                 has_sensors = bool(self._sensors or self._async_sensors)
                 if stop_when_idle and not has_sensors and self.idle():
                     return RunResult.IDLE
-                self._idle_wait(started, until, wall_end)
+                self._idle_wait(started, until, wall_end, bounded=max_cycles is not None)
         except KeyboardInterrupt:
             return RunResult.INTERRUPTED
         finally:
             self._stop_threads()
 
-    def _idle_wait(self, started: float, until: float | None, wall_end: float | None) -> None:
-        """Wait without spinning: the rest of the polling period, or until input arrives."""
+    def _idle_wait(self, started: float, until: float | None, wall_end: float | None, bounded: bool) -> None:
+        """Wait without spinning: the rest of the polling period, or until input arrives.
+
+        With a cycle limit (``bounded``) an idle cycle lasts at most one
+        polling period, so that the limit is reached even with no input.
+        """
         import time as _time
 
         clock = self.clock
         timeout: float | None = None
-        if self._sensors:
+        if self._sensors or bounded:
             timeout = max(0.0, self.poll_period - (clock.now() - started))
         elif self._async_sensors and not self._sensor_threads:
             timeout = max(0.0, min(due for _, due in self._async_sensors) - clock.now())

@@ -1,0 +1,42 @@
+"""Shared test helpers: engines on virtual time, collected diagnostics, scripted sensors."""
+
+from __future__ import annotations
+
+import pytest
+
+from profeta_lang import Engine, Sensor, VirtualClock, defining
+
+
+class Diagnostics(list):
+    """A reporter that keeps every diagnostic (and can say what it holds)."""
+
+    def __call__(self, diag):
+        self.append(diag)
+
+    def messages(self):
+        return [d.message for d in self]
+
+
+class ScriptedSensor(Sensor):
+    """Returns the next item of ``script`` at each poll (None when exhausted)."""
+
+    def __init__(self, script):
+        self.script = list(script)
+        self.polls = 0
+
+    def sense(self):
+        self.polls += 1
+        return self.script.pop(0) if self.script else None
+
+
+@pytest.fixture
+def diags():
+    return Diagnostics()
+
+
+@pytest.fixture
+def engine(diags):
+    """A fresh engine on virtual time whose plans are defined inside ``with defining(engine)``."""
+    eng = Engine(VirtualClock(), reporter=diags)
+    with defining(eng):
+        yield eng
