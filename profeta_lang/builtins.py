@@ -39,10 +39,13 @@ class show_line(Action):
 
 
 class halt(Action):
-    """``halt()``: stop the engine at once; ``run()`` returns (R16)."""
+    """``halt()`` or ``halt(N)``: stop the engine at once; ``run()`` returns (R16).
+
+    ``N`` (default 0) becomes the engine's ``exit_status``, the exit code of ``profeta run``.
+    """
 
     def execute(self) -> None:
-        self.engine.halt()
+        self.engine.halt(int(self[0]) if self.args else 0)
 
 
 class fail(Action):

@@ -98,6 +98,7 @@ class Engine:
         self.cycle = 0
         self.failures = 0
         self.warnings = 0
+        self.exit_status = 0
         self.program_options: dict[str, Any] = {}
 
     # ================================================================ set-up
@@ -186,12 +187,14 @@ class Engine:
         self._stop.set()
         self._wake.set()
 
-    def halt(self) -> None:
+    def halt(self, status: int = 0) -> None:
         """Stop at once, abandoning the rest of IS (the built-in ``halt()``, R16).
 
         Called from a plan step, the step's intention loop ends right after it;
         from another thread, the engine stops before its next step.
+        ``status`` is kept as :attr:`exit_status`: ``profeta run`` exits with it.
         """
+        self.exit_status = int(status)
         self._halted = True
         self._wake.set()
 
