@@ -99,6 +99,11 @@ class Belief(Attitude):
     def __rand__(self, other: Any) -> "Condition":
         return Condition((other, self))
 
+    def __rshift__(self, body: Any) -> Any:
+        raise TypeError(f"a plan on belief {self!r} needs '+' or '-' before it: +{self!r} >> [...]")
+
+    __truediv__ = __rshift__
+
 
 class SingletonBelief(Belief):
     """A belief with at most one instance per name; asserting replaces it (R04)."""
