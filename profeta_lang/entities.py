@@ -72,7 +72,9 @@ class Attitude:
         return Atom(self.name, tuple(self.args))
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, Attitude) and other.name == self.name and other.args == self.args
+        if not isinstance(other, Attitude):
+            return NotImplemented  # lets a KB Fact compare itself with a belief
+        return other.name == self.name and other.args == self.args
 
     def __hash__(self) -> int:
         return hash((self.name, self.args))
