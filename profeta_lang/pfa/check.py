@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import ast
 import difflib
+import re
 from typing import Any
 
 from .. import ir
@@ -267,6 +268,7 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
             continue
         for name, span in _atom_vars(atom, arg_spans):
             _use(v, name, span, out, atom.name)
+    _check_lowercase_variables(plan, arg_spans, out)
     for name, count in v.uses.items():
         if count == 1 and name in v.bound and name not in v.errored:
             _warn(
@@ -276,6 +278,26 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
                 'write "_" when any value will do',
                 "unused",
             )
+
+
+_LOWER_VAR = re.compile(r"[a-z]\d?\Z")
+
+
+def _check_lowercase_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
+    """``"x"`` where ``"X"`` was meant: a one-letter lowercase string in a pattern is a constant."""
+    atoms = [plan.trigger.atom] + [c.atom for c in plan.context if isinstance(c, ir.BeliefQuery)]
+    for atom in atoms:
+        spans = arg_spans.get(id(atom), ())
+        for i, a in enumerate(atom.args):
+            if type(a) is str and _LOWER_VAR.match(a):
+                span = spans[i] if i < len(spans) and spans[i] is not None else atom.span
+                _warn(
+                    out,
+                    f'"{a}" is a constant string, not a variable',
+                    span,
+                    f'variables start with an uppercase letter: write "{a.upper()}"',
+                    "lowercase-variable",
+                )
 
 
 def _use(v: _Vars, name: str, span: Span | None, out: list, where: str) -> None:
