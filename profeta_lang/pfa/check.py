@@ -13,6 +13,7 @@ and runs in time linear in the program:
 from __future__ import annotations
 
 import ast
+import builtins as _builtins
 import difflib
 import re
 from typing import Any
@@ -42,7 +43,28 @@ def check(program: ir.Program, compiled: Any) -> list[Diagnostic]:
             found = [_at_site(d, site) for d in found]
         out.extend(found)
     _check_singletons(plans, program.setup, out)
+    _check_goals_have_plans(plans, program.setup, out)
     return out
+
+
+def _check_goals_have_plans(plans: tuple, setup: tuple, out: list) -> None:
+    """A goal pursued (in a body or at start) that no plan achieves: R10 would only warn at run time."""
+    achievable = {(p.trigger.atom.name, p.trigger.atom.arity) for p in plans if p.trigger.kind is TriggerKind.ACHIEVE}
+    reported: set = set()
+    pursued = [(s.atom, getattr(s.atom, "span", None)) for p in plans for s in p.body if isinstance(s, ir.Achieve)]
+    pursued += [(s.atom, s.atom.span) for s in setup if isinstance(s, ir.InitialGoal)]
+    for atom, span in pursued:
+        key = (atom.name, atom.arity)
+        if key in achievable or key in reported:
+            continue
+        reported.add(key)
+        _warn(
+            out,
+            f"no plan achieves goal `{atom.name}` with {atom.arity} argument{'s' if atom.arity != 1 else ''}",
+            span,
+            f"add a plan `{atom.name}(...) >> [ ... ]`",
+            "no-plan",
+        )
 
 
 def _at_site(d: Diagnostic, site: str) -> Diagnostic:
@@ -207,8 +229,14 @@ def _dedent(text: str) -> str:
 
 
 def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
+    # Lowercase strings in the patterns: "x" where "X" was meant, for hints.
+    lower = {
+        a for atom in [plan.trigger.atom] + [c.atom for c in plan.context if isinstance(c, ir.BeliefQuery)]
+        for a in atom.args if type(a) is str and _LOWER_VAR.match(a)
+    }
     v = _Vars()
     ns = plan.namespace
+    _unknown_seen: set[str] = set()
     # Trigger and belief queries bind; guards, statements and steps use.
     for name, span in _atom_vars(plan.trigger.atom, arg_spans):
         if name != "_":
@@ -223,6 +251,16 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
         else:
             loads, _ = _py_names(item.source, "eval", item.span)
             for name, where in loads:
+                if not is_var_name(name) and name not in ns and not hasattr(_builtins, name) and name not in _unknown_seen:
+                    _unknown_seen.add(name)
+                    _warn(
+                        out,
+                        f"`{name}` is not defined for this guard",
+                        where,
+                        f"import it (`import {name}` or `from module import {name}`), or define it: `const {name} = ...`",
+                        "python-name",
+                    )
+                    continue
                 if not is_var_name(name) or name in ns:
                     continue
                 v.see(name, where)
@@ -241,6 +279,22 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
             loads, stores = _py_names(step.source, "exec", step.span, 1)
             store_set = set(stores)
             for name, where in loads:
+                if (
+                    not is_var_name(name)
+                    and name not in ns
+                    and name not in store_set
+                    and not hasattr(_builtins, name)
+                    and name not in _unknown_seen
+                ):
+                    _unknown_seen.add(name)
+                    _warn(
+                        out,
+                        f"`{name}` is not defined for this statement",
+                        where,
+                        f"import it (`import {name}` or `from module import {name}`), or define it: `const {name} = ...`",
+                        "python-name",
+                    )
+                    continue
                 if not is_var_name(name) or name in ns:
                     continue
                 v.see(name, where)
@@ -267,8 +321,7 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
         if atom is None:
             continue
         for name, span in _atom_vars(atom, arg_spans):
-            _use(v, name, span, out, atom.name)
-    _check_lowercase_variables(plan, arg_spans, out)
+            _use(v, name, span, out, atom.name, lower)
     for name, count in v.uses.items():
         if count == 1 and name in v.bound and name not in v.errored:
             _warn(
@@ -283,24 +336,7 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
 _LOWER_VAR = re.compile(r"[a-z]\d?\Z")
 
 
-def _check_lowercase_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
-    """``"x"`` where ``"X"`` was meant: a one-letter lowercase string in a pattern is a constant."""
-    atoms = [plan.trigger.atom] + [c.atom for c in plan.context if isinstance(c, ir.BeliefQuery)]
-    for atom in atoms:
-        spans = arg_spans.get(id(atom), ())
-        for i, a in enumerate(atom.args):
-            if type(a) is str and _LOWER_VAR.match(a):
-                span = spans[i] if i < len(spans) and spans[i] is not None else atom.span
-                _warn(
-                    out,
-                    f'"{a}" is a constant string, not a variable',
-                    span,
-                    f'variables start with an uppercase letter: write "{a.upper()}"',
-                    "lowercase-variable",
-                )
-
-
-def _use(v: _Vars, name: str, span: Span | None, out: list, where: str) -> None:
+def _use(v: _Vars, name: str, span: Span | None, out: list, where: str, lower: set = frozenset()) -> None:
     if name == "_":
         _err(
             out,
@@ -312,14 +348,17 @@ def _use(v: _Vars, name: str, span: Span | None, out: list, where: str) -> None:
         return
     v.see(name, span)
     if name not in v.bound:
-        _err(
-            out,
-            f'variable "{name}" is used here, but nothing before it binds it',
-            span,
-            f'bind "{name}" in the trigger or the context, or assign it in a Python statement; '
-            f'a constant string starts with a lowercase letter',
-            "unbound",
-        )
+        if name.lower() in lower:
+            hint = (
+                f'the trigger or context has "{name.lower()}", a constant; variables start with an '
+                f'uppercase letter: write "{name}" there'
+            )
+        else:
+            hint = (
+                f'bind "{name}" in the trigger or the context, or assign it in a Python statement; '
+                "a constant string starts with a lowercase letter"
+            )
+        _err(out, f'variable "{name}" is used here, but nothing before it binds it', span, hint, "unbound")
         v.bound.add(name)
         v.errored.add(name)
 

@@ -318,21 +318,19 @@ class Compiler:
         cls._pfa_made = True
         self.entities[name] = Entity(name, kind, item.arity, cls, item.span, "pfa")
 
-    def _unknown(self, name: str, span: Span | None, role: str) -> None:
+    def _unknown(self, name: str, span: Span | None, role: str, arity: int | None = None) -> None:
         close = difflib.get_close_matches(name, list(self.entities), n=1, cutoff=0.75)
+        n = "N" if arity is None else str(arity)
         if close:
             hint = f"did you mean `{close[0]}`?"
-        elif role in ("trigger +", "trigger -", "context", "believe"):
-            hint = f"declare it: `belief {name}/N` (or singleton, reactor)"
+        elif role in ("trigger +", "trigger -", "context", "believe", "body +", "body -"):
+            hint = f"declare it: `belief {name}/{n}` (or `singleton`, `reactor`)"
         elif role == "trigger":
-            hint = f"declare it: `goal {name}/N`"
+            hint = f"declare it: `goal {name}/{n}`"
         elif role == "sensor":
             hint = "sensors are Python classes: import the module that defines it"
         else:
-            hint = (
-                f"declare it (`goal {name}/N`, `belief {name}/N`) or import the Python module "
-                "that defines the action"
-            )
+            hint = f"import the Python module that defines the action, or declare a goal: `goal {name}/{n}`"
         self.error(f"unknown name `{name}`: not a declared belief or goal, nor an imported action", span, hint, "undeclared")
 
     def entity_for(self, call: S.Call, env: dict, role: str) -> Entity:
@@ -356,7 +354,7 @@ class Compiler:
                     f"`{name}` is a plan group; it can only be instantiated on a line of its own",
                     call.name_span,
                 )
-            self._unknown(name, call.name_span, role)
+            self._unknown(name, call.name_span, role, len(call.args))
             raise _PlanError
         return ent
 
@@ -382,8 +380,8 @@ class Compiler:
         seen = self.used_arity.get(ent.name)
         if seen is None:
             self.used_arity[ent.name] = (n, span)
-        elif seen[0] != n and ent.kind != DeclKind.ACTION or (seen[0] != n and ent.origin != "builtin"):
-            if seen[0] != n:
+        elif seen[0] != n and ent.origin != "builtin":  # built-ins (show_line...) take any number
+            if True:
                 self.warning(
                     f"`{ent.name}` is used with {n} argument{'s' if n != 1 else ''} here, but with {seen[0]} at "
                     f"{seen[1]}",

@@ -406,7 +406,7 @@ def _logical_extent(lines: list[str], line_no: int) -> tuple[int, int]:
             continue
         break
     head = lines[start - 1]
-    if re.match(r"\s*(def|if|elif|else)\b", head):
+    if re.match(r"\s*(def|if|elif|else|class)\b", head):
         # A broken block header takes its block with it: its lines would only
         # give "unexpected indentation" errors.
         indent = len(head) - len(head.lstrip())
@@ -433,6 +433,11 @@ def _line_text(lines: list[str], line: int) -> str:
 
 
 def _diagnose(exc: Exception, path: str, lines: list[str]) -> Diagnostic:
+    line_no = getattr(exc, "line", None)
+    if isinstance(line_no, int) and 1 <= line_no <= len(lines):
+        known = _known_line_mistake(lines[line_no - 1], path, line_no)
+        if known is not None:
+            return known
     if isinstance(exc, UnexpectedCharacters):
         text = _line_text(lines, exc.line)
         col = exc.column
@@ -490,6 +495,36 @@ def _next_code_line(lines: list[str], line: int) -> int:
             return k
         k += 1
     return line
+
+
+_PY_CLASS = re.compile(r"\s*class\s+([A-Za-z_][A-Za-z0-9_]*)\s*\(\s*(\w+)")
+_PY_LINE = re.compile(r"\s*(print|return|for|while|with|try|except|lambda)\b")
+
+
+def _known_line_mistake(text: str, path: str, line: int) -> Diagnostic | None:
+    """A whole line of Python where a .pfa line was expected (pasted from a DSL program)."""
+    m = _PY_CLASS.match(text)
+    if m:
+        name, base = m.group(1), m.group(2)
+        decl = {"Belief": "belief", "SingletonBelief": "singleton", "Reactor": "reactor", "Goal": "goal"}.get(base)
+        hint = (
+            f"declare it in .pfa: `{decl} {name}/N`, N being its number of arguments"
+            if decl
+            else "actions and sensors are Python classes: define them in a module and `import` it"
+        )
+        col = len(text) - len(text.lstrip()) + 1
+        return Diagnostic(Severity.ERROR, "a Python class cannot be defined in a .pfa file", Span(path, line, col), hint, "syntax")
+    m = _PY_LINE.match(text)
+    if m and not text.strip().startswith("lambda"):
+        col = len(text) - len(text.lstrip()) + 1
+        return Diagnostic(
+            Severity.ERROR,
+            f"`{m.group(1)}` is Python, not a .pfa line",
+            Span(path, line, col),
+            'Python runs in guards `(lambda: ...)`, in body statements `"..."` and in imported modules',
+            "syntax",
+        )
+    return None
 
 
 def _after_last_code(lines: list[str], upto: int) -> tuple[int, int]:
