@@ -78,9 +78,18 @@ def describe_unexpected(
     before = context.rstrip()
 
     if tok == ":" and re.search(r"lambda\s*$", before):
+        if not re.search(r"\(\s*lambda\s*$", before):
+            return "a guard must be in brackets", "write `(lambda: <condition>)`"
         return (
             "the brackets of this guard do not balance",
             "write the guard as `(lambda: <condition>)`, with as many `)` as `(`",
+        )
+    if re.search(r"\blambda\s*$", before) and tok == "NAME":
+        return "a guard takes no parameters", "write `(lambda: <condition>)`: it sees the plan's variables by name"
+    if tok == "=" and "," in exp and ")" in exp:
+        return (
+            f"expected `,` or `)` in the arguments, found {got}",
+            "arguments are positional, as in the paper: `b(1, 2)`; a variable is a quoted name, `\"X\"`",
         )
     if ">>" in exp and "/" in exp:
         msg = f"expected `>>` or `/` after the trigger, found {got}"
@@ -90,8 +99,10 @@ def describe_unexpected(
             hint = "a plan needs a body: `trigger >> [ ... ]`; an initial belief is written `believe b(...)`"
         elif tok == "NAME" and value == "and":
             hint = "a context starts with `/` and joins its conditions with `&`"
-        elif tok == ">":
+        elif tok in (">", "="):
             hint = "the body comes after `>>` (two `>`)"
+        elif tok == ",":
+            hint = "a context starts with `/`; its conditions are joined with `&`"
         return msg, hint
     if ">>" in exp and "&" in exp:
         msg = f"expected `>>` or `&` after the context condition, found {got}"
@@ -99,7 +110,7 @@ def describe_unexpected(
             hint = "add `>>` between the context and the body"
         elif tok == "NAME" and value in ("and", "or"):
             hint = "conditions are joined with `&`, not `and`; for `or`, write two plans"
-        elif tok in ("(", "NAME", "LAMBDA"):
+        elif tok in ("(", "NAME", "LAMBDA", ","):
             hint = "conditions are joined with `&`"
         return msg, hint
     if {"[", "NAME"} <= exp and before.endswith(">>"):
@@ -140,6 +151,12 @@ def describe_unexpected(
         )
     if exp == {"NUMBER"}:
         return f"expected the number of arguments after `/`, found {got}", "write `name/N`, for example `pose/3`"
+    if "_NL" in exp and tok in ("NAME", "SIGN", ","):
+        msg = f"expected the end of the line, found {got}"
+        hint = "put each plan on its own line (plans are not separated by `,`)"
+        if tok == "NAME" and before.rstrip().endswith(")") and not before.rstrip().endswith("])"):
+            hint = "put each plan on its own line"
+        return msg, hint
     if tok == "_INDENT":
         return "unexpected indentation", "only the lines inside `def` and `if` blocks are indented"
     if tok == "NAME" and value == "lambda":
@@ -176,6 +193,8 @@ def describe_character(char: str, context: str, rest: str) -> tuple[str, str | N
         hint = "the guard's brackets do not balance: write `(lambda: <condition>)`"
     elif char == ":" :
         hint = "a guard is written `(lambda: <condition>)`; blocks (`def`, `if`) end their line with `:`"
+    elif char == ">":
+        hint = "the body comes after `>>` (two `>`)"
     elif char == "!":
         hint = "goals are written without `!`: `g(...)` achieves g, `-g(...)` drops it"
     elif char == ";":

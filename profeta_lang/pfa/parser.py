@@ -421,6 +421,27 @@ def _logical_extent(lines: list[str], line_no: int) -> tuple[int, int]:
 def _blank(lines: list[str], start: int, end: int) -> None:
     for k in range(start - 1, end):
         lines[k] = ""
+    _drop_empty_blocks(lines)
+
+
+_BLOCK_HEAD = re.compile(r"\s*(def|if|elif|else)\b.*:\s*(#.*)?$")
+
+
+def _drop_empty_blocks(lines: list[str]) -> None:
+    """Blank block headers whose lines were all blanked (they would only give layout errors)."""
+    changed = True
+    while changed:
+        changed = False
+        for i, line in enumerate(lines):
+            if not line.strip() or not _BLOCK_HEAD.match(line):
+                continue
+            indent = len(line) - len(line.lstrip())
+            j = i + 1
+            while j < len(lines) and (not lines[j].strip() or lines[j].lstrip().startswith("#")):
+                j += 1
+            if j >= len(lines) or len(lines[j]) - len(lines[j].lstrip()) <= indent:
+                lines[i] = ""
+                changed = True
 
 
 # ---------------------------------------------------------------- entry points
