@@ -121,6 +121,9 @@ class _ToSyntax(Transformer):
         return S.Str(self._literal(tok), raw, self._s(tok))
 
     def _literal(self, tok: Token) -> object:
+        text = str(tok)
+        if text.isdigit() and (text[0] != "0" or len(text) == 1):
+            return int(text)  # the common case, without the cost of literal_eval
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")  # "\d" in a string means what Python makes of it
