@@ -330,3 +330,14 @@ pick("b")
 pick("z")
 ''')
     assert [str(p) for p in program.plans] == ['g() >> [show_line("is b")]', 'g() >> [show_line("other")]']
+
+
+def test_guards_see_bindings_inside_comprehensions():
+    """A guard means what the DSL's lambda means, comprehensions included."""
+    program = _pfa('''
+goal g/2
+g("N", "L") / (lambda: any(x > N for x in L)) >> [ show_line("N") ]
+''')
+    guard = program.plans[0].context[0]
+    assert guard.evaluate({"N": 1, "L": [0, 2]}) is True
+    assert guard.evaluate({"N": 5, "L": [0, 2]}) is False

@@ -334,10 +334,12 @@ def format_text(text: str, path: str = "<string>") -> tuple[str | None, list[Dia
             lines.append(ind + comment)
         rendered, _ = _render(stmt.tokens)
         trailing = "  " + stmt.trailing if stmt.trailing else ""
-        if len(ind + rendered + trailing) > WIDTH and any(v == ">>" for _, v in stmt.tokens):
-            broken = _broken(stmt.tokens, ind)
-            broken[0] += trailing
-            lines.extend(broken)
+        if len(ind + rendered) > WIDTH and any(v == ">>" for _, v in stmt.tokens):
+            # (Only the statement's own length decides, so that a second run decides the same;
+            # a trailing comment of a broken statement moves above it.)
+            if stmt.trailing:
+                lines.append(ind + stmt.trailing)
+            lines.extend(_broken(stmt.tokens, ind))
         else:
             lines.append(ind + rendered + trailing)
     for orig, comment in pending_comments:
