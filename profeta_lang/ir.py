@@ -73,6 +73,10 @@ class TriggerKind(Enum):
     FAIL = "-!"
     """A goal failed or was abandoned (``-g(...)``)."""
 
+    # Members are singletons compared by identity: C-level hashing keeps the
+    # engine's (kind, name, arity) index look-ups cheap.
+    __hash__ = object.__hash__
+
 
 class BeliefKind(Enum):
     """The three kinds of belief of PROFETA (paper, section 5.1)."""
@@ -83,6 +87,8 @@ class BeliefKind(Enum):
     """At most one instance per name; asserting replaces it in place (R04)."""
     REACTOR = "reactor"
     """A one-shot belief, removed silently once its event is taken (R06)."""
+
+    __hash__ = object.__hash__
 
 
 def _fmt_args(args: tuple) -> str:

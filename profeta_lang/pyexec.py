@@ -40,6 +40,28 @@ class Scope(dict):
         return self._globals[key]
 
 
+_SCOPE_CLASSES: dict[int, tuple[dict, type]] = {}
+
+
+def scope_class(namespace: dict) -> type:
+    """A :class:`dict` subclass whose missing names come from ``namespace``.
+
+    Same lookup rule as :class:`Scope`, but built with dict's own (C)
+    constructor: ``scope_class(ns)(bindings)``. This is the hot path of
+    every guard and statement, so the class is made once per namespace.
+    """
+    entry = _SCOPE_CLASSES.get(id(namespace))
+    if entry is not None and entry[0] is namespace:
+        return entry[1]
+
+    def __missing__(self: dict, key: str) -> Any:
+        return namespace[key]
+
+    cls = type("BoundScope", (dict,), {"__slots__": (), "__missing__": __missing__})
+    _SCOPE_CLASSES[id(namespace)] = (namespace, cls)
+    return cls
+
+
 def _canonical(expr: str) -> str:
     try:
         return ast.unparse(ast.parse(expr.strip(), mode="eval"))
@@ -55,13 +77,13 @@ def guard_from_lambda(fn: Callable[[], Any], span: Span | None = None) -> Guard:
     code = fn.__code__
     if code.co_argcount or code.co_kwonlyargcount:
         raise TypeError("a guard takes no parameters: write (lambda: <condition>)")
-    namespace = fn.__globals__
+    make_scope = scope_class(fn.__globals__)
     closure = fn.__closure__
     defaults = fn.__defaults__
     function_type = types.FunctionType
 
     def evaluate(bindings: Mapping[str, Any]) -> Any:
-        return function_type(code, Scope(bindings, namespace), None, defaults, closure)()
+        return function_type(code, make_scope(bindings), None, defaults, closure)()
 
     return Guard(_lambda_source(fn), evaluate, span or _code_span(code))
 
@@ -84,15 +106,30 @@ def statement_from_source(source: str, span: Span | None = None) -> Statement:
     return Statement(source, _compile(source, "exec", span), span)
 
 
+_VAR_NAMES: dict[types.CodeType, tuple[str, ...]] = {}
+
+
 def run_statement(stmt: Statement, namespace: dict, bindings: Mapping[str, Any]) -> dict[str, Any]:
     """Run ``stmt`` with ``bindings`` over ``namespace``; return the new bindings (R13).
 
     The bindings afterwards are exactly the variable-named entries of the
     statement's local scope; other names it assigns are scratch.
     """
-    scope = Scope(bindings, namespace)
-    exec(stmt.code, scope)
-    return {k: v for k, v in scope.items() if is_var_name(k)}
+    code = stmt.code
+    scope = scope_class(namespace)(bindings)
+    exec(code, scope)
+    # Only names in co_names can be stored (or deleted) by the statement's
+    # own scope, so only its variable-named ones need looking at.
+    names = _VAR_NAMES.get(code)
+    if names is None:
+        names = _VAR_NAMES[code] = tuple(n for n in code.co_names if is_var_name(n))
+    out = dict(bindings)
+    for name in names:
+        if name in scope:
+            out[name] = scope[name]
+        else:
+            out.pop(name, None)
+    return out
 
 
 def _compile(text: str, mode: str, span: Span | None) -> types.CodeType:
