@@ -107,7 +107,7 @@ def _compile(path: str):
 
 
 def _configure_check(p: argparse.ArgumentParser) -> None:
-    p.add_argument("files", nargs="+", metavar="FILE", help=".pfa files to check")
+    p.add_argument("files", nargs="+", metavar="FILE", help=".pfa files (or folders of them) to check")
     p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
     p.add_argument("--werror", action="store_true", help="treat warnings as errors (exit 1)")
     p.add_argument("--no-warnings", action="store_true", help="report errors only")
@@ -116,7 +116,13 @@ def _configure_check(p: argparse.ArgumentParser) -> None:
 @command("check", "find mistakes in .pfa files without running them", _configure_check)
 def cmd_check(args: argparse.Namespace) -> int:
     everything: list[Diagnostic] = []
+    files: list[str] = []
     for path in args.files:
+        if Path(path).is_dir():
+            files.extend(str(p) for p in sorted(Path(path).rglob("*.pfa")))
+        else:
+            files.append(path)
+    for path in files:
         if not Path(path).is_file():
             everything.append(Diagnostic(Severity.ERROR, f"no such file: {path}", None, None, "io"))
             continue
@@ -127,7 +133,7 @@ def cmd_check(args: argparse.Namespace) -> int:
     errors, warnings = _count(everything)
     if args.format == "json":
         payload = {
-            "files": list(args.files),
+            "files": files,
             "diagnostics": [_diag_json(d) for d in everything],
             "errors": errors,
             "warnings": warnings,

@@ -464,6 +464,8 @@ class Compiler:
             except UnicodeDecodeError:
                 self.error(f"`{path}` is not UTF-8 text", included_from)
                 return None
+        if text.startswith("\ufeff"):
+            text = text[1:]  # a byte-order mark from an editor
         register_source(path, text if text.endswith("\n") else text + "\n")
         tree, diags = parse(text, path)
         self.diagnostics.extend(diags)
