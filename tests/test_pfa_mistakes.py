@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+import sys
 from pathlib import Path
 
 import pytest
@@ -11,6 +12,7 @@ from profeta_lang.errors import Severity
 from profeta_lang.pfa import compile_text
 
 TABLE = Path(__file__).parent / "data" / "pfa" / "mistakes.txt"
+sys.path.insert(0, str(TABLE.parent / "examples"))  # the tutorial's robot module
 _EXPECT = re.compile(r"(\d+):(\d+): (error|warning): (.*?)(?: \| hint: (.*))?$")
 
 

@@ -86,3 +86,17 @@ def test_continuation_lines_and_comments(tmp_path):
     )
     program = compile_file(str(path)).program
     assert str(program.plans[0]) == 'g("X") / (lambda: X > 1) >> [show_line("X"), show_line("X")]'
+
+
+def test_includes_relative_once_and_cyclic(tmp_path):
+    (tmp_path / "lib").mkdir()
+    (tmp_path / "lib" / "common.pfa").write_text(
+        'include "../main.pfa"\nbelief seen/1\n+seen("X") >> [ show_line("X") ]\n'
+    )
+    (tmp_path / "main.pfa").write_text(
+        'include "lib/common"\ninclude "lib/common.pfa"\ngoal g/0\ng() >> [ +seen(1) ]\nachieve g()\n'
+    )
+    result = compile_file(str(tmp_path / "main.pfa"))
+    assert result.program is not None, [d.headline() for d in result.diagnostics]
+    assert [str(p.trigger) for p in result.program.plans] == ['+seen("X")', "g()"]
+    assert len(result.program.setup) == 1

@@ -20,6 +20,7 @@ from __future__ import annotations
 import builtins as _py_builtins
 import difflib
 import importlib
+import inspect
 import sys
 import traceback
 from dataclasses import dataclass, field
@@ -619,7 +620,9 @@ class Compiler:
     def emit(self, unit: Unit) -> None:
         if unit.tree is None:
             return
-        self._emit_lines(unit.tree.statements, unit, {}, None, 0, toplevel=True, emitted=set())
+        root = {key for key, u in self.units.items() if u is unit}
+        root.add(str(Path(unit.path).resolve()))
+        self._emit_lines(unit.tree.statements, unit, {}, None, 0, toplevel=True, emitted=root)
 
     def _emit_lines(
         self, lines: tuple, unit: Unit, env: dict, stage: str | None, depth: int, *, toplevel: bool, emitted: set
@@ -966,6 +969,12 @@ class Compiler:
                     "undeclared",
                 )
             args = tuple(self.value_of(a, {}, unit) for a in call.args)
+            try:
+                inspect.signature(cls).bind(*args)
+            except TypeError as exc:
+                self.fail(f"`{call.name}(...)`: {exc}", call.name_span, "see the sensor's __init__ in its Python module", "arity")
+            except ValueError:
+                pass  # no signature to check
             self.setup.append(ir.SensorSpec(cls.__name__, cls, args, call.span))
             return
         if isinstance(st, S.Believe):
