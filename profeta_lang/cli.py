@@ -6,7 +6,7 @@ so new ones (``repl``, ``graph``) plug in without touching the others.
 Exit codes:
 
 ==== =====================================================================
-0    ``run``: the program called ``halt()`` (or went idle with ``--until-idle``);
+0    ``run``: the program called ``halt()`` (``halt(N)`` exits with N), or went idle with ``--until-idle``;
      ``check``/``fmt``: nothing to report
 1    ``check``: errors found; ``fmt --check``: a file would change
 2    wrong command line
@@ -270,7 +270,9 @@ def cmd_run(args: argparse.Namespace) -> int:
             traceback.print_exc()
         return EXIT_ABORT
     sys.stdout.flush()
-    if outcome in (RunResult.HALTED, RunResult.IDLE, RunResult.STOPPED):
+    if outcome is RunResult.HALTED:
+        return int(getattr(engine, "exit_status", 0) or 0)  # halt(N) chooses the code
+    if outcome in (RunResult.IDLE, RunResult.STOPPED):
         return EXIT_OK
     if outcome is RunResult.INTERRUPTED:
         _stderr("profeta: interrupted")

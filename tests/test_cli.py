@@ -150,3 +150,8 @@ def test_ctrl_c_stops_cleanly(tmp_path):
     out, err = proc.communicate(timeout=30)
     assert proc.returncode == 130
     assert "Traceback" not in err and "interrupted" in err
+
+
+def test_run_halt_status(tmp_path, capsys):
+    path = _write(tmp_path, "goal g/0\ng() >> [ halt(7) ]\nachieve g()\n")
+    assert main(["run", path]) == 7

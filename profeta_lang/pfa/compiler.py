@@ -43,7 +43,7 @@ from ..entities import (
 )
 from ..errors import Diagnostic, ProfetaError, Severity
 from ..ir import BeliefKind, DeclKind, Span, TriggerKind
-from ..pyexec import Scope, guard_from_source, statement_from_source
+from ..pyexec import guard_from_source, scope_class, statement_from_source
 from ..report import register_source
 from ..terms import Var, is_var_name, to_term
 from . import syntax as S
@@ -1037,9 +1037,10 @@ def _scoped_guard(guard: ir.Guard, expr: str, namespace: dict, filename: str) ->
     globals do not.)
     """
     code = compile(expr.strip(), filename, "eval")
+    scope = scope_class(namespace)
 
-    def evaluate(bindings, _code=code, _ns=namespace, _scope=Scope):
-        return eval(_code, _scope(bindings, _ns))
+    def evaluate(bindings, _code=code, _scope=scope):
+        return eval(_code, _scope(bindings))
 
     return ir.Guard(guard.source, evaluate, guard.span)
 
