@@ -378,6 +378,14 @@ def _check_singletons(plans: tuple, setup: tuple, out: list) -> None:
             initial[item.atom.name] = initial.get(item.atom.name, 0) + 1
     for plan in plans:
         t = plan.trigger
+        if t.kind is TriggerKind.DEL and t.belief_kind is BeliefKind.REACTOR:
+            _warn(
+                out,
+                f"`-{t.atom.name}(...)` never fires: {t.atom.name} is a reactor, and reactors leave without an event (R06)",
+                t.atom.span or plan.span,
+                f"react to `+{t.atom.name}(...)` instead",
+                "reactor",
+            )
         if t.kind is TriggerKind.ADD and t.belief_kind is BeliefKind.SINGLETON:
             name = t.atom.name
             if replaced.get(name, 0) + initial.get(name, 0) >= 2 or (replaced.get(name) and initial.get(name)) or (
