@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import traceback
 from pathlib import Path
@@ -97,6 +98,35 @@ def _diag_json(d: Diagnostic) -> dict:
     }
 
 
+def _render_coloured(d: Diagnostic) -> str:
+    """:func:`render` with ANSI colours (through rich): severity, caret and hint stand out."""
+    from rich.console import Console
+    from rich.text import Text
+
+    colour = {"error": "bold red", "warning": "bold yellow", "note": "bold cyan"}[d.severity.value]
+    lines = render(d).split("\n")
+    out = Text()
+    head = lines[0]
+    marker = f"{d.severity.value}:"
+    before, _, after = head.partition(marker)
+    out.append(before, style="bold")
+    out.append(marker, style=colour)
+    out.append(after, style="bold")
+    for line in lines[1:]:
+        out.append("\n")
+        if line.strip() and set(line.strip()) == {"^"}:
+            out.append(line, style=colour)
+        elif line.startswith("  hint:"):
+            out.append("  hint:", style="bold cyan")
+            out.append(line[len("  hint:"):])
+        else:
+            out.append(line)
+    console = Console(force_terminal=True, color_system="standard", width=10_000, highlight=False)
+    with console.capture() as cap:
+        console.print(out, end="")
+    return cap.get()
+
+
 def _compile(path: str):
     from .pfa import compile_file
 
@@ -111,6 +141,8 @@ def _configure_check(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
     p.add_argument("--werror", action="store_true", help="treat warnings as errors (exit 1)")
     p.add_argument("--no-warnings", action="store_true", help="report errors only")
+    p.add_argument("--color", choices=("auto", "always", "never"), default="auto",
+                   help="colour the text output (default: when writing to a terminal)")
 
 
 @command("check", "find mistakes in .pfa files without running them", _configure_check)
@@ -140,8 +172,10 @@ def cmd_check(args: argparse.Namespace) -> int:
         }
         sys.stdout.write(json.dumps(payload, indent=2) + "\n")
     else:
+        colour = args.color == "always" or (args.color == "auto" and sys.stdout.isatty() and "NO_COLOR" not in os.environ)
+        show = _render_coloured if colour else render
         for d in everything:
-            sys.stdout.write(render(d) + "\n")
+            sys.stdout.write(show(d) + "\n")
         if everything:
             sys.stdout.write(f"{_plural(errors, 'error')}, {_plural(warnings, 'warning')}\n")
     sys.stdout.flush()
