@@ -33,8 +33,8 @@ def check(program: ir.Program, compiled: Any) -> list[Diagnostic]:
     stages = dict(compiled.stages) if compiled is not None else {s: None for s in program.stages}
     arg_spans = compiled.arg_spans if compiled is not None else {}
     _check_stages(plans, stages, out)
-    _check_shadowed(plans, out)
     sites = compiled.plan_sites if compiled is not None else {}
+    _check_shadowed(plans, out, sites)
     for plan in plans:
         found: list[Diagnostic] = []
         _check_variables(plan, arg_spans, found)
@@ -127,7 +127,7 @@ def _generality(atom: ir.Atom) -> str:
     return "general" if len(named) == len(set(named)) else "mixed"
 
 
-def _check_shadowed(plans: tuple, out: list) -> None:
+def _check_shadowed(plans: tuple, out: list, sites: dict | None = None) -> None:
     general: dict[tuple, ir.Plan] = {}
     exact: dict[tuple, ir.Plan] = {}
     for plan in plans:
@@ -149,13 +149,19 @@ def _check_shadowed(plans: tuple, out: list) -> None:
         if shadow is not None:
             where = "the global plan" if shadow.stage is None and plan.stage is not None else "the plan"
             line = shadow.span.line if shadow.span else "?"
+            shadow_site = (sites or {}).get(id(shadow))
+            if shadow_site:
+                line = f"{line} (from {shadow_site})"
+            found: list[Diagnostic] = []
             _warn(
-                out,
+                found,
                 f"this plan can never be chosen: {where} at line {line} has the same trigger and no context",
                 plan.span,
                 "the first applicable plan wins (R02): put the more specific plan first, or give the earlier one a context",
                 "unreachable",
             )
+            site = (sites or {}).get(id(plan))
+            out.extend(_at_site(d, site) if site else d for d in found)
             continue
         if plan.context:
             continue
