@@ -382,14 +382,13 @@ class Compiler:
         if seen is None:
             self.used_arity[ent.name] = (n, span)
         elif seen[0] != n and ent.origin != "builtin":  # built-ins (show_line...) take any number
-            if True:
-                self.warning(
-                    f"`{ent.name}` is used with {n} argument{'s' if n != 1 else ''} here, but with {seen[0]} at "
-                    f"{seen[1]}",
-                    span,
-                    f"declare its arity (`{ent.kind.value} {ent.name}/N`) to make this an error",
-                    "arity",
-                )
+            self.warning(
+                f"`{ent.name}` is used with {n} argument{'s' if n != 1 else ''} here, but with {seen[0]} at "
+                f"{seen[1]}",
+                span,
+                f"declare its arity (`{ent.kind.value} {ent.name}/N`) to make this an error",
+                "arity",
+            )
 
     # ------------------------------------------------------------ values
 
@@ -1101,8 +1100,6 @@ def compile_file(path: str, text: str | None = None) -> Compiled:
     comp.finish_load()
     if root is not None:
         comp.emit(root)
-    # Plans from included files that were not emitted through an include line are not possible:
-    # every unit but the root is reached through one.
     program = ir.Program(
         plans=tuple(comp.plans),
         declarations=comp.declarations(),

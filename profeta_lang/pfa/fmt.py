@@ -73,7 +73,6 @@ def _tokens(text: str) -> list[tuple[str, str]]:
     out: list[tuple[str, str]] = []
     i = 0
     n = len(text)
-    line_start = True
     while i < n:
         m = _TOKEN.match(text, i)
         if m is None:  # cannot happen for text that parses
@@ -85,7 +84,6 @@ def _tokens(text: str) -> list[tuple[str, str]]:
             end = _lambda_end(text, i)
             out.append(("GUARD", text[i:end]))
             i = end
-            line_start = False
             continue
         if kind == "NAME" and m.group() in ("if", "elif") and _first_on_line(out):
             out.append(("NAME", m.group()))
@@ -99,8 +97,6 @@ def _tokens(text: str) -> list[tuple[str, str]]:
             continue
         out.append((kind, m.group()))
         i = m.end()
-        line_start = kind == "NL"
-    del line_start
     return out
 
 
@@ -149,7 +145,7 @@ def _statements(tokens: list[tuple[str, str]]) -> list:
                 cur = None
             else:
                 pending_blank += 1
-                if pending_blank >= 1 and not _last_was_newline_of_comment(items):
+                if pending_blank >= 1:
                     items.append(("blank",))
             at_line_start = True
             indent = 0
@@ -179,11 +175,6 @@ def _statements(tokens: list[tuple[str, str]]) -> list:
     if cur is not None:
         items.append(("stmt", cur))
     return items
-
-
-def _last_was_newline_of_comment(items: list) -> bool:
-    # A comment line's own newline is not a blank line.
-    return bool(items) and items[-1][0] == "comment" and getattr(items[-1], "_closed", False)
 
 
 def _render(tokens: list[tuple[str, str]]) -> tuple[str, int | None]:
@@ -249,7 +240,7 @@ def _render(tokens: list[tuple[str, str]]) -> tuple[str, int | None]:
                 out.append(" ")
             out.append(value)
         prev = (kind, value)
-    return "".join(out).replace("  ", " ") if False else "".join(out), body_at
+    return "".join(out), body_at
 
 
 def _broken(tokens: list[tuple[str, str]], indent: str) -> list[str]:
