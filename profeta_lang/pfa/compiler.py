@@ -23,6 +23,7 @@ import importlib
 import inspect
 import sys
 import traceback
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -793,11 +794,15 @@ class Compiler:
 
     def _context_item(self, item: Any, unit: Unit, env: dict, namespace: dict) -> ir.ContextItem:
         if isinstance(item, S.GuardText):
-            try:
-                guard = guard_from_source(item.expr, namespace, item.expr_span)
-            except ProfetaError as exc:
-                self.fail(exc.message, exc.span or item.span, exc.hint, "python")
-            return _scoped_guard(guard, item.expr, namespace, unit.path)
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                try:
+                    guard = guard_from_source(item.expr, namespace, item.expr_span)
+                except ProfetaError as exc:
+                    self.fail(exc.message, exc.span or item.span, exc.hint, "python")
+                scoped = _scoped_guard(guard, item.expr, namespace, unit.path)
+            self._python_warnings(caught, item.expr_span, "guard")
+            return scoped
         ent = self.entity_for(item, env, "context")
         if not ent.is_belief:
             self.fail(
@@ -916,12 +921,25 @@ class Compiler:
             quote = 3 if raw[:3] in ('"""', "'''") else 1
             lead = len(source) - len(source.lstrip(" \t"))
             mapped = Span(span.file, span.line, span.column + quote + lead, span.end_line, span.end_column)
-        try:
-            stmt = statement_from_source(source, mapped)
-        except ProfetaError as exc:
-            self.fail(exc.message, exc.span or span, exc.hint, "python")
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                stmt = statement_from_source(source, mapped)
+            except ProfetaError as exc:
+                self.fail(exc.message, exc.span or span, exc.hint, "python")
+        self._python_warnings(caught, mapped, "statement")
         # Keep the span of the whole string for diagnostics and traces.
         return ir.Statement(stmt.source, stmt.code, span)
+
+    def _python_warnings(self, caught: list, span: Span | None, what: str) -> None:
+        """Python's own warnings about a snippet (``is`` with a literal, a bad escape) as diagnostics."""
+        seen = set()
+        for w in caught:
+            text = str(w.message)
+            if text in seen:
+                continue
+            seen.add(text)
+            self.warning(f"Python warns about this {what}: {text}", span, None, "python")
 
     # ------------------------------------------------------------ set-up
 
