@@ -62,3 +62,10 @@ def test_fmt_keeps_comments_and_breaks_long_plans():
 def test_fmt_refuses_broken_files():
     out, diags = format_text("goal g/0\ng() >> [ show_line(1)\n")
     assert out is None and diags
+
+
+def test_fmt_keeps_the_comma_of_a_one_element_tuple():
+    text = "goal g/1\ng(1,) >> [ show_line(1, (2,), [3,], ()) ]\n"
+    out, _ = format_text(text)
+    assert out == "goal g/1\ng(1) >> [ show_line(1, (2,), [3], ()) ]\n"
+    assert _ir(out, DATA / "t.pfa")[0] == _ir(text, DATA / "t.pfa")[0]

@@ -20,7 +20,7 @@ SEEDS += [p.read_text(encoding="utf-8") for p in sorted((DATA / "examples").glob
 PIECES = list('()[]"\'+-/&>:,=\\\n #!.*_') + [
     ">>", "(lambda: ", "def ", "if ", "else:", "stage(", "    ", '"X"', "goal ", '"""', "belief b/1\n",
     "include ", "import ", "sensor ", "achieve ", "const ", "option ", "PROFETA.", "set_stage(", "\t",
-    "0777", "1_", '"\\N"', "1e", "(lambda: (", "elif ", "pass", "@", "\r\n", "'" * 3,
+    "0777", "1_", "(1,)", "(", ",)", '"\\N"', "1e", "(lambda: (", "elif ", "pass", "@", "\r\n", "'" * 3,
 ]
 
 CHECK = settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -36,6 +36,9 @@ def _clean(text: str) -> None:
     formatted, _ = format_text(text)
     if formatted is not None:
         assert format_text(formatted)[0] == formatted
+        if result.program is not None:
+            again = compile_text(formatted, str(DATA / "paper" / "fuzz.pfa"))
+            assert again.program is not None and again.program.plans == result.program.plans
 
 
 @st.composite

@@ -399,6 +399,8 @@ class Compiler:
             return node.value
         if isinstance(node, S.Name):
             return self._lookup(node, env, unit)
+        if isinstance(node, S.TupleV):
+            return tuple(self.value_of(i, env, unit) for i in node.items)
         if isinstance(node, S.ListV):
             if group_arg:
                 return BodyList(node.items, env, unit, node.span)

@@ -177,6 +177,26 @@ def _statements(tokens: list[tuple[str, str]]) -> list:
     return items
 
 
+def _droppable_comma(tokens: list[tuple[str, str]], i: int) -> bool:
+    """True for a comma right before a `]`, or before the `)` of a call."""
+    if i + 1 >= len(tokens) or tokens[i + 1][1] not in (")", "]") or tokens[i + 1][0] != "OP":
+        return False
+    if tokens[i + 1][1] == "]":
+        return True
+    depth = 0
+    for j in range(i, -1, -1):  # find the `(` this `)` closes
+        kind, value = tokens[j]
+        if kind != "OP":
+            continue
+        if value in (")", "]"):
+            depth += 1
+        elif value in ("(", "["):
+            if depth == 0:
+                return j > 0 and tokens[j - 1][0] == "NAME"
+            depth -= 1
+    return False
+
+
 def _render(tokens: list[tuple[str, str]]) -> tuple[str, int | None]:
     """A statement's tokens as one line; also the offset of its body's ``[`` (None when none)."""
     out: list[str] = []
@@ -185,8 +205,8 @@ def _render(tokens: list[tuple[str, str]]) -> tuple[str, int | None]:
     body_at = None
     prev: tuple[str, str] | None = None
     stack: list[str] = []  # "body" or "plain" for each open bracket
-    # Drop trailing commas before a closing bracket.
-    toks = [t for i, t in enumerate(tokens) if not (t == ("OP", ",") and i + 1 < len(tokens) and tokens[i + 1][1] in (")", "]"))]
+    # Drop trailing commas before a closing bracket -- except in a tuple, where `(3,)` needs it.
+    toks = [t for i, t in enumerate(tokens) if not (t == ("OP", ",") and _droppable_comma(tokens, i))]
     for i, (kind, value) in enumerate(toks):
         text = "".join(out)
         if kind == "OP":
@@ -195,7 +215,8 @@ def _render(tokens: list[tuple[str, str]]) -> tuple[str, int | None]:
             elif value == "/":
                 out.append("/" if is_decl else " / ")
             elif value == ",":
-                out.append(", ")
+                nxt = toks[i + 1][1] if i + 1 < len(toks) else ""
+                out.append("," if nxt == ")" else ", ")
             elif value == "[":
                 is_body = prev is not None and prev[1] == ">>"
                 stack.append("body" if is_body else "plain")

@@ -154,6 +154,10 @@ class _ToSyntax(Transformer):
             span = _join(self.path, c[0].span, c[-1].span)
         return S.ListV(tuple(c), span)
 
+    def tuple(self, c):
+        span = _join(self.path, c[0].span, c[-1].span) if c else None
+        return S.TupleV(tuple(c), span)
+
     def call(self, c):
         name = c[0]
         args = tuple(c[1:])

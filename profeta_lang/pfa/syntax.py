@@ -17,6 +17,7 @@ __all__ = [
     "Num",
     "Name",
     "ListV",
+    "TupleV",
     "Call",
     "Signed",
     "GuardText",
@@ -85,6 +86,14 @@ class ListV:
 
 
 @dataclass(frozen=True, slots=True)
+class TupleV:
+    """``(a, b)`` as a value: a Python tuple."""
+
+    items: tuple
+    span: Span | None = _span()
+
+
+@dataclass(frozen=True, slots=True)
 class Call:
     """``name(args)``: a belief, goal, action, sensor, group instance or ``set_stage``."""
 
@@ -113,7 +122,7 @@ class GuardText:
     expr_span: Span | None = _span()
 
 
-Value = Union[Str, Num, Name, ListV, Call, Signed]
+Value = Union[Str, Num, Name, ListV, TupleV, Call, Signed]
 
 
 # ---------------------------------------------------------------- lines
