@@ -18,37 +18,21 @@ from .errors import ProfetaSyntaxError
 from .ir import Guard, Span, Statement
 from .terms import is_var_name
 
-__all__ = ["Scope", "guard_from_lambda", "guard_from_source", "statement_from_source", "run_statement"]
-
-
-class Scope(dict):
-    """A dict of bindings that falls back to a module's globals for other names.
-
-    CPython looks names up through ``__getitem__`` (hence ``__missing__``)
-    when a function's globals are a dict subclass, so a guard or statement
-    sees ``C`` from the bindings and ``N`` from its module without the module
-    dict being copied on every evaluation.
-    """
-
-    __slots__ = ("_globals",)
-
-    def __init__(self, bindings: Mapping[str, Any], namespace: dict):
-        super().__init__(bindings)
-        self._globals = namespace
-
-    def __missing__(self, key: str) -> Any:
-        return self._globals[key]
+__all__ = ["scope_class", "guard_from_lambda", "guard_from_source", "statement_from_source", "run_statement"]
 
 
 _SCOPE_CLASSES: dict[int, tuple[dict, type]] = {}
 
 
 def scope_class(namespace: dict) -> type:
-    """A :class:`dict` subclass whose missing names come from ``namespace``.
+    """A :class:`dict` subclass of bindings whose missing names come from ``namespace``.
 
-    Same lookup rule as :class:`Scope`, but built with dict's own (C)
-    constructor: ``scope_class(ns)(bindings)``. This is the hot path of
-    every guard and statement, so the class is made once per namespace.
+    CPython looks names up through ``__getitem__`` (hence ``__missing__``)
+    when a function's globals are a dict subclass, so a guard or statement
+    run with ``scope_class(ns)(bindings)`` as its globals sees ``C`` from the
+    bindings and ``N`` from its module without the module dict being copied.
+    The class is made once per namespace and built by dict's own (C)
+    constructor: this is the hot path of every guard and statement.
     """
     entry = _SCOPE_CLASSES.get(id(namespace))
     if entry is not None and entry[0] is namespace:
@@ -91,9 +75,12 @@ def guard_from_lambda(fn: Callable[[], Any], span: Span | None = None) -> Guard:
 def guard_from_source(expr: str, namespace: dict, span: Span | None = None) -> Guard:
     """A guard from expression text (the ``.pfa`` front end); a syntax error carries its position."""
     code = _compile(expr, "eval", span)
+    make_scope = scope_class(namespace)
 
+    # Bindings laid over the namespace *as globals*, as for a DSL lambda:
+    # eval(code, namespace, bindings) would hide them from comprehensions.
     def evaluate(bindings: Mapping[str, Any]) -> Any:
-        return eval(code, namespace, dict(bindings))
+        return eval(code, make_scope(bindings))
 
     return Guard(_canonical(expr), evaluate, span)
 

@@ -225,6 +225,17 @@ def _py_names(source: str, mode: str, span: Span | None = None, offset: int = 0)
                     col = span.column + offset + lead + node.col_offset
                     where = Span(span.file, span.line, col, span.line, col + len(node.id))
                 loads.append((node.id, where))
+    # Names bound in a nested scope (comprehension targets, lambda parameters)
+    # are neither plan variables nor module names.
+    inner = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.comprehension):
+            inner.update(n.id for n in ast.walk(node.target) if isinstance(n, ast.Name))
+        elif isinstance(node, ast.Lambda):
+            inner.update(a.arg for a in node.args.args + node.args.kwonlyargs + node.args.posonlyargs)
+    if inner:
+        loads = [(name, where) for name, where in loads if name not in inner]
+        stores = [name for name in stores if name not in inner]
     return loads, stores
 
 

@@ -44,7 +44,7 @@ from ..entities import (
 )
 from ..errors import Diagnostic, ProfetaError, Severity
 from ..ir import BeliefKind, DeclKind, Span, TriggerKind
-from ..pyexec import guard_from_source, scope_class, statement_from_source
+from ..pyexec import guard_from_source, statement_from_source
 from ..report import register_source
 from ..terms import Var, is_var_name, to_term
 from . import syntax as S
@@ -802,9 +802,8 @@ class Compiler:
                     guard = guard_from_source(item.expr, namespace, item.expr_span)
                 except ProfetaError as exc:
                     self.fail(exc.message, exc.span or item.span, exc.hint, "python")
-                scoped = _scoped_guard(guard, item.expr, namespace, unit.path)
             self._python_warnings(caught, item.expr_span, "guard")
-            return scoped
+            return guard
         ent = self.entity_for(item, env, "context")
         if not ent.is_belief:
             self.fail(
@@ -1046,22 +1045,6 @@ class Compiler:
 
 
 # ---------------------------------------------------------------- helpers
-
-
-def _scoped_guard(guard: ir.Guard, expr: str, namespace: dict, filename: str) -> ir.Guard:
-    """The guard evaluated exactly as a DSL lambda is: bindings laid over the namespace as globals.
-
-    (``eval(code, namespace, bindings)`` would hide the bindings from a
-    comprehension inside the guard, ``any(x > N for x in L)``; a lambda's
-    globals do not.)
-    """
-    code = compile(expr.strip(), filename, "eval")
-    scope = scope_class(namespace)
-
-    def evaluate(bindings, _code=code, _scope=scope):
-        return eval(_code, _scope(bindings))
-
-    return ir.Guard(guard.source, evaluate, guard.span)
 
 
 def _with_site(hint: str | None, site: str) -> str:
