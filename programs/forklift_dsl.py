@@ -69,10 +69,11 @@ def main(argv: list[str] | None = None, world: World | None = None) -> int:
     +start() >> [drive_to("start")]
     drive_and_avoid(dijkstra_move_to, "start", [activate_scanner(), drive_to("c8")])
     drive_and_avoid(move_to, "c8", [stop_scanner(), set_stage("to-parking")])
-    +pallet("X", "Y") >> [stop_robot(), set_stage("pick")]
+    # the paper binds "X", "Y" here and "Y" below without using them: "_" says so
+    +pallet("_", "_") >> [stop_robot(), set_stage("pick")]
 
     stage("pick")
-    +start() / pallet("X", "Y") >> [rotate_to(90), forward_slow("X"), activate_bumpers()]
+    +start() / pallet("X", "_") >> [rotate_to(90), forward_slow("X"), activate_bumpers()]
     +bump() >> [stop_robot(), lift_up()]
     +lift("P") / (lambda: P >= 50) >> [lift_stop(), identify_pallet_type(), set_stage("to-depot")]  # noqa: F821
     +path_completed() >> [alarm()]

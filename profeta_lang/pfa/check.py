@@ -20,6 +20,7 @@ from typing import Any
 
 from .. import ir
 from ..errors import Diagnostic, Severity
+from ..report import source_line
 from ..ir import BeliefKind, Span, TriggerKind
 from ..terms import Var, is_var_name
 
@@ -340,7 +341,7 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
         for name, span in _atom_vars(atom, arg_spans):
             _use(v, name, span, out, atom.name, lower)
     for name, count in v.uses.items():
-        if count == 1 and name in v.bound and name not in v.errored:
+        if count == 1 and name in v.bound and name not in v.errored and _written_here(v.first.get(name), name):
             _warn(
                 out,
                 f'variable "{name}" is bound here but never used',
@@ -351,6 +352,20 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
 
 
 _LOWER_VAR = re.compile(r"[a-z]\d?\Z")
+
+
+def _written_here(span: Span | None, name: str) -> bool:
+    """True unless the variable reached this spot through a plan-group parameter.
+
+    In ``moving_to(target)`` instantiated with ``"D"`` the group's author
+    cannot write ``"_"``: an unused-variable warning there would only be noise.
+    """
+    if span is None:
+        return True
+    text = source_line(span.file, span.line)
+    if text is None:
+        return True
+    return text[span.column - 1 :].lstrip().startswith(('"', "'"))
 
 
 def _use(v: _Vars, name: str, span: Span | None, out: list, where: str, lower: set = frozenset()) -> None:
