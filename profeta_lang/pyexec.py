@@ -141,10 +141,15 @@ def _syntax_error(exc: SyntaxError, text: str, span: Span | None, mode: str) -> 
         # line are the common case, so only that one is exact.
         line_in = (exc.lineno or 1) - 1
         col_in = (exc.offset or 1) - 1
+        if not exc.offset and line_in == 0:
+            # Python says offset 0 when the snippet ends too early: point past its end.
+            col_in = len(text.strip())
         line = span.line + line_in
         column = (span.column + col_in) if line_in == 0 else col_in + 1
         where = Span(span.file, line, column)
     msg = exc.msg or "invalid syntax"
+    if not exc.offset and msg == "invalid syntax":
+        msg = "the expression ends too early" if mode == "eval" else "the statement ends too early"
     hint = None
     if mode == "eval" and "=" in text and "==" not in text and "invalid syntax" in msg:
         hint = "a guard compares with `==`; `=` is assignment"
