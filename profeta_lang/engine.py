@@ -232,7 +232,7 @@ class Engine:
         while inbox:
             op, name, args, kind = inbox.popleft()
             if self._observers:
-                self._emit(TraceKind.INPUT, op=op, atom=ir.Atom(name, args))
+                self._emit(TraceKind.INPUT, op=op, atom=ir.Atom(name, args), belief_kind=kind)
             if op == "add":
                 self._assert(name, args, kind)
             elif op == "del":

@@ -20,7 +20,7 @@ class TraceKind(Enum):
     CYCLE = "cycle"
     """A cycle starts."""
     INPUT = "input"
-    """External input applied (R15): ``op``, ``atom``."""
+    """External input applied (R15): ``op`` (add, del, achieve, call), ``atom``, ``belief_kind`` (BeliefKind or None)."""
     SENSOR = "sensor"
     """A sensor returned something: ``sensor``, ``result``."""
     EVENT = "event"
