@@ -201,7 +201,19 @@ def _configure_run(p: argparse.ArgumentParser) -> None:
     p.add_argument("--until-idle", action="store_true", help="stop (exit 0) when nothing is left to do")
     verbosity = p.add_mutually_exclusive_group()
     verbosity.add_argument("-q", "--quiet", action="store_true", help="no warnings, only errors, on stderr")
-    verbosity.add_argument("-v", "--verbose", action="store_true", help="trace every cycle's event, plan and step on stderr")
+    verbosity.add_argument("-v", "--verbose", "--trace", dest="verbose", action="store_true",
+                           help="trace every cycle's decisions on stderr: event, plan (file:line), bindings, "
+                                "steps, belief and stage changes, failures")
+    p.add_argument("--trace-json", metavar="FILE", default=None,
+                   help="write the trace as JSON lines to FILE (one object per trace event; see docs/trace.md)")
+    replay = p.add_mutually_exclusive_group()
+    replay.add_argument("--record", metavar="FILE", default=None,
+                        help="record the run's external input (sensor readings, asserted beliefs, goals) to FILE")
+    replay.add_argument("--replay", metavar="FILE", default=None,
+                        help="re-run from a recording made with --record: same inputs at the same cycles, same decisions")
+    p.add_argument("--no-sensors", action="store_true",
+                   help="with --replay: do not build the program's sensors at all (by default they are "
+                        "polled, so a simulated world moves on, but what they return is replaced by the recording)")
 
 
 def _make_reporter(quiet: bool) -> Callable[[Diagnostic], None]:
@@ -214,44 +226,21 @@ def _make_reporter(quiet: bool) -> Callable[[Diagnostic], None]:
 
 
 def _trace_printer() -> Callable[[Any], None]:
-    from .trace import TraceKind
+    from .tracefmt import TextTrace
 
-    shown = {
-        TraceKind.EVENT: lambda e: f"event {e.data.get('event')}",
-        TraceKind.PLAN: lambda e: f"plan  {e.data.get('plan')}",
-        TraceKind.NO_PLAN: lambda e: f"no plan for {e.data.get('event')}",
-        TraceKind.STEP: lambda e: f"step  {_step_text(e.data)}",
-        TraceKind.STAGE: lambda e: f"stage {e.data.get('old')} -> {e.data.get('new')}",
-        TraceKind.HALT: lambda e: "halt",
-        TraceKind.SENSOR: lambda e: f"sensor {e.data.get('sensor')}: {e.data.get('result')!r}",
-        TraceKind.INPUT: lambda e: f"input {e.data.get('op')} {e.data.get('atom')}",
-    }
-
-    def observe(event: Any) -> None:
-        fmt = shown.get(event.kind)
-        if fmt is not None:
-            try:
-                text = fmt(event)
-            except Exception:
-                text = str(event.kind.value)
-            _stderr(f"[{event.cycle:>5} t={event.time:.3f}] {text}")
-
-    return observe
+    return TextTrace(_stderr)
 
 
-def _step_text(data: dict) -> str:
-    from .terms import format_term
+def _open_output(path: str, what: str):
+    try:
+        if path.endswith(".gz"):
+            import gzip
 
-    from .terms import Var
-
-    step = data.get("step")
-    bindings = data.get("bindings") or {}
-    atom = getattr(step, "atom", None)
-    if atom is None:
-        return str(step)
-    args = [bindings.get(a.name, a) if type(a) is Var else a for a in atom.args]
-    sign = {"AddBelief": "+", "DelBelief": "-", "DropGoal": "-"}.get(type(step).__name__, "")
-    return f"{sign}{atom.name}({', '.join(format_term(a) for a in args)})"
+            return gzip.open(path, "wt", encoding="utf-8")
+        return open(path, "w", encoding="utf-8")
+    except OSError as exc:
+        _stderr(f"profeta: cannot write the {what} {path}: {exc.strerror or exc}")
+        return None
 
 
 @command("run", "load, check and run a .pfa program", _configure_run)
@@ -273,14 +262,58 @@ def cmd_run(args: argparse.Namespace) -> int:
         return EXIT_LOAD
     program = result.program
     options = dict(program.options)
+    recording = None
+    if args.replay:
+        from .replay import ReplayError, load_recording
+
+        try:
+            recording = load_recording(args.replay)
+        except ReplayError as exc:
+            _stderr(f"profeta: {exc.message}")
+            return EXIT_LOAD
     virtual = args.virtual if args.virtual is not None else bool(options.get("virtual_time", False))
-    clock = VirtualClock() if virtual else RealClock()
+    clock = VirtualClock() if virtual or recording is not None else RealClock()
     kwargs: dict[str, Any] = {"reporter": _make_reporter(args.quiet)}
     if "poll_period" in options:
         kwargs["poll_period"] = float(options["poll_period"])
     engine = Engine(clock, **kwargs)
     if args.verbose:
         engine.add_observer(_trace_printer())
+    closers: list[Callable[[], None]] = []
+    try:
+        return _run_engine(args, engine, program, options, recording, closers)
+    finally:
+        for close in closers:
+            try:
+                close()
+            except Exception:
+                pass
+
+
+def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: dict, recording: Any, closers: list) -> int:
+    from .engine import RunResult
+
+    path = args.file
+    if args.trace_json:
+        from .tracefmt import JsonTrace
+
+        out = _open_output(args.trace_json, "trace")
+        if out is None:
+            return EXIT_USAGE
+        closers.append(out.close)
+        engine.add_observer(JsonTrace(out))
+    if args.record:
+        from .replay import Recorder
+
+        out = _open_output(args.record, "recording")
+        if out is None:
+            return EXIT_USAGE
+        closers.append(out.close)
+        recorder = Recorder(out, engine, program=path, clock="virtual" if engine.clock.virtual else "real")
+        closers.insert(0, recorder.close)
+        engine.add_observer(recorder)
+    if recording is not None:
+        return _replay(args, engine, program, recording)
     try:
         engine.load(program)
     except KeyboardInterrupt:
@@ -304,6 +337,8 @@ def cmd_run(args: argparse.Namespace) -> int:
             traceback.print_exc()
         return EXIT_ABORT
     sys.stdout.flush()
+    if args.record and getattr(recorder, "unrecorded", 0):
+        _stderr(f"profeta: warning: {recorder.unrecorded} reading(s) of periodic sensors on the real clock were not recorded")
     if outcome is RunResult.HALTED:
         return int(getattr(engine, "exit_status", 0) or 0)  # halt(N) chooses the code
     if outcome in (RunResult.IDLE, RunResult.STOPPED):
@@ -318,6 +353,98 @@ def cmd_run(args: argparse.Namespace) -> int:
     return EXIT_LIMIT
 
 
+
+
+def _replay(args: argparse.Namespace, engine: Any, program: Any, recording: Any) -> int:
+    from .replay import ReplayError, prepare_replay, replay
+
+    try:
+        prepare_replay(engine, program, recording, sensors=not args.no_sensors)
+    except ReplayError as exc:
+        _stderr(f"profeta: {exc.message}")
+        return EXIT_LOAD
+    except Exception as exc:
+        _stderr(f"profeta: {args.file}: loading the program failed: {type(exc).__name__}: {exc}")
+        return EXIT_LOAD
+    if recording.unrecorded:
+        _stderr(f"profeta: warning: the recording misses {recording.unrecorded} periodic sensor reading(s); "
+                "the replay may differ")
+    try:
+        halted = replay(engine, recording)
+    except KeyboardInterrupt:
+        _stderr("profeta: interrupted")
+        return EXIT_INTERRUPTED
+    except Exception as exc:
+        _stderr(f"profeta: runtime abort: {type(exc).__name__}: {exc}")
+        return EXIT_ABORT
+    sys.stdout.flush()
+    if halted:
+        return int(engine.exit_status or 0)
+    _stderr(f"profeta: replay: the recording ends after cycle {recording.last_cycle}")
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------- graph
+
+
+def _configure_graph(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", metavar="FILE.pfa", help="the program")
+    p.add_argument("--format", choices=("mermaid", "dot"), default=None,
+                   help="output format (default: from the -o file's extension, else mermaid)")
+    p.add_argument("-o", "--output", metavar="FILE", default=None,
+                   help="write to FILE (.dot/.gv: Graphviz DOT; anything else: Mermaid) instead of stdout")
+
+
+@command("graph", "write the stage diagram of a .pfa program (Mermaid or Graphviz DOT)", _configure_graph)
+def cmd_graph(args: argparse.Namespace) -> int:
+    from .graph import stage_graph, to_dot, to_mermaid
+
+    path = args.file
+    if not Path(path).is_file():
+        _stderr(f"profeta: no such file: {path}")
+        return EXIT_LOAD
+    result = _compile(path)
+    for d in result.diagnostics:
+        if d.severity is Severity.ERROR:
+            _stderr(render(d))
+    if result.program is None:
+        errors, _ = _count(result.diagnostics)
+        _stderr(f"profeta: {path}: no diagram: {_plural(errors, 'error')}")
+        return EXIT_LOAD
+    fmt = args.format
+    if fmt is None:
+        fmt = "dot" if args.output and Path(args.output).suffix in (".dot", ".gv") else "mermaid"
+    graph = stage_graph(result.program)
+    text = to_dot(graph, Path(path).stem) if fmt == "dot" else to_mermaid(graph)
+    if args.output:
+        try:
+            Path(args.output).write_text(text, encoding="utf-8")
+        except OSError as exc:
+            _stderr(f"profeta: cannot write {args.output}: {exc.strerror or exc}")
+            return EXIT_USAGE
+    else:
+        sys.stdout.write(text)
+    return EXIT_OK
+
+
+# ---------------------------------------------------------------- repl
+
+
+def _configure_repl(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", metavar="FILE.pfa", nargs="?", default=None, help="the program to load (default: none)")
+    clock = p.add_mutually_exclusive_group()
+    clock.add_argument("--virtual-time", dest="virtual", action="store_true", default=None,
+                       help="run on a virtual clock (the default when the program says `option virtual_time = True`)")
+    clock.add_argument("--real-time", dest="virtual", action="store_false", help="run on the real clock")
+    p.add_argument("--record", metavar="FILE", default=None,
+                   help="record the session's external input (for `profeta run --replay FILE`)")
+
+
+@command("repl", "explore a program interactively: beliefs, goals, plans, intentions, step by step", _configure_repl)
+def cmd_repl(args: argparse.Namespace) -> int:
+    from .repl import main as repl_main
+
+    return repl_main(args.file, virtual=args.virtual, record=args.record)
 
 
 # ---------------------------------------------------------------- fmt
