@@ -1,0 +1,362 @@
+"""The benchmark command: run the workloads, print the table, write the JSON.
+
+    python -m bench                       # every workload at its default size
+    python -m bench W1 W3                 # some of them, by name
+    python -m bench W1 --size W1=100000 --peer-size W1=10000
+    python -m bench --tiny                # everything at toy sizes (the smoke test)
+    python -m bench --no-peer             # ours only
+
+Every measurement runs in a fresh interpreter (``bench.worker``), so that
+peak memory is the measured work's own and one run cannot warm the next.
+See ``bench/README.md`` for what each workload does and its target.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import os
+import platform
+import subprocess
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+
+# Jason 3.3 was not re-measured here (it is not installable from PyPI or
+# Debian); these are the issue's numbers, on the same kind of machine.
+JASON_W1_SECONDS = (5.1, 6.3)
+
+Call = tuple  # (module, function, *int args)
+
+
+@dataclass
+class Case:
+    """One row of the table: the calls it needs and how to turn their results into the row."""
+
+    workload: str
+    label: str
+    calls: dict[str, Call]
+    summarise: Callable[[dict[str, dict]], dict]
+    peer_calls: tuple[str, ...] = ()
+    repeat: int = 1
+    results: dict[str, dict] = field(default_factory=dict)
+
+
+# ---------------------------------------------------------------- sizes
+
+DEFAULT = {"W1": 1_000_000, "W2": 10_000, "W3": 100_000, "W4": 100_000, "W5": 100_000, "W6": 1_000, "W7": 10_000, "W8": 1}
+DEFAULT_PEER = {"W1": 100_000, "W2": 10_000, "W3a": 100_000, "W3b": 10_000}
+TINY = {"W1": 200, "W2": 20, "W3": 200, "W4": 200, "W5": 200, "W6": 20, "W7": 40, "W8": 1}
+TINY_PEER = {"W1": 200, "W2": 20, "W3a": 200, "W3b": 200}
+# W4 and W5 compare a small and a large configuration (the ratio is what counts).
+SCALE = {"W4": (10, 10_000), "W5": (10, 100_000)}
+TINY_SCALE = {"W4": (10, 100), "W5": (10, 1_000)}
+
+
+def _n(x: float) -> str:
+    return f"{x:,.0f}"
+
+
+def _s(x: float) -> str:
+    return f"{x:.3f} s" if x < 100 else f"{x:.0f} s"
+
+
+def _mb(r: dict) -> str:
+    return f"{r['peak_mb']:.0f} MB"
+
+
+def build_cases(sizes: dict, peer_sizes: dict, scale: dict) -> list[Case]:
+    """Every case, in table order."""
+    cases: list[Case] = []
+
+    # W1 -------------------------------------------------------------------
+    n, pn = sizes["W1"], peer_sizes["W1"]
+
+    def w1(label_extra: str, n: int = n, pn: int = pn) -> Callable[[dict], dict]:
+        def summarise(r: dict) -> dict:
+            ours = r["ours"]
+            row = {
+                "size": f"{_n(n)} counts",
+                "ours": _s(ours["seconds"]),
+                "peak": _mb(ours),
+                "target": "< 2.7 s (2x Jason), >= 12x python-agentspeak, peak < 60 MB",
+            }
+            met = ours["seconds"] < 2.7 and ours["peak_mb"] < 60
+            peer = r.get("peer")
+            if peer:
+                scaled = peer["seconds"] * n / pn
+                ratio = scaled / ours["seconds"]
+                row["peer"] = _s(peer["seconds"]) + (f" for {_n(pn)} ({_s(scaled)} scaled)" if pn != n else "")
+                row["peer_peak"] = _mb(peer)
+                row["ratio"] = f"{ratio:.1f}x"
+                met = met and ratio >= 12
+            row["met"] = met
+            row["note"] = f"Jason 3.3 (issue's figure, not re-measured): {JASON_W1_SECONDS[0]}-{JASON_W1_SECONDS[1]} s" + label_extra
+            return row
+
+        return summarise
+
+    cases.append(Case("W1", "W1", {"ours": ("w1_counting", "ours", n), "peer": ("w1_counting", "peer", pn)}, w1(""), ("peer",)))
+    cases.append(Case("W1", "W1 (.pfa)", {"ours": ("w1_counting", "ours_pfa", n)}, w1("; the same program as counting.pfa")))
+
+    # W2 -------------------------------------------------------------------
+    n, pn = sizes["W2"], peer_sizes["W2"]
+
+    def w2(r: dict, n: int = n, pn: int = pn) -> dict:
+        ours = r["ours"]
+        row = {
+            "size": f"{_n(n)} agents x 5 counts",
+            "ours": f"{_s(ours['seconds'])} ({ours['build_s']:.2f} build + {ours['run_s']:.2f} run)",
+            "peak": _mb(ours),
+            "target": ">= 10x python-agentspeak",
+            "met": None,
+        }
+        peer = r.get("peer")
+        if peer:
+            scaled = peer["seconds"] * n / pn
+            ratio = scaled / ours["seconds"]
+            row["peer"] = f"{_s(peer['seconds'])} ({peer['build_s']:.2f} build + {peer['run_s']:.2f} run)"
+            if pn != n:
+                row["peer"] += f" for {_n(pn)}"
+            row["peer_peak"] = _mb(peer)
+            row["ratio"] = f"{ratio:.1f}x"
+            row["met"] = ratio >= 10
+        return row
+
+    cases.append(Case("W2", "W2", {"ours": ("w2_agents", "ours", n), "peer": ("w2_agents", "peer", pn)}, w2, ("peer",)))
+
+    # W3 -------------------------------------------------------------------
+    n = sizes["W3"]
+    for variant, queued, how in (("a", 0, "fed one at a time"), ("b", 1, "all queued first")):
+        pn = peer_sizes["W3" + variant]
+
+        def w3(r: dict, n: int = n, pn: int = pn, how: str = how) -> dict:
+            ours = r["ours"]
+            row = {
+                "size": f"{_n(n)} events, {how}",
+                "ours": f"{_s(ours['seconds'])} = {_n(ours['events_per_s'])} events/s",
+                "peak": _mb(ours),
+                "target": ">= 300,000 events/s",
+                "met": ours["events_per_s"] >= 300_000,
+            }
+            peer = r.get("peer")
+            if peer:
+                row["peer"] = f"{_n(peer['events_per_s'])} events/s" + (f" ({_n(pn)} events)" if pn != n else "")
+                row["peer_peak"] = _mb(peer)
+                row["ratio"] = f"{ours['events_per_s'] / peer['events_per_s']:.1f}x"
+            return row
+
+        calls = {"ours": ("w3_events", "ours", n, queued), "peer": ("w3_events", "peer", pn, queued)}
+        cases.append(Case("W3", "W3" + variant, calls, w3, ("peer",)))
+
+    # W4, W5 ---------------------------------------------------------------
+    for name, function, what in (("W4", "plans", "plans"), ("W5", "beliefs", "unrelated beliefs")):
+        n = sizes[name]
+        small, big = scale[name]
+
+        def scaling(r: dict, n: int = n, small: int = small, big: int = big, what: str = what) -> dict:
+            a, b = r["small"], r["big"]
+            ratio = b["us_per_event"] / a["us_per_event"]
+            return {
+                "size": f"{_n(n)} events; {_n(small)} vs {_n(big)} {what}",
+                "ours": f"{a['us_per_event']:.2f} vs {b['us_per_event']:.2f} us/event",
+                "peak": f"{a['peak_mb']:.0f} / {b['peak_mb']:.0f} MB",
+                "ratio": f"{ratio:.2f} (large / small)",
+                "target": "ratio < 1.3",
+                "met": ratio < 1.3,
+            }
+
+        calls = {"small": ("w4_w5_scaling", function, n, small), "big": ("w4_w5_scaling", function, n, big)}
+        cases.append(Case(name, name, calls, scaling, repeat=3))
+
+    # W6 -------------------------------------------------------------------
+    n = sizes["W6"]
+
+    def w6(r: dict, n: int = n) -> dict:
+        ours = r["ours"]
+        return {
+            "size": f"{_n(n)} readings, 2 ms apart",
+            "ours": f"median {ours['median_us']:.0f} us, p99 {ours['p99_us']:.0f} us, max {ours['max_us']:.0f} us",
+            "peak": _mb(ours),
+            "target": "median < 100 us, p99 < 1 ms",
+            "met": ours["median_us"] < 100 and ours["p99_us"] < 1000,
+        }
+
+    cases.append(Case("W6", "W6", {"ours": ("w6_latency", "ours", n)}, w6))
+
+    # W7 -------------------------------------------------------------------
+    n = sizes["W7"]
+
+    def w7(r: dict, n: int = n) -> dict:
+        ours = r["ours"]
+        return {
+            "size": f"{_n(n)} plans ({_n(ours['lines'])} lines)",
+            "ours": _s(ours["seconds"]),
+            "peak": _mb(ours),
+            "target": "< 2 s",
+            "met": ours["seconds"] < 2,
+        }
+
+    cases.append(Case("W7", "W7", {"ours": ("w7_compile", "ours", n)}, w7))
+
+    # W8 -------------------------------------------------------------------
+    def w8(r: dict) -> dict:
+        ours = r["ours"]
+        return {
+            "size": f"default scenario, {_n(ours['cycles'])} cycles, {ours['virtual_s']:.0f} s simulated",
+            "ours": f"{_s(ours['seconds'])} ({ours['run_s']:.2f} run) = {_n(ours['cycles_per_s'])} cycles/s",
+            "peak": _mb(ours),
+            "target": "report",
+            "met": None,
+        }
+
+    cases.append(Case("W8", "W8", {"ours": ("w8_forklift", "ours", sizes["W8"])}, w8))
+    return cases
+
+
+# ---------------------------------------------------------------- running
+
+
+def run_call(call: Call, repeat: int) -> dict:
+    """Run ``call`` ``repeat`` times, each in a fresh interpreter; the fastest result."""
+    best: dict | None = None
+    for _ in range(repeat):
+        cmd = [sys.executable, "-m", "bench.worker", call[0], call[1], *(str(a) for a in call[2:])]
+        proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd[2:])} failed:\n{proc.stderr[-3000:]}")
+        result = json.loads(proc.stdout.strip().splitlines()[-1])
+        if best is None or result["seconds"] < best["seconds"]:
+            best = result
+    assert best is not None
+    return best
+
+
+def machine() -> dict:
+    """What the numbers were measured on."""
+    from importlib import metadata
+
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    versions = {}
+    for dist in ("profeta_lang", "agentspeak", "lark"):
+        try:
+            versions[dist] = metadata.version(dist)
+        except metadata.PackageNotFoundError:
+            versions[dist] = None
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
+    except OSError:
+        commit = ""
+    return {
+        "python": f"{platform.python_implementation()} {platform.python_version()}",
+        "platform": platform.platform(),
+        "cpu": cpu,
+        "cpus": os.cpu_count(),
+        "versions": versions,
+        "commit": commit or None,
+        "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+    }
+
+
+COLUMNS = (
+    ("label", "workload"),
+    ("size", "size"),
+    ("ours", "ours"),
+    ("peer", "python-agentspeak"),
+    ("ratio", "ratio"),
+    ("peak", "peak memory (ours)"),
+    ("peer_peak", "peak (peer)"),
+    ("target", "target"),
+    ("met", "met"),
+)
+
+
+def table(rows: list[dict]) -> str:
+    """The rows as a Markdown table (readable as plain text too)."""
+
+    def cell(row: dict, key: str) -> str:
+        value = row.get(key)
+        if key == "met":
+            return {True: "yes", False: "NO", None: "-"}[value]
+        return "-" if value is None else str(value)
+
+    head = [title for _, title in COLUMNS]
+    body = [[cell(row, key) for key, _ in COLUMNS] for row in rows]
+    widths = [max(len(r[i]) for r in [head, *body]) for i in range(len(head))]
+    lines = ["| " + " | ".join(h.ljust(w) for h, w in zip(head, widths)) + " |"]
+    lines.append("|" + "|".join("-" * (w + 2) for w in widths) + "|")
+    lines += ["| " + " | ".join(c.ljust(w) for c, w in zip(r, widths)) + " |" for r in body]
+    return "\n".join(lines)
+
+
+def _parse_sizes(items: list[str], option: str) -> dict[str, int]:
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not value.replace("_", "").isdigit():
+            raise SystemExit(f"bench: {option} takes NAME=NUMBER, got {item!r}")
+        out[name.upper()] = int(value.replace("_", ""))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    """The benchmark command (``python -m bench --help``)."""
+    parser = argparse.ArgumentParser(prog="python -m bench", description=__doc__.split("\n\n")[0])
+    parser.add_argument("workloads", nargs="*", metavar="NAME", help="workloads to run (W1 .. W8; W3a, W3b); all by default")
+    parser.add_argument("--size", action="append", default=[], metavar="NAME=N", help="our size for a workload (W4/W5: events)")
+    parser.add_argument("--peer-size", action="append", default=[], metavar="NAME=N", help="python-agentspeak's size (W1, W2, W3a, W3b)")
+    parser.add_argument("--tiny", action="store_true", help="toy sizes, to check that everything runs")
+    parser.add_argument("--no-peer", action="store_true", help="skip python-agentspeak")
+    parser.add_argument("--repeat", type=int, default=None, metavar="R", help="runs per measurement, fastest kept (default 1; W4, W5: 3)")
+    parser.add_argument("--json", default=str(HERE / "results.json"), metavar="PATH", help="where to write the results (default bench/results.json)")
+    args = parser.parse_args(argv)
+
+    sizes = dict(TINY if args.tiny else DEFAULT)
+    peer_sizes = dict(TINY_PEER if args.tiny else DEFAULT_PEER)
+    sizes.update(_parse_sizes(args.size, "--size"))
+    for name, value in _parse_sizes(args.peer_size, "--peer-size").items():
+        if name == "W3":
+            peer_sizes["W3A"] = peer_sizes["W3B"] = value
+        peer_sizes[name] = value
+    peer_sizes = {k if k[:2] != "W3" else "W3" + k[2:].lower(): v for k, v in peer_sizes.items()}
+    cases = build_cases(sizes, peer_sizes, TINY_SCALE if args.tiny else SCALE)
+
+    wanted = {w.upper() for w in args.workloads}
+    known = {c.workload.upper() for c in cases} | {c.label.upper() for c in cases}
+    unknown = wanted - known
+    if unknown:
+        raise SystemExit(f"bench: no workload {', '.join(sorted(unknown))} (known: W1 .. W8, W3a, W3b)")
+    if wanted:
+        cases = [c for c in cases if c.workload.upper() in wanted or c.label.upper() in wanted]
+
+    info = machine()
+    print(f"# {info['python']} on {info['cpu']} ({info['cpus']} CPUs), {info['platform']}; profeta_lang {info['commit'] or ''}", flush=True)
+    rows = []
+    for case in cases:
+        for name, call in case.calls.items():
+            if args.no_peer and name in case.peer_calls:
+                continue
+            repeat = args.repeat if args.repeat is not None else case.repeat
+            case.results[name] = run_call(call, repeat)
+        row = {"label": case.label, "workload": case.workload, **case.summarise(case.results)}
+        row["raw"] = case.results
+        rows.append(row)
+        print(f"{case.label}: {row['ours']}" + (f"  |  peer {row['peer']}" if row.get("peer") else ""), file=sys.stderr, flush=True)
+
+    print(table(rows))
+    command = "python -m bench " + " ".join(argv if argv is not None else sys.argv[1:])
+    Path(args.json).write_text(json.dumps({"command": command.strip(), "machine": info, "rows": rows}, indent=2) + "\n")
+    print(f"\nresults written to {args.json}")
+    return 0

@@ -1,0 +1,60 @@
+"""W2: N agents each counting to 5 (python-agentspeak's own benchmark), build + run.
+
+python-agentspeak parses the source once and copies a prototype agent N
+times; ours builds the plans once (DSL into a collector) and loads them
+into N engines. Running: python-agentspeak's ``Environment.run`` steps the
+agents round robin until none has work; ours runs each engine until idle.
+"""
+
+from __future__ import annotations
+
+from profeta_lang import PlanCollector
+from profeta_lang.engine import Engine, RunResult
+
+from . import w1_counting as counting
+from .common import asl_source, clocked, quiet
+
+LIMIT = 5
+
+
+def _build(n: int) -> list[Engine]:
+    collector = PlanCollector()
+    counting.define(collector)
+    program = collector.program()
+    engines = []
+    for _ in range(n):
+        engine = Engine(reporter=quiet)
+        engine.load(program)
+        engine.assert_belief(counting.init_count(0))
+        engine.assert_belief(counting.max_count(LIMIT))
+        engine.achieve(counting.startcount())
+        engines.append(engine)
+    return engines
+
+
+def _run(engines: list[Engine]) -> None:
+    for engine in engines:
+        if engine.run(stop_when_idle=True) is not RunResult.IDLE or engine.kb.singleton("actual_count") != (LIMIT,):
+            raise AssertionError("an agent did not count to 5")
+
+
+def ours(n: int) -> dict:
+    """Build ``n`` counting engines, then run them all."""
+    build_s, engines = clocked(lambda: _build(n))
+    run_s, _ = clocked(lambda: _run(engines))
+    return {"seconds": build_s + run_s, "build_s": build_s, "run_s": run_s}
+
+
+def peer(n: int) -> dict:
+    """python-agentspeak's benchmark: ``build_agents`` from ``peers/counting_agents.asl``, then ``run``."""
+    import agentspeak.runtime
+    import agentspeak.stdlib
+
+    env = agentspeak.runtime.Environment()
+    build_s, agents = clocked(lambda: env.build_agents(asl_source("counting_agents.asl"), n, agentspeak.stdlib.actions))
+    run_s, _ = clocked(env.run)
+    if any([b.args[0] for b in a.beliefs[("actual_count", 1)]] != [LIMIT] for a in agents):
+        raise AssertionError("a python-agentspeak agent did not count to 5")
+    return {"seconds": build_s + run_s, "build_s": build_s, "run_s": run_s}
+
+

@@ -1,0 +1,46 @@
+"""The benchmark command runs end to end at toy sizes (bench/README.md).
+
+No timing is asserted: only that every workload runs, does its work
+(each workload checks its own outcome) and that the results are written.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def test_bench_runs_every_workload_at_tiny_sizes(tmp_path: Path) -> None:
+    out = tmp_path / "results.json"
+    cmd = [sys.executable, "-m", "bench", "--tiny", "--json", str(out)]
+    has_peer = importlib.util.find_spec("agentspeak") is not None
+    if not has_peer:
+        cmd.append("--no-peer")
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(out.read_text())
+    labels = [row["label"] for row in data["rows"]]
+    assert labels == ["W1", "W1 (.pfa)", "W2", "W3a", "W3b", "W4", "W5", "W6", "W7", "W8"]
+    assert data["machine"]["python"].split()[-1] == ".".join(map(str, sys.version_info[:3]))
+    assert data["machine"]["cpu"]
+    for row in data["rows"]:
+        assert all(r["seconds"] >= 0 and r["peak_mb"] > 0 for r in row["raw"].values())
+        assert row["label"] in proc.stdout  # the table
+    if has_peer:
+        assert all("peer" in row["raw"] for row in data["rows"] if row["label"] in ("W1", "W2", "W3a", "W3b"))
+
+
+def test_bench_runs_one_workload_by_name(tmp_path: Path) -> None:
+    out = tmp_path / "w7.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "bench", "W7", "--size", "W7=12", "--json", str(out)],
+        cwd=ROOT, capture_output=True, text=True, timeout=120,
+    )
+    assert proc.returncode == 0, proc.stderr
+    rows = json.loads(out.read_text())["rows"]
+    assert [r["label"] for r in rows] == ["W7"] and rows[0]["raw"]["ours"]["plans"] == 12
