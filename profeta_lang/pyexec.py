@@ -66,6 +66,14 @@ def guard_from_lambda(fn: Callable[[], Any], span: Span | None = None) -> Guard:
     defaults = fn.__defaults__
     function_type = types.FunctionType
 
+    if not code.co_freevars:
+        # No closure: run the lambda's code object directly with the scope as
+        # its globals (what calling a fresh function would do, minus making it).
+        def evaluate(bindings: Mapping[str, Any]) -> Any:
+            return eval(code, make_scope(bindings))
+
+        return Guard(_lambda_source(fn), evaluate, span or _code_span(code))
+
     def evaluate(bindings: Mapping[str, Any]) -> Any:
         return function_type(code, make_scope(bindings), None, defaults, closure)()
 
