@@ -451,7 +451,7 @@ class Engine:
                     continue
             if plan.context:
                 try:
-                    bindings = self._solve(plan.context, 0, bindings)
+                    bindings = plan.solve(self.kb, bindings)
                 except Exception as exc:  # R12: a raising guard makes its plan inapplicable
                     self._report(Severity.ERROR, f"guard raised {_describe(exc)}; plan skipped", plan.plan.span)
                     continue
@@ -462,28 +462,6 @@ class Engine:
             return plan, bindings
         if self._observers:
             self._emit(TraceKind.NO_PLAN, event=event or ir.Atom(name, args))
-        return None
-
-    def _solve(self, items: tuple, i: int, bindings: dict) -> dict | None:
-        """R03: left-to-right conjunction with backtracking; the first solution's bindings."""
-        if i == len(items):
-            return bindings
-        item = items[i]
-        if item[0]:  # a guard
-            return self._solve(items, i + 1, bindings) if item[1].evaluate(bindings) else None
-        _, name, pattern, arity, var_names, has_anon = item
-        if not has_anon and all(v in bindings for v in var_names):
-            # Ground under the bindings: one hash probe, no scan.
-            args = tuple(bindings[a.name] if type(a) is Var else a for a in pattern)
-            if self.kb.contains(name, args):
-                return self._solve(items, i + 1, bindings)
-            return None
-        for values in self.kb.candidates(name, arity):
-            extended = match_args(pattern, values, bindings)
-            if extended is not None:
-                solution = self._solve(items, i + 1, extended)
-                if solution is not None:
-                    return solution
         return None
 
     def _cancel_intentions(self, name: str, args: tuple, current: Intention) -> None:

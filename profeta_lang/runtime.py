@@ -70,7 +70,7 @@ def substitute(args: tuple, bindings: dict) -> tuple:
 class CompiledPlan:
     """A plan ready to run: trigger pattern, context items and opcode steps."""
 
-    __slots__ = ("plan", "order", "trigger_args", "trigger_simple", "context", "steps", "namespace", "length")
+    __slots__ = ("plan", "order", "trigger_args", "trigger_simple", "context", "solve", "steps", "namespace", "length")
 
     def __init__(self, plan: ir.Plan, order: int):
         self.plan = plan
@@ -84,6 +84,10 @@ class CompiledPlan:
             len(names) == len(targs) and "_" not in names and len(set(names)) == len(names)
         )
         self.context = tuple(_compile_context(c) for c in plan.context)
+        # The context as one function of (kb, bindings), specialised on which
+        # variables are bound where: the trigger binds all of its own (R03).
+        trigger_vars = {a.name for a in targs if type(a) is Var and a.name != "_"}
+        self.solve = compile_context(plan.context, trigger_vars)
         self.steps = tuple(_compile_step(s) for s in plan.body)
         self.length = len(self.steps)
 
@@ -95,6 +99,109 @@ def _compile_context(item: ir.ContextItem) -> tuple:
     var_names = tuple({a.name for a in atom.args if type(a) is Var})
     has_anon = any(type(a) is Var and a.name == "_" for a in atom.args)
     return (False, atom.name, atom.args, len(atom.args), var_names, has_anon)
+
+
+def _solved(kb: Any, bindings: dict) -> dict:
+    return bindings
+
+
+def compile_context(items: tuple, bound: set[str]) -> Any:
+    """``items`` (R03) as ``solve(kb, bindings) -> bindings | None``.
+
+    Left to right with backtracking over the matching beliefs, oldest first;
+    the first complete solution's bindings. ``bound`` names the variables
+    that ``bindings`` will hold on entry. ``bindings`` must be a fresh dict:
+    it is extended in place (a variable a belief query binds is removed
+    again when that query runs out of beliefs, so no guard ever sees a value
+    left over from a failed branch).
+    """
+    shapes = []
+    for item in items:
+        if isinstance(item, ir.Guard):
+            shapes.append(("guard", item.evaluate))
+            continue
+        atom = item.atom
+        checks = []  # (position, constant) compared with ==
+        same = []  # (position, variable bound before) compared with ==
+        new = []  # (position, variable bound here, first occurrence)
+        repeat = []  # (position, variable bound earlier in this same pattern)
+        for i, a in enumerate(atom.args):
+            if type(a) is not Var:
+                checks.append((i, a))
+            elif a.name == "_":
+                continue
+            elif a.name in bound:
+                same.append((i, a.name))
+            elif any(name == a.name for _, name in new):
+                repeat.append((i, a.name))
+            else:
+                new.append((i, a.name))
+        if not new and len(checks) + len(same) == len(atom.args):
+            shapes.append(("ground", atom.name, tuple(atom.args)))
+        else:
+            shapes.append(("scan", atom.name, len(atom.args), tuple(checks), tuple(same), tuple(new), tuple(repeat)))
+        bound = bound | {name for _, name in new}
+    solve = _solved
+    for shape in reversed(shapes):
+        solve = _context_step(shape, solve)
+    return solve
+
+
+def _context_step(shape: tuple, then: Any) -> Any:
+    if shape[0] == "guard":
+        evaluate = shape[1]
+
+        def guard(kb: Any, b: dict) -> dict | None:
+            return then(kb, b) if evaluate(b) else None
+
+        return guard
+    if shape[0] == "ground":
+        _, name, pattern = shape
+
+        def ground(kb: Any, b: dict) -> dict | None:
+            # Ground under the bindings: one hash probe, no scan.
+            args = tuple(b[a.name] if type(a) is Var else a for a in pattern)
+            return then(kb, b) if kb.contains(name, args) else None
+
+        return ground
+    _, name, arity, checks, same, new, repeat = shape
+    filtered = bool(checks or same or repeat)
+    if not filtered and len(new) == 1:
+        ((pos, var),) = new
+
+        def scan_one(kb: Any, b: dict) -> dict | None:
+            for values in kb.candidates(name, arity):
+                b[var] = values[pos]
+                solution = then(kb, b)
+                if solution is not None:
+                    return solution
+            b.pop(var, None)
+            return None
+
+        return scan_one
+
+    def scan(kb: Any, b: dict) -> dict | None:
+        for values in kb.candidates(name, arity):
+            if filtered:
+                try:
+                    if not (
+                        all(c == values[i] for i, c in checks)
+                        and all(b[v] == values[i] for i, v in same)
+                        and all(values[j] == values[i] for i, v in repeat for j, w in new if w == v)
+                    ):
+                        continue
+                except Exception:  # a comparison that raises is no match (terms.match_args)
+                    continue
+            for i, v in new:
+                b[v] = values[i]
+            solution = then(kb, b)
+            if solution is not None:
+                return solution
+        for _, v in new:
+            b.pop(v, None)
+        return None
+
+    return scan
 
 
 def _compile_step(step: ir.Step) -> tuple:
