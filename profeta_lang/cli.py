@@ -228,7 +228,7 @@ def _make_reporter(quiet: bool) -> Callable[[Diagnostic], None]:
 def _trace_printer() -> Callable[[Any], None]:
     from .tracefmt import TextTrace
 
-    return TextTrace(_stderr)
+    return TextTrace(_stderr, diagnostics=False)  # the reporter prints them, with the caret
 
 
 def _open_output(path: str, what: str):

@@ -48,7 +48,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "step": ("[N]", "run N cycles (default 1) and show what happened"),
     "run": ("", "run in the background (the prompt stays usable)"),
     "pause": ("", "stop a background run"),
-    "wait": ("[SECONDS]", "wait until a background run stops by itself (halt, idle), at most SECONDS"),
+    "wait": ("[SECONDS]", "wait until a background run halts or has nothing left to do (at most SECONDS, 10)"),
     "trace": ("on|off", "show every cycle's decisions while running"),
     "load": ("FILE", "load another program (a fresh engine)"),
     "reload": ("", "load the program again from its file (a fresh engine)"),
@@ -134,10 +134,12 @@ class Session:
         self.trace_on = False
         self._trace: TextTrace | None = None
         self._thread: threading.Thread | None = None
-        self._record_path = record
+        self._record_path: str | None = None
         self._recorder: Any = None
         self._record_file: Any = None
         self._new_engine(None)
+        if record:
+            self.start_recording(record)
 
     # ------------------------------------------------------------ program and engine
 
@@ -154,21 +156,25 @@ class Session:
         if program is not None and "poll_period" in program.options:
             kwargs["poll_period"] = float(program.options["poll_period"])
         engine = Engine(self._make_clock(program), **kwargs)
-        if self._record_path and self._recorder is None:
-            from .replay import Recorder
-
-            self._record_file = open(self._record_path, "w", encoding="utf-8")
-            self._recorder = Recorder(self._record_file, engine, program=self.path, clock="virtual" if engine.clock.virtual else "real")
-            engine.add_observer(self._recorder)
-        elif self._recorder is not None:
-            self._close_recording("the recording covers the first program only")
+        if self._recorder is not None:
+            self._close_recording("a recording covers one engine; this one starts afresh")
         if self.trace_on:
-            self._trace = TextTrace(self.write)
+            self._trace = TextTrace(self.write, diagnostics=False)
             engine.add_observer(self._trace)
         if program is not None:
             engine.load(program)
         self.engine = engine
         self.declared = {}
+
+    def start_recording(self, path: str) -> None:
+        """Record the current engine's external input to ``path`` (for ``profeta run --replay``)."""
+        from .replay import Recorder
+
+        self._record_path = path
+        self._record_file = open(path, "w", encoding="utf-8")
+        clock = "virtual" if self.engine.clock.virtual else "real"
+        self._recorder = Recorder(self._record_file, self.engine, program=self.path, clock=clock)
+        self.engine.add_observer(self._recorder)
 
     def _close_recording(self, note: str | None = None) -> None:
         if self._recorder is not None:
@@ -178,13 +184,13 @@ class Session:
             if note:
                 self.write(f"recording {self._record_path} closed: {note}")
 
-    def load(self, path: str) -> bool:
+    def load(self, path: str, column: int = 1) -> bool:
         """Compile and load ``path`` into a fresh engine; on errors keep what was loaded."""
         from .pfa import compile_file
 
         self._pause(quiet=True)
         if not Path(path).is_file():
-            raise _LineError(f"no such file: {path}")
+            raise _LineError(f"no such file: {path}", column, column + len(path))
         result = compile_file(path)
         for d in result.diagnostics:
             if d.severity is Severity.ERROR:
@@ -501,7 +507,7 @@ class Session:
             return
         trace = None
         if not self.trace_on:
-            trace = TextTrace(self.write)
+            trace = TextTrace(self.write, diagnostics=False)
             self.engine.add_observer(trace)
         start = self.engine.cycle
         try:
@@ -534,7 +540,7 @@ class Session:
 
         def work() -> None:
             try:
-                outcome = engine.run(stop_when_idle=True)
+                outcome = engine.run()
             except Exception as exc:
                 self.write(f"error: the run stopped: {type(exc).__name__}: {exc}")
                 return
@@ -544,9 +550,9 @@ class Session:
             if outcome.value != "stopped":
                 self.write(f"run ended ({outcome.value}) at cycle {engine.cycle}")
 
+        self.write("running in the background (pause to stop)")
         self._thread = threading.Thread(target=work, name="profeta-repl-run", daemon=True)
         self._thread.start()
-        self.write("running in the background (pause to stop)")
 
     def cmd_pause(self, arg: str, col: int) -> None:
         self._no_arg("pause", arg, col)
@@ -569,28 +575,52 @@ class Session:
             self.write(f"paused at cycle {self.engine.cycle}, t={clock.now():.3f}")
 
     def cmd_wait(self, arg: str, col: int) -> None:
-        timeout = None
+        timeout = 10.0
         if arg:
             try:
                 timeout = float(arg)
             except ValueError:
                 raise _LineError("expected seconds: wait SECONDS", col, col + len(arg)) from None
-        thread = self._thread
-        if thread is None:
+        if not self.running:
             self.write("not running")
             return
-        thread.join(timeout)
-        if thread.is_alive():
+        if not self.settle(timeout, with_sensors=True):
             self.write("still running")
-        else:
-            self._thread = None
+
+    def settle(self, timeout: float = 5.0, *, with_sensors: bool = False) -> bool:
+        """Wait (at most ``timeout`` s) until a background run has halted or sits idle.
+
+        Used before each piped line, so that a script's output does not
+        depend on thread timing. A program with sensors is never idle, so
+        unless ``with_sensors`` it is not waited for.
+        """
+        thread = self._thread
+        if thread is None:
+            return True
+        engine = self.engine
+        if engine.sensors and not with_sensors:
+            return False
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if not thread.is_alive():
+                thread.join()
+                self._thread = None
+                return True
+            if engine.idle() and not engine.sensors:
+                cycle = engine.cycle
+                time.sleep(0.02)
+                if engine.idle() and engine.cycle == cycle:
+                    return True
+                continue
+            time.sleep(0.005)
+        return False
 
     def cmd_trace(self, arg: str, col: int) -> None:
         if arg not in ("on", "off"):
             raise _LineError("expected on or off: trace on|off", col, col + max(1, len(arg)))
         on = arg == "on"
         if on and self._trace is None:
-            self._trace = TextTrace(self.write)
+            self._trace = TextTrace(self.write, diagnostics=False)
             self.engine.add_observer(self._trace)
         elif not on and self._trace is not None:
             self.engine.remove_observer(self._trace)
@@ -603,7 +633,7 @@ class Session:
     def cmd_load(self, arg: str, col: int) -> None:
         if not arg:
             raise _LineError("expected a file: load FILE", col)
-        self.load(arg)
+        self.load(arg, col)
 
     def cmd_reload(self, arg: str, col: int) -> None:
         self._no_arg("reload", arg, col)
@@ -644,6 +674,7 @@ def run_piped(session: Session, lines: Iterable[str]) -> None:
     """Execute ``lines`` one by one, each echoed after ``> `` (scripts, tests)."""
     for line in lines:
         text = line.rstrip("\r\n")
+        session.settle()
         session.write(f"> {text}")
         if not session.execute(text):
             break
@@ -697,17 +728,19 @@ def main(path: str | None = None, *, virtual: bool | None = None, record: str | 
             stdout.write(text + "\n")
             stdout.flush()
 
-    try:
-        session = Session(write, virtual=virtual, rich_tables=interactive, record=record)
-    except OSError as exc:
-        write(f"profeta: cannot write the recording {record}: {exc.strerror or exc}")
-        return 2
+    session = Session(write, virtual=virtual, rich_tables=interactive)
     try:
         if path is not None:
             try:
                 session.load(path)
             except _LineError as exc:
                 write(f"profeta: {exc.diagnostic.message}")
+        if record:
+            try:
+                session.start_recording(record)
+            except OSError as exc:
+                write(f"profeta: cannot write the recording {record}: {exc.strerror or exc}")
+                return 2
         if interactive:
             write("profeta repl: `help` lists the commands, Ctrl-D leaves")
             _interactive(session)

@@ -219,15 +219,24 @@ class TextTrace:
 
     Args:
         write: where lines go (a function taking one line, no newline).
+        diagnostics: show failures and warnings as trace lines; pass False
+            when the engine's reporter prints them in the same stream anyway
+            (with the source line and caret), as ``profeta run`` and the REPL do.
     """
 
-    def __init__(self, write: Callable[[str], None]):
+    def __init__(self, write: Callable[[str], None], *, diagnostics: bool = True):
         self._write = write
         self._header: str | None = None
+        self._skip = () if diagnostics else (TraceKind.FAILURE, TraceKind.WARNING)
 
     def __call__(self, ev: TraceEvent) -> None:
         if ev.kind is TraceKind.CYCLE:
             self._header = f"cycle {ev.cycle}  t={ev.time:.3f}"
+            return
+        if ev.kind in self._skip:
+            if self._header is not None:
+                self._write(self._header)
+                self._header = None
             return
         lines = text_lines(event_record(ev))
         if not lines:

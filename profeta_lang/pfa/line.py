@@ -54,7 +54,10 @@ def parse_atom(
         out = []
         for d in diags[:1]:
             msg = d.message.replace("the end of the file", "the end of the line")
-            out.append(Diagnostic(d.severity, msg, _shift(d.span, path, line, delta), d.hint, d.code))
+            hint = d.hint
+            if msg.startswith("expected the end of the line"):
+                hint = "one command per line"
+            out.append(Diagnostic(d.severity, msg, _shift(d.span, path, line, delta), hint, d.code))
         return None, out
     stmts = tree.statements if tree is not None else ()
     if len(stmts) != 1 or not isinstance(stmts[0], S.AchieveLine):

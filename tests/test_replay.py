@@ -1,0 +1,117 @@
+"""Record a run's external input (``--record``), replay it (``--replay``): same decisions, same log.
+
+The forklift of the paper, recorded on a scenario and replayed, must print
+the identical log (the golden one) and make the identical decisions (its
+JSON trace, sensor lines aside: on replay the readings come from the
+recording). A program whose sensor reads random numbers replays to the same
+output although the sensor would now read others.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from profeta_lang.cli import main
+from profeta_lang.replay import RECORD_FORMAT, _decode, _encode, load_recording
+
+ROOT = Path(__file__).resolve().parent.parent
+GOLDEN = ROOT / "tests" / "golden"
+
+
+def _profeta(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
+    full = {**os.environ, **(env or {})}
+    return subprocess.run([sys.executable, "-m", "profeta_lang.cli", *args], capture_output=True, text=True,
+                          cwd=ROOT, env=full, timeout=120)
+
+
+def _decisions(path: Path) -> list[dict]:
+    return [r for r in map(json.loads, path.read_text(encoding="utf-8").splitlines()) if r["kind"] != "sensor"]
+
+
+def test_forklift_replay_gives_the_identical_log_and_decisions(tmp_path):
+    rec, t1, t2 = tmp_path / "run.rec.gz", tmp_path / "t1.jsonl", tmp_path / "t2.jsonl"
+    env = {"PROFETA_SCENARIO": "one_pallet"}
+    first = _profeta("run", "programs/forklift.pfa", "--record", str(rec), "--trace-json", str(t1), env=env)
+    assert first.returncode == 0, first.stderr
+    assert first.stdout == (GOLDEN / "forklift" / "one_pallet.out").read_text(encoding="utf-8")
+    again = _profeta("run", "programs/forklift.pfa", "--replay", str(rec), "--trace-json", str(t2), env=env)
+    assert again.returncode == 0, again.stderr
+    assert again.stdout == first.stdout  # byte for byte
+    assert _decisions(t2) == _decisions(t1)
+
+
+_NOISY = '''
+import random
+from profeta_lang import Sensor, Reactor, Belief
+
+class reading(Reactor):
+    pass
+
+class NoisySensor(Sensor):
+    """Reads a random number each cycle, five times: a replay must not depend on it."""
+    def __init__(self):
+        self.left = 5
+    def sense(self):
+        if self.left == 0:
+            return None
+        self.left -= 1
+        return reading(round(random.random(), 6))
+'''
+
+_PROGRAM = '''import noisy
+goal finish/0
+belief seen/1
+
++reading("V") / (lambda: V > 0.5) >> [ show_line("high", "V"), +seen("V") ]
++reading("V") >> [ show_line("low", "V"), +seen("V") ]
++seen("V") / (lambda: len(list(range(1))) == 1) >> [ show_line("noted", "V") ]
+
+sensor NoisySensor()
+option virtual_time = True
+'''
+
+
+def test_replay_uses_the_recorded_readings_not_new_ones(tmp_path, monkeypatch, capsys):
+    (tmp_path / "noisy.py").write_text(_NOISY, encoding="utf-8")
+    prog = tmp_path / "noisy.pfa"
+    prog.write_text(_PROGRAM, encoding="utf-8")
+    rec = tmp_path / "noisy.rec"
+    assert main(["run", str(prog), "--record", str(rec), "--max-cycles", "30"]) == 124
+    first = capsys.readouterr().out
+    assert first.count("noted") == 5
+    assert main(["run", str(prog), "--replay", str(rec)]) == 0
+    assert capsys.readouterr().out == first
+    assert main(["run", str(prog), "--replay", str(rec), "--no-sensors"]) == 0
+    assert capsys.readouterr().out == first
+    recording = load_recording(str(rec))
+    assert recording.header["format"] == RECORD_FORMAT
+    assert recording.last_cycle == 30
+    assert sum(len(v) for v in recording.readings.values()) == 5
+
+
+def test_replay_keeps_cycles_and_virtual_times(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(ROOT)
+    rec, t1, t2 = tmp_path / "r", tmp_path / "t1", tmp_path / "t2"
+    assert main(["run", "tests/golden/trace/kinds.pfa", "--record", str(rec), "--trace-json", str(t1)]) == 0
+    assert main(["run", "tests/golden/trace/kinds.pfa", "--replay", str(rec), "--trace-json", str(t2)]) == 0
+    assert t1.read_text(encoding="utf-8") == t2.read_text(encoding="utf-8")
+
+
+def test_values_round_trip():
+    for v in [1, 2.5, "a", None, True, (1, (2, "x")), [1, [2, (3,)]], float("inf")]:
+        assert _decode(json.loads(json.dumps(_encode(v)))) == v
+
+
+def test_a_bad_recording_is_one_line_not_a_traceback(tmp_path, capsys):
+    bad = tmp_path / "bad.rec"
+    bad.write_text('{"format": "something else"}\n', encoding="utf-8")
+    hello = str(ROOT / "tests" / "data" / "pfa" / "examples" / "hello.pfa")
+    assert main(["run", hello, "--replay", str(bad)]) == 3
+    err = capsys.readouterr().err
+    assert "bad.rec:1: not a recording" in err and "Traceback" not in err
+    assert main(["run", hello, "--replay", str(tmp_path / "missing.rec")]) == 3
+    assert "cannot read the recording" in capsys.readouterr().err
