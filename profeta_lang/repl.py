@@ -171,7 +171,12 @@ class Session:
         from .replay import Recorder
 
         self._record_path = path
-        self._record_file = open(path, "w", encoding="utf-8")
+        if path.endswith(".gz"):
+            import gzip
+
+            self._record_file = gzip.open(path, "wt", encoding="utf-8")
+        else:
+            self._record_file = open(path, "w", encoding="utf-8")
         clock = "virtual" if self.engine.clock.virtual else "real"
         self._recorder = Recorder(self._record_file, self.engine, program=self.path, clock=clock)
         self.engine.add_observer(self._recorder)

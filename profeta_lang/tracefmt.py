@@ -181,7 +181,7 @@ def text_lines(rec: dict[str, Any]) -> list[str]:
             return [_line("input", "(a periodic sensor's reading)")]
         return [_line("input", _input_text(rec["op"], rec["atom"]))]
     if k == "sensor":
-        return [_line("sensor", f"{rec['sensor']}: {', '.join(rec['changes'])}")]
+        return [_line("sense", f"{rec['sensor']}: {', '.join(rec['changes'])}")]
     if k == "event":
         return [_line("event", rec["event"])]
     if k == "plan":
