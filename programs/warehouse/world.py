@@ -531,10 +531,7 @@ class World:
         sys.stderr.write(f"wall time: {self._wall.now():.3f} s\n")
         sys.stderr.flush()
         if self._engine is not None:
-            try:
-                self._engine.halt(self.outcome.exit_status)  # an engine that carries an exit status
-            except TypeError:
-                self._engine.halt()
+            self._engine.halt(self.outcome.exit_status)  # profeta run exits with it
         return self.outcome
 
     def _print_summary(self) -> None:
