@@ -185,26 +185,44 @@ class _Profeta:
     def __init__(self) -> None:
         self._engine: Any = None
         self._default_target: _Target | None = None
+        self._implicit = False  # made on first use, before any start()
 
     def _target(self) -> _Target:
         if self._default_target is None:
-            self.start()
+            self._make_implicit()
         assert self._default_target is not None
         return self._default_target
 
+    def _make_implicit(self) -> None:
+        self.start()
+        self._implicit = True
+
     def start(self, clock: Any = None, **engine_options: Any) -> Any:
-        """Make a fresh default engine (optionally on ``clock``) and return it."""
+        """Make a fresh default engine (optionally on ``clock``) and return it.
+
+        Plans, sensors and input given to ``PROFETA`` before the first
+        ``start()`` (on the engine made implicitly on first use) are carried
+        over, so that their order in a script does not lose them.
+        """
         from .engine import Engine
 
+        previous, carry = self._engine, self._implicit and self._engine is not None
         self._engine = Engine(clock, **engine_options)
         self._default_target = _Target(self._engine)
+        self._implicit = False
+        if carry and previous.cycle == 0:
+            for plan in previous.plans:
+                self._engine.add_plan(plan)
+            for sensor in previous.sensors:
+                self._engine.add_sensor(sensor)
+            self._engine._inbox.extend(previous._inbox)
         return self._engine
 
     @property
     def engine(self) -> Any:
         """The default engine (made on first use)."""
         if self._engine is None:
-            self.start()
+            self._make_implicit()
         return self._engine
 
     def run(self, **options: Any) -> Any:

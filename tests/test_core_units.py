@@ -369,3 +369,20 @@ def test_failure_report_names_source_and_keeps_running(tmp_path):
     assert "go() >> [crash()]" in out.stderr and "^" in out.stderr
     assert "Traceback" not in out.stderr
 
+
+
+def test_plans_before_first_start_are_carried_over(tmp_path):
+    import subprocess
+    import sys
+
+    script = tmp_path / "early.py"
+    script.write_text(
+        "from profeta_lang import *\n"
+        "class b(Belief): pass\n"
+        "+b('X') >> [show_line('got', 'X'), halt()]\n"
+        "PROFETA.assert_belief(b(1))\n"
+        "PROFETA.start()\n"
+        "PROFETA.run()\n"
+    )
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+    assert (out.returncode, out.stdout, out.stderr) == (0, "got 1\n", "")
