@@ -26,16 +26,18 @@ from .clock import Clock, RealClock
 from .errors import Diagnostic, PlanFailure, Severity
 from .ir import BeliefKind, TriggerKind
 from .kb import AddResult, Fact, KnowledgeBase
-from .pyexec import run_statement
 from .report import StderrReporter
-from .runtime import CompiledPlan, Event, Intention, Op, PlanLibrary, Unground, substitute
-from .terms import Var, freeze_args, match_args
+from .runtime import CompiledPlan, Event, Intention, Op, PlanLibrary, Unground
+from .terms import freeze_args
 from .trace import TraceEvent, TraceKind
 
 __all__ = ["Engine", "RunResult"]
 
 _ADD, _DEL, _ACHIEVE, _FAIL = TriggerKind.ADD, TriggerKind.DEL, TriggerKind.ACHIEVE, TriggerKind.FAIL
 _START = "start"
+# Opcodes as module constants: the step dispatch reads them on every step.
+_OP_ACTION, _OP_ADD, _OP_DEL, _OP_ACHIEVE = Op.ACTION, Op.ADD, Op.DEL, Op.ACHIEVE
+_OP_DROP, _OP_SET_STAGE, _OP_STATEMENT = Op.DROP, Op.SET_STAGE, Op.STATEMENT
 
 
 class RunResult(Enum):
@@ -358,13 +360,13 @@ class Engine:
 
     def _run_step(self, step: tuple, current: Intention) -> None:
         op = step[0]
-        if op == Op.STATEMENT:  # R13
-            current.bindings = run_statement(step[1], current.plan.namespace, current.bindings)
+        if op == _OP_STATEMENT:  # R13
+            current.bindings = step[2](current.bindings)
             return
-        args = step[2] if step[3] is None else substitute(step[2], current.bindings)
-        if op == Op.ACTION:
+        args = step[2] if step[3] is None else step[3](current.bindings)  # R14
+        if op == _OP_ACTION:
             self._run_action(step, args)
-        elif op == Op.ACHIEVE:  # R10
+        elif op == _OP_ACHIEVE:  # R10
             chosen = self._select(_ACHIEVE, step[4], args, None)
             if chosen is None:
                 self._report(
@@ -375,14 +377,14 @@ class Engine:
             else:
                 plan, bindings = chosen
                 self._is.append(Intention(plan, bindings, None, (step[4], args)))
-        elif op == Op.ADD:  # R04
+        elif op == _OP_ADD:  # R04
             self._assert(step[4], args, step[5])
-        elif op == Op.DEL:  # R05, R09
+        elif op == _OP_DEL:  # R05, R09
             if self._retract(step[4], args):
                 self._cancel_intentions(step[4], args, current)
-        elif op == Op.DROP:  # R11
+        elif op == _OP_DROP:  # R11
             self._drop_goal(step[4], args)
-        elif op == Op.SET_STAGE:  # R08
+        elif op == _OP_SET_STAGE:  # R08
             self.set_stage(args[0])
 
     def _run_action(self, step: tuple, args: tuple) -> None:
@@ -442,21 +444,15 @@ class Engine:
 
     def _select(self, kind: TriggerKind, name: str, args: tuple, event: Event | None) -> tuple | None:
         """R02, R03: the first plan (global + current stage, program order) that applies."""
+        kb = self.kb
         for plan in self._library.candidates(kind, name, len(args), self.stage):
-            if plan.trigger_simple:
-                bindings = {a.name: v for a, v in zip(plan.trigger_args, args)}
-            else:
-                bindings = match_args(plan.trigger_args, args, {})
-                if bindings is None:
-                    continue
-            if plan.context:
-                try:
-                    bindings = plan.solve(self.kb, bindings)
-                except Exception as exc:  # R12: a raising guard makes its plan inapplicable
-                    self._report(Severity.ERROR, f"guard raised {_describe(exc)}; plan skipped", plan.plan.span)
-                    continue
-                if bindings is None:
-                    continue
+            try:
+                bindings = plan.applies(kb, args)  # trigger (R02), then context (R03)
+            except Exception as exc:  # R12: a raising guard makes its plan inapplicable
+                self._report(Severity.ERROR, f"guard raised {_describe(exc)}; plan skipped", plan.plan.span)
+                continue
+            if bindings is None:
+                continue
             if self._observers:
                 self._emit(TraceKind.PLAN, plan=plan.plan, bindings=dict(bindings), event=event or ir.Atom(name, args))
             return plan, bindings

@@ -67,6 +67,10 @@ class Fact:
         return f"Fact({self})"
 
 
+_SINGLETON = BeliefKind.SINGLETON
+_REPLACED = AddResult.REPLACED
+
+
 class KnowledgeBase:
     """Beliefs, singleton beliefs and reactors, indexed by ``(name, arity)``."""
 
@@ -86,11 +90,18 @@ class KnowledgeBase:
     def add(self, name: str, args: tuple, kind: BeliefKind = BeliefKind.BELIEF) -> AddResult:
         """Assert a ground belief; see :class:`AddResult` for the outcomes."""
         key = freeze_args(args)
-        if kind is BeliefKind.SINGLETON:
+        if kind is _SINGLETON:
             old = self._singletons.get(name)
             if old is not None:
-                if old == (len(args), key):
-                    return AddResult.PRESENT
+                arity = len(args)
+                if old[0] == arity:  # the common case: replaced in its own bucket
+                    if old[1] == key:
+                        return AddResult.PRESENT
+                    bucket = self._buckets[(name, arity)]
+                    del bucket[old[1]]
+                    bucket[key] = args
+                    self._singletons[name] = (arity, key)
+                    return _REPLACED
                 old_bucket = self._buckets[(name, old[0])]
                 del old_bucket[old[1]]
                 self._buckets.setdefault((name, len(args)), {})[key] = args

@@ -18,7 +18,14 @@ from .errors import ProfetaSyntaxError
 from .ir import Guard, Span, Statement
 from .terms import is_var_name
 
-__all__ = ["scope_class", "guard_from_lambda", "guard_from_source", "statement_from_source", "run_statement"]
+__all__ = [
+    "scope_class",
+    "guard_from_lambda",
+    "guard_from_source",
+    "statement_from_source",
+    "run_statement",
+    "statement_runner",
+]
 
 
 _SCOPE_CLASSES: dict[int, tuple[dict, type]] = {}
@@ -72,6 +79,7 @@ def guard_from_lambda(fn: Callable[[], Any], span: Span | None = None) -> Guard:
         def evaluate(bindings: Mapping[str, Any]) -> Any:
             return eval(code, make_scope(bindings))
 
+        evaluate.eval_parts = (code, make_scope)  # type: ignore[attr-defined]
         return Guard(_lambda_source(fn), evaluate, span or _code_span(code))
 
     def evaluate(bindings: Mapping[str, Any]) -> Any:
@@ -90,6 +98,7 @@ def guard_from_source(expr: str, namespace: dict, span: Span | None = None) -> G
     def evaluate(bindings: Mapping[str, Any]) -> Any:
         return eval(code, make_scope(bindings))
 
+    evaluate.eval_parts = (code, make_scope)  # type: ignore[attr-defined]
     return Guard(_canonical(expr), evaluate, span)
 
 
@@ -110,21 +119,31 @@ def run_statement(stmt: Statement, namespace: dict, bindings: Mapping[str, Any])
     The bindings afterwards are exactly the variable-named entries of the
     statement's local scope; other names it assigns are scratch.
     """
+    return statement_runner(stmt, namespace)(bindings)
+
+
+def statement_runner(stmt: Statement, namespace: dict) -> Callable[[Mapping[str, Any]], dict[str, Any]]:
+    """``run(bindings) -> new bindings``: :func:`run_statement` for one statement and namespace, set up once."""
     code = stmt.code
-    scope = scope_class(namespace)(bindings)
-    exec(code, scope)
+    make_scope = scope_class(namespace)
     # Only names in co_names can be stored (or deleted) by the statement's
     # own scope, so only its variable-named ones need looking at.
     names = _VAR_NAMES.get(code)
     if names is None:
         names = _VAR_NAMES[code] = tuple(n for n in code.co_names if is_var_name(n))
-    out = dict(bindings)
-    for name in names:
-        if name in scope:
-            out[name] = scope[name]
-        else:
-            out.pop(name, None)
-    return out
+
+    def run(bindings: Mapping[str, Any]) -> dict[str, Any]:
+        scope = make_scope(bindings)
+        exec(code, scope)
+        out = dict(bindings)
+        for name in names:
+            if name in scope:
+                out[name] = scope[name]
+            else:
+                out.pop(name, None)
+        return out
+
+    return run
 
 
 def _compile(text: str, mode: str, span: Span | None) -> types.CodeType:

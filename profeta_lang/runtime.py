@@ -8,11 +8,13 @@ or recipes for substitution.
 
 from __future__ import annotations
 
+import operator
 from typing import Any
 
 from . import ir
 from .ir import TriggerKind
-from .terms import Var, freeze_args
+from .pyexec import statement_runner
+from .terms import Var, freeze_args, match_args
 
 __all__ = [
     "Op",
@@ -46,9 +48,49 @@ class Unground(Exception):
         self.position = position
 
 
-def _recipe(args: tuple) -> tuple | None:
-    """None when ``args`` hold no variable (reuse them as they are), else the args themselves."""
-    return args if any(type(a) is Var for a in args) else None
+def _recipe(args: tuple) -> Any:
+    """None when ``args`` hold no variable (reuse them as they are), else ``subst(bindings) -> args``.
+
+    The function does what :func:`substitute` does, specialised on where the
+    variables are; on a missing binding it lets :func:`substitute` raise.
+    """
+    if not any(type(a) is Var for a in args):
+        return None
+    if any(type(a) is Var and a.name == "_" for a in args):
+        return lambda bindings: substitute(args, bindings)  # raises Unground (R14)
+    if all(type(a) is Var for a in args):
+        names = tuple(a.name for a in args)
+        if len(names) == 1:
+            (only,) = names
+
+            def one(bindings: dict) -> tuple:
+                try:
+                    return (bindings[only],)
+                except KeyError:
+                    return substitute(args, bindings)
+
+            return one
+        get = operator.itemgetter(*names)
+
+        def each(bindings: dict) -> tuple:
+            try:
+                return get(bindings)
+            except KeyError:
+                return substitute(args, bindings)
+
+        return each
+    positions = tuple((i, a.name) for i, a in enumerate(args) if type(a) is Var)
+
+    def mixed(bindings: dict) -> tuple:
+        out = list(args)
+        try:
+            for i, name in positions:
+                out[i] = bindings[name]
+        except KeyError:
+            return substitute(args, bindings)
+        return tuple(out)
+
+    return mixed
 
 
 def substitute(args: tuple, bindings: dict) -> tuple:
@@ -70,7 +112,18 @@ def substitute(args: tuple, bindings: dict) -> tuple:
 class CompiledPlan:
     """A plan ready to run: trigger pattern, context items and opcode steps."""
 
-    __slots__ = ("plan", "order", "trigger_args", "trigger_simple", "context", "solve", "steps", "namespace", "length")
+    __slots__ = (
+        "plan",
+        "order",
+        "trigger_args",
+        "trigger_simple",
+        "context",
+        "solve",
+        "applies",
+        "steps",
+        "namespace",
+        "length",
+    )
 
     def __init__(self, plan: ir.Plan, order: int):
         self.plan = plan
@@ -88,7 +141,8 @@ class CompiledPlan:
         # variables are bound where: the trigger binds all of its own (R03).
         trigger_vars = {a.name for a in targs if type(a) is Var and a.name != "_"}
         self.solve = compile_context(plan.context, trigger_vars)
-        self.steps = tuple(_compile_step(s) for s in plan.body)
+        self.applies = _applies(self)
+        self.steps = tuple(_compile_step(s, plan.namespace) for s in plan.body)
         self.length = len(self.steps)
 
 
@@ -99,6 +153,26 @@ def _compile_context(item: ir.ContextItem) -> tuple:
     var_names = tuple({a.name for a in atom.args if type(a) is Var})
     has_anon = any(type(a) is Var and a.name == "_" for a in atom.args)
     return (False, atom.name, atom.args, len(atom.args), var_names, has_anon)
+
+
+def _applies(plan: CompiledPlan) -> Any:
+    """``applies(kb, args) -> bindings | None``: trigger match (R02) then context (R03).
+
+    Only a guard can raise, and the exception goes to the caller (R12).
+    """
+    solve = plan.solve
+    pattern = plan.trigger_args
+    if plan.trigger_simple:
+        names = tuple(a.name for a in pattern)
+        if not names:
+            return lambda kb, args: solve(kb, {})
+        return lambda kb, args: solve(kb, dict(zip(names, args)))
+
+    def applies(kb: Any, args: tuple) -> dict | None:
+        bindings = match_args(pattern, args, {})
+        return None if bindings is None else solve(kb, bindings)
+
+    return applies
 
 
 def _solved(kb: Any, bindings: dict) -> dict:
@@ -150,11 +224,26 @@ def compile_context(items: tuple, bound: set[str]) -> Any:
 def _context_step(shape: tuple, then: Any) -> Any:
     if shape[0] == "guard":
         evaluate = shape[1]
+        parts = getattr(evaluate, "eval_parts", None)
+        if parts is None:
 
-        def guard(kb: Any, b: dict) -> dict | None:
-            return then(kb, b) if evaluate(b) else None
+            def guard(kb: Any, b: dict) -> dict | None:
+                return then(kb, b) if evaluate(b) else None
 
-        return guard
+            return guard
+        # pyexec's guards: evaluate(b) is eval(code, make_scope(b)); inlined.
+        code, make_scope = parts
+        if then is _solved:
+
+            def last_guard(kb: Any, b: dict) -> dict | None:
+                return b if eval(code, make_scope(b)) else None
+
+            return last_guard
+
+        def eval_guard(kb: Any, b: dict) -> dict | None:
+            return then(kb, b) if eval(code, make_scope(b)) else None
+
+        return eval_guard
     if shape[0] == "ground":
         _, name, pattern = shape
 
@@ -166,11 +255,15 @@ def _context_step(shape: tuple, then: Any) -> Any:
         return ground
     _, name, arity, checks, same, new, repeat = shape
     filtered = bool(checks or same or repeat)
+    key = (name, arity)
     if not filtered and len(new) == 1:
         ((pos, var),) = new
 
         def scan_one(kb: Any, b: dict) -> dict | None:
-            for values in kb.candidates(name, arity):
+            bucket = kb._buckets.get(key)  # KnowledgeBase.candidates, inlined
+            if not bucket:
+                return None
+            for values in bucket.values():
                 b[var] = values[pos]
                 solution = then(kb, b)
                 if solution is not None:
@@ -204,7 +297,7 @@ def _context_step(shape: tuple, then: Any) -> Any:
     return scan
 
 
-def _compile_step(step: ir.Step) -> tuple:
+def _compile_step(step: ir.Step, namespace: dict) -> tuple:
     if isinstance(step, ir.ActionCall):
         impl = step.impl
         proto = impl.__new__(impl)
@@ -222,7 +315,7 @@ def _compile_step(step: ir.Step) -> tuple:
         args = (step.stage,)
         return (Op.SET_STAGE, step, args, _recipe(args))
     if isinstance(step, ir.Statement):
-        return (Op.STATEMENT, step)
+        return (Op.STATEMENT, step, statement_runner(step, namespace))
     raise TypeError(f"not a plan step: {step!r}")
 
 
