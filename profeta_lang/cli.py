@@ -263,6 +263,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     program = result.program
     options = dict(program.options)
     recording = None
+    if args.no_sensors and not args.replay:
+        _stderr("profeta: --no-sensors goes with --replay")
+        return EXIT_USAGE
     if args.replay:
         from .replay import ReplayError, load_recording
 
@@ -309,7 +312,8 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
         if out is None:
             return EXIT_USAGE
         closers.append(out.close)
-        recorder = Recorder(out, engine, program=path, clock="virtual" if engine.clock.virtual else "real")
+        recorder = Recorder(out, engine, program=path, clock="virtual" if engine.clock.virtual else "real",
+                            source_sha1=_source_digest(path))
         closers.insert(0, recorder.close)
         engine.add_observer(recorder)
     if recording is not None:
@@ -355,6 +359,12 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
 
 
 
+def _source_digest(path: str) -> str | None:
+    from .replay import source_digest
+
+    return source_digest(path)
+
+
 def _replay(args: argparse.Namespace, engine: Any, program: Any, recording: Any) -> int:
     from .replay import ReplayError, prepare_replay, replay
 
@@ -366,6 +376,9 @@ def _replay(args: argparse.Namespace, engine: Any, program: Any, recording: Any)
     except Exception as exc:
         _stderr(f"profeta: {args.file}: loading the program failed: {type(exc).__name__}: {exc}")
         return EXIT_LOAD
+    recorded_digest = recording.header.get("source_sha1")
+    if recorded_digest and recorded_digest != _source_digest(args.file):
+        _stderr(f"profeta: warning: {args.file} changed since the recording was made; the replay may differ")
     if recording.unrecorded:
         _stderr(f"profeta: warning: the recording misses {recording.unrecorded} periodic sensor reading(s); "
                 "the replay may differ")

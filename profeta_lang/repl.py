@@ -168,7 +168,7 @@ class Session:
 
     def start_recording(self, path: str) -> None:
         """Record the current engine's external input to ``path`` (for ``profeta run --replay``)."""
-        from .replay import Recorder
+        from .replay import Recorder, source_digest
 
         self._record_path = path
         if path.endswith(".gz"):
@@ -178,7 +178,8 @@ class Session:
         else:
             self._record_file = open(path, "w", encoding="utf-8")
         clock = "virtual" if self.engine.clock.virtual else "real"
-        self._recorder = Recorder(self._record_file, self.engine, program=self.path, clock=clock)
+        self._recorder = Recorder(self._record_file, self.engine, program=self.path, clock=clock,
+                                  source_sha1=source_digest(self.path))
         self.engine.add_observer(self._recorder)
 
     def _close_recording(self, note: str | None = None) -> None:
@@ -205,13 +206,12 @@ class Session:
             self.write(f"{path} not loaded: {errors} error{'s' if errors != 1 else ''}"
                        + ("; the previous program is still loaded" if self.path else ""))
             return False
-        old_path = self.path
-        self.path = path
-        self.compiled = result
+        old_path, old_compiled = self.path, self.compiled
+        self.path, self.compiled = path, result
         try:
             self._new_engine(result.program)
         except Exception as exc:
-            self.path = old_path
+            self.path, self.compiled = old_path, old_compiled
             self.write(f"{path}: loading the program failed: {type(exc).__name__}: {exc}")
             return False
         program = result.program
@@ -291,7 +291,7 @@ class Session:
         return sorted(words)
 
     def _constants(self) -> dict:
-        return {}
+        return dict(getattr(self.compiled, "constants", None) or {})
 
     # ------------------------------------------------------------ output
 
@@ -329,6 +329,8 @@ class Session:
         register_source(SOURCE, text + "\n")
         try:
             return self._dispatch(text)
+        except KeyboardInterrupt:
+            self.write("interrupted")
         except _LineError as exc:
             self.write(render(exc.diagnostic))
         except Exception as exc:  # never a traceback, never the end of the session
@@ -432,10 +434,18 @@ class Session:
     # ------------------------------------------------------------ inspection
 
     def cmd_kb(self, arg: str, col: int) -> None:
-        facts = list(self.engine.kb)
+        pattern = None
         if arg:
             name, args, _, _ = self._parse(arg, col)
-            facts = self.engine.kb.query(ir.Atom(name, args))
+            pattern = ir.Atom(name, args)
+        for _ in range(20):  # a background run may change the KB while we read it
+            try:
+                facts = list(self.engine.kb) if pattern is None else self.engine.kb.query(pattern)
+                break
+            except RuntimeError:
+                time.sleep(0.001)
+        else:
+            raise _LineError("the KB kept changing while being read: pause first")
         if not facts:
             self.write("no beliefs" + (" match" if arg else ""))
             return

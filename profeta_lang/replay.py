@@ -34,7 +34,7 @@ from .errors import ProfetaError
 from .ir import BeliefKind, TriggerKind
 from .trace import TraceEvent, TraceKind
 
-__all__ = ["RECORD_FORMAT", "Recorder", "Recording", "ReplayError", "load_recording", "prepare_replay", "replay"]
+__all__ = ["RECORD_FORMAT", "source_digest", "Recorder", "Recording", "ReplayError", "load_recording", "prepare_replay", "replay"]
 
 #: The ``format`` of a recording's header line.
 RECORD_FORMAT = "profeta-record/1"
@@ -91,6 +91,19 @@ def _changes(engine: Any, result: Any) -> list[list]:
 
 
 # ---------------------------------------------------------------- recording
+
+
+def source_digest(path: str | None) -> str | None:
+    """SHA-1 of a program's root file (kept in a recording's header, so a replay can tell it was edited)."""
+    import hashlib
+
+    if not path:
+        return None
+    try:
+        with open(path, "rb") as f:
+            return hashlib.sha1(f.read()).hexdigest()
+    except OSError:
+        return None
 
 
 class Recorder:

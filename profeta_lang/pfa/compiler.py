@@ -188,6 +188,8 @@ class Compiled:
     """The plans compiled, even when other lines have errors."""
     plan_sites: dict[int, str] = field(default_factory=dict)
     """id(plan) -> where its plan group was instantiated."""
+    constants: dict[str, Any] = field(default_factory=dict)
+    """The root file's ``const`` values, by name (for a REPL typing terms)."""
 
     @property
     def ok(self) -> bool:
@@ -1110,7 +1112,8 @@ def compile_file(path: str, text: str | None = None) -> Compiled:
         options=dict(comp.options),
     )
     result = Compiled(
-        None, comp.diagnostics, comp.stages, comp.arg_spans, comp.entities, tuple(comp.plans), comp.plan_sites
+        None, comp.diagnostics, comp.stages, comp.arg_spans, comp.entities, tuple(comp.plans), comp.plan_sites,
+        dict(root.consts) if root is not None else {},
     )
     if not any(d.severity is Severity.ERROR for d in comp.diagnostics if d.code == "syntax"):
         result.diagnostics.extend(check(program, result))
