@@ -228,17 +228,32 @@ class TextTrace:
         self._write = write
         self._header: str | None = None
         self._skip = () if diagnostics else (TraceKind.FAILURE, TraceKind.WARNING)
+        self._handling: str | None = None  # "failure" / "drop": plans looked up now are -g plans (R11, R12)
 
     def __call__(self, ev: TraceEvent) -> None:
-        if ev.kind is TraceKind.CYCLE:
+        k = ev.kind
+        if k is TraceKind.CYCLE:
             self._header = f"cycle {ev.cycle}  t={ev.time:.3f}"
+            self._handling = None
             return
-        if ev.kind in self._skip:
+        handling = self._handling
+        if k is TraceKind.FAILURE:
+            self._handling = "failure"
+        elif k is TraceKind.INTENTIONS_DROPPED and str(ev.data.get("reason", "")).startswith("-"):
+            self._handling = "drop"
+        elif k is not TraceKind.NO_PLAN and k is not TraceKind.WARNING:
+            self._handling = None
+        if k in self._skip:
             if self._header is not None:
                 self._write(self._header)
                 self._header = None
             return
-        lines = text_lines(event_record(ev))
+        if k is TraceKind.NO_PLAN and handling is not None:
+            what = f"-{ev.data.get('event')}"
+            tail = "; the failure goes to the goal below, if any" if handling == "failure" else ""
+            lines = [_line("plan", f"none handles {what}{tail}")]
+        else:
+            lines = text_lines(event_record(ev))
         if not lines:
             return
         if self._header is not None:
