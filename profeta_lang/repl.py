@@ -197,6 +197,10 @@ class Session:
         self._pause(quiet=True)
         if not Path(path).is_file():
             raise _LineError(f"no such file: {path}", column, column + len(path))
+        if self.path is not None:
+            # A fresh start: the program's own Python modules (a simulated world...) are imported anew.
+            _forget_modules_under(Path(path).resolve().parent)
+            _forget_modules_under(Path(self.path).resolve().parent)
         result = compile_file(path)
         for d in result.diagnostics:
             if d.severity is Severity.ERROR:
@@ -457,11 +461,18 @@ class Session:
             m = _WORD.match(arg)
             if m is None or m.end() != len(arg.rstrip()):
                 raise _LineError("expected a name: plans NAME", col, col + len(arg))
+        sites = getattr(self.compiled, "plan_sites", None) or {}
         rows = []
         for i, plan in enumerate(self.engine.plans, 1):
             if name and plan.trigger.atom.name != name:
                 continue
-            rows.append([str(i), where(plan.span) or "?", plan.stage or "", str(plan)])
+            at = where(plan.span) or "?"
+            site = sites.get(id(plan))
+            if site:  # made by a plan group: say which instance
+                call, _, pos = site.partition(" at ")
+                parts = pos.rsplit(":", 2)
+                at += f" ({call.strip('`')} at line {parts[1]})" if len(parts) == 3 else f" ({site})"
+            rows.append([str(i), at, plan.stage or "", str(plan)])
         if not rows:
             self.write(f"no plan for `{name}`" if name else "no plans")
             return
@@ -670,6 +681,25 @@ class Session:
     def _no_arg(self, cmd: str, arg: str, col: int) -> None:
         if arg:
             raise _LineError(f"`{cmd}` takes no argument", col, col + len(arg))
+
+
+def _forget_modules_under(directory: Path) -> None:
+    """Drop from ``sys.modules`` the modules defined in ``directory`` (not profeta_lang, not installed ones)."""
+    import os
+
+    base = str(directory) + os.sep
+    ours = str(Path(__file__).resolve().parent) + os.sep
+    installed = tuple(str(Path(p).resolve()) + os.sep for p in {sys.prefix, sys.base_prefix, sys.exec_prefix})
+    for name, module in list(sys.modules.items()):
+        f = getattr(module, "__file__", None)
+        if not f:
+            continue
+        try:
+            where = str(Path(f).resolve())
+        except (OSError, ValueError):
+            continue
+        if where.startswith(base) and not where.startswith(ours) and not where.startswith(installed):
+            del sys.modules[name]
 
 
 def _args(args: tuple) -> str:

@@ -39,6 +39,9 @@ def _session_text(name: str) -> tuple[list[str], str]:
 @pytest.mark.parametrize("name", CASES)
 def test_repl_transcript(name, monkeypatch, capsys):
     monkeypatch.chdir(ROOT)
+    warehouse = sys.modules.get("warehouse")
+    if warehouse is not None:  # the forklift's simulated world lives in its module: start afresh
+        warehouse.reset_world()
     args, script = _session_text(name)
     monkeypatch.setattr(sys, "stdin", io.StringIO(script))
     assert main(["repl", *args]) == 0
