@@ -404,8 +404,9 @@ def _configure_graph(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", metavar="FILE.pfa", help="the program")
     p.add_argument("--format", choices=("mermaid", "dot"), default=None,
                    help="output format (default: from the -o file's extension, else mermaid)")
-    p.add_argument("-o", "--output", metavar="FILE", default=None,
-                   help="write to FILE (.dot/.gv: Graphviz DOT; anything else: Mermaid) instead of stdout")
+    p.add_argument("-o", "--output", metavar="FILE", action="append", default=None,
+                   help="write to FILE instead of stdout (.dot/.gv: Graphviz DOT; anything else: Mermaid, "
+                        "unless --format says); give it twice for both: -o stages.mmd -o stages.dot")
 
 
 @command("graph", "write the stage diagram of a .pfa program (Mermaid or Graphviz DOT)", _configure_graph)
@@ -424,19 +425,23 @@ def cmd_graph(args: argparse.Namespace) -> int:
         errors, _ = _count(result.diagnostics)
         _stderr(f"profeta: {path}: no diagram: {_plural(errors, 'error')}")
         return EXIT_LOAD
-    fmt = args.format
-    if fmt is None:
-        fmt = "dot" if args.output and Path(args.output).suffix in (".dot", ".gv") else "mermaid"
     graph = stage_graph(result.program)
-    text = to_dot(graph, Path(path).stem) if fmt == "dot" else to_mermaid(graph)
-    if args.output:
+
+    def text_for(target: str | None) -> str:
+        fmt = args.format
+        if fmt is None:
+            fmt = "dot" if target and Path(target).suffix in (".dot", ".gv") else "mermaid"
+        return to_dot(graph, Path(path).stem) if fmt == "dot" else to_mermaid(graph)
+
+    if not args.output:
+        sys.stdout.write(text_for(None))
+        return EXIT_OK
+    for target in args.output:
         try:
-            Path(args.output).write_text(text, encoding="utf-8")
+            Path(target).write_text(text_for(target), encoding="utf-8")
         except OSError as exc:
-            _stderr(f"profeta: cannot write {args.output}: {exc.strerror or exc}")
+            _stderr(f"profeta: cannot write {target}: {exc.strerror or exc}")
             return EXIT_USAGE
-    else:
-        sys.stdout.write(text)
     return EXIT_OK
 
 

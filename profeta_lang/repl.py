@@ -764,14 +764,14 @@ def main(path: str | None = None, *, virtual: bool | None = None, record: str | 
          stdin: Any = None, stdout: Any = None) -> int:
     """``profeta repl [FILE]``: interactive on a terminal, line by line when piped."""
     stdin = stdin or sys.stdin
-    stdout = stdout or sys.stdout
-    interactive = stdin.isatty() and stdout.isatty()
+    interactive = stdin.isatty() and (stdout or sys.stdout).isatty()
     lock = threading.Lock()
 
     def write(text: str) -> None:
+        stream = stdout or sys.stdout  # looked up each time: prompt_toolkit's patch_stdout replaces it
         with lock:
-            stdout.write(text + "\n")
-            stdout.flush()
+            stream.write(text + "\n")
+            stream.flush()
 
     session = Session(write, virtual=virtual, rich_tables=interactive)
     try:

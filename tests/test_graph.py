@@ -37,9 +37,10 @@ def test_graph_golden(name, monkeypatch, capsys, tmp_path):
     assert main(["graph", CASES[name], "--format", "dot"]) == 0
     dot = capsys.readouterr().out
     _check(GOLDEN / f"{name}.dot", dot)
-    # -o infers the format from the extension
-    assert main(["graph", CASES[name], "-o", str(tmp_path / "g.dot")]) == 0
+    # -o infers the format from the extension; twice writes both
+    assert main(["graph", CASES[name], "-o", str(tmp_path / "g.dot"), "-o", str(tmp_path / "g.mmd")]) == 0
     assert (tmp_path / "g.dot").read_text(encoding="utf-8") == dot
+    assert (tmp_path / "g.mmd").read_text(encoding="utf-8") == (GOLDEN / f"{name}.mmd").read_text(encoding="utf-8")
 
 
 def test_forklift_stages_and_transitions():
