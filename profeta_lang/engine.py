@@ -168,7 +168,7 @@ class Engine:
         """Assert a belief from outside (thread-safe); applied at the start of the next cycle."""
         name, args, bkind = self._ground(belief, kind)
         self._inbox.append(("add", name, args, bkind))
-        self._wake.set()
+        self._notify()
 
     add_belief = assert_belief
 
@@ -176,13 +176,18 @@ class Engine:
         """Retract a belief from outside (thread-safe); applied at the start of the next cycle."""
         name, args, bkind = self._ground(belief, kind)
         self._inbox.append(("del", name, args, bkind))
-        self._wake.set()
+        self._notify()
 
     def achieve(self, goal: Any) -> None:
         """Ask for a goal from outside (thread-safe); it enters EQ at the next cycle."""
         name, args = _name_args(goal)
         self._inbox.append(("achieve", name, args, None))
-        self._wake.set()
+        self._notify()
+
+    def _notify(self) -> None:
+        """Wake an idle :meth:`run` (R15). Setting an Event takes a lock: skipped when it is set already."""
+        if not self._wake.is_set():
+            self._wake.set()
 
     def stop(self) -> None:
         """Make :meth:`run` return after the current cycle (callable from any thread)."""
@@ -223,13 +228,15 @@ class Engine:
         if self._observers:
             self._emit(TraceKind.CYCLE)
         self._apply_external_input()
-        self._poll_sensors()
+        if self._sensors or self._async_sensors:
+            self._poll_sensors()
         self._take_event()
         self._run_intentions()
 
     def _apply_external_input(self) -> None:
         """R15: queued external input takes effect in arrival order, before sensor polling."""
-        self._wake.clear()
+        if self._wake.is_set():  # clearing takes a lock: only when there is something to clear
+            self._wake.clear()
         inbox = self._inbox
         while inbox:
             op, name, args, kind = inbox.popleft()
@@ -609,17 +616,19 @@ class Engine:
         clock = self.clock
         self._start_sensor_threads()
         try:
+            stop_requested = self._stop.is_set
+            step = self.step
             while True:
                 if self._halted:
                     return RunResult.HALTED
-                if self._stop.is_set():
+                if stop_requested():
                     return RunResult.STOPPED
                 if max_cycles is not None and self.cycle - start_cycle >= max_cycles:
                     return RunResult.CYCLE_LIMIT
                 if (until is not None and clock.now() >= until) or (wall_end is not None and _time.monotonic() >= wall_end):
                     return RunResult.TIME_LIMIT
                 started = clock.now()
-                self.step()
+                step()
                 if self._halted:
                     return RunResult.HALTED
                 if self._eq or self._inbox:
