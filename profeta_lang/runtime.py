@@ -129,21 +129,50 @@ class CompiledPlan:
         self.plan = plan
         self.order = order
         self.namespace = plan.namespace
-        targs = plan.trigger.atom.args
-        self.trigger_args = targs
+        self.trigger_args = plan.trigger.atom.args
+        shared = _SHARED.get(id(plan))
+        if shared is None or shared[0] is not plan:
+            shared = _share(plan, self)
+        _, self.trigger_simple, self.context, self.solve, self.applies, steps = shared
+        # Each compiled plan has its own action instances (an engine sets their
+        # arguments before execute()); everything else is shared.
+        self.steps = tuple(_own_action(s) if s[0] == Op.ACTION else s for s in steps)
+        self.length = len(self.steps)
+
+    def _compile(self) -> tuple:
+        plan = self.plan
+        targs = self.trigger_args
         # A trigger whose arguments are distinct named variables binds by zip.
         names = [a.name for a in targs if type(a) is Var]
-        self.trigger_simple = (
-            len(names) == len(targs) and "_" not in names and len(set(names)) == len(names)
-        )
+        self.trigger_simple = len(names) == len(targs) and "_" not in names and len(set(names)) == len(names)
         self.context = tuple(_compile_context(c) for c in plan.context)
         # The context as one function of (kb, bindings), specialised on which
         # variables are bound where: the trigger binds all of its own (R03).
         trigger_vars = {a.name for a in targs if type(a) is Var and a.name != "_"}
         self.solve = compile_context(plan.context, trigger_vars)
         self.applies = _applies(self)
-        self.steps = tuple(_compile_step(s, plan.namespace) for s in plan.body)
-        self.length = len(self.steps)
+        steps = tuple(_compile_step(s, plan.namespace) for s in plan.body)
+        return (plan, self.trigger_simple, self.context, self.solve, self.applies, steps)
+
+
+# id(ir.Plan) -> (plan, trigger_simple, context, solve, applies, steps): what
+# compiling a plan makes holds no engine state, so engines loading the same
+# plans (many agents of one program) share it instead of making thousands of
+# closures each. Bounded: cleared when full.
+_SHARED: dict[int, tuple] = {}
+_SHARED_MAX = 100_000
+
+
+def _share(plan: ir.Plan, compiled: CompiledPlan) -> tuple:
+    if len(_SHARED) >= _SHARED_MAX:
+        _SHARED.clear()
+    shared = _SHARED[id(plan)] = compiled._compile()
+    return shared
+
+
+def _own_action(step: tuple) -> tuple:
+    impl = step[1].impl
+    return (step[0], step[1], step[2], step[3], impl.__new__(impl), step[5])
 
 
 def _compile_context(item: ir.ContextItem) -> tuple:
