@@ -341,6 +341,8 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
             traceback.print_exc()
         return EXIT_ABORT
     sys.stdout.flush()
+    if args.record:
+        recorder.outcome = outcome.value
     if args.record and getattr(recorder, "unrecorded", 0):
         _stderr(f"profeta: warning: {recorder.unrecorded} reading(s) of periodic sensors on the real clock were not recorded")
     if outcome is RunResult.HALTED:
@@ -393,8 +395,11 @@ def _replay(args: argparse.Namespace, engine: Any, program: Any, recording: Any)
     sys.stdout.flush()
     if halted:
         return int(engine.exit_status or 0)
-    _stderr(f"profeta: replay: the recording ends after cycle {recording.last_cycle}")
-    return EXIT_OK
+    ended = recording.outcome
+    _stderr(f"profeta: replay: the recording ends after cycle {recording.last_cycle}"
+            + (f" (the recorded run: {ended.replace('_', ' ')})" if ended else ""))
+    # End as the recorded run did, so that scripts see the same exit code.
+    return {"cycle_limit": EXIT_LIMIT, "time_limit": EXIT_LIMIT, "interrupted": EXIT_INTERRUPTED}.get(ended or "", EXIT_OK)
 
 
 # ---------------------------------------------------------------- graph

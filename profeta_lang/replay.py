@@ -119,6 +119,8 @@ class Recorder:
         self._out = stream
         self._engine = engine
         self.unrecorded = 0
+        self.outcome: str | None = None
+        """How the run ended (a RunResult value), written with the end marker when set."""
         self._write({"format": RECORD_FORMAT, **info})
 
     def _write(self, obj: dict) -> None:
@@ -152,7 +154,10 @@ class Recorder:
 
     def close(self) -> None:
         """Write the end marker and flush."""
-        self._write({"end": self._engine.cycle, "t": self._engine.clock.now()})
+        end = {"end": self._engine.cycle, "t": self._engine.clock.now()}
+        if self.outcome is not None:
+            end["outcome"] = self.outcome
+        self._write(end)
         self._out.flush()
 
 
@@ -169,6 +174,8 @@ class Recording:
     readings: dict[int, list[list]]
     last_cycle: int
     unrecorded: int = 0
+    outcome: str | None = None
+    """How the recorded run ended (``halted``, ``cycle_limit``, ``time_limit``, ...), when known."""
 
 
 def load_recording(path: str) -> Recording:
@@ -179,6 +186,7 @@ def load_recording(path: str) -> Recording:
     header: dict | None = None
     last = 0
     unrecorded = 0
+    outcome = None
     try:
         if path.endswith(".gz"):
             import gzip
@@ -203,6 +211,7 @@ def load_recording(path: str) -> Recording:
                 continue
             if "end" in obj:
                 last = max(last, int(obj["end"]))
+                outcome = obj.get("outcome", outcome)
                 continue
             c = int(obj["c"])
             last = max(last, c)
@@ -216,7 +225,7 @@ def load_recording(path: str) -> Recording:
                 unrecorded += 1
     if header is None:
         raise ReplayError(f"{path}: empty recording", None)
-    return Recording(header, times, inputs, readings, last, unrecorded)
+    return Recording(header, times, inputs, readings, last, unrecorded, outcome)
 
 
 # ---------------------------------------------------------------- replaying

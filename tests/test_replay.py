@@ -83,9 +83,9 @@ def test_replay_uses_the_recorded_readings_not_new_ones(tmp_path, monkeypatch, c
     assert main(["run", str(prog), "--record", str(rec), "--max-cycles", "30"]) == 124
     first = capsys.readouterr().out
     assert first.count("noted") == 5
-    assert main(["run", str(prog), "--replay", str(rec)]) == 0
+    assert main(["run", str(prog), "--replay", str(rec)]) == 124  # it ends as the recorded run did
     assert capsys.readouterr().out == first
-    assert main(["run", str(prog), "--replay", str(rec), "--no-sensors"]) == 0
+    assert main(["run", str(prog), "--replay", str(rec), "--no-sensors"]) == 124
     assert capsys.readouterr().out == first
     recording = load_recording(str(rec))
     assert recording.header["format"] == RECORD_FORMAT
@@ -115,3 +115,43 @@ def test_a_bad_recording_is_one_line_not_a_traceback(tmp_path, capsys):
     assert "bad.rec:1: not a recording" in err and "Traceback" not in err
     assert main(["run", hello, "--replay", str(tmp_path / "missing.rec")]) == 3
     assert "cannot read the recording" in capsys.readouterr().err
+
+
+_TICKS = '''
+import random
+from profeta_lang import AsyncSensor, Sensor, Reactor
+
+class tick(Reactor):
+    pass
+
+class Ticker(AsyncSensor):
+    """Periodic: polled by the engine every 0.25 s of virtual time."""
+    period = 0.25
+    def __init__(self):
+        self.n = 0
+    def sense(self):
+        self.n += 1
+        return tick(self.n, round(random.random(), 3)) if self.n <= 6 else None
+
+class Every17(Sensor):
+    def __init__(self):
+        self.n = 0
+    def sense(self):
+        self.n += 1
+        return tick(-self.n, round(random.random(), 3)) if self.n % 17 == 0 and self.n < 100 else None
+'''
+
+
+def test_periodic_and_polled_sensors_replay_in_the_recorded_order(tmp_path, capsys):
+    (tmp_path / "ticks.py").write_text(_TICKS, encoding="utf-8")
+    prog = tmp_path / "ticks.pfa"
+    prog.write_text('import ticks\n+tick("N", "V") / (lambda: V > 0.5) >> [ show_line("big", "N") ]\n'
+                    '+tick("N", "_") >> [ show_line("small", "N") ]\n'
+                    "sensor Ticker()\nsensor Every17()\noption virtual_time = True\n", encoding="utf-8")
+    rec, t1, t2 = tmp_path / "r", tmp_path / "t1", tmp_path / "t2"
+    assert main(["run", str(prog), "--until", "2", "--record", str(rec), "--trace-json", str(t1)]) == 124
+    first = capsys.readouterr().out
+    assert first.count("\n") == 6 + 5
+    assert main(["run", str(prog), "--replay", str(rec), "--trace-json", str(t2)]) == 124
+    assert capsys.readouterr().out == first
+    assert _decisions(t2) == _decisions(t1)
