@@ -92,9 +92,11 @@ def _tokens(text: str) -> list[tuple[str, str]]:
             k = n if k < 0 else k
             line = text[j:k]
             colon = line.rfind(":") if "#" not in line else line[: _comment_start(line)].rfind(":")
-            out.append(("COND", line[:colon].strip()))
-            i = j + colon
-            continue
+            if colon >= 0:
+                out.append(("COND", line[:colon].strip()))
+                i = j + colon
+                continue
+            out.pop()  # no colon: not a block header (`elif (1,)` parses as a call): a plain name
         out.append((kind, m.group()))
         i = m.end()
     return out
