@@ -156,13 +156,14 @@ class Session:
         if program is not None and "poll_period" in program.options:
             kwargs["poll_period"] = float(program.options["poll_period"])
         engine = Engine(self._make_clock(program), **kwargs)
+        trace = TextTrace(self.write, diagnostics=False) if self.trace_on else None
+        if trace is not None:
+            engine.add_observer(trace)
+        if program is not None:
+            engine.load(program)  # may raise: the session keeps its engine
         if self._recorder is not None:
             self._close_recording("a recording covers one engine; this one starts afresh")
-        if self.trace_on:
-            self._trace = TextTrace(self.write, diagnostics=False)
-            engine.add_observer(self._trace)
-        if program is not None:
-            engine.load(program)
+        self._trace = trace
         self.engine = engine
         self.declared = {}
 
@@ -221,7 +222,7 @@ class Session:
         program = result.program
         n = len(program.plans)
         stages = len(program.stages)
-        queued = len(self.engine._inbox) if hasattr(self.engine, "_inbox") else 0
+        queued = sum(1 for item in program.setup if isinstance(item, (ir.InitialBelief, ir.InitialGoal)))
         tail = f"; {queued} start-up input{'s' if queued != 1 else ''} queued (step or run)" if queued else ""
         self.write(f"loaded {path}: {n} plan{'s' if n != 1 else ''}, {stages} stage{'s' if stages != 1 else ''}{tail}")
         return True

@@ -70,7 +70,7 @@ def _kind(engine: Any, value: Any) -> BeliefKind:
     kind = getattr(value, "kind", None)
     if isinstance(kind, BeliefKind):
         return kind
-    return engine._kinds.get(value.name, BeliefKind.BELIEF)
+    return getattr(engine, "_kinds", {}).get(value.name, BeliefKind.BELIEF)  # as Engine._ground decides
 
 
 def _changes(engine: Any, result: Any) -> list[list]:
