@@ -104,3 +104,30 @@ def test_repl_record_then_replay_gives_the_same_decisions(tmp_path, monkeypatch,
     assert main(["run", "tests/data/pfa/examples/countdown.pfa", "--replay", str(rec), "--trace-json", str(trace1)]) == 0
     replayed = capsys.readouterr().out
     assert replayed == "3\n2\n1\nlift-off\n"
+
+
+def test_a_program_that_fails_to_load_or_to_run_leaves_the_session_going(tmp_path):
+    (tmp_path / "broken.py").write_text(
+        "from profeta_lang import Action, Sensor\n"
+        "class Boom(Sensor):\n    def __init__(self):\n        raise OSError('no such device')\n"
+        "class explode(Action):\n    def execute(self):\n        raise ValueError('bad wire')\n",
+        encoding="utf-8",
+    )
+    (tmp_path / "unplugged.pfa").write_text("import broken\nsensor Boom()\n", encoding="utf-8")
+    (tmp_path / "fragile.pfa").write_text("import broken\ngoal g/0\ng() >> [ explode() ]\n", encoding="utf-8")
+    out: list[str] = []
+    s = Session(out.append, virtual=True)
+    s.execute("+keep(1)")
+    s.execute("step")
+    s.execute(f"load {tmp_path / 'unplugged.pfa'}")
+    assert any("loading the program failed: OSError: no such device" in line for line in out)
+    out.clear()
+    s.execute("kb")
+    assert "keep(1)  belief" in out  # the session kept its engine
+    s.execute(f"load {tmp_path / 'fragile.pfa'}")
+    s.execute("g()")
+    out.clear()
+    s.execute("step")
+    text = "\n".join(out)
+    assert "fragile.pfa:3:10: error: action explode raised ValueError: bad wire; goal g() fails" in text
+    assert "1 cycle run" in text and "Traceback" not in text
