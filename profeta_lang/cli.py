@@ -1,13 +1,15 @@
-"""The ``profeta`` command: ``run``, ``check`` and ``fmt`` for ``.pfa`` programs.
+"""The ``profeta`` command: ``run``, ``check``, ``fmt``, ``graph`` and ``repl`` for ``.pfa`` programs.
 
 Subcommands are registered in :data:`COMMANDS` (name -> (configure, handler)),
-so new ones (``repl``, ``graph``) plug in without touching the others.
+so new ones plug in without touching the others. ``run --trace``,
+``--trace-json``, ``--record`` and ``--replay`` are described in
+``docs/trace.md``, ``repl`` in ``docs/repl.md``.
 
 Exit codes:
 
 ==== =====================================================================
 0    ``run``: the program called ``halt()`` (``halt(N)`` exits with N), or went idle with ``--until-idle``;
-     ``check``/``fmt``: nothing to report
+     ``check``/``fmt``: nothing to report; ``graph``, ``repl``: done
 1    ``check``: errors found; ``fmt --check``: a file would change
 2    wrong command line
 3    the program could not be loaded (syntax or semantic errors, import failures)
