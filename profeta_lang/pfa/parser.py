@@ -586,6 +586,10 @@ def parse(text: str, path: str = "<string>") -> tuple[S.File | None, list[Diagno
     if not text.endswith("\n"):
         text += "\n"
     lines = text.split("\n")
+    if _FAST_PATH:
+        fast = _parse_with_fast_path(lines, path)
+        if fast is not None:  # Lark found nothing wrong: nor would it have below
+            return fast, []
     diagnostics: list[Diagnostic] = []
     for line, col, bracket in _scan_brackets(lines):
         closer = _OPEN[bracket]
@@ -632,6 +636,48 @@ def parse(text: str, path: str = "<string>") -> tuple[S.File | None, list[Diagno
         # out), so that the compiler can still report what is wrong in the others.
         return S.File(path, tuple(items)), _dedupe(diagnostics)
     return None, _dedupe(diagnostics)
+
+
+#: Read one-line top-level plans without Lark (:mod:`.fastpath`); False to compare.
+_FAST_PATH = True
+
+
+def _placeholder(line: int) -> str:
+    return f"\x00profeta-fast-{line}"
+
+
+def _parse_with_fast_path(lines: list[str], path: str) -> S.File | None:
+    """The file with its one-line plans read by :mod:`.fastpath` and the rest by Lark.
+
+    Each such plan's line becomes a ``stage(...)`` placeholder for Lark (a
+    few tokens instead of dozens), then the plan takes its place again.
+    None when Lark finds anything wrong: the caller parses the original
+    text the usual way, so that every diagnostic is Lark's.
+    """
+    from .fastpath import plan_lines
+
+    with _PARSE_LOCK:
+        _TRANSFORMER.path = path
+        plans = plan_lines(lines, _TRANSFORMER)
+        if not plans:
+            return None
+        masked = list(lines)
+        for number in plans:
+            masked[number - 1] = f'stage("{_placeholder(number)}")'
+        try:
+            items = _lark().parse("\n".join(masked))
+        except Exception:
+            return None
+    out = []
+    for item in items:
+        if isinstance(item, S.Stage) and item.name.span is not None:
+            number = item.name.span.line
+            if item.name.value == _placeholder(number) and number in plans:
+                item = plans.pop(number)
+        out.append(item)
+    if plans:  # a placeholder went missing: trust only Lark
+        return None
+    return S.File(path, tuple(out))
 
 
 def _dedupe(diags: list[Diagnostic]) -> list[Diagnostic]:

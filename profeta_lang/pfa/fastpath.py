@@ -1,0 +1,255 @@
+"""A fast path through the parser for the commonest line: a plan on one line at the top level.
+
+Lark's LALR parser costs a few microseconds per token; a 10,000-plan file
+has hundreds of thousands. This module reads a plan line such as
+
+    g("X") / (level("X", "L") & (lambda: L < 3)) >> [ "Y = X + 1", h("Y") ]
+
+with one regular expression and a small recursive-descent parser, and
+builds its nodes with the very transformer methods Lark would call (so
+the nodes and their spans are the same). It only ever says "this line is
+a plan, here it is" or "not sure": anything unusual (keywords, triple
+quotes, continuations, unbalanced brackets, a literal Python rejects, a
+shape the grammar does not allow) is left to Lark, and a file in which
+Lark finds any error is parsed again by Lark alone, so diagnostics never
+depend on this module.
+"""
+
+from __future__ import annotations
+
+import re
+from typing import Any
+
+from lark import Token
+
+__all__ = ["plan_lines"]
+
+# Tokens, in the order Lark's priorities would pick them (LAMBDA before "(").
+_TOKEN = re.compile(
+    r"""
+    (?P<ws>[\t \f]+)
+  | (?P<LAMBDA>\(\s*lambda\s*:(?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[][^()\[\]]*[\)\]])*[\)\]])*[\)\]])*[\)\]])*[\)\]])*[\)\]])*\))
+  | (?P<STRING>"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*')
+  | (?P<NUMBER>(?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?j?)
+  | (?P<NAME>[A-Za-z_][A-Za-z0-9_]*)
+  | (?P<op>>>|[()\[\],/&])
+  | (?P<SIGN>[+-])
+  | (?P<comment>\#.*)
+    """,
+    re.VERBOSE,
+)
+
+# Names the grammar uses as keywords: a line holding one is left to Lark.
+_KEYWORDS = frozenset(
+    "PROFETA achieve action as belief believe const def elif else from goal if import include "
+    "lambda option pass reactor sensor singleton stage".split()
+)
+
+
+class _NotAPlan(Exception):
+    """The line is not a plain one-line plan (or is wrong): Lark decides."""
+
+
+def _tokens(text: str, line: int) -> list[tuple]:
+    """``(kind, value, column)`` of each token; punctuation's kind is itself."""
+    out = []
+    pos = 0
+    end = len(text)
+    match = _TOKEN.match
+    while pos < end:
+        m = match(text, pos)
+        if m is None:
+            raise _NotAPlan
+        kind = m.lastgroup
+        if kind == "comment":
+            break
+        if kind != "ws":
+            value = m.group()
+            if kind == "op":
+                kind = value
+            elif kind == "NAME" and value in _KEYWORDS:
+                raise _NotAPlan
+            out.append((kind, value, pos + 1))
+        pos = m.end()
+    return out
+
+
+class _Reader:
+    """Recursive descent over one line's tokens, building nodes with Lark's transformer."""
+
+    __slots__ = ("toks", "kinds", "i", "t", "line")
+
+    def __init__(self, toks: list[tuple], transformer: Any, line: int):
+        self.toks = toks
+        self.kinds = [k for k, _, _ in toks] + [None, None]  # peek past the end: None
+        self.i = 0
+        self.t = transformer
+        self.line = line
+
+    def peek(self, k: int = 0) -> str | None:
+        return self.kinds[self.i + k]
+
+    def skip(self, kind: str) -> None:
+        """Step over a punctuation token, which must be a ``kind``."""
+        if self.kinds[self.i] != kind:
+            raise _NotAPlan
+        self.i += 1
+
+    def take(self, kind: str) -> Token:
+        """The next token, which must be a ``kind``, as the Lark token the transformer expects."""
+        if self.kinds[self.i] != kind:
+            raise _NotAPlan
+        _, value, col = self.toks[self.i]
+        self.i += 1
+        line = self.line
+        return Token(kind, value, None, line, col, line, col + len(value))
+
+    def plan(self) -> Any:
+        t = self.t
+        trigger = t.trigger([self.take("SIGN"), self.call()] if self.peek() == "SIGN" else [self.call()])
+        children = [trigger]
+        if self.peek() == "/":
+            self.i += 1
+            children.append(self.context())
+        self.skip(">>")
+        if self.peek() == "NAME":
+            children.append(t.body_name([self.take("NAME")]))
+        else:
+            self.skip("[")
+            items = []
+            while self.peek() != "]":
+                items.append(self.item())
+                if self.peek() == ",":
+                    self.i += 1
+                elif self.peek() != "]":
+                    raise _NotAPlan
+            self.i += 1
+            children.append(t.body_list(items))
+        if self.i != len(self.toks):
+            raise _NotAPlan
+        return t.plan(children)
+
+    def context(self) -> Any:
+        conds = [self.cond()]
+        while self.peek() == "&":
+            self.i += 1
+            conds.append(self.cond())
+        return self.t.context(conds)
+
+    def cond(self) -> Any:
+        kind = self.peek()
+        if kind == "LAMBDA":
+            return self.t.guard([self.take("LAMBDA")])
+        if kind == "NAME":
+            return self.call()
+        if kind == "(":
+            self.i += 1
+            inner = self.context()
+            self.skip(")")
+            return inner
+        raise _NotAPlan
+
+    def item(self) -> Any:
+        kind = self.peek()
+        if kind == "SIGN":
+            return self.t.signed([self.take("SIGN"), self.call()])
+        if kind == "STRING":
+            return self.t.string([self.take("STRING")])
+        if kind == "NAME":
+            return self.call() if self.peek(1) == "(" else self.t.name([self.take("NAME")])
+        raise _NotAPlan
+
+    def call(self) -> Any:
+        name = self.take("NAME")
+        self.skip("(")
+        args = self.values(")")
+        return self.t.call([name, *args])
+
+    def values(self, close: str) -> list:
+        out = []
+        while self.peek() != close:
+            out.append(self.value())
+            if self.peek() == ",":
+                self.i += 1
+            elif self.peek() != close:
+                raise _NotAPlan
+        self.i += 1
+        return out
+
+    def value(self) -> Any:
+        t = self.t
+        kind = self.peek()
+        if kind == "STRING":
+            return t.string([self.take("STRING")])
+        if kind == "NUMBER":
+            return t.number([self.take("NUMBER")])
+        if kind == "NAME":
+            return self.call() if self.peek(1) == "(" else t.name([self.take("NAME")])
+        if kind == "SIGN":
+            sign = self.take("SIGN")
+            if self.peek() == "NUMBER":
+                return t.signed_number([sign, self.take("NUMBER")])
+            return t.signed([sign, self.call()])
+        if kind == "[":
+            self.i += 1
+            return t.list(self.values("]"))
+        if kind == "(":
+            self.i += 1
+            if self.peek() == ")":
+                self.i += 1
+                return t.tuple([])
+            first = self.value()
+            self.skip(",")  # a tuple needs its comma
+            return t.tuple([first, *self.values(")")])
+        raise _NotAPlan
+
+
+def _depth_change(text: str) -> int | None:
+    """How much ``text`` opens brackets, strings and comments aside; None when unsure."""
+    if "'''" in text or '"""' in text or text.rstrip().endswith("\\"):
+        return None
+    if '"' in text or "'" in text or "#" in text:
+        text = _STRIP.sub("", text)
+        if '"' in text or "'" in text:
+            return None
+    return text.count("(") + text.count("[") - text.count(")") - text.count("]")
+
+
+_STRIP = re.compile(r""""(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|\#.*""")
+_PLAN_START = re.compile(r"[+\-A-Za-z_]")
+
+
+def plan_lines(lines: list[str], transformer: Any) -> dict[int, Any]:
+    """``{line number: plan node}`` for the lines that are one-line top-level plans.
+
+    A line qualifies when it starts at column 0 outside any bracket, holds
+    ``>>``, reads as a whole plan, and the next line that holds code is not
+    indented (so taking it out cannot change what Lark makes of the rest).
+    """
+    found: dict[int, Any] = {}
+    depth = 0
+    pending: tuple[int, Any] | None = None  # a plan waiting to see the next code line
+    for number, text in enumerate(lines, 1):
+        code = text.strip()
+        if not code or code[0] == "#":
+            continue
+        if pending is not None:
+            if text[0] not in " \t":
+                found[pending[0]] = pending[1]
+            pending = None
+        change = _depth_change(text)
+        if change is None:
+            return {}  # a multi-line string or a continuation: let Lark have it all
+        if depth == 0 and change == 0 and ">>" in text and _PLAN_START.match(text) and "\r" not in text:
+            try:
+                pending = (number, _Reader(_tokens(text, number), transformer, number).plan())
+            except _NotAPlan:
+                pass
+            except Exception:  # a literal Python rejects, say: Lark reports it
+                pass
+        depth += change
+        if depth < 0:
+            return {}
+    if pending is not None:
+        found[pending[0]] = pending[1]
+    return found

@@ -1,0 +1,88 @@
+"""The parser's fast path for one-line plans (pfa/fastpath.py) changes nothing but speed.
+
+Every file is parsed twice, with and without the fast path, and the two
+syntax trees must be equal field by field, spans included; files with
+errors must give the same diagnostics.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+from profeta_lang.pfa import parser
+from profeta_lang.pfa.fastpath import plan_lines
+
+ROOT = Path(__file__).resolve().parent.parent
+FILES = sorted(p for p in ROOT.rglob("*.pfa") if ".git" not in p.parts)
+
+
+def _same(a: object, b: object, where: str = "file") -> None:
+    assert type(a) is type(b), f"{where}: {type(a).__name__} != {type(b).__name__}"
+    if dataclasses.is_dataclass(a):
+        for f in dataclasses.fields(a):
+            _same(getattr(a, f.name), getattr(b, f.name), f"{where}.{f.name}")
+    elif isinstance(a, (tuple, list)):
+        assert len(a) == len(b), f"{where}: {len(a)} items != {len(b)}"
+        for i, (x, y) in enumerate(zip(a, b)):
+            _same(x, y, f"{where}[{i}]")
+    else:
+        assert a == b, f"{where}: {a!r} != {b!r}"
+
+
+def _both(text: str, path: str = "t.pfa") -> tuple:
+    fast = parser.parse(text, path)
+    parser._FAST_PATH = False
+    try:
+        slow = parser.parse(text, path)
+    finally:
+        parser._FAST_PATH = True
+    return fast, slow
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_fast_path_gives_the_same_tree(path: Path) -> None:
+    (fast, fast_diags), (slow, slow_diags) = _both(path.read_text(encoding="utf-8"), str(path))
+    assert fast_diags == slow_diags
+    _same(fast, slow)
+
+
+LINES = [
+    'g("X") / (level("X", "L") & limit("M") & (lambda: L < M)) >> [ "Y = X + 1", h("Y") ]',
+    "+ping(3) >> [ +level(3, 0), h(3) ]   # a comment",
+    "-b(_, -2.5, [1, [2]], (), (1,), (1, 2,), True) >> [ a(), ]",
+    "g() / ((p(1) & q(2)) & (lambda: [x for x in (1, 2) if x])) >> body",
+    "g('single', \"esc\\\\n\", 1e3, 0.5j, 1_000) >> []",
+    "h(x) >> [ -b(1), +c(-1), 'S = 1', show_line(\"a\", b) ]",
+]
+
+BROKEN = [
+    "g() >> [ a() b() ]",
+    "g() >> [ a(), ]]",
+    "g(,) >> []",
+    "g() / x >> []",
+    "g((1)) >> []",
+    "g(012) >> []",
+    "stage(\"s\") >> []",
+    "g() >> [ 1 ]",
+    'g("\\q") >> []',
+]
+
+
+@pytest.mark.parametrize("line", LINES + BROKEN)
+def test_fast_path_on_single_lines(line: str) -> None:
+    for text in (line + "\n", "goal g/0\n" + line + "\n" + "achieve g()\n", "def grp(x):\n    g() >> []\n" + line + "\n"):
+        (fast, fast_diags), (slow, slow_diags) = _both(text)
+        assert fast_diags == slow_diags
+        _same(fast, slow)
+
+
+def test_fast_path_leaves_lines_in_an_indented_context_to_lark() -> None:
+    lines = ["g() >> []", "    h() >> []", ""]
+    assert plan_lines(lines, parser._TRANSFORMER) == {}
+    lines = ["x = [", "g() >> []", "]", ""]
+    assert plan_lines(lines, parser._TRANSFORMER) == {}
+    lines = ['s = """', "g() >> []", '"""', ""]
+    assert plan_lines(lines, parser._TRANSFORMER) == {}
