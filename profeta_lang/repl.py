@@ -726,26 +726,33 @@ def run_piped(session: Session, lines: Iterable[str]) -> None:
             break
 
 
-def _interactive(session: Session) -> None:
-    from prompt_toolkit import PromptSession
+def name_completer(session: Session) -> Any:
+    """A prompt_toolkit completer of the session's commands and names (after ``+``, ``-``, ``!`` too)."""
     from prompt_toolkit.completion import Completer, Completion
-    from prompt_toolkit.history import FileHistory, InMemoryHistory
-    from prompt_toolkit.patch_stdout import patch_stdout
 
     class _Names(Completer):
         def get_completions(self, document, complete_event):  # noqa: ANN001 - prompt_toolkit's API
-            word = document.get_word_before_cursor(pattern=_WORD_BEFORE)
+            m = _WORD_BEFORE.search(document.text_before_cursor)
+            word = m.group(0) if m else ""
             if not word:
                 return
             for name in session.completions():
                 if name.startswith(word) and name != word:
                     yield Completion(name, start_position=-len(word))
 
+    return _Names()
+
+
+def _interactive(session: Session) -> None:
+    from prompt_toolkit import PromptSession
+    from prompt_toolkit.history import FileHistory, InMemoryHistory
+    from prompt_toolkit.patch_stdout import patch_stdout
+
     try:
         history: Any = FileHistory(str(Path.home() / ".profeta_history"))
     except Exception:
         history = InMemoryHistory()
-    prompt = PromptSession(history=history, completer=_Names(), complete_while_typing=False)
+    prompt = PromptSession(history=history, completer=name_completer(session), complete_while_typing=False)
     with patch_stdout(raw=True):
         while True:
             try:
@@ -758,7 +765,7 @@ def _interactive(session: Session) -> None:
                 break
 
 
-_WORD_BEFORE = re.compile(r"[A-Za-z_][A-Za-z0-9_\-]*")
+_WORD_BEFORE = re.compile(r"[A-Za-z_][A-Za-z0-9_\-]*\Z")
 
 
 def main(path: str | None = None, *, virtual: bool | None = None, record: str | None = None,

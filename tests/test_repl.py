@@ -131,3 +131,24 @@ def test_a_program_that_fails_to_load_or_to_run_leaves_the_session_going(tmp_pat
     text = "\n".join(out)
     assert "fragile.pfa:3:10: error: action explode raised ValueError: bad wire; goal g() fails" in text
     assert "1 cycle run" in text and "Traceback" not in text
+
+
+def test_tab_completes_names_after_signs_and_in_patterns(monkeypatch):
+    from prompt_toolkit.document import Document
+
+    from profeta_lang.repl import name_completer
+
+    monkeypatch.chdir(ROOT)
+    s = Session(lambda _line: None, virtual=True)
+    s.load("programs/forklift.pfa")
+    complete = name_completer(s)
+
+    def words(text: str) -> list[str]:
+        return [c.text for c in complete.get_completions(Document(text), None)]
+
+    assert words("+pal") == ["pallet", "pallet_type"]
+    assert words("!pick_") == ["pick_new_pallet"]
+    assert words("kb bring") == ["bring_to"]
+    assert words("inten") == ["intentions"]
+    assert words("to-d") == ["to-depot"]
+    assert words("+pallet(1, ") == []
