@@ -35,6 +35,8 @@ __all__ = ["Engine", "RunResult"]
 
 _ADD, _DEL, _ACHIEVE, _FAIL = TriggerKind.ADD, TriggerKind.DEL, TriggerKind.ACHIEVE, TriggerKind.FAIL
 _START = "start"
+_REACTOR = BeliefKind.REACTOR
+_ADDED = AddResult.ADDED
 # Opcodes as module constants: the step dispatch reads them on every step.
 _OP_ACTION, _OP_ADD, _OP_DEL, _OP_ACHIEVE = Op.ACTION, Op.ADD, Op.DEL, Op.ACHIEVE
 _OP_DROP, _OP_SET_STAGE, _OP_STATEMENT = Op.DROP, Op.SET_STAGE, Op.STATEMENT
@@ -311,21 +313,22 @@ class Engine:
             event = eq.popleft()
             if event.cancelled:
                 continue
-            if event.kind is _ADD:
-                key = (event.name, freeze_args(event.args))
-                if self._pending_add.get(key) is event:
+            kind = event.kind
+            if kind is _ADD:
+                key = event.pending_key
+                if key is not None and self._pending_add.get(key) is event:
                     del self._pending_add[key]
             if self._observers:
                 self._emit(TraceKind.EVENT, event=event)
-            chosen = self._select(event.kind, event.name, event.args, event)
-            if event.kind is _ADD and event.belief_kind is BeliefKind.REACTOR:
+            chosen = self._select(kind, event.name, event.args, event)
+            if kind is _ADD and event.belief_kind is _REACTOR:
                 if self.kb.remove(event.name, event.args) and self._observers:
                     self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(event.name, event.args, BeliefKind.REACTOR), silent=True)
             if chosen is not None:
                 plan, bindings = chosen
-                goal = (event.name, event.args) if event.kind is _ACHIEVE else None
+                goal = (event.name, event.args) if kind is _ACHIEVE else None
                 self._is.append(Intention(plan, bindings, event, goal))
-            elif event.kind is _ACHIEVE:
+            elif kind is _ACHIEVE:
                 self._report(Severity.WARNING, f"no applicable plan for goal {ir.Atom(event.name, event.args)}", None)
             return
 
@@ -412,10 +415,11 @@ class Engine:
     def _assert(self, name: str, args: tuple, kind: BeliefKind) -> None:
         """R04: add ``b`` and enqueue ``+b``; a present singleton is replaced with no event."""
         result = self.kb.add(name, args, kind)
-        if result is AddResult.ADDED:
+        if result is _ADDED:
             event = Event(_ADD, name, args, kind)
             self._eq.append(event)
-            self._pending_add[(name, freeze_args(args))] = event
+            key = event.pending_key = (name, freeze_args(args))
+            self._pending_add[key] = event
             if self._observers:
                 self._emit(TraceKind.BELIEF_ADDED, fact=Fact(name, args, kind))
         elif result is AddResult.REPLACED and self._observers:
@@ -627,7 +631,8 @@ class Engine:
                     return RunResult.CYCLE_LIMIT
                 if (until is not None and clock.now() >= until) or (wall_end is not None and _time.monotonic() >= wall_end):
                     return RunResult.TIME_LIMIT
-                started = clock.now()
+                # The cycle's start matters only to an idle wait that sleeps out a polling period.
+                started = clock.now() if (self._sensors or max_cycles is not None) else 0.0
                 step()
                 if self._halted:
                     return RunResult.HALTED

@@ -416,7 +416,7 @@ class PlanLibrary:
 class Event:
     """An event in EQ: ``+b``, ``-b`` or a goal to achieve, with the values as raised (R04)."""
 
-    __slots__ = ("kind", "name", "args", "belief_kind", "cancelled")
+    __slots__ = ("kind", "name", "args", "belief_kind", "cancelled", "pending_key")
 
     def __init__(self, kind: TriggerKind, name: str, args: tuple, belief_kind: ir.BeliefKind | None = None):
         self.kind = kind
@@ -424,6 +424,8 @@ class Event:
         self.args = args
         self.belief_kind = belief_kind
         self.cancelled = False
+        # For a +b the engine registered as waiting (R05): its key there.
+        self.pending_key: tuple | None = None
 
     def key(self) -> tuple:
         """The identity of the belief this event is about."""
