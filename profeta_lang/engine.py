@@ -350,7 +350,18 @@ class Engine:
             if observed:
                 self._emit(TraceKind.STEP, step=step[1], plan=plan.plan, bindings=dict(current.bindings))
             try:
-                self._run_step(step, current)
+                op = step[0]
+                if op == _OP_STATEMENT:  # R13; this and R10 inline: the commonest steps
+                    current.bindings = step[2](current.bindings)
+                elif op == _OP_ACHIEVE:  # R10
+                    args = step[2] if step[3] is None else step[3](current.bindings)
+                    chosen = self._select(_ACHIEVE, step[4], args, None)
+                    if chosen is None:
+                        self._no_plan_for_goal(step, current, args)
+                    else:
+                        stack.append(Intention(chosen[0], chosen[1], None, (step[4], args)))
+                else:
+                    self._run_step(step, current)
             except Unground as exc:
                 msg = (
                     f"argument {exc.position + 1} of {step[1]} is "
@@ -379,11 +390,7 @@ class Engine:
         elif op == _OP_ACHIEVE:  # R10
             chosen = self._select(_ACHIEVE, step[4], args, None)
             if chosen is None:
-                self._report(
-                    Severity.WARNING,
-                    f"no applicable plan for goal {ir.Atom(step[4], args)}; the plan goes on",
-                    _plan_span(current.plan, step),
-                )
+                self._no_plan_for_goal(step, current, args)
             else:
                 plan, bindings = chosen
                 self._is.append(Intention(plan, bindings, None, (step[4], args)))
@@ -396,6 +403,14 @@ class Engine:
             self._drop_goal(step[4], args)
         elif op == _OP_SET_STAGE:  # R08
             self.set_stage(args[0])
+
+    def _no_plan_for_goal(self, step: tuple, current: Intention, args: tuple) -> None:
+        """R10: a goal step with no applicable plan is reported and the body goes on."""
+        self._report(
+            Severity.WARNING,
+            f"no applicable plan for goal {ir.Atom(step[4], args)}; the plan goes on",
+            _plan_span(current.plan, step),
+        )
 
     def _run_action(self, step: tuple, args: tuple) -> None:
         action = step[4]
