@@ -335,8 +335,20 @@ class Engine:
     def _run_intentions(self) -> None:
         """R01 (3): run the intention at the head of IS until IS is empty (R07-R14)."""
         stack = self._is
+        while stack and self._run_steps(256):
+            pass
+
+    def _run_steps(self, budget: int) -> bool:
+        """Run up to ``budget`` steps of IS; False when ``halt()`` ended the cycle.
+
+        The loop is cut into short calls because CPython (3.11) specialises
+        a function's bytecode on entry: one call that ran a whole million-step
+        recursion would run it unspecialised.
+        """
+        stack = self._is
         observed = self._observers
-        while stack:
+        while stack and budget:
+            budget -= 1
             current = stack[-1]
             plan = current.plan
             pc = current.pc
@@ -377,7 +389,8 @@ class Engine:
                 stack.clear()
                 if observed:
                     self._emit(TraceKind.HALT)
-                return
+                return False
+        return True
 
     def _run_step(self, step: tuple, current: Intention) -> None:
         op = step[0]
@@ -632,35 +645,54 @@ class Engine:
         self._stop.clear()
         start_cycle = self.cycle
         wall_end = None if wall_timeout is None else _time.monotonic() + wall_timeout
-        clock = self.clock
         self._start_sensor_threads()
         try:
-            stop_requested = self._stop.is_set
-            step = self.step
-            while True:
-                if self._halted:
-                    return RunResult.HALTED
-                if stop_requested():
-                    return RunResult.STOPPED
-                if max_cycles is not None and self.cycle - start_cycle >= max_cycles:
-                    return RunResult.CYCLE_LIMIT
-                if (until is not None and clock.now() >= until) or (wall_end is not None and _time.monotonic() >= wall_end):
-                    return RunResult.TIME_LIMIT
-                # The cycle's start matters only to an idle wait that sleeps out a polling period.
-                started = clock.now() if (self._sensors or max_cycles is not None) else 0.0
-                step()
-                if self._halted:
-                    return RunResult.HALTED
-                if self._eq or self._inbox:
-                    continue  # R16: while EQ holds events, cycles follow at once
-                has_sensors = bool(self._sensors or self._async_sensors)
-                if stop_when_idle and not has_sensors and self.idle():
-                    return RunResult.IDLE
-                self._idle_wait(started, until, wall_end, bounded=max_cycles is not None)
+            while True:  # in short calls, for the reason given in _run_steps
+                outcome = self._run_cycles(256, start_cycle, max_cycles, until, wall_end, stop_when_idle)
+                if outcome is not None:
+                    return outcome
         except KeyboardInterrupt:
             return RunResult.INTERRUPTED
         finally:
             self._stop_threads()
+
+    def _run_cycles(
+        self,
+        budget: int,
+        start_cycle: int,
+        max_cycles: int | None,
+        until: float | None,
+        wall_end: float | None,
+        stop_when_idle: bool,
+    ) -> RunResult | None:
+        """Up to ``budget`` cycles of :meth:`run`; why it must return, or None to go on."""
+        import time as _time
+
+        clock = self.clock
+        stop_requested = self._stop.is_set
+        step = self.step
+        while budget:
+            budget -= 1
+            if self._halted:
+                return RunResult.HALTED
+            if stop_requested():
+                return RunResult.STOPPED
+            if max_cycles is not None and self.cycle - start_cycle >= max_cycles:
+                return RunResult.CYCLE_LIMIT
+            if (until is not None and clock.now() >= until) or (wall_end is not None and _time.monotonic() >= wall_end):
+                return RunResult.TIME_LIMIT
+            # The cycle's start matters only to an idle wait that sleeps out a polling period.
+            started = clock.now() if (self._sensors or max_cycles is not None) else 0.0
+            step()
+            if self._halted:
+                return RunResult.HALTED
+            if self._eq or self._inbox:
+                continue  # R16: while EQ holds events, cycles follow at once
+            has_sensors = bool(self._sensors or self._async_sensors)
+            if stop_when_idle and not has_sensors and self.idle():
+                return RunResult.IDLE
+            self._idle_wait(started, until, wall_end, bounded=max_cycles is not None)
+        return None
 
     def _idle_wait(self, started: float, until: float | None, wall_end: float | None, bounded: bool) -> None:
         """Wait without spinning: the rest of the polling period, or until input arrives.
