@@ -229,11 +229,14 @@ class Engine:
         self.cycle += 1
         if self._observers:
             self._emit(TraceKind.CYCLE)
-        self._apply_external_input()
+        if self._inbox or self._wake.is_set():  # else there is nothing for it to do
+            self._apply_external_input()
         if self._sensors or self._async_sensors:
             self._poll_sensors()
-        self._take_event()
-        self._run_intentions()
+        if self._eq:
+            self._take_event()
+        if self._is:
+            self._run_intentions()
 
     def _apply_external_input(self) -> None:
         """R15: queued external input takes effect in arrival order, before sensor polling."""
@@ -363,7 +366,7 @@ class Engine:
                 self._emit(TraceKind.STEP, step=step[1], plan=plan.plan, bindings=dict(current.bindings))
             try:
                 op = step[0]
-                if op == _OP_STATEMENT:  # R13; this and R10 inline: the commonest steps
+                if op == _OP_STATEMENT:  # R13; the commonest steps inline, the others in _run_step
                     current.bindings = step[2](current.bindings)
                 elif op == _OP_ACHIEVE:  # R10
                     args = step[2] if step[3] is None else step[3](current.bindings)
@@ -372,6 +375,12 @@ class Engine:
                         self._no_plan_for_goal(step, current, args)
                     else:
                         stack.append(Intention(chosen[0], chosen[1], None, (step[4], args)))
+                elif op == _OP_ADD:  # R04
+                    self._assert(step[4], step[2] if step[3] is None else step[3](current.bindings), step[5])
+                elif op == _OP_DEL:  # R05, R09
+                    args = step[2] if step[3] is None else step[3](current.bindings)
+                    if self._retract(step[4], args):
+                        self._cancel_intentions(step[4], args, current)
                 else:
                     self._run_step(step, current)
             except Unground as exc:
@@ -642,7 +651,8 @@ class Engine:
         """
         import time as _time
 
-        self._stop.clear()
+        if self._stop.is_set():  # clearing an Event takes a lock
+            self._stop.clear()
         start_cycle = self.cycle
         wall_end = None if wall_timeout is None else _time.monotonic() + wall_timeout
         self._start_sensor_threads()
