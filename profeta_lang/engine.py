@@ -36,7 +36,7 @@ __all__ = ["Engine", "RunResult"]
 _ADD, _DEL, _ACHIEVE, _FAIL = TriggerKind.ADD, TriggerKind.DEL, TriggerKind.ACHIEVE, TriggerKind.FAIL
 _START = "start"
 _REACTOR = BeliefKind.REACTOR
-_ADDED = AddResult.ADDED
+_ADDED, _REPLACED = AddResult.ADDED, AddResult.REPLACED
 # Opcodes as module constants: the step dispatch reads them on every step.
 _OP_ACTION, _OP_ADD, _OP_DEL, _OP_ACHIEVE = Op.ACTION, Op.ADD, Op.DEL, Op.ACHIEVE
 _OP_DROP, _OP_SET_STAGE, _OP_STATEMENT = Op.DROP, Op.SET_STAGE, Op.STATEMENT
@@ -459,7 +459,7 @@ class Engine:
             self._pending_add[key] = event
             if self._observers:
                 self._emit(TraceKind.BELIEF_ADDED, fact=Fact(name, args, kind))
-        elif result is AddResult.REPLACED and self._observers:
+        elif result is _REPLACED and self._observers:
             self._emit(TraceKind.BELIEF_REPLACED, fact=Fact(name, args, kind))
 
     def _retract(self, name: str, args: tuple) -> bool:

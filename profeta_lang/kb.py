@@ -89,7 +89,11 @@ class KnowledgeBase:
 
     def add(self, name: str, args: tuple, kind: BeliefKind = BeliefKind.BELIEF) -> AddResult:
         """Assert a ground belief; see :class:`AddResult` for the outcomes."""
-        key = freeze_args(args)
+        try:  # freeze_args, inlined: this is on the path of every +b
+            hash(args)
+            key = args
+        except TypeError:
+            key = freeze_args(args)
         if kind is _SINGLETON:
             old = self._singletons.get(name)
             if old is not None:
