@@ -126,11 +126,12 @@ def statement_runner(stmt: Statement, namespace: dict) -> Callable[[Mapping[str,
     """``run(bindings) -> new bindings``: :func:`run_statement` for one statement and namespace, set up once."""
     code = stmt.code
     make_scope = scope_class(namespace)
-    # Only names in co_names can be stored (or deleted) by the statement's
-    # own scope, so only its variable-named ones need looking at.
+    # Only the names the statement's own code stores or deletes can change
+    # (the others in co_names are only read), so only its variable-named ones
+    # need looking at.
     names = _VAR_NAMES.get(code)
     if names is None:
-        names = _VAR_NAMES[code] = tuple(n for n in code.co_names if is_var_name(n))
+        names = _VAR_NAMES[code] = _stored_var_names(code)
 
     def run(bindings: Mapping[str, Any]) -> dict[str, Any]:
         scope = make_scope(bindings)
@@ -144,6 +145,16 @@ def statement_runner(stmt: Statement, namespace: dict) -> Callable[[Mapping[str,
         return out
 
     return run
+
+
+_STORES = frozenset({"STORE_NAME", "DELETE_NAME", "STORE_GLOBAL", "DELETE_GLOBAL"})
+
+
+def _stored_var_names(code: types.CodeType) -> tuple[str, ...]:
+    import dis
+
+    stored = {i.argval for i in dis.get_instructions(code) if i.opname in _STORES}
+    return tuple(n for n in code.co_names if n in stored and is_var_name(n))
 
 
 def _compile(text: str, mode: str, span: Span | None) -> types.CodeType:
