@@ -135,6 +135,25 @@ def _compile(path: str):
     return compile_file(path)
 
 
+def _load(path: str, refusal: str, *, warnings: bool):
+    """Compile ``path`` for a command, reporting its diagnostics; the program, or None on errors.
+
+    ``refusal`` is the last line said when it has errors, with ``{path}`` and ``{errors}``.
+    """
+    if not Path(path).is_file():
+        _stderr(f"profeta: no such file: {path}")
+        return None
+    result = _compile(path)
+    for d in result.diagnostics:
+        if d.severity is Severity.ERROR or warnings:
+            _stderr(render(d))
+    if result.program is None:
+        errors, _ = _count(result.diagnostics)
+        _stderr("profeta: " + refusal.format(path=path, errors=_plural(errors, "error")))
+        return None
+    return result.program
+
+
 # ---------------------------------------------------------------- check
 
 
@@ -251,18 +270,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     from .engine import Engine, RunResult
 
     path = args.file
-    if not Path(path).is_file():
-        _stderr(f"profeta: no such file: {path}")
+    program = _load(path, "{path} not run: {errors}", warnings=not args.quiet)
+    if program is None:
         return EXIT_LOAD
-    result = _compile(path)
-    for d in result.diagnostics:
-        if d.severity is Severity.ERROR or not args.quiet:
-            _stderr(render(d))
-    if result.program is None:
-        errors, _ = _count(result.diagnostics)
-        _stderr(f"profeta: {path} not run: {_plural(errors, 'error')}")
-        return EXIT_LOAD
-    program = result.program
     options = dict(program.options)
     recording = None
     if args.no_sensors and not args.replay:
@@ -421,18 +431,10 @@ def cmd_graph(args: argparse.Namespace) -> int:
     from .graph import stage_graph, to_dot, to_mermaid
 
     path = args.file
-    if not Path(path).is_file():
-        _stderr(f"profeta: no such file: {path}")
+    program = _load(path, "{path}: no diagram: {errors}", warnings=False)
+    if program is None:
         return EXIT_LOAD
-    result = _compile(path)
-    for d in result.diagnostics:
-        if d.severity is Severity.ERROR:
-            _stderr(render(d))
-    if result.program is None:
-        errors, _ = _count(result.diagnostics)
-        _stderr(f"profeta: {path}: no diagram: {_plural(errors, 'error')}")
-        return EXIT_LOAD
-    graph = stage_graph(result.program)
+    graph = stage_graph(program)
 
     def text_for(target: str | None) -> str:
         fmt = args.format
