@@ -143,6 +143,9 @@ def _load(path: str, refusal: str, *, warnings: bool):
     if not Path(path).is_file():
         _stderr(f"profeta: no such file: {path}")
         return None
+    if Path(path).suffix == ".py":
+        _stderr(f"profeta: {path} is a Python program: run it with `python {path}` (profeta takes .pfa files)")
+        return None
     result = _compile(path)
     for d in result.diagnostics:
         if d.severity is Severity.ERROR or warnings:
