@@ -245,7 +245,7 @@ class Engine:
         inbox = self._inbox
         while inbox:
             op, name, args, kind = inbox.popleft()
-            if self._observers:
+            if self._observers and op != "sense":
                 self._emit(TraceKind.INPUT, op=op, atom=ir.Atom(name, args), belief_kind=kind)
             if op == "add":
                 self._assert(name, args, kind)
@@ -253,8 +253,8 @@ class Engine:
                 self._retract(name, args)
             elif op == "achieve":
                 self._eq.append(Event(_ACHIEVE, name, args))
-            elif op == "call":
-                name()  # a callable queued by an async worker (its own report)
+            elif op == "sense":  # an AsyncSensor's reading, from its own thread (R15)
+                self._sensor_result(name, args, queued=True)
 
     def _poll_sensors(self) -> None:
         """R01 (1): poll every synchronous sensor once, in order; async ones when due (virtual time)."""
@@ -276,10 +276,13 @@ class Engine:
         except Exception as exc:  # R15: reported, the engine goes on
             self._report(Severity.ERROR, f"sensor {type(sensor).__name__} raised {_describe(exc)}", _code_span(sensor.sense))
             return
-        if result is None:
-            return
+        if result is not None:
+            self._sensor_result(sensor, result)
+
+    def _sensor_result(self, sensor: Any, result: Any, queued: bool = False) -> None:
+        """Apply a sensor's reading; ``queued``: it came through the input queue (an AsyncSensor's thread)."""
         if self._observers:
-            self._emit(TraceKind.SENSOR, sensor=type(sensor).__name__, result=result)
+            self._emit(TraceKind.SENSOR, sensor=type(sensor).__name__, result=result, queued=queued)
         self._apply_change(result, sensor)
 
     def _apply_change(self, result: Any, source: Any) -> None:
@@ -614,7 +617,7 @@ class Engine:
                 self._report(Severity.ERROR, f"sensor {type(sensor).__name__} raised {_describe(exc)}", _code_span(sensor.sense))
                 continue
             if result is not None:
-                self._inbox.append(("call", lambda r=result: self._apply_change(r, sensor), None, None))
+                self._inbox.append(("sense", sensor, result, None))
                 self._wake.set()
 
     def _stop_threads(self) -> None:

@@ -139,10 +139,6 @@ class Recorder:
             self._write({"c": ev.cycle, "t": ev.time})
         elif k is TraceKind.INPUT:
             op = ev.data["op"]
-            if op == "call":
-                self.unrecorded += 1
-                self._write({"c": ev.cycle, "unrecorded": "periodic sensor reading"})
-                return
             atom = ev.data["atom"]
             bk = ev.data.get("belief_kind")
             rec = {"c": ev.cycle, "input": op, "name": atom.name, "args": [_encode(a) for a in atom.args]}
@@ -150,7 +146,13 @@ class Recorder:
                 rec["kind"] = bk.value
             self._write(rec)
         elif k is TraceKind.SENSOR:
-            self._write({"c": ev.cycle, "sensor": ev.data["sensor"], "changes": _changes(self._engine, ev.data["result"])})
+            changes = _changes(self._engine, ev.data["result"])
+            if ev.data.get("queued"):
+                # An AsyncSensor's reading (real clock): it was applied with the
+                # external input, so it is replayed there, in the same order.
+                self._write({"c": ev.cycle, "input": "sense", "sensor": ev.data["sensor"], "changes": changes})
+            else:
+                self._write({"c": ev.cycle, "sensor": ev.data["sensor"], "changes": changes})
 
     def close(self) -> None:
         """Write the end marker and flush."""
@@ -313,8 +315,16 @@ def prepare_replay(engine: Any, program: ir.Program, recording: Recording, *, se
 
 
 def _apply_input(engine: Any, rec: dict) -> None:
-    atom = ir.Atom(rec["name"], tuple(_decode(a) for a in rec["args"]))
     op = rec["input"]
+    if op == "sense":  # an AsyncSensor's reading, queued among the inputs as it was
+        for sign, name, args, kind in rec["changes"]:
+            atom = ir.Atom(name, tuple(_decode(a) for a in args))
+            if sign == "+":
+                engine.assert_belief(atom, kind=BeliefKind(kind))
+            else:
+                engine.retract_belief(atom, kind=BeliefKind(kind))
+        return
+    atom = ir.Atom(rec["name"], tuple(_decode(a) for a in rec["args"]))
     kind = BeliefKind(rec["kind"]) if rec.get("kind") else None
     if op == "add":
         engine.assert_belief(atom, kind=kind)

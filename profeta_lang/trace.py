@@ -22,7 +22,8 @@ class TraceKind(Enum):
     INPUT = "input"
     """External input applied (R15): ``op`` (add, del, achieve, call), ``atom``, ``belief_kind`` (BeliefKind or None)."""
     SENSOR = "sensor"
-    """A sensor returned something: ``sensor``, ``result``."""
+    """A sensor returned something: ``sensor``, ``result``, ``queued`` (True for an
+    AsyncSensor's reading applied with the external input, R15)."""
     EVENT = "event"
     """The event taken from EQ this cycle: ``event``."""
     PLAN = "plan"

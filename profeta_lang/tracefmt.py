@@ -97,8 +97,6 @@ def _value_atom(value: Any) -> str:
 
 
 def _input_text(op: str, atom: Any) -> str:
-    if op == "call":
-        return "(a periodic sensor's reading)"
     prefix = {"add": "+", "del": "-", "achieve": "!"}.get(op, op + " ")
     return prefix + str(atom)
 
@@ -114,14 +112,15 @@ def event_record(ev: TraceEvent) -> dict[str, Any]:
     if k is TraceKind.INPUT:
         op = d.get("op")
         rec["op"] = op
-        if op != "call":
-            rec["atom"] = str(d.get("atom"))
-            bk = d.get("belief_kind")
-            if op != "achieve" and isinstance(bk, ir.BeliefKind):
-                rec["belief_kind"] = bk.value
+        rec["atom"] = str(d.get("atom"))
+        bk = d.get("belief_kind")
+        if op != "achieve" and isinstance(bk, ir.BeliefKind):
+            rec["belief_kind"] = bk.value
     elif k is TraceKind.SENSOR:
         rec["sensor"] = d.get("sensor")
         rec["changes"] = _change_texts(d.get("result"))
+        if d.get("queued"):
+            rec["queued"] = True
     elif k is TraceKind.EVENT:
         rec["event"] = str(d.get("event"))
     elif k is TraceKind.PLAN:
@@ -177,8 +176,6 @@ def text_lines(rec: dict[str, Any]) -> list[str]:
     """The human-readable line(s) for one record (``cycle`` records give none)."""
     k = rec["kind"]
     if k == "input":
-        if rec["op"] == "call":
-            return [_line("input", "(a periodic sensor's reading)")]
         return [_line("input", _input_text(rec["op"], rec["atom"]))]
     if k == "sensor":
         return [_line("sense", f"{rec['sensor']}: {', '.join(rec['changes'])}")]

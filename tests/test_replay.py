@@ -155,3 +155,51 @@ def test_periodic_and_polled_sensors_replay_in_the_recorded_order(tmp_path, caps
     assert main(["run", str(prog), "--replay", str(rec), "--trace-json", str(t2)]) == 124
     assert capsys.readouterr().out == first
     assert _decisions(t2) == _decisions(t1)
+
+
+_REAL_TICKS = '''
+import random
+from profeta_lang import AsyncSensor, Sensor, Reactor
+
+class tick(Reactor):
+    pass
+
+class Ticker(AsyncSensor):
+    """Periodic on its own thread (real clock): its readings arrive with the external input."""
+    period = 0.004
+    def __init__(self):
+        self.n = 0
+    def sense(self):
+        self.n += 1
+        return tick(self.n, round(random.random(), 3)) if self.n <= 8 else None
+
+class Every3(Sensor):
+    def __init__(self):
+        self.n = 0
+    def sense(self):
+        self.n += 1
+        return tick(-self.n, round(random.random(), 3)) if self.n % 3 == 0 and self.n < 30 else None
+'''
+
+
+def test_async_sensor_readings_on_the_real_clock_are_recorded_and_replayed(tmp_path, capsys):
+    (tmp_path / "realticks.py").write_text(_REAL_TICKS, encoding="utf-8")
+    prog = tmp_path / "realticks.pfa"
+    prog.write_text('import realticks\n+tick(8, "_") >> [ show_line("last"), halt() ]\n'
+                    '+tick("N", "V") / (lambda: V > 0.5) >> [ show_line("big", "N") ]\n'
+                    '+tick("N", "_") >> [ show_line("small", "N") ]\n'
+                    "sensor Ticker()\nsensor Every3()\n", encoding="utf-8")
+    rec, t1, t2 = tmp_path / "r", tmp_path / "t1", tmp_path / "t2"
+    assert main(["run", str(prog), "--real-time", "--timeout", "30", "--record", str(rec), "--trace-json", str(t1)]) == 0
+    first = capsys.readouterr()
+    assert "last" in first.out and "not recorded" not in first.err
+    assert any('"input":"sense"' in line for line in rec.read_text(encoding="utf-8").splitlines())
+    assert main(["run", str(prog), "--replay", str(rec), "--trace-json", str(t2)]) == 0
+    assert capsys.readouterr().out == first.out
+
+    def decisions(path: Path) -> list[dict]:
+        keep = {"event", "plan", "no_plan", "step", "belief_added", "belief_removed", "stage", "halt"}
+        records = map(json.loads, path.read_text(encoding="utf-8").splitlines())
+        return [{k: v for k, v in r.items() if k != "time"} for r in records if r["kind"] in keep]
+
+    assert decisions(t2) == decisions(t1)
