@@ -359,7 +359,8 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
     if args.record:
         recorder.outcome = outcome.value
     if args.record and getattr(recorder, "unrecorded", 0):
-        _stderr(f"profeta: warning: {recorder.unrecorded} reading(s) of periodic sensors on the real clock were not recorded")
+        _stderr(f"profeta: warning: {recorder.unrecorded} input(s) or reading(s) held values a recording cannot keep; "
+                "they were not recorded")
     if outcome is RunResult.HALTED:
         return int(getattr(engine, "exit_status", 0) or 0)  # halt(N) chooses the code
     if outcome in (RunResult.IDLE, RunResult.STOPPED):
@@ -397,8 +398,8 @@ def _replay(args: argparse.Namespace, engine: Any, program: Any, recording: Any)
     if recorded_digest and recorded_digest != _source_digest(args.file):
         _stderr(f"profeta: warning: {args.file} changed since the recording was made; the replay may differ")
     if recording.unrecorded:
-        _stderr(f"profeta: warning: the recording misses {recording.unrecorded} periodic sensor reading(s); "
-                "the replay may differ")
+        _stderr(f"profeta: warning: the recording misses {recording.unrecorded} input(s) or reading(s) "
+                "it could not keep; the replay may differ")
     try:
         halted = replay(engine, recording)
     except KeyboardInterrupt:
