@@ -268,64 +268,13 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
                     v.bound.add(name)
         else:
             loads, _ = _py_names(item.source, "eval", item.span)
-            for name, where in loads:
-                if not is_var_name(name) and name not in ns and not hasattr(_builtins, name) and name not in _unknown_seen:
-                    _unknown_seen.add(name)
-                    _warn(
-                        out,
-                        f"`{name}` is not defined for this guard",
-                        where,
-                        f"import it (`import {name}` or `from module import {name}`), or define it: `const {name} = ...`",
-                        "python-name",
-                    )
-                    continue
-                if not is_var_name(name) or name in ns:
-                    continue
-                v.see(name, where)
-                if name not in v.bound:
-                    _err(
-                        out,
-                        f'variable "{name}" is used in this guard, but nothing before it binds it',
-                        where,
-                        f'bind "{name}" in the trigger or in a belief earlier in the context',
-                        "unbound",
-                    )
-                    v.bound.add(name)
-                    v.errored.add(name)
+            _python_uses(v, ns, loads, set(), "guard", _unknown_seen, out,
+                         'bind "{name}" in the trigger or in a belief earlier in the context')
     for step in plan.body:
         if isinstance(step, ir.Statement):
             loads, stores = _py_names(step.source, "exec", step.span, 1)
-            store_set = set(stores)
-            for name, where in loads:
-                if (
-                    not is_var_name(name)
-                    and name not in ns
-                    and name not in store_set
-                    and not hasattr(_builtins, name)
-                    and name not in _unknown_seen
-                ):
-                    _unknown_seen.add(name)
-                    _warn(
-                        out,
-                        f"`{name}` is not defined for this statement",
-                        where,
-                        f"import it (`import {name}` or `from module import {name}`), or define it: `const {name} = ...`",
-                        "python-name",
-                    )
-                    continue
-                if not is_var_name(name) or name in ns:
-                    continue
-                v.see(name, where)
-                if name not in v.bound and name not in store_set:
-                    _err(
-                        out,
-                        f'variable "{name}" is used in this statement, but nothing before it binds it',
-                        where,
-                        f'bind "{name}" in the trigger or the context, or assign it in an earlier statement',
-                        "unbound",
-                    )
-                    v.bound.add(name)
-                    v.errored.add(name)
+            _python_uses(v, ns, loads, set(stores), "statement", _unknown_seen, out,
+                         'bind "{name}" in the trigger or the context, or assign it in an earlier statement')
             for name in stores:
                 if is_var_name(name):
                     v.see(name, step.span)
@@ -350,6 +299,41 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
                 "unused",
             )
 
+
+
+def _python_uses(v: "_Vars", ns: dict, loads: list, stores: set, what: str, unknown_seen: set, out: list,
+                 bind_hint: str) -> None:
+    """Check the names a guard or statement reads: module names must exist, variables be bound."""
+    for name, where in loads:
+        if (
+            not is_var_name(name)
+            and name not in ns
+            and name not in stores
+            and not hasattr(_builtins, name)
+            and name not in unknown_seen
+        ):
+            unknown_seen.add(name)
+            _warn(
+                out,
+                f"`{name}` is not defined for this {what}",
+                where,
+                f"import it (`import {name}` or `from module import {name}`), or define it: `const {name} = ...`",
+                "python-name",
+            )
+            continue
+        if not is_var_name(name) or name in ns:
+            continue
+        v.see(name, where)
+        if name not in v.bound and name not in stores:
+            _err(
+                out,
+                f'variable "{name}" is used in this {what}, but nothing before it binds it',
+                where,
+                bind_hint.format(name=name),
+                "unbound",
+            )
+            v.bound.add(name)
+            v.errored.add(name)
 
 _LOWER_VAR = re.compile(r"[a-z]\d?\Z")
 
