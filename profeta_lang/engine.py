@@ -17,12 +17,14 @@ from __future__ import annotations
 
 import copy
 import threading
+import time
 from collections import deque
 from enum import Enum
 from typing import Any, Callable
 
 from . import ir
 from .clock import Clock, RealClock
+from .entities import Belief
 from .errors import Diagnostic, PlanFailure, Severity
 from .ir import BeliefKind, TriggerKind
 from .kb import AddResult, Fact, KnowledgeBase
@@ -83,14 +85,18 @@ class Engine:
         self.reporter = reporter if reporter is not None else StderrReporter()
         self.kb = KnowledgeBase()
         self._library = PlanLibrary()
+        self._cached_candidates = self._library.cached
         self._sensors: list[Any] = []
         self._async_sensors: list[list] = []  # [sensor, next_due]
         self._eq: deque[Event] = deque()
-        self._pending_add: dict[tuple, Event] = {}  # belief identity -> its queued +b (R05)
+        # R05: belief name -> {its frozen args: the +b queued for it}. Keyed
+        # by name first so that no key tuple is made per event.
+        self._pending_add: dict[str, dict[Any, Event]] = {}
         self._is: list[Intention] = []
         self._inbox: deque[tuple] = deque()
         self._wake = threading.Event()
-        self._stop = threading.Event()
+        self._stop = threading.Event()  # for the sensor threads' waits
+        self._stopping = False  # the same, read by the cycle loop (a plain flag is cheaper)
         self._halted = False
         self._observers: list[Callable[[TraceEvent], None]] = []
         self._kinds: dict[str, BeliefKind] = {_START: BeliefKind.REACTOR}
@@ -168,22 +174,28 @@ class Engine:
 
     def assert_belief(self, belief: Any, *, kind: BeliefKind | None = None) -> None:
         """Assert a belief from outside (thread-safe); applied at the start of the next cycle."""
-        name, args, bkind = self._ground(belief, kind)
-        self._inbox.append(("add", name, args, bkind))
-        self._notify()
+        # The input is queued as the +b it will raise (if the belief is new):
+        # one object, not a request and then an event.
+        if kind is None and isinstance(belief, Belief):  # _ground's answer for a DSL belief, at once
+            self._inbox.append(Event(_ADD, belief.name, belief.args, belief.kind))
+        else:
+            name, args, bkind = self._ground(belief, kind)
+            self._inbox.append(Event(_ADD, name, args, bkind))
+        if not self._wake.is_set():  # _notify, inlined: this is every sensor's and feeder's path
+            self._wake.set()
 
     add_belief = assert_belief
 
     def retract_belief(self, belief: Any, *, kind: BeliefKind | None = None) -> None:
         """Retract a belief from outside (thread-safe); applied at the start of the next cycle."""
         name, args, bkind = self._ground(belief, kind)
-        self._inbox.append(("del", name, args, bkind))
+        self._inbox.append(Event(_DEL, name, args, bkind))
         self._notify()
 
     def achieve(self, goal: Any) -> None:
         """Ask for a goal from outside (thread-safe); it enters EQ at the next cycle."""
         name, args = _name_args(goal)
-        self._inbox.append(("achieve", name, args, None))
+        self._inbox.append(Event(_ACHIEVE, name, args))
         self._notify()
 
     def _notify(self) -> None:
@@ -193,6 +205,7 @@ class Engine:
 
     def stop(self) -> None:
         """Make :meth:`run` return after the current cycle (callable from any thread)."""
+        self._stopping = True
         self._stop.set()
         self._wake.set()
 
@@ -229,7 +242,9 @@ class Engine:
         self.cycle += 1
         if self._observers:
             self._emit(TraceKind.CYCLE)
-        if self._inbox or self._wake.is_set():  # else there is nothing for it to do
+        # Each step only when it has something to do. _run_cycles repeats these
+        # lines inline (a call per cycle is measurable): keep the two alike.
+        if self._inbox:
             self._apply_external_input()
         if self._sensors or self._async_sensors:
             self._poll_sensors()
@@ -239,22 +254,26 @@ class Engine:
             self._run_intentions()
 
     def _apply_external_input(self) -> None:
-        """R15: queued external input takes effect in arrival order, before sensor polling."""
-        if self._wake.is_set():  # clearing takes a lock: only when there is something to clear
-            self._wake.clear()
+        """R15: queued external input takes effect in arrival order, before sensor polling.
+
+        The wake-up Event is not cleared here but just before an idle wait
+        (:meth:`_idle_wait`), the one place where it is read.
+        """
         inbox = self._inbox
         while inbox:
-            op, name, args, kind = inbox.popleft()
-            if self._observers and op != "sense":
-                self._emit(TraceKind.INPUT, op=op, atom=ir.Atom(name, args), belief_kind=kind)
-            if op == "add":
-                self._assert(name, args, kind)
-            elif op == "del":
-                self._retract(name, args)
-            elif op == "achieve":
-                self._eq.append(Event(_ACHIEVE, name, args))
-            elif op == "sense":  # an AsyncSensor's reading, from its own thread (R15)
-                self._sensor_result(name, args, queued=True)
+            item = inbox.popleft()  # an Event (assert, retract, achieve) or a sensor's reading
+            if type(item) is tuple:  # ("sense", sensor, reading): an AsyncSensor's, from its thread
+                self._sensor_result(item[1], item[2], queued=True)
+                continue
+            kind = item.kind
+            if self._observers:
+                self._emit(TraceKind.INPUT, op=_INPUT_OPS[kind], atom=ir.Atom(item.name, item.args), belief_kind=item.belief_kind)
+            if kind is _ADD:
+                self._assert(item.name, item.args, item.belief_kind, item)
+            elif kind is _DEL:
+                self._retract(item.name, item.args)
+            else:  # a goal, as asked
+                self._eq.append(item)
 
     def _poll_sensors(self) -> None:
         """R01 (1): poll every synchronous sensor once, in order; async ones when due (virtual time)."""
@@ -320,20 +339,44 @@ class Engine:
             if event.cancelled:
                 continue
             kind = event.kind
+            name, args = event.name, event.args
             if kind is _ADD:
                 key = event.pending_key
-                if key is not None and self._pending_add.get(key) is event:
-                    del self._pending_add[key]
-            if self._observers:
+                if key is not None:
+                    waiting = self._pending_add[name]
+                    other = waiting.pop(key, None)
+                    if other is not event and other is not None:  # a later +b of the same belief (a singleton's)
+                        waiting[key] = other
+            observed = self._observers
+            if observed:
                 self._emit(TraceKind.EVENT, event=event)
-            chosen = self._select(kind, event.name, event.args, event)
+            # _select, with the candidate cache read inline: most events of a
+            # busy program (every -b, say) have no plan at all.
+            plans = self._cached_candidates((kind, name, len(args), self.stage))
+            if plans is None:
+                plans = self._library.candidates(kind, name, len(args), self.stage)
+            if not plans and not observed and kind is not _ACHIEVE and event.belief_kind is not _REACTOR:
+                return  # no plan, nothing to report or remove: the commonest event of all (every -b, say)
+            chosen = None
+            if observed:
+                found = self._choose(plans, name, args, event)
+                if found is not None:
+                    chosen = Intention(found[0], found[1], event, (name, args) if kind is _ACHIEVE else None)
+            else:  # _choose, inlined
+                for plan in plans:
+                    try:
+                        bindings = plan.applies(self.kb, args)  # trigger (R02), then context (R03)
+                    except Exception as exc:
+                        self._guard_raised(plan, exc)
+                        continue
+                    if bindings is not None:
+                        chosen = Intention(plan, bindings, event, (name, args) if kind is _ACHIEVE else None)
+                        break
             if kind is _ADD and event.belief_kind is _REACTOR:
-                if self.kb.remove(event.name, event.args) and self._observers:
-                    self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(event.name, event.args, BeliefKind.REACTOR), silent=True)
+                if self.kb.remove(name, args) and observed:
+                    self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(name, args, BeliefKind.REACTOR), silent=True)
             if chosen is not None:
-                plan, bindings = chosen
-                goal = (event.name, event.args) if kind is _ACHIEVE else None
-                self._is.append(Intention(plan, bindings, event, goal))
+                self._is.append(chosen)
             elif kind is _ACHIEVE:
                 self._report(Severity.WARNING, f"no applicable plan for goal {ir.Atom(event.name, event.args)}", None)
             return
@@ -371,9 +414,12 @@ class Engine:
                 op = step[0]
                 if op == _OP_STATEMENT:  # R13; the commonest steps inline, the others in _run_step
                     current.bindings = step[2](current.bindings)
-                elif op == _OP_ACHIEVE:  # R10
+                elif op == _OP_ACHIEVE:  # R10; _select with the cache read inline
                     args = step[2] if step[3] is None else step[3](current.bindings)
-                    chosen = self._select(_ACHIEVE, step[4], args, None)
+                    plans = self._cached_candidates((_ACHIEVE, step[4], len(args), self.stage))
+                    if plans is None:
+                        plans = self._library.candidates(_ACHIEVE, step[4], len(args), self.stage)
+                    chosen = self._choose(plans, step[4], args, None)
                     if chosen is None:
                         self._no_plan_for_goal(step, current, args)
                     else:
@@ -382,7 +428,7 @@ class Engine:
                     self._assert(step[4], step[2] if step[3] is None else step[3](current.bindings), step[5])
                 elif op == _OP_DEL:  # R05, R09
                     args = step[2] if step[3] is None else step[3](current.bindings)
-                    if self._retract(step[4], args):
+                    if self._retract(step[4], args) and stack:
                         self._cancel_intentions(step[4], args, current)
                 else:
                     self._run_step(step, current)
@@ -452,14 +498,25 @@ class Engine:
 
     # ================================================================ KB updates (R04-R06, R08)
 
-    def _assert(self, name: str, args: tuple, kind: BeliefKind) -> None:
-        """R04: add ``b`` and enqueue ``+b``; a present singleton is replaced with no event."""
+    def _assert(self, name: str, args: tuple, kind: BeliefKind, event: Event | None = None) -> None:
+        """R04: add ``b`` and enqueue ``+b``; a present singleton is replaced with no event.
+
+        ``event``: the ``+b`` to enqueue, made already (external input is queued as one).
+        """
         result = self.kb.add(name, args, kind)
         if result is _ADDED:
-            event = Event(_ADD, name, args, kind)
+            if event is None:
+                event = Event(_ADD, name, args, kind)
             self._eq.append(event)
-            key = event.pending_key = (name, freeze_args(args))
-            self._pending_add[key] = event
+            waiting = self._pending_add.get(name)
+            if waiting is None:
+                waiting = self._pending_add[name] = {}
+            try:  # the key is freeze_args(args); args are most often hashable as they are
+                waiting[args] = event
+                event.pending_key = args
+            except TypeError:
+                key = event.pending_key = freeze_args(args)
+                waiting[key] = event
             if self._observers:
                 self._emit(TraceKind.BELIEF_ADDED, fact=Fact(name, args, kind))
         elif result is _REPLACED and self._observers:
@@ -470,18 +527,23 @@ class Engine:
 
         Returns whether ``b`` was present (retracting an absent belief does nothing).
         """
-        kind = self.kb.kind_of(name) or BeliefKind.BELIEF
-        if not self.kb.remove(name, args):
+        kind = self.kb.discard(name, args)
+        if kind is None:
             return False
         if self._observers:
             self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(name, args, kind), silent=False)
-        pending = self._pending_add.pop((name, freeze_args(args)), None)
-        if pending is not None:
-            pending.cancelled = True
-            if self._observers:
-                self._emit(TraceKind.EVENT_CANCELLED, event=pending)
-        else:
-            self._eq.append(Event(_DEL, name, args, kind))
+        waiting = self._pending_add.get(name)
+        if waiting:  # else no +b can be waiting: the common case of a handled +b retracted
+            try:
+                pending = waiting.pop(args, None)
+            except TypeError:  # unhashable args: the key is frozen (see _assert)
+                pending = waiting.pop(freeze_args(args), None)
+            if pending is not None:
+                pending.cancelled = True
+                if self._observers:
+                    self._emit(TraceKind.EVENT_CANCELLED, event=pending)
+                return True
+        self._eq.append(Event(_DEL, name, args, kind))
         return True
 
     def set_stage(self, stage: Any) -> None:
@@ -495,12 +557,16 @@ class Engine:
 
     def _select(self, kind: TriggerKind, name: str, args: tuple, event: Event | None) -> tuple | None:
         """R02, R03: the first plan (global + current stage, program order) that applies."""
+        return self._choose(self._library.candidates(kind, name, len(args), self.stage), name, args, event)
+
+    def _choose(self, plans: list[CompiledPlan], name: str, args: tuple, event: Event | None) -> tuple | None:
+        """R02, R03: the first of ``plans`` (the candidates, in order) that applies, with its bindings."""
         kb = self.kb
-        for plan in self._library.candidates(kind, name, len(args), self.stage):
+        for plan in plans:
             try:
                 bindings = plan.applies(kb, args)  # trigger (R02), then context (R03)
-            except Exception as exc:  # R12: a raising guard makes its plan inapplicable
-                self._report(Severity.ERROR, f"guard raised {_describe(exc)}; plan skipped", plan.plan.span)
+            except Exception as exc:
+                self._guard_raised(plan, exc)
                 continue
             if bindings is None:
                 continue
@@ -510,6 +576,10 @@ class Engine:
         if self._observers:
             self._emit(TraceKind.NO_PLAN, event=event or ir.Atom(name, args))
         return None
+
+    def _guard_raised(self, plan: CompiledPlan, exc: Exception) -> None:
+        """R12: a raising guard makes its plan inapplicable; reported, selection goes on."""
+        self._report(Severity.ERROR, f"guard raised {_describe(exc)}; plan skipped", plan.plan.span)
 
     def _cancel_intentions(self, name: str, args: tuple, current: Intention) -> None:
         """R09: drop the intentions chosen by ``+b`` for this belief, except the running one."""
@@ -617,7 +687,7 @@ class Engine:
                 self._report(Severity.ERROR, f"sensor {type(sensor).__name__} raised {_describe(exc)}", _code_span(sensor.sense))
                 continue
             if result is not None:
-                self._inbox.append(("sense", sensor, result, None))
+                self._inbox.append(("sense", sensor, result))
                 self._wake.set()
 
     def _stop_threads(self) -> None:
@@ -626,6 +696,8 @@ class Engine:
             for t in self._sensor_threads:
                 t.join(timeout=1.0)
             self._sensor_threads.clear()
+            if not self._stopping:  # set only to end the threads: the next run() starts them again
+                self._stop.clear()
         if self._executor is not None:
             self._executor.shutdown(wait=True)
             self._executor = None
@@ -652,13 +724,13 @@ class Engine:
             stop_when_idle: return IDLE when nothing is left to do and no
                 sensor could ever change that.
         """
-        import time as _time
-
-        if self._stop.is_set():  # clearing an Event takes a lock
+        if self._stopping:
+            self._stopping = False
             self._stop.clear()
         start_cycle = self.cycle
-        wall_end = None if wall_timeout is None else _time.monotonic() + wall_timeout
-        self._start_sensor_threads()
+        wall_end = None if wall_timeout is None else time.monotonic() + wall_timeout
+        if self._async_sensors:
+            self._start_sensor_threads()
         try:
             while True:  # in short calls, for the reason given in _run_steps
                 outcome = self._run_cycles(256, start_cycle, max_cycles, until, wall_end, stop_when_idle)
@@ -667,7 +739,8 @@ class Engine:
         except KeyboardInterrupt:
             return RunResult.INTERRUPTED
         finally:
-            self._stop_threads()
+            if self._sensor_threads or self._executor is not None:
+                self._stop_threads()
 
     def _run_cycles(
         self,
@@ -679,42 +752,56 @@ class Engine:
         stop_when_idle: bool,
     ) -> RunResult | None:
         """Up to ``budget`` cycles of :meth:`run`; why it must return, or None to go on."""
-        import time as _time
-
         clock = self.clock
-        stop_requested = self._stop.is_set
-        step = self.step
+        limited = max_cycles is not None or until is not None or wall_end is not None
         while budget:
             budget -= 1
             if self._halted:
                 return RunResult.HALTED
-            if stop_requested():
+            if self._stopping:
                 return RunResult.STOPPED
-            if max_cycles is not None and self.cycle - start_cycle >= max_cycles:
-                return RunResult.CYCLE_LIMIT
-            if (until is not None and clock.now() >= until) or (wall_end is not None and _time.monotonic() >= wall_end):
-                return RunResult.TIME_LIMIT
+            if limited:
+                if max_cycles is not None and self.cycle - start_cycle >= max_cycles:
+                    return RunResult.CYCLE_LIMIT
+                if (until is not None and clock.now() >= until) or (wall_end is not None and time.monotonic() >= wall_end):
+                    return RunResult.TIME_LIMIT
             # The cycle's start matters only to an idle wait that sleeps out a polling period.
             started = clock.now() if (self._sensors or max_cycles is not None) else 0.0
-            step()
+            # One cycle: step(), inlined (keep the two alike).
+            self.cycle += 1
+            if self._observers:
+                self._emit(TraceKind.CYCLE)
+            if self._inbox:
+                self._apply_external_input()
+            if self._sensors or self._async_sensors:
+                self._poll_sensors()
+            if self._eq:
+                self._take_event()
+            if self._is:
+                while self._is and self._run_steps(256):
+                    pass
             if self._halted:
                 return RunResult.HALTED
             if self._eq or self._inbox:
                 continue  # R16: while EQ holds events, cycles follow at once
-            has_sensors = bool(self._sensors or self._async_sensors)
-            if stop_when_idle and not has_sensors and self.idle():
+            if stop_when_idle and not (self._sensors or self._async_sensors) and self.idle():
                 return RunResult.IDLE
-            self._idle_wait(started, until, wall_end, bounded=max_cycles is not None)
+            self._idle_wait(started, until, wall_end, max_cycles is not None, stop_when_idle)
         return None
 
-    def _idle_wait(self, started: float, until: float | None, wall_end: float | None, bounded: bool) -> None:
+    def _idle_wait(self, started: float, until: float | None, wall_end: float | None, bounded: bool, stop_when_idle: bool) -> None:
         """Wait without spinning: the rest of the polling period, or until input arrives.
 
         With a cycle limit (``bounded``) an idle cycle lasts at most one
         polling period, so that the limit is reached even with no input.
+        The wake-up Event is cleared here, and what may have set it since the
+        last look is looked at again, so that no wake-up is lost.
         """
-        import time as _time
-
+        wake = self._wake
+        if wake.is_set():
+            wake.clear()
+            if self._inbox or self._halted or self._stopping or (stop_when_idle and self._async_pending == 0):
+                return
         clock = self.clock
         timeout: float | None = None
         if self._sensors or bounded:
@@ -726,16 +813,17 @@ class Engine:
             timeout = left if timeout is None else min(timeout, left)
         if clock.virtual:
             if timeout is not None:
-                clock.wait(self._wake, timeout)
+                clock.wait(wake, timeout)
                 return
             # Nothing timed: only another thread can bring work; wait in real time.
-            real = None if wall_end is None else max(0.0, wall_end - _time.monotonic())
-            self._wake.wait(real)
+            real = None if wall_end is None else max(0.0, wall_end - time.monotonic())
+            wake.wait(real)
             return
         if wall_end is not None:
-            left = max(0.0, wall_end - _time.monotonic())
+            left = max(0.0, wall_end - time.monotonic())
             timeout = left if timeout is None else min(timeout, left)
-        clock.wait(self._wake, timeout)
+        clock.wait(wake, timeout)
+
 
     # ================================================================ reporting
 
@@ -776,6 +864,8 @@ class Engine:
 
 
 # ==================================================================== helpers
+
+_INPUT_OPS = {_ADD: "add", _DEL: "del", _ACHIEVE: "achieve"}  # as the trace names external input
 
 _DECL_TO_BELIEF = {
     ir.DeclKind.BELIEF: BeliefKind.BELIEF,

@@ -68,6 +68,8 @@ class Fact:
 
 
 _SINGLETON = BeliefKind.SINGLETON
+_BELIEF = BeliefKind.BELIEF
+_ADDED = AddResult.ADDED
 _REPLACED = AddResult.REPLACED
 
 
@@ -89,52 +91,65 @@ class KnowledgeBase:
 
     def add(self, name: str, args: tuple, kind: BeliefKind = BeliefKind.BELIEF) -> AddResult:
         """Assert a ground belief; see :class:`AddResult` for the outcomes."""
-        try:  # freeze_args, inlined: this is on the path of every +b
-            hash(args)
-            key = args
-        except TypeError:
-            key = freeze_args(args)
-        if kind is _SINGLETON:
-            old = self._singletons.get(name)
-            if old is not None:
-                arity = len(args)
-                if old[0] == arity:  # the common case: replaced in its own bucket
-                    if old[1] == key:
-                        return AddResult.PRESENT
-                    bucket = self._buckets[(name, arity)]
-                    del bucket[old[1]]
-                    bucket[key] = args
-                    self._singletons[name] = (arity, key)
-                    return _REPLACED
-                old_bucket = self._buckets[(name, old[0])]
-                del old_bucket[old[1]]
-                self._buckets.setdefault((name, len(args)), {})[key] = args
-                self._singletons[name] = (len(args), key)
-                return AddResult.REPLACED
-            self._singletons[name] = (len(args), key)
-        bucket = self._buckets.get((name, len(args)))
-        if bucket is None:
-            bucket = self._buckets[(name, len(args))] = {}
-        elif key in bucket:
+        if kind is not _SINGLETON:  # the common case first, without a call
+            bucket = self._buckets.get((name, len(args)))
+            if bucket is None:
+                bucket = self._buckets[(name, len(args))] = {}
+            try:  # freeze_args, inlined: args are most often hashable as they are
+                if args in bucket:
+                    return AddResult.PRESENT
+                key = args
+            except TypeError:
+                key = freeze_args(args)
+                if key in bucket:
+                    return AddResult.PRESENT
+            bucket[key] = args
+            self._kinds[name] = kind
+            self._size += 1
+            return _ADDED
+        # A singleton: at most one instance per name (R04).
+        key = freeze_args(args)
+        arity = len(args)
+        old = self._singletons.get(name)
+        if old is not None:
+            if old[1] == key and old[0] == arity:
+                return AddResult.PRESENT
+            del self._buckets[(name, old[0])][old[1]]
+            self._buckets.setdefault((name, arity), {})[key] = args
+            self._singletons[name] = (arity, key)
+            return _REPLACED
+        self._singletons[name] = (arity, key)
+        bucket = self._buckets.setdefault((name, arity), {})
+        if key in bucket:  # asserted before as a plain belief
             return AddResult.PRESENT
         bucket[key] = args
         self._kinds[name] = kind
         self._size += 1
-        return AddResult.ADDED
+        return _ADDED
 
     def remove(self, name: str, args: tuple) -> bool:
         """Retract a ground belief; False (and nothing done) when it is absent."""
+        return self.discard(name, args) is not None
+
+    def discard(self, name: str, args: tuple) -> BeliefKind | None:
+        """Retract a ground belief; the kind it had, or None (and nothing done) when it is absent."""
         bucket = self._buckets.get((name, len(args)))
         if not bucket:
-            return False
-        key = freeze_args(args)
-        if bucket.pop(key, None) is None:  # values are tuples, never None
-            return False
+            return None
+        try:  # freeze_args, inlined: this is on the path of every -b
+            found = bucket.pop(args, None)
+            key = args
+        except TypeError:
+            key = freeze_args(args)
+            found = bucket.pop(key, None)
+        if found is None:  # values are tuples, never None
+            return None
         self._size -= 1
-        single = self._singletons.get(name)
-        if single is not None and single == (len(args), key):
-            del self._singletons[name]
-        return True
+        if self._singletons:
+            single = self._singletons.get(name)
+            if single is not None and single == (len(args), key):
+                del self._singletons[name]
+        return self._kinds.get(name, _BELIEF)
 
     def clear(self) -> None:
         """Forget every belief."""

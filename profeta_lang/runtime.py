@@ -193,6 +193,13 @@ def _applies(plan: CompiledPlan) -> Any:
     pattern = plan.trigger_args
     if plan.trigger_simple:
         names = tuple(a.name for a in pattern)
+        if solve is _solved:  # no context: the trigger's bindings are the answer
+            if not names:
+                return lambda kb, args: {}
+            if len(names) == 1:
+                (only,) = names
+                return lambda kb, args: {only: args[0]}
+            return lambda kb, args: dict(zip(names, args))
         if not names:
             return lambda kb, args: solve(kb, {})
         return lambda kb, args: solve(kb, dict(zip(names, args)))
@@ -357,13 +364,17 @@ class PlanLibrary:
     never looks at plans with another trigger.
     """
 
-    __slots__ = ("_plans", "_index", "_merged")
+    __slots__ = ("_plans", "_index", "_merged", "cached")
 
     def __init__(self) -> None:
         self._plans: list[CompiledPlan] = []
         # (kind, name, arity) -> {stage or None: [CompiledPlan]}
         self._index: dict[tuple, dict[str | None, list[CompiledPlan]]] = {}
         self._merged: dict[tuple, list[CompiledPlan]] = {}
+        # cached((kind, name, arity, stage)) -> the list candidates() returns,
+        # or None when it has not been built yet: one dict probe, for the
+        # engine's hot path (the cache is cleared in place, so this stays valid).
+        self.cached = self._merged.get
 
     def add(self, plan: ir.Plan) -> CompiledPlan:
         """Compile ``plan`` and append it in program order."""
@@ -424,7 +435,7 @@ class Event:
         self.args = args
         self.belief_kind = belief_kind
         self.cancelled = False
-        # For a +b the engine registered as waiting (R05): its key there.
+        # For a +b the engine registered as waiting (R05): its key there (the frozen args).
         self.pending_key: tuple | None = None
 
     def key(self) -> tuple:
