@@ -108,7 +108,11 @@ class KnowledgeBase:
             self._size += 1
             return _ADDED
         # A singleton: at most one instance per name (R04).
-        key = freeze_args(args)
+        try:  # freeze_args, inlined: a singleton is replaced on every update of a counter or a pose
+            hash(args)
+            key = args
+        except TypeError:
+            key = freeze_args(args)
         arity = len(args)
         old = self._singletons.get(name)
         if old is not None:
