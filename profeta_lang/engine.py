@@ -419,11 +419,24 @@ class Engine:
                     plans = self._cached_candidates((_ACHIEVE, step[4], len(args), self.stage))
                     if plans is None:
                         plans = self._library.candidates(_ACHIEVE, step[4], len(args), self.stage)
-                    chosen = self._choose(plans, step[4], args, None)
-                    if chosen is None:
-                        self._no_plan_for_goal(step, current, args)
-                    else:
-                        stack.append(Intention(chosen[0], chosen[1], None, (step[4], args)))
+                    if observed:
+                        chosen = self._choose(plans, step[4], args, None)
+                        if chosen is None:
+                            self._no_plan_for_goal(step, current, args)
+                        else:
+                            stack.append(Intention(chosen[0], chosen[1], None, (step[4], args)))
+                    else:  # _choose, inlined (as in _take_event)
+                        for candidate in plans:
+                            try:
+                                bindings = candidate.applies(self.kb, args)
+                            except Exception as exc:
+                                self._guard_raised(candidate, exc)
+                                continue
+                            if bindings is not None:
+                                stack.append(Intention(candidate, bindings, None, (step[4], args)))
+                                break
+                        else:
+                            self._no_plan_for_goal(step, current, args)
                 elif op == _OP_ADD:  # R04
                     self._assert(step[4], step[2] if step[3] is None else step[3](current.bindings), step[5])
                 elif op == _OP_DEL:  # R05, R09

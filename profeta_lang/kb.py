@@ -116,10 +116,15 @@ class KnowledgeBase:
         arity = len(args)
         old = self._singletons.get(name)
         if old is not None:
-            if old[1] == key and old[0] == arity:
-                return AddResult.PRESENT
-            del self._buckets[(name, old[0])][old[1]]
-            self._buckets.setdefault((name, arity), {})[key] = args
+            if old[0] == arity:  # the common case: replaced in its own bucket
+                if old[1] == key:
+                    return AddResult.PRESENT
+                bucket = self._buckets[(name, arity)]
+                del bucket[old[1]]
+                bucket[key] = args
+            else:
+                del self._buckets[(name, old[0])][old[1]]
+                self._buckets.setdefault((name, arity), {})[key] = args
             self._singletons[name] = (arity, key)
             return _REPLACED
         self._singletons[name] = (arity, key)
