@@ -38,6 +38,17 @@ __all__ = ["Engine", "RunResult"]
 _ADD, _DEL, _ACHIEVE, _FAIL = TriggerKind.ADD, TriggerKind.DEL, TriggerKind.ACHIEVE, TriggerKind.FAIL
 _START = "start"
 _REACTOR = BeliefKind.REACTOR
+# How EQ and the input queue hold an event: a plain tuple (sign, name, args,
+# belief kind's value or None) made of strings and ground values, which the
+# cyclic GC stops tracking at its first pass (an object per event would be
+# looked at by every collection while it waits: W3 queues 100,000 of them).
+# The signs are the TriggerKind values; compared by identity with these.
+# :class:`~profeta_lang.runtime.Event` is the public view of one.
+_Q_ADD, _Q_DEL, _Q_ACHIEVE = _ADD._value_, _DEL._value_, _ACHIEVE._value_
+_Q_SENSE = "sense"  # an AsyncSensor's reading in the input queue: ("sense", sensor, reading, None)
+_Q_REACTOR = _REACTOR._value_
+_KIND_OF = {k._value_: k for k in TriggerKind}
+_BELIEF_KIND_OF = {k._value_: k for k in BeliefKind}
 _ADDED, _REPLACED = AddResult.ADDED, AddResult.REPLACED
 # Opcodes as module constants: the step dispatch reads them on every step.
 _OP_ACTION, _OP_ADD, _OP_DEL, _OP_ACHIEVE = Op.ACTION, Op.ADD, Op.DEL, Op.ACHIEVE
@@ -88,10 +99,12 @@ class Engine:
         self._cached_candidates = self._library.cached
         self._sensors: list[Any] = []
         self._async_sensors: list[list] = []  # [sensor, next_due]
-        self._eq: deque[Event] = deque()
+        self._eq: deque[tuple] = deque()  # queued events, as described at _Q_ADD
         # R05: belief name -> {its frozen args: the +b queued for it}. Keyed
-        # by name first so that no key tuple is made per event.
-        self._pending_add: dict[str, dict[Any, Event]] = {}
+        # by name first so that no key tuple is made per event. A queued +b
+        # is live while it is the one registered here; a -b that cancels it
+        # just removes it (the queue is not searched).
+        self._pending_add: dict[str, dict[Any, tuple]] = {}
         self._is: list[Intention] = []
         self._inbox: deque[tuple] = deque()
         self._wake = threading.Event()
@@ -175,12 +188,12 @@ class Engine:
     def assert_belief(self, belief: Any, *, kind: BeliefKind | None = None) -> None:
         """Assert a belief from outside (thread-safe); applied at the start of the next cycle."""
         # The input is queued as the +b it will raise (if the belief is new):
-        # one object, not a request and then an event.
+        # one tuple, not a request and then an event.
         if kind is None and isinstance(belief, Belief):  # _ground's answer for a DSL belief, at once
-            self._inbox.append(Event(_ADD, belief.name, belief.args, belief.kind))
+            self._inbox.append((_Q_ADD, belief.name, belief.args, belief.kind._value_))
         else:
             name, args, bkind = self._ground(belief, kind)
-            self._inbox.append(Event(_ADD, name, args, bkind))
+            self._inbox.append((_Q_ADD, name, args, bkind._value_))
         if not self._wake.is_set():  # _notify, inlined: this is every sensor's and feeder's path
             self._wake.set()
 
@@ -189,13 +202,13 @@ class Engine:
     def retract_belief(self, belief: Any, *, kind: BeliefKind | None = None) -> None:
         """Retract a belief from outside (thread-safe); applied at the start of the next cycle."""
         name, args, bkind = self._ground(belief, kind)
-        self._inbox.append(Event(_DEL, name, args, bkind))
+        self._inbox.append((_Q_DEL, name, args, bkind._value_))
         self._notify()
 
     def achieve(self, goal: Any) -> None:
         """Ask for a goal from outside (thread-safe); it enters EQ at the next cycle."""
         name, args = _name_args(goal)
-        self._inbox.append(Event(_ACHIEVE, name, args))
+        self._inbox.append((_Q_ACHIEVE, name, args, None))
         self._notify()
 
     def _notify(self) -> None:
@@ -261,17 +274,17 @@ class Engine:
         """
         inbox = self._inbox
         while inbox:
-            item = inbox.popleft()  # an Event (assert, retract, achieve) or a sensor's reading
-            if type(item) is tuple:  # ("sense", sensor, reading): an AsyncSensor's, from its thread
+            item = inbox.popleft()  # a queued event (assert, retract, achieve) or a sensor's reading
+            sign = item[0]
+            if sign is _Q_SENSE:  # an AsyncSensor's reading, from its own thread
                 self._sensor_result(item[1], item[2], queued=True)
                 continue
-            kind = item.kind
             if self._observers:
-                self._emit(TraceKind.INPUT, op=_INPUT_OPS[kind], atom=ir.Atom(item.name, item.args), belief_kind=item.belief_kind)
-            if kind is _ADD:
-                self._assert(item.name, item.args, item.belief_kind, item)
-            elif kind is _DEL:
-                self._retract(item.name, item.args)
+                self._emit(TraceKind.INPUT, op=_INPUT_OPS[sign], atom=ir.Atom(item[1], item[2]), belief_kind=_BELIEF_KIND_OF.get(item[3]))
+            if sign is _Q_ADD:
+                self._assert(item[1], item[2], _BELIEF_KIND_OF[item[3]], item)
+            elif sign is _Q_DEL:
+                self._retract(item[1], item[2])
             else:  # a goal, as asked
                 self._eq.append(item)
 
@@ -335,33 +348,37 @@ class Engine:
         """
         eq = self._eq
         while eq:
-            event = eq.popleft()
-            if event.cancelled:
-                continue
-            kind = event.kind
-            name, args = event.name, event.args
-            if kind is _ADD:
-                key = event.pending_key
-                if key is not None:
-                    waiting = self._pending_add[name]
+            item = eq.popleft()
+            sign, name, args, bkind = item
+            if sign is _Q_ADD:
+                waiting = self._pending_add[name]
+                try:  # the key is freeze_args(args), as in _assert
+                    key = args
                     other = waiting.pop(key, None)
-                    if other is not event and other is not None:  # a later +b of the same belief (a singleton's)
+                except TypeError:
+                    key = freeze_args(args)
+                    other = waiting.pop(key, None)
+                if other is not item:
+                    if other is not None:  # a later +b of the same belief (a singleton's): it stays
                         waiting[key] = other
+                    continue  # cancelled by a -b before it was taken (R05)
             observed = self._observers
+            event = None
             if observed:
+                event = _view(item)
                 self._emit(TraceKind.EVENT, event=event)
-            # _select, with the candidate cache read inline: most events of a
-            # busy program (every -b, say) have no plan at all.
-            plans = self._cached_candidates((kind, name, len(args), self.stage))
+            # _select, with the candidate cache read inline.
+            plans = self._cached_candidates((sign, name, len(args), self.stage))
             if plans is None:
-                plans = self._library.candidates(kind, name, len(args), self.stage)
-            if not plans and not observed and kind is not _ACHIEVE and event.belief_kind is not _REACTOR:
+                plans = self._library.candidates(_KIND_OF[sign], name, len(args), self.stage)
+            if not plans and not observed and sign is not _Q_ACHIEVE and bkind is not _Q_REACTOR:
                 return  # no plan, nothing to report or remove: the commonest event of all (every -b, say)
             chosen = None
+            goal = (name, args) if sign is _Q_ACHIEVE else None
             if observed:
                 found = self._choose(plans, name, args, event)
                 if found is not None:
-                    chosen = Intention(found[0], found[1], event, (name, args) if kind is _ACHIEVE else None)
+                    chosen = Intention(found[0], found[1], item, goal)
             else:  # _choose, inlined
                 for plan in plans:
                     try:
@@ -370,15 +387,15 @@ class Engine:
                         self._guard_raised(plan, exc)
                         continue
                     if bindings is not None:
-                        chosen = Intention(plan, bindings, event, (name, args) if kind is _ACHIEVE else None)
+                        chosen = Intention(plan, bindings, item, goal)
                         break
-            if kind is _ADD and event.belief_kind is _REACTOR:
+            if sign is _Q_ADD and bkind is _Q_REACTOR:
                 if self.kb.remove(name, args) and observed:
                     self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(name, args, BeliefKind.REACTOR), silent=True)
             if chosen is not None:
                 self._is.append(chosen)
-            elif kind is _ACHIEVE:
-                self._report(Severity.WARNING, f"no applicable plan for goal {ir.Atom(event.name, event.args)}", None)
+            elif goal is not None:
+                self._report(Severity.WARNING, f"no applicable plan for goal {ir.Atom(name, args)}", None)
             return
 
     def _run_intentions(self) -> None:
@@ -416,7 +433,7 @@ class Engine:
                     current.bindings = step[2](current.bindings)
                 elif op == _OP_ACHIEVE:  # R10; _select with the cache read inline
                     args = step[2] if step[3] is None else step[3](current.bindings)
-                    plans = self._cached_candidates((_ACHIEVE, step[4], len(args), self.stage))
+                    plans = self._cached_candidates((_Q_ACHIEVE, step[4], len(args), self.stage))
                     if plans is None:
                         plans = self._library.candidates(_ACHIEVE, step[4], len(args), self.stage)
                     if observed:
@@ -511,25 +528,23 @@ class Engine:
 
     # ================================================================ KB updates (R04-R06, R08)
 
-    def _assert(self, name: str, args: tuple, kind: BeliefKind, event: Event | None = None) -> None:
+    def _assert(self, name: str, args: tuple, kind: BeliefKind, queued: tuple | None = None) -> None:
         """R04: add ``b`` and enqueue ``+b``; a present singleton is replaced with no event.
 
-        ``event``: the ``+b`` to enqueue, made already (external input is queued as one).
+        ``queued``: the ``+b`` to enqueue, made already (external input is queued as one).
         """
         result = self.kb.add(name, args, kind)
         if result is _ADDED:
-            if event is None:
-                event = Event(_ADD, name, args, kind)
-            self._eq.append(event)
+            if queued is None:
+                queued = (_Q_ADD, name, args, kind._value_)
+            self._eq.append(queued)
             waiting = self._pending_add.get(name)
             if waiting is None:
                 waiting = self._pending_add[name] = {}
             try:  # the key is freeze_args(args); args are most often hashable as they are
-                waiting[args] = event
-                event.pending_key = args
+                waiting[args] = queued
             except TypeError:
-                key = event.pending_key = freeze_args(args)
-                waiting[key] = event
+                waiting[freeze_args(args)] = queued
             if self._observers:
                 self._emit(TraceKind.BELIEF_ADDED, fact=Fact(name, args, kind))
         elif result is _REPLACED and self._observers:
@@ -551,12 +566,11 @@ class Engine:
                 pending = waiting.pop(args, None)
             except TypeError:  # unhashable args: the key is frozen (see _assert)
                 pending = waiting.pop(freeze_args(args), None)
-            if pending is not None:
-                pending.cancelled = True
+            if pending is not None:  # no longer registered: _take_event skips it
                 if self._observers:
-                    self._emit(TraceKind.EVENT_CANCELLED, event=pending)
+                    self._emit(TraceKind.EVENT_CANCELLED, event=_view(pending))
                 return True
-        self._eq.append(Event(_DEL, name, args, kind))
+        self._eq.append((_Q_DEL, name, args, kind._value_))
         return True
 
     def set_stage(self, stage: Any) -> None:
@@ -604,9 +618,9 @@ class Engine:
             for e in stack
             if e is current
             or e.trigger is None
-            or e.trigger.kind is not _ADD
-            or e.trigger.name != name
-            or e.trigger.args != args
+            or e.trigger[0] is not _Q_ADD
+            or e.trigger[1] != name
+            or e.trigger[2] != args
         ]
         if len(kept) != len(stack):
             if self._observers:
@@ -700,7 +714,7 @@ class Engine:
                 self._report(Severity.ERROR, f"sensor {type(sensor).__name__} raised {_describe(exc)}", _code_span(sensor.sense))
                 continue
             if result is not None:
-                self._inbox.append(("sense", sensor, result))
+                self._inbox.append((_Q_SENSE, sensor, result, None))
                 self._wake.set()
 
     def _stop_threads(self) -> None:
@@ -870,7 +884,13 @@ class Engine:
 
     def events(self) -> list[Event]:
         """The queued events, oldest first (cancelled ones left out)."""
-        return [e for e in self._eq if not e.cancelled]
+        return [_view(item) for item in self._eq if self._live(item)]
+
+    def _live(self, item: tuple) -> bool:
+        """False for a queued ``+b`` that a ``-b`` cancelled (R05)."""
+        if item[0] is not _Q_ADD:
+            return True
+        return self._pending_add.get(item[1], {}).get(freeze_args(item[2])) is item
 
     def __repr__(self) -> str:
         return f"<Engine stage={self.stage!r} cycle={self.cycle} plans={len(self._library)} beliefs={len(self.kb)}>"
@@ -878,7 +898,12 @@ class Engine:
 
 # ==================================================================== helpers
 
-_INPUT_OPS = {_ADD: "add", _DEL: "del", _ACHIEVE: "achieve"}  # as the trace names external input
+_INPUT_OPS = {_Q_ADD: "add", _Q_DEL: "del", _Q_ACHIEVE: "achieve"}  # as the trace names external input
+
+
+def _view(item: tuple) -> Event:
+    """The public :class:`Event` for a queued event tuple."""
+    return Event(_KIND_OF[item[0]], item[1], item[2], _BELIEF_KIND_OF.get(item[3]))
 
 _DECL_TO_BELIEF = {
     ir.DeclKind.BELIEF: BeliefKind.BELIEF,

@@ -371,7 +371,7 @@ class PlanLibrary:
         # (kind, name, arity) -> {stage or None: [CompiledPlan]}
         self._index: dict[tuple, dict[str | None, list[CompiledPlan]]] = {}
         self._merged: dict[tuple, list[CompiledPlan]] = {}
-        # cached((kind, name, arity, stage)) -> the list candidates() returns,
+        # cached((kind's value, name, arity, stage)) -> the list candidates() returns,
         # or None when it has not been built yet: one dict probe, for the
         # engine's hot path (the cache is cleared in place, so this stays valid).
         self.cached = self._merged.get
@@ -407,7 +407,7 @@ class PlanLibrary:
 
     def candidates(self, kind: TriggerKind, name: str, arity: int, stage: str | None) -> list[CompiledPlan]:
         """Global + ``stage`` plans for this trigger, in program order."""
-        mkey = (kind, name, arity, stage)
+        mkey = (kind._value_, name, arity, stage)
         merged = self._merged.get(mkey)
         if merged is None:
             by_stage = self._index.get((kind, name, arity))
@@ -425,18 +425,19 @@ class PlanLibrary:
 
 
 class Event:
-    """An event in EQ: ``+b``, ``-b`` or a goal to achieve, with the values as raised (R04)."""
+    """An event in EQ: ``+b``, ``-b`` or a goal to achieve, with the values as raised (R04).
 
-    __slots__ = ("kind", "name", "args", "belief_kind", "cancelled", "pending_key")
+    This is the view given to observers and inspectors (``Engine.events()``);
+    the engine queues events as plain tuples (see ``engine._Q_ADD``).
+    """
+
+    __slots__ = ("kind", "name", "args", "belief_kind")
 
     def __init__(self, kind: TriggerKind, name: str, args: tuple, belief_kind: ir.BeliefKind | None = None):
         self.kind = kind
         self.name = name
         self.args = args
         self.belief_kind = belief_kind
-        self.cancelled = False
-        # For a +b the engine registered as waiting (R05): its key there (the frozen args).
-        self.pending_key: tuple | None = None
 
     def key(self) -> tuple:
         """The identity of the belief this event is about."""
@@ -454,12 +455,13 @@ class Intention:
     """An entry of IS: a chosen plan, its bindings, where it is, and why it runs.
 
     ``goal`` is ``(name, args)`` for a goal plan (the goal it achieves, R11,
-    R12) and None otherwise; ``trigger`` is the event that chose it, for R09.
+    R12) and None otherwise; ``trigger`` is the event that chose it, for R09
+    (as the engine queued it: a ``(sign, name, args, belief kind)`` tuple).
     """
 
     __slots__ = ("plan", "bindings", "pc", "trigger", "goal")
 
-    def __init__(self, plan: CompiledPlan, bindings: dict, trigger: Event | None, goal: tuple | None):
+    def __init__(self, plan: CompiledPlan, bindings: dict, trigger: tuple | None, goal: tuple | None):
         self.plan = plan
         self.bindings = bindings
         self.pc = 0
