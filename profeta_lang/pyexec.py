@@ -53,6 +53,51 @@ def scope_class(namespace: dict) -> type:
     return cls
 
 
+# ---------------------------------------------------------------- fast forms
+#
+# Laying the bindings over the namespace costs a dict copy and an eval() per
+# run. When an expression only reads names, the same expression compiled as
+# ``lambda X, Y: <expr>`` (its variable-named names as parameters, every
+# other name still looked up in the namespace) gives the same value when the
+# variables it reads are bound, and runs in a fifth of the time. Guards and
+# statements carry this "fast form" as ``(function, parameter names)``; the
+# caller passes ``bindings[name]`` for each name and falls back to the
+# general form when one is unbound (then the name comes from the namespace,
+# as before, or is an error).
+
+
+def _fast_form(expr: ast.expr, namespace: dict, filename: str) -> tuple[Callable[..., Any], tuple[str, ...]] | None:
+    """``(lambda P1, P2: expr, ("P1", "P2"))``, or None when ``expr`` binds a name itself."""
+    params: list[str] = []
+    for node in ast.walk(expr):
+        if isinstance(node, (ast.Lambda, ast.arg)):
+            return None  # its own parameters could shadow a variable: keep the general form
+        if isinstance(node, ast.Name):
+            if not isinstance(node.ctx, ast.Load):
+                return None  # a walrus or a comprehension target
+            if is_var_name(node.id) and node.id not in params:
+                params.append(node.id)
+    args = ast.arguments(posonlyargs=[], args=[ast.arg(n) for n in params], kwonlyargs=[], kw_defaults=[], defaults=[])
+    tree = ast.Expression(ast.Lambda(args=args, body=expr))
+    ast.fix_missing_locations(tree)
+    try:
+        module = compile(tree, filename, "eval")
+    except SyntaxError:
+        return None
+    code = next(c for c in module.co_consts if isinstance(c, types.CodeType))
+    return types.FunctionType(code, namespace), tuple(params)
+
+
+def call_fast(fast: tuple[Callable[..., Any], tuple[str, ...]], bindings: Mapping[str, Any]) -> tuple[bool, Any]:
+    """``(True, value)`` of a fast form with its variables from ``bindings``; ``(False, None)`` when one is unbound."""
+    fn, params = fast
+    try:
+        values = [bindings[p] for p in params]
+    except KeyError:
+        return False, None
+    return True, fn(*values)
+
+
 def _canonical(expr: str) -> str:
     try:
         return ast.unparse(ast.parse(expr.strip(), mode="eval"))
@@ -80,6 +125,11 @@ def guard_from_lambda(fn: Callable[[], Any], span: Span | None = None) -> Guard:
             return eval(code, make_scope(bindings))
 
         evaluate.eval_parts = (code, make_scope)  # type: ignore[attr-defined]
+        node = _lambda_node(fn)
+        if node is not None and _same_code(node, code):
+            fast = _fast_form(node.body, fn.__globals__, code.co_filename)
+            if fast is not None:
+                evaluate.fast = fast  # type: ignore[attr-defined]
         return Guard(_lambda_source(fn), evaluate, span or _code_span(code))
 
     def evaluate(bindings: Mapping[str, Any]) -> Any:
@@ -99,6 +149,9 @@ def guard_from_source(expr: str, namespace: dict, span: Span | None = None) -> G
         return eval(code, make_scope(bindings))
 
     evaluate.eval_parts = (code, make_scope)  # type: ignore[attr-defined]
+    fast = _fast_form(ast.parse(expr.strip(), mode="eval").body, namespace, code.co_filename)
+    if fast is not None:
+        evaluate.fast = fast  # type: ignore[attr-defined]
     return Guard(_canonical(expr), evaluate, span)
 
 
@@ -144,7 +197,37 @@ def statement_runner(stmt: Statement, namespace: dict) -> Callable[[Mapping[str,
                 out.pop(name, None)
         return out
 
-    return run
+    assigned = _single_assignment(stmt.source, namespace, code.co_filename)
+    if assigned is None:
+        return run
+    target, (fn, params) = assigned
+
+    # `New = <expr>`, the commonest statement: its fast form (see _fast_form).
+    def run_assignment(bindings: Mapping[str, Any]) -> dict[str, Any]:
+        try:
+            values = [bindings[p] for p in params]
+        except KeyError:
+            return run(bindings)
+        out = dict(bindings)
+        out[target] = fn(*values)
+        return out
+
+    return run_assignment
+
+
+def _single_assignment(source: str, namespace: dict, filename: str) -> tuple[str, tuple] | None:
+    """``(target, fast form)`` when ``source`` is one ``Var = <expr>``, else None."""
+    try:
+        tree = ast.parse(_dedent(source), mode="exec")
+    except SyntaxError:
+        return None
+    if len(tree.body) != 1 or not isinstance(tree.body[0], ast.Assign):
+        return None
+    assign = tree.body[0]
+    if len(assign.targets) != 1 or not isinstance(assign.targets[0], ast.Name) or not is_var_name(assign.targets[0].id):
+        return None
+    fast = _fast_form(assign.value, namespace, filename)
+    return None if fast is None else (assign.targets[0].id, fast)
 
 
 _STORES = frozenset({"STORE_NAME", "DELETE_NAME", "STORE_GLOBAL", "DELETE_GLOBAL"})
@@ -205,8 +288,27 @@ def _code_span(code: types.CodeType) -> Span:
 
 def _lambda_source(fn: Callable[[], Any]) -> str:
     """The canonical text of a lambda's body, found in its file's AST; a stable stand-in otherwise."""
+    node = _lambda_node(fn)
+    if node is None:
+        code = fn.__code__
+        return f"<guard {code.co_name} at {code.co_filename}:{code.co_firstlineno}>"
+    return ast.unparse(node.body)
+
+
+def _same_code(node: ast.Lambda, code: types.CodeType) -> bool:
+    """True when compiling ``node`` gives ``code`` again: the node found is the lambda's own."""
+    tree = ast.Expression(node)
+    try:
+        module = compile(tree, code.co_filename, "eval")
+    except (SyntaxError, ValueError, TypeError):
+        return False
+    again = next((c for c in module.co_consts if isinstance(c, types.CodeType)), None)
+    return again is not None and again.co_code == code.co_code and again.co_names == code.co_names and again.co_consts == code.co_consts
+
+
+def _lambda_node(fn: Callable[[], Any]) -> ast.Lambda | None:
+    """The ``ast.Lambda`` of a no-argument lambda, found in its file's AST, or None."""
     code = fn.__code__
-    fallback = f"<guard {code.co_name} at {code.co_filename}:{code.co_firstlineno}>"
     tree = _AST_CACHE.get(code.co_filename, ...)
     if tree is ...:
         text = "".join(linecache.getlines(code.co_filename))
@@ -216,12 +318,12 @@ def _lambda_source(fn: Callable[[], Any]) -> str:
             tree = None
         _AST_CACHE[code.co_filename] = tree
     if tree is None:
-        return fallback
+        return None
     candidates = [
         n for n in ast.walk(tree) if isinstance(n, ast.Lambda) and n.lineno == code.co_firstlineno and not n.args.args
     ]
     if not candidates:
-        return fallback
+        return None
     if len(candidates) > 1:
         positions = [(ln, col) for ln, _, col, _ in code.co_positions() if ln is not None and col is not None]
 
@@ -232,4 +334,4 @@ def _lambda_source(fn: Callable[[], Any]) -> str:
             return any(start <= p < end for p in positions)
 
         candidates = [n for n in candidates if inside(n)] or candidates[:1]
-    return ast.unparse(candidates[0].body)
+    return candidates[0]

@@ -260,6 +260,9 @@ def compile_context(items: tuple, bound: set[str]) -> Any:
 def _context_step(shape: tuple, then: Any) -> Any:
     if shape[0] == "guard":
         evaluate = shape[1]
+        fast = getattr(evaluate, "fast", None)
+        if fast is not None:
+            return _fast_guard(fast, evaluate, then)
         parts = getattr(evaluate, "eval_parts", None)
         if parts is None:
 
@@ -331,6 +334,54 @@ def _context_step(shape: tuple, then: Any) -> Any:
         return None
 
     return scan
+
+
+def _fast_guard(fast: tuple, evaluate: Any, then: Any) -> Any:
+    """A guard step through its fast form (pyexec._fast_form): its variables passed as arguments.
+
+    When one of them is unbound the guard runs in its general form, which
+    looks the name up in the namespace (or raises, R12).
+    """
+    fn, params = fast
+    last = then is _solved
+    if len(params) == 1:
+        (p0,) = params
+
+        def guard1(kb: Any, b: dict) -> dict | None:
+            try:
+                x = b[p0]
+            except KeyError:
+                return then(kb, b) if evaluate(b) else None
+            if fn(x):
+                return b if last else then(kb, b)
+            return None
+
+        return guard1
+    if len(params) == 2:
+        p0, p1 = params
+
+        def guard2(kb: Any, b: dict) -> dict | None:
+            try:
+                x = b[p0]
+                y = b[p1]
+            except KeyError:
+                return then(kb, b) if evaluate(b) else None
+            if fn(x, y):
+                return b if last else then(kb, b)
+            return None
+
+        return guard2
+
+    def guard_n(kb: Any, b: dict) -> dict | None:
+        try:
+            values = [b[p] for p in params]
+        except KeyError:
+            return then(kb, b) if evaluate(b) else None
+        if fn(*values):
+            return b if last else then(kb, b)
+        return None
+
+    return guard_n
 
 
 def _compile_step(step: ir.Step, namespace: dict) -> tuple:

@@ -1,0 +1,153 @@
+"""Guards (R03) and statements (R13) run through their fast form give what the general form gives.
+
+The fast form of an expression is the same expression compiled as
+``lambda X, Y: <expr>`` (pyexec._fast_form). These tests pin where it is used
+and that every case it must not change still behaves as R03 and R13 say.
+"""
+
+from __future__ import annotations
+
+from profeta_lang import Action, Belief, Engine, VirtualClock, defining
+from profeta_lang.pfa import load_program
+from profeta_lang.pyexec import guard_from_lambda, guard_from_source, statement_from_source, statement_runner
+
+
+class b(Belief):
+    pass
+
+
+class c(Belief):
+    pass
+
+
+LIMIT = 3  # variable-named, never bound by a plan: read from the module
+TABLE: dict = {}
+CALLS: list = []
+
+
+class log(Action):
+    def execute(self):
+        LOG.append(self.args[0] if len(self.args) == 1 else self.args)
+
+
+LOG: list = []
+
+
+def run(engine):
+    engine.run(stop_when_idle=True)
+
+
+def _engine(diags=None):
+    return Engine(VirtualClock(), reporter=(diags.append if diags is not None else (lambda d: None)))
+
+
+def setup_function():
+    LOG.clear()
+    CALLS.clear()
+
+
+def test_r03_simple_guards_get_a_fast_form_in_both_front_ends():
+    dsl = guard_from_lambda(lambda: X < Y)  # noqa: F821
+    pfa = guard_from_source("X < Y", {"__builtins__": __builtins__})
+    for guard in (dsl, pfa):
+        fn, params = guard.evaluate.fast
+        assert params == ("X", "Y")
+        assert fn(1, 2) is True and guard.evaluate({"X": 1, "Y": 2}) is True
+
+
+def test_r03_guards_that_bind_names_keep_the_general_form():
+    assert not hasattr(guard_from_lambda(lambda: any(V > X for V in [1, 2])).evaluate, "fast")  # noqa: F821
+    assert not hasattr(guard_from_source("(Z := X) > 1", {}).evaluate, "fast")
+    assert not hasattr(guard_from_source("(lambda X: X)(Y) > 1", {}).evaluate, "fast")
+
+
+def test_r03_fast_guard_reads_an_unbound_variable_name_from_the_module():
+    engine = _engine()
+    with defining(engine):
+        +b("X") / (lambda: X < LIMIT) >> [log("small")]  # noqa: F821
+        +b("X") >> [log("large")]
+    engine.assert_belief(b(1))
+    engine.assert_belief(b(5))
+    run(engine)
+    assert LOG == ["small", "large"]
+
+
+def test_r03_two_lambdas_on_one_line_each_keep_their_own_meaning():
+    engine = _engine()
+    with defining(engine):
+        +b("X") / (c("X") & (lambda: X > 1) & (lambda: X < 5)) >> [log("X")]  # noqa: F821
+    for v in (0, 3, 9):
+        engine.assert_belief(c(v))
+        engine.assert_belief(b(v))
+    run(engine)
+    assert LOG == [3]
+    low, high = engine.plans[0].context[1:]
+    assert low.evaluate.fast[0](9) is True and high.evaluate.fast[0](9) is False
+
+
+def test_r03_comprehension_guard_sees_the_bindings():
+    engine = _engine()
+    with defining(engine):
+        +b("X") / (c("Y") & (lambda: all(V < Y for V in range(X)))) >> [log("X")]  # noqa: F821
+    engine.assert_belief(c(3))
+    engine.assert_belief(b(3))
+    engine.assert_belief(b(4))
+    run(engine)
+    assert LOG == [3]
+
+
+def test_r12_key_error_inside_a_fast_guard_is_the_guard_raising_once():
+    def lookup(key):
+        CALLS.append(key)
+        return TABLE[key]
+
+    diags: list = []
+    engine = _engine(diags)
+    with defining(engine):
+        +b("X") / (lambda: lookup(X) > 0) >> [log("guarded")]  # noqa: F821
+        +b("X") >> [log("fallback")]
+    engine.assert_belief(b(7))
+    run(engine)
+    assert LOG == ["fallback"]
+    assert CALLS == [7]  # not run a second time through the general form
+    assert any("guard raised KeyError" in d.message for d in diags)
+
+
+def test_r13_single_assignment_runs_through_its_fast_form():
+    stmt = statement_from_source("Y = X * 2")
+    run_it = statement_runner(stmt, {})
+    assert run_it.__name__ == "run_assignment"
+    assert run_it({"X": 4}) == {"X": 4, "Y": 8}
+
+
+def test_r13_fast_statement_with_an_unbound_name_falls_back():
+    ns = {"OFFSET": 10}
+    run_it = statement_runner(statement_from_source("Y = X + OFFSET"), ns)
+    assert run_it({"X": 1}) == {"X": 1, "Y": 11}
+    # Bound, the variable wins over the module's name, as in the general form.
+    assert run_it({"X": 1, "OFFSET": 0}) == {"X": 1, "OFFSET": 0, "Y": 1}
+
+
+def test_r13_other_statements_keep_the_general_form():
+    for source in ("Y = X; Z = 1", "A, B = X, X", "Y += 1", "tmp = X", "Y = [V for V in X]"):
+        assert statement_runner(statement_from_source(source), {}).__name__ == "run", source
+
+
+def test_r13_pfa_statement_and_guard_run_through_their_fast_forms(tmp_path, capsys):
+    source = (
+        "belief b/1\n"
+        "const LIMIT = 3\n"
+        '+b("X") / (lambda: X < LIMIT) >> [ "Y = X * 10", show_line("Y") ]\n'
+        '+b("X") >> [ "Y = X + LIMIT", show_line("Y") ]\n'
+        "believe b(1)\n"
+        "believe b(5)\n"
+    )
+    path = tmp_path / "fast.pfa"
+    path.write_text(source)
+    program = load_program(str(path))
+    guard = program.plans[0].context[0]
+    assert guard.evaluate.fast[1] == ("X", "LIMIT")
+    engine = _engine()
+    engine.load(program)
+    run(engine)
+    assert capsys.readouterr().out.split() == ["10", "8"]
