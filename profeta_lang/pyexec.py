@@ -25,6 +25,7 @@ __all__ = [
     "statement_from_source",
     "run_statement",
     "statement_runner",
+    "guard_fast_form",
 ]
 
 
@@ -88,14 +89,31 @@ def _fast_form(expr: ast.expr, namespace: dict, filename: str) -> tuple[Callable
     return types.FunctionType(code, namespace), tuple(params)
 
 
-def call_fast(fast: tuple[Callable[..., Any], tuple[str, ...]], bindings: Mapping[str, Any]) -> tuple[bool, Any]:
-    """``(True, value)`` of a fast form with its variables from ``bindings``; ``(False, None)`` when one is unbound."""
-    fn, params = fast
-    try:
-        values = [bindings[p] for p in params]
-    except KeyError:
-        return False, None
-    return True, fn(*values)
+_UNSET = object()
+
+
+def guard_fast_form(evaluate: Callable[[Mapping[str, Any]], Any]) -> tuple[Callable[..., Any], tuple[str, ...]] | None:
+    """The fast form of a guard's ``evaluate`` made here, or None; made on first use and kept.
+
+    Made lazily so that compiling a program (``profeta check``, W7) does not
+    pay for it: the engine asks when it loads the plan.
+    """
+    made = getattr(evaluate, "_fast", _UNSET)
+    if made is _UNSET:
+        maker = getattr(evaluate, "make_fast", None)
+        made = maker() if maker is not None else None
+        if maker is not None:
+            evaluate._fast = made  # type: ignore[attr-defined]
+    return made
+
+
+def _lambda_fast_form(fn: Callable[[], Any]) -> tuple[Callable[..., Any], tuple[str, ...]] | None:
+    """A DSL lambda's fast form, from its AST node once that node is known to be its own."""
+    code = fn.__code__
+    node = _lambda_node(fn)
+    if node is None or not _same_code(node, code):
+        return None
+    return _fast_form(node.body, fn.__globals__, code.co_filename)
 
 
 def _canonical(expr: str) -> str:
@@ -125,11 +143,7 @@ def guard_from_lambda(fn: Callable[[], Any], span: Span | None = None) -> Guard:
             return eval(code, make_scope(bindings))
 
         evaluate.eval_parts = (code, make_scope)  # type: ignore[attr-defined]
-        node = _lambda_node(fn)
-        if node is not None and _same_code(node, code):
-            fast = _fast_form(node.body, fn.__globals__, code.co_filename)
-            if fast is not None:
-                evaluate.fast = fast  # type: ignore[attr-defined]
+        evaluate.make_fast = lambda: _lambda_fast_form(fn)  # type: ignore[attr-defined]
         return Guard(_lambda_source(fn), evaluate, span or _code_span(code))
 
     def evaluate(bindings: Mapping[str, Any]) -> Any:
@@ -149,9 +163,7 @@ def guard_from_source(expr: str, namespace: dict, span: Span | None = None) -> G
         return eval(code, make_scope(bindings))
 
     evaluate.eval_parts = (code, make_scope)  # type: ignore[attr-defined]
-    fast = _fast_form(ast.parse(expr.strip(), mode="eval").body, namespace, code.co_filename)
-    if fast is not None:
-        evaluate.fast = fast  # type: ignore[attr-defined]
+    evaluate.make_fast = lambda: _fast_form(ast.parse(expr.strip(), mode="eval").body, namespace, code.co_filename)  # type: ignore[attr-defined]
     return Guard(_canonical(expr), evaluate, span)
 
 

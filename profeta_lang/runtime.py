@@ -13,7 +13,7 @@ from typing import Any
 
 from . import ir
 from .ir import TriggerKind
-from .pyexec import statement_runner
+from .pyexec import guard_fast_form, statement_runner
 from .terms import Var, freeze_args, match_args
 
 __all__ = [
@@ -260,7 +260,7 @@ def compile_context(items: tuple, bound: set[str]) -> Any:
 def _context_step(shape: tuple, then: Any) -> Any:
     if shape[0] == "guard":
         evaluate = shape[1]
-        fast = getattr(evaluate, "fast", None)
+        fast = guard_fast_form(evaluate)
         if fast is not None:
             return _fast_guard(fast, evaluate, then)
         parts = getattr(evaluate, "eval_parts", None)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from profeta_lang import Action, Belief, Engine, VirtualClock, defining
 from profeta_lang.pfa import load_program
-from profeta_lang.pyexec import guard_from_lambda, guard_from_source, statement_from_source, statement_runner
+from profeta_lang.pyexec import guard_fast_form, guard_from_lambda, guard_from_source, statement_from_source, statement_runner
 
 
 class b(Belief):
@@ -50,15 +50,15 @@ def test_r03_simple_guards_get_a_fast_form_in_both_front_ends():
     dsl = guard_from_lambda(lambda: X < Y)  # noqa: F821
     pfa = guard_from_source("X < Y", {"__builtins__": __builtins__})
     for guard in (dsl, pfa):
-        fn, params = guard.evaluate.fast
+        fn, params = guard_fast_form(guard.evaluate)
         assert params == ("X", "Y")
         assert fn(1, 2) is True and guard.evaluate({"X": 1, "Y": 2}) is True
 
 
 def test_r03_guards_that_bind_names_keep_the_general_form():
-    assert not hasattr(guard_from_lambda(lambda: any(V > X for V in [1, 2])).evaluate, "fast")  # noqa: F821
-    assert not hasattr(guard_from_source("(Z := X) > 1", {}).evaluate, "fast")
-    assert not hasattr(guard_from_source("(lambda X: X)(Y) > 1", {}).evaluate, "fast")
+    assert guard_fast_form(guard_from_lambda(lambda: any(V > X for V in [1, 2])).evaluate) is None  # noqa: F821
+    assert guard_fast_form(guard_from_source("(Z := X) > 1", {}).evaluate) is None
+    assert guard_fast_form(guard_from_source("(lambda X: X)(Y) > 1", {}).evaluate) is None
 
 
 def test_r03_fast_guard_reads_an_unbound_variable_name_from_the_module():
@@ -82,7 +82,7 @@ def test_r03_two_lambdas_on_one_line_each_keep_their_own_meaning():
     run(engine)
     assert LOG == [3]
     low, high = engine.plans[0].context[1:]
-    assert low.evaluate.fast[0](9) is True and high.evaluate.fast[0](9) is False
+    assert guard_fast_form(low.evaluate)[0](9) is True and guard_fast_form(high.evaluate)[0](9) is False
 
 
 def test_r03_comprehension_guard_sees_the_bindings():
@@ -146,7 +146,7 @@ def test_r13_pfa_statement_and_guard_run_through_their_fast_forms(tmp_path, caps
     path.write_text(source)
     program = load_program(str(path))
     guard = program.plans[0].context[0]
-    assert guard.evaluate.fast[1] == ("X", "LIMIT")
+    assert guard_fast_form(guard.evaluate)[1] == ("X", "LIMIT")
     engine = _engine()
     engine.load(program)
     run(engine)
