@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import linecache
+import operator
 import types
 from typing import Any, Callable, Mapping
 
@@ -26,6 +27,7 @@ __all__ = [
     "run_statement",
     "statement_runner",
     "guard_fast_form",
+    "fast_arguments",
 ]
 
 
@@ -213,11 +215,12 @@ def statement_runner(stmt: Statement, namespace: dict) -> Callable[[Mapping[str,
     if assigned is None:
         return run
     target, (fn, params) = assigned
+    arguments = fast_arguments(params)
 
     # `New = <expr>`, the commonest statement: its fast form (see _fast_form).
     def run_assignment(bindings: Mapping[str, Any]) -> dict[str, Any]:
         try:
-            values = [bindings[p] for p in params]
+            values = arguments(bindings)
         except KeyError:
             return run(bindings)
         out = dict(bindings)
@@ -225,6 +228,16 @@ def statement_runner(stmt: Statement, namespace: dict) -> Callable[[Mapping[str,
         return out
 
     return run_assignment
+
+
+def fast_arguments(params: tuple[str, ...]) -> Callable[[Mapping[str, Any]], tuple]:
+    """``get(bindings) -> the values of params``, as a tuple (C-level); KeyError when one is unbound."""
+    if not params:
+        return lambda bindings: ()
+    if len(params) == 1:
+        (only,) = params
+        return lambda bindings: (bindings[only],)
+    return operator.itemgetter(*params)
 
 
 def _single_assignment(source: str, namespace: dict, filename: str) -> tuple[str, tuple] | None:

@@ -13,7 +13,7 @@ from typing import Any
 
 from . import ir
 from .ir import TriggerKind
-from .pyexec import guard_fast_form, statement_runner
+from .pyexec import fast_arguments, guard_fast_form, statement_runner
 from .terms import Var, freeze_args, match_args
 
 __all__ = [
@@ -372,9 +372,11 @@ def _fast_guard(fast: tuple, evaluate: Any, then: Any) -> Any:
 
         return guard2
 
+    arguments = fast_arguments(params)
+
     def guard_n(kb: Any, b: dict) -> dict | None:
         try:
-            values = [b[p] for p in params]
+            values = arguments(b)
         except KeyError:
             return then(kb, b) if evaluate(b) else None
         if fn(*values):

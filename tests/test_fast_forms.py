@@ -151,3 +151,16 @@ def test_r13_pfa_statement_and_guard_run_through_their_fast_forms(tmp_path, caps
     engine.load(program)
     run(engine)
     assert capsys.readouterr().out.split() == ["10", "8"]
+
+
+def test_r03_r13_fast_forms_of_every_arity():
+    engine = _engine()
+    with defining(engine):
+        +b("X", "Y", "Z") / (lambda: X < Y < Z) >> ["W = 7", "S = X + Y + Z + W", log("S")]  # noqa: F821
+        +b("X", "Y", "Z") >> [log("unordered")]
+    engine.assert_belief(b(1, 2, 3))
+    engine.assert_belief(b(3, 2, 1))
+    run(engine)
+    assert LOG == [13, "unordered"]
+    (guard,) = engine.plans[0].context
+    assert guard_fast_form(guard.evaluate)[1] == ("X", "Y", "Z")
