@@ -386,3 +386,34 @@ def test_plans_before_first_start_are_carried_over(tmp_path):
     )
     out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
     assert (out.returncode, out.stdout, out.stderr) == (0, "got 1\n", "")
+
+
+# ---------------------------------------------------------------- the event queue
+
+
+def test_events_lists_what_is_queued_without_cancelled_ones():
+    engine = Engine(VirtualClock(), reporter=lambda d: None)
+    with defining(engine):
+        g() >> [+b(1), +b(2), -b(1)]
+    engine.achieve(g())
+    engine.run(max_cycles=1)
+    # In that cycle -b(1) cancelled the waiting +b(1) (R05); +b(2) waits.
+    events = engine.events()
+    assert [str(e) for e in events] == ["+b(2)"]
+    assert events[0].kind is TriggerKind.ADD and events[0].belief_kind is BeliefKind.BELIEF
+
+
+def test_queued_events_are_left_alone_by_the_cyclic_gc():
+    # W3 queues 100,000 events: as plain tuples of untracked values they
+    # leave the GC's lists at its first pass instead of being looked at by
+    # every collection (bench/RESULTS.md, W3).
+    import gc
+
+    engine = Engine(VirtualClock(), reporter=lambda d: None)
+    for i in range(3):
+        engine.assert_belief(b(i))
+    engine.run(max_cycles=1)  # input applied, +b(0) taken: +b(1) and +b(2) wait in EQ
+    queued = list(engine._eq)
+    assert len(queued) == 2
+    gc.collect()
+    assert not any(gc.is_tracked(item) for item in queued)
