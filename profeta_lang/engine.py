@@ -40,7 +40,7 @@ _START = "start"
 _REACTOR = BeliefKind.REACTOR
 # How EQ and the input queue hold an event: a plain tuple (sign, name, args,
 # belief kind's value or None) made of strings and ground values, which the
-# cyclic GC stops tracking at its first pass (an object per event would be
+# cyclic GC stops tracking after a pass or two (an object per event would be
 # looked at by every collection while it waits: W3 queues 100,000 of them).
 # The signs are the TriggerKind values; compared by identity with these.
 # :class:`~profeta_lang.runtime.Event` is the public view of one.

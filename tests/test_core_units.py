@@ -405,8 +405,9 @@ def test_events_lists_what_is_queued_without_cancelled_ones():
 
 def test_queued_events_are_left_alone_by_the_cyclic_gc():
     # W3 queues 100,000 events: as plain tuples of untracked values they
-    # leave the GC's lists at its first pass instead of being looked at by
-    # every collection (bench/RESULTS.md, W3).
+    # leave the GC's lists after a pass or two instead of being looked at by
+    # every collection (bench/RESULTS.md, W3). The args tuple inside is
+    # untracked by the first pass, the event by the next.
     import gc
 
     engine = Engine(VirtualClock(), reporter=lambda d: None)
@@ -415,5 +416,6 @@ def test_queued_events_are_left_alone_by_the_cyclic_gc():
     engine.run(max_cycles=1)  # input applied, +b(0) taken: +b(1) and +b(2) wait in EQ
     queued = list(engine._eq)
     assert len(queued) == 2
+    gc.collect()
     gc.collect()
     assert not any(gc.is_tracked(item) for item in queued)
