@@ -27,8 +27,9 @@ from typing import Any, Callable
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 
-# Jason 3.3 was not re-measured here (it is not installable from PyPI or
-# Debian); these are the numbers, on the same kind of machine.
+# Jason 3.3 was not re-measured here (not on PyPI, npm or Debian, and Maven
+# Central is not reachable); these are the numbers, on the same kind
+# of machine.
 JASON_W1_SECONDS = (5.1, 6.3)
 
 Call = tuple  # (module, function, *int args)
