@@ -94,6 +94,31 @@ def stdlib_dir() -> Path:
     return here.parent / "stdlib"
 
 
+def _forget_other_copy(top: str, directory: str) -> None:
+    """Drop ``top`` (and its submodules) from ``sys.modules`` when it was loaded from
+    elsewhere but ``directory`` has a module of that name: the file's own wins.
+
+    Two programs in different folders may each have their own ``actions.py``;
+    without this, the second program to load (in one test run, or one REPL
+    session) would get the first one's.
+    """
+    loaded = sys.modules.get(top)
+    if loaded is None:
+        return
+    here = Path(directory)
+    local = next((p for p in (here / f"{top}.py", here / top / "__init__.py") if p.is_file()), None)
+    if local is None:
+        return
+    file = getattr(loaded, "__file__", None)
+    try:
+        if file is not None and Path(file).resolve() == local.resolve():
+            return
+    except OSError:
+        return
+    for name in [n for n in sys.modules if n == top or n.startswith(top + ".")]:
+        del sys.modules[name]
+
+
 def kind_of_class(cls: Any) -> DeclKind | None:
     """What a Python class stands for in plans, or None when it is not an entity class."""
     if not isinstance(cls, type) or cls in _BASES:
@@ -567,8 +592,13 @@ class Compiler:
             self.groups[st.name] = (st, unit)
 
     def _import(self, module: str, span: Span | None, directory: str) -> Any:
-        if directory not in sys.path:
+        # The .pfa file's own folder first, so that its modules win over
+        # installed ones and over another program's folder added before.
+        if not sys.path or sys.path[0] != directory:
+            if directory in sys.path:
+                sys.path.remove(directory)
             sys.path.insert(0, directory)
+        _forget_other_copy(module.split(".")[0], directory)
         try:
             return importlib.import_module(module)
         except ModuleNotFoundError as exc:

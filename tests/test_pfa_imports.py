@@ -1,0 +1,57 @@
+"""Python modules imported by .pfa files: each file gets the module next to it."""
+
+from __future__ import annotations
+
+import sys
+import textwrap
+
+from profeta_lang import Engine, VirtualClock
+from profeta_lang.pfa import load_program
+
+
+def _program(folder, value):
+    folder.mkdir()
+    (folder / "pfa_helpers_same_name.py").write_text(
+        textwrap.dedent(
+            f"""
+            from profeta_lang import Action
+
+            VALUE = {value!r}
+
+            class report(Action):
+                def execute(self):
+                    print("report", VALUE, *self.args)
+            """
+        )
+    )
+    path = folder / "main.pfa"
+    path.write_text(
+        "from pfa_helpers_same_name import report, VALUE\n"
+        "goal go/0\n"
+        'go() / (lambda: VALUE == "%s") >> [ report("guard") ]\n'
+        "achieve go()\n" % value
+    )
+    return path
+
+
+def _run(path, capsys):
+    engine = Engine(VirtualClock(), reporter=lambda d: None)
+    engine.load(load_program(str(path)))
+    engine.run(stop_when_idle=True)
+    return capsys.readouterr().out.split("\n")
+
+
+def test_two_programs_with_same_named_modules_each_get_their_own(tmp_path, capsys):
+    first = _program(tmp_path / "one", "first")
+    second = _program(tmp_path / "two", "second")
+    try:
+        assert _run(first, capsys) == ["report first guard", ""]
+        # The guard and the action both come from the second folder's module.
+        assert _run(second, capsys) == ["report second guard", ""]
+        # Loading the first again takes its own module back.
+        assert _run(first, capsys) == ["report first guard", ""]
+    finally:
+        sys.modules.pop("pfa_helpers_same_name", None)
+        for folder in (tmp_path / "one", tmp_path / "two"):
+            while str(folder) in sys.path:
+                sys.path.remove(str(folder))
