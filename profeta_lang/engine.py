@@ -102,9 +102,11 @@ class Engine:
         self._eq: deque[tuple] = deque()  # queued events, as described at _Q_ADD
         # R05: belief name -> {its frozen args: the +b queued for it}. Keyed
         # by name first so that no key tuple is made per event. A queued +b
-        # is live while it is the one registered here; a -b that cancels it
-        # just removes it (the queue is not searched).
-        self._pending_add: dict[str, dict[Any, tuple]] = {}
+        # is live while it is registered here; a -b that cancels it just
+        # removes it (the queue is not searched). Two +b of one belief can
+        # wait at once only when a singleton was replaced and asserted again
+        # (R04): then the entry is a list of them, oldest first.
+        self._pending_add: dict[str, dict[Any, tuple | list]] = {}
         self._is: list[Intention] = []
         self._inbox: deque[tuple] = deque()
         self._wake = threading.Event()
@@ -358,9 +360,7 @@ class Engine:
                 except TypeError:
                     key = freeze_args(args)
                     other = waiting.pop(key, None)
-                if other is not item:
-                    if other is not None:  # a later +b of the same belief (a singleton's): it stays
-                        waiting[key] = other
+                if other is not item and (other is None or not _unregister(waiting, key, other, item)):
                     continue  # cancelled by a -b before it was taken (R05)
             observed = self._observers
             event = None
@@ -542,9 +542,13 @@ class Engine:
             if waiting is None:
                 waiting = self._pending_add[name] = {}
             try:  # the key is freeze_args(args); args are most often hashable as they are
-                waiting[args] = queued
+                key = args
+                other = waiting.setdefault(key, queued)
             except TypeError:
-                waiting[freeze_args(args)] = queued
+                key = freeze_args(args)
+                other = waiting.setdefault(key, queued)
+            if other is not queued:  # a singleton's earlier +b of these values still waits
+                waiting[key] = (other if type(other) is list else [other]) + [queued]
             if self._observers:
                 self._emit(TraceKind.BELIEF_ADDED, fact=Fact(name, args, kind))
         elif result is _REPLACED and self._observers:
@@ -563,9 +567,14 @@ class Engine:
         waiting = self._pending_add.get(name)
         if waiting:  # else no +b can be waiting: the common case of a handled +b retracted
             try:
-                pending = waiting.pop(args, None)
+                key = args
+                pending = waiting.pop(key, None)
             except TypeError:  # unhashable args: the key is frozen (see _assert)
-                pending = waiting.pop(freeze_args(args), None)
+                key = freeze_args(args)
+                pending = waiting.pop(key, None)
+            if type(pending) is list:  # the latest is cancelled, the earlier ones still wait
+                *earlier, pending = pending
+                waiting[key] = earlier[0] if len(earlier) == 1 else earlier
             if pending is not None:  # no longer registered: _take_event skips it
                 if self._observers:
                     self._emit(TraceKind.EVENT_CANCELLED, event=_view(pending))
@@ -890,7 +899,8 @@ class Engine:
         """False for a queued ``+b`` that a ``-b`` cancelled (R05)."""
         if item[0] is not _Q_ADD:
             return True
-        return self._pending_add.get(item[1], {}).get(freeze_args(item[2])) is item
+        entry = self._pending_add.get(item[1], {}).get(freeze_args(item[2]))
+        return entry is item or (type(entry) is list and any(e is item for e in entry))
 
     def __repr__(self) -> str:
         return f"<Engine stage={self.stage!r} cycle={self.cycle} plans={len(self._library)} beliefs={len(self.kb)}>"
@@ -899,6 +909,21 @@ class Engine:
 # ==================================================================== helpers
 
 _INPUT_OPS = {_Q_ADD: "add", _Q_DEL: "del", _Q_ACHIEVE: "achieve"}  # as the trace names external input
+
+
+def _unregister(waiting: dict, key: Any, entry: tuple | list, item: tuple) -> bool:
+    """The rare case of taking a ``+b`` (R05): ``entry`` was registered under its key, not ``item``.
+
+    ``entry`` goes back (less ``item``); True when ``item`` was in it (live),
+    False when only another ``+b`` of the belief was (``item`` was cancelled).
+    """
+    if type(entry) is not list:
+        waiting[key] = entry
+        return False
+    rest = [e for e in entry if e is not item]
+    if rest:
+        waiting[key] = rest[0] if len(rest) == 1 else rest
+    return len(rest) < len(entry)
 
 
 def _view(item: tuple) -> Event:

@@ -419,3 +419,67 @@ def test_queued_events_are_left_alone_by_the_cyclic_gc():
     gc.collect()
     gc.collect()
     assert not any(gc.is_tracked(item) for item in queued)
+
+
+class sb(SingletonBelief):
+    pass
+
+
+class log_event(Action):
+    def execute(self):
+        self._engine.handled.append(self.args)
+
+
+def _queue_model(ops: list) -> list:
+    """R04/R05 by the letter: the events a body of ``ops`` leaves to be handled, in order."""
+    kb: dict = {}  # (name, value) -> True; singletons: name -> value
+    single: dict = {}
+    queue: list = []  # [sign, name, value, cancelled]
+    waiting: dict = {}
+    for sign, name, value in ops:
+        key = (name, value)
+        if sign == "+":
+            if name == "sb":
+                if name in single:
+                    if single[name] != value:
+                        kb.pop((name, single[name]))
+                        kb[key] = True
+                        single[name] = value
+                    continue
+                single[name] = value
+            elif key in kb:
+                continue
+            kb[key] = True
+            event = ["+", name, value, False]
+            queue.append(event)
+            waiting[key] = event
+        elif key in kb:
+            del kb[key]
+            if single.get(name) == value:
+                del single[name]
+            event = waiting.pop(key, None)
+            if event is not None:
+                event[3] = True
+            else:
+                queue.append(["-", name, value, False])
+    return [(s, n, v) for s, n, v, cancelled in queue if not cancelled]
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.tuples(st.sampled_from("+-"), st.sampled_from(["b", "sb"]), st.integers(0, 2)), max_size=14))
+def test_r04_r05_queued_events_match_the_rules_model(ops):
+    engine = Engine(VirtualClock(), reporter=lambda d: None)
+    engine.handled = []
+    atoms = {"b": b, "sb": sb}
+    body = [(+atoms[n](v) if sign == "+" else -atoms[n](v)) for sign, n, v in ops]
+    with defining(engine):
+        g() >> body
+        for sign in "+-":
+            for name, cls in atoms.items():
+                trigger = +cls("X") if sign == "+" else -cls("X")
+                trigger >> [log_event(sign, name, "X")]
+    engine.achieve(g())
+    engine.run(max_cycles=1)  # the body runs: every event it raises waits
+    assert [str(e) for e in engine.events()] == [f"{s}{n}({v})" for s, n, v in _queue_model(ops)]
+    engine.run(stop_when_idle=True)
+    assert engine.handled == _queue_model(ops)

@@ -301,6 +301,26 @@ def test_r05_retract_cancels_pending_assert_event(engine):
     assert len(engine.kb) == 0
 
 
+def test_r05_singleton_asserted_again_keeps_its_earlier_event(engine):
+    # +s(1) waits; s(1) is replaced by s(2) (no event, R04), s(2) retracted,
+    # s(1) asserted again (a second +s(1)). The first +s(1) was never
+    # cancelled (only a retract of s(1) would): both are handled.
+    g() >> [+s(1), +s(2), -s(2), +s(1)]
+    +s("X") >> [log("s", "X")]
+    engine.achieve(g())
+    run(engine)
+    assert LOG == [("s", 1), ("s", 1)]
+
+
+def test_r05_retract_cancels_the_latest_waiting_event_of_a_singleton(engine):
+    g() >> [+s(1), +s(2), -s(2), +s(1), -s(1)]
+    +s("X") >> [log("s", "X")]
+    engine.achieve(g())
+    run(engine)
+    assert LOG == [("s", 1)]  # the second +s(1) is cancelled, the first stays
+    assert [str(e) for e in engine.events()] == []
+
+
 def test_r05_retract_absent_belief_does_nothing(engine):
     -b("X") >> [log("X")]
     engine.retract_belief(b(9))
