@@ -836,8 +836,10 @@ class Engine:
         wake = self._wake
         if wake.is_set():
             wake.clear()
-            if self._inbox or self._halted or self._stopping or (stop_when_idle and self._async_pending == 0):
+            if self._inbox or self._halted or self._stopping:
                 return
+            if stop_when_idle and self._async_pending == 0 and not (self._sensors or self._async_sensors):
+                return  # async work ended since run() looked: it returns IDLE now
         clock = self.clock
         timeout: float | None = None
         if self._sensors or bounded:

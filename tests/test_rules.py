@@ -724,6 +724,27 @@ def test_r16_idle_with_sensors_sleeps_poll_period(engine):
     assert abs(engine.clock.now() - 1.25) < 1e-9
 
 
+def test_r16_input_handled_already_does_not_cut_an_idle_wait_short(engine):
+    # Input wakes the engine; once it has been applied, the next idle wait
+    # must still sleep out its polling period (no extra cycle at the same time).
+    engine.poll_period = 0.25
+    polled = []
+
+    class clocked(ScriptedSensor):
+        def sense(self):
+            polled.append(engine.clock.now())
+
+    engine.add_sensor(clocked([]))
+    +b("X") >> [log("X")]
+    for stop_when_idle in (False, True):
+        polled.clear()
+        start = engine.clock.now()
+        engine.assert_belief(b(len(LOG)))
+        engine.run(max_cycles=3, stop_when_idle=stop_when_idle)
+        assert [round(t - start, 9) for t in polled] == [0.0, 0.25, 0.5]
+    assert LOG == [0, 1]
+
+
 def test_r16_stop_from_another_thread(diags):
     eng = Engine(RealClock(), reporter=diags)
     threading.Timer(0.05, eng.stop).start()
