@@ -10,6 +10,7 @@ same thing whether it was a Python ``lambda`` in the DSL or text in a
 from __future__ import annotations
 
 import ast
+import builtins
 import linecache
 import operator
 import types
@@ -63,23 +64,31 @@ def scope_class(namespace: dict) -> type:
 # ``lambda X, Y: <expr>`` (its variable-named names as parameters, every
 # other name still looked up in the namespace) gives the same value when the
 # variables it reads are bound, and runs in a fifth of the time. Guards and
-# statements carry this "fast form" as ``(function, parameter names)``; the
-# caller passes ``bindings[name]`` for each name and falls back to the
-# general form when one is unbound (then the name comes from the namespace,
-# as before, or is an error).
+# statements carry this "fast form" as ``(function, parameters, shadows)``:
+# the caller passes ``bindings[name]`` for each parameter and falls back to
+# the general form when one is unbound (then the name comes from the
+# namespace, as before, or is an error). Variable-named names the namespace
+# (or builtins) defines already, constants such as ``LIMIT``, are read as
+# globals instead; they are the "shadows": should a plan bind one, the
+# binding must win, so the general form runs then.
+
+FastForm = tuple  # (function, parameter names, shadow names)
 
 
-def _fast_form(expr: ast.expr, namespace: dict, filename: str) -> tuple[Callable[..., Any], tuple[str, ...]] | None:
-    """``(lambda P1, P2: expr, ("P1", "P2"))``, or None when ``expr`` binds a name itself."""
-    params: list[str] = []
+def _fast_form(expr: ast.expr, namespace: dict, filename: str) -> FastForm | None:
+    """``(lambda P1, P2: expr, ("P1", "P2"), shadows)``, or None when ``expr`` binds a name itself."""
+    names: list[str] = []
     for node in ast.walk(expr):
         if isinstance(node, (ast.Lambda, ast.arg)):
             return None  # its own parameters could shadow a variable: keep the general form
         if isinstance(node, ast.Name):
             if not isinstance(node.ctx, ast.Load):
                 return None  # a walrus or a comprehension target
-            if is_var_name(node.id) and node.id not in params:
-                params.append(node.id)
+            if is_var_name(node.id) and node.id not in names:
+                names.append(node.id)
+    known = vars(builtins)
+    params = [n for n in names if n not in namespace and n not in known]
+    shadows = tuple(n for n in names if n in namespace or n in known)
     args = ast.arguments(posonlyargs=[], args=[ast.arg(n) for n in params], kwonlyargs=[], kw_defaults=[], defaults=[])
     tree = ast.Expression(ast.Lambda(args=args, body=expr))
     ast.fix_missing_locations(tree)
@@ -88,13 +97,13 @@ def _fast_form(expr: ast.expr, namespace: dict, filename: str) -> tuple[Callable
     except SyntaxError:
         return None
     code = next(c for c in module.co_consts if isinstance(c, types.CodeType))
-    return types.FunctionType(code, namespace), tuple(params)
+    return types.FunctionType(code, namespace), tuple(params), shadows
 
 
 _UNSET = object()
 
 
-def guard_fast_form(evaluate: Callable[[Mapping[str, Any]], Any]) -> tuple[Callable[..., Any], tuple[str, ...]] | None:
+def guard_fast_form(evaluate: Callable[[Mapping[str, Any]], Any]) -> FastForm | None:
     """The fast form of a guard's ``evaluate`` made here, or None; made on first use and kept.
 
     Made lazily so that compiling a program (``profeta check``, W7) does not
@@ -109,7 +118,7 @@ def guard_fast_form(evaluate: Callable[[Mapping[str, Any]], Any]) -> tuple[Calla
     return made
 
 
-def _lambda_fast_form(fn: Callable[[], Any]) -> tuple[Callable[..., Any], tuple[str, ...]] | None:
+def _lambda_fast_form(fn: Callable[[], Any]) -> FastForm | None:
     """A DSL lambda's fast form, from its AST node once that node is known to be its own."""
     code = fn.__code__
     node = _lambda_node(fn)
@@ -214,11 +223,14 @@ def statement_runner(stmt: Statement, namespace: dict) -> Callable[[Mapping[str,
     assigned = _single_assignment(stmt.source, namespace, code.co_filename)
     if assigned is None:
         return run
-    target, (fn, params) = assigned
+    target, (fn, params, shadows) = assigned
     arguments = fast_arguments(params)
+    unshadowed = frozenset(shadows).isdisjoint
 
     # `New = <expr>`, the commonest statement: its fast form (see _fast_form).
     def run_assignment(bindings: Mapping[str, Any]) -> dict[str, Any]:
+        if shadows and not unshadowed(bindings):
+            return run(bindings)
         try:
             values = arguments(bindings)
         except KeyError:

@@ -342,8 +342,24 @@ def _fast_guard(fast: tuple, evaluate: Any, then: Any) -> Any:
     When one of them is unbound the guard runs in its general form, which
     looks the name up in the namespace (or raises, R12).
     """
-    fn, params = fast
+    fn, params, shadows = fast
     last = then is _solved
+    arguments = fast_arguments(params)
+    if shadows:  # constants the plan could also bind: look first (one C call)
+        unshadowed = frozenset(shadows).isdisjoint
+
+        def guard_shadowed(kb: Any, b: dict) -> dict | None:
+            if not unshadowed(b):
+                return then(kb, b) if evaluate(b) else None
+            try:
+                values = arguments(b)
+            except KeyError:
+                return then(kb, b) if evaluate(b) else None
+            if fn(*values):
+                return b if last else then(kb, b)
+            return None
+
+        return guard_shadowed
     if len(params) == 1:
         (p0,) = params
 
@@ -371,8 +387,6 @@ def _fast_guard(fast: tuple, evaluate: Any, then: Any) -> Any:
             return None
 
         return guard2
-
-    arguments = fast_arguments(params)
 
     def guard_n(kb: Any, b: dict) -> dict | None:
         try:

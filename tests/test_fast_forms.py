@@ -50,8 +50,8 @@ def test_r03_simple_guards_get_a_fast_form_in_both_front_ends():
     dsl = guard_from_lambda(lambda: X < Y)  # noqa: F821
     pfa = guard_from_source("X < Y", {"__builtins__": __builtins__})
     for guard in (dsl, pfa):
-        fn, params = guard_fast_form(guard.evaluate)
-        assert params == ("X", "Y")
+        fn, params, shadows = guard_fast_form(guard.evaluate)
+        assert params == ("X", "Y") and shadows == ()
         assert fn(1, 2) is True and guard.evaluate({"X": 1, "Y": 2}) is True
 
 
@@ -146,7 +146,7 @@ def test_r13_pfa_statement_and_guard_run_through_their_fast_forms(tmp_path, caps
     path.write_text(source)
     program = load_program(str(path))
     guard = program.plans[0].context[0]
-    assert guard_fast_form(guard.evaluate)[1] == ("X", "LIMIT")
+    assert guard_fast_form(guard.evaluate)[1:] == (("X",), ("LIMIT",))
     engine = _engine()
     engine.load(program)
     run(engine)
@@ -164,3 +164,17 @@ def test_r03_r13_fast_forms_of_every_arity():
     assert LOG == [13, "unordered"]
     (guard,) = engine.plans[0].context
     assert guard_fast_form(guard.evaluate)[1] == ("X", "Y", "Z")
+
+
+def test_r03_r13_constants_are_read_as_globals_unless_a_plan_binds_them():
+    guard = guard_from_lambda(lambda: isinstance(X, ValueError) or X < LIMIT)  # noqa: F821
+    assert guard_fast_form(guard.evaluate)[1:] == (("X",), ("ValueError", "LIMIT"))
+    engine = _engine()
+    with defining(engine):
+        # LIMIT is bound by the trigger here: the binding wins over the module's 3.
+        +b("LIMIT") / (lambda: LIMIT > 5) >> ["Y = LIMIT * 2", log("Y")]  # noqa: F821
+        +b("X") / (lambda: X < LIMIT) >> ["Y = X + LIMIT", log("Y")]  # noqa: F821
+    engine.assert_belief(b(7))
+    engine.assert_belief(b(1))
+    run(engine)
+    assert LOG == [14, 4]
