@@ -345,21 +345,22 @@ def _fast_guard(fast: tuple, evaluate: Any, then: Any) -> Any:
     fn, params, shadows = fast
     last = then is _solved
     arguments = fast_arguments(params)
-    if shadows:  # constants the plan could also bind: look first (one C call)
-        unshadowed = frozenset(shadows).isdisjoint
+    unshadowed = frozenset(shadows).isdisjoint
 
-        def guard_shadowed(kb: Any, b: dict) -> dict | None:
-            if not unshadowed(b):
-                return then(kb, b) if evaluate(b) else None
-            try:
-                values = arguments(b)
-            except KeyError:
-                return then(kb, b) if evaluate(b) else None
-            if fn(*values):
-                return b if last else then(kb, b)
-            return None
+    def guard_n(kb: Any, b: dict) -> dict | None:
+        # Constants the plan could also bind are looked at first (one C call).
+        if shadows and not unshadowed(b):
+            return then(kb, b) if evaluate(b) else None
+        try:
+            values = arguments(b)
+        except KeyError:
+            return then(kb, b) if evaluate(b) else None
+        if fn(*values):
+            return b if last else then(kb, b)
+        return None
 
-        return guard_shadowed
+    if shadows or len(params) > 2:
+        return guard_n
     if len(params) == 1:
         (p0,) = params
 
@@ -387,17 +388,7 @@ def _fast_guard(fast: tuple, evaluate: Any, then: Any) -> Any:
             return None
 
         return guard2
-
-    def guard_n(kb: Any, b: dict) -> dict | None:
-        try:
-            values = arguments(b)
-        except KeyError:
-            return then(kb, b) if evaluate(b) else None
-        if fn(*values):
-            return b if last else then(kb, b)
-        return None
-
-    return guard_n
+    return guard_n  # no parameter at all
 
 
 def _compile_step(step: ir.Step, namespace: dict) -> tuple:
