@@ -48,6 +48,10 @@ _Q_ADD, _Q_DEL, _Q_ACHIEVE = _ADD._value_, _DEL._value_, _ACHIEVE._value_
 _Q_SENSE = "sense"  # an AsyncSensor's reading in the input queue: ("sense", sensor, reading, None)
 _Q_REACTOR = _REACTOR._value_
 _KIND_OF = {k._value_: k for k in TriggerKind}
+# Set while an action runs (inline, or an AsyncAction on its worker): input it
+# sends is the program's own doing, which a replay re-runs, so the trace marks
+# it (source "action") and the recorder leaves it out.
+_IN_ACTION = threading.local()
 _BELIEF_KIND_OF = {k._value_: k for k in BeliefKind}
 _ADDED, _REPLACED = AddResult.ADDED, AddResult.REPLACED
 # Opcodes as module constants: the step dispatch reads them on every step.
@@ -109,6 +113,7 @@ class Engine:
         self._pending_add: dict[str, dict[Any, tuple | list]] = {}
         self._is: list[Intention] = []
         self._inbox: deque[tuple] = deque()
+        self._from_actions: set[int] = set()  # id() of queued input an action sent (see _IN_ACTION)
         self._wake = threading.Event()
         self._stop = threading.Event()  # for the sensor threads' waits
         self._stopping = False  # the same, read by the cycle loop (a plain flag is cheaper)
@@ -192,11 +197,15 @@ class Engine:
         # The input is queued as the +b it will raise (if the belief is new):
         # one tuple, not a request and then an event.
         if kind is None and isinstance(belief, Belief):  # _ground's answer for a DSL belief, at once
-            self._inbox.append((_Q_ADD, belief.name, belief.args, belief.kind._value_))
+            item = (_Q_ADD, belief.name, belief.args, belief.kind._value_)
         else:
             name, args, bkind = self._ground(belief, kind)
-            self._inbox.append((_Q_ADD, name, args, bkind._value_))
-        if not self._wake.is_set():  # _notify, inlined: this is every sensor's and feeder's path
+            item = (_Q_ADD, name, args, bkind._value_)
+        # _queue_input, inlined: this is every feeder's path.
+        if self._observers and getattr(_IN_ACTION, "active", False):
+            self._from_actions.add(id(item))
+        self._inbox.append(item)
+        if not self._wake.is_set():
             self._wake.set()
 
     add_belief = assert_belief
@@ -204,17 +213,23 @@ class Engine:
     def retract_belief(self, belief: Any, *, kind: BeliefKind | None = None) -> None:
         """Retract a belief from outside (thread-safe); applied at the start of the next cycle."""
         name, args, bkind = self._ground(belief, kind)
-        self._inbox.append((_Q_DEL, name, args, bkind._value_))
-        self._notify()
+        self._queue_input((_Q_DEL, name, args, bkind._value_))
 
     def achieve(self, goal: Any) -> None:
         """Ask for a goal from outside (thread-safe); it enters EQ at the next cycle."""
         name, args = _name_args(goal)
-        self._inbox.append((_Q_ACHIEVE, name, args, None))
-        self._notify()
+        self._queue_input((_Q_ACHIEVE, name, args, None))
 
-    def _notify(self) -> None:
-        """Wake an idle :meth:`run` (R15). Setting an Event takes a lock: skipped when it is set already."""
+    def _queue_input(self, item: tuple) -> None:
+        """Queue external input and wake an idle :meth:`run` (R15).
+
+        Input an action sends while it runs is noted as such (observed runs
+        only: a trace or a recording is the only reader). Setting an Event
+        takes a lock: skipped when it is set already.
+        """
+        if self._observers and getattr(_IN_ACTION, "active", False):
+            self._from_actions.add(id(item))  # before it is queued: the engine may take it at once
+        self._inbox.append(item)
         if not self._wake.is_set():
             self._wake.set()
 
@@ -281,8 +296,14 @@ class Engine:
             if sign is _Q_SENSE:  # an AsyncSensor's reading, from its own thread
                 self._sensor_result(item[1], item[2], queued=True)
                 continue
+            if self._from_actions:
+                from_action = id(item) in self._from_actions
+                self._from_actions.discard(id(item))
+            else:
+                from_action = False
             if self._observers:
-                self._emit(TraceKind.INPUT, op=_INPUT_OPS[sign], atom=ir.Atom(item[1], item[2]), belief_kind=_BELIEF_KIND_OF.get(item[3]))
+                source = {"source": "action"} if from_action else {}
+                self._emit(TraceKind.INPUT, op=_INPUT_OPS[sign], atom=ir.Atom(item[1], item[2]), belief_kind=_BELIEF_KIND_OF.get(item[3]), **source)
             if sign is _Q_ADD:
                 self._assert(item[1], item[2], _BELIEF_KIND_OF[item[3]], item)
             elif sign is _Q_DEL:
@@ -524,7 +545,14 @@ class Engine:
             return
         action._args = args
         action._engine = self
-        action.execute()
+        if self._observers:  # input it sends is marked (see _IN_ACTION)
+            _IN_ACTION.active = True
+            try:
+                action.execute()
+            finally:
+                _IN_ACTION.active = False
+        else:
+            action.execute()
 
     # ================================================================ KB updates (R04-R06, R08)
 
@@ -695,6 +723,7 @@ class Engine:
             self._async_pending += 1
 
         def work() -> None:
+            _IN_ACTION.active = True  # this worker runs only actions
             try:
                 action.execute()
             except Exception as exc:  # R15: reported; the engine goes on

@@ -15,10 +15,11 @@ simulated world keeps moving (and printing), but what they return is thrown
 away; with ``sensors=False`` they are not built at all (the hardware is not
 there: the recording stands in for it).
 
-Known limits: a periodic sensor on a *real* clock delivers from its own
-thread; those readings are not recorded (a warning says so). A recording
-made on a real clock with :class:`~profeta_lang.entities.AsyncAction` s
-replays them inline (virtual time), so their input would be applied twice.
+Input an action sends while it runs (``self.engine.assert_belief(...)``,
+inline or from an :class:`~profeta_lang.entities.AsyncAction`'s worker) is
+not recorded: the replay runs the action again, which sends it again. On a
+real clock an AsyncAction's input arrives when the worker is done; in the
+replay (virtual time) it runs inline, so that input comes at the next cycle.
 """
 
 from __future__ import annotations
@@ -138,6 +139,8 @@ class Recorder:
         if k is TraceKind.CYCLE:
             self._write({"c": ev.cycle, "t": ev.time})
         elif k is TraceKind.INPUT:
+            if ev.data.get("source") == "action":
+                return  # sent by an action, which the replay runs again
             op = ev.data["op"]
             atom = ev.data["atom"]
             bk = ev.data.get("belief_kind")

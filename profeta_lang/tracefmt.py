@@ -116,6 +116,8 @@ def event_record(ev: TraceEvent) -> dict[str, Any]:
         bk = d.get("belief_kind")
         if op != "achieve" and isinstance(bk, ir.BeliefKind):
             rec["belief_kind"] = bk.value
+        if d.get("source"):
+            rec["source"] = d["source"]
     elif k is TraceKind.SENSOR:
         rec["sensor"] = d.get("sensor")
         rec["changes"] = _change_texts(d.get("result"))
@@ -176,7 +178,8 @@ def text_lines(rec: dict[str, Any]) -> list[str]:
     """The human-readable line(s) for one record (``cycle`` records give none)."""
     k = rec["kind"]
     if k == "input":
-        return [_line("input", _input_text(rec["op"], rec["atom"]))]
+        text = _input_text(rec["op"], rec["atom"])
+        return [_line("input", text + (" (sent by an action)" if rec.get("source") == "action" else ""))]
     if k == "sensor":
         return [_line("sense", f"{rec['sensor']}: {', '.join(rec['changes'])}")]
     if k == "event":

@@ -203,3 +203,39 @@ def test_async_sensor_readings_on_the_real_clock_are_recorded_and_replayed(tmp_p
         return [{k: v for k, v in r.items() if k != "time"} for r in records if r["kind"] in keep]
 
     assert decisions(t2) == decisions(t1)
+
+
+_NOTIFY = '''
+from profeta_lang import Action, AsyncAction, Reactor
+
+class done(Reactor):
+    pass
+
+class note_inline(Action):
+    def execute(self):
+        self.engine.assert_belief(done("inline", self[0]))
+
+class note_async(AsyncAction):
+    def execute(self):
+        self.engine.assert_belief(done("async", self[0]))
+'''
+
+
+def test_input_an_action_sends_is_not_recorded_so_replay_does_not_apply_it_twice(tmp_path, capsys):
+    # Replay runs the actions again, so what they send is the program's own
+    # doing, not outside input: recorded, it would reach the engine twice
+    # (a reactor, removed after its event, would then be handled twice).
+    (tmp_path / "notify_actions_replay.py").write_text(_NOTIFY.replace("notify_actions", "x"), encoding="utf-8")
+    prog = tmp_path / "notify.pfa"
+    prog.write_text("import notify_actions_replay\ngoal main/0\n"
+                    'main() >> [ note_inline(1), note_async(2) ]\n'
+                    '+done("How", "N") >> [ show_line("done", "How", "N") ]\n'
+                    "achieve main()\n", encoding="utf-8")
+    rec = tmp_path / "notify.rec"
+    for clock in ("--real-time", "--virtual-time"):
+        assert main(["run", str(prog), clock, "--until-idle", "--record", str(rec)]) == 0
+        first = capsys.readouterr().out.splitlines()
+        assert sorted(first) == ["done async 2", "done inline 1"]
+        assert not any('"name":"done"' in line for line in rec.read_text(encoding="utf-8").splitlines())
+        assert main(["run", str(prog), "--replay", str(rec)]) == 0
+        assert sorted(capsys.readouterr().out.splitlines()) == sorted(first)

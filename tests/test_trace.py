@@ -70,3 +70,29 @@ def test_trace_json_unwritable_file_is_one_line(monkeypatch, capsys, tmp_path):
     err = capsys.readouterr().err
     assert code == 2
     assert "cannot write the trace" in err and "Traceback" not in err
+
+
+def test_input_an_action_sends_is_marked_in_the_trace():
+    from profeta_lang import Action, Belief, Engine, VirtualClock, defining
+    from profeta_lang.trace import TraceKind
+    from profeta_lang.tracefmt import event_record, text_lines
+
+    class seen(Belief):
+        pass
+
+    class tell(Action):
+        def execute(self):
+            self.engine.assert_belief(seen(self[0]))
+
+    class start_it(Belief):
+        pass
+
+    engine = Engine(VirtualClock(), reporter=lambda d: None)
+    inputs = []
+    engine.add_observer(lambda ev: inputs.append(event_record(ev)) if ev.kind is TraceKind.INPUT else None)
+    with defining(engine):
+        +start_it() >> [tell(1)]
+    engine.assert_belief(start_it())
+    engine.run(stop_when_idle=True)
+    assert [(r["atom"], r.get("source")) for r in inputs] == [("start_it()", None), ("seen(1)", "action")]
+    assert text_lines(inputs[1])[0].endswith("seen(1) (sent by an action)")
