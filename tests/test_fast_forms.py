@@ -178,3 +178,64 @@ def test_r03_r13_constants_are_read_as_globals_unless_a_plan_binds_them():
     engine.assert_belief(b(1))
     run(engine)
     assert LOG == [14, 4]
+
+
+# ---------------------------------------------------------------- against the general form
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from profeta_lang.runtime import compile_context  # noqa: E402
+
+_atoms = st.sampled_from(["X", "Y", "Z", "LIMIT", "1", "2", "'a'", "None", "ValueError"])
+_exprs = st.recursive(
+    _atoms,
+    lambda inner: st.one_of(
+        st.tuples(inner, st.sampled_from(["+", "-", "*", "<", "==", "and", "or", "!="]), inner).map(lambda t: f"({t[0]} {t[1]} {t[2]})"),
+        inner.map(lambda e: f"(not {e})"),
+        inner.map(lambda e: f"len(str({e}))"),
+        inner.map(lambda e: f"[{e} for V in range(2)]"),
+    ),
+    max_leaves=6,
+)
+_values = st.one_of(st.integers(-3, 3), st.sampled_from(["a", "", None]))
+
+
+def _outcome(fn):
+    try:
+        return ("value", bool(fn()))
+    except Exception as exc:  # the same exception type either way
+        return ("raises", type(exc).__name__)
+
+
+@settings(max_examples=300, deadline=None)
+@given(_exprs, st.dictionaries(st.sampled_from(["X", "Y", "Z", "LIMIT"]), _values))
+def test_r03_fast_guard_agrees_with_the_general_form(expr, bindings):
+    namespace = {"LIMIT": 2}
+    guard = guard_from_source(expr, namespace)
+    solve = compile_context((guard,), set(bindings))  # the plan binds exactly these
+    general = _outcome(lambda: guard.evaluate(dict(bindings)))
+    fast = _outcome(lambda: solve(None, dict(bindings)) is not None)
+    assert fast == general, (expr, bindings)
+
+
+@settings(max_examples=300, deadline=None)
+@given(_exprs, st.dictionaries(st.sampled_from(["X", "Y", "Z", "LIMIT"]), _values))
+def test_r13_fast_statement_agrees_with_the_general_form(expr, bindings):
+    namespace = {"LIMIT": 2}
+    stmt = statement_from_source(f"W = {expr}")
+    general_run = statement_runner(stmt, namespace)
+    from profeta_lang import pyexec
+
+    def general():
+        scope = pyexec.scope_class(namespace)(dict(bindings))
+        exec(stmt.code, scope)
+        return scope["W"]
+
+    def values(fn):
+        try:
+            return ("value", repr(fn()))
+        except Exception as exc:
+            return ("raises", type(exc).__name__)
+
+    assert values(lambda: general_run(dict(bindings))["W"]) == values(general), (expr, bindings)
