@@ -270,7 +270,7 @@ def _open_output(path: str, what: str):
 @command("run", "load, check and run a .pfa program", _configure_run)
 def cmd_run(args: argparse.Namespace) -> int:
     from .clock import RealClock, VirtualClock
-    from .engine import Engine, RunResult
+    from .engine import Engine
 
     path = args.file
     program = _load(path, "{path} not run: {errors}", warnings=not args.quiet)

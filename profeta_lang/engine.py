@@ -11,6 +11,10 @@ rule it implements (SEMANTICS.md):
 :meth:`Engine.run` loops over cycles and idles without spinning (R16).
 The engine knows nothing about terminals or files: it reports diagnostics
 to a reporter and trace events to observers.
+
+Two parts live beside it, mixed into :class:`Engine`: what happens to the
+intention stack on failure, goal drop and retraction (``engine_recovery``,
+R09-R12) and the threads of a real-clock run (``engine_workers``, R15).
 """
 
 from __future__ import annotations
@@ -24,6 +28,8 @@ from typing import Any, Callable
 
 from . import ir
 from .clock import Clock, RealClock
+from .engine_recovery import Recovery, code_span, describe, step_label
+from .engine_workers import IN_ACTION, Q_SENSE, Workers
 from .entities import Belief
 from .errors import Diagnostic, PlanFailure, Severity
 from .ir import BeliefKind, TriggerKind
@@ -45,13 +51,10 @@ _REACTOR = BeliefKind.REACTOR
 # The signs are the TriggerKind values; compared by identity with these.
 # :class:`~profeta_lang.runtime.Event` is the public view of one.
 _Q_ADD, _Q_DEL, _Q_ACHIEVE = _ADD._value_, _DEL._value_, _ACHIEVE._value_
-_Q_SENSE = "sense"  # an AsyncSensor's reading in the input queue: ("sense", sensor, reading, None)
+_Q_SENSE = Q_SENSE  # an AsyncSensor's reading in the input queue (engine_workers)
 _Q_REACTOR = _REACTOR._value_
 _KIND_OF = {k._value_: k for k in TriggerKind}
-# Set while an action runs (inline, or an AsyncAction on its worker): input it
-# sends is the program's own doing, which a replay re-runs, so the trace marks
-# it (source "action") and the recorder leaves it out.
-_IN_ACTION = threading.local()
+_IN_ACTION = IN_ACTION  # see engine_workers
 _BELIEF_KIND_OF = {k._value_: k for k in BeliefKind}
 _ADDED, _REPLACED = AddResult.ADDED, AddResult.REPLACED
 # Opcodes as module constants: the step dispatch reads them on every step.
@@ -76,7 +79,7 @@ class RunResult(Enum):
     """Ctrl-C."""
 
 
-class Engine:
+class Engine(Recovery, Workers):
     """One PROFETA agent: KB, plan library, sensors, event queue, intentions, stage.
 
     Several engines can live in one process; nothing is shared between them.
@@ -329,7 +332,7 @@ class Engine:
         try:
             result = sensor.sense()
         except Exception as exc:  # R15: reported, the engine goes on
-            self._report(Severity.ERROR, f"sensor {type(sensor).__name__} raised {_describe(exc)}", _code_span(sensor.sense))
+            self._report(Severity.ERROR, f"sensor {type(sensor).__name__} raised {describe(exc)}", code_span(sensor.sense))
             return
         if result is not None:
             self._sensor_result(sensor, result)
@@ -361,7 +364,7 @@ class Engine:
         self._report(
             Severity.ERROR,
             f"sensor {type(source).__name__} returned {result!r}; expected None, a belief, +b, -b or a list",
-            _code_span(source.sense),
+            code_span(source.sense),
         )
 
     def _take_event(self) -> None:
@@ -493,7 +496,7 @@ class Engine:
             except PlanFailure as exc:
                 self._fail(current, step, str(exc) or "fail() called")
             except Exception as exc:
-                self._fail(current, step, f"{_step_label(step)} raised {_describe(exc)}")
+                self._fail(current, step, f"{step_label(step)} raised {describe(exc)}")
             if self._halted:  # R16: halt() abandons the rest of IS at once
                 stack.clear()
                 if observed:
@@ -525,14 +528,6 @@ class Engine:
             self._drop_goal(step[4], args)
         elif op == _OP_SET_STAGE:  # R08
             self.set_stage(args[0])
-
-    def _no_plan_for_goal(self, step: tuple, current: Intention, args: tuple) -> None:
-        """R10: a goal step with no applicable plan is reported and the body goes on."""
-        self._report(
-            Severity.WARNING,
-            f"no applicable plan for goal {ir.Atom(step[4], args)}; the plan goes on",
-            _plan_span(current.plan, step),
-        )
 
     def _run_action(self, step: tuple, args: tuple) -> None:
         action = step[4]
@@ -640,132 +635,6 @@ class Engine:
         if self._observers:
             self._emit(TraceKind.NO_PLAN, event=event or ir.Atom(name, args))
         return None
-
-    def _guard_raised(self, plan: CompiledPlan, exc: Exception) -> None:
-        """R12: a raising guard makes its plan inapplicable; reported, selection goes on."""
-        self._report(Severity.ERROR, f"guard raised {_describe(exc)}; plan skipped", plan.plan.span)
-
-    def _cancel_intentions(self, name: str, args: tuple, current: Intention) -> None:
-        """R09: drop the intentions chosen by ``+b`` for this belief, except the running one."""
-        stack = self._is
-        if not stack:
-            return
-        kept = [
-            e
-            for e in stack
-            if e is current
-            or e.trigger is None
-            or e.trigger[0] is not _Q_ADD
-            or e.trigger[1] != name
-            or e.trigger[2] != args
-        ]
-        if len(kept) != len(stack):
-            if self._observers:
-                self._emit(TraceKind.INTENTIONS_DROPPED, count=len(stack) - len(kept), reason=f"-{ir.Atom(name, args)}")
-            stack[:] = kept
-
-    def _drop_goal(self, name: str, args: tuple) -> None:
-        """R11: pop IS down to the entry achieving the goal, then push a ``-goal`` plan."""
-        stack = self._is
-        goal = (name, args)
-        for i in range(len(stack) - 1, -1, -1):
-            if stack[i].goal == goal:
-                if self._observers:
-                    self._emit(TraceKind.INTENTIONS_DROPPED, count=len(stack) - i, reason=f"-{ir.Atom(name, args)}")
-                del stack[i:]
-                break
-        chosen = self._select(_FAIL, name, args, None)
-        if chosen is not None:
-            plan, bindings = chosen
-            stack.append(Intention(plan, bindings, None, None))
-
-    def _fail(self, entry: Intention, step: tuple, message: str) -> None:
-        """R12: the goal whose plan was running fails; ``-g`` is handled at once or propagates."""
-        stack = self._is
-        # Drop the failing entry and whatever is above it (if R07 has not popped it already).
-        for i in range(len(stack) - 1, -1, -1):
-            if stack[i] is entry:
-                del stack[i:]
-                break
-        goal = entry.goal
-        if goal is None:
-            goal = self._pop_nearest_goal()
-        where = _plan_span(entry.plan, step)
-        suffix = f"; goal {ir.Atom(*goal)} fails" if goal else ""
-        self._report(Severity.ERROR, f"{message}{suffix}", where, goal=goal, plan=entry.plan.plan)
-        while goal is not None:
-            chosen = self._select(_FAIL, goal[0], goal[1], None)
-            if chosen is not None:
-                plan, bindings = chosen
-                stack.append(Intention(plan, bindings, None, None))
-                return
-            goal = self._pop_nearest_goal()
-        stack.clear()
-
-    def _pop_nearest_goal(self) -> tuple | None:
-        """Remove the nearest goal entry below the head (and all above it); its goal, or None."""
-        stack = self._is
-        for i in range(len(stack) - 1, -1, -1):
-            if stack[i].goal is not None:
-                goal = stack[i].goal
-                del stack[i:]
-                return goal
-        return None
-
-    # ================================================================ async work
-
-    def _submit_async(self, action: Any, step: tuple) -> None:
-        from concurrent.futures import ThreadPoolExecutor
-
-        if self._executor is None:
-            self._executor = ThreadPoolExecutor(max_workers=4, thread_name_prefix="profeta-async")
-        with self._async_lock:
-            self._async_pending += 1
-
-        def work() -> None:
-            _IN_ACTION.active = True  # this worker runs only actions
-            try:
-                action.execute()
-            except Exception as exc:  # R15: reported; the engine goes on
-                self._report(Severity.ERROR, f"async action {action.name} raised {_describe(exc)}", step[1].atom.span)
-            finally:
-                with self._async_lock:
-                    self._async_pending -= 1
-                self._wake.set()
-
-        self._executor.submit(work)
-
-    def _start_sensor_threads(self) -> None:
-        if self.clock.virtual or not self._async_sensors or self._sensor_threads:
-            return
-        for sensor, _ in self._async_sensors:
-            t = threading.Thread(target=self._sensor_loop, args=(sensor,), daemon=True, name=f"profeta-{type(sensor).__name__}")
-            self._sensor_threads.append(t)
-            t.start()
-
-    def _sensor_loop(self, sensor: Any) -> None:
-        period = max(float(sensor.period), 0.0005)
-        while not self._stop.wait(period):
-            try:
-                result = sensor.sense()
-            except Exception as exc:
-                self._report(Severity.ERROR, f"sensor {type(sensor).__name__} raised {_describe(exc)}", _code_span(sensor.sense))
-                continue
-            if result is not None:
-                self._inbox.append((_Q_SENSE, sensor, result, None))
-                self._wake.set()
-
-    def _stop_threads(self) -> None:
-        if self._sensor_threads:
-            self._stop.set()
-            for t in self._sensor_threads:
-                t.join(timeout=1.0)
-            self._sensor_threads.clear()
-            if not self._stopping:  # set only to end the threads: the next run() starts them again
-                self._stop.clear()
-        if self._executor is not None:
-            self._executor.shutdown(wait=True)
-            self._executor = None
 
     # ================================================================ run (R16)
 
@@ -961,6 +830,7 @@ def _view(item: tuple) -> Event:
     """The public :class:`Event` for a queued event tuple."""
     return Event(_KIND_OF[item[0]], item[1], item[2], _BELIEF_KIND_OF.get(item[3]))
 
+
 _DECL_TO_BELIEF = {
     ir.DeclKind.BELIEF: BeliefKind.BELIEF,
     ir.DeclKind.SINGLETON: BeliefKind.SINGLETON,
@@ -987,33 +857,3 @@ def _name_args(value: Any) -> tuple[str, tuple]:
     if isinstance(value, tuple) and len(value) == 2 and isinstance(value[0], str):
         return value[0], tuple(value[1])
     raise TypeError(f"expected a belief or goal, got {value!r}")
-
-
-def _describe(exc: BaseException) -> str:
-    text = str(exc)
-    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
-
-
-def _step_label(step: tuple) -> str:
-    if step[0] == Op.ACTION:
-        return f"action {step[1].atom.name}"
-    if step[0] == Op.STATEMENT:
-        return f"statement {step[1]}"
-    return f"step {step[1]}"
-
-
-def _plan_span(plan: CompiledPlan, step: tuple) -> ir.Span | None:
-    node = step[1]
-    span = getattr(node, "span", None)
-    if span is None:
-        atom = getattr(node, "atom", None)
-        span = getattr(atom, "span", None)
-    return span or plan.plan.span
-
-
-def _code_span(fn: Any) -> ir.Span | None:
-    code = getattr(getattr(fn, "__func__", fn), "__code__", None)
-    if code is None:
-        return None
-    return ir.Span(code.co_filename, code.co_firstlineno, 1)
-
