@@ -387,32 +387,16 @@ class Engine(Recovery, Workers):
                 if other is not item and (other is None or not _unregister(waiting, key, other, item)):
                     continue  # cancelled by a -b before it was taken (R05)
             observed = self._observers
-            event = None
             if observed:
-                event = _view(item)
-                self._emit(TraceKind.EVENT, event=event)
+                self._emit(TraceKind.EVENT, event=_view(item))
             # _select, with the candidate cache read inline.
             plans = self._cached_candidates((sign, name, len(args), self.stage))
             if plans is None:
                 plans = self._library.candidates(_KIND_OF[sign], name, len(args), self.stage)
             if not plans and not observed and sign is not _Q_ACHIEVE and bkind is not _Q_REACTOR:
                 return  # no plan, nothing to report or remove: the commonest event of all (every -b, say)
-            chosen = None
             goal = (name, args) if sign is _Q_ACHIEVE else None
-            if observed:
-                found = self._choose(plans, name, args, event)
-                if found is not None:
-                    chosen = Intention(found[0], found[1], item, goal)
-            else:  # _choose, inlined
-                for plan in plans:
-                    try:
-                        bindings = plan.applies(self.kb, args)  # trigger (R02), then context (R03)
-                    except Exception as exc:
-                        self._guard_raised(plan, exc)
-                        continue
-                    if bindings is not None:
-                        chosen = Intention(plan, bindings, item, goal)
-                        break
+            chosen = self._choose(plans, name, args, item, goal)
             if sign is _Q_ADD and bkind is _Q_REACTOR:
                 if self.kb.remove(name, args) and observed:
                     self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(name, args, BeliefKind.REACTOR), silent=True)
@@ -460,24 +444,11 @@ class Engine(Recovery, Workers):
                     plans = self._cached_candidates((_Q_ACHIEVE, step[4], len(args), self.stage))
                     if plans is None:
                         plans = self._library.candidates(_ACHIEVE, step[4], len(args), self.stage)
-                    if observed:
-                        chosen = self._choose(plans, step[4], args, None)
-                        if chosen is None:
-                            self._no_plan_for_goal(step, current, args)
-                        else:
-                            stack.append(Intention(chosen[0], chosen[1], None, (step[4], args)))
-                    else:  # _choose, inlined (as in _take_event)
-                        for candidate in plans:
-                            try:
-                                bindings = candidate.applies(self.kb, args)
-                            except Exception as exc:
-                                self._guard_raised(candidate, exc)
-                                continue
-                            if bindings is not None:
-                                stack.append(Intention(candidate, bindings, None, (step[4], args)))
-                                break
-                        else:
-                            self._no_plan_for_goal(step, current, args)
+                    chosen = self._choose(plans, step[4], args, None, (step[4], args))
+                    if chosen is None:
+                        self._no_plan_for_goal(step, current, args)
+                    else:
+                        stack.append(chosen)
                 elif op == _OP_ADD:  # R04
                     self._assert(step[4], step[2] if step[3] is None else step[3](current.bindings), step[5])
                 elif op == _OP_DEL:  # R05, R09
@@ -505,25 +476,11 @@ class Engine(Recovery, Workers):
         return True
 
     def _run_step(self, step: tuple, current: Intention) -> None:
+        """The steps :meth:`_run_steps` does not run inline: actions, goal drops, stage changes."""
         op = step[0]
-        if op == _OP_STATEMENT:  # R13
-            current.bindings = step[2](current.bindings)
-            return
         args = step[2] if step[3] is None else step[3](current.bindings)  # R14
         if op == _OP_ACTION:
             self._run_action(step, args)
-        elif op == _OP_ACHIEVE:  # R10
-            chosen = self._select(_ACHIEVE, step[4], args, None)
-            if chosen is None:
-                self._no_plan_for_goal(step, current, args)
-            else:
-                plan, bindings = chosen
-                self._is.append(Intention(plan, bindings, None, (step[4], args)))
-        elif op == _OP_ADD:  # R04
-            self._assert(step[4], args, step[5])
-        elif op == _OP_DEL:  # R05, R09
-            if self._retract(step[4], args):
-                self._cancel_intentions(step[4], args, current)
         elif op == _OP_DROP:  # R11
             self._drop_goal(step[4], args)
         elif op == _OP_SET_STAGE:  # R08
@@ -614,12 +571,17 @@ class Engine(Recovery, Workers):
 
     # ================================================================ plans and intentions
 
-    def _select(self, kind: TriggerKind, name: str, args: tuple, event: Event | None) -> tuple | None:
-        """R02, R03: the first plan (global + current stage, program order) that applies."""
-        return self._choose(self._library.candidates(kind, name, len(args), self.stage), name, args, event)
+    def _select(self, kind: TriggerKind, name: str, args: tuple) -> Intention | None:
+        """R02, R03: an intention of the first plan (global + current stage, program order) that applies."""
+        return self._choose(self._library.candidates(kind, name, len(args), self.stage), name, args)
 
-    def _choose(self, plans: list[CompiledPlan], name: str, args: tuple, event: Event | None) -> tuple | None:
-        """R02, R03: the first of ``plans`` (the candidates, in order) that applies, with its bindings."""
+    def _choose(
+        self, plans: list[CompiledPlan], name: str, args: tuple, trigger: tuple | None = None, goal: tuple | None = None
+    ) -> Intention | None:
+        """R02, R03: the first of ``plans`` (the candidates, in order) that applies, as an intention.
+
+        ``trigger`` is the queued event that chose it (R09), ``goal`` the goal it achieves (R11, R12).
+        """
         kb = self.kb
         for plan in plans:
             try:
@@ -630,11 +592,16 @@ class Engine(Recovery, Workers):
             if bindings is None:
                 continue
             if self._observers:
-                self._emit(TraceKind.PLAN, plan=plan.plan, bindings=dict(bindings), event=event or ir.Atom(name, args))
-            return plan, bindings
+                self._emit(TraceKind.PLAN, plan=plan.plan, bindings=dict(bindings), event=self._traced(trigger, name, args))
+            return Intention(plan, bindings, trigger, goal)
         if self._observers:
-            self._emit(TraceKind.NO_PLAN, event=event or ir.Atom(name, args))
+            self._emit(TraceKind.NO_PLAN, event=self._traced(trigger, name, args))
         return None
+
+    @staticmethod
+    def _traced(trigger: tuple | None, name: str, args: tuple) -> Any:
+        """What a PLAN or NO_PLAN trace event names: the event taken, or the goal of a step."""
+        return _view(trigger) if trigger is not None else ir.Atom(name, args)
 
     # ================================================================ run (R16)
 

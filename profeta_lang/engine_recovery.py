@@ -69,10 +69,9 @@ class Recovery:
                     self._emit(TraceKind.INTENTIONS_DROPPED, count=len(stack) - i, reason=f"-{ir.Atom(name, args)}")
                 del stack[i:]
                 break
-        chosen = self._select(_FAIL, name, args, None)
+        chosen = self._select(_FAIL, name, args)
         if chosen is not None:
-            plan, bindings = chosen
-            stack.append(Intention(plan, bindings, None, None))
+            stack.append(chosen)
 
     def _fail(self, entry: Intention, step: tuple, message: str) -> None:
         """R12: the goal whose plan was running fails; ``-g`` is handled at once or propagates."""
@@ -89,10 +88,9 @@ class Recovery:
         suffix = f"; goal {ir.Atom(*goal)} fails" if goal else ""
         self._report(Severity.ERROR, f"{message}{suffix}", where, goal=goal, plan=entry.plan.plan)
         while goal is not None:
-            chosen = self._select(_FAIL, goal[0], goal[1], None)
+            chosen = self._select(_FAIL, goal[0], goal[1])
             if chosen is not None:
-                plan, bindings = chosen
-                stack.append(Intention(plan, bindings, None, None))
+                stack.append(chosen)
                 return
             goal = self._pop_nearest_goal()
         stack.clear()
