@@ -347,7 +347,7 @@ def _fast_guard(fast: tuple, evaluate: Any, then: Any) -> Any:
     arguments = fast_arguments(params)
     unshadowed = frozenset(shadows).isdisjoint
 
-    def guard_n(kb: Any, b: dict) -> dict | None:
+    def fast_guard(kb: Any, b: dict) -> dict | None:
         # Constants the plan could also bind are looked at first (one C call).
         if shadows and not unshadowed(b):
             return then(kb, b) if evaluate(b) else None
@@ -359,36 +359,7 @@ def _fast_guard(fast: tuple, evaluate: Any, then: Any) -> Any:
             return b if last else then(kb, b)
         return None
 
-    if shadows or len(params) > 2:
-        return guard_n
-    if len(params) == 1:
-        (p0,) = params
-
-        def guard1(kb: Any, b: dict) -> dict | None:
-            try:
-                x = b[p0]
-            except KeyError:
-                return then(kb, b) if evaluate(b) else None
-            if fn(x):
-                return b if last else then(kb, b)
-            return None
-
-        return guard1
-    if len(params) == 2:
-        p0, p1 = params
-
-        def guard2(kb: Any, b: dict) -> dict | None:
-            try:
-                x = b[p0]
-                y = b[p1]
-            except KeyError:
-                return then(kb, b) if evaluate(b) else None
-            if fn(x, y):
-                return b if last else then(kb, b)
-            return None
-
-        return guard2
-    return guard_n  # no parameter at all
+    return fast_guard
 
 
 def _compile_step(step: ir.Step, namespace: dict) -> tuple:
