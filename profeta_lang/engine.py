@@ -54,7 +54,6 @@ _Q_ADD, _Q_DEL, _Q_ACHIEVE = _ADD._value_, _DEL._value_, _ACHIEVE._value_
 _Q_SENSE = Q_SENSE  # an AsyncSensor's reading in the input queue (engine_workers)
 _Q_REACTOR = _REACTOR._value_
 _KIND_OF = {k._value_: k for k in TriggerKind}
-_IN_ACTION = IN_ACTION  # see engine_workers
 _BELIEF_KIND_OF = {k._value_: k for k in BeliefKind}
 _ADDED, _REPLACED = AddResult.ADDED, AddResult.REPLACED
 # Opcodes as module constants: the step dispatch reads them on every step.
@@ -116,7 +115,7 @@ class Engine(Recovery, Workers):
         self._pending_add: dict[str, dict[Any, tuple | list]] = {}
         self._is: list[Intention] = []
         self._inbox: deque[tuple] = deque()
-        self._from_actions: set[int] = set()  # id() of queued input an action sent (see _IN_ACTION)
+        self._from_actions: set[int] = set()  # id() of queued input an action sent (see engine_workers.IN_ACTION)
         self._wake = threading.Event()
         self._stop = threading.Event()  # for the sensor threads' waits
         self._stopping = False  # the same, read by the cycle loop (a plain flag is cheaper)
@@ -205,7 +204,7 @@ class Engine(Recovery, Workers):
             name, args, bkind = self._ground(belief, kind)
             item = (_Q_ADD, name, args, bkind._value_)
         # _queue_input, inlined: this is every feeder's path.
-        if self._observers and getattr(_IN_ACTION, "active", False):
+        if self._observers and getattr(IN_ACTION, "active", False):
             self._from_actions.add(id(item))
         self._inbox.append(item)
         if not self._wake.is_set():
@@ -230,7 +229,7 @@ class Engine(Recovery, Workers):
         only: a trace or a recording is the only reader). Setting an Event
         takes a lock: skipped when it is set already.
         """
-        if self._observers and getattr(_IN_ACTION, "active", False):
+        if self._observers and getattr(IN_ACTION, "active", False):
             self._from_actions.add(id(item))  # before it is queued: the engine may take it at once
         self._inbox.append(item)
         if not self._wake.is_set():
@@ -497,12 +496,12 @@ class Engine(Recovery, Workers):
             return
         action._args = args
         action._engine = self
-        if self._observers:  # input it sends is marked (see _IN_ACTION)
-            _IN_ACTION.active = True
+        if self._observers:  # input it sends is marked (see engine_workers.IN_ACTION)
+            IN_ACTION.active = True
             try:
                 action.execute()
             finally:
-                _IN_ACTION.active = False
+                IN_ACTION.active = False
         else:
             action.execute()
 
