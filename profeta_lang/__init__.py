@@ -6,7 +6,21 @@ subclass (``Belief``, ``SingletonBelief``, ``Reactor``, ``Goal``, ``Action``,
 ``set_stage``, the reactor ``start`` and the built-in actions.
 """
 
-from .builtins import fail, halt, nop, set_stage, show, show_line, start, wait_seconds
+from .builtins import (
+    action_failed,
+    after,
+    cancel_timer,
+    every,
+    fail,
+    halt,
+    nop,
+    sensor_failing,
+    set_stage,
+    show,
+    show_line,
+    start,
+    wait_seconds,
+)
 from .clock import RealClock, VirtualClock
 from .dsl import PROFETA, PlanCollector, defining, stage
 from .engine import Engine, RunResult
@@ -48,4 +62,9 @@ __all__ = [
     "fail",
     "nop",
     "wait_seconds",
+    "after",
+    "every",
+    "cancel_timer",
+    "action_failed",
+    "sensor_failing",
 ]

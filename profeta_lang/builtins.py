@@ -8,16 +8,53 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from .entities import Action, Reactor
+from .entities import Action, Belief, Reactor
 from .errors import PlanFailure
 from .ir import SetStage, Span
 from .terms import to_term
 
-__all__ = ["start", "show", "show_line", "halt", "fail", "nop", "wait_seconds", "set_stage", "BUILTIN_ACTIONS"]
+__all__ = [
+    "start",
+    "action_failed",
+    "sensor_failing",
+    "show",
+    "show_line",
+    "halt",
+    "fail",
+    "nop",
+    "wait_seconds",
+    "after",
+    "every",
+    "cancel_timer",
+    "set_stage",
+    "BUILTIN_ACTIONS",
+    "BUILTIN_BELIEFS",
+]
 
 
 class start(Reactor):
     """Asserted by ``set_stage`` (R08): triggers a stage's start-up plan."""
+
+    __slots__ = ()
+
+
+class action_failed(Reactor):
+    """``action_failed(Name, Args, Error)``: an AsyncAction raised (R19).
+
+    ``Name`` is the action's name, ``Args`` the tuple of its arguments,
+    ``Error`` the exception as ``"Type: message"``. Raised at the next cycle
+    after the failure, on every clock: ``+action_failed("move_to", "_", "E") >> [...]``.
+    """
+
+    __slots__ = ()
+
+
+class sensor_failing(Belief):
+    """``sensor_failing(Name)``: the sensor of class ``Name`` raises when polled (R22).
+
+    Asserted at its first failure, retracted when it answers again, so
+    ``+sensor_failing("Lidar") >> [stop_robot()]`` and ``-sensor_failing(...)`` react to both.
+    """
 
     __slots__ = ()
 
@@ -63,13 +100,65 @@ class nop(Action):
 
 
 class wait_seconds(Action):
-    """``wait_seconds(S)``: let S seconds pass on the engine's clock (virtual time in simulations)."""
+    """``wait_seconds(S)``: let S seconds pass on the engine's clock (virtual time in simulations).
+
+    It blocks the whole agent, as in the paper: no sensor is polled and no
+    event handled meanwhile. To wait without going blind, use a timer:
+    ``after(S, "name")``.
+    """
 
     def execute(self) -> None:
         seconds = float(self[0])
         if seconds < 0:
             raise ValueError(f"wait_seconds needs a non-negative number of seconds, got {self[0]!r}")
         self.engine.clock.sleep(seconds)
+
+
+class after(Action):
+    """``after(S, "name", args...)``: assert ``name(args...)`` in S seconds on the engine's clock (R17).
+
+    Nothing blocks meanwhile: sensors are polled and events handled; the
+    belief (a reactor unless ``name`` is declared otherwise) is asserted at
+    the start of the first cycle at or after that time. ``cancel_timer("name")``
+    cancels it. Deterministic on a virtual clock.
+    """
+
+    def execute(self) -> None:
+        if len(self.args) < 2:
+            raise ValueError('after needs a delay and a belief name: after(2.5, "resume")')
+        self.engine.add_timer(_seconds(self[0], "after"), self[1], tuple(self.args[2:]))
+
+
+class every(Action):
+    """``every(S, "name", args...)``: assert ``name(args...)`` every S seconds, the first in S seconds (R17).
+
+    A ticker on the engine's clock; ticks that a long cycle missed are not
+    made up (the next comes at the next multiple of S). ``cancel_timer("name")`` stops it.
+    """
+
+    def execute(self) -> None:
+        if len(self.args) < 2:
+            raise ValueError('every needs a period and a belief name: every(1.0, "tick")')
+        self.engine.add_timer(_seconds(self[0], "every"), self[1], tuple(self.args[2:]), every=True)
+
+
+class cancel_timer(Action):
+    """``cancel_timer("name")``: cancel every waiting ``after``/``every`` timer of ``name`` (R17)."""
+
+    def execute(self) -> None:
+        if len(self.args) != 1:
+            raise ValueError('cancel_timer takes the belief name of the timers: cancel_timer("resume")')
+        self.engine.cancel_timers(self[0])
+
+
+def _seconds(value: Any, who: str) -> float:
+    try:
+        seconds = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{who} needs a number of seconds, got {value!r}") from None
+    if not 0 <= seconds < float("inf"):
+        raise ValueError(f"{who} needs a finite, non-negative number of seconds, got {value!r}")
+    return seconds
 
 
 def set_stage(name: Any, *, span: Span | None = None) -> SetStage:
@@ -79,5 +168,12 @@ def set_stage(name: Any, *, span: Span | None = None) -> SetStage:
 
 #: name -> class of every built-in action (the .pfa compiler resolves names here).
 BUILTIN_ACTIONS: dict[str, type[Action]] = {
-    cls.__name__: cls for cls in (show, show_line, halt, fail, nop, wait_seconds)
+    cls.__name__: cls for cls in (show, show_line, halt, fail, nop, wait_seconds, after, every, cancel_timer)
+}
+
+#: name -> (class, arity) of every built-in belief and reactor.
+BUILTIN_BELIEFS: dict[str, tuple[type[Belief], int]] = {
+    "start": (start, 0),
+    "action_failed": (action_failed, 3),
+    "sensor_failing": (sensor_failing, 1),
 }

@@ -15,7 +15,8 @@ Exit codes:
 3    the program could not be loaded (syntax or semantic errors, import failures)
 4    runtime abort: the engine stopped on an unexpected exception
 124  ``run``: a cycle or wall-time limit was reached before ``halt()``
-130  interrupted (Ctrl-C)
+130  interrupted (Ctrl-C, SIGINT)
+143  terminated (SIGTERM): the program stopped and its files were finished, as on Ctrl-C
 ==== =====================================================================
 """
 
@@ -24,15 +25,20 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
 import sys
 import traceback
 from pathlib import Path
 from typing import Any, Callable
 
 from .errors import Diagnostic, Severity
+from .faults import describe
 from .report import render
 
-__all__ = ["main", "COMMANDS", "EXIT_OK", "EXIT_FINDINGS", "EXIT_USAGE", "EXIT_LOAD", "EXIT_ABORT", "EXIT_LIMIT", "EXIT_INTERRUPTED"]
+__all__ = [
+    "main", "COMMANDS", "EXIT_OK", "EXIT_FINDINGS", "EXIT_USAGE", "EXIT_LOAD", "EXIT_ABORT", "EXIT_LIMIT",
+    "EXIT_INTERRUPTED", "EXIT_TERMINATED",
+]
 
 EXIT_OK = 0
 EXIT_FINDINGS = 1
@@ -41,6 +47,7 @@ EXIT_LOAD = 3
 EXIT_ABORT = 4
 EXIT_LIMIT = 124
 EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143
 
 Handler = Callable[[argparse.Namespace], int]
 COMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None], Handler]] = {}
@@ -235,18 +242,36 @@ def _configure_run(p: argparse.ArgumentParser) -> None:
                         help="record the run's external input (sensor readings, asserted beliefs, goals) to FILE")
     replay.add_argument("--replay", metavar="FILE", default=None,
                         help="re-run from a recording made with --record: same inputs at the same cycles, same decisions")
+    p.add_argument("--cycle-time-limit", type=float, default=None, metavar="SECONDS",
+                   help="watchdog: cut short a cycle whose plans run longer than SECONDS of wall time without "
+                        "ending (default: `option cycle_time_limit`, else 10; 0: no limit)")
+    p.add_argument("--cycle-step-limit", type=int, default=None, metavar="N",
+                   help="watchdog: cut short a cycle whose plans run more than N steps (default: "
+                        "`option cycle_step_limit`, else none)")
     p.add_argument("--no-sensors", action="store_true",
                    help="with --replay: do not build the program's sensors at all (by default they are "
                         "polled, so a simulated world moves on, but what they return is replaced by the recording)")
 
 
-def _make_reporter(quiet: bool) -> Callable[[Diagnostic], None]:
-    def report(d: Diagnostic) -> None:
-        if quiet and d.severity is not Severity.ERROR:
-            return
-        _stderr(render(d))
+def _make_reporter(quiet: bool, verbose: bool = False) -> Callable[[Diagnostic], None]:
+    """The run's reporter: errors always, warnings unless ``quiet``, handled failures and tracebacks with ``verbose``."""
+    from .report import StderrReporter
 
-    return report
+    return StderrReporter(verbose=verbose, quiet=quiet)
+
+
+#: The watchdog's time budget for one cycle under ``profeta run`` and the REPL when nothing says otherwise (R18).
+DEFAULT_CYCLE_TIME_LIMIT = 10.0
+
+
+def watchdog_options(options: dict, time_limit: float | None = None, step_limit: int | None = None) -> dict:
+    """Engine keyword arguments for the watchdog (R18): the command line, else the program's options, else the default."""
+    seconds = time_limit if time_limit is not None else options.get("cycle_time_limit", DEFAULT_CYCLE_TIME_LIMIT)
+    steps = step_limit if step_limit is not None else options.get("cycle_step_limit")
+    return {
+        "cycle_time_limit": float(seconds) if seconds else None,
+        "cycle_step_limit": int(steps) if steps else None,
+    }
 
 
 def _trace_printer() -> Callable[[Any], None]:
@@ -291,24 +316,41 @@ def cmd_run(args: argparse.Namespace) -> int:
             return EXIT_LOAD
     virtual = args.virtual if args.virtual is not None else bool(options.get("virtual_time", False))
     clock = VirtualClock() if virtual or recording is not None else RealClock()
-    kwargs: dict[str, Any] = {"reporter": _make_reporter(args.quiet)}
+    kwargs: dict[str, Any] = {"reporter": _make_reporter(args.quiet, args.verbose)}
     if "poll_period" in options:
         kwargs["poll_period"] = float(options["poll_period"])
+    kwargs.update(watchdog_options(options, args.cycle_time_limit, args.cycle_step_limit))
     engine = Engine(clock, **kwargs)
+    from .dsl import PROFETA
+    from .signals import SignalStop, exit_code_for
+
+    PROFETA.use(engine)  # the paper's PROFETA.assert_belief(...) in the program's actions reaches this engine
     if args.verbose:
         engine.add_observer(_trace_printer())
     closers: list[Callable[[], None]] = []
-    try:
-        return _run_engine(args, engine, program, options, recording, closers)
-    finally:
-        for close in closers:
-            try:
-                close()
-            except Exception:
-                pass
+    # SIGINT and SIGTERM stop the engine, also inside a cycle or in user code
+    # that blocks; the files are finished in any case (R21).
+    with SignalStop(engine) as signals:
+        try:
+            code = _run_engine(args, engine, program, options, recording, closers, signals)
+        finally:
+            signals.disarm()
+            engine.shutdown()  # stop() hooks, threads (R20)
+            for close in closers:
+                try:
+                    close()
+                except Exception:
+                    pass
+    sys.stdout.flush()
+    if signals.signum is not None and signals.signum in SignalStop._HANDLED:
+        _stderr("profeta: interrupted" if signals.signum == signal.SIGINT else "profeta: terminated (SIGTERM)")
+        return exit_code_for(signals.signum)
+    return code
 
 
-def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: dict, recording: Any, closers: list) -> int:
+def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: dict, recording: Any, closers: list,
+                signals: Any) -> int:
+    """Load and run (or replay); the exit code. ``signals`` is the :class:`~profeta_lang.signals.SignalStop` in force."""
     from .engine import RunResult
 
     path = args.file
@@ -332,7 +374,7 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
         closers.insert(0, recorder.close)
         engine.add_observer(recorder)
     if recording is not None:
-        return _replay(args, engine, program, recording)
+        return _replay(args, engine, program, recording, signals)
     try:
         engine.load(program)
     except KeyboardInterrupt:
@@ -344,18 +386,26 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
         return EXIT_LOAD
     max_cycles = args.max_cycles if args.max_cycles is not None else options.get("max_cycles")
     timeout = args.timeout if args.timeout is not None else options.get("wall_timeout")
+    signals.arm_timeout(timeout)
     try:
         outcome = engine.run(
             max_cycles=max_cycles, until=args.until, wall_timeout=timeout, stop_when_idle=args.until_idle
         )
     except KeyboardInterrupt:
         outcome = RunResult.INTERRUPTED
-    except Exception as exc:  # an engine bug or a BaseException from user code
-        _stderr(f"profeta: runtime abort: {type(exc).__name__}: {exc}")
+    except BaseException as exc:  # noqa: BLE001 - an engine bug: said in one line, the files still finished
+        _stderr(f"profeta: runtime abort: {describe(exc)}")
         if args.verbose:
             traceback.print_exc()
         return EXIT_ABORT
+    signals.disarm()
     sys.stdout.flush()
+    if signals.signum == signal.SIGALRM:  # the wall-clock limit, reached inside user code that blocked
+        outcome = RunResult.TIME_LIMIT
+    elif signals.signum == signal.SIGTERM:
+        outcome = RunResult.TERMINATED
+    elif signals.signum is not None:
+        outcome = RunResult.INTERRUPTED
     if args.record:
         recorder.outcome = outcome.value
     if args.record and getattr(recorder, "unrecorded", 0):
@@ -365,9 +415,8 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
         return int(getattr(engine, "exit_status", 0) or 0)  # halt(N) chooses the code
     if outcome in (RunResult.IDLE, RunResult.STOPPED):
         return EXIT_OK
-    if outcome is RunResult.INTERRUPTED:
-        _stderr("profeta: interrupted")
-        return EXIT_INTERRUPTED
+    if outcome in (RunResult.INTERRUPTED, RunResult.TERMINATED):
+        return EXIT_TERMINATED if outcome is RunResult.TERMINATED else EXIT_INTERRUPTED  # said by cmd_run
     if outcome is RunResult.CYCLE_LIMIT:
         _stderr(f"profeta: stopped after {max_cycles} cycles without halt()")
     else:
@@ -383,7 +432,7 @@ def _source_digest(path: str) -> str | None:
     return source_digest(path)
 
 
-def _replay(args: argparse.Namespace, engine: Any, program: Any, recording: Any) -> int:
+def _replay(args: argparse.Namespace, engine: Any, program: Any, recording: Any, signals: Any) -> int:
     from .replay import ReplayError, prepare_replay, replay
 
     try:
@@ -403,10 +452,9 @@ def _replay(args: argparse.Namespace, engine: Any, program: Any, recording: Any)
     try:
         halted = replay(engine, recording)
     except KeyboardInterrupt:
-        _stderr("profeta: interrupted")
-        return EXIT_INTERRUPTED
-    except Exception as exc:
-        _stderr(f"profeta: runtime abort: {type(exc).__name__}: {exc}")
+        return EXIT_INTERRUPTED  # said by cmd_run, with the signal's own code
+    except BaseException as exc:  # noqa: BLE001
+        _stderr(f"profeta: runtime abort: {describe(exc)}")
         return EXIT_ABORT
     sys.stdout.flush()
     if halted:
@@ -415,7 +463,8 @@ def _replay(args: argparse.Namespace, engine: Any, program: Any, recording: Any)
     _stderr(f"profeta: replay: the recording ends after cycle {recording.last_cycle}"
             + (f" (the recorded run: {ended.replace('_', ' ')})" if ended else ""))
     # End as the recorded run did, so that scripts see the same exit code.
-    return {"cycle_limit": EXIT_LIMIT, "time_limit": EXIT_LIMIT, "interrupted": EXIT_INTERRUPTED}.get(ended or "", EXIT_OK)
+    return {"cycle_limit": EXIT_LIMIT, "time_limit": EXIT_LIMIT, "interrupted": EXIT_INTERRUPTED,
+            "terminated": EXIT_TERMINATED}.get(ended or "", EXIT_OK)
 
 
 # ---------------------------------------------------------------- graph

@@ -218,6 +218,20 @@ class _Profeta:
             self._engine._inbox.extend(previous._inbox)
         return self._engine
 
+    def use(self, engine: Any) -> Any:
+        """Make ``engine`` the default engine: what ``PROFETA.assert_belief(...)`` and the rest act on.
+
+        ``profeta run`` and the REPL call it with the engine they run, so that
+        the paper's ``PROFETA.assert_belief(...)`` inside an action of a
+        ``.pfa`` program's Python module reaches that program. Inside an
+        action or sensor, ``self.engine`` says the same without a global.
+        Plans built afterwards outside ``with defining(...)`` go to it too.
+        """
+        self._engine = engine
+        self._default_target = _Target(engine)
+        self._implicit = False
+        return engine
+
     @property
     def engine(self) -> Any:
         """The default engine (made on first use)."""
@@ -259,9 +273,13 @@ class _Profeta:
         """Stop the default engine's ``run()``."""
         self.engine.stop()
 
-    def halt(self) -> None:
-        """Halt the default engine."""
-        self.engine.halt()
+    def halt(self, status: int = 0) -> None:
+        """Halt the default engine (``status`` becomes its exit status)."""
+        self.engine.halt(status)
+
+    def shutdown(self) -> None:
+        """Shut the default engine down: threads ended, ``stop()`` hooks called (R20)."""
+        self.engine.shutdown()
 
 
 PROFETA = _Profeta()

@@ -20,6 +20,8 @@ R09-R12) and the threads of a real-clock run (``engine_workers``, R15).
 from __future__ import annotations
 
 import copy
+import dataclasses
+import heapq
 import threading
 import time
 from collections import deque
@@ -28,10 +30,11 @@ from typing import Any, Callable
 
 from . import ir
 from .clock import Clock, RealClock
-from .engine_recovery import Recovery, code_span, describe, step_label
-from .engine_workers import IN_ACTION, Q_SENSE, Workers
-from .entities import Belief
+from .engine_recovery import Recovery, code_span, step_label
+from .engine_workers import IN_ACTION, MIN_PERIOD, Q_FAULT, Q_SENSE, Workers
+from .entities import Action, Belief, Lifecycle
 from .errors import Diagnostic, PlanFailure, Severity
+from .faults import describe, format_traceback, interruptible, safe_repr, safe_str, user_frame
 from .ir import BeliefKind, TriggerKind
 from .kb import AddResult, Fact, KnowledgeBase
 from .report import StderrReporter
@@ -52,6 +55,7 @@ _REACTOR = BeliefKind.REACTOR
 # :class:`~profeta_lang.runtime.Event` is the public view of one.
 _Q_ADD, _Q_DEL, _Q_ACHIEVE = _ADD._value_, _DEL._value_, _ACHIEVE._value_
 _Q_SENSE = Q_SENSE  # an AsyncSensor's reading in the input queue (engine_workers)
+_Q_FAULT = Q_FAULT  # an AsyncSensor thread's failure (or recovery) in the input queue
 _Q_REACTOR = _REACTOR._value_
 _KIND_OF = {k._value_: k for k in TriggerKind}
 _BELIEF_KIND_OF = {k._value_: k for k in BeliefKind}
@@ -75,7 +79,9 @@ class RunResult(Enum):
     IDLE = "idle"
     """Nothing left to do (only with ``stop_when_idle``)."""
     INTERRUPTED = "interrupted"
-    """Ctrl-C."""
+    """Ctrl-C (SIGINT), or :meth:`Engine.interrupt` out of user code."""
+    TERMINATED = "terminated"
+    """SIGTERM (set by ``profeta run``, which stops on it as on Ctrl-C)."""
 
 
 class Engine(Recovery, Workers):
@@ -88,6 +94,15 @@ class Engine(Recovery, Workers):
         poll_period: seconds between sensor polls while idle (R16).
         reporter: receives every :class:`~profeta_lang.errors.Diagnostic`
             (failures, warnings); by default they are printed on stderr.
+        cycle_step_limit: the watchdog's step budget: a cycle whose
+            intentions run more steps than this is cut short (R18).
+        cycle_time_limit: the watchdog's time budget, in real seconds, for
+            the intentions of one cycle (R18).
+        input_limit: how many external inputs may wait at once; past it, a
+            producer on another thread waits for room while the engine runs
+            (R15). None: no limit.
+        hook_timeout: how long a lifecycle hook (``start()``/``stop()`` of an
+            action or sensor) may take before the engine goes on (R20).
     """
 
     def __init__(
@@ -96,10 +111,18 @@ class Engine(Recovery, Workers):
         *,
         poll_period: float = 0.01,
         reporter: Callable[[Diagnostic], None] | None = None,
+        cycle_step_limit: int | None = None,
+        cycle_time_limit: float | None = None,
+        input_limit: int | None = 100_000,
+        hook_timeout: float = 2.0,
     ):
         self.clock: Clock = clock or RealClock()
         self.poll_period = poll_period
         self.reporter = reporter if reporter is not None else StderrReporter()
+        self.cycle_step_limit = cycle_step_limit
+        self.cycle_time_limit = cycle_time_limit
+        self.input_limit = input_limit
+        self.hook_timeout = hook_timeout
         self.kb = KnowledgeBase()
         self._library = PlanLibrary()
         self._cached_candidates = self._library.cached
@@ -117,15 +140,24 @@ class Engine(Recovery, Workers):
         self._inbox: deque[tuple] = deque()
         self._from_actions: set[int] = set()  # id() of queued input an action sent (see engine_workers.IN_ACTION)
         self._wake = threading.Event()
+        self._room = threading.Event()  # set when the engine has emptied a full input queue (R15)
+        self._runner: int | None = None  # the thread in run(), while one is
         self._stop = threading.Event()  # for the sensor threads' waits
         self._stopping = False  # the same, read by the cycle loop (a plain flag is cheaper)
         self._halted = False
         self._observers: list[Callable[[TraceEvent], None]] = []
-        self._kinds: dict[str, BeliefKind] = {_START: BeliefKind.REACTOR}
+        self._kinds: dict[str, BeliefKind] = {_START: BeliefKind.REACTOR, "action_failed": BeliefKind.REACTOR}
         self._async_lock = threading.Lock()
         self._async_pending = 0
         self._executor: Any = None
         self._sensor_threads: list[threading.Thread] = []
+        self._sensor_faults: dict[int, list] = {}  # id(sensor) -> [failures, last report time, unreported], R22
+        self._timers: list[list] = []  # heap of [due, seq, name, args, period or None, live], R17
+        self._timer_seq = 0
+        self._started: list[Any] = []  # the actions and sensors whose start() ran, in order (R20)
+        self._hooked: set[int] = set()  # their id()s
+        self._running_hooks = False
+        self._wall_end: float | None = None  # the wall-clock end of the current run(), read between steps
         self.stage: str | None = None
         self.cycle = 0
         self.failures = 0
@@ -160,7 +192,9 @@ class Engine(Recovery, Workers):
         for step in plan.body:
             if isinstance(step, (ir.AddBelief, ir.DelBelief)):
                 self._kinds.setdefault(step.atom.name, step.kind)
-        self._library.add(plan)
+        compiled = self._library.add(plan)
+        if self._started and not self._running_hooks:  # a plan added to a started engine (R20)
+            self._start_hooks(self._action_instances([compiled]))
 
     @property
     def plans(self) -> tuple[ir.Plan, ...]:
@@ -175,9 +209,11 @@ class Engine(Recovery, Workers):
         """Add a sensor; synchronous ones are polled each cycle in the order added (R01)."""
         sensor._engine = self
         if getattr(sensor, "period", None) is not None and _is_async_sensor(sensor):
-            self._async_sensors.append([sensor, self.clock.now() + float(sensor.period)])
+            self._async_sensors.append([sensor, self.clock.now() + max(float(sensor.period), MIN_PERIOD)])
         else:
             self._sensors.append(sensor)
+        if self._started and not self._running_hooks:  # added to a started engine: started now (R20)
+            self._start_hooks([sensor])
 
     @property
     def sensors(self) -> tuple:
@@ -206,6 +242,8 @@ class Engine(Recovery, Workers):
         # _queue_input, inlined: this is every feeder's path.
         if self._observers and getattr(IN_ACTION, "active", False):
             self._from_actions.add(id(item))
+        if self.input_limit is not None and len(self._inbox) >= self.input_limit:
+            self._wait_for_room()
         self._inbox.append(item)
         if not self._wake.is_set():
             self._wake.set()
@@ -231,15 +269,125 @@ class Engine(Recovery, Workers):
         """
         if self._observers and getattr(IN_ACTION, "active", False):
             self._from_actions.add(id(item))  # before it is queued: the engine may take it at once
+        if self.input_limit is not None and len(self._inbox) >= self.input_limit:
+            self._wait_for_room()
         self._inbox.append(item)
         if not self._wake.is_set():
             self._wake.set()
 
+    def _wait_for_room(self) -> None:
+        """R15: the input queue is full; a producer on another thread waits until the engine empties it.
+
+        The engine's own thread never waits (nobody else would empty the
+        queue), nor does anyone while no :meth:`run` is active or once it is
+        stopping: then the input is queued past the limit.
+        """
+        me = threading.get_ident()
+        limit = self.input_limit
+        while (
+            limit is not None
+            and len(self._inbox) >= limit
+            and self._runner is not None
+            and self._runner != me
+            and not self._stopping
+            and not self._halted
+        ):
+            self._room.clear()
+            self._room_wanted = True
+            self._wake.set()
+            self._room.wait(0.05)  # bounded: a wake-up lost to a race costs 50 ms, not a hang
+
+    _room_wanted = False
+
     def stop(self) -> None:
-        """Make :meth:`run` return after the current cycle (callable from any thread)."""
+        """Make :meth:`run` return (callable from any thread, and from a signal handler).
+
+        The engine stops between two steps, even in the middle of a cycle
+        whose intentions loop (R21): what is left of IS stays, so a later
+        :meth:`run` or :meth:`step` goes on with it.
+        """
         self._stopping = True
         self._stop.set()
         self._wake.set()
+        self._room.set()
+
+    def interrupt(self, frame: Any = None) -> None:
+        """Stop at once, also out of user code that blocks (for signal handlers; R21).
+
+        Call it from a signal handler on the engine's thread with the
+        handler's ``frame``: the engine is stopped (:meth:`stop`), and when
+        the signal came while user code ran (an action sleeping, a blocked
+        ``sense()``, a loop in a statement) ``KeyboardInterrupt`` is raised
+        there, which ends that code and makes :meth:`run` return
+        ``INTERRUPTED``. In the engine's own bookkeeping nothing is raised
+        (its state stays whole); it stops at the next step.
+        """
+        self.stop()
+        if frame is not None and interruptible(frame):
+            raise KeyboardInterrupt
+
+    # ================================================================ lifecycle (R20)
+
+    def start(self) -> None:
+        """Call the ``start()`` hook of every sensor and action class that has one (R20).
+
+        Done once, by the first :meth:`step` or :meth:`run`; calling it again
+        does nothing until :meth:`shutdown`. Sensors added later are started
+        when they are added.
+        """
+        if self._started:
+            return
+        self._started.append(self)  # marks the engine started even when nothing has a hook
+        owners: list[Any] = list(self._sensors) + [s for s, _ in self._async_sensors]
+        owners.extend(self._action_instances())
+        self._start_hooks(owners)
+
+    def _action_instances(self, plans: list[CompiledPlan] | None = None) -> list[Any]:
+        """One instance of each action class the plans call (its hooks run once per engine)."""
+        seen: dict[type, Any] = {}
+        for plan in self._library.compiled() if plans is None else plans:
+            for step in plan.steps:
+                if step[0] == _OP_ACTION:
+                    seen.setdefault(type(step[4]), step[4])
+        return list(seen.values())
+
+    def _start_hooks(self, owners: list[Any]) -> None:
+        """Start the hooks of ``owners`` not started yet; an action class counts once (R20)."""
+        self._running_hooks = True
+        try:
+            for owner in owners:
+                key = id(type(owner)) if isinstance(owner, Action) else id(owner)
+                if key in self._hooked or not (_has_hook(owner, "start") or _has_hook(owner, "stop")):
+                    continue
+                self._hooked.add(key)
+                self._started.append(owner)
+                owner._engine = self
+                if _has_hook(owner, "start"):
+                    self._call_hook(owner, "start")
+        finally:
+            self._running_hooks = False
+
+    def shutdown(self) -> None:
+        """Stop the threads and call every ``stop()`` hook, in reverse order of starting (R20, R21).
+
+        ``profeta run`` and the REPL call it when they end, a halted engine
+        calls it itself, and ``with Engine(...) as engine:`` calls it on
+        leaving the block. Each hook may take ``hook_timeout`` seconds at most.
+        Idempotent; a later :meth:`run` starts everything again.
+        """
+        self._stop_threads()
+        started, self._started = self._started, []
+        self._hooked = set()
+        self._timers = []
+        for owner in reversed(started):
+            if owner is not self and _has_hook(owner, "stop"):
+                self._call_hook(owner, "stop")
+
+    def __enter__(self) -> "Engine":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.shutdown()
 
     def halt(self, status: int = 0) -> None:
         """Stop at once, abandoning the rest of IS (the built-in ``halt()``, R16).
@@ -271,11 +419,17 @@ class Engine(Recovery, Workers):
         """Run exactly one cycle of Algorithm 1 (R01)."""
         if self._halted:
             return
+        if not self._started:
+            self.start()
+        self._cycle()
+
+    def _cycle(self) -> None:
+        """One cycle: its steps, each only when it has something to do (R01, R15, R17)."""
         self.cycle += 1
         if self._observers:
             self._emit(TraceKind.CYCLE)
-        # Each step only when it has something to do. _run_cycles repeats these
-        # lines inline (a call per cycle is measurable): keep the two alike.
+        if self._timers:
+            self._fire_timers()
         if self._inbox:
             self._apply_external_input()
         if self._sensors or self._async_sensors:
@@ -284,19 +438,29 @@ class Engine(Recovery, Workers):
             self._take_event()
         if self._is:
             self._run_intentions()
+        if self._reports_held:  # reports held back in a flood are summed up (see _deliver)
+            self._sum_up_held()
 
     def _apply_external_input(self) -> None:
         """R15: queued external input takes effect in arrival order, before sensor polling.
 
-        The wake-up Event is not cleared here but just before an idle wait
-        (:meth:`_idle_wait`), the one place where it is read.
+        What is queued while this runs waits for the next cycle (so that busy
+        producers cannot keep a cycle from ending). The wake-up Event is not
+        cleared here but just before an idle wait (:meth:`_idle_wait`), the
+        one place where it is read.
         """
         inbox = self._inbox
-        while inbox:
+        for _ in range(len(inbox)):
             item = inbox.popleft()  # a queued event (assert, retract, achieve) or a sensor's reading
             sign = item[0]
             if sign is _Q_SENSE:  # an AsyncSensor's reading, from its own thread
                 self._sensor_result(item[1], item[2], queued=True)
+                continue
+            if sign is _Q_FAULT:  # an AsyncSensor thread's failure, or its recovery (R22)
+                if item[2] is None:
+                    self._sensor_recovered(item[1])
+                else:
+                    self._sensor_failed(item[1], f"raised {describe(item[2])}", item[2])
                 continue
             if self._from_actions:
                 from_action = id(item) in self._from_actions
@@ -312,6 +476,63 @@ class Engine(Recovery, Workers):
                 self._retract(item[1], item[2])
             else:  # a goal, as asked
                 self._eq.append(item)
+        if self._room_wanted:  # a producer waits for room (see _wait_for_room)
+            self._room_wanted = False
+            self._room.set()
+
+    # ================================================================ timers (R17)
+
+    def add_timer(self, seconds: float, name: str, args: tuple = (), *, every: bool = False) -> None:
+        """R17: assert ``name(*args)`` after ``seconds`` on the engine's clock (``every``: each ``seconds``).
+
+        The belief is asserted at the start of the first cycle at or after
+        its time, with the kind its name is declared with (a reactor when
+        undeclared), as external input is; nothing blocks meanwhile: sensors
+        are polled and events handled. On a virtual clock the idle engine
+        moves time straight to the next timer. The built-ins ``after``,
+        ``every`` and ``cancel_timer`` call this.
+        """
+        seconds = float(seconds)
+        if not seconds >= 0 or seconds == float("inf"):
+            raise ValueError(f"a timer needs a finite, non-negative number of seconds, got {seconds!r}")
+        if every and seconds < MIN_PERIOD:
+            raise ValueError(f"a periodic timer needs a period of at least {MIN_PERIOD} s, got {seconds!r}")
+        if not isinstance(name, str) or not name:
+            raise ValueError(f"a timer names the belief it asserts, as a string; got {name!r}")
+        self._timer_seq += 1
+        heapq.heappush(self._timers, [self.clock.now() + seconds, self._timer_seq, name, tuple(args), seconds if every else None])
+        self._wake.set()
+
+    def cancel_timers(self, name: str) -> int:
+        """R17: cancel every timer that would assert ``name``; how many there were."""
+        kept = [t for t in self._timers if t[2] != name]
+        cancelled = len(self._timers) - len(kept)
+        if cancelled:
+            heapq.heapify(kept)
+            self._timers = kept
+        return cancelled
+
+    def timers(self) -> list[tuple[float, str, tuple, float | None]]:
+        """The timers waiting, soonest first: ``(due time, name, args, period or None)``."""
+        return [(t[0], t[2], t[3], t[4]) for t in sorted(self._timers)]
+
+    def _fire_timers(self) -> None:
+        """R17: the timers due by now assert their beliefs, in order of due time, before other input."""
+        timers = self._timers
+        now = self.clock.now()
+        while timers and timers[0][0] <= now:
+            due, _, name, args, period = timers[0]
+            if period is None:
+                heapq.heappop(timers)
+            else:  # a ticker: the next time is counted from the last due time, so it does not drift
+                timers[0][0] = due + period * (int((now - due) / period) + 1)
+                heapq.heapreplace(timers, timers[0])
+            kind = self._kinds.get(name, _REACTOR)
+            if self._observers:
+                self._emit(TraceKind.INPUT, op="add", atom=ir.Atom(name, args), belief_kind=kind, source="timer")
+            self._assert(name, args, kind)
+
+    # ================================================================ sensors (R01, R15, R22)
 
     def _poll_sensors(self) -> None:
         """R01 (1): poll every synchronous sensor once, in order; async ones when due (virtual time)."""
@@ -322,17 +543,20 @@ class Engine(Recovery, Workers):
             for entry in self._async_sensors:
                 sensor, due = entry
                 if now >= due:
-                    period = max(float(sensor.period), 1e-9)
-                    while entry[1] <= now:
-                        entry[1] += period
+                    period = max(float(sensor.period), MIN_PERIOD)
+                    entry[1] = due + period * (int((now - due) / period) + 1)  # the next due time after now
                     self._apply_sensor(sensor)
 
     def _apply_sensor(self, sensor: Any) -> None:
         try:
             result = sensor.sense()
-        except Exception as exc:  # R15: reported, the engine goes on
-            self._report(Severity.ERROR, f"sensor {type(sensor).__name__} raised {describe(exc)}", code_span(sensor.sense))
+        except KeyboardInterrupt:
+            raise
+        except BaseException as exc:  # noqa: BLE001 - R22: reported at a bounded rate, the engine goes on
+            self._sensor_failed(sensor, f"raised {describe(exc)}", exc)
             return
+        if self._sensor_faults and id(sensor) in self._sensor_faults:
+            self._sensor_recovered(sensor)
         if result is not None:
             self._sensor_result(sensor, result)
 
@@ -360,11 +584,40 @@ class Engine(Recovery, Workers):
             name, args, kind = self._ground(result, None)
             self._assert(name, args, kind)
             return
-        self._report(
-            Severity.ERROR,
-            f"sensor {type(source).__name__} returned {result!r}; expected None, a belief, +b, -b or a list",
-            code_span(source.sense),
-        )
+        self._sensor_failed(source, f"returned {safe_repr(result)}; expected None, a belief, +b, -b or a list", None)
+
+    _FAULT_REPORT_EVERY = 5.0  # seconds of the engine clock between two reports of a failing sensor
+
+    def _sensor_failed(self, sensor: Any, what: str, exc: BaseException | None) -> None:
+        """R22: a sensor failed. The first failure is reported and asserts ``sensor_failing(Name)``;
+        repeats are counted and reported at most every 5 s of the engine clock."""
+        name = type(sensor).__name__
+        now = self.clock.now()
+        fault = self._sensor_faults.get(id(sensor))
+        if fault is None:
+            self._sensor_faults[id(sensor)] = [1, now, 0]
+            span = (user_frame(exc) if exc is not None else None) or code_span(getattr(sensor, "sense", None))
+            self._report(Severity.ERROR, f"sensor {name} {what}", span, exc=exc,
+                         hint="it is polled again; until it works, the belief sensor_failing"
+                              f"(\"{name}\") holds and repeated failures are only counted")
+            self._assert("sensor_failing", (name,), BeliefKind.BELIEF)
+            return
+        fault[0] += 1
+        fault[2] += 1
+        if now - fault[1] >= self._FAULT_REPORT_EVERY:
+            self._report(Severity.ERROR, f"sensor {name} is still failing: {fault[2]} more time"
+                         f"{'s' if fault[2] != 1 else ''} since t={fault[1]:.3f} (last: {what})", None)
+            fault[1] = now
+            fault[2] = 0
+
+    def _sensor_recovered(self, sensor: Any) -> None:
+        """R22: a failing sensor answered again: said once, and ``sensor_failing(Name)`` is retracted."""
+        fault = self._sensor_faults.pop(id(sensor), None)
+        if fault is None:
+            return
+        name = type(sensor).__name__
+        self._report(Severity.WARNING, f"sensor {name} works again after {fault[0]} failure{'s' if fault[0] != 1 else ''}", None)
+        self._retract("sensor_failing", (name,))
 
     def _take_event(self) -> None:
         """R01 (2): take at most one event; the first applicable plan becomes an intention (R02).
@@ -406,10 +659,61 @@ class Engine(Recovery, Workers):
             return
 
     def _run_intentions(self) -> None:
-        """R01 (3): run the intention at the head of IS until IS is empty (R07-R14)."""
+        """R01 (3): run the intention at the head of IS until IS is empty (R07-R14).
+
+        Every 256 steps the engine looks up from the intentions (R18, R21):
+        it leaves the cycle when asked to stop, when the run's wall-clock
+        limit has passed, or when the watchdog's budgets are spent.
+        """
         stack = self._is
+        chunks = 0
         while stack and self._run_steps(256):
-            pass
+            chunks += 1
+            if stack and self._look_up(chunks):
+                return
+
+    def _look_up(self, chunks: int) -> bool:
+        """Between two chunks of steps: True when the cycle must end here (R18, R21)."""
+        if self._stopping or self._halted:
+            return True
+        now = time.monotonic()
+        if chunks == 1:
+            self._long_cycle = [now, {}]  # when this cycle's running began (near enough), its plans seen
+            return False
+        began, seen = self._long_cycle
+        head = self._is[-1].plan
+        seen[head] = seen.get(head, 0) + 1  # a sample of what loops, for the report
+        if self._wall_end is not None and now >= self._wall_end:
+            return True
+        steps = chunks * 256
+        over_steps = self.cycle_step_limit is not None and steps >= self.cycle_step_limit
+        over_time = self.cycle_time_limit is not None and now - began >= self.cycle_time_limit
+        if over_steps or over_time:
+            self._watchdog(steps, now - began, seen)
+            return True
+        return False
+
+    _long_cycle: list = [0.0, {}]
+
+    def _watchdog(self, steps: int, seconds: float, seen: dict) -> None:
+        """R18: a cycle ran past its budget: its intentions are dropped and the engine goes on."""
+        limit = (f"{self.cycle_step_limit:,} steps" if self.cycle_step_limit is not None and steps >= self.cycle_step_limit
+                 else f"{self.cycle_time_limit:g} s")
+        loop = sorted(seen.items(), key=lambda kv: -kv[1])[:3]
+        shape = "; ".join(f"{_plan_head(p.plan)} at {p.plan.span}" if p.plan.span else _plan_head(p.plan) for p, _ in loop)
+        depth = len(self._is)
+        if self._observers:
+            self._emit(TraceKind.INTENTIONS_DROPPED, count=depth, reason="watchdog")
+        head = self._is[-1].plan.plan if self._is else None
+        self._is.clear()
+        self._report(
+            Severity.ERROR,
+            f"watchdog: cycle {self.cycle} ran {steps:,} steps in {seconds:.2f} s without ending (limit: {limit}); "
+            f"what loops: {shape or 'unknown'}; {depth} intention{'s' if depth != 1 else ''} dropped, the engine goes on",
+            head.span if head is not None else None,
+            hint="a plan that achieves its own goal (or re-fails the same way) never lets the cycle end: "
+                 "no sensor is polled meanwhile; wait for an event (a sensor, a timer: after(S, \"name\")) instead",
+        )
 
     def _run_steps(self, budget: int) -> bool:
         """Run up to ``budget`` steps of IS; False when ``halt()`` ended the cycle.
@@ -464,9 +768,11 @@ class Engine(Recovery, Workers):
                 )
                 self._fail(current, step, msg)
             except PlanFailure as exc:
-                self._fail(current, step, str(exc) or "fail() called")
-            except Exception as exc:
-                self._fail(current, step, f"{step_label(step)} raised {describe(exc)}")
+                self._fail(current, step, safe_str(exc) or "fail() called")
+            except KeyboardInterrupt:
+                raise  # Ctrl-C, or interrupt() out of blocking user code: run() returns INTERRUPTED
+            except BaseException as exc:  # noqa: BLE001 - SystemExit included: user code never ends the robot unseen
+                self._fail(current, step, f"{step_label(step)} raised {describe(exc)}{_exit_hint(exc)}", exc)
             if self._halted:  # R16: halt() abandons the rest of IS at once
                 stack.clear()
                 if observed:
@@ -487,12 +793,25 @@ class Engine(Recovery, Workers):
 
     def _run_action(self, step: tuple, args: tuple) -> None:
         action = step[4]
-        if step[5] and not self.clock.virtual:
-            # AsyncAction: its own copy runs on a worker; the plan goes on at once.
-            action = copy.copy(action)
-            action._args = args
+        if step[5]:  # R19: an AsyncAction; the plan goes on at once
+            if not self.clock.virtual:  # its own copy runs on a worker
+                action = copy.copy(action)
+                action._args = args
+                action._engine = self
+                self._submit_async(action, step)
+                return
+            action._args = args  # on a virtual clock it runs here, taking no time; it fails as on a worker
             action._engine = self
-            self._submit_async(action, step)
+            active = getattr(IN_ACTION, "active", False)
+            IN_ACTION.active = True
+            try:
+                action.execute()
+            except KeyboardInterrupt:
+                raise
+            except BaseException as exc:  # noqa: BLE001
+                self._async_failed(action, step, exc)
+            finally:
+                IN_ACTION.active = active
             return
         action._args = args
         action._engine = self
@@ -504,6 +823,30 @@ class Engine(Recovery, Workers):
                 IN_ACTION.active = False
         else:
             action.execute()
+
+    def _async_failed(self, action: Any, step: tuple, exc: BaseException) -> None:
+        """R19: an AsyncAction failed; ``action_failed(Name, Args, Error)`` is raised at the next cycle.
+
+        Called on the worker (real clock) or the engine thread (virtual clock):
+        on every clock the plan has gone on, and the failure reaches the
+        program as a reactor through the input queue (marked as an action's
+        input, so a replay, which runs the action again, raises it again).
+        """
+        error = describe(exc)
+        handled = bool(self._library.candidates(_ADD, "action_failed", 3, self.stage))
+        diag = self._diagnostic(Severity.ERROR, f"async action {action.name} raised {error}{_exit_hint(exc)}",
+                                step[1].atom.span, exc)
+        if handled:
+            diag = dataclasses.replace(diag, handled=True)
+        if self._observers:
+            self._emit(TraceKind.FAILURE, diagnostic=diag, goal=None, plan=None)
+        self._deliver(diag)
+        active = getattr(IN_ACTION, "active", False)
+        IN_ACTION.active = True
+        try:
+            self.assert_belief(ir.Atom("action_failed", (action.name, tuple(action.args), error)), kind=_REACTOR)
+        finally:
+            IN_ACTION.active = active
 
     # ================================================================ KB updates (R04-R06, R08)
 
@@ -605,8 +948,8 @@ class Engine(Recovery, Workers):
     # ================================================================ run (R16)
 
     def idle(self) -> bool:
-        """True when EQ, IS and the external input queue are empty and no async work is pending."""
-        return not self._eq and not self._is and not self._inbox and self._async_pending == 0
+        """True when EQ, IS, the input queue and the timers are empty and no async work is pending."""
+        return not self._eq and not self._is and not self._inbox and not self._timers and self._async_pending == 0
 
     def run(
         self,
@@ -620,27 +963,39 @@ class Engine(Recovery, Workers):
         Args:
             max_cycles: stop after this many cycles (counted from this call).
             until: stop when the engine clock reaches this time.
-            wall_timeout: stop after this many real seconds.
+            wall_timeout: stop after this many real seconds (checked between
+                steps too, so a cycle that loops is cut short, R21).
             stop_when_idle: return IDLE when nothing is left to do and no
-                sensor could ever change that.
+                sensor or timer could ever change that.
+
+        A :meth:`stop` made before the call makes it return ``STOPPED`` at
+        once; every return clears it. A halted engine is shut down (R20).
         """
-        if self._stopping:
-            self._stopping = False
-            self._stop.clear()
         start_cycle = self.cycle
         wall_end = None if wall_timeout is None else time.monotonic() + wall_timeout
-        if self._async_sensors:
-            self._start_sensor_threads()
+        self._runner = threading.get_ident()
+        self._wall_end = wall_end
         try:
+            if not self._started:
+                self.start()
+            if self._async_sensors:
+                self._start_sensor_threads()
             while True:  # in short calls, for the reason given in _run_steps
                 outcome = self._run_cycles(256, start_cycle, max_cycles, until, wall_end, stop_when_idle)
                 if outcome is not None:
-                    return outcome
+                    break
         except KeyboardInterrupt:
-            return RunResult.INTERRUPTED
+            outcome = RunResult.INTERRUPTED
         finally:
+            self._runner = None
+            self._wall_end = None
+            self._room.set()  # producers waiting for room go on: nobody empties the queue now
             if self._sensor_threads or self._executor is not None:
                 self._stop_threads()
+            self._stopping = False
+        if outcome is RunResult.HALTED:
+            self.shutdown()
+        return outcome
 
     def _run_cycles(
         self,
@@ -667,22 +1022,10 @@ class Engine(Recovery, Workers):
                     return RunResult.TIME_LIMIT
             # The cycle's start matters only to an idle wait that sleeps out a polling period.
             started = clock.now() if (self._sensors or max_cycles is not None) else 0.0
-            # One cycle: step(), inlined (keep the two alike).
-            self.cycle += 1
-            if self._observers:
-                self._emit(TraceKind.CYCLE)
-            if self._inbox:
-                self._apply_external_input()
-            if self._sensors or self._async_sensors:
-                self._poll_sensors()
-            if self._eq:
-                self._take_event()
-            if self._is:
-                while self._is and self._run_steps(256):
-                    pass
+            self._cycle()
             if self._halted:
                 return RunResult.HALTED
-            if self._eq or self._inbox:
+            if self._eq or self._inbox or self._stopping:
                 continue  # R16: while EQ holds events, cycles follow at once
             if stop_when_idle and not (self._sensors or self._async_sensors) and self.idle():
                 return RunResult.IDLE
@@ -690,7 +1033,7 @@ class Engine(Recovery, Workers):
         return None
 
     def _idle_wait(self, started: float, until: float | None, wall_end: float | None, bounded: bool, stop_when_idle: bool) -> None:
-        """Wait without spinning: the rest of the polling period, or until input arrives.
+        """Wait without spinning: the rest of the polling period, until the next timer, or until input arrives.
 
         With a cycle limit (``bounded``) an idle cycle lasts at most one
         polling period, so that the limit is reached even with no input.
@@ -702,7 +1045,7 @@ class Engine(Recovery, Workers):
             wake.clear()
             if self._inbox or self._halted or self._stopping:
                 return
-            if stop_when_idle and self._async_pending == 0 and not (self._sensors or self._async_sensors):
+            if stop_when_idle and self.idle() and not (self._sensors or self._async_sensors):
                 return  # async work ended since run() looked: it returns IDLE now
         clock = self.clock
         timeout: float | None = None
@@ -710,6 +1053,9 @@ class Engine(Recovery, Workers):
             timeout = max(0.0, self.poll_period - (clock.now() - started))
         elif self._async_sensors and not self._sensor_threads:
             timeout = max(0.0, min(due for _, due in self._async_sensors) - clock.now())
+        if self._timers:  # R17: wake for the next timer
+            left = max(0.0, self._timers[0][0] - clock.now())
+            timeout = left if timeout is None else min(timeout, left)
         if until is not None:
             left = until - clock.now()
             timeout = left if timeout is None else min(timeout, left)
@@ -726,21 +1072,62 @@ class Engine(Recovery, Workers):
             timeout = left if timeout is None else min(timeout, left)
         clock.wait(wake, timeout)
 
-
     # ================================================================ reporting
 
-    def _report(self, severity: Severity, message: str, span: ir.Span | None, **extra: Any) -> None:
-        diag = Diagnostic(severity, message, span)
-        if severity is Severity.ERROR:
-            self.failures += 1
-        else:
-            self.warnings += 1
+    _MAX_REPORTS_PER_CYCLE = 100  # past this, one cycle's reports are counted, then summed up (R18)
+
+    def _diagnostic(self, severity: Severity, message: str, span: ir.Span | None, exc: BaseException | None = None,
+                    hint: str | None = None) -> Diagnostic:
+        """A diagnostic; for a fault in user code, with where it was raised and the whole traceback."""
+        if exc is None:
+            return Diagnostic(severity, message, span, hint)
+        return Diagnostic(severity, message, span, hint, origin=user_frame(exc), traceback=format_traceback(exc))
+
+    def _report(self, severity: Severity, message: str, span: ir.Span | None, *, exc: BaseException | None = None,
+                hint: str | None = None, **extra: Any) -> None:
+        diag = self._diagnostic(severity, message, span, exc, hint)
         if self._observers:
             kind = TraceKind.FAILURE if severity is Severity.ERROR else TraceKind.WARNING
             self._emit(kind, diagnostic=diag, **extra)
+        self._deliver(diag)
+
+    def _deliver(self, diag: Diagnostic) -> None:
+        """Count ``diag`` and hand it to the reporter, which may do anything but take the engine down.
+
+        One cycle hands over at most 100 reports; the rest are counted and
+        summed up in one line when the next cycle reports (a plan that
+        fails the same way in a loop must not flood the log).
+        """
+        if diag.severity is Severity.ERROR:
+            self.failures += 1
+        else:
+            self.warnings += 1
+        if self._report_cycle != self.cycle:
+            self._sum_up_held()
+            self._report_cycle = self.cycle
+            self._reports_in_cycle = 0
+        self._reports_in_cycle += 1
+        if self._reports_in_cycle > self._MAX_REPORTS_PER_CYCLE:
+            self._reports_held += 1
+            return
+        self._hand_over(diag)
+
+    _report_cycle = -1
+    _reports_in_cycle = 0
+    _reports_held = 0
+
+    def _sum_up_held(self) -> None:
+        held, self._reports_held = self._reports_held, 0
+        if held:
+            self._hand_over(Diagnostic(Severity.WARNING, f"{held:,} more report{'s' if held != 1 else ''} of cycle "
+                                       f"{self._report_cycle} were not shown (at most {self._MAX_REPORTS_PER_CYCLE} a cycle)"))
+
+    def _hand_over(self, diag: Diagnostic) -> None:
         try:
             self.reporter(diag)
-        except Exception:  # a broken reporter must not take the engine down
+        except KeyboardInterrupt:
+            raise
+        except BaseException:  # noqa: BLE001 - a broken reporter must not take the engine down
             pass
 
     def _emit(self, kind: TraceKind, **data: Any) -> None:
@@ -748,7 +1135,9 @@ class Engine(Recovery, Workers):
         for fn in tuple(self._observers):
             try:
                 fn(event)
-            except Exception:
+            except KeyboardInterrupt:
+                raise
+            except BaseException:  # noqa: BLE001 - an observer must not take the engine down
                 pass
 
     # ================================================================ inspection
@@ -802,6 +1191,28 @@ _DECL_TO_BELIEF = {
     ir.DeclKind.SINGLETON: BeliefKind.SINGLETON,
     ir.DeclKind.REACTOR: BeliefKind.REACTOR,
 }
+
+
+def _has_hook(owner: Any, hook: str) -> bool:
+    """True when ``owner``'s class overrides the lifecycle hook ``hook`` (R20)."""
+    fn = getattr(type(owner), hook, None)
+    return fn is not None and fn is not getattr(Lifecycle, hook)
+
+
+def _plan_head(plan: ir.Plan) -> str:
+    """A plan's trigger as the languages write it: ``+b(X)``, ``g(N)``, ``-g(N)``."""
+    t = plan.trigger
+    sign = {TriggerKind.ADD: "+", TriggerKind.DEL: "-", TriggerKind.ACHIEVE: "", TriggerKind.FAIL: "-"}[t.kind]
+    return f"{sign}{t.atom}"
+
+
+def _exit_hint(exc: BaseException) -> str:
+    """What a report adds when user code tried to end the process (R12)."""
+    if isinstance(exc, SystemExit):
+        return " (an action or statement cannot end the program: it is a failure; halt(N) ends it)"
+    if not isinstance(exc, Exception):
+        return " (a BaseException, handled as a failure)"
+    return ""
 
 
 def _is_async_sensor(sensor: Any) -> bool:

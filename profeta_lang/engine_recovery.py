@@ -8,15 +8,17 @@ The helpers below say, in failure reports, what went wrong and where.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 from . import ir
 from .errors import Severity
+from .faults import describe
 from .ir import TriggerKind
 from .runtime import CompiledPlan, Intention, Op
 from .trace import TraceKind
 
-__all__ = ["Recovery", "describe", "step_label", "step_span", "code_span"]
+__all__ = ["Recovery", "describe", "step_label", "step_span", "code_span"]  # describe: from faults
 
 _FAIL = TriggerKind.FAIL
 _Q_ADD = TriggerKind.ADD._value_  # the sign of a queued +b (engine._Q_ADD)
@@ -36,9 +38,9 @@ class Recovery:
             step_span(current.plan, step),
         )
 
-    def _guard_raised(self, plan: CompiledPlan, exc: Exception) -> None:
+    def _guard_raised(self, plan: CompiledPlan, exc: BaseException) -> None:
         """R12: a raising guard makes its plan inapplicable; reported, selection goes on."""
-        self._report(Severity.ERROR, f"guard raised {describe(exc)}; plan skipped", plan.plan.span)
+        self._report(Severity.ERROR, f"guard raised {describe(exc)}; plan skipped", plan.plan.span, exc=exc)
 
     def _cancel_intentions(self, name: str, args: tuple, current: Intention) -> None:
         """R09: drop the intentions chosen by ``+b`` for this belief, except the running one."""
@@ -73,8 +75,13 @@ class Recovery:
         if chosen is not None:
             stack.append(chosen)
 
-    def _fail(self, entry: Intention, step: tuple, message: str) -> None:
-        """R12: the goal whose plan was running fails; ``-g`` is handled at once or propagates."""
+    def _fail(self, entry: Intention, step: tuple, message: str, exc: BaseException | None = None) -> None:
+        """R12: the goal whose plan was running fails; ``-g`` is handled at once or propagates.
+
+        The failure is reported once its fate is known: a failure some ``-g``
+        plan takes over is reported as handled (the command line shows it
+        only with ``-v``), one that clears IS as an error.
+        """
         stack = self._is
         # Drop the failing entry and whatever is above it (if R07 has not popped it already).
         for i in range(len(stack) - 1, -1, -1):
@@ -86,14 +93,22 @@ class Recovery:
             goal = self._pop_nearest_goal()
         where = step_span(entry.plan, step)
         suffix = f"; goal {ir.Atom(*goal)} fails" if goal else ""
-        self._report(Severity.ERROR, f"{message}{suffix}", where, goal=goal, plan=entry.plan.plan)
+        diag = self._diagnostic(Severity.ERROR, f"{message}{suffix}", where, exc)
+        if self._observers:  # the trace shows the failure before the -g plan chosen for it
+            self._emit(TraceKind.FAILURE, diagnostic=diag, goal=goal, plan=entry.plan.plan)
+        handler = None
         while goal is not None:
-            chosen = self._select(_FAIL, goal[0], goal[1])
-            if chosen is not None:
-                stack.append(chosen)
-                return
+            handler = self._select(_FAIL, goal[0], goal[1])
+            if handler is not None:
+                break
             goal = self._pop_nearest_goal()
-        stack.clear()
+        if handler is None:
+            stack.clear()
+        else:
+            diag = dataclasses.replace(diag, handled=True)
+        self._deliver(diag)
+        if handler is not None:
+            stack.append(handler)
 
     def _pop_nearest_goal(self) -> tuple | None:
         """Remove the nearest goal entry below the head (and all above it); its goal, or None."""
@@ -104,12 +119,6 @@ class Recovery:
                 del stack[i:]
                 return goal
         return None
-
-
-def describe(exc: BaseException) -> str:
-    """``Type: message`` of an exception, as failure reports say it."""
-    text = str(exc)
-    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
 
 
 def step_label(step: tuple) -> str:

@@ -37,6 +37,7 @@ __all__ = [
     "AsyncSensor",
     "make_belief_class",
     "make_goal_class",
+    "Lifecycle",
 ]
 
 
@@ -229,10 +230,40 @@ def make_goal_class(name: str) -> type[Goal]:
     return type(name, (Goal,), {"__slots__": ()})
 
 
+class Lifecycle:
+    """The lifecycle hooks of actions and sensors (R20): override them to hold a resource.
+
+    A motor driver stops its motors in :meth:`stop`; a sensor opens its
+    serial port or middleware session in :meth:`start` and closes it in
+    :meth:`stop`. Each does nothing unless overridden.
+    """
+
+    def start(self) -> None:
+        """Acquire what the action or sensor needs.
+
+        Called once when the engine starts (its first ``step()`` or
+        ``run()``), before the first cycle: sensors first, in the order
+        added (a sensor added to a started engine: when it is added), then
+        actions, once per engine for an action class, on one of its
+        instances (actions keep their state in module-level objects). One
+        at a time, while the engine waits at most ``hook_timeout`` seconds
+        (2 by default) for each; a hook that takes longer is reported and
+        left running, one that raises is reported. The engine goes on.
+        """
+
+    def stop(self) -> None:
+        """Release what :meth:`start` acquired.
+
+        Called once when the engine shuts down (``profeta run`` and the REPL
+        ending, ``halt()``, Ctrl-C, SIGTERM, ``Engine.shutdown()``), in the
+        reverse order of starting, with the same time limit.
+        """
+
+
 # ---------------------------------------------------------------- actions
 
 
-class Action:
+class Action(Lifecycle):
     """A user action. Subclass it and override :meth:`execute`.
 
     In a plan, ``move_to("X")`` is a pattern; when the plan reaches it the
@@ -293,7 +324,10 @@ class AsyncAction(Action):
     """An action whose ``execute()`` runs off the engine thread; the plan goes on at once.
 
     On a virtual clock it runs at once on the engine thread, taking no
-    virtual time, so that simulated runs stay deterministic.
+    virtual time, so that simulated runs stay deterministic. On every clock
+    its failure (an exception) does not fail the plan, which has gone on:
+    it raises the reactor ``action_failed(Name, Args, Error)`` at the next
+    cycle, which a plan can handle (R19).
     """
 
     _profeta_async = True
@@ -302,7 +336,7 @@ class AsyncAction(Action):
 # ---------------------------------------------------------------- sensors
 
 
-class Sensor:
+class Sensor(Lifecycle):
     """A user sensor. Subclass it and override :meth:`sense`."""
 
     _engine: Any = None
@@ -317,7 +351,8 @@ class Sensor:
 
         Return ``None`` (nothing new), a belief (asserted), ``+b`` (asserted),
         ``-b`` (retracted), or a list of those. An exception is reported and
-        the engine goes on (R15).
+        the engine goes on (R15); while it keeps failing, the belief
+        ``sensor_failing("ClassName")`` holds and repeats are only counted (R22).
         """
         return None
 

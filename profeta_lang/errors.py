@@ -35,13 +35,24 @@ class Severity(Enum):
 
 @dataclass(frozen=True, slots=True)
 class Diagnostic:
-    """One finding: where, how bad, what, and optionally a hint and a stable code."""
+    """One finding: where, how bad, what, and optionally a hint and a stable code.
+
+    A fault in user Python code (an action, a sensor, a statement) also says
+    where in that code it was raised (``origin``: the innermost frame of the
+    user's, shown under the plan's position) and keeps the whole
+    ``traceback`` for ``-v`` and for embedders. ``handled`` marks a failure
+    that a ``-g`` plan took care of: part of the program's normal running,
+    so the command line shows it only with ``-v``.
+    """
 
     severity: Severity
     message: str
     span: Span | None = None
     hint: str | None = None
     code: str | None = None
+    origin: Span | None = None
+    traceback: str | None = None
+    handled: bool = False
 
     def headline(self) -> str:
         """``file:line:col: error: message`` (or without the position when unknown)."""

@@ -421,6 +421,10 @@ class PlanLibrary:
         self._index.clear()
         self._merged.clear()
 
+    def compiled(self) -> list[CompiledPlan]:
+        """The compiled plans in program order."""
+        return list(self._plans)
+
     @property
     def plans(self) -> tuple[ir.Plan, ...]:
         """The IR plans in program order."""

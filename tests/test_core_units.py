@@ -358,6 +358,32 @@ def test_failure_report_names_source_and_keeps_running(tmp_path):
         "        raise RuntimeError('wheel stuck')\n"
         "PROFETA.start()\n"
         "go() >> [crash()]\n"
+        "PROFETA.achieve(go())\n"
+        "PROFETA.run(max_cycles=5)\n"
+        "show_line('still running')\n"
+    )
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert f"{script}:7:1: error: action crash raised RuntimeError: wheel stuck" in out.stderr
+    assert "go() >> [crash()]" in out.stderr and "^" in out.stderr
+    # The Python line that raised, under the plan's position; no traceback without -v.
+    assert f"raised at {script}:5" in out.stderr and "raise RuntimeError('wheel stuck')" in out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_handled_failure_keeps_stderr_clean(tmp_path):
+    import subprocess
+    import sys
+
+    script = tmp_path / "robot.py"
+    script.write_text(
+        "from profeta_lang import *\n"
+        "class go(Goal): pass\n"
+        "class crash(Action):\n"
+        "    def execute(self):\n"
+        "        raise RuntimeError('wheel stuck')\n"
+        "PROFETA.start()\n"
+        "go() >> [crash()]\n"
         "-go() >> [show_line('recovered'), halt()]\n"
         "PROFETA.achieve(go())\n"
         "PROFETA.run()\n"
@@ -365,10 +391,7 @@ def test_failure_report_names_source_and_keeps_running(tmp_path):
     out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=60)
     assert out.returncode == 0
     assert out.stdout == "recovered\n"
-    assert f"{script}:7:1: error: action crash raised RuntimeError: wheel stuck; goal go() fails" in out.stderr
-    assert "go() >> [crash()]" in out.stderr and "^" in out.stderr
-    assert "Traceback" not in out.stderr
-
+    assert out.stderr == ""
 
 
 def test_plans_before_first_start_are_carried_over(tmp_path):

@@ -668,7 +668,8 @@ def test_r15_sensor_exception_reported_engine_goes_on(engine, diags):
     engine.assert_belief(b())
     engine.run(max_cycles=3)
     assert LOG == ["alive"]
-    assert sum("lidar unplugged" in m for m in diags.messages()) == 3
+    # Reported once (R22: repeats are counted), and the engine went on polling.
+    assert sum("lidar unplugged" in m for m in diags.messages()) == 1
 
 
 def test_r15_async_sensor_polled_at_its_period_on_virtual_time(engine):

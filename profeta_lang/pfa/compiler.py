@@ -267,7 +267,9 @@ class Compiler:
     def _install_builtins(self) -> None:
         for name, cls in pb.BUILTIN_ACTIONS.items():
             self.entities[name] = Entity(name, DeclKind.ACTION, None, cls, None, "builtin")
-        self.entities["start"] = Entity("start", DeclKind.REACTOR, 0, pb.start, None, "builtin")
+        for name, (cls, arity) in pb.BUILTIN_BELIEFS.items():
+            kind = DeclKind.REACTOR if issubclass(cls, Reactor) else DeclKind.BELIEF
+            self.entities[name] = Entity(name, kind, arity, cls, None, "builtin")
 
     def _add_python_entity(self, name: str, cls: type, span: Span | None) -> None:
         kind = kind_of_class(cls)
