@@ -289,6 +289,9 @@ def cmd_run(args: argparse.Namespace) -> int:
         except ReplayError as exc:
             _stderr(f"profeta: {exc.message}")
             return EXIT_LOAD
+        if not args.quiet:
+            for warning in recording.warnings:
+                _stderr(f"profeta: warning: {warning}")
     virtual = args.virtual if args.virtual is not None else bool(options.get("virtual_time", False))
     clock = VirtualClock() if virtual or recording is not None else RealClock()
     kwargs: dict[str, Any] = {"reporter": _make_reporter(args.quiet)}
@@ -413,7 +416,10 @@ def _replay(args: argparse.Namespace, engine: Any, program: Any, recording: Any)
         return int(engine.exit_status or 0)
     ended = recording.outcome
     _stderr(f"profeta: replay: the recording ends after cycle {recording.last_cycle}"
-            + (f" (the recorded run: {ended.replace('_', ' ')})" if ended else ""))
+            + (f" (the recorded run: {ended.replace('_', ' ')})" if ended else "")
+            + (" (it is cut short)" if recording.truncated else ""))
+    if recording.truncated:  # the recorded run went on: like a limit, not like an end
+        return EXIT_LIMIT
     # End as the recorded run did, so that scripts see the same exit code.
     return {"cycle_limit": EXIT_LIMIT, "time_limit": EXIT_LIMIT, "interrupted": EXIT_INTERRUPTED}.get(ended or "", EXIT_OK)
 
