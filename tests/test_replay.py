@@ -42,6 +42,14 @@ def test_forklift_replay_gives_the_identical_log_and_decisions(tmp_path):
     assert again.returncode == 0, again.stderr
     assert again.stdout == first.stdout  # byte for byte
     assert _decisions(t2) == _decisions(t1)
+    # Cut short (a crash, a copy stopped half-way): the complete part replays to the start of the same log.
+    cut = tmp_path / "cut.rec.gz"
+    cut.write_bytes(rec.read_bytes()[: rec.stat().st_size // 2])
+    part = _profeta("run", "programs/forklift.pfa", "--replay", str(cut), env=env)
+    assert part.returncode == 124 and "Traceback" not in part.stderr
+    assert f"profeta: warning: {cut}: the recording is cut short (the compressed data stops early" in part.stderr
+    assert "the recording ends after cycle" in part.stderr and "(it is cut short)" in part.stderr
+    assert part.stdout and first.stdout.startswith(part.stdout) and len(part.stdout) < len(first.stdout)
 
 
 _NOISY = '''
