@@ -397,8 +397,12 @@ class _Loader:
         if "t" in obj:
             _time(obj["t"], self.time)
         outcome = obj.get("outcome")
-        if outcome is not None and outcome not in _OUTCOMES:
-            raise _Bad(f'"outcome" must be one of {", ".join(map(json.dumps, sorted(_OUTCOMES)))}, not {_what(outcome)}')
+        if outcome is not None and type(outcome) is not str:
+            raise _Bad(f'"outcome" must be how the run ended (a string such as "halted"), not {_what(outcome)}')
+        if outcome is not None and outcome not in _OUTCOMES:  # from a newer version, maybe: not fatal
+            self.warnings.append(f"{self.path}:{n}: the recorded run ended in a way this version does not "
+                                 f"know ({_what(outcome)}); the replay ends with status 0")
+            outcome = None
         if end > self.cycle:
             self.warnings.append(f"{self.path}:{n}: the end line says cycle {end}, but the recording stops at "
                                  f"cycle {self.cycle}: replaying only the {_plural(self.cycle, 'recorded cycle')}")

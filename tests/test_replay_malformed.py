@@ -211,7 +211,7 @@ _BAD = {
     "deep_arg": (['{"c":1,"input":"add","name":"x","args":[' + "[" * 100 + "]" * 100 + "]}"], 4, "deep"),
     "after_end": (['{"end":1,"t":0}', '{"c":2,"t":1}'], 5, "after the end line"),
     "end_before": (['{"c":2,"t":1}', '{"end":1,"t":1}'], 5, "the end line says cycle 1"),
-    "bad_outcome": (['{"end":1,"t":0,"outcome":"exploded"}'], 4, '"outcome" must be one of'),
+    "bad_outcome": (['{"end":1,"t":0,"outcome":["halted"]}'], 4, '"outcome" must be how the run ended'),
     "json_deep": (["[" * 100_000], 4, "nested too deep"),
     "huge_number": (['{"c":' + "9" * 5000 + ',"t":0}'], 4, "too many digits"),
     "not_json": (["{oops"], 4, "not a JSON line"),
@@ -261,6 +261,15 @@ def test_an_end_far_beyond_the_recorded_cycles_is_clamped(tmp_path):
     assert rec.last_cycle == 1 and not rec.truncated
     assert rec.warnings == [f"{path}:4: the end line says cycle 1000000000000, but the recording stops at cycle 1: "
                             "replaying only the 1 recorded cycle"]
+
+
+def test_an_outcome_this_version_does_not_know_is_a_warning(tmp_path):
+    path = tmp_path / "newer.rec"
+    path.write_text("\n".join(_GOOD_START + ['{"end":1,"t":0,"outcome":"teleported"}']) + "\n", encoding="utf-8")
+    rec = load_recording(str(path))
+    assert rec.outcome is None and rec.last_cycle == 1 and not rec.truncated
+    assert rec.warnings == [f'{path}:4: the recorded run ended in a way this version does not know (the string '
+                            '"teleported"); the replay ends with status 0']
 
 
 def test_a_recording_without_its_end_line_keeps_only_its_complete_cycles(tmp_path):
