@@ -32,7 +32,11 @@ __all__ = [
 ]
 
 
-_SCOPE_CLASSES: dict[int, tuple[dict, type]] = {}
+# The class made for a namespace is kept in the namespace itself, under this
+# name: it lives exactly as long as the namespace (a table keyed by id()
+# grew by one entry per compile, for ever: a REPL or server that reloads
+# programs leaked).
+_SCOPE_KEY = "__profeta_scope__"
 
 
 def scope_class(namespace: dict) -> type:
@@ -45,15 +49,15 @@ def scope_class(namespace: dict) -> type:
     The class is made once per namespace and built by dict's own (C)
     constructor: this is the hot path of every guard and statement.
     """
-    entry = _SCOPE_CLASSES.get(id(namespace))
-    if entry is not None and entry[0] is namespace:
-        return entry[1]
+    cls = namespace.get(_SCOPE_KEY)
+    if cls is not None:
+        return cls
 
     def __missing__(self: dict, key: str) -> Any:
         return namespace[key]
 
     cls = type("BoundScope", (dict,), {"__slots__": (), "__missing__": __missing__})
-    _SCOPE_CLASSES[id(namespace)] = (namespace, cls)
+    namespace[_SCOPE_KEY] = cls
     return cls
 
 

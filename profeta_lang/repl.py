@@ -152,9 +152,13 @@ class Session:
     def _new_engine(self, program: ir.Program | None) -> None:
         from .engine import Engine
 
+        from .cli import watchdog_options
+        from .dsl import PROFETA
+
         kwargs: dict[str, Any] = {"reporter": self._report}
         if program is not None and "poll_period" in program.options:
             kwargs["poll_period"] = float(program.options["poll_period"])
+        kwargs.update(watchdog_options(program.options if program is not None else {}))
         engine = Engine(self._make_clock(program), **kwargs)
         trace = TextTrace(self.write, diagnostics=False) if self.trace_on else None
         if trace is not None:
@@ -163,8 +167,11 @@ class Session:
             engine.load(program)  # may raise: the session keeps its engine
         if self._recorder is not None:
             self._close_recording("a recording covers one engine; this one starts afresh")
+        if self.engine is not None:
+            self.engine.shutdown()  # the engine replaced: its stop() hooks run (R20)
         self._trace = trace
         self.engine = engine
+        PROFETA.use(engine)  # the paper's PROFETA.assert_belief(...) in the program's actions reaches it
         self.declared = {}
 
     def start_recording(self, path: str) -> None:
@@ -228,9 +235,15 @@ class Session:
         return True
 
     def close(self) -> None:
-        """Stop a background run and close the recording."""
+        """Stop a background run, shut the engine down (its stop() hooks, R20) and close the recording."""
         self._pause(quiet=True)
+        self.engine.shutdown()
         self._close_recording()
+
+    def interrupted(self) -> None:
+        """Ctrl-C at the prompt: a background run is paused (and the prompt comes back)."""
+        if self.running:
+            self._pause()
 
     # ------------------------------------------------------------ names
 
@@ -301,6 +314,8 @@ class Session:
     # ------------------------------------------------------------ output
 
     def _report(self, diag: Diagnostic) -> None:
+        if diag.handled and not self.trace_on:  # a failure a -g plan took over: shown with `trace on`
+            return
         self.write(render(diag))
 
     def table(self, headers: list[str], rows: list[list[str]]) -> None:
@@ -758,6 +773,7 @@ def _interactive(session: Session) -> None:
             try:
                 line = prompt.prompt("profeta> ")
             except KeyboardInterrupt:
+                session.interrupted()
                 continue
             except EOFError:
                 break

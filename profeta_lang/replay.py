@@ -562,6 +562,14 @@ class _Muted(Sensor):
         self._sensor.sense()
         return None
 
+    # Its lifecycle hooks still run (R20): the simulated world opens and closes as in the recorded run.
+    def start(self) -> None:
+        self._sensor._engine = self._engine
+        self._sensor.start()
+
+    def stop(self) -> None:
+        self._sensor.stop()
+
 
 class _MutedAsync(_Muted, AsyncSensor):
     pass

@@ -7,7 +7,7 @@ many faults: FIELD_LOG names a file where hooks write what they saw.
 import os
 import time
 
-from profeta_lang import Action, AsyncAction, AsyncSensor, Sensor
+from profeta_lang import Action, AsyncAction, AsyncSensor, Reactor, Sensor
 
 LOG = os.environ.get("FIELD_LOG")
 
@@ -65,3 +65,24 @@ class Session(Sensor):
 
     def sense(self):
         return None
+
+
+class HangingStop(Sensor):
+    """A sensor whose stop() never returns (a driver that does not answer)."""
+
+    def stop(self):
+        note("hanging stop")
+        time.sleep(60)
+
+
+class done(Reactor):
+    pass
+
+
+class tell_profeta(Action):
+    """Talks back the paper's way: PROFETA.assert_belief(...) from inside an action."""
+
+    def execute(self):
+        from profeta_lang import PROFETA
+
+        PROFETA.assert_belief(done())
