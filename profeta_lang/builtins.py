@@ -1,4 +1,4 @@
-"""Built-in actions and the ``start`` reactor (SEMANTICS.md, "Built-ins").
+"""Built-in actions and the ``start`` reactor (docs/semantics.md, "Built-ins").
 
 Every program can use these without declaring them, in both front ends.
 """

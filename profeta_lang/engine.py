@@ -1,7 +1,7 @@
 """The PROFETA Execution Machine (PEM): Algorithm 1 of the paper, rules R01-R16.
 
 One :meth:`Engine.step` is one cycle, made of named steps, each citing the
-rule it implements (SEMANTICS.md):
+rule it implements (docs/semantics.md):
 
 1. :meth:`_apply_external_input` -- R15
 2. :meth:`_poll_sensors` -- R01 (1)

@@ -1,4 +1,4 @@
-"""The knowledge base: ground beliefs indexed by name and arity (SEMANTICS.md R04-R06).
+"""The knowledge base: ground beliefs indexed by name and arity (docs/semantics.md R04-R06).
 
 Each ``(name, arity)`` has its own insertion-ordered bucket keyed by the
 (frozen) argument tuple, so:

@@ -146,8 +146,8 @@ class Recorder:
         if k is TraceKind.CYCLE:
             self._write({"c": ev.cycle, "t": ev.time})
         elif k is TraceKind.INPUT:
-            if ev.data.get("source") == "action":
-                return  # sent by an action, which the replay runs again
+            if ev.data.get("source") in ("action", "timer"):
+                return  # sent by an action or a timer, which the replay runs again
             op = ev.data["op"]
             atom = ev.data["atom"]
             bk = ev.data.get("belief_kind")

@@ -1,4 +1,4 @@
-"""Terms, variables and one-way matching (SEMANTICS.md, "Terms").
+"""Terms, variables and one-way matching (docs/semantics.md, "Terms").
 
 Any Python value is a term. A *variable* is written, in both front ends, as a
 string that looks like a Python identifier starting with an uppercase letter

@@ -1,4 +1,4 @@
-"""One test (or more) per rule of SEMANTICS.md, named after it."""
+"""One test (or more) per rule of docs/semantics.md, named after it."""
 
 from __future__ import annotations
 

@@ -593,3 +593,24 @@ def test_compiling_a_program_again_and_again_leaves_no_objects_behind():
         compile_file("programs/counting.pfa")
     gc.collect()
     assert len(gc.get_objects()) - before < 200
+
+
+def test_r17_timers_are_not_recorded_and_a_replay_fires_them_again(tmp_path, capsys):
+    from profeta_lang.cli import main as cli_main
+
+    program = tmp_path / "timers.pfa"
+    program.write_text(
+        "goal main/0\nreactor beat/1\noption virtual_time = True\n"
+        'main() >> [ every(0.5, "beat", 1), after(1.6, "done") ]\n'
+        "reactor done/0\n"
+        '+beat("N") >> [ show_line("beat", "N") ]\n'
+        "+done() >> [ halt() ]\n"
+        "achieve main()\n"
+    )
+    record = tmp_path / "r.jsonl"
+    assert cli_main(["run", "--record", str(record), str(program)]) == 0
+    first = capsys.readouterr().out
+    assert first == "beat 1\n" * 3
+    assert '"beat"' not in record.read_text()
+    assert cli_main(["run", "--replay", str(record), str(program)]) == 0
+    assert capsys.readouterr().out == first
