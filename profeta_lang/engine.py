@@ -105,6 +105,20 @@ class Engine(Recovery, Workers):
             action or sensor) may take before the engine goes on (R20).
     """
 
+    # Every attribute is a slot: CPython 3.11 keeps attribute access fast for at most
+    # 30 attributes held in an instance dict, and the engine has more (W3: 13% more
+    # instructions per event without slots). Instances still have a __dict__ (the
+    # mixins have none of their own slots), so callers may add attributes of theirs.
+    __slots__ = (
+        "_async_lock", "_async_pending", "_async_sensors", "_cached_candidates", "_eq", "_executor",
+        "_from_actions", "_halted", "_hooked", "_inbox", "_is", "_kinds", "_library", "_long_cycle",
+        "_observers", "_pending_add", "_report_cycle", "_reports_held", "_reports_in_cycle", "_room",
+        "_room_wanted", "_runner", "_running_hooks", "_sensor_faults", "_sensor_threads", "_sensors",
+        "_started", "_stop", "_stopping", "_timer_seq", "_timers", "_wake", "_wall_end", "clock", "cycle",
+        "cycle_step_limit", "cycle_time_limit", "exit_status", "failures", "hook_timeout", "input_limit", "kb",
+        "poll_period", "program_options", "reporter", "stage", "warnings",
+    )
+
     def __init__(
         self,
         clock: Clock | None = None,
@@ -158,6 +172,11 @@ class Engine(Recovery, Workers):
         self._hooked: set[int] = set()  # their id()s
         self._running_hooks = False
         self._wall_end: float | None = None  # the wall-clock end of the current run(), read between steps
+        self._room_wanted = False  # a producer waits for room in the input queue (R15)
+        self._report_cycle = -1  # the cycle whose reports _deliver counts (R18)
+        self._reports_in_cycle = 0
+        self._reports_held = 0
+        self._long_cycle: list = [0.0, {}]  # when the running cycle's intentions began, the plans seen (R18)
         self.stage: str | None = None
         self.cycle = 0
         self.failures = 0
@@ -297,8 +316,6 @@ class Engine(Recovery, Workers):
             self._wake.set()
             self._room.wait(0.05)  # bounded: a wake-up lost to a race costs 50 ms, not a hang
 
-    _room_wanted = False
-
     def stop(self) -> None:
         """Make :meth:`run` return (callable from any thread, and from a signal handler).
 
@@ -416,27 +433,26 @@ class Engine(Recovery, Workers):
     # ================================================================ the cycle
 
     def step(self) -> None:
-        """Run exactly one cycle of Algorithm 1 (R01)."""
+        """Run exactly one cycle of Algorithm 1 (R01): its steps, each only when it has something to do.
+
+        This is the one definition of the cycle; :meth:`run` calls it in a loop.
+        """
         if self._halted:
             return
         if not self._started:
             self.start()
-        self._cycle()
-
-    def _cycle(self) -> None:
-        """One cycle: its steps, each only when it has something to do (R01, R15, R17)."""
         self.cycle += 1
         if self._observers:
             self._emit(TraceKind.CYCLE)
-        if self._timers:
+        if self._timers:  # R17
             self._fire_timers()
-        if self._inbox:
+        if self._inbox:  # R15
             self._apply_external_input()
-        if self._sensors or self._async_sensors:
+        if self._sensors or self._async_sensors:  # R01 (1)
             self._poll_sensors()
-        if self._eq:
+        if self._eq:  # R01 (2)
             self._take_event()
-        if self._is:
+        if self._is:  # R01 (3)
             self._run_intentions()
         if self._reports_held:  # reports held back in a flood are summed up (see _deliver)
             self._sum_up_held()
@@ -450,7 +466,9 @@ class Engine(Recovery, Workers):
         one place where it is read.
         """
         inbox = self._inbox
-        for _ in range(len(inbox)):
+        left = len(inbox)
+        while left:
+            left -= 1
             item = inbox.popleft()  # a queued event (assert, retract, achieve) or a sensor's reading
             sign = item[0]
             if sign is _Q_SENSE:  # an AsyncSensor's reading, from its own thread
@@ -692,8 +710,6 @@ class Engine(Recovery, Workers):
             self._watchdog(steps, now - began, seen)
             return True
         return False
-
-    _long_cycle: list = [0.0, {}]
 
     def _watchdog(self, steps: int, seconds: float, seen: dict) -> None:
         """R18: a cycle ran past its budget: its intentions are dropped and the engine goes on."""
@@ -1022,7 +1038,7 @@ class Engine(Recovery, Workers):
                     return RunResult.TIME_LIMIT
             # The cycle's start matters only to an idle wait that sleeps out a polling period.
             started = clock.now() if (self._sensors or max_cycles is not None) else 0.0
-            self._cycle()
+            self.step()
             if self._halted:
                 return RunResult.HALTED
             if self._eq or self._inbox or self._stopping:
@@ -1111,10 +1127,6 @@ class Engine(Recovery, Workers):
             self._reports_held += 1
             return
         self._hand_over(diag)
-
-    _report_cycle = -1
-    _reports_in_cycle = 0
-    _reports_held = 0
 
     def _sum_up_held(self) -> None:
         held, self._reports_held = self._reports_held, 0

@@ -177,3 +177,16 @@ def test_ctrl_c_in_the_repl_pauses_a_background_run(tmp_path):
             proc.kill()
         os.close(master)
     assert proc.returncode == 0
+
+
+def test_ctrl_c_stops_a_loop_inside_one_cycle(tmp_path):
+    spin = tmp_path / "spin.pfa"
+    spin.write_text('goal spin/1\nspin("N") >> [ "M = N + 1", spin("M") ]\nachieve spin(0)\n')
+    proc = _start(["run", "--cycle-time-limit", "0", str(spin)], _env(tmp_path))
+    time.sleep(1.5)  # compiled and looping (it prints nothing)
+    sent = time.monotonic()
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    assert time.monotonic() - sent < 3.0
+    assert "Traceback" not in err
