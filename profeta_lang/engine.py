@@ -582,7 +582,10 @@ class Engine(Recovery, Workers):
         """Apply a sensor's reading; ``queued``: it came through the input queue (an AsyncSensor's thread)."""
         if self._observers:
             self._emit(TraceKind.SENSOR, sensor=type(sensor).__name__, result=result, queued=queued)
-        self._apply_change(result, sensor)
+        try:
+            self._apply_change(result, sensor)
+        except (TypeError, ValueError) as exc:  # a reading shaped like a belief that is not one (R22)
+            self._sensor_failed(sensor, f"returned {safe_repr(result)}, which cannot be applied: {describe(exc)}", None)
 
     def _apply_change(self, result: Any, source: Any) -> None:
         """Apply what a sensor returned: a belief, ``+b``, ``-b``, or a list of those."""
@@ -944,7 +947,9 @@ class Engine(Recovery, Workers):
         for plan in plans:
             try:
                 bindings = plan.applies(kb, args)  # trigger (R02), then context (R03)
-            except Exception as exc:
+            except KeyboardInterrupt:
+                raise
+            except BaseException as exc:  # noqa: BLE001 - a guard's SystemExit too (R03, R12)
                 self._guard_raised(plan, exc)
                 continue
             if bindings is None:

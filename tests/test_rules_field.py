@@ -614,3 +614,29 @@ def test_r17_timers_are_not_recorded_and_a_replay_fires_them_again(tmp_path, cap
     assert '"beat"' not in record.read_text()
     assert cli_main(["run", "--replay", str(record), str(program)]) == 0
     assert capsys.readouterr().out == first
+
+
+def test_r22_a_reading_that_cannot_be_applied_is_a_sensor_failure(diags):
+    class Change:  # looks like +b to the engine, but holds no belief
+        kind = __import__("profeta_lang").ir.TriggerKind.ADD
+        belief = object()
+
+    class Odd(Sensor):
+        def sense(self):
+            return Change()
+
+    eng = Engine(VirtualClock(), reporter=diags)
+    eng.add_sensor(Odd())
+    assert eng.run(max_cycles=3) is RunResult.CYCLE_LIMIT
+    assert any("sensor Odd returned" in m and "cannot be applied" in m for m in diags.messages())
+
+
+def test_r03_a_guard_raising_system_exit_makes_its_plan_inapplicable(engine, diags):
+    import sys as _sys
+
+    main() / (lambda: _sys.exit(2)) >> [log("never")]
+    main() >> [log("second plan")]
+    engine.achieve(main())
+    engine.run(max_cycles=3)
+    assert LOG == [(0.0, "second plan")]
+    assert any("guard raised SystemExit" in m for m in diags.messages())
