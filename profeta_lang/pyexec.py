@@ -91,10 +91,10 @@ def _fast_form(expr: ast.expr, namespace: dict, filename: str) -> FastForm | Non
     shadows = tuple(n for n in names if n in namespace or n in known)
     args = ast.arguments(posonlyargs=[], args=[ast.arg(n) for n in params], kwonlyargs=[], kw_defaults=[], defaults=[])
     tree = ast.Expression(ast.Lambda(args=args, body=expr))
-    ast.fix_missing_locations(tree)
     try:
+        ast.fix_missing_locations(tree)  # recursive in Python: a very deep expression keeps the general form
         module = compile(tree, filename, "eval")
-    except SyntaxError:
+    except (SyntaxError, RecursionError):
         return None
     code = next(c for c in module.co_consts if isinstance(c, types.CodeType))
     return types.FunctionType(code, namespace), tuple(params), shadows
@@ -127,10 +127,18 @@ def _lambda_fast_form(fn: Callable[[], Any]) -> FastForm | None:
     return _fast_form(node.body, fn.__globals__, code.co_filename)
 
 
+def _fast_form_of_text(expr: str, namespace: dict, filename: str) -> FastForm | None:
+    try:
+        tree = ast.parse(expr.strip(), mode="eval")
+    except (SyntaxError, RecursionError):
+        return None
+    return _fast_form(tree.body, namespace, filename)
+
+
 def _canonical(expr: str) -> str:
     try:
         return ast.unparse(ast.parse(expr.strip(), mode="eval"))
-    except SyntaxError:
+    except (SyntaxError, RecursionError):  # too deep for unparse, which recurses in Python
         return expr.strip()
 
 
@@ -174,7 +182,7 @@ def guard_from_source(expr: str, namespace: dict, span: Span | None = None) -> G
         return eval(code, make_scope(bindings))
 
     evaluate.eval_parts = (code, make_scope)  # type: ignore[attr-defined]
-    evaluate.make_fast = lambda: _fast_form(ast.parse(expr.strip(), mode="eval").body, namespace, code.co_filename)  # type: ignore[attr-defined]
+    evaluate.make_fast = lambda: _fast_form_of_text(expr, namespace, code.co_filename)  # type: ignore[attr-defined]
     return Guard(_canonical(expr), evaluate, span)
 
 
@@ -256,7 +264,7 @@ def _single_assignment(source: str, namespace: dict, filename: str) -> tuple[str
     """``(target, fast form)`` when ``source`` is one ``Var = <expr>``, else None."""
     try:
         tree = ast.parse(_dedent(source), mode="exec")
-    except SyntaxError:
+    except (SyntaxError, RecursionError):
         return None
     if len(tree.body) != 1 or not isinstance(tree.body[0], ast.Assign):
         return None
@@ -283,6 +291,13 @@ def _compile(text: str, mode: str, span: Span | None) -> types.CodeType:
         return compile(text.strip() if mode == "eval" else _dedent(text), filename, mode)
     except SyntaxError as exc:
         raise _syntax_error(exc, text, span, mode) from None
+    except RecursionError:
+        what = "guard" if mode == "eval" else "Python statement"
+        raise ProfetaSyntaxError(
+            f"this {what} nests too deeply for Python to compile",
+            span,
+            "split it: compute parts in earlier statements (\"A = ...\") and combine them",
+        ) from None
 
 
 def _dedent(text: str) -> str:

@@ -212,7 +212,7 @@ def _py_names(source: str, mode: str, span: Span | None = None, offset: int = 0)
     text = source.strip() if mode == "eval" else _dedent(source)
     try:
         tree = ast.parse(text, mode=mode)
-    except SyntaxError:
+    except (SyntaxError, RecursionError):  # the compiler has reported it
         return [], []
     lead = len(source) - len(source.lstrip()) if mode == "exec" and "\n" not in source.strip() else 0
     loads, stores = [], []

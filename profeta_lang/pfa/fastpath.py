@@ -22,13 +22,15 @@ from typing import Any
 
 from lark import Token
 
+from .scanner import MAX_NESTING, guard_end
+
 __all__ = ["plan_lines"]
 
 # Tokens, in the order Lark's priorities would pick them (LAMBDA before "(").
 _TOKEN = re.compile(
     r"""
     (?P<ws>[\t \f]+)
-  | (?P<LAMBDA>\(\s*lambda\s*:(?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[][^()\[\]]*[\)\]])*[\)\]])*[\)\]])*[\)\]])*[\)\]])*[\)\]])*\))
+  | (?P<LAMBDA>\(\s*lambda\s*:)  # a guard's head; the scanner finds its end
   | (?P<STRING>"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*')
   | (?P<NUMBER>(?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?j?)
   | (?P<NAME>[A-Za-z_][A-Za-z0-9_]*)
@@ -63,6 +65,13 @@ def _tokens(text: str, line: int) -> list[tuple]:
         kind = m.lastgroup
         if kind == "comment":
             break
+        if kind == "LAMBDA":
+            end = guard_end(text, pos)
+            if end is None:
+                raise _NotAPlan
+            out.append((kind, text[pos:end], pos + 1))
+            pos = end
+            continue
         if kind != "ws":
             value = m.group()
             if kind == "op":
@@ -240,7 +249,14 @@ def plan_lines(lines: list[str], transformer: Any) -> dict[int, Any]:
         change = _depth_change(text)
         if change is None:
             return {}  # a multi-line string or a continuation: let Lark have it all
-        if depth == 0 and change == 0 and ">>" in text and _PLAN_START.match(text) and "\r" not in text:
+        if (
+            depth == 0
+            and change == 0
+            and ">>" in text
+            and _PLAN_START.match(text)
+            and "\r" not in text
+            and text.count("(") + text.count("[") <= MAX_NESTING  # deeper: the scanner reports it
+        ):
             try:
                 pending = (number, _Reader(_tokens(text, number), transformer, number).plan())
             except _NotAPlan:

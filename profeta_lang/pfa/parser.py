@@ -10,6 +10,7 @@ parsed again, so that one run reports every broken line (up to
 from __future__ import annotations
 
 import ast
+import bisect
 import re
 import threading
 import warnings
@@ -24,6 +25,7 @@ from ..errors import Diagnostic, ProfetaSyntaxError, Severity
 from ..ir import Span
 from . import syntax as S
 from .messages import describe_character, describe_unexpected
+from .scanner import COND_FILL, GUARD_OPEN, MAX_NESTING, Problem, mask, scan
 
 __all__ = ["grammar_path", "parse", "parse_or_raise", "MAX_ERRORS"]
 
@@ -108,6 +110,18 @@ class _ToSyntax(Transformer):
     def __init__(self, path: str):
         super().__init__(visit_tokens=False)
         self.path = path
+        #: (line, column) -> the text a masked guard or condition stands for (:mod:`.scanner`).
+        self.originals: dict[tuple[int, int], str] = {}
+
+    def _original(self, tok: Token) -> str:
+        """The text of a guard or condition token, unmasked."""
+        raw = str(tok)
+        if raw[:1] in (GUARD_OPEN, COND_FILL):
+            found = self.originals.get((tok.line, tok.column))
+            if found is None:  # the control character was in the file itself
+                raise _BadLiteral("unexpected control character", self._s(tok))
+            return found
+        return raw
 
     def _s(self, tok: Token) -> Span:
         return _tok_span(self.path, tok)
@@ -172,7 +186,7 @@ class _ToSyntax(Transformer):
 
     def guard(self, c):
         tok = c[0]
-        raw = str(tok)
+        raw = self._original(tok)
         m = _LAMBDA_HEAD.match(raw)
         inner = raw[m.end() : -1]
         lead = len(inner) - len(inner.lstrip())
@@ -240,7 +254,7 @@ class _ToSyntax(Transformer):
 
     def _branch(self, c):
         cond = c[0]
-        return (str(cond).strip(), self._s(cond), tuple(c[1:]))
+        return (self._original(cond).strip(), self._s(cond), tuple(c[1:]))
 
     if_branch = _branch
     elif_branch = _branch
@@ -317,66 +331,55 @@ _TRANSFORMER = _ToSyntax("<string>")
 
 # ---------------------------------------------------------------- logical lines
 
-_OPEN = {"(": ")", "[": "]"}
-_CLOSE = {")": "(", "]": "["}
-_STMT_START = re.compile(r"[+\-]?\s*[A-Za-z_]")
+_CLOSER = {"(": ")", "[": "]", "{": "}"}
 
 
-def _scan_brackets(lines: list[str]) -> list[tuple[int, int, str]]:
-    """Brackets left open at the end of a statement that another statement follows.
+def _prepare(text: str) -> tuple[str, dict[tuple[int, int], str], list[Problem]]:
+    """``text`` with its guards and conditions masked for Lark, their texts by (line, column), the scan's problems."""
+    found = scan(text)
+    originals: dict[tuple[int, int], str] = {}
+    if found.guards or found.conditions:
+        starts = [0] + [m.end() for m in re.finditer("\n", text)]
+        for extents in (found.guards, found.conditions):
+            for start, end in extents.items():
+                k = bisect.bisect_right(starts, start) - 1
+                originals[(k + 1, start - starts[k] + 1)] = text[start:end]
+    return mask(text, found), originals, found.problems
 
-    Returns (line, column, bracket) for each open bracket that a later
-    line, indented no deeper than the statement it belongs to and looking
-    like a new statement, shows was never closed.
-    """
-    problems = []
-    stack: list[tuple[int, int, str]] = []
-    stmt_indent = 0
-    i = 0
-    n = len(lines)
-    in_triple: str | None = None
-    while i < n:
-        line = lines[i]
-        stripped = line.lstrip()
-        indent = len(line) - len(stripped)
-        if in_triple is None and stack and stripped and not stripped.startswith("#"):
-            if indent <= stmt_indent and _STMT_START.match(stripped) and not stripped.startswith(("]", ")")):
-                problems.append(stack[0])
-                stack = []
-        if in_triple is None and not stack and stripped and not stripped.startswith("#"):
-            prev = lines[i - 1].rstrip() if i else ""
-            if not prev.endswith("\\"):
-                stmt_indent = indent
-        j = 0
-        while j < len(line):
-            ch = line[j]
-            if in_triple is not None:
-                k = line.find(in_triple, j)
-                if k < 0:
-                    break
-                in_triple = None
-                j = k + 3
-                continue
-            if ch == "#":
-                break
-            if ch in "\"'":
-                if line.startswith(ch * 3, j):
-                    in_triple = ch * 3
-                    j += 3
-                    continue
-                k = j + 1
-                while k < len(line) and line[k] != ch:
-                    k += 2 if line[k] == "\\" else 1
-                j = k + 1
-                continue
-            if ch in _OPEN:
-                stack.append((i + 1, j + 1, ch))
-            elif ch in _CLOSE:
-                if stack and stack[-1][2] == _CLOSE[ch]:
-                    stack.pop()
-            j += 1
-        i += 1
-    return problems
+
+def _problem_diagnostic(p: Problem, path: str) -> Diagnostic:
+    """The words for a mistake the scanner found."""
+    span = Span(path, p.line, p.column)
+    if p.kind == "string":
+        if len(p.text) == 3:
+            hint = f"close it with {p.text} (a triple-quoted string may span lines)"
+        else:
+            hint = f"add the closing {p.text} on the same line (or use triple quotes for several lines)"
+        return Diagnostic(Severity.ERROR, "this string is never closed", span, hint, "syntax")
+    if p.kind == "guard":
+        return Diagnostic(
+            Severity.ERROR,
+            "the brackets of this guard do not balance",
+            span,
+            "write the guard as `(lambda: <condition>)`, with as many `)` as `(`",
+            "syntax",
+        )
+    if p.kind == "depth":
+        return Diagnostic(
+            Severity.ERROR,
+            f"brackets nested more than {MAX_NESTING} deep",
+            span,
+            "build a value this deep in a Python statement or module, and pass it by name",
+            "syntax",
+        )
+    closer = _CLOSER[p.text]
+    return Diagnostic(
+        Severity.ERROR,
+        f"this `{p.text}` is never closed",
+        span,
+        f"add `{closer}` at the end of the {'body' if p.text == '[' else 'arguments'}",
+        "syntax",
+    )
 
 
 def _logical_extent(lines: list[str], line_no: int) -> tuple[int, int]:
@@ -591,25 +594,19 @@ def parse(text: str, path: str = "<string>") -> tuple[S.File | None, list[Diagno
         if fast is not None:  # Lark found nothing wrong: nor would it have below
             return fast, []
     diagnostics: list[Diagnostic] = []
-    for line, col, bracket in _scan_brackets(lines):
-        closer = _OPEN[bracket]
-        diagnostics.append(
-            Diagnostic(
-                Severity.ERROR,
-                f"this `{bracket}` is never closed",
-                Span(path, line, col),
-                f"add `{closer}` at the end of the {'body' if bracket == '[' else 'arguments'}",
-                "syntax",
-            )
-        )
-        start, end = _logical_extent(lines, line)
+    _, _, problems = _prepare(text)
+    for problem in problems:
+        diagnostics.append(_problem_diagnostic(problem, path))
+        start, end = _logical_extent(lines, problem.line)
+        if problem.kind == "string" and len(problem.text) == 3:
+            end = len(lines)  # the rest of the file is inside the string
         _blank(lines, start, end)
     seen_lines: set[int] = set()
     for _ in range(MAX_ERRORS + 1):
-        current = "\n".join(lines)
         try:
             with _PARSE_LOCK:
                 _TRANSFORMER.path = path
+                current, _TRANSFORMER.originals, _ = _prepare("\n".join(lines))
                 items = _lark().parse(current)
         except (UnexpectedInput, DedentError, _BadLiteral, VisitError) as exc:
             if isinstance(exc, VisitError):
@@ -665,7 +662,10 @@ def _parse_with_fast_path(lines: list[str], path: str) -> S.File | None:
         for number in plans:
             masked[number - 1] = f'stage("{_placeholder(number)}")'
         try:
-            items = _lark().parse("\n".join(masked))
+            current, _TRANSFORMER.originals, problems = _prepare("\n".join(masked))
+            if problems:
+                return None
+            items = _lark().parse(current)
         except Exception:
             return None
     out = []
