@@ -489,15 +489,19 @@ def _configure_fmt(p: argparse.ArgumentParser) -> None:
 @command("fmt", "rewrite .pfa files in canonical layout", _configure_fmt)
 def cmd_fmt(args: argparse.Namespace) -> int:
     from .pfa.fmt import format_text
+    from .pfa.source import BOM, read_source
 
     status = EXIT_OK
     for path in args.files:
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except OSError as exc:
-            _stderr(f"profeta: cannot read {path}: {exc.strerror or exc}")
+        text, problems = read_source(path)
+        errors = [d for d in problems if d.severity is Severity.ERROR]
+        if text is None:
+            for d in errors:
+                _stderr(render(d) if d.span is not None else f"profeta: {d.message}")
+            _stderr(f"profeta: {path} not formatted")
             status = EXIT_LOAD
             continue
+        bom = BOM if Path(path).read_bytes()[:3] == BOM.encode("utf-8") else ""
         formatted, diags = format_text(text, path)
         if formatted is None:
             for d in diags:
@@ -511,7 +515,7 @@ def cmd_fmt(args: argparse.Namespace) -> int:
             sys.stdout.write(f"{path}: would be reformatted\n")
             status = status or EXIT_FINDINGS
         else:
-            Path(path).write_text(formatted, encoding="utf-8")
+            Path(path).write_text(bom + formatted, encoding="utf-8")  # a BOM the file had stays
             sys.stdout.write(f"{path}: reformatted\n")
     return status
 

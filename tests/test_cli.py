@@ -88,7 +88,7 @@ def test_check_warnings_only_exit_0_unless_werror(tmp_path, capsys):
 
 
 def test_check_json(tmp_path, capsys):
-    path = _write(tmp_path, "goal g/0\ng() >> [ set_stage(\"nowhere\") ]\n")
+    path = _write(tmp_path, "goal g/0\ng() >> [ set_stage(\"nowhere\") ]\nachieve g()\n")
     assert main(["check", "--format", "json", path]) == EXIT_FINDINGS
     payload = json.loads(capsys.readouterr().out)
     assert payload["errors"] == 1

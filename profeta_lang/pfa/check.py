@@ -7,7 +7,11 @@ and runs in time linear in the program:
 * a plan that can never be chosen (an earlier plan in its scope has the same
   trigger and no context, R02);
 * a variable used before anything binds it (R14), and one bound and never used;
-* a ``+`` trigger on a singleton that plans replace (it fires only once, R04).
+* a ``+`` trigger on a singleton that plans replace (it fires only once, R04);
+* a program with no input at all (no sensor, initial belief or goal): it
+  would run silently for ever;
+* ``wait_seconds(N)`` longer than the polling period in a program with
+  sensors: it blocks every sensor for N seconds (issue 10).
 """
 
 from __future__ import annotations
@@ -45,7 +49,63 @@ def check(program: ir.Program, compiled: Any) -> list[Diagnostic]:
         out.extend(found)
     _check_singletons(plans, program.setup, out)
     _check_goals_have_plans(plans, program.setup, out)
+    _check_has_input(program, plans, compiled, out)
+    _check_blocking_waits(program, plans, sites, out)
     return out
+
+
+#: The engine's polling period when the program sets none (``Engine(poll_period=...)``).
+DEFAULT_POLL_PERIOD = 0.01
+
+
+def _check_has_input(program: ir.Program, plans: tuple, compiled: Any, out: list) -> None:
+    """Nothing can ever start: no sensor, no initial belief, no initial goal (``start()`` needs a stage switch)."""
+    if program.setup:
+        return
+    where = next((p.span for p in plans if p.span is not None), None)
+    if where is None and compiled is not None:
+        spans = [s for s in compiled.stages.values() if s is not None]
+        spans += [e.span for e in compiled.entities.values() if getattr(e, "span", None) is not None]
+        where = min(spans, key=lambda s: (s.line, s.column), default=None)
+    if where is None:
+        return  # a file with no code: the reader has said that it is empty
+    _warn(
+        out,
+        "this program has no input: no sensor, initial belief or goal, so it can never do anything",
+        Span(where.file, where.line, where.column),
+        "start it with `achieve g()` or `believe b(...)`, or add a `sensor`; "
+        "`+start()` fires only when a plan enters a stage",
+        "no-input",
+    )
+
+
+def _check_blocking_waits(program: ir.Program, plans: tuple, sites: dict, out: list) -> None:
+    """``wait_seconds(N)`` blocks the engine: with sensors, none is polled for N seconds (issue 10)."""
+    if not any(isinstance(s, ir.SensorSpec) for s in program.setup):
+        return
+    try:
+        period = float(program.options.get("poll_period", DEFAULT_POLL_PERIOD))
+    except (TypeError, ValueError):
+        return
+    for plan in plans:
+        for step in plan.body:
+            if not isinstance(step, ir.ActionCall) or step.atom.name != "wait_seconds" or len(step.atom.args) != 1:
+                continue
+            seconds = step.atom.args[0]
+            if isinstance(seconds, bool) or not isinstance(seconds, (int, float)) or seconds <= period:
+                continue
+            found: list[Diagnostic] = []
+            _warn(
+                found,
+                f"`wait_seconds({seconds})` blocks the engine for {seconds} s: no sensor is polled meanwhile "
+                f"(the polling period is {period} s)",
+                step.atom.span or plan.span,
+                f'use the timer built-in `after({seconds}, "name")`, which asserts the reactor `name()` after '
+                f"{seconds} s on the engine clock without blocking (see also `every` and `cancel_timer`)",
+                "blocking-wait",
+            )
+            site = sites.get(id(plan))
+            out.extend(_at_site(d, site) if site else d for d in found)
 
 
 def _check_goals_have_plans(plans: tuple, setup: tuple, out: list) -> None:
@@ -305,6 +365,8 @@ def _python_uses(v: "_Vars", ns: dict, loads: list, stores: set, what: str, unkn
                  bind_hint: str) -> None:
     """Check the names a guard or statement reads: module names must exist, variables be bound."""
     for name, where in loads:
+        if is_var_name(name) and name not in v.bound and name not in stores and name not in ns and hasattr(_builtins, name):
+            continue  # `Exception`, `ValueError`: Python's own names, as the runtime sees them
         if (
             not is_var_name(name)
             and name not in ns

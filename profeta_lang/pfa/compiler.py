@@ -49,6 +49,7 @@ from ..report import register_source
 from ..terms import Var, is_var_name, to_term
 from . import syntax as S
 from .parser import parse
+from .source import read_source
 
 __all__ = ["Entity", "Compiled", "compile_file", "compile_text", "stdlib_dir", "KNOWN_OPTIONS"]
 
@@ -485,17 +486,10 @@ class Compiler:
         key = path if text is not None else str(Path(path).resolve())
         if key in self.units:
             return self.units[key]
+        text, problems = read_source(path, text, included_from)  # BOM stripped; a bad byte is reported where it is
+        self.diagnostics.extend(problems)
         if text is None:
-            try:
-                text = Path(path).read_text(encoding="utf-8")
-            except OSError as exc:
-                self.error(f"cannot read `{path}`: {exc.strerror or exc}", included_from)
-                return None
-            except UnicodeDecodeError:
-                self.error(f"`{path}` is not UTF-8 text", included_from)
-                return None
-        if text.startswith("\ufeff"):
-            text = text[1:]  # a byte-order mark from an editor
+            return None
         register_source(path, text if text.endswith("\n") else text + "\n")
         tree, diags = parse(text, path)
         self.diagnostics.extend(diags)

@@ -10,7 +10,21 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["TERMINAL_WORDS", "words_for", "describe_unexpected", "describe_character"]
+__all__ = [
+    "TERMINAL_WORDS",
+    "LINE_KEYWORDS",
+    "words_for",
+    "describe_unexpected",
+    "describe_character",
+    "misspelled_keyword",
+    "string_prefix",
+]
+
+#: The words that start a line of their own kind (a misspelling of one is offered the word).
+LINE_KEYWORDS = (
+    "belief singleton reactor goal action import from include sensor believe achieve const option def "
+    "if elif else pass"
+).split()
 
 #: Lark terminal names -> what a user calls them.
 TERMINAL_WORDS: dict[str, str] = {
@@ -77,6 +91,18 @@ def describe_unexpected(
     hint = None
     before = context.rstrip()
 
+    if re.search(r"(?:^|[/&(])\s*not$", before) and tok in ("NAME", "(", "LAMBDA"):
+        return (
+            "`not` is Python: a context has no negation",
+            "the paper joins conditions with `&`; negate Python inside a guard, `(lambda: not <condition>)`; "
+            "for a belief that must be absent, put the plan that needs it first (the first applicable plan wins)",
+        )
+    if exp == {"STRING"} and tok == "NAME" and value == "None" and re.search(r"\bstage\s*\($", before):
+        return (
+            "`stage(None)` is not a .pfa line: a stage's name is a string",
+            "global plans (of no stage) go before the first `stage(...)` line, or in a file without stages "
+            "that this one `include`s",
+        )
     if tok == ":" and re.search(r"lambda\s*$", before):
         if not re.search(r"\(\s*lambda\s*$", before):
             return "a guard must be in brackets", "write `(lambda: <condition>)`"
@@ -97,8 +123,8 @@ def describe_unexpected(
             hint = "a plan is `trigger >> [ body ]`: add `>>` before `[`"
         elif tok == "_NL":
             hint = "a plan needs a body: `trigger >> [ ... ]`; an initial belief is written `believe b(...)`"
-        elif tok == "NAME" and value == "and":
-            hint = "a context starts with `/` and joins its conditions with `&`"
+        elif tok == "NAME" and value in ("and", "or", "not"):
+            hint = "a context starts with `/`; the paper joins its conditions with `&`"
         elif tok in (">", "="):
             hint = "the body comes after `>>` (two `>`)"
         elif tok == ",":
@@ -109,7 +135,10 @@ def describe_unexpected(
         if tok == "[":
             hint = "add `>>` between the context and the body"
         elif tok == "NAME" and value in ("and", "or"):
-            hint = "conditions are joined with `&`, not `and`; for `or`, write two plans"
+            hint = (
+                "`and` and `or` are Python: the paper joins conditions with `&`, not `and` (`b(...) & c(...)`); "
+                "for `or`, write two plans"
+            )
         elif tok in ("(", "NAME", "LAMBDA", ","):
             hint = "conditions are joined with `&`"
         return msg, hint
@@ -208,3 +237,30 @@ def describe_character(char: str, context: str, rest: str) -> tuple[str, str | N
     elif char == "?":
         hint = None
     return msg, hint
+
+
+def misspelled_keyword(before: str) -> tuple[str, str] | None:
+    """(word, keyword) when ``before`` is one word that is a near miss of a line keyword (``beleif``)."""
+    m = re.fullmatch(r"[ \t]*([A-Za-z_][A-Za-z0-9_]*)[ \t]+", before)
+    if m is None or m.group(1) in LINE_KEYWORDS:
+        return None
+    import difflib
+
+    close = difflib.get_close_matches(m.group(1), LINE_KEYWORDS, n=1, cutoff=0.7)
+    return (m.group(1), close[0]) if close else None
+
+
+_PREFIX = re.compile(r"(?:^|(?<=[^A-Za-z0-9_]))([rRbBuUfF]|[rR][bBfF]|[bBfF][rR])$")
+
+
+def string_prefix(before: str) -> str | None:
+    """The string prefix (``r``, ``f``, ``rb``...) right before a string, or None."""
+    m = _PREFIX.search(before)
+    return m.group(1) if m else None
+
+
+#: What to say about a string prefix, which .pfa strings do not take.
+PREFIX_HINT = (
+    "a .pfa string is a plain Python literal in single, double or triple quotes, with backslash escapes "
+    "(write `\\\\` for one backslash); raw and f-strings work inside guards and statements"
+)

@@ -24,7 +24,7 @@ from lark.indenter import DedentError, Indenter
 from ..errors import Diagnostic, ProfetaSyntaxError, Severity
 from ..ir import Span
 from . import syntax as S
-from .messages import describe_character, describe_unexpected
+from .messages import PREFIX_HINT, describe_character, describe_unexpected, misspelled_keyword, string_prefix
 from .scanner import COND_FILL, GUARD_OPEN, MAX_NESTING, Problem, mask, scan
 
 __all__ = ["grammar_path", "parse", "parse_or_raise", "MAX_ERRORS"]
@@ -499,23 +499,54 @@ def _diagnose(exc: Exception, path: str, lines: list[str]) -> Diagnostic:
                 text = _line_text(lines, line)
                 col = len(text) - len(text.lstrip()) + 1
         context = _line_text(lines, line)[: col - 1]
+        if tok.type == "STRING" and string_prefix(context):
+            prefix = string_prefix(context)
+            return Diagnostic(
+                Severity.ERROR,
+                f"a string cannot have a prefix here: `{prefix}\"...\"`",
+                Span(path, line, col - len(prefix)),
+                PREFIX_HINT,
+                "syntax",
+            )
+        near = misspelled_keyword(context) if tok.type in ("NAME", "STRING", "STAR") else None
+        if near is not None:
+            word, keyword = near
+            start = len(context) - len(context.lstrip()) + 1
+            return Diagnostic(
+                Severity.ERROR, f"unknown keyword `{word}`", Span(path, line, start), f"did you mean `{keyword}`?", "syntax"
+            )
         if tok.type == "_NL" or not context.strip():
             context = _prev_code(lines, line, col)
         msg, hint = describe_unexpected(expected, tok.type, str(tok), _literals(), context)
+        if tok.type in ("_INDENT", "_DEDENT"):
+            msg, hint = _with_tab(lines, line, msg, hint)
         return Diagnostic(Severity.ERROR, msg, Span(path, line, col), hint, "syntax")
     if isinstance(exc, UnexpectedEOF):
         line, col = _after_last_code(lines, len(lines))
         return Diagnostic(Severity.ERROR, "unexpected end of file", Span(path, line, col), "is a `]` or `)` missing?", "syntax")
     if isinstance(exc, DedentError):
         m = re.search(r"line (\d+)", str(exc))
-        return Diagnostic(
-            Severity.ERROR,
+        line = int(m.group(1)) if m else 1
+        msg, hint = _with_tab(
+            lines,
+            line,
             "this line's indentation matches no enclosing block",
-            Span(path, int(m.group(1)) if m else 1, 1),
             "indent the lines of a `def` or `if` block by the same amount",
-            "syntax",
         )
+        return Diagnostic(Severity.ERROR, msg, Span(path, line, 1), hint, "syntax")
     return Diagnostic(Severity.ERROR, f"cannot parse this file: {exc}", Span(path, 1, 1), None, "syntax")
+
+
+def _with_tab(lines: list[str], line: int, msg: str, hint: str | None) -> tuple[str, str | None]:
+    """An indentation error's words, saying so when the line's indentation holds a tab."""
+    text = _line_text(lines, line)
+    indent = text[: len(text) - len(text.lstrip(" \t"))]
+    if "\t" not in indent:
+        return msg, hint
+    return (
+        f"{msg}: the indentation holds a tab",
+        "indent with spaces only (a tab counts as 8 columns, which rarely matches the lines around it)",
+    )
 
 
 def _next_code_line(lines: list[str], line: int) -> int:
