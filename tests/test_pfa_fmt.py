@@ -67,5 +67,64 @@ def test_fmt_refuses_broken_files():
 def test_fmt_keeps_the_comma_of_a_one_element_tuple():
     text = "goal g/1\ng(1,) >> [ show_line(1, (2,), [3,], ()) ]\n"
     out, _ = format_text(text)
-    assert out == "goal g/1\ng(1) >> [ show_line(1, (2,), [3], ()) ]\n"
+    assert out == "goal g/1\ng(1) >> [ show_line(1, (2,), [ 3 ], ()) ]\n"
     assert _ir(out, DATA / "t.pfa")[0] == _ir(text, DATA / "t.pfa")[0]
+
+
+def test_fmt_keeps_the_blank_line_after_a_header_comment():
+    text = "# header\n# more\n\ngoal g/0\n\n\n# about g\ng() >> []\n"
+    assert format_text(text)[0] == "# header\n# more\n\ngoal g/0\n\n# about g\ng() >> []\n"
+
+
+def test_fmt_spaces_every_list_like_a_body():
+    text = "goal g/0\ndef grp(a):\n    g() >> a\ngrp([show_line([1,[2]]),halt()])\nbelieve b([ ])\nbelief b/1\n"
+    out, _ = format_text(text)
+    assert out.splitlines()[3] == "grp([ show_line([ 1, [ 2 ] ]), halt() ])"
+    assert out.splitlines()[4] == "believe b([])"
+
+
+def test_fmt_wraps_a_long_context_before_each_ampersand():
+    names = "belief first_long_belief/2, second_long_belief/2, third_one/1\n"
+    grouped = '+first_long_belief("X", "Y") / (second_long_belief("X", "Z") & third_one("Z") & (lambda: X > Y + Z)) >> [ show_line("X") ]\n'
+    bare = grouped.replace("/ (second", "/ second").replace("Z)) >>", "Z) >>")
+    out, _ = format_text(names + grouped + bare)
+    assert out.splitlines()[1:] == [
+        '+first_long_belief("X", "Y") / (second_long_belief("X", "Z")',
+        '        & third_one("Z")',
+        '        & (lambda: X > Y + Z)) >> [',
+        '    show_line("X")',
+        "]",
+        '+first_long_belief("X", "Y") / second_long_belief("X", "Z") \\',
+        '        & third_one("Z") \\',
+        '        & (lambda: X > Y + Z) >> [',
+        '    show_line("X")',
+        "]",
+    ]
+    assert format_text(out)[0] == out
+    path = DATA / "t.pfa"
+    assert _ir(out + "believe third_one(1)\n", path) == _ir(names + grouped + bare + "believe third_one(1)\n", path)
+
+
+def test_fmt_keeps_python_it_cannot_see_into():
+    text = (
+        "belief b/1\n"
+        "+b(\"X\") / (lambda: ((((((((X)))))))) > {1: 2}[1]) >> [ \"\"\"W = \"a\\\"\"\"\", show_line(\"W\") ]\n"
+        "def grp(a):\n"
+        "    if a[0:1] == [1] and {1: 2}.get(1):  # colons\n"
+        "        +b(\"X\") >> []\n"
+        "grp([ 1 ])\n"
+    )
+    out, diags = format_text(text)
+    assert diags == [] and out == text
+
+
+def test_fmt_a_long_one_line_body():
+    body = ", ".join(f"show_line({i})" for i in range(16000))
+    out, _ = format_text(f"goal g/0\ng() >> [ {body} ]\nachieve g()\n")
+    lines = out.splitlines()
+    assert lines[1] == "g() >> [" and lines[2] == "    show_line(0)," and lines[-3] == "    show_line(15999)"
+    assert len(lines) == 16000 + 4
+
+
+def test_fmt_drops_a_byte_order_mark():
+    assert format_text("\ufeffgoal g/0\n") == ("goal g/0\n", [])

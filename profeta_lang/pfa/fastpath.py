@@ -86,7 +86,7 @@ def _tokens(text: str, line: int) -> list[tuple]:
 class _Reader:
     """Recursive descent over one line's tokens, building nodes with Lark's transformer."""
 
-    __slots__ = ("toks", "kinds", "i", "t", "line")
+    __slots__ = ("toks", "kinds", "i", "t", "line", "depth")
 
     def __init__(self, toks: list[tuple], transformer: Any, line: int):
         self.toks = toks
@@ -94,6 +94,7 @@ class _Reader:
         self.i = 0
         self.t = transformer
         self.line = line
+        self.depth = 0  # brackets of values open
 
     def peek(self, k: int = 0) -> str | None:
         return self.kinds[self.i + k]
@@ -175,6 +176,9 @@ class _Reader:
         return self.t.call([name, *args])
 
     def values(self, close: str) -> list:
+        self.depth += 1
+        if self.depth > MAX_NESTING // 2:
+            raise _NotAPlan  # deep values: the scanner decides whether they are too deep
         out = []
         while self.peek() != close:
             out.append(self.value())
@@ -183,6 +187,7 @@ class _Reader:
             elif self.peek() != close:
                 raise _NotAPlan
         self.i += 1
+        self.depth -= 1
         return out
 
     def value(self) -> Any:
@@ -207,7 +212,11 @@ class _Reader:
             if self.peek() == ")":
                 self.i += 1
                 return t.tuple([])
+            self.depth += 1
+            if self.depth > MAX_NESTING // 2:
+                raise _NotAPlan
             first = self.value()
+            self.depth -= 1
             self.skip(",")  # a tuple needs its comma
             return t.tuple([first, *self.values(")")])
         raise _NotAPlan
@@ -255,7 +264,6 @@ def plan_lines(lines: list[str], transformer: Any) -> dict[int, Any]:
             and ">>" in text
             and _PLAN_START.match(text)
             and "\r" not in text
-            and text.count("(") + text.count("[") <= MAX_NESTING  # deeper: the scanner reports it
         ):
             try:
                 pending = (number, _Reader(_tokens(text, number), transformer, number).plan())
