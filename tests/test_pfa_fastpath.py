@@ -86,3 +86,14 @@ def test_fast_path_leaves_lines_in_an_indented_context_to_lark() -> None:
     assert plan_lines(lines, parser._TRANSFORMER) == {}
     lines = ['s = """', "g() >> []", '"""', ""]
     assert plan_lines(lines, parser._TRANSFORMER) == {}
+
+
+def test_fast_path_takes_plans_with_guards_and_leaves_deep_values_to_lark() -> None:
+    deep = "(" * 40 + "X" + ")" * 40
+    lines = [
+        'g("X") / (b("X") & (lambda: X > 1)) >> [ h("X") ]',
+        f'g("X") / (lambda: {deep} > [[[[[[[[1]]]]]]]][0][0]) >> [ h("X") ]',
+        "g() >> [ h(" + "[" * 60 + "1" + "]" * 60 + ") ]",
+        "",
+    ]
+    assert sorted(plan_lines(lines, parser._TRANSFORMER)) == [1, 2]

@@ -66,11 +66,11 @@ def _tokens(text: str, line: int) -> list[tuple]:
         if kind == "comment":
             break
         if kind == "LAMBDA":
-            end = guard_end(text, pos)
-            if end is None:
+            close = guard_end(text, pos)
+            if close is None:
                 raise _NotAPlan
-            out.append((kind, text[pos:end], pos + 1))
-            pos = end
+            out.append((kind, text[pos:close], pos + 1))
+            pos = close
             continue
         if kind != "ws":
             value = m.group()
