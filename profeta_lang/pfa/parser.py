@@ -498,6 +498,16 @@ def _diagnose(exc: Exception, path: str, lines: list[str]) -> Diagnostic:
                 line = _next_code_line(lines, tok.line or 1)
                 text = _line_text(lines, line)
                 col = len(text) - len(text.lstrip()) + 1
+        if expected == {"PYCOND"}:
+            # The scanner found no `:` ending the line outside brackets and strings.
+            text = _line_text(lines, line)
+            return Diagnostic(
+                Severity.ERROR,
+                "expected `:` at the end of this line, after the condition",
+                Span(path, line, len(text.split("#", 1)[0].rstrip()) + 1),
+                "`if` and `elif` lines end with `:`; the condition's brackets and strings must close on its line",
+                "syntax",
+            )
         context = _line_text(lines, line)[: col - 1]
         if tok.type == "STRING" and string_prefix(context):
             prefix = string_prefix(context)
