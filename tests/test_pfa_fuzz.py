@@ -31,6 +31,7 @@ def _clean(text: str) -> None:
     for d in result.diagnostics:
         assert isinstance(d, Diagnostic)
         assert d.message and "Traceback" not in d.message and "__ANON" not in d.message
+        assert not set(d.message) & set("\x01\x02\x03\x04")  # placeholders of the scanner's masking
         if d.span is not None:
             assert d.span.line >= 1 and d.span.column >= 1
     formatted, _ = format_text(text)

@@ -50,3 +50,4 @@ def test_known_mistake(source, wanted, tmp_path):
     for d in found:
         assert d.span is not None and d.span.line >= 1 and d.span.column >= 1
         assert "__ANON" not in d.message and "Token(" not in d.message
+        assert not set(d.message) & set("\x01\x02\x03\x04"), "a masked guard or condition leaked into a message"

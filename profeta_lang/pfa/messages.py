@@ -61,6 +61,13 @@ def _join(words: list[str]) -> str:
     return ", ".join(words[:-1]) + " or " + words[-1]
 
 
+def _printable(text: str) -> str:
+    """``text`` with control characters written as escapes (``\\x04``), so that a message shows them."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def _shown(token_type: str, value: str) -> str:
     if token_type == "$END":
         return "the end of the file"
@@ -68,7 +75,8 @@ def _shown(token_type: str, value: str) -> str:
         return "the end of the line"
     if token_type in ("_INDENT", "_DEDENT"):
         return "a change of indentation"
-    text = value if len(value) <= 30 else value[:27] + "..."
+    text = " ".join(value.split()) if "\n" in value else value  # a guard over several lines, on one
+    text = _printable(text if len(text) <= 30 else text[:27] + "...")
     return f"`{text}`"
 
 
@@ -210,7 +218,7 @@ def describe_unexpected(
 
 def describe_character(char: str, context: str, rest: str) -> tuple[str, str | None]:
     """Message and hint for a character that starts no token."""
-    shown = {"\n": "end of line"}.get(char, char)
+    shown = {"\n": "end of line"}.get(char) or _printable(char)
     msg = f"unexpected character `{shown}`"
     hint = None
     if char in "\"'":

@@ -505,7 +505,8 @@ def _diagnose(exc: Exception, path: str, lines: list[str]) -> Diagnostic:
                 Severity.ERROR,
                 "expected `:` at the end of this line, after the condition",
                 Span(path, line, len(text.split("#", 1)[0].rstrip()) + 1),
-                "`if` and `elif` lines end with `:`; the condition's brackets and strings must close on its line",
+                "`if` and `elif` lines end with `:` (their block follows on indented lines); "
+                "the condition's brackets and strings must close on its line",
                 "syntax",
             )
         context = _line_text(lines, line)[: col - 1]
@@ -527,7 +528,7 @@ def _diagnose(exc: Exception, path: str, lines: list[str]) -> Diagnostic:
             )
         if tok.type == "_NL" or not context.strip():
             context = _prev_code(lines, line, col)
-        msg, hint = describe_unexpected(expected, tok.type, str(tok), _literals(), context)
+        msg, hint = describe_unexpected(expected, tok.type, _unmasked(tok, lines), _literals(), context)
         if tok.type in ("_INDENT", "_DEDENT"):
             msg, hint = _with_tab(lines, line, msg, hint)
         return Diagnostic(Severity.ERROR, msg, Span(path, line, col), hint, "syntax")
@@ -545,6 +546,20 @@ def _diagnose(exc: Exception, path: str, lines: list[str]) -> Diagnostic:
         )
         return Diagnostic(Severity.ERROR, msg, Span(path, line, 1), hint, "syntax")
     return Diagnostic(Severity.ERROR, f"cannot parse this file: {exc}", Span(path, 1, 1), None, "syntax")
+
+
+def _unmasked(tok: Token, lines: list[str]) -> str:
+    """A token's text as the file has it (a masked guard or condition has the same place and length)."""
+    value = str(tok)
+    if value[:1] not in (GUARD_OPEN, COND_FILL) or not tok.line or not tok.end_line:
+        return value
+    first, last = tok.line, tok.end_line
+    if first == last:
+        return _line_text(lines, first)[tok.column - 1 : tok.end_column - 1]
+    parts = [_line_text(lines, first)[tok.column - 1 :]]
+    parts += [_line_text(lines, k) for k in range(first + 1, last)]
+    parts.append(_line_text(lines, last)[: tok.end_column - 1])
+    return "\n".join(parts)
 
 
 def _with_tab(lines: list[str], line: int, msg: str, hint: str | None) -> tuple[str, str | None]:
@@ -666,6 +681,9 @@ def parse(text: str, path: str = "<string>") -> tuple[S.File | None, list[Diagno
             seen_lines.add(line)
             diagnostics.append(diag)
             start, end = _logical_extent(lines, line)
+            token = getattr(exc, "token", None)
+            if token is not None and isinstance(token.end_line, int) and token.line == line:
+                end = max(end, min(token.end_line, len(lines)))  # a guard over several lines goes with its line
             if all(not lines[k - 1].strip() for k in range(start, end + 1)):
                 break
             _blank(lines, start, end)
