@@ -128,3 +128,12 @@ def test_fmt_a_long_one_line_body():
 
 def test_fmt_drops_a_byte_order_mark():
     assert format_text("\ufeffgoal g/0\n") == ("goal g/0\n", [])
+
+
+PROGRAMS = sorted((Path(__file__).parent.parent / "programs").glob("*.pfa"))
+
+
+@pytest.mark.parametrize("path", PROGRAMS, ids=lambda p: p.name)
+def test_the_projects_programs_are_in_canonical_layout(path):
+    text = path.read_text(encoding="utf-8")
+    assert format_text(text, str(path))[0] == text, f"run `profeta fmt {path}`"
