@@ -49,7 +49,7 @@ def check(program: ir.Program, compiled: Any) -> list[Diagnostic]:
         out.extend(found)
     _check_singletons(plans, program.setup, out)
     _check_goals_have_plans(plans, program.setup, out)
-    _check_has_input(program, plans, compiled, out)
+    _check_has_input(program, plans, out)
     _check_blocking_waits(program, plans, sites, out)
     return out
 
@@ -58,17 +58,13 @@ def check(program: ir.Program, compiled: Any) -> list[Diagnostic]:
 DEFAULT_POLL_PERIOD = 0.01
 
 
-def _check_has_input(program: ir.Program, plans: tuple, compiled: Any, out: list) -> None:
+def _check_has_input(program: ir.Program, plans: tuple, out: list) -> None:
     """Nothing can ever start: no sensor, no initial belief, no initial goal (``start()`` needs a stage switch)."""
-    if program.setup:
-        return
+    if program.setup or not plans:
+        return  # no plans: a library of declarations and groups (an empty file: the reader says so)
     where = next((p.span for p in plans if p.span is not None), None)
-    if where is None and compiled is not None:
-        spans = [s for s in compiled.stages.values() if s is not None]
-        spans += [e.span for e in compiled.entities.values() if getattr(e, "span", None) is not None]
-        where = min(spans, key=lambda s: (s.line, s.column), default=None)
     if where is None:
-        return  # a file with no code: the reader has said that it is empty
+        return
     _warn(
         out,
         "this program has no input: no sensor, initial belief or goal, so it can never do anything",
