@@ -5,7 +5,8 @@ has hundreds of thousands. This module reads a plan line such as
 
     g("X") / (level("X", "L") & (lambda: L < 3)) >> [ "Y = X + 1", h("Y") ]
 
-with one regular expression and a small recursive-descent parser, and
+with one regular expression (a guard's end found by :func:`.scanner.guard_end`,
+as for Lark) and a small recursive-descent parser, and
 builds its nodes with the very transformer methods Lark would call (so
 the nodes and their spans are the same). It only ever says "this line is
 a plan, here it is" or "not sure": anything unusual (keywords, triple

@@ -27,7 +27,6 @@ __all__ = [
     "scan",
     "mask",
     "guard_end",
-    "condition_end",
     "GUARD_OPEN",
     "GUARD_FILL",
     "GUARD_CLOSE",
@@ -125,11 +124,6 @@ def guard_end(line: str, start: int) -> int | None:
     if m is None:
         return None
     return _python_end(line, m.end(), len(line), 1, False)
-
-
-def condition_end(line: str, start: int) -> int | None:
-    """Index of the ``:`` ending the ``if``/``elif`` condition that starts at ``start`` on ``line``."""
-    return _python_end(line, start, len(line), 0, True)
 
 
 def scan(text: str) -> Scan:
