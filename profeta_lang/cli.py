@@ -34,6 +34,7 @@ from typing import Any, Callable
 from .errors import Diagnostic, Severity
 from .faults import describe
 from .report import render
+from .launch import DEFAULT_CYCLE_TIME_LIMIT, watchdog_options  # noqa: F401 - they live in launch.py now
 
 __all__ = [
     "main", "COMMANDS", "EXIT_OK", "EXIT_FINDINGS", "EXIT_USAGE", "EXIT_LOAD", "EXIT_ABORT", "EXIT_LIMIT",
@@ -260,20 +261,6 @@ def _make_reporter(quiet: bool, verbose: bool = False) -> Callable[[Diagnostic],
     return StderrReporter(verbose=verbose, quiet=quiet)
 
 
-#: The watchdog's time budget for one cycle under ``profeta run`` and the REPL when nothing says otherwise (R18).
-DEFAULT_CYCLE_TIME_LIMIT = 10.0
-
-
-def watchdog_options(options: dict, time_limit: float | None = None, step_limit: int | None = None) -> dict:
-    """Engine keyword arguments for the watchdog (R18): the command line, else the program's options, else the default."""
-    seconds = time_limit if time_limit is not None else options.get("cycle_time_limit", DEFAULT_CYCLE_TIME_LIMIT)
-    steps = step_limit if step_limit is not None else options.get("cycle_step_limit")
-    return {
-        "cycle_time_limit": float(seconds) if seconds else None,
-        "cycle_step_limit": int(steps) if steps else None,
-    }
-
-
 def _trace_printer() -> Callable[[Any], None]:
     from .tracefmt import TextTrace
 
@@ -294,8 +281,7 @@ def _open_output(path: str, what: str):
 
 @command("run", "load, check and run a .pfa program", _configure_run)
 def cmd_run(args: argparse.Namespace) -> int:
-    from .clock import RealClock, VirtualClock
-    from .engine import Engine
+    from .launch import build_engine
 
     path = args.file
     program = _load(path, "{path} not run: {errors}", warnings=not args.quiet)
@@ -317,17 +303,14 @@ def cmd_run(args: argparse.Namespace) -> int:
         if not args.quiet:
             for warning in recording.warnings:
                 _stderr(f"profeta: warning: {warning}")
-    virtual = args.virtual if args.virtual is not None else bool(options.get("virtual_time", False))
-    clock = VirtualClock() if virtual or recording is not None else RealClock()
-    kwargs: dict[str, Any] = {"reporter": _make_reporter(args.quiet, args.verbose)}
-    if "poll_period" in options:
-        kwargs["poll_period"] = float(options["poll_period"])
-    kwargs.update(watchdog_options(options, args.cycle_time_limit, args.cycle_step_limit))
-    engine = Engine(clock, **kwargs)
-    from .dsl import PROFETA
+    # The program's options (clock, poll period, watchdog) as every runner applies them
+    # (launch.py); build_engine also makes it PROFETA's engine, for the paper's
+    # PROFETA.assert_belief(...) in the program's actions.
+    engine = build_engine(program, virtual=True if recording is not None else args.virtual,
+                          reporter=_make_reporter(args.quiet, args.verbose), load=False,
+                          cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit)
     from .signals import SignalStop, exit_code_for
 
-    PROFETA.use(engine)  # the paper's PROFETA.assert_belief(...) in the program's actions reaches this engine
     if args.verbose:
         engine.add_observer(_trace_printer())
     closers: list[Callable[[], None]] = []
@@ -355,6 +338,7 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
                 signals: Any) -> int:
     """Load and run (or replay); the exit code. ``signals`` is the :class:`~profeta_lang.signals.SignalStop` in force."""
     from .engine import RunResult
+    from .launch import run_limits
 
     path = args.file
     if args.trace_json:
@@ -387,8 +371,8 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
         if args.verbose:
             traceback.print_exc()
         return EXIT_LOAD
-    max_cycles = args.max_cycles if args.max_cycles is not None else options.get("max_cycles")
-    timeout = args.timeout if args.timeout is not None else options.get("wall_timeout")
+    limits = run_limits(program, max_cycles=args.max_cycles, wall_timeout=args.timeout)
+    max_cycles, timeout = limits["max_cycles"], limits["wall_timeout"]
     signals.arm_timeout(timeout)
     try:
         outcome = engine.run(

@@ -26,6 +26,7 @@ from . import ir
 from .clock import RealClock, VirtualClock
 from .errors import Diagnostic, Severity
 from .ir import BeliefKind, DeclKind, TriggerKind
+from .launch import build_engine, uses_virtual_time
 from .report import register_source, render
 from .terms import Var, format_term
 from .tracefmt import TextTrace, plan_text, step_text, where
@@ -144,34 +145,20 @@ class Session:
     # ------------------------------------------------------------ program and engine
 
     def _make_clock(self, program: ir.Program | None):
-        virtual = self.virtual
-        if virtual is None:
-            virtual = bool(program.options.get("virtual_time", False)) if program is not None else True
+        virtual = uses_virtual_time(program, self.virtual, default=program is None)
         return PacedClock() if virtual else RealClock()
 
     def _new_engine(self, program: ir.Program | None) -> None:
-        from .engine import Engine
-
-        from .cli import watchdog_options
-        from .dsl import PROFETA
-
-        kwargs: dict[str, Any] = {"reporter": self._report}
-        if program is not None and "poll_period" in program.options:
-            kwargs["poll_period"] = float(program.options["poll_period"])
-        kwargs.update(watchdog_options(program.options if program is not None else {}))
-        engine = Engine(self._make_clock(program), **kwargs)
         trace = TextTrace(self.write, diagnostics=False) if self.trace_on else None
-        if trace is not None:
-            engine.add_observer(trace)
-        if program is not None:
-            engine.load(program)  # may raise: the session keeps its engine
+        # The program's options as `profeta run` applies them; load may raise: the session keeps its engine.
+        engine = build_engine(program, clock=self._make_clock(program), reporter=self._report,
+                              observers=(trace,) if trace is not None else ())
         if self._recorder is not None:
             self._close_recording("a recording covers one engine; this one starts afresh")
         if self.engine is not None:
             self.engine.shutdown()  # the engine replaced: its stop() hooks run (R20)
         self._trace = trace
-        self.engine = engine
-        PROFETA.use(engine)  # the paper's PROFETA.assert_belief(...) in the program's actions reaches it
+        self.engine = engine  # build_engine made it PROFETA's engine too (for PROFETA.assert_belief in actions)
         self.declared = {}
 
     def start_recording(self, path: str) -> None:
