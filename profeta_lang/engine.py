@@ -432,15 +432,28 @@ class Engine(Recovery, Workers):
 
     # ================================================================ the cycle
 
-    def step(self) -> None:
-        """Run exactly one cycle of Algorithm 1 (R01): its steps, each only when it has something to do.
+    def step(self, *, advance_time: bool = True) -> None:
+        """Run exactly one cycle of Algorithm 1 (R01), then wait as :meth:`run` would after it.
 
-        This is the one definition of the cycle; :meth:`run` calls it in a loop.
+        On a virtual clock time then moves as in ``run(max_cycles=...)``: a
+        cycle that leaves nothing queued lasts one polling period (R16), so
+        stepping a simulated robot moves it. ``advance_time=False`` leaves the
+        clock alone (a replay sets each cycle's time itself).
         """
         if self._halted:
             return
         if not self._started:
             self.start()
+        started = self.clock.now()
+        self._cycle()
+        if advance_time and self.clock.virtual and not (self._halted or self._eq or self._inbox):
+            self._idle_wait(started, None, None, True, False)
+
+    def _cycle(self) -> None:
+        """One cycle: its steps, each only when it has something to do (R01, R15, R17).
+
+        This is the one definition of the cycle: :meth:`step` runs it, and :meth:`run` in a loop.
+        """
         self.cycle += 1
         if self._observers:
             self._emit(TraceKind.CYCLE)
@@ -1043,7 +1056,7 @@ class Engine(Recovery, Workers):
                     return RunResult.TIME_LIMIT
             # The cycle's start matters only to an idle wait that sleeps out a polling period.
             started = clock.now() if (self._sensors or max_cycles is not None) else 0.0
-            self.step()
+            self._cycle()  # run() checked halted and started; it waits below, not step()'s way
             if self._halted:
                 return RunResult.HALTED
             if self._eq or self._inbox or self._stopping:

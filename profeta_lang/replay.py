@@ -629,5 +629,5 @@ def replay(engine: Any, recording: Recording) -> bool:
             clock.advance_to(t)
         for item in recording.inputs.get(c, ()):
             _apply_input(engine, item)
-        engine.step()
+        engine.step(advance_time=False)  # the recording gave the cycle's time
     return engine.halted
