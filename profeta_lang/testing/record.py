@@ -1,0 +1,228 @@
+"""What happened in a run, read from the engine's trace: the records a test asserts on.
+
+:class:`TraceLog` is an engine observer (``engine.add_observer``) that keeps
+what tests ask about, as plain records with their virtual time and cycle:
+
+* :class:`ActionCall` -- an action a plan called, with its argument values;
+* :class:`PlanChoice` -- a plan chosen (its ``file:line``, head, bindings);
+* :class:`StageChange` -- a stage entered;
+* :class:`Failure` -- a failure reported (the goal that failed, if any);
+* belief changes, from which :meth:`TraceLog.kb_at` rebuilds the KB at any time.
+
+It keeps nothing else (not every step and sensor reading), so a long
+simulation stays cheap to observe; with ``text=True`` it also keeps the
+readable trace (``profeta run --trace``) for golden files.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Iterator
+
+from .. import ir
+from ..kb import Fact, KnowledgeBase
+from ..terms import Var, format_term, match_args
+from ..trace import TraceEvent, TraceKind
+from ..tracefmt import TextTrace, plan_text, where
+
+__all__ = ["ActionCall", "PlanChoice", "StageChange", "Failure", "Beliefs", "TraceLog"]
+
+
+def _args_text(args: tuple) -> str:
+    return ", ".join(format_term(a) for a in args)
+
+
+@dataclass(frozen=True)
+class ActionCall:
+    """An action called by a plan step: ``name(args)`` at ``time`` (before it ran), from ``at`` (``file:line``)."""
+
+    name: str
+    args: tuple
+    time: float
+    cycle: int
+    at: str | None
+    plan: str
+
+    def __str__(self) -> str:
+        return f"{self.name}({_args_text(self.args)})"
+
+
+@dataclass(frozen=True)
+class PlanChoice:
+    """A plan chosen for ``event`` at ``time``: its head ``plan`` (trigger / context), ``at`` (``file:line``)."""
+
+    plan: str
+    at: str | None
+    stage: str | None
+    event: str
+    bindings: dict[str, Any]
+    time: float
+    cycle: int
+
+    def __str__(self) -> str:
+        return f"{self.plan}  [{self.at or '?'}]"
+
+
+@dataclass(frozen=True)
+class StageChange:
+    """The stage changed from ``old`` to ``new`` at ``time``."""
+
+    old: str | None
+    new: str | None
+    time: float
+    cycle: int
+
+
+@dataclass(frozen=True)
+class Failure:
+    """A failure reported at ``time``: ``message``, where (``at``), and the goal that failed (or None)."""
+
+    message: str
+    at: str | None
+    goal: str | None
+    time: float
+    cycle: int
+
+    def __str__(self) -> str:
+        return f"{self.at or '?'}: {self.message}"
+
+
+class Beliefs:
+    """The beliefs at one moment: ``"b(1)" in beliefs``, ``beliefs.query('b("X")')``, ``list(beliefs)``.
+
+    Patterns are written in the language's syntax; ``"X"`` and ``_`` are variables.
+    """
+
+    def __init__(self, facts: list[Fact], time: float | None = None):
+        self.facts = facts
+        self.time = time
+
+    def query(self, pattern: str) -> list[dict[str, Any]]:
+        """The bindings of every belief matching ``pattern``, oldest first (``{}`` for a ground match)."""
+        from .script import parse_pattern
+
+        name, args = parse_pattern(pattern, what="pattern")
+        out = []
+        for f in self.facts:
+            if f.name == name:
+                b = match_args(args, f.args, {})
+                if b is not None:
+                    out.append(b)
+        return out
+
+    def value(self, pattern: str, var: str | None = None) -> Any:
+        """The value of ``var`` (default: the only variable) in the first belief matching ``pattern``; None if none."""
+        from .script import parse_pattern
+
+        found = self.query(pattern)
+        if not found:
+            return None
+        if var is None:
+            _, args = parse_pattern(pattern)
+            names = [a.name for a in args if type(a) is Var and a.name != "_"]
+            if len(names) != 1:
+                raise ValueError(f"say which variable of {pattern} to read: value(pattern, 'X')")
+            var = names[0]
+        return found[0][var]
+
+    def __contains__(self, pattern: str) -> bool:
+        return bool(self.query(pattern))
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(str(f) for f in self.facts)
+
+    def __len__(self) -> int:
+        return len(self.facts)
+
+    def __repr__(self) -> str:
+        at = f" at t={self.time:g}" if self.time is not None else ""
+        return f"<beliefs{at}: {', '.join(map(str, self.facts)) or 'none'}>"
+
+
+def _step_args(step: ir.ActionCall, bindings: dict) -> tuple:
+    return tuple(bindings.get(a.name, a) if type(a) is Var else a for a in step.atom.args)
+
+
+@dataclass
+class TraceLog:
+    """Engine observer keeping what a test asserts on (see the module's docstring)."""
+
+    text: bool = False
+    actions: list[ActionCall] = field(default_factory=list)
+    plans: list[PlanChoice] = field(default_factory=list)
+    stages: list[StageChange] = field(default_factory=list)
+    failures: list[Failure] = field(default_factory=list)
+    warnings: list[Failure] = field(default_factory=list)
+    changes: list[tuple[float, str, Fact]] = field(default_factory=list)
+    """KB changes in order: (time, ``"+"``, ``"~"`` (singleton replaced) or ``"-"``, fact)."""
+    lines: list[str] = field(default_factory=list)
+    last_time: float = 0.0
+    halted_at: float | None = None
+
+    def __post_init__(self) -> None:
+        self._text = TextTrace(self.lines.append) if self.text else None
+
+    def __call__(self, ev: TraceEvent) -> None:
+        k = ev.kind
+        d = ev.data
+        self.last_time = ev.time
+        if self._text is not None:
+            self._text(ev)
+        if k is TraceKind.STEP:
+            step = d.get("step")
+            if isinstance(step, ir.ActionCall):
+                plan = d.get("plan")
+                self.actions.append(ActionCall(step.atom.name, _step_args(step, d.get("bindings") or {}), ev.time,
+                                               ev.cycle, where(ir.step_span(step)), str(plan.trigger) if plan else ""))
+        elif k is TraceKind.BELIEF_ADDED:
+            self.changes.append((ev.time, "+", d["fact"]))
+        elif k is TraceKind.BELIEF_REPLACED:
+            self.changes.append((ev.time, "~", d["fact"]))
+        elif k is TraceKind.BELIEF_REMOVED:
+            self.changes.append((ev.time, "-", d["fact"]))
+        elif k is TraceKind.PLAN:
+            plan: ir.Plan = d["plan"]
+            bindings = {n: v for n, v in (d.get("bindings") or {}).items() if not n.startswith("_")}
+            self.plans.append(PlanChoice(plan_text(plan), where(plan.span), plan.stage, str(d.get("event")),
+                                         bindings, ev.time, ev.cycle))
+        elif k is TraceKind.STAGE:
+            self.stages.append(StageChange(d.get("old"), d.get("new"), ev.time, ev.cycle))
+        elif k is TraceKind.FAILURE or k is TraceKind.WARNING:
+            diag = d.get("diagnostic")
+            span = getattr(diag, "span", None)
+            goal = d.get("goal")
+            rec = Failure(getattr(diag, "message", str(diag)), str(span) if span is not None else None,
+                          str(ir.Atom(*goal)) if goal else None, ev.time, ev.cycle)
+            (self.failures if k is TraceKind.FAILURE else self.warnings).append(rec)
+        elif k is TraceKind.HALT:
+            self.halted_at = ev.time
+
+    # ------------------------------------------------------------ the KB over time
+
+    def kb_at(self, time: float) -> Beliefs:
+        """The beliefs after every change made at or before ``time``."""
+        kb = KnowledgeBase()
+        for t, op, fact in self.changes:
+            if t > time + 1e-9:
+                break
+            _apply(kb, op, fact)
+        return Beliefs(list(kb), time)
+
+    def kb_timeline(self) -> Iterator[tuple[float, KnowledgeBase]]:
+        """``(time, kb)`` after each group of changes made at one time, oldest first (the KB is reused)."""
+        kb = KnowledgeBase()
+        changes = self.changes
+        i = 0
+        while i < len(changes):
+            t = changes[i][0]
+            while i < len(changes) and changes[i][0] == t:
+                _apply(kb, changes[i][1], changes[i][2])
+                i += 1
+            yield t, kb
+
+
+def _apply(kb: KnowledgeBase, op: str, fact: Fact) -> None:
+    if op == "-":
+        kb.remove(fact.name, fact.args)
+    else:
+        kb.add(fact.name, fact.args, fact.kind)
