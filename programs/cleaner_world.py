@@ -175,26 +175,31 @@ class DirtMap(Sensor):
         return [dirty(room) for room in world_of(self.engine).dirty]
 
 
-class MotionSensor(Sensor):
+class _Noted(Sensor):
+    """Reports once, as ``reading(room)``, the room the world noted in its attribute ``noted``."""
+
+    noted = ""
+    reading: type = Belief
+
+    def sense(self) -> Any:
+        world = world_of(self.engine)
+        room = getattr(world, self.noted)
+        if room is None:
+            return None
+        setattr(world, self.noted, None)
+        return self.reading(room)
+
+
+class MotionSensor(_Noted):
     """arrived(R) when a drive ends."""
 
-    def sense(self) -> Any:
-        world = world_of(self.engine)
-        if world.arrived is None:
-            return None
-        room, world.arrived = world.arrived, None
-        return arrived(room)
+    noted, reading = "arrived", arrived
 
 
-class BrushSensor(Sensor):
+class BrushSensor(_Noted):
     """room_done(R) when vacuuming R ends."""
 
-    def sense(self) -> Any:
-        world = world_of(self.engine)
-        if world.done is None:
-            return None
-        room, world.done = world.done, None
-        return room_done(room)
+    noted, reading = "done", room_done
 
 
 class BatteryMonitor(Sensor):

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+pytest_plugins = ["pytester"]  # the profeta plugin's own options are tested in a pytester session
+
 from profeta_lang import Engine, Sensor, VirtualClock, defining
 
 

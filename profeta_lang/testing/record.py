@@ -16,6 +16,7 @@ readable trace (``profeta run --trace``) for golden files.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass, field
 from typing import Any, Iterator
 
@@ -23,7 +24,7 @@ from .. import ir
 from ..kb import Fact, KnowledgeBase
 from ..terms import Var, format_term, match_args
 from ..trace import TraceEvent, TraceKind
-from ..tracefmt import TextTrace, plan_text, where
+from ..tracefmt import TextTrace, plan_text
 
 __all__ = ["ActionCall", "PlanChoice", "StageChange", "Failure", "Beliefs", "TraceLog"]
 
@@ -139,6 +140,24 @@ class Beliefs:
         return f"<beliefs{at}: {', '.join(map(str, self.facts)) or 'none'}>"
 
 
+_SHOWN: dict[str, str] = {}
+
+
+def _where(span: ir.Span | None) -> str | None:
+    """``file:line``, the file relative to the current directory when it is below it (as pytest shows paths)."""
+    if span is None:
+        return None
+    shown = _SHOWN.get(span.file)
+    if shown is None:
+        shown = span.file
+        if os.path.isabs(shown):
+            rel = os.path.relpath(shown)
+            if not rel.startswith(".."):
+                shown = rel
+        _SHOWN[span.file] = shown
+    return f"{shown}:{span.line}"
+
+
 def _step_args(step: ir.ActionCall, bindings: dict) -> tuple:
     return tuple(bindings.get(a.name, a) if type(a) is Var else a for a in step.atom.args)
 
@@ -173,7 +192,7 @@ class TraceLog:
             if isinstance(step, ir.ActionCall):
                 plan = d.get("plan")
                 self.actions.append(ActionCall(step.atom.name, _step_args(step, d.get("bindings") or {}), ev.time,
-                                               ev.cycle, where(ir.step_span(step)), str(plan.trigger) if plan else ""))
+                                               ev.cycle, _where(ir.step_span(step)), str(plan.trigger) if plan else ""))
         elif k is TraceKind.BELIEF_ADDED:
             self.changes.append((ev.time, "+", d["fact"]))
         elif k is TraceKind.BELIEF_REPLACED:
@@ -183,7 +202,7 @@ class TraceLog:
         elif k is TraceKind.PLAN:
             plan: ir.Plan = d["plan"]
             bindings = {n: v for n, v in (d.get("bindings") or {}).items() if not n.startswith("_")}
-            self.plans.append(PlanChoice(plan_text(plan), where(plan.span), plan.stage, str(d.get("event")),
+            self.plans.append(PlanChoice(plan_text(plan), _where(plan.span), plan.stage, str(d.get("event")),
                                          bindings, ev.time, ev.cycle))
         elif k is TraceKind.STAGE:
             self.stages.append(StageChange(d.get("old"), d.get("new"), ev.time, ev.cycle))
@@ -191,7 +210,8 @@ class TraceLog:
             diag = d.get("diagnostic")
             span = getattr(diag, "span", None)
             goal = d.get("goal")
-            rec = Failure(getattr(diag, "message", str(diag)), str(span) if span is not None else None,
+            at = f"{_where(span)}:{span.column}" if span is not None else None
+            rec = Failure(getattr(diag, "message", str(diag)), at,
                           str(ir.Atom(*goal)) if goal else None, ev.time, ev.cycle)
             (self.failures if k is TraceKind.FAILURE else self.warnings).append(rec)
         elif k is TraceKind.HALT:
