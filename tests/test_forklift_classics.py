@@ -4,12 +4,11 @@ Each ``programs/<name>.pfa`` other than the forklift has a DSL twin
 ``programs/<name>_dsl.py`` and an expected output
 ``tests/golden/forklift/classics/<name>.out``. Both run as a user would run
 them (``profeta run`` and ``python``) and must print exactly that.
-Regenerate with ``PROFETA_REGEN_GOLDEN=1`` (see tests/golden/forklift/README.md).
+Regenerate with ``pytest --profeta-update`` (see tests/golden/forklift/README.md).
 """
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -19,8 +18,8 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 PROGRAMS = ROOT / "programs"
 GOLDEN = ROOT / "tests" / "golden" / "forklift" / "classics"
-REGEN = os.environ.get("PROFETA_REGEN_GOLDEN") == "1"
-CLASSICS = sorted(p.stem for p in PROGRAMS.glob("*.pfa") if p.stem != "forklift")
+# The forklift and the cleaner have tests of their own (test_forklift_golden.py, test_cleaner.py).
+CLASSICS = sorted(p.stem for p in PROGRAMS.glob("*.pfa") if p.stem not in ("forklift", "cleaner"))
 
 
 def _run(argv: list[str]) -> bytes:
@@ -30,13 +29,10 @@ def _run(argv: list[str]) -> bytes:
 
 
 @pytest.mark.parametrize("name", CLASSICS)
-def test_classic_program_golden_output(name):
+def test_classic_program_golden_output(profeta, name):
     pfa = _run([sys.executable, "-m", "profeta_lang.cli", "run", "-q", str(PROGRAMS / f"{name}.pfa")])
     dsl = _run([sys.executable, str(PROGRAMS / f"{name}_dsl.py")])
-    golden = GOLDEN / f"{name}.out"
-    if REGEN:
-        golden.write_bytes(pfa)
-    assert pfa == golden.read_bytes()
+    profeta.golden(GOLDEN / f"{name}.out", pfa.decode("utf-8"))
     assert dsl == pfa
 
 

@@ -1,14 +1,16 @@
 """Golden runs of the forklift (Program 1) on every scenario, in both front ends.
 
+The first users of the pytest plugin (``profeta_lang.testing``, docs/testing.md).
 Each scenario in ``programs/scenarios/`` is a case. Its expected log is
 ``tests/golden/forklift/<scenario>.out`` and its expected end state (taken
 from the simulator, not from the log) ``<scenario>.state.json``. The DSL
 program (``programs/forklift_dsl.py``) and the .pfa program
-(``programs/forklift.pfa``) must both match them byte for byte.
+(``programs/forklift.pfa``, run by ``profeta.run`` with its own options)
+must both match them byte for byte.
 
-Regenerate after an intended change (then review the diff)::
+Regenerate after an intended change (then review ``git diff tests/golden``)::
 
-    PROFETA_REGEN_GOLDEN=1 /work/venv/bin/pytest tests/test_forklift_golden.py
+    pytest tests/test_forklift_golden.py --profeta-update
 """
 
 from __future__ import annotations
@@ -29,15 +31,12 @@ if str(PROGRAMS) not in sys.path:
     sys.path.insert(0, str(PROGRAMS))
 
 import forklift_dsl  # noqa: E402
-from warehouse import World, load_scenario, set_world  # noqa: E402
+from warehouse import World, current_world, load_scenario, set_world  # noqa: E402
 from warehouse.layout import NODES, PARKING  # noqa: E402
 from warehouse.scenario import SCENARIO_DIR  # noqa: E402
 
-from profeta_lang import Engine, VirtualClock  # noqa: E402
-from profeta_lang.errors import Severity  # noqa: E402
-from profeta_lang.pfa.compiler import compile_file  # noqa: E402
+from profeta_lang.testing import action, failure, stage  # noqa: E402
 
-REGEN = os.environ.get("PROFETA_REGEN_GOLDEN") == "1"
 CASES = sorted(p.stem for p in SCENARIO_DIR.glob("*.json"))
 
 
@@ -47,17 +46,12 @@ def run_dsl(name: str) -> tuple[str, World, int]:
     return world.out.getvalue(), world, status
 
 
-def run_pfa(name: str) -> tuple[str, World, int]:
-    compiled = compile_file(str(PROGRAMS / "forklift.pfa"))
-    errors = [d for d in compiled.diagnostics if d.severity is Severity.ERROR]
-    assert not errors, errors
-    reports: list = []
-    engine = Engine(VirtualClock(), reporter=reports.append)
-    world = set_world(World(load_scenario(name), out=io.StringIO()))
-    engine.load(compiled.program)
-    engine.run(wall_timeout=120)
-    assert world.outcome is not None, "the run did not finish"
-    return world.out.getvalue(), world, world.outcome.exit_status
+def run_pfa(profeta, name: str):
+    """The .pfa program on a fresh world of scenario ``name``; its log is what the run printed."""
+    set_world(World(load_scenario(name)))  # out=None: the world logs on stdout, which the run keeps
+    run = profeta.run(PROGRAMS / "forklift.pfa", wall_timeout=120)
+    assert current_world().outcome is not None, "the run did not finish"
+    return run
 
 
 def end_state(world: World, status: int) -> dict:
@@ -98,21 +92,30 @@ def check_against_scenario(name: str, world: World, status: int) -> None:
 
 
 @pytest.mark.parametrize("name", CASES)
-def test_forklift_golden(name):
+def test_forklift_golden(profeta, name):
     log, world, status = run_dsl(name)
     state = end_state(world, status)
-    out_file, state_file = GOLDEN / f"{name}.out", GOLDEN / f"{name}.state.json"
-    if REGEN:
-        out_file.write_text(log, encoding="utf-8")
-        state_file.write_text(json.dumps(state, indent=2) + "\n", encoding="utf-8")
-    assert out_file.exists(), f"no golden log for {name}: run with PROFETA_REGEN_GOLDEN=1"
     check_against_scenario(name, world, status)
-    assert log == out_file.read_text(encoding="utf-8")
-    assert state == json.loads(state_file.read_text(encoding="utf-8"))
+    profeta.golden(f"golden/forklift/{name}.out", log)
+    profeta.golden(f"golden/forklift/{name}.state.json", json.dumps(state, indent=2) + "\n")
 
-    pfa_log, pfa_world, pfa_status = run_pfa(name)
-    assert pfa_log == log, "the .pfa and DSL programs must give the same trace"
-    assert end_state(pfa_world, pfa_status) == state
+    run = run_pfa(profeta, name)
+    assert run.halted and run.exit_status == status
+    assert run.output == log, "the .pfa and DSL programs must give the same trace"
+    assert end_state(current_world(), run.exit_status) == state
+
+
+def test_the_pfa_forklift_decides_as_the_paper_says(profeta):
+    """Not only the log: the plans, stages and actions of the default scenario, from the trace."""
+    run = run_pfa(profeta, "default")
+    assert [s.new for s in run.stages][:4] == ["area-scan", "pick", "to-depot", "area-scan"]
+    assert run.stages[-1].new == "to-parking"
+    picked = run.eventually(action("lift_up()"))
+    run.eventually(stage("to-depot"), within=20, after=picked)
+    run.never(failure())
+    assert run.calls("report_and_halt") == ["report_and_halt()"]
+    assert run.chose("forklift.pfa:26")  # pick_new_pallet()
+    assert run.kb.value('pose(_, "Y", _)') == 3.0
 
 
 def test_obstacle_cases_really_avoid():
