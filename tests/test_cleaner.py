@@ -36,6 +36,10 @@ def default_run(profeta):
     return profeta.run(CLEANER, trace=True)
 
 
+#: inner sessions do without hypothesis's plugin, which would cost a second to load each time
+QUIET = ("-p", "no:hypothesispytest")
+
+
 # ---------------------------------------------------------------- golden runs
 
 
@@ -158,7 +162,7 @@ def test_mistakes_in_a_script_fail_the_test_with_a_caret(pytester):
         def test_unknown_sensor(profeta):
             profeta.run({str(CLEANER)!r}, sensors={{"Battery": []}})
     """)
-    result = pytester.runpytest()
+    result = pytester.runpytest(*QUIET)
     result.assert_outcomes(failed=2)
     result.stdout.fnmatch_lines(["*<input: obstacle(>:1:*", "*obstacle(*", "*^*",
                                  "*the program has no sensor Battery (its sensors: DirtMap, MotionSensor*"])

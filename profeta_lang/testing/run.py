@@ -258,7 +258,7 @@ def run_program(
     max_cycles: int | None = None,
     wall_timeout: float | None = None,
     virtual: bool | None = None,
-    stop_when_idle: bool = True,
+    stop_when_idle: bool | None = None,
     trace: bool = False,
     capture: bool = True,
 ) -> Run:
@@ -278,7 +278,8 @@ def run_program(
             limit at all, :data:`DEFAULT_WALL_TIMEOUT` real seconds stop a run that never ends.
         virtual: force a virtual (True) or real (False) clock; None: the program's option.
         stop_when_idle: end (outcome IDLE) when nothing is left to do and no sensor could
-            change that (``profeta run --until-idle``); scripted input still to come is waited for.
+            change that (``profeta run --until-idle``); scripted input still to come is waited
+            for. Default: True, unless ``until`` is given (then the clock runs to ``until``).
         trace: keep the readable trace (:meth:`Run.trace_text`) for golden files.
         capture: keep what the program prints in :attr:`Run.output` instead of letting it through.
 
@@ -287,6 +288,8 @@ def run_program(
         ScriptError: a bad scripted line, reading or pattern, or a sensor/action the program has not.
     """
     prog, _compiled = _compile(program)
+    if stop_when_idle is None:
+        stop_when_idle = until is None
     inputs = parse_script(script)
     faults = tuple(faults)
     prog = prepare(prog, sensors=sensors, faults=faults)
