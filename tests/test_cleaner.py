@@ -167,3 +167,33 @@ def test_mistakes_in_a_script_fail_the_test_with_a_caret(pytester):
     result.stdout.fnmatch_lines(["*<input: obstacle(>:1:*", "*obstacle(*", "*^*",
                                  "*the program has no sensor Battery (its sensors: DirtMap, MotionSensor*"])
     assert "testing/run.py" not in result.stdout.str()  # no traceback into the plugin
+
+
+def test_stepping_moves_the_robot_as_a_run_does(profeta):
+    from profeta_lang.launch import build_engine
+    from profeta_lang.pfa import load_program
+
+    engine = build_engine(load_program(str(CLEANER)))
+    for _ in range(20):
+        engine.step()
+    world = sys.modules["cleaner_world"].world_of(engine)
+    ran = profeta.run(CLEANER, max_cycles=20)
+    assert ran.outcome is RunResult.CYCLE_LIMIT
+    assert engine.clock.now() == ran.time == 6.5
+    assert world.x == 4.0 and world.vacuuming == "hall"  # it drove to the hall and started vacuuming
+
+
+def test_coverage_shows_the_failure_plan_only_a_fault_reaches(pytester):
+    pytester.makepyfile(f"""
+        from profeta_lang.testing import fail_action
+
+        def test_default(profeta):
+            profeta.run({str(CLEANER)!r})
+
+        def test_fault(profeta):
+            profeta.run({str(CLEANER)!r}, faults=[fail_action("vacuum", at=15)])
+    """)
+    result = pytester.runpytest("--profeta-coverage", "-k", "default", *QUIET)
+    result.stdout.fnmatch_lines(["*0  *cleaner.pfa:31  cleaning  -scrub(\"R\")   <- never ran", "17 of 18 plans ran (94%)"])
+    result = pytester.runpytest("--profeta-coverage", *QUIET)
+    result.stdout.fnmatch_lines(["*1  *cleaner.pfa:31  cleaning  -scrub(\"R\")", "18 of 18 plans ran (100%)"])

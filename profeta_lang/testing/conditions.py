@@ -19,7 +19,7 @@ from typing import Any, Callable
 
 from ..kb import KnowledgeBase
 from ..terms import match_args
-from .record import Beliefs, TraceLog
+from .record import Beliefs, TraceLog, apply_change
 
 __all__ = ["Condition", "action", "plan", "failure", "halted", "belief", "stage", "state"]
 
@@ -134,10 +134,8 @@ class _Holds(Condition):
 
         def advance(to: float) -> None:
             nonlocal i, j, current
-            from .record import _apply
-
             while i < len(changes) and changes[i][0] <= to + _EPS:
-                _apply(kb, changes[i][1], changes[i][2])
+                apply_change(kb, changes[i][1], changes[i][2])
                 i += 1
             while j < len(stages) and stages[j].time <= to + _EPS:
                 current = stages[j].new

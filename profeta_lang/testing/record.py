@@ -225,23 +225,12 @@ class TraceLog:
         for t, op, fact in self.changes:
             if t > time + 1e-9:
                 break
-            _apply(kb, op, fact)
+            apply_change(kb, op, fact)
         return Beliefs(list(kb), time)
 
-    def kb_timeline(self) -> Iterator[tuple[float, KnowledgeBase]]:
-        """``(time, kb)`` after each group of changes made at one time, oldest first (the KB is reused)."""
-        kb = KnowledgeBase()
-        changes = self.changes
-        i = 0
-        while i < len(changes):
-            t = changes[i][0]
-            while i < len(changes) and changes[i][0] == t:
-                _apply(kb, changes[i][1], changes[i][2])
-                i += 1
-            yield t, kb
 
-
-def _apply(kb: KnowledgeBase, op: str, fact: Fact) -> None:
+def apply_change(kb: KnowledgeBase, op: str, fact: Fact) -> None:
+    """Apply one recorded KB change (``+``, ``~`` or ``-``) to ``kb``."""
     if op == "-":
         kb.remove(fact.name, fact.args)
     else:

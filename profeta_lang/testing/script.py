@@ -23,7 +23,7 @@ from typing import Any, Callable, Iterable
 
 from .. import ir
 from ..entities import Sensor
-from ..errors import Diagnostic, ProfetaError, Severity
+from ..errors import Diagnostic, ProfetaError
 from ..ir import TriggerKind
 from ..report import register_source, render
 from ..terms import is_ground
