@@ -167,6 +167,7 @@ def test_mistakes_in_a_script_fail_the_test_with_a_caret(pytester):
     result.stdout.fnmatch_lines(["*<input: obstacle(>:1:*", "*obstacle(*", "*^*",
                                  "*the program has no sensor Battery (its sensors: DirtMap, MotionSensor*"])
     assert "testing/run.py" not in result.stdout.str()  # no traceback into the plugin
+    assert "During handling" not in result.stdout.str()
 
 
 def test_stepping_moves_the_robot_as_a_run_does(profeta):

@@ -81,6 +81,7 @@ def test_a_failing_golden_prints_a_readable_diff(pytester):
         "*`pytest --profeta-update` rewrites the golden file*",
     ])
     assert "plugin.py" not in result.stdout.str()  # the diff, not a traceback into the plugin
+    assert "During handling" not in result.stdout.str()  # and only once
     pytester.runpytest("--profeta-update", *QUIET).assert_outcomes(passed=1)
     assert (pytester.path / "golden" / "greeter.out").read_text(encoding="utf-8") == "goodbye\n"
 

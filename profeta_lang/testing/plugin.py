@@ -12,6 +12,7 @@ Python traceback into the plugin.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
@@ -92,7 +93,8 @@ class Profeta:
         try:
             return run_program(program, **options)
         except (LoadError, ScriptError) as exc:
-            pytest.fail(str(exc), pytrace=False)
+            problem = str(exc)
+        pytest.fail(problem, pytrace=False)  # outside the except: the report is the diagnostic alone
 
     def watch(self, engine: Any, **options: Any) -> Run:
         """:func:`~profeta_lang.testing.watch`: observe an engine built by the test."""
@@ -106,10 +108,17 @@ class Profeta:
         """
         p = Path(name)
         path = p if p.is_absolute() else self._request.path.parent / p
+        shown = os.path.relpath(path)
+        if not shown.startswith(".."):
+            path = Path(shown)  # as pytest names files: from the current directory
         try:
             how = check_golden(path, text, update=self.update)
         except GoldenMismatch as exc:
-            pytest.fail(str(exc), pytrace=False)
+            mismatch = str(exc)
+        else:
+            mismatch = None
+        if mismatch is not None:
+            pytest.fail(mismatch, pytrace=False)  # outside the except: the report is the diff alone
         if how:
             self._request.config.stash[_WRITTEN].append((how, str(path)))
 
