@@ -54,7 +54,7 @@ def test_profeta_run_prints_the_same_log_as_the_plugin(profeta):
     proc = subprocess.run([sys.executable, "-m", "profeta_lang.cli", "run", "-q", str(CLEANER)],
                           cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert proc.returncode == 0, proc.stderr
-    assert "goal clean(\"office\") fails" in proc.stderr and "Traceback" not in proc.stderr
+    assert "Traceback" not in proc.stderr  # the office's failure is handled (-clean): said only with -v
     profeta.golden("golden/cleaner/default.out", proc.stdout)
 
 
@@ -149,8 +149,12 @@ def test_a_failing_vacuum_is_handled_by_the_failure_plan(profeta):
 def test_a_raising_sensor_is_reported_and_the_robot_goes_on(profeta):
     run = profeta.run(CLEANER, faults=[raise_in_sensor("BatteryMonitor", at=10, times=3, error="flat cable")])
     assert run.faults[0].fired == [10.0, 10.5, 11.0]
-    assert [f.time for f in run.failures if "BatteryMonitor raised" in f.message] == [10.0, 10.5, 11.0]
+    # R22: the first failure is reported, the repeats counted; sensor_failing(...) holds meanwhile
+    assert [f.time for f in run.failures if "BatteryMonitor" in f.message] == [10.0]
     assert "sensor BatteryMonitor raised InjectedFault: flat cable" in run.errors
+    assert 'sensor_failing("BatteryMonitor")' in run.kb_at(10.6)
+    assert [w.message for w in run.warnings] == ["sensor BatteryMonitor works again after 3 failures"]
+    assert 'sensor_failing(_)' not in run.kb
     assert run.halted and run.exit_status == 0
 
 

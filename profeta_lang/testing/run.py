@@ -312,7 +312,10 @@ def run_program(
             raise
         except Exception as exc:
             raise LoadError(f"{program}: loading the program failed: {type(exc).__name__}: {exc}") from exc
-        outcome, left = _drive(engine, inputs, until=until, stop_when_idle=stop_when_idle, **limits)
+        try:
+            outcome, left = _drive(engine, inputs, until=until, stop_when_idle=stop_when_idle, **limits)
+        finally:
+            engine.shutdown()  # stop() hooks and threads, as at the end of `profeta run` (R20)
     return Run(engine, log, prog, outcome=outcome, output=out.getvalue(), diagnostics=diagnostics,
                faults=faults, unapplied=left)
 
