@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+
 import pytest
 
 from profeta_lang import Engine, Goal, RunResult, VirtualClock, defining, show_line
@@ -184,3 +186,20 @@ def test_the_plugin_is_installed_as_an_entry_point():
 
     assert "profeta_lang.testing.plugin" in {ep.value for ep in entry_points(group="pytest11")}
 
+
+
+def test_a_run_ends_as_profeta_run_ends_one_stop_hooks_included(tmp_path):
+    (tmp_path / "door_io.py").write_text(
+        "from profeta_lang import Sensor\n"
+        "class Door(Sensor):\n"
+        "    events = []\n"
+        "    def sense(self):\n        return None\n"
+        "    def start(self):\n        Door.events.append(('start', self.engine.clock.now()))\n"
+        "    def stop(self):\n        Door.events.append(('stop', self.engine.clock.now()))\n",
+        encoding="utf-8",
+    )
+    program = tmp_path / "door.pfa"
+    program.write_text("from door_io import Door\noption virtual_time = True\nsensor Door()\n", encoding="utf-8")
+    run = run_program(program, until=3)
+    assert run.outcome is RunResult.TIME_LIMIT
+    assert sys.modules["door_io"].Door.events == [("start", 0.0), ("stop", 3.0)]
