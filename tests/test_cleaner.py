@@ -152,6 +152,7 @@ def test_a_raising_sensor_is_reported_and_the_robot_goes_on(profeta):
     # R22: the first failure is reported, the repeats counted; sensor_failing(...) holds meanwhile
     assert [f.time for f in run.failures if "BatteryMonitor" in f.message] == [10.0]
     assert "sensor BatteryMonitor raised InjectedFault: flat cable" in run.errors
+    assert run.failures[0].at.startswith("programs/cleaner_world.py:")  # the sensor's own code, not the plugin's
     assert 'sensor_failing("BatteryMonitor")' in run.kb_at(10.6)
     assert [w.message for w in run.warnings] == ["sensor BatteryMonitor works again after 3 failures"]
     assert 'sensor_failing(_)' not in run.kb

@@ -88,18 +88,30 @@ def _faulty_action(impl: type, fault: Fault) -> type:
     return type(impl.__name__, (impl,), {"execute": execute, "__module__": impl.__module__, "__doc__": impl.__doc__})
 
 
+class _FaultySense:
+    """A sensor's ``sense`` that raises when its fault is due, else reads as before.
+
+    ``__func__`` is the sensor's own ``sense``, so that a report of the fault
+    points at the sensor's code (``code_span``), not at this wrapper.
+    """
+
+    def __init__(self, sensor: Any, fault: Fault):
+        self._sensor = sensor
+        self._sense = sensor.sense
+        self._fault = fault
+        self.__func__ = getattr(self._sense, "__func__", self._sense)
+
+    def __call__(self) -> Any:
+        now = self._sensor.engine.clock.now()
+        if self._fault.due(now):
+            raise self._fault.exception(now)
+        return self._sense()
+
+
 def _faulty_sensor(factory: Callable[..., Any], fault: Fault) -> Callable[..., Any]:
     def build(*args: Any) -> Any:
         sensor = factory(*args)
-        sense = sensor.sense
-
-        def faulty_sense() -> Any:
-            now = sensor.engine.clock.now()
-            if fault.due(now):
-                raise fault.exception(now)
-            return sense()
-
-        sensor.sense = faulty_sense  # this instance only; the engine calls sensor.sense()
+        sensor.sense = _FaultySense(sensor, fault)  # this instance only; the engine calls sensor.sense()
         return sensor
 
     return build
