@@ -76,7 +76,7 @@ def test_the_same_program_gives_the_same_times_in_python_and_from_the_command_li
     assert python_times == cli_times == [0.0, 0.25, 0.5, 0.75, 1.0, 1.25, 1.5]
 
 
-def test_stepping_moves_virtual_time_as_a_run_does(tmp_path):
+def test_r16_stepping_moves_virtual_time_as_a_run_does(tmp_path):
     _, program = _pfa_with_sensor(tmp_path)
     stepped, ran = build_engine(program), build_engine(program)
     t1, t2 = io.StringIO(), io.StringIO()
