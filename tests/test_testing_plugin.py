@@ -203,3 +203,17 @@ def test_a_run_ends_as_profeta_run_ends_one_stop_hooks_included(tmp_path):
     run = run_program(program, until=3)
     assert run.outcome is RunResult.TIME_LIMIT
     assert sys.modules["door_io"].Door.events == [("start", 0.0), ("stop", 3.0)]
+
+
+def test_a_program_built_in_python_runs_like_a_pfa_one():
+    from profeta_lang import PlanCollector, Reactor
+
+    class bell(Reactor):
+        pass
+
+    collector = PlanCollector()
+    with defining(collector):
+        +bell("N") >> [show_line("ring", "N")]
+    run = run_program(collector.program(), virtual=True, script=["at 2: +bell(1)", "at 4.5: +bell(2)"])
+    assert [(a.time, str(a)) for a in run.actions()] == [(2.0, 'show_line("ring", 1)'), (4.5, 'show_line("ring", 2)')]
+    assert run.output == "ring 1\nring 2\n" and run.outcome is RunResult.IDLE

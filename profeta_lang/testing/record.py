@@ -140,22 +140,17 @@ class Beliefs:
         return f"<beliefs{at}: {', '.join(map(str, self.facts)) or 'none'}>"
 
 
-_SHOWN: dict[str, str] = {}
-
-
-def _where(span: ir.Span | None) -> str | None:
-    """``file:line``, the file relative to the current directory when it is below it (as pytest shows paths)."""
-    if span is None:
-        return None
-    shown = _SHOWN.get(span.file)
+def _shown_file(file: str, cwd: str, cache: dict[str, str]) -> str:
+    """``file`` relative to ``cwd`` when it is below it (as pytest shows paths), else as it is."""
+    shown = cache.get(file)
     if shown is None:
-        shown = span.file
-        if os.path.isabs(shown):
-            rel = os.path.relpath(shown)
+        shown = file
+        if os.path.isabs(file):
+            rel = os.path.relpath(file, cwd)
             if not rel.startswith(".."):
                 shown = rel
-        _SHOWN[span.file] = shown
-    return f"{shown}:{span.line}"
+        cache[file] = shown
+    return shown
 
 
 def _step_args(step: ir.ActionCall, bindings: dict) -> tuple:
@@ -180,6 +175,14 @@ class TraceLog:
 
     def __post_init__(self) -> None:
         self._text = TextTrace(self.lines.append) if self.text else None
+        self._cwd = os.getcwd()  # paths are shown from where the run started
+        self._files: dict[str, str] = {}
+
+    def _where(self, span: ir.Span | None) -> str | None:
+        """``file:line`` of ``span``."""
+        if span is None:
+            return None
+        return f"{_shown_file(span.file, self._cwd, self._files)}:{span.line}"
 
     def __call__(self, ev: TraceEvent) -> None:
         k = ev.kind
@@ -192,7 +195,7 @@ class TraceLog:
             if isinstance(step, ir.ActionCall):
                 plan = d.get("plan")
                 self.actions.append(ActionCall(step.atom.name, _step_args(step, d.get("bindings") or {}), ev.time,
-                                               ev.cycle, _where(ir.step_span(step)), str(plan.trigger) if plan else ""))
+                                               ev.cycle, self._where(ir.step_span(step)), str(plan.trigger) if plan else ""))
         elif k is TraceKind.BELIEF_ADDED:
             self.changes.append((ev.time, "+", d["fact"]))
         elif k is TraceKind.BELIEF_REPLACED:
@@ -202,7 +205,7 @@ class TraceLog:
         elif k is TraceKind.PLAN:
             plan: ir.Plan = d["plan"]
             bindings = {n: v for n, v in (d.get("bindings") or {}).items() if not n.startswith("_")}
-            self.plans.append(PlanChoice(plan_text(plan), _where(plan.span), plan.stage, str(d.get("event")),
+            self.plans.append(PlanChoice(plan_text(plan), self._where(plan.span), plan.stage, str(d.get("event")),
                                          bindings, ev.time, ev.cycle))
         elif k is TraceKind.STAGE:
             self.stages.append(StageChange(d.get("old"), d.get("new"), ev.time, ev.cycle))
@@ -210,7 +213,7 @@ class TraceLog:
             diag = d.get("diagnostic")
             span = getattr(diag, "span", None)
             goal = d.get("goal")
-            at = f"{_where(span)}:{span.column}" if span is not None else None
+            at = f"{self._where(span)}:{span.column}" if span is not None else None
             rec = Failure(getattr(diag, "message", str(diag)), at,
                           str(ir.Atom(*goal)) if goal else None, ev.time, ev.cycle)
             (self.failures if k is TraceKind.FAILURE else self.warnings).append(rec)
