@@ -89,7 +89,11 @@ class Profeta:
         A program that does not load, or a bad script, fails the test with its diagnostics.
         """
         if isinstance(program, (str, Path)):
-            program = str(self.path(program))
+            found = self.path(program)
+            if not found.exists():
+                bases = dict.fromkeys(str(b) for b in (self._request.path.parent, Path.cwd(), self._request.config.rootpath))
+                pytest.fail(f"no such file: {program} (looked in {', '.join(bases)})", pytrace=False)
+            program = str(found)
         try:
             return run_program(program, **options)
         except (LoadError, ScriptError) as exc:
