@@ -46,12 +46,17 @@ def run_dsl(name: str) -> tuple[str, World, int]:
     return world.out.getvalue(), world, status
 
 
+_RUNS: dict = {}  # scenario -> (its .pfa run, its world), kept for the tests that read the same run's trace
+
+
 def run_pfa(profeta, name: str):
-    """The .pfa program on a fresh world of scenario ``name``; its log is what the run printed."""
-    set_world(World(load_scenario(name)))  # out=None: the world logs on stdout, which the run keeps
-    run = profeta.run(PROGRAMS / "forklift.pfa", wall_timeout=120)
-    assert current_world().outcome is not None, "the run did not finish"
-    return run
+    """The .pfa program on a fresh world of scenario ``name``: the run (its log is what it printed) and the world."""
+    if name not in _RUNS:
+        set_world(World(load_scenario(name)))  # out=None: the world logs on stdout, which the run keeps
+        run = profeta.run(PROGRAMS / "forklift.pfa", wall_timeout=120)
+        assert current_world().outcome is not None, "the run did not finish"
+        _RUNS[name] = (run, current_world())
+    return _RUNS[name]
 
 
 def end_state(world: World, status: int) -> dict:
@@ -99,15 +104,15 @@ def test_forklift_golden(profeta, name):
     profeta.golden(f"golden/forklift/{name}.out", log)
     profeta.golden(f"golden/forklift/{name}.state.json", json.dumps(state, indent=2) + "\n")
 
-    run = run_pfa(profeta, name)
+    run, pfa_world = run_pfa(profeta, name)
     assert run.halted and run.exit_status == status
     assert run.output == log, "the .pfa and DSL programs must give the same trace"
-    assert end_state(current_world(), run.exit_status) == state
+    assert end_state(pfa_world, run.exit_status) == state
 
 
 def test_the_pfa_forklift_decides_as_the_paper_says(profeta):
     """Not only the log: the plans, stages and actions of the default scenario, from the trace."""
-    run = run_pfa(profeta, "default")
+    run, _ = run_pfa(profeta, "default")
     assert [s.new for s in run.stages][:4] == ["area-scan", "pick", "to-depot", "area-scan"]
     assert run.stages[-1].new == "to-parking"
     picked = run.eventually(action("lift_up()"))
