@@ -26,6 +26,10 @@ __all__ = [
     "after",
     "every",
     "cancel_timer",
+    "send",
+    "broadcast",
+    "peer",
+    "source",
     "set_stage",
     "BUILTIN_ACTIONS",
     "BUILTIN_BELIEFS",
@@ -54,6 +58,21 @@ class sensor_failing(Belief):
 
     Asserted at its first failure, retracted when it answers again, so
     ``+sensor_failing("Lidar") >> [stop_robot()]`` and ``-sensor_failing(...)`` react to both.
+    """
+
+    __slots__ = ()
+
+
+class peer(Belief):
+    """``peer(Name)``: the agent ``Name`` can be reached (R23); asserted when it joins, retracted when it leaves."""
+
+    __slots__ = ()
+
+
+class source(Belief):
+    """``source(Sender)``: holds, while plans are chosen, for an event a peer's message raised (R23).
+
+    In a context: ``+order("P") / source("S") >> [ ..., send("S", "tell", "taken", "P") ]``.
     """
 
     __slots__ = ()
@@ -151,6 +170,35 @@ class cancel_timer(Action):
         self.engine.cancel_timers(self[0])
 
 
+class send(Action):
+    """``send(To, Performative, Name, args...)``: send a message to the agent named ``To`` (R23).
+
+    ``Performative`` is ``"tell"``, ``"untell"``, ``"achieve"``, ``"signal"``
+    or ``"ask"``; ``Name(args...)`` the belief or goal. The arguments must be
+    JSON values (strings, numbers, booleans, None, lists, tuples); in an
+    ``ask`` an argument may be left unbound (``"X"`` or ``"_"``), to match
+    anything in the receiver's KB. A send that reaches nobody is a warning.
+    """
+
+    _profeta_open_args = True  # an ask may leave arguments unbound (see runtime._open_recipe)
+
+    def execute(self) -> None:
+        if len(self.args) < 3:
+            raise ValueError('send needs an agent, a performative and a name: send("r2", "tell", "ready")')
+        self.engine.send_message(self[0], self[1], self[2], tuple(self.args[3:]))
+
+
+class broadcast(Action):
+    """``broadcast(Performative, Name, args...)``: send a message to every peer (R23)."""
+
+    _profeta_open_args = True
+
+    def execute(self) -> None:
+        if len(self.args) < 2:
+            raise ValueError('broadcast needs a performative and a name: broadcast("signal", "hello")')
+        self.engine.send_message(None, self[0], self[1], tuple(self.args[2:]))
+
+
 def _seconds(value: Any, who: str) -> float:
     try:
         seconds = float(value)
@@ -168,7 +216,8 @@ def set_stage(name: Any, *, span: Span | None = None) -> SetStage:
 
 #: name -> class of every built-in action (the .pfa compiler resolves names here).
 BUILTIN_ACTIONS: dict[str, type[Action]] = {
-    cls.__name__: cls for cls in (show, show_line, halt, fail, nop, wait_seconds, after, every, cancel_timer)
+    cls.__name__: cls
+    for cls in (show, show_line, halt, fail, nop, wait_seconds, after, every, cancel_timer, send, broadcast)
 }
 
 #: name -> (class, arity) of every built-in belief and reactor.
@@ -176,4 +225,6 @@ BUILTIN_BELIEFS: dict[str, tuple[type[Belief], int]] = {
     "start": (start, 0),
     "action_failed": (action_failed, 3),
     "sensor_failing": (sensor_failing, 1),
+    "peer": (peer, 1),
+    "source": (source, 1),
 }

@@ -30,6 +30,7 @@ from typing import Any, Callable
 
 from . import ir
 from .clock import Clock, RealClock
+from .engine_messages import Q_MSG, Messaging
 from .engine_recovery import Recovery, code_span, step_label
 from .engine_workers import IN_ACTION, MIN_PERIOD, Q_FAULT, Q_SENSE, Workers
 from .entities import Action, Belief, Lifecycle
@@ -37,6 +38,7 @@ from .errors import Diagnostic, PlanFailure, Severity
 from .faults import describe, format_traceback, interruptible, safe_repr, safe_str, user_frame
 from .ir import BeliefKind, TriggerKind
 from .kb import AddResult, Fact, KnowledgeBase
+from .messaging import Acceptance
 from .report import StderrReporter
 from .runtime import CompiledPlan, Event, Intention, Op, PlanLibrary, Unground
 from .terms import freeze_args
@@ -56,6 +58,7 @@ _REACTOR = BeliefKind.REACTOR
 _Q_ADD, _Q_DEL, _Q_ACHIEVE = _ADD._value_, _DEL._value_, _ACHIEVE._value_
 _Q_SENSE = Q_SENSE  # an AsyncSensor's reading in the input queue (engine_workers)
 _Q_FAULT = Q_FAULT  # an AsyncSensor thread's failure (or recovery) in the input queue
+_Q_MSG = Q_MSG  # a message from a peer (engine_messages)
 _Q_REACTOR = _REACTOR._value_
 _KIND_OF = {k._value_: k for k in TriggerKind}
 _BELIEF_KIND_OF = {k._value_: k for k in BeliefKind}
@@ -84,7 +87,7 @@ class RunResult(Enum):
     """SIGTERM (set by ``profeta run``, which stops on it as on Ctrl-C)."""
 
 
-class Engine(Recovery, Workers):
+class Engine(Recovery, Workers, Messaging):
     """One PROFETA agent: KB, plan library, sensors, event queue, intentions, stage.
 
     Several engines can live in one process; nothing is shared between them.
@@ -103,6 +106,7 @@ class Engine(Recovery, Workers):
             (R15). None: no limit.
         hook_timeout: how long a lifecycle hook (``start()``/``stop()`` of an
             action or sensor) may take before the engine goes on (R20).
+        name: the agent's name, how its peers send to it (R23).
     """
 
     # Every attribute is a slot: CPython 3.11 keeps attribute access fast for at most
@@ -116,7 +120,7 @@ class Engine(Recovery, Workers):
         "_room_wanted", "_runner", "_running_hooks", "_sensor_faults", "_sensor_threads", "_sensors",
         "_started", "_stop", "_stopping", "_timer_seq", "_timers", "_wake", "_wall_end", "clock", "cycle",
         "cycle_step_limit", "cycle_time_limit", "exit_status", "failures", "hook_timeout", "input_limit", "kb",
-        "poll_period", "program_options", "reporter", "stage", "warnings",
+        "poll_period", "program_options", "reporter", "stage", "warnings", "name", "_transport", "_acceptance", "_senders", "_asked", "_msg_seq",
     )
 
     def __init__(
@@ -129,7 +133,14 @@ class Engine(Recovery, Workers):
         cycle_time_limit: float | None = None,
         input_limit: int | None = 100_000,
         hook_timeout: float = 2.0,
+        name: str = "agent",
     ):
+        self.name = str(name)
+        self._transport: Any = None  # how messages reach peers (R23)
+        self._acceptance = Acceptance()
+        self._senders: dict[int, str] = {}  # id() of a queued event -> the peer whose message raised it
+        self._asked: dict[str, tuple[str, int]] = {}  # ids of this agent's asks waiting for an answer
+        self._msg_seq = 0
         self.clock: Clock = clock or RealClock()
         self.poll_period = poll_period
         self.reporter = reporter if reporter is not None else StderrReporter()
@@ -393,6 +404,7 @@ class Engine(Recovery, Workers):
         Idempotent; a later :meth:`run` starts everything again.
         """
         self._stop_threads()
+        self.disconnect()  # peers see -peer(name)
         started, self._started = self._started, []
         self._hooked = set()
         self._timers = []
@@ -486,6 +498,9 @@ class Engine(Recovery, Workers):
             sign = item[0]
             if sign is _Q_SENSE:  # an AsyncSensor's reading, from its own thread
                 self._sensor_result(item[1], item[2], queued=True)
+                continue
+            if sign is _Q_MSG:  # a message from a peer (R23)
+                self._apply_message(item[1])
                 continue
             if sign is _Q_FAULT:  # an AsyncSensor thread's failure, or its recovery (R22)
                 if item[2] is None:
@@ -662,6 +677,7 @@ class Engine(Recovery, Workers):
         while eq:
             item = eq.popleft()
             sign, name, args, bkind = item
+            sender = self._senders.pop(id(item), None) if self._senders else None
             if sign is _Q_ADD:
                 waiting = self._pending_add[name]
                 try:  # the key is freeze_args(args), as in _assert
@@ -682,7 +698,14 @@ class Engine(Recovery, Workers):
             if not plans and not observed and sign is not _Q_ACHIEVE and bkind is not _Q_REACTOR:
                 return  # no plan, nothing to report or remove: the commonest event of all (every -b, say)
             goal = (name, args) if sign is _Q_ACHIEVE else None
-            chosen = self._choose(plans, name, args, item, goal)
+            if sender is None:
+                chosen = self._choose(plans, name, args, item, goal)
+            else:  # an event a peer's message raised: source(Sender) holds while plans are chosen (R23)
+                self.kb.add("source", (sender,), BeliefKind.BELIEF)
+                try:
+                    chosen = self._choose(plans, name, args, item, goal)
+                finally:
+                    self.kb.remove("source", (sender,))
             if sign is _Q_ADD and bkind is _Q_REACTOR:
                 if self.kb.remove(name, args) and observed:
                     self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(name, args, BeliefKind.REACTOR), silent=True)

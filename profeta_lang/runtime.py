@@ -93,6 +93,24 @@ def _recipe(args: tuple) -> Any:
     return mixed
 
 
+def _open_recipe(args: tuple) -> Any:
+    """Like :func:`_recipe`, but an unbound variable (or ``_``) becomes the wildcard ``ANY``, not a failure.
+
+    For the built-ins that send messages: an ``ask`` leaves arguments open
+    (the action itself refuses them in the other performatives, R14).
+    """
+    if not any(type(a) is Var for a in args):
+        return None
+    from .messaging import ANY
+
+    def open_args(bindings: dict) -> tuple:
+        return tuple(
+            (ANY if a.name == "_" else bindings.get(a.name, ANY)) if type(a) is Var else a for a in args
+        )
+
+    return open_args
+
+
 def substitute(args: tuple, bindings: dict) -> tuple:
     """``args`` with every variable replaced by its binding; raises :class:`Unground` (R14)."""
     out = []
@@ -367,7 +385,8 @@ def _compile_step(step: ir.Step, namespace: dict) -> tuple:
         impl = step.impl
         proto = impl.__new__(impl)
         is_async = getattr(impl, "_profeta_async", False)
-        return (Op.ACTION, step, step.atom.args, _recipe(step.atom.args), proto, is_async)
+        recipe = _open_recipe(step.atom.args) if getattr(impl, "_profeta_open_args", False) else _recipe(step.atom.args)
+        return (Op.ACTION, step, step.atom.args, recipe, proto, is_async)
     if isinstance(step, ir.AddBelief):
         return (Op.ADD, step, step.atom.args, _recipe(step.atom.args), step.atom.name, step.kind)
     if isinstance(step, ir.DelBelief):

@@ -21,6 +21,10 @@ class TraceKind(Enum):
     """A cycle starts."""
     INPUT = "input"
     """External input applied (R15): ``op`` (add, del, achieve, call), ``atom``, ``belief_kind`` (BeliefKind or None)."""
+    RECEIVE = "receive"
+    """A message was taken from a peer (R23): ``message`` (messaging.Message), ``accepted``."""
+    SEND = "send"
+    """A message was sent (R23): ``message`` (messaging.Message), ``delivered`` (False: nobody to take it)."""
     SENSOR = "sensor"
     """A sensor returned something: ``sensor``, ``result``, ``queued`` (True for an
     AsyncSensor's reading applied with the external input, R15)."""

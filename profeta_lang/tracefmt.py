@@ -118,6 +118,15 @@ def event_record(ev: TraceEvent) -> dict[str, Any]:
             rec["belief_kind"] = bk.value
         if d.get("source"):
             rec["source"] = d["source"]
+    elif k in (TraceKind.SEND, TraceKind.RECEIVE):
+        msg = d["message"]
+        rec.update({"id": msg.id, "from": msg.sender, "to": msg.receiver, "message": msg.describe()})
+        if msg.reply_to:
+            rec["reply_to"] = msg.reply_to
+        if k is TraceKind.RECEIVE:
+            rec["accepted"] = bool(d.get("accepted", True))
+        else:
+            rec["delivered"] = bool(d.get("delivered", True))
     elif k is TraceKind.SENSOR:
         rec["sensor"] = d.get("sensor")
         rec["changes"] = _change_texts(d.get("result"))
@@ -179,7 +188,15 @@ def text_lines(rec: dict[str, Any]) -> list[str]:
     k = rec["kind"]
     if k == "input":
         text = _input_text(rec["op"], rec["atom"])
-        return [_line("input", text + (" (sent by an action)" if rec.get("source") == "action" else ""))]
+        source = {"action": " (sent by an action)", "timer": " (a timer)"}.get(rec.get("source") or "", "")
+        return [_line("input", text + source)]
+    if k == "send":
+        to = rec["to"] if rec["to"] is not None else "everyone"
+        note = "" if rec.get("delivered", True) else "  (nobody took it)"
+        return [_line("send", f"{rec['message']} to {to}  [{rec['id']}]{note}")]
+    if k == "receive":
+        note = "" if rec.get("accepted", True) else "  (not accepted: dropped)"
+        return [_line("recv", f"{rec['message']} from {rec['from']}  [{rec['id']}]{note}")]
     if k == "sensor":
         return [_line("sense", f"{rec['sensor']}: {', '.join(rec['changes'])}")]
     if k == "event":

@@ -1,0 +1,172 @@
+"""An engine's messages to and from its peers (R23), mixed into :class:`~profeta_lang.engine.Engine`.
+
+Sending is a step of a plan (the built-ins ``send`` and ``broadcast``).
+Receiving is external input (R15): a transport hands a message to
+:meth:`Messaging.receive` from any thread, and the message takes effect at
+the start of the next cycle, in arrival order, if the program accepts it:
+
+* ``tell b`` asserts ``b``, ``untell b`` retracts it (every match, for an
+  answer to an ``ask`` whose arguments were left open);
+* ``achieve g`` queues the goal ``g``; ``signal r`` asserts the reactor ``r``;
+* ``ask b`` is answered by the runtime, from the KB, without running a plan.
+
+The event a message raises carries its sender: while plans are chosen for
+it, the belief ``source(Sender)`` holds, so ``+b / source("S") >> [...]``
+binds ``S`` (and can reply to it).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from . import ir
+from .errors import Severity
+from .ir import BeliefKind, TriggerKind
+from .messaging import ANY, PERFORMATIVES, Acceptance, Message, MessageError, Transport
+from .terms import ANON
+from .trace import TraceKind
+
+__all__ = ["Messaging", "Q_MSG"]
+
+#: How a received message waits in the input queue: (Q_MSG, message, None, None).
+Q_MSG = "message"
+
+_Q_ADD = TriggerKind.ADD._value_
+_Q_DEL = TriggerKind.DEL._value_
+_Q_ACHIEVE = TriggerKind.ACHIEVE._value_
+
+
+class Messaging:
+    """R23 for :class:`~profeta_lang.engine.Engine` (a mixin: the engine holds the state)."""
+
+    # ------------------------------------------------------------ set-up
+
+    def connect(self, transport: Transport) -> None:
+        """Join ``transport`` (a :class:`~profeta_lang.messaging.LocalBus`, a Zenoh transport...)."""
+        if self._transport is not None and self._transport is not transport:
+            self._transport.detach(self)
+        self._transport = transport
+        transport.attach(self)
+
+    def disconnect(self) -> None:
+        """Leave the transport: peers see ``-peer(name)``. Done by :meth:`shutdown`."""
+        transport, self._transport = self._transport, None
+        if transport is not None:
+            transport.detach(self)
+
+    def accept(self, performative: str, name: str, arity: int, senders: Any = None) -> None:
+        """Accept ``performative name/arity`` from ``senders`` (None: any peer); nothing else is taken (R23)."""
+        self._acceptance.allow(performative, name, arity, senders)
+
+    @property
+    def acceptance(self) -> Acceptance:
+        """What this agent takes from its peers."""
+        return self._acceptance
+
+    def peers(self) -> list[str]:
+        """The agents this one can reach now."""
+        return self._transport.peers(self) if self._transport is not None else []
+
+    # ------------------------------------------------------------ receiving
+
+    def receive(self, msg: Message) -> None:
+        """Take a message from a peer (thread-safe, R15): applied at the start of the next cycle."""
+        self._queue_input((Q_MSG, msg, None, None))
+
+    def _apply_message(self, msg: Message) -> None:
+        """R23: a message from the input queue takes effect, or is dropped with a report."""
+        perf = msg.performative
+        if perf in ("join", "leave"):  # presence, from the transport
+            if self._observers:
+                self._emit(TraceKind.RECEIVE, message=msg, accepted=True)
+            if perf == "join":
+                self._assert("peer", (msg.sender,), BeliefKind.BELIEF)
+            else:
+                self._retract("peer", (msg.sender,))
+            return
+        answer = msg.reply_to is not None and self._asked.pop(msg.reply_to, None) == (msg.name, len(msg.args))
+        accepted = answer or self._acceptance.accepts(msg)
+        if self._observers:
+            self._emit(TraceKind.RECEIVE, message=msg, accepted=accepted)
+        if not accepted:
+            self._report(Severity.WARNING, f"dropped a message from {msg.sender}: {msg.describe()} "
+                         f"(the program does not accept {perf} {msg.name}/{len(msg.args)}"
+                         + ("" if (perf, msg.name, len(msg.args)) not in self._acceptance.rules
+                            else f" from {msg.sender}") + ")", None,
+                         hint=f"to take it, declare: accept {perf} {msg.name}/{len(msg.args)}"
+                              + ("" if perf != "ask" else " (then ask is answered from the KB)"))
+            return
+        name, args = msg.name, msg.args
+        if perf == "tell":
+            kind = self._kinds.get(name, BeliefKind.BELIEF)
+            item = (_Q_ADD, name, args, kind._value_)
+            self._assert(name, args, kind, item)
+            self._mark_sender(item, msg.sender)
+        elif perf == "signal":
+            item = (_Q_ADD, name, args, BeliefKind.REACTOR._value_)
+            self._assert(name, args, BeliefKind.REACTOR, item)
+            self._mark_sender(item, msg.sender)
+        elif perf == "untell":
+            pattern = tuple(ANON if a is ANY else a for a in args)
+            facts = self.kb.query(ir.Atom(name, pattern)) if ANY in args else [ir.Atom(name, args)]
+            for fact in facts:
+                if self._retract(name, fact.args) and self._eq and self._eq[-1][0] is _Q_DEL and self._eq[-1][1] == name:
+                    self._mark_sender(self._eq[-1], msg.sender)
+        elif perf == "achieve":
+            item = (_Q_ACHIEVE, name, args, None)
+            self._eq.append(item)
+            self._mark_sender(item, msg.sender)
+        elif perf == "ask":
+            self._answer(msg)
+
+    def _mark_sender(self, item: tuple, sender: str) -> None:
+        """Remember who sent the event ``item``, if it was queued (for ``source(S)``)."""
+        if self._eq and self._eq[-1] is item:
+            self._senders[id(item)] = sender
+
+    def _answer(self, msg: Message) -> None:
+        """R23: an ``ask`` is answered from the KB, no plan run: a tell of the first match, or an untell."""
+        pattern = tuple(ANON if a is ANY else a for a in msg.args)
+        facts = self.kb.query(ir.Atom(msg.name, pattern))
+        perf, args = ("tell", facts[0].args) if facts else ("untell", msg.args)
+        self._transmit(Message(self._next_id(), self.name, msg.sender, perf, msg.name, tuple(args), msg.id))
+
+    # ------------------------------------------------------------ sending
+
+    def send_message(self, receiver: str | None, performative: str, name: str, args: tuple = ()) -> Message:
+        """Send ``performative name(args)`` to ``receiver`` (None: every peer); the message sent.
+
+        Raises :class:`~profeta_lang.messaging.MessageError` (a failure of the
+        plan that sends, R12) for a bad performative, an argument a message
+        cannot hold, or an unbound argument outside an ``ask``.
+        """
+        if performative not in PERFORMATIVES:
+            raise MessageError(f"{performative!r} is not a performative: one of {', '.join(PERFORMATIVES)}")
+        if not isinstance(name, str) or not name:
+            raise MessageError(f"a message names a belief or goal (a string), not {name!r}")
+        if receiver is not None and (not isinstance(receiver, str) or not receiver):
+            raise MessageError(f"a message goes to an agent's name (a string), not {receiver!r}")
+        if performative != "ask":
+            for i, a in enumerate(args):
+                if a is ANY:
+                    raise MessageError(f"argument {i + 1} of {name} is unbound: only an ask may leave arguments open")
+        msg = Message(self._next_id(), self.name, receiver, performative, name, tuple(args))
+        msg.to_json()  # every argument must be a JSON value: raises MessageError naming the one that is not
+        if performative == "ask":
+            self._asked[msg.id] = (name, len(args))
+        self._transmit(msg)
+        return msg
+
+    def _next_id(self) -> str:
+        self._msg_seq += 1
+        return f"{self.name}:{self._msg_seq}"
+
+    def _transmit(self, msg: Message) -> None:
+        transport = self._transport
+        delivered = transport.send(msg) if transport is not None else False
+        if self._observers:
+            self._emit(TraceKind.SEND, message=msg, delivered=delivered)
+        if not delivered:
+            to = f"agent {msg.receiver}" if msg.receiver is not None else "any agent"
+            alone = "" if transport is not None else " (this agent is on no transport: run several programs together, or use --listen/--connect)"
+            self._report(Severity.WARNING, f"{msg.describe()} reached no {to}{alone}", None)
