@@ -1,0 +1,302 @@
+"""Compiling one plan: its trigger, context, body steps and the values in them."""
+
+from __future__ import annotations
+
+import difflib
+import warnings
+from typing import Any
+
+from .. import builtins as pb
+from .. import ir
+from ..errors import ProfetaError, Severity
+from ..ir import DeclKind, Span, TriggerKind
+from ..pyexec import guard_from_source, statement_from_source
+from ..terms import is_var_name, to_term
+from . import syntax as S
+from .model import (
+    KIND_WORDS,
+    LITERAL_NAMES,
+    BodyList,
+    Entity,
+    PlanError,
+    Thunk,
+    Unit,
+    atom_name_of,
+    describe_value,
+    py_value,
+)
+
+
+class PlanCompiler:
+    """Part of :class:`~.compiler.Compiler`: a plan line (or a group's plan) to an :class:`~profeta_lang.ir.Plan`."""
+
+    def value_of(self, node: Any, env: dict, unit: Unit, *, group_arg: bool = False) -> Any:
+        """The Python value of an argument node (the DSL's meaning)."""
+        if isinstance(node, (S.Str, S.Num)):
+            return node.value
+        if isinstance(node, S.Name):
+            return self._lookup(node, env, unit)
+        if isinstance(node, S.TupleV):
+            return tuple(self.value_of(i, env, unit) for i in node.items)
+        if isinstance(node, S.ListV):
+            if group_arg:
+                return BodyList(node.items, env, unit, node.span)
+            return [self.value_of(i, env, unit) for i in node.items]
+        if isinstance(node, (S.Call, S.Signed)):
+            if group_arg:
+                return Thunk(node, env, unit)
+            what = f"`{node.name}(...)`" if isinstance(node, S.Call) else f"`{node.sign}{node.call.name}(...)`"
+            self.fail(
+                f"{what} cannot be an argument here",
+                node.span,
+                "arguments are values: strings, numbers, variables in quotes (\"X\") or constants",
+            )
+        self.fail(f"not a value: {node!r}", getattr(node, "span", None))
+
+    def _lookup(self, node: S.Name, env: dict, unit: Unit) -> Any:
+        name = node.id
+        if name in env:
+            return env[name]
+        if name in unit.consts:
+            return unit.consts[name]
+        if name in LITERAL_NAMES:
+            return LITERAL_NAMES[name]
+        if name in unit.namespace and name != "__builtins__":
+            return unit.namespace[name]
+        ent = self.entities.get(name)
+        if ent is not None:
+            return ent.cls
+        if is_var_name(name):
+            hint = f'a variable is written in double quotes: "{name}"'
+        elif name[:1].islower():
+            hint = f'a string constant is written in quotes: "{name}"; or define it: `const {name} = ...`'
+        else:
+            hint = None
+        self.fail(f"unknown name `{name}`", node.span, hint, "undeclared")
+
+    def term_of(self, node: Any, env: dict, unit: Unit) -> Any:
+        value = self.value_of(node, env, unit)
+        if isinstance(value, BodyList):
+            value = [self.value_of(i, value.env, value.unit) for i in value.items]
+        if isinstance(value, Thunk):
+            self.fail("a call cannot be an argument", node.span)
+        return to_term(value)
+
+    def atom_of(self, call: S.Call, ent: Entity, env: dict, unit: Unit) -> ir.Atom:
+        args = tuple(self.term_of(a, env, unit) for a in call.args)
+        self._check_arity(ent, len(args), call.name_span)
+        atom = ir.Atom(atom_name_of(ent.cls), args, call.span)
+        self.arg_spans[id(atom)] = tuple(getattr(a, "span", None) for a in call.args)
+        return atom
+
+
+    def compile_plan(self, node: S.Plan, unit: Unit, env: dict, stage: str | None) -> ir.Plan | None:
+        before = len(self.diagnostics)
+        namespace = unit.namespace
+        if env:
+            namespace = dict(unit.namespace)
+            namespace.update({k: py_value(v) for k, v in env.items()})
+        try:
+            trigger = self._trigger(node, unit, env)
+        except PlanError:
+            trigger = None
+        context = []
+        for item in node.context:
+            try:
+                context.append(self._context_item(item, unit, env, namespace))
+            except PlanError:
+                pass
+        body = []
+        for item, ienv, iunit in self._body_items(node.body, unit, env):
+            try:
+                body.append(self._step(item, iunit, ienv))
+            except PlanError:
+                pass
+        if trigger is None or any(d.severity is Severity.ERROR for d in self.diagnostics[before:]):
+            return None
+        plan = ir.Plan(trigger, tuple(context), tuple(body), stage, node.span, namespace)
+        if self.sites:
+            self.plan_sites[id(plan)] = self.sites[-1]
+        return plan
+
+    def _trigger(self, node: S.Plan, unit: Unit, env: dict) -> ir.Trigger:
+        head = node.head
+        sign = node.sign
+        role = f"trigger {sign}".strip()
+        ent = self.entity_for(head, env, role)
+        if ent.kind == DeclKind.GOAL:
+            atom = self.atom_of(head, ent, env, unit)
+            if sign == "+":
+                self.fail(
+                    f"`+{head.name}(...)`: `{head.name}` is a goal, and goals are not asserted",
+                    head.name_span,
+                    f"a goal plan is written `{head.name}(...) >> [ ... ]`, a failure plan `-{head.name}(...) >> [ ... ]`",
+                    "kind",
+                )
+            return ir.Trigger(TriggerKind.FAIL if sign == "-" else TriggerKind.ACHIEVE, atom, None)
+        if ent.is_belief:
+            atom = self.atom_of(head, ent, env, unit)
+            if sign == "":
+                self.fail(
+                    f"`{head.name}` is {KIND_WORDS[ent.kind]}: a plan on it starts with `+` or `-`",
+                    head.name_span,
+                    f"write `+{head.name}(...)` to react when it is asserted; goal plans need a goal "
+                    f"(`goal {head.name}/N`)",
+                    "kind",
+                )
+            return ir.Trigger(TriggerKind.ADD if sign == "+" else TriggerKind.DEL, atom, ent.belief_kind)
+        self.fail(
+            f"`{head.name}` is {KIND_WORDS[ent.kind]}; a plan is triggered by a belief event or a goal",
+            head.name_span,
+            None,
+            "kind",
+        )
+
+    def _context_item(self, item: Any, unit: Unit, env: dict, namespace: dict) -> ir.ContextItem:
+        if isinstance(item, S.GuardText):
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                try:
+                    guard = guard_from_source(item.expr, namespace, item.expr_span)
+                except ProfetaError as exc:
+                    self.fail(exc.message, exc.span or item.span, exc.hint, "python")
+            self._python_warnings(caught, item.expr_span, "guard")
+            return guard
+        ent = self.entity_for(item, env, "context")
+        if not ent.is_belief:
+            self.fail(
+                f"`{item.name}` is {KIND_WORDS[ent.kind]}; a context holds beliefs and `(lambda: ...)` guards",
+                item.name_span,
+                None,
+                "kind",
+            )
+        return ir.BeliefQuery(self.atom_of(item, ent, env, unit))
+
+    def _body_items(self, body: Any, unit: Unit, env: dict):
+        if isinstance(body, S.Name):
+            name = body.id
+            value = env.get(name, unit.consts.get(name))
+            if isinstance(value, BodyList):
+                return [(i, value.env, value.unit) for i in value.items]
+            if isinstance(value, list):
+                self.error(
+                    f"`{name}` holds a list of values, not of plan steps",
+                    body.span,
+                    None,
+                )
+                return []
+            if name not in env and name not in unit.consts:
+                self.error(
+                    f"unknown name `{name}` after `>>`",
+                    body.span,
+                    "a body is a list in brackets: `>> [ ... ]` (or a group parameter holding one)",
+                    "undeclared",
+                )
+                return []
+            self.error(f"`{name}` does not hold a plan body (a list)", body.span)
+            return []
+        return [(i, env, unit) for i in body]
+
+    def _step(self, item: Any, unit: Unit, env: dict) -> ir.Step:
+        if isinstance(item, S.Str):
+            return self._statement(item.value, item.raw, item.span)
+        if isinstance(item, S.Name):
+            if item.id in env:
+                value = env[item.id]
+                if isinstance(value, Thunk):
+                    return self._step(value.node, value.unit, value.env)
+                if isinstance(value, str):
+                    return self._statement(value, None, item.span)
+                self.fail(
+                    f"parameter `{item.id}` holds {describe_value(value)}, not a plan step",
+                    item.span,
+                    "a list of steps is used as a whole body: `>> " + item.id + "`" if isinstance(value, BodyList) else None,
+                )
+            ent = self.entities.get(item.id)
+            if ent is not None:
+                self.fail(
+                    f"`{item.id}` must be called: write `{item.id}()`",
+                    item.span,
+                    "beliefs, goals and actions in a body are always written with brackets",
+                    "syntax",
+                )
+            close = difflib.get_close_matches(item.id, list(self.entities), n=1, cutoff=0.6)
+            self.fail(
+                f"unknown name `{item.id}` in the body",
+                item.span,
+                (f"did you mean `{close[0]}()`?" if close else "an action is called with brackets: `name()`"),
+                "undeclared",
+            )
+        if isinstance(item, S.Signed):
+            call = item.call
+            ent = self.entity_for(call, env, "body " + item.sign)
+            atom = self.atom_of(call, ent, env, unit)
+            if ent.is_belief:
+                if item.sign == "+":
+                    return ir.AddBelief(atom, ent.belief_kind)
+                return ir.DelBelief(atom, ent.belief_kind)
+            if ent.kind == DeclKind.GOAL:
+                if item.sign == "-":
+                    return ir.DropGoal(atom)
+                self.fail(
+                    f"`+{call.name}(...)`: `{call.name}` is a goal; a goal is pursued by naming it",
+                    item.span,
+                    f"write `{call.name}(...)` to achieve it",
+                    "kind",
+                )
+            self.fail(
+                f"`{item.sign}{call.name}(...)`: `{call.name}` is {KIND_WORDS[ent.kind]}, not a belief",
+                item.span,
+                f"call an action without a sign: `{call.name}(...)`" if ent.kind == DeclKind.ACTION else None,
+                "kind",
+            )
+        if isinstance(item, S.Call):
+            if item.name == "set_stage" and item.name not in env:
+                if len(item.args) != 1:
+                    self.fail("`set_stage` takes one argument, the stage's name", item.name_span, None, "arity")
+                value = self.value_of(item.args[0], env, unit)
+                return pb.set_stage(value, span=item.span)
+            ent = self.entity_for(item, env, "body")
+            atom = self.atom_of(item, ent, env, unit)
+            if ent.kind == DeclKind.ACTION:
+                return ir.ActionCall(atom, ent.cls)
+            if ent.kind == DeclKind.GOAL:
+                return ir.Achieve(atom)
+            if ent.is_belief:
+                self.fail(
+                    f"`{item.name}` is {KIND_WORDS[ent.kind]}: in a body, write `+{item.name}(...)` to assert it "
+                    f"or `-{item.name}(...)` to retract it",
+                    item.name_span,
+                    None,
+                    "kind",
+                )
+            self.fail(f"`{item.name}` is a sensor; sensors are added with `sensor {item.name}(...)`", item.name_span)
+        what = getattr(item, "raw", None) or type(item).__name__
+        self.fail(f"`{what}` is not a plan step", getattr(item, "span", None), None)
+
+    def _statement(self, source: str, raw: str | None, span: Span | None) -> ir.Statement:
+        mapped = span
+        if span is not None and raw is not None and raw[:1] in "\"'" and "\n" not in source:
+            quote = 3 if raw[:3] in ('"""', "'''") else 1
+            lead = len(source) - len(source.lstrip(" \t"))
+            mapped = Span(span.file, span.line, span.column + quote + lead, span.end_line, span.end_column)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                stmt = statement_from_source(source, mapped)
+            except ProfetaError as exc:
+                self.fail(exc.message, exc.span or span, exc.hint, "python")
+        self._python_warnings(caught, mapped, "statement")
+        # Keep the span of the whole string for diagnostics and traces.
+        return ir.Statement(stmt.source, stmt.code, span)
+
+    def _python_warnings(self, caught: list, span: Span | None, what: str) -> None:
+        """Python's own warnings about a snippet (``is`` with a literal, a bad escape) as diagnostics."""
+        seen = set()
+        for w in caught:
+            text = str(w.message)
+            if text in seen:
+                continue
+            seen.add(text)
+            self.warning(f"Python warns about this {what}: {text}", span, None, "python")
+
