@@ -25,6 +25,7 @@ from ..ir import Span
 from . import syntax as S
 from .declare import Declarations
 from .expand import Expander
+from .index import build_index, unused_names
 from .load import Loader
 from .model import KNOWN_OPTIONS, Compiled, Entity, PlanError, Unit, atom_name_of, kind_of_class, stdlib_dir, with_site
 from .plans import PlanCompiler
@@ -94,8 +95,12 @@ def compile_file(path: str, text: str | None = None) -> Compiled:
         None, comp.diagnostics, comp.stages, comp.arg_spans, comp.entities, tuple(comp.plans), comp.plan_sites,
         dict(root.consts) if root is not None else {},
     )
+    result.index = build_index(comp.order, comp.entities, comp.groups, comp._resolve_include)
+    result.files = tuple(u.path for u in comp.order)
     if not any(d.severity is Severity.ERROR for d in comp.diagnostics if d.code == "syntax"):
         result.diagnostics.extend(check(program, result))
+        if root is not None:
+            result.diagnostics.extend(unused_names(result.index, root.path, comp.entities))
     if any(d.code == "import" for d in result.diagnostics):
         # A module that failed to import would have defined names: do not bury
         # the real error under "unknown name" for each of them.
