@@ -129,13 +129,17 @@ def _render_coloured(d: Diagnostic) -> str:
     return cap.get()
 
 
-def _compile(path: str):
+def _compile(path: str, *, run_imports: bool = True):
     from .pfa import compile_file
 
-    return compile_file(path)
+    return compile_file(path, run_imports=run_imports)
 
 
-def _load(path: str, refusal: str, *, warnings: bool):
+_IMPORT_HELP = ("import the Python modules the files name (their top-level code runs) and evaluate `if` "
+                "conditions; by default the modules are only read")
+
+
+def _load(path: str, refusal: str, *, warnings: bool, run_imports: bool = True):
     """Compile ``path`` for a command, reporting its diagnostics; the program, or None on errors.
 
     ``refusal`` is the last line said when it has errors, with ``{path}`` and ``{errors}``.
@@ -146,7 +150,7 @@ def _load(path: str, refusal: str, *, warnings: bool):
     if Path(path).suffix == ".py":
         _stderr(f"profeta: {path} is a Python program: run it with `python {path}` (profeta takes .pfa files)")
         return None
-    result = _compile(path)
+    result = _compile(path, run_imports=run_imports)
     for d in result.diagnostics:
         if d.severity is Severity.ERROR or warnings:
             _stderr(render(d))
@@ -165,6 +169,7 @@ def _configure_check(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
     p.add_argument("--werror", action="store_true", help="treat warnings as errors (exit 1)")
     p.add_argument("--no-warnings", action="store_true", help="report errors only")
+    p.add_argument("--import", dest="run_imports", action="store_true", help=_IMPORT_HELP)
     p.add_argument("--color", choices=("auto", "always", "never"), default="auto",
                    help="colour the text output (default: when writing to a terminal)")
 
@@ -182,7 +187,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         if not Path(path).is_file():
             everything.append(Diagnostic(Severity.ERROR, f"no such file: {path}", None, None, "io"))
             continue
-        result = _compile(path)
+        result = _compile(path, run_imports=args.run_imports)
         everything.extend(result.diagnostics)
     if args.no_warnings:
         everything = [d for d in everything if d.severity is Severity.ERROR]
@@ -428,6 +433,7 @@ def _configure_graph(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", metavar="FILE", action="append", default=None,
                    help="write to FILE instead of stdout (.dot/.gv: Graphviz DOT; anything else: Mermaid, "
                         "unless --format says); give it twice for both: -o stages.mmd -o stages.dot")
+    p.add_argument("--import", dest="run_imports", action="store_true", help=_IMPORT_HELP)
 
 
 @command("graph", "write the stage diagram of a .pfa program (Mermaid or Graphviz DOT)", _configure_graph)
@@ -435,7 +441,7 @@ def cmd_graph(args: argparse.Namespace) -> int:
     from .graph import stage_graph, to_dot, to_mermaid
 
     path = args.file
-    program = _load(path, "{path}: no diagram: {errors}", warnings=False)
+    program = _load(path, "{path}: no diagram: {errors}", warnings=False, run_imports=args.run_imports)
     if program is None:
         return EXIT_LOAD
     graph = stage_graph(program)

@@ -25,10 +25,11 @@ from ..ir import Span
 from . import syntax as S
 from .declare import Declarations
 from .expand import Expander
-from .index import build_index, unused_names
+from .index import Index, build_index, unused_names
 from .load import Loader
 from .model import KNOWN_OPTIONS, Compiled, Entity, PlanError, Unit, atom_name_of, kind_of_class, stdlib_dir, with_site
 from .plans import PlanCompiler
+from .pystatic import StaticResolver
 from .setup import SetupLines
 
 
@@ -38,7 +39,18 @@ __all__ = ["Entity", "Compiled", "compile_file", "compile_text", "stdlib_dir", "
 class Compiler(Loader, Expander, Declarations, PlanCompiler, SetupLines):
     """Compiles one program (a root file and what it includes)."""
 
-    def __init__(self) -> None:
+    def __init__(self, *, run_imports: bool = True, overrides: dict[str, str] | None = None) -> None:
+        self.run_imports = run_imports
+        """Import the Python modules a file names (running them), or read them with ``ast`` only."""
+        self.static = StaticResolver()
+        self.overrides = dict(overrides or {})
+        """Resolved path -> text to use instead of the file's (an editor's unsaved buffers)."""
+        self.dropped: list[S.Plan] = []
+        """Plans left out for an error (what they would have done must not be reported as missing)."""
+        self.noted: set = set()
+        """The ``if`` conditions already reported as undecided."""
+        self.loading: list[str] = []
+        """The files being loaded, outermost first (to name an include cycle)."""
         self.diagnostics: list[Diagnostic] = []
         self.entities: dict[str, Entity] = {}
         self.groups: dict[str, tuple[S.Def, Unit]] = {}
@@ -73,14 +85,20 @@ class Compiler(Loader, Expander, Declarations, PlanCompiler, SetupLines):
         raise PlanError
 
 
-def compile_file(path: str, text: str | None = None) -> Compiled:
+def compile_file(
+    path: str, text: str | None = None, *, run_imports: bool = True, overrides: dict[str, str] | None = None
+) -> Compiled:
     """Compile the program whose root file is ``path`` (``text`` replaces its content when given).
 
+    ``run_imports=False`` reads the Python modules the files name without
+    running them (:mod:`.pystatic`), and decides ``if`` conditions only when
+    that needs no code of the program: what ``profeta check`` does. ``overrides``
+    maps resolved paths of included files to the text to use instead.
     Never raises for a user mistake: look at ``Compiled.diagnostics``.
     """
     from .check import check
 
-    comp = Compiler()
+    comp = Compiler(run_imports=run_imports, overrides=overrides)
     root = comp.load(path, text)
     comp.finish_load()
     if root is not None:
@@ -101,6 +119,8 @@ def compile_file(path: str, text: str | None = None) -> Compiled:
         result.diagnostics.extend(check(program, result))
         if root is not None:
             result.diagnostics.extend(unused_names(result.index, root.path, comp.entities))
+    if comp.dropped:
+        result.diagnostics[:] = _without_follow_ups(result.diagnostics, comp.dropped, result.index)
     if any(d.code == "import" for d in result.diagnostics):
         # A module that failed to import would have defined names: do not bury
         # the real error under "unknown name" for each of them.
@@ -111,11 +131,45 @@ def compile_file(path: str, text: str | None = None) -> Compiled:
     return result
 
 
+def _without_follow_ups(diagnostics: list[Diagnostic], dropped: list[S.Plan], index: Index) -> list[Diagnostic]:
+    """Leave out findings that only follow from plans dropped for an error.
+
+    A goal plan with a mistake is left out of the program; "no plan achieves
+    goal `g`" would then repeat the mistake in other words, and so would "no
+    `set_stage` enters stage s" when the dropped plan held ``set_stage("s")``.
+    """
+    goals = {p.head.name for p in dropped if p.sign in ("", "-")}
+    stages = set()
+    for plan in dropped:
+        body = plan.body if isinstance(plan.body, tuple) else ()
+        for item in body:
+            if isinstance(item, S.Call) and item.name == "set_stage" and item.args and isinstance(item.args[0], S.Str):
+                stages.add(item.args[0].value)
+
+    def named(d: Diagnostic, kind: str, same_column: bool) -> set:
+        s = d.span
+        if s is None:
+            return set()
+        return {
+            r.name for r in index.in_file(s.file)
+            if r.kind == kind and r.span.line == s.line and (not same_column or r.span.column == s.column)
+        }
+
+    out = []
+    for d in diagnostics:
+        if d.code == "no-plan" and named(d, "entity", True) & goals:
+            continue
+        if d.code == "stage" and d.severity is Severity.WARNING and named(d, "stage", False) & stages:
+            continue
+        out.append(d)
+    return out
+
+
 def _order(d: Diagnostic) -> tuple:
     s = d.span
     return (s.file, s.line, s.column) if s else ("", 0, 0)
 
 
-def compile_text(text: str, path: str = "<string>") -> Compiled:
+def compile_text(text: str, path: str = "<string>", *, run_imports: bool = True) -> Compiled:
     """Compile ``text`` as if it were the file ``path``."""
-    return compile_file(path, text)
+    return compile_file(path, text, run_imports=run_imports)

@@ -6,8 +6,10 @@ import difflib
 from pathlib import Path
 from typing import Any
 
+from ..errors import Diagnostic, Severity
 from ..ir import DeclKind, Span
 from . import syntax as S
+from .conditions import Undecided, decide
 from .model import MAX_EXPANSION_DEPTH, PlanError, Unit, py_value
 
 
@@ -63,24 +65,54 @@ class Expander:
         return stage
 
     def _emit_if(self, st: S.If, unit: Unit, env: dict, stage: str | None, depth: int, toplevel: bool, emitted: set):
+        taken = False  # a branch whose plans are in the program
         for cond, span, body in st.branches:
-            if cond is None:
-                return self._emit_lines(body, unit, env, stage, depth, toplevel=False, emitted=emitted)
-            scope = dict(unit.namespace)
-            scope.update(unit.consts)
-            scope.update({k: py_value(v) for k, v in env.items()})
-            try:
-                code = compile(cond, unit.path, "eval")
-            except SyntaxError as exc:
-                col = span.column + max(0, (exc.offset or 1) - 1) if span else 1
-                self.fail(f"Python syntax error in condition: {exc.msg}", Span(unit.path, span.line, col) if span else None)
-            try:
-                value = eval(code, scope)
-            except Exception as exc:
-                self.fail(f"this condition raised {type(exc).__name__}: {exc}", span)
-            if value:
-                return self._emit_lines(body, unit, env, stage, depth, toplevel=False, emitted=emitted)
+            value = True if cond is None else self._condition(cond, span, unit, env)
+            if value is False:
+                continue
+            if not taken:
+                taken = True
+                self._emit_lines(body, unit, env, stage, depth, toplevel=False, emitted=emitted)
+                if value is None and span not in self.noted:
+                    self.noted.add(span)
+                    self.diagnostics.append(Diagnostic(
+                        Severity.NOTE,
+                        "this condition is not evaluated: it needs the program's Python code, which checking does "
+                        "not run; every branch is checked, and this one's plans stand for the program",
+                        span,
+                        "`profeta check --import` imports the modules and evaluates it",
+                        "if-undecided",
+                    ))
+            else:
+                # Another branch that may be the one taken: its mistakes are reported, its plans left out.
+                keep = len(self.plans)
+                self._emit_lines(body, unit, env, stage, depth, toplevel=False, emitted=emitted)
+                del self.plans[keep:]
+            if value is True:
+                break
         return stage
+
+    def _condition(self, cond: str, span: Span | None, unit: Unit, env: dict) -> bool | None:
+        """Whether ``cond`` holds; None when that cannot be known without running the program's code."""
+        try:
+            code = compile(cond, unit.path, "eval")
+        except SyntaxError as exc:
+            col = span.column + max(0, (exc.offset or 1) - 1) if span else 1
+            self.fail(f"Python syntax error in condition: {exc.msg}", Span(unit.path, span.line, col) if span else None)
+        params = {k: py_value(v) for k, v in env.items()}
+        if not self.run_imports:
+            try:
+                classes = {n: v for n, v in unit.namespace.items() if type(v) is type}
+                return bool(decide(cond, {**classes, **unit.consts, **params}))
+            except Undecided:
+                return None
+        scope = dict(unit.namespace)
+        scope.update(unit.consts)
+        scope.update(params)
+        try:
+            return bool(eval(code, scope))
+        except Exception as exc:
+            self.fail(f"this condition raised {type(exc).__name__}: {exc}", span)
 
     def _instantiate(self, call: S.Call, unit: Unit, env: dict, stage: str | None, depth: int) -> None:
         group = self.groups.get(call.name)

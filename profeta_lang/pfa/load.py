@@ -14,16 +14,21 @@ from ..report import register_source
 from . import syntax as S
 from .model import KIND_OF_DECL, KNOWN_OPTIONS, BodyList, PlanError, Thunk, Unit, stdlib_dir
 from .parser import parse
-from .pymodules import import_module, public_names
+from .pymodules import import_module
+from .pystatic import module_get, public_names_of
 
 
 class Loader:
     """Part of :class:`~.compiler.Compiler`: pass 1, so that every name is known before any plan is compiled."""
 
     def load(self, path: str, text: str | None = None, included_from: Span | None = None) -> Unit | None:
-        key = path if text is not None else str(Path(path).resolve())
+        key = path if path.startswith("<") else str(Path(path).resolve())
         if key in self.units:
+            if key in self.loading:
+                self._include_cycle(key, included_from)
             return self.units[key]
+        if text is None:
+            text = self.overrides.get(key)
         if text is None:
             try:
                 text = Path(path).read_text(encoding="utf-8")
@@ -45,12 +50,26 @@ class Loader:
         if tree is None:
             return unit
         directory = str(Path(path).resolve().parent)
-        for st in tree.statements:
-            try:
-                self._load_statement(st, unit, directory)
-            except PlanError:
-                pass
+        self.loading.append(key)
+        try:
+            for st in tree.statements:
+                try:
+                    self._load_statement(st, unit, directory)
+                except PlanError:
+                    pass
+        finally:
+            self.loading.pop()
         return unit
+
+    def _include_cycle(self, key: str, span: Span | None) -> None:
+        chain = self.loading[self.loading.index(key):] + [key]
+        names = " -> ".join(Path(k).name for k in chain)
+        self.warning(
+            f"include cycle: {names}; this include adds nothing",
+            span,
+            "a file is included once; remove the include that leads back",
+            "include-cycle",
+        )
 
     def _load_statement(self, st: Any, unit: Unit, directory: str) -> None:
         if isinstance(st, S.ImportModule):
@@ -61,9 +80,12 @@ class Loader:
                 unit.namespace[st.alias] = module
             else:
                 top = st.module.split(".")[0]
-                unit.namespace[top] = sys.modules.get(top, module)
-            for name in public_names(module):
-                self._add_python_entity(name, getattr(module, name, None), st.span)
+                if self.run_imports:
+                    unit.namespace[top] = sys.modules.get(top, module)
+                else:
+                    unit.namespace[top] = self.static.module(top, directory)[0] or module
+            for name in public_names_of(module):
+                self._add_python_entity(name, module_get(module, name)[1], st.span)
         elif isinstance(st, S.ImportFrom):
             if st.module.split(".")[0] == "profeta" and st.module != "profeta_lang":
                 self.warning(
@@ -75,20 +97,27 @@ class Loader:
             module = self._import(st.module, st.span, directory)
             if module is None:
                 return
-            names = [(n, None) for n in public_names(module)] if st.star else list(st.names)
+            names = [(n, None) for n in public_names_of(module)] if st.star else list(st.names)
             for name, alias in names:
-                if not hasattr(module, name):
-                    try:
-                        value = importlib.import_module(f"{st.module}.{name}")
-                    except Exception:
+                found, value = module_get(module, name)
+                if not found:
+                    value = self._submodule(f"{st.module}.{name}", directory)
+                    if value is None:
                         self.error(f"module `{st.module}` has no name `{name}`", st.span, None, "import")
                         continue
-                else:
-                    value = getattr(module, name)
                 unit.namespace[alias or name] = value
                 self._add_python_entity(alias or name, value, st.span)
         elif isinstance(st, S.Include):
             target = self._resolve_include(st.target.value, unit.path)
+            if target is None and self._include_candidates(st.target.value, unit.path, any_file=True):
+                # Never read it: its lines would be echoed in syntax errors.
+                self.error(
+                    f"`include` takes .pfa files; `{st.target.value}` is not one, so it is not read",
+                    st.target.span,
+                    "a Python module is brought in with `import` or `from ... import`",
+                    "include",
+                )
+                return
             if target is None:
                 self.error(
                     f"cannot find the file to include: `{st.target.value}`",
@@ -132,24 +161,38 @@ class Loader:
 
 
     def _import(self, module: str, span: Span | None, directory: str) -> Any:
-        found, problem = import_module(module, directory)
+        """The module (real when imports run, else a :class:`~.pystatic.StaticModule`), or None."""
+        if self.run_imports:
+            found, problem = import_module(module, directory)
+        else:
+            found, problem = self.static.module(module, directory)
         if problem is not None:
             self.error(problem[0], span, problem[1], "import")
         return found
 
+    def _submodule(self, name: str, directory: str) -> Any:
+        if not self.run_imports:
+            return self.static.module(name, directory)[0]
+        try:
+            return importlib.import_module(name)
+        except Exception:
+            return None
+
     def _resolve_include(self, target: str, from_path: str) -> Path | None:
+        """The ``.pfa`` file ``include "target"`` names, or None (only ``.pfa`` files are ever included)."""
+        found = self._include_candidates(target, from_path)
+        return found[0] if found else None
+
+    @staticmethod
+    def _include_candidates(target: str, from_path: str, *, any_file: bool = False) -> list[Path]:
         base = Path(from_path).resolve().parent
-        candidates = []
         if "/" in target or target.endswith(".pfa"):
-            candidates.append(base / target)
-            candidates.append(base / (target + ".pfa"))
+            candidates = [base / target, base / (target + ".pfa")]
         else:
-            candidates.append(base / (target + ".pfa"))
-            candidates.append(stdlib_dir() / (target + ".pfa"))
-        for c in candidates:
-            if c.is_file():
-                return c
-        return None
+            candidates = [base / (target + ".pfa"), stdlib_dir() / (target + ".pfa")]
+            if any_file:
+                candidates.append(base / target)
+        return [c for c in candidates if c.is_file() and (any_file or c.suffix == ".pfa")]
 
     # ------------------------------------------------------------ pass 2: emit
 

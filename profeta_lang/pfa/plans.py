@@ -113,6 +113,7 @@ class PlanCompiler:
             except PlanError:
                 pass
         if trigger is None or any(d.severity is Severity.ERROR for d in self.diagnostics[before:]):
+            self.dropped.append(node)
             return None
         plan = ir.Plan(trigger, tuple(context), tuple(body), stage, node.span, namespace)
         if self.sites:

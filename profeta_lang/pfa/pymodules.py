@@ -35,14 +35,6 @@ def forget_other_copy(top: str, directory: str) -> None:
         del sys.modules[name]
 
 
-def public_names(module: Any) -> list[str]:
-    """The names ``from module import *`` brings: ``__all__``, else every name without a leading underscore."""
-    names = getattr(module, "__all__", None)
-    if names is None:
-        names = [n for n in vars(module) if not n.startswith("_")]
-    return list(names)
-
-
 def import_module(module: str, directory: str) -> tuple[Any, tuple[str, str | None] | None]:
     """Import ``module`` (running its top-level code) for a file in ``directory``.
 
