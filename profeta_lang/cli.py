@@ -1,4 +1,4 @@
-"""The ``profeta`` command: ``run``, ``check``, ``fmt``, ``graph`` and ``repl`` for ``.pfa`` programs.
+"""The ``profeta`` command: ``run``, ``check``, ``fmt``, ``graph``, ``repl`` and ``lsp`` for ``.pfa`` programs.
 
 Subcommands are registered in :data:`COMMANDS` (name -> (configure, handler)),
 so new ones plug in without touching the others. ``run --trace``,
@@ -482,6 +482,16 @@ def cmd_repl(args: argparse.Namespace) -> int:
     from .repl import main as repl_main
 
     return repl_main(args.file, virtual=args.virtual, record=args.record)
+
+
+# ---------------------------------------------------------------- lsp
+
+
+@command("lsp", "run the .pfa language server on stdio (for editors; see docs/editors.md)", lambda p: None)
+def cmd_lsp(args: argparse.Namespace) -> int:
+    from .lsp import main as lsp_main
+
+    return lsp_main()
 
 
 # ---------------------------------------------------------------- fmt

@@ -115,6 +115,8 @@ def compile_file(
     )
     result.index = build_index(comp.order, comp.entities, comp.groups, comp._resolve_include)
     result.files = tuple(u.path for u in comp.order)
+    result.units = tuple(comp.order)
+    result.groups = dict(comp.groups)
     if not any(d.severity is Severity.ERROR for d in comp.diagnostics if d.code == "syntax"):
         result.diagnostics.extend(check(program, result))
         if root is not None:

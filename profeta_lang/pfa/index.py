@@ -54,13 +54,16 @@ class Index:
     refs: list[Ref] = field(default_factory=list)
     _by_key: dict[tuple, list[Ref]] = field(default_factory=dict)
     _by_file: dict[str, list[Ref]] = field(default_factory=dict)
+    _seen: set = field(default_factory=set)
 
     def add(self, ref: Ref) -> None:
         """Record ``ref`` (once: the same name at the same place is one occurrence)."""
-        same = self._by_key.setdefault(ref.key, [])
-        if any(r.span == ref.span for r in same):
+        s = ref.span
+        mark = (ref.key, s.file, s.line, s.column)
+        if mark in self._seen:
             return
-        same.append(ref)
+        self._seen.add(mark)
+        self._by_key.setdefault(ref.key, []).append(ref)
         self.refs.append(ref)
         self._by_file.setdefault(ref.span.file, []).append(ref)
 

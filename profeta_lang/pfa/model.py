@@ -157,6 +157,10 @@ class Compiled:
     """The :class:`~.index.Index` of every name's definitions and uses."""
     files: tuple[str, ...] = ()
     """The paths of the program's files, the root first, then what it includes."""
+    units: tuple = ()
+    """The loaded files (:class:`Unit`), in the same order: their syntax and constants."""
+    groups: dict = field(default_factory=dict)
+    """Plan group name -> (its ``def`` syntax, the :class:`Unit` defining it)."""
 
     @property
     def ok(self) -> bool:

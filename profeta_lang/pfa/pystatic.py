@@ -28,6 +28,35 @@ from typing import Any
 __all__ = ["Opaque", "StaticModule", "StaticResolver", "module_get", "public_names_of", "source_of"]
 
 _TRUSTED = ("profeta_lang",)
+_STDLIB = frozenset(getattr(sys, "stdlib_module_names", ())) | frozenset(sys.builtin_module_names)
+
+# Parsed sources, kept across compiles while the file is unchanged (an editor compiles on each change).
+_TREES: dict[str, tuple[tuple[int, int], ast.Module]] = {}
+
+
+def _parsed(path: Path) -> ast.Module:
+    st = path.stat()
+    mark = (st.st_mtime_ns, st.st_size)
+    key = str(path)
+    found = _TREES.get(key)
+    if found is not None and found[0] == mark:
+        return found[1]
+    tree = ast.parse(path.read_text(encoding="utf-8", errors="replace"), key)
+    _TREES[key] = (mark, tree)
+    return tree
+
+
+class _Later:
+    """``import x`` inside a module: read ``x`` only if something needs what is in it."""
+
+    __slots__ = ("name", "directory")
+
+    def __init__(self, name: str, directory: str) -> None:
+        self.name = name
+        self.directory = directory
+
+    def __repr__(self) -> str:
+        return f"<module {self.name!r}, not read>"
 
 
 class Opaque:
@@ -103,11 +132,15 @@ class StaticResolver:
 
     def module(self, name: str, directory: str) -> tuple[Any, tuple[str, str | None] | None]:
         """The module ``name`` as a .pfa file in ``directory`` would import it: (module, None) or (None, problem)."""
-        if name.split(".")[0] in _TRUSTED:
+        top = name.split(".")[0]
+        if top in _TRUSTED:
             try:
                 return importlib.import_module(name), None
             except ImportError as exc:
                 return None, (f"cannot import Python module `{name}`: {exc}", None)
+        if top in _STDLIB:
+            # Python's own library defines no entities: not worth reading (nor importing).
+            return StaticModule(name, None, complete=False), None
         try:
             found = self._read(name, directory)
         except SyntaxError as exc:
@@ -148,8 +181,7 @@ class StaticResolver:
         self._modules[key] = module
         if path is None:
             return module
-        source = path.read_text(encoding="utf-8", errors="replace")
-        tree = ast.parse(source, str(path))
+        tree = _parsed(path)
         package = name if path.name == "__init__.py" else name.rpartition(".")[0]
         self._reading.add(key)
         try:
@@ -171,7 +203,7 @@ class StaticResolver:
                 for alias in node.names:
                     top = alias.name.split(".")[0]
                     target = alias.name if alias.asname else top
-                    names[alias.asname or top] = self._quiet(target, directory)
+                    names[alias.asname or top] = _Later(target, directory)
             elif isinstance(node, ast.ImportFrom):
                 self._import_from(node, module, package, directory)
             elif isinstance(node, (ast.Assign, ast.AnnAssign, ast.AugAssign)):
@@ -185,10 +217,6 @@ class StaticResolver:
                         module.all = [str(n) for n in ast.literal_eval(node.value)]
                     except (ValueError, TypeError, SyntaxError):
                         module.all = None
-
-    def _quiet(self, name: str, directory: str) -> Any:
-        found, problem = self.module(name, directory)
-        return found if problem is None else Opaque(name, name)
 
     def _import_from(self, node: ast.ImportFrom, module: StaticModule, package: str, directory: str) -> None:
         if node.level:
@@ -246,13 +274,20 @@ class StaticResolver:
 
     def _base(self, expr: ast.expr, names: dict) -> Any:
         if isinstance(expr, ast.Name):
-            return names.get(expr.id)
+            return self._now(names.get(expr.id))
         if isinstance(expr, ast.Attribute):
             owner = self._base(expr.value, names)
             if owner is None or isinstance(owner, Opaque):
                 return None
-            return module_get(owner, expr.attr)[1]
+            return self._now(module_get(owner, expr.attr)[1])
         return None
+
+    def _now(self, value: Any) -> Any:
+        """``value``, with a module not read yet read now."""
+        if isinstance(value, _Later):
+            found, problem = self.module(value.name, value.directory)
+            return found if problem is None else None
+        return value
 
 
 def _signature(fn: ast.FunctionDef) -> inspect.Signature:

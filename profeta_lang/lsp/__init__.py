@@ -1,0 +1,32 @@
+"""``profeta lsp``: a language server for ``.pfa`` files (an optional extra: ``pip install "profeta_lang[lsp]"``).
+
+A thin layer over the compiler (:mod:`profeta_lang.pfa`): diagnostics as
+``profeta check`` gives them, hover, go to definition, references, rename,
+completion, semantic tokens, the outline and formatting. It never runs a
+program's plans, and reads the Python modules a program imports without
+running them unless the ``importModules`` setting is on. See docs/editors.md.
+"""
+
+from __future__ import annotations
+
+__all__ = ["available", "main"]
+
+
+def available() -> bool:
+    """True when the server's dependencies (pygls, lsprotocol) are installed."""
+    from importlib.util import find_spec
+
+    return all(find_spec(name) is not None for name in ("pygls", "lsprotocol"))
+
+
+def main() -> int:
+    """Serve on stdio; exit status 3 with a plain message when the extra is not installed."""
+    import sys
+
+    if not available():
+        sys.stderr.write('profeta lsp: the language server needs its extra: pip install "profeta_lang[lsp]"\n')
+        return 3
+    from .server import serve
+
+    serve()
+    return 0

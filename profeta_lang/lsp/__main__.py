@@ -1,0 +1,5 @@
+"""``python -m profeta_lang.lsp``: the same as ``profeta lsp``."""
+
+from . import main
+
+raise SystemExit(main())

@@ -1,0 +1,198 @@
+"""The language server on pygls: each request is a thin reading of the compiler's result.
+
+Started by ``profeta lsp`` (stdio). Settings, given as ``initializationOptions``
+(or the ``profeta`` section of the client's configuration):
+
+``importModules`` (default false)
+    import the Python modules the ``.pfa`` files name, running their
+    top-level code, instead of reading them with ``ast``. Plans never run.
+    After editing such a module, run the command ``profeta.reloadModules``
+    (or save a ``.pfa`` file): the modules are imported again.
+"""
+
+from __future__ import annotations
+
+import asyncio
+from typing import Any
+
+from lsprotocol import types as T
+from pygls.lsp.server import LanguageServer
+
+from .. import __version__
+from ..pfa.fmt import format_text
+from . import navigate
+from .complete import complete
+from .convert import Lines, path_of, uri_of
+from .diagnostics import by_file
+from .outline import LEGEND, document_symbols, semantic_tokens
+from .positions import Codec
+from .session import Session
+
+__all__ = ["build_server", "serve"]
+
+RELOAD_COMMAND = "profeta.reloadModules"
+DEBOUNCE_SECONDS = 0.15
+
+
+class ProfetaServer(LanguageServer):
+    """pygls's server with the program session and the negotiated position encoding."""
+
+    def __init__(self) -> None:
+        super().__init__("profeta", __version__)
+        self.session = Session()
+        self.codec = Codec("utf-16")
+        self.changes: dict[str, int] = {}
+        """Path -> how many changes it has had (a compile waits for the last of a burst)."""
+        self.published: dict[str, set[str]] = {}
+        """Root path -> the files its last publication covered (to clear those it no longer reaches)."""
+
+    def lines(self, path: str) -> Lines:
+        return Lines(self.session.text(path), self.codec)
+
+    def analyse(self, path: str) -> None:
+        """Compile every open program ``path`` touches and publish their diagnostics."""
+        for root in self.session.affected(path):
+            result = self.session.result(root)
+            found = by_file(result, root, self.lines)
+            # An open document publishes its own findings; an included file only when it is not open.
+            files = {f for f in found if f == root or f not in self.session.texts}
+            for stale in self.published.get(root, set()) - files:
+                self._publish(stale, [])
+            for file in files:
+                self._publish(file, found[file])
+            self.published[root] = files
+
+    def _publish(self, path: str, diagnostics: list) -> None:
+        self.text_document_publish_diagnostics(T.PublishDiagnosticsParams(uri=uri_of(path), diagnostics=diagnostics))
+
+
+def _settings(options: Any) -> dict:
+    if isinstance(options, dict):
+        inner = options.get("profeta", options)
+        return inner if isinstance(inner, dict) else {}
+    return {}
+
+
+def build_server() -> ProfetaServer:
+    """A server with every feature registered (not started)."""
+    server = ProfetaServer()
+
+    @server.feature(T.INITIALIZE)
+    def initialize(ls: ProfetaServer, params: T.InitializeParams) -> None:
+        ls.session.run_imports = bool(_settings(params.initialization_options).get("importModules", False))
+
+    @server.feature(T.INITIALIZED)
+    def initialized(ls: ProfetaServer, params: T.InitializedParams) -> None:
+        caps = getattr(ls, "server_capabilities", None)
+        encoding = getattr(caps, "position_encoding", None) or "utf-16"
+        ls.codec = Codec(str(getattr(encoding, "value", encoding)))
+
+    @server.feature(T.TEXT_DOCUMENT_DID_OPEN)
+    def did_open(ls: ProfetaServer, params: T.DidOpenTextDocumentParams) -> None:
+        path = path_of(params.text_document.uri)
+        ls.session.open(path, params.text_document.text)
+        ls.analyse(path)
+
+    @server.feature(T.TEXT_DOCUMENT_DID_CHANGE)
+    async def did_change(ls: ProfetaServer, params: T.DidChangeTextDocumentParams) -> None:
+        path = path_of(params.text_document.uri)
+        doc = ls.workspace.get_text_document(params.text_document.uri)
+        ls.session.open(path, doc.source)
+        # While the user types, compile once the changes pause; a request (hover...) in
+        # between compiles the current text itself (Session.result).
+        ls.changes[path] = ls.changes.get(path, 0) + 1
+        seen = ls.changes[path]
+        await asyncio.sleep(DEBOUNCE_SECONDS)
+        if ls.changes.get(path) == seen:
+            ls.analyse(path)
+
+    @server.feature(T.TEXT_DOCUMENT_DID_SAVE)
+    def did_save(ls: ProfetaServer, params: T.DidSaveTextDocumentParams) -> None:
+        if ls.session.run_imports:
+            ls.session.reload_modules()
+        ls.analyse(path_of(params.text_document.uri))
+
+    @server.feature(T.TEXT_DOCUMENT_DID_CLOSE)
+    def did_close(ls: ProfetaServer, params: T.DidCloseTextDocumentParams) -> None:
+        path = path_of(params.text_document.uri)
+        ls.session.close(path)
+        for file in ls.published.pop(Session.key(path), set()):
+            ls._publish(file, [])
+
+    @server.command(RELOAD_COMMAND)
+    def reload_modules(ls: ProfetaServer, *args: Any) -> int:
+        dropped = ls.session.reload_modules()
+        for root in list(ls.session.texts):
+            ls.analyse(root)
+        return dropped
+
+    def at(ls: ProfetaServer, uri: str, pos: T.Position) -> tuple[str, Any, int, int]:
+        path = path_of(uri)
+        line, column = ls.lines(path).cursor(pos)
+        return path, ls.session.result(path), line, column
+
+    @server.feature(T.TEXT_DOCUMENT_HOVER)
+    def hover(ls: ProfetaServer, params: T.HoverParams) -> T.Hover | None:
+        path, result, line, column = at(ls, params.text_document.uri, params.position)
+        text = navigate.hover(result, path, line, column, ls.lines(path).line(line - 1))
+        if text is None:
+            return None
+        return T.Hover(contents=T.MarkupContent(kind=T.MarkupKind.Markdown, value=text))
+
+    @server.feature(T.TEXT_DOCUMENT_DEFINITION)
+    def definition(ls: ProfetaServer, params: T.DefinitionParams) -> list[T.Location]:
+        path, result, line, column = at(ls, params.text_document.uri, params.position)
+        return navigate.definition(result, path, line, column, ls.lines)
+
+    @server.feature(T.TEXT_DOCUMENT_REFERENCES)
+    def references(ls: ProfetaServer, params: T.ReferenceParams) -> list[T.Location]:
+        path, result, line, column = at(ls, params.text_document.uri, params.position)
+        return navigate.references(result, path, line, column, ls.lines,
+                                   include_declaration=params.context.include_declaration)
+
+    @server.feature(T.TEXT_DOCUMENT_RENAME)
+    def rename(ls: ProfetaServer, params: T.RenameParams) -> T.WorkspaceEdit | None:
+        path, result, line, column = at(ls, params.text_document.uri, params.position)
+        try:
+            edits = navigate.rename(result, path, line, column, params.new_name, ls.lines)
+        except navigate.RenameRefused as exc:
+            ls.window_show_message(T.ShowMessageParams(type=T.MessageType.Warning, message=str(exc)))
+            return None
+        return T.WorkspaceEdit(changes=edits)
+
+    @server.feature(T.TEXT_DOCUMENT_COMPLETION, T.CompletionOptions(trigger_characters=['"', "(", " ", ","]))
+    def completion(ls: ProfetaServer, params: T.CompletionParams) -> T.CompletionList:
+        path = path_of(params.text_document.uri)
+        lines = ls.lines(path)
+        line, column = lines.cursor(params.position)
+        items = complete(ls.session.results.get(Session.key(path)), lines.lines, line - 1, column - 1)
+        return T.CompletionList(is_incomplete=False, items=items)
+
+    @server.feature(T.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL, LEGEND)
+    def tokens(ls: ProfetaServer, params: T.SemanticTokensParams) -> T.SemanticTokens:
+        path = path_of(params.text_document.uri)
+        return T.SemanticTokens(data=semantic_tokens(ls.session.result(path), path, ls.lines(path)))
+
+    @server.feature(T.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
+    def symbols(ls: ProfetaServer, params: T.DocumentSymbolParams) -> list[T.DocumentSymbol]:
+        path = path_of(params.text_document.uri)
+        return document_symbols(ls.session.result(path), path, ls.lines(path))
+
+    @server.feature(T.TEXT_DOCUMENT_FORMATTING)
+    def formatting(ls: ProfetaServer, params: T.DocumentFormattingParams) -> list[T.TextEdit]:
+        path = path_of(params.text_document.uri)
+        text = ls.session.text(path)
+        formatted, _errors = format_text(text, path)
+        if formatted is None or formatted == text:
+            return []  # text that does not parse is left alone; its errors are in the diagnostics
+        lines = ls.lines(path)
+        last = len(lines.lines) - 1
+        end = T.Position(last, lines.codec.to_units(lines.line(last), len(lines.line(last))))
+        return [T.TextEdit(T.Range(T.Position(0, 0), end), formatted)]
+
+    return server
+
+
+def serve() -> None:
+    """Run the server on stdin/stdout until the client ends the session."""
+    build_server().start_io()

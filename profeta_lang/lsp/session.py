@@ -1,0 +1,100 @@
+"""The server's state, without the protocol: the open documents and each one's compiled program.
+
+Each open ``.pfa`` document is compiled as the root of a program, with the
+text of the other open documents in place of their files (an edited,
+unsaved include counts). Compiling reads Python modules without running them
+unless ``run_imports`` is set (the ``importModules`` setting); plans never run.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..pfa.compiler import compile_file
+from ..pfa.model import Compiled
+
+__all__ = ["Session"]
+
+
+class Session:
+    """Open documents by path, and the last compile of each."""
+
+    def __init__(self, *, run_imports: bool = False) -> None:
+        self.run_imports = run_imports
+        self.texts: dict[str, str] = {}
+        self.results: dict[str, Compiled] = {}
+        self.stale: set[str] = set()
+        """Open documents whose last compile is older than their text (or than an open file they include)."""
+
+    @staticmethod
+    def key(path: str) -> str:
+        """The form of a path the compiler uses for a file (resolved)."""
+        return str(Path(path).resolve())
+
+    def open(self, path: str, text: str) -> list[str]:
+        """Record ``text`` for ``path``; the open documents to compile again (``path`` first)."""
+        self.texts[self.key(path)] = text
+        roots = self.affected(path)
+        self.stale.update(roots)
+        return roots
+
+    def close(self, path: str) -> None:
+        key = self.key(path)
+        self.texts.pop(key, None)
+        self.results.pop(key, None)
+        self.stale.discard(key)
+
+    def affected(self, path: str) -> list[str]:
+        """``path`` (if open) and every open document whose program includes it."""
+        key = self.key(path)
+        out = [key] if key in self.texts else []
+        for root, result in self.results.items():
+            if root != key and root in self.texts and key in map(self.key, result.files):
+                out.append(root)
+        return out
+
+    def compile(self, path: str) -> Compiled:
+        """Compile the open document ``path`` as a program's root file."""
+        key = self.key(path)
+        text = self.texts.get(key)
+        if text is None:
+            text = Path(key).read_text(encoding="utf-8", errors="replace")
+        overrides = {k: t for k, t in self.texts.items() if k != key}
+        result = compile_file(key, text, run_imports=self.run_imports, overrides=overrides)
+        self.results[key] = result
+        self.stale.discard(key)
+        return result
+
+    def result(self, path: str) -> Compiled:
+        """The compile of ``path``'s current text (compiling it now when the last one is out of date)."""
+        key = self.key(path)
+        found = self.results.get(key)
+        return found if found is not None and key not in self.stale else self.compile(key)
+
+    def text(self, path: str) -> str:
+        """The text of ``path``: the open document's, else the file's ("" when unreadable)."""
+        key = self.key(path)
+        if key in self.texts:
+            return self.texts[key]
+        try:
+            return Path(key).read_text(encoding="utf-8", errors="replace")
+        except OSError:
+            return ""
+
+    def reload_modules(self) -> int:
+        """Forget the imported Python modules of the open programs' folders; how many were dropped.
+
+        With ``run_imports`` the next compile imports them again, so an edited
+        module is picked up. (Without it every compile reads them afresh.)
+        """
+        folders = {str(Path(k).parent) for k in self.texts}
+        gone = []
+        for name, module in list(sys.modules.items()):
+            file = getattr(module, "__file__", None)
+            if file and any(str(Path(file).resolve()).startswith(f + "/") for f in folders):
+                gone.append(name)
+        for name in gone:
+            del sys.modules[name]
+        self.stale.update(self.texts)
+        return len(gone)
