@@ -273,9 +273,8 @@ async def test_columns_are_utf16_after_non_ascii_text(client: LanguageClient, tm
     text = 'belief b/1\n+b("é😀") >> [ show("😀😀"), nosuch() ]\n'
     uri = _open(client, tmp_path / "utf16.pfa", text)
     found = [d for d in await _diagnostics(client, uri) if "nosuch" in d.message]
-    # "😀" is one character but two UTF-16 code units.
-    assert [(d.range.start.character, d.range.end.character) for d in found] == [(_pos(text, "nosuch").character,) * 1
-                                                                                   + (_pos(text, "nosuch").character + 6,)]
-    assert _pos(text, "nosuch").character == text.split("\n")[1].index("nosuch") + 3
+    # Before `nosuch` the line holds three emoji: each one character, but two UTF-16 code units.
+    column = text.split("\n")[1].index("nosuch") + 3
+    assert [(d.range.start.character, d.range.end.character) for d in found] == [(column, column + 6)]
     hover = await client.text_document_hover_async(T.HoverParams(_doc(uri), _pos(text, "show(", 2)))
     assert "built-in" in hover.contents.value

@@ -145,6 +145,8 @@ class StaticResolver:
             found = self._read(name, directory)
         except SyntaxError as exc:
             return None, (f"importing `{name}` failed: Python syntax error in {exc.filename}:{exc.lineno}: {exc.msg}", None)
+        except (OSError, ValueError, RecursionError) as exc:  # unreadable, NUL bytes, absurdly nested
+            return None, (f"cannot read Python module `{name}`: {exc}", None)
         if found is None:
             return None, (
                 f"cannot import Python module `{name}`: no such module",
