@@ -278,3 +278,62 @@ async def test_columns_are_utf16_after_non_ascii_text(client: LanguageClient, tm
     assert [(d.range.start.character, d.range.end.character) for d in found] == [(column, column + 6)]
     hover = await client.text_document_hover_async(T.HoverParams(_doc(uri), _pos(text, "show(", 2)))
     assert "built-in" in hover.contents.value
+
+
+async def test_definition_of_a_group_a_constant_and_an_include(client: LanguageClient, tmp_path):
+    (tmp_path / "part.pfa").write_text("belief p/0\n", encoding="utf-8")
+    text = 'include "part.pfa"\nconst N = 3\ndef twice(x):\n    +p() >> [ show(x) ]\ntwice(N)\n'
+    uri = _open(client, tmp_path / "defs.pfa", text)
+    await _diagnostics(client, uri)
+
+    async def where(needle, offset):
+        found = await client.text_document_definition_async(T.DefinitionParams(_doc(uri), _pos(text, needle, offset)))
+        return [(Path(loc.uri).name, loc.range.start.line, loc.range.start.character) for loc in found]
+
+    assert await where("twice(N)", 1) == [("defs.pfa", 2, 4)]
+    assert await where("twice(N)", 6) == [("defs.pfa", 1, 6)]
+    assert await where('"part.pfa"', 2) == [("part.pfa", 0, 0)]
+
+
+async def test_the_server_reads_modules_without_running_them(client: LanguageClient, tmp_path):
+    (tmp_path / "noisy.py").write_text(
+        "import pathlib\npathlib.Path(__file__).with_name('RAN').write_text('x')\n"
+        "from profeta_lang import Action\nclass act(Action):\n    pass\n",
+        encoding="utf-8",
+    )
+    text = "import noisy\n+start() >> [ act() ]\n"
+    uri = _open(client, tmp_path / "quiet.pfa", text)
+    assert await _diagnostics(client, uri) == []
+    assert not (tmp_path / "RAN").exists()
+
+
+@pytest_lsp.fixture(
+    scope="module",
+    config=ClientServerConfig(server_command=[sys.executable, "-m", "profeta_lang.lsp"]),
+)
+async def importing_client(lsp_client: LanguageClient):
+    await lsp_client.initialize_session(T.InitializeParams(
+        capabilities=client_capabilities("neovim"), initialization_options={"importModules": True}))
+    yield
+    await lsp_client.shutdown_session()
+
+
+async def test_with_import_modules_set_the_modules_are_imported_and_reloaded_on_command(
+        importing_client: LanguageClient, tmp_path):
+    module = tmp_path / "counted.py"
+    module.write_text(
+        "import pathlib\np = pathlib.Path(__file__).with_name('RUNS')\np.write_text(p.read_text() + 'x' if p.exists() else 'x')\n"
+        "from profeta_lang import Action\nclass one(Action):\n    pass\n",
+        encoding="utf-8",
+    )
+    text = "import counted\n+start() >> [ one() ]\n"
+    uri = _open(importing_client, tmp_path / "loud.pfa", text)
+    assert await _diagnostics(importing_client, uri) == []
+    assert (tmp_path / "RUNS").read_text() == "x"
+    # Edit the module: a new action; the reload command imports it again.
+    module.write_text(module.read_text().replace("class one", "class two"), encoding="utf-8")
+    importing_client.diagnostics.pop(uri, None)
+    await importing_client.workspace_execute_command_async(T.ExecuteCommandParams(command="profeta.reloadModules"))
+    found = await _diagnostics(importing_client, uri)
+    assert [d.message.split(":")[0] for d in found] == ["unknown name `one`"]
+    assert (tmp_path / "RUNS").read_text() == "xx"
