@@ -27,16 +27,21 @@ FORKLIFT = ROOT / "programs" / "forklift.pfa"
 pytestmark = pytest.mark.asyncio(loop_scope="module")
 
 
-@pytest_lsp.fixture(
-    scope="module",
-    config=ClientServerConfig(server_command=[sys.executable, "-m", "profeta_lang.lsp"]),
-)
-async def client(lsp_client: LanguageClient):
-    await lsp_client.initialize_session(
-        T.InitializeParams(capabilities=client_capabilities("visual-studio-code"), root_uri=ROOT.as_uri())
-    )
+SERVER = ClientServerConfig(server_command=[sys.executable, "-m", "profeta_lang.lsp"])
+
+
+async def _session(lsp_client: LanguageClient, editor: str, options: dict | None = None):
+    """Initialize a session as ``editor`` would, run the tests, shut it down."""
+    await lsp_client.initialize_session(T.InitializeParams(
+        capabilities=client_capabilities(editor), root_uri=ROOT.as_uri(), initialization_options=options))
     yield
     await lsp_client.shutdown_session()
+
+
+@pytest_lsp.fixture(scope="module", config=SERVER)
+async def client(lsp_client: LanguageClient):
+    async for _ in _session(lsp_client, "visual-studio-code"):
+        yield
 
 
 # ---------------------------------------------------------------- helpers
@@ -307,15 +312,10 @@ async def test_the_server_reads_modules_without_running_them(client: LanguageCli
     assert not (tmp_path / "RAN").exists()
 
 
-@pytest_lsp.fixture(
-    scope="module",
-    config=ClientServerConfig(server_command=[sys.executable, "-m", "profeta_lang.lsp"]),
-)
+@pytest_lsp.fixture(scope="module", config=SERVER)
 async def importing_client(lsp_client: LanguageClient):
-    await lsp_client.initialize_session(T.InitializeParams(
-        capabilities=client_capabilities("neovim"), initialization_options={"importModules": True}))
-    yield
-    await lsp_client.shutdown_session()
+    async for _ in _session(lsp_client, "neovim", {"importModules": True}):
+        yield
 
 
 async def test_with_import_modules_set_the_modules_are_imported_and_reloaded_on_command(
