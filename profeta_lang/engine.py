@@ -212,6 +212,8 @@ class Engine(Recovery, Workers, Messaging):
                 self.assert_belief(item.atom, kind=item.kind)
             elif isinstance(item, ir.InitialGoal):
                 self.achieve(item.atom)
+            elif isinstance(item, ir.Accept):
+                self.accept(item.performative, item.name, item.arity, item.senders)
         self.program_options.update(program.options)
 
     def add_plan(self, plan: ir.Plan) -> None:

@@ -329,7 +329,18 @@ class SensorSpec:
     span: Span | None = field(default=None, compare=False)
 
 
-SetupItem = Union[InitialBelief, InitialGoal, SensorSpec]
+@dataclass(frozen=True, slots=True)
+class Accept:
+    """What the agent takes from its peers (R23): ``performative name/arity`` from ``senders`` (None: any)."""
+
+    performative: str
+    name: str
+    arity: int
+    senders: tuple[str, ...] | None = None
+    span: Span | None = field(default=None, compare=False)
+
+
+SetupItem = Union[InitialBelief, InitialGoal, SensorSpec, Accept]
 
 
 @dataclass(frozen=True, slots=True)

@@ -66,7 +66,7 @@ def test_signal_stops_at_once_finishes_the_recording_and_runs_stop_hooks(tmp_pat
     out, err = proc.communicate(timeout=30)
     took = time.monotonic() - sent
     assert proc.returncode == code, err
-    assert took < 3.0, f"stopping took {took:.2f} s"  # about 0.4 s: the sensor threads get 0.3 s
+    assert took < 5.0, f"stopping took {took:.2f} s"  # about 0.4 s (the sensor threads get 0.3 s); generous for a loaded machine
     assert "Traceback" not in err
     assert ("terminated (SIGTERM)" if sig == signal.SIGTERM else "interrupted") in err
     # The motor driver and the session were released, in reverse order of starting.

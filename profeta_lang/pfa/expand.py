@@ -51,9 +51,9 @@ class Expander:
                             self._emit_lines(
                                 sub.tree.statements if sub.tree else (), sub, {}, None, 0, toplevel=True, emitted=emitted
                             )
-                elif isinstance(st, (S.SensorLine, S.Believe, S.AchieveLine, S.ProfetaCall)):
+                elif isinstance(st, (S.SensorLine, S.Believe, S.AchieveLine, S.ProfetaCall, S.Accept)):
                     if not toplevel:
-                        self.fail("set-up lines (sensor, believe, achieve) cannot be inside a `def` or `if`", st.span)
+                        self.fail("set-up lines (sensor, believe, achieve, accept) cannot be inside a `def` or `if`", st.span)
                     self._setup(st, unit)
                 elif isinstance(st, S.Pass):
                     pass

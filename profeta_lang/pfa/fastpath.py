@@ -44,7 +44,7 @@ _TOKEN = re.compile(
 
 # Names the grammar uses as keywords: a line holding one is left to Lark.
 _KEYWORDS = frozenset(
-    "PROFETA achieve action as belief believe const def elif else from goal if import include "
+    "PROFETA accept achieve action as belief believe const def elif else from goal if import include "
     "lambda option pass reactor sensor singleton stage".split()
 )
 

@@ -199,6 +199,10 @@ class _Walker:
                 self.ref("include", st.target.value, st.target.span, False, str(target))
         elif isinstance(st, (S.SensorLine, S.Believe, S.AchieveLine)):
             self.call(st.call, params)
+        elif isinstance(st, S.Accept):
+            for _, item in st.items:
+                if item.name in self.entities:
+                    self.ref("entity", item.name, item.span)
         elif isinstance(st, S.ProfetaCall):
             for a in st.args:
                 self.value(a, params)

@@ -22,7 +22,7 @@ __all__ = [
 
 #: The words that start a line of their own kind (a misspelling of one is offered the word).
 LINE_KEYWORDS = (
-    "belief singleton reactor goal action import from include sensor believe achieve const option def "
+    "belief singleton reactor goal action import from include sensor believe achieve const option accept def "
     "if elif else pass"
 ).split()
 

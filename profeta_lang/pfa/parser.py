@@ -283,6 +283,17 @@ class _ToSyntax(Transformer):
         kind = c[0]
         return S.Decl(str(kind), tuple(c[1:]), self._s(kind))
 
+    def performative(self, c):
+        return c[0]
+
+    def accept_item(self, c):
+        return (str(c[0]), c[1])
+
+    def accept(self, c):
+        items = tuple(x for x in c if isinstance(x, tuple))
+        senders = tuple(x.value for x in c if isinstance(x, S.Str))
+        return S.Accept(items, senders or None, items[0][1].span if items else None)
+
     def dotted(self, c):
         return (".".join(str(t) for t in c), self._s(c[0]))
 

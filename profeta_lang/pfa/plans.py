@@ -8,11 +8,13 @@ from typing import Any
 
 from .. import builtins as pb
 from .. import ir
+from ..messaging import PERFORMATIVES
 from ..errors import ProfetaError, Severity
 from ..ir import DeclKind, Span, TriggerKind
 from ..pyexec import guard_from_source, statement_from_source
-from ..terms import is_var_name, to_term
+from ..terms import Var, is_var_name, to_term
 from . import syntax as S
+from .setup import ACCEPT_KIND
 from .model import (
     KIND_WORDS,
     LITERAL_NAMES,
@@ -198,6 +200,36 @@ class PlanCompiler:
             return []
         return [(i, env, unit) for i in body]
 
+    def _check_send(self, atom: ir.Atom, direct: bool) -> None:
+        """A ``send``/``broadcast`` names a performative and an entity of this program, with its arity (R23).
+
+        Only what is written as constants is checked; the name must be
+        declared here too (a fleet's agents share their declarations, often
+        through an ``include``), so that a misspelling is found before a peer drops it.
+        """
+        args = atom.args
+        first = 1 if direct else 0
+        if len(args) < first + 2:
+            return  # the action says so when it runs
+        perf, name = args[first], args[first + 1]
+        if isinstance(perf, str) and not isinstance(perf, Var) and perf not in PERFORMATIVES:
+            close = difflib.get_close_matches(perf, PERFORMATIVES, n=1)
+            self.error(f"`{perf}` is not a performative: one of {', '.join(PERFORMATIVES)}", atom.span,
+                       f"did you mean `{close[0]}`?" if close else None, "message")
+            return
+        if not isinstance(name, str) or isinstance(name, Var) or type(perf) is Var:
+            return
+        ent = self.entities.get(name)
+        arity = len(args) - first - 2
+        if ent is None:
+            self.warning(f"the message names `{name}`, which this program does not declare", atom.span,
+                         f"declare `{ACCEPT_KIND.get(perf, 'belief')} {name}/{arity}` (the receiver must accept it too)",
+                         "message")
+            return
+        if ent.arity is not None and ent.arity != arity:
+            self.error(f"`{name}` takes {ent.arity} argument{'s' if ent.arity != 1 else ''}, but the message gives {arity}",
+                       atom.span, f"see its declaration at {ent.span}" if ent.span else None, "arity")
+
     def _step(self, item: Any, unit: Unit, env: dict) -> ir.Step:
         if isinstance(item, S.Str):
             return self._statement(item.value, item.raw, item.span)
@@ -260,6 +292,8 @@ class PlanCompiler:
             ent = self.entity_for(item, env, "body")
             atom = self.atom_of(item, ent, env, unit)
             if ent.kind == DeclKind.ACTION:
+                if ent.cls is pb.send or ent.cls is pb.broadcast:
+                    self._check_send(atom, ent.cls is pb.send)
                 return ir.ActionCall(atom, ent.cls)
             if ent.kind == DeclKind.GOAL:
                 return ir.Achieve(atom)

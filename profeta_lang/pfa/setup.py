@@ -10,13 +10,19 @@ from .. import ir
 from ..ir import DeclKind
 from ..terms import Var
 from . import syntax as S
-from .model import KIND_WORDS, Unit, kind_of_class
+from .model import KIND_WORDS, Unit, atom_name_of, kind_of_class
+
+
+#: The declaration each performative's name needs (for the hint of an undeclared one).
+ACCEPT_KIND = {"tell": "belief", "untell": "belief", "ask": "belief", "signal": "reactor", "achieve": "goal"}
 
 
 class SetupLines:
     """Part of :class:`~.compiler.Compiler`: ``sensor``, ``believe``, ``achieve`` and ``PROFETA.*`` lines."""
 
     def _setup(self, st: Any, unit: Unit) -> None:
+        if isinstance(st, S.Accept):
+            return self._accept(st)
         if isinstance(st, S.ProfetaCall):
             method = st.method
             if method in ("start", "run"):
@@ -94,6 +100,30 @@ class SetupLines:
             atom = self.atom_of(call, ent, {}, unit)
             self._require_ground(atom, call, "an initial goal")
             self.setup.append(ir.InitialGoal(atom))
+
+    def _accept(self, st: S.Accept) -> None:
+        """``accept tell pallet/2 ...``: each item names a declared entity of the right kind and arity (R23)."""
+        for performative, item in st.items:
+            ent = self.entities.get(item.name)
+            if ent is None:
+                self.error(f"`accept {performative} {item.name}/...`: `{item.name}` is not declared",
+                           item.span, f"declare it first: `{ACCEPT_KIND[performative]} {item.name}/{item.arity}`",
+                           "undeclared")
+                continue
+            wanted_goal = performative == "achieve"
+            if wanted_goal != (ent.kind == DeclKind.GOAL) or not (wanted_goal or ent.is_belief):
+                self.error(f"`accept {performative} {item.name}`: `{item.name}` is {KIND_WORDS[ent.kind]}; "
+                           f"{performative} takes {'a goal' if wanted_goal else 'a belief'}", item.span, None, "kind")
+                continue
+            if item.arity is None or item.arity < 0:
+                self.error(f"`accept {performative} {item.name}` needs its arity: `{item.name}/N`", item.span, None, "arity")
+                continue
+            if ent.arity is not None and ent.arity != item.arity:
+                self.error(f"`{item.name}` takes {ent.arity} argument{'s' if ent.arity != 1 else ''}, "
+                           f"but it is accepted with {item.arity}", item.span,
+                           f"see its declaration at {ent.span}" if ent.span else None, "arity")
+                continue
+            self.setup.append(ir.Accept(performative, atom_name_of(ent.cls), item.arity, st.senders, item.span))
 
     def _require_ground(self, atom: ir.Atom, call: S.Call, what: str) -> None:
         for arg, node in zip(atom.args, call.args):

@@ -13,6 +13,7 @@ from typing import Any, Union
 from ..ir import Span
 
 __all__ = [
+    "Accept",
     "Str",
     "Num",
     "Name",
@@ -170,6 +171,15 @@ class Decl:
 
     kind: str
     items: tuple[DeclItem, ...]
+    span: Span | None = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class Accept:
+    """``accept tell pallet/2, signal bump/0 [from "a", "b"]``: what peers may send (R23)."""
+
+    items: tuple[tuple[str, DeclItem], ...]
+    senders: tuple[str, ...] | None
     span: Span | None = _span()
 
 
