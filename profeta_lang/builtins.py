@@ -78,11 +78,16 @@ class source(Belief):
     __slots__ = ()
 
 
+def _prefix(action: Action) -> str:
+    """What an agent of a system writes before its output (``[r1] ``); nothing for a lone engine."""
+    return getattr(action.engine, "output_prefix", "")
+
+
 class show(Action):
     """``show(a, b, ...)``: print ``str()`` of each argument joined by spaces, no newline."""
 
     def execute(self) -> None:
-        sys.stdout.write(" ".join(str(a) for a in self.args))
+        sys.stdout.write(_prefix(self) + " ".join(str(a) for a in self.args))
         sys.stdout.flush()
 
 
@@ -90,7 +95,7 @@ class show_line(Action):
     """``show_line(a, b, ...)``: like ``print(a, b, ...)``, flushed."""
 
     def execute(self) -> None:
-        sys.stdout.write(" ".join(str(a) for a in self.args) + "\n")
+        sys.stdout.write(_prefix(self) + " ".join(str(a) for a in self.args) + "\n")
         sys.stdout.flush()
 
 

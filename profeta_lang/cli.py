@@ -227,7 +227,18 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def _configure_run(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", metavar="FILE.pfa", help="the program to run")
+    p.add_argument("files", nargs="+", metavar="[NAME=]FILE.pfa",
+                   help="the program to run; several make a multi-agent system in one process, on one clock "
+                        "(r1=forklift.pfa r2=forklift.pfa dispatcher.pfa: NAME= names the agent, else the file's stem)")
+    p.add_argument("--name", default=None, metavar="NAME",
+                   help="the agent's name, how its peers send to it (default: `option name`, else the file's stem)")
+    p.add_argument("--listen", action="append", default=[], metavar="ENDPOINT",
+                   help="talk to agents in other processes over Zenoh, listening on ENDPOINT (tcp/127.0.0.1:7447); "
+                        "repeatable; needs the zenoh extra")
+    p.add_argument("--connect", action="append", default=[], metavar="ENDPOINT",
+                   help="talk to agents in other processes over Zenoh, connecting to ENDPOINT; repeatable")
+    p.add_argument("--fleet", default="profeta", metavar="NAME",
+                   help="with --listen/--connect: the fleet's name, the first part of every Zenoh key (default: profeta)")
     p.add_argument("--max-cycles", type=int, default=None, metavar="N", help="stop after N cycles")
     p.add_argument("--timeout", type=float, default=None, metavar="SECONDS", help="stop after SECONDS of wall time")
     p.add_argument("--until", type=float, default=None, metavar="T", help="stop when the engine clock reaches T")
@@ -284,8 +295,130 @@ def _open_output(path: str, what: str):
         return None
 
 
-@command("run", "load, check and run a .pfa program", _configure_run)
+def _agent_specs(files: list[str]) -> list[tuple[str | None, str]]:
+    """``[NAME=]FILE`` arguments as (name or None, path)."""
+    specs = []
+    for item in files:
+        name, sep, path = item.partition("=")
+        if sep and name and not Path(item).exists() and "/" not in name:
+            specs.append((name, path))
+        else:
+            specs.append((None, item))
+    return specs
+
+
+@command("run", "load, check and run a .pfa program (several: a multi-agent system)", _configure_run)
 def cmd_run(args: argparse.Namespace) -> int:
+    specs = _agent_specs(args.files)
+    if len(specs) > 1:
+        return _run_system(args, specs)
+    name, args.file = specs[0]
+    args.name = args.name or name
+    return _run_one(args)
+
+
+def _run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
+    """``profeta run a.pfa b.pfa ...``: the programs as agents of one system, one clock, one bus (R23)."""
+    import dataclasses
+
+    from .clock import RealClock, VirtualClock
+    from .engine import RunResult
+    from .launch import build_engine, run_limits, uses_virtual_time
+    from .signals import SignalStop, exit_code_for
+    from .system import System
+
+    for flag, given in (("--replay", args.replay), ("--listen", args.listen), ("--connect", args.connect),
+                        ("--name", args.name), ("--trace-json", args.trace_json)):
+        if given:
+            _stderr(f"profeta: {flag} takes one program; with several, they run as one system in this process")
+            return EXIT_USAGE
+    if args.record and "{name}" not in args.record:
+        _stderr("profeta: with several programs, --record needs {name} in the path (run-{name}.jsonl): one file an agent")
+        return EXIT_USAGE
+    loaded = []
+    for name, path in specs:
+        program = _load(path, "{path} not run: {errors}", warnings=not args.quiet)
+        if program is None:
+            return EXIT_LOAD
+        loaded.append((_agent_name(name, program, path), path, program))
+    virtual = args.virtual if args.virtual is not None else any(uses_virtual_time(p) for _, _, p in loaded)
+    system = System(VirtualClock() if virtual else RealClock())
+    base = _make_reporter(args.quiet, args.verbose)
+    closers: list[Callable[[], None]] = []
+    try:
+        for agent, path, program in loaded:
+            def report(d: Diagnostic, agent: str = agent) -> None:
+                base(dataclasses.replace(d, message=f"[{agent}] {d.message}"))
+
+            engine = build_engine(program, clock=system.clock, reporter=report, load=False, default=False, name=agent,
+                                  cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit)
+            engine.output_prefix = f"[{agent}] "
+            if args.verbose:
+                from .tracefmt import TextTrace
+
+                engine.add_observer(TextTrace(lambda line, a=agent: _stderr(f"[{a}] {line}"), diagnostics=False))
+            if args.record:
+                from .replay import Recorder
+
+                out = _open_output(args.record.replace("{name}", agent), "recording")
+                if out is None:
+                    return EXIT_USAGE
+                closers.append(out.close)
+                recorder = Recorder(out, engine, program=path, agent=agent,
+                                    clock="virtual" if virtual else "real", source_sha1=_source_digest(path))
+                closers.insert(0, recorder.close)
+                engine.add_observer(recorder)
+            try:
+                system.add(engine)
+            except ValueError as exc:
+                _stderr(f"profeta: {exc}")
+                return EXIT_USAGE
+        for (_, path, program), engine in zip(loaded, system.agents):
+            try:
+                engine.load(program)
+            except Exception as exc:
+                _stderr(f"profeta: {path}: loading the program failed: {describe(exc)}")
+                return EXIT_LOAD
+        limits = run_limits(loaded[0][2], max_cycles=args.max_cycles, wall_timeout=args.timeout)
+        with SignalStop(system) as signals:
+            signals.arm_timeout(limits["wall_timeout"])
+            try:
+                outcome = system.run(max_rounds=limits["max_cycles"], until=args.until,
+                                     wall_timeout=limits["wall_timeout"])
+            finally:
+                signals.disarm()
+                system.shutdown()
+    finally:
+        for close in closers:
+            try:
+                close()
+            except Exception:
+                pass
+    sys.stdout.flush()
+    if signals.signum in SignalStop._HANDLED:
+        _stderr("profeta: interrupted" if signals.signum == signal.SIGINT else "profeta: terminated (SIGTERM)")
+        return exit_code_for(signals.signum)
+    if outcome is RunResult.HALTED:
+        return system.exit_status()
+    if outcome is RunResult.IDLE:
+        halted = [a.name for a in system.agents if a.halted]
+        waiting = [a.name for a in system.agents if not a.halted]
+        _stderr(f"profeta: nothing more can happen: {', '.join(waiting)} wait{'s' if len(waiting) == 1 else ''} for "
+                f"input that cannot come" + (f" ({', '.join(halted)} halted)" if halted else ""))
+        return system.exit_status()
+    if outcome is RunResult.CYCLE_LIMIT:
+        _stderr(f"profeta: stopped after {limits['max_cycles']} rounds without every agent halting")
+    else:
+        _stderr("profeta: time limit reached before every agent halted")
+    return EXIT_LIMIT
+
+
+def _agent_name(given: str | None, program: Any, path: str) -> str:
+    """An agent's name: the command line's, else the program's ``option name``, else the file's stem."""
+    return given or str(program.options.get("name") or Path(path).stem)
+
+
+def _run_one(args: argparse.Namespace) -> int:
     from .launch import build_engine
 
     path = args.file
@@ -313,8 +446,21 @@ def cmd_run(args: argparse.Namespace) -> int:
     # PROFETA.assert_belief(...) in the program's actions.
     engine = build_engine(program, virtual=True if recording is not None else args.virtual,
                           reporter=_make_reporter(args.quiet, args.verbose), load=False,
-                          cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit)
+                          cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit,
+                          name=_agent_name(args.name, program, path))
     from .signals import SignalStop, exit_code_for
+
+    if (args.listen or args.connect) and recording is None:
+        from .zenoh_transport import ZenohTransport, zenoh_available
+
+        if not zenoh_available():
+            _stderr('profeta: --listen/--connect need the zenoh extra: pip install "profeta_lang[zenoh]"')
+            return EXIT_USAGE
+        try:
+            engine.connect(ZenohTransport(args.listen, args.connect, args.fleet))
+        except Exception as exc:  # a bad endpoint, a port in use: said in one line
+            _stderr(f"profeta: cannot open the Zenoh session: {describe(exc)}")
+            return EXIT_USAGE
 
     if args.verbose:
         engine.add_observer(_trace_printer())

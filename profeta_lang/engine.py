@@ -120,7 +120,7 @@ class Engine(Recovery, Workers, Messaging):
         "_room_wanted", "_runner", "_running_hooks", "_sensor_faults", "_sensor_threads", "_sensors",
         "_started", "_stop", "_stopping", "_timer_seq", "_timers", "_wake", "_wall_end", "clock", "cycle",
         "cycle_step_limit", "cycle_time_limit", "exit_status", "failures", "hook_timeout", "input_limit", "kb",
-        "poll_period", "program_options", "reporter", "stage", "warnings", "name", "_transport", "_acceptance", "_senders", "_asked", "_msg_seq",
+        "poll_period", "program_options", "reporter", "stage", "warnings", "name", "output_prefix", "_transport", "_acceptance", "_senders", "_asked", "_msg_seq",
     )
 
     def __init__(
@@ -136,6 +136,7 @@ class Engine(Recovery, Workers, Messaging):
         name: str = "agent",
     ):
         self.name = str(name)
+        self.output_prefix = ""  # what show/show_line write first (an agent's name in a system)
         self._transport: Any = None  # how messages reach peers (R23)
         self._acceptance = Acceptance()
         self._senders: dict[int, str] = {}  # id() of a queued event -> the peer whose message raised it

@@ -23,7 +23,7 @@ from . import ir
 from .errors import Severity
 from .ir import BeliefKind, TriggerKind
 from .messaging import ANY, PERFORMATIVES, Acceptance, Message, MessageError, Transport
-from .terms import ANON
+from .terms import ANON, freeze_args
 from .trace import TraceKind
 
 __all__ = ["Messaging", "Q_MSG"]
@@ -102,9 +102,12 @@ class Messaging:
             item = (_Q_ADD, name, args, kind._value_)
             self._assert(name, args, kind, item)
             self._mark_sender(item, msg.sender)
-        elif perf == "signal":
+        elif perf == "signal":  # one event for every signal, even while an earlier one waits
             item = (_Q_ADD, name, args, BeliefKind.REACTOR._value_)
-            self._assert(name, args, BeliefKind.REACTOR, item)
+            if self.kb.contains(name, args):
+                self._queue_again(item)
+            else:
+                self._assert(name, args, BeliefKind.REACTOR, item)
             self._mark_sender(item, msg.sender)
         elif perf == "untell":
             pattern = tuple(ANON if a is ANY else a for a in args)
@@ -118,6 +121,14 @@ class Messaging:
             self._mark_sender(item, msg.sender)
         elif perf == "ask":
             self._answer(msg)
+
+    def _queue_again(self, item: tuple) -> None:
+        """Queue ``+r`` for a reactor already waiting in the KB (R05's table then holds both events)."""
+        self._eq.append(item)
+        waiting = self._pending_add.setdefault(item[1], {})
+        key = freeze_args(item[2])
+        other = waiting.get(key)
+        waiting[key] = item if other is None else (other if type(other) is list else [other]) + [item]
 
     def _mark_sender(self, item: tuple, sender: str) -> None:
         """Remember who sent the event ``item``, if it was queued (for ``source(S)``)."""

@@ -66,6 +66,7 @@ def build_engine(
     cycle_time_limit: float | None = None,
     cycle_step_limit: int | None = None,
     default: bool = True,
+    name: str | None = None,
 ) -> Any:
     """A new :class:`~profeta_lang.engine.Engine` for ``program``, configured by its options.
 
@@ -85,6 +86,7 @@ def build_engine(
             ``option cycle_time_limit`` / ``cycle_step_limit`` (R18; 0: none).
         default: make it ``PROFETA``'s engine (once loaded), so that the paper's
             ``PROFETA.assert_belief(...)`` inside the program's actions reaches it.
+        name: the agent's name (R23); default: ``option name``, else ``agent``.
     """
     from .engine import Engine
 
@@ -99,6 +101,7 @@ def build_engine(
     if poll_period is not None:
         kwargs["poll_period"] = float(poll_period)
     kwargs.update(watchdog_options(options, cycle_time_limit, cycle_step_limit))
+    kwargs["name"] = name or str(options.get("name") or "agent")
     engine = Engine(clock, **kwargs)
     engine.program_options.update(options)
     for fn in observers:

@@ -40,6 +40,8 @@ from .engine import RunResult
 from .entities import AsyncSensor, Sensor
 from .errors import ProfetaError
 from .ir import BeliefKind, TriggerKind
+from .errors import Severity
+from .messaging import Message, MessageError, Transport
 from .trace import TraceEvent, TraceKind
 
 __all__ = ["RECORD_FORMAT", "MAX_LINE_BYTES", "source_digest", "Recorder", "Recording", "ReplayError", "load_recording", "prepare_replay", "replay"]
@@ -155,6 +157,10 @@ class Recorder:
             if isinstance(bk, BeliefKind):
                 rec["kind"] = bk.value
             self._write(rec)
+        elif k is TraceKind.RECEIVE:  # a message from a peer is input (R23): kept, accepted or not
+            self._write({"c": ev.cycle, "input": "message", "message": ev.data["message"].to_json()})
+        elif k is TraceKind.SEND:  # kept so that a replay can check that it sends the same
+            self._write({"c": ev.cycle, "sent": ev.data["message"].to_json(), "delivered": bool(ev.data.get("delivered"))})
         elif k is TraceKind.SENSOR:
             changes = _changes(self._engine, ev.data["result"])
             if ev.data.get("queued"):
@@ -190,7 +196,7 @@ _GZIP_MAGIC = b"\x1f\x8b"
 _SCALARS = (str, int, float, bool, type(None))
 _BELIEF_KINDS = {k.value: k for k in BeliefKind}
 _OUTCOMES = frozenset(r.value for r in RunResult)
-_INPUT_OPS = ("add", "del", "achieve", "sense")
+_INPUT_OPS = ("add", "del", "achieve", "sense", "message")
 
 
 @dataclasses.dataclass
@@ -218,6 +224,8 @@ class Recording:
     only its complete cycles are kept."""
     warnings: list[str] = dataclasses.field(default_factory=list)
     """What was odd but not fatal, as ``FILE[:LINE]: ...`` sentences (``profeta run`` prints them)."""
+    sent: dict[int, list[tuple]] = dataclasses.field(default_factory=dict)
+    """The messages the agent sent, by cycle: ``(Message, delivered)`` (R23); a replay checks its own against them."""
 
 
 class _Bad(Exception):
@@ -291,6 +299,14 @@ def _read_changes(value: Any) -> list[tuple]:
     return out
 
 
+def _message(value: Any) -> Message:
+    """A recorded message (R23), checked as a transport checks one."""
+    try:
+        return Message.from_json(value)
+    except MessageError as exc:
+        raise _Bad(f"not a message: {exc}") from None
+
+
 def _time(value: Any, after: float) -> float:
     if type(value) not in (int, float) or not math.isfinite(value):
         raise _Bad(f'"t" must be a time in seconds (a finite number), not {_what(value)}')
@@ -313,6 +329,7 @@ class _Loader:
         self.header: dict | None = None
         self.times: dict[int, float] = {}
         self.inputs: dict[int, list[tuple]] = {}
+        self.sent: dict[int, list[tuple]] = {}
         self.readings: dict[int, list[tuple]] = {}
         self.cycle = 0  # the cycle the lines are at
         self.time = -math.inf
@@ -361,7 +378,7 @@ class _Loader:
             self.time = self.times[c] = _time(obj["t"], self.time)
             self.cycle = c
             return
-        if not ("input" in obj or "sensor" in obj or "unrecorded" in obj):
+        if not ("input" in obj or "sensor" in obj or "unrecorded" in obj or "sent" in obj):
             raise _Bad('a line of no known kind: besides "c" it needs "t" (a cycle begins), "input", "sensor" '
                        'or "unrecorded"')
         if c != self.cycle:
@@ -369,6 +386,11 @@ class _Loader:
             raise _Bad(f"a line for cycle {c}, but the recording is {now}")
         if "input" in obj:
             self._input(c, obj)
+        elif "sent" in obj:
+            delivered = obj.get("delivered", True)
+            if type(delivered) is not bool:
+                raise _Bad(f'"delivered" must be true or false, not {_what(delivered)}')
+            self.sent.setdefault(c, []).append((_message(obj["sent"]), delivered))
         elif "sensor" in obj:
             _name(obj["sensor"], "sensor")
             self.readings.setdefault(c, []).extend(_read_changes(obj.get("changes")))
@@ -382,6 +404,9 @@ class _Loader:
         if type(op) is not str or op not in _INPUT_OPS:
             raise _Bad(f'"input" must be one of {", ".join(map(json.dumps, _INPUT_OPS))}, not {_what(op)}')
         queue = self.inputs.setdefault(c, [])
+        if op == "message":  # a message from a peer (R23)
+            queue.append(("message", _message(obj.get("message")), (), None))
+            return
         if op == "sense":  # an AsyncSensor's reading, applied with the input: as asserts and retracts
             _name(obj.get("sensor"), "sensor")
             for sign, name, args, kind in _read_changes(obj.get("changes")):
@@ -419,7 +444,7 @@ class _Loader:
             # The last cycle's lines may be missing (readings, input): leave it out rather
             # than replay a cycle that did not happen that way.
             last = max(self.cycle - 1, 0)
-            for table in (self.times, self.inputs, self.readings):
+            for table in (self.times, self.inputs, self.readings, self.sent):
                 table.pop(self.cycle, None)
             left_out = f"; cycle {self.cycle}, the last, may be incomplete and is not replayed" if self.cycle else ""
             self.warnings.append(f"{self.path}: the recording is cut short ({cut or 'it has no end line'}): "
@@ -429,7 +454,7 @@ class _Loader:
             self.warnings.append(f"{self.path}: the compressed data stops early, but after the end line: "
                                  "nothing is missing")
         return Recording(self.header, self.times, self.inputs, self.readings, last, self.unrecorded,
-                         self.outcome, truncated, self.warnings)
+                         self.outcome, truncated, self.warnings, self.sent)
 
 
 def _json_problem(exc: ValueError) -> str:
@@ -575,6 +600,48 @@ class _MutedAsync(_Muted, AsyncSensor):
     pass
 
 
+class RecordedPeers(Transport):
+    """The agent's peers in a replay (R23): what it sends is compared with what the recording says it sent.
+
+    Nothing is transmitted; a send the recording does not have (or a
+    different one) is reported once per cycle as a divergence.
+    """
+
+    def __init__(self, recording: Recording):
+        self._sent = recording.sent
+        self._engine: Any = None
+        self._cursor: dict[int, int] = {}
+
+    def attach(self, engine: Any) -> None:
+        self._engine = engine
+
+    def detach(self, engine: Any) -> None:
+        self._engine = None
+
+    def peers(self, engine: Any) -> list[str]:
+        return []
+
+    def send(self, msg: Message) -> bool:
+        engine = self._engine
+        cycle = engine.cycle if engine is not None else 0
+        expected = self._sent.get(cycle, [])
+        i = self._cursor.get(cycle, 0)
+        self._cursor[cycle] = i + 1
+        if i < len(expected):
+            recorded, delivered = expected[i]
+            if (recorded.receiver, recorded.performative, recorded.name, recorded.args) == (
+                msg.receiver, msg.performative, msg.name, msg.args
+            ):
+                return delivered
+            said = f"the recording sent {recorded.describe()} to {recorded.receiver or 'everyone'}"
+        else:
+            said = "the recording sent nothing more"
+        if engine is not None:
+            engine._report(Severity.WARNING, f"replay diverges at cycle {cycle}: {msg.describe()} to "
+                           f"{msg.receiver or 'everyone'} is sent, {said}", None)
+        return True
+
+
 def _muted_factory(spec: ir.SensorSpec):
     def build(*args: Any) -> Any:
         sensor = spec.factory(*args)
@@ -600,11 +667,15 @@ def prepare_replay(engine: Any, program: ir.Program, recording: Recording, *, se
         elif not isinstance(item, (ir.InitialBelief, ir.InitialGoal)):
             setup.append(item)
     engine.add_sensor(RecordedSensors(recording.readings))
+    engine.connect(RecordedPeers(recording))  # sends are checked against the recording, never transmitted
     engine.load(dataclasses.replace(program, setup=tuple(setup)))
 
 
 def _apply_input(engine: Any, item: tuple) -> None:
     op, name, args, kind = item
+    if op == "message":
+        engine.receive(name)  # (the Message is in the name's place)
+        return
     atom = ir.Atom(name, args)
     if op == "add":
         engine.assert_belief(atom, kind=kind)

@@ -57,6 +57,15 @@ class System:
                 return a
         raise KeyError(name)
 
+    def interrupt(self, frame: Any = None) -> None:
+        """For signal handlers: stop every agent, raising out of blocking user code (see Engine.interrupt)."""
+        self._stopping = True
+        self._wake.set()
+        for a in self.agents:
+            a.stop()
+        if self.agents:
+            self.agents[0].interrupt(frame)
+
     def stop(self) -> None:
         """Make :meth:`run` return (from any thread, or a signal handler)."""
         self._stopping = True
@@ -96,8 +105,9 @@ class System:
                     continue  # R16: work waits somewhere, so rounds follow at once
                 due = self._next_due(started)
                 if due is None:
-                    if stop_when_idle and not any(a._async_pending for a in self.agents):
-                        return RunResult.IDLE
+                    pending = any(a._async_pending for a in self.agents)
+                    if (stop_when_idle or self.clock.virtual) and not pending:
+                        return RunResult.IDLE  # nothing can ever happen (on a virtual clock, nothing else can come)
                     due = started + 0.01
                 if until is not None:
                     due = min(due, until)
