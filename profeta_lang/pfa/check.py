@@ -59,9 +59,14 @@ DEFAULT_POLL_PERIOD = 0.01
 
 
 def _check_has_input(program: ir.Program, plans: tuple, out: list) -> None:
-    """Nothing can ever start: no sensor, no initial belief, no initial goal (``start()`` needs a stage switch)."""
+    """Nothing can ever start: no sensor, no initial belief, no initial goal (``start()`` needs a stage switch).
+
+    Accepted messages and plans on peers joining or leaving are input too (R23).
+    """
     if program.setup or not plans:
         return  # no plans: a library of declarations and groups (an empty file: the reader says so)
+    if any(p.trigger.atom.name == "peer" and p.trigger.kind in (ir.TriggerKind.ADD, ir.TriggerKind.DEL) for p in plans):
+        return
     where = next((p.span for p in plans if p.span is not None), None)
     if where is None:
         return
@@ -69,7 +74,7 @@ def _check_has_input(program: ir.Program, plans: tuple, out: list) -> None:
         out,
         "this program has no input: no sensor, initial belief or goal, so it can never do anything",
         Span(where.file, where.line, where.column),
-        "start it with `achieve g()` or `believe b(...)`, or add a `sensor`; "
+        "start it with `achieve g()` or `believe b(...)`, add a `sensor`, or `accept` messages from peers; "
         "`+start()` fires only when a plan enters a stage",
         "no-input",
     )

@@ -1,0 +1,88 @@
+"""Agents in separate `profeta run` processes talking over Zenoh (R23), on loopback only.
+
+Each scenario runs tests/data/zenoh/driver.py, which starts the agents; the
+driver runs inside a private network namespace where the machine allows it
+(`unshare -n`, loopback brought up), so nothing can leave the machine. Every
+endpoint is 127.0.0.1 and multicast scouting is off in any case. In CI (CI=true)
+these tests must run: the zenoh extra is installed there.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from profeta_lang.zenoh_transport import zenoh_available
+
+if not zenoh_available():
+    if os.environ.get("CI"):
+        raise RuntimeError('CI must run the Zenoh tests: pip install ".[zenoh]"')
+    pytest.skip('the zenoh extra is not installed (pip install ".[zenoh]")', allow_module_level=True)
+
+DRIVER = Path(__file__).parent / "data" / "zenoh" / "driver.py"
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _namespace_works() -> bool:
+    if shutil.which("unshare") is None or shutil.which("ip") is None:
+        return False
+    probe = subprocess.run(["unshare", "-n", "sh", "-c", "ip link set lo up"], capture_output=True, timeout=30)
+    return probe.returncode == 0
+
+
+PRIVATE = _namespace_works()
+
+
+def _scenario(name: str) -> dict:
+    command = [sys.executable, str(DRIVER), name]
+    if PRIVATE:
+        command = ["unshare", "-n", "sh", "-c", 'ip link set lo up && exec "$@"', "sh"] + command
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    done = subprocess.run(command, capture_output=True, text=True, timeout=180, env=env, cwd=str(ROOT))
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout)
+
+
+def _clean(result: dict) -> None:
+    for agent in result.values():
+        if isinstance(agent, dict):
+            assert "Traceback" not in agent["err"], agent["err"]
+
+
+def test_two_processes_play_200_round_trips():
+    result = _scenario("two")
+    _clean(result)
+    assert result["pinger"] == {"rc": 0, "out": "done with ponger after 200\nall done\n", "err": ""}
+    assert result["ponger"] == {"rc": 0, "out": "finished, asked by pinger\n", "err": ""}
+
+
+def test_three_processes():
+    result = _scenario("three")
+    _clean(result)
+    assert result["pinger"]["rc"] == 0
+    assert sorted(result["pinger"]["out"].splitlines()) == [
+        "all done", "done with ponger1 after 200", "done with ponger2 after 200"]
+    for ponger in ("ponger1", "ponger2"):
+        assert result[ponger] == {"rc": 0, "out": "finished, asked by pinger\n", "err": ""}
+
+
+def test_minus_peer_fires_when_a_peer_process_is_killed():
+    result = _scenario("lost")
+    _clean(result)
+    assert result["watcher"]["rc"] == 0
+    assert result["watcher"]["out"] == "sees victim\nlost victim\n"
+    assert result["watcher"]["noticed_after"] < 20  # generous: it takes milliseconds
+
+
+def test_sigint_stops_each_agent_cleanly_and_closes_its_session():
+    result = _scenario("sigint")
+    for name in ("a", "b"):
+        assert result[name]["rc"] == 130
+        assert result[name]["err"] == "profeta: interrupted\n"
+    assert result["took"] < 10  # it stopped at all (about 0.1 s); an open session used to hang the exit
