@@ -50,9 +50,10 @@ class Case:
 
 # ---------------------------------------------------------------- sizes
 
-DEFAULT = {"W1": 1_000_000, "W2": 10_000, "W3": 100_000, "W4": 100_000, "W5": 100_000, "W6": 1_000, "W7": 10_000, "W8": 1}
+DEFAULT = {"W1": 1_000_000, "W2": 10_000, "W3": 100_000, "W4": 100_000, "W5": 100_000, "W6": 1_000, "W7": 10_000, "W8": 1,
+           "W9": 100_000, "W10": 1_000}
 DEFAULT_PEER = {"W1": 100_000, "W2": 10_000, "W3a": 100_000, "W3b": 10_000}
-TINY = {"W1": 200, "W2": 20, "W3": 200, "W4": 200, "W5": 200, "W6": 20, "W7": 40, "W8": 1}
+TINY = {"W1": 200, "W2": 20, "W3": 200, "W4": 200, "W5": 200, "W6": 20, "W7": 40, "W8": 1, "W9": 200, "W10": 20}
 TINY_PEER = {"W1": 200, "W2": 20, "W3a": 200, "W3b": 200}
 # W4 and W5 compare a small and a large configuration (the ratio is what counts).
 SCALE = {"W4": (10, 10_000), "W5": (10, 100_000)}
@@ -217,6 +218,41 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict) -> list[Case]:
         }
 
     cases.append(Case("W8", "W8", {"ours": ("w8_forklift", "ours", sizes["W8"])}, w8))
+    cases.extend(_message_cases(sizes))
+    return cases
+
+
+def _message_cases(sizes: dict) -> list[Case]:
+    """W9 (round trips in one process and over Zenoh) and W10 (a thousand agents on the bus)."""
+    from profeta_lang.zenoh_transport import zenoh_available
+
+    n = sizes.get("W9", 100_000)
+
+    def w9(r: dict, n: int = n) -> dict:
+        ours = r["ours"]
+        return {"size": f"{_n(n)} round trips, 2 agents, one process", "ours": f"{_n(ours['round_trips_per_s'])} round trips/s",
+                "peak": _mb(ours), "target": ">= 100,000 round trips/s", "met": ours["round_trips_per_s"] >= 100_000}
+
+    cases = [Case("W9", "W9 (in process)", {"ours": ("w9_w10_messages", "in_process", n)}, w9)]
+    if zenoh_available():
+        zn = max(100, n // 50)
+
+        def w9z(r: dict, zn: int = zn) -> dict:
+            ours = r["ours"]
+            return {"size": f"{_n(zn)} round trips + {_n(ours['burst'])} one way, 2 processes",
+                    "ours": f"median {ours['median_us']:.0f} us, p99 {ours['p99_us']:.0f} us; {_n(ours['burst_per_s'])} msg/s",
+                    "peak": _mb(ours), "target": "median <= 400 us, >= 20,000 msg/s one way",
+                    "met": ours["median_us"] <= 400 and ours["burst_per_s"] >= 20_000}
+
+        cases.append(Case("W9", "W9 (Zenoh)", {"ours": ("w9_w10_messages", "zenoh", zn, max(1000, n // 5))}, w9z))
+    agents = sizes.get("W10", 1_000)
+
+    def w10(r: dict, agents: int = agents) -> dict:
+        ours = r["ours"]
+        return {"size": f"{_n(agents)} agents x 100 messages", "ours": f"{_s(ours['seconds'])} ({ours['build_s']:.2f} build + "
+                f"{ours['run_s']:.2f} run)", "peak": _mb(ours), "target": "< 5 s", "met": ours["seconds"] < 5}
+
+    cases.append(Case("W10", "W10", {"ours": ("w9_w10_messages", "fleet", agents)}, w10))
     return cases
 
 
@@ -315,7 +351,7 @@ def _parse_sizes(items: list[str], option: str) -> dict[str, int]:
 def main(argv: list[str] | None = None) -> int:
     """The benchmark command (``python -m bench --help``)."""
     parser = argparse.ArgumentParser(prog="python -m bench", description=__doc__.split("\n\n")[0])
-    parser.add_argument("workloads", nargs="*", metavar="NAME", help="workloads to run (W1 .. W8; W3a, W3b); all by default")
+    parser.add_argument("workloads", nargs="*", metavar="NAME", help="workloads to run (W1 .. W10; W3a, W3b); all by default")
     parser.add_argument("--size", action="append", default=[], metavar="NAME=N", help="our size for a workload (W4/W5: events)")
     parser.add_argument("--peer-size", action="append", default=[], metavar="NAME=N", help="python-agentspeak's size (W1, W2, W3a, W3b)")
     parser.add_argument("--tiny", action="store_true", help="toy sizes, to check that everything runs")
@@ -338,7 +374,7 @@ def main(argv: list[str] | None = None) -> int:
     known = {c.workload.upper() for c in cases} | {c.label.upper() for c in cases}
     unknown = wanted - known
     if unknown:
-        raise SystemExit(f"bench: no workload {', '.join(sorted(unknown))} (known: W1 .. W8, W3a, W3b)")
+        raise SystemExit(f"bench: no workload {', '.join(sorted(unknown))} (known: W1 .. W10, W3a, W3b)")
     if wanted:
         cases = [c for c in cases if c.workload.upper() in wanted or c.label.upper() in wanted]
 

@@ -372,6 +372,8 @@ class Engine(Recovery, Workers, Messaging):
         owners: list[Any] = list(self._sensors) + [s for s, _ in self._async_sensors]
         owners.extend(self._action_instances())
         self._start_hooks(owners)
+        if self._transport is not None:
+            self._presence()  # R23: peers that joined before this agent started
 
     def _action_instances(self, plans: list[CompiledPlan] | None = None) -> list[Any]:
         """One instance of each action class the plans call (its hooks run once per engine)."""

@@ -31,6 +31,9 @@ __all__ = ["Messaging", "Q_MSG"]
 #: How a received message waits in the input queue: (Q_MSG, message, None, None).
 Q_MSG = "message"
 
+#: Argument types a message holds as they are (the others are checked by encoding them).
+_PLAIN = frozenset((str, int, bool, type(None)))
+
 _Q_ADD = TriggerKind.ADD._value_
 _Q_DEL = TriggerKind.DEL._value_
 _Q_ACHIEVE = TriggerKind.ACHIEVE._value_
@@ -47,6 +50,14 @@ class Messaging:
             self._transport.detach(self)
         self._transport = transport
         transport.attach(self)
+        if self._started:
+            self._presence()
+
+    def _presence(self) -> None:
+        """Ask the transport for presence news (at start: the plans are known by then)."""
+        ask = getattr(self._transport, "presence_for", None)
+        if ask is not None:
+            ask(self)
 
     def disconnect(self) -> None:
         """Leave the transport: peers see ``-peer(name)``. Done by :meth:`shutdown`."""
@@ -62,6 +73,20 @@ class Messaging:
     def acceptance(self) -> Acceptance:
         """What this agent takes from its peers."""
         return self._acceptance
+
+    def wants_presence(self) -> bool:
+        """True when a plan mentions ``peer(...)`` (as its trigger or in its context).
+
+        The in-process bus tells only these agents of peers joining and
+        leaving: in a system of a thousand agents, the million presence
+        messages no plan reads would cost more than the work itself.
+        """
+        for plan in self._library.plans:
+            if plan.trigger.atom.name == "peer":
+                return True
+            if any(getattr(getattr(c, "atom", None), "name", None) == "peer" for c in plan.context):
+                return True
+        return False
 
     def peers(self) -> list[str]:
         """The agents this one can reach now."""
@@ -162,7 +187,10 @@ class Messaging:
                 if a is ANY:
                     raise MessageError(f"argument {i + 1} of {name} is unbound: only an ask may leave arguments open")
         msg = Message(self._next_id(), self.name, receiver, performative, name, tuple(args))
-        msg.to_json()  # every argument must be a JSON value: raises MessageError naming the one that is not
+        for a in args:
+            if type(a) not in _PLAIN:  # every argument must be a JSON value: MessageError names the one that is not
+                msg.to_json()
+                break
         if performative == "ask":
             self._asked[msg.id] = (name, len(args))
         self._transmit(msg)

@@ -249,24 +249,40 @@ class LocalBus(Transport):
     def __init__(self) -> None:
         self._engines: dict[str, Any] = {}
         self._lock = threading.Lock()
+        self._listening: set[str] = set()  # agents told of presence (see presence_for)
 
     def attach(self, engine: Any) -> None:
         with self._lock:
             name = engine.name
             if name in self._engines and self._engines[name] is not engine:
                 raise ValueError(f"an agent named {name!r} is on this bus already: agents need distinct names")
-            others = [e for n, e in self._engines.items() if n != name]
             self._engines[name] = engine
-        for other in others:
+            listening = [e for n, e in self._engines.items() if n != name and n in self._listening]
+        for other in listening:
             other.receive(_presence("join", name, other.name))
-            engine.receive(_presence("join", other.name, name))
+
+    def presence_for(self, engine: Any) -> None:
+        """Start telling ``engine`` of peers joining and leaving, if its plans mention ``peer(...)``.
+
+        Called when the engine starts (Engine.start): only agents whose plans
+        read presence get it (Engine.wants_presence), so that a system of a
+        thousand agents does not pass a million presence messages no plan reads.
+        """
+        if not engine.wants_presence():
+            return
+        with self._lock:
+            self._listening.add(engine.name)
+            others = [n for n in self._engines if n != engine.name]
+        for name in others:
+            engine.receive(_presence("join", name, engine.name))
 
     def detach(self, engine: Any) -> None:
         with self._lock:
             if self._engines.get(engine.name) is not engine:
                 return
             del self._engines[engine.name]
-            others = list(self._engines.values())
+            others = [e for e in self._engines.values() if e.name in self._listening]
+            self._listening.discard(engine.name)
         for other in others:
             other.receive(_presence("leave", engine.name, other.name))
 
