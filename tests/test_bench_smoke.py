@@ -25,7 +25,10 @@ def test_bench_runs_every_workload_at_tiny_sizes(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     data = json.loads(out.read_text())
     labels = [row["label"] for row in data["rows"]]
-    assert labels == ["W1", "W1 (.pfa)", "W2", "W3a", "W3b", "W4", "W5", "W6", "W7", "W8"]
+    from profeta_lang.zenoh_transport import zenoh_available
+
+    zenoh = ["W9 (Zenoh)"] if zenoh_available() else []
+    assert labels == ["W1", "W1 (.pfa)", "W2", "W3a", "W3b", "W4", "W5", "W6", "W7", "W8", "W9 (in process)", *zenoh, "W10"]
     assert data["machine"]["python"].split()[-1] == ".".join(map(str, sys.version_info[:3]))
     assert data["machine"]["cpu"]
     for row in data["rows"]:
