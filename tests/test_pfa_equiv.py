@@ -341,3 +341,16 @@ g("N", "L") / (lambda: any(x > N for x in L)) >> [ show_line("N") ]
     guard = program.plans[0].context[0]
     assert guard.evaluate({"N": 1, "L": [0, 2]}) is True
     assert guard.evaluate({"N": 5, "L": [0, 2]}) is False
+
+
+def test_stage_none_in_pfa_makes_the_plans_after_it_global_as_in_the_dsl(tmp_path, capsys):
+    from profeta_lang.cli import main
+
+    path = tmp_path / "stages.pfa"
+    path.write_text(
+        'goal main/0\nstage("a")\n+start() >> [ show_line("in a"), set_stage("b") ]\nstage(None)\n'
+        'main() >> [ show_line("global"), set_stage("a") ]\nstage("b")\n+start() >> [ show_line("in b"), halt() ]\n'
+        "achieve main()\n"
+    )
+    assert main(["run", str(path)]) == 0
+    assert capsys.readouterr().out == "global\nin a\nin b\n"

@@ -35,8 +35,12 @@ class Expander:
                 elif isinstance(st, S.Stage):
                     if not toplevel:
                         self.fail("`stage(...)` cannot be inside a `def` or `if` block", st.span)
+                    if st.name.raw != "None" and not st.name.raw.startswith(("'", '"')):
+                        self.fail(f"`stage({st.name.raw})`: a stage's name is a string, or None for global plans",
+                                  st.name.span, f'write `stage("{st.name.raw}")`')
                     stage = st.name.value
-                    self.stages.setdefault(stage, st.span)
+                    if stage is not None:
+                        self.stages.setdefault(stage, st.span)
                 elif isinstance(st, S.Instance):
                     self._instantiate(st.call, unit, env, stage, depth)
                 elif isinstance(st, S.If):

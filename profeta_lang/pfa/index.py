@@ -176,7 +176,8 @@ class _Walker:
             for a in st.call.args:
                 self.value(a, params)
         elif isinstance(st, S.Stage):
-            self.ref("stage", st.name.value, _inner(st.name.span) if st.name.span else None, True)
+            if st.name.value is not None:
+                self.ref("stage", st.name.value, _inner(st.name.span) if st.name.span else None, True)
         elif isinstance(st, S.Decl):
             for item in st.items:
                 self.ref("entity", item.name, item.span, True)

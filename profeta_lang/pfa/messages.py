@@ -105,12 +105,6 @@ def describe_unexpected(
             "the paper joins conditions with `&`; negate Python inside a guard, `(lambda: not <condition>)`; "
             "for a belief that must be absent, put the plan that needs it first (the first applicable plan wins)",
         )
-    if exp == {"STRING"} and tok == "NAME" and value == "None" and re.search(r"\bstage\s*\($", before):
-        return (
-            "`stage(None)` is not a .pfa line: a stage's name is a string",
-            "global plans (of no stage) go before the first `stage(...)` line, or in a file without stages "
-            "that this one `include`s",
-        )
     if tok == ":" and re.search(r"lambda\s*$", before):
         if not re.search(r"\(\s*lambda\s*$", before):
             return "a guard must be in brackets", "write `(lambda: <condition>)`"

@@ -234,6 +234,11 @@ class _ToSyntax(Transformer):
     def stage(self, c):
         return S.Stage(c[0], c[0].span and Span(self.path, c[0].span.line, max(1, c[0].span.column - 6)))
 
+    def stage_name(self, c):
+        # stage(None): the plans after it are global again. Any other name is refused by the compiler.
+        tok = c[0]
+        return self.stage([S.Str(None if str(tok) == "None" else str(tok), str(tok), self._s(tok))])
+
     # groups
     def def_block(self, c):
         name = c[0]
