@@ -5,9 +5,11 @@
     python -m bench W1 --size W1=100000 --peer-size W1=10000
     python -m bench --tiny                # everything at toy sizes (the smoke test)
     python -m bench --no-peer             # ours only
+    python -m bench --jason-jar PATH      # Jason too (or PROFETA_JASON_JAR=PATH)
 
 Every measurement runs in a fresh interpreter (``bench.worker``), so that
-peak memory is the measured work's own and one run cannot warm the next.
+peak memory is the measured work's own and one run cannot warm the next;
+every Jason measurement is a fresh ``java`` process (``bench.jason``).
 See ``bench/README.md`` for what each workload does and its target.
 """
 
@@ -24,13 +26,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
+from . import jason
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-
-# Jason 3.3 was not re-measured here (not on PyPI, npm or Debian, and Maven
-# Central is not reachable); these are the issue's numbers, on the same kind
-# of machine.
-JASON_W1_SECONDS = (5.1, 6.3)
 
 Call = tuple  # (module, function, *int args)
 
@@ -44,6 +43,7 @@ class Case:
     calls: dict[str, Call]
     summarise: Callable[[dict[str, dict]], dict]
     peer_calls: tuple[str, ...] = ()
+    jason_calls: tuple[str, ...] = ()
     repeat: int = 1
     results: dict[str, dict] = field(default_factory=dict)
 
@@ -54,6 +54,12 @@ DEFAULT = {"W1": 1_000_000, "W2": 10_000, "W3": 100_000, "W4": 100_000, "W5": 10
 DEFAULT_PEER = {"W1": 100_000, "W2": 10_000, "W3a": 100_000, "W3b": 10_000}
 TINY = {"W1": 200, "W2": 20, "W3": 200, "W4": 200, "W5": 200, "W6": 20, "W7": 40, "W8": 1}
 TINY_PEER = {"W1": 200, "W2": 20, "W3a": 200, "W3b": 200}
+# Jason's W3b is quadratic in the queued events (bench/README.md): 100,000 would
+# take a quarter of an hour, so it runs at 10,000 like python-agentspeak's.
+DEFAULT_JASON = {"W1": 1_000_000, "W2": 10_000, "W3a": 100_000, "W3b": 10_000}
+TINY_JASON = {"W1": 200, "W2": 20, "W3a": 200, "W3b": 200}
+JASON_CALLS = ("jason", "jason_startup")
+NOT_MEASURED = "not measured"
 # W4 and W5 compare a small and a large configuration (the ratio is what counts).
 SCALE = {"W4": (10, 10_000), "W5": (10, 100_000)}
 TINY_SCALE = {"W4": (10, 100), "W5": (10, 1_000)}
@@ -71,23 +77,65 @@ def _mb(r: dict) -> str:
     return f"{r['peak_mb']:.0f} MB"
 
 
-def build_cases(sizes: dict, peer_sizes: dict, scale: dict) -> list[Case]:
+def jason_work_s(r: dict) -> float | None:
+    """Jason's time for a row's work: the run's wall time less the start-up of an empty MAS.
+
+    None when Jason was not measured or a run failed.
+    """
+    run, startup = r.get("jason"), r.get("jason_startup")
+    if not run or not startup or "error" in run or "error" in startup:
+        return None
+    return max(run["seconds"] - startup["seconds"], 1e-3)
+
+
+def _jason_cells(r: dict, ours_s: float, n: int, jn: int, text: Callable[[float, dict], str]) -> dict:
+    """The Jason cells of a row: ``text(work seconds, run)``, the ratio per unit of work and the peak.
+
+    The ratio is Jason's time per unit (count, agent, event) over ours, so it
+    compares like with like when the two sizes differ.
+    """
+    if "jason" not in r:
+        return {"jason": NOT_MEASURED}
+    work = jason_work_s(r)
+    if work is None:
+        return {"jason": "failed (see results.json)"}
+    run = r["jason"]
+    return {
+        "jason": text(work, run),
+        "jason_ratio": f"{work * n / jn / ours_s:.1f}x",
+        "jason_peak": _mb(run),
+        "jason_factor": work * n / jn / ours_s,
+    }
+
+
+def _jason_calls(program: str, size: int) -> dict[str, Call]:
+    return {"jason": ("jason", program, size), "jason_startup": ("jason", "startup")}
+
+
+def build_cases(sizes: dict, peer_sizes: dict, scale: dict, jason_sizes: dict | None = None) -> list[Case]:
     """Every case, in table order."""
     cases: list[Case] = []
+    jason_sizes = jason_sizes or DEFAULT_JASON
 
     # W1 -------------------------------------------------------------------
-    n, pn = sizes["W1"], peer_sizes["W1"]
+    n, pn, jn = sizes["W1"], peer_sizes["W1"], jason_sizes["W1"]
 
-    def w1(label_extra: str, n: int = n, pn: int = pn) -> Callable[[dict], dict]:
+    def w1_jason(work: float, run: dict, n: int = n, jn: int = jn) -> str:
+        return _s(work) + (f" for {_n(jn)}" if jn != n else "")
+
+    def w1(n: int = n, pn: int = pn, jn: int = jn) -> Callable[[dict], dict]:
         def summarise(r: dict) -> dict:
             ours = r["ours"]
             row = {
                 "size": f"{_n(n)} counts",
                 "ours": _s(ours["seconds"]),
                 "peak": _mb(ours),
-                "target": "< 2.7 s (2x Jason), >= 12x python-agentspeak, peak < 60 MB",
+                "target": "< 2.7 s and >= 2x Jason, >= 12x python-agentspeak, peak < 60 MB",
             }
             met = ours["seconds"] < 2.7 and ours["peak_mb"] < 60
+            row.update(_jason_cells(r, ours["seconds"], n, jn, w1_jason))
+            if "jason_factor" in row:
+                met = met and row["jason_factor"] >= 2
             peer = r.get("peer")
             if peer:
                 scaled = peer["seconds"] * n / pn
@@ -97,18 +145,24 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict) -> list[Case]:
                 row["ratio"] = f"{ratio:.1f}x"
                 met = met and ratio >= 12
             row["met"] = met
-            row["note"] = f"Jason 3.3 (issue's figure, not re-measured): {JASON_W1_SECONDS[0]}-{JASON_W1_SECONDS[1]} s" + label_extra
             return row
 
         return summarise
 
-    cases.append(Case("W1", "W1", {"ours": ("w1_counting", "ours", n), "peer": ("w1_counting", "peer", pn)}, w1(""), ("peer",)))
-    cases.append(Case("W1", "W1 (.pfa)", {"ours": ("w1_counting", "ours_pfa", n)}, w1("; the same program as counting.pfa")))
+    w1_calls = {"ours": ("w1_counting", "ours", n), "peer": ("w1_counting", "peer", pn), **_jason_calls("w1", jn)}
+    cases.append(Case("W1", "W1", w1_calls, w1(), ("peer",), JASON_CALLS))
+    pfa_calls = {"ours": ("w1_counting", "ours_pfa", n), **_jason_calls("w1", jn)}
+    cases.append(Case("W1", "W1 (.pfa)", pfa_calls, w1(), (), JASON_CALLS))
 
     # W2 -------------------------------------------------------------------
-    n, pn = sizes["W2"], peer_sizes["W2"]
+    n, pn, jn = sizes["W2"], peer_sizes["W2"], jason_sizes["W2"]
 
-    def w2(r: dict, n: int = n, pn: int = pn) -> dict:
+    def w2_jason(work: float, run: dict, n: int = n, jn: int = jn) -> str:
+        # The monitor's clock covers the run; the rest, parsing and cloning the agents, is the build.
+        text = f"{_s(work)} ({work - run['agent_s']:.2f} build + {run['agent_s']:.2f} run)"
+        return text + (f" for {_n(jn)}" if jn != n else "")
+
+    def w2(r: dict, n: int = n, pn: int = pn, jn: int = jn) -> dict:
         ours = r["ours"]
         row = {
             "size": f"{_n(n)} agents x 5 counts",
@@ -116,6 +170,7 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict) -> list[Case]:
             "peak": _mb(ours),
             "target": ">= 10x python-agentspeak",
             "met": None,
+            **_jason_cells(r, ours["seconds"], n, jn, w2_jason),
         }
         peer = r.get("peer")
         if peer:
@@ -129,14 +184,18 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict) -> list[Case]:
             row["met"] = ratio >= 10
         return row
 
-    cases.append(Case("W2", "W2", {"ours": ("w2_agents", "ours", n), "peer": ("w2_agents", "peer", pn)}, w2, ("peer",)))
+    w2_calls = {"ours": ("w2_agents", "ours", n), "peer": ("w2_agents", "peer", pn), **_jason_calls("w2", jn)}
+    cases.append(Case("W2", "W2", w2_calls, w2, ("peer",), JASON_CALLS))
 
     # W3 -------------------------------------------------------------------
     n = sizes["W3"]
     for variant, queued, how in (("a", 0, "fed one at a time"), ("b", 1, "all queued first")):
-        pn = peer_sizes["W3" + variant]
+        pn, jn = peer_sizes["W3" + variant], jason_sizes["W3" + variant]
 
-        def w3(r: dict, n: int = n, pn: int = pn, how: str = how) -> dict:
+        def w3_jason(work: float, run: dict, n: int = n, jn: int = jn) -> str:
+            return f"{_s(work)} = {_n(jn / work)} events/s" + (f" ({_n(jn)} events)" if jn != n else "")
+
+        def w3(r: dict, n: int = n, pn: int = pn, jn: int = jn, how: str = how, w3_jason: Callable = w3_jason) -> dict:
             ours = r["ours"]
             row = {
                 "size": f"{_n(n)} events, {how}",
@@ -144,6 +203,7 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict) -> list[Case]:
                 "peak": _mb(ours),
                 "target": ">= 300,000 events/s",
                 "met": ours["events_per_s"] >= 300_000,
+                **_jason_cells(r, ours["seconds"], n, jn, w3_jason),
             }
             peer = r.get("peer")
             if peer:
@@ -152,8 +212,8 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict) -> list[Case]:
                 row["ratio"] = f"{ours['events_per_s'] / peer['events_per_s']:.1f}x"
             return row
 
-        calls = {"ours": ("w3_events", "ours", n, queued), "peer": ("w3_events", "peer", pn, queued)}
-        cases.append(Case("W3", "W3" + variant, calls, w3, ("peer",)))
+        calls = {"ours": ("w3_events", "ours", n, queued), "peer": ("w3_events", "peer", pn, queued), **_jason_calls("w3" + variant, jn)}
+        cases.append(Case("W3", "W3" + variant, calls, w3, ("peer",), JASON_CALLS))
 
     # W4, W5 ---------------------------------------------------------------
     for name, function, what in (("W4", "plans", "plans"), ("W5", "beliefs", "unrelated beliefs")):
@@ -223,6 +283,25 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict) -> list[Case]:
 # ---------------------------------------------------------------- running
 
 
+def run_jason_call(call: Call, repeat: int, jar: Path, timeout: float) -> dict:
+    """Run Jason's ``call`` ``repeat`` times, each a fresh ``java``; the fastest result.
+
+    A failed run does not stop the bench: its row says so and the result
+    holds the reason (``error``), which is printed too.
+    """
+    best: dict | None = None
+    for _ in range(repeat):
+        try:
+            result = jason.measure(jar, *call[1:], timeout=timeout)
+        except jason.JasonError as failure:
+            print(f"bench: {failure}", file=sys.stderr, flush=True)
+            return {"error": str(failure)}
+        if best is None or result["seconds"] < best["seconds"]:
+            best = result
+    assert best is not None
+    return best
+
+
 def run_call(call: Call, repeat: int) -> dict:
     """Run ``call`` ``repeat`` times, each in a fresh interpreter; the fastest result."""
     best: dict | None = None
@@ -279,6 +358,9 @@ COLUMNS = (
     ("ratio", "ratio"),
     ("peak", "peak memory (ours)"),
     ("peer_peak", "peak (peer)"),
+    ("jason", "Jason 3.3"),
+    ("jason_ratio", "vs Jason"),
+    ("jason_peak", "peak (Jason)"),
     ("target", "target"),
     ("met", "met"),
 )
@@ -320,6 +402,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--peer-size", action="append", default=[], metavar="NAME=N", help="python-agentspeak's size (W1, W2, W3a, W3b)")
     parser.add_argument("--tiny", action="store_true", help="toy sizes, to check that everything runs")
     parser.add_argument("--no-peer", action="store_true", help="skip python-agentspeak")
+    parser.add_argument(
+        "--jason-jar", default=None, metavar="PATH",
+        help=f"measure Jason too, with this jar (Jason {jason.EXPECTED_VERSION} built from source, Java 17; default: ${jason.ENV_VAR})",
+    )
+    parser.add_argument("--jason-size", action="append", default=[], metavar="NAME=N", help="Jason's size (W1, W2, W3a, W3b)")
+    parser.add_argument("--jason-timeout", type=float, default=jason.TIMEOUT_S, metavar="S", help="seconds before a Jason run is stopped as failed (default %(default)s)")
     parser.add_argument("--repeat", type=int, default=None, metavar="R", help="runs per measurement, fastest kept (default 1; W4, W5: 3)")
     parser.add_argument("--json", default=str(HERE / "results.json"), metavar="PATH", help="where to write the results (default bench/results.json)")
     args = parser.parse_args(argv)
@@ -332,7 +420,15 @@ def main(argv: list[str] | None = None) -> int:
             peer_sizes["W3A"] = peer_sizes["W3B"] = value
         peer_sizes[name] = value
     peer_sizes = {k if k[:2] != "W3" else "W3" + k[2:].lower(): v for k, v in peer_sizes.items()}
-    cases = build_cases(sizes, peer_sizes, TINY_SCALE if args.tiny else SCALE)
+    jason_sizes = dict(TINY_JASON if args.tiny else DEFAULT_JASON)
+    for name, value in _parse_sizes(args.jason_size, "--jason-size").items():
+        for key in (["W3a", "W3b"] if name == "W3" else [name[:2] + name[2:].lower()]):
+            jason_sizes[key] = value
+    try:
+        jar = jason.find_jar(args.jason_jar)
+    except jason.JasonError as problem:
+        raise SystemExit(f"bench: {problem}")
+    cases = build_cases(sizes, peer_sizes, TINY_SCALE if args.tiny else SCALE, jason_sizes)
 
     wanted = {w.upper() for w in args.workloads}
     known = {c.workload.upper() for c in cases} | {c.label.upper() for c in cases}
@@ -343,13 +439,23 @@ def main(argv: list[str] | None = None) -> int:
         cases = [c for c in cases if c.workload.upper() in wanted or c.label.upper() in wanted]
 
     info = machine()
+    if jar is not None:
+        info["jason"] = {"jar": str(jar), "java": jason.java_version()}
     print(f"# {info['python']} on {info['cpu']} ({info['cpus']} CPUs), {info['platform']}; profeta_lang {info['commit'] or ''}", flush=True)
     rows = []
+    measured: dict[Call, dict] = {}  # Jason's W1 and start-up serve several rows; each is measured once
     for case in cases:
         for name, call in case.calls.items():
             if args.no_peer and name in case.peer_calls:
                 continue
             repeat = args.repeat if args.repeat is not None else case.repeat
+            if name in case.jason_calls:
+                if jar is None:
+                    continue
+                if call not in measured:
+                    measured[call] = run_jason_call(call, repeat, jar, args.jason_timeout)
+                case.results[name] = measured[call]
+                continue
             case.results[name] = run_call(call, repeat)
         row = {"label": case.label, "workload": case.workload, **case.summarise(case.results)}
         row["raw"] = case.results
@@ -357,6 +463,15 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{case.label}: {row['ours']}" + (f"  |  peer {row['peer']}" if row.get("peer") else ""), file=sys.stderr, flush=True)
 
     print(table(rows))
+    startup = measured.get(("jason", "startup"))
+    if startup and "error" not in startup:
+        info["jason"].update(version=startup["version"], startup_s=startup["seconds"])
+        print(
+            f"\nJason {startup['version']} ({info['jason']['java']}): each time is the run's wall time less "
+            f"{startup['seconds']:.2f} s, the start-up of an empty MAS; peak memory is the java process's."
+        )
+        if startup["version"] != jason.EXPECTED_VERSION:
+            print(f"note: the jar reports Jason {startup['version']}, not {jason.EXPECTED_VERSION}", file=sys.stderr)
     command = "python -m bench " + " ".join(argv if argv is not None else sys.argv[1:])
     Path(args.json).write_text(json.dumps({"command": command.strip(), "machine": info, "rows": rows}, indent=2) + "\n")
     print(f"\nresults written to {args.json}")
