@@ -108,8 +108,8 @@ def _result_fields(output: str) -> dict[str, str]:
     return dict(re.findall(r"(\w+)=(\S+)", lines[-1]))
 
 
-def _run_process(cmd: list[str], cwd: Path, timeout: float) -> tuple[float, int, float, str]:
-    """(wall seconds, exit status, peak RSS in MB, output) of one process run to its end."""
+def _run_process(cmd: list[str], cwd: Path, timeout: float) -> tuple[float, int, os.struct_rusage, str]:
+    """(wall seconds, exit status, resource usage, output) of one process run to its end."""
     log = cwd / "output.log"
     timed_out = threading.Event()
     with log.open("wb") as sink:
@@ -131,27 +131,29 @@ def _run_process(cmd: list[str], cwd: Path, timeout: float) -> tuple[float, int,
     output = log.read_text(errors="replace")
     if timed_out.is_set():
         raise JasonError(f"still running after {timeout:.0f} s, stopped; its last output:\n{output[-2000:]}")
-    return wall, proc.returncode, usage.ru_maxrss / 1024, output  # Linux: ru_maxrss in KiB
+    return wall, proc.returncode, usage, output
 
 
 def measure(jar: Path, name: str, size: int | None = None, timeout: float = TIMEOUT_S) -> dict:
     """Run peer program ``name`` (``startup``, ``w1``, ``w2``, ``w3a``, ``w3b``) at ``size`` once.
 
-    Returns ``seconds`` (wall, the whole process), ``peak_mb``, ``agent_s`` (the
-    span the program timed itself, when it does) and the program's other fields.
+    Returns ``seconds`` (wall, the whole process), ``peak_mb``, ``cpu_s`` (user
+    and system), ``agent_s`` (the span the program timed itself, when it does)
+    and the program's other fields.
     Raises :class:`JasonError` when the run fails or reports the wrong outcome.
     """
     program = PROGRAMS_BY_NAME[name]
     with tempfile.TemporaryDirectory(prefix=f"bench-jason-{name}-") as tmp:
         mas2j = _prepare(program, size, Path(tmp))
         cmd = ["java", "-cp", str(jar), RUNNER, mas2j.name, "--no-net", "--log-conf", LOG_CONF]
-        wall, status, peak_mb, output = _run_process(cmd, Path(tmp), timeout)
+        wall, status, usage, output = _run_process(cmd, Path(tmp), timeout)
     fields = _result_fields(output)
     what = f"Jason {name}" + (f" at {size:,}" if size is not None else "")
     if not fields:
         raise JasonError(f"{what} ended with status {status} and no result; its last output:\n{output[-2000:]}")
     _check(name, size, fields, what, status)
-    result: dict = {"seconds": wall, "peak_mb": peak_mb}
+    # ru_maxrss is in KiB on Linux; the CPU time counts the JVM's compiler and GC threads too.
+    result: dict = {"seconds": wall, "peak_mb": usage.ru_maxrss / 1024, "cpu_s": usage.ru_utime + usage.ru_stime}
     if "ns" in fields:
         result["agent_s"] = int(fields.pop("ns")) / 1e9
     result.update(fields)
