@@ -39,27 +39,38 @@ class JasonError(Exception):
     """A Jason run that could not be made or did not do its work; the message says which."""
 
 
+SIZE = object()  # in Program.expects: the field must equal the size the program ran at
+ANY = object()  # in Program.expects: the field must be there
+
+
 @dataclass(frozen=True)
 class Program:
-    """A peer program: its ``.mas2j``, the files it needs and where the size goes."""
+    """A peer program: its ``.mas2j``, the files it needs, where the size goes, what it must report."""
 
     mas2j: str
     sources: tuple[str, ...]
     # (file, pattern): the first match of ``pattern`` in ``file`` gets the size;
     # the pattern's one group is the number to replace.
-    size_at: tuple[tuple[str, str], ...] = ()
+    size_at: tuple[tuple[str, str], ...]
+    # The RESULT fields that say the work was done, and their values.
+    expects: dict[str, object]
+
+
+def _events(name: str) -> Program:
+    return Program(f"{name}.mas2j", (f"{name}.asl",), ((f"{name}.asl", r"\bevents\((\d+)\)"),), {"events": SIZE, "left": "0"})
 
 
 PROGRAMS_BY_NAME = {
-    "startup": Program("startup.mas2j", ("startup.asl",)),
-    "w1": Program("counting.mas2j", ("counting.asl",), (("counting.asl", r"\bmax_count\((\d+)\)"),)),
+    "startup": Program("startup.mas2j", ("startup.asl",), (), {"version": ANY}),
+    "w1": Program("counting.mas2j", ("counting.asl",), (("counting.asl", r"\bmax_count\((\d+)\)"),), {"count": SIZE}),
     "w2": Program(
         "counting_agents.mas2j",
         ("counting_agents.asl", "monitor.asl"),
         (("counting_agents.mas2j", r"counting_agents\.asl\s*#(\d+)"), ("monitor.asl", r"\bagents\((\d+)\)")),
+        {"agents": SIZE},
     ),
-    "w3a": Program("events_one_at_a_time.mas2j", ("events_one_at_a_time.asl",), (("events_one_at_a_time.asl", r"\bevents\((\d+)\)"),)),
-    "w3b": Program("events_queued.mas2j", ("events_queued.asl",), (("events_queued.asl", r"\bevents\((\d+)\)"),)),
+    "w3a": _events("events_one_at_a_time"),
+    "w3b": _events("events_queued"),
 }
 
 
@@ -108,7 +119,7 @@ def _result_fields(output: str) -> dict[str, str]:
     return dict(re.findall(r"(\w+)=(\S+)", lines[-1]))
 
 
-def _run_process(cmd: list[str], cwd: Path, timeout: float) -> tuple[float, int, os.struct_rusage, str]:
+def _run_process(cmd: list[str], cwd: Path, timeout: float, what: str) -> tuple[float, int, os.struct_rusage, str]:
     """(wall seconds, exit status, resource usage, output) of one process run to its end."""
     log = cwd / "output.log"
     timed_out = threading.Event()
@@ -130,7 +141,7 @@ def _run_process(cmd: list[str], cwd: Path, timeout: float) -> tuple[float, int,
     proc.returncode = os.waitstatus_to_exitcode(status)  # already reaped by wait4
     output = log.read_text(errors="replace")
     if timed_out.is_set():
-        raise JasonError(f"still running after {timeout:.0f} s, stopped; its last output:\n{output[-2000:]}")
+        raise JasonError(f"{what} was still running after {timeout:.0f} s and was stopped; its last output:\n{output[-2000:]}")
     return wall, proc.returncode, usage, output
 
 
@@ -143,15 +154,19 @@ def measure(jar: Path, name: str, size: int | None = None, timeout: float = TIME
     Raises :class:`JasonError` when the run fails or reports the wrong outcome.
     """
     program = PROGRAMS_BY_NAME[name]
+    what = f"Jason {name}" + (f" at {size:,}" if size is not None else "")
     with tempfile.TemporaryDirectory(prefix=f"bench-jason-{name}-") as tmp:
         mas2j = _prepare(program, size, Path(tmp))
         cmd = ["java", "-cp", str(jar), RUNNER, mas2j.name, "--no-net", "--log-conf", LOG_CONF]
-        wall, status, usage, output = _run_process(cmd, Path(tmp), timeout)
+        wall, status, usage, output = _run_process(cmd, Path(tmp), timeout, what)
     fields = _result_fields(output)
-    what = f"Jason {name}" + (f" at {size:,}" if size is not None else "")
     if not fields:
         raise JasonError(f"{what} ended with status {status} and no result; its last output:\n{output[-2000:]}")
-    _check(name, size, fields, what, status)
+    expected = {key: str(size) if value is SIZE else value for key, value in program.expects.items()}
+    missing = [key for key, value in expected.items() if key not in fields or value not in (ANY, fields[key])]
+    if status != 0 or "wrong" in fields or missing:
+        wanted = {key: "any" if value is ANY else value for key, value in expected.items()}
+        raise JasonError(f"{what} did the wrong work (exit status {status}): expected {wanted}, got {fields}")
     # ru_maxrss is in KiB on Linux; the CPU time counts the JVM's compiler and GC threads too.
     result: dict = {"seconds": wall, "peak_mb": usage.ru_maxrss / 1024, "cpu_s": usage.ru_utime + usage.ru_stime}
     if "ns" in fields:
@@ -159,17 +174,3 @@ def measure(jar: Path, name: str, size: int | None = None, timeout: float = TIME
     result.update(fields)
     return result
 
-
-def _check(name: str, size: int | None, fields: dict[str, str], what: str, status: int) -> None:
-    expected = {
-        "startup": {},
-        "w1": {"count": str(size)},
-        "w2": {"agents": str(size)},
-        "w3a": {"events": str(size), "left": "0"},
-        "w3b": {"events": str(size), "left": "0"},
-    }[name]
-    wrong = {k: fields.get(k) for k, v in expected.items() if fields.get(k) != v}
-    if wrong or "wrong" in fields or status != 0:
-        raise JasonError(f"{what} did the wrong work (exit status {status}): expected {expected}, got {fields}")
-    if name == "startup" and "version" not in fields:
-        raise JasonError(f"{what} did not report its version: {fields}")
