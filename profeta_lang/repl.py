@@ -26,6 +26,7 @@ from . import ir
 from .clock import RealClock, VirtualClock
 from .errors import Diagnostic, Severity
 from .ir import BeliefKind, DeclKind, TriggerKind
+from .launch import build_engine, uses_virtual_time
 from .report import register_source, render
 from .terms import Var, format_term
 from .tracefmt import TextTrace, plan_text, step_text, where
@@ -144,27 +145,20 @@ class Session:
     # ------------------------------------------------------------ program and engine
 
     def _make_clock(self, program: ir.Program | None):
-        virtual = self.virtual
-        if virtual is None:
-            virtual = bool(program.options.get("virtual_time", False)) if program is not None else True
+        virtual = uses_virtual_time(program, self.virtual, default=program is None)
         return PacedClock() if virtual else RealClock()
 
     def _new_engine(self, program: ir.Program | None) -> None:
-        from .engine import Engine
-
-        kwargs: dict[str, Any] = {"reporter": self._report}
-        if program is not None and "poll_period" in program.options:
-            kwargs["poll_period"] = float(program.options["poll_period"])
-        engine = Engine(self._make_clock(program), **kwargs)
         trace = TextTrace(self.write, diagnostics=False) if self.trace_on else None
-        if trace is not None:
-            engine.add_observer(trace)
-        if program is not None:
-            engine.load(program)  # may raise: the session keeps its engine
+        # The program's options as `profeta run` applies them; load may raise: the session keeps its engine.
+        engine = build_engine(program, clock=self._make_clock(program), reporter=self._report,
+                              observers=(trace,) if trace is not None else ())
         if self._recorder is not None:
             self._close_recording("a recording covers one engine; this one starts afresh")
+        if self.engine is not None:
+            self.engine.shutdown()  # the engine replaced: its stop() hooks run (R20)
         self._trace = trace
-        self.engine = engine
+        self.engine = engine  # build_engine made it PROFETA's engine too (for PROFETA.assert_belief in actions)
         self.declared = {}
 
     def start_recording(self, path: str) -> None:
@@ -228,9 +222,15 @@ class Session:
         return True
 
     def close(self) -> None:
-        """Stop a background run and close the recording."""
+        """Stop a background run, shut the engine down (its stop() hooks, R20) and close the recording."""
         self._pause(quiet=True)
+        self.engine.shutdown()
         self._close_recording()
+
+    def interrupted(self) -> None:
+        """Ctrl-C at the prompt: a background run is paused (and the prompt comes back)."""
+        if self.running:
+            self._pause()
 
     # ------------------------------------------------------------ names
 
@@ -301,6 +301,8 @@ class Session:
     # ------------------------------------------------------------ output
 
     def _report(self, diag: Diagnostic) -> None:
+        if diag.handled and not self.trace_on:  # a failure a -g plan took over: shown with `trace on`
+            return
         self.write(render(diag))
 
     def table(self, headers: list[str], rows: list[list[str]]) -> None:
@@ -758,6 +760,7 @@ def _interactive(session: Session) -> None:
             try:
                 line = prompt.prompt("profeta> ")
             except KeyboardInterrupt:
+                session.interrupted()
                 continue
             except EOFError:
                 break

@@ -10,7 +10,21 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["TERMINAL_WORDS", "words_for", "describe_unexpected", "describe_character"]
+__all__ = [
+    "TERMINAL_WORDS",
+    "LINE_KEYWORDS",
+    "words_for",
+    "describe_unexpected",
+    "describe_character",
+    "misspelled_keyword",
+    "string_prefix",
+]
+
+#: The words that start a line of their own kind (a misspelling of one is offered the word).
+LINE_KEYWORDS = (
+    "belief singleton reactor goal action import from include sensor believe achieve const option accept def "
+    "if elif else pass"
+).split()
 
 #: Lark terminal names -> what a user calls them.
 TERMINAL_WORDS: dict[str, str] = {
@@ -47,6 +61,13 @@ def _join(words: list[str]) -> str:
     return ", ".join(words[:-1]) + " or " + words[-1]
 
 
+def _printable(text: str) -> str:
+    """``text`` with control characters written as escapes (``\\x04``), so that a message shows them."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() else repr(c)[1:-1] for c in text)
+
+
 def _shown(token_type: str, value: str) -> str:
     if token_type == "$END":
         return "the end of the file"
@@ -54,7 +75,8 @@ def _shown(token_type: str, value: str) -> str:
         return "the end of the line"
     if token_type in ("_INDENT", "_DEDENT"):
         return "a change of indentation"
-    text = value if len(value) <= 30 else value[:27] + "..."
+    text = " ".join(value.split()) if "\n" in value else value  # a guard over several lines, on one
+    text = _printable(text if len(text) <= 30 else text[:27] + "...")
     return f"`{text}`"
 
 
@@ -77,6 +99,18 @@ def describe_unexpected(
     hint = None
     before = context.rstrip()
 
+    if re.search(r"(?:^|[/&(])\s*not$", before) and tok in ("NAME", "(", "LAMBDA"):
+        return (
+            "`not` is Python: a context has no negation",
+            "the paper joins conditions with `&`; negate Python inside a guard, `(lambda: not <condition>)`; "
+            "for a belief that must be absent, put the plan that needs it first (the first applicable plan wins)",
+        )
+    if exp == {"STRING"} and tok == "NAME" and value == "None" and re.search(r"\bstage\s*\($", before):
+        return (
+            "`stage(None)` is not a .pfa line: a stage's name is a string",
+            "global plans (of no stage) go before the first `stage(...)` line, or in a file without stages "
+            "that this one `include`s",
+        )
     if tok == ":" and re.search(r"lambda\s*$", before):
         if not re.search(r"\(\s*lambda\s*$", before):
             return "a guard must be in brackets", "write `(lambda: <condition>)`"
@@ -97,8 +131,8 @@ def describe_unexpected(
             hint = "a plan is `trigger >> [ body ]`: add `>>` before `[`"
         elif tok == "_NL":
             hint = "a plan needs a body: `trigger >> [ ... ]`; an initial belief is written `believe b(...)`"
-        elif tok == "NAME" and value == "and":
-            hint = "a context starts with `/` and joins its conditions with `&`"
+        elif tok == "NAME" and value in ("and", "or", "not"):
+            hint = "a context starts with `/`; the paper joins its conditions with `&`"
         elif tok in (">", "="):
             hint = "the body comes after `>>` (two `>`)"
         elif tok == ",":
@@ -109,7 +143,10 @@ def describe_unexpected(
         if tok == "[":
             hint = "add `>>` between the context and the body"
         elif tok == "NAME" and value in ("and", "or"):
-            hint = "conditions are joined with `&`, not `and`; for `or`, write two plans"
+            hint = (
+                "`and` and `or` are Python: the paper joins conditions with `&`, not `and` (`b(...) & c(...)`); "
+                "for `or`, write two plans"
+            )
         elif tok in ("(", "NAME", "LAMBDA", ","):
             hint = "conditions are joined with `&`"
         return msg, hint
@@ -181,7 +218,7 @@ def describe_unexpected(
 
 def describe_character(char: str, context: str, rest: str) -> tuple[str, str | None]:
     """Message and hint for a character that starts no token."""
-    shown = {"\n": "end of line"}.get(char, char)
+    shown = {"\n": "end of line"}.get(char) or _printable(char)
     msg = f"unexpected character `{shown}`"
     hint = None
     if char in "\"'":
@@ -208,3 +245,30 @@ def describe_character(char: str, context: str, rest: str) -> tuple[str, str | N
     elif char == "?":
         hint = None
     return msg, hint
+
+
+def misspelled_keyword(before: str) -> tuple[str, str] | None:
+    """(word, keyword) when ``before`` is one word that is a near miss of a line keyword (``beleif``)."""
+    m = re.fullmatch(r"[ \t]*([A-Za-z_][A-Za-z0-9_]*)[ \t]+", before)
+    if m is None or m.group(1) in LINE_KEYWORDS:
+        return None
+    import difflib
+
+    close = difflib.get_close_matches(m.group(1), LINE_KEYWORDS, n=1, cutoff=0.7)
+    return (m.group(1), close[0]) if close else None
+
+
+_PREFIX = re.compile(r"(?:^|(?<=[^A-Za-z0-9_]))([rRbBuUfF]|[rR][bBfF]|[bBfF][rR])$")
+
+
+def string_prefix(before: str) -> str | None:
+    """The string prefix (``r``, ``f``, ``rb``...) right before a string, or None."""
+    m = _PREFIX.search(before)
+    return m.group(1) if m else None
+
+
+#: What to say about a string prefix, which .pfa strings do not take.
+PREFIX_HINT = (
+    "a .pfa string is a plain Python literal in single, double or triple quotes, with backslash escapes "
+    "(write `\\\\` for one backslash); raw and f-strings work inside guards and statements"
+)
