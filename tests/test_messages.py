@@ -292,3 +292,15 @@ def test_r23_check_verifies_accepts_and_sends(tmp_path):
     assert any(line == 6 and "`tel` is not a performative" in m for line, m in messages)
     assert (6, "`pallet` takes 2 arguments, but the message gives 1") in messages
     assert (6, "the message names `other`, which this program does not declare") in messages
+
+
+def test_r23_a_test_script_feeds_messages_from_peers(profeta, tmp_path):
+    program = tmp_path / "worker.pfa"
+    program.write_text(
+        "goal job/1\noption virtual_time = True\naccept achieve job/1 from \"dispatcher\"\n"
+        'job("N") / source("S") >> [ show_line("job", "N", "from", "S") ]\n'
+    )
+    run = profeta.run(str(program), script=["at 1.5: from dispatcher achieve job(3)",
+                                            "at 2.0: from stranger achieve job(4)"], until=5)
+    assert run.output == "job 3 from dispatcher\n"
+    assert any("dropped a message from stranger: achieve job(4)" in d.message for d in run.diagnostics)

@@ -3,7 +3,8 @@
 Two kinds of script, neither of which edits the program:
 
 * **input** (:func:`at`, :func:`parse_script`): beliefs asserted or
-  retracted, reactors, goals, and any Python call, each at a time on the
+  retracted, reactors, goals, messages from peers (``from r2 tell b(1)``),
+  and any Python call, each at a time on the
   engine's clock (``"at 2.0: +obstacle()"``). An input enters the engine as
   external input does (R15): queued, applied at the start of the next cycle.
 * **readings** (:class:`ScriptedSensor`): a sensor of the program replaced
@@ -78,11 +79,18 @@ class Input:
     args: tuple = ()
     fn: Callable[[Any], Any] | None = None
     text: str = ""
+    sender: str = ""
+    performative: str = ""
 
     def apply(self, engine: Any) -> None:
         """Hand this input to ``engine`` (queued external input; a call runs at once)."""
         atom = ir.Atom(self.name, self.args)
-        if self.op == "add":
+        if self.op == "message":  # as a peer's message arrives (R23): accepted or dropped by the program
+            from ..messaging import Message
+
+            engine.receive(Message(f"{self.sender}:script{next(_names)}", self.sender, engine.name,
+                                   self.performative, self.name, self.args))
+        elif self.op == "add":
             engine.assert_belief(atom)
         elif self.op == "del":
             engine.retract_belief(atom)
@@ -96,6 +104,7 @@ class Input:
 
 
 _SIGNS = {"+": "add", "-": "del", "!": "achieve"}
+_MESSAGE = re.compile(r"from\s+([A-Za-z_][\w\-]*)\s+(tell|untell|achieve|signal|ask)\s+(.*)\Z", re.S)
 
 
 def _item(time: float, item: Any) -> Input:
@@ -104,6 +113,11 @@ def _item(time: float, item: Any) -> Input:
     if not isinstance(item, str):
         raise TypeError(f"a scripted input is a line like '+b(1)', '!g()' or a function of the engine, not {item!r}")
     text = item.strip()
+    message = _MESSAGE.match(text)
+    if message is not None:  # from PEER PERFORMATIVE name(args): a message from a peer (R23)
+        sender, performative, body = message.groups()
+        name, args = parse_pattern(body, ground=performative != "ask", what="message")
+        return Input(float(time), "message", name, args, text=text, sender=sender, performative=performative)
     op = _SIGNS.get(text[:1], "achieve")
     body = text[1:] if text[:1] in _SIGNS else text
     name, args = parse_pattern(body, ground=True, what="input")
@@ -114,7 +128,9 @@ def at(time: float, *items: Any) -> list[Input]:
     """Inputs at virtual time ``time``: ``at(2.0, "+obstacle()", "!dock()", lambda engine: ...)``.
 
     ``+b(...)`` asserts (a reactor too), ``-b(...)`` retracts, ``!g(...)``
-    or ``g(...)`` achieves a goal, a function is called with the engine.
+    or ``g(...)`` achieves a goal, ``from r2 tell b(...)`` is a message from
+    the peer ``r2`` (any performative; the program must accept it, R23), a
+    function is called with the engine.
     """
     return [_item(time, item) for item in items]
 
