@@ -34,7 +34,6 @@ from typing import Any, Callable
 from .errors import Diagnostic, Severity
 from .faults import describe
 from .report import render
-from .launch import DEFAULT_CYCLE_TIME_LIMIT, watchdog_options  # noqa: F401 - they live in launch.py now
 
 __all__ = [
     "main", "COMMANDS", "EXIT_OK", "EXIT_FINDINGS", "EXIT_USAGE", "EXIT_LOAD", "EXIT_ABORT", "EXIT_LIMIT",
@@ -324,7 +323,7 @@ def _run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -
     from .clock import RealClock, VirtualClock
     from .engine import RunResult
     from .launch import build_engine, run_limits, uses_virtual_time
-    from .signals import SignalStop, exit_code_for
+    from .signals import SignalStop
     from .system import System
 
     for flag, given in (("--replay", args.replay), ("--listen", args.listen), ("--connect", args.connect),
@@ -389,15 +388,10 @@ def _run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -
                 signals.disarm()
                 system.shutdown()
     finally:
-        for close in closers:
-            try:
-                close()
-            except Exception:
-                pass
-    sys.stdout.flush()
-    if signals.signum in SignalStop._HANDLED:
-        _stderr("profeta: interrupted" if signals.signum == signal.SIGINT else "profeta: terminated (SIGTERM)")
-        return exit_code_for(signals.signum)
+        _close_all(closers)
+    stopped = _signal_exit(signals)
+    if stopped is not None:
+        return stopped
     if outcome is RunResult.HALTED:
         return system.exit_status()
     if outcome is RunResult.IDLE:
@@ -448,7 +442,7 @@ def _run_one(args: argparse.Namespace) -> int:
                           reporter=_make_reporter(args.quiet, args.verbose), load=False,
                           cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit,
                           name=_agent_name(args.name, program, path))
-    from .signals import SignalStop, exit_code_for
+    from .signals import SignalStop
 
     if (args.listen or args.connect) and recording is None:
         from .zenoh_transport import ZenohTransport, zenoh_available
@@ -473,16 +467,29 @@ def _run_one(args: argparse.Namespace) -> int:
         finally:
             signals.disarm()
             engine.shutdown()  # stop() hooks, threads (R20)
-            for close in closers:
-                try:
-                    close()
-                except Exception:
-                    pass
+            _close_all(closers)
+    stopped = _signal_exit(signals)
+    return code if stopped is None else stopped
+
+
+def _close_all(closers: list[Callable[[], None]]) -> None:
+    """Finish the recording and trace files, whatever went wrong before."""
+    for close in closers:
+        try:
+            close()
+        except Exception:
+            pass
+
+
+def _signal_exit(signals: Any) -> int | None:
+    """After a run: the exit code of the SIGINT or SIGTERM that stopped it (said in one line), or None."""
+    from .signals import SignalStop, exit_code_for
+
     sys.stdout.flush()
-    if signals.signum is not None and signals.signum in SignalStop._HANDLED:
-        _stderr("profeta: interrupted" if signals.signum == signal.SIGINT else "profeta: terminated (SIGTERM)")
-        return exit_code_for(signals.signum)
-    return code
+    if signals.signum not in SignalStop._HANDLED:
+        return None
+    _stderr("profeta: interrupted" if signals.signum == signal.SIGINT else "profeta: terminated (SIGTERM)")
+    return exit_code_for(signals.signum)
 
 
 def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: dict, recording: Any, closers: list,

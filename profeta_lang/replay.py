@@ -68,14 +68,6 @@ def _encode(value: Any) -> Any:
                       "booleans, None, tuples and lists are recorded", None)
 
 
-def _decode(value: Any) -> Any:
-    if isinstance(value, dict) and "tuple" in value:
-        return tuple(_decode(v) for v in value["tuple"])
-    if isinstance(value, list):
-        return [_decode(v) for v in value]
-    return value
-
-
 def _kind(engine: Any, value: Any) -> BeliefKind:
     kind = getattr(value, "kind", None)
     if isinstance(kind, BeliefKind):
