@@ -188,9 +188,10 @@ class send(Action):
     _profeta_open_args = True  # an ask may leave arguments unbound (see runtime._open_recipe)
 
     def execute(self) -> None:
-        if len(self.args) < 3:
+        args = self._args
+        if len(args) < 3:
             raise ValueError('send needs an agent, a performative and a name: send("r2", "tell", "ready")')
-        self.engine.send_message(self[0], self[1], self[2], tuple(self.args[3:]))
+        self._engine.send_message(args[0], args[1], args[2], args[3:])
 
 
 class broadcast(Action):

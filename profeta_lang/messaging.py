@@ -21,7 +21,7 @@ from __future__ import annotations
 import json
 import threading
 from dataclasses import dataclass, field
-from typing import Any, Iterable
+from typing import Any, Iterable, NamedTuple
 
 __all__ = [
     "PERFORMATIVES",
@@ -100,12 +100,12 @@ def decode_value(value: Any, depth: int = 0) -> Any:
 # ---------------------------------------------------------------- messages
 
 
-@dataclass(frozen=True, slots=True)
-class Message:
+class Message(NamedTuple):
     """One message: ``performative name(args)`` from ``sender`` to ``receiver`` (None: everyone).
 
     ``id`` is ``"sender:n"``, unique per sender, so traces of two agents can
     be joined; ``reply_to`` is the id of the ``ask`` an answer answers.
+    (A named tuple: made for every send, it must be cheap, W9.)
     """
 
     id: str

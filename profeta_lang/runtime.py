@@ -103,10 +103,13 @@ def _open_recipe(args: tuple) -> Any:
         return None
     from .messaging import ANY
 
+    positions = tuple((i, a.name) for i, a in enumerate(args) if type(a) is Var)
+
     def open_args(bindings: dict) -> tuple:
-        return tuple(
-            (ANY if a.name == "_" else bindings.get(a.name, ANY)) if type(a) is Var else a for a in args
-        )
+        out = list(args)
+        for i, name in positions:
+            out[i] = bindings.get(name, ANY) if name != "_" else ANY
+        return tuple(out)
 
     return open_args
 
