@@ -18,8 +18,10 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 PROGRAMS = ROOT / "programs"
 GOLDEN = ROOT / "tests" / "golden" / "forklift" / "classics"
-# The forklift and the cleaner have tests of their own (test_forklift_golden.py, test_cleaner.py).
-CLASSICS = sorted(p.stem for p in PROGRAMS.glob("*.pfa") if p.stem not in ("forklift", "cleaner"))
+# The forklift, the cleaner and the fleet have tests of their own (test_forklift_golden.py,
+# test_cleaner.py, test_fleet.py).
+CLASSICS = sorted(p.stem for p in PROGRAMS.glob("*.pfa") if p.stem not in ("forklift", "cleaner")
+                  and not p.stem.startswith("fleet"))
 
 
 def _run(argv: list[str]) -> bytes:

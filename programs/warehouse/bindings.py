@@ -56,18 +56,36 @@ SVG_ENV = "PROFETA_SVG"
 REAL_TIME_ENV = "PROFETA_REAL_TIME"
 
 _world: World | None = None
+#: Agent name -> its world, for the forklifts of a fleet in one process (programs/fleet).
+_fleet_worlds: dict[str, World] = {}
 
 
-def current_world() -> World:
-    """The world of this run, made from the selected scenario on first use."""
+def current_world(engine: Any = None) -> World:
+    """The world of this run, made from the selected scenario on first use.
+
+    In a fleet (several agents of one process, whose engines carry an
+    ``output_prefix``), each forklift drives in a copy of its own, as it
+    would in its own process; its log lines carry the agent's name.
+    """
     global _world
+    prefix = getattr(engine, "output_prefix", "") if engine is not None else ""
+    if prefix:
+        world = _fleet_worlds.get(engine.name)
+        if world is None:
+            world = _fleet_worlds[engine.name] = _new_world()
+            world.prefix = prefix
+        return world
     if _world is None:
-        _world = World(
-            load_scenario(),
-            real_time=os.environ.get(REAL_TIME_ENV, "") not in ("", "0"),
-            svg_path=os.environ.get(SVG_ENV) or None,
-        )
+        _world = _new_world()
     return _world
+
+
+def _new_world() -> World:
+    return World(
+        load_scenario(),
+        real_time=os.environ.get(REAL_TIME_ENV, "") not in ("", "0"),
+        svg_path=os.environ.get(SVG_ENV) or None,
+    )
 
 
 def set_world(world: World) -> World:
@@ -78,9 +96,10 @@ def set_world(world: World) -> World:
 
 
 def reset_world() -> None:
-    """Forget the current world; the next use makes a fresh one."""
+    """Forget the current world (and a fleet's); the next use makes a fresh one."""
     global _world
     _world = None
+    _fleet_worlds.clear()
 
 
 def exit_status() -> int:
@@ -138,7 +157,7 @@ class _WorldSensor(Sensor):
     """A sensor of the simulated warehouse: each poll first brings the world up to date."""
 
     def sense(self) -> Any:
-        w = current_world()
+        w = current_world(self.engine)
         w.sync(self.engine)
         if w.outcome is not None:
             return None
@@ -255,7 +274,7 @@ class _WorldAction(Action):
     """An action on the simulated warehouse: syncs the world, logs itself, acts."""
 
     def execute(self) -> None:
-        w = current_world()
+        w = current_world(self.engine)
         w.sync(self.engine)
         if w.outcome is not None:
             return
@@ -375,7 +394,7 @@ class alarm(_WorldAction):
     """alarm(): the program gave up; stop the robot, call for an operator and end the run."""
 
     def execute(self) -> None:
-        w = current_world()
+        w = current_world(self.engine)
         w.sync(self.engine)
         if w.outcome is not None:
             return
@@ -395,7 +414,7 @@ class report_and_halt(_WorldAction):
     """report_and_halt(): end the run; print the summary; the exit status tells if all went well."""
 
     def execute(self) -> None:
-        w = current_world()
+        w = current_world(self.engine)
         w.sync(self.engine)
         if w.outcome is not None:
             return

@@ -189,6 +189,9 @@ class World:
         self._stage: Any = None
         self._present: list[bool] = [False] * len(self.persons)
         self._held_by: str | None = None
+        self.prefix = ""  # a fleet's agent name, before every log line ("[r1] ")
+        self.assigned: set[str] | None = None
+        """The stations whose pallets are this robot's (a fleet's dispatcher says); None: every pallet."""
 
     # ------------------------------------------------------------ time
 
@@ -424,6 +427,8 @@ class World:
         for pallet in self.pallets:
             if pallet.station is None or abs(heading_delta(beam, pallet.heading)) > SCAN_HEADING_TOL:
                 continue
+            if not self.mine(pallet):
+                continue  # another forklift's: the scanner is told to look past it
             ahead, left = self._relative(pose.point, pose.heading, pallet.position)
             if 0.0 < left <= SCAN_RANGE and abs(ahead) <= SCAN_WINDOW:
                 return pallet.station, round(left, 3) + 0.0, round(ahead, 3) + 0.0
@@ -475,10 +480,28 @@ class World:
 
     # ------------------------------------------------------------ log, end of run
 
+    def mine(self, pallet: Pallet) -> bool:
+        """Whether ``pallet`` is this robot's to move (every pallet, unless a dispatcher assigned some)."""
+        return self.assigned is None or pallet.name in self.assigned
+
+    def assign(self, stations: Any) -> None:
+        """The dispatcher's word: this robot moves the pallets of these stations, and no other."""
+        self.assigned = set(stations)
+        self.log(f"assigned: {', '.join(sorted(self.assigned)) or 'nothing'}")
+
+    def take_delivery(self) -> tuple[str, str] | None:
+        """(station, depot) of a pallet set down at its depot since the last look, once each."""
+        for pallet, depot in self.deliveries:
+            key = (id(pallet), "delivered")
+            if depot is not None and key not in self._reported and not pallet.on_forks:
+                self._reported.add(key)
+                return pallet.name, depot
+        return None
+
     def log(self, message: str) -> None:
         """One line of the run's log, stamped with simulated time, flushed."""
         stream = self.out if self.out is not None else sys.stdout
-        stream.write(f"{_stamp(self.t_ms)} {message}\n")
+        stream.write(f"{self.prefix}{_stamp(self.t_ms)} {message}\n")
         stream.flush()
 
     def _xy(self, p: Point) -> str:
@@ -495,6 +518,8 @@ class World:
         """What is wrong with the end state: each pallet at its depot, the robot parked."""
         problems = []
         for pallet in self.pallets:
+            if not self.mine(pallet):
+                continue  # another forklift's (a fleet)
             want = self.scenario.depot_for(pallet.type)
             if pallet.on_forks:
                 where = "on the forks"
@@ -528,7 +553,7 @@ class World:
 
             with open(self.svg_path, "w", encoding="utf-8") as f:
                 f.write(render_svg(self))
-        sys.stderr.write(f"wall time: {self._wall.now():.3f} s\n")
+        sys.stderr.write(f"{self.prefix}wall time: {self._wall.now():.3f} s\n")
         sys.stderr.flush()
         if self._engine is not None:
             self._engine.halt(self.outcome.exit_status)  # profeta run exits with it
@@ -537,11 +562,13 @@ class World:
     def _print_summary(self) -> None:
         assert self.outcome is not None
         lines = [f"---- summary: scenario {self.scenario.name} ----"]
+        if self.assigned is not None:
+            lines.append(f"assigned to this forklift: {', '.join(sorted(self.assigned)) or 'nothing'}")
         for d in DEPOTS:
             here = [p for p in self.pallets if not p.on_forks and p.station is None and self.depot_at(p.position) == d]
             names = ", ".join(f"{p.name} {p.type}" for p in here) or "-"
             lines.append(f"{d}: {len(here)} pallet{'s' if len(here) != 1 else ''} ({names})")
-        left = [p.station for p in self.pallets if p.station is not None]
+        left = [p.station for p in self.pallets if p.station is not None and self.mine(p)]
         lines.append(f"stations still holding pallets: {', '.join(s for s in left if s) or 'none'}")
         lines.append(f"obstacles met: {self.obstacles_met}")
         lines.append(f"distance driven: {fmt_num(self.motion.odometer)} m")
@@ -553,5 +580,5 @@ class World:
             lines.append("result: FAILED")
             lines.extend(f"  - {p}" for p in self.outcome.problems)
         stream = self.out if self.out is not None else sys.stdout
-        stream.write("\n".join(lines) + "\n")
+        stream.write("".join(f"{self.prefix}{line}\n" for line in lines))
         stream.flush()
