@@ -1,0 +1,388 @@
+"""The four kinds of binding between a program and ROS 2, each checked when declared.
+
+* :class:`TopicBinding`: messages on a topic become beliefs (singleton,
+  reactor or belief), one argument per field path.
+* :class:`PublishBinding`: an action of the plan language publishes a message,
+  one field per argument.
+* :class:`ServiceBinding`: an action calls a service; the reply comes back as
+  a reactor, a failure or a timeout as ``action_failed`` (as R19 for an
+  AsyncAction).
+* :class:`GoalBinding`: an action sends a ROS 2 action goal; accepted,
+  rejected, feedback and result come back as reactors, and the goal is
+  cancelled when the intention it serves is dropped (see :mod:`.goals`).
+
+The actions run on the engine thread and never block: publishing, sending a
+request or a goal only queues it. Their answers arrive on the executor
+thread and enter the engine through its thread-safe input (R15).
+"""
+
+from __future__ import annotations
+
+import threading
+from typing import Any, Callable
+
+from .. import ir
+from ..entities import BeliefKind, make_belief_class
+from ..errors import Diagnostic, Severity
+from ..faults import describe
+from . import messages
+from .errors import Ros2DeclarationError
+from .goals import GoalRecord
+from .qos import check_qos, describe_qos, make_profile
+
+__all__ = ["TopicBinding", "PublishBinding", "ServiceBinding", "GoalBinding", "BELIEF_KINDS"]
+
+BELIEF_KINDS = {"singleton": BeliefKind.SINGLETON, "reactor": BeliefKind.REACTOR, "belief": BeliefKind.BELIEF}
+_STATUS_WORDS = {4: "succeeded", 5: "canceled", 6: "aborted"}
+
+
+def _fail_decl(message: str, span: ir.Span | None, hint: str | None = None) -> None:
+    raise Ros2DeclarationError(message, span, hint, "ros2")
+
+
+def _resolve(type_name: str, kind: str, span: ir.Span | None) -> type:
+    try:
+        return messages.resolve_type(type_name, kind)
+    except messages.TypeLookupError as exc:
+        _fail_decl(str(exc), span)
+    raise AssertionError  # unreachable
+
+
+def _paths(cls: type, fields: Any, span: ir.Span | None, what: str) -> tuple[tuple[tuple[str, ...], str], ...]:
+    """``((path parts, leaf type), ...)`` for ``fields`` (None: every leaf field), checked."""
+    if fields is None:
+        fields = messages.leaf_paths(cls)
+    elif isinstance(fields, str):
+        fields = (fields,)
+    out = []
+    for path in fields:
+        try:
+            leaf = messages.check_path(cls, path)
+        except messages.TypeLookupError as exc:
+            _fail_decl(f"{what}: {exc}", span)
+        out.append((tuple(path.split(".")), leaf))
+    return tuple(out)
+
+
+def _qos(qos: Any, depth: Any, span: ir.Span | None) -> dict:
+    try:
+        return check_qos(qos, depth)
+    except ValueError as exc:
+        _fail_decl(str(exc), span)
+    raise AssertionError
+
+
+def _arg_count(name: str, paths: tuple, args: tuple) -> None:
+    """An action called with the wrong number of arguments fails its plan (R12) saying which."""
+    if len(args) != len(paths):
+        names = ", ".join(".".join(p) for p, _ in paths) or "none"
+        raise TypeError(f"{name} takes {len(paths)} argument{'s' if len(paths) != 1 else ''} ({names}), "
+                        f"{len(args)} given")
+
+
+def _fill(cls: type, paths: tuple, args: tuple) -> Any:
+    msg = cls()
+    for (path, leaf), value in zip(paths, args):
+        messages.write_field(msg, path, leaf, value)
+    return msg
+
+
+def _values(msg: Any, paths: tuple) -> tuple:
+    return tuple(messages.read_field(msg, path) for path, _ in paths)
+
+
+class Binding:
+    """What every binding has: a name in the program, where it was declared, the bridge it belongs to."""
+
+    kind_word = "binding"
+
+    def __init__(self, bridge: Any, name: str, span: ir.Span | None):
+        self.bridge = bridge
+        self.name = name
+        self.span = span
+
+    def open(self, node: Any, engine: Any) -> None:
+        """Create the ROS entities on ``node`` for ``engine``."""
+
+    def close(self) -> None:
+        """Forget the ROS entities (the node destroys them)."""
+
+    def report(self, severity: Severity, message: str, hint: str | None = None, handled: bool = False) -> None:
+        """Tell the user, through the engine's reporter, at this declaration."""
+        engine = self.bridge.engine
+        if engine is None:
+            return
+        try:
+            engine.reporter(Diagnostic(severity, message, self.span, hint, "ros2", handled=handled))
+        except Exception:  # noqa: BLE001 - a broken reporter must not break the executor thread
+            pass
+
+    def qos_events(self, role: str, topic: str, settings: dict) -> Any:
+        """Event callbacks that turn an incompatible-QoS notice into a user warning (once)."""
+        from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+
+        told = []
+
+        def incompatible(info: Any) -> None:
+            if told:
+                return
+            told.append(True)
+            policy = getattr(getattr(info, "last_policy_kind", None), "name", "a QoS policy")
+            other = "subscriber" if role == "publisher" else "publisher"
+            self.report(Severity.WARNING,
+                        f"topic {topic}: a {other} with incompatible QoS ({policy}) was found; the two exchange "
+                        f"nothing. This {role}: {describe_qos(settings)}",
+                        "make both ends use the same preset (a best-effort publisher cannot feed a reliable "
+                        "subscriber; transient local needs a transient-local publisher)")
+
+        if role == "publisher":
+            return PublisherEventCallbacks(incompatible_qos=incompatible)
+        return SubscriptionEventCallbacks(incompatible_qos=incompatible)
+
+    def fail_async(self, args: tuple, error: str) -> None:
+        """The outcome of a request failed: ``action_failed(Name, Args, Error)``, as R19 has it."""
+        engine = self.bridge.engine
+        if engine is None:
+            return
+        handled = any(p.trigger.kind is ir.TriggerKind.ADD and p.trigger.atom.name == "action_failed"
+                      for p in engine.plans)
+        self.report(Severity.ERROR, f"{self.name}{_show(args)} failed: {error}", handled=handled)
+        engine.assert_belief(ir.Atom("action_failed", (self.name, args, error)), kind=BeliefKind.REACTOR)
+
+    def event(self, name: str, args: tuple) -> None:
+        engine = self.bridge.engine
+        if engine is not None:
+            engine.assert_belief(ir.Atom(name, args), kind=BeliefKind.REACTOR)
+
+
+def _show(args: tuple) -> str:
+    return "(" + ", ".join(repr(a) for a in args) + ")"
+
+
+class TopicBinding(Binding):
+    """Messages on ``topic`` become beliefs ``name(field values...)``."""
+
+    kind_word = "topic"
+
+    def __init__(self, bridge: Any, name: str, topic: str, msg_type: str, kind: str, fields: Any, qos: Any,
+                 depth: Any, convert: Callable | None, span: ir.Span | None):
+        super().__init__(bridge, name, span)
+        if kind not in BELIEF_KINDS:
+            _fail_decl(f"kind is one of {', '.join(BELIEF_KINDS)}, not {kind!r}", span,
+                       "singleton: the latest state (a pose); reactor: an event per message; belief: a fact per value")
+        self.topic = topic
+        self.cls = _resolve(msg_type, "msg", span)
+        self.belief_kind = BELIEF_KINDS[kind]
+        if convert is not None and not callable(convert):
+            _fail_decl(f"convert is a function of the message returning the belief's arguments, not {convert!r}", span)
+        self.convert = convert
+        self.paths = () if convert is not None and fields is None else _paths(self.cls, fields, span, topic)
+        self.qos = _qos(qos, depth, span)
+        self.belief_class = make_belief_class(name, self.belief_kind)
+        self.belief_class.__module__ = "profeta_lang.ros2.declared"
+        self.arity = None if convert is not None else len(self.paths)
+
+    def open(self, node: Any, engine: Any) -> None:
+        atom_kind = self.belief_kind
+        name = self.name
+        paths = self.paths
+        convert = self.convert
+        assert_belief = engine.assert_belief
+        told: list = []
+
+        def on_message(msg: Any) -> None:
+            try:
+                args = tuple(convert(msg)) if convert is not None else _values(msg, paths)
+            except Exception as exc:  # noqa: BLE001 - a bad converter is reported once, the topic goes on
+                if not told:
+                    told.append(True)
+                    self.report(Severity.ERROR, f"topic {self.topic}: cannot turn a message into {name}(...): "
+                                f"{describe(exc)} (reported once)")
+                return
+            assert_belief(ir.Atom(name, args), kind=atom_kind)
+
+        node.create_subscription(self.cls, self.topic, on_message, make_profile(self.qos),
+                                 event_callbacks=self.qos_events("subscriber", self.topic, self.qos))
+
+
+class PublishBinding(Binding):
+    """The action ``name(args...)`` publishes one message on ``topic``."""
+
+    kind_word = "publisher"
+
+    def __init__(self, bridge: Any, name: str, topic: str, msg_type: str, fields: Any, qos: Any, depth: Any,
+                 span: ir.Span | None):
+        super().__init__(bridge, name, span)
+        self.topic = topic
+        self.cls = _resolve(msg_type, "msg", span)
+        self.paths = _paths(self.cls, fields, span, topic)
+        self.qos = _qos(qos, depth, span)
+        self.arity = len(self.paths)
+        self.publisher: Any = None
+
+    def open(self, node: Any, engine: Any) -> None:
+        self.publisher = node.create_publisher(self.cls, self.topic, make_profile(self.qos),
+                                               event_callbacks=self.qos_events("publisher", self.topic, self.qos))
+
+    def close(self) -> None:
+        self.publisher = None
+
+    def execute(self, args: tuple) -> None:
+        _arg_count(self.name, self.paths, args)
+        publisher = self.publisher
+        if publisher is None:
+            raise RuntimeError(self.bridge.not_open_message())
+        publisher.publish(_fill(self.cls, self.paths, args))
+
+
+class ServiceBinding(Binding):
+    """The action ``name(args...)`` calls ``service``; the reply is the reactor ``reply(args..., values...)``."""
+
+    kind_word = "service"
+
+    def __init__(self, bridge: Any, name: str, service: str, srv_type: str, fields: Any, reply: str,
+                 reply_fields: Any, timeout: Any, span: ir.Span | None):
+        super().__init__(bridge, name, span)
+        self.service = service
+        self.srv = _resolve(srv_type, "srv", span)
+        self.paths = _paths(self.srv.Request, fields, span, f"{service} request")
+        self.reply = reply
+        self.reply_paths = _paths(self.srv.Response, reply_fields, span, f"{service} response")
+        if not isinstance(timeout, (int, float)) or isinstance(timeout, bool) or timeout <= 0:
+            _fail_decl(f"timeout is a number of seconds above 0, not {timeout!r}", span)
+        self.timeout = float(timeout)
+        self.arity = len(self.paths)
+        self.client: Any = None
+
+    def open(self, node: Any, engine: Any) -> None:
+        self.client = node.create_client(self.srv, self.service)
+
+    def close(self) -> None:
+        self.client = None
+
+    def execute(self, args: tuple) -> None:
+        _arg_count(self.name, self.paths, args)
+        client = self.client
+        if client is None:
+            raise RuntimeError(self.bridge.not_open_message())
+        request = _fill(self.srv.Request, self.paths, args)
+        seen_server = client.service_is_ready()
+        future = client.call_async(request)
+        settled = threading.Lock()  # the reply and the timeout race: the first one wins
+
+        def on_timeout() -> None:
+            if settled.acquire(blocking=False):
+                try:
+                    client.remove_pending_request(future)
+                except Exception:  # noqa: BLE001
+                    pass
+                why = "" if seen_server else " (no server for it was seen)"
+                self.fail_async(args, f"no reply from service {self.service} within {self.timeout:g} s{why}")
+
+        timer = threading.Timer(self.timeout, on_timeout)
+        timer.daemon = True
+
+        def on_done(done: Any) -> None:
+            if not settled.acquire(blocking=False):
+                return
+            timer.cancel()
+            try:
+                response = done.result()
+                values = _values(response, self.reply_paths)
+            except Exception as exc:  # noqa: BLE001
+                self.fail_async(args, describe(exc))
+                return
+            self.event(self.reply, args + values)
+
+        timer.start()
+        future.add_done_callback(on_done)
+
+
+class GoalBinding(Binding):
+    """The action ``name(args...)`` sends a goal to a ROS 2 action server; its answers are reactors."""
+
+    kind_word = "action"
+
+    def __init__(self, bridge: Any, name: str, server: str, action_type: str, fields: Any, feedback_fields: Any,
+                 result_fields: Any, events: dict, accept_timeout: Any, span: ir.Span | None):
+        super().__init__(bridge, name, span)
+        self.server = server
+        self.type = _resolve(action_type, "action", span)
+        self.paths = _paths(self.type.Goal, fields, span, f"{server} goal")
+        self.feedback_paths = _paths(self.type.Feedback, feedback_fields, span, f"{server} feedback")
+        self.result_paths = _paths(self.type.Result, result_fields, span, f"{server} result")
+        self.events = events
+        if not isinstance(accept_timeout, (int, float)) or isinstance(accept_timeout, bool) or accept_timeout <= 0:
+            _fail_decl(f"accept_timeout is a number of seconds above 0, not {accept_timeout!r}", span)
+        self.accept_timeout = float(accept_timeout)
+        self.arity = len(self.paths)
+        self.client: Any = None
+
+    def open(self, node: Any, engine: Any) -> None:
+        from rclpy.action import ActionClient
+
+        self.client = ActionClient(node, self.type, self.server)
+
+    def close(self) -> None:
+        if self.client is not None:
+            try:
+                self.client.destroy()
+            except Exception:  # noqa: BLE001
+                pass
+        self.client = None
+
+    def execute(self, args: tuple) -> None:
+        _arg_count(self.name, self.paths, args)
+        client, tracker = self.client, self.bridge.tracker
+        if client is None or tracker is None:
+            raise RuntimeError(self.bridge.not_open_message())
+        record = GoalRecord(self.name, args, tracker.owners_now())
+        tracker.add(record)
+        events = self.events
+        settled = threading.Lock()
+        seen_server = client.server_is_ready()
+
+        def on_feedback(msg: Any) -> None:
+            self.event(events["feedback"], args + _values(msg.feedback, self.feedback_paths))
+
+        def on_result(done: Any) -> None:
+            tracker.finished(record)
+            try:
+                answer = done.result()
+                status = _STATUS_WORDS.get(answer.status, f"status {answer.status}")
+                values = _values(answer.result, self.result_paths)
+            except Exception as exc:  # noqa: BLE001
+                self.fail_async(args, describe(exc))
+                return
+            self.event(events["result"], args + (status,) + values)
+
+        def on_goal_response(done: Any) -> None:
+            if not settled.acquire(blocking=False):
+                return
+            timer.cancel()
+            try:
+                handle = done.result()
+            except Exception as exc:  # noqa: BLE001
+                tracker.finished(record)
+                self.fail_async(args, describe(exc))
+                return
+            if not handle.accepted:
+                tracker.finished(record)
+                self.event(events["rejected"], args)
+                return
+            record.accepted(handle)
+            self.event(events["accepted"], args)
+            handle.get_result_async().add_done_callback(on_result)
+
+        def on_timeout() -> None:
+            if settled.acquire(blocking=False):
+                tracker.finished(record)
+                why = "" if seen_server else " (no server for it was seen)"
+                self.fail_async(args, f"action server {self.server} did not answer the goal within "
+                                f"{self.accept_timeout:g} s{why}")
+
+        timer = threading.Timer(self.accept_timeout, on_timeout)
+        timer.daemon = True
+        timer.start()
+        client.send_goal_async(_fill(self.type.Goal, self.paths, args), feedback_callback=on_feedback) \
+            .add_done_callback(on_goal_response)

@@ -1,0 +1,316 @@
+"""``RosBridge``: declare a program's topics, publishers, services and ROS 2 actions in Python.
+
+A bindings module (the one a ``.pfa`` file imports with ``from my_robot
+import *``) makes one bridge and declares what the program reads and does::
+
+    from profeta_lang.ros2 import RosBridge
+
+    ros = RosBridge("forklift")
+    ros_node = ros.node                              # `sensor ros_node()` opens the node
+    pose = ros.topic("/pose", "geometry_msgs/msg/Pose2D", "pose", kind="singleton", qos="sensor_data")
+    cmd_vel = ros.publisher("/cmd_vel", "geometry_msgs/msg/Twist", "cmd_vel", fields=("linear.x", "angular.z"))
+
+Each declaration is checked at once (the type imports, the field paths
+exist, the QoS is one the bridge knows) and returns the class a program
+uses: a belief class for a topic, an action class for the others.
+
+The node opens when the engine starts (the ``start()`` hook, R20, of the
+``node`` sensor or of any bridge action the plans use) and closes when it
+shuts down (``stop()`` hooks: halt, the end of ``profeta run``, Ctrl-C,
+SIGTERM), in the order that cannot abort the process (see :mod:`.node`).
+"""
+
+from __future__ import annotations
+
+import re
+import threading
+from typing import Any, Callable
+
+from .. import ir
+from ..entities import Action, AsyncSensor
+from ..errors import Diagnostic, Severity
+from .bindings import Binding, GoalBinding, PublishBinding, ServiceBinding, TopicBinding
+from .clock import SimClock
+from .errors import Ros2DeclarationError, caller_span
+from .goals import GoalTracker
+from .node import NodeRuntime, ros_available
+
+__all__ = ["RosBridge", "RosAction"]
+
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
+_TOPIC = re.compile(r"~?/?[A-Za-z_][A-Za-z0-9_]*(/[A-Za-z_][A-Za-z0-9_]*)*\Z")
+
+
+class RosAction(Action):
+    """The base of the bridge's action classes: a non-blocking ``execute`` and the node's hooks."""
+
+    _binding: Binding
+
+    def start(self) -> None:
+        self._binding.bridge.attach(self.engine)
+
+    def stop(self) -> None:
+        self._binding.bridge.detach(self.engine)
+
+    def execute(self) -> None:
+        self._binding.execute(self.args)
+
+
+class _NodeSensor(AsyncSensor):
+    """Opens the bridge's node when the engine starts and closes it when it stops; reads nothing.
+
+    An AsyncSensor so that the engine idles waiting for input (a synchronous
+    sensor would make it wake every poll period).
+    """
+
+    period = 1.0
+    _bridge: "RosBridge"
+
+    def start(self) -> None:
+        self._bridge.attach(self.engine)
+
+    def stop(self) -> None:
+        self._bridge.detach(self.engine)
+
+    def sense(self) -> None:
+        return None
+
+
+class RosBridge:
+    """One ROS 2 node for a program, and the declarations that bind it.
+
+    ``node_name`` and ``namespace`` name the node; ``use_sim_time=True``
+    drives the engine's clock from ``/clock`` (a simulator's time): the
+    engine's clock is replaced by a :class:`~profeta_lang.ros2.clock.SimClock`
+    when the node opens, unless the engine was made with ``clock=bridge.clock``.
+    """
+
+    def __init__(self, node_name: str = "profeta", *, namespace: str = "", use_sim_time: bool = False):
+        span = caller_span()
+        self._check_ros(span)
+        if not isinstance(node_name, str) or not _NAME.match(node_name):
+            raise Ros2DeclarationError(f"a node name is letters, digits and _, starting with a letter: not {node_name!r}",
+                                       span, None, "ros2")
+        self.node_name = node_name
+        self.namespace = namespace
+        self.use_sim_time = bool(use_sim_time)
+        self.span = span
+        self.bindings: list[Binding] = []
+        self._names: dict[str, Binding] = {}
+        self.engine: Any = None
+        self.runtime: NodeRuntime | None = None
+        self.tracker: GoalTracker | None = None
+        self.clock = SimClock() if self.use_sim_time else None
+        self._users = 0
+        self._lock = threading.RLock()
+        #: The sensor class whose line, ``sensor <name>()``, opens the node with the program.
+        self.node = type(node_name + "_node", (_NodeSensor,), {"_bridge": self, "__module__": "profeta_lang.ros2.declared"})
+
+    # ------------------------------------------------------------ declarations
+
+    @staticmethod
+    def _check_ros(span: ir.Span | None) -> None:
+        missing = ros_available()
+        if missing is not None:
+            raise Ros2DeclarationError(f"ROS 2 is not installed ({missing})", span,
+                                       'install the extra: pip install "profeta_lang[ros2]"', "ros2")
+
+    def _claim(self, name: str, what: str, span: ir.Span | None) -> None:
+        if not isinstance(name, str) or not _NAME.match(name):
+            raise Ros2DeclarationError(f"the {what} name must be a name like `pose`, not {name!r}", span, None, "ros2")
+        old = self._names.get(name)
+        if old is not None:
+            raise Ros2DeclarationError(f"`{name}` is already declared by this bridge (as a {old.kind_word}"
+                                       f"{' at ' + str(old.span) if old.span else ''})", span, None, "ros2")
+
+    @staticmethod
+    def _check_topic(topic: str, span: ir.Span | None, what: str = "topic") -> None:
+        if not isinstance(topic, str) or not _TOPIC.match(topic):
+            raise Ros2DeclarationError(f"{topic!r} is not a ROS {what} name (like '/robot/pose')", span, None, "ros2")
+
+    def _add(self, binding: Binding, *names: str) -> None:
+        self.bindings.append(binding)
+        for name in names:
+            self._names[name] = binding
+
+    def topic(self, topic: str, msg_type: str, belief: str, *, kind: str = "singleton", fields: Any = None,
+              qos: Any = "reliable", depth: int | None = None, convert: Callable | None = None) -> type:
+        """Messages on ``topic`` become the belief ``belief(values...)``; returns its class.
+
+        ``kind``: ``"singleton"`` for state (the latest pose; under R04 only
+        the first message raises ``+belief``, later ones replace it
+        silently: pair it with a ``"reactor"`` topic or a sensor for
+        changes), ``"reactor"`` for an event per message, ``"belief"`` for a
+        fact per distinct value (they stay in the KB). ``fields``: a field
+        path per argument (``("x", "y")``, ``"pose.position.x"``); by default
+        every leaf field, in order. ``convert(msg)`` instead returns the
+        arguments itself (or raises, reported once). ``qos``: ``"sensor_data"``,
+        ``"reliable"`` or ``"latched"``, or a dict (see :mod:`.qos`).
+        """
+        span = caller_span()
+        self._claim(belief, "belief", span)
+        self._check_topic(topic, span)
+        binding = TopicBinding(self, belief, topic, msg_type, kind, fields, qos, depth, convert, span)
+        self._add(binding, belief)
+        return binding.belief_class
+
+    def publisher(self, topic: str, msg_type: str, action: str, *, fields: Any = None, qos: Any = "reliable",
+                  depth: int | None = None) -> type:
+        """The action ``action(args...)`` publishes a message on ``topic``, an argument per field path."""
+        span = caller_span()
+        self._claim(action, "action", span)
+        self._check_topic(topic, span)
+        binding = PublishBinding(self, action, topic, msg_type, fields, qos, depth, span)
+        self._add(binding, action)
+        return self._action_class(binding)
+
+    def service(self, service: str, srv_type: str, action: str, *, fields: Any = None, reply: str | None = None,
+                reply_fields: Any = None, timeout: float = 5.0) -> type:
+        """The action ``action(args...)`` calls ``service``.
+
+        The reply raises the reactor ``reply(args..., reply values...)``
+        (``reply`` defaults to ``<action>_reply``); no reply within
+        ``timeout`` seconds, or an error, raises ``action_failed(action,
+        Args, Error)`` as an AsyncAction's failure does (R19).
+        """
+        span = caller_span()
+        self._claim(action, "action", span)
+        reply = reply or f"{action}_reply"
+        self._claim(reply, "reply", span)
+        self._check_topic(service, span, "service")
+        binding = ServiceBinding(self, action, service, srv_type, fields, reply, reply_fields, timeout, span)
+        self._add(binding, action, reply)
+        return self._action_class(binding)
+
+    def action(self, server: str, action_type: str, action: str, *, fields: Any = None, feedback_fields: Any = None,
+               result_fields: Any = None, accepted: str | None = None, rejected: str | None = None,
+               feedback: str | None = None, result: str | None = None, accept_timeout: float = 5.0) -> type:
+        """The action ``action(args...)`` sends a goal to the ROS 2 action ``server``.
+
+        Its answers are reactors, each starting with the goal's arguments:
+        ``<action>_accepted(args...)``, ``<action>_rejected(args...)``,
+        ``<action>_feedback(args..., feedback values...)`` and
+        ``<action>_result(args..., Status, result values...)`` with Status
+        ``"succeeded"``, ``"canceled"`` or ``"aborted"``. No answer to the goal
+        within ``accept_timeout`` seconds raises ``action_failed``. The goal
+        is cancelled when the intention it serves is dropped (R09, R11, R12)
+        or the program stops.
+        """
+        span = caller_span()
+        self._claim(action, "action", span)
+        events = {
+            "accepted": accepted or f"{action}_accepted",
+            "rejected": rejected or f"{action}_rejected",
+            "feedback": feedback or f"{action}_feedback",
+            "result": result or f"{action}_result",
+        }
+        for word, name in events.items():
+            self._claim(name, word, span)
+        self._check_topic(server, span, "action")
+        binding = GoalBinding(self, action, server, action_type, fields, feedback_fields, result_fields, events,
+                              accept_timeout, span)
+        self._add(binding, action, *events.values())
+        return self._action_class(binding)
+
+    def _action_class(self, binding: Binding) -> type:
+        cls = type(binding.name, (RosAction,), {"_binding": binding, "__module__": "profeta_lang.ros2.declared",
+                                                  "__doc__": f"ROS 2 {binding.kind_word} binding declared at {binding.span}"})
+        cls.arity = binding.arity
+        return cls
+
+    # ------------------------------------------------------------ running
+
+    def not_open_message(self) -> str:
+        return (f"the ROS 2 node {self.node_name} is not open: add `sensor {self.node.__name__}()` to the program "
+                f"(or run the engine: the node opens when it starts)")
+
+    def attach(self, engine: Any) -> None:
+        """Open the node for ``engine`` (once; every hook that attaches also detaches)."""
+        with self._lock:
+            if self.engine is not None and self.engine is not engine:
+                raise RuntimeError(f"the ROS 2 node {self.node_name} already runs for another engine")
+            self._users += 1
+            if self.runtime is not None:
+                return
+            if engine.clock.virtual:
+                self._users -= 1
+                raise RuntimeError("a ROS 2 program runs on real time, but this engine's clock is virtual "
+                                   "(option virtual_time); drop it, or use RosBridge(use_sim_time=True) for a "
+                                   "simulator's /clock")
+            self.engine = engine
+            runtime = NodeRuntime(self.node_name, self.namespace, use_sim_time=self.use_sim_time)
+            runtime.on_spin_error = self._spin_error
+            try:
+                node = runtime.start()
+                if self.clock is not None:
+                    self._follow_clock(node, engine)
+                for binding in self.bindings:
+                    binding.open(node, engine)
+            except BaseException:
+                runtime.close()
+                self.engine, self._users = None, 0
+                raise
+            self.runtime = runtime
+            if any(isinstance(b, GoalBinding) for b in self.bindings):
+                self.tracker = GoalTracker(engine)
+                self.tracker.observe()
+
+    def _follow_clock(self, node: Any, engine: Any) -> None:
+        from rclpy.qos import qos_profile_sensor_data
+        from rosgraph_msgs.msg import Clock as ClockMsg
+
+        clock = self.clock
+        node.create_subscription(ClockMsg, "/clock", lambda m: clock.feed(m.clock.sec + m.clock.nanosec * 1e-9),
+                                 qos_profile_sensor_data)
+        if engine.clock is not clock:
+            engine.clock = clock  # before the first cycle: nothing has read the old clock's time yet
+        if not clock.started.wait(min(1.0, engine.hook_timeout / 2)):
+            self._report(Severity.WARNING, "use_sim_time: no /clock message yet; the program's time stands at 0 "
+                         "until the simulator publishes one")
+
+    def _spin_error(self, exc: BaseException) -> None:
+        from ..faults import describe
+
+        self._report(Severity.ERROR, f"a ROS 2 callback raised {describe(exc)}; the node goes on")
+
+    def _report(self, severity: Severity, message: str) -> None:
+        engine = self.engine
+        if engine is not None:
+            try:
+                engine.reporter(Diagnostic(severity, message, self.span, None, "ros2"))
+            except Exception:  # noqa: BLE001
+                pass
+
+    def detach(self, engine: Any) -> None:
+        """One user fewer; the last one closes the node (cancelling active goals first)."""
+        with self._lock:
+            if self.engine is not engine or self._users == 0:
+                return
+            self._users -= 1
+            if self._users == 0:
+                self.close()
+
+    def close(self, cancel_wait: float = 0.4) -> None:
+        """Cancel active goals (waiting briefly for the servers to hear it), then close the node."""
+        with self._lock:
+            runtime, tracker = self.runtime, self.tracker
+            self.runtime = self.tracker = None
+            if tracker is not None:
+                tracker.unobserve()
+                records = tracker.cancel_all("the program stops")
+                _wait_for_cancels(records, cancel_wait)
+            for binding in self.bindings:
+                binding.close()
+            if runtime is not None:
+                runtime.close()
+            self.engine, self._users = None, 0
+
+
+def _wait_for_cancels(records: list, seconds: float) -> None:
+    import time
+
+    end = time.monotonic() + seconds
+    for record in records:
+        future = record.cancel_future
+        while future is not None and not future.done() and time.monotonic() < end:
+            time.sleep(0.01)

@@ -1,0 +1,126 @@
+"""The bridge's ROS 2 node: its own rclpy context, an executor on its own thread, a safe close.
+
+Threads: the executor thread runs every ROS callback; callbacks hand data
+to the engine only through its thread-safe input (R15). Publishing, goal
+and service requests are made from the engine thread.
+
+Closing order matters: ``rclpy.shutdown()`` while an executor thread still
+spins aborts the whole process. :meth:`NodeRuntime.close` stops the spin
+loop, shuts the executor down, joins its thread, destroys the node and only
+then shuts the context down.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from typing import Any, Callable
+
+__all__ = ["NodeRuntime", "keep_discovery_local", "ros_available"]
+
+
+def ros_available() -> str | None:
+    """None when rclpy can be imported, otherwise why not (for messages)."""
+    try:
+        import rclpy  # noqa: F401
+    except ImportError as exc:
+        return f"{exc}"
+    return None
+
+
+def keep_discovery_local(environ: dict | None = None) -> None:
+    """Keep DDS discovery on this machine unless the user chose otherwise.
+
+    ``ROS_AUTOMATIC_DISCOVERY_RANGE`` defaults to ``LOCALHOST`` here (ROS's
+    own default reaches the whole subnet); a robot on a network sets it to
+    ``SUBNET`` itself. ``RMW_IMPLEMENTATION`` naming a middleware that is not
+    installed ends the process with status 102 and no Python error, so a
+    value other than Fast DDS is refused with a message first.
+    """
+    env = os.environ if environ is None else environ
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    rmw = env.get("RMW_IMPLEMENTATION")
+    if rmw and rmw != "rmw_fastrtps_cpp":
+        raise RuntimeError(f"RMW_IMPLEMENTATION={rmw}: only Fast DDS (rmw_fastrtps_cpp) is installed with the ros2 "
+                           f"extra; unset RMW_IMPLEMENTATION")
+
+
+class NodeRuntime:
+    """One rclpy context, one node and one executor thread."""
+
+    def __init__(self, name: str, namespace: str = "", *, use_sim_time: bool = False):
+        self.name = name
+        self.namespace = namespace
+        self.use_sim_time = use_sim_time
+        self.node: Any = None
+        self._context: Any = None
+        self._executor: Any = None
+        self._thread: threading.Thread | None = None
+        self._closing = threading.Event()
+        self.on_spin_error: Callable[[BaseException], None] | None = None
+
+    @property
+    def open(self) -> bool:
+        """True between :meth:`start` and :meth:`close`."""
+        return self.node is not None
+
+    def start(self) -> Any:
+        """Create the context, the node and the executor thread; returns the node."""
+        keep_discovery_local()
+        import rclpy
+        from rclpy.context import Context
+        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.node import Node
+        from rclpy.parameter import Parameter
+        from rclpy.signals import SignalHandlerOptions
+
+        context = Context()
+        # No rclpy signal handlers: profeta run owns SIGINT/SIGTERM (R21) and closes the node itself.
+        rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+        try:
+            overrides = [Parameter("use_sim_time", Parameter.Type.BOOL, True)] if self.use_sim_time else []
+            node = Node(self.name, namespace=self.namespace or None, context=context, parameter_overrides=overrides,
+                        start_parameter_services=False, enable_rosout=False)
+            executor = SingleThreadedExecutor(context=context)
+            executor.add_node(node)
+        except BaseException:
+            context.try_shutdown()
+            raise
+        self._context, self.node, self._executor = context, node, executor
+        self._closing.clear()
+        self._thread = threading.Thread(target=self._spin, name=f"ros2-{self.name}", daemon=True)
+        self._thread.start()
+        return node
+
+    def _spin(self) -> None:
+        executor, context = self._executor, self._context
+        while not self._closing.is_set() and context.ok():
+            try:
+                executor.spin_once(timeout_sec=0.1)
+            except BaseException as exc:  # noqa: BLE001 - shutdown races end the loop; anything else is told
+                if self._closing.is_set() or not context.ok():
+                    return
+                if self.on_spin_error is not None:
+                    self.on_spin_error(exc)
+
+    def close(self, timeout: float = 1.5) -> None:
+        """Executor down, thread joined, node destroyed, context shut down: in this order. Idempotent."""
+        if self.node is None:
+            return
+        self._closing.set()
+        executor, thread, node, context = self._executor, self._thread, self.node, self._context
+        self.node = self._executor = self._thread = self._context = None
+        try:
+            executor.shutdown(timeout_sec=timeout / 2)
+        except Exception:  # noqa: BLE001 - a failing shutdown must not keep the rest from closing
+            pass
+        if thread is not None and thread is not threading.current_thread():
+            thread.join(timeout / 2)
+        try:
+            node.destroy_node()
+        except Exception:  # noqa: BLE001
+            pass
+        if thread is None or not thread.is_alive():
+            context.try_shutdown()
+        # else: the spin thread is stuck in a callback; shutting the context down under it would
+        # abort the process. It is a daemon: it ends with the process.
