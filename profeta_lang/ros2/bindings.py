@@ -95,6 +95,7 @@ class Binding:
     """What every binding has: a name in the program, where it was declared, the bridge it belongs to."""
 
     kind_word = "binding"
+    event_classes: dict = {}
 
     def __init__(self, bridge: Any, name: str, span: ir.Span | None):
         self.bridge = bridge
@@ -153,6 +154,13 @@ class Binding:
         engine = self.bridge.engine
         if engine is not None:
             engine.assert_belief(ir.Atom(name, args), kind=BeliefKind.REACTOR)
+
+
+def _reactor(name: str) -> type:
+    """The reactor class of an answer (a reply, a goal's result): plans name it like any belief."""
+    cls = make_belief_class(name, BeliefKind.REACTOR)
+    cls.__module__ = "profeta_lang.ros2.declared"
+    return cls
 
 
 def _show(args: tuple) -> str:
@@ -253,6 +261,7 @@ class ServiceBinding(Binding):
         self.timeout = float(timeout)
         self.arity = len(self.paths)
         self.client: Any = None
+        self.event_classes = {"reply": _reactor(reply)}
 
     def open(self, node: Any, engine: Any) -> None:
         self.client = node.create_client(self.srv, self.service)
@@ -317,6 +326,7 @@ class GoalBinding(Binding):
         self.accept_timeout = float(accept_timeout)
         self.arity = len(self.paths)
         self.client: Any = None
+        self.event_classes = {word: _reactor(name) for word, name in events.items()}
 
     def open(self, node: Any, engine: Any) -> None:
         from rclpy.action import ActionClient

@@ -213,10 +213,37 @@ class RosBridge:
         return self._action_class(binding)
 
     def _action_class(self, binding: Binding) -> type:
-        cls = type(binding.name, (RosAction,), {"_binding": binding, "__module__": "profeta_lang.ros2.declared",
-                                                  "__doc__": f"ROS 2 {binding.kind_word} binding declared at {binding.span}"})
+        attrs = {"_binding": binding, "__module__": "profeta_lang.ros2.declared",
+                 "__doc__": f"ROS 2 {binding.kind_word} binding declared at {binding.span}"}
+        attrs.update(binding.event_classes)  # double.reply, fib.result ...: the answers' reactor classes
+        cls = type(binding.name, (RosAction,), attrs)
         cls.arity = binding.arity
+        binding.action_class = cls
         return cls
+
+    def classes(self) -> dict[str, type]:
+        """Every class the declarations made, by name: beliefs, actions, answers, and the node sensor."""
+        out: dict[str, type] = {self.node.__name__: self.node}
+        for binding in self.bindings:
+            if isinstance(binding, TopicBinding):
+                out[binding.name] = binding.belief_class
+            else:
+                out[binding.name] = binding.action_class
+                for cls in binding.event_classes.values():
+                    out[cls.__name__] = cls
+        return out
+
+    def export(self, namespace: dict) -> list[str]:
+        """Put :meth:`classes` into ``namespace`` (a bindings module's ``globals()``); their names.
+
+        Add the names to the module's ``__all__`` if it has one, so that
+        ``from my_robot import *`` in a ``.pfa`` file sees them.
+        """
+        classes = self.classes()
+        namespace.update(classes)
+        if isinstance(namespace.get("__all__"), list):
+            namespace["__all__"].extend(n for n in classes if n not in namespace["__all__"])
+        return list(classes)
 
     # ------------------------------------------------------------ running
 

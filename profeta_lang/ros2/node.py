@@ -12,8 +12,10 @@ then shuts the context down.
 
 from __future__ import annotations
 
+import atexit
 import os
 import threading
+import weakref
 from typing import Any, Callable
 
 __all__ = ["NodeRuntime", "keep_discovery_local", "ros_available"]
@@ -45,10 +47,21 @@ def keep_discovery_local(environ: dict | None = None) -> None:
                            f"extra; unset RMW_IMPLEMENTATION")
 
 
+_OPEN: "weakref.WeakSet[NodeRuntime]" = weakref.WeakSet()
+
+
+@atexit.register
+def _close_left_open() -> None:
+    """A node still open when the interpreter exits is closed in order (an open one aborts the exit)."""
+    for runtime in list(_OPEN):
+        runtime.close()
+
+
 class NodeRuntime:
     """One rclpy context, one node and one executor thread."""
 
-    def __init__(self, name: str, namespace: str = "", *, use_sim_time: bool = False):
+    def __init__(self, name: str, namespace: str = "", *, use_sim_time: bool = False, threads: int = 1):
+        self.threads = threads  # more than 1: callbacks of a reentrant group may run side by side (servers)
         self.name = name
         self.namespace = namespace
         self.use_sim_time = use_sim_time
@@ -69,7 +82,7 @@ class NodeRuntime:
         keep_discovery_local()
         import rclpy
         from rclpy.context import Context
-        from rclpy.executors import SingleThreadedExecutor
+        from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
         from rclpy.node import Node
         from rclpy.parameter import Parameter
         from rclpy.signals import SignalHandlerOptions
@@ -81,7 +94,8 @@ class NodeRuntime:
             overrides = [Parameter("use_sim_time", Parameter.Type.BOOL, True)] if self.use_sim_time else []
             node = Node(self.name, namespace=self.namespace or None, context=context, parameter_overrides=overrides,
                         start_parameter_services=False, enable_rosout=False)
-            executor = SingleThreadedExecutor(context=context)
+            executor = (SingleThreadedExecutor(context=context) if self.threads <= 1
+                        else MultiThreadedExecutor(num_threads=self.threads, context=context))
             executor.add_node(node)
         except BaseException:
             context.try_shutdown()
@@ -90,6 +104,7 @@ class NodeRuntime:
         self._closing.clear()
         self._thread = threading.Thread(target=self._spin, name=f"ros2-{self.name}", daemon=True)
         self._thread.start()
+        _OPEN.add(self)
         return node
 
     def _spin(self) -> None:
@@ -108,6 +123,7 @@ class NodeRuntime:
         if self.node is None:
             return
         self._closing.set()
+        _OPEN.discard(self)
         executor, thread, node, context = self._executor, self._thread, self.node, self._context
         self.node = self._executor = self._thread = self._context = None
         try:

@@ -1,0 +1,97 @@
+"""Helpers of the ROS 2 tests: waiting for something to happen, an engine on a thread, a reporter."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+
+class Diagnostics(list):
+    """A reporter that keeps every diagnostic."""
+
+    def __call__(self, diag):
+        self.append(diag)
+
+    def messages(self):
+        return [d.message for d in self]
+
+
+def wait_until(predicate, seconds: float = 10.0, step: float = 0.01) -> bool:
+    """Poll ``predicate`` until it holds or ``seconds`` pass (a generous "it happens at all" bound)."""
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(step)
+    return predicate()
+
+
+class Running:
+    """An engine running on a background thread until :meth:`finish`."""
+
+    def __init__(self, engine, wall_timeout: float = 30.0):
+        self.engine = engine
+        self.result = None
+        self.thread = threading.Thread(target=self._run, args=(wall_timeout,), daemon=True)
+        self.thread.start()
+
+    def _run(self, wall_timeout):
+        self.result = self.engine.run(wall_timeout=wall_timeout)
+
+    def finish(self):
+        self.engine.stop()
+        self.thread.join(10)
+        self.engine.shutdown()
+        return self.result
+
+
+
+
+def fibonacci_server(node, name: str, log: list, step: float = 0.05, max_order: int = 40):
+    """A ``test_msgs/action/Fibonacci`` server: feedback every ``step`` s, honours cancel, rejects big orders.
+
+    ``log`` gets ``("goal", order)``, ``("cancel", order)``, ``("canceled", order)`` and ``("done", order)``.
+    """
+    from rclpy.action import ActionServer, CancelResponse, GoalResponse
+    from rclpy.callback_groups import ReentrantCallbackGroup
+    from test_msgs.action import Fibonacci
+
+    def on_goal(goal):
+        log.append(("goal", goal.order))
+        return GoalResponse.ACCEPT if goal.order <= max_order else GoalResponse.REJECT
+
+    def on_cancel(handle):
+        log.append(("cancel", handle.request.order))
+        return CancelResponse.ACCEPT
+
+    def execute(handle):
+        seq = [0, 1]
+        for _ in range(1, handle.request.order):
+            if handle.is_cancel_requested:
+                handle.canceled()
+                log.append(("canceled", handle.request.order))
+                return Fibonacci.Result(sequence=seq)
+            seq.append(seq[-1] + seq[-2])
+            handle.publish_feedback(Fibonacci.Feedback(sequence=seq))
+            time.sleep(step)
+        handle.succeed()
+        log.append(("done", handle.request.order))
+        return Fibonacci.Result(sequence=seq)
+
+    return ActionServer(node, Fibonacci, name, execute, goal_callback=on_goal, cancel_callback=on_cancel,
+                        callback_group=ReentrantCallbackGroup())
+
+
+def doubling_service(node, name: str, delay: float = 0.0):
+    """A ``test_msgs/srv/BasicTypes`` service answering int32_value * 2 (after ``delay`` s)."""
+    from rclpy.callback_groups import ReentrantCallbackGroup
+    from test_msgs.srv import BasicTypes
+
+    def serve(request, response):
+        if delay:
+            time.sleep(delay)
+        response.int32_value = request.int32_value * 2
+        response.string_value = request.string_value.upper()
+        return response
+
+    return node.create_service(BasicTypes, name, serve, callback_group=ReentrantCallbackGroup())
