@@ -123,21 +123,56 @@ def read_field(msg: Any, path: tuple[str, ...]) -> Any:
     return plain(msg)
 
 
+_INT_RANGES = {
+    "int8": (-(2**7), 2**7 - 1), "uint8": (0, 2**8 - 1), "int16": (-(2**15), 2**15 - 1), "uint16": (0, 2**16 - 1),
+    "int32": (-(2**31), 2**31 - 1), "uint32": (0, 2**32 - 1), "int64": (-(2**63), 2**63 - 1), "uint64": (0, 2**64 - 1),
+    "char": (0, 255), "byte": (0, 255),
+}
+
+
+def _convert(type_name: str, value: Any) -> Any:
+    """``value`` as field type ``type_name`` wants it; raises ``ValueError`` saying why it does not fit.
+
+    Checked here because rosidl checks field types only when asked to
+    (``ROS_PYTHON_CHECK_FIELDS``): unchecked, a wrong value is published
+    as garbage or fails deep inside the middleware.
+    """
+    is_int = isinstance(value, int) and not isinstance(value, bool)
+    if type_name in _FLOATS:
+        if is_int or isinstance(value, float):
+            return float(value)
+        raise ValueError("a number is needed")
+    if type_name in _INT_RANGES:
+        if isinstance(value, float) and value.is_integer():
+            value, is_int = int(value), True
+        if not is_int:
+            raise ValueError("a whole number is needed")
+        low, high = _INT_RANGES[type_name]
+        if not low <= value <= high:
+            raise ValueError(f"out of range {low}..{high}")
+        return value
+    if type_name == "boolean":
+        if isinstance(value, bool) or (is_int and value in (0, 1)):
+            return bool(value)
+        raise ValueError("True or False is needed")
+    if type_name.startswith(("string", "wstring")):
+        if isinstance(value, str):
+            return value
+        raise ValueError("a string is needed")
+    if "sequence<" in type_name or "[" in type_name:
+        if isinstance(value, (tuple, list)):
+            return list(value)
+        raise ValueError("a tuple or list is needed")
+    return value
+
+
 def write_field(msg: Any, path: tuple[str, ...], type_name: str, value: Any) -> None:
     """Set the leaf ``path`` of ``msg`` to ``value``, converting numbers the way a plan writes them."""
     target = msg
     for part in path[:-1]:
         target = getattr(target, part)
-    if type_name in _FLOATS and isinstance(value, int) and not isinstance(value, bool):
-        value = float(value)
-    elif type_name in _INTS and isinstance(value, float) and value.is_integer():
-        value = int(value)
-    elif type_name == "boolean" and isinstance(value, int):
-        value = bool(value)
-    elif ("sequence<" in type_name or "[" in type_name) and isinstance(value, tuple):
-        value = list(value)
     try:
-        setattr(target, path[-1], value)
+        setattr(target, path[-1], _convert(type_name, value))
     except (AssertionError, TypeError, ValueError) as exc:
         detail = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise TypeError(f"field '{'.'.join(path)}' is a {type_name}; {value!r} does not fit ({detail})") from None

@@ -1,9 +1,37 @@
-"""Helpers of the ROS 2 tests: waiting for something to happen, an engine on a thread, a reporter."""
+"""Helpers of the ROS 2 tests: the environment, fixtures, waiting, an engine on a thread, fake servers.
+
+Every test module here imports this one first. Without rclpy the module
+skips (except in CI, CI=true, where a missing extra is a failure). Before
+any node exists, discovery is limited to this machine, static peers are
+empty, RMW_IMPLEMENTATION is unset and the DDS domain is chosen per run, so
+that other runs on the machine do not hear these tests. ``.ci/run`` runs
+the suite inside a private network namespace (``unshare -n``) where the
+machine allows it.
+
+(Not a conftest.py: the suite's tests import helpers with ``from conftest
+import ...``, which a second conftest module would shadow.)
+"""
 
 from __future__ import annotations
 
+import os
+import random
 import threading
 import time
+
+import pytest
+
+try:
+    import rclpy  # noqa: F401
+except ImportError:
+    if os.environ.get("CI", "").lower() == "true":
+        raise RuntimeError('CI: the ROS 2 tests need the ros2 extra (pip install ".[ros2]")') from None
+    pytest.skip("rclpy is not installed (pip install \".[ros2]\")", allow_module_level=True)
+
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ["ROS_STATIC_PEERS"] = ""
+os.environ.pop("RMW_IMPLEMENTATION", None)
+os.environ.setdefault("ROS_DOMAIN_ID", str(random.Random(os.getpid()).randint(1, 100)))
 
 
 class Diagnostics(list):
@@ -95,3 +123,20 @@ def doubling_service(node, name: str, delay: float = 0.0):
         return response
 
     return node.create_service(BasicTypes, name, serve, callback_group=ReentrantCallbackGroup())
+
+
+@pytest.fixture
+def peer():
+    """A second node in this process, on its own context: the fake robot."""
+    from profeta_lang.ros2.node import NodeRuntime
+
+    runtime = NodeRuntime(f"fake_robot_{os.getpid()}", threads=4)
+    runtime.start()
+    yield runtime.node
+    runtime.close()
+
+
+@pytest.fixture
+def topic_prefix(request):
+    """Topic names of one test, so that tests never hear each other."""
+    return "/t_" + request.node.name.replace("[", "_").replace("]", "").replace("-", "_")[:40]

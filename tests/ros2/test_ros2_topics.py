@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import rosutil  # first: skips without ROS 2, keeps discovery local
+from rosutil import peer, topic_prefix  # noqa: F401 - fixtures
+
 import statistics
 import time
 
