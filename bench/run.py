@@ -50,9 +50,9 @@ class Case:
 
 # ---------------------------------------------------------------- sizes
 
-DEFAULT = {"W1": 1_000_000, "W2": 10_000, "W3": 100_000, "W4": 100_000, "W5": 100_000, "W6": 1_000, "W7": 10_000, "W8": 1}
+DEFAULT = {"W1": 1_000_000, "W2": 10_000, "W3": 100_000, "W4": 100_000, "W5": 100_000, "W6": 1_000, "W7": 10_000, "W8": 1, "W11": 2_000}
 DEFAULT_PEER = {"W1": 100_000, "W2": 10_000, "W3a": 100_000, "W3b": 10_000}
-TINY = {"W1": 200, "W2": 20, "W3": 200, "W4": 200, "W5": 200, "W6": 20, "W7": 40, "W8": 1}
+TINY = {"W1": 200, "W2": 20, "W3": 200, "W4": 200, "W5": 200, "W6": 20, "W7": 40, "W8": 1, "W11": 20}
 TINY_PEER = {"W1": 200, "W2": 20, "W3a": 200, "W3b": 200}
 # W4 and W5 compare a small and a large configuration (the ratio is what counts).
 SCALE = {"W4": (10, 10_000), "W5": (10, 100_000)}
@@ -217,6 +217,24 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict) -> list[Case]:
         }
 
     cases.append(Case("W8", "W8", {"ours": ("w8_forklift", "ours", sizes["W8"])}, w8))
+
+    # W11 (needs the ros2 extra) ----------------------------------------------
+    import importlib.util
+
+    if importlib.util.find_spec("rclpy") is not None:
+        def w11(r: dict) -> dict:
+            o = r["ours"]
+            lost = o["sent"] - o["received"]
+            return {
+                "size": f"{_n(o['sent'])} messages at {_n(o['rate'])}/s, two processes",
+                "ours": f"to first action: median {o['first_median_us']:.0f} us, p99 {o['first_p99_us']:.0f} us; "
+                        f"reply back: median {o['trip_median_us']:.0f} us, p99 {o['trip_p99_us']:.0f} us; {lost} lost",
+                "peak": _mb(o),
+                "target": "reply median < 1 ms, p99 < 5 ms, none lost",
+                "met": o["trip_median_us"] < 1000 and o["trip_p99_us"] < 5000 and lost == 0,
+            }
+
+        cases.append(Case("W11", "W11", {"ours": ("w11_ros2", "ours", sizes.get("W11", 2000))}, w11))
     return cases
 
 

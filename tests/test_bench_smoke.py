@@ -25,7 +25,8 @@ def test_bench_runs_every_workload_at_tiny_sizes(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     data = json.loads(out.read_text())
     labels = [row["label"] for row in data["rows"]]
-    assert labels == ["W1", "W1 (.pfa)", "W2", "W3a", "W3b", "W4", "W5", "W6", "W7", "W8"]
+    with_ros = ["W11"] if importlib.util.find_spec("rclpy") is not None else []  # W11 needs the ros2 extra
+    assert labels == ["W1", "W1 (.pfa)", "W2", "W3a", "W3b", "W4", "W5", "W6", "W7", "W8"] + with_ros
     assert data["machine"]["python"].split()[-1] == ".".join(map(str, sys.version_info[:3]))
     assert data["machine"]["cpu"]
     for row in data["rows"]:
