@@ -200,17 +200,41 @@ class TopicBinding(Binding):
 
         def on_message(msg: Any) -> None:
             try:
-                args = tuple(convert(msg)) if convert is not None else _values(msg, paths)
+                if convert is None:
+                    assert_belief(ir.Atom(name, _values(msg, paths)), kind=atom_kind)
+                    return
+                result = convert(msg)
+                for change in result if isinstance(result, list) else (result,):
+                    self._apply(engine, name, atom_kind, change)
             except Exception as exc:  # noqa: BLE001 - a bad converter is reported once, the topic goes on
                 if not told:
                     told.append(True)
                     self.report(Severity.ERROR, f"topic {self.topic}: cannot turn a message into {name}(...): "
                                 f"{describe(exc)} (reported once)")
-                return
-            assert_belief(ir.Atom(name, args), kind=atom_kind)
 
         node.create_subscription(self.cls, self.topic, on_message, make_profile(self.qos),
                                  event_callbacks=self.qos_events("subscriber", self.topic, self.qos))
+
+
+    @staticmethod
+    def _apply(engine: Any, name: str, kind: BeliefKind, change: Any) -> None:
+        """What ``convert`` returned: None (nothing), the arguments, a belief, ``+b`` or ``-b``."""
+        from ..entities import Belief, BeliefChange
+
+        if change is None:
+            return
+        if isinstance(change, tuple):
+            engine.assert_belief(ir.Atom(name, change), kind=kind)
+        elif isinstance(change, BeliefChange):
+            if change.kind is ir.TriggerKind.DEL:
+                engine.retract_belief(change.belief)
+            else:
+                engine.assert_belief(change.belief)
+        elif isinstance(change, Belief):
+            engine.assert_belief(change)
+        else:
+            raise TypeError(f"convert returned {change!r}: return the arguments (a tuple), a belief, +b, -b, "
+                            f"None or a list of those")
 
 
 class PublishBinding(Binding):

@@ -146,6 +146,8 @@ class RosBridge:
         every leaf field, in order. ``convert(msg)`` instead returns the
         arguments itself (or raises, reported once). ``qos``: ``"sensor_data"``,
         ``"reliable"`` or ``"latched"``, or a dict (see :mod:`.qos`).
+        ``convert(msg)`` may also return what a sensor's ``sense()`` does:
+        None, a belief, ``+b``, ``-b`` (a retraction) or a list of those.
         """
         span = caller_span()
         self._claim(belief, "belief", span)
@@ -246,6 +248,13 @@ class RosBridge:
         return list(classes)
 
     # ------------------------------------------------------------ running
+
+    def send(self, action: str, *args: Any) -> None:
+        """Run the declared action ``action`` with ``args`` from Python (an action of your own, on the engine thread)."""
+        binding = self._names.get(action)
+        if binding is None or not hasattr(binding, "execute"):
+            raise KeyError(f"no action `{action}` is declared by the bridge {self.node_name}")
+        binding.execute(tuple(args))
 
     def not_open_message(self) -> str:
         return (f"the ROS 2 node {self.node_name} is not open: add `sensor {self.node.__name__}()` to the program "

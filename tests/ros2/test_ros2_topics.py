@@ -140,3 +140,44 @@ def test_an_incompatible_qos_is_a_warning_the_user_sees(peer, topic_prefix):
     assert len(warned) == 1  # once, and only for the topic that cannot work
     assert topic_prefix + "/map2" in warned[0].message and "DURABILITY" in warned[0].message
     assert warned[0].span is not None and warned[0].span.file == __file__
+
+
+def test_use_sim_time_drives_the_engines_clock_and_timers_from_clock(peer, topic_prefix):
+    from builtin_interfaces.msg import Time
+    from rosgraph_msgs.msg import Clock
+
+    from profeta_lang import Reactor, after
+    from profeta_lang.ros2 import SimClock
+
+    class go(Reactor):
+        pass
+
+    class rang(Reactor):
+        pass
+
+    clock_pub = peer.create_publisher(Clock, "/clock", 10)
+    ros = RosBridge("agent_sim", use_sim_time=True)
+    fired = []
+    eng = Engine(reporter=Diagnostics())
+    with defining(eng):
+        +go() >> [after(5.0, "rang")]
+        +rang() >> ["fired.append(now())"]
+    for plan in eng.plans:
+        plan.namespace.update(fired=fired, now=lambda: eng.clock.now())
+    eng.add_sensor(ros.node())
+    run = Running(eng)
+
+    def at_100():
+        clock_pub.publish(Clock(clock=Time(sec=100, nanosec=0)))
+        return isinstance(eng.clock, SimClock) and eng.clock.now() >= 100.0
+
+    assert wait_until(at_100, step=0.05)
+    eng.assert_belief(go())
+    time.sleep(0.5)
+    assert fired == []  # real time passes, the simulator's does not: the timer waits
+    for sec in range(101, 108):
+        clock_pub.publish(Clock(clock=Time(sec=sec, nanosec=0)))
+        time.sleep(0.05)
+    assert wait_until(lambda: fired)
+    run.finish()
+    assert 105.0 <= fired[0] <= 107.0
