@@ -108,6 +108,15 @@ class Binding:
     def close(self) -> None:
         """Forget the ROS entities (the node destroys them)."""
 
+    def matched(self, node: Any) -> bool:
+        """True when a peer is there: a publisher for a topic, a subscriber for a publisher."""
+        topic = getattr(self, "topic", None)
+        if topic is None:
+            return True
+        if isinstance(self, PublishBinding):
+            return node.count_subscribers(topic) > 0
+        return node.count_publishers(topic) > 0
+
     def report(self, severity: Severity, message: str, hint: str | None = None, handled: bool = False) -> None:
         """Tell the user, through the engine's reporter, at this declaration."""
         engine = self.bridge.engine

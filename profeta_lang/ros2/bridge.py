@@ -83,9 +83,13 @@ class RosBridge:
     drives the engine's clock from ``/clock`` (a simulator's time): the
     engine's clock is replaced by a :class:`~profeta_lang.ros2.clock.SimClock`
     when the node opens, unless the engine was made with ``clock=bridge.clock``.
+    ``virtual_time=True`` lets the node run under a virtual clock: only for a
+    simulator that follows the program's own time in lock-step (the forklift
+    showcase, ``programs/ros2``); a robot lives in real time.
     """
 
-    def __init__(self, node_name: str = "profeta", *, namespace: str = "", use_sim_time: bool = False):
+    def __init__(self, node_name: str = "profeta", *, namespace: str = "", use_sim_time: bool = False,
+                 virtual_time: bool = False):
         span = caller_span()
         self._check_ros(span)
         if not isinstance(node_name, str) or not _NAME.match(node_name):
@@ -94,6 +98,7 @@ class RosBridge:
         self.node_name = node_name
         self.namespace = namespace
         self.use_sim_time = bool(use_sim_time)
+        self.virtual_time = bool(virtual_time)
         self.span = span
         self.bindings: list[Binding] = []
         self._names: dict[str, Binding] = {}
@@ -256,6 +261,19 @@ class RosBridge:
             raise KeyError(f"no action `{action}` is declared by the bridge {self.node_name}")
         binding.execute(tuple(args))
 
+    def wait_matched(self, names: tuple[str, ...], seconds: float) -> bool:
+        """Wait until each named topic or publisher has a peer (a publisher its subscriber and so on)."""
+        import time
+
+        end = time.monotonic() + seconds
+        bindings = [self._names[n] for n in names]
+        while time.monotonic() < end:
+            node = self.runtime.node if self.runtime is not None else None
+            if node is not None and all(b.matched(node) for b in bindings):
+                return True
+            time.sleep(0.02)
+        return False
+
     def not_open_message(self) -> str:
         return (f"the ROS 2 node {self.node_name} is not open: add `sensor {self.node.__name__}()` to the program "
                 f"(or run the engine: the node opens when it starts)")
@@ -268,7 +286,7 @@ class RosBridge:
             self._users += 1
             if self.runtime is not None:
                 return
-            if engine.clock.virtual:
+            if engine.clock.virtual and not self.virtual_time:
                 self._users -= 1
                 raise RuntimeError("a ROS 2 program runs on real time, but this engine's clock is virtual "
                                    "(option virtual_time); drop it, or use RosBridge(use_sim_time=True) for a "
@@ -278,10 +296,10 @@ class RosBridge:
             runtime.on_spin_error = self._spin_error
             try:
                 node = runtime.start()
-                if self.clock is not None:
-                    self._follow_clock(node, engine)
                 for binding in self.bindings:
                     binding.open(node, engine)
+                if self.clock is not None:  # after the topics: the executor takes a tick's readings before its time
+                    self._follow_clock(node, engine)
             except BaseException:
                 runtime.close()
                 self.engine, self._users = None, 0

@@ -34,6 +34,14 @@ os.environ.pop("RMW_IMPLEMENTATION", None)
 os.environ.setdefault("ROS_DOMAIN_ID", str(random.Random(os.getpid()).randint(1, 100)))
 
 
+def reap(*procs) -> None:
+    """Kill whichever of the subprocesses ``procs`` still runs (a failed test leaves none behind)."""
+    for proc in procs:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
 class Diagnostics(list):
     """A reporter that keeps every diagnostic."""
 

@@ -16,7 +16,7 @@ import pytest
 
 from profeta_lang.ros2 import RosBridge, Ros2DeclarationError
 
-from rosutil import wait_until
+from rosutil import reap, wait_until
 
 BINDINGS = """\
 from profeta_lang.ros2 import RosBridge
@@ -81,10 +81,7 @@ def test_a_pfa_program_over_ros2_stops_cleanly_on_sigint_and_sigterm(tmp_path, t
         agent.send_signal(sig)
         out, err = agent.communicate(timeout=15)
     finally:
-        for proc in (agent, robot):
-            if proc.poll() is None:
-                proc.kill()
-                proc.wait()
+        reap(agent, robot)
     assert agent.returncode == status, err
     assert "Traceback" not in err and "terminate called" not in err and "Aborted" not in err, err
 

@@ -1,0 +1,55 @@
+"""Program 1 of the PROFETA paper, unchanged, driving the warehouse node over ROS 2.
+
+    python programs/ros2/forklift_agent.py [profeta run options]
+
+It reads ``programs/forklift.pfa`` and runs its plans as they are written
+there; only the lines that plug the in-process world in (``from warehouse
+import *`` and the ``sensor`` lines) are swapped for
+the ROS 2 bindings of ``forklift_ros2.py``, on the same line numbers (a
+report's line is the line of ``forklift.pfa``). Then it is
+``profeta run`` (Ctrl-C, SIGTERM, ``--timeout``, ``--trace`` work as usual).
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+import tempfile
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+PROGRAM = HERE.parent / "forklift.pfa"
+
+_SWAPS = [
+    (re.compile(r"^from warehouse import \*\s*$"), "from forklift_ros2 import *"),
+    (re.compile(r"^sensor \w+\(\)\s*$"), ""),
+]
+
+
+def ros_program(text: str) -> str:
+    """Program 1 with its world swapped for the ROS 2 bindings; plans untouched, lines kept in place."""
+    out, swapped = [], 0
+    for line in text.splitlines():
+        for pattern, replacement in _SWAPS:
+            if pattern.match(line):
+                line, swapped = replacement, swapped + 1
+                break
+        out.append(line)
+    if not any(line == "from forklift_ros2 import *" for line in out):
+        raise SystemExit(f"{PROGRAM}: its `from warehouse import *` line is gone; cannot plug ROS 2 in")
+    out.append("sensor forklift_sensors()")
+    return "\n".join(out) + "\n"
+
+
+def main(argv: list[str]) -> int:
+    from profeta_lang.cli import main as profeta
+
+    with tempfile.TemporaryDirectory(prefix="forklift_ros2_") as tmp:
+        path = Path(tmp) / "forklift.pfa"
+        path.write_text(ros_program(PROGRAM.read_text()))
+        (Path(tmp) / "forklift_ros2.py").symlink_to(HERE / "forklift_ros2.py")
+        return profeta(["run", str(path), *argv])
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
