@@ -1,6 +1,7 @@
 """Program 1 of the PROFETA paper, unchanged, driving the warehouse node over ROS 2.
 
     python programs/ros2/forklift_agent.py [profeta run options]
+    python programs/ros2/forklift_agent.py check      # (or graph): the same program, through profeta check
 
 It reads ``programs/forklift.pfa`` and runs its plans as they are written
 there; only the lines that plug the in-process world in (``from warehouse
@@ -48,7 +49,9 @@ def main(argv: list[str]) -> int:
         path = Path(tmp) / "forklift.pfa"
         path.write_text(ros_program(PROGRAM.read_text()))
         (Path(tmp) / "forklift_ros2.py").symlink_to(HERE / "forklift_ros2.py")
-        return profeta(["run", str(path), *argv])
+        command = argv[0] if argv and argv[0] in ("check", "graph") else "run"
+        options = argv[1:] if command != "run" else argv
+        return profeta([command, str(path), *options])
 
 
 if __name__ == "__main__":

@@ -147,11 +147,16 @@ class Warehouse:
             self.finished.set()
 
     def run(self, seconds: float = 600.0) -> int:
-        """Serve the program until the run ends (or the program is silent for ``seconds``); the verdict."""
+        """Serve the program until the run ends, the program's node goes away or is silent for ``seconds``."""
         world = wb.current_world()
-        while not self.finished.is_set():
+        quiet = 0.0
+        while not self.finished.wait(1.0):
+            if not self.node.count_publishers("/forklift/command"):
+                print("warehouse: the program's node is gone; stopping", file=sys.stderr)
+                return 1
+            quiet = 0.0 if self.served else quiet + 1.0
             self.served = 0
-            if not self.finished.wait(seconds) and not self.served:
+            if quiet >= seconds:
                 print(f"warehouse: the program went quiet for {seconds:g} s; stopping", file=sys.stderr)
                 return 1
         return world.outcome.exit_status
