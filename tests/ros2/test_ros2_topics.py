@@ -121,25 +121,29 @@ def test_a_latched_topic_is_seen_by_a_late_subscriber(peer, topic_prefix):
 
 
 def test_an_incompatible_qos_is_a_warning_the_user_sees(peer, topic_prefix):
-    pub = peer.create_publisher(Int32, topic_prefix + "/scan", 10)  # reliable ...
-    _ = pub
+    from rclpy.qos import qos_profile_sensor_data
+
+    fine = peer.create_publisher(Int32, topic_prefix + "/scan", 10)  # reliable feeds best effort: fine
+    volatile = peer.create_publisher(Int32, topic_prefix + "/map2", 10)  # cannot feed a transient-local subscriber
+    lossy = peer.create_publisher(Int32, topic_prefix + "/cmd3", qos_profile_sensor_data)  # best effort: nor a reliable one
     ros = RosBridge("agent_qos")
-    ros.topic(topic_prefix + "/scan", "std_msgs/msg/Int32", "scan", kind="reactor", qos="sensor_data")  # best effort: fine
+    ros.topic(topic_prefix + "/scan", "std_msgs/msg/Int32", "scan", kind="reactor", qos="sensor_data")
     ros.topic(topic_prefix + "/map2", "std_msgs/msg/Int32", "map2", kind="singleton", qos="latched")
-    late = peer.create_publisher(Int32, topic_prefix + "/map2", 10)  # volatile publisher, transient-local subscriber
-    _ = late
+    ros.topic(topic_prefix + "/cmd3", "std_msgs/msg/Int32", "cmd3", kind="reactor", qos="reliable")
     diags = Diagnostics()
     eng = Engine(reporter=diags)
     eng.add_sensor(ros.node())
     run = Running(eng)
-    ok = wait_until(lambda: any("incompatible QoS" in m for m in diags.messages()), 10)
+    ok = wait_until(lambda: sum("incompatible QoS" in m for m in diags.messages()) >= 2, 10)
     time.sleep(0.3)
     run.finish()
     assert ok, diags.messages()
-    warned = [d for d in diags if "incompatible QoS" in d.message]
-    assert len(warned) == 1  # once, and only for the topic that cannot work
-    assert topic_prefix + "/map2" in warned[0].message and "DURABILITY" in warned[0].message
-    assert warned[0].span is not None and warned[0].span.file == __file__
+    del fine, volatile, lossy
+    warned = sorted((d for d in diags if "incompatible QoS" in d.message), key=lambda d: d.message)
+    assert len(warned) == 2  # once each, and only for the topics that cannot work
+    assert topic_prefix + "/cmd3" in warned[0].message and "RELIABILITY" in warned[0].message
+    assert topic_prefix + "/map2" in warned[1].message and "DURABILITY" in warned[1].message
+    assert all(d.span is not None and d.span.file == __file__ for d in warned)
 
 
 def test_use_sim_time_drives_the_engines_clock_and_timers_from_clock(peer, topic_prefix):
