@@ -161,3 +161,32 @@ def test_retracting_the_belief_a_ros_action_serves_cancels_it_r09_and_stopping_c
     run.finish()  # the program stops: goal 31 is cancelled on the way out
     assert wait_until(lambda: ("canceled", 31) in log, 5), log
     assert ("done", 30) not in log and ("done", 31) not in log
+
+
+def test_a_failure_of_the_goal_that_sent_a_ros_action_cancels_it_r12(peer, topic_prefix):
+    from profeta_lang import Goal, fail
+
+    class compute(Goal):
+        pass
+
+    log = []
+    fibonacci_server(peer, topic_prefix + "/fib", log, step=0.05)
+    ros = RosBridge("agent_cancel3")
+    fib = ros.action(topic_prefix + "/fib", "test_msgs/action/Fibonacci", "fib", fields="order", result_fields=())
+    c = _fib_classes(ros)
+
+    def plans():
+        +go("N") >> [compute("N")]
+        compute("N") >> [fib("N"), fail("the goal gives up after sending")]
+        -compute("N") >> ["got.append(('failed', N))"]
+        +c["fib_result"]("N", "Status") >> ["got.append(('result', N, Status))"]
+
+    eng, got = _engine(ros, plans)
+    run = Running(eng)
+    assert wait_until(lambda: ros.bindings[0].client is not None and ros.bindings[0].client.server_is_ready())
+    eng.assert_belief(go(30))
+    assert wait_until(lambda: any(g[0] == "result" for g in got))
+    run.finish()
+    assert ("failed", 30) in got
+    assert ("result", 30, "canceled") in got
+    assert ("cancel", 30) in log and ("done", 30) not in log

@@ -160,3 +160,35 @@ def test_a_publish_action_with_the_wrong_arguments_fails_its_plan(peer, topic_pr
     assert "cmd takes 2 arguments (linear.x, angular.z), 1 given" in text
     assert "field 'linear.x' is a double; 'fast' does not fit" in text
     assert all(d.span is not None and d.span.file == __file__ for d in diags)
+
+
+@pytest.mark.parametrize("type_name, path, value, expected", [
+    ("std_msgs/msg/Float64", "data", 2, 2.0),            # a plan's 2 fits a double
+    ("std_msgs/msg/Int8", "data", 3.0, 3),               # a whole float fits an int
+    ("std_msgs/msg/Bool", "data", 1, True),
+    ("std_msgs/msg/Int32MultiArray", "data", (1, 2, 3), (1, 2, 3)),
+    ("std_msgs/msg/String", "data", "hi", "hi"),
+])
+def test_a_value_is_converted_into_its_field(type_name, path, value, expected):
+    from profeta_lang.ros2 import messages
+
+    cls = messages.resolve_type(type_name, "msg")
+    msg = cls()
+    messages.write_field(msg, (path,), messages.check_path(cls, path), value)
+    assert messages.read_field(msg, (path,)) == expected
+
+
+@pytest.mark.parametrize("type_name, value, why", [
+    ("std_msgs/msg/Int8", 300, "out of range -128..127"),
+    ("std_msgs/msg/Int8", 2.5, "a whole number is needed"),
+    ("std_msgs/msg/UInt8", -1, "out of range 0..255"),
+    ("std_msgs/msg/Bool", "yes", "True or False is needed"),
+    ("std_msgs/msg/String", 5, "a string is needed"),
+    ("std_msgs/msg/Float32", "x", "a number is needed"),
+])
+def test_a_value_that_does_not_fit_its_field_says_why(type_name, value, why):
+    from profeta_lang.ros2 import messages
+
+    cls = messages.resolve_type(type_name, "msg")
+    with pytest.raises(TypeError, match=why):
+        messages.write_field(cls(), ("data",), messages.check_path(cls, "data"), value)
