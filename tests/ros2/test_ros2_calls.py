@@ -71,13 +71,25 @@ def _fib_classes(ros):
     return {name: cls for name, cls in ros.classes().items() if name.startswith("fib_")}
 
 
-def test_a_fibonacci_goal_gives_accepted_feedback_and_result_and_a_big_one_is_rejected(peer, topic_prefix):
+def _fib(peer, topic_prefix, node_name, step, **fields):
+    """A Fibonacci server on the fake robot and a bridge declaring ``fib(Order)`` for it."""
     log = []
-    fibonacci_server(peer, topic_prefix + "/fib", log, step=0.01)
-    ros = RosBridge("agent_fib")
-    fib = ros.action(topic_prefix + "/fib", "test_msgs/action/Fibonacci", "fib", fields="order",
-                     feedback_fields="sequence", result_fields="sequence")
-    c = _fib_classes(ros)
+    fibonacci_server(peer, topic_prefix + "/fib", log, step=step)
+    ros = RosBridge(node_name)
+    fib = ros.action(topic_prefix + "/fib", "test_msgs/action/Fibonacci", "fib", fields="order", **fields)
+    return log, ros, fib, _fib_classes(ros)
+
+
+def _start(ros, plans):
+    """The engine running ``plans``, once its action client sees the server."""
+    eng, got = _engine(ros, plans)
+    run = Running(eng)
+    assert wait_until(lambda: ros.bindings[0].client is not None and ros.bindings[0].client.server_is_ready())
+    return eng, got, run
+
+
+def test_a_fibonacci_goal_gives_accepted_feedback_and_result_and_a_big_one_is_rejected(peer, topic_prefix):
+    log, ros, fib, c = _fib(peer, topic_prefix, "agent_fib", 0.01, feedback_fields="sequence", result_fields="sequence")
 
     def plans():
         +go("N") >> [fib("N")]
@@ -86,9 +98,7 @@ def test_a_fibonacci_goal_gives_accepted_feedback_and_result_and_a_big_one_is_re
         +c["fib_feedback"]("N", "S") >> ["got.append(('feedback', N, len(S)))"]
         +c["fib_result"]("N", "Status", "S") >> ["got.append(('result', N, Status, S))"]
 
-    eng, got = _engine(ros, plans)
-    run = Running(eng)
-    assert wait_until(lambda: ros.bindings[0].client is not None and ros.bindings[0].client.server_is_ready())
+    eng, got, run = _start(ros, plans)
     eng.assert_belief(go(6))
     eng.assert_belief(go(99))
     assert wait_until(lambda: any(g[0] == "result" for g in got) and any(g[0] == "rejected" for g in got))
@@ -106,12 +116,7 @@ def test_dropping_the_goal_that_sent_a_ros_action_cancels_it_r11(peer, topic_pre
     class compute(Goal):
         pass
 
-    log = []
-    fibonacci_server(peer, topic_prefix + "/fib", log, step=0.05)
-    ros = RosBridge("agent_cancel")
-    fib = ros.action(topic_prefix + "/fib", "test_msgs/action/Fibonacci", "fib", fields="order",
-                     feedback_fields="sequence", result_fields="sequence")
-    c = _fib_classes(ros)
+    log, ros, fib, c = _fib(peer, topic_prefix, "agent_cancel", 0.05, feedback_fields="sequence", result_fields="sequence")
 
     def plans():
         +go("N") >> [compute("N")]
@@ -120,9 +125,7 @@ def test_dropping_the_goal_that_sent_a_ros_action_cancels_it_r11(peer, topic_pre
         +c["fib_feedback"]("N", "S") / (lambda: len(S) == 4) >> ["got.append(('enough', N))", -compute("N")]
         +c["fib_result"]("N", "Status", "S") >> ["got.append(('result', N, Status, len(S)))"]
 
-    eng, got = _engine(ros, plans)
-    run = Running(eng)
-    assert wait_until(lambda: ros.bindings[0].client is not None and ros.bindings[0].client.server_is_ready())
+    eng, got, run = _start(ros, plans)
     eng.assert_belief(go(30))
     assert wait_until(lambda: any(g[0] == "result" for g in got))
     run.finish()
@@ -138,20 +141,14 @@ def test_retracting_the_belief_a_ros_action_serves_cancels_it_r09_and_stopping_c
     class moving(Belief):
         pass
 
-    log = []
-    fibonacci_server(peer, topic_prefix + "/fib", log, step=0.05)
-    ros = RosBridge("agent_cancel2")
-    fib = ros.action(topic_prefix + "/fib", "test_msgs/action/Fibonacci", "fib", fields="order", result_fields=())
-    c = _fib_classes(ros)
+    log, ros, fib, c = _fib(peer, topic_prefix, "agent_cancel2", 0.05, result_fields=())
 
     def plans():
         +moving("N") >> [fib("N")]
         +c["fib_accepted"]("N") >> ["got.append(('accepted', N))"]
         +c["fib_result"]("N", "Status") >> ["got.append(('result', N, Status))"]
 
-    eng, got = _engine(ros, plans)
-    run = Running(eng)
-    assert wait_until(lambda: ros.bindings[0].client is not None and ros.bindings[0].client.server_is_ready())
+    eng, got, run = _start(ros, plans)
     eng.assert_belief(moving(30))
     eng.assert_belief(moving(31))
     assert wait_until(lambda: ("accepted", 30) in got and ("accepted", 31) in got)
@@ -169,11 +166,7 @@ def test_a_failure_of_the_goal_that_sent_a_ros_action_cancels_it_r12(peer, topic
     class compute(Goal):
         pass
 
-    log = []
-    fibonacci_server(peer, topic_prefix + "/fib", log, step=0.05)
-    ros = RosBridge("agent_cancel3")
-    fib = ros.action(topic_prefix + "/fib", "test_msgs/action/Fibonacci", "fib", fields="order", result_fields=())
-    c = _fib_classes(ros)
+    log, ros, fib, c = _fib(peer, topic_prefix, "agent_cancel3", 0.05, result_fields=())
 
     def plans():
         +go("N") >> [compute("N")]
@@ -181,9 +174,7 @@ def test_a_failure_of_the_goal_that_sent_a_ros_action_cancels_it_r12(peer, topic
         -compute("N") >> ["got.append(('failed', N))"]
         +c["fib_result"]("N", "Status") >> ["got.append(('result', N, Status))"]
 
-    eng, got = _engine(ros, plans)
-    run = Running(eng)
-    assert wait_until(lambda: ros.bindings[0].client is not None and ros.bindings[0].client.server_is_ready())
+    eng, got, run = _start(ros, plans)
     eng.assert_belief(go(30))
     assert wait_until(lambda: any(g[0] == "result" for g in got))
     run.finish()
