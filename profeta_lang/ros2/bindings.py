@@ -385,8 +385,25 @@ class GoalBinding(Binding):
         settled = threading.Lock()
         seen_server = client.server_is_ready()
 
+        early: list = []  # feedback can overtake the server's answer to the goal: it waits for `accepted`
+        answered = [False]
+
         def on_feedback(msg: Any) -> None:
-            self.event(events["feedback"], args + _values(msg.feedback, self.feedback_paths))
+            values = _values(msg.feedback, self.feedback_paths)
+            with record.lock:
+                if not answered[0]:
+                    early.append(values)
+                    return
+            self.event(events["feedback"], args + values)
+
+        def answer(accepted: bool) -> None:
+            """The goal's answer first, then the feedback that came before it (dropped if rejected)."""
+            self.event(events["accepted" if accepted else "rejected"], args)
+            with record.lock:
+                answered[0] = True
+                waiting, early[:] = list(early), []
+            for values in waiting if accepted else ():
+                self.event(events["feedback"], args + values)
 
         def on_result(done: Any) -> None:
             tracker.finished(record)
@@ -411,10 +428,10 @@ class GoalBinding(Binding):
                 return
             if not handle.accepted:
                 tracker.finished(record)
-                self.event(events["rejected"], args)
+                answer(False)
                 return
             record.accepted(handle)
-            self.event(events["accepted"], args)
+            answer(True)
             handle.get_result_async().add_done_callback(on_result)
 
         def on_timeout() -> None:
