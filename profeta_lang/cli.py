@@ -1,4 +1,4 @@
-"""The ``profeta`` command: ``run``, ``check``, ``fmt``, ``graph`` and ``repl`` for ``.pfa`` programs.
+"""The ``profeta`` command: ``run``, ``check``, ``fmt``, ``graph``, ``repl`` and ``lsp`` for ``.pfa`` programs.
 
 Subcommands are registered in :data:`COMMANDS` (name -> (configure, handler)),
 so new ones plug in without touching the others. ``run --trace``,
@@ -136,13 +136,17 @@ def _render_coloured(d: Diagnostic) -> str:
     return cap.get()
 
 
-def _compile(path: str):
+def _compile(path: str, *, run_imports: bool = True):
     from .pfa import compile_file
 
-    return compile_file(path)
+    return compile_file(path, run_imports=run_imports)
 
 
-def _load(path: str, refusal: str, *, warnings: bool):
+_IMPORT_HELP = ("import the Python modules the files name (their top-level code runs) and evaluate `if` "
+                "conditions; by default the modules are only read")
+
+
+def _load(path: str, refusal: str, *, warnings: bool, run_imports: bool = True):
     """Compile ``path`` for a command, reporting its diagnostics; the program, or None on errors.
 
     ``refusal`` is the last line said when it has errors, with ``{path}`` and ``{errors}``.
@@ -153,7 +157,7 @@ def _load(path: str, refusal: str, *, warnings: bool):
     if Path(path).suffix == ".py":
         _stderr(f"profeta: {path} is a Python program: run it with `python {path}` (profeta takes .pfa files)")
         return None
-    result = _compile(path)
+    result = _compile(path, run_imports=run_imports)
     for d in result.diagnostics:
         if d.severity is Severity.ERROR or warnings:
             _stderr(render(d))
@@ -172,6 +176,7 @@ def _configure_check(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
     p.add_argument("--werror", action="store_true", help="treat warnings as errors (exit 1)")
     p.add_argument("--no-warnings", action="store_true", help="report errors only")
+    p.add_argument("--import", dest="run_imports", action="store_true", help=_IMPORT_HELP)
     p.add_argument("--color", choices=("auto", "always", "never"), default="auto",
                    help="colour the text output (default: when writing to a terminal)")
 
@@ -189,7 +194,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         if not Path(path).is_file():
             everything.append(Diagnostic(Severity.ERROR, f"no such file: {path}", None, None, "io"))
             continue
-        result = _compile(path)
+        result = _compile(path, run_imports=args.run_imports)
         everything.extend(result.diagnostics)
     if args.no_warnings:
         everything = [d for d in everything if d.severity is Severity.ERROR]
@@ -221,7 +226,18 @@ def cmd_check(args: argparse.Namespace) -> int:
 
 
 def _configure_run(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", metavar="FILE.pfa", help="the program to run")
+    p.add_argument("files", nargs="+", metavar="[NAME=]FILE.pfa",
+                   help="the program to run; several make a multi-agent system in one process, on one clock "
+                        "(r1=forklift.pfa r2=forklift.pfa dispatcher.pfa: NAME= names the agent, else the file's stem)")
+    p.add_argument("--name", default=None, metavar="NAME",
+                   help="the agent's name, how its peers send to it (default: `option name`, else the file's stem)")
+    p.add_argument("--listen", action="append", default=[], metavar="ENDPOINT",
+                   help="talk to agents in other processes over Zenoh, listening on ENDPOINT (tcp/127.0.0.1:7447); "
+                        "repeatable; needs the zenoh extra")
+    p.add_argument("--connect", action="append", default=[], metavar="ENDPOINT",
+                   help="talk to agents in other processes over Zenoh, connecting to ENDPOINT; repeatable")
+    p.add_argument("--fleet", default="profeta", metavar="NAME",
+                   help="with --listen/--connect: the fleet's name, the first part of every Zenoh key (default: profeta)")
     p.add_argument("--max-cycles", type=int, default=None, metavar="N", help="stop after N cycles")
     p.add_argument("--timeout", type=float, default=None, metavar="SECONDS", help="stop after SECONDS of wall time")
     p.add_argument("--until", type=float, default=None, metavar="T", help="stop when the engine clock reaches T")
@@ -260,20 +276,6 @@ def _make_reporter(quiet: bool, verbose: bool = False) -> Callable[[Diagnostic],
     return StderrReporter(verbose=verbose, quiet=quiet)
 
 
-#: The watchdog's time budget for one cycle under ``profeta run`` and the REPL when nothing says otherwise (R18).
-DEFAULT_CYCLE_TIME_LIMIT = 10.0
-
-
-def watchdog_options(options: dict, time_limit: float | None = None, step_limit: int | None = None) -> dict:
-    """Engine keyword arguments for the watchdog (R18): the command line, else the program's options, else the default."""
-    seconds = time_limit if time_limit is not None else options.get("cycle_time_limit", DEFAULT_CYCLE_TIME_LIMIT)
-    steps = step_limit if step_limit is not None else options.get("cycle_step_limit")
-    return {
-        "cycle_time_limit": float(seconds) if seconds else None,
-        "cycle_step_limit": int(steps) if steps else None,
-    }
-
-
 def _trace_printer() -> Callable[[Any], None]:
     from .tracefmt import TextTrace
 
@@ -292,10 +294,126 @@ def _open_output(path: str, what: str):
         return None
 
 
-@command("run", "load, check and run a .pfa program", _configure_run)
+def _agent_specs(files: list[str]) -> list[tuple[str | None, str]]:
+    """``[NAME=]FILE`` arguments as (name or None, path)."""
+    specs = []
+    for item in files:
+        name, sep, path = item.partition("=")
+        if sep and name and not Path(item).exists() and "/" not in name:
+            specs.append((name, path))
+        else:
+            specs.append((None, item))
+    return specs
+
+
+@command("run", "load, check and run a .pfa program (several: a multi-agent system)", _configure_run)
 def cmd_run(args: argparse.Namespace) -> int:
+    specs = _agent_specs(args.files)
+    if len(specs) > 1:
+        return _run_system(args, specs)
+    name, args.file = specs[0]
+    args.name = args.name or name
+    return _run_one(args)
+
+
+def _run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
+    """``profeta run a.pfa b.pfa ...``: the programs as agents of one system, one clock, one bus (R23)."""
+    import dataclasses
+
     from .clock import RealClock, VirtualClock
-    from .engine import Engine
+    from .engine import RunResult
+    from .launch import build_engine, run_limits, uses_virtual_time
+    from .signals import SignalStop
+    from .system import System
+
+    for flag, given in (("--replay", args.replay), ("--listen", args.listen), ("--connect", args.connect),
+                        ("--name", args.name), ("--trace-json", args.trace_json)):
+        if given:
+            _stderr(f"profeta: {flag} takes one program; with several, they run as one system in this process")
+            return EXIT_USAGE
+    if args.record and "{name}" not in args.record:
+        _stderr("profeta: with several programs, --record needs {name} in the path (run-{name}.jsonl): one file an agent")
+        return EXIT_USAGE
+    loaded = []
+    for name, path in specs:
+        program = _load(path, "{path} not run: {errors}", warnings=not args.quiet)
+        if program is None:
+            return EXIT_LOAD
+        loaded.append((_agent_name(name, program, path), path, program))
+    virtual = args.virtual if args.virtual is not None else any(uses_virtual_time(p) for _, _, p in loaded)
+    system = System(VirtualClock() if virtual else RealClock())
+    base = _make_reporter(args.quiet, args.verbose)
+    closers: list[Callable[[], None]] = []
+    try:
+        for agent, path, program in loaded:
+            def report(d: Diagnostic, agent: str = agent) -> None:
+                base(dataclasses.replace(d, message=f"[{agent}] {d.message}"))
+
+            engine = build_engine(program, clock=system.clock, reporter=report, load=False, default=False, name=agent,
+                                  cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit)
+            engine.output_prefix = f"[{agent}] "
+            if args.verbose:
+                from .tracefmt import TextTrace
+
+                engine.add_observer(TextTrace(lambda line, a=agent: _stderr(f"[{a}] {line}"), diagnostics=False))
+            if args.record:
+                from .replay import Recorder
+
+                out = _open_output(args.record.replace("{name}", agent), "recording")
+                if out is None:
+                    return EXIT_USAGE
+                closers.append(out.close)
+                recorder = Recorder(out, engine, program=path, agent=agent,
+                                    clock="virtual" if virtual else "real", source_sha1=_source_digest(path))
+                closers.insert(0, recorder.close)
+                engine.add_observer(recorder)
+            try:
+                system.add(engine)
+            except ValueError as exc:
+                _stderr(f"profeta: {exc}")
+                return EXIT_USAGE
+        for (_, path, program), engine in zip(loaded, system.agents):
+            try:
+                engine.load(program)
+            except Exception as exc:
+                _stderr(f"profeta: {path}: loading the program failed: {describe(exc)}")
+                return EXIT_LOAD
+        limits = run_limits(loaded[0][2], max_cycles=args.max_cycles, wall_timeout=args.timeout)
+        with SignalStop(system) as signals:
+            signals.arm_timeout(limits["wall_timeout"])
+            try:
+                outcome = system.run(max_rounds=limits["max_cycles"], until=args.until,
+                                     wall_timeout=limits["wall_timeout"])
+            finally:
+                signals.disarm()
+                system.shutdown()
+    finally:
+        _close_all(closers)
+    stopped = _signal_exit(signals)
+    if stopped is not None:
+        return stopped
+    if outcome is RunResult.HALTED:
+        return system.exit_status()
+    if outcome is RunResult.IDLE:
+        halted = [a.name for a in system.agents if a.halted]
+        waiting = [a.name for a in system.agents if not a.halted]
+        _stderr(f"profeta: nothing more can happen: {', '.join(waiting)} wait{'s' if len(waiting) == 1 else ''} for "
+                f"input that cannot come" + (f" ({', '.join(halted)} halted)" if halted else ""))
+        return system.exit_status()
+    if outcome is RunResult.CYCLE_LIMIT:
+        _stderr(f"profeta: stopped after {limits['max_cycles']} rounds without every agent halting")
+    else:
+        _stderr("profeta: time limit reached before every agent halted")
+    return EXIT_LIMIT
+
+
+def _agent_name(given: str | None, program: Any, path: str) -> str:
+    """An agent's name: the command line's, else the program's ``option name``, else the file's stem."""
+    return given or str(program.options.get("name") or Path(path).stem)
+
+
+def _run_one(args: argparse.Namespace) -> int:
+    from .launch import build_engine
 
     path = args.file
     program = _load(path, "{path} not run: {errors}", warnings=not args.quiet)
@@ -317,17 +435,27 @@ def cmd_run(args: argparse.Namespace) -> int:
         if not args.quiet:
             for warning in recording.warnings:
                 _stderr(f"profeta: warning: {warning}")
-    virtual = args.virtual if args.virtual is not None else bool(options.get("virtual_time", False))
-    clock = VirtualClock() if virtual or recording is not None else RealClock()
-    kwargs: dict[str, Any] = {"reporter": _make_reporter(args.quiet, args.verbose)}
-    if "poll_period" in options:
-        kwargs["poll_period"] = float(options["poll_period"])
-    kwargs.update(watchdog_options(options, args.cycle_time_limit, args.cycle_step_limit))
-    engine = Engine(clock, **kwargs)
-    from .dsl import PROFETA
-    from .signals import SignalStop, exit_code_for
+    # The program's options (clock, poll period, watchdog) as every runner applies them
+    # (launch.py); build_engine also makes it PROFETA's engine, for the paper's
+    # PROFETA.assert_belief(...) in the program's actions.
+    engine = build_engine(program, virtual=True if recording is not None else args.virtual,
+                          reporter=_make_reporter(args.quiet, args.verbose), load=False,
+                          cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit,
+                          name=_agent_name(args.name, program, path))
+    from .signals import SignalStop
 
-    PROFETA.use(engine)  # the paper's PROFETA.assert_belief(...) in the program's actions reaches this engine
+    if (args.listen or args.connect) and recording is None:
+        from .zenoh_transport import ZenohTransport, zenoh_available
+
+        if not zenoh_available():
+            _stderr('profeta: --listen/--connect need the zenoh extra: pip install "profeta_lang[zenoh]"')
+            return EXIT_USAGE
+        try:
+            engine.connect(ZenohTransport(args.listen, args.connect, args.fleet))
+        except Exception as exc:  # a bad endpoint, a port in use: said in one line
+            _stderr(f"profeta: cannot open the Zenoh session: {describe(exc)}")
+            return EXIT_USAGE
+
     if args.verbose:
         engine.add_observer(_trace_printer())
     closers: list[Callable[[], None]] = []
@@ -339,22 +467,36 @@ def cmd_run(args: argparse.Namespace) -> int:
         finally:
             signals.disarm()
             engine.shutdown()  # stop() hooks, threads (R20)
-            for close in closers:
-                try:
-                    close()
-                except Exception:
-                    pass
+            _close_all(closers)
+    stopped = _signal_exit(signals)
+    return code if stopped is None else stopped
+
+
+def _close_all(closers: list[Callable[[], None]]) -> None:
+    """Finish the recording and trace files, whatever went wrong before."""
+    for close in closers:
+        try:
+            close()
+        except Exception:
+            pass
+
+
+def _signal_exit(signals: Any) -> int | None:
+    """After a run: the exit code of the SIGINT or SIGTERM that stopped it (said in one line), or None."""
+    from .signals import SignalStop, exit_code_for
+
     sys.stdout.flush()
-    if signals.signum is not None and signals.signum in SignalStop._HANDLED:
-        _stderr("profeta: interrupted" if signals.signum == signal.SIGINT else "profeta: terminated (SIGTERM)")
-        return exit_code_for(signals.signum)
-    return code
+    if signals.signum not in SignalStop._HANDLED:
+        return None
+    _stderr("profeta: interrupted" if signals.signum == signal.SIGINT else "profeta: terminated (SIGTERM)")
+    return exit_code_for(signals.signum)
 
 
 def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: dict, recording: Any, closers: list,
                 signals: Any) -> int:
     """Load and run (or replay); the exit code. ``signals`` is the :class:`~profeta_lang.signals.SignalStop` in force."""
     from .engine import RunResult
+    from .launch import run_limits
 
     path = args.file
     if args.trace_json:
@@ -387,8 +529,8 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
         if args.verbose:
             traceback.print_exc()
         return EXIT_LOAD
-    max_cycles = args.max_cycles if args.max_cycles is not None else options.get("max_cycles")
-    timeout = args.timeout if args.timeout is not None else options.get("wall_timeout")
+    limits = run_limits(program, max_cycles=args.max_cycles, wall_timeout=args.timeout)
+    max_cycles, timeout = limits["max_cycles"], limits["wall_timeout"]
     signals.arm_timeout(timeout)
     try:
         outcome = engine.run(
@@ -483,6 +625,7 @@ def _configure_graph(p: argparse.ArgumentParser) -> None:
     p.add_argument("-o", "--output", metavar="FILE", action="append", default=None,
                    help="write to FILE instead of stdout (.dot/.gv: Graphviz DOT; anything else: Mermaid, "
                         "unless --format says); give it twice for both: -o stages.mmd -o stages.dot")
+    p.add_argument("--import", dest="run_imports", action="store_true", help=_IMPORT_HELP)
 
 
 @command("graph", "write the stage diagram of a .pfa program (Mermaid or Graphviz DOT)", _configure_graph)
@@ -490,7 +633,7 @@ def cmd_graph(args: argparse.Namespace) -> int:
     from .graph import stage_graph, to_dot, to_mermaid
 
     path = args.file
-    program = _load(path, "{path}: no diagram: {errors}", warnings=False)
+    program = _load(path, "{path}: no diagram: {errors}", warnings=False, run_imports=args.run_imports)
     if program is None:
         return EXIT_LOAD
     graph = stage_graph(program)
@@ -533,6 +676,16 @@ def cmd_repl(args: argparse.Namespace) -> int:
     return repl_main(args.file, virtual=args.virtual, record=args.record)
 
 
+# ---------------------------------------------------------------- lsp
+
+
+@command("lsp", "run the .pfa language server on stdio (for editors; see docs/editors.md)", lambda p: None)
+def cmd_lsp(args: argparse.Namespace) -> int:
+    from .lsp import main as lsp_main
+
+    return lsp_main()
+
+
 # ---------------------------------------------------------------- fmt
 
 
@@ -544,15 +697,19 @@ def _configure_fmt(p: argparse.ArgumentParser) -> None:
 @command("fmt", "rewrite .pfa files in canonical layout", _configure_fmt)
 def cmd_fmt(args: argparse.Namespace) -> int:
     from .pfa.fmt import format_text
+    from .pfa.source import BOM, read_source
 
     status = EXIT_OK
     for path in args.files:
-        try:
-            text = Path(path).read_text(encoding="utf-8")
-        except OSError as exc:
-            _stderr(f"profeta: cannot read {path}: {exc.strerror or exc}")
+        text, problems = read_source(path)
+        errors = [d for d in problems if d.severity is Severity.ERROR]
+        if text is None:
+            for d in errors:
+                _stderr(render(d) if d.span is not None else f"profeta: {d.message}")
+            _stderr(f"profeta: {path} not formatted")
             status = EXIT_LOAD
             continue
+        bom = BOM if Path(path).read_bytes()[:3] == BOM.encode("utf-8") else ""
         formatted, diags = format_text(text, path)
         if formatted is None:
             for d in diags:
@@ -566,7 +723,7 @@ def cmd_fmt(args: argparse.Namespace) -> int:
             sys.stdout.write(f"{path}: would be reformatted\n")
             status = status or EXIT_FINDINGS
         else:
-            Path(path).write_text(formatted, encoding="utf-8")
+            Path(path).write_text(bom + formatted, encoding="utf-8")  # a BOM the file had stays
             sys.stdout.write(f"{path}: reformatted\n")
     return status
 

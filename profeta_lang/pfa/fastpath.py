@@ -5,7 +5,8 @@ has hundreds of thousands. This module reads a plan line such as
 
     g("X") / (level("X", "L") & (lambda: L < 3)) >> [ "Y = X + 1", h("Y") ]
 
-with one regular expression and a small recursive-descent parser, and
+with one regular expression (a guard's end found by :func:`.scanner.guard_end`,
+as for Lark) and a small recursive-descent parser, and
 builds its nodes with the very transformer methods Lark would call (so
 the nodes and their spans are the same). It only ever says "this line is
 a plan, here it is" or "not sure": anything unusual (keywords, triple
@@ -22,13 +23,15 @@ from typing import Any
 
 from lark import Token
 
+from .scanner import MAX_NESTING, guard_end
+
 __all__ = ["plan_lines"]
 
 # Tokens, in the order Lark's priorities would pick them (LAMBDA before "(").
 _TOKEN = re.compile(
     r"""
     (?P<ws>[\t \f]+)
-  | (?P<LAMBDA>\(\s*lambda\s*:(?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[](?:[^()\[\]"']|"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|[\(\[][^()\[\]]*[\)\]])*[\)\]])*[\)\]])*[\)\]])*[\)\]])*[\)\]])*\))
+  | (?P<LAMBDA>\(\s*lambda\s*:)  # a guard's head; the scanner finds its end
   | (?P<STRING>"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*')
   | (?P<NUMBER>(?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?j?)
   | (?P<NAME>[A-Za-z_][A-Za-z0-9_]*)
@@ -41,7 +44,7 @@ _TOKEN = re.compile(
 
 # Names the grammar uses as keywords: a line holding one is left to Lark.
 _KEYWORDS = frozenset(
-    "PROFETA achieve action as belief believe const def elif else from goal if import include "
+    "PROFETA accept achieve action as belief believe const def elif else from goal if import include "
     "lambda option pass reactor sensor singleton stage".split()
 )
 
@@ -63,6 +66,13 @@ def _tokens(text: str, line: int) -> list[tuple]:
         kind = m.lastgroup
         if kind == "comment":
             break
+        if kind == "LAMBDA":
+            close = guard_end(text, pos)
+            if close is None:
+                raise _NotAPlan
+            out.append((kind, text[pos:close], pos + 1))
+            pos = close
+            continue
         if kind != "ws":
             value = m.group()
             if kind == "op":
@@ -77,7 +87,7 @@ def _tokens(text: str, line: int) -> list[tuple]:
 class _Reader:
     """Recursive descent over one line's tokens, building nodes with Lark's transformer."""
 
-    __slots__ = ("toks", "kinds", "i", "t", "line")
+    __slots__ = ("toks", "kinds", "i", "t", "line", "depth")
 
     def __init__(self, toks: list[tuple], transformer: Any, line: int):
         self.toks = toks
@@ -85,6 +95,7 @@ class _Reader:
         self.i = 0
         self.t = transformer
         self.line = line
+        self.depth = 0  # brackets of values open
 
     def peek(self, k: int = 0) -> str | None:
         return self.kinds[self.i + k]
@@ -166,6 +177,9 @@ class _Reader:
         return self.t.call([name, *args])
 
     def values(self, close: str) -> list:
+        self.depth += 1
+        if self.depth > MAX_NESTING // 2:
+            raise _NotAPlan  # deep values: the scanner decides whether they are too deep
         out = []
         while self.peek() != close:
             out.append(self.value())
@@ -174,6 +188,7 @@ class _Reader:
             elif self.peek() != close:
                 raise _NotAPlan
         self.i += 1
+        self.depth -= 1
         return out
 
     def value(self) -> Any:
@@ -198,7 +213,11 @@ class _Reader:
             if self.peek() == ")":
                 self.i += 1
                 return t.tuple([])
+            self.depth += 1
+            if self.depth > MAX_NESTING // 2:
+                raise _NotAPlan
             first = self.value()
+            self.depth -= 1
             self.skip(",")  # a tuple needs its comma
             return t.tuple([first, *self.values(")")])
         raise _NotAPlan
@@ -240,7 +259,13 @@ def plan_lines(lines: list[str], transformer: Any) -> dict[int, Any]:
         change = _depth_change(text)
         if change is None:
             return {}  # a multi-line string or a continuation: let Lark have it all
-        if depth == 0 and change == 0 and ">>" in text and _PLAN_START.match(text) and "\r" not in text:
+        if (
+            depth == 0
+            and change == 0
+            and ">>" in text
+            and _PLAN_START.match(text)
+            and "\r" not in text
+        ):
             try:
                 pending = (number, _Reader(_tokens(text, number), transformer, number).plan())
             except _NotAPlan:

@@ -165,8 +165,14 @@ class Binding:
             engine.assert_belief(ir.Atom(name, args), kind=BeliefKind.REACTOR)
 
 
-def _reactor(name: str) -> type:
-    """The reactor class of an answer (a reply, a goal's result): plans name it like any belief."""
+def _reactor(name: Any) -> type:
+    """The reactor class of an answer (a reply, a goal's result): plans name it like any belief.
+
+    ``name`` may be the class already (written in the bindings module, so that
+    ``profeta check``, which runs no code, sees it).
+    """
+    if isinstance(name, type):
+        return name
     cls = make_belief_class(name, BeliefKind.REACTOR)
     cls.__module__ = "profeta_lang.ros2.declared"
     return cls
@@ -182,7 +188,7 @@ class TopicBinding(Binding):
     kind_word = "topic"
 
     def __init__(self, bridge: Any, name: str, topic: str, msg_type: str, kind: str, fields: Any, qos: Any,
-                 depth: Any, convert: Callable | None, span: ir.Span | None):
+                 depth: Any, convert: Callable | None, span: ir.Span | None, cls: type | None = None):
         super().__init__(bridge, name, span)
         if kind not in BELIEF_KINDS:
             _fail_decl(f"kind is one of {', '.join(BELIEF_KINDS)}, not {kind!r}", span,
@@ -195,8 +201,10 @@ class TopicBinding(Binding):
         self.convert = convert
         self.paths = () if convert is not None and fields is None else _paths(self.cls, fields, span, topic)
         self.qos = _qos(qos, depth, span)
-        self.belief_class = make_belief_class(name, self.belief_kind)
-        self.belief_class.__module__ = "profeta_lang.ros2.declared"
+        if cls is None:
+            cls = make_belief_class(name, self.belief_kind)
+            cls.__module__ = "profeta_lang.ros2.declared"
+        self.belief_class = cls
         self.arity = None if convert is not None else len(self.paths)
 
     def open(self, node: Any, engine: Any) -> None:
@@ -287,7 +295,7 @@ class ServiceBinding(Binding):
         self.service = service
         self.srv = _resolve(srv_type, "srv", span)
         self.paths = _paths(self.srv.Request, fields, span, f"{service} request")
-        self.reply = reply
+        self.reply = reply if isinstance(reply, str) else reply.name  # a name, or a class written in the bindings
         self.reply_paths = _paths(self.srv.Response, reply_fields, span, f"{service} response")
         if not isinstance(timeout, (int, float)) or isinstance(timeout, bool) or timeout <= 0:
             _fail_decl(f"timeout is a number of seconds above 0, not {timeout!r}", span)

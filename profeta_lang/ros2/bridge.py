@@ -27,9 +27,9 @@ import threading
 from typing import Any, Callable
 
 from .. import ir
-from ..entities import Action, AsyncSensor
+from ..entities import Action, AsyncSensor, Belief, Reactor
 from ..errors import Diagnostic, Severity
-from .bindings import Binding, GoalBinding, PublishBinding, ServiceBinding, TopicBinding
+from .bindings import BELIEF_KINDS, Binding, GoalBinding, PublishBinding, ServiceBinding, TopicBinding
 from .clock import SimClock
 from .errors import Ros2DeclarationError, caller_span
 from .goals import GoalTracker
@@ -120,6 +120,20 @@ class RosBridge:
             raise Ros2DeclarationError(f"ROS 2 is not installed ({missing})", span,
                                        'install the extra: pip install "profeta_lang[ros2]"', "ros2")
 
+    @staticmethod
+    def _named(value: Any, what: str, base: type, span: ir.Span | None) -> tuple[str, type | None]:
+        """``(name, class or None)`` of a declaration's name: a string, or a class written in the bindings.
+
+        A class (``class pose(SingletonBelief): pass``) is what ``profeta check``
+        sees without running the module; the bridge binds it.
+        """
+        if isinstance(value, type):
+            if not issubclass(value, base):
+                raise Ros2DeclarationError(f"the {what} class {value.__name__} must be a subclass of {base.__name__}",
+                                           span, None, "ros2")
+            return getattr(value, "name", None) if isinstance(getattr(value, "name", None), str) else value.__name__, value
+        return value, None
+
     def _claim(self, name: str, what: str, span: ir.Span | None) -> None:
         if not isinstance(name, str) or not _NAME.match(name):
             raise Ros2DeclarationError(f"the {what} name must be a name like `pose`, not {name!r}", span, None, "ros2")
@@ -138,7 +152,7 @@ class RosBridge:
         for name in names:
             self._names[name] = binding
 
-    def topic(self, topic: str, msg_type: str, belief: str, *, kind: str = "singleton", fields: Any = None,
+    def topic(self, topic: str, msg_type: str, belief: Any, *, kind: str | None = None, fields: Any = None,
               qos: Any = "reliable", depth: int | None = None, convert: Callable | None = None) -> type:
         """Messages on ``topic`` become the belief ``belief(values...)``; returns its class.
 
@@ -155,23 +169,36 @@ class RosBridge:
         None, a belief, ``+b``, ``-b`` (a retraction) or a list of those.
         """
         span = caller_span()
+        belief, cls = self._named(belief, "belief", Belief, span)
+        if cls is not None:
+            own = {v: k for k, v in BELIEF_KINDS.items()}[cls.kind]
+            if kind is not None and kind != own:
+                raise Ros2DeclarationError(f"{belief} is a {own} class; kind={kind!r} says otherwise", span, None, "ros2")
+            kind = own
         self._claim(belief, "belief", span)
         self._check_topic(topic, span)
-        binding = TopicBinding(self, belief, topic, msg_type, kind, fields, qos, depth, convert, span)
+        binding = TopicBinding(self, belief, topic, msg_type, kind or "singleton", fields, qos, depth, convert, span,
+                               cls)
         self._add(binding, belief)
         return binding.belief_class
 
-    def publisher(self, topic: str, msg_type: str, action: str, *, fields: Any = None, qos: Any = "reliable",
+    def publisher(self, topic: str, msg_type: str, action: Any, *, fields: Any = None, qos: Any = "reliable",
                   depth: int | None = None) -> type:
-        """The action ``action(args...)`` publishes a message on ``topic``, an argument per field path."""
+        """The action ``action(args...)`` publishes a message on ``topic``, an argument per field path.
+
+        ``action`` is a name, or a :class:`RosAction` subclass written in the
+        bindings module (as for every declaration here: what ``profeta check``
+        sees without running the module).
+        """
         span = caller_span()
+        action, cls = self._named(action, "action", RosAction, span)
         self._claim(action, "action", span)
         self._check_topic(topic, span)
         binding = PublishBinding(self, action, topic, msg_type, fields, qos, depth, span)
         self._add(binding, action)
-        return self._action_class(binding)
+        return self._action_class(binding, cls)
 
-    def service(self, service: str, srv_type: str, action: str, *, fields: Any = None, reply: str | None = None,
+    def service(self, service: str, srv_type: str, action: Any, *, fields: Any = None, reply: Any = None,
                 reply_fields: Any = None, timeout: float = 5.0) -> type:
         """The action ``action(args...)`` calls ``service``.
 
@@ -181,17 +208,19 @@ class RosBridge:
         Args, Error)`` as an AsyncAction's failure does (R19).
         """
         span = caller_span()
+        action, cls = self._named(action, "action", RosAction, span)
         self._claim(action, "action", span)
-        reply = reply or f"{action}_reply"
-        self._claim(reply, "reply", span)
+        reply_name, reply_cls = self._named(reply or f"{action}_reply", "reply", Reactor, span)
+        reply = reply_cls or reply_name
+        self._claim(reply_name, "reply", span)
         self._check_topic(service, span, "service")
         binding = ServiceBinding(self, action, service, srv_type, fields, reply, reply_fields, timeout, span)
-        self._add(binding, action, reply)
-        return self._action_class(binding)
+        self._add(binding, action, reply_name)
+        return self._action_class(binding, cls)
 
-    def action(self, server: str, action_type: str, action: str, *, fields: Any = None, feedback_fields: Any = None,
-               result_fields: Any = None, accepted: str | None = None, rejected: str | None = None,
-               feedback: str | None = None, result: str | None = None, accept_timeout: float = 5.0) -> type:
+    def action(self, server: str, action_type: str, action: Any, *, fields: Any = None, feedback_fields: Any = None,
+               result_fields: Any = None, accepted: Any = None, rejected: Any = None,
+               feedback: Any = None, result: Any = None, accept_timeout: float = 5.0) -> type:
         """The action ``action(args...)`` sends a goal to the ROS 2 action ``server``.
 
         Its answers are reactors, each starting with the goal's arguments:
@@ -204,26 +233,30 @@ class RosBridge:
         or the program stops.
         """
         span = caller_span()
+        action, cls = self._named(action, "action", RosAction, span)
         self._claim(action, "action", span)
-        events = {
-            "accepted": accepted or f"{action}_accepted",
-            "rejected": rejected or f"{action}_rejected",
-            "feedback": feedback or f"{action}_feedback",
-            "result": result or f"{action}_result",
-        }
-        for word, name in events.items():
+        given = {"accepted": accepted, "rejected": rejected, "feedback": feedback, "result": result}
+        events, classes = {}, {}
+        for word, value in given.items():
+            name, event_cls = self._named(value or f"{action}_{word}", word, Reactor, span)
             self._claim(name, word, span)
+            events[word] = name
+            if event_cls is not None:
+                classes[word] = event_cls
         self._check_topic(server, span, "action")
         binding = GoalBinding(self, action, server, action_type, fields, feedback_fields, result_fields, events,
                               accept_timeout, span)
+        binding.event_classes.update(classes)
         self._add(binding, action, *events.values())
-        return self._action_class(binding)
+        return self._action_class(binding, cls)
 
-    def _action_class(self, binding: Binding) -> type:
-        attrs = {"_binding": binding, "__module__": "profeta_lang.ros2.declared",
-                 "__doc__": f"ROS 2 {binding.kind_word} binding declared at {binding.span}"}
-        attrs.update(binding.event_classes)  # double.reply, fib.result ...: the answers' reactor classes
-        cls = type(binding.name, (RosAction,), attrs)
+    def _action_class(self, binding: Binding, cls: type | None = None) -> type:
+        if cls is None:
+            cls = type(binding.name, (RosAction,), {"__module__": "profeta_lang.ros2.declared",
+                                                    "__doc__": f"ROS 2 {binding.kind_word} binding declared at {binding.span}"})
+        cls._binding = binding
+        for word, event_cls in binding.event_classes.items():  # double.reply, fib.result ...: the answers' classes
+            setattr(cls, word, event_cls)
         cls.arity = binding.arity
         binding.action_class = cls
         return cls

@@ -34,11 +34,44 @@ from __future__ import annotations
 import json
 import threading
 
-from profeta_lang.entities import Action, Sensor
+from profeta_lang.entities import Action, Belief, Reactor, Sensor, SingletonBelief
 from profeta_lang.ros2 import RosBridge
 from profeta_lang.trace import TraceKind
 
 ros = RosBridge("forklift", virtual_time=True)
+
+
+# Table 2's beliefs, written here so that `profeta check` (which runs no code) sees them; the topics below bind them.
+class bring_to(Belief):
+    """bring_to(T, D): pallets of type T belong to depot D."""
+
+
+class path_completed(Reactor):
+    """path_completed(): the queued motion is done."""
+
+
+class obstacle(Reactor):
+    """obstacle(): a person ahead while driving."""
+
+
+class bump(Reactor):
+    """bump(): the activated fork bumpers were pressed."""
+
+
+class pose(SingletonBelief):
+    """pose(X, Y, Theta): where the robot is."""
+
+
+class pallet(SingletonBelief):
+    """pallet(X, Y): a pallet in the side scanner's beam."""
+
+
+class pallet_type(SingletonBelief):
+    """pallet_type(P): the type of the pallet on the forks."""
+
+
+class lift(Reactor):
+    """lift(L): the lift reached a new whole cm."""
 
 # The order of Table 2's sensors in programs/forklift.pfa: a round's readings are handed over in it.
 ORDER = ("bring_to", "path_completed", "pose", "pallet", "pallet_type", "obstacle", "bump", "lift")
@@ -62,18 +95,18 @@ def _round_done(msg):
 
 
 _RELIABLE = {"depth": 1000}
-ros.topic("/forklift/bring_to", "std_msgs/msg/String", "bring_to", kind="belief", qos=_RELIABLE,
+ros.topic("/forklift/bring_to", "std_msgs/msg/String", bring_to, qos=_RELIABLE,
           convert=_reading("bring_to", lambda m: +bring_to(*m.data.split(" ", 1))))
-for _name in ("path_completed", "obstacle", "bump"):
-    ros.topic(f"/forklift/{_name}", "std_msgs/msg/Empty", _name, kind="reactor", fields=(), qos=_RELIABLE,
-              convert=_reading(_name, lambda m, n=_name: +ros.classes()[n]()))
-ros.topic("/forklift/pose", "geometry_msgs/msg/Pose2D", "pose", kind="singleton", qos=_RELIABLE,
+for _cls in (path_completed, obstacle, bump):
+    ros.topic(f"/forklift/{_cls.name}", "std_msgs/msg/Empty", _cls, fields=(), qos=_RELIABLE,
+              convert=_reading(_cls.name, lambda m, c=_cls: +c()))
+ros.topic("/forklift/pose", "geometry_msgs/msg/Pose2D", pose, qos=_RELIABLE,
           convert=_reading("pose", lambda m: +pose(m.x, m.y, m.theta)))
-ros.topic("/forklift/pallet", "geometry_msgs/msg/Point", "pallet", kind="singleton", qos=_RELIABLE,
+ros.topic("/forklift/pallet", "geometry_msgs/msg/Point", pallet, qos=_RELIABLE,
           convert=_reading("pallet", lambda m: -pallet(m.x, m.y) if m.z == 0 else +pallet(m.x, m.y)))
-ros.topic("/forklift/pallet_type", "std_msgs/msg/String", "pallet_type", kind="singleton", fields="data",
-          qos=_RELIABLE, convert=_reading("pallet_type", lambda m: +pallet_type(m.data)))
-ros.topic("/forklift/lift", "std_msgs/msg/Int32", "lift", kind="reactor", fields="data", qos=_RELIABLE,
+ros.topic("/forklift/pallet_type", "std_msgs/msg/String", pallet_type, fields="data", qos=_RELIABLE,
+          convert=_reading("pallet_type", lambda m: +pallet_type(m.data)))
+ros.topic("/forklift/lift", "std_msgs/msg/Int32", lift, fields="data", qos=_RELIABLE,
           convert=_reading("lift", lambda m: +lift(m.data)))
 ros.topic("/forklift/round", "std_msgs/msg/UInt64", "warehouse_round", kind="reactor", fields="data",
           qos=_RELIABLE, convert=lambda m: _round_done(m))
@@ -132,12 +165,61 @@ class alarm(report_and_halt):
     """The program gave up: the warehouse stops the robot and ends the run as failed."""
 
 
-_ACTIONS = ("dijkstra_move_to", "dijkstra_move_to_excluding", "move_to", "rotate_to", "forward_slow", "stop_robot",
-            "activate_scanner", "stop_scanner", "identify_pallet_type", "activate_bumpers", "lift_up", "lift_down",
-            "lift_stop")
-for _name in _ACTIONS:
-    globals()[_name] = type(_name, (_Command,), {"__doc__": f"{_name}(...): sent to the warehouse node"})
+class dijkstra_move_to(_Command):
+    """dijkstra_move_to(T): drive to node T along the shortest route."""
 
-_beliefs = {n: c for n, c in ros.classes().items() if n in ORDER}
-globals().update(_beliefs)
-__all__ = [*_beliefs, *_ACTIONS, "report_and_halt", "alarm", "forklift_sensors"]
+
+class dijkstra_move_to_excluding(_Command):
+    """dijkstra_move_to_excluding(T, X, Y): the same, avoiding the node nearest (X, Y)."""
+
+
+class move_to(_Command):
+    """move_to(T): straight to node T."""
+
+
+class rotate_to(_Command):
+    """rotate_to(A): turn to heading A."""
+
+
+class forward_slow(_Command):
+    """forward_slow(D): D metres at slow speed."""
+
+
+class stop_robot(_Command):
+    """stop_robot(): halt, dropping the queued motion."""
+
+
+class activate_scanner(_Command):
+    """activate_scanner(): the side pallet scanner on."""
+
+
+class stop_scanner(_Command):
+    """stop_scanner(): the side pallet scanner off."""
+
+
+class identify_pallet_type(_Command):
+    """identify_pallet_type(): read the tag of the pallet on the forks."""
+
+
+class activate_bumpers(_Command):
+    """activate_bumpers(): the fork bumpers' sensor on."""
+
+
+class lift_up(_Command):
+    """lift_up(): start the lift going up."""
+
+
+class lift_down(_Command):
+    """lift_down(): start the lift going down."""
+
+
+class lift_stop(_Command):
+    """lift_stop(): stop the lift."""
+
+
+__all__ = [
+    "bring_to", "path_completed", "obstacle", "bump", "pose", "pallet", "pallet_type", "lift", "forklift_sensors",
+    "dijkstra_move_to", "dijkstra_move_to_excluding", "move_to", "rotate_to", "forward_slow", "stop_robot",
+    "activate_scanner", "stop_scanner", "identify_pallet_type", "activate_bumpers", "lift_up", "lift_down", "lift_stop",
+    "alarm", "report_and_halt",
+]

@@ -86,22 +86,57 @@ def test_a_pfa_program_over_ros2_stops_cleanly_on_sigint_and_sigterm(tmp_path, t
     assert "Traceback" not in err and "terminate called" not in err and "Aborted" not in err, err
 
 
-def test_profeta_check_reports_a_bad_declaration_at_its_line(tmp_path):
+def test_a_bad_declaration_is_reported_at_its_line_and_profeta_check_sees_the_bound_classes(tmp_path):
     (tmp_path / "bad_bindings.py").write_text(textwrap.dedent("""\
-        from profeta_lang.ros2 import RosBridge
+        from profeta_lang import SingletonBelief
+        from profeta_lang.ros2 import RosBridge, RosAction
+
+        class pose(SingletonBelief): pass
+        class drive(RosAction): pass
 
         ros = RosBridge("bad")
-        ros.topic("/pose", "geometry_msgs/msg/Pose2D", "pose", fields=("x", "yaw"))
-        ros.export(globals())
+        ros.topic("/pose", "geometry_msgs/msg/Pose2D", pose, fields=("x", "yaw"))
+        ros.publisher("/cmd", "geometry_msgs/msg/Twist", drive, fields=("linear.x", "angular.z"))
+        bad_node = ros.node
     """))
-    (tmp_path / "bad.pfa").write_text("from bad_bindings import *\n+pose(X, Y) >> [ show_line(X) ]\n")
-    done = subprocess.run([sys.executable, "-m", "profeta_lang.cli", "check", "bad.pfa"], cwd=tmp_path,
+    (tmp_path / "bad.pfa").write_text('from bad_bindings import *\n+pose("X", "Y") >> [ drive("X", "Y") ]\n')
+    done = subprocess.run([sys.executable, "-m", "profeta_lang.cli", "run", "bad.pfa"], cwd=tmp_path,
                           capture_output=True, text=True, env=_env(), timeout=60)
     assert done.returncode != 0
     out = done.stdout + done.stderr
-    assert "bad.pfa:1:" in out and "bad_bindings.py:4:" in out
+    assert "bad.pfa:1:" in out and "bad_bindings.py:8:" in out
     assert "has no field 'yaw'" in out and "x, y, theta" in out
     assert "Traceback" not in out
+    # profeta check runs no code: it cannot check the fields (that is done when the module runs), but
+    # it sees the classes the bindings write and bind, so a ROS 2 program checks clean.
+    fixed = (tmp_path / "bad_bindings.py").read_text().replace('("x", "yaw")', '("x", "y")')
+    (tmp_path / "bad_bindings.py").write_text(fixed)
+    done = subprocess.run([sys.executable, "-m", "profeta_lang.cli", "check", "bad.pfa"], cwd=tmp_path,
+                          capture_output=True, text=True, env=_env(), timeout=60)
+    assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_the_bridge_binds_classes_written_in_the_bindings():
+    from profeta_lang import Reactor, SingletonBelief
+    from profeta_lang.ros2 import RosAction
+
+    class pose(SingletonBelief):
+        pass
+
+    class lift_to(RosAction):
+        pass
+
+    class lifted(Reactor):
+        pass
+
+    ros = RosBridge("classes")
+    assert ros.topic("/pose", "geometry_msgs/msg/Pose2D", pose) is pose
+    assert ros.service("/lift", "test_msgs/srv/BasicTypes", lift_to, fields="int32_value", reply=lifted) is lift_to
+    assert lift_to.arity == 1 and lift_to.reply is lifted
+    with pytest.raises(Ros2DeclarationError, match="is a singleton class; kind='reactor' says otherwise"):
+        ros.topic("/pose2", "geometry_msgs/msg/Pose2D", pose, kind="reactor")
+    with pytest.raises(Ros2DeclarationError, match="must be a subclass of RosAction"):
+        ros.publisher("/cmd", "std_msgs/msg/Int32", pose)
 
 
 @pytest.mark.parametrize("declare, message", [
