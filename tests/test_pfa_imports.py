@@ -55,3 +55,23 @@ def test_two_programs_with_same_named_modules_each_get_their_own(tmp_path, capsy
         for folder in (tmp_path / "one", tmp_path / "two"):
             while str(folder) in sys.path:
                 sys.path.remove(str(folder))
+
+
+def test_a_declaration_a_module_refuses_is_reported_at_the_users_line(tmp_path):
+    """A module that raises one of the project's errors with a span (ROS 2 bindings do) is reported there."""
+    from profeta_lang.cli import main
+
+    (tmp_path / "decl_mod.py").write_text(
+        "from profeta_lang.errors import SemanticError\nfrom profeta_lang.ir import Span\n"
+        "raise SemanticError('unknown message type', Span(__file__, 3, 1), 'did you mean Pose?')\n"
+    )
+    (tmp_path / "p.pfa").write_text("import decl_mod\ngoal g/0\ng() >> [ nop() ]\nachieve g()\n")
+    from profeta_lang.pfa import compile_file
+
+    result = compile_file(str(tmp_path / "p.pfa"))
+    errors = [d for d in result.diagnostics if d.severity.value == "error"]
+    assert len(errors) == 1
+    assert errors[0].span.file.endswith("decl_mod.py") and errors[0].span.line == 3
+    assert errors[0].message == "unknown message type"
+    assert "the module is imported at" in errors[0].hint and "p.pfa:1" in errors[0].hint
+    assert main(["check", "--import", str(tmp_path / "p.pfa")]) == 1

@@ -161,7 +161,11 @@ class Loader:
         else:
             found, problem = self.static.module(module, directory)
         if problem is not None:
-            self.error(problem[0], span, problem[1], "import")
+            where = problem[2] if len(problem) > 2 else span
+            hint = problem[1]
+            if where is not span and span is not None:
+                hint = (hint + "; " if hint else "") + f"the module is imported at {span}"
+            self.error(problem[0], where, hint, "import")
         return found
 
     def _submodule(self, name: str, directory: str) -> Any:

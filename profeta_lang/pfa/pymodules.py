@@ -8,6 +8,7 @@ import traceback
 from pathlib import Path
 from typing import Any
 
+from ..errors import ProfetaError
 
 
 def forget_other_copy(top: str, directory: str) -> None:
@@ -38,7 +39,9 @@ def forget_other_copy(top: str, directory: str) -> None:
 def import_module(module: str, directory: str) -> tuple[Any, tuple[str, str | None] | None]:
     """Import ``module`` (running its top-level code) for a file in ``directory``.
 
-    Returns ``(module, None)``, or ``(None, (message, hint))`` when importing failed.
+    Returns ``(module, None)``, or ``(None, (message, hint))`` when importing failed
+    (``(message, hint, span)`` when the module refused a declaration of the
+    project's own, which is then reported at the user's line).
     """
     # The .pfa file's own folder first, so that its modules win over
     # installed ones and over another program's folder added before.
@@ -58,6 +61,10 @@ def import_module(module: str, directory: str) -> tuple[Any, tuple[str, str | No
         return None, (f"importing `{module}` failed: {exc}", None)
     except SyntaxError as exc:
         return None, (f"importing `{module}` failed: Python syntax error in {exc.filename}:{exc.lineno}: {exc.msg}", None)
+    except ProfetaError as exc:  # a declaration of ours refused while the module ran (ROS 2 bindings, say)
+        if exc.span is not None:
+            return None, (exc.message, exc.hint, exc.span)  # reported where it was written
+        return None, (f"importing `{module}` failed: {exc.message}", exc.hint)
     except Exception as exc:  # the user's module raised while importing
         frames = traceback.extract_tb(exc.__traceback__)
         where = f" at {frames[-1].filename}:{frames[-1].lineno}" if frames else ""
