@@ -20,7 +20,7 @@ from lsprotocol import types as T
 from .. import builtins as pb
 from ..ir import DeclKind
 from ..pfa.model import Compiled
-from ..pfa.parser import _PfaIndenter, grammar_path
+from ..pfa.parser import make_lark
 
 __all__ = ["complete"]
 
@@ -38,13 +38,7 @@ _LOOK_BACK = 12
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
     """The .pfa grammar without the compiler's transformer: only to ask what comes next."""
-    return Lark(
-        grammar_path().read_text(encoding="utf-8"),
-        parser="lalr",
-        lexer="contextual",
-        postlex=_PfaIndenter(),
-        maybe_placeholders=False,
-    )
+    return make_lark()
 
 
 @lru_cache(maxsize=1)

@@ -16,6 +16,7 @@ import threading
 import warnings
 from functools import lru_cache
 from pathlib import Path
+from typing import Any
 
 from lark import Lark, Token, Transformer
 from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
@@ -27,7 +28,7 @@ from . import syntax as S
 from .messages import PREFIX_HINT, describe_character, describe_unexpected, misspelled_keyword, string_prefix
 from .scanner import COND_FILL, GUARD_OPEN, MAX_NESTING, Problem, mask, scan
 
-__all__ = ["grammar_path", "parse", "parse_or_raise", "MAX_ERRORS"]
+__all__ = ["grammar_path", "make_lark", "parse", "parse_or_raise", "MAX_ERRORS"]
 
 #: Stop reporting syntax errors in one file after this many.
 MAX_ERRORS = 30
@@ -51,18 +52,26 @@ class _PfaIndenter(Indenter):
     tab_len = 8
 
 
-@lru_cache(maxsize=1)
-def _lark() -> Lark:
-    """The parser, with the tree-to-syntax transformer applied while parsing (no tree is built)."""
+def make_lark(**options: Any) -> Lark:
+    """A Lark LALR parser of the .pfa grammar with its indenter; ``options`` add to Lark's.
+
+    The compiler's parser (below) adds the tree-to-syntax transformer; the
+    language server's completion uses a plain one, to ask what comes next.
+    """
     return Lark(
         grammar_path().read_text(encoding="utf-8"),
         parser="lalr",
         lexer="contextual",
         postlex=_PfaIndenter(),
-        propagate_positions=False,
         maybe_placeholders=False,
-        transformer=_TRANSFORMER,
+        **options,
     )
+
+
+@lru_cache(maxsize=1)
+def _lark() -> Lark:
+    """The parser, with the tree-to-syntax transformer applied while parsing (no tree is built)."""
+    return make_lark(propagate_positions=False, transformer=_TRANSFORMER)
 
 
 _PARSE_LOCK = threading.Lock()
