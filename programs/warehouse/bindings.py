@@ -33,7 +33,8 @@ from profeta_lang.entities import Action, Belief, Reactor, Sensor, SingletonBeli
 from .geometry import fmt_num
 from .graph import NoRoute
 from .scenario import load_scenario
-from .world import World, format_args
+from .floor import Floor
+from .world import World, format_args, make_pallets
 
 __all__ = [
     # beliefs (Table 2, and bring_to)
@@ -58,33 +59,40 @@ REAL_TIME_ENV = "PROFETA_REAL_TIME"
 _world: World | None = None
 #: Agent name -> its world, for the forklifts of a fleet in one process (programs/fleet).
 _fleet_worlds: dict[str, World] = {}
+#: The floor those forklifts share (programs/warehouse/floor.py), made with the first of them.
+_fleet_floor: Floor | None = None
 
 
 def current_world(engine: Any = None) -> World:
     """The world of this run, made from the selected scenario on first use.
 
     In a fleet (several agents of one process, whose engines carry an
-    ``output_prefix``), each forklift drives in a copy of its own, as it
-    would in its own process; its log lines carry the agent's name.
+    ``output_prefix``), each forklift has a world of its own (its robot,
+    its log lines carry the agent's name), and they all share one
+    :class:`~warehouse.floor.Floor`: the pallets, and sight of each other.
     """
-    global _world
+    global _world, _fleet_floor
     prefix = getattr(engine, "output_prefix", "") if engine is not None else ""
     if prefix:
         world = _fleet_worlds.get(engine.name)
         if world is None:
-            world = _fleet_worlds[engine.name] = _new_world()
+            if _fleet_floor is None:
+                _fleet_floor = Floor(make_pallets(load_scenario()))
+            world = _fleet_worlds[engine.name] = _new_world(_fleet_floor)
             world.prefix = prefix
+            world.robot_name = engine.name
         return world
     if _world is None:
         _world = _new_world()
     return _world
 
 
-def _new_world() -> World:
+def _new_world(floor: Floor | None = None) -> World:
     return World(
         load_scenario(),
         real_time=os.environ.get(REAL_TIME_ENV, "") not in ("", "0"),
         svg_path=os.environ.get(SVG_ENV) or None,
+        floor=floor,
     )
 
 
@@ -97,9 +105,10 @@ def set_world(world: World) -> World:
 
 def reset_world() -> None:
     """Forget the current world (and a fleet's); the next use makes a fresh one."""
-    global _world
+    global _world, _fleet_floor
     _world = None
     _fleet_worlds.clear()
+    _fleet_floor = None
 
 
 def exit_status() -> int:

@@ -1,7 +1,8 @@
 """The warehouse side of the fleet (programs/fleet_*.pfa): what a dispatcher and its forklifts need.
 
-Each forklift of a fleet drives in its own copy of the warehouse (as it
-would in its own process, over Zenoh); the dispatcher says which pallets are
+In one process the forklifts of a fleet share one floor (``warehouse/floor.py``:
+the pallets, and sight of each other); over Zenoh each drives its own copy of
+the warehouse, in its own process. The dispatcher says which pallets are
 whose, and a forklift's scanner looks past the others' (``World.assign``).
 What is new in the programs is written in ``.pfa`` (programs/fleet_*.pfa);
 this module only connects them to the simulation:
@@ -12,6 +13,8 @@ this module only connects them to the simulation:
   pallets of these stations;
 * ``DeliverySensor`` (a forklift's sensor): ``delivered_here(Station, Depot)``
   when a pallet is set down at a depot;
+* ``in_yard(X, Y)`` (for a forklift's guards): whether a point is in the parking
+  yard, where a forklift waits for the aisle (programs/fleet_aisle.pfa);
 * ``fleet_summary()`` (the dispatcher's action): the warehouse summary from
   the deliveries the forklifts reported (``done(Station, Depot, Robot)``).
 """
@@ -24,10 +27,12 @@ from typing import Any
 from profeta_lang.entities import Action, Belief, Reactor, Sensor
 
 from .bindings import current_world
+from .floor import in_yard
 from .layout import DEPOTS
 from .scenario import load_scenario
 
-__all__ = ["pallet_at", "pallets_known", "delivered_here", "PalletList", "DeliverySensor", "take_only", "fleet_summary"]
+__all__ = ["pallet_at", "pallets_known", "delivered_here", "PalletList", "DeliverySensor", "take_only", "fleet_summary",
+           "in_yard"]
 
 
 class pallet_at(Belief):

@@ -26,6 +26,7 @@ from profeta_lang.clock import RealClock
 from .geometry import Point, distance, fmt_num, heading_delta, unit
 from .graph import Graph, NoRoute, Route
 from .layout import DEPOT_RADIUS, DEPOTS, NODES, PARKING, SLOT_OFFSET, build_graph
+from .floor import ROBOT_CLEARANCE
 from .robot import Command, CommandKind, Lift, MotionController, Pose
 from .scenario import Scenario
 
@@ -36,6 +37,7 @@ __all__ = [
     "Person",
     "Outcome",
     "format_args",
+    "make_pallets",
 ]
 
 #: The integration substep (ms).
@@ -122,6 +124,15 @@ def format_args(args: tuple) -> str:
     return ", ".join(out)
 
 
+def make_pallets(scenario: Scenario) -> list[Pallet]:
+    """The scenario's pallets, each in the slot of its station."""
+    out = []
+    for station, ptype in scenario.pallets:
+        sx, sy = NODES[station]
+        out.append(Pallet(station, ptype, Point(sx, sy + SLOT_OFFSET), SLOT_APPROACH, station))
+    return out
+
+
 def _ms(seconds: float) -> int:
     return int(math.floor(seconds * 1000.0 + 1e-3))
 
@@ -139,6 +150,8 @@ class World:
         real_time: on a virtual clock, sleep so simulated time keeps pace
             with the wall clock (for demonstrations; the log is unchanged).
         svg_path: when set, :meth:`finish` draws the run there.
+        floor: a fleet's shared :class:`~warehouse.floor.Floor` (its pallets,
+            the other robots); None: this robot is alone in its warehouse.
     """
 
     def __init__(
@@ -147,16 +160,15 @@ class World:
         out: TextIO | None = None,
         real_time: bool = False,
         svg_path: str | None = None,
+        floor: Any = None,
     ) -> None:
         self.scenario = scenario
         self.graph: Graph = build_graph()
         px, py = NODES[PARKING]
         self.motion = MotionController(Pose(px, py, 90.0))
         self.lift = Lift()
-        self.pallets: list[Pallet] = []
-        for station, ptype in scenario.pallets:
-            sx, sy = NODES[station]
-            self.pallets.append(Pallet(station, ptype, Point(sx, sy + SLOT_OFFSET), SLOT_APPROACH, station))
+        self.floor = floor
+        self.pallets: list[Pallet] = floor.pallets if floor is not None else make_pallets(scenario)
         self.persons: list[Person] = []
         for o in scenario.obstacles:
             a, b = self.graph.nodes[o.segment[0]], self.graph.nodes[o.segment[1]]
@@ -190,8 +202,11 @@ class World:
         self._present: list[bool] = [False] * len(self.persons)
         self._held_by: str | None = None
         self.prefix = ""  # a fleet's agent name, before every log line ("[r1] ")
+        self.robot_name = "robot"  # how other robots of a shared floor name this one
         self.assigned: set[str] | None = None
         """The stations whose pallets are this robot's (a fleet's dispatcher says); None: every pallet."""
+        if floor is not None:
+            floor.join(self)
 
     # ------------------------------------------------------------ time
 
@@ -300,6 +315,13 @@ class World:
                         self._held_by = person.name
                         self.log(f"safety field: holding {fmt_num(ahead)} m short of {person.name}")
                     return old
+            for name, where in self._robots():
+                ahead, left = self._relative(new, heading, where)
+                if abs(left) <= CORRIDOR and 0.0 < ahead <= ROBOT_CLEARANCE:
+                    if self._held_by != name:
+                        self._held_by = name
+                        self.log(f"safety field: holding {fmt_num(ahead)} m short of {name}")
+                    return old
             self._held_by = None
             if self.carried is None and self.lift.height_mm < PALLET_REST_MM:
                 for pallet in self.pallets:
@@ -360,6 +382,20 @@ class World:
                 self.obstacles_met += 1
                 a, b = person.segment
                 self.log(f"obstacle: {person.name} {fmt_num(ahead)} m ahead on road {a}-{b}, robot at {self._where()}")
+        for name, where in self._robots():
+            key = (m.command_serial, name)
+            if key in self._reported:
+                continue
+            ahead, left = self._relative(pose.point, pose.heading, where)
+            if 0.0 < ahead <= OBSTACLE_RANGE and abs(left) <= CORRIDOR:
+                self._reported.add(key)
+                self._obstacle_pending += 1
+                self.obstacles_met += 1
+                self.log(f"obstacle: forklift {name} {fmt_num(ahead)} m ahead, robot at {self._where()}")
+
+    def _robots(self) -> list[tuple[str, Point]]:
+        """The other robots on a shared floor (none when alone), out of the parking yard."""
+        return self.floor.others(self) if self.floor is not None else []
 
     def depot_at(self, p: Point) -> str | None:
         """The depot whose area holds ``p``, if any."""
@@ -565,7 +601,8 @@ class World:
         if self.assigned is not None:
             lines.append(f"assigned to this forklift: {', '.join(sorted(self.assigned)) or 'nothing'}")
         for d in DEPOTS:
-            here = [p for p in self.pallets if not p.on_forks and p.station is None and self.depot_at(p.position) == d]
+            here = [p for p in self.pallets
+                    if self.mine(p) and not p.on_forks and p.station is None and self.depot_at(p.position) == d]
             names = ", ".join(f"{p.name} {p.type}" for p in here) or "-"
             lines.append(f"{d}: {len(here)} pallet{'s' if len(here) != 1 else ''} ({names})")
         left = [p.station for p in self.pallets if p.station is not None and self.mine(p)]
