@@ -22,7 +22,7 @@ from typing import Any
 from . import ir
 from .errors import Severity
 from .ir import BeliefKind, TriggerKind
-from .messaging import ANY, PERFORMATIVES, Acceptance, Message, MessageError, Transport
+from .messaging import ANY, PERFORMATIVES, Acceptance, Message, MessageError, Transport, encode_value
 from .terms import ANON, freeze_args
 from .trace import TraceKind
 
@@ -33,6 +33,8 @@ Q_MSG = "message"
 
 #: Argument types a message holds as they are (the others are checked by encoding them).
 _PLAIN = frozenset((str, int, bool, type(None)))
+_PERFORMATIVES = frozenset(PERFORMATIVES)
+_new_message = tuple.__new__
 
 _Q_ADD = TriggerKind.ADD._value_
 _Q_DEL = TriggerKind.DEL._value_
@@ -109,8 +111,12 @@ class Messaging:
             else:
                 self._retract("peer", (msg.sender,))
             return
-        answer = msg.reply_to is not None and self._asked.pop(msg.reply_to, None) == (msg.name, len(msg.args))
-        accepted = answer or self._acceptance.accepts(msg)
+        name, args = msg.name, msg.args
+        if msg.reply_to is not None and self._asked.pop(msg.reply_to, None) == (name, len(args)):
+            accepted = True  # the answer to this agent's own ask
+        else:  # Acceptance.accepts, inline (a call per message, W9)
+            allowed = self._acceptance.rules.get((perf, name, len(args)), False)
+            accepted = allowed is None or (allowed is not False and msg.sender in allowed)
         if self._observers:
             self._emit(TraceKind.RECEIVE, message=msg, accepted=accepted)
         if not accepted:
@@ -121,7 +127,6 @@ class Messaging:
                          hint=f"to take it, declare: accept {perf} {msg.name}/{len(msg.args)}"
                               + ("" if perf != "ask" else " (then ask is answered from the KB)"))
             return
-        name, args = msg.name, msg.args
         if perf == "tell":
             kind = self._kinds.get(name, BeliefKind.BELIEF)
             item = (_Q_ADD, name, args, kind._value_)
@@ -176,21 +181,26 @@ class Messaging:
         plan that sends, R12) for a bad performative, an argument a message
         cannot hold, or an unbound argument outside an ``ask``.
         """
-        if performative not in PERFORMATIVES:
+        if performative not in _PERFORMATIVES:
             raise MessageError(f"{performative!r} is not a performative: one of {', '.join(PERFORMATIVES)}")
-        if not isinstance(name, str) or not name:
-            raise MessageError(f"a message names a belief or goal (a string), not {name!r}")
-        if receiver is not None and (not isinstance(receiver, str) or not receiver):
-            raise MessageError(f"a message goes to an agent's name (a string), not {receiver!r}")
-        if performative != "ask":
-            for i, a in enumerate(args):
+        if type(name) is not str or not name:
+            if not isinstance(name, str) or not name:
+                raise MessageError(f"a message names a belief or goal (a string), not {name!r}")
+        if receiver is not None and (type(receiver) is not str or not receiver):
+            if not isinstance(receiver, str) or not receiver:
+                raise MessageError(f"a message goes to an agent's name (a string), not {receiver!r}")
+        if type(args) is not tuple:
+            args = tuple(args)
+        for i, a in enumerate(args):
+            if type(a) not in _PLAIN:
                 if a is ANY:
-                    raise MessageError(f"argument {i + 1} of {name} is unbound: only an ask may leave arguments open")
-        msg = Message(self._next_id(), self.name, receiver, performative, name, tuple(args))
-        for a in args:
-            if type(a) not in _PLAIN:  # every argument must be a JSON value: MessageError names the one that is not
-                msg.to_json()
-                break
+                    if performative != "ask":
+                        raise MessageError(f"argument {i + 1} of {name} is unbound: only an ask may leave arguments open")
+                else:
+                    encode_value(a, f"argument {i + 1} of {name}")  # MessageError when JSON cannot hold it
+        self._msg_seq += 1
+        # tuple.__new__ directly: a named tuple's own __new__ is one more Python call per send (W9).
+        msg = _new_message(Message, (f"{self.name}:{self._msg_seq}", self.name, receiver, performative, name, args, None))
         if performative == "ask":
             self._asked[msg.id] = (name, len(args))
         self._transmit(msg)

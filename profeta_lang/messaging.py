@@ -287,6 +287,14 @@ class LocalBus(Transport):
             other.receive(_presence("leave", engine.name, other.name))
 
     def send(self, msg: Message) -> bool:
+        receiver = msg.receiver
+        if receiver is not None:
+            # One dict lookup, atomic under the GIL: no lock for the common case (W9).
+            target = self._engines.get(receiver)
+            if target is None:
+                return False
+            target.receive(msg)
+            return True
         with self._lock:
             if msg.receiver is None:
                 targets = [e for n, e in self._engines.items() if n != msg.sender]
