@@ -5,6 +5,7 @@ as three `profeta run` processes over Zenoh, which reach the same fleet summary.
 
 from __future__ import annotations
 
+import functools
 import os
 import subprocess
 import sys
@@ -19,7 +20,9 @@ FLEET = [f"r1={PROGRAMS / 'fleet_forklift.pfa'}", f"r2={PROGRAMS / 'fleet_forkli
 SCENARIOS = ["default", "one_pallet", "no_pallets", "obstacle_dijkstra"]
 
 
+@functools.lru_cache(maxsize=None)
 def _fleet(scenario: str) -> subprocess.CompletedProcess:
+    """The fleet of one process on ``scenario`` (run once per scenario: several tests read it)."""
     env = dict(os.environ, PROFETA_SCENARIO=scenario)
     return subprocess.run([sys.executable, "-m", "profeta_lang.cli", "run", "-q", *FLEET], capture_output=True,
                           text=True, env=env, timeout=300, cwd=ROOT)
