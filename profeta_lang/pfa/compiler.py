@@ -30,13 +30,14 @@ from .load import Loader
 from .model import KNOWN_OPTIONS, Compiled, Entity, PlanError, Unit, atom_name_of, kind_of_class, stdlib_dir, with_site
 from .plans import PlanCompiler
 from .pystatic import StaticResolver
+from .ros2lines import Ros2Lines
 from .setup import SetupLines
 
 
 __all__ = ["Entity", "Compiled", "compile_file", "compile_text", "stdlib_dir", "KNOWN_OPTIONS", "kind_of_class", "atom_name_of"]
 
 
-class Compiler(Loader, Expander, Declarations, PlanCompiler, SetupLines):
+class Compiler(Loader, Expander, Declarations, PlanCompiler, SetupLines, Ros2Lines):
     """Compiles one program (a root file and what it includes)."""
 
     def __init__(self, *, run_imports: bool = True, overrides: dict[str, str] | None = None) -> None:

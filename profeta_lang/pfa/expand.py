@@ -55,9 +55,10 @@ class Expander:
                             self._emit_lines(
                                 sub.tree.statements if sub.tree else (), sub, {}, None, 0, toplevel=True, emitted=emitted
                             )
-                elif isinstance(st, (S.SensorLine, S.Believe, S.AchieveLine, S.ProfetaCall, S.Accept)):
+                elif isinstance(st, (S.SensorLine, S.Believe, S.AchieveLine, S.ProfetaCall, S.Accept, S.Ros2)):
                     if not toplevel:
-                        self.fail("set-up lines (sensor, believe, achieve, accept) cannot be inside a `def` or `if`", st.span)
+                        self.fail("set-up lines (sensor, believe, achieve, accept, ros2) cannot be inside a `def` or `if`",
+                                  st.span)
                     self._setup(st, unit)
                 elif isinstance(st, S.Pass):
                     pass

@@ -47,7 +47,7 @@ _TOKEN = re.compile(
   | (?P<WS>[ \t\f]+)
   | (?P<NUMBER>(?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?j?)
   | (?P<NAME>[A-Za-z_][A-Za-z0-9_]*)
-  | (?P<OP>>>|[()\[\],/&+\-=:.*])
+  | (?P<OP>>>|->|<-|[()\[\],/&+\-=:.*])
     """,
     re.VERBOSE | re.DOTALL,
 )
@@ -186,6 +186,7 @@ def _render(tokens: list[Tok]) -> str:
     """A statement's tokens as one line, in the canonical spacing."""
     out: list[str] = []
     is_decl = bool(tokens) and tokens[0][1] in _DECL
+    is_ros2 = bool(tokens) and tokens[0] == ("NAME", "ros2")  # `pkg/msg/Type`, `linear.x`, ` -> `, ` <- `
     prev: Tok | None = None
     toks = _without_trailing_commas(tokens)
     last = len(toks) - 1
@@ -194,7 +195,9 @@ def _render(tokens: list[Tok]) -> str:
             if value in (">>", "&", "="):
                 out.append(" " + value + " ")
             elif value == "/":
-                out.append("/" if is_decl else " / ")
+                out.append("/" if is_decl or is_ros2 else " / ")
+            elif value in ("->", "<-"):
+                out.append(" " + value + " ")
             elif value == ",":
                 out.append("," if i < last and toks[i + 1] == ("OP", ")") else ", ")
             elif value == "[":

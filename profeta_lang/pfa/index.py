@@ -181,6 +181,9 @@ class _Walker:
         elif isinstance(st, S.Decl):
             for item in st.items:
                 self.ref("entity", item.name, item.span, True)
+        elif isinstance(st, S.Ros2) and st.target is not None:  # a ROS 2 binding defines what it names
+            for target in (st.target, *(answer for _, answer, _ in st.answers)):
+                self.ref("entity", target.name, target.span, True)
         elif isinstance(st, S.Const):
             self.ref("const", st.name, st.span, True, self.unit.path)
             self.value(st.value, params)

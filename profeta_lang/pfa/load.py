@@ -122,6 +122,8 @@ class Loader:
                 )
                 return
             self.load(str(target), included_from=st.target.span)
+        elif isinstance(st, S.Ros2):
+            self._ros2_load(st, unit)
         elif isinstance(st, S.Decl):
             for item in st.items:
                 self._declare(item, KIND_OF_DECL[st.kind])

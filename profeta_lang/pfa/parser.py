@@ -347,6 +347,66 @@ class _ToSyntax(Transformer):
     def profeta_call(self, c):
         return S.ProfetaCall(str(c[1]), tuple(c[2:]), self._s(c[0]))
 
+    # ROS 2 declarations
+    def ros2(self, c):
+        head, options = c[0], tuple(c[1:])
+        kind, endpoint, type_name, type_span, belief, target, answers = head
+        span = Span(self.path, endpoint.span.line, 1) if endpoint.span else None
+        return S.Ros2(kind, endpoint, type_name, type_span, belief, target, answers, options, span)
+
+    def ros2_node(self, c):
+        return ("node", c[0], None, None, None, None, ())
+
+    def ros2_topic(self, c):
+        endpoint, (type_name, type_span), belief, target = c
+        return ("topic", endpoint, type_name, type_span, str(belief), target, ())
+
+    def _ros_call(kind):
+        def make(self, c):
+            endpoint, (type_name, type_span), target, *answers = c
+            return (kind, endpoint, type_name, type_span, None, target, tuple(answers))
+        return make
+
+    ros2_publish = _ros_call("publish")
+    ros2_service = _ros_call("service")
+    ros2_action = _ros_call("action")
+    del _ros_call
+
+    def ros_belief(self, c):
+        return c[0]
+
+    def ros_answer_word(self, c):
+        return c[0]
+
+    def ros_answer(self, c):
+        word, target = c
+        return (str(word), target, self._s(word))
+
+    def ros_type(self, c):
+        first, last = self._s(c[0]), self._s(c[-1])
+        return "/".join(str(t) for t in c), Span(self.path, first.line, first.column, last.end_line, last.end_column)
+
+    def ros_path(self, c):
+        first, last = self._s(c[0]), self._s(c[-1])
+        return ".".join(str(t) for t in c), Span(self.path, first.line, first.column, last.end_line, last.end_column)
+
+    def ros_fields(self, c):
+        return S.RosTarget(str(c[0]), tuple(c[1:]), None, self._s(c[0]))
+
+    def ros_all_fields(self, c):
+        return S.RosTarget(str(c[0]), None, None, self._s(c[0]))
+
+    def ros_arity(self, c):
+        return S.RosTarget(str(c[0]), None, int(str(c[1])) if str(c[1]).isdigit() else -1, self._s(c[0]))
+
+    def ros2_opt(self, c):
+        word, span = c[0], self._s(c[0])
+        if len(c) == 1:
+            return (str(word), True, span)
+        value = c[1]
+        end = self._s(value) if isinstance(value, Token) else value.span
+        return (str(word), str(value) if isinstance(value, Token) else value, _join(self.path, span, end))
+
     def start(self, c):
         return list(c)
 

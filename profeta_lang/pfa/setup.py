@@ -23,6 +23,8 @@ class SetupLines:
     def _setup(self, st: Any, unit: Unit) -> None:
         if isinstance(st, S.Accept):
             return self._accept(st)
+        if isinstance(st, S.Ros2):
+            return self._ros2_emit(st, unit)
         if isinstance(st, S.ProfetaCall):
             method = st.method
             if method in ("start", "run"):

@@ -40,6 +40,8 @@ __all__ = [
     "Pass",
     "Def",
     "If",
+    "RosTarget",
+    "Ros2",
     "Statement",
     "File",
 ]
@@ -287,6 +289,39 @@ class If:
     span: Span | None = _span()
 
 
+@dataclass(frozen=True, slots=True)
+class RosTarget:
+    """The program's side of a ``ros2`` line: ``pose(x, y)``, ``pose`` (every leaf field) or ``pallet/2``.
+
+    ``fields`` holds ``(path, span)`` pairs, None when every leaf field is
+    meant; ``arity`` is the N of ``name/N`` (with ``convert``).
+    """
+
+    name: str
+    fields: tuple | None
+    arity: int | None
+    span: Span | None = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class Ros2:
+    """``ros2 topic|publish|service|action|node ...``: a ROS 2 binding (docs/ros2.md).
+
+    ``answers`` are ``(word, RosTarget, span)`` (``reply``, ``feedback``...);
+    ``options`` are ``(word, value, span)`` (``qos``, ``depth``, ``timeout``...).
+    """
+
+    kind: str
+    endpoint: Str
+    type_name: str | None
+    type_span: Span | None
+    belief: str | None
+    target: RosTarget | None
+    answers: tuple
+    options: tuple
+    span: Span | None = _span()
+
+
 Statement = Union[
     Plan,
     Instance,
@@ -304,6 +339,7 @@ Statement = Union[
     Pass,
     Def,
     If,
+    Ros2,
 ]
 
 

@@ -89,8 +89,8 @@ class RosBridge:
     """
 
     def __init__(self, node_name: str = "profeta", *, namespace: str = "", use_sim_time: bool = False,
-                 virtual_time: bool = False):
-        span = caller_span()
+                 virtual_time: bool = False, span: ir.Span | None = None):
+        span = span or caller_span()
         self._check_ros(span)
         if not isinstance(node_name, str) or not _NAME.match(node_name):
             raise Ros2DeclarationError(f"a node name is letters, digits and _, starting with a letter: not {node_name!r}",
@@ -153,7 +153,8 @@ class RosBridge:
             self._names[name] = binding
 
     def topic(self, topic: str, msg_type: str, belief: Any, *, kind: str | None = None, fields: Any = None,
-              qos: Any = "reliable", depth: int | None = None, convert: Callable | None = None) -> type:
+              qos: Any = "reliable", depth: int | None = None, convert: Callable | None = None,
+              span: ir.Span | None = None) -> type:
         """Messages on ``topic`` become the belief ``belief(values...)``; returns its class.
 
         ``kind``: ``"singleton"`` for state (the latest pose; under R04 only
@@ -167,8 +168,10 @@ class RosBridge:
         ``"reliable"`` or ``"latched"``, or a dict (see :mod:`.qos`).
         ``convert(msg)`` may also return what a sensor's ``sense()`` does:
         None, a belief, ``+b``, ``-b`` (a retraction) or a list of those.
+        ``span``, for every declaration: where it is written (by default the
+        caller's line; the ``.pfa`` compiler gives its ``ros2`` line).
         """
-        span = caller_span()
+        span = span or caller_span()
         belief, cls = self._named(belief, "belief", Belief, span)
         if cls is not None:
             own = {v: k for k, v in BELIEF_KINDS.items()}[cls.kind]
@@ -183,14 +186,14 @@ class RosBridge:
         return binding.belief_class
 
     def publisher(self, topic: str, msg_type: str, action: Any, *, fields: Any = None, qos: Any = "reliable",
-                  depth: int | None = None) -> type:
+                  depth: int | None = None, span: ir.Span | None = None) -> type:
         """The action ``action(args...)`` publishes a message on ``topic``, an argument per field path.
 
         ``action`` is a name, or a :class:`RosAction` subclass written in the
         bindings module (as for every declaration here: what ``profeta check``
         sees without running the module).
         """
-        span = caller_span()
+        span = span or caller_span()
         action, cls = self._named(action, "action", RosAction, span)
         self._claim(action, "action", span)
         self._check_topic(topic, span)
@@ -199,7 +202,7 @@ class RosBridge:
         return self._action_class(binding, cls)
 
     def service(self, service: str, srv_type: str, action: Any, *, fields: Any = None, reply: Any = None,
-                reply_fields: Any = None, timeout: float = 5.0) -> type:
+                reply_fields: Any = None, timeout: float = 5.0, span: ir.Span | None = None) -> type:
         """The action ``action(args...)`` calls ``service``.
 
         The reply raises the reactor ``reply(args..., reply values...)``
@@ -207,7 +210,7 @@ class RosBridge:
         ``timeout`` seconds, or an error, raises ``action_failed(action,
         Args, Error)`` as an AsyncAction's failure does (R19).
         """
-        span = caller_span()
+        span = span or caller_span()
         action, cls = self._named(action, "action", RosAction, span)
         self._claim(action, "action", span)
         reply_name, reply_cls = self._named(reply or f"{action}_reply", "reply", Reactor, span)
@@ -220,7 +223,8 @@ class RosBridge:
 
     def action(self, server: str, action_type: str, action: Any, *, fields: Any = None, feedback_fields: Any = None,
                result_fields: Any = None, accepted: Any = None, rejected: Any = None,
-               feedback: Any = None, result: Any = None, accept_timeout: float = 5.0) -> type:
+               feedback: Any = None, result: Any = None, accept_timeout: float = 5.0,
+               span: ir.Span | None = None) -> type:
         """The action ``action(args...)`` sends a goal to the ROS 2 action ``server``.
 
         Its answers are reactors, each starting with the goal's arguments:
@@ -232,7 +236,7 @@ class RosBridge:
         is cancelled when the intention it serves is dropped (R09, R11, R12)
         or the program stops.
         """
-        span = caller_span()
+        span = span or caller_span()
         action, cls = self._named(action, "action", RosAction, span)
         self._claim(action, "action", span)
         given = {"accepted": accepted, "rejected": rejected, "feedback": feedback, "result": result}

@@ -75,7 +75,7 @@ def check_path(cls: type, path: str) -> str:
     for i, part in enumerate(parts):
         fields = _fields(current)
         if part not in fields:
-            where = ".".join(walked) or _type_label(cls)
+            where = ".".join(walked) or type_label(cls)
             raise TypeLookupError(f"{where} has no field '{part}' (fields: {', '.join(fields) or 'none'})")
         walked.append(part)
         nested = _nested(fields[part])
@@ -84,7 +84,7 @@ def check_path(cls: type, path: str) -> str:
                 raise TypeLookupError(f"'{'.'.join(walked)}' is a {fields[part]}, it has no field '{parts[i + 1]}'")
             return fields[part]
         current = nested
-    raise TypeLookupError(f"'{path}' is a whole {_type_label(current)} message; name one of its fields "
+    raise TypeLookupError(f"'{path}' is a whole {type_label(current)} message; name one of its fields "
                           f"({', '.join(leaf_paths(current, path + '.'))})")
 
 
@@ -100,7 +100,8 @@ def leaf_paths(cls: type, prefix: str = "") -> list[str]:
     return out
 
 
-def _type_label(cls: type) -> str:
+def type_label(cls: type) -> str:
+    """``geometry_msgs/msg/Pose2D``: how messages name an interface class."""
     module = cls.__module__.split(".")
     return f"{module[0]}/{module[1]}/{cls.__name__}" if len(module) >= 2 else cls.__name__
 

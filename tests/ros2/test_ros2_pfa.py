@@ -1,0 +1,193 @@
+"""ROS 2 bindings declared in `.pfa` (`ros2 topic|publish|service|action|node`): checked without running code, run for real."""
+
+from __future__ import annotations
+
+import rosutil  # first: skips without ROS 2, keeps discovery local
+from rosutil import peer, topic_prefix  # noqa: F401 - fixtures
+
+import os
+import subprocess
+import sys
+import textwrap
+
+import pytest
+from geometry_msgs.msg import Pose2D, Twist
+from std_msgs.msg import Empty
+
+from profeta_lang.errors import Severity
+from profeta_lang.launch import build_engine
+from profeta_lang.pfa.compiler import compile_file, compile_text
+from profeta_lang.pfa.fmt import format_text
+
+from rosutil import Diagnostics, Running, doubling_service, fibonacci_server, wait_until
+
+ROBOT = """\
+ros2 node "{node}"
+ros2 topic "{p}/pose" geometry_msgs/msg/Pose2D -> singleton pose(x, y, theta) qos reliable
+ros2 topic "{p}/bump" std_msgs/msg/Empty -> reactor bump()
+ros2 publish "{p}/cmd_vel" geometry_msgs/msg/Twist <- drive(linear.x, angular.z)
+ros2 service "{p}/double" test_msgs/srv/BasicTypes <- double(int32_value) -> reply doubled(int32_value) timeout 5
+ros2 action "{p}/fib" test_msgs/action/Fibonacci <- fib(order) -> result fib_done(sequence)
+
++bump() / pose("X", "_", "T") >> [ drive("X", "T"), double(21), fib(4) ]
++doubled(21, "D") >> [ "seen.append(('doubled', D))" ]
++fib_feedback(4, "S") >> [ "seen.append(('feedback', S))" ]
++fib_done(4, "Status", "S") >> [ "seen.append(('result', Status, S))" ]
+"""
+
+
+def _errors(compiled):
+    return [(d.span.line, d.span.column, d.message, d.hint) for d in compiled.diagnostics
+            if d.severity is Severity.ERROR]
+
+
+def test_pfa_declarations_bind_topics_publishers_services_and_actions_to_real_nodes(peer, topic_prefix, tmp_path):
+    path = tmp_path / "robot.pfa"
+    path.write_text(ROBOT.format(node="pfa_robot", p=topic_prefix))
+    compiled = compile_file(str(path))
+    assert compiled.ok, compiled.diagnostics
+    # The entities are known to the compiler with their arities (plans are checked against them).
+    arity = {name: compiled.entities[name].arity for name in ("pose", "bump", "drive", "double", "doubled", "fib",
+                                                            "fib_accepted", "fib_feedback", "fib_done")}
+    assert arity == {"pose": 3, "bump": 0, "drive": 2, "double": 1, "doubled": 2, "fib": 1, "fib_accepted": 1,
+                     "fib_feedback": 2, "fib_done": 3}
+    program = compiled.program
+    assert [s.name for s in program.setup] == ["pfa_robot_node"]  # the node opens with the program
+    seen: list = []
+    for plan in program.plans:
+        plan.namespace["seen"] = seen
+    diags = Diagnostics()
+    engine = build_engine(program, reporter=diags)
+    commands: list = []
+    peer.create_subscription(Twist, topic_prefix + "/cmd_vel", commands.append, 10)
+    doubling_service(peer, topic_prefix + "/double")
+    server_log: list = []
+    server = fibonacci_server(peer, topic_prefix + "/fib", server_log, step=0.01)
+    pose_pub = peer.create_publisher(Pose2D, topic_prefix + "/pose", 10)
+    bump_pub = peer.create_publisher(Empty, topic_prefix + "/bump", 10)
+    run = Running(engine)
+    try:
+        assert wait_until(lambda: pose_pub.get_subscription_count() and bump_pub.get_subscription_count()
+                          and peer.count_publishers(topic_prefix + "/cmd_vel"))
+        pose_pub.publish(Pose2D(x=1.5, y=2.0, theta=0.25))
+        assert wait_until(lambda: any(b.name == "pose" for b in engine.kb))
+        bump_pub.publish(Empty())
+        assert wait_until(lambda: commands and any(e[0] == "result" for e in seen)), (commands, seen, diags.messages())
+    finally:
+        run.finish()
+        server.destroy()
+    assert (commands[0].linear.x, commands[0].angular.z) == (1.5, 0.25)
+    assert ("doubled", 42) in seen
+    assert ("result", "succeeded", (0, 1, 1, 2, 3)) in seen
+    assert [e for e in seen if e[0] == "feedback"]  # the default `<action>_feedback`, every field
+    assert diags.messages() == []
+
+
+def test_profeta_check_finds_ros_mistakes_at_their_token_without_running_code(tmp_path):
+    (tmp_path / "robot.py").write_text("raise SystemExit('robot.py must not run under profeta check')\n")
+    text = textwrap.dedent("""\
+        import robot
+        ros2 topic "/pose" geometry_msgs/msg/Pose2d -> singleton pose(x, y, theta)
+        ros2 topic "/odom" geometry_msgs/msg/Pose2D -> singleton odom(x, yaw) qos sensor
+        ros2 publish "/cmd" geometry_msgs/msg/Twist <- drive(linear.x, angular) depth 0
+        ros2 service "/lift" test_msgs/srv/BasicTypes <- lift(int32_value) -> result lifted qos latched
+        ros2 action "/fib" test_msgs/action/Fibonacci <- fib(order) -> result fib_done(sequense)
+        ros2 topic "/odd" std_msgs/srv/Empty -> reactor odd()
+        +odom("X", "Y") >> [ drive("X") ]
+        """)
+    path = tmp_path / "bad.pfa"
+    path.write_text(text)
+    compiled = compile_file(str(path), run_imports=False)
+    errors = _errors(compiled)
+    by_line = {}
+    for line, col, message, hint in errors:
+        by_line.setdefault(line, []).append((col, message, hint))
+    assert by_line[2] == [(20, by_line[2][0][1], "did you mean `geometry_msgs/msg/Pose2D`?")]
+    assert "no msg type 'Pose2d'" in by_line[2][0][1]
+    (c1, m1, h1), (c2, m2, h2) = by_line[3]
+    assert (c1, m1) == (66, "geometry_msgs/msg/Pose2D has no field 'yaw' (fields: x, y, theta)")
+    assert h1 == "the fields of geometry_msgs/msg/Pose2D: x, y, theta"
+    assert (c2, m2) == (71, "unknown QoS preset `sensor`") and h2.startswith("did you mean `sensor_data`?")
+    assert any("'angular' is a whole geometry_msgs/msg/Vector3 message" in m and "angular.x" in m
+               for _, m, _ in by_line[4])
+    assert any("QoS depth is a whole number" in m for _, m, _ in by_line[4])
+    assert [m for _, m, _ in by_line[5]] == ["a `ros2 service` line answers with `reply`, not `result`",
+                                            "`qos` does not go on a `ros2 service` line"]
+    assert by_line[6][0][1:] == ("test_msgs/action/Fibonacci result: test_msgs/action/Fibonacci_Result has no field "
+                                 "'sequense' (fields: sequence)",
+                                 "did you mean `sequence`? the fields of test_msgs/action/Fibonacci result: sequence")
+    assert "is a service type; this declaration needs a message type" in by_line[7][0][1]
+    # Plans are checked against the entities the lines declare; robot.py was read, never run.
+    assert [m for _, m, _ in by_line[8]] == ["`drive` takes 2 arguments, but 1 is given here"]
+
+
+def test_a_wrong_arity_against_a_topic_binding_is_a_check_error_and_the_lines_format_stably():
+    text = textwrap.dedent("""\
+        ros2 topic "/pose" geometry_msgs/msg/Pose2D -> singleton pose qos sensor_data
+        ros2 publish "/cmd" geometry_msgs/msg/Twist <- drive
+        +pose("X", "Y") >> [ drive("X", 0, 0, 0, 0, 0) ]
+        """)
+    compiled = compile_text(text, "arity.pfa", run_imports=False)
+    assert [(line, m) for line, _, m, _ in _errors(compiled)] == [
+        (3, "`pose` takes 3 arguments, but 2 are given here")]  # `pose` alone: every leaf field (x, y, theta)
+    assert compiled.entities["drive"].arity == 6
+    messy = 'ros2  topic "/p"  geometry_msgs/msg/Pose2D->singleton pose( x,y ) qos  sensor_data depth 4\n'
+    tidy, problems = format_text(messy)
+    assert problems == [] and tidy == 'ros2 topic "/p" geometry_msgs/msg/Pose2D -> singleton pose(x, y) qos sensor_data depth 4\n'
+    assert format_text(tidy)[0] == tidy
+
+
+def test_convert_hands_the_message_to_a_python_function_and_options_are_checked(tmp_path):
+    (tmp_path / "conv.py").write_text("def seen(msg):\n    return (msg.x, msg.y)\n")
+    text = textwrap.dedent("""\
+        from conv import seen
+        ros2 topic "/pallet" geometry_msgs/msg/Point -> singleton pallet/2 convert seen
+        ros2 topic "/other" geometry_msgs/msg/Point -> singleton other(x) convert seen
+        ros2 topic "/third" geometry_msgs/msg/Point -> singleton third/2
+        ros2 topic "/fourth" geometry_msgs/msg/Point -> singleton fourth/1 convert unseen
+        ros2 node "a b"
+        """)
+    path = tmp_path / "conv.pfa"
+    path.write_text(text)
+    for run_imports in (False, True):
+        compiled = compile_file(str(path), run_imports=run_imports)
+        messages = [(line, m) for line, _, m, _ in _errors(compiled)]
+        assert [line for line, _ in messages] == [3, 4, 5, 6], messages
+        assert "with `convert`, the function makes the arguments" in messages[0][1]
+        assert "`third/2` goes with `convert`" in messages[1][1]
+        assert "`convert unseen`: `unseen` is not defined in this file" in messages[2][1]
+        assert "a ROS 2 node name is letters" in messages[3][1]
+        assert compiled.entities["pallet"].arity == 2
+
+
+def _env():
+    env = dict(os.environ)
+    env.pop("PYTHONPATH", None)
+    return env
+
+
+_WITHOUT_ROS = "import sys; sys.modules['rclpy'] = None; from profeta_lang.cli import main; sys.exit(main(sys.argv[1:]))"
+
+
+def test_without_ros_installed_check_warns_and_run_says_how_to_install(tmp_path):
+    (tmp_path / "robot.pfa").write_text(ROBOT.format(node="no_ros", p="/none"))
+    check = subprocess.run([sys.executable, "-c", _WITHOUT_ROS, "check", "robot.pfa"], cwd=tmp_path, env=_env(),
+                           capture_output=True, text=True, timeout=60)
+    out = check.stdout + check.stderr
+    assert check.returncode == 0, out
+    assert "robot.pfa:2:1: warning: ROS 2 is not installed here: the ROS types, fields and QoS" in out
+    assert 'pip install ".[ros2]"' in out and "Traceback" not in out
+    run = subprocess.run([sys.executable, "-c", _WITHOUT_ROS, "run", "robot.pfa"], cwd=tmp_path, env=_env(),
+                         capture_output=True, text=True, timeout=60)
+    out = run.stdout + run.stderr
+    assert run.returncode != 0
+    assert "robot.pfa:2:1: error: this program declares ROS 2 bindings, but ROS 2 is not installed" in out
+    assert 'pip install ".[ros2]"' in out and "Traceback" not in out
+
+
+@pytest.mark.parametrize("line, message", [
+    ('ros2 topic "a b" std_msgs/msg/Int32 -> reactor a(data)', "is not a ROS topic name"),
+])
+def test_what_only_the_bridge_checks_is_reported_at_the_line_when_the_program_is_built(tmp_path, line, message):
+    compiled = compile_text(line + "\n", str(tmp_path / "x.pfa"))
+    assert [(l, m) for l, _, m, _ in _errors(compiled) if message in m] == [(1, compiled.diagnostics[0].message)]
