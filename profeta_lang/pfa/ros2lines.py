@@ -44,7 +44,7 @@ __all__ = ["Ros2Lines"]
 #: What each kind of line binds: the interface kind, and the options it takes.
 _INTERFACE = {"topic": "msg", "publish": "msg", "service": "srv", "action": "action"}
 _OPTIONS = {
-    "node": ("namespace", "virtual_time"),
+    "node": ("namespace", "lockstep"),
     "topic": ("qos", "depth", "convert"),
     "publish": ("qos", "depth"),
     "service": ("timeout",),
@@ -83,7 +83,7 @@ class _Program:
 
     missing: bool
     node: tuple | None = None
-    """(name, span, namespace, virtual_time) from a ``ros2 node`` line."""
+    """(name, span, namespace, lockstep) from a ``ros2 node`` line."""
     lines: dict = field(default_factory=dict)
     """id(statement) -> :class:`_Line`."""
     told: bool = False
@@ -116,7 +116,7 @@ class Ros2Lines:
                 self.fail(f"a ROS 2 node name is letters, digits and _, starting with a letter: not {name!r}",
                           st.endpoint.span, None, "ros2")
             namespace = options.get("namespace", ("", None))[0]
-            ros.node = (name, st.endpoint.span, namespace, "virtual_time" in options)
+            ros.node = (name, st.endpoint.span, namespace, "lockstep" in options)
             return
         errors = len(self.diagnostics)
         if ros.missing and not ros.told:
@@ -318,14 +318,14 @@ class Ros2Lines:
         from ..ros2 import RosBridge
 
         if ros.node is not None:
-            name, span, namespace, virtual = ros.node
+            name, span, namespace, lockstep = ros.node
         else:
             name = str(self.options.get("name") or Path(self.order[0].path).stem)
             name = _NOT_A_NAME.sub("_", name)
             name = name if name[:1].isalpha() else "profeta_" + name
-            span, namespace, virtual = st.span, "", False
+            span, namespace, lockstep = st.span, "", False
         ros.bridge = RosBridge(name, namespace=namespace, use_sim_time=bool(self.options.get("use_sim_time")),
-                               virtual_time=virtual, span=span)
+                               lockstep=lockstep, span=span)
         return ros.bridge
 
     def _ros2_node_spec(self, ros: _Program, bridge: Any, span: Span | None) -> None:

@@ -214,9 +214,15 @@ class TopicBinding(Binding):
         convert = self.convert
         assert_belief = engine.assert_belief
         told: list = []
+        bridge = self.bridge
+        order = bridge.bindings.index(self)
 
         def on_message(msg: Any) -> None:
             try:
+                if bridge.lockstep:
+                    for reading in self._readings(msg):
+                        bridge.hold(order, reading)
+                    return
                 if convert is None:
                     assert_belief(ir.Atom(name, _values(msg, paths)), kind=atom_kind)
                     return
@@ -232,6 +238,24 @@ class TopicBinding(Binding):
         node.create_subscription(self.cls, self.topic, on_message, make_profile(self.qos),
                                  event_callbacks=self.qos_events("subscriber", self.topic, self.qos))
 
+
+    def _readings(self, msg: Any) -> list:
+        """A message as what a sensor's ``sense()`` returns (lockstep: a sensor of the program takes them)."""
+        from ..entities import Belief, BeliefChange
+
+        if self.convert is None:
+            return [self.belief_class(*_values(msg, self.paths))]
+        result = self.convert(msg)
+        out = []
+        for change in result if isinstance(result, list) else (result,):
+            if isinstance(change, tuple):
+                change = self.belief_class(*change)
+            elif change is not None and not isinstance(change, (Belief, BeliefChange)):
+                raise TypeError(f"convert returned {change!r}: return the arguments (a tuple), a belief, +b, -b, "
+                                f"None or a list of those")
+            if change is not None:
+                out.append(change)
+        return out
 
     @staticmethod
     def _apply(engine: Any, name: str, kind: BeliefKind, change: Any) -> None:

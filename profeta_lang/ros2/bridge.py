@@ -24,10 +24,11 @@ from __future__ import annotations
 
 import re
 import threading
+import weakref
 from typing import Any, Callable
 
 from .. import ir
-from ..entities import Action, AsyncSensor, Belief, Reactor
+from ..entities import Action, AsyncSensor, Belief, Reactor, Sensor
 from ..errors import Diagnostic, Severity
 from .bindings import BELIEF_KINDS, Binding, GoalBinding, PublishBinding, ServiceBinding, TopicBinding
 from .clock import SimClock
@@ -76,6 +77,21 @@ class _NodeSensor(AsyncSensor):
         return None
 
 
+class _LockstepNodeSensor(Sensor):
+    """The node's sensor of a lockstep bridge: synchronous, as the lock-step sensor next to it is.
+
+    (On a virtual clock an AsyncSensor is polled at its own period, which
+    would put cycles of its own among the simulator's steps.)
+    """
+
+    _bridge: "RosBridge"
+    start = _NodeSensor.start
+    stop = _NodeSensor.stop
+
+    def sense(self) -> None:
+        return None
+
+
 class RosBridge:
     """One ROS 2 node for a program, and the declarations that bind it.
 
@@ -86,10 +102,15 @@ class RosBridge:
     ``virtual_time=True`` lets the node run under a virtual clock: only for a
     simulator that follows the program's own time in lock-step (the forklift
     showcase, ``programs/ros2``); a robot lives in real time.
+    ``lockstep=True`` (which allows the virtual clock too) holds what the
+    topics bring instead of handing it to the engine: a sensor of the
+    program's takes it each cycle with :meth:`take`, after asking the
+    simulator to step, so that readings count in the cycle they were asked
+    for, as an in-process world's sensors do (R01).
     """
 
     def __init__(self, node_name: str = "profeta", *, namespace: str = "", use_sim_time: bool = False,
-                 virtual_time: bool = False, span: ir.Span | None = None):
+                 virtual_time: bool = False, lockstep: bool = False, span: ir.Span | None = None):
         span = span or caller_span()
         self._check_ros(span)
         if not isinstance(node_name, str) or not _NAME.match(node_name):
@@ -98,7 +119,10 @@ class RosBridge:
         self.node_name = node_name
         self.namespace = namespace
         self.use_sim_time = bool(use_sim_time)
-        self.virtual_time = bool(virtual_time)
+        self.virtual_time = bool(virtual_time or lockstep)
+        self.lockstep = bool(lockstep)
+        self._held: list = []  # (declaration order, reading), with lockstep
+        self._held_changed = threading.Condition()
         self.span = span
         self.bindings: list[Binding] = []
         self._names: dict[str, Binding] = {}
@@ -109,7 +133,8 @@ class RosBridge:
         self._users = 0
         self._lock = threading.RLock()
         #: The sensor class whose line, ``sensor <name>()``, opens the node with the program.
-        self.node = type(node_name + "_node", (_NodeSensor,), {"_bridge": self, "__module__": "profeta_lang.ros2.declared"})
+        self.node = type(node_name + "_node", (_LockstepNodeSensor if lockstep else _NodeSensor,),
+                         {"_bridge": self, "__module__": "profeta_lang.ros2.declared"})
 
     # ------------------------------------------------------------ declarations
 
@@ -291,6 +316,37 @@ class RosBridge:
 
     # ------------------------------------------------------------ running
 
+    @staticmethod
+    def of(engine: Any) -> "RosBridge":
+        """The bridge whose node runs for ``engine`` (for Python code of a program whose bridge a ``.pfa`` file made).
+
+        Raises ``LookupError`` before the node opens (the engine's start).
+        """
+        bridge = _ATTACHED.get(engine)
+        if bridge is None:
+            raise LookupError("no ROS 2 node runs for this engine (yet): it opens when the engine starts")
+        return bridge
+
+    def hold(self, order: int, reading: Any) -> None:
+        """Keep a topic's reading for :meth:`take` (lockstep; called on the executor thread)."""
+        with self._held_changed:
+            self._held.append((order, reading))
+            self._held_changed.notify_all()
+
+    def wait_held(self, count: int, seconds: float) -> bool:
+        """Wait until at least ``count`` readings are held (lockstep); False when ``seconds`` pass first."""
+        with self._held_changed:
+            return self._held_changed.wait_for(lambda: len(self._held) >= count, timeout=seconds)
+
+    def take(self) -> list:
+        """The readings held since the last call, in the order their topics are declared (a topic's own in order).
+
+        What a sensor's ``sense()`` returns: beliefs, ``+b`` and ``-b``.
+        """
+        with self._held_changed:
+            held, self._held = self._held, []
+        return [reading for _, reading in sorted(held, key=lambda item: item[0])]  # sorted() is stable
+
     def send(self, action: str, *args: Any) -> None:
         """Run the declared action ``action`` with ``args`` from Python (an action of your own, on the engine thread)."""
         binding = self._names.get(action)
@@ -342,6 +398,7 @@ class RosBridge:
                 self.engine, self._users = None, 0
                 raise
             self.runtime = runtime
+            _ATTACHED[engine] = self
             if any(isinstance(b, GoalBinding) for b in self.bindings):
                 self.tracker = GoalTracker(engine)
                 self.tracker.observe()
@@ -394,7 +451,13 @@ class RosBridge:
                 binding.close()
             if runtime is not None:
                 runtime.close()
+            if self.engine is not None and _ATTACHED.get(self.engine) is self:
+                del _ATTACHED[self.engine]
             self.engine, self._users = None, 0
+
+
+#: engine -> the bridge whose node runs for it (:meth:`RosBridge.of`).
+_ATTACHED: "weakref.WeakKeyDictionary[Any, RosBridge]" = weakref.WeakKeyDictionary()
 
 
 def _wait_for_cancels(records: list, seconds: float) -> None:

@@ -5,8 +5,8 @@
 
 It reads ``programs/forklift.pfa`` and runs its plans as they are written
 there; only the lines that plug the in-process world in (``from warehouse
-import *`` and the ``sensor`` lines) are swapped for
-the ROS 2 bindings of ``forklift_ros2.py``, on the same line numbers (a
+import *`` and the ``sensor`` lines) are swapped for ``include
+"forklift_ros2.pfa"``, the ROS 2 bindings, on the same line numbers (a
 report's line is the line of ``forklift.pfa``). Then it is
 ``profeta run`` (Ctrl-C, SIGTERM, ``--timeout``, ``--trace`` work as usual).
 """
@@ -22,7 +22,7 @@ HERE = Path(__file__).resolve().parent
 PROGRAM = HERE.parent / "forklift.pfa"
 
 _SWAPS = [
-    (re.compile(r"^from warehouse import \*\s*$"), "from forklift_ros2 import *"),
+    (re.compile(r"^from warehouse import \*\s*$"), 'include "forklift_ros2.pfa"'),
     (re.compile(r"^sensor \w+\(\)\s*$"), ""),
 ]
 
@@ -36,9 +36,8 @@ def ros_program(text: str) -> str:
                 line, swapped = replacement, swapped + 1
                 break
         out.append(line)
-    if not any(line == "from forklift_ros2 import *" for line in out):
+    if not any(line == 'include "forklift_ros2.pfa"' for line in out):
         raise SystemExit(f"{PROGRAM}: its `from warehouse import *` line is gone; cannot plug ROS 2 in")
-    out.append("sensor forklift_sensors()")
     return "\n".join(out) + "\n"
 
 
@@ -48,7 +47,8 @@ def main(argv: list[str]) -> int:
     with tempfile.TemporaryDirectory(prefix="forklift_ros2_") as tmp:
         path = Path(tmp) / "forklift.pfa"
         path.write_text(ros_program(PROGRAM.read_text()))
-        (Path(tmp) / "forklift_ros2.py").symlink_to(HERE / "forklift_ros2.py")
+        for name in ("forklift_ros2.py", "forklift_ros2.pfa"):
+            (Path(tmp) / name).symlink_to(HERE / name)
         command = argv[0] if argv and argv[0] in ("check", "graph") else "run"
         options = argv[1:] if command != "run" else argv
         return profeta([command, str(path), *options])

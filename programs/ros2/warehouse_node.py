@@ -5,7 +5,7 @@
 It serves the program's command stream (``/forklift/command``) in order,
 each item at the program's time: ``poll`` polls the world's own Table 2
 sensors and publishes what they report (topics in ``forklift_ros2.py``),
-then the round's end marker on ``/forklift/round``; ``act`` runs a Table 3
+then the round's end marker on ``/forklift/round`` (``[round, readings sent]``); ``act`` runs a Table 3
 action; ``stage`` notes the program's stage for the log. The world moves to
 the program's time first, in its 10 ms substeps, as in-process. It waits for
 the program's node before it starts; when the program reports (or raises an
@@ -53,9 +53,10 @@ class Warehouse:
     def __init__(self):
         from geometry_msgs.msg import Point, Pose2D
         from rclpy.qos import QoSProfile, ReliabilityPolicy
-        from std_msgs.msg import Empty, Int32, String, UInt64
+        from std_msgs.msg import Empty, Int32, String, UInt64MultiArray
 
-        self.msgs = {"Point": Point, "Pose2D": Pose2D, "Empty": Empty, "Int32": Int32, "String": String, "UInt64": UInt64}
+        self.msgs = {"Point": Point, "Pose2D": Pose2D, "Empty": Empty, "Int32": Int32, "String": String,
+                     "UInt64MultiArray": UInt64MultiArray}
         self.engine = SimEngine()
         self.sensors = warehouse.sensors()
         for sensor in self.sensors:
@@ -70,7 +71,7 @@ class Warehouse:
         self.pubs = {name: node.create_publisher(cls, f"/forklift/{name}", reliable) for name, cls in types.items()}
         self.finished = threading.Event()
         self.served = 0
-        self.round_pub = node.create_publisher(self.msgs["UInt64"], "/forklift/round", reliable)
+        self.round_pub = node.create_publisher(UInt64MultiArray, "/forklift/round", reliable)
         node.create_subscription(String, "/forklift/command", self._command, reliable)
 
     def _command(self, msg) -> None:
@@ -106,13 +107,16 @@ class Warehouse:
         except Exception as exc:  # noqa: BLE001 - as in-process: the action fails, the run goes on
             print(f"warehouse: {name}{tuple(args)} failed: {exc}", file=sys.stderr)
 
-    def _publish(self, result) -> None:
+    def _publish(self, result) -> int:
+        """Publish what a sensor reported; how many messages that was."""
         if result is None:
-            return
-        for item in result if isinstance(result, list) else (result,):
+            return 0
+        items = result if isinstance(result, list) else (result,)
+        for item in items:
             retract = isinstance(item, BeliefChange) and item.kind is TriggerKind.DEL
             belief = item.belief if isinstance(item, BeliefChange) else item
             self.pubs[belief.name].publish(self._message(belief, retract))
+        return len(items)
 
     def _message(self, belief, retract: bool):
         m, a = self.msgs, belief.args
@@ -136,9 +140,10 @@ class Warehouse:
         what, ns, *rest = item
         self.engine.clock.advance_to(ns / 1e9)
         if what == "poll":
-            for sensor in self.sensors:
-                self._publish(sensor.sense())
-            self.round_pub.publish(self.msgs["UInt64"](data=rest[0]))
+            sent = sum(self._publish(sensor.sense()) for sensor in self.sensors)
+            # The marker says how many readings the round sent: DDS keeps each topic's order, not the order
+            # between topics, so the program waits for the marker and for as many readings.
+            self.round_pub.publish(self.msgs["UInt64MultiArray"](data=[rest[0], sent]))
         elif what == "act":
             self._apply(rest[0], rest[1])
         elif what == "stage":
