@@ -23,7 +23,7 @@ __all__ = [
 #: The words that start a line of their own kind (a misspelling of one is offered the word).
 LINE_KEYWORDS = (
     "belief singleton reactor goal action import from include sensor believe achieve const option accept def "
-    "if elif else pass"
+    "if elif else pass ros2"
 ).split()
 
 #: Lark terminal names -> what a user calls them.

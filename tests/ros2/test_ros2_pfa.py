@@ -191,3 +191,45 @@ def test_without_ros_installed_check_warns_and_run_says_how_to_install(tmp_path)
 def test_what_only_the_bridge_checks_is_reported_at_the_line_when_the_program_is_built(tmp_path, line, message):
     compiled = compile_text(line + "\n", str(tmp_path / "x.pfa"))
     assert [(l, m) for l, _, m, _ in _errors(compiled) if message in m] == [(1, compiled.diagnostics[0].message)]
+
+
+def test_a_lockstep_bridge_holds_readings_for_a_sensor_in_declaration_order(peer, topic_prefix):
+    from std_msgs.msg import Int32
+
+    from profeta_lang import Engine
+    from profeta_lang.ros2 import RosBridge
+
+    ros = RosBridge("agent_lockstep", lockstep=True)
+    ros.topic(topic_prefix + "/a", "std_msgs/msg/Int32", "a", kind="reactor", fields="data")
+    ros.topic(topic_prefix + "/b", "std_msgs/msg/Int32", "b", kind="belief", fields="data")
+    diags = Diagnostics()
+    engine = Engine(reporter=diags)
+    engine.add_sensor(ros.node())
+    run = Running(engine)
+    pub_a = peer.create_publisher(Int32, topic_prefix + "/a", 10)
+    pub_b = peer.create_publisher(Int32, topic_prefix + "/b", 10)
+    try:
+        assert wait_until(lambda: pub_a.get_subscription_count() and pub_b.get_subscription_count())
+        assert RosBridge.of(engine) is ros
+        for pub, value in ((pub_b, 1), (pub_a, 2), (pub_b, 3)):
+            pub.publish(Int32(data=value))
+        assert ros.wait_held(3, 10.0)
+        taken = ros.take()
+        assert not [b for b in engine.kb if b.name in ("a", "b")]  # held: nothing went to the engine itself
+    finally:
+        run.finish()
+    assert [(r.name, r.args) for r in taken] == [("a", (2,)), ("b", (1,)), ("b", (3,))]  # declared order, then arrival
+    assert ros.take() == [] and diags.messages() == []
+    with pytest.raises(LookupError):
+        RosBridge.of(engine)  # the node closed with the engine
+
+
+def test_option_use_sim_time_and_the_node_line_reach_the_bridge(tmp_path):
+    path = tmp_path / "sim.pfa"
+    path.write_text('option use_sim_time = True\nros2 node "simmed" namespace "/robot1"\n'
+                    'ros2 topic "/odom" std_msgs/msg/Int32 -> reactor odom(data)\n+odom("N") >> [ show_line("N") ]\n')
+    compiled = compile_file(str(path))
+    assert compiled.ok, compiled.diagnostics
+    bridge = compiled.program.setup[0].factory._bridge
+    assert (bridge.node_name, bridge.namespace, bridge.use_sim_time, bridge.lockstep) == ("simmed", "/robot1", True, False)
+    assert bridge.span.line == 2
