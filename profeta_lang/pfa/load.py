@@ -162,6 +162,8 @@ class Loader:
             found, problem = import_module(module, directory)
         else:
             found, problem = self.static.module(module, directory)
+            self.diagnostics.extend(self.static.problems)
+            self.static.problems.clear()
         if problem is not None:
             where = problem[2] if len(problem) > 2 else span
             hint = problem[1]

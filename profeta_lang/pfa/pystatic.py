@@ -129,6 +129,8 @@ class StaticResolver:
     def __init__(self) -> None:
         self._modules: dict[str, StaticModule | None] = {}
         self._reading: set[str] = set()
+        self.problems: list = []
+        """Findings on what the modules read declare (ROS 2 bindings): the compiler reports them."""
 
     def module(self, name: str, directory: str) -> tuple[Any, tuple[str, str | None] | None]:
         """The module ``name`` as a .pfa file in ``directory`` would import it: (module, None) or (None, problem)."""
@@ -190,6 +192,11 @@ class StaticResolver:
             self._fill(module, tree, package, directory)
         finally:
             self._reading.discard(key)
+        if "RosBridge" in module.names or any(isinstance(n, _Later) and n.name.startswith("profeta_lang")
+                                              for n in module.names.values()):
+            from .ros2static import check_bindings  # a bindings module's literal ROS 2 declarations
+
+            self.problems.extend(check_bindings(tree, str(path), module.names))
         return module
 
     # ------------------------------------------------------------ reading

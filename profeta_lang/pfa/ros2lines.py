@@ -196,7 +196,7 @@ class Ros2Lines:
         try:
             return messages.resolve_type(st.type_name, kind)
         except messages.TypeLookupError as exc:
-            self.error(str(exc), st.type_span, _type_hint(st.type_name, kind), "ros2")
+            self.error(str(exc), st.type_span, type_hint(st.type_name, kind), "ros2")
             return None
 
     def _ros2_fields(self, target: S.RosTarget, cls: type | None, what: str) -> tuple[tuple | None, int | None]:
@@ -207,16 +207,12 @@ class Ros2Lines:
             return None, (len(messages.leaf_paths(cls)) if cls is not None else None)
         paths = tuple(path for path, _ in target.fields)
         if cls is not None:
-            leaves = messages.leaf_paths(cls)
             label = messages.type_label(cls)
             for path, span in target.fields:
                 try:
                     messages.check_path(cls, path)
                 except messages.TypeLookupError as exc:
-                    close = difflib.get_close_matches(path, leaves, n=1, cutoff=0.6)
-                    fields = ", ".join(leaves) or "none: write `()`"
-                    hint = (f"did you mean `{close[0]}`? " if close else "") + f"the fields of {what}: {fields}"
-                    self.error(str(exc) if what == label else f"{what}: {exc}", span, hint, "ros2")
+                    self.error(str(exc) if what == label else f"{what}: {exc}", span, field_hint(path, cls), "ros2")
         return paths, len(paths)
 
     def _ros2_convert(self, convert: tuple, unit: Unit) -> None:
@@ -360,7 +356,21 @@ def _parts(kind: str, interface: type | None) -> tuple:
     return (interface, None, None)
 
 
-def _type_hint(name: str, kind: str) -> str | None:
+def field_hint(path: str, cls: type) -> str | None:
+    """``did you mean`` for a field path that is not in the message ``cls``."""
+    from ..ros2 import messages
+
+    leaves = messages.leaf_paths(cls)
+    close = difflib.get_close_matches(path, leaves, n=1, cutoff=0.6)
+    if close:
+        return f"did you mean `{close[0]}`?"
+    if not leaves:
+        return "a message with no fields takes none: `name()`"
+    # The message names the fields at the level that failed; for a nested message, the whole paths help more.
+    return f"its fields: {', '.join(leaves)}" if any("." in leaf for leaf in leaves) else None
+
+
+def type_hint(name: str, kind: str) -> str | None:
     """``did you mean`` for a type that is not in its package (the package's types are looked at, not run)."""
     parts = name.split("/")
     if len(parts) != 3:

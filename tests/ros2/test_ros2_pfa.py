@@ -106,7 +106,7 @@ def test_profeta_check_finds_ros_mistakes_at_their_token_without_running_code(tm
     assert "no msg type 'Pose2d'" in by_line[2][0][1]
     (c1, m1, h1), (c2, m2, h2) = by_line[3]
     assert (c1, m1) == (66, "geometry_msgs/msg/Pose2D has no field 'yaw' (fields: x, y, theta)")
-    assert h1 == "the fields of geometry_msgs/msg/Pose2D: x, y, theta"
+    assert h1 is None  # the message lists the fields already
     assert (c2, m2) == (71, "unknown QoS preset `sensor`") and h2.startswith("did you mean `sensor_data`?")
     assert any("'angular' is a whole geometry_msgs/msg/Vector3 message" in m and "angular.x" in m
                for _, m, _ in by_line[4])
@@ -115,7 +115,7 @@ def test_profeta_check_finds_ros_mistakes_at_their_token_without_running_code(tm
                                             "`qos` does not go on a `ros2 service` line"]
     assert by_line[6][0][1:] == ("test_msgs/action/Fibonacci result: test_msgs/action/Fibonacci_Result has no field "
                                  "'sequense' (fields: sequence)",
-                                 "did you mean `sequence`? the fields of test_msgs/action/Fibonacci result: sequence")
+                                 "did you mean `sequence`?")
     assert "is a service type; this declaration needs a message type" in by_line[7][0][1]
     # Plans are checked against the entities the lines declare; robot.py was read, never run.
     assert [m for _, m, _ in by_line[8]] == ["`drive` takes 2 arguments, but 1 is given here"]
@@ -233,3 +233,34 @@ def test_option_use_sim_time_and_the_node_line_reach_the_bridge(tmp_path):
     bridge = compiled.program.setup[0].factory._bridge
     assert (bridge.node_name, bridge.namespace, bridge.use_sim_time, bridge.lockstep) == ("simmed", "/robot1", True, False)
     assert bridge.span.line == 2
+
+
+def test_profeta_check_checks_the_literal_declarations_of_a_python_bindings_module_without_running_it(tmp_path):
+    bindings = tmp_path / "py_bindings.py"
+    bindings.write_text(textwrap.dedent("""\
+        from profeta_lang import SingletonBelief
+        from profeta_lang.ros2 import RosBridge, RosAction
+
+        class pose(SingletonBelief): pass
+        class drive(RosAction): pass
+
+        ros = RosBridge("py_bindings")
+        ros.topic("/pose", "geometry_msgs/msg/Pose2D", pose, fields=("x", "yaw"), qos="sensor")
+        ros.publisher("/cmd", "geometry_msgs/msg/Twst", drive, fields=("linear.x", "angular.z"))
+        ros.service("/lift", "test_msgs/srv/BasicTypes", "lift", fields="int32_valu", timeout=0)
+        ros.topic("/p2", "geometry_msgs/msg/Pose2D", "p2", fields=FIELDS, depth=0)
+        ros.topic("/fine", "std_msgs/msg/Int32", "fine", fields="data", qos={"preset": "latched", "depth": 5})
+        py_node = ros.node
+        raise SystemExit("profeta check must not run this module")
+        """))
+    (tmp_path / "py.pfa").write_text('from py_bindings import *\n+pose("X", "Y") >> [ drive("X", "Y") ]\n'
+                                     "sensor py_node()\n")
+    compiled = compile_file(str(tmp_path / "py.pfa"), run_imports=False)
+    found = [(d.span.file, d.span.line, d.span.column, d.message, d.hint) for d in compiled.diagnostics
+             if d.severity is Severity.ERROR]
+    assert {f[0] for f in found} == {str(bindings)}  # at the declarations, in the .py file (`py_node` is known)
+    assert [(line, col) for _, line, col, _, _ in found] == [(8, 67), (8, 79), (9, 23), (10, 65), (10, 87), (11, 73)]
+    messages = [m for *_, m, _ in found]
+    assert "has no field 'yaw'" in messages[0] and "unknown QoS preset 'sensor'" in messages[1]
+    assert found[2][4] == "did you mean `geometry_msgs/msg/Twist`?" and found[3][4] == "did you mean `int32_value`?"
+    assert "timeout is a number of seconds above 0" in messages[4] and "QoS depth is a whole number" in messages[5]
