@@ -82,7 +82,7 @@ class forklift_sensors(Sensor):
 
     def sense(self):
         ros = RosBridge.of(self.engine)
-        if not self.asked and not ros.wait_matched(("send_command", "warehouse_round"), 30.0):
+        if not self.asked and not ros.wait_matched(("send_command", "round_end"), 30.0):
             raise TimeoutError("no warehouse node (start programs/ros2/warehouse_node.py)")
         self.asked += 1
         _send(self.engine, "poll", self.asked)

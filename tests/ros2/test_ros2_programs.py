@@ -107,8 +107,11 @@ def test_a_bad_declaration_is_reported_at_its_line_and_profeta_check_sees_the_bo
     assert "bad.pfa:1:" in out and "bad_bindings.py:8:" in out
     assert "has no field 'yaw'" in out and "x, y, theta" in out
     assert "Traceback" not in out
-    # profeta check runs no code: it cannot check the fields (that is done when the module runs), but
-    # it sees the classes the bindings write and bind, so a ROS 2 program checks clean.
+    # profeta check runs no code, yet checks the literal declarations from the module's source, at the argument;
+    # it sees the classes the bindings write and bind, so the fixed ROS 2 program checks clean.
+    done = subprocess.run([sys.executable, "-m", "profeta_lang.cli", "check", "bad.pfa"], cwd=tmp_path,
+                          capture_output=True, text=True, env=_env(), timeout=60)
+    assert done.returncode == 1 and "bad_bindings.py:8:67: error:" in done.stdout and "no field 'yaw'" in done.stdout
     fixed = (tmp_path / "bad_bindings.py").read_text().replace('("x", "yaw")', '("x", "y")')
     (tmp_path / "bad_bindings.py").write_text(fixed)
     done = subprocess.run([sys.executable, "-m", "profeta_lang.cli", "check", "bad.pfa"], cwd=tmp_path,
