@@ -162,8 +162,6 @@ class Loader:
             found, problem = import_module(module, directory)
         else:
             found, problem = self.static.module(module, directory)
-            self.diagnostics.extend(self.static.problems)
-            self.static.problems.clear()
         if problem is not None:
             where = problem[2] if len(problem) > 2 else span
             hint = problem[1]
@@ -199,7 +197,12 @@ class Loader:
     # ------------------------------------------------------------ pass 2: emit
 
     def finish_load(self) -> None:
-        """Make every entity class visible to the Python of every file (guards, conditions)."""
+        """Make every entity class visible to the Python of every file (guards, conditions).
+
+        Also report what reading the modules found (ROS 2 declarations, :mod:`.ros2static`).
+        """
+        self.diagnostics.extend(self.static.problems)
+        self.static.problems.clear()
         for unit in self.order:
             for name, ent in self.entities.items():
                 unit.namespace.setdefault(name, ent.cls)

@@ -127,6 +127,7 @@ class Ros2Lines:
             else:
                 self.warning("ROS 2 is not installed here: the ROS types, fields and QoS of the `ros2` lines are "
                              "not checked", st.span, _INSTALL, "ros2")
+        self._ros2_endpoint(st)
         interface = None if ros.missing else self._ros2_type(st)
         kind = st.kind
         parts = _parts(kind, interface)
@@ -170,23 +171,22 @@ class Ros2Lines:
                 value = value.value
             elif isinstance(value, S.Str):
                 value = value.value
-            if word == "qos":
-                from ..ros2.qos import PRESETS
-
-                if value not in PRESETS:
-                    close = difflib.get_close_matches(value, list(PRESETS), n=1)
-                    self.error(f"unknown QoS preset `{value}`", span,
-                               (f"did you mean `{close[0]}`? " if close else "") + f"the presets are {', '.join(PRESETS)}",
-                               "ros2")
-                    continue
-            elif word == "depth" and (not isinstance(value, int) or isinstance(value, bool) or value < 1):
-                self.error(f"a QoS depth is a whole number of messages, at least 1, not {value!r}", span, None, "ros2")
-                continue
-            elif word == "timeout" and (not isinstance(value, (int, float)) or isinstance(value, bool) or value <= 0):
-                self.error(f"a timeout is a number of seconds above 0, not {value!r}", span, None, "ros2")
+            try:  # the bridge's own checks
+                _check_option(word, value)
+            except ValueError as exc:
+                self.error(str(exc), span, qos_hint(value) if word == "qos" else None, "ros2")
                 continue
             out[word] = (value, span)
         return out
+
+    def _ros2_endpoint(self, st: S.Ros2) -> None:
+        """The topic, service or action server name, spelt as ROS allows (the bridge's own check)."""
+        from ..ros2 import RosBridge, Ros2DeclarationError
+
+        try:
+            RosBridge._check_topic(st.endpoint.value, None, "topic" if st.kind in ("topic", "publish") else st.kind)
+        except Ros2DeclarationError as exc:
+            self.error(exc.message, st.endpoint.span, "a name is parts of letters, digits and _ between `/`", "ros2")
 
     def _ros2_type(self, st: S.Ros2) -> type | None:
         """The interface class the line names, or None (reported) when it names none."""
@@ -313,23 +313,29 @@ class Ros2Lines:
             return ros.bridge
         from ..ros2 import RosBridge
 
+        name = self._ros2_node_name(ros)
         if ros.node is not None:
-            name, span, namespace, lockstep = ros.node
+            _, span, namespace, lockstep = ros.node
         else:
-            name = str(self.options.get("name") or Path(self.order[0].path).stem)
-            name = _NOT_A_NAME.sub("_", name)
-            name = name if name[:1].isalpha() else "profeta_" + name
             span, namespace, lockstep = st.span, "", False
         ros.bridge = RosBridge(name, namespace=namespace, use_sim_time=bool(self.options.get("use_sim_time")),
                                lockstep=lockstep, span=span)
         return ros.bridge
+
+    def _ros2_node_name(self, ros: _Program) -> str:
+        """The ``ros2 node`` line's name, else the program's ``option name``, else its file's, as a node name."""
+        if ros.node is not None:
+            return ros.node[0]
+        name = _NOT_A_NAME.sub("_", str(self.options.get("name") or Path(self.order[0].path).stem))
+        return name if name[:1].isalpha() else "profeta_" + name
 
     def _ros2_node_spec(self, ros: _Program, bridge: Any, span: Span | None) -> None:
         """The node's sensor in the set-up, once: it opens the node when the engine starts."""
         if ros.spec_added:
             return
         ros.spec_added = True
-        node = bridge.node if bridge is not None else type("ros2_node", (AsyncSensor,), {"__module__": __name__})
+        node = bridge.node if bridge is not None else type(self._ros2_node_name(ros) + "_node", (AsyncSensor,),
+                                                           {"__module__": "profeta_lang.ros2.declared"})
         self.setup.append(ir.SensorSpec(node.__name__, node, (), span))
 
 
@@ -345,6 +351,19 @@ _PART_WORDS = {
 }
 
 
+def _check_option(word: str, value: Any) -> None:
+    """Raise ``ValueError`` for a QoS preset, depth or timeout the bridge would refuse."""
+    from ..ros2.bindings import check_seconds
+    from ..ros2.qos import check_qos
+
+    if word == "qos":
+        check_qos(value)
+    elif word == "depth":
+        check_qos("reliable", value)
+    elif word == "timeout":
+        check_seconds(value, "timeout")
+
+
 def _parts(kind: str, interface: type | None) -> tuple:
     """(the class the line's own fields are in, the reply or feedback's, the result's)."""
     if interface is None:
@@ -354,6 +373,14 @@ def _parts(kind: str, interface: type | None) -> tuple:
     if kind == "action":
         return (interface.Goal, interface.Feedback, interface.Result)
     return (interface, None, None)
+
+
+def qos_hint(value: Any) -> str | None:
+    """``did you mean`` for a QoS preset the bridge does not know."""
+    from ..ros2.qos import PRESETS
+
+    close = difflib.get_close_matches(str(value), list(PRESETS), n=1)
+    return f"did you mean `{close[0]}`?" if close else None
 
 
 def field_hint(path: str, cls: type) -> str | None:

@@ -121,7 +121,7 @@ def _check_call(call: ast.Call, file: str, out: list) -> None:
     from ..ros2 import RosBridge, Ros2DeclarationError, messages
     from ..ros2.qos import check_qos
 
-    from .ros2lines import field_hint, type_hint
+    from .ros2lines import field_hint, qos_hint, type_hint
 
     method = call.func.attr
     args = _arguments(call, method)
@@ -167,7 +167,9 @@ def _check_call(call: ast.Call, file: str, out: list) -> None:
             try:
                 check_qos(qos_value, depth_value)
             except ValueError as exc:
-                error(str(exc), depth if "depth" in str(exc) and depth is not None else (qos or call))
+                on_depth = "depth" in str(exc) and depth is not None
+                error(str(exc), depth if on_depth else (qos or call),
+                      None if on_depth or not isinstance(qos_value, str) else qos_hint(qos_value))
         kind_node = args.get("kind")
         if method == "topic" and kind_node is not None:
             from ..ros2.bindings import BELIEF_KINDS
@@ -176,9 +178,12 @@ def _check_call(call: ast.Call, file: str, out: list) -> None:
             if isinstance(belief_kind, str) and belief_kind not in BELIEF_KINDS:
                 error(f"kind is one of {', '.join(BELIEF_KINDS)}, not {belief_kind!r}", kind_node)
     timeout = args.get(_TIMEOUTS.get(method, ""))
-    if timeout is not None:
-        seconds = _literal(timeout)
-        if seconds is not _UNKNOWN and (not isinstance(seconds, (int, float)) or isinstance(seconds, bool)
-                                        or seconds <= 0):
-            error(f"{_TIMEOUTS[method]} is a number of seconds above 0, not {seconds!r}", timeout)
+    seconds = _literal(timeout) if timeout is not None else _UNKNOWN
+    if seconds is not _UNKNOWN:
+        from ..ros2.bindings import check_seconds
+
+        try:
+            check_seconds(seconds, _TIMEOUTS[method])
+        except ValueError as exc:
+            error(str(exc), timeout)
 

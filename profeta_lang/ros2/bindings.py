@@ -30,7 +30,7 @@ from .errors import Ros2DeclarationError
 from .goals import GoalRecord
 from .qos import check_qos, describe_qos, make_profile
 
-__all__ = ["TopicBinding", "PublishBinding", "ServiceBinding", "GoalBinding", "BELIEF_KINDS"]
+__all__ = ["TopicBinding", "PublishBinding", "ServiceBinding", "GoalBinding", "BELIEF_KINDS", "check_seconds"]
 
 BELIEF_KINDS = {"singleton": BeliefKind.SINGLETON, "reactor": BeliefKind.REACTOR, "belief": BeliefKind.BELIEF}
 _STATUS_WORDS = {4: "succeeded", 5: "canceled", 6: "aborted"}
@@ -64,9 +64,17 @@ def _paths(cls: type, fields: Any, span: ir.Span | None, what: str) -> tuple[tup
     return tuple(out)
 
 
-def _qos(qos: Any, depth: Any, span: ir.Span | None) -> dict:
+def check_seconds(value: Any, what: str) -> float:
+    """A timeout in seconds; raises ``ValueError`` saying what is wrong (every front end checks with this)."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool) or value <= 0:
+        raise ValueError(f"{what} is a number of seconds above 0, not {value!r}")
+    return float(value)
+
+
+def _checked(check: Callable, *args: Any, span: ir.Span | None) -> Any:
+    """``check(*args)``, its ``ValueError`` made a declaration error at ``span``."""
     try:
-        return check_qos(qos, depth)
+        return check(*args)
     except ValueError as exc:
         _fail_decl(str(exc), span)
     raise AssertionError
@@ -200,7 +208,7 @@ class TopicBinding(Binding):
             _fail_decl(f"convert is a function of the message returning the belief's arguments, not {convert!r}", span)
         self.convert = convert
         self.paths = () if convert is not None and fields is None else _paths(self.cls, fields, span, topic)
-        self.qos = _qos(qos, depth, span)
+        self.qos = _checked(check_qos, qos, depth, span=span)
         if cls is None:
             cls = make_belief_class(name, self.belief_kind)
             cls.__module__ = "profeta_lang.ros2.declared"
@@ -289,7 +297,7 @@ class PublishBinding(Binding):
         self.topic = topic
         self.cls = _resolve(msg_type, "msg", span)
         self.paths = _paths(self.cls, fields, span, topic)
-        self.qos = _qos(qos, depth, span)
+        self.qos = _checked(check_qos, qos, depth, span=span)
         self.arity = len(self.paths)
         self.publisher: Any = None
 
@@ -321,9 +329,7 @@ class ServiceBinding(Binding):
         self.paths = _paths(self.srv.Request, fields, span, f"{service} request")
         self.reply = reply if isinstance(reply, str) else reply.name  # a name, or a class written in the bindings
         self.reply_paths = _paths(self.srv.Response, reply_fields, span, f"{service} response")
-        if not isinstance(timeout, (int, float)) or isinstance(timeout, bool) or timeout <= 0:
-            _fail_decl(f"timeout is a number of seconds above 0, not {timeout!r}", span)
-        self.timeout = float(timeout)
+        self.timeout = _checked(check_seconds, timeout, "timeout", span=span)
         self.arity = len(self.paths)
         self.client: Any = None
         self.event_classes = {"reply": _reactor(reply)}
@@ -386,9 +392,7 @@ class GoalBinding(Binding):
         self.feedback_paths = _paths(self.type.Feedback, feedback_fields, span, f"{server} feedback")
         self.result_paths = _paths(self.type.Result, result_fields, span, f"{server} result")
         self.events = events
-        if not isinstance(accept_timeout, (int, float)) or isinstance(accept_timeout, bool) or accept_timeout <= 0:
-            _fail_decl(f"accept_timeout is a number of seconds above 0, not {accept_timeout!r}", span)
-        self.accept_timeout = float(accept_timeout)
+        self.accept_timeout = _checked(check_seconds, accept_timeout, "accept_timeout", span=span)
         self.arity = len(self.paths)
         self.client: Any = None
         self.event_classes = {word: _reactor(name) for word, name in events.items()}

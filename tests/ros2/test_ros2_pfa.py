@@ -107,7 +107,8 @@ def test_profeta_check_finds_ros_mistakes_at_their_token_without_running_code(tm
     (c1, m1, h1), (c2, m2, h2) = by_line[3]
     assert (c1, m1) == (66, "geometry_msgs/msg/Pose2D has no field 'yaw' (fields: x, y, theta)")
     assert h1 is None  # the message lists the fields already
-    assert (c2, m2) == (71, "unknown QoS preset `sensor`") and h2.startswith("did you mean `sensor_data`?")
+    assert (c2, m2, h2) == (71, "unknown QoS preset 'sensor'; the presets are sensor_data, reliable, latched",
+                            "did you mean `sensor_data`?")
     assert any("'angular' is a whole geometry_msgs/msg/Vector3 message" in m and "angular.x" in m
                for _, m, _ in by_line[4])
     assert any("QoS depth is a whole number" in m for _, m, _ in by_line[4])
@@ -185,12 +186,13 @@ def test_without_ros_installed_check_warns_and_run_says_how_to_install(tmp_path)
     assert 'pip install ".[ros2]"' in out and "Traceback" not in out
 
 
-@pytest.mark.parametrize("line, message", [
-    ('ros2 topic "a b" std_msgs/msg/Int32 -> reactor a(data)', "is not a ROS topic name"),
-])
-def test_what_only_the_bridge_checks_is_reported_at_the_line_when_the_program_is_built(tmp_path, line, message):
-    compiled = compile_text(line + "\n", str(tmp_path / "x.pfa"))
-    assert [(l, m) for l, _, m, _ in _errors(compiled) if message in m] == [(1, compiled.diagnostics[0].message)]
+def test_a_misspelt_endpoint_is_found_by_check_and_the_set_up_names_the_node(tmp_path):
+    text = 'ros2 topic "a b" std_msgs/msg/Int32 -> reactor a(data)\nros2 service "/x" test_msgs/srv/Empty <- x()\n'
+    compiled = compile_text(text, str(tmp_path / "odd-name.pfa"), run_imports=False)
+    assert [(line, col, m) for line, col, m, _ in _errors(compiled)] == [
+        (1, 12, "'a b' is not a ROS topic name (like '/robot/pose')")]
+    fixed = compile_text(text.replace('"a b"', '"/a_b"'), str(tmp_path / "odd-name.pfa"), run_imports=False)
+    assert [s.name for s in fixed.program.setup] == ["odd_name_node"]  # the file's name, as a node name
 
 
 def test_a_lockstep_bridge_holds_readings_for_a_sensor_in_declaration_order(peer, topic_prefix):
