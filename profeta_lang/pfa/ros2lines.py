@@ -27,6 +27,7 @@ from __future__ import annotations
 import difflib
 import importlib
 import importlib.util
+import inspect
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -147,10 +148,14 @@ class Ros2Lines:
         else:
             fields, arity = self._ros2_fields(target, parts[0], f"{st.type_name}{_PART_WORDS[kind][0]}")
         line = _Line(st, unit, None, fields, options)
+        about = _about(st, fields, convert)
         if kind == "topic":
-            line.cls = self._ros2_entity(target.name, _BELIEF_DECL[st.belief], arity, target.span, None)
+            line.cls = self._ros2_entity(target.name, _BELIEF_DECL[st.belief], arity, target.span, None, about)
         else:
-            line.cls = self._ros2_entity(target.name, DeclKind.ACTION, arity, target.span, None)
+            line.cls = self._ros2_entity(target.name, DeclKind.ACTION, arity, target.span, None, about)
+            if fields is not None:  # what the language server shows: drive(linear_x, angular_z)
+                line.cls.__signature__ = inspect.Signature(
+                    [inspect.Parameter(f.replace(".", "_"), inspect.Parameter.POSITIONAL_OR_KEYWORD) for f in fields])
             self._ros2_answers(st, line, parts, arity)
         if not any(d.severity is Severity.ERROR for d in self.diagnostics[errors:]):
             ros.lines[id(st)] = line  # pass 2 binds only a line without mistakes
@@ -255,11 +260,19 @@ class Ros2Lines:
                 if word == "result" and extra is not None:
                     extra += 1  # the status comes first: "succeeded", "canceled", "aborted"
             total = None if arity is None or extra is None else arity + extra
-            made = self._ros2_entity(target.name, DeclKind.REACTOR, total, target.span, word)
+            made = self._ros2_entity(target.name, DeclKind.REACTOR, total, target.span, word,
+                                     f"the {word} of `{name}`: the call's arguments, "
+                                     + ("the status, " if word == "result" else "")
+                                     + ("then " + (", ".join(fields) if fields is not None else "every field")
+                                        if word in ("reply", "feedback", "result") else "only"))
             line.answers[word] = (made, fields)
 
-    def _ros2_entity(self, name: str, kind: DeclKind, arity: int | None, span: Span | None, answer: str | None) -> type:
-        """Declare ``name``, or take the class of that name already imported (the bridge binds it)."""
+    def _ros2_entity(self, name: str, kind: DeclKind, arity: int | None, span: Span | None, answer: str | None,
+                     about: str) -> type:
+        """Declare ``name``, or take the class of that name already imported (the bridge binds it).
+
+        ``about`` becomes the docstring of a class made here (the language server's hover shows it).
+        """
         from ..ros2.bridge import RosAction
 
         old = self.entities.get(name)
@@ -275,11 +288,11 @@ class Ros2Lines:
             old.arity, old.span = arity, span
             return old.cls
         if kind == DeclKind.ACTION:
-            cls = type(name, (RosAction,), {"__module__": "profeta_lang.ros2.declared",
-                                            "__doc__": f"ROS 2 binding declared at {span}"})
+            cls = type(name, (RosAction,), {"__module__": "profeta_lang.ros2.declared"})
         else:
             cls = make_belief_class(name, _BELIEFS[kind])
             cls.__module__ = "profeta_lang.ros2.declared"
+        cls.__doc__ = f"ROS 2: {about}"
         self.entities[name] = Entity(name, kind, arity, cls, span, "pfa")
         return cls
 
@@ -349,6 +362,16 @@ _PART_WORDS = {
     "service": (" request", " response", " response"),
     "action": (" goal", " feedback", " result"),
 }
+
+
+def _about(st: S.Ros2, fields: tuple | None, convert: tuple | None) -> str:
+    """What a line binds, in words: ``topic /pose (geometry_msgs/msg/Pose2D), fields x, y, theta``."""
+    if convert is not None:
+        how = f"made by `{convert[0]}(message)`"
+    else:
+        how = "fields " + (", ".join(fields) if fields else "none") if fields is not None else "every field"
+    what = {"publish": "publishes on topic", "service": "calls service", "action": "sends goals to action"}
+    return f"{what.get(st.kind, 'topic')} {st.endpoint.value} ({st.type_name}), {how}"
 
 
 def _check_option(word: str, value: Any) -> None:

@@ -266,3 +266,19 @@ def test_profeta_check_checks_the_literal_declarations_of_a_python_bindings_modu
     assert "has no field 'yaw'" in messages[0] and "unknown QoS preset 'sensor'" in messages[1]
     assert found[2][4] == "did you mean `geometry_msgs/msg/Twist`?" and found[3][4] == "did you mean `int32_value`?"
     assert "timeout is a number of seconds above 0" in messages[4] and "QoS depth is a whole number" in messages[5]
+
+
+def test_the_language_server_sees_what_a_ros2_line_declares(tmp_path):
+    from profeta_lang.lsp.navigate import hover
+
+    path = tmp_path / "lsp.pfa"
+    path.write_text('ros2 topic "/pose" geometry_msgs/msg/Pose2D -> singleton pose\n'
+                    'ros2 publish "/cmd" geometry_msgs/msg/Twist <- drive(linear.x, angular.z)\n'
+                    '+pose("X", "_", "_") >> [ drive("X", 0) ]\n')
+    compiled = compile_file(str(path), run_imports=False)
+    line = path.read_text().splitlines()[2]
+    on_pose = hover(compiled, str(path), 3, line.index("pose") + 1, line)
+    on_drive = hover(compiled, str(path), 3, line.index("drive") + 1, line)
+    assert "singleton pose/3" in on_pose and "topic /pose (geometry_msgs/msg/Pose2D), every field" in on_pose
+    assert "action drive(linear_x, angular_z)" in on_drive and "fields linear.x, angular.z" in on_drive
+    assert [(r.span.line, r.span.column) for r in compiled.index.definitions(("entity", "drive", None))] == [(2, 48)]
