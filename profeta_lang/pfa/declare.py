@@ -28,7 +28,9 @@ class Declarations:
             return
         old = self.entities.get(name)
         if old is None:
-            self.entities[name] = Entity(name, kind, None, cls, span, "python")
+            arity = getattr(cls, "arity", None)  # a ROS 2 binding's class knows it (docs/ros2.md)
+            arity = arity if isinstance(arity, int) and not isinstance(arity, bool) else None
+            self.entities[name] = Entity(name, kind, arity, cls, span, "python")
             return
         if old.cls is cls:
             return

@@ -70,7 +70,7 @@ def check_bindings(tree: ast.Module, file: str, names: dict) -> list[Diagnostic]
         return []
     out: list[Diagnostic] = []
     for call in calls:
-        _check_call(call, file, out)
+        _check_call(call, file, out, names)
     return out
 
 
@@ -117,7 +117,7 @@ def _arguments(call: ast.Call, method: str) -> dict | None:
     return dict(bound.arguments)
 
 
-def _check_call(call: ast.Call, file: str, out: list) -> None:
+def _check_call(call: ast.Call, file: str, out: list, names: dict) -> None:
     from ..ros2 import RosBridge, Ros2DeclarationError, messages
     from ..ros2.qos import check_qos
 
@@ -146,6 +146,7 @@ def _check_call(call: ast.Call, file: str, out: list) -> None:
         interface = messages.resolve_type(type_name, kind)
     except messages.TypeLookupError as exc:
         error(str(exc), type_node, type_hint(type_name, kind))
+        _note_arity(args, method, None, None, names)  # literal fields still tell
         return
     for arg, part in parts:
         node = args.get(arg)
@@ -159,6 +160,7 @@ def _check_call(call: ast.Call, file: str, out: list) -> None:
                 messages.check_path(cls, path)
             except messages.TypeLookupError as exc:
                 error(str(exc), path_node, field_hint(path, cls))
+    _note_arity(args, method, interface, parts[0][1], names)
     if method in ("topic", "publisher"):
         qos, depth = args.get("qos"), args.get("depth")
         qos_value = _literal(qos) if qos is not None else "reliable"
@@ -187,3 +189,26 @@ def _check_call(call: ast.Call, file: str, out: list) -> None:
         except ValueError as exc:
             error(str(exc), timeout)
 
+
+def _note_arity(args: dict, method: str, interface: type | None, part: str | None, names: dict) -> None:
+    """Give the class a declaration binds its number of arguments, as the bridge does when it runs.
+
+    Only for a class written in the module (``class drive(RosAction)``), and
+    fields that are a literal or left out (every leaf field); with it the
+    compiler checks the plans' argument counts (``arity``, :mod:`.declare`).
+    """
+    from ..ros2 import messages
+
+    node = args.get("fields")
+    fields = _literal(node) if node is not None else None
+    if fields is _UNKNOWN or (fields is None and method == "topic" and args.get("convert") is not None):
+        return
+    target = args.get("belief" if method == "topic" else "action")
+    cls = names.get(target.id) if isinstance(target, ast.Name) else None
+    if not isinstance(cls, type) or not getattr(cls, "_pfa_static", False):
+        return
+    if fields is None:
+        if interface is not None:
+            cls.arity = len(messages.leaf_paths(getattr(interface, part) if part else interface))
+    else:
+        cls.arity = 1 if isinstance(fields, str) else len(fields)

@@ -208,6 +208,8 @@ class RosBridge:
         binding = TopicBinding(self, belief, topic, msg_type, kind or "singleton", fields, qos, depth, convert, span,
                                cls)
         self._add(binding, belief)
+        if binding.arity is not None:
+            binding.belief_class.arity = binding.arity  # for the compiler's argument counts, as an action's
         return binding.belief_class
 
     def publisher(self, topic: str, msg_type: str, action: Any, *, fields: Any = None, qos: Any = "reliable",

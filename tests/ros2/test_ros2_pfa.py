@@ -266,6 +266,8 @@ def test_profeta_check_checks_the_literal_declarations_of_a_python_bindings_modu
     assert "has no field 'yaw'" in messages[0] and "unknown QoS preset 'sensor'" in messages[1]
     assert found[2][4] == "did you mean `geometry_msgs/msg/Twist`?" and found[3][4] == "did you mean `int32_value`?"
     assert "timeout is a number of seconds above 0" in messages[4] and "QoS depth is a whole number" in messages[5]
+    # The classes written out get their arities from the literal fields, so plans are checked against them.
+    assert (compiled.entities["pose"].arity, compiled.entities["drive"].arity) == (2, 2)
 
 
 def test_the_language_server_sees_what_a_ros2_line_declares(tmp_path):
