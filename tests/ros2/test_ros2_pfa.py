@@ -132,6 +132,9 @@ def test_a_wrong_arity_against_a_topic_binding_is_a_check_error_and_the_lines_fo
     assert [(line, m) for line, _, m, _ in _errors(compiled)] == [
         (3, "`pose` takes 3 arguments, but 2 are given here")]  # `pose` alone: every leaf field (x, y, theta)
     assert compiled.entities["drive"].arity == 6
+    inside = compile_text('def g(x):\n    ros2 topic "/a" std_msgs/msg/Int32 -> reactor a(data)\ng(1)\n', "def.pfa",
+                          run_imports=False)
+    assert any("cannot be inside a `def` or `if`" in m for _, _, m, _ in _errors(inside))
     messy = 'ros2  topic "/p"  geometry_msgs/msg/Pose2D->singleton pose( x,y ) qos  sensor_data depth 4\n'
     tidy, problems = format_text(messy)
     assert problems == [] and tidy == 'ros2 topic "/p" geometry_msgs/msg/Pose2D -> singleton pose(x, y) qos sensor_data depth 4\n'
