@@ -122,6 +122,8 @@ class Loader:
                 )
                 return
             self.load(str(target), included_from=st.target.span)
+        elif isinstance(st, S.Ros2):
+            self._ros2_load(st, unit)
         elif isinstance(st, S.Decl):
             for item in st.items:
                 self._declare(item, KIND_OF_DECL[st.kind])
@@ -195,7 +197,12 @@ class Loader:
     # ------------------------------------------------------------ pass 2: emit
 
     def finish_load(self) -> None:
-        """Make every entity class visible to the Python of every file (guards, conditions)."""
+        """Make every entity class visible to the Python of every file (guards, conditions).
+
+        Also report what reading the modules found (ROS 2 declarations, :mod:`.ros2static`).
+        """
+        self.diagnostics.extend(self.static.problems)
+        self.static.problems.clear()
         for unit in self.order:
             for name, ent in self.entities.items():
                 unit.namespace.setdefault(name, ent.cls)

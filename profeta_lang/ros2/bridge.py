@@ -24,10 +24,11 @@ from __future__ import annotations
 
 import re
 import threading
+import weakref
 from typing import Any, Callable
 
 from .. import ir
-from ..entities import Action, AsyncSensor, Belief, Reactor
+from ..entities import Action, AsyncSensor, Belief, Reactor, Sensor
 from ..errors import Diagnostic, Severity
 from .bindings import BELIEF_KINDS, Binding, GoalBinding, PublishBinding, ServiceBinding, TopicBinding
 from .clock import SimClock
@@ -76,6 +77,21 @@ class _NodeSensor(AsyncSensor):
         return None
 
 
+class _LockstepNodeSensor(Sensor):
+    """The node's sensor of a lockstep bridge: synchronous, as the lock-step sensor next to it is.
+
+    (On a virtual clock an AsyncSensor is polled at its own period, which
+    would put cycles of its own among the simulator's steps.)
+    """
+
+    _bridge: "RosBridge"
+    start = _NodeSensor.start
+    stop = _NodeSensor.stop
+
+    def sense(self) -> None:
+        return None
+
+
 class RosBridge:
     """One ROS 2 node for a program, and the declarations that bind it.
 
@@ -86,11 +102,16 @@ class RosBridge:
     ``virtual_time=True`` lets the node run under a virtual clock: only for a
     simulator that follows the program's own time in lock-step (the forklift
     showcase, ``programs/ros2``); a robot lives in real time.
+    ``lockstep=True`` (which allows the virtual clock too) holds what the
+    topics bring instead of handing it to the engine: a sensor of the
+    program's takes it each cycle with :meth:`take`, after asking the
+    simulator to step, so that readings count in the cycle they were asked
+    for, as an in-process world's sensors do (R01).
     """
 
     def __init__(self, node_name: str = "profeta", *, namespace: str = "", use_sim_time: bool = False,
-                 virtual_time: bool = False):
-        span = caller_span()
+                 virtual_time: bool = False, lockstep: bool = False, span: ir.Span | None = None):
+        span = span or caller_span()
         self._check_ros(span)
         if not isinstance(node_name, str) or not _NAME.match(node_name):
             raise Ros2DeclarationError(f"a node name is letters, digits and _, starting with a letter: not {node_name!r}",
@@ -98,7 +119,10 @@ class RosBridge:
         self.node_name = node_name
         self.namespace = namespace
         self.use_sim_time = bool(use_sim_time)
-        self.virtual_time = bool(virtual_time)
+        self.virtual_time = bool(virtual_time or lockstep)
+        self.lockstep = bool(lockstep)
+        self._held: list = []  # (declaration order, reading), with lockstep
+        self._held_changed = threading.Condition()
         self.span = span
         self.bindings: list[Binding] = []
         self._names: dict[str, Binding] = {}
@@ -109,7 +133,8 @@ class RosBridge:
         self._users = 0
         self._lock = threading.RLock()
         #: The sensor class whose line, ``sensor <name>()``, opens the node with the program.
-        self.node = type(node_name + "_node", (_NodeSensor,), {"_bridge": self, "__module__": "profeta_lang.ros2.declared"})
+        self.node = type(node_name + "_node", (_LockstepNodeSensor if lockstep else _NodeSensor,),
+                         {"_bridge": self, "__module__": "profeta_lang.ros2.declared"})
 
     # ------------------------------------------------------------ declarations
 
@@ -153,7 +178,8 @@ class RosBridge:
             self._names[name] = binding
 
     def topic(self, topic: str, msg_type: str, belief: Any, *, kind: str | None = None, fields: Any = None,
-              qos: Any = "reliable", depth: int | None = None, convert: Callable | None = None) -> type:
+              qos: Any = "reliable", depth: int | None = None, convert: Callable | None = None,
+              span: ir.Span | None = None) -> type:
         """Messages on ``topic`` become the belief ``belief(values...)``; returns its class.
 
         ``kind``: ``"singleton"`` for state (the latest pose; under R04 only
@@ -167,8 +193,10 @@ class RosBridge:
         ``"reliable"`` or ``"latched"``, or a dict (see :mod:`.qos`).
         ``convert(msg)`` may also return what a sensor's ``sense()`` does:
         None, a belief, ``+b``, ``-b`` (a retraction) or a list of those.
+        ``span``, for every declaration: where it is written (by default the
+        caller's line; the ``.pfa`` compiler gives its ``ros2`` line).
         """
-        span = caller_span()
+        span = span or caller_span()
         belief, cls = self._named(belief, "belief", Belief, span)
         if cls is not None:
             own = {v: k for k, v in BELIEF_KINDS.items()}[cls.kind]
@@ -180,17 +208,19 @@ class RosBridge:
         binding = TopicBinding(self, belief, topic, msg_type, kind or "singleton", fields, qos, depth, convert, span,
                                cls)
         self._add(binding, belief)
+        if binding.arity is not None:
+            binding.belief_class.arity = binding.arity  # for the compiler's argument counts, as an action's
         return binding.belief_class
 
     def publisher(self, topic: str, msg_type: str, action: Any, *, fields: Any = None, qos: Any = "reliable",
-                  depth: int | None = None) -> type:
+                  depth: int | None = None, span: ir.Span | None = None) -> type:
         """The action ``action(args...)`` publishes a message on ``topic``, an argument per field path.
 
         ``action`` is a name, or a :class:`RosAction` subclass written in the
         bindings module (as for every declaration here: what ``profeta check``
         sees without running the module).
         """
-        span = caller_span()
+        span = span or caller_span()
         action, cls = self._named(action, "action", RosAction, span)
         self._claim(action, "action", span)
         self._check_topic(topic, span)
@@ -199,7 +229,7 @@ class RosBridge:
         return self._action_class(binding, cls)
 
     def service(self, service: str, srv_type: str, action: Any, *, fields: Any = None, reply: Any = None,
-                reply_fields: Any = None, timeout: float = 5.0) -> type:
+                reply_fields: Any = None, timeout: float = 5.0, span: ir.Span | None = None) -> type:
         """The action ``action(args...)`` calls ``service``.
 
         The reply raises the reactor ``reply(args..., reply values...)``
@@ -207,7 +237,7 @@ class RosBridge:
         ``timeout`` seconds, or an error, raises ``action_failed(action,
         Args, Error)`` as an AsyncAction's failure does (R19).
         """
-        span = caller_span()
+        span = span or caller_span()
         action, cls = self._named(action, "action", RosAction, span)
         self._claim(action, "action", span)
         reply_name, reply_cls = self._named(reply or f"{action}_reply", "reply", Reactor, span)
@@ -220,7 +250,8 @@ class RosBridge:
 
     def action(self, server: str, action_type: str, action: Any, *, fields: Any = None, feedback_fields: Any = None,
                result_fields: Any = None, accepted: Any = None, rejected: Any = None,
-               feedback: Any = None, result: Any = None, accept_timeout: float = 5.0) -> type:
+               feedback: Any = None, result: Any = None, accept_timeout: float = 5.0,
+               span: ir.Span | None = None) -> type:
         """The action ``action(args...)`` sends a goal to the ROS 2 action ``server``.
 
         Its answers are reactors, each starting with the goal's arguments:
@@ -232,7 +263,7 @@ class RosBridge:
         is cancelled when the intention it serves is dropped (R09, R11, R12)
         or the program stops.
         """
-        span = caller_span()
+        span = span or caller_span()
         action, cls = self._named(action, "action", RosAction, span)
         self._claim(action, "action", span)
         given = {"accepted": accepted, "rejected": rejected, "feedback": feedback, "result": result}
@@ -287,6 +318,37 @@ class RosBridge:
 
     # ------------------------------------------------------------ running
 
+    @staticmethod
+    def of(engine: Any) -> "RosBridge":
+        """The bridge whose node runs for ``engine`` (for Python code of a program whose bridge a ``.pfa`` file made).
+
+        Raises ``LookupError`` before the node opens (the engine's start).
+        """
+        bridge = _ATTACHED.get(engine)
+        if bridge is None:
+            raise LookupError("no ROS 2 node runs for this engine (yet): it opens when the engine starts")
+        return bridge
+
+    def hold(self, order: int, reading: Any) -> None:
+        """Keep a topic's reading for :meth:`take` (lockstep; called on the executor thread)."""
+        with self._held_changed:
+            self._held.append((order, reading))
+            self._held_changed.notify_all()
+
+    def wait_held(self, count: int, seconds: float) -> bool:
+        """Wait until at least ``count`` readings are held (lockstep); False when ``seconds`` pass first."""
+        with self._held_changed:
+            return self._held_changed.wait_for(lambda: len(self._held) >= count, timeout=seconds)
+
+    def take(self) -> list:
+        """The readings held since the last call, in the order their topics are declared (a topic's own in order).
+
+        What a sensor's ``sense()`` returns: beliefs, ``+b`` and ``-b``.
+        """
+        with self._held_changed:
+            held, self._held = self._held, []
+        return [reading for _, reading in sorted(held, key=lambda item: item[0])]  # sorted() is stable
+
     def send(self, action: str, *args: Any) -> None:
         """Run the declared action ``action`` with ``args`` from Python (an action of your own, on the engine thread)."""
         binding = self._names.get(action)
@@ -338,6 +400,7 @@ class RosBridge:
                 self.engine, self._users = None, 0
                 raise
             self.runtime = runtime
+            _ATTACHED[engine] = self
             if any(isinstance(b, GoalBinding) for b in self.bindings):
                 self.tracker = GoalTracker(engine)
                 self.tracker.observe()
@@ -390,7 +453,13 @@ class RosBridge:
                 binding.close()
             if runtime is not None:
                 runtime.close()
+            if self.engine is not None and _ATTACHED.get(self.engine) is self:
+                del _ATTACHED[self.engine]
             self.engine, self._users = None, 0
+
+
+#: engine -> the bridge whose node runs for it (:meth:`RosBridge.of`).
+_ATTACHED: "weakref.WeakKeyDictionary[Any, RosBridge]" = weakref.WeakKeyDictionary()
 
 
 def _wait_for_cancels(records: list, seconds: float) -> None:
