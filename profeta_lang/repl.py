@@ -413,8 +413,9 @@ class Session:
                 raise _LineError.at(f"unknown goal `{name}`", name_span, hint)
             self._check_arity(name, len(args), goals[name], "goal", name_span)
             self._require_ground("a goal to achieve", args, spans)
-            self.engine.achieve(ir.Atom(name, args))
+            # Said before it is queued: a background run may take it, and print, at once.
             self.write(f"queued {name}({_args(args)}){self._when()}")
+            self.engine.achieve(ir.Atom(name, args))
             return
         if name in goals or name in actions:
             raise _LineError.at(f"`{name}` is {'a goal' if name in goals else 'an action'}, not a belief", name_span,
@@ -426,14 +427,16 @@ class Session:
                 raise _LineError.at(f"unknown belief `{name}`: there is nothing to retract", name_span)
             self.declared[name] = len(args)
             self.write(f"note: `{name}` is not declared: declared as a plain belief {name}/{len(args)}")
+            self.write(f"queued {sign}{atom}{self._when()}")
             self.engine.assert_belief(atom, kind=BeliefKind.BELIEF)
-        else:
-            self._check_arity(name, len(args), beliefs[name], "belief", name_span)
-            if sign == "+":
-                self.engine.assert_belief(atom)
-            else:
-                self.engine.retract_belief(atom)
+            return
+        self._check_arity(name, len(args), beliefs[name], "belief", name_span)
+        # Said before it is queued: a background run may take it, and print, at once.
         self.write(f"queued {sign}{atom}{self._when()}")
+        if sign == "+":
+            self.engine.assert_belief(atom)
+        else:
+            self.engine.retract_belief(atom)
 
     def _when(self) -> str:
         return "" if self.running else " (applied at the next cycle: step or run)"
