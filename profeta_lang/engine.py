@@ -63,9 +63,7 @@ _Q_REACTOR = _REACTOR._value_
 _KIND_OF = {k._value_: k for k in TriggerKind}
 _BELIEF_KIND_OF = {k._value_: k for k in BeliefKind}
 _ADDED, _REPLACED = AddResult.ADDED, AddResult.REPLACED
-# Opcodes as module constants: the step dispatch reads them on every step.
-_OP_ACTION, _OP_ADD, _OP_DEL, _OP_ACHIEVE = Op.ACTION, Op.ADD, Op.DEL, Op.ACHIEVE
-_OP_DROP, _OP_SET_STAGE, _OP_STATEMENT = Op.DROP, Op.SET_STAGE, Op.STATEMENT
+_OP_ACTION = Op.ACTION
 
 
 class RunResult(Enum):
@@ -776,80 +774,41 @@ class Engine(Recovery, Workers, Messaging):
         )
 
     def _run_steps(self, budget: int) -> bool:
-        """Run up to ``budget`` steps of IS; False when ``halt()`` ended the cycle.
+        """Run about ``budget`` steps of IS; False when ``halt()`` ended the cycle.
 
-        The loop is cut into short calls because CPython (3.11) specialises
-        a function's bytecode on entry: one call that ran a whole million-step
-        recursion would run it unspecialised.
+        Each call of a plan's generated ``run`` (:mod:`~profeta_lang.codegen`)
+        runs the head intention's steps up to the end of its body, or until a
+        step pushed an intention (R10, R11), failed (R12) or halted (R16); it
+        returns how many steps it ran. The loop is cut into short calls
+        because CPython (3.11) specialises a function's bytecode on entry: one
+        call that ran a whole million-step recursion would run it
+        unspecialised (measured: one loop instead of this one costs W1 3% more
+        instructions).
         """
         stack = self._is
-        observed = self._observers
-        while stack and budget:
-            budget -= 1
+        while stack and budget > 0:
             current = stack[-1]
-            plan = current.plan
-            pc = current.pc
-            if pc >= plan.length:  # R07: an empty body is popped with nothing run
-                stack.pop()
-                continue
-            step = plan.steps[pc]
-            current.pc = pc + 1
-            if pc + 1 == plan.length:  # R07: popped BEFORE its last step runs
-                stack.pop()
-            if observed:
-                self._emit(TraceKind.STEP, step=step[1], plan=plan.plan, bindings=dict(current.bindings))
-            try:
-                op = step[0]
-                if op == _OP_STATEMENT:  # R13; the commonest steps inline, the others in _run_step
-                    current.bindings = step[2](current.bindings)
-                elif op == _OP_ACHIEVE:  # R10; _select with the cache read inline
-                    args = step[2] if step[3] is None else step[3](current.bindings)
-                    plans = self._cached_candidates((_Q_ACHIEVE, step[4], len(args), self.stage))
-                    if plans is None:
-                        plans = self._library.candidates(_ACHIEVE, step[4], len(args), self.stage)
-                    chosen = self._choose(plans, step[4], args, None, (step[4], args))
-                    if chosen is None:
-                        self._no_plan_for_goal(step, current, args)
-                    else:
-                        stack.append(chosen)
-                elif op == _OP_ADD:  # R04
-                    self._assert(step[4], step[2] if step[3] is None else step[3](current.bindings), step[5])
-                elif op == _OP_DEL:  # R05, R09
-                    args = step[2] if step[3] is None else step[3](current.bindings)
-                    if self._retract(step[4], args) and stack:
-                        self._cancel_intentions(step[4], args, current)
-                else:
-                    self._run_step(step, current)
-            except Unground as exc:
-                msg = (
-                    f"argument {exc.position + 1} of {step[1]} is "
-                    + ("`_`" if exc.var == "_" else f'the unbound variable "{exc.var}"')
-                    + " (body arguments must be ground, R14)"
-                )
-                self._fail(current, step, msg)
-            except PlanFailure as exc:
-                self._fail(current, step, safe_str(exc) or "fail() called")
-            except KeyboardInterrupt:
-                raise  # Ctrl-C, or interrupt() out of blocking user code: run() returns INTERRUPTED
-            except BaseException as exc:  # noqa: BLE001 - SystemExit included: user code never ends the robot unseen
-                self._fail(current, step, f"{step_label(step)} raised {describe(exc)}{_exit_hint(exc)}", exc)
+            budget -= current.plan.run(self, current)
             if self._halted:  # R16: halt() abandons the rest of IS at once
                 stack.clear()
-                if observed:
+                if self._observers:
                     self._emit(TraceKind.HALT)
                 return False
         return True
 
-    def _run_step(self, step: tuple, current: Intention) -> None:
-        """The steps :meth:`_run_steps` does not run inline: actions, goal drops, stage changes."""
-        op = step[0]
-        args = step[2] if step[3] is None else step[3](current.bindings)  # R14
-        if op == _OP_ACTION:
-            self._run_action(step, args)
-        elif op == _OP_DROP:  # R11
-            self._drop_goal(step[4], args)
-        elif op == _OP_SET_STAGE:  # R08
-            self.set_stage(args[0])
+    def _step_failed(self, current: Intention, step: tuple, exc: BaseException) -> None:
+        """R12, R14: a step of ``current`` raised ``exc``; the failure, in plain words, fails its goal."""
+        if isinstance(exc, Unground):
+            msg = (
+                f"argument {exc.position + 1} of {step[1]} is "
+                + ("`_`" if exc.var == "_" else f'the unbound variable "{exc.var}"')
+                + " (body arguments must be ground, R14)"
+            )
+            self._fail(current, step, msg)
+        elif isinstance(exc, PlanFailure):
+            self._fail(current, step, safe_str(exc) or "fail() called")
+        else:
+            self._fail(current, step, f"{step_label(step)} raised {describe(exc)}{_exit_hint(exc)}", exc)
 
     def _run_action(self, step: tuple, args: tuple) -> None:
         action = step[4]

@@ -27,6 +27,7 @@ __all__ = [
     "statement_from_source",
     "run_statement",
     "statement_runner",
+    "statement_parts",
     "guard_fast_form",
     "fast_arguments",
 ]
@@ -252,6 +253,19 @@ def statement_runner(stmt: Statement, namespace: dict) -> Callable[[Mapping[str,
         return out
 
     return run_assignment
+
+
+def statement_parts(stmt: Statement, namespace: dict) -> tuple[Callable, tuple[str, tuple] | None, tuple[str, ...]]:
+    """What the plan compiler needs of a statement (codegen): ``(runner, assignment, stored names)``.
+
+    ``runner`` is :func:`statement_runner`'s; ``assignment`` is ``(target,
+    fast form)`` when the statement is one ``Var = <expr>``, else None;
+    ``stored`` names the variables the statement may bind or unbind.
+    """
+    names = _VAR_NAMES.get(stmt.code)
+    if names is None:
+        names = _VAR_NAMES[stmt.code] = _stored_var_names(stmt.code)
+    return statement_runner(stmt, namespace), _single_assignment(stmt.source, namespace, stmt.code.co_filename), names
 
 
 def fast_arguments(params: tuple[str, ...]) -> Callable[[Mapping[str, Any]], tuple]:

@@ -1,9 +1,9 @@
 """Run-time forms of the IR: compiled plans, the plan library, events and intentions.
 
 The engine never interprets IR nodes on its hot path. Each :class:`ir.Plan`
-is compiled once into a :class:`CompiledPlan` whose steps are small tuples
-``(opcode, ...)`` and whose argument lists are either reused constant tuples
-or recipes for substitution.
+is compiled once into a :class:`CompiledPlan`, whose matcher and body are
+Python code generated for it (:mod:`~profeta_lang.codegen`); argument lists
+the generated code cannot write out are recipes for substitution (here).
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from typing import Any
 
 from . import ir
 from .ir import TriggerKind
-from .pyexec import fast_arguments, guard_fast_form, statement_runner
-from .terms import Var, freeze_args, match_args
+from .pyexec import statement_runner
+from .terms import Var, freeze_args
 
 __all__ = [
     "Op",
@@ -131,20 +131,16 @@ def substitute(args: tuple, bindings: dict) -> tuple:
 
 
 class CompiledPlan:
-    """A plan ready to run: trigger pattern, context items and opcode steps."""
+    """A plan ready to run: its generated ``applies`` and ``run`` (:mod:`~profeta_lang.codegen`) and its steps.
 
-    __slots__ = (
-        "plan",
-        "order",
-        "trigger_args",
-        "trigger_simple",
-        "context",
-        "solve",
-        "applies",
-        "steps",
-        "namespace",
-        "length",
-    )
+    ``applies(kb, args)`` is the trigger's match and the context (R02, R03);
+    ``run(engine, intention)`` runs the body from the intention's ``pc``.
+    ``steps`` describe the body, one ``(opcode, IR step, ...)`` tuple per
+    step, for reports (``engine_recovery.step_label``) and for this engine's
+    action instances (``steps[k][4]``).
+    """
+
+    __slots__ = ("plan", "order", "trigger_args", "applies", "run", "steps", "namespace", "length")
 
     def __init__(self, plan: ir.Plan, order: int):
         self.plan = plan
@@ -153,234 +149,37 @@ class CompiledPlan:
         self.trigger_args = plan.trigger.atom.args
         shared = _SHARED.get(id(plan))
         if shared is None or shared[0] is not plan:
-            shared = _share(plan, self)
-        _, self.trigger_simple, self.context, self.solve, self.applies, steps = shared
+            shared = _share(plan)
+        _, self.applies, self.run, steps = shared
         # Each compiled plan has its own action instances (an engine sets their
         # arguments before execute()); everything else is shared.
         self.steps = tuple(_own_action(s) if s[0] == Op.ACTION else s for s in steps)
         self.length = len(self.steps)
 
-    def _compile(self) -> tuple:
-        plan = self.plan
-        targs = self.trigger_args
-        # A trigger whose arguments are distinct named variables binds by zip.
-        names = [a.name for a in targs if type(a) is Var]
-        self.trigger_simple = len(names) == len(targs) and "_" not in names and len(set(names)) == len(names)
-        self.context = tuple(_compile_context(c) for c in plan.context)
-        # The context as one function of (kb, bindings), specialised on which
-        # variables are bound where: the trigger binds all of its own (R03).
-        trigger_vars = {a.name for a in targs if type(a) is Var and a.name != "_"}
-        self.solve = compile_context(plan.context, trigger_vars)
-        self.applies = _applies(self)
-        steps = tuple(_compile_step(s, plan.namespace) for s in plan.body)
-        return (plan, self.trigger_simple, self.context, self.solve, self.applies, steps)
 
-
-# id(ir.Plan) -> (plan, trigger_simple, context, solve, applies, steps): what
-# compiling a plan makes holds no engine state, so engines loading the same
-# plans (many agents of one program) share it instead of making thousands of
-# closures each. Bounded: cleared when full.
+# id(ir.Plan) -> (plan, applies, run, steps): what compiling a plan makes
+# holds no engine state, so engines loading the same plans (many agents of
+# one program) share it instead of making thousands of functions each.
+# Bounded: cleared when full. (codegen keeps the compiled code of each plan
+# shape, so a plan equal to one compiled before is not compiled again.)
 _SHARED: dict[int, tuple] = {}
 _SHARED_MAX = 100_000
 
 
-def _share(plan: ir.Plan, compiled: CompiledPlan) -> tuple:
+def _share(plan: ir.Plan) -> tuple:
+    from .codegen import build
+
     if len(_SHARED) >= _SHARED_MAX:
         _SHARED.clear()
-    shared = _SHARED[id(plan)] = compiled._compile()
+    applies, run = build(plan)
+    steps = tuple(_compile_step(s, plan.namespace) for s in plan.body)
+    shared = _SHARED[id(plan)] = (plan, applies, run, steps)
     return shared
 
 
 def _own_action(step: tuple) -> tuple:
     impl = step[1].impl
     return (step[0], step[1], step[2], step[3], impl.__new__(impl), step[5])
-
-
-def _compile_context(item: ir.ContextItem) -> tuple:
-    if isinstance(item, ir.Guard):
-        return (True, item)
-    atom = item.atom
-    var_names = tuple({a.name for a in atom.args if type(a) is Var})
-    has_anon = any(type(a) is Var and a.name == "_" for a in atom.args)
-    return (False, atom.name, atom.args, len(atom.args), var_names, has_anon)
-
-
-def _applies(plan: CompiledPlan) -> Any:
-    """``applies(kb, args) -> bindings | None``: trigger match (R02) then context (R03).
-
-    Only a guard can raise, and the exception goes to the caller (R12).
-    """
-    solve = plan.solve
-    pattern = plan.trigger_args
-    if plan.trigger_simple:
-        names = tuple(a.name for a in pattern)
-        if solve is _solved:  # no context: the trigger's bindings are the answer
-            if not names:
-                return lambda kb, args: {}
-            if len(names) == 1:
-                (only,) = names
-                return lambda kb, args: {only: args[0]}
-            return lambda kb, args: dict(zip(names, args))
-        if not names:
-            return lambda kb, args: solve(kb, {})
-        return lambda kb, args: solve(kb, dict(zip(names, args)))
-
-    def applies(kb: Any, args: tuple) -> dict | None:
-        bindings = match_args(pattern, args, {})
-        return None if bindings is None else solve(kb, bindings)
-
-    return applies
-
-
-def _solved(kb: Any, bindings: dict) -> dict:
-    return bindings
-
-
-def compile_context(items: tuple, bound: set[str]) -> Any:
-    """``items`` (R03) as ``solve(kb, bindings) -> bindings | None``.
-
-    Left to right with backtracking over the matching beliefs, oldest first;
-    the first complete solution's bindings. ``bound`` names the variables
-    that ``bindings`` will hold on entry. ``bindings`` must be a fresh dict:
-    it is extended in place (a variable a belief query binds is removed
-    again when that query runs out of beliefs, so no guard ever sees a value
-    left over from a failed branch).
-    """
-    shapes = []
-    for item in items:
-        if isinstance(item, ir.Guard):
-            shapes.append(("guard", item.evaluate))
-            continue
-        atom = item.atom
-        checks = []  # (position, constant) compared with ==
-        same = []  # (position, variable bound before) compared with ==
-        new = []  # (position, variable bound here, first occurrence)
-        repeat = []  # (position, variable bound earlier in this same pattern)
-        for i, a in enumerate(atom.args):
-            if type(a) is not Var:
-                checks.append((i, a))
-            elif a.name == "_":
-                continue
-            elif a.name in bound:
-                same.append((i, a.name))
-            elif any(name == a.name for _, name in new):
-                repeat.append((i, a.name))
-            else:
-                new.append((i, a.name))
-        if not new and len(checks) + len(same) == len(atom.args):
-            shapes.append(("ground", atom.name, tuple(atom.args)))
-        else:
-            shapes.append(("scan", atom.name, len(atom.args), tuple(checks), tuple(same), tuple(new), tuple(repeat)))
-        bound = bound | {name for _, name in new}
-    solve = _solved
-    for shape in reversed(shapes):
-        solve = _context_step(shape, solve)
-    return solve
-
-
-def _context_step(shape: tuple, then: Any) -> Any:
-    if shape[0] == "guard":
-        evaluate = shape[1]
-        fast = guard_fast_form(evaluate)
-        if fast is not None:
-            return _fast_guard(fast, evaluate, then)
-        parts = getattr(evaluate, "eval_parts", None)
-        if parts is None:
-
-            def guard(kb: Any, b: dict) -> dict | None:
-                return then(kb, b) if evaluate(b) else None
-
-            return guard
-        # pyexec's guards: evaluate(b) is eval(code, make_scope(b)); inlined.
-        code, make_scope = parts
-        if then is _solved:
-
-            def last_guard(kb: Any, b: dict) -> dict | None:
-                return b if eval(code, make_scope(b)) else None
-
-            return last_guard
-
-        def eval_guard(kb: Any, b: dict) -> dict | None:
-            return then(kb, b) if eval(code, make_scope(b)) else None
-
-        return eval_guard
-    if shape[0] == "ground":
-        _, name, pattern = shape
-
-        def ground(kb: Any, b: dict) -> dict | None:
-            # Ground under the bindings: one hash probe, no scan.
-            args = tuple(b[a.name] if type(a) is Var else a for a in pattern)
-            return then(kb, b) if kb.contains(name, args) else None
-
-        return ground
-    _, name, arity, checks, same, new, repeat = shape
-    filtered = bool(checks or same or repeat)
-    key = (name, arity)
-    if not filtered and len(new) == 1:
-        ((pos, var),) = new
-
-        def scan_one(kb: Any, b: dict) -> dict | None:
-            bucket = kb._buckets.get(key)  # KnowledgeBase.candidates, inlined
-            if not bucket:
-                return None
-            for values in bucket.values():
-                b[var] = values[pos]
-                solution = then(kb, b)
-                if solution is not None:
-                    return solution
-            b.pop(var, None)
-            return None
-
-        return scan_one
-
-    def scan(kb: Any, b: dict) -> dict | None:
-        for values in kb.candidates(name, arity):
-            if filtered:
-                try:
-                    if not (
-                        all(c == values[i] for i, c in checks)
-                        and all(b[v] == values[i] for i, v in same)
-                        and all(values[j] == values[i] for i, v in repeat for j, w in new if w == v)
-                    ):
-                        continue
-                except Exception:  # a comparison that raises is no match (terms.match_args)
-                    continue
-            for i, v in new:
-                b[v] = values[i]
-            solution = then(kb, b)
-            if solution is not None:
-                return solution
-        for _, v in new:
-            b.pop(v, None)
-        return None
-
-    return scan
-
-
-def _fast_guard(fast: tuple, evaluate: Any, then: Any) -> Any:
-    """A guard step through its fast form (pyexec._fast_form): its variables passed as arguments.
-
-    When one of them is unbound the guard runs in its general form, which
-    looks the name up in the namespace (or raises, R12).
-    """
-    fn, params, shadows = fast
-    last = then is _solved
-    arguments = fast_arguments(params)
-    unshadowed = frozenset(shadows).isdisjoint
-
-    def fast_guard(kb: Any, b: dict) -> dict | None:
-        # Constants the plan could also bind are looked at first (one C call).
-        if shadows and not unshadowed(b):
-            return then(kb, b) if evaluate(b) else None
-        try:
-            values = arguments(b)
-        except KeyError:
-            return then(kb, b) if evaluate(b) else None
-        if fn(*values):
-            return b if last else then(kb, b)
-        return None
-
-    return fast_guard
 
 
 def _compile_step(step: ir.Step, namespace: dict) -> tuple:

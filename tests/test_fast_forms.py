@@ -185,7 +185,9 @@ def test_r03_r13_constants_are_read_as_globals_unless_a_plan_binds_them():
 from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from profeta_lang.runtime import compile_context  # noqa: E402
+from profeta_lang import ir  # noqa: E402
+from profeta_lang.codegen import build  # noqa: E402
+from profeta_lang.terms import Var  # noqa: E402
 
 _atoms = st.sampled_from(["X", "Y", "Z", "LIMIT", "1", "2", "'a'", "None", "ValueError"])
 _exprs = st.recursive(
@@ -213,9 +215,11 @@ def _outcome(fn):
 def test_r03_fast_guard_agrees_with_the_general_form(expr, bindings):
     namespace = {"LIMIT": 2}
     guard = guard_from_source(expr, namespace)
-    solve = compile_context((guard,), set(bindings))  # the plan binds exactly these
+    names = sorted(bindings)  # the plan's trigger binds exactly these
+    plan = ir.Plan(ir.Trigger(ir.TriggerKind.ACHIEVE, ir.Atom("g", tuple(Var(n) for n in names))), (guard,))
+    applies, _ = build(plan)  # the compiled context
     general = _outcome(lambda: guard.evaluate(dict(bindings)))
-    fast = _outcome(lambda: solve(None, dict(bindings)) is not None)
+    fast = _outcome(lambda: applies(None, tuple(bindings[n] for n in names)) is not None)
     assert fast == general, (expr, bindings)
 
 

@@ -1,0 +1,476 @@
+"""Plans compiled to Python source at load (docs/compile.md).
+
+For each :class:`ir.Plan` this module writes one small Python module:
+
+* ``applies(kb, args) -> bindings | None``: the trigger's match (R02) and the
+  context (R03) as nested loops over the KB's buckets, the variables held in
+  Python locals and the guards called with them as arguments;
+* ``run(eng, cur) -> steps run``: the body as straight-line code, one block
+  per step, resumable at any step (``cur.pc``): it returns when the body
+  ends, when a step pushed an intention (a goal, R10; ``-goal``, R11), when
+  ``halt()`` ran (R16), or after a failure (R12). The engine's intention loop
+  calls it and looks up between calls (R18, R21).
+
+What a step does beyond its own work stays in one place, the engine:
+asserting and retracting (``Engine._assert`` / ``_retract``, R04, R05, R09),
+plan selection (``Engine._choose``, R02, R03), failures (``_step_failed``,
+R12), actions that are asynchronous or observed (``_run_action``). The
+generated code only saves the interpretation: the opcode dispatch, the
+argument recipes, the closure chain of the context.
+
+Every runtime value a plan needs (names, constants, guard functions,
+statement runners) is passed to the module's ``make(C)`` as a tuple, so the
+source depends on the plan's shape only: plans of one shape share one code
+object (:data:`_CODE`, keyed by the source without comments), and
+``profeta compile --show`` prints the source with ``# file:line`` comments
+and the constants written out.
+"""
+
+from __future__ import annotations
+
+import builtins
+import os
+import types
+from typing import Any
+
+from . import ir
+from .errors import PlanFailure
+from .ir import TriggerKind
+from .pyexec import guard_fast_form, statement_parts
+from .terms import Var, format_term, match_args
+from .trace import TraceKind
+
+__all__ = ["PlanSource", "plan_source", "build", "compile_program", "cache_info", "GENERATED_FILE"]
+
+#: The file name of generated code in tracebacks: inside the package (so
+#: reports skip its frames, faults.user_frame) and engine bookkeeping (so a
+#: signal never raises in it, faults.interruptible).
+GENERATED_FILE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "<compiled plans>")
+
+# Names every generated module reads as globals.
+_GLOBALS: dict[str, Any] = {
+    "__builtins__": builtins,
+    "STEP": TraceKind.STEP,
+    "ACHIEVE_SIGN": TriggerKind.ACHIEVE._value_,
+    "ACHIEVE": TriggerKind.ACHIEVE,
+    "MATCH": match_args,
+    "PlanFailure": PlanFailure,
+}
+
+# The source of a plan's module, comments left out -> its compiled ``make``.
+_CODE: dict[str, types.CodeType] = {}
+_CODE_MAX = 50_000
+_stats = {"hits": 0, "misses": 0}
+
+
+class PlanSource:
+    """A plan's generated module: its text and the constants ``make(C)`` is given."""
+
+    __slots__ = ("lines", "consts", "names", "labels")
+
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+        self.consts: list[Any] = []
+        self.names: dict[int, str] = {}  # id(value) -> the name it got, for values used twice
+        self.labels: list[str | None] = []  # what each constant is, in words, for --show
+
+    def const(self, value: Any, label: str | None = None) -> str:
+        """The name ``value`` is passed under (``c0``, ``c1``...); ``label`` says what it is."""
+        key = id(value)
+        name = self.names.get(key)
+        if name is None:
+            name = self.names[key] = f"c{len(self.consts)}"
+            self.consts.append(value)
+            self.labels.append(label)
+        return name
+
+    def code(self) -> str:
+        """The source without comments: what is compiled, and the cache key."""
+        return "\n".join(line for line in self.lines if not line.lstrip().startswith("#")) + "\n"
+
+    def text(self) -> str:
+        """The source with its comments and the constants written out (``profeta compile --show``)."""
+        out = []
+        for line in self.lines:
+            out.append(line)
+            if line.startswith("    (c0") or line == "    () = C":
+                for i, value in enumerate(self.consts):
+                    out.append(f"    #   c{i} = {self.labels[i] or _show(value)}")
+        return "\n".join(out) + "\n"
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, (ir.Guard,)):
+        return f"guard {value.source}"
+    if isinstance(value, (str, int, float, bool, type(None))):
+        return repr(value)
+    if isinstance(value, tuple) and all(isinstance(v, (str, int, float, bool, type(None))) for v in value):
+        return repr(value)
+    if isinstance(value, ir.Plan):
+        return "the plan"
+    if isinstance(value, (ir.ActionCall, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.DropGoal, ir.SetStage, ir.Statement)):
+        return f"step {value}"
+    if isinstance(value, ir.BeliefKind):
+        return f"BeliefKind.{value.name}"
+    if isinstance(value, tuple):
+        return "(" + ", ".join(format_term(v) for v in value) + ("," if len(value) == 1 else "") + ")"
+    name = getattr(value, "__qualname__", None) or type(value).__name__
+    return f"<{name}>"
+
+
+def _where(span: ir.Span | None) -> str:
+    return str(span) if span is not None else "<no position>"
+
+
+def _step_span(step: ir.Step) -> ir.Span | None:
+    span = getattr(step, "span", None)
+    if span is None:
+        span = getattr(getattr(step, "atom", None), "span", None)
+    return span
+
+
+def plan_source(plan: ir.Plan) -> PlanSource:
+    """Write ``plan``'s module (see the module docstring)."""
+    src = PlanSource()
+    w = src.lines.append
+    head = str(plan).splitlines()[0] if str(plan) else ""
+    w(f"# {_where(plan.span)}  {head}")
+    w("def make(C):")
+    unpack_at = len(src.lines)
+    w("")  # the constants' unpacking, written once they are known
+    bound = _write_applies(src, plan)
+    _write_run(src, plan, bound)
+    w("    return applies, run")
+    names = ", ".join(f"c{i}" for i in range(len(src.consts)))
+    src.lines[unpack_at] = f"    ({names},) = C" if src.consts else "    () = C"
+    return src
+
+
+# ---------------------------------------------------------------- applies
+
+
+def _var_names(args: tuple) -> list[str]:
+    """The variables of ``args`` in order of first occurrence, ``_`` left out."""
+    names: list[str] = []
+    for a in args:
+        if type(a) is Var and a.name != "_" and a.name not in names:
+            names.append(a.name)
+    return names
+
+
+def _local(name: str) -> str:
+    """The Python local a plan variable is held in (prefixed: a variable may be named like a builtin)."""
+    return "v_" + name
+
+
+def _dict_of(names: list[str]) -> str:
+    return "{" + ", ".join(f"{name!r}: {_local(name)}" for name in names) + "}"
+
+
+def _write_applies(src: PlanSource, plan: ir.Plan) -> list[str]:
+    """Write ``applies``; the variables bound when it succeeds, in binding order."""
+    w = src.lines.append
+    targs = plan.trigger.atom.args
+    w("    def applies(kb, args):")
+    w(f"        # trigger {plan.trigger} (R02)")
+    names = _var_names(targs)
+    simple = all(type(a) is Var for a in targs) and len(names) == len(targs)
+    if simple:
+        for i, name in enumerate(names):
+            w(f"        {_local(name)} = args[{i}]")
+    else:
+        w(f"        t = MATCH({src.const(targs)}, args, {{}})")
+        w("        if t is None:")
+        w("            return None")
+        for name in names:
+            w(f"        {_local(name)} = t[{name!r}]")
+    bound = list(names)
+    if any(isinstance(item, ir.BeliefQuery) for item in plan.context):
+        w("        buckets = kb._buckets")
+    indent = "        "
+    for n, item in enumerate(plan.context):
+        w(f"{indent}# context: {item}" + (f"  ({_where(item.span)})" if isinstance(item, ir.Guard) and item.span else ""))
+        if isinstance(item, ir.Guard):
+            w(f"{indent}if {_guard_call(src, item, bound)}:")
+            indent += "    "
+            continue
+        indent = _write_query(src, item.atom, n, bound, indent)
+    w(f"{indent}return {_dict_of(bound)}")
+    if plan.context:
+        w("        return None")
+    return bound
+
+
+def _guard_call(src: PlanSource, guard: ir.Guard, bound: list[str]) -> str:
+    """The guard as an expression of the bound locals: its fast form when it applies, else ``evaluate(bindings)``."""
+    fast = guard_fast_form(guard.evaluate)
+    if fast is not None:
+        fn, params, shadows = fast
+        # A shadow (a variable-named module constant) bound by the plan must
+        # win over the module's value; an unbound parameter is looked up in
+        # the module. Both are the general form's job (pyexec._fast_form).
+        if all(p in bound for p in params) and not any(s in bound for s in shadows):
+            label = f"the guard {guard.source} as a function of {', '.join(params) or 'nothing'}"
+            return f"{src.const(fn, label)}({', '.join(_local(p) for p in params)})"
+    label = f"the guard {guard.source} (general form: the bindings laid over the module)"
+    return f"{src.const(guard.evaluate, label)}({_dict_of(bound)})"
+
+
+def _write_query(src: PlanSource, atom: ir.Atom, n: int, bound: list[str], indent: str) -> str:
+    """A belief query: a probe when it is ground, else a loop over its bucket; the indent inside it."""
+    w = src.lines.append
+    checks, new = [], []
+    first: dict[str, int] = {}
+    for i, a in enumerate(atom.args):
+        if type(a) is not Var:
+            checks.append(("const", i, src.const(a)))
+        elif a.name == "_":
+            continue
+        elif a.name in bound:
+            checks.append(("same", i, _local(a.name)))
+        elif a.name in first:
+            checks.append(("repeat", i, first[a.name]))
+        else:
+            first[a.name] = i
+            new.append((i, a.name))
+    if not new and all(type(a) is not Var or a.name != "_" for a in atom.args):
+        # Ground under the bindings: one hash probe, no scan.
+        parts = [src.const(a) if type(a) is not Var else _local(a.name) for a in atom.args]
+        args = "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
+        w(f"{indent}if kb.contains({src.const(atom.name)}, {args}):")
+        return indent + "    "
+    key = src.const((atom.name, len(atom.args)))
+    w(f"{indent}q{n} = buckets.get({key})")
+    w(f"{indent}if q{n}:")
+    w(f"{indent}    for b{n} in q{n}.values():")
+    inner = indent + "        "
+    if checks:
+        # Constants first, then variables bound before, then repeats, as
+        # terms.match_args compares; a comparison that raises is no match.
+        order = [c for c in checks if c[0] == "const"] + [c for c in checks if c[0] == "same"] + [c for c in checks if c[0] == "repeat"]
+        tests = []
+        for kind, i, what in order:
+            if kind == "repeat":
+                tests.append(f"b{n}[{what}] == b{n}[{i}]")
+            else:
+                tests.append(f"{what} == b{n}[{i}]")
+        w(f"{inner}try:")
+        w(f"{inner}    if not ({' and '.join(tests)}):")
+        w(f"{inner}        continue")
+        w(f"{inner}except Exception:")
+        w(f"{inner}    continue")
+    for i, name in new:
+        w(f"{inner}{_local(name)} = b{n}[{i}]")
+        bound.append(name)
+    return inner
+
+
+# ---------------------------------------------------------------- run
+
+
+class _Bound:
+    """What the generated body knows of the bindings at a step."""
+
+    def __init__(self, surely: list[str]):
+        self.surely = set(surely)  # bound for certain
+        self.maybe = set(surely)  # possibly bound (a statement may bind or unbind)
+
+
+def _args_expr(src: PlanSource, step: ir.Step, args: tuple, known: _Bound, recipe: Any) -> str:
+    """The step's arguments as an expression of ``b`` (the bindings)."""
+    if recipe is None:
+        return src.const(args)
+    if all(type(a) is not Var or (a.name != "_" and a.name in known.surely) for a in args):
+        parts = [src.const(a) if type(a) is not Var else f"b[{a.name!r}]" for a in args]
+        return "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
+    label = f"the arguments of {step}, substituted (an unbound variable raises there, R14)"
+    return f"{src.const(recipe, label)}(b)"
+
+
+def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
+    from .runtime import _open_recipe, _recipe
+
+    w = src.lines.append
+    body = plan.body
+    n = len(body)
+    w("    def run(eng, cur):")
+    if n == 0:
+        w("        # an empty body is popped with nothing run (R07)")
+        w("        eng._is.pop()")
+        w("        return 1")
+        return
+    w("        stack = eng._is")
+    w("        obs = eng._observers")
+    w("        b = cur.bindings")
+    w("        pc = start = cur.pc")
+    w("        try:")
+    known = _Bound(bound)
+    ir_plan = src.const(plan)
+    for k, step in enumerate(body):
+        last = k == n - 1
+        ind = "            "
+        w(f"{ind}# step {k + 1}: {step}  ({_where(_step_span(step))})")
+        if n > 1:
+            w(f"{ind}if pc <= {k}:")
+            ind += "    "
+            w(f"{ind}pc = {k}")
+        w(f"{ind}cur.pc = {k + 1}")
+        if last:
+            w(f"{ind}stack.pop()  # R07: popped before its last step runs")
+        w(f"{ind}if obs:")
+        w(f"{ind}    eng._emit(STEP, step={src.const(step)}, plan={ir_plan}, bindings=dict(b))")
+        if isinstance(step, ir.Statement):
+            _write_statement(src, step, plan.namespace, known, ind)
+        elif isinstance(step, ir.ActionCall):
+            open_args = getattr(step.impl, "_profeta_open_args", False)
+            recipe = _open_recipe(step.atom.args) if open_args else _recipe(step.atom.args)
+            if open_args and recipe is not None:
+                args = f"{src.const(recipe, f'the arguments of {step}, unbound ones left open')}(b)"
+            else:
+                args = _args_expr(src, step, step.atom.args, known, recipe)
+            template = _ASYNC_ACTION if getattr(step.impl, "_profeta_async", False) else _ACTION
+            _block(w, ind, template, args=args, k=k)
+        elif isinstance(step, (ir.AddBelief, ir.DelBelief, ir.Achieve, ir.DropGoal)):
+            args = _args_expr(src, step, step.atom.args, known, _recipe(step.atom.args))
+            template = _TEMPLATES[type(step)]
+            kind = src.const(step.kind) if isinstance(step, ir.AddBelief) else None
+            _block(w, ind, template, args=args, name=src.const(step.atom.name), arity=len(step.atom.args), k=k,
+                   kind=kind)
+        elif isinstance(step, ir.SetStage):
+            stage_args = (step.stage,)
+            args = _args_expr(src, step, stage_args, known, _recipe(stage_args))
+            w(f"{ind}eng.set_stage({args}[0])  # R08")
+        else:
+            raise TypeError(f"not a plan step: {step!r}")
+        if not last:
+            w(f"{ind}if eng._halted:  # R16")
+            w(f"{ind}    return {k + 1} - start")
+    w("        except KeyboardInterrupt:")
+    w("            raise  # Ctrl-C, or interrupt() out of blocking user code (R21)")
+    w("        except BaseException as exc:  # noqa: BLE001 - R12, SystemExit included")
+    w("            eng._step_failed(cur, cur.plan.steps[pc], exc)")
+    w("        return pc + 1 - start")
+
+
+# What each kind of step is compiled to ({k}: the step's index; {args}: its
+# arguments as an expression of the bindings ``b``).
+_ACTION = """\
+a = {args}
+if obs:
+    eng._run_action(cur.plan.steps[{k}], a)
+else:
+    act = cur.plan.steps[{k}][4]  # this engine's instance
+    act._args = a
+    act._engine = eng
+    act.execute()
+"""
+_ASYNC_ACTION = """\
+eng._run_action(cur.plan.steps[{k}], {args})  # R19: an AsyncAction
+"""
+_TEMPLATES = {
+    ir.AddBelief: """\
+eng._assert({name}, {args}, {kind})  # R04
+""",
+    ir.DelBelief: """\
+a = {args}
+if eng._retract({name}, a) and stack:  # R05
+    eng._cancel_intentions({name}, a, cur)  # R09
+""",
+    ir.Achieve: """\
+a = {args}
+plans = eng._cached_candidates((ACHIEVE_SIGN, {name}, {arity}, eng.stage))
+if plans is None:
+    plans = eng._library.candidates(ACHIEVE, {name}, {arity}, eng.stage)
+chosen = eng._choose(plans, {name}, a, None, ({name}, a))  # R10
+if chosen is None:
+    eng._no_plan_for_goal(cur.plan.steps[{k}], cur, a)
+else:
+    stack.append(chosen)
+    return {k} + 1 - start
+""",
+    ir.DropGoal: """\
+eng._drop_goal({name}, {args})  # R11
+return {k} + 1 - start
+""",
+}
+
+
+def _block(w: Any, ind: str, template: str, **fields: Any) -> None:
+    """Write ``template`` filled with ``fields``, each line indented by ``ind``."""
+    for line in template.format(**fields).splitlines():
+        w(ind + line)
+
+
+def _write_statement(src: PlanSource, step: ir.Statement, namespace: dict, known: _Bound, ind: str) -> None:
+    w = src.lines.append
+    run, assigned, stored = statement_parts(step, namespace)
+    if assigned is not None:
+        target, (fn, params, shadows) = assigned
+        if all(p in known.surely for p in params) and not any(s in known.maybe for s in shadows):
+            # `Var = <expr>`, its variables bound: the fast form (pyexec._fast_form).
+            # The bindings are this intention's own (chosen fresh, copied for traces).
+            label = f"the right-hand side of {step} as a function of {', '.join(params) or 'nothing'}"
+            call = f"{src.const(fn, label)}({', '.join(f'b[{p!r}]' for p in params)})"
+            w(f"{ind}b[{target!r}] = {call}  # R13")
+            known.surely.add(target)
+            known.maybe.add(target)
+            return
+        w(f"{ind}b = cur.bindings = {src.const(run, f'{step} run over the module (R13)')}(b)  # R13")
+        known.surely.add(target)  # it assigned or raised
+        known.maybe.add(target)
+        return
+    w(f"{ind}b = cur.bindings = {src.const(run, f'{step} run over the module (R13)')}(b)  # R13")
+    known.surely.difference_update(stored)
+    known.maybe.update(stored)
+
+
+# ---------------------------------------------------------------- building
+
+
+def build(plan: ir.Plan) -> tuple[Any, Any]:
+    """``(applies, run)`` for ``plan``: its module generated, compiled (or found in the cache) and made."""
+    src = plan_source(plan)
+    code_text = src.code()
+    code = _CODE.get(code_text)
+    if code is None:
+        code = _compile_module(code_text)
+    else:
+        _stats["hits"] += 1
+    make = types.FunctionType(code, _GLOBALS, "make")
+    return make(tuple(src.consts))
+
+
+def _compile_module(code_text: str) -> types.CodeType:
+    """Compile one plan module and keep its ``make`` in the cache."""
+    _stats["misses"] += 1
+    if len(_CODE) >= _CODE_MAX:
+        _CODE.clear()
+    module = compile(code_text, GENERATED_FILE, "exec")
+    code = _CODE[code_text] = next(c for c in module.co_consts if isinstance(c, types.CodeType))
+    return code
+
+
+def cache_info() -> dict[str, int]:
+    """How many plan modules were compiled (misses), found compiled (hits), and are held (size)."""
+    return {"hits": _stats["hits"], "misses": _stats["misses"], "size": len(_CODE)}
+
+
+def compile_program(program: ir.Program) -> tuple[str, str]:
+    """``(source, summary)``: every plan's module, in program order, and one line on what was compiled.
+
+    Each module is also compiled (so a plan the generator gets wrong is
+    found here, not at run time) and kept in the cache.
+    """
+    parts = []
+    shapes = set()
+    for n, plan in enumerate(program.plans, 1):
+        src = plan_source(plan)
+        code_text = src.code()
+        shapes.add(code_text)
+        if code_text not in _CODE:
+            _compile_module(code_text)
+        parts.append(f"# ---- plan {n} of {len(program.plans)}\n" + src.text())
+    plans = len(program.plans)
+    summary = (f"# {plans} plan{'s' if plans != 1 else ''} compiled to Python, "
+               f"{len(shapes)} distinct module{'s' if len(shapes) != 1 else ''}")
+    return "\n".join(parts), summary
