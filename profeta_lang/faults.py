@@ -137,7 +137,8 @@ _BOOKKEEPING = frozenset(
     for name in (
         "engine.py", "engine_recovery.py", "engine_workers.py", "kb.py", "runtime.py", "terms.py", "trace.py",
         "tracefmt.py", "replay.py", "faults.py", "report.py", "pyexec.py", "ir.py", "errors.py", "engine_messages.py",
-        "messaging.py", "system.py", "zenoh_transport.py",
+        "messaging.py", "system.py", "zenoh_transport.py", "codegen.py",
+        "<compiled plans>",  # the plans' generated code (codegen.GENERATED_FILE)
     )
 )
 
