@@ -66,26 +66,34 @@ _stats = {"hits": 0, "misses": 0}
 class PlanSource:
     """A plan's generated module: its text and the constants ``make(C)`` is given."""
 
-    __slots__ = ("lines", "consts", "names", "labels")
+    __slots__ = ("lines", "consts", "names", "labels", "comments")
 
-    def __init__(self) -> None:
+    def __init__(self, comments: bool = True) -> None:
+        self.comments = comments  # False: only the code (what build() compiles; faster to write)
         self.lines: list[str] = []
         self.consts: list[Any] = []
         self.names: dict[int, str] = {}  # id(value) -> the name it got, for values used twice
         self.labels: list[str | None] = []  # what each constant is, in words, for --show
 
-    def const(self, value: Any, label: str | None = None) -> str:
-        """The name ``value`` is passed under (``c0``, ``c1``...); ``label`` says what it is."""
+    def comment(self, text: Any) -> None:
+        """Write a comment line; ``text()`` makes it (only when comments are written)."""
+        if self.comments:
+            self.lines.append(text())
+
+    def const(self, value: Any, label: Any = None) -> str:
+        """The name ``value`` is passed under (``c0``, ``c1``...); ``label()`` says what it is, for --show."""
         key = id(value)
         name = self.names.get(key)
         if name is None:
             name = self.names[key] = f"c{len(self.consts)}"
             self.consts.append(value)
-            self.labels.append(label)
+            self.labels.append(label if self.comments else None)
         return name
 
     def code(self) -> str:
         """The source without comments: what is compiled, and the cache key."""
+        if not self.comments:
+            return "\n".join(self.lines) + "\n"
         return "\n".join(line for line in self.lines if not line.lstrip().startswith("#")) + "\n"
 
     def text(self) -> str:
@@ -95,7 +103,8 @@ class PlanSource:
             out.append(line)
             if line.startswith("    (c0") or line == "    () = C":
                 for i, value in enumerate(self.consts):
-                    out.append(f"    #   c{i} = {self.labels[i] or _show(value)}")
+                    label = self.labels[i]
+                    out.append(f"    #   c{i} = {label() if label is not None else _show(value)}")
         return "\n".join(out) + "\n"
 
 
@@ -129,12 +138,12 @@ def _step_span(step: ir.Step) -> ir.Span | None:
     return span
 
 
-def plan_source(plan: ir.Plan) -> PlanSource:
-    """Write ``plan``'s module (see the module docstring)."""
-    src = PlanSource()
+def plan_source(plan: ir.Plan, comments: bool = True) -> PlanSource:
+    """Write ``plan``'s module (see the module docstring); ``comments=False``: the code alone."""
+    src = PlanSource(comments)
     w = src.lines.append
-    head = str(plan).splitlines()[0] if str(plan) else ""
-    w(f"# {_where(plan.span)}  {head}")
+    head = (str(plan).splitlines() or [""])[0] if comments else ""
+    src.comment(lambda: f"# {_where(plan.span)}  {head}")
     w("def make(C):")
     unpack_at = len(src.lines)
     w("")  # the constants' unpacking, written once they are known
@@ -172,7 +181,7 @@ def _write_applies(src: PlanSource, plan: ir.Plan) -> list[str]:
     w = src.lines.append
     targs = plan.trigger.atom.args
     w("    def applies(kb, args):")
-    w(f"        # trigger {plan.trigger} (R02)")
+    src.comment(lambda: f"        # trigger {plan.trigger} (R02)")
     names = _var_names(targs)
     simple = all(type(a) is Var for a in targs) and len(names) == len(targs)
     if simple:
@@ -189,7 +198,8 @@ def _write_applies(src: PlanSource, plan: ir.Plan) -> list[str]:
         w("        buckets = kb._buckets")
     indent = "        "
     for n, item in enumerate(plan.context):
-        w(f"{indent}# context: {item}" + (f"  ({_where(item.span)})" if isinstance(item, ir.Guard) and item.span else ""))
+        src.comment(lambda: f"{indent}# context: {item}"
+                    + (f"  ({_where(item.span)})" if isinstance(item, ir.Guard) and item.span else ""))
         if isinstance(item, ir.Guard):
             w(f"{indent}if {_guard_call(src, item, bound)}:")
             indent += "    "
@@ -210,9 +220,9 @@ def _guard_call(src: PlanSource, guard: ir.Guard, bound: list[str]) -> str:
         # win over the module's value; an unbound parameter is looked up in
         # the module. Both are the general form's job (pyexec._fast_form).
         if all(p in bound for p in params) and not any(s in bound for s in shadows):
-            label = f"the guard {guard.source} as a function of {', '.join(params) or 'nothing'}"
+            label = lambda: f"the guard {guard.source} as a function of {', '.join(params) or 'nothing'}"  # noqa: E731
             return f"{src.const(fn, label)}({', '.join(_local(p) for p in params)})"
-    label = f"the guard {guard.source} (general form: the bindings laid over the module)"
+    label = lambda: f"the guard {guard.source} (general form: the bindings laid over the module)"  # noqa: E731
     return f"{src.const(guard.evaluate, label)}({_dict_of(bound)})"
 
 
@@ -283,7 +293,7 @@ def _args_expr(src: PlanSource, step: ir.Step, args: tuple, known: _Bound, recip
     if all(type(a) is not Var or (a.name != "_" and a.name in known.surely) for a in args):
         parts = [src.const(a) if type(a) is not Var else f"b[{a.name!r}]" for a in args]
         return "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
-    label = f"the arguments of {step}, substituted (an unbound variable raises there, R14)"
+    label = lambda: f"the arguments of {step}, substituted (an unbound variable raises there, R14)"  # noqa: E731
     return f"{src.const(recipe, label)}(b)"
 
 
@@ -295,7 +305,7 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
     n = len(body)
     w("    def run(eng, cur):")
     if n == 0:
-        w("        # an empty body is popped with nothing run (R07)")
+        src.comment(lambda: "        # an empty body is popped with nothing run (R07)")
         w("        eng._is.pop()")
         w("        return 1")
         return
@@ -309,7 +319,7 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
     for k, step in enumerate(body):
         last = k == n - 1
         ind = "            "
-        w(f"{ind}# step {k + 1}: {step}  ({_where(_step_span(step))})")
+        src.comment(lambda: f"{ind}# step {k + 1}: {step}  ({_where(_step_span(step))})")
         if n > 1:
             w(f"{ind}if pc <= {k}:")
             ind += "    "
@@ -325,7 +335,7 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
             open_args = getattr(step.impl, "_profeta_open_args", False)
             recipe = _open_recipe(step.atom.args) if open_args else _recipe(step.atom.args)
             if open_args and recipe is not None:
-                args = f"{src.const(recipe, f'the arguments of {step}, unbound ones left open')}(b)"
+                args = f"{src.const(recipe, lambda: f'the arguments of {step}, unbound ones left open')}(b)"
             else:
                 args = _args_expr(src, step, step.atom.args, known, recipe)
             template = _ASYNC_ACTION if getattr(step.impl, "_profeta_async", False) else _ACTION
@@ -409,17 +419,17 @@ def _write_statement(src: PlanSource, step: ir.Statement, namespace: dict, known
         if all(p in known.surely for p in params) and not any(s in known.maybe for s in shadows):
             # `Var = <expr>`, its variables bound: the fast form (pyexec._fast_form).
             # The bindings are this intention's own (chosen fresh, copied for traces).
-            label = f"the right-hand side of {step} as a function of {', '.join(params) or 'nothing'}"
+            label = lambda: f"the right-hand side of {step} as a function of {', '.join(params) or 'nothing'}"  # noqa: E731
             call = f"{src.const(fn, label)}({', '.join(f'b[{p!r}]' for p in params)})"
             w(f"{ind}b[{target!r}] = {call}  # R13")
             known.surely.add(target)
             known.maybe.add(target)
             return
-        w(f"{ind}b = cur.bindings = {src.const(run, f'{step} run over the module (R13)')}(b)  # R13")
+        w(f"{ind}b = cur.bindings = {src.const(run, lambda: f'{step} run over the module (R13)')}(b)  # R13")
         known.surely.add(target)  # it assigned or raised
         known.maybe.add(target)
         return
-    w(f"{ind}b = cur.bindings = {src.const(run, f'{step} run over the module (R13)')}(b)  # R13")
+    w(f"{ind}b = cur.bindings = {src.const(run, lambda: f'{step} run over the module (R13)')}(b)  # R13")
     known.surely.difference_update(stored)
     known.maybe.update(stored)
 
@@ -429,7 +439,7 @@ def _write_statement(src: PlanSource, step: ir.Statement, namespace: dict, known
 
 def build(plan: ir.Plan) -> tuple[Any, Any]:
     """``(applies, run)`` for ``plan``: its module generated, compiled (or found in the cache) and made."""
-    src = plan_source(plan)
+    src = plan_source(plan, comments=False)
     code_text = src.code()
     code = _CODE.get(code_text)
     if code is None:

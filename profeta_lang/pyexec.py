@@ -211,8 +211,11 @@ def run_statement(stmt: Statement, namespace: dict, bindings: Mapping[str, Any])
     return statement_runner(stmt, namespace)(bindings)
 
 
-def statement_runner(stmt: Statement, namespace: dict) -> Callable[[Mapping[str, Any]], dict[str, Any]]:
-    """``run(bindings) -> new bindings``: :func:`run_statement` for one statement and namespace, set up once."""
+def statement_runner(stmt: Statement, namespace: dict, assigned: Any = _UNSET) -> Callable[[Mapping[str, Any]], dict[str, Any]]:
+    """``run(bindings) -> new bindings``: :func:`run_statement` for one statement and namespace, set up once.
+
+    ``assigned``: what :func:`_single_assignment` says of it, when known already.
+    """
     code = stmt.code
     make_scope = scope_class(namespace)
     # Only the names the statement's own code stores or deletes can change
@@ -233,7 +236,8 @@ def statement_runner(stmt: Statement, namespace: dict) -> Callable[[Mapping[str,
                 out.pop(name, None)
         return out
 
-    assigned = _single_assignment(stmt.source, namespace, code.co_filename)
+    if assigned is _UNSET:
+        assigned = _single_assignment(stmt.source, namespace, code.co_filename)
     if assigned is None:
         return run
     target, (fn, params, shadows) = assigned
@@ -265,7 +269,8 @@ def statement_parts(stmt: Statement, namespace: dict) -> tuple[Callable, tuple[s
     names = _VAR_NAMES.get(stmt.code)
     if names is None:
         names = _VAR_NAMES[stmt.code] = _stored_var_names(stmt.code)
-    return statement_runner(stmt, namespace), _single_assignment(stmt.source, namespace, stmt.code.co_filename), names
+    assigned = _single_assignment(stmt.source, namespace, stmt.code.co_filename)
+    return statement_runner(stmt, namespace, assigned), assigned, names
 
 
 def fast_arguments(params: tuple[str, ...]) -> Callable[[Mapping[str, Any]], tuple]:

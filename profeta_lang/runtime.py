@@ -13,7 +13,6 @@ from typing import Any
 
 from . import ir
 from .ir import TriggerKind
-from .pyexec import statement_runner
 from .terms import Var, freeze_args
 
 __all__ = [
@@ -201,7 +200,7 @@ def _compile_step(step: ir.Step, namespace: dict) -> tuple:
         args = (step.stage,)
         return (Op.SET_STAGE, step, args, _recipe(args))
     if isinstance(step, ir.Statement):
-        return (Op.STATEMENT, step, statement_runner(step, namespace))
+        return (Op.STATEMENT, step, None)  # the generated code runs it (codegen)
     raise TypeError(f"not a plan step: {step!r}")
 
 
