@@ -9,6 +9,9 @@ rule it implements (docs/semantics.md):
 4. :meth:`_run_intentions` -- R01 (3), R07-R14
 
 :meth:`Engine.run` loops over cycles and idles without spinning (R16).
+Plans run as Python code generated for each of them when it is loaded
+(:mod:`~profeta_lang.codegen`, docs/compile.md): the context matcher that
+selection calls, and the body that the intention step runs.
 The engine knows nothing about terminals or files: it reports diagnostics
 to a reporter and trace events to observers.
 
