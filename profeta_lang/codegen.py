@@ -320,7 +320,10 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
         last = k == n - 1
         ind = "            "
         src.comment(lambda: f"{ind}# step {k + 1}: {step}  ({_where(_step_span(step))})")
-        if n > 1:
+        if k == 0 and n > 1:
+            w(f"{ind}if pc == 0:")
+            ind += "    "
+        elif k > 0:
             w(f"{ind}if pc <= {k}:")
             ind += "    "
             w(f"{ind}pc = {k}")
