@@ -1013,7 +1013,8 @@ class Engine(Recovery, Workers, Messaging):
         finally:
             self._runner = None
             self._wall_end = None
-            self._room.set()  # producers waiting for room go on: nobody empties the queue now
+            if not self._room.is_set():  # set() takes the Event's lock: W3a runs once per event
+                self._room.set()  # producers waiting for room go on: nobody empties the queue now
             if self._sensor_threads or self._executor is not None:
                 self._stop_threads()
             self._stopping = False
