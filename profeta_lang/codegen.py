@@ -78,7 +78,7 @@ class PlanSource:
     def comment(self, text: Any) -> None:
         """Write a comment line; ``text()`` makes it (only when comments are written)."""
         if self.comments:
-            self.lines.append(text())
+            self.lines.append(_one_line(text()))
 
     def const(self, value: Any, label: Any = None) -> str:
         """The name ``value`` is passed under (``c0``, ``c1``...); ``label()`` says what it is, for --show."""
@@ -104,8 +104,13 @@ class PlanSource:
             if line.startswith("    (c0") or line == "    () = C":
                 for i, value in enumerate(self.consts):
                     label = self.labels[i]
-                    out.append(f"    #   c{i} = {label() if label is not None else _show(value)}")
+                    out.append(_one_line(f"    #   c{i} = {label() if label is not None else _show(value)}"))
         return "\n".join(out) + "\n"
+
+
+def _one_line(comment: str) -> str:
+    """A comment kept on its line (a statement's text may hold newlines)."""
+    return comment.replace("\r", "\\r").replace("\n", "\\n")
 
 
 def _show(value: Any) -> str:
@@ -168,8 +173,15 @@ def _var_names(args: tuple) -> list[str]:
 
 
 def _local(name: str) -> str:
-    """The Python local a plan variable is held in (prefixed: a variable may be named like a builtin)."""
-    return "v_" + name
+    """The Python local a plan variable is held in (prefixed: a variable may be named like a builtin).
+
+    Variables of the DSL and of ``.pfa`` files are identifiers; IR made by
+    hand may name one otherwise, which is spelled out character by character.
+    """
+    local = "v_" + name
+    if local.isidentifier():
+        return local
+    return "v__" + "".join(c if c.isalnum() else f"_{ord(c):x}_" for c in name)
 
 
 def _dict_of(names: list[str]) -> str:

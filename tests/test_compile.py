@@ -240,3 +240,20 @@ def test_the_generated_code_is_engine_bookkeeping_where_no_signal_raises_r21():
     scope = {"sys": sys}
     exec(code, scope)
     assert not faults.interruptible(scope["frame"])
+
+
+def test_shown_code_stays_python_with_multi_line_statements_and_odd_variable_names():
+    eng = Engine(VirtualClock(), reporter=lambda d: None)
+    with defining(eng):
+        outer("N") >> ["""
+M = N + 1
+K = M * 2
+""", mark("K")]
+    compile(codegen.plan_source(eng.plans[0]).text(), "<shown>", "exec")
+    # IR made by hand may name a variable with any string.
+    odd = ir.Plan(ir.Trigger(ir.TriggerKind.ACHIEVE, ir.Atom("g", (Var("a b"),))),
+                  (ir.BeliefQuery(ir.Atom("p", (Var("a b"), Var("c-d")))),))
+    applies, _ = codegen.build(odd)
+    kb = KnowledgeBase()
+    kb.add("p", (1, 2))
+    assert applies(kb, (1,)) == {"a b": 1, "c-d": 2} and applies(kb, (3,)) is None
