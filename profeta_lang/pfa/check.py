@@ -16,7 +16,6 @@ and runs in time linear in the program:
 
 from __future__ import annotations
 
-import ast
 import builtins as _builtins
 import difflib
 import re
@@ -27,6 +26,7 @@ from ..errors import Diagnostic, Severity
 from ..report import source_line
 from ..ir import BeliefKind, Span, TriggerKind
 from ..terms import Var, is_var_name
+from .snippets import snippet_names
 
 __all__ = ["check"]
 
@@ -272,29 +272,20 @@ def _py_names(source: str, mode: str, span: Span | None = None, offset: int = 0)
     """
     text = source.strip() if mode == "eval" else _dedent(source)
     try:
-        tree = ast.parse(text, mode=mode)
+        names, inner = snippet_names(text, mode)
     except (SyntaxError, RecursionError):  # the compiler has reported it
         return [], []
     lead = len(source) - len(source.lstrip()) if mode == "exec" and "\n" not in source.strip() else 0
     loads, stores = [], []
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Name):
-            if isinstance(node.ctx, (ast.Store, ast.Del)):
-                stores.append(node.id)
-            else:
-                where = span
-                if span is not None and node.lineno == 1:
-                    col = span.column + offset + lead + node.col_offset
-                    where = Span(span.file, span.line, col, span.line, col + len(node.id))
-                loads.append((node.id, where))
-    # Names bound in a nested scope (comprehension targets, lambda parameters)
-    # are neither plan variables nor module names.
-    inner = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.comprehension):
-            inner.update(n.id for n in ast.walk(node.target) if isinstance(n, ast.Name))
-        elif isinstance(node, ast.Lambda):
-            inner.update(a.arg for a in node.args.args + node.args.kwonlyargs + node.args.posonlyargs)
+    for name, stored, lineno, col_offset in names:
+        if stored:
+            stores.append(name)
+        else:
+            where = span
+            if span is not None and lineno == 1:
+                col = span.column + offset + lead + col_offset
+                where = Span(span.file, span.line, col, span.line, col + len(name))
+            loads.append((name, where))
     if inner:
         loads = [(name, where) for name, where in loads if name not in inner]
         stores = [name for name in stores if name not in inner]

@@ -21,6 +21,7 @@ from typing import Any
 
 from .. import ir
 from ..errors import Diagnostic, Severity
+from ..gcpause import gc_paused
 from ..ir import Span
 from . import syntax as S
 from .declare import Declarations
@@ -95,7 +96,13 @@ def compile_file(
     that needs no code of the program: what ``profeta check`` does. ``overrides``
     maps resolved paths of included files to the text to use instead.
     Never raises for a user mistake: look at ``Compiled.diagnostics``.
+    The cyclic garbage collector is paused meanwhile (:mod:`profeta_lang.gcpause`).
     """
+    with gc_paused():
+        return _compile(path, text, run_imports, overrides)
+
+
+def _compile(path: str, text: str | None, run_imports: bool, overrides: dict[str, str] | None) -> Compiled:
     from .check import check
 
     comp = Compiler(run_imports=run_imports, overrides=overrides)

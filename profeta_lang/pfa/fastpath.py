@@ -27,17 +27,21 @@ from .scanner import MAX_NESTING, guard_end
 
 __all__ = ["plan_lines"]
 
-# Tokens, in the order Lark's priorities would pick them (LAMBDA before "(").
+# Tokens, in the order Lark's priorities would pick them (LAMBDA before "("),
+# each with the blanks before it (one match per token); ``end``: only blanks left.
 _TOKEN = re.compile(
     r"""
-    (?P<ws>[\t \f]+)
-  | (?P<LAMBDA>\(\s*lambda\s*:)  # a guard's head; the scanner finds its end
-  | (?P<STRING>"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*')
-  | (?P<NUMBER>(?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?j?)
-  | (?P<NAME>[A-Za-z_][A-Za-z0-9_]*)
-  | (?P<op>>>|[()\[\],/&])
-  | (?P<SIGN>[+-])
-  | (?P<comment>\#.*)
+    [\t \f]*
+    (?:
+      (?P<LAMBDA>\(\s*lambda\s*:)  # a guard's head; the scanner finds its end
+    | (?P<STRING>"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*')
+    | (?P<NUMBER>(?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?j?)
+    | (?P<NAME>[A-Za-z_][A-Za-z0-9_]*)
+    | (?P<op>>>|[()\[\],/&])
+    | (?P<SIGN>[+-])
+    | (?P<comment>\#.*)
+    | (?P<end>\Z)
+    )
     """,
     re.VERBOSE,
 )
@@ -64,24 +68,28 @@ def _tokens(text: str, line: int) -> list[tuple]:
         if m is None:
             raise _NotAPlan
         kind = m.lastgroup
-        if kind == "comment":
+        if kind == "comment" or kind == "end":
             break
+        value = m.group(kind)
+        pos = m.end()
+        start = pos - len(value)
         if kind == "LAMBDA":
-            close = guard_end(text, pos)
+            close = guard_end(text, start)
             if close is None:
                 raise _NotAPlan
-            out.append((kind, text[pos:close], pos + 1))
+            out.append((kind, text[start:close], start + 1))
             pos = close
             continue
-        if kind != "ws":
-            value = m.group()
-            if kind == "op":
-                kind = value
-            elif kind == "NAME" and value in _KEYWORDS:
-                raise _NotAPlan
-            out.append((kind, value, pos + 1))
-        pos = m.end()
+        if kind == "op":
+            kind = value
+        elif kind == "NAME" and value in _KEYWORDS:
+            raise _NotAPlan
+        out.append((kind, value, start + 1))
     return out
+
+
+# Lark's Token constructor without its check for a deprecated keyword argument.
+_new_token = getattr(Token, "_future_new", Token)
 
 
 class _Reader:
@@ -108,12 +116,13 @@ class _Reader:
 
     def take(self, kind: str) -> Token:
         """The next token, which must be a ``kind``, as the Lark token the transformer expects."""
-        if self.kinds[self.i] != kind:
+        i = self.i
+        if self.kinds[i] != kind:
             raise _NotAPlan
-        _, value, col = self.toks[self.i]
-        self.i += 1
+        _, value, col = self.toks[i]
+        self.i = i + 1
         line = self.line
-        return Token(kind, value, None, line, col, line, col + len(value))
+        return _new_token(kind, value, None, line, col, line, col + len(value))
 
     def plan(self) -> Any:
         t = self.t

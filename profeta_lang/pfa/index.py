@@ -16,13 +16,13 @@ for go-to-definition, references, rename and hover.
 
 from __future__ import annotations
 
-import ast
 from dataclasses import dataclass, field
-from typing import Any, Iterator
+from typing import Any
 
 from ..errors import Diagnostic, Severity
 from ..ir import Span
 from . import syntax as S
+from .snippets import snippet_names
 
 __all__ = ["Ref", "Index", "build_index", "unused_names"]
 
@@ -262,13 +262,10 @@ class _Walker:
         text = source.strip() if mode == "eval" else source.strip(" \t")
         lead = len(source) - len(source.lstrip(" \t"))
         try:
-            tree = ast.parse(text, mode=mode)
+            found, _ = snippet_names(text, mode)
         except (SyntaxError, RecursionError, MemoryError):  # too deep for Python: the compiler says so
             return
-        try:
-            names = list(_first_line_names(tree, text))
-        except RecursionError:
-            return
+        names = _first_line_names(found, text)
         for node, col in names:
             if node in params:
                 continue
@@ -280,9 +277,14 @@ class _Walker:
                 self.ref("entity", node, where)
 
 
-def _first_line_names(tree: ast.AST, text: str) -> Iterator[tuple[str, int]]:
+def _first_line_names(found: tuple, text: str) -> list[tuple[str, int]]:
     """(name, character column) of each name read on the first line (``ast`` counts UTF-8 bytes)."""
-    first = text.split("\n", 1)[0].encode("utf-8")
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Name) and isinstance(node.ctx, ast.Load) and node.lineno == 1:
-            yield node.id, len(first[: node.col_offset].decode("utf-8", "replace"))
+    first = text.split("\n", 1)[0]
+    if first.isascii():
+        return [(name, col) for name, stored, lineno, col in found if lineno == 1 and not stored]
+    raw = first.encode("utf-8")
+    return [
+        (name, len(raw[:col].decode("utf-8", "replace")))
+        for name, stored, lineno, col in found
+        if lineno == 1 and not stored
+    ]

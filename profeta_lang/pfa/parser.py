@@ -89,8 +89,27 @@ def _literals() -> dict[str, str]:
 # ---------------------------------------------------------------- tree -> syntax
 
 
+# Span(...) without the frozen dataclass's __init__, which sets each field through
+# object.__setattr__: half the cost, and the parser makes a span per token.
+_new_span = object.__new__
+_set_file, _set_line, _set_column, _set_end_line, _set_end_column = (
+    getattr(Span, f).__set__ for f in ("file", "line", "column", "end_line", "end_column")
+)
+
+
+def _span(file: str, line: int, column: int = 1, end_line: int | None = None, end_column: int | None = None) -> Span:
+    """The same as ``Span(file, line, column, end_line, end_column)``, made faster."""
+    s = _new_span(Span)
+    _set_file(s, file)
+    _set_line(s, line)
+    _set_column(s, column)
+    _set_end_line(s, end_line)
+    _set_end_column(s, end_column)
+    return s
+
+
 def _tok_span(path: str, tok: Token) -> Span:
-    return Span(path, tok.line, tok.column, tok.end_line, tok.end_column)
+    return _span(path, tok.line, tok.column, tok.end_line, tok.end_column)
 
 
 def _join(path: str, a: Span | None, b: Span | None) -> Span | None:
@@ -98,7 +117,7 @@ def _join(path: str, a: Span | None, b: Span | None) -> Span | None:
         return b
     if b is None:
         return a
-    return Span(path, a.line, a.column, b.end_line, b.end_column)
+    return _span(path, a.line, a.column, b.end_line, b.end_column)
 
 
 _LAMBDA_HEAD = re.compile(r"\(\s*lambda\s*:")
@@ -186,7 +205,7 @@ class _ToSyntax(Transformer):
         args = tuple(c[1:])
         span = self._s(name)
         end = args[-1].span if args and args[-1].span else span
-        full = Span(self.path, span.line, span.column, end.end_line, (end.end_column or 0) + (1 if args else 2))
+        full = _span(self.path, span.line, span.column, end.end_line, (end.end_column or 0) + (1 if args else 2))
         return S.Call(str(name), args, full, span)
 
     def signed(self, c):
@@ -235,7 +254,7 @@ class _ToSyntax(Transformer):
         body = c[-1]
         if len(c) == 3:
             context = c[1][1]
-        return S.Plan(sign, head, context, body, Span(self.path, start.line, start.column))
+        return S.Plan(sign, head, context, body, _span(self.path, start.line, start.column))
 
     def instance(self, c):
         return S.Instance(c[0], c[0].span)
@@ -730,10 +749,13 @@ def _placeholder(line: int) -> str:
 def _parse_with_fast_path(lines: list[str], path: str) -> S.File | None:
     """The file with its one-line plans read by :mod:`.fastpath` and the rest by Lark.
 
-    Each such plan's line becomes a ``stage(...)`` placeholder for Lark (a
-    few tokens instead of dozens), then the plan takes its place again.
-    None when Lark finds anything wrong: the caller parses the original
-    text the usual way, so that every diagnostic is Lark's.
+    Each run of such plans (lines with nothing but blank lines and comments
+    between them) becomes one ``stage(...)`` placeholder for Lark, on the
+    run's first line, the run's other lines blanked (a few tokens for the
+    run instead of dozens per plan: Lark's cost is per token); then the
+    run's plans take its place again. None when Lark finds anything wrong:
+    the caller parses the original text the usual way, so that every
+    diagnostic is Lark's.
     """
     from .fastpath import plan_lines
 
@@ -743,8 +765,11 @@ def _parse_with_fast_path(lines: list[str], path: str) -> S.File | None:
         if not plans:
             return None
         masked = list(lines)
-        for number in plans:
-            masked[number - 1] = f'stage("{_placeholder(number)}")'
+        runs = _plan_runs(lines, plans)
+        for first, run in runs.items():
+            masked[first - 1] = f'stage("{_placeholder(first)}")'
+            for number in run[1:]:
+                masked[number - 1] = ""
         try:
             current, _TRANSFORMER.originals, problems = _prepare("\n".join(masked))
             if problems:
@@ -756,12 +781,31 @@ def _parse_with_fast_path(lines: list[str], path: str) -> S.File | None:
     for item in items:
         if isinstance(item, S.Stage) and item.name.span is not None:
             number = item.name.span.line
-            if item.name.value == _placeholder(number) and number in plans:
-                item = plans.pop(number)
+            if item.name.value == _placeholder(number) and number in runs:
+                out.extend(plans[n] for n in runs.pop(number))
+                continue
         out.append(item)
-    if plans:  # a placeholder went missing: trust only Lark
+    if runs:  # a placeholder went missing: trust only Lark
         return None
     return S.File(path, tuple(out))
+
+
+def _plan_runs(lines: list[str], plans: dict[int, Any]) -> dict[int, list[int]]:
+    """``{first line: [line of each plan of the run]}``: plans with only blank lines and comments between."""
+    runs: dict[int, list[int]] = {}
+    run: list[int] = []
+    for number in sorted(plans):
+        if run and not all(_blank_or_comment(lines[k - 1]) for k in range(run[-1] + 1, number)):
+            run = []
+        if not run:
+            runs[number] = run
+        run.append(number)
+    return runs
+
+
+def _blank_or_comment(text: str) -> bool:
+    code = text.strip()
+    return not code or code[0] == "#"
 
 
 def _dedupe(diags: list[Diagnostic]) -> list[Diagnostic]:
