@@ -15,7 +15,10 @@ import gc
 from contextlib import contextmanager
 from typing import Iterator
 
-__all__ = ["gc_paused"]
+__all__ = ["gc_paused", "SETTLE"]
+
+#: More new objects than this at the end of a pause: collect at once (see gc_paused).
+SETTLE = 100_000
 
 
 @contextmanager
@@ -33,3 +36,11 @@ def gc_paused() -> Iterator[None]:
         yield
     finally:
         gc.enable()
+        if gc.get_count()[0] > SETTLE:
+            # Left alone, what the block made would be looked at by a young collection,
+            # by a middle one, then by a full one (the survivors having grown by more
+            # than a quarter), each in the middle of whatever runs next: an engine
+            # loading the compiled plans took 2.8 s instead of 1.2 s after W7's
+            # compile. One full collection now moves it all to the old generation
+            # at once, and makes it the base the next full collection waits on.
+            gc.collect()
