@@ -38,6 +38,7 @@ from .errors import Diagnostic, PlanFailure, Severity
 from .faults import describe, format_traceback, interruptible, safe_repr, safe_str, user_frame
 from .ir import BeliefKind, TriggerKind
 from .kb import AddResult, Fact, KnowledgeBase
+from .lazyevent import LazyEvent
 from .messaging import Acceptance
 from .report import StderrReporter
 from .runtime import CompiledPlan, Event, Intention, Op, PlanLibrary, Unground
@@ -66,6 +67,7 @@ _ADDED, _REPLACED = AddResult.ADDED, AddResult.REPLACED
 # Opcodes as module constants: the step dispatch reads them on every step.
 _OP_ACTION, _OP_ADD, _OP_DEL, _OP_ACHIEVE = Op.ACTION, Op.ADD, Op.DEL, Op.ACHIEVE
 _OP_DROP, _OP_SET_STAGE, _OP_STATEMENT = Op.DROP, Op.SET_STAGE, Op.STATEMENT
+_NO_IDS: frozenset = frozenset()  # what an engine's id sets hold until their first id
 
 
 class RunResult(Enum):
@@ -152,8 +154,11 @@ class Engine(Recovery, Workers, Messaging):
         self.kb = KnowledgeBase()
         self._library = PlanLibrary()
         self._cached_candidates = self._library.cached
-        self._sensors: list[Any] = []
-        self._async_sensors: list[list] = []  # [sensor, next_due]
+        # Lists that most engines never fill start as the shared empty tuple and
+        # become lists of their own at the first item (_own_list): fewer objects
+        # per engine for memory and for the cyclic GC, which looks at every one.
+        self._sensors: list[Any] | tuple = ()
+        self._async_sensors: list[list] | tuple = ()  # [sensor, next_due]
         self._eq: deque[tuple] = deque()  # queued events, as described at _Q_ADD
         # R05: belief name -> {its frozen args: the +b queued for it}. Keyed
         # by name first so that no key tuple is made per event. A queued +b
@@ -164,24 +169,27 @@ class Engine(Recovery, Workers, Messaging):
         self._pending_add: dict[str, dict[Any, tuple | list]] = {}
         self._is: list[Intention] = []
         self._inbox: deque[tuple] = deque()
-        self._from_actions: set[int] = set()  # id() of queued input an action sent (see engine_workers.IN_ACTION)
-        self._wake = threading.Event()
-        self._room = threading.Event()  # set when the engine has emptied a full input queue (R15)
+        # id() of queued input an action sent (see engine_workers.IN_ACTION); the
+        # shared empty frozenset until the first (an empty set is 216 bytes).
+        self._from_actions: set[int] | frozenset = _NO_IDS
+        # Events with their lock made on the first wait (most engines never wait: lazyevent).
+        self._wake: Any = LazyEvent()
+        self._room: Any = LazyEvent()  # set when the engine has emptied a full input queue (R15)
         self._runner: int | None = None  # the thread in run(), while one is
-        self._stop = threading.Event()  # for the sensor threads' waits
+        self._stop: Any = LazyEvent()  # for the sensor threads' waits
         self._stopping = False  # the same, read by the cycle loop (a plain flag is cheaper)
         self._halted = False
-        self._observers: list[Callable[[TraceEvent], None]] = []
+        self._observers: list[Callable[[TraceEvent], None]] | tuple = ()
         self._kinds: dict[str, BeliefKind] = {_START: BeliefKind.REACTOR, "action_failed": BeliefKind.REACTOR}
         self._async_lock = threading.Lock()
         self._async_pending = 0
         self._executor: Any = None
-        self._sensor_threads: list[threading.Thread] = []
+        self._sensor_threads: list[threading.Thread] | tuple = ()
         self._sensor_faults: dict[int, list] = {}  # id(sensor) -> [failures, last report time, unreported], R22
-        self._timers: list[list] = []  # heap of [due, seq, name, args, period or None, live], R17
+        self._timers: list[list] | tuple = ()  # heap of [due, seq, name, args, period or None, live], R17
         self._timer_seq = 0
         self._started: list[Any] = []  # the actions and sensors whose start() ran, in order (R20)
-        self._hooked: set[int] = set()  # their id()s
+        self._hooked: set[int] | frozenset = _NO_IDS  # their id()s (a set of its own from the first)
         self._running_hooks = False
         self._wall_end: float | None = None  # the wall-clock end of the current run(), read between steps
         self._room_wanted = False  # a producer waits for room in the input queue (R15)
@@ -242,9 +250,9 @@ class Engine(Recovery, Workers, Messaging):
         """Add a sensor; synchronous ones are polled each cycle in the order added (R01)."""
         sensor._engine = self
         if getattr(sensor, "period", None) is not None and _is_async_sensor(sensor):
-            self._async_sensors.append([sensor, self.clock.now() + max(float(sensor.period), MIN_PERIOD)])
+            self._own_list("_async_sensors").append([sensor, self.clock.now() + max(float(sensor.period), MIN_PERIOD)])
         else:
-            self._sensors.append(sensor)
+            self._own_list("_sensors").append(sensor)
         if self._started and not self._running_hooks:  # added to a started engine: started now (R20)
             self._start_hooks([sensor])
 
@@ -255,11 +263,11 @@ class Engine(Recovery, Workers, Messaging):
 
     def add_observer(self, fn: Callable[[TraceEvent], None]) -> None:
         """Call ``fn`` with every :class:`~profeta_lang.trace.TraceEvent`."""
-        self._observers.append(fn)
+        self._own_list("_observers").append(fn)
 
     def remove_observer(self, fn: Callable[[TraceEvent], None]) -> None:
         """Stop calling ``fn``."""
-        self._observers.remove(fn)
+        self._own_list("_observers").remove(fn)
 
     # ================================================================ external input (R15)
 
@@ -274,7 +282,7 @@ class Engine(Recovery, Workers, Messaging):
             item = (_Q_ADD, name, args, bkind._value_)
         # _queue_input, inlined: this is every feeder's path.
         if self._observers and getattr(IN_ACTION, "active", False):
-            self._from_actions.add(id(item))
+            self._note_from_action(item)
         if self.input_limit is not None and len(self._inbox) >= self.input_limit:
             self._wait_for_room()
         self._inbox.append(item)
@@ -301,12 +309,26 @@ class Engine(Recovery, Workers, Messaging):
         takes a lock: skipped when it is set already.
         """
         if self._observers and getattr(IN_ACTION, "active", False):
-            self._from_actions.add(id(item))  # before it is queued: the engine may take it at once
+            self._note_from_action(item)  # before it is queued: the engine may take it at once
         if self.input_limit is not None and len(self._inbox) >= self.input_limit:
             self._wait_for_room()
         self._inbox.append(item)
         if not self._wake.is_set():
             self._wake.set()
+
+    def _own_list(self, slot: str) -> list:
+        """The list in ``slot``, made the engine's own if it is still the shared empty tuple."""
+        value = getattr(self, slot)
+        if type(value) is tuple:
+            value = []
+            setattr(self, slot, value)
+        return value
+
+    def _note_from_action(self, item: tuple) -> None:
+        ids = self._from_actions
+        if type(ids) is frozenset:  # the shared empty one, until the first
+            ids = self._from_actions = set()
+        ids.add(id(item))
 
     def _wait_for_room(self) -> None:
         """R15: the input queue is full; a producer on another thread waits until the engine empties it.
@@ -392,6 +414,8 @@ class Engine(Recovery, Workers, Messaging):
                 key = id(type(owner)) if isinstance(owner, Action) else id(owner)
                 if key in self._hooked or not (_has_hook(owner, "start") or _has_hook(owner, "stop")):
                     continue
+                if type(self._hooked) is frozenset:
+                    self._hooked = set()
                 self._hooked.add(key)
                 self._started.append(owner)
                 owner._engine = self
@@ -411,8 +435,8 @@ class Engine(Recovery, Workers, Messaging):
         self._stop_threads()
         self.disconnect()  # peers see -peer(name)
         started, self._started = self._started, []
-        self._hooked = set()
-        self._timers = []
+        self._hooked = _NO_IDS
+        self._timers = ()
         for owner in reversed(started):
             if owner is not self and _has_hook(owner, "stop"):
                 self._call_hook(owner, "stop")
@@ -551,7 +575,7 @@ class Engine(Recovery, Workers, Messaging):
         if not isinstance(name, str) or not name:
             raise ValueError(f"a timer names the belief it asserts, as a string; got {name!r}")
         self._timer_seq += 1
-        heapq.heappush(self._timers, [self.clock.now() + seconds, self._timer_seq, name, tuple(args), seconds if every else None])
+        heapq.heappush(self._own_list("_timers"), [self.clock.now() + seconds, self._timer_seq, name, tuple(args), seconds if every else None])
         self._wake.set()
 
     def cancel_timers(self, name: str) -> int:

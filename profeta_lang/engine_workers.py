@@ -112,7 +112,7 @@ class Workers:
         stop = self._stop
         for sensor, _ in self._async_sensors:
             t = threading.Thread(target=self._sensor_loop, args=(sensor, stop), daemon=True, name=f"profeta-{type(sensor).__name__}")
-            self._sensor_threads.append(t)
+            self._own_list("_sensor_threads").append(t)
             t.start()
 
     def _sensor_loop(self, sensor: Any, stop: threading.Event) -> None:
@@ -148,7 +148,7 @@ class Workers:
             deadline = time.monotonic() + STOP_WAIT
             for t in self._sensor_threads:
                 t.join(max(0.0, deadline - time.monotonic()))
-            self._sensor_threads = []  # one still inside sense() ends when it returns
+            self._sensor_threads = ()  # one still inside sense() ends when it returns
         if self._executor is not None:
             self._executor.close()
             self._executor = None

@@ -1,0 +1,74 @@
+"""An Event whose lock and condition are made only when somebody first waits on it.
+
+A :class:`threading.Event` is a Condition over a Lock, with a deque of
+waiters: about 1 KB. An engine holds three (the wake-up of an idle
+:meth:`~profeta_lang.engine.Engine.run`, the room in a full input queue, the
+stop of its sensor threads), and most engines never wait on any of them: an
+agent of a 100,000-agent system that runs until idle only sets and clears
+flags. :class:`LazyEvent` is a plain flag until the first :meth:`wait`, then
+hands everything to a real Event made with the flag's state.
+"""
+
+from __future__ import annotations
+
+import threading
+
+__all__ = ["LazyEvent"]
+
+# Guards every change of a LazyEvent that has no real Event yet, and the making
+# of one, so that a set() on one thread and the first wait() on another cannot
+# lose the wake-up. Held for a few instructions, once per change, only until
+# the first wait(); one lock for all instances keeps each instance small.
+_MAKING = threading.Lock()
+
+
+class LazyEvent:
+    """:class:`threading.Event`'s ``is_set``, ``set``, ``clear`` and ``wait``, made on demand."""
+
+    __slots__ = ("_event", "_flag")
+
+    def __init__(self) -> None:
+        self._event: threading.Event | None = None
+        self._flag = False
+
+    def is_set(self) -> bool:
+        """Whether the flag is set."""
+        event = self._event
+        return self._flag if event is None else event.is_set()
+
+    def set(self) -> None:
+        """Set the flag, waking every thread that waits."""
+        self._change(True)
+
+    def clear(self) -> None:
+        """Clear the flag."""
+        self._change(False)
+
+    def _change(self, flag: bool) -> None:
+        event = self._event
+        if event is None:
+            with _MAKING:
+                event = self._event
+                if event is None:
+                    self._flag = flag
+                    return
+        if flag:
+            event.set()
+        else:
+            event.clear()
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """Block until the flag is set or ``timeout`` seconds pass; the flag's state at the end."""
+        event = self._event
+        if event is None:
+            with _MAKING:
+                event = self._event
+                if event is None:
+                    event = threading.Event()
+                    if self._flag:
+                        event.set()
+                    self._event = event
+        return event.wait(timeout)
+
+    def __repr__(self) -> str:
+        return f"<LazyEvent {'set' if self.is_set() else 'unset'}>"
