@@ -50,10 +50,10 @@ class Case:
 
 # ---------------------------------------------------------------- sizes
 
-DEFAULT = {"W1": 1_000_000, "W2": 10_000, "W3": 100_000, "W4": 100_000, "W5": 100_000, "W6": 1_000, "W7": 10_000, "W8": 1,
+DEFAULT = {"W1": 1_000_000, "W2": 10_000, "W2L": 100_000, "W3": 100_000, "W4": 100_000, "W5": 100_000, "W6": 1_000, "W7": 10_000, "W8": 1,
            "W9": 100_000, "W10": 1_000, "W11": 2_000}
 DEFAULT_PEER = {"W1": 100_000, "W2": 10_000, "W3a": 100_000, "W3b": 10_000}
-TINY = {"W1": 200, "W2": 20, "W3": 200, "W4": 200, "W5": 200, "W6": 20, "W7": 40, "W8": 1, "W9": 200, "W10": 20, "W11": 20}
+TINY = {"W1": 200, "W2": 20, "W2L": 40, "W3": 200, "W4": 200, "W5": 200, "W6": 20, "W7": 40, "W8": 1, "W9": 200, "W10": 20, "W11": 20}
 TINY_PEER = {"W1": 200, "W2": 20, "W3a": 200, "W3b": 200}
 # Jason's W3b is quadratic in the queued events (bench/README.md): 100,000 would
 # take a quarter of an hour, so it runs at 10,000 like python-agentspeak's.
@@ -169,10 +169,12 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict, jason_sizes: dict | 
             "size": f"{_n(n)} agents x 5 counts",
             "ours": f"{_s(ours['seconds'])} ({ours['build_s']:.2f} build + {ours['run_s']:.2f} run)",
             "peak": _mb(ours),
-            "target": ">= 10x python-agentspeak",
+            "target": ">= 10x python-agentspeak, >= 20x Jason",
             "met": None,
             **_jason_cells(r, ours["seconds"], n, jn, w2_jason),
         }
+        if "jason_factor" in row:
+            row["met"] = row["jason_factor"] >= 20
         peer = r.get("peer")
         if peer:
             scaled = peer["seconds"] * n / pn
@@ -182,11 +184,27 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict, jason_sizes: dict | 
                 row["peer"] += f" for {_n(pn)}"
             row["peer_peak"] = _mb(peer)
             row["ratio"] = f"{ratio:.1f}x"
-            row["met"] = ratio >= 10
+            row["met"] = ratio >= 10 and row["met"] is not False
         return row
 
     w2_calls = {"ours": ("w2_agents", "ours", n), "peer": ("w2_agents", "peer", pn), **_jason_calls("w2", jn)}
     cases.append(Case("W2", "W2", w2_calls, w2, ("peer",), JASON_CALLS))
+
+    # W2-large: the same work at 100,000 agents, ours only (the peers take minutes and gigabytes).
+    n = sizes["W2L"]
+
+    def w2_large(r: dict, n: int = n) -> dict:
+        ours = r["ours"]
+        per_agent = (ours["peak_mb"] - ours["base_mb"]) * 1024 / n
+        return {
+            "size": f"{_n(n)} agents x 5 counts",
+            "ours": f"{_s(ours['seconds'])} ({ours['build_s']:.2f} build + {ours['run_s']:.2f} run)",
+            "peak": f"{_mb(ours)} ({per_agent:.1f} KB/agent)",
+            "target": "< 8 s, peak < 1 GB",
+            "met": ours["seconds"] < 8 and ours["peak_mb"] < 1024,
+        }
+
+    cases.append(Case("W2", "W2-large", {"ours": ("w2_agents", "ours", n)}, w2_large))
 
     # W3 -------------------------------------------------------------------
     n = sizes["W3"]
@@ -260,8 +278,8 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict, jason_sizes: dict | 
             "size": f"{_n(n)} plans ({_n(ours['lines'])} lines)",
             "ours": _s(ours["seconds"]),
             "peak": _mb(ours),
-            "target": "< 2 s",
-            "met": ours["seconds"] < 2,
+            "target": "< 1 s",
+            "met": ours["seconds"] < 1,
         }
 
     cases.append(Case("W7", "W7", {"ours": ("w7_compile", "ours", n)}, w7))
@@ -456,8 +474,8 @@ def _parse_sizes(items: list[str], option: str) -> dict[str, int]:
 def main(argv: list[str] | None = None) -> int:
     """The benchmark command (``python -m bench --help``)."""
     parser = argparse.ArgumentParser(prog="python -m bench", description=__doc__.split("\n\n")[0])
-    parser.add_argument("workloads", nargs="*", metavar="NAME", help="workloads to run (W1 .. W10; W3a, W3b); all by default")
-    parser.add_argument("--size", action="append", default=[], metavar="NAME=N", help="our size for a workload (W4/W5: events)")
+    parser.add_argument("workloads", nargs="*", metavar="NAME", help="workloads to run (W1 .. W11; W2-large, W3a, W3b); all by default")
+    parser.add_argument("--size", action="append", default=[], metavar="NAME=N", help="our size for a workload (W4/W5: events; W2L: W2-large's agents)")
     parser.add_argument("--peer-size", action="append", default=[], metavar="NAME=N", help="python-agentspeak's size (W1, W2, W3a, W3b)")
     parser.add_argument("--tiny", action="store_true", help="toy sizes, to check that everything runs")
     parser.add_argument("--no-peer", action="store_true", help="skip python-agentspeak")
@@ -493,7 +511,7 @@ def main(argv: list[str] | None = None) -> int:
     known = {c.workload.upper() for c in cases} | {c.label.upper() for c in cases}
     unknown = wanted - known
     if unknown:
-        raise SystemExit(f"bench: no workload {', '.join(sorted(unknown))} (known: W1 .. W10, W3a, W3b)")
+        raise SystemExit(f"bench: no workload {', '.join(sorted(unknown))} (known: W1 .. W11, W2-large, W3a, W3b)")
     if wanted:
         cases = [c for c in cases if c.workload.upper() in wanted or c.label.upper() in wanted]
 
