@@ -1,0 +1,96 @@
+"""What makes many engines cheap (W2) and big compiles quick (W7) changes no behaviour.
+
+* :class:`~profeta_lang.lazyevent.LazyEvent` behaves as a ``threading.Event``
+  before and after its first wait, across threads;
+* an engine's lists that start as the shared empty tuple become its own at
+  the first item, and one engine's items never show in another's;
+* :func:`~profeta_lang.gcpause.gc_paused` leaves the collector as it found it.
+"""
+
+from __future__ import annotations
+
+import gc
+import threading
+import time
+
+import pytest
+
+from profeta_lang.engine import Engine, RunResult
+from profeta_lang.gcpause import gc_paused
+from profeta_lang.lazyevent import LazyEvent
+
+
+def test_lazy_event_is_a_flag_until_the_first_wait() -> None:
+    ev = LazyEvent()
+    assert not ev.is_set()
+    ev.set()
+    assert ev.is_set()
+    assert ev.wait(0) is True  # set before the first wait: the Event made is set
+    ev.clear()
+    assert not ev.is_set()
+    assert ev.wait(0.01) is False
+    ev.set()
+    assert ev.is_set() and ev.wait(0) is True
+
+
+def test_lazy_event_wakes_a_waiter_on_another_thread() -> None:
+    for _ in range(20):  # the first wait and the set race each other
+        ev = LazyEvent()
+        woke = []
+        t = threading.Thread(target=lambda: woke.append(ev.wait(5)))
+        t.start()
+        ev.set()
+        t.join(5)
+        assert woke == [True]
+
+
+def test_lazy_event_wakes_an_idle_engine_fed_from_another_thread() -> None:
+    engine = Engine(reporter=lambda d: None)
+    def feed() -> None:
+        time.sleep(0.05)
+        engine.assert_belief(("ping", (1,)))
+        time.sleep(0.05)
+        engine.stop()
+
+    t = threading.Thread(target=feed)
+    t.start()
+    result = engine.run(wall_timeout=30)
+    t.join(5)
+    assert engine.kb.contains("ping", (1,))  # the idle wait woke for the input
+    assert result is RunResult.STOPPED  # and for the stop, not the timeout
+
+
+def test_engine_lists_are_its_own_after_the_first_item() -> None:
+    a, b = Engine(reporter=lambda d: None), Engine(reporter=lambda d: None)
+
+    def fn(e: object) -> None:
+        pass
+
+    a.add_observer(fn)
+    assert a._observers == [fn] and not b._observers
+    a.remove_observer(fn)
+    assert not a._observers
+    with pytest.raises(ValueError):
+        b.remove_observer(fn)  # as list.remove says for a missing item
+    a.add_timer(10, "tick")
+    assert [t[1] for t in a.timers()] == ["tick"] and b.timers() == []
+    assert a.cancel_timers("tick") == 1 and b.cancel_timers("tick") == 0
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_gc_paused_leaves_the_collector_as_it_was(enabled: bool) -> None:
+    was = gc.isenabled()
+    try:
+        (gc.enable if enabled else gc.disable)()
+        with gc_paused():
+            assert not gc.isenabled()
+            with gc_paused():
+                assert not gc.isenabled()
+            assert not gc.isenabled()
+        assert gc.isenabled() is enabled
+        with pytest.raises(RuntimeError):
+            with gc_paused():
+                raise RuntimeError("out of the block")
+        assert gc.isenabled() is enabled
+    finally:
+        (gc.enable if was else gc.disable)()
