@@ -5,8 +5,8 @@ which live on (syntax trees, the IR, the index), and CPython's collector
 looks at every one of them again each time the survivors grow by a quarter:
 measured on W7 (bench/README.md), those full collections were nearly half of
 the compile and found almost nothing to free. Reference counting still frees
-everything without cycles at once; cycles made meanwhile wait for the first
-collection after the pause.
+everything without cycles at once; cycles made meanwhile are freed by a later
+collection (after a big pause, the next full one).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from typing import Iterator
 
 __all__ = ["gc_paused", "SETTLE"]
 
-#: More new objects than this at the end of a pause: collect at once (see gc_paused).
+#: More new objects than this at the end of a pause: move them to the old generation at once (see gc_paused).
 SETTLE = 100_000
 
 
@@ -35,12 +35,16 @@ def gc_paused() -> Iterator[None]:
     try:
         yield
     finally:
+        made = gc.get_count()[0]  # read while still off: any allocation could collect once on
+        if made > SETTLE and gc.get_freeze_count() == 0:
+            # Left alone, what the block made would sit in the young generation and be
+            # looked at by a young collection, then a middle one, then a full one, in
+            # the middle of whatever runs next: an engine loading W7's compiled plans
+            # took 2.8 s instead of 1.2 s. Freezing and unfreezing moves every tracked
+            # object to the old generation without looking at any (two list splices),
+            # as if it had survived those collections; the next full collection, when
+            # the old generation has grown enough, looks at it once. (Not when the
+            # program froze objects itself: unfreezing would undo that.)
+            gc.freeze()
+            gc.unfreeze()
         gc.enable()
-        if gc.get_count()[0] > SETTLE:
-            # Left alone, what the block made would be looked at by a young collection,
-            # by a middle one, then by a full one (the survivors having grown by more
-            # than a quarter), each in the middle of whatever runs next: an engine
-            # loading the compiled plans took 2.8 s instead of 1.2 s after W7's
-            # compile. One full collection now moves it all to the old generation
-            # at once, and makes it the base the next full collection waits on.
-            gc.collect()

@@ -94,3 +94,24 @@ def test_gc_paused_leaves_the_collector_as_it_was(enabled: bool) -> None:
         assert gc.isenabled() is enabled
     finally:
         (gc.enable if was else gc.disable)()
+
+
+def test_gc_paused_frees_cycles_made_in_a_big_pause_later() -> None:
+    import weakref
+
+    import profeta_lang.gcpause as gcpause
+
+    class Node:
+        pass
+
+    with gc_paused():
+        keep = [[i] for i in range(gcpause.SETTLE + 1000)]  # a big pause: moved to the old generation
+        a, b = Node(), Node()
+        a.other, b.other = b, a
+        gone = weakref.ref(a)
+        del a, b
+    assert gc.get_freeze_count() == 0  # nothing left frozen
+    assert gone() is not None  # a cycle waits for a collection
+    gc.collect()
+    assert gone() is None
+    del keep
