@@ -44,7 +44,7 @@ from .kb import AddResult, Fact, KnowledgeBase
 from .lazyevent import LazyEvent
 from .messaging import Acceptance
 from .report import StderrReporter
-from .runtime import CompiledPlan, Event, Intention, Op, PlanLibrary, Unground
+from .runtime import CompiledPlan, Event, Intention, Op, PlanLibrary, Unground, belief_kinds, shared_library
 from .terms import freeze_args
 from .trace import TraceEvent, TraceKind
 
@@ -213,7 +213,18 @@ class Engine(Recovery, Workers, Messaging):
             kind = _DECL_TO_BELIEF.get(decl.kind)
             if kind is not None:
                 self._kinds[decl.name] = kind
-        for plan in program.plans:
+        plans = program.plans
+        if not self._library:
+            # Agents of one program share one plan library (W2: thousands of
+            # engines); add_plan copies it before the engine's first plan of its own.
+            shared = shared_library(plans)
+            if shared is not None:
+                for name, kind in shared.kinds:
+                    self._kinds.setdefault(name, kind)
+                self._library = shared
+                self._cached_candidates = shared.cached
+                plans = ()  # no action in them: no start hooks to run (R20)
+        for plan in plans:
             self.add_plan(plan)
         for item in program.setup:
             if isinstance(item, ir.SensorSpec):
@@ -228,12 +239,11 @@ class Engine(Recovery, Workers, Messaging):
 
     def add_plan(self, plan: ir.Plan) -> None:
         """Append one plan, in program order."""
-        t = plan.trigger
-        if t.belief_kind is not None:
-            self._kinds.setdefault(t.atom.name, t.belief_kind)
-        for step in plan.body:
-            if isinstance(step, (ir.AddBelief, ir.DelBelief)):
-                self._kinds.setdefault(step.atom.name, step.kind)
+        for name, kind in belief_kinds(plan):
+            self._kinds.setdefault(name, kind)
+        if self._library.shared:  # copy on write: the other engines keep their plans
+            self._library = self._library.copy()
+            self._cached_candidates = self._library.cached
         compiled = self._library.add(plan)
         if self._started and not self._running_hooks:  # a plan added to a started engine (R20)
             self._start_hooks(self._action_instances([compiled]))

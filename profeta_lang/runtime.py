@@ -9,6 +9,7 @@ the generated code cannot write out are recipes for substitution (here).
 from __future__ import annotations
 
 import operator
+import weakref
 from typing import Any
 
 from . import ir
@@ -19,6 +20,8 @@ __all__ = [
     "Op",
     "CompiledPlan",
     "PlanLibrary",
+    "shared_library",
+    "belief_kinds",
     "Event",
     "Intention",
     "Unground",
@@ -211,11 +214,18 @@ class PlanLibrary:
     plans and that stage's plans merged in program order (R02). The merged
     list is built once per key and stage and cached, so selecting a plan
     never looks at plans with another trigger.
+
+    A library made by :func:`shared_library` is ``shared``: many engines
+    hold it, and none may change it; an engine copies it (:meth:`copy`)
+    before adding a plan of its own.
     """
 
-    __slots__ = ("_plans", "_index", "_merged", "cached")
+    __slots__ = ("_plans", "_index", "_merged", "cached", "shared", "source", "kinds", "__weakref__")
 
     def __init__(self) -> None:
+        self.shared = False
+        self.source: tuple = ()  # a shared library: the plans it was made from
+        self.kinds: tuple = ()  # a shared library: (belief name, kind) its plans give, first use of each name
         self._plans: list[CompiledPlan] = []
         # (kind, name, arity) -> {stage or None: [CompiledPlan]}
         self._index: dict[tuple, dict[str | None, list[CompiledPlan]]] = {}
@@ -227,6 +237,8 @@ class PlanLibrary:
 
     def add(self, plan: ir.Plan) -> CompiledPlan:
         """Compile ``plan`` and append it in program order."""
+        if self.shared:
+            raise RuntimeError("a shared plan library does not change: copy() it first")
         compiled = CompiledPlan(plan, len(self._plans))
         self._plans.append(compiled)
         t = plan.trigger
@@ -235,8 +247,17 @@ class PlanLibrary:
         self._merged.clear()
         return compiled
 
+    def copy(self) -> PlanLibrary:
+        """A library of its own with the same compiled plans (not shared; for copy on write)."""
+        other = PlanLibrary()
+        other._plans = list(self._plans)
+        other._index = {key: {stage: list(plans) for stage, plans in by_stage.items()} for key, by_stage in self._index.items()}
+        return other
+
     def clear(self) -> None:
         """Forget every plan."""
+        if self.shared:
+            raise RuntimeError("a shared plan library does not change: copy() it first")
         self._plans.clear()
         self._index.clear()
         self._merged.clear()
@@ -275,6 +296,52 @@ class PlanLibrary:
 
     def __len__(self) -> int:
         return len(self._plans)
+
+
+def belief_kinds(plan: ir.Plan) -> list[tuple[str, ir.BeliefKind]]:
+    """The (belief name, kind) pairs ``plan`` gives, in order: its trigger's, then its body's ``+b`` / ``-b``.
+
+    An engine takes the first kind it meets for each name (``setdefault``).
+    """
+    t = plan.trigger
+    out = [(t.atom.name, t.belief_kind)] if t.belief_kind is not None else []
+    out.extend((step.atom.name, step.kind) for step in plan.body if isinstance(step, (ir.AddBelief, ir.DelBelief)))
+    return out
+
+
+# id(plans tuple) -> the shared library made from it, while some engine holds
+# it (the library keeps the tuple alive, so its id is not reused meanwhile).
+_LIBRARIES: weakref.WeakValueDictionary[int, PlanLibrary] = weakref.WeakValueDictionary()
+
+
+def shared_library(plans: tuple) -> PlanLibrary | None:
+    """One library for every engine that loads this very tuple of plans, or None when it cannot be shared.
+
+    Many agents of one program (W2) then hold one index and one set of
+    compiled plans instead of a copy each: fewer objects to allocate and far
+    fewer for the cyclic GC to walk. Only plans that call no action can be
+    shared: the generated code finds the engine's own action instance in the
+    compiled plan's steps (``steps[k][4]``), so plans with actions stay per
+    engine. The caller must not change the library (its ``shared`` flag says so).
+    """
+    if type(plans) is not tuple or not plans:
+        return None
+    library = _LIBRARIES.get(id(plans))
+    if library is not None and library.source is plans:
+        return library
+    if any(isinstance(step, ir.ActionCall) for plan in plans for step in plan.body):
+        return None
+    library = PlanLibrary()
+    kinds: dict[str, ir.BeliefKind] = {}
+    for plan in plans:
+        for name, kind in belief_kinds(plan):
+            kinds.setdefault(name, kind)
+        library.add(plan)
+    library.kinds = tuple(kinds.items())
+    library.source = plans
+    library.shared = True
+    _LIBRARIES[id(plans)] = library
+    return library
 
 
 class Event:
