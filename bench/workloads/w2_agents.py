@@ -2,7 +2,8 @@
 
 python-agentspeak parses the source once and copies a prototype agent N
 times; ours builds the plans once (DSL into a collector) and loads them
-into N engines. Running: python-agentspeak's ``Environment.run`` steps the
+into N engines (which then share one plan library), with the cyclic GC
+paused while building, as docs/engine-api.md advises. Running: python-agentspeak's ``Environment.run`` steps the
 agents round robin until none has work; ours runs each engine until idle.
 """
 
@@ -10,6 +11,7 @@ from __future__ import annotations
 
 from profeta_lang import PlanCollector
 from profeta_lang.engine import Engine, RunResult
+from profeta_lang.gcpause import gc_paused
 
 from . import w1_counting as counting
 from .common import asl_source, clocked, quiet
@@ -22,13 +24,17 @@ def _build(n: int) -> list[Engine]:
     counting.define(collector)
     program = collector.program()
     engines = []
-    for _ in range(n):
-        engine = Engine(reporter=quiet)
-        engine.load(program)
-        engine.assert_belief(counting.init_count(0))
-        engine.assert_belief(counting.max_count(LIMIT))
-        engine.achieve(counting.startcount())
-        engines.append(engine)
+    # As docs/engine-api.md ("Many agents of one program") says to: without
+    # the pause, CPython's full collections walk every engine built so far
+    # again and again (13 of them at 100,000 agents, two thirds of the build).
+    with gc_paused():
+        for _ in range(n):
+            engine = Engine(reporter=quiet)
+            engine.load(program)
+            engine.assert_belief(counting.init_count(0))
+            engine.assert_belief(counting.max_count(LIMIT))
+            engine.achieve(counting.startcount())
+            engines.append(engine)
     return engines
 
 
