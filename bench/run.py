@@ -131,12 +131,12 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict, jason_sizes: dict | 
                 "size": f"{_n(n)} counts",
                 "ours": _s(ours["seconds"]),
                 "peak": _mb(ours),
-                "target": "< 2.7 s and >= 2x Jason, >= 12x python-agentspeak, peak < 60 MB",
+                "target": ">= 4x Jason (< 1.5 s without it), >= 12x python-agentspeak, peak < 60 MB",
             }
-            met = ours["seconds"] < 2.7 and ours["peak_mb"] < 60
+            met = ours["peak_mb"] < 60
             row.update(_jason_cells(r, ours["seconds"], n, jn, w1_jason))
-            if "jason_factor" in row:
-                met = met and row["jason_factor"] >= 2
+            # Issue 15: at least 4x Jason measured in the same run; without Jason, its 1.5 s on this machine.
+            met = met and (row["jason_factor"] >= 4 if "jason_factor" in row else ours["seconds"] < 1.5)
             peer = r.get("peer")
             if peer:
                 scaled = peer["seconds"] * n / pn
@@ -220,8 +220,8 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict, jason_sizes: dict | 
                 "size": f"{_n(n)} events, {how}",
                 "ours": f"{_s(ours['seconds'])} = {_n(ours['events_per_s'])} events/s",
                 "peak": _mb(ours),
-                "target": ">= 300,000 events/s",
-                "met": ours["events_per_s"] >= 300_000,
+                "target": ">= 600,000 events/s",
+                "met": ours["events_per_s"] >= 600_000,
                 **_jason_cells(r, ours["seconds"], n, jn, w3_jason),
             }
             peer = r.get("peer")
