@@ -138,6 +138,9 @@ _BOOKKEEPING = frozenset(
         "engine.py", "engine_recovery.py", "engine_workers.py", "kb.py", "runtime.py", "terms.py", "trace.py",
         "tracefmt.py", "replay.py", "faults.py", "report.py", "pyexec.py", "ir.py", "errors.py", "engine_messages.py",
         "messaging.py", "system.py", "zenoh_transport.py", "codegen.py",
+        # an engine's Events (a KeyboardInterrupt inside `with` on their shared lock could
+        # leave it held, and every sensor thread waiting on it), and the collector's pause
+        "lazyevent.py", "gcpause.py",
         "<compiled plans>",  # the plans' generated code (codegen.GENERATED_FILE)
     )
 )

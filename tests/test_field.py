@@ -190,3 +190,22 @@ def test_ctrl_c_stops_a_loop_inside_one_cycle(tmp_path):
     assert proc.returncode == 130, err
     assert time.monotonic() - sent < 3.0
     assert "Traceback" not in err
+
+
+# Modules of profeta_lang where a signal may raise KeyboardInterrupt (R21): the places that
+# wait on the user's behalf or start a program, and the user-facing front ends. Every other
+# module is the engine's bookkeeping and must be in faults._BOOKKEEPING.
+_INTERRUPTIBLE = {"__init__.py", "builtins.py", "cli.py", "clock.py", "dsl.py", "entities.py", "graph.py",
+                  "launch.py", "repl.py", "signals.py"}
+
+
+def test_every_engine_module_is_safe_from_a_signal():
+    # A module added to the engine and forgotten here lets Ctrl-C land inside its state
+    # changes (it happened: lazyevent.py's shared lock, held by an interrupted `with`).
+    from profeta_lang import faults
+
+    package = Path(faults.__file__).parent
+    modules = {p.name for p in package.glob("*.py")}
+    bookkeeping = {Path(p).name for p in faults._BOOKKEEPING if p.endswith(".py")}
+    assert modules - _INTERRUPTIBLE == bookkeeping & modules, (
+        "classify the new module: add it to faults._BOOKKEEPING, or to _INTERRUPTIBLE here")
