@@ -68,6 +68,8 @@ _KIND_OF = {k._value_: k for k in TriggerKind}
 _BELIEF_KIND_OF = {k._value_: k for k in BeliefKind}
 _ADDED, _REPLACED = AddResult.ADDED, AddResult.REPLACED
 _OP_ACTION = Op.ACTION
+#: The longest real-time idle wait between two looks at the stop flag (see Engine._wait_real).
+_WAIT_SLICE = 0.2
 _NO_IDS: frozenset = frozenset()  # what an engine's id sets hold until their first id
 
 
@@ -386,7 +388,12 @@ class Engine(Recovery, Workers, Messaging):
         ``INTERRUPTED``. In the engine's own bookkeeping nothing is raised
         (its state stays whole); it stops at the next step.
         """
-        self.stop()
+        # Not stop(): setting an Event takes its lock, which this very thread may hold at the
+        # moment the signal came (inside the idle wait), and the handler would wait for
+        # itself forever. The flags are plain; the Events are set only where that cannot block.
+        self._stopping = True
+        for event in (self._stop, self._wake, self._room):
+            event.set_from_handler()
         if frame is not None and interruptible(frame):
             raise KeyboardInterrupt
 
@@ -1124,12 +1131,28 @@ class Engine(Recovery, Workers, Messaging):
                 return
             # Nothing timed: only another thread can bring work; wait in real time.
             real = None if wall_end is None else max(0.0, wall_end - time.monotonic())
-            wake.wait(real)
+            self._wait_real(wake.wait, real)
             return
         if wall_end is not None:
             left = max(0.0, wall_end - time.monotonic())
             timeout = left if timeout is None else min(timeout, left)
-        clock.wait(wake, timeout)
+        if type(clock) is RealClock:
+            self._wait_real(wake.wait, timeout)
+        else:
+            clock.wait(wake, timeout)
+
+    def _wait_real(self, wait: Callable[[float], bool], timeout: float | None) -> None:
+        """Wait on the wake-up for ``timeout`` real seconds (None: until woken), in slices of 0.2 s.
+
+        A signal handler's :meth:`interrupt` cannot always set the wake-up
+        (see there): between slices the stop flag is looked at, so a stop is
+        seen within a slice.
+        """
+        end = None if timeout is None else time.monotonic() + timeout
+        while not self._stopping:
+            left = _WAIT_SLICE if end is None else min(_WAIT_SLICE, end - time.monotonic())
+            if left <= 0 or wait(left):
+                return
 
     # ================================================================ reporting
 

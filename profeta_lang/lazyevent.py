@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import threading
 
-__all__ = ["LazyEvent"]
+__all__ = ["LazyEvent", "set_from_handler"]
 
 # Guards every change of a LazyEvent that has no real Event yet, and the making
 # of one, so that a set() on one thread and the first wait() on another cannot
@@ -57,6 +57,29 @@ class LazyEvent:
         else:
             event.clear()
 
+    def set_from_handler(self) -> bool:
+        """Set the flag from a signal handler, never blocking; False when it could not be set now.
+
+        A handler runs on the thread it interrupted, which may hold this
+        Event's lock at that moment (inside ``wait``, re-taking it after a
+        timeout): a plain :meth:`set` would wait for it forever. So the lock
+        is only tried; whoever holds it is either setting the flag too or is
+        the interrupted thread itself, which looks at its stop flag next
+        (the engine waits in short slices while a handler may stop it).
+        """
+        event = self._event
+        if event is None:
+            if not _MAKING.acquire(blocking=False):
+                return False
+            try:
+                event = self._event
+                if event is None:
+                    self._flag = True
+                    return True
+            finally:
+                _MAKING.release()
+        return set_from_handler(event)
+
     def wait(self, timeout: float | None = None) -> bool:
         """Block until the flag is set or ``timeout`` seconds pass; the flag's state at the end."""
         event = self._event
@@ -72,3 +95,19 @@ class LazyEvent:
 
     def __repr__(self) -> str:
         return f"<LazyEvent {'set' if self.is_set() else 'unset'}>"
+
+
+def set_from_handler(event: "threading.Event | LazyEvent") -> bool:
+    """Set ``event`` from a signal handler without ever blocking; False when its lock is taken now.
+
+    See :meth:`LazyEvent.set_from_handler`: the interrupted thread may hold
+    the lock, and a handler that waited for it would wait for itself.
+    """
+    if isinstance(event, LazyEvent):
+        return event.set_from_handler()
+    lock = getattr(getattr(event, "_cond", None), "_lock", None)  # CPython's Event: a Condition over a Lock
+    if lock is None or not lock.acquire(blocking=False):
+        return False
+    lock.release()
+    event.set()  # the lock was free a moment ago, and this thread holds nothing of it
+    return True

@@ -87,10 +87,8 @@ class SignalStop:
             finally:
                 os._exit(exit_code_for(signum))
         self.signum = signum
-        if self._armed:
-            self.engine.interrupt(frame)
-        else:
-            self.engine.stop()
+        # interrupt(None) stops without raising, and without a blocking set in the handler.
+        self.engine.interrupt(frame if self._armed else None)
 
     def __exit__(self, *exc: Any) -> None:
         self.disarm()

@@ -21,6 +21,7 @@ from typing import Any
 
 from .clock import Clock, VirtualClock
 from .engine import Engine, RunResult
+from .lazyevent import set_from_handler
 from .messaging import LocalBus
 
 __all__ = ["System"]
@@ -60,9 +61,9 @@ class System:
     def interrupt(self, frame: Any = None) -> None:
         """For signal handlers: stop every agent, raising out of blocking user code (see Engine.interrupt)."""
         self._stopping = True
-        self._wake.set()
+        set_from_handler(self._wake)  # never a blocking set in a handler (see Engine.interrupt)
         for a in self.agents:
-            a.stop()
+            a.interrupt(None)
         if self.agents:
             self.agents[0].interrupt(frame)
 

@@ -209,3 +209,42 @@ def test_every_engine_module_is_safe_from_a_signal():
     bookkeeping = {Path(p).name for p in faults._BOOKKEEPING if p.endswith(".py")}
     assert modules - _INTERRUPTIBLE == bookkeeping & modules, (
         "classify the new module: add it to faults._BOOKKEEPING, or to _INTERRUPTIBLE here")
+
+
+def test_a_signal_handler_never_waits_for_an_events_lock():
+    # The handler runs on the thread it interrupted, which may hold the Event's lock right
+    # then (re-taking it inside wait()): a plain set() there waited for itself forever.
+    import threading
+
+    from profeta_lang.lazyevent import LazyEvent, set_from_handler
+
+    plain = threading.Event()
+    lazy = LazyEvent()
+    lazy.wait(0)  # now backed by a real Event
+    for event, lock in ((plain, plain._cond._lock), (lazy, lazy._event._cond._lock)):
+        with lock:  # as if this thread were inside wait()
+            assert set_from_handler(event) is False  # returned at once: nothing set, nothing waited for
+        assert not event.is_set()
+        assert set_from_handler(event) is True and event.is_set()
+    fresh = LazyEvent()  # no real Event yet: the flag alone
+    assert set_from_handler(fresh) is True and fresh.is_set()
+
+
+def test_a_stop_that_could_not_wake_the_idle_wait_is_seen_within_a_slice():
+    import threading
+
+    from profeta_lang import Engine
+    from profeta_lang.engine import _WAIT_SLICE
+
+    engine = Engine()
+    done = threading.Event()
+
+    def run():
+        engine.run(stop_when_idle=False, wall_timeout=30)
+        done.set()
+
+    worker = threading.Thread(target=run, daemon=True)
+    worker.start()
+    time.sleep(0.2)  # idle, waiting for input with no timeout
+    engine._stopping = True  # what interrupt() does when the wake-up's lock was taken
+    assert done.wait(_WAIT_SLICE * 10), "the idle wait never looked at the stop flag"
