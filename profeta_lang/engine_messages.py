@@ -114,9 +114,8 @@ class Messaging:
         name, args = msg.name, msg.args
         if msg.reply_to is not None and self._asked.pop(msg.reply_to, None) == (name, len(args)):
             accepted = True  # the answer to this agent's own ask
-        else:  # Acceptance.accepts, inline (a call per message, W9)
-            allowed = self._acceptance.rules.get((perf, name, len(args)), False)
-            accepted = allowed is None or (allowed is not False and msg.sender in allowed)
+        else:
+            accepted = self._acceptance.accepts(msg)
         if self._observers:
             self._emit(TraceKind.RECEIVE, message=msg, accepted=accepted)
         if not accepted:
