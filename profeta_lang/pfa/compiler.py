@@ -33,6 +33,7 @@ from .plans import PlanCompiler
 from .pystatic import StaticResolver
 from .ros2lines import Ros2Lines
 from .setup import SetupLines
+from .silence import without_silenced
 
 
 __all__ = ["Entity", "Compiled", "compile_file", "compile_text", "stdlib_dir", "KNOWN_OPTIONS", "kind_of_class", "atom_name_of"]
@@ -135,6 +136,7 @@ def _compile(path: str, text: str | None, run_imports: bool, overrides: dict[str
         # A module that failed to import would have defined names: do not bury
         # the real error under "unknown name" for each of them.
         result.diagnostics[:] = [d for d in result.diagnostics if d.code != "undeclared"]
+    result.diagnostics[:] = without_silenced(result.diagnostics)  # `# profeta: ignore[code]` (silence.py)
     result.diagnostics.sort(key=_order)
     if result.ok:
         result.program = program
