@@ -28,7 +28,7 @@ from . import syntax as S
 from .messages import PREFIX_HINT, describe_character, describe_unexpected, misspelled_keyword, string_prefix
 from .scanner import COND_FILL, GUARD_OPEN, MAX_NESTING, Problem, mask, scan
 
-__all__ = ["grammar_path", "make_lark", "parse", "parse_or_raise", "MAX_ERRORS"]
+__all__ = ["grammar_path", "lark_options", "make_lark", "parse", "parse_or_raise", "MAX_ERRORS"]
 
 #: Stop reporting syntax errors in one file after this many.
 MAX_ERRORS = 30
@@ -52,26 +52,32 @@ class _PfaIndenter(Indenter):
     tab_len = 8
 
 
+def lark_options(**options: Any) -> dict[str, Any]:
+    """Lark's options for the .pfa grammar (LALR, contextual lexer, the indenter), ``options`` added."""
+    return dict(parser="lalr", lexer="contextual", postlex=_PfaIndenter(), maybe_placeholders=False, **options)
+
+
 def make_lark(**options: Any) -> Lark:
     """A Lark LALR parser of the .pfa grammar with its indenter; ``options`` add to Lark's.
 
     The compiler's parser (below) adds the tree-to-syntax transformer; the
     language server's completion uses a plain one, to ask what comes next.
     """
-    return Lark(
-        grammar_path().read_text(encoding="utf-8"),
-        parser="lalr",
-        lexer="contextual",
-        postlex=_PfaIndenter(),
-        maybe_placeholders=False,
-        **options,
-    )
+    return Lark(grammar_path().read_text(encoding="utf-8"), **lark_options(**options))
 
 
 @lru_cache(maxsize=1)
 def _lark() -> Lark:
-    """The parser, with the tree-to-syntax transformer applied while parsing (no tree is built)."""
-    return make_lark(propagate_positions=False, transformer=_TRANSFORMER)
+    """The parser, with the tree-to-syntax transformer applied while parsing (no tree is built).
+
+    Its tables come from the file shipped with the package when that was made
+    from this grammar (:mod:`.tables`); else Lark builds them (0.2 s).
+    """
+    from .tables import load
+
+    grammar = grammar_path().read_text(encoding="utf-8")
+    options = lark_options(propagate_positions=False, transformer=_TRANSFORMER)
+    return load(grammar, options) or Lark(grammar, **options)
 
 
 _PARSE_LOCK = threading.Lock()

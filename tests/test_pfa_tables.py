@@ -1,0 +1,40 @@
+"""The parser's shipped LALR tables (pfa/tables.py) are made from today's grammar and parse alike."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from lark import Lark
+
+from profeta_lang.pfa import parser, tables
+
+
+def _options() -> dict:
+    return parser.lark_options(propagate_positions=False)
+
+
+def test_shipped_tables_are_made_from_this_grammar() -> None:
+    grammar = parser.grammar_path().read_text(encoding="utf-8")
+    assert tables.load(grammar, _options()) is not None, (
+        "profeta_lang/pfa/parser_tables.pickle is stale: run `python -m profeta_lang.pfa.tables`"
+    )
+
+
+def test_tables_parse_as_the_grammar_does() -> None:
+    grammar = parser.grammar_path().read_text(encoding="utf-8")
+    loaded = tables.load(grammar, _options())
+    built = Lark(grammar, **_options())
+    root = Path(__file__).resolve().parent.parent
+    files = sorted((root / "programs").rglob("*.pfa"))[:20]
+    assert files
+    for path in files:
+        text, _, _ = parser._prepare(path.read_text(encoding="utf-8"))
+        assert loaded.parse(text) == built.parse(text), path
+
+
+def test_stale_or_missing_tables_are_not_used(tmp_path: Path) -> None:
+    grammar = parser.grammar_path().read_text(encoding="utf-8")
+    written = tables.write(tmp_path / "t.pickle")
+    assert tables.load(grammar, _options(), written) is not None
+    assert tables.load(grammar + "\n// edited\n", _options(), written) is None
+    assert tables.load(grammar, _options(), tmp_path / "missing.pickle") is None
