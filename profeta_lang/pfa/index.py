@@ -22,6 +22,7 @@ from typing import Any
 from ..errors import Diagnostic, Severity
 from ..ir import Span
 from . import syntax as S
+from .frozen import maker
 from .snippets import snippet_names
 
 __all__ = ["Ref", "Index", "build_index", "unused_names"]
@@ -92,6 +93,11 @@ class Index:
         return None
 
 
+# Made by the ten thousand: without the frozen dataclass's __init__ (:mod:`.frozen`).
+_new_ref = maker(Ref)
+_new_span = maker(Span)
+
+
 def build_index(units: list, entities: dict, groups: dict, resolve_include: Any) -> Index:
     """Index every loaded file (``units``: the compiler's :class:`~.model.Unit` list, in load order).
 
@@ -148,7 +154,7 @@ class _Walker:
 
     def ref(self, kind: str, name: str, span: Span | None, definition: bool = False, scope: str | None = None) -> None:
         if span is not None:
-            self.index.add(Ref(kind, name, span, definition, scope))
+            self.index.add(_new_ref(kind, name, span, definition, scope))
 
     def lines(self, lines: tuple, params: frozenset) -> None:
         for st in lines:
@@ -273,7 +279,7 @@ class _Walker:
             if node in params:
                 continue
             start = span.column + offset + lead + col
-            where = Span(span.file, span.line, start, span.line, start + len(node))
+            where = _new_span(span.file, span.line, start, span.line, start + len(node))
             if node in self.unit.consts:
                 self.ref("const", node, where, False, self.unit.path)
             elif node in self.entities and mode == "eval":

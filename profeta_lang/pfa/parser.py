@@ -25,6 +25,7 @@ from lark.indenter import DedentError, Indenter
 from ..errors import Diagnostic, ProfetaSyntaxError, Severity
 from ..ir import Span
 from . import syntax as S
+from .frozen import maker
 from .messages import PREFIX_HINT, describe_character, describe_unexpected, misspelled_keyword, string_prefix
 from .scanner import COND_FILL, GUARD_OPEN, MAX_NESTING, Problem, mask, scan
 
@@ -95,23 +96,12 @@ def _literals() -> dict[str, str]:
 # ---------------------------------------------------------------- tree -> syntax
 
 
-# Span(...) without the frozen dataclass's __init__, which sets each field through
-# object.__setattr__: half the cost, and the parser makes a span per token.
-_new_span = object.__new__
-_set_file, _set_line, _set_column, _set_end_line, _set_end_column = (
-    getattr(Span, f).__set__ for f in ("file", "line", "column", "end_line", "end_column")
+# Spans and the nodes below without the frozen dataclass's __init__ (:mod:`.frozen`):
+# a third of the cost, and the parser makes a span per token and a node per value.
+_span = maker(Span)
+_Str, _Num, _Name, _ListV, _TupleV, _Call, _Signed, _GuardText, _Plan = map(
+    maker, (S.Str, S.Num, S.Name, S.ListV, S.TupleV, S.Call, S.Signed, S.GuardText, S.Plan)
 )
-
-
-def _span(file: str, line: int, column: int = 1, end_line: int | None = None, end_column: int | None = None) -> Span:
-    """The same as ``Span(file, line, column, end_line, end_column)``, made faster."""
-    s = _new_span(Span)
-    _set_file(s, file)
-    _set_line(s, line)
-    _set_column(s, column)
-    _set_end_line(s, end_line)
-    _set_end_column(s, end_column)
-    return s
 
 
 def _tok_span(path: str, tok: Token) -> Span:
@@ -165,8 +155,8 @@ class _ToSyntax(Transformer):
         tok = c[0]
         raw = str(tok)
         if len(raw) >= 2 and raw[0] == '"' and "\\" not in raw and raw[:3] != '"""':
-            return S.Str(raw[1:-1], raw, self._s(tok))  # the common case, without literal_eval
-        return S.Str(self._literal(tok), raw, self._s(tok))
+            return _Str(raw[1:-1], raw, self._s(tok))  # the common case, without literal_eval
+        return _Str(self._literal(tok), raw, self._s(tok))
 
     def _literal(self, tok: Token) -> object:
         text = str(tok)
@@ -183,28 +173,28 @@ class _ToSyntax(Transformer):
 
     def number(self, c):
         tok = c[0]
-        return S.Num(self._literal(tok), str(tok), self._s(tok))
+        return _Num(self._literal(tok), str(tok), self._s(tok))
 
     def signed_number(self, c):
         sign, tok = c
         value = self._literal(tok)
         if str(sign) == "-":
             value = -value
-        return S.Num(value, str(sign) + str(tok), _join(self.path, self._s(sign), self._s(tok)))
+        return _Num(value, str(sign) + str(tok), _join(self.path, self._s(sign), self._s(tok)))
 
     def name(self, c):
-        return S.Name(str(c[0]), self._s(c[0]))
+        return _Name(str(c[0]), self._s(c[0]))
 
     def list(self, c):
         # c: values; the brackets are filtered out, so the span is the items'.
         span = c[0].span if c else None
         if c:
             span = _join(self.path, c[0].span, c[-1].span)
-        return S.ListV(tuple(c), span)
+        return _ListV(tuple(c), span)
 
     def tuple(self, c):
         span = _join(self.path, c[0].span, c[-1].span) if c else None
-        return S.TupleV(tuple(c), span)
+        return _TupleV(tuple(c), span)
 
     def call(self, c):
         name = c[0]
@@ -212,11 +202,11 @@ class _ToSyntax(Transformer):
         span = self._s(name)
         end = args[-1].span if args and args[-1].span else span
         full = _span(self.path, span.line, span.column, end.end_line, (end.end_column or 0) + (1 if args else 2))
-        return S.Call(str(name), args, full, span)
+        return _Call(str(name), args, full, span)
 
     def signed(self, c):
         sign, call = c
-        return S.Signed(str(sign), call, _join(self.path, self._s(sign), call.span))
+        return _Signed(str(sign), call, _join(self.path, self._s(sign), call.span))
 
     def guard(self, c):
         tok = c[0]
@@ -230,8 +220,8 @@ class _ToSyntax(Transformer):
             col = len(before) - before.rfind("\n")
         else:
             col = tok.column + len(before)
-        expr_span = Span(self.path, tok.line + nl, col)
-        return S.GuardText(inner.strip(), raw, self._s(tok), expr_span)
+        expr_span = _span(self.path, tok.line + nl, col)
+        return _GuardText(inner.strip(), raw, self._s(tok), expr_span)
 
     # plans
     def trigger(self, c):
@@ -252,7 +242,7 @@ class _ToSyntax(Transformer):
         return tuple(c)
 
     def body_name(self, c):
-        return S.Name(str(c[0]), self._s(c[0]))
+        return _Name(str(c[0]), self._s(c[0]))
 
     def plan(self, c):
         sign, head, start = c[0]
@@ -260,7 +250,7 @@ class _ToSyntax(Transformer):
         body = c[-1]
         if len(c) == 3:
             context = c[1][1]
-        return S.Plan(sign, head, context, body, _span(self.path, start.line, start.column))
+        return _Plan(sign, head, context, body, _span(self.path, start.line, start.column))
 
     def instance(self, c):
         return S.Instance(c[0], c[0].span)

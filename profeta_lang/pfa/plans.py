@@ -14,6 +14,7 @@ from ..ir import DeclKind, Span, TriggerKind
 from ..pyexec import guard_from_source, statement_from_source
 from ..terms import Var, is_var_name, to_term
 from . import syntax as S
+from .frozen import maker
 from .setup import ACCEPT_KIND
 from .model import (
     KIND_WORDS,
@@ -26,6 +27,11 @@ from .model import (
     atom_name_of,
     describe_value,
     py_value,
+)
+
+# The IR nodes a plan is made of, without the frozen dataclass's __init__ (:mod:`.frozen`).
+_Atom, _Trigger, _BeliefQuery, _AddBelief, _DelBelief, _Achieve, _ActionCall, _Statement = map(
+    maker, (ir.Atom, ir.Trigger, ir.BeliefQuery, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.ActionCall, ir.Statement)
 )
 
 
@@ -87,7 +93,7 @@ class PlanCompiler:
     def atom_of(self, call: S.Call, ent: Entity, env: dict, unit: Unit) -> ir.Atom:
         args = tuple(self.term_of(a, env, unit) for a in call.args)
         self._check_arity(ent, len(args), call.name_span)
-        atom = ir.Atom(atom_name_of(ent.cls), args, call.span)
+        atom = _Atom(atom_name_of(ent.cls), args, call.span)
         self.arg_spans[id(atom)] = tuple(getattr(a, "span", None) for a in call.args)
         return atom
 
@@ -136,7 +142,7 @@ class PlanCompiler:
                     f"a goal plan is written `{head.name}(...) >> [ ... ]`, a failure plan `-{head.name}(...) >> [ ... ]`",
                     "kind",
                 )
-            return ir.Trigger(TriggerKind.FAIL if sign == "-" else TriggerKind.ACHIEVE, atom, None)
+            return _Trigger(TriggerKind.FAIL if sign == "-" else TriggerKind.ACHIEVE, atom, None)
         if ent.is_belief:
             atom = self.atom_of(head, ent, env, unit)
             if sign == "":
@@ -147,7 +153,7 @@ class PlanCompiler:
                     f"(`goal {head.name}/N`)",
                     "kind",
                 )
-            return ir.Trigger(TriggerKind.ADD if sign == "+" else TriggerKind.DEL, atom, ent.belief_kind)
+            return _Trigger(TriggerKind.ADD if sign == "+" else TriggerKind.DEL, atom, ent.belief_kind)
         self.fail(
             f"`{head.name}` is {KIND_WORDS[ent.kind]}; a plan is triggered by a belief event or a goal",
             head.name_span,
@@ -173,7 +179,7 @@ class PlanCompiler:
                 None,
                 "kind",
             )
-        return ir.BeliefQuery(self.atom_of(item, ent, env, unit))
+        return _BeliefQuery(self.atom_of(item, ent, env, unit))
 
     def _body_items(self, body: Any, unit: Unit, env: dict):
         if isinstance(body, S.Name):
@@ -266,8 +272,8 @@ class PlanCompiler:
             atom = self.atom_of(call, ent, env, unit)
             if ent.is_belief:
                 if item.sign == "+":
-                    return ir.AddBelief(atom, ent.belief_kind)
-                return ir.DelBelief(atom, ent.belief_kind)
+                    return _AddBelief(atom, ent.belief_kind)
+                return _DelBelief(atom, ent.belief_kind)
             if ent.kind == DeclKind.GOAL:
                 if item.sign == "-":
                     return ir.DropGoal(atom)
@@ -294,9 +300,9 @@ class PlanCompiler:
             if ent.kind == DeclKind.ACTION:
                 if ent.cls is pb.send or ent.cls is pb.broadcast:
                     self._check_send(atom, ent.cls is pb.send)
-                return ir.ActionCall(atom, ent.cls)
+                return _ActionCall(atom, ent.cls)
             if ent.kind == DeclKind.GOAL:
-                return ir.Achieve(atom)
+                return _Achieve(atom)
             if ent.is_belief:
                 self.fail(
                     f"`{item.name}` is {KIND_WORDS[ent.kind]}: in a body, write `+{item.name}(...)` to assert it "
@@ -323,7 +329,7 @@ class PlanCompiler:
                 self.fail(exc.message, exc.span or span, exc.hint, "python")
         self._python_warnings(caught, mapped, "statement")
         # Keep the span of the whole string for diagnostics and traces.
-        return ir.Statement(stmt.source, stmt.code, span)
+        return _Statement(stmt.source, stmt.code, span)
 
     def _python_warnings(self, caught: list, span: Span | None, what: str) -> None:
         """Python's own warnings about a snippet (``is`` with a literal, a bad escape) as diagnostics."""

@@ -1,0 +1,57 @@
+"""pfa/frozen.py: a maker's instances are the dataclass's own, in every way that can be asked."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+import pickle
+
+import pytest
+
+from profeta_lang import ir
+from profeta_lang.pfa import syntax as S
+from profeta_lang.pfa.frozen import maker
+from profeta_lang.pfa.index import Ref
+
+
+@pytest.mark.parametrize(
+    "cls, args",
+    [
+        (ir.Span, ("f.pfa", 3, 4, 3, 9)),
+        (ir.Span, ("f.pfa", 3)),
+        (ir.Atom, ("b", (1, "x"), ir.Span("f.pfa", 1))),
+        (S.Str, ("a", '"a"', None)),
+        (Ref, ("entity", "b", ir.Span("f.pfa", 1, 2))),
+    ],
+)
+def test_made_like_the_class(cls: type, args: tuple) -> None:
+    made, built = maker(cls)(*args), cls(*args)
+    assert type(made) is cls
+    assert made == built and hash(made) == hash(built) and repr(made) == repr(built)
+    assert [getattr(made, f.name) for f in dataclasses.fields(cls)] == [getattr(built, f.name) for f in dataclasses.fields(cls)]
+    assert pickle.loads(pickle.dumps(made)) == built
+    assert copy.deepcopy(made) == built
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        made.__setattr__(dataclasses.fields(cls)[0].name, None)
+
+
+def test_classes_it_cannot_build_are_given_back() -> None:
+    @dataclasses.dataclass(frozen=True)
+    class NoSlots:
+        a: int
+
+    @dataclasses.dataclass(frozen=True, slots=True)
+    class Later:
+        a: int
+
+        def __post_init__(self) -> None:
+            pass
+
+    assert maker(NoSlots) is NoSlots
+    assert maker(Later) is Later
+    assert maker(ir.Plan) is ir.Plan  # a default factory
+
+
+def test_every_field_or_its_default_is_needed() -> None:
+    with pytest.raises(TypeError):
+        maker(ir.Atom)()
