@@ -23,6 +23,8 @@ from typing import Any
 
 from lark import Token
 
+from ..ir import Span
+from .parser import _Name, _span, call_node, number_node, string_node
 from .scanner import MAX_NESTING, guard_end
 
 __all__ = ["plan_lines"]
@@ -93,20 +95,24 @@ _new_token = getattr(Token, "_future_new", Token)
 
 
 class _Reader:
-    """Recursive descent over one line's tokens, building nodes with Lark's transformer."""
+    """Recursive descent over one line's tokens, building the nodes Lark's transformer would.
 
-    __slots__ = ("toks", "kinds", "i", "t", "line", "depth")
+    Strings, numbers, names and calls (nearly every token) are built from the
+    token's text and span by the functions the transformer uses too
+    (:func:`.parser.string_node` and the like), without a Lark token; the rarer
+    shapes go through the transformer's own methods, with a token.
+    """
+
+    __slots__ = ("toks", "kinds", "i", "t", "path", "line", "depth")
 
     def __init__(self, toks: list[tuple], transformer: Any, line: int):
         self.toks = toks
         self.kinds = [k for k, _, _ in toks] + [None, None]  # peek past the end: None
         self.i = 0
         self.t = transformer
+        self.path = transformer.path
         self.line = line
         self.depth = 0  # brackets of values open
-
-    def peek(self, k: int = 0) -> str | None:
-        return self.kinds[self.i + k]
 
     def skip(self, kind: str) -> None:
         """Step over a punctuation token, which must be a ``kind``."""
@@ -124,24 +130,33 @@ class _Reader:
         line = self.line
         return _new_token(kind, value, None, line, col, line, col + len(value))
 
+    def text(self) -> tuple[str, Span]:
+        """The next token's text and span (its kind already looked at), stepping over it."""
+        _, value, col = self.toks[self.i]
+        self.i += 1
+        line = self.line
+        return value, _span(self.path, line, col, line, col + len(value))
+
     def plan(self) -> Any:
         t = self.t
-        trigger = t.trigger([self.take("SIGN"), self.call()] if self.peek() == "SIGN" else [self.call()])
+        trigger = t.trigger([self.take("SIGN"), self.call()] if self.kinds[0] == "SIGN" else [self.call()])
         children = [trigger]
-        if self.peek() == "/":
+        kinds = self.kinds
+        if kinds[self.i] == "/":
             self.i += 1
             children.append(self.context())
         self.skip(">>")
-        if self.peek() == "NAME":
-            children.append(t.body_name([self.take("NAME")]))
+        if kinds[self.i] == "NAME":
+            children.append(_Name(*self.text()))
         else:
             self.skip("[")
             items = []
-            while self.peek() != "]":
+            while kinds[self.i] != "]":
                 items.append(self.item())
-                if self.peek() == ",":
+                kind = kinds[self.i]
+                if kind == ",":
                     self.i += 1
-                elif self.peek() != "]":
+                elif kind != "]":
                     raise _NotAPlan
             self.i += 1
             children.append(t.body_list(items))
@@ -151,13 +166,13 @@ class _Reader:
 
     def context(self) -> Any:
         conds = [self.cond()]
-        while self.peek() == "&":
+        while self.kinds[self.i] == "&":
             self.i += 1
             conds.append(self.cond())
         return self.t.context(conds)
 
     def cond(self) -> Any:
-        kind = self.peek()
+        kind = self.kinds[self.i]
         if kind == "LAMBDA":
             return self.t.guard([self.take("LAMBDA")])
         if kind == "NAME":
@@ -170,48 +185,52 @@ class _Reader:
         raise _NotAPlan
 
     def item(self) -> Any:
-        kind = self.peek()
+        kind = self.kinds[self.i]
         if kind == "SIGN":
             return self.t.signed([self.take("SIGN"), self.call()])
         if kind == "STRING":
-            return self.t.string([self.take("STRING")])
+            return string_node(*self.text())
         if kind == "NAME":
-            return self.call() if self.peek(1) == "(" else self.t.name([self.take("NAME")])
+            return self.call() if self.kinds[self.i + 1] == "(" else _Name(*self.text())
         raise _NotAPlan
 
     def call(self) -> Any:
-        name = self.take("NAME")
+        if self.kinds[self.i] != "NAME":
+            raise _NotAPlan
+        name, span = self.text()
         self.skip("(")
-        args = self.values(")")
-        return self.t.call([name, *args])
+        return call_node(self.path, name, span, tuple(self.values(")")))
 
     def values(self, close: str) -> list:
         self.depth += 1
         if self.depth > MAX_NESTING // 2:
             raise _NotAPlan  # deep values: the scanner decides whether they are too deep
+        kinds = self.kinds
+        value = self.value
         out = []
-        while self.peek() != close:
-            out.append(self.value())
-            if self.peek() == ",":
+        while kinds[self.i] != close:
+            out.append(value())
+            kind = kinds[self.i]
+            if kind == ",":
                 self.i += 1
-            elif self.peek() != close:
+            elif kind != close:
                 raise _NotAPlan
         self.i += 1
         self.depth -= 1
         return out
 
     def value(self) -> Any:
-        t = self.t
-        kind = self.peek()
+        kind = self.kinds[self.i]
         if kind == "STRING":
-            return t.string([self.take("STRING")])
+            return string_node(*self.text())
         if kind == "NUMBER":
-            return t.number([self.take("NUMBER")])
+            return number_node(*self.text())
         if kind == "NAME":
-            return self.call() if self.peek(1) == "(" else t.name([self.take("NAME")])
+            return self.call() if self.kinds[self.i + 1] == "(" else _Name(*self.text())
+        t = self.t
         if kind == "SIGN":
             sign = self.take("SIGN")
-            if self.peek() == "NUMBER":
+            if self.kinds[self.i] == "NUMBER":
                 return t.signed_number([sign, self.take("NUMBER")])
             return t.signed([sign, self.call()])
         if kind == "[":
@@ -219,7 +238,7 @@ class _Reader:
             return t.list(self.values("]"))
         if kind == "(":
             self.i += 1
-            if self.peek() == ")":
+            if self.kinds[self.i] == ")":
                 self.i += 1
                 return t.tuple([])
             self.depth += 1

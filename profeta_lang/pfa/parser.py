@@ -128,6 +128,43 @@ class _BadLiteral(Exception):
         self.span = span
 
 
+# Nodes from a token's text and span: the transformer below and the fast path
+# (:mod:`.fastpath`, which makes no Lark tokens) build them alike.
+
+
+def literal_value(raw: str, kind: str, span: Span) -> object:
+    """What a STRING or NUMBER token means in Python; :class:`_BadLiteral` when Python refuses it."""
+    if raw.isdigit() and (raw[0] != "0" or len(raw) == 1):
+        return int(raw)  # the common case, without the cost of literal_eval
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "\d" in a string means what Python makes of it
+            return ast.literal_eval(raw)
+    except (ValueError, SyntaxError) as exc:
+        what = "string" if kind == "STRING" else "number"
+        detail = getattr(exc, "msg", None) or str(exc)
+        raise _BadLiteral(f"this {what} is not valid Python: {detail}", span) from None
+
+
+def string_node(raw: str, span: Span, kind: str = "STRING") -> S.Str:
+    """A string literal's node."""
+    if len(raw) >= 2 and raw[0] == '"' and "\\" not in raw and raw[:3] != '"""':
+        return _Str(raw[1:-1], raw, span)  # the common case, without literal_eval
+    return _Str(literal_value(raw, kind, span), raw, span)
+
+
+def number_node(raw: str, span: Span) -> S.Num:
+    """A number literal's node (without a sign)."""
+    return _Num(literal_value(raw, "NUMBER", span), raw, span)
+
+
+def call_node(path: str, name: str, name_span: Span, args: tuple) -> S.Call:
+    """``name(args)``'s node; its span runs from the name to the closing bracket."""
+    end = args[-1].span if args and args[-1].span else name_span
+    full = _span(path, name_span.line, name_span.column, end.end_line, (end.end_column or 0) + (1 if args else 2))
+    return _Call(name, args, full, name_span)
+
+
 class _ToSyntax(Transformer):
     """Lark tree -> :mod:`.syntax` nodes, each with its span."""
 
@@ -153,27 +190,14 @@ class _ToSyntax(Transformer):
     # values
     def string(self, c):
         tok = c[0]
-        raw = str(tok)
-        if len(raw) >= 2 and raw[0] == '"' and "\\" not in raw and raw[:3] != '"""':
-            return _Str(raw[1:-1], raw, self._s(tok))  # the common case, without literal_eval
-        return _Str(self._literal(tok), raw, self._s(tok))
-
-    def _literal(self, tok: Token) -> object:
-        text = str(tok)
-        if text.isdigit() and (text[0] != "0" or len(text) == 1):
-            return int(text)  # the common case, without the cost of literal_eval
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # "\d" in a string means what Python makes of it
-                return ast.literal_eval(str(tok))
-        except (ValueError, SyntaxError) as exc:
-            what = "string" if tok.type == "STRING" else "number"
-            detail = getattr(exc, "msg", None) or str(exc)
-            raise _BadLiteral(f"this {what} is not valid Python: {detail}", self._s(tok)) from None
+        return string_node(str(tok), self._s(tok), tok.type)
 
     def number(self, c):
         tok = c[0]
-        return _Num(self._literal(tok), str(tok), self._s(tok))
+        return number_node(str(tok), self._s(tok))
+
+    def _literal(self, tok: Token) -> object:
+        return literal_value(str(tok), tok.type, self._s(tok))
 
     def signed_number(self, c):
         sign, tok = c
@@ -198,11 +222,7 @@ class _ToSyntax(Transformer):
 
     def call(self, c):
         name = c[0]
-        args = tuple(c[1:])
-        span = self._s(name)
-        end = args[-1].span if args and args[-1].span else span
-        full = _span(self.path, span.line, span.column, end.end_line, (end.end_column or 0) + (1 if args else 2))
-        return _Call(str(name), args, full, span)
+        return call_node(self.path, str(name), self._s(name), tuple(c[1:]))
 
     def signed(self, c):
         sign, call = c
