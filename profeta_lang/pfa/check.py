@@ -26,9 +26,12 @@ from ..errors import Diagnostic, Severity
 from ..report import source_line
 from ..ir import BeliefKind, Span, TriggerKind
 from ..terms import Var, is_var_name
+from .frozen import maker
 from .snippets import snippet_names
 
 __all__ = ["check"]
+
+_new_span = maker(Span)  # a span per name a snippet reads: without the frozen dataclass's __init__ (.frozen)
 
 
 def check(program: ir.Program, compiled: Any) -> list[Diagnostic]:
@@ -284,7 +287,7 @@ def _py_names(source: str, mode: str, span: Span | None = None, offset: int = 0)
             where = span
             if span is not None and lineno == 1:
                 col = span.column + offset + lead + col_offset
-                where = Span(span.file, span.line, col, span.line, col + len(name))
+                where = _new_span(span.file, span.line, col, span.line, col + len(name))
             loads.append((name, where))
     if inner:
         loads = [(name, where) for name, where in loads if name not in inner]

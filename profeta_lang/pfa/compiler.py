@@ -63,6 +63,8 @@ class Compiler(Loader, Expander, Declarations, PlanCompiler, SetupLines, Ros2Lin
         self.options: dict[str, Any] = {}
         self.stages: dict[str, Span | None] = {}
         self.arg_spans: dict[int, tuple] = {}
+        self.str_terms: dict[str, Any] = {}
+        """A string argument's term (a Var for "X"), made once per spelling: terms are immutable values."""
         self.used_arity: dict[str, tuple[int, Span | None]] = {}
         self.sites: list[str] = []
         """Where the plan group being expanded was instantiated (innermost last)."""

@@ -60,13 +60,23 @@ class Index:
     def add(self, ref: Ref) -> None:
         """Record ``ref`` (once: the same name at the same place is one occurrence)."""
         s = ref.span
-        mark = (ref.key, s.file, s.line, s.column)
-        if mark in self._seen:
+        key = (ref.kind, ref.name, ref.scope)  # ref.key, without the property's call
+        mark = (key, s.file, s.line, s.column)
+        seen = self._seen
+        if mark in seen:
             return
-        self._seen.add(mark)
-        self._by_key.setdefault(ref.key, []).append(ref)
+        seen.add(mark)
+        same = self._by_key.get(key)
+        if same is None:
+            self._by_key[key] = [ref]
+        else:
+            same.append(ref)
         self.refs.append(ref)
-        self._by_file.setdefault(ref.span.file, []).append(ref)
+        same = self._by_file.get(s.file)
+        if same is None:
+            self._by_file[s.file] = [ref]
+        else:
+            same.append(ref)
 
     def occurrences(self, key: tuple) -> list[Ref]:
         """Every occurrence of the name ``key`` (see :attr:`Ref.key`), definitions first."""
@@ -234,7 +244,9 @@ class _Walker:
             elif call.name in self.groups:
                 self.ref("group", call.name, call.name_span)
         for a in call.args:
-            self.value(a, params)
+            kind = type(a)
+            if kind is not S.Str and kind is not S.Num:  # literals name nothing
+                self.value(a, params)
 
     def value(self, node: Any, params: frozenset) -> None:
         if isinstance(node, S.Name):

@@ -34,6 +34,8 @@ _Atom, _Trigger, _BeliefQuery, _AddBelief, _DelBelief, _Achieve, _ActionCall, _S
     maker, (ir.Atom, ir.Trigger, ir.BeliefQuery, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.ActionCall, ir.Statement)
 )
 
+_UNSET = object()
+
 
 class PlanCompiler:
     """Part of :class:`~.compiler.Compiler`: a plan line (or a group's plan) to an :class:`~profeta_lang.ir.Plan`."""
@@ -91,10 +93,22 @@ class PlanCompiler:
         return to_term(value)
 
     def atom_of(self, call: S.Call, ent: Entity, env: dict, unit: Unit) -> ir.Atom:
-        args = tuple(self.term_of(a, env, unit) for a in call.args)
+        terms = self.str_terms
+        args = []
+        for a in call.args:
+            kind = type(a)
+            if kind is S.Str:  # the commonest argument: what term_of makes of it, looked up
+                term = terms.get(a.value, _UNSET)
+                if term is _UNSET:
+                    term = terms[a.value] = to_term(a.value)
+                args.append(term)
+            elif kind is S.Num:
+                args.append(a.value)
+            else:
+                args.append(self.term_of(a, env, unit))
         self._check_arity(ent, len(args), call.name_span)
-        atom = _Atom(atom_name_of(ent.cls), args, call.span)
-        self.arg_spans[id(atom)] = tuple(getattr(a, "span", None) for a in call.args)
+        atom = _Atom(atom_name_of(ent.cls), tuple(args), call.span)
+        self.arg_spans[id(atom)] = tuple([getattr(a, "span", None) for a in call.args])
         return atom
 
 
