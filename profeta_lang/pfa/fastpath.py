@@ -29,24 +29,32 @@ from .scanner import MAX_NESTING, guard_end
 
 __all__ = ["plan_lines"]
 
-# Tokens, in the order Lark's priorities would pick them (LAMBDA before "("),
-# each with the blanks before it (one match per token); ``end``: only blanks left.
-_TOKEN = re.compile(
+# One line's pieces, in the order Lark's priorities would pick them (LAMBDA
+# before "("): blanks, a guard's head, strings, names, numbers, ">>", a
+# comment, else one character. No groups: one findall call cuts the line in
+# C, and each piece's first character says what it is (_KIND).
+_PIECE = re.compile(
     r"""
-    [\t \f]*
-    (?:
-      (?P<LAMBDA>\(\s*lambda\s*:)  # a guard's head; the scanner finds its end
-    | (?P<STRING>"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*')
-    | (?P<NUMBER>(?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?j?)
-    | (?P<NAME>[A-Za-z_][A-Za-z0-9_]*)
-    | (?P<op>>>|[()\[\],/&])
-    | (?P<SIGN>[+-])
-    | (?P<comment>\#.*)
-    | (?P<end>\Z)
-    )
+      [\t\ \f]+
+    | \(\s*lambda\s*:
+    | "[^"\\\n]*(?:\\.[^"\\\n]*)*"
+    | '[^'\\\n]*(?:\\.[^'\\\n]*)*'
+    | [A-Za-z_][A-Za-z0-9_]*
+    | (?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?j?
+    | >>
+    | \#.*
+    | .
     """,
     re.VERBOSE,
 )
+
+_BLANK, _GUARD, _STRING, _NAME, _NUMBER, _OP, _SIGN, _COMMENT = range(8)
+_KIND = {c: _BLANK for c in "\t \f"}
+_KIND.update({c: _STRING for c in "\"'"})
+_KIND.update({c: _NAME for c in "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz_"})
+_KIND.update({c: _NUMBER for c in "0123456789."})
+_KIND.update({c: _OP for c in "()[],/&>"})
+_KIND.update({"+": _SIGN, "-": _SIGN, "#": _COMMENT})
 
 # Names the grammar uses as keywords: a line holding one is left to Lark.
 _KEYWORDS = frozenset(
@@ -62,32 +70,46 @@ class _NotAPlan(Exception):
 def _tokens(text: str, line: int) -> list[tuple]:
     """``(kind, value, column)`` of each token; punctuation's kind is itself."""
     out = []
+    append = out.append
+    kinds = _KIND
     pos = 0
-    end = len(text)
-    match = _TOKEN.match
-    while pos < end:
-        m = match(text, pos)
-        if m is None:
-            raise _NotAPlan
-        kind = m.lastgroup
-        if kind == "comment" or kind == "end":
-            break
-        value = m.group(kind)
-        pos = m.end()
-        start = pos - len(value)
-        if kind == "LAMBDA":
-            close = guard_end(text, start)
-            if close is None:
+    while True:
+        col = pos + 1
+        for piece in _PIECE.findall(text, pos):
+            kind = kinds.get(piece[0])
+            if kind is _OP:
+                if len(piece) > 1:
+                    if piece[0] == "(":  # a guard's head: the scanner finds its end
+                        close = guard_end(text, col - 1)
+                        if close is None:
+                            raise _NotAPlan
+                        append(("LAMBDA", text[col - 1 : close], col))
+                        pos = close
+                        break  # the pieces after the head were cut inside the guard: cut again after it
+                elif piece == ">":
+                    raise _NotAPlan
+                append((piece, piece, col))
+            elif kind is _STRING:
+                if len(piece) == 1:  # an unclosed quote
+                    raise _NotAPlan
+                append(("STRING", piece, col))
+            elif kind is _NAME:
+                if piece in _KEYWORDS:
+                    raise _NotAPlan
+                append(("NAME", piece, col))
+            elif kind is _NUMBER:
+                if piece == ".":
+                    raise _NotAPlan
+                append(("NUMBER", piece, col))
+            elif kind is _SIGN:
+                append(("SIGN", piece, col))
+            elif kind is _COMMENT:
+                return out
+            elif kind is not _BLANK:
                 raise _NotAPlan
-            out.append((kind, text[start:close], start + 1))
-            pos = close
-            continue
-        if kind == "op":
-            kind = value
-        elif kind == "NAME" and value in _KEYWORDS:
-            raise _NotAPlan
-        out.append((kind, value, start + 1))
-    return out
+            col += len(piece)
+        else:
+            return out
 
 
 # Lark's Token constructor without its check for a deprecated keyword argument.
