@@ -56,6 +56,10 @@ LINES = [
     "g() / ((p(1) & q(2)) & (lambda: [x for x in (1, 2) if x])) >> body",
     "g('single', \"esc\\\\n\", 1e3, 0.5j, 1_000) >> []",
     "h(x) >> [ -b(1), +c(-1), 'S = 1', show_line(\"a\", b) ]",
+    "goal g/1, h/0, k",
+    "belief   level/2,limit/1   # two",
+    "action a/1.5",
+    "reactor ping/01",
 ]
 
 BROKEN = [
@@ -68,6 +72,13 @@ BROKEN = [
     "stage(\"s\") >> []",
     "g() >> [ 1 ]",
     'g("\\q") >> []',
+    "goal g/1,",
+    "goal",
+    "goal g/",
+    "goal g/x",
+    "belief b/1 c/2",
+    "goal belief/1",
+    "singleton s(1)",
 ]
 
 
@@ -86,6 +97,11 @@ def test_fast_path_leaves_lines_in_an_indented_context_to_lark() -> None:
     assert plan_lines(lines, parser._TRANSFORMER) == {}
     lines = ['s = """', "g() >> []", '"""', ""]
     assert plan_lines(lines, parser._TRANSFORMER) == {}
+
+
+def test_fast_path_takes_declarations() -> None:
+    lines = ["belief level/2, limit/1", "goal g/1", "accept tell b/1", "", "goal h/0,", ""]
+    assert sorted(plan_lines(lines, parser._TRANSFORMER)) == [1, 2]
 
 
 def test_fast_path_takes_plans_with_guards_and_leaves_deep_values_to_lark() -> None:

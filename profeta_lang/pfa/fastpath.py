@@ -1,4 +1,4 @@
-"""A fast path through the parser for the commonest line: a plan on one line at the top level.
+"""A fast path through the parser for the commonest lines: a plan or a declaration on one line at the top level.
 
 Lark's LALR parser costs a few microseconds per token; a 10,000-plan file
 has hundreds of thousands. This module reads a plan line such as
@@ -6,9 +6,9 @@ has hundreds of thousands. This module reads a plan line such as
     g("X") / (level("X", "L") & (lambda: L < 3)) >> [ "Y = X + 1", h("Y") ]
 
 with one regular expression (a guard's end found by :func:`.scanner.guard_end`,
-as for Lark) and a small recursive-descent parser, and
-builds its nodes with the very transformer methods Lark would call (so
-the nodes and their spans are the same). It only ever says "this line is
+as for Lark) and a small recursive-descent parser (declarations such as
+``goal g/1, h/2`` too), and builds its nodes as the transformer Lark calls
+would (the same functions and methods: the nodes and their spans are the same). It only ever says "this line is
 a plan, here it is" or "not sure": anything unusual (keywords, triple
 quotes, continuations, unbalanced brackets, a literal Python rejects, a
 shape the grammar does not allow) is left to Lark, and a file in which
@@ -24,7 +24,7 @@ from typing import Any
 from lark import Token
 
 from ..ir import Span
-from .parser import _Name, _span, call_node, number_node, string_node
+from .parser import _Decl, _DeclItem, _Name, _span, call_node, number_node, string_node
 from .scanner import MAX_NESTING, guard_end
 
 __all__ = ["plan_lines"]
@@ -67,12 +67,11 @@ class _NotAPlan(Exception):
     """The line is not a plain one-line plan (or is wrong): Lark decides."""
 
 
-def _tokens(text: str, line: int) -> list[tuple]:
-    """``(kind, value, column)`` of each token; punctuation's kind is itself."""
+def _tokens(text: str, line: int, pos: int = 0) -> list[tuple]:
+    """``(kind, value, column)`` of each token from ``pos`` on; punctuation's kind is itself."""
     out = []
     append = out.append
     kinds = _KIND
-    pos = 0
     while True:
         col = pos + 1
         for piece in _PIECE.findall(text, pos):
@@ -186,6 +185,29 @@ class _Reader:
             raise _NotAPlan
         return t.plan(children)
 
+    def declaration(self, kind: str) -> Any:
+        """The items of ``kind name/N, name, ...`` (the tokens start after the keyword)."""
+        kinds = self.kinds
+        items = []
+        while True:
+            if kinds[self.i] != "NAME":
+                raise _NotAPlan
+            name, span = self.text()
+            if kinds[self.i] == "/":
+                self.i += 1
+                if kinds[self.i] != "NUMBER":
+                    raise _NotAPlan
+                arity = self.toks[self.i][1]
+                self.i += 1
+                items.append(_DeclItem(name, int(arity) if arity.isdigit() else -1, span))
+            else:
+                items.append(_DeclItem(name, None, span))
+            if self.i == len(self.toks):
+                break
+            self.skip(",")
+        line = self.line
+        return _Decl(kind, tuple(items), _span(self.path, line, 1, line, 1 + len(kind)))
+
     def context(self) -> Any:
         conds = [self.cond()]
         while self.kinds[self.i] == "&":
@@ -286,14 +308,16 @@ def _depth_change(text: str) -> int | None:
 
 _STRIP = re.compile(r""""(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|\#.*""")
 _PLAN_START = re.compile(r"[+\-A-Za-z_]")
+_DECLARATION = re.compile(r"(belief|singleton|reactor|goal|action)[\t \f]+")
 
 
 def plan_lines(lines: list[str], transformer: Any) -> dict[int, Any]:
-    """``{line number: plan node}`` for the lines that are one-line top-level plans.
+    """``{line number: node}`` for the lines that are one-line top-level plans or declarations.
 
     A line qualifies when it starts at column 0 outside any bracket, holds
-    ``>>``, reads as a whole plan, and the next line that holds code is not
-    indented (so taking it out cannot change what Lark makes of the rest).
+    ``>>`` and reads as a whole plan (or starts with a declaration's keyword
+    and reads as a whole declaration), and the next line that holds code is
+    not indented (so taking it out cannot change what Lark makes of the rest).
     """
     found: dict[int, Any] = {}
     depth = 0
@@ -322,6 +346,14 @@ def plan_lines(lines: list[str], transformer: Any) -> dict[int, Any]:
                 pass
             except Exception:  # a literal Python rejects, say: Lark reports it
                 pass
+        elif depth == 0 and change == 0 and "\r" not in text:
+            head = _DECLARATION.match(text)
+            if head is not None:
+                try:
+                    reader = _Reader(_tokens(text, number, head.end()), transformer, number)
+                    pending = (number, reader.declaration(head.group(1)))
+                except _NotAPlan:
+                    pass
         depth += change
         if depth < 0:
             return {}

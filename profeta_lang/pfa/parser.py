@@ -99,8 +99,8 @@ def _literals() -> dict[str, str]:
 # Spans and the nodes below without the frozen dataclass's __init__ (:mod:`.frozen`):
 # a third of the cost, and the parser makes a span per token and a node per value.
 _span = maker(Span)
-_Str, _Num, _Name, _ListV, _TupleV, _Call, _Signed, _GuardText, _Plan = map(
-    maker, (S.Str, S.Num, S.Name, S.ListV, S.TupleV, S.Call, S.Signed, S.GuardText, S.Plan)
+_Str, _Num, _Name, _ListV, _TupleV, _Call, _Signed, _GuardText, _Plan, _Decl, _DeclItem = map(
+    maker, (S.Str, S.Num, S.Name, S.ListV, S.TupleV, S.Call, S.Signed, S.GuardText, S.Plan, S.Decl, S.DeclItem)
 )
 
 
@@ -323,14 +323,14 @@ class _ToSyntax(Transformer):
         return c[0]
 
     def decl_item(self, c):
-        return S.DeclItem(str(c[0]), int(str(c[1])) if str(c[1]).isdigit() else -1, self._s(c[0]))
+        return _DeclItem(str(c[0]), int(str(c[1])) if str(c[1]).isdigit() else -1, self._s(c[0]))
 
     def decl_missing_arity(self, c):
-        return S.DeclItem(str(c[0]), None, self._s(c[0]))
+        return _DeclItem(str(c[0]), None, self._s(c[0]))
 
     def decl(self, c):
         kind = c[0]
-        return S.Decl(str(kind), tuple(c[1:]), self._s(kind))
+        return _Decl(str(kind), tuple(c[1:]), self._s(kind))
 
     def performative(self, c):
         return c[0]
