@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import ast
 import builtins
+import functools
 import linecache
 import operator
 import types
@@ -140,6 +141,7 @@ def _fast_form_of_text(expr: str, namespace: dict, filename: str) -> FastForm | 
     return _fast_form(tree.body, namespace, filename)
 
 
+@functools.lru_cache(maxsize=4096)  # a program repeats its guards (W7: one text in 2,500 plans); parse + unparse is ~50 us
 def _canonical(expr: str) -> str:
     try:
         return ast.unparse(ast.parse(expr.strip(), mode="eval"))
