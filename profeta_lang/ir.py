@@ -292,6 +292,9 @@ class DeclKind(Enum):
     SENSOR = "sensor"
     """A sensor (Python)."""
 
+    # Singletons compared by identity, as TriggerKind's: the front end looks kinds up by the ten thousand.
+    __hash__ = object.__hash__
+
 
 @dataclass(frozen=True, slots=True)
 class Declaration:

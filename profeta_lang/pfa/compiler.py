@@ -65,6 +65,8 @@ class Compiler(Loader, Expander, Declarations, PlanCompiler, SetupLines, Ros2Lin
         self.arg_spans: dict[int, tuple] = {}
         self.str_terms: dict[str, Any] = {}
         """A string argument's term (a Var for "X"), made once per spelling: terms are immutable values."""
+        self.atom_names: dict[Any, str] = {}
+        """An entity class's name in atoms (:func:`~.model.atom_name_of`), once per class."""
         self.used_arity: dict[str, tuple[int, Span | None]] = {}
         self.sites: list[str] = []
         """Where the plan group being expanded was instantiated (innermost last)."""

@@ -107,7 +107,10 @@ class PlanCompiler:
             else:
                 args.append(self.term_of(a, env, unit))
         self._check_arity(ent, len(args), call.name_span)
-        atom = _Atom(atom_name_of(ent.cls), tuple(args), call.span)
+        name = self.atom_names.get(ent.cls)
+        if name is None:
+            name = self.atom_names[ent.cls] = atom_name_of(ent.cls)
+        atom = _Atom(name, tuple(args), call.span)
         self.arg_spans[id(atom)] = tuple([getattr(a, "span", None) for a in call.args])
         return atom
 
