@@ -113,3 +113,15 @@ def test_fast_path_takes_plans_with_guards_and_leaves_deep_values_to_lark() -> N
         "",
     ]
     assert sorted(plan_lines(lines, parser._TRANSFORMER)) == [1, 2]
+
+
+def test_fast_path_gives_the_same_tree_on_the_w7_program() -> None:
+    from bench.workloads.w7_compile import program_text
+
+    text = program_text(200)
+    (fast, fast_diags), (slow, slow_diags) = _both(text)
+    assert fast_diags == slow_diags == []
+    _same(fast, slow)
+    lines = text.split("\n")
+    taken = plan_lines(lines, parser._TRANSFORMER)
+    assert len(taken) == sum(1 for line in lines if ">>" in line or line.startswith(("goal ", "belief ", "reactor ")))

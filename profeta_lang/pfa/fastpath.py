@@ -67,8 +67,12 @@ class _NotAPlan(Exception):
     """The line is not a plain one-line plan (or is wrong): Lark decides."""
 
 
-def _tokens(text: str, line: int, pos: int = 0) -> list[tuple]:
-    """``(kind, value, column)`` of each token from ``pos`` on; punctuation's kind is itself."""
+def _tokens(text: str, line: int, path: str, pos: int = 0) -> list[tuple]:
+    """``(kind, value, column, span)`` of each token from ``pos`` on; punctuation's kind is itself.
+
+    Strings, numbers and names come with their span (file ``path``), the
+    others with None (the reader makes a Lark token of those it keeps).
+    """
     out = []
     append = out.append
     kinds = _KIND
@@ -82,26 +86,26 @@ def _tokens(text: str, line: int, pos: int = 0) -> list[tuple]:
                         close = guard_end(text, col - 1)
                         if close is None:
                             raise _NotAPlan
-                        append(("LAMBDA", text[col - 1 : close], col))
+                        append(("LAMBDA", text[col - 1 : close], col, None))
                         pos = close
                         break  # the pieces after the head were cut inside the guard: cut again after it
                 elif piece == ">":
                     raise _NotAPlan
-                append((piece, piece, col))
+                append((piece, piece, col, None))
             elif kind is _STRING:
                 if len(piece) == 1:  # an unclosed quote
                     raise _NotAPlan
-                append(("STRING", piece, col))
+                append(("STRING", piece, col, _span(path, line, col, line, col + len(piece))))
             elif kind is _NAME:
                 if piece in _KEYWORDS:
                     raise _NotAPlan
-                append(("NAME", piece, col))
+                append(("NAME", piece, col, _span(path, line, col, line, col + len(piece))))
             elif kind is _NUMBER:
                 if piece == ".":
                     raise _NotAPlan
-                append(("NUMBER", piece, col))
+                append(("NUMBER", piece, col, _span(path, line, col, line, col + len(piece))))
             elif kind is _SIGN:
-                append(("SIGN", piece, col))
+                append(("SIGN", piece, col, None))
             elif kind is _COMMENT:
                 return out
             elif kind is not _BLANK:
@@ -128,7 +132,7 @@ class _Reader:
 
     def __init__(self, toks: list[tuple], transformer: Any, line: int):
         self.toks = toks
-        self.kinds = [k for k, _, _ in toks] + [None, None]  # peek past the end: None
+        self.kinds = [t[0] for t in toks] + [None, None]  # peek past the end: None
         self.i = 0
         self.t = transformer
         self.path = transformer.path
@@ -146,17 +150,19 @@ class _Reader:
         i = self.i
         if self.kinds[i] != kind:
             raise _NotAPlan
-        _, value, col = self.toks[i]
+        _, value, col, _ = self.toks[i]
         self.i = i + 1
         line = self.line
         return _new_token(kind, value, None, line, col, line, col + len(value))
 
     def text(self) -> tuple[str, Span]:
-        """The next token's text and span (its kind already looked at), stepping over it."""
-        _, value, col = self.toks[self.i]
+        """The next token's text and span (a string, number or name: its kind already looked at), stepping over it.
+
+        (:meth:`value`, :meth:`item` and :meth:`call`, which read most tokens, do the same inline.)
+        """
+        _, value, _, span = self.toks[self.i]
         self.i += 1
-        line = self.line
-        return value, _span(self.path, line, col, line, col + len(value))
+        return value, span
 
     def plan(self) -> Any:
         t = self.t
@@ -229,20 +235,24 @@ class _Reader:
         raise _NotAPlan
 
     def item(self) -> Any:
-        kind = self.kinds[self.i]
+        i = self.i
+        kind = self.kinds[i]
+        if kind == "STRING":
+            self.i = i + 1
+            tok = self.toks[i]
+            return string_node(tok[1], tok[3])
         if kind == "SIGN":
             return self.t.signed([self.take("SIGN"), self.call()])
-        if kind == "STRING":
-            return string_node(*self.text())
         if kind == "NAME":
-            return self.call() if self.kinds[self.i + 1] == "(" else _Name(*self.text())
+            return self.call() if self.kinds[i + 1] == "(" else _Name(*self.text())
         raise _NotAPlan
 
     def call(self) -> Any:
-        if self.kinds[self.i] != "NAME":
+        i = self.i
+        if self.kinds[i] != "NAME" or self.kinds[i + 1] != "(":
             raise _NotAPlan
-        name, span = self.text()
-        self.skip("(")
+        _, name, _, span = self.toks[i]
+        self.i = i + 2
         return call_node(self.path, name, span, tuple(self.values(")")))
 
     def values(self, close: str) -> list:
@@ -264,13 +274,22 @@ class _Reader:
         return out
 
     def value(self) -> Any:
-        kind = self.kinds[self.i]
+        i = self.i
+        kind = self.kinds[i]
         if kind == "STRING":
-            return string_node(*self.text())
+            self.i = i + 1
+            tok = self.toks[i]
+            return string_node(tok[1], tok[3])
         if kind == "NUMBER":
-            return number_node(*self.text())
+            self.i = i + 1
+            tok = self.toks[i]
+            return number_node(tok[1], tok[3])
         if kind == "NAME":
-            return self.call() if self.kinds[self.i + 1] == "(" else _Name(*self.text())
+            if self.kinds[i + 1] == "(":
+                return self.call()
+            self.i = i + 1
+            tok = self.toks[i]
+            return _Name(tok[1], tok[3])
         t = self.t
         if kind == "SIGN":
             sign = self.take("SIGN")
@@ -295,9 +314,14 @@ class _Reader:
         raise _NotAPlan
 
 
+def _opens_text(text: str) -> bool:
+    """True when ``text`` may go on past its end: a triple quote, or a backslash ending the line."""
+    return "'''" in text or '"""' in text or text.rstrip().endswith("\\")
+
+
 def _depth_change(text: str) -> int | None:
     """How much ``text`` opens brackets, strings and comments aside; None when unsure."""
-    if "'''" in text or '"""' in text or text.rstrip().endswith("\\"):
+    if _opens_text(text):
         return None
     if '"' in text or "'" in text or "#" in text:
         text = _STRIP.sub("", text)
@@ -311,6 +335,21 @@ _PLAN_START = re.compile(r"[+\-A-Za-z_]")
 _DECLARATION = re.compile(r"(belief|singleton|reactor|goal|action)[\t \f]+")
 
 
+def _read_line(text: str, number: int, path: str, transformer: Any) -> Any:
+    """The node of a line (at column 0, outside brackets) that is a whole plan or declaration, else None."""
+    try:
+        if ">>" in text and _PLAN_START.match(text):
+            return _Reader(_tokens(text, number, path), transformer, number).plan()
+        head = _DECLARATION.match(text)
+        if head is not None:
+            return _Reader(_tokens(text, number, path, head.end()), transformer, number).declaration(head.group(1))
+    except _NotAPlan:
+        pass
+    except Exception:  # a literal Python rejects, say: Lark reports it
+        pass
+    return None
+
+
 def plan_lines(lines: list[str], transformer: Any) -> dict[int, Any]:
     """``{line number: node}`` for the lines that are one-line top-level plans or declarations.
 
@@ -322,6 +361,7 @@ def plan_lines(lines: list[str], transformer: Any) -> dict[int, Any]:
     found: dict[int, Any] = {}
     depth = 0
     pending: tuple[int, Any] | None = None  # a plan waiting to see the next code line
+    path = transformer.path
     for number, text in enumerate(lines, 1):
         code = text.strip()
         if not code or code[0] == "#":
@@ -330,30 +370,16 @@ def plan_lines(lines: list[str], transformer: Any) -> dict[int, Any]:
             if text[0] not in " \t":
                 found[pending[0]] = pending[1]
             pending = None
+        if depth == 0 and "\r" not in text and not _opens_text(text):
+            node = _read_line(text, number, path, transformer)
+            if node is not None:
+                # A whole plan or declaration: its brackets close on the line and its
+                # quotes are its strings', so the depth stays 0 (no need to count).
+                pending = (number, node)
+                continue
         change = _depth_change(text)
         if change is None:
             return {}  # a multi-line string or a continuation: let Lark have it all
-        if (
-            depth == 0
-            and change == 0
-            and ">>" in text
-            and _PLAN_START.match(text)
-            and "\r" not in text
-        ):
-            try:
-                pending = (number, _Reader(_tokens(text, number), transformer, number).plan())
-            except _NotAPlan:
-                pass
-            except Exception:  # a literal Python rejects, say: Lark reports it
-                pass
-        elif depth == 0 and change == 0 and "\r" not in text:
-            head = _DECLARATION.match(text)
-            if head is not None:
-                try:
-                    reader = _Reader(_tokens(text, number, head.end()), transformer, number)
-                    pending = (number, reader.declaration(head.group(1)))
-                except _NotAPlan:
-                    pass
         depth += change
         if depth < 0:
             return {}
