@@ -235,16 +235,11 @@ class _Reader:
         raise _NotAPlan
 
     def item(self) -> Any:
-        i = self.i
-        kind = self.kinds[i]
-        if kind == "STRING":
-            self.i = i + 1
-            tok = self.toks[i]
-            return string_node(tok[1], tok[3])
-        if kind == "SIGN":
+        kind = self.kinds[self.i]
+        if kind == "STRING" or kind == "NAME":  # a statement, a call or a bare name: read as values are
+            return self.value()
+        if kind == "SIGN":  # +b(...) or -b(...); a signed number is no step
             return self.t.signed([self.take("SIGN"), self.call()])
-        if kind == "NAME":
-            return self.call() if self.kinds[i + 1] == "(" else _Name(*self.text())
         raise _NotAPlan
 
     def call(self) -> Any:
