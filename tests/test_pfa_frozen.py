@@ -49,7 +49,16 @@ def test_classes_it_cannot_build_are_given_back() -> None:
 
     assert maker(NoSlots) is NoSlots
     assert maker(Later) is Later
-    assert maker(ir.Plan) is ir.Plan  # a default factory
+
+
+def test_a_default_factory_is_called_for_each_instance() -> None:
+    make = maker(ir.Plan)
+    assert make is not ir.Plan
+    trigger = ir.Trigger(ir.TriggerKind.ACHIEVE, ir.Atom("g"), None)
+    a, b = make(trigger), make(trigger)
+    assert a == ir.Plan(trigger) and a.namespace == {} and a.namespace is not b.namespace
+    ns = {"x": 1}
+    assert make(trigger, (), (), "s", None, ns).namespace is ns
 
 
 def test_every_field_or_its_default_is_needed() -> None:

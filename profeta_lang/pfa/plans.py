@@ -30,8 +30,9 @@ from .model import (
 )
 
 # The IR nodes a plan is made of, without the frozen dataclass's __init__ (:mod:`.frozen`).
-_Atom, _Trigger, _BeliefQuery, _AddBelief, _DelBelief, _Achieve, _ActionCall, _Statement = map(
-    maker, (ir.Atom, ir.Trigger, ir.BeliefQuery, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.ActionCall, ir.Statement)
+_Atom, _Trigger, _BeliefQuery, _AddBelief, _DelBelief, _Achieve, _ActionCall, _Statement, _Plan, _Span = map(
+    maker,
+    (ir.Atom, ir.Trigger, ir.BeliefQuery, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.ActionCall, ir.Statement, ir.Plan, Span),
 )
 
 _UNSET = object()
@@ -140,7 +141,7 @@ class PlanCompiler:
         if trigger is None or any(d.severity is Severity.ERROR for d in self.diagnostics[before:]):
             self.dropped.append(node)
             return None
-        plan = ir.Plan(trigger, tuple(context), tuple(body), stage, node.span, namespace)
+        plan = _Plan(trigger, tuple(context), tuple(body), stage, node.span, namespace)
         if self.sites:
             self.plan_sites[id(plan)] = self.sites[-1]
         return plan
@@ -337,7 +338,7 @@ class PlanCompiler:
         if span is not None and raw is not None and raw[:1] in "\"'" and "\n" not in source:
             quote = 3 if raw[:3] in ('"""', "'''") else 1
             lead = len(source) - len(source.lstrip(" \t"))
-            mapped = Span(span.file, span.line, span.column + quote + lead, span.end_line, span.end_column)
+            mapped = _Span(span.file, span.line, span.column + quote + lead, span.end_line, span.end_column)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:

@@ -31,7 +31,7 @@ def snippet_names(text: str, mode: str) -> tuple[tuple[Name, ...], frozenset[str
     tree = ast.parse(text, mode=mode)
     names = []
     inner: set[str] = set()
-    for node in ast.walk(tree):
+    for node in _walk(tree):
         if isinstance(node, ast.Name):
             names.append((node.id, isinstance(node.ctx, (ast.Store, ast.Del)), node.lineno, node.col_offset))
         elif isinstance(node, ast.comprehension):
@@ -39,3 +39,26 @@ def snippet_names(text: str, mode: str) -> tuple[tuple[Name, ...], frozenset[str
         elif isinstance(node, ast.Lambda):
             inner.update(a.arg for a in node.args.args + node.args.kwonlyargs + node.args.posonlyargs)
     return tuple(names), frozenset(inner)
+
+
+def _walk(tree: ast.AST) -> list[ast.AST]:
+    """Every node of ``tree`` in :func:`ast.walk`'s order (breadth first), as a list.
+
+    ast.walk makes a generator per node (``iter_child_nodes``); this reads the
+    fields in place, at about half the cost, for the thousands of distinct
+    statements of a big program.
+    """
+    out = [tree]
+    is_node = isinstance
+    node_type, list_type = ast.AST, list
+    k = 0
+    while k < len(out):
+        node = out[k]
+        k += 1
+        for name in node._fields:
+            field = getattr(node, name, None)
+            if is_node(field, node_type):
+                out.append(field)
+            elif is_node(field, list_type):
+                out.extend(item for item in field if is_node(item, node_type))
+    return out
