@@ -259,12 +259,17 @@ class _Vars:
         self.first.setdefault(name, span)
 
 
-def _atom_vars(atom: ir.Atom, arg_spans: dict):
-    spans = arg_spans.get(id(atom), ())
+def _atom_vars(atom: ir.Atom, arg_spans: dict) -> list[tuple[str, Span | None]]:
+    """``(name, span)`` of each variable among the atom's arguments, in order."""
+    out = []
+    spans = None
     for i, a in enumerate(atom.args):
         if type(a) is Var:
+            if spans is None:
+                spans = arg_spans.get(id(atom), ())
             span = spans[i] if i < len(spans) and spans[i] is not None else atom.span
-            yield a.name, span
+            out.append((a.name, span))
+    return out
 
 
 def _py_names(source: str, mode: str, span: Span | None = None, offset: int = 0) -> tuple[list, list[str]]:
