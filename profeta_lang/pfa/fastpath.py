@@ -29,14 +29,16 @@ from .scanner import MAX_NESTING, guard_end
 
 __all__ = ["plan_lines"]
 
-# One line's pieces, in the order Lark's priorities would pick them (LAMBDA
-# before "("): blanks, a guard's head, strings, names, numbers, ">>", a
-# comment, else one character. No groups: one findall call cuts the line in
-# C, and each piece's first character says what it is (_KIND).
+# One line's tokens, each with the blanks before it, in the order Lark's
+# priorities would pick them (LAMBDA before "("): a guard's head, strings,
+# names, numbers, ">>", a comment, else one character. No groups: one findall
+# call cuts the line in C, and a piece's first character after its blanks
+# says what it is (_KIND).
 _PIECE = re.compile(
     r"""
-      [\t\ \f]+
-    | \(\s*lambda\s*:
+    [\t\ \f]*
+    (?:
+      \(\s*lambda\s*:
     | "[^"\\\n]*(?:\\.[^"\\\n]*)*"
     | '[^'\\\n]*(?:\\.[^'\\\n]*)*'
     | [A-Za-z_][A-Za-z0-9_]*
@@ -44,12 +46,14 @@ _PIECE = re.compile(
     | >>
     | \#.*
     | .
+    )
     """,
     re.VERBOSE,
 )
+_BLANKS = "\t \f"
 
 _BLANK, _GUARD, _STRING, _NAME, _NUMBER, _OP, _SIGN, _COMMENT = range(8)
-_KIND = {c: _BLANK for c in "\t \f"}
+_KIND = {c: _BLANK for c in _BLANKS}
 _KIND.update({c: _STRING for c in "\"'"})
 _KIND.update({c: _NAME for c in "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz_"})
 _KIND.update({c: _NUMBER for c in "0123456789."})
@@ -80,6 +84,13 @@ def _tokens(text: str, line: int, path: str, pos: int = 0) -> list[tuple]:
         col = pos + 1
         for piece in _PIECE.findall(text, pos):
             kind = kinds.get(piece[0])
+            if kind is _BLANK:
+                token = piece.lstrip(_BLANKS)
+                if not token:  # blanks at the end of the line (a blank taken as "any character")
+                    return out
+                col += len(piece) - len(token)
+                piece = token
+                kind = kinds.get(piece[0])
             if kind is _OP:
                 if len(piece) > 1:
                     if piece[0] == "(":  # a guard's head: the scanner finds its end
@@ -108,7 +119,7 @@ def _tokens(text: str, line: int, path: str, pos: int = 0) -> list[tuple]:
                 append(("SIGN", piece, col, None))
             elif kind is _COMMENT:
                 return out
-            elif kind is not _BLANK:
+            else:
                 raise _NotAPlan
             col += len(piece)
         else:
