@@ -228,7 +228,12 @@ class _Walker:
                 self.value(a, params)
 
     def step(self, item: Any, params: frozenset) -> None:
-        if isinstance(item, S.Str):
+        kind = type(item)
+        if kind is S.Call:  # the commonest step, straight to what value() would do
+            self.call(item, params)
+        elif kind is S.Signed:
+            self.call(item.call, params)
+        elif isinstance(item, S.Str):
             self.python(item.value, item.span, params, "exec", quoted=True, raw=item.raw)
         elif isinstance(item, (S.Name, S.Call, S.Signed)):
             self.value(item, params)
