@@ -38,3 +38,32 @@ def test_stale_or_missing_tables_are_not_used(tmp_path: Path) -> None:
     assert tables.load(grammar, _options(), written) is not None
     assert tables.load(grammar + "\n// edited\n", _options(), written) is None
     assert tables.load(grammar, _options(), tmp_path / "missing.pickle") is None
+
+
+BROKEN = [
+    "goal g/1\ng( >> []\n",
+    "belief b/1\n+b(1) >> [ x() y() ]\n",
+    "def grp(x):\ng() >> []\n",
+    "g() / (lambda: 1 >> []\n",
+    "stage(\"s\")\n  +start() >> []\n",
+    "goal g/0\nachive g()\n",
+]
+
+
+def test_errors_read_the_same_with_built_tables(monkeypatch) -> None:
+    from profeta_lang.pfa import compile_text
+
+    def diagnostics() -> list:
+        return [(d.message, d.hint, d.span) for text in BROKEN for d in compile_text(text, "t.pfa").diagnostics]
+
+    with_tables = diagnostics()
+    assert any(m for m, _, _ in with_tables)
+    parser._lark.cache_clear()
+    parser._literals.cache_clear()
+    monkeypatch.setattr(tables, "load", lambda *a, **k: None)
+    try:
+        built = diagnostics()
+    finally:
+        parser._lark.cache_clear()
+        parser._literals.cache_clear()
+    assert built == with_tables
