@@ -138,7 +138,9 @@ class PlanCompiler:
                 body.append(self._step(item, iunit, ienv))
             except PlanError:
                 pass
-        if trigger is None or any(d.severity is Severity.ERROR for d in self.diagnostics[before:]):
+        if trigger is None or (
+            len(self.diagnostics) > before and any(d.severity is Severity.ERROR for d in self.diagnostics[before:])
+        ):
             self.dropped.append(node)
             return None
         plan = _Plan(trigger, tuple(context), tuple(body), stage, node.span, namespace)
