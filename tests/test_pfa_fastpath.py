@@ -56,6 +56,10 @@ LINES = [
     "g() / ((p(1) & q(2)) & (lambda: [x for x in (1, 2) if x])) >> body",
     "g('single', \"esc\\\\n\", 1e3, 0.5j, 1_000) >> []",
     "h(x) >> [ -b(1), +c(-1), 'S = 1', show_line(\"a\", b) ]",
+    "goal g/1, h/0, k",
+    "belief   level/2,limit/1   # two",
+    "action a/1.5",
+    "reactor ping/01",
 ]
 
 BROKEN = [
@@ -68,6 +72,13 @@ BROKEN = [
     "stage(\"s\") >> []",
     "g() >> [ 1 ]",
     'g("\\q") >> []',
+    "goal g/1,",
+    "goal",
+    "goal g/",
+    "goal g/x",
+    "belief b/1 c/2",
+    "goal belief/1",
+    "singleton s(1)",
 ]
 
 
@@ -88,6 +99,11 @@ def test_fast_path_leaves_lines_in_an_indented_context_to_lark() -> None:
     assert plan_lines(lines, parser._TRANSFORMER) == {}
 
 
+def test_fast_path_takes_declarations() -> None:
+    lines = ["belief level/2, limit/1", "goal g/1", "accept tell b/1", "", "goal h/0,", ""]
+    assert sorted(plan_lines(lines, parser._TRANSFORMER)) == [1, 2]
+
+
 def test_fast_path_takes_plans_with_guards_and_leaves_deep_values_to_lark() -> None:
     deep = "(" * 40 + "X" + ")" * 40
     lines = [
@@ -97,3 +113,15 @@ def test_fast_path_takes_plans_with_guards_and_leaves_deep_values_to_lark() -> N
         "",
     ]
     assert sorted(plan_lines(lines, parser._TRANSFORMER)) == [1, 2]
+
+
+def test_fast_path_gives_the_same_tree_on_the_w7_program() -> None:
+    from bench.workloads.w7_compile import program_text
+
+    text = program_text(200)
+    (fast, fast_diags), (slow, slow_diags) = _both(text)
+    assert fast_diags == slow_diags == []
+    _same(fast, slow)
+    lines = text.split("\n")
+    taken = plan_lines(lines, parser._TRANSFORMER)
+    assert len(taken) == sum(1 for line in lines if ">>" in line or line.startswith(("goal ", "belief ", "reactor ")))

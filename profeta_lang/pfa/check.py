@@ -26,9 +26,12 @@ from ..errors import Diagnostic, Severity
 from ..report import source_line
 from ..ir import BeliefKind, Span, TriggerKind
 from ..terms import Var, is_var_name
+from .frozen import maker
 from .snippets import snippet_names
 
 __all__ = ["check"]
+
+_new_span = maker(Span)  # a span per name a snippet reads: without the frozen dataclass's __init__ (.frozen)
 
 
 def check(program: ir.Program, compiled: Any) -> list[Diagnostic]:
@@ -256,12 +259,17 @@ class _Vars:
         self.first.setdefault(name, span)
 
 
-def _atom_vars(atom: ir.Atom, arg_spans: dict):
-    spans = arg_spans.get(id(atom), ())
+def _atom_vars(atom: ir.Atom, arg_spans: dict) -> list[tuple[str, Span | None]]:
+    """``(name, span)`` of each variable among the atom's arguments, in order."""
+    out = []
+    spans = None
     for i, a in enumerate(atom.args):
         if type(a) is Var:
+            if spans is None:
+                spans = arg_spans.get(id(atom), ())
             span = spans[i] if i < len(spans) and spans[i] is not None else atom.span
-            yield a.name, span
+            out.append((a.name, span))
+    return out
 
 
 def _py_names(source: str, mode: str, span: Span | None = None, offset: int = 0) -> tuple[list, list[str]]:
@@ -284,7 +292,7 @@ def _py_names(source: str, mode: str, span: Span | None = None, offset: int = 0)
             where = span
             if span is not None and lineno == 1:
                 col = span.column + offset + lead + col_offset
-                where = Span(span.file, span.line, col, span.line, col + len(name))
+                where = _new_span(span.file, span.line, col, span.line, col + len(name))
             loads.append((name, where))
     if inner:
         loads = [(name, where) for name, where in loads if name not in inner]

@@ -1,4 +1,4 @@
-"""A fast path through the parser for the commonest line: a plan on one line at the top level.
+"""A fast path through the parser for the commonest lines: a plan or a declaration on one line at the top level.
 
 Lark's LALR parser costs a few microseconds per token; a 10,000-plan file
 has hundreds of thousands. This module reads a plan line such as
@@ -6,9 +6,9 @@ has hundreds of thousands. This module reads a plan line such as
     g("X") / (level("X", "L") & (lambda: L < 3)) >> [ "Y = X + 1", h("Y") ]
 
 with one regular expression (a guard's end found by :func:`.scanner.guard_end`,
-as for Lark) and a small recursive-descent parser, and
-builds its nodes with the very transformer methods Lark would call (so
-the nodes and their spans are the same). It only ever says "this line is
+as for Lark) and a small recursive-descent parser (declarations such as
+``goal g/1, h/2`` too), and builds its nodes as the transformer Lark calls
+would (the same functions and methods: the nodes and their spans are the same). It only ever says "this line is
 a plan, here it is" or "not sure": anything unusual (keywords, triple
 quotes, continuations, unbalanced brackets, a literal Python rejects, a
 shape the grammar does not allow) is left to Lark, and a file in which
@@ -23,28 +23,42 @@ from typing import Any
 
 from lark import Token
 
+from ..ir import Span
+from .parser import _Decl, _DeclItem, _Name, _span, call_node, number_node, string_node
 from .scanner import MAX_NESTING, guard_end
 
 __all__ = ["plan_lines"]
 
-# Tokens, in the order Lark's priorities would pick them (LAMBDA before "("),
-# each with the blanks before it (one match per token); ``end``: only blanks left.
-_TOKEN = re.compile(
+# One line's tokens, each with the blanks before it, in the order Lark's
+# priorities would pick them (LAMBDA before "("): a guard's head, strings,
+# names, numbers, ">>", a comment, else one character. No groups: one findall
+# call cuts the line in C, and a piece's first character after its blanks
+# says what it is (_KIND).
+_PIECE = re.compile(
     r"""
-    [\t \f]*
+    [\t\ \f]*
     (?:
-      (?P<LAMBDA>\(\s*lambda\s*:)  # a guard's head; the scanner finds its end
-    | (?P<STRING>"(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*')
-    | (?P<NUMBER>(?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?j?)
-    | (?P<NAME>[A-Za-z_][A-Za-z0-9_]*)
-    | (?P<op>>>|[()\[\],/&])
-    | (?P<SIGN>[+-])
-    | (?P<comment>\#.*)
-    | (?P<end>\Z)
+      \(\s*lambda\s*:
+    | "[^"\\\n]*(?:\\.[^"\\\n]*)*"
+    | '[^'\\\n]*(?:\\.[^'\\\n]*)*'
+    | [A-Za-z_][A-Za-z0-9_]*
+    | (?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?j?
+    | >>
+    | \#.*
+    | .
     )
     """,
     re.VERBOSE,
 )
+_BLANKS = "\t \f"
+
+_BLANK, _GUARD, _STRING, _NAME, _NUMBER, _OP, _SIGN, _COMMENT = range(8)
+_KIND = {c: _BLANK for c in _BLANKS}
+_KIND.update({c: _STRING for c in "\"'"})
+_KIND.update({c: _NAME for c in "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz_"})
+_KIND.update({c: _NUMBER for c in "0123456789."})
+_KIND.update({c: _OP for c in "()[],/&>"})
+_KIND.update({"+": _SIGN, "-": _SIGN, "#": _COMMENT})
 
 # Names the grammar uses as keywords: a line holding one is left to Lark.
 _KEYWORDS = frozenset(
@@ -57,35 +71,59 @@ class _NotAPlan(Exception):
     """The line is not a plain one-line plan (or is wrong): Lark decides."""
 
 
-def _tokens(text: str, line: int) -> list[tuple]:
-    """``(kind, value, column)`` of each token; punctuation's kind is itself."""
+def _tokens(text: str, line: int, path: str, pos: int = 0) -> list[tuple]:
+    """``(kind, value, column, span)`` of each token from ``pos`` on; punctuation's kind is itself.
+
+    Strings, numbers and names come with their span (file ``path``), the
+    others with None (the reader makes a Lark token of those it keeps).
+    """
     out = []
-    pos = 0
-    end = len(text)
-    match = _TOKEN.match
-    while pos < end:
-        m = match(text, pos)
-        if m is None:
-            raise _NotAPlan
-        kind = m.lastgroup
-        if kind == "comment" or kind == "end":
-            break
-        value = m.group(kind)
-        pos = m.end()
-        start = pos - len(value)
-        if kind == "LAMBDA":
-            close = guard_end(text, start)
-            if close is None:
+    append = out.append
+    kinds = _KIND
+    while True:
+        col = pos + 1
+        for piece in _PIECE.findall(text, pos):
+            kind = kinds.get(piece[0])
+            if kind is _BLANK:
+                token = piece.lstrip(_BLANKS)
+                if not token:  # blanks at the end of the line (a blank taken as "any character")
+                    return out
+                col += len(piece) - len(token)
+                piece = token
+                kind = kinds.get(piece[0])
+            if kind is _OP:
+                if len(piece) > 1:
+                    if piece[0] == "(":  # a guard's head: the scanner finds its end
+                        close = guard_end(text, col - 1)
+                        if close is None:
+                            raise _NotAPlan
+                        append(("LAMBDA", text[col - 1 : close], col, None))
+                        pos = close
+                        break  # the pieces after the head were cut inside the guard: cut again after it
+                elif piece == ">":
+                    raise _NotAPlan
+                append((piece, piece, col, None))
+            elif kind is _STRING:
+                if len(piece) == 1:  # an unclosed quote
+                    raise _NotAPlan
+                append(("STRING", piece, col, _span(path, line, col, line, col + len(piece))))
+            elif kind is _NAME:
+                if piece in _KEYWORDS:
+                    raise _NotAPlan
+                append(("NAME", piece, col, _span(path, line, col, line, col + len(piece))))
+            elif kind is _NUMBER:
+                if piece == ".":
+                    raise _NotAPlan
+                append(("NUMBER", piece, col, _span(path, line, col, line, col + len(piece))))
+            elif kind is _SIGN:
+                append(("SIGN", piece, col, None))
+            elif kind is _COMMENT:
+                return out
+            else:
                 raise _NotAPlan
-            out.append((kind, text[start:close], start + 1))
-            pos = close
-            continue
-        if kind == "op":
-            kind = value
-        elif kind == "NAME" and value in _KEYWORDS:
-            raise _NotAPlan
-        out.append((kind, value, start + 1))
-    return out
+            col += len(piece)
+        else:
+            return out
 
 
 # Lark's Token constructor without its check for a deprecated keyword argument.
@@ -93,20 +131,24 @@ _new_token = getattr(Token, "_future_new", Token)
 
 
 class _Reader:
-    """Recursive descent over one line's tokens, building nodes with Lark's transformer."""
+    """Recursive descent over one line's tokens, building the nodes Lark's transformer would.
 
-    __slots__ = ("toks", "kinds", "i", "t", "line", "depth")
+    Strings, numbers, names and calls (nearly every token) are built from the
+    token's text and span by the functions the transformer uses too
+    (:func:`.parser.string_node` and the like), without a Lark token; the rarer
+    shapes go through the transformer's own methods, with a token.
+    """
+
+    __slots__ = ("toks", "kinds", "i", "t", "path", "line", "depth")
 
     def __init__(self, toks: list[tuple], transformer: Any, line: int):
         self.toks = toks
-        self.kinds = [k for k, _, _ in toks] + [None, None]  # peek past the end: None
+        self.kinds = [t[0] for t in toks] + [None, None]  # peek past the end: None
         self.i = 0
         self.t = transformer
+        self.path = transformer.path
         self.line = line
         self.depth = 0  # brackets of values open
-
-    def peek(self, k: int = 0) -> str | None:
-        return self.kinds[self.i + k]
 
     def skip(self, kind: str) -> None:
         """Step over a punctuation token, which must be a ``kind``."""
@@ -119,29 +161,40 @@ class _Reader:
         i = self.i
         if self.kinds[i] != kind:
             raise _NotAPlan
-        _, value, col = self.toks[i]
+        _, value, col, _ = self.toks[i]
         self.i = i + 1
         line = self.line
         return _new_token(kind, value, None, line, col, line, col + len(value))
 
+    def text(self) -> tuple[str, Span]:
+        """The next token's text and span (a string, number or name: its kind already looked at), stepping over it.
+
+        (:meth:`value`, :meth:`item` and :meth:`call`, which read most tokens, do the same inline.)
+        """
+        _, value, _, span = self.toks[self.i]
+        self.i += 1
+        return value, span
+
     def plan(self) -> Any:
         t = self.t
-        trigger = t.trigger([self.take("SIGN"), self.call()] if self.peek() == "SIGN" else [self.call()])
+        trigger = t.trigger([self.take("SIGN"), self.call()] if self.kinds[0] == "SIGN" else [self.call()])
         children = [trigger]
-        if self.peek() == "/":
+        kinds = self.kinds
+        if kinds[self.i] == "/":
             self.i += 1
             children.append(self.context())
         self.skip(">>")
-        if self.peek() == "NAME":
-            children.append(t.body_name([self.take("NAME")]))
+        if kinds[self.i] == "NAME":
+            children.append(_Name(*self.text()))
         else:
             self.skip("[")
             items = []
-            while self.peek() != "]":
+            while kinds[self.i] != "]":
                 items.append(self.item())
-                if self.peek() == ",":
+                kind = kinds[self.i]
+                if kind == ",":
                     self.i += 1
-                elif self.peek() != "]":
+                elif kind != "]":
                     raise _NotAPlan
             self.i += 1
             children.append(t.body_list(items))
@@ -149,15 +202,38 @@ class _Reader:
             raise _NotAPlan
         return t.plan(children)
 
+    def declaration(self, kind: str) -> Any:
+        """The items of ``kind name/N, name, ...`` (the tokens start after the keyword)."""
+        kinds = self.kinds
+        items = []
+        while True:
+            if kinds[self.i] != "NAME":
+                raise _NotAPlan
+            name, span = self.text()
+            if kinds[self.i] == "/":
+                self.i += 1
+                if kinds[self.i] != "NUMBER":
+                    raise _NotAPlan
+                arity = self.toks[self.i][1]
+                self.i += 1
+                items.append(_DeclItem(name, int(arity) if arity.isdigit() else -1, span))
+            else:
+                items.append(_DeclItem(name, None, span))
+            if self.i == len(self.toks):
+                break
+            self.skip(",")
+        line = self.line
+        return _Decl(kind, tuple(items), _span(self.path, line, 1, line, 1 + len(kind)))
+
     def context(self) -> Any:
         conds = [self.cond()]
-        while self.peek() == "&":
+        while self.kinds[self.i] == "&":
             self.i += 1
             conds.append(self.cond())
         return self.t.context(conds)
 
     def cond(self) -> Any:
-        kind = self.peek()
+        kind = self.kinds[self.i]
         if kind == "LAMBDA":
             return self.t.guard([self.take("LAMBDA")])
         if kind == "NAME":
@@ -170,48 +246,60 @@ class _Reader:
         raise _NotAPlan
 
     def item(self) -> Any:
-        kind = self.peek()
-        if kind == "SIGN":
+        kind = self.kinds[self.i]
+        if kind == "STRING" or kind == "NAME":  # a statement, a call or a bare name: read as values are
+            return self.value()
+        if kind == "SIGN":  # +b(...) or -b(...); a signed number is no step
             return self.t.signed([self.take("SIGN"), self.call()])
-        if kind == "STRING":
-            return self.t.string([self.take("STRING")])
-        if kind == "NAME":
-            return self.call() if self.peek(1) == "(" else self.t.name([self.take("NAME")])
         raise _NotAPlan
 
     def call(self) -> Any:
-        name = self.take("NAME")
-        self.skip("(")
-        args = self.values(")")
-        return self.t.call([name, *args])
+        i = self.i
+        if self.kinds[i] != "NAME" or self.kinds[i + 1] != "(":
+            raise _NotAPlan
+        _, name, _, span = self.toks[i]
+        self.i = i + 2
+        return call_node(self.path, name, span, tuple(self.values(")")))
 
     def values(self, close: str) -> list:
         self.depth += 1
         if self.depth > MAX_NESTING // 2:
             raise _NotAPlan  # deep values: the scanner decides whether they are too deep
+        kinds = self.kinds
+        value = self.value
         out = []
-        while self.peek() != close:
-            out.append(self.value())
-            if self.peek() == ",":
+        while kinds[self.i] != close:
+            out.append(value())
+            kind = kinds[self.i]
+            if kind == ",":
                 self.i += 1
-            elif self.peek() != close:
+            elif kind != close:
                 raise _NotAPlan
         self.i += 1
         self.depth -= 1
         return out
 
     def value(self) -> Any:
-        t = self.t
-        kind = self.peek()
+        i = self.i
+        kind = self.kinds[i]
         if kind == "STRING":
-            return t.string([self.take("STRING")])
+            self.i = i + 1
+            tok = self.toks[i]
+            return string_node(tok[1], tok[3])
         if kind == "NUMBER":
-            return t.number([self.take("NUMBER")])
+            self.i = i + 1
+            tok = self.toks[i]
+            return number_node(tok[1], tok[3])
         if kind == "NAME":
-            return self.call() if self.peek(1) == "(" else t.name([self.take("NAME")])
+            if self.kinds[i + 1] == "(":
+                return self.call()
+            self.i = i + 1
+            tok = self.toks[i]
+            return _Name(tok[1], tok[3])
+        t = self.t
         if kind == "SIGN":
             sign = self.take("SIGN")
-            if self.peek() == "NUMBER":
+            if self.kinds[self.i] == "NUMBER":
                 return t.signed_number([sign, self.take("NUMBER")])
             return t.signed([sign, self.call()])
         if kind == "[":
@@ -219,7 +307,7 @@ class _Reader:
             return t.list(self.values("]"))
         if kind == "(":
             self.i += 1
-            if self.peek() == ")":
+            if self.kinds[self.i] == ")":
                 self.i += 1
                 return t.tuple([])
             self.depth += 1
@@ -232,9 +320,14 @@ class _Reader:
         raise _NotAPlan
 
 
+def _opens_text(text: str) -> bool:
+    """True when ``text`` may go on past its end: a triple quote, or a backslash ending the line."""
+    return "'''" in text or '"""' in text or text.rstrip().endswith("\\")
+
+
 def _depth_change(text: str) -> int | None:
     """How much ``text`` opens brackets, strings and comments aside; None when unsure."""
-    if "'''" in text or '"""' in text or text.rstrip().endswith("\\"):
+    if _opens_text(text):
         return None
     if '"' in text or "'" in text or "#" in text:
         text = _STRIP.sub("", text)
@@ -245,18 +338,36 @@ def _depth_change(text: str) -> int | None:
 
 _STRIP = re.compile(r""""(?:[^"\\\n]|\\.)*"|'(?:[^'\\\n]|\\.)*'|\#.*""")
 _PLAN_START = re.compile(r"[+\-A-Za-z_]")
+_DECLARATION = re.compile(r"(belief|singleton|reactor|goal|action)[\t \f]+")
+
+
+def _read_line(text: str, number: int, path: str, transformer: Any) -> Any:
+    """The node of a line (at column 0, outside brackets) that is a whole plan or declaration, else None."""
+    try:
+        if ">>" in text and _PLAN_START.match(text):
+            return _Reader(_tokens(text, number, path), transformer, number).plan()
+        head = _DECLARATION.match(text)
+        if head is not None:
+            return _Reader(_tokens(text, number, path, head.end()), transformer, number).declaration(head.group(1))
+    except _NotAPlan:
+        pass
+    except Exception:  # a literal Python rejects, say: Lark reports it
+        pass
+    return None
 
 
 def plan_lines(lines: list[str], transformer: Any) -> dict[int, Any]:
-    """``{line number: plan node}`` for the lines that are one-line top-level plans.
+    """``{line number: node}`` for the lines that are one-line top-level plans or declarations.
 
     A line qualifies when it starts at column 0 outside any bracket, holds
-    ``>>``, reads as a whole plan, and the next line that holds code is not
-    indented (so taking it out cannot change what Lark makes of the rest).
+    ``>>`` and reads as a whole plan (or starts with a declaration's keyword
+    and reads as a whole declaration), and the next line that holds code is
+    not indented (so taking it out cannot change what Lark makes of the rest).
     """
     found: dict[int, Any] = {}
     depth = 0
     pending: tuple[int, Any] | None = None  # a plan waiting to see the next code line
+    path = transformer.path
     for number, text in enumerate(lines, 1):
         code = text.strip()
         if not code or code[0] == "#":
@@ -265,22 +376,16 @@ def plan_lines(lines: list[str], transformer: Any) -> dict[int, Any]:
             if text[0] not in " \t":
                 found[pending[0]] = pending[1]
             pending = None
+        if depth == 0 and "\r" not in text and not _opens_text(text):
+            node = _read_line(text, number, path, transformer)
+            if node is not None:
+                # A whole plan or declaration: its brackets close on the line and its
+                # quotes are its strings', so the depth stays 0 (no need to count).
+                pending = (number, node)
+                continue
         change = _depth_change(text)
         if change is None:
             return {}  # a multi-line string or a continuation: let Lark have it all
-        if (
-            depth == 0
-            and change == 0
-            and ">>" in text
-            and _PLAN_START.match(text)
-            and "\r" not in text
-        ):
-            try:
-                pending = (number, _Reader(_tokens(text, number), transformer, number).plan())
-            except _NotAPlan:
-                pass
-            except Exception:  # a literal Python rejects, say: Lark reports it
-                pass
         depth += change
         if depth < 0:
             return {}

@@ -22,6 +22,7 @@ from typing import Any
 from ..errors import Diagnostic, Severity
 from ..ir import Span
 from . import syntax as S
+from .frozen import maker
 from .snippets import snippet_names
 
 __all__ = ["Ref", "Index", "build_index", "unused_names"]
@@ -59,13 +60,23 @@ class Index:
     def add(self, ref: Ref) -> None:
         """Record ``ref`` (once: the same name at the same place is one occurrence)."""
         s = ref.span
-        mark = (ref.key, s.file, s.line, s.column)
-        if mark in self._seen:
+        key = (ref.kind, ref.name, ref.scope)  # ref.key, without the property's call
+        mark = (key, s.file, s.line, s.column)
+        seen = self._seen
+        if mark in seen:
             return
-        self._seen.add(mark)
-        self._by_key.setdefault(ref.key, []).append(ref)
+        seen.add(mark)
+        same = self._by_key.get(key)
+        if same is None:
+            self._by_key[key] = [ref]
+        else:
+            same.append(ref)
         self.refs.append(ref)
-        self._by_file.setdefault(ref.span.file, []).append(ref)
+        same = self._by_file.get(s.file)
+        if same is None:
+            self._by_file[s.file] = [ref]
+        else:
+            same.append(ref)
 
     def occurrences(self, key: tuple) -> list[Ref]:
         """Every occurrence of the name ``key`` (see :attr:`Ref.key`), definitions first."""
@@ -90,6 +101,11 @@ class Index:
             if s.line == line and s.column <= column <= (s.end_column or s.column):
                 return ref
         return None
+
+
+# Made by the ten thousand: without the frozen dataclass's __init__ (:mod:`.frozen`).
+_new_ref = maker(Ref)
+_new_span = maker(Span)
 
 
 def build_index(units: list, entities: dict, groups: dict, resolve_include: Any) -> Index:
@@ -148,7 +164,7 @@ class _Walker:
 
     def ref(self, kind: str, name: str, span: Span | None, definition: bool = False, scope: str | None = None) -> None:
         if span is not None:
-            self.index.add(Ref(kind, name, span, definition, scope))
+            self.index.add(_new_ref(kind, name, span, definition, scope))
 
     def lines(self, lines: tuple, params: frozenset) -> None:
         for st in lines:
@@ -212,7 +228,12 @@ class _Walker:
                 self.value(a, params)
 
     def step(self, item: Any, params: frozenset) -> None:
-        if isinstance(item, S.Str):
+        kind = type(item)
+        if kind is S.Call:  # the commonest step, straight to what value() would do
+            self.call(item, params)
+        elif kind is S.Signed:
+            self.call(item.call, params)
+        elif isinstance(item, S.Str):
             self.python(item.value, item.span, params, "exec", quoted=True, raw=item.raw)
         elif isinstance(item, (S.Name, S.Call, S.Signed)):
             self.value(item, params)
@@ -228,7 +249,9 @@ class _Walker:
             elif call.name in self.groups:
                 self.ref("group", call.name, call.name_span)
         for a in call.args:
-            self.value(a, params)
+            kind = type(a)
+            if kind is not S.Str and kind is not S.Num:  # literals name nothing
+                self.value(a, params)
 
     def value(self, node: Any, params: frozenset) -> None:
         if isinstance(node, S.Name):
@@ -273,7 +296,7 @@ class _Walker:
             if node in params:
                 continue
             start = span.column + offset + lead + col
-            where = Span(span.file, span.line, start, span.line, start + len(node))
+            where = _new_span(span.file, span.line, start, span.line, start + len(node))
             if node in self.unit.consts:
                 self.ref("const", node, where, False, self.unit.path)
             elif node in self.entities and mode == "eval":

@@ -25,10 +25,11 @@ from lark.indenter import DedentError, Indenter
 from ..errors import Diagnostic, ProfetaSyntaxError, Severity
 from ..ir import Span
 from . import syntax as S
+from .frozen import maker
 from .messages import PREFIX_HINT, describe_character, describe_unexpected, misspelled_keyword, string_prefix
 from .scanner import COND_FILL, GUARD_OPEN, MAX_NESTING, Problem, mask, scan
 
-__all__ = ["grammar_path", "make_lark", "parse", "parse_or_raise", "MAX_ERRORS"]
+__all__ = ["grammar_path", "lark_options", "make_lark", "parse", "parse_or_raise", "MAX_ERRORS"]
 
 #: Stop reporting syntax errors in one file after this many.
 MAX_ERRORS = 30
@@ -52,26 +53,32 @@ class _PfaIndenter(Indenter):
     tab_len = 8
 
 
+def lark_options(**options: Any) -> dict[str, Any]:
+    """Lark's options for the .pfa grammar (LALR, contextual lexer, the indenter), ``options`` added."""
+    return dict(parser="lalr", lexer="contextual", postlex=_PfaIndenter(), maybe_placeholders=False, **options)
+
+
 def make_lark(**options: Any) -> Lark:
     """A Lark LALR parser of the .pfa grammar with its indenter; ``options`` add to Lark's.
 
     The compiler's parser (below) adds the tree-to-syntax transformer; the
     language server's completion uses a plain one, to ask what comes next.
     """
-    return Lark(
-        grammar_path().read_text(encoding="utf-8"),
-        parser="lalr",
-        lexer="contextual",
-        postlex=_PfaIndenter(),
-        maybe_placeholders=False,
-        **options,
-    )
+    return Lark(grammar_path().read_text(encoding="utf-8"), **lark_options(**options))
 
 
 @lru_cache(maxsize=1)
 def _lark() -> Lark:
-    """The parser, with the tree-to-syntax transformer applied while parsing (no tree is built)."""
-    return make_lark(propagate_positions=False, transformer=_TRANSFORMER)
+    """The parser, with the tree-to-syntax transformer applied while parsing (no tree is built).
+
+    Its tables come from the file shipped with the package when that was made
+    from this grammar (:mod:`.tables`); else Lark builds them (0.2 s).
+    """
+    from .tables import load
+
+    grammar = grammar_path().read_text(encoding="utf-8")
+    options = lark_options(propagate_positions=False, transformer=_TRANSFORMER)
+    return load(grammar, options) or Lark(grammar, **options)
 
 
 _PARSE_LOCK = threading.Lock()
@@ -89,23 +96,12 @@ def _literals() -> dict[str, str]:
 # ---------------------------------------------------------------- tree -> syntax
 
 
-# Span(...) without the frozen dataclass's __init__, which sets each field through
-# object.__setattr__: half the cost, and the parser makes a span per token.
-_new_span = object.__new__
-_set_file, _set_line, _set_column, _set_end_line, _set_end_column = (
-    getattr(Span, f).__set__ for f in ("file", "line", "column", "end_line", "end_column")
+# Spans and the nodes below without the frozen dataclass's __init__ (:mod:`.frozen`):
+# a third of the cost, and the parser makes a span per token and a node per value.
+_span = maker(Span)
+_Str, _Num, _Name, _ListV, _TupleV, _Call, _Signed, _GuardText, _Plan, _Decl, _DeclItem = map(
+    maker, (S.Str, S.Num, S.Name, S.ListV, S.TupleV, S.Call, S.Signed, S.GuardText, S.Plan, S.Decl, S.DeclItem)
 )
-
-
-def _span(file: str, line: int, column: int = 1, end_line: int | None = None, end_column: int | None = None) -> Span:
-    """The same as ``Span(file, line, column, end_line, end_column)``, made faster."""
-    s = _new_span(Span)
-    _set_file(s, file)
-    _set_line(s, line)
-    _set_column(s, column)
-    _set_end_line(s, end_line)
-    _set_end_column(s, end_column)
-    return s
 
 
 def _tok_span(path: str, tok: Token) -> Span:
@@ -130,6 +126,43 @@ class _BadLiteral(Exception):
         super().__init__(message)
         self.message = message
         self.span = span
+
+
+# Nodes from a token's text and span: the transformer below and the fast path
+# (:mod:`.fastpath`, which makes no Lark tokens) build them alike.
+
+
+def literal_value(raw: str, kind: str, span: Span) -> object:
+    """What a STRING or NUMBER token means in Python; :class:`_BadLiteral` when Python refuses it."""
+    if raw.isdigit() and (raw[0] != "0" or len(raw) == 1):
+        return int(raw)  # the common case, without the cost of literal_eval
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # "\d" in a string means what Python makes of it
+            return ast.literal_eval(raw)
+    except (ValueError, SyntaxError) as exc:
+        what = "string" if kind == "STRING" else "number"
+        detail = getattr(exc, "msg", None) or str(exc)
+        raise _BadLiteral(f"this {what} is not valid Python: {detail}", span) from None
+
+
+def string_node(raw: str, span: Span, kind: str = "STRING") -> S.Str:
+    """A string literal's node."""
+    if len(raw) >= 2 and raw[0] == '"' and "\\" not in raw and raw[:3] != '"""':
+        return _Str(raw[1:-1], raw, span)  # the common case, without literal_eval
+    return _Str(literal_value(raw, kind, span), raw, span)
+
+
+def number_node(raw: str, span: Span) -> S.Num:
+    """A number literal's node (without a sign)."""
+    return _Num(literal_value(raw, "NUMBER", span), raw, span)
+
+
+def call_node(path: str, name: str, name_span: Span, args: tuple) -> S.Call:
+    """``name(args)``'s node; its span runs from the name to the closing bracket."""
+    end = args[-1].span if args and args[-1].span else name_span
+    full = _span(path, name_span.line, name_span.column, end.end_line, (end.end_column or 0) + (1 if args else 2))
+    return _Call(name, args, full, name_span)
 
 
 class _ToSyntax(Transformer):
@@ -157,60 +190,43 @@ class _ToSyntax(Transformer):
     # values
     def string(self, c):
         tok = c[0]
-        raw = str(tok)
-        if len(raw) >= 2 and raw[0] == '"' and "\\" not in raw and raw[:3] != '"""':
-            return S.Str(raw[1:-1], raw, self._s(tok))  # the common case, without literal_eval
-        return S.Str(self._literal(tok), raw, self._s(tok))
-
-    def _literal(self, tok: Token) -> object:
-        text = str(tok)
-        if text.isdigit() and (text[0] != "0" or len(text) == 1):
-            return int(text)  # the common case, without the cost of literal_eval
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")  # "\d" in a string means what Python makes of it
-                return ast.literal_eval(str(tok))
-        except (ValueError, SyntaxError) as exc:
-            what = "string" if tok.type == "STRING" else "number"
-            detail = getattr(exc, "msg", None) or str(exc)
-            raise _BadLiteral(f"this {what} is not valid Python: {detail}", self._s(tok)) from None
+        return string_node(str(tok), self._s(tok), tok.type)
 
     def number(self, c):
         tok = c[0]
-        return S.Num(self._literal(tok), str(tok), self._s(tok))
+        return number_node(str(tok), self._s(tok))
+
+    def _literal(self, tok: Token) -> object:
+        return literal_value(str(tok), tok.type, self._s(tok))
 
     def signed_number(self, c):
         sign, tok = c
         value = self._literal(tok)
         if str(sign) == "-":
             value = -value
-        return S.Num(value, str(sign) + str(tok), _join(self.path, self._s(sign), self._s(tok)))
+        return _Num(value, str(sign) + str(tok), _join(self.path, self._s(sign), self._s(tok)))
 
     def name(self, c):
-        return S.Name(str(c[0]), self._s(c[0]))
+        return _Name(str(c[0]), self._s(c[0]))
 
     def list(self, c):
         # c: values; the brackets are filtered out, so the span is the items'.
         span = c[0].span if c else None
         if c:
             span = _join(self.path, c[0].span, c[-1].span)
-        return S.ListV(tuple(c), span)
+        return _ListV(tuple(c), span)
 
     def tuple(self, c):
         span = _join(self.path, c[0].span, c[-1].span) if c else None
-        return S.TupleV(tuple(c), span)
+        return _TupleV(tuple(c), span)
 
     def call(self, c):
         name = c[0]
-        args = tuple(c[1:])
-        span = self._s(name)
-        end = args[-1].span if args and args[-1].span else span
-        full = _span(self.path, span.line, span.column, end.end_line, (end.end_column or 0) + (1 if args else 2))
-        return S.Call(str(name), args, full, span)
+        return call_node(self.path, str(name), self._s(name), tuple(c[1:]))
 
     def signed(self, c):
         sign, call = c
-        return S.Signed(str(sign), call, _join(self.path, self._s(sign), call.span))
+        return _Signed(str(sign), call, _join(self.path, self._s(sign), call.span))
 
     def guard(self, c):
         tok = c[0]
@@ -224,8 +240,8 @@ class _ToSyntax(Transformer):
             col = len(before) - before.rfind("\n")
         else:
             col = tok.column + len(before)
-        expr_span = Span(self.path, tok.line + nl, col)
-        return S.GuardText(inner.strip(), raw, self._s(tok), expr_span)
+        expr_span = _span(self.path, tok.line + nl, col)
+        return _GuardText(inner.strip(), raw, self._s(tok), expr_span)
 
     # plans
     def trigger(self, c):
@@ -246,7 +262,7 @@ class _ToSyntax(Transformer):
         return tuple(c)
 
     def body_name(self, c):
-        return S.Name(str(c[0]), self._s(c[0]))
+        return _Name(str(c[0]), self._s(c[0]))
 
     def plan(self, c):
         sign, head, start = c[0]
@@ -254,7 +270,7 @@ class _ToSyntax(Transformer):
         body = c[-1]
         if len(c) == 3:
             context = c[1][1]
-        return S.Plan(sign, head, context, body, _span(self.path, start.line, start.column))
+        return _Plan(sign, head, context, body, _span(self.path, start.line, start.column))
 
     def instance(self, c):
         return S.Instance(c[0], c[0].span)
@@ -307,14 +323,14 @@ class _ToSyntax(Transformer):
         return c[0]
 
     def decl_item(self, c):
-        return S.DeclItem(str(c[0]), int(str(c[1])) if str(c[1]).isdigit() else -1, self._s(c[0]))
+        return _DeclItem(str(c[0]), int(str(c[1])) if str(c[1]).isdigit() else -1, self._s(c[0]))
 
     def decl_missing_arity(self, c):
-        return S.DeclItem(str(c[0]), None, self._s(c[0]))
+        return _DeclItem(str(c[0]), None, self._s(c[0]))
 
     def decl(self, c):
         kind = c[0]
-        return S.Decl(str(kind), tuple(c[1:]), self._s(kind))
+        return _Decl(str(kind), tuple(c[1:]), self._s(kind))
 
     def performative(self, c):
         return c[0]

@@ -14,6 +14,7 @@ from ..ir import DeclKind, Span, TriggerKind
 from ..pyexec import guard_from_source, statement_from_source
 from ..terms import Var, is_var_name, to_term
 from . import syntax as S
+from .frozen import maker
 from .setup import ACCEPT_KIND
 from .model import (
     KIND_WORDS,
@@ -27,6 +28,14 @@ from .model import (
     describe_value,
     py_value,
 )
+
+# The IR nodes a plan is made of, without the frozen dataclass's __init__ (:mod:`.frozen`).
+_Atom, _Trigger, _BeliefQuery, _AddBelief, _DelBelief, _Achieve, _ActionCall, _Statement, _Plan, _Span = map(
+    maker,
+    (ir.Atom, ir.Trigger, ir.BeliefQuery, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.ActionCall, ir.Statement, ir.Plan, Span),
+)
+
+_UNSET = object()
 
 
 class PlanCompiler:
@@ -85,10 +94,25 @@ class PlanCompiler:
         return to_term(value)
 
     def atom_of(self, call: S.Call, ent: Entity, env: dict, unit: Unit) -> ir.Atom:
-        args = tuple(self.term_of(a, env, unit) for a in call.args)
+        terms = self.str_terms
+        args = []
+        for a in call.args:
+            kind = type(a)
+            if kind is S.Str:  # the commonest argument: what term_of makes of it, looked up
+                term = terms.get(a.value, _UNSET)
+                if term is _UNSET:
+                    term = terms[a.value] = to_term(a.value)
+                args.append(term)
+            elif kind is S.Num:
+                args.append(a.value)
+            else:
+                args.append(self.term_of(a, env, unit))
         self._check_arity(ent, len(args), call.name_span)
-        atom = ir.Atom(atom_name_of(ent.cls), args, call.span)
-        self.arg_spans[id(atom)] = tuple(getattr(a, "span", None) for a in call.args)
+        name = self.atom_names.get(ent.cls)
+        if name is None:
+            name = self.atom_names[ent.cls] = atom_name_of(ent.cls)
+        atom = _Atom(name, tuple(args), call.span)
+        self.arg_spans[id(atom)] = tuple([getattr(a, "span", None) for a in call.args])
         return atom
 
 
@@ -114,10 +138,12 @@ class PlanCompiler:
                 body.append(self._step(item, iunit, ienv))
             except PlanError:
                 pass
-        if trigger is None or any(d.severity is Severity.ERROR for d in self.diagnostics[before:]):
+        if trigger is None or (
+            len(self.diagnostics) > before and any(d.severity is Severity.ERROR for d in self.diagnostics[before:])
+        ):
             self.dropped.append(node)
             return None
-        plan = ir.Plan(trigger, tuple(context), tuple(body), stage, node.span, namespace)
+        plan = _Plan(trigger, tuple(context), tuple(body), stage, node.span, namespace)
         if self.sites:
             self.plan_sites[id(plan)] = self.sites[-1]
         return plan
@@ -136,7 +162,7 @@ class PlanCompiler:
                     f"a goal plan is written `{head.name}(...) >> [ ... ]`, a failure plan `-{head.name}(...) >> [ ... ]`",
                     "kind",
                 )
-            return ir.Trigger(TriggerKind.FAIL if sign == "-" else TriggerKind.ACHIEVE, atom, None)
+            return _Trigger(TriggerKind.FAIL if sign == "-" else TriggerKind.ACHIEVE, atom, None)
         if ent.is_belief:
             atom = self.atom_of(head, ent, env, unit)
             if sign == "":
@@ -147,7 +173,7 @@ class PlanCompiler:
                     f"(`goal {head.name}/N`)",
                     "kind",
                 )
-            return ir.Trigger(TriggerKind.ADD if sign == "+" else TriggerKind.DEL, atom, ent.belief_kind)
+            return _Trigger(TriggerKind.ADD if sign == "+" else TriggerKind.DEL, atom, ent.belief_kind)
         self.fail(
             f"`{head.name}` is {KIND_WORDS[ent.kind]}; a plan is triggered by a belief event or a goal",
             head.name_span,
@@ -173,7 +199,7 @@ class PlanCompiler:
                 None,
                 "kind",
             )
-        return ir.BeliefQuery(self.atom_of(item, ent, env, unit))
+        return _BeliefQuery(self.atom_of(item, ent, env, unit))
 
     def _body_items(self, body: Any, unit: Unit, env: dict):
         if isinstance(body, S.Name):
@@ -266,8 +292,8 @@ class PlanCompiler:
             atom = self.atom_of(call, ent, env, unit)
             if ent.is_belief:
                 if item.sign == "+":
-                    return ir.AddBelief(atom, ent.belief_kind)
-                return ir.DelBelief(atom, ent.belief_kind)
+                    return _AddBelief(atom, ent.belief_kind)
+                return _DelBelief(atom, ent.belief_kind)
             if ent.kind == DeclKind.GOAL:
                 if item.sign == "-":
                     return ir.DropGoal(atom)
@@ -294,9 +320,9 @@ class PlanCompiler:
             if ent.kind == DeclKind.ACTION:
                 if ent.cls is pb.send or ent.cls is pb.broadcast:
                     self._check_send(atom, ent.cls is pb.send)
-                return ir.ActionCall(atom, ent.cls)
+                return _ActionCall(atom, ent.cls)
             if ent.kind == DeclKind.GOAL:
-                return ir.Achieve(atom)
+                return _Achieve(atom)
             if ent.is_belief:
                 self.fail(
                     f"`{item.name}` is {KIND_WORDS[ent.kind]}: in a body, write `+{item.name}(...)` to assert it "
@@ -314,7 +340,7 @@ class PlanCompiler:
         if span is not None and raw is not None and raw[:1] in "\"'" and "\n" not in source:
             quote = 3 if raw[:3] in ('"""', "'''") else 1
             lead = len(source) - len(source.lstrip(" \t"))
-            mapped = Span(span.file, span.line, span.column + quote + lead, span.end_line, span.end_column)
+            mapped = _Span(span.file, span.line, span.column + quote + lead, span.end_line, span.end_column)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
@@ -323,7 +349,7 @@ class PlanCompiler:
                 self.fail(exc.message, exc.span or span, exc.hint, "python")
         self._python_warnings(caught, mapped, "statement")
         # Keep the span of the whole string for diagnostics and traces.
-        return ir.Statement(stmt.source, stmt.code, span)
+        return _Statement(stmt.source, stmt.code, span)
 
     def _python_warnings(self, caught: list, span: Span | None, what: str) -> None:
         """Python's own warnings about a snippet (``is`` with a literal, a bad escape) as diagnostics."""
