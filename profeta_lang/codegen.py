@@ -16,7 +16,11 @@ asserting and retracting (``Engine._assert`` / ``_retract``, R04, R05, R09),
 plan selection (``Engine._choose``, R02, R03), failures (``_step_failed``,
 R12), actions that are asynchronous or observed (``_run_action``). The
 generated code only saves the interpretation: the opcode dispatch, the
-argument recipes, the closure chain of the context.
+argument recipes, the closure chain of the context; and it writes out the
+common case of a few of those paths (docs/compile.md, "Inline forms"):
+pure guards and statements as Python expressions over its locals, a
+singleton's replacement, the goal dispatch of an unobserved engine. Each
+falls back to the engine's general path in every other case.
 
 Every runtime value a plan needs (names, constants, guard functions,
 statement runners) is passed to the module's ``make(C)`` as a tuple, so the
@@ -28,7 +32,9 @@ and the constants written out.
 
 from __future__ import annotations
 
+import ast
 import builtins
+import copy
 import os
 import types
 from typing import Any
@@ -36,7 +42,7 @@ from typing import Any
 from . import ir
 from .errors import PlanFailure
 from .ir import TriggerKind
-from .pyexec import guard_fast_form, statement_parts
+from .pyexec import guard_fast_form, pure_expression, statement_parts
 from .terms import Var, format_term, match_args
 from .trace import TraceKind
 
@@ -54,8 +60,19 @@ _GLOBALS: dict[str, Any] = {
     "ACHIEVE_SIGN": TriggerKind.ACHIEVE._value_,
     "ACHIEVE": TriggerKind.ACHIEVE,
     "MATCH": match_args,
+    "NEW": object.__new__,
     "PlanFailure": PlanFailure,
 }
+
+
+
+def _intention_class() -> type:
+    from .runtime import Intention  # runtime imports this module when it compiles a plan
+
+    return Intention
+
+
+_GLOBALS["INTENTION"] = _intention_class()
 
 # The source of a plan's module, comments left out -> its compiled ``make``.
 _CODE: dict[str, types.CodeType] = {}
@@ -213,8 +230,7 @@ def _write_applies(src: PlanSource, plan: ir.Plan) -> list[str]:
         src.comment(lambda: f"{indent}# context: {item}"
                     + (f"  ({_where(item.span)})" if isinstance(item, ir.Guard) and item.span else ""))
         if isinstance(item, ir.Guard):
-            w(f"{indent}if {_guard_call(src, item, bound)}:")
-            indent += "    "
+            indent = _write_guard(src, item, n, bound, indent)
             continue
         indent = _write_query(src, item.atom, n, bound, indent)
     w(f"{indent}return {_dict_of(bound)}")
@@ -223,8 +239,33 @@ def _write_applies(src: PlanSource, plan: ir.Plan) -> list[str]:
     return bound
 
 
-def _guard_call(src: PlanSource, guard: ir.Guard, bound: list[str]) -> str:
-    """The guard as an expression of the bound locals: its fast form when it applies, else ``evaluate(bindings)``."""
+def _write_guard(src: PlanSource, guard: ir.Guard, n: int, bound: list[str], indent: str) -> str:
+    """Write the guard's test; the indent inside it.
+
+    Written out inline when it is a pure expression of the bound variables
+    (:func:`pyexec.pure_expression`); else its fast form is called with the
+    bound locals, or its general form (``evaluate(bindings)``) with the bindings.
+    """
+    w = src.lines.append
+    call, fn = _guard_call(src, guard, bound)
+    inline = _inline(src, fn, _local) if fn is not None else None
+    if inline is None:
+        w(f"{indent}if {call}:")
+        return indent + "    "
+    w(f"{indent}try:")
+    # `True if ... else False`: the test then ends in a jump, which CPython specialises (an int comparison, say)
+    w(f"{indent}    g{n} = True if {inline} else False")
+    w(f"{indent}except Exception:  # again as a call, so that the failure is reported at the guard's own line (R03, R12)")
+    w(f"{indent}    g{n} = {call}")
+    w(f"{indent}if g{n}:")
+    return indent + "    "
+
+
+def _guard_call(src: PlanSource, guard: ir.Guard, bound: list[str]) -> tuple[str, Any]:
+    """The guard as a call over the bound locals, and its fast form's function (None: the general form is called).
+
+    The fast form when it applies, else ``evaluate(bindings)``.
+    """
     fast = guard_fast_form(guard.evaluate)
     if fast is not None:
         fn, params, shadows = fast
@@ -233,9 +274,32 @@ def _guard_call(src: PlanSource, guard: ir.Guard, bound: list[str]) -> str:
         # the module. Both are the general form's job (pyexec._fast_form).
         if all(p in bound for p in params) and not any(s in bound for s in shadows):
             label = lambda: f"the guard {guard.source} as a function of {', '.join(params) or 'nothing'}"  # noqa: E731
-            return f"{src.const(fn, label)}({', '.join(_local(p) for p in params)})"
+            return f"{src.const(fn, label)}({', '.join(_local(p) for p in params)})", fn
     label = lambda: f"the guard {guard.source} (general form: the bindings laid over the module)"  # noqa: E731
-    return f"{src.const(guard.evaluate, label)}({_dict_of(bound)})"
+    return f"{src.const(guard.evaluate, label)}({_dict_of(bound)})", None
+
+
+def _inline(src: PlanSource, fn: Any, local: Any) -> str | None:
+    """A fast form's pure expression as Python text over the generated code's names, or None.
+
+    ``local(name)`` is how a variable is read there; literals become
+    constants (``c3``), so plans that differ only in them still share a module.
+    """
+    expr = pure_expression(fn)
+    if expr is None:
+        return None
+
+    class Rename(ast.NodeTransformer):
+        def visit_Name(self, node: ast.Name) -> ast.Name:
+            return ast.Name(id=local(node.id), ctx=ast.Load())
+
+        def visit_Constant(self, node: ast.Constant) -> ast.Name:
+            return ast.Name(id=src.const(node.value), ctx=ast.Load())
+
+    try:
+        return ast.unparse(Rename().visit(copy.deepcopy(expr)))
+    except RecursionError:  # unparse and deepcopy recurse in Python: a very deep expression keeps the call
+        return None
 
 
 def _write_query(src: PlanSource, atom: ir.Atom, n: int, bound: list[str], indent: str) -> str:
@@ -338,7 +402,6 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
         elif k > 0:
             w(f"{ind}if pc <= {k}:")
             ind += "    "
-            w(f"{ind}pc = {k}")
         w(f"{ind}cur.pc = {k + 1}")
         if last:
             w(f"{ind}stack.pop()  # R07: popped before its last step runs")
@@ -359,8 +422,15 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
             args = _args_expr(src, step, step.atom.args, known, _recipe(step.atom.args))
             template = _TEMPLATES[type(step)]
             kind = src.const(step.kind) if isinstance(step, ir.AddBelief) else None
-            _block(w, ind, template, args=args, name=src.const(step.atom.name), arity=len(step.atom.args), k=k,
-                   kind=kind)
+            name = src.const(step.atom.name)
+            arity = len(step.atom.args)
+            goal = f"({name}, a)"
+            if isinstance(step, ir.Achieve) and args.isidentifier():  # ground: the goal is a constant too
+                goal = src.const((step.atom.name, step.atom.args))
+            elif isinstance(step, ir.AddBelief) and step.kind is ir.BeliefKind.SINGLETON:
+                template = _SINGLETON_ADD
+            _block(w, ind, template, args=args, name=name, arity=arity, k=k, kind=kind, goal=goal,
+                   key=src.const((step.atom.name, arity)) if template is _SINGLETON_ADD else None)
         elif isinstance(step, ir.SetStage):
             stage_args = (step.stage,)
             args = _args_expr(src, step, stage_args, known, _recipe(stage_args))
@@ -373,8 +443,10 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
     w("        except KeyboardInterrupt:")
     w("            raise  # Ctrl-C, or interrupt() out of blocking user code (R21)")
     w("        except BaseException as exc:  # noqa: BLE001 - R12, SystemExit included")
-    w("            eng._step_failed(cur, cur.plan.steps[pc], exc)")
-    w("        return pc + 1 - start")
+    w("            pc = cur.pc  # one past the step that raised")
+    w("            eng._step_failed(cur, cur.plan.steps[pc - 1], exc)")
+    w("            return pc - start")
+    w("        return cur.pc - start")
 
 
 # What each kind of step is compiled to ({k}: the step's index; {args}: its
@@ -392,6 +464,26 @@ else:
 _ASYNC_ACTION = """\
 eng._run_action(cur.plan.steps[{k}], {args})  # R19: an AsyncAction
 """
+# A singleton's commonest update, unobserved: its instance of the same arity
+# replaced by other hashable values. KnowledgeBase.add does the same (a
+# REPLACED, in place, no event: R04), and so Engine._assert after it; every
+# other case is theirs.
+_SINGLETON_ADD = """\
+a = {args}
+kb = eng.kb
+old = kb._singletons.get({name})
+if obs or old is None or old[0] != {arity} or old[1] == a:
+    eng._assert({name}, a, {kind})  # R04
+else:
+    bucket = kb._buckets[{key}]
+    try:
+        bucket[a] = a  # first, so that unhashable values change nothing
+    except TypeError:
+        eng._assert({name}, a, {kind})  # R04
+    else:  # R04: replaced, no event (kb.KnowledgeBase.add)
+        del bucket[old[1]]
+        kb._singletons[{name}] = ({arity}, a)
+"""
 _TEMPLATES = {
     ir.AddBelief: """\
 eng._assert({name}, {args}, {kind})  # R04
@@ -406,7 +498,27 @@ a = {args}
 plans = eng._cached_candidates((ACHIEVE_SIGN, {name}, {arity}, eng.stage))
 if plans is None:
     plans = eng._library.candidates(ACHIEVE, {name}, {arity}, eng.stage)
-chosen = eng._choose(plans, {name}, a, None, ({name}, a))  # R10
+if obs:
+    chosen = eng._choose(plans, {name}, a, None, {goal})  # R10
+else:  # Engine._choose unobserved, inline: the first candidate that applies (R02, R03)
+    chosen = None
+    kb = eng.kb
+    for p in plans:
+        try:
+            bound = p.applies(kb, a)
+        except KeyboardInterrupt:
+            raise
+        except BaseException as exc:  # noqa: BLE001 - R03, R12: the plan is skipped, reported
+            eng._guard_raised(p, exc)
+            continue
+        if bound is not None:
+            chosen = NEW(INTENTION)  # Intention(p, bound, None, goal), without a call of __init__
+            chosen.plan = p
+            chosen.bindings = bound
+            chosen.pc = 0
+            chosen.trigger = None
+            chosen.goal = {goal}
+            break
 if chosen is None:
     eng._no_plan_for_goal(cur.plan.steps[{k}], cur, a)
 else:
@@ -436,7 +548,15 @@ def _write_statement(src: PlanSource, step: ir.Statement, namespace: dict, known
             # The bindings are this intention's own (chosen fresh, copied for traces).
             label = lambda: f"the right-hand side of {step} as a function of {', '.join(params) or 'nothing'}"  # noqa: E731
             call = f"{src.const(fn, label)}({', '.join(f'b[{p!r}]' for p in params)})"
-            w(f"{ind}b[{target!r}] = {call}  # R13")
+            inline = _inline(src, fn, lambda name: f"b[{name!r}]")
+            if inline is None:
+                w(f"{ind}b[{target!r}] = {call}  # R13")
+            else:  # a pure expression, written out (pyexec.pure_expression)
+                w(f"{ind}try:")
+                w(f"{ind}    r = {inline}")
+                w(f"{ind}except Exception:  # again as a call, so that the failure is reported at the statement's own line (R12)")
+                w(f"{ind}    r = {call}")
+                w(f"{ind}b[{target!r}] = r  # R13")
             known.surely.add(target)
             known.maybe.add(target)
             return

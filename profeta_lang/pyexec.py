@@ -30,6 +30,7 @@ __all__ = [
     "statement_parts",
     "guard_fast_form",
     "fast_arguments",
+    "pure_expression",
 ]
 
 
@@ -102,7 +103,39 @@ def _fast_form(expr: ast.expr, namespace: dict, filename: str) -> FastForm | Non
     except (SyntaxError, RecursionError):
         return None
     code = next(c for c in module.co_consts if isinstance(c, types.CodeType))
-    return types.FunctionType(code, namespace), tuple(params), shadows
+    fn = types.FunctionType(code, namespace)
+    fn._profeta_expr = expr  # type: ignore[attr-defined]  # for pure_expression
+    return fn, tuple(params), shadows
+
+
+# The nodes of an expression the plan compiler may write out inline: operators
+# over its parameters and literals. No name is looked up in a namespace, nothing
+# is called or subscripted by the expression itself (an operand's own operator
+# method may still run: that is what the fast form does too).
+_PURE_NODES = (
+    ast.Name, ast.Constant, ast.BinOp, ast.UnaryOp, ast.BoolOp, ast.Compare, ast.IfExp, ast.Tuple, ast.List,
+    ast.operator, ast.unaryop, ast.boolop, ast.cmpop, ast.Load,
+)
+
+
+def pure_expression(fn: Callable[..., Any]) -> ast.expr | None:
+    """The expression of a fast form's function when it reads only its parameters, literals and operators; else None.
+
+    The plan compiler (codegen) writes such an expression into the
+    generated code over its own locals, where the fast form would be
+    called: the same value, one Python call less. Any other expression
+    (a global, a call, an attribute, a subscript) keeps the call.
+    """
+    expr = getattr(fn, "_profeta_expr", None)
+    if expr is None:
+        return None
+    params = set(fn.__code__.co_varnames[: fn.__code__.co_argcount])
+    for node in ast.walk(expr):
+        if not isinstance(node, _PURE_NODES):
+            return None
+        if isinstance(node, ast.Name) and node.id not in params:
+            return None
+    return expr
 
 
 _UNSET = object()
