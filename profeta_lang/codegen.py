@@ -42,6 +42,8 @@ from typing import Any
 from . import ir
 from .errors import PlanFailure
 from .ir import TriggerKind
+from .kb import bucket_key
+from .keys import canonical
 from .pyexec import guard_fast_form, pure_expression, statement_parts
 from .terms import Var, format_term, match_args
 from .trace import TraceKind
@@ -325,9 +327,9 @@ def _write_query(src: PlanSource, atom: ir.Atom, n: int, bound: list[str], inden
         args = "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
         w(f"{indent}if kb.contains({src.const(atom.name)}, {args}):")
         return indent + "    "
-    key = src.const((atom.name, len(atom.args)))
+    key = src.const(bucket_key(atom.name, len(atom.args)))
     w(f"{indent}q{n} = buckets.get({key})")
-    w(f"{indent}if q{n}:")
+    w(f"{indent}if q{n} is not None:")
     w(f"{indent}    for b{n} in q{n}.values():")
     inner = indent + "        "
     if checks:
@@ -386,9 +388,9 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
         w("        return 1")
         return
     w("        stack = eng._is")
-    w("        obs = eng._observers")
+    w("        obs = True if eng._observers else False  # tested once: each `if obs` below is then a plain jump")
     w("        b = cur.bindings")
-    w("        pc = start = cur.pc")
+    w("        pc = cur.pc  # where this call starts")
     w("        try:")
     known = _Bound(bound)
     ir_plan = src.const(plan)
@@ -429,8 +431,11 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
                 goal = src.const((step.atom.name, step.atom.args))
             elif isinstance(step, ir.AddBelief) and step.kind is ir.BeliefKind.SINGLETON:
                 template = _SINGLETON_ADD
-            _block(w, ind, template, args=args, name=name, arity=arity, k=k, kind=kind, goal=goal,
-                   key=src.const((step.atom.name, arity)) if template is _SINGLETON_ADD else None)
+            ckey = None
+            if isinstance(step, ir.Achieve):
+                ckey = src.const(canonical((TriggerKind.ACHIEVE._value_, step.atom.name, arity, None)))
+            _block(w, ind, template, args=args, name=name, arity=arity, k=k, kind=kind, goal=goal, ckey=ckey,
+                   key=src.const(bucket_key(step.atom.name, arity)) if template is _SINGLETON_ADD else None)
         elif isinstance(step, ir.SetStage):
             stage_args = (step.stage,)
             args = _args_expr(src, step, stage_args, known, _recipe(stage_args))
@@ -439,14 +444,14 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
             raise TypeError(f"not a plan step: {step!r}")
         if not last:
             w(f"{ind}if eng._halted:  # R16")
-            w(f"{ind}    return {k + 1} - start")
+            w(f"{ind}    return {k + 1} - pc")
     w("        except KeyboardInterrupt:")
     w("            raise  # Ctrl-C, or interrupt() out of blocking user code (R21)")
     w("        except BaseException as exc:  # noqa: BLE001 - R12, SystemExit included")
-    w("            pc = cur.pc  # one past the step that raised")
-    w("            eng._step_failed(cur, cur.plan.steps[pc - 1], exc)")
-    w("            return pc - start")
-    w("        return cur.pc - start")
+    w("            now = cur.pc  # one past the step that raised")
+    w("            eng._step_failed(cur, cur.plan.steps[now - 1], exc)")
+    w("            return now - pc")
+    w("        return cur.pc - pc")
 
 
 # What each kind of step is compiled to ({k}: the step's index; {args}: its
@@ -495,9 +500,11 @@ if eng._retract({name}, a) and stack:  # R05
 """,
     ir.Achieve: """\
 a = {args}
-plans = eng._cached_candidates((ACHIEVE_SIGN, {name}, {arity}, eng.stage))
+stage = eng.stage
+plans = eng._cached_candidates  # read as an attribute, then called: CPython specialises that, not a method call of it
+plans = plans({ckey} if stage is None else (ACHIEVE_SIGN, {name}, {arity}, stage))
 if plans is None:
-    plans = eng._library.candidates(ACHIEVE, {name}, {arity}, eng.stage)
+    plans = eng._library.candidates(ACHIEVE, {name}, {arity}, stage)
 if obs:
     chosen = eng._choose(plans, {name}, a, None, {goal})  # R10
 else:  # Engine._choose unobserved, inline: the first candidate that applies (R02, R03)
@@ -505,7 +512,8 @@ else:  # Engine._choose unobserved, inline: the first candidate that applies (R0
     kb = eng.kb
     for p in plans:
         try:
-            bound = p.applies(kb, a)
+            bound = p.applies  # (as above)
+            bound = bound(kb, a)
         except KeyboardInterrupt:
             raise
         except BaseException as exc:  # noqa: BLE001 - R03, R12: the plan is skipped, reported
@@ -523,11 +531,11 @@ if chosen is None:
     eng._no_plan_for_goal(cur.plan.steps[{k}], cur, a)
 else:
     stack.append(chosen)
-    return {k} + 1 - start
+    return {k} + 1 - pc
 """,
     ir.DropGoal: """\
 eng._drop_goal({name}, {args})  # R11
-return {k} + 1 - start
+return {k} + 1 - pc
 """,
 }
 

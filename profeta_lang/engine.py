@@ -832,7 +832,8 @@ class Engine(Recovery, Workers, Messaging):
         stack = self._is
         while stack and budget > 0:
             current = stack[-1]
-            budget -= current.plan.run(self, current)
+            run = current.plan.run  # an attribute, then a call: CPython specialises that (a slot is no method)
+            budget -= run(self, current)
             if self._halted:  # R16: halt() abandons the rest of IS at once
                 stack.clear()
                 if self._observers:

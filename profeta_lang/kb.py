@@ -17,9 +17,10 @@ from enum import Enum
 from typing import Any, Iterator
 
 from .ir import Atom, BeliefKind
+from .keys import canonical
 from .terms import freeze_args, match_args
 
-__all__ = ["Fact", "AddResult", "KnowledgeBase"]
+__all__ = ["Fact", "AddResult", "KnowledgeBase", "bucket_key"]
 
 
 class AddResult(Enum):
@@ -67,6 +68,11 @@ class Fact:
         return f"Fact({self})"
 
 
+def bucket_key(name: str, arity: int) -> tuple[str, int]:
+    """``(name, arity)`` as the one tuple a bucket is stored under; the compiled plans look it up with the same (:mod:`~profeta_lang.keys`)."""
+    return canonical((name, arity))
+
+
 _SINGLETON = BeliefKind.SINGLETON
 _BELIEF = BeliefKind.BELIEF
 _ADDED = AddResult.ADDED
@@ -94,7 +100,7 @@ class KnowledgeBase:
         if kind is not _SINGLETON:  # the common case first, without a call
             bucket = self._buckets.get((name, len(args)))
             if bucket is None:
-                bucket = self._buckets[(name, len(args))] = {}
+                bucket = self._buckets[bucket_key(name, len(args))] = {}
             try:  # freeze_args, inlined: args are most often hashable as they are
                 if args in bucket:
                     return AddResult.PRESENT
@@ -124,17 +130,24 @@ class KnowledgeBase:
                 bucket[key] = args
             else:
                 del self._buckets[(name, old[0])][old[1]]
-                self._buckets.setdefault((name, arity), {})[key] = args
+                self._bucket(name, arity)[key] = args
             self._singletons[name] = (arity, key)
             return _REPLACED
         self._singletons[name] = (arity, key)
-        bucket = self._buckets.setdefault((name, arity), {})
+        bucket = self._bucket(name, arity)
         if key in bucket:  # asserted before as a plain belief
             return AddResult.PRESENT
         bucket[key] = args
         self._kinds[name] = kind
         self._size += 1
         return _ADDED
+
+    def _bucket(self, name: str, arity: int) -> dict:
+        """The bucket of ``name/arity``, made (under its :func:`bucket_key`) when there is none."""
+        bucket = self._buckets.get((name, arity))
+        if bucket is None:
+            bucket = self._buckets[bucket_key(name, arity)] = {}
+        return bucket
 
     def remove(self, name: str, args: tuple) -> bool:
         """Retract a ground belief; False (and nothing done) when it is absent."""

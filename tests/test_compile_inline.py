@@ -155,7 +155,7 @@ def test_a_guard_reading_an_unbound_variable_keeps_its_general_form(tmp_path):
         go() >> [mark("none")]
     eng.assert_belief(level(1))
     eng.achieve(go())
-    assert "True if" not in _shown(eng)
+    assert "g1 = True if" not in _shown(eng)
     _run(eng)
     assert LOG == ["none"]
     (diag,) = reports
@@ -302,3 +302,26 @@ def test_goal_dispatch_gives_the_intention_its_goal_and_bindings():
     eng.achieve(go())
     _run(eng)
     assert got == [(("step_to", (7,)), {"N": 7}, None, 1)] and LOG == [7]
+
+
+# ---------------------------------------------------------------- keys looked up by identity
+
+
+def test_buckets_and_candidate_lists_are_stored_under_the_keys_compiled_plans_use():
+    from profeta_lang.keys import canonical
+    from profeta_lang.kb import bucket_key
+
+    kb = KnowledgeBase()
+    kb.add("level", (1,))
+    kb.add("reading", ([1],), BeliefKind.SINGLETON)
+    kb.add("reading", (1, 2), BeliefKind.SINGLETON)  # another arity: a bucket of its own
+    assert all(key is bucket_key(*key) for key in kb._buckets)
+    eng = _engine()
+    with defining(eng):
+        go() >> [step_to(1)]
+        step_to("N") >> [mark("N")]
+    eng.achieve(go())
+    _run(eng)
+    assert LOG == [1]
+    assert all(key is canonical(key) for key in eng._library._merged)
+    assert canonical(("a", 1)) is canonical(("a", 1)) and canonical(("a", 1)) == ("a", 1)
