@@ -477,7 +477,7 @@ _SINGLETON_ADD = """\
 a = {args}
 kb = eng.kb
 old = kb._singletons.get({name})
-if obs or old is None or old[0] != {arity} or old[1] == a:
+if obs or old is None or len(old) != {arity} or old == a:
     eng._assert({name}, a, {kind})  # R04
 else:
     bucket = kb._buckets[{key}]
@@ -486,8 +486,8 @@ else:
     except TypeError:
         eng._assert({name}, a, {kind})  # R04
     else:  # R04: replaced, no event (kb.KnowledgeBase.add)
-        del bucket[old[1]]
-        kb._singletons[{name}] = ({arity}, a)
+        del bucket[old]
+        kb._singletons[{name}] = a
 """
 _TEMPLATES = {
     ir.AddBelief: """\
@@ -507,8 +507,10 @@ if plans is None:
     plans = eng._library.candidates(ACHIEVE, {name}, {arity}, stage)
 if obs:
     chosen = eng._choose(plans, {name}, a, None, {goal})  # R10
+    if chosen is not None:
+        stack.append(chosen)
+        return {k} + 1 - pc
 else:  # Engine._choose unobserved, inline: the first candidate that applies (R02, R03)
-    chosen = None
     kb = eng.kb
     for p in plans:
         try:
@@ -526,12 +528,9 @@ else:  # Engine._choose unobserved, inline: the first candidate that applies (R0
             chosen.pc = 0
             chosen.trigger = None
             chosen.goal = {goal}
-            break
-if chosen is None:
-    eng._no_plan_for_goal(cur.plan.steps[{k}], cur, a)
-else:
-    stack.append(chosen)
-    return {k} + 1 - pc
+            stack.append(chosen)
+            return {k} + 1 - pc
+eng._no_plan_for_goal(cur.plan.steps[{k}], cur, a)
 """,
     ir.DropGoal: """\
 eng._drop_goal({name}, {args})  # R11

@@ -89,8 +89,9 @@ class KnowledgeBase:
         # which is the "oldest first" order of R03.
         self._buckets: dict[tuple[str, int], dict[Any, tuple]] = {}
         self._kinds: dict[str, BeliefKind] = {}
-        # singleton name -> (arity, frozen args) of its one instance
-        self._singletons: dict[str, tuple[int, Any]] = {}
+        # singleton name -> the frozen args of its one instance (its arity is their length;
+        # the compiled plans replace an instance themselves: codegen._SINGLETON_ADD)
+        self._singletons: dict[str, tuple] = {}
         self._size = 0
 
     # ------------------------------------------------------------ changes
@@ -122,18 +123,18 @@ class KnowledgeBase:
         arity = len(args)
         old = self._singletons.get(name)
         if old is not None:
-            if old[0] == arity:  # the common case: replaced in its own bucket
-                if old[1] == key:
+            if len(old) == arity:  # the common case: replaced in its own bucket
+                if old == key:
                     return AddResult.PRESENT
                 bucket = self._buckets[(name, arity)]
-                del bucket[old[1]]
+                del bucket[old]
                 bucket[key] = args
             else:
-                del self._buckets[(name, old[0])][old[1]]
+                del self._buckets[(name, len(old))][old]
                 self._bucket(name, arity)[key] = args
-            self._singletons[name] = (arity, key)
+            self._singletons[name] = key
             return _REPLACED
-        self._singletons[name] = (arity, key)
+        self._singletons[name] = key
         bucket = self._bucket(name, arity)
         if key in bucket:  # asserted before as a plain belief
             return AddResult.PRESENT
@@ -169,7 +170,7 @@ class KnowledgeBase:
         self._size -= 1
         if self._singletons:
             single = self._singletons.get(name)
-            if single is not None and single == (len(args), key):
+            if single is not None and len(single) == len(args) and single == key:
                 del self._singletons[name]
         return self._kinds.get(name, _BELIEF)
 
@@ -192,7 +193,7 @@ class KnowledgeBase:
         single = self._singletons.get(name)
         if single is None:
             return None
-        return self._buckets[(name, single[0])][single[1]]
+        return self._buckets[(name, len(single))][single]
 
     def candidates(self, name: str, arity: int) -> Any:
         """The argument tuples of every belief ``name/arity``, oldest first (a live view)."""
