@@ -42,8 +42,7 @@ from typing import Any
 from . import ir
 from .errors import PlanFailure
 from .ir import TriggerKind
-from .kb import bucket_key
-from .keys import canonical
+from .kb import bucket_key, canonical
 from .pyexec import guard_fast_form, pure_expression, statement_parts
 from .terms import Var, format_term, match_args
 from .trace import TraceKind

@@ -17,10 +17,9 @@ from enum import Enum
 from typing import Any, Iterator
 
 from .ir import Atom, BeliefKind
-from .keys import canonical
 from .terms import freeze_args, match_args
 
-__all__ = ["Fact", "AddResult", "KnowledgeBase", "bucket_key"]
+__all__ = ["Fact", "AddResult", "KnowledgeBase", "bucket_key", "canonical"]
 
 
 class AddResult(Enum):
@@ -68,8 +67,28 @@ class Fact:
         return f"Fact({self})"
 
 
+# Tuples the hot path uses as dict keys, one object for each value. A dict
+# finds a key by identity before it compares: when the KB's buckets
+# (``(name, arity)``) and the plan library's candidate lists (``(sign, name,
+# arity, stage)``) are stored under the same tuple object the compiled plans
+# look them up with, a look-up skips comparing two tuples element by element.
+# Only a speed matter: equal tuples still find the same entry.
+_KEYS: dict[tuple, tuple] = {}
+_KEYS_MAX = 100_000
+
+
+def canonical(key: tuple) -> tuple:
+    """The one tuple equal to ``key`` handed out so far (``key`` itself the first time); ``key`` must be hashable."""
+    found = _KEYS.get(key)
+    if found is None:
+        if len(_KEYS) >= _KEYS_MAX:
+            _KEYS.clear()  # only the identity is lost: keys still compare equal
+        found = _KEYS[key] = key
+    return found
+
+
 def bucket_key(name: str, arity: int) -> tuple[str, int]:
-    """``(name, arity)`` as the one tuple a bucket is stored under; the compiled plans look it up with the same (:mod:`~profeta_lang.keys`)."""
+    """``(name, arity)`` as the one tuple a bucket is stored under; the compiled plans look it up with the same."""
     return canonical((name, arity))
 
 

@@ -14,7 +14,7 @@ from typing import Any
 
 from . import ir
 from .ir import TriggerKind
-from .keys import canonical
+from .kb import canonical
 from .terms import Var, freeze_args
 
 __all__ = [
@@ -292,7 +292,7 @@ class PlanLibrary:
                 merged = list(by_stage.get(None, ()))
                 if stage is not None and stage in by_stage:
                     merged = sorted(merged + by_stage[stage], key=lambda c: c.order)
-            self._merged[canonical(mkey)] = merged  # the key compiled goal steps look it up with (keys.py)
+            self._merged[canonical(mkey)] = merged  # the key compiled goal steps look it up with (kb.canonical)
         return merged
 
     def __len__(self) -> int:

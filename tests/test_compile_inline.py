@@ -308,8 +308,7 @@ def test_goal_dispatch_gives_the_intention_its_goal_and_bindings():
 
 
 def test_buckets_and_candidate_lists_are_stored_under_the_keys_compiled_plans_use():
-    from profeta_lang.keys import canonical
-    from profeta_lang.kb import bucket_key
+    from profeta_lang.kb import bucket_key, canonical
 
     kb = KnowledgeBase()
     kb.add("level", (1,))
