@@ -19,7 +19,7 @@ from typing import Any, Iterator
 from .ir import Atom, BeliefKind
 from .terms import freeze_args, match_args
 
-__all__ = ["Fact", "AddResult", "KnowledgeBase"]
+__all__ = ["Fact", "AddResult", "KnowledgeBase", "bucket_key", "canonical"]
 
 
 class AddResult(Enum):
@@ -67,6 +67,31 @@ class Fact:
         return f"Fact({self})"
 
 
+# Tuples the hot path uses as dict keys, one object for each value. A dict
+# finds a key by identity before it compares: when the KB's buckets
+# (``(name, arity)``) and the plan library's candidate lists (``(sign, name,
+# arity, stage)``) are stored under the same tuple object the compiled plans
+# look them up with, a look-up skips comparing two tuples element by element.
+# Only a speed matter: equal tuples still find the same entry.
+_KEYS: dict[tuple, tuple] = {}
+_KEYS_MAX = 100_000
+
+
+def canonical(key: tuple) -> tuple:
+    """The one tuple equal to ``key`` handed out so far (``key`` itself the first time); ``key`` must be hashable."""
+    found = _KEYS.get(key)
+    if found is None:
+        if len(_KEYS) >= _KEYS_MAX:
+            _KEYS.clear()  # only the identity is lost: keys still compare equal
+        found = _KEYS[key] = key
+    return found
+
+
+def bucket_key(name: str, arity: int) -> tuple[str, int]:
+    """``(name, arity)`` as the one tuple a bucket is stored under; the compiled plans look it up with the same."""
+    return canonical((name, arity))
+
+
 _SINGLETON = BeliefKind.SINGLETON
 _BELIEF = BeliefKind.BELIEF
 _ADDED = AddResult.ADDED
@@ -83,8 +108,9 @@ class KnowledgeBase:
         # which is the "oldest first" order of R03.
         self._buckets: dict[tuple[str, int], dict[Any, tuple]] = {}
         self._kinds: dict[str, BeliefKind] = {}
-        # singleton name -> (arity, frozen args) of its one instance
-        self._singletons: dict[str, tuple[int, Any]] = {}
+        # singleton name -> the frozen args of its one instance (its arity is their length;
+        # the compiled plans replace an instance themselves: codegen._SINGLETON_ADD)
+        self._singletons: dict[str, tuple] = {}
         self._size = 0
 
     # ------------------------------------------------------------ changes
@@ -94,7 +120,7 @@ class KnowledgeBase:
         if kind is not _SINGLETON:  # the common case first, without a call
             bucket = self._buckets.get((name, len(args)))
             if bucket is None:
-                bucket = self._buckets[(name, len(args))] = {}
+                bucket = self._buckets[bucket_key(name, len(args))] = {}
             try:  # freeze_args, inlined: args are most often hashable as they are
                 if args in bucket:
                     return AddResult.PRESENT
@@ -116,25 +142,32 @@ class KnowledgeBase:
         arity = len(args)
         old = self._singletons.get(name)
         if old is not None:
-            if old[0] == arity:  # the common case: replaced in its own bucket
-                if old[1] == key:
+            if len(old) == arity:  # the common case: replaced in its own bucket
+                if old == key:
                     return AddResult.PRESENT
                 bucket = self._buckets[(name, arity)]
-                del bucket[old[1]]
+                del bucket[old]
                 bucket[key] = args
             else:
-                del self._buckets[(name, old[0])][old[1]]
-                self._buckets.setdefault((name, arity), {})[key] = args
-            self._singletons[name] = (arity, key)
+                del self._buckets[(name, len(old))][old]
+                self._bucket(name, arity)[key] = args
+            self._singletons[name] = key
             return _REPLACED
-        self._singletons[name] = (arity, key)
-        bucket = self._buckets.setdefault((name, arity), {})
+        self._singletons[name] = key
+        bucket = self._bucket(name, arity)
         if key in bucket:  # asserted before as a plain belief
             return AddResult.PRESENT
         bucket[key] = args
         self._kinds[name] = kind
         self._size += 1
         return _ADDED
+
+    def _bucket(self, name: str, arity: int) -> dict:
+        """The bucket of ``name/arity``, made (under its :func:`bucket_key`) when there is none."""
+        bucket = self._buckets.get((name, arity))
+        if bucket is None:
+            bucket = self._buckets[bucket_key(name, arity)] = {}
+        return bucket
 
     def remove(self, name: str, args: tuple) -> bool:
         """Retract a ground belief; False (and nothing done) when it is absent."""
@@ -156,7 +189,7 @@ class KnowledgeBase:
         self._size -= 1
         if self._singletons:
             single = self._singletons.get(name)
-            if single is not None and single == (len(args), key):
+            if single is not None and len(single) == len(args) and single == key:
                 del self._singletons[name]
         return self._kinds.get(name, _BELIEF)
 
@@ -179,7 +212,7 @@ class KnowledgeBase:
         single = self._singletons.get(name)
         if single is None:
             return None
-        return self._buckets[(name, single[0])][single[1]]
+        return self._buckets[(name, len(single))][single]
 
     def candidates(self, name: str, arity: int) -> Any:
         """The argument tuples of every belief ``name/arity``, oldest first (a live view)."""
