@@ -68,6 +68,8 @@ _KIND_OF = {k._value_: k for k in TriggerKind}
 _BELIEF_KIND_OF = {k._value_: k for k in BeliefKind}
 _ADDED, _REPLACED = AddResult.ADDED, AddResult.REPLACED
 _OP_ACTION = Op.ACTION
+_BELIEF = BeliefKind.BELIEF
+_SOURCE_KEY = ("source", 1)  # the KB's bucket of source(Sender), R23 (see Engine._choose_from)
 #: The longest real-time idle wait between two looks at the stop flag (see Engine._wait_real).
 _WAIT_SLICE = 0.2
 _NO_IDS: frozenset = frozenset()  # what an engine's id sets hold until their first id
@@ -748,19 +750,40 @@ class Engine(Recovery, Workers, Messaging):
             if sender is None:
                 chosen = self._choose(plans, name, args, item, goal)
             else:  # an event a peer's message raised: source(Sender) holds while plans are chosen (R23)
-                self.kb.add("source", (sender,), BeliefKind.BELIEF)
-                try:
-                    chosen = self._choose(plans, name, args, item, goal)
-                finally:
-                    self.kb.remove("source", (sender,))
+                chosen = self._choose_from(sender, plans, name, args, item, goal)
             if sign is _Q_ADD and bkind is _Q_REACTOR:
-                if self.kb.remove(name, args) and observed:
+                if self.kb.discard(name, args) is not None and observed:
                     self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(name, args, BeliefKind.REACTOR), silent=True)
             if chosen is not None:
                 self._is.append(chosen)
             elif goal is not None:
                 self._report(Severity.WARNING, f"no applicable plan for goal {ir.Atom(name, args)}", None)
             return
+
+    def _choose_from(self, sender: str, plans: list[CompiledPlan], name: str, args: tuple, item: tuple,
+                     goal: tuple | None) -> Intention | None:
+        """:meth:`_choose` with the belief ``source(sender)`` in the KB meanwhile (R23).
+
+        The belief is laid straight into the KB's bucket for ``source/1`` and
+        taken out again, not with ``kb.add``/``kb.remove``: this runs for every
+        message a plan handles, and the two calls were a tenth of W9's round
+        trip. A ``source(...)`` the program asserted itself stays as it was.
+        """
+        kb = self.kb
+        bucket = kb._buckets.get(_SOURCE_KEY)
+        if bucket is None:
+            bucket = kb._buckets[_SOURCE_KEY] = {}
+        key = (sender,)
+        if key in bucket:  # asserted by the program: it holds anyway, and stays
+            return self._choose(plans, name, args, item, goal)
+        bucket[key] = key
+        kb._kinds["source"] = _BELIEF
+        kb._size += 1
+        try:
+            return self._choose(plans, name, args, item, goal)
+        finally:
+            if bucket.pop(key, None) is not None:
+                kb._size -= 1
 
     def _run_intentions(self) -> None:
         """R01 (3): run the intention at the head of IS until IS is empty (R07-R14).

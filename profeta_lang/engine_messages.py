@@ -39,6 +39,8 @@ _new_message = tuple.__new__
 _Q_ADD = TriggerKind.ADD._value_
 _Q_DEL = TriggerKind.DEL._value_
 _Q_ACHIEVE = TriggerKind.ACHIEVE._value_
+_REACTOR = BeliefKind.REACTOR
+_Q_REACTOR = _REACTOR._value_
 
 
 class Messaging:
@@ -97,8 +99,21 @@ class Messaging:
     # ------------------------------------------------------------ receiving
 
     def receive(self, msg: Message) -> None:
-        """Take a message from a peer (thread-safe, R15): applied at the start of the next cycle."""
-        self._queue_input((Q_MSG, msg, None, None))
+        """Take a message from a peer (thread-safe, R15): applied at the start of the next cycle.
+
+        The engine's ``_queue_input`` but for one thing: a message is never
+        noted as an action's input. On the in-process bus it arrives while the
+        sender's ``send`` action runs, on the sender's thread, yet it is the
+        receiver's input from a peer, recorded and replayed as such (R23); the
+        note also outlived the message, whose id a later input could reuse.
+        """
+        inbox = self._inbox
+        if self.input_limit is not None and len(inbox) >= self.input_limit:
+            self._wait_for_room()
+        inbox.append((Q_MSG, msg, None, None))
+        wake = self._wake
+        if not wake.is_set():
+            wake.set()
 
     def _apply_message(self, msg: Message) -> None:
         """R23: a message from the input queue takes effect, or is dropped with a report."""
@@ -132,12 +147,12 @@ class Messaging:
             self._assert(name, args, kind, item)
             self._mark_sender(item, msg.sender)
         elif perf == "signal":  # one event for every signal, even while an earlier one waits
-            item = (_Q_ADD, name, args, BeliefKind.REACTOR._value_)
-            if self.kb.contains(name, args):
+            item = (_Q_ADD, name, args, _Q_REACTOR)
+            self._assert(name, args, _REACTOR, item)
+            eq = self._eq
+            if not eq or eq[-1] is not item:  # the reactor was there already (its +r waits): queued all the same
                 self._queue_again(item)
-            else:
-                self._assert(name, args, BeliefKind.REACTOR, item)
-            self._mark_sender(item, msg.sender)
+            self._senders[id(item)] = msg.sender  # queued either way
         elif perf == "untell":
             pattern = tuple(ANON if a is ANY else a for a in args)
             facts = self.kb.query(ir.Atom(name, pattern)) if ANY in args else [ir.Atom(name, args)]
@@ -202,7 +217,11 @@ class Messaging:
         msg = _new_message(Message, (f"{self.name}:{self._msg_seq}", self.name, receiver, performative, name, args, None))
         if performative == "ask":
             self._asked[msg.id] = (name, len(args))
-        self._transmit(msg)
+        transport = self._transport  # _transmit, inlined for the common case: delivered, not observed
+        if transport is None or not transport.send(msg):
+            self._sent(msg, False)
+        elif self._observers:
+            self._sent(msg, True)
         return msg
 
     def _next_id(self) -> str:
@@ -211,7 +230,11 @@ class Messaging:
 
     def _transmit(self, msg: Message) -> None:
         transport = self._transport
-        delivered = transport.send(msg) if transport is not None else False
+        self._sent(msg, transport.send(msg) if transport is not None else False)
+
+    def _sent(self, msg: Message, delivered: bool) -> None:
+        """After a send: the SEND trace event, and a warning when it reached nobody."""
+        transport = self._transport
         if self._observers:
             self._emit(TraceKind.SEND, message=msg, delivered=delivered)
         if not delivered:

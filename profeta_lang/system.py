@@ -83,31 +83,57 @@ class System:
         """
         wall_end = None if wall_timeout is None else time.monotonic() + wall_timeout
         rounds = 0
+        agents = self.agents
+        clock = self.clock
+        # The agents still running, made again only when one halts or joins: a round of
+        # W9 is two cycles, and rebuilding this list (and asking each agent's `halted`
+        # property three times) cost as much as a cycle's input step.
+        live = [a for a in agents if not a._halted]
+        known = len(agents)
         try:
             while True:
-                live = [a for a in self.agents if not a.halted]
                 if not live:
                     return RunResult.HALTED
                 if self._stopping:
                     return RunResult.STOPPED
                 if max_rounds is not None and rounds >= max_rounds:
                     return RunResult.CYCLE_LIMIT
-                if (until is not None and self.clock.now() >= until) or (wall_end is not None and time.monotonic() >= wall_end):
+                if (until is not None and clock.now() >= until) or (wall_end is not None and time.monotonic() >= wall_end):
                     return RunResult.TIME_LIMIT
                 rounds += 1
-                started = self.clock.now()
+                started = clock.now()
+                changed = False
                 for agent in live:
-                    agent.step(advance_time=False)
-                    if agent.halted:
+                    if agent._halted:  # halted by another agent's code earlier in this round
+                        continue
+                    if agent._started:
+                        agent._cycle()  # what step(advance_time=False) runs once the agent has started
+                    else:
+                        agent.step(advance_time=False)
+                    if agent._halted:
                         agent.shutdown()
-                if all(a.halted for a in self.agents):
+                        changed = True
+                busy = alive = False
+                for agent in live:
+                    if not agent._halted:
+                        alive = True
+                        if agent._eq or agent._inbox or agent._is:
+                            busy = True
+                            break
+                if len(agents) != known:  # an agent was added during the round: the next one takes it
+                    live = [a for a in agents if not a._halted]
+                    known = len(agents)
+                    continue
+                if not alive:
                     return RunResult.HALTED
-                if any(a._eq or a._inbox or a._is for a in self.agents if not a.halted):
+                if changed:
+                    live = [a for a in live if not a._halted]
+                if busy:
                     continue  # R16: work waits somewhere, so rounds follow at once
                 due = self._next_due(started)
                 if due is None:
-                    pending = any(a._async_pending for a in self.agents)
-                    if (stop_when_idle or self.clock.virtual) and not pending:
+                    pending = any(a._async_pending for a in agents)
+                    if (stop_when_idle or clock.virtual) and not pending:
                         return RunResult.IDLE  # nothing can ever happen (on a virtual clock, nothing else can come)
                     due = started + 0.01
                 if until is not None:
