@@ -526,7 +526,7 @@ class Engine(Recovery, Workers, Messaging):
             self._poll_sensors()
         if self._eq:  # R01 (2)
             self._take_event()
-        if self._is:  # R01 (3)
+        if self._is and self._run_steps(256) and self._is:  # R01 (3): most cycles end in the first chunk of steps
             self._run_intentions()
         if self._reports_held:  # reports held back in a flood are summed up (see _deliver)
             self._sum_up_held()
@@ -545,6 +545,9 @@ class Engine(Recovery, Workers, Messaging):
             left -= 1
             item = inbox.popleft()  # a queued event (assert, retract, achieve) or a sensor's reading
             sign = item[0]
+            if sign is _Q_ADD and not self._observers and not self._from_actions:  # the commonest input (W3)
+                self._assert(item[1], item[2], _BELIEF_KIND_OF[item[3]], item)
+                continue
             if sign is _Q_SENSE:  # an AsyncSensor's reading, from its own thread
                 self._sensor_result(item[1], item[2], queued=True)
                 continue
@@ -725,8 +728,11 @@ class Engine(Recovery, Workers, Messaging):
         eq = self._eq
         while eq:
             item = eq.popleft()
-            sign, name, args, bkind = item
-            sender = self._senders.pop(id(item), None) if self._senders else None
+            if len(item) == 4:
+                sign, name, args, bkind = item
+                sender = None
+            else:  # an event a peer's message raised carries its sender (engine_messages)
+                sign, name, args, bkind, sender = item
             if sign is _Q_ADD:
                 waiting = self._pending_add[name]
                 try:  # the key is freeze_args(args), as in _assert
@@ -750,7 +756,25 @@ class Engine(Recovery, Workers, Messaging):
             if sender is None:
                 chosen = self._choose(plans, name, args, item, goal)
             else:  # an event a peer's message raised: source(Sender) holds while plans are chosen (R23)
-                chosen = self._choose_from(sender, plans, name, args, item, goal)
+                # Laid straight into the KB's bucket for source/1 and taken out again, not with
+                # kb.add/kb.remove: this runs for every message a plan handles, and the calls were
+                # a tenth of W9's round trip. A source(...) the program asserted itself stays.
+                kb = self.kb
+                bucket = kb._buckets.get(_SOURCE_KEY)
+                if bucket is None:
+                    bucket = kb._buckets[_SOURCE_KEY] = {}
+                key = (sender,)
+                if key in bucket:  # asserted by the program: it holds anyway, and stays
+                    chosen = self._choose(plans, name, args, item, goal)
+                else:
+                    bucket[key] = key
+                    kb._kinds["source"] = _BELIEF
+                    kb._size += 1
+                    try:
+                        chosen = self._choose(plans, name, args, item, goal)
+                    finally:
+                        if bucket.pop(key, None) is not None:
+                            kb._size -= 1
             if sign is _Q_ADD and bkind is _Q_REACTOR:
                 if self.kb.discard(name, args) is not None and observed:
                     self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(name, args, BeliefKind.REACTOR), silent=True)
@@ -760,43 +784,20 @@ class Engine(Recovery, Workers, Messaging):
                 self._report(Severity.WARNING, f"no applicable plan for goal {ir.Atom(name, args)}", None)
             return
 
-    def _choose_from(self, sender: str, plans: list[CompiledPlan], name: str, args: tuple, item: tuple,
-                     goal: tuple | None) -> Intention | None:
-        """:meth:`_choose` with the belief ``source(sender)`` in the KB meanwhile (R23).
-
-        The belief is laid straight into the KB's bucket for ``source/1`` and
-        taken out again, not with ``kb.add``/``kb.remove``: this runs for every
-        message a plan handles, and the two calls were a tenth of W9's round
-        trip. A ``source(...)`` the program asserted itself stays as it was.
-        """
-        kb = self.kb
-        bucket = kb._buckets.get(_SOURCE_KEY)
-        if bucket is None:
-            bucket = kb._buckets[_SOURCE_KEY] = {}
-        key = (sender,)
-        if key in bucket:  # asserted by the program: it holds anyway, and stays
-            return self._choose(plans, name, args, item, goal)
-        bucket[key] = key
-        kb._kinds["source"] = _BELIEF
-        kb._size += 1
-        try:
-            return self._choose(plans, name, args, item, goal)
-        finally:
-            if bucket.pop(key, None) is not None:
-                kb._size -= 1
-
     def _run_intentions(self) -> None:
-        """R01 (3): run the intention at the head of IS until IS is empty (R07-R14).
+        """R01 (3): the rest of a cycle's run of IS, after its first chunk of 256 steps, until IS is empty (R07-R14).
 
+        :meth:`_cycle` runs the first chunk itself (one call fewer a cycle:
+        few cycles need more), and calls this when intentions are left.
         Every 256 steps the engine looks up from the intentions (R18, R21):
         it leaves the cycle when asked to stop, when the run's wall-clock
         limit has passed, or when the watchdog's budgets are spent.
         """
         stack = self._is
-        chunks = 0
-        while stack and self._run_steps(256):
+        chunks = 1
+        while not self._look_up(chunks) and stack and self._run_steps(256):
             chunks += 1
-            if stack and self._look_up(chunks):
+            if not stack:
                 return
 
     def _look_up(self, chunks: int) -> bool:
@@ -1116,7 +1117,8 @@ class Engine(Recovery, Workers, Messaging):
                 return RunResult.HALTED
             if self._eq or self._inbox or self._stopping:
                 continue  # R16: while EQ holds events, cycles follow at once
-            if stop_when_idle and not (self._sensors or self._async_sensors) and self.idle():
+            if (stop_when_idle and not (self._sensors or self._async_sensors or self._is or self._timers)
+                    and self._async_pending == 0):  # idle(), read inline: EQ and the input queue are empty here
                 return RunResult.IDLE
             self._idle_wait(started, until, wall_end, max_cycles is not None, stop_when_idle)
         return None

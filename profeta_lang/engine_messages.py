@@ -116,55 +116,59 @@ class Messaging:
             wake.set()
 
     def _apply_message(self, msg: Message) -> None:
-        """R23: a message from the input queue takes effect, or is dropped with a report."""
-        perf = msg.performative
-        if perf in ("join", "leave"):  # presence, from the transport
+        """R23: a message from the input queue takes effect, or is dropped with a report.
+
+        The event a message raises is queued with its sender as a fifth item,
+        ``(sign, name, args, kind, sender)``, which ``_take_event`` reads to
+        make ``source(Sender)`` hold (no table on the side: W9).
+        """
+        _, sender, _, perf, name, args, reply_to = msg  # one unpacking: a named tuple's fields cost a look-up each
+        if perf == "join" or perf == "leave":  # presence, from the transport
             if self._observers:
                 self._emit(TraceKind.RECEIVE, message=msg, accepted=True)
             if perf == "join":
-                self._assert("peer", (msg.sender,), BeliefKind.BELIEF)
+                self._assert("peer", (sender,), BeliefKind.BELIEF)
             else:
-                self._retract("peer", (msg.sender,))
+                self._retract("peer", (sender,))
             return
-        name, args = msg.name, msg.args
-        if msg.reply_to is not None and self._asked.pop(msg.reply_to, None) == (name, len(args)):
+        if reply_to is not None and self._asked.pop(reply_to, None) == (name, len(args)):
             accepted = True  # the answer to this agent's own ask
         else:
             accepted = self._acceptance.accepts(msg)
         if self._observers:
             self._emit(TraceKind.RECEIVE, message=msg, accepted=accepted)
         if not accepted:
-            self._report(Severity.WARNING, f"dropped a message from {msg.sender}: {msg.describe()} "
-                         f"(the program does not accept {perf} {msg.name}/{len(msg.args)}"
-                         + ("" if (perf, msg.name, len(msg.args)) not in self._acceptance.rules
-                            else f" from {msg.sender}") + ")", None,
-                         hint=f"to take it, declare: accept {perf} {msg.name}/{len(msg.args)}"
-                              + ("" if perf != "ask" else " (then ask is answered from the KB)"))
-            return
-        if perf == "tell":
-            kind = self._kinds.get(name, BeliefKind.BELIEF)
-            item = (_Q_ADD, name, args, kind._value_)
-            self._assert(name, args, kind, item)
-            self._mark_sender(item, msg.sender)
+            self._dropped(msg)
         elif perf == "signal":  # one event for every signal, even while an earlier one waits
-            item = (_Q_ADD, name, args, _Q_REACTOR)
-            self._assert(name, args, _REACTOR, item)
+            item = (_Q_ADD, name, args, _Q_REACTOR, sender)
             eq = self._eq
+            self._assert(name, args, _REACTOR, item)
             if not eq or eq[-1] is not item:  # the reactor was there already (its +r waits): queued all the same
                 self._queue_again(item)
-            self._senders[id(item)] = msg.sender  # queued either way
+        elif perf == "tell":
+            kind = self._kinds.get(name, BeliefKind.BELIEF)
+            self._assert(name, args, kind, (_Q_ADD, name, args, kind._value_, sender))
+        elif perf == "achieve":
+            self._eq.append((_Q_ACHIEVE, name, args, None, sender))
         elif perf == "untell":
             pattern = tuple(ANON if a is ANY else a for a in args)
             facts = self.kb.query(ir.Atom(name, pattern)) if ANY in args else [ir.Atom(name, args)]
+            eq = self._eq
             for fact in facts:
-                if self._retract(name, fact.args) and self._eq and self._eq[-1][0] is _Q_DEL and self._eq[-1][1] == name:
-                    self._mark_sender(self._eq[-1], msg.sender)
-        elif perf == "achieve":
-            item = (_Q_ACHIEVE, name, args, None)
-            self._eq.append(item)
-            self._mark_sender(item, msg.sender)
+                queued = len(eq)
+                if self._retract(name, fact.args) and len(eq) > queued:  # a -b queued (not a +b cancelled)
+                    eq[-1] = eq[-1] + (sender,)
         elif perf == "ask":
             self._answer(msg)
+
+    def _dropped(self, msg: Message) -> None:
+        """The warning for a message the program does not accept (R23)."""
+        perf, name, sender, arity = msg.performative, msg.name, msg.sender, len(msg.args)
+        self._report(Severity.WARNING, f"dropped a message from {sender}: {msg.describe()} "
+                     f"(the program does not accept {perf} {name}/{arity}"
+                     + ("" if (perf, name, arity) not in self._acceptance.rules else f" from {sender}") + ")", None,
+                     hint=f"to take it, declare: accept {perf} {name}/{arity}"
+                          + ("" if perf != "ask" else " (then ask is answered from the KB)"))
 
     def _queue_again(self, item: tuple) -> None:
         """Queue ``+r`` for a reactor already waiting in the KB (R05's table then holds both events)."""
@@ -173,11 +177,6 @@ class Messaging:
         key = freeze_args(item[2])
         other = waiting.get(key)
         waiting[key] = item if other is None else (other if type(other) is list else [other]) + [item]
-
-    def _mark_sender(self, item: tuple, sender: str) -> None:
-        """Remember who sent the event ``item``, if it was queued (for ``source(S)``)."""
-        if self._eq and self._eq[-1] is item:
-            self._senders[id(item)] = sender
 
     def _answer(self, msg: Message) -> None:
         """R23: an ``ask`` is answered from the KB, no plan run: a tell of the first match, or an untell."""
@@ -205,13 +204,10 @@ class Messaging:
                 raise MessageError(f"a message goes to an agent's name (a string), not {receiver!r}")
         if type(args) is not tuple:
             args = tuple(args)
-        for i, a in enumerate(args):
-            if type(a) not in _PLAIN:
-                if a is ANY:
-                    if performative != "ask":
-                        raise MessageError(f"argument {i + 1} of {name} is unbound: only an ask may leave arguments open")
-                else:
-                    encode_value(a, f"argument {i + 1} of {name}")  # MessageError when JSON cannot hold it
+        for a in args:
+            if type(a) not in _PLAIN:  # looked at again, by position, only when one is not plain
+                _check_args(performative, name, args)
+                break
         self._msg_seq += 1
         # tuple.__new__ directly: a named tuple's own __new__ is one more Python call per send (W9).
         msg = _new_message(Message, (f"{self.name}:{self._msg_seq}", self.name, receiver, performative, name, args, None))
@@ -241,3 +237,14 @@ class Messaging:
             to = f"agent {msg.receiver}" if msg.receiver is not None else "any agent"
             alone = "" if transport is not None else " (this agent is on no transport: run several programs together, or use --listen/--connect)"
             self._report(Severity.WARNING, f"{msg.describe()} reached no {to}{alone}", None)
+
+
+def _check_args(performative: str, name: str, args: tuple) -> None:
+    """:class:`MessageError` for an argument a message cannot hold, or an unbound one outside an ``ask``."""
+    for i, a in enumerate(args):
+        if type(a) not in _PLAIN:
+            if a is ANY:
+                if performative != "ask":
+                    raise MessageError(f"argument {i + 1} of {name} is unbound: only an ask may leave arguments open")
+            else:
+                encode_value(a, f"argument {i + 1} of {name}")  # MessageError when JSON cannot hold it
