@@ -68,6 +68,8 @@ _KIND_OF = {k._value_: k for k in TriggerKind}
 _BELIEF_KIND_OF = {k._value_: k for k in BeliefKind}
 _ADDED, _REPLACED = AddResult.ADDED, AddResult.REPLACED
 _OP_ACTION = Op.ACTION
+_BELIEF = BeliefKind.BELIEF
+_SOURCE_KEY = ("source", 1)  # the KB's bucket of source(Sender), R23 (see Engine._choose_from)
 #: The longest real-time idle wait between two looks at the stop flag (see Engine._wait_real).
 _WAIT_SLICE = 0.2
 _NO_IDS: frozenset = frozenset()  # what an engine's id sets hold until their first id
@@ -524,7 +526,7 @@ class Engine(Recovery, Workers, Messaging):
             self._poll_sensors()
         if self._eq:  # R01 (2)
             self._take_event()
-        if self._is:  # R01 (3)
+        if self._is and self._run_steps(256) and self._is:  # R01 (3): most cycles end in the first chunk of steps
             self._run_intentions()
         if self._reports_held:  # reports held back in a flood are summed up (see _deliver)
             self._sum_up_held()
@@ -543,6 +545,9 @@ class Engine(Recovery, Workers, Messaging):
             left -= 1
             item = inbox.popleft()  # a queued event (assert, retract, achieve) or a sensor's reading
             sign = item[0]
+            if sign is _Q_ADD and not self._observers and not self._from_actions:  # the commonest input (W3)
+                self._assert(item[1], item[2], _BELIEF_KIND_OF[item[3]], item)
+                continue
             if sign is _Q_SENSE:  # an AsyncSensor's reading, from its own thread
                 self._sensor_result(item[1], item[2], queued=True)
                 continue
@@ -723,8 +728,11 @@ class Engine(Recovery, Workers, Messaging):
         eq = self._eq
         while eq:
             item = eq.popleft()
-            sign, name, args, bkind = item
-            sender = self._senders.pop(id(item), None) if self._senders else None
+            if len(item) == 4:
+                sign, name, args, bkind = item
+                sender = None
+            else:  # an event a peer's message raised carries its sender (engine_messages)
+                sign, name, args, bkind, sender = item
             if sign is _Q_ADD:
                 waiting = self._pending_add[name]
                 try:  # the key is freeze_args(args), as in _assert
@@ -748,13 +756,27 @@ class Engine(Recovery, Workers, Messaging):
             if sender is None:
                 chosen = self._choose(plans, name, args, item, goal)
             else:  # an event a peer's message raised: source(Sender) holds while plans are chosen (R23)
-                self.kb.add("source", (sender,), BeliefKind.BELIEF)
-                try:
+                # Laid straight into the KB's bucket for source/1 and taken out again, not with
+                # kb.add/kb.remove: this runs for every message a plan handles, and the calls were
+                # a tenth of W9's round trip. A source(...) the program asserted itself stays.
+                kb = self.kb
+                bucket = kb._buckets.get(_SOURCE_KEY)
+                if bucket is None:
+                    bucket = kb._buckets[_SOURCE_KEY] = {}
+                key = (sender,)
+                if key in bucket:  # asserted by the program: it holds anyway, and stays
                     chosen = self._choose(plans, name, args, item, goal)
-                finally:
-                    self.kb.remove("source", (sender,))
+                else:
+                    bucket[key] = key
+                    kb._kinds["source"] = _BELIEF
+                    kb._size += 1
+                    try:
+                        chosen = self._choose(plans, name, args, item, goal)
+                    finally:
+                        if bucket.pop(key, None) is not None:
+                            kb._size -= 1
             if sign is _Q_ADD and bkind is _Q_REACTOR:
-                if self.kb.remove(name, args) and observed:
+                if self.kb.discard(name, args) is not None and observed:
                     self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(name, args, BeliefKind.REACTOR), silent=True)
             if chosen is not None:
                 self._is.append(chosen)
@@ -763,17 +785,19 @@ class Engine(Recovery, Workers, Messaging):
             return
 
     def _run_intentions(self) -> None:
-        """R01 (3): run the intention at the head of IS until IS is empty (R07-R14).
+        """R01 (3): the rest of a cycle's run of IS, after its first chunk of 256 steps, until IS is empty (R07-R14).
 
+        :meth:`_cycle` runs the first chunk itself (one call fewer a cycle:
+        few cycles need more), and calls this when intentions are left.
         Every 256 steps the engine looks up from the intentions (R18, R21):
         it leaves the cycle when asked to stop, when the run's wall-clock
         limit has passed, or when the watchdog's budgets are spent.
         """
         stack = self._is
-        chunks = 0
-        while stack and self._run_steps(256):
+        chunks = 1
+        while not self._look_up(chunks) and stack and self._run_steps(256):
             chunks += 1
-            if stack and self._look_up(chunks):
+            if not stack:
                 return
 
     def _look_up(self, chunks: int) -> bool:
@@ -1094,7 +1118,8 @@ class Engine(Recovery, Workers, Messaging):
                 return RunResult.HALTED
             if self._eq or self._inbox or self._stopping:
                 continue  # R16: while EQ holds events, cycles follow at once
-            if stop_when_idle and not (self._sensors or self._async_sensors) and self.idle():
+            if (stop_when_idle and not (self._sensors or self._async_sensors or self._is or self._timers)
+                    and self._async_pending == 0):  # idle(), read inline: EQ and the input queue are empty here
                 return RunResult.IDLE
             self._idle_wait(started, until, wall_end, max_cycles is not None, stop_when_idle)
         return None
