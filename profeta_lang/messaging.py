@@ -202,10 +202,11 @@ class Acceptance:
 
     def accepts(self, msg: Message) -> bool:
         """Whether ``msg`` is taken."""
-        allowed = self.rules.get((msg.performative, msg.name, len(msg.args)), False)
+        _, sender, _, performative, name, args, _ = msg  # one unpacking, not four field look-ups (W9)
+        allowed = self.rules.get((performative, name, len(args)), False)
         if allowed is False:
             return False
-        return allowed is None or msg.sender in allowed
+        return allowed is None or sender in allowed
 
     def __bool__(self) -> bool:
         return bool(self.rules)
