@@ -44,7 +44,7 @@ from .kb import AddResult, Fact, KnowledgeBase
 from .lazyevent import LazyEvent
 from .messaging import Acceptance
 from .report import StderrReporter
-from .runtime import CompiledPlan, Event, Intention, Op, PlanLibrary, Unground, belief_kinds, shared_library
+from .runtime import CompiledPlan, Event, Intention, Op, PlanLibrary, Unground, belief_kinds, no_plans, shared_library
 from .terms import freeze_args
 from .trace import TraceEvent, TraceKind
 
@@ -71,6 +71,15 @@ _OP_ACTION = Op.ACTION
 #: The longest real-time idle wait between two looks at the stop flag (see Engine._wait_real).
 _WAIT_SLICE = 0.2
 _NO_IDS: frozenset = frozenset()  # what an engine's id sets hold until their first id
+_NO_PLANS = no_plans()  # an engine's library until its first plan (shared: copied on write)
+# The room and the sensor threads' stop of an engine while nobody waits on them:
+# one shared Event, set, that nothing clears or waits on (see Engine.__init__).
+_SET = LazyEvent(True)
+_NO_FAULTS: dict = {}  # an engine's failing sensors until the first (shared: only read)
+# What _started holds first once the engine is started (R20): a mark, not the engine
+# itself, which would make each engine a reference cycle for the GC to find.
+_MARK = object()
+_STARTED = (_MARK,)
 
 
 class RunResult(Enum):
@@ -155,8 +164,10 @@ class Engine(Recovery, Workers, Messaging):
         self.input_limit = input_limit
         self.hook_timeout = hook_timeout
         self.kb = KnowledgeBase()
-        self._library = PlanLibrary()
-        self._cached_candidates = self._library.cached
+        # No plans yet: the shared empty library, copied by the first add_plan
+        # (load() of a program with plans replaces it with that program's).
+        self._library = _NO_PLANS
+        self._cached_candidates = _NO_PLANS.cached
         # Lists that most engines never fill start as the shared empty tuple and
         # become lists of their own at the first item (_own_list): fewer objects
         # per engine for memory and for the cyclic GC, which looks at every one.
@@ -176,22 +187,30 @@ class Engine(Recovery, Workers, Messaging):
         # shared empty frozenset until the first (an empty set is 216 bytes).
         self._from_actions: set[int] | frozenset = _NO_IDS
         # Events with their lock made on the first wait (most engines never wait: lazyevent).
-        self._wake: Any = LazyEvent()
-        self._room: Any = LazyEvent()  # set when the engine has emptied a full input queue (R15)
+        # The wake-up starts set: the first input would set it (each set of a LazyEvent
+        # takes a lock), and the idle wait clears it and looks again before it waits.
+        self._wake: Any = LazyEvent(True)
+        # Set when the engine has emptied a full input queue (R15): the shared _SET until a
+        # producer waits for room (_wait_for_room makes the engine's own, which it clears).
+        self._room: Any = _SET
         self._runner: int | None = None  # the thread in run(), while one is
-        self._stop: Any = LazyEvent()  # for the sensor threads' waits
+        # The stop of the sensor threads: the shared _SET until a run starts threads
+        # (_start_sensor_threads makes each run's own when it finds it set; nothing clears it).
+        self._stop: Any = _SET
         self._stopping = False  # the same, read by the cycle loop (a plain flag is cheaper)
         self._halted = False
         self._observers: list[Callable[[TraceEvent], None]] | tuple = ()
         self._kinds: dict[str, BeliefKind] = {_START: BeliefKind.REACTOR, "action_failed": BeliefKind.REACTOR}
-        self._async_lock = threading.Lock()
+        self._async_lock: Any = None  # guards _async_pending; made with the first AsyncAction's pool
         self._async_pending = 0
         self._executor: Any = None
         self._sensor_threads: list[threading.Thread] | tuple = ()
-        self._sensor_faults: dict[int, list] = {}  # id(sensor) -> [failures, last report time, unreported], R22
+        self._sensor_faults: dict[int, list] = _NO_FAULTS  # id(sensor) -> [failures, last report time, unreported], R22
         self._timers: list[list] | tuple = ()  # heap of [due, seq, name, args, period or None, live], R17
         self._timer_seq = 0
-        self._started: list[Any] = []  # the actions and sensors whose start() ran, in order (R20)
+        # Once started: _STARTED, then the actions and sensors whose start() ran, in order
+        # (R20); a tuple until the first of those (most engines have none: no list of their own).
+        self._started: list[Any] | tuple = ()
         self._hooked: set[int] | frozenset = _NO_IDS  # their id()s (a set of its own from the first)
         self._running_hooks = False
         self._wall_end: float | None = None  # the wall-clock end of the current run(), read between steps
@@ -199,7 +218,7 @@ class Engine(Recovery, Workers, Messaging):
         self._report_cycle = -1  # the cycle whose reports _deliver counts (R18)
         self._reports_in_cycle = 0
         self._reports_held = 0
-        self._long_cycle: list = [0.0, {}]  # when the running cycle's intentions began, the plans seen (R18)
+        self._long_cycle: list | None = None  # when the running cycle's intentions began, the plans seen (R18; set by _look_up)
         self.stage: str | None = None
         self.cycle = 0
         self.failures = 0
@@ -211,18 +230,19 @@ class Engine(Recovery, Workers, Messaging):
 
     def load(self, program: ir.Program) -> None:
         """Add a whole program: its plans, then its sensors, beliefs and goals (in order)."""
+        kinds = self._kinds
         for decl in program.declarations:
             kind = _DECL_TO_BELIEF.get(decl.kind)
             if kind is not None:
-                self._kinds[decl.name] = kind
+                kinds[decl.name] = kind
         plans = program.plans
-        if not self._library:
+        if self._library is _NO_PLANS:
             # Agents of one program share one plan library (W2: thousands of
             # engines); add_plan copies it before the engine's first plan of its own.
             shared = shared_library(plans)
             if shared is not None:
-                for name, kind in shared.kinds:
-                    self._kinds.setdefault(name, kind)
+                # The kinds its plans give, where the engine has none yet (add_plan's setdefault, at once).
+                self._kinds = kinds = {**shared.kinds, **kinds}
                 self._library = shared
                 self._cached_candidates = shared.cached
                 plans = ()  # no action in them: no start hooks to run (R20)
@@ -360,10 +380,13 @@ class Engine(Recovery, Workers, Messaging):
             and not self._stopping
             and not self._halted
         ):
-            self._room.clear()
+            room = self._room
+            if room is _SET:  # the shared one, which nobody clears: the engine's own from now on
+                room = self._room = LazyEvent()
+            room.clear()
             self._room_wanted = True
             self._wake.set()
-            self._room.wait(0.05)  # bounded: a wake-up lost to a race costs 50 ms, not a hang
+            room.wait(0.05)  # bounded: a wake-up lost to a race costs 50 ms, not a hang
 
     def stop(self) -> None:
         """Make :meth:`run` return (callable from any thread, and from a signal handler).
@@ -408,10 +431,13 @@ class Engine(Recovery, Workers, Messaging):
         """
         if self._started:
             return
-        self._started.append(self)  # marks the engine started even when nothing has a hook
-        owners: list[Any] = list(self._sensors) + [s for s, _ in self._async_sensors]
-        owners.extend(self._action_instances())
-        self._start_hooks(owners)
+        self._started = _STARTED  # the engine is started even when nothing has a hook
+        if self._sensors or self._async_sensors or not self._library.shared:
+            # (A shared library's plans call no action: shared_library. Then, with no
+            # sensor, nothing can have a hook, and thousands of agents skip the look.)
+            owners: list[Any] = [*self._sensors, *(s for s, _ in self._async_sensors)]
+            owners.extend(self._action_instances())
+            self._start_hooks(owners)
         if self._transport is not None:
             self._presence()  # R23: peers that joined before this agent started
 
@@ -435,6 +461,8 @@ class Engine(Recovery, Workers, Messaging):
                 if type(self._hooked) is frozenset:
                     self._hooked = set()
                 self._hooked.add(key)
+                if type(self._started) is tuple:  # the shared _STARTED: a list of its own now
+                    self._started = list(self._started)
                 self._started.append(owner)
                 owner._engine = self
                 if _has_hook(owner, "start"):
@@ -452,11 +480,11 @@ class Engine(Recovery, Workers, Messaging):
         """
         self._stop_threads()
         self.disconnect()  # peers see -peer(name)
-        started, self._started = self._started, []
+        started, self._started = self._started, ()
         self._hooked = _NO_IDS
         self._timers = ()
         for owner in reversed(started):
-            if owner is not self and _has_hook(owner, "stop"):
+            if owner is not _MARK and _has_hook(owner, "stop"):
                 self._call_hook(owner, "stop")
 
     def __enter__(self) -> "Engine":
@@ -691,6 +719,8 @@ class Engine(Recovery, Workers, Messaging):
         now = self.clock.now()
         fault = self._sensor_faults.get(id(sensor))
         if fault is None:
+            if self._sensor_faults is _NO_FAULTS:  # the engine's own dict from the first failure
+                self._sensor_faults = {}
             self._sensor_faults[id(sensor)] = [1, now, 0]
             span = (user_frame(exc) if exc is not None else None) or code_span(getattr(sensor, "sense", None))
             self._report(Severity.ERROR, f"sensor {name} {what}", span, exc=exc,
@@ -1054,8 +1084,9 @@ class Engine(Recovery, Workers, Messaging):
         finally:
             self._runner = None
             self._wall_end = None
-            if not self._room.is_set():  # set() takes the Event's lock: W3a runs once per event
-                self._room.set()  # producers waiting for room go on: nobody empties the queue now
+            room = self._room
+            if room is not _SET and not room.is_set():  # set() takes the Event's lock: W3a runs once per event
+                room.set()  # producers waiting for room go on: nobody empties the queue now
             if self._sensor_threads or self._executor is not None:
                 self._stop_threads()
             self._stopping = False

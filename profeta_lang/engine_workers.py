@@ -20,6 +20,7 @@ from typing import Any, Callable
 
 from .errors import Severity
 from .faults import describe
+from .lazyevent import LazyEvent
 
 __all__ = ["Workers", "IN_ACTION", "Q_SENSE", "Q_FAULT", "MIN_PERIOD", "STOP_WAIT"]
 
@@ -87,6 +88,8 @@ class Workers:
 
     def _submit_async(self, action: Any, step: tuple) -> None:
         if self._executor is None:
+            if self._async_lock is None:  # made once, on the engine's thread, before any worker reads it
+                self._async_lock = threading.Lock()
             self._executor = _Pool(_WORKERS)
         with self._async_lock:
             self._async_pending += 1
@@ -107,8 +110,8 @@ class Workers:
     def _start_sensor_threads(self) -> None:
         if self.clock.virtual or not self._async_sensors:
             return
-        if self._stop.is_set():  # the last run's threads were told to end with it; these get their own
-            self._stop = threading.Event()
+        if self._stop.is_set():  # the last run's threads were told to end with it (or none ran): these get their own
+            self._stop = LazyEvent()  # a LazyEvent, as Engine.interrupt sets it from a signal handler
         stop = self._stop
         for sensor, _ in self._async_sensors:
             t = threading.Thread(target=self._sensor_loop, args=(sensor, stop), daemon=True, name=f"profeta-{type(sensor).__name__}")

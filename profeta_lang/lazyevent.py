@@ -27,9 +27,10 @@ class LazyEvent:
 
     __slots__ = ("_event", "_flag")
 
-    def __init__(self) -> None:
+    def __init__(self, flag: bool = False) -> None:
+        """An unset flag, or a set one with ``flag`` (for an Event whose first use would set it anyway)."""
         self._event: threading.Event | None = None
-        self._flag = False
+        self._flag = flag
 
     def is_set(self) -> bool:
         """Whether the flag is set."""

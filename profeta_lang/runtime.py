@@ -21,6 +21,7 @@ __all__ = [
     "CompiledPlan",
     "PlanLibrary",
     "shared_library",
+    "no_plans",
     "belief_kinds",
     "Event",
     "Intention",
@@ -225,7 +226,7 @@ class PlanLibrary:
     def __init__(self) -> None:
         self.shared = False
         self.source: tuple = ()  # a shared library: the plans it was made from
-        self.kinds: tuple = ()  # a shared library: (belief name, kind) its plans give, first use of each name
+        self.kinds: dict = {}  # a shared library: belief name -> the kind its plans give it first (read only)
         self._plans: list[CompiledPlan] = []
         # (kind, name, arity) -> {stage or None: [CompiledPlan]}
         self._index: dict[tuple, dict[str | None, list[CompiledPlan]]] = {}
@@ -309,9 +310,17 @@ def belief_kinds(plan: ir.Plan) -> list[tuple[str, ir.BeliefKind]]:
     return out
 
 
-# id(plans tuple) -> the shared library made from it, while some engine holds
-# it (the library keeps the tuple alive, so its id is not reused meanwhile).
-_LIBRARIES: weakref.WeakValueDictionary[int, PlanLibrary] = weakref.WeakValueDictionary()
+# id(plans tuple) -> a weak reference to the shared library made from it, while
+# some engine holds it (the library keeps the tuple alive, so its id is not
+# reused meanwhile). A plain dict of references rather than a
+# WeakValueDictionary: its get() is Python code, and every engine of a
+# many-agent system asks once (W2). The reference's callback drops the entry.
+_LIBRARIES: dict[int, weakref.ref] = {}
+
+
+def _forget_library(ref: weakref.ref, key: int) -> None:
+    if _LIBRARIES.get(key) is ref:  # not a newer library made for a tuple with the same id
+        del _LIBRARIES[key]
 
 
 def shared_library(plans: tuple) -> PlanLibrary | None:
@@ -324,11 +333,13 @@ def shared_library(plans: tuple) -> PlanLibrary | None:
     compiled plan's steps (``steps[k][4]``), so plans with actions stay per
     engine. The caller must not change the library (its ``shared`` flag says so).
     """
+    ref = _LIBRARIES.get(id(plans))
+    if ref is not None:
+        library = ref()
+        if library is not None and library.source is plans:
+            return library
     if type(plans) is not tuple or not plans:
         return None
-    library = _LIBRARIES.get(id(plans))
-    if library is not None and library.source is plans:
-        return library
     if any(isinstance(step, ir.ActionCall) for plan in plans for step in plan.body):
         return None
     library = PlanLibrary()
@@ -337,10 +348,18 @@ def shared_library(plans: tuple) -> PlanLibrary | None:
         for name, kind in belief_kinds(plan):
             kinds.setdefault(name, kind)
         library.add(plan)
-    library.kinds = tuple(kinds.items())
+    library.kinds = kinds
     library.source = plans
     library.shared = True
-    _LIBRARIES[id(plans)] = library
+    key = id(plans)
+    _LIBRARIES[key] = weakref.ref(library, lambda ref, key=key: _forget_library(ref, key))
+    return library
+
+
+def no_plans() -> PlanLibrary:
+    """A shared library with no plans: what an engine holds until its first plan (copied on write)."""
+    library = PlanLibrary()
+    library.shared = True
     return library
 
 
