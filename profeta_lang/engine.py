@@ -33,7 +33,7 @@ from typing import Any, Callable
 
 from . import ir
 from .clock import Clock, RealClock
-from .engine_messages import Q_MSG, Messaging
+from .engine_messages import NO_ENTRIES, NOTHING_ACCEPTED, Q_MSG, Messaging
 from .engine_recovery import Recovery, code_span, step_label
 from .engine_workers import IN_ACTION, MIN_PERIOD, Q_FAULT, Q_SENSE, Workers
 from .entities import Action, Belief, Lifecycle
@@ -42,7 +42,6 @@ from .faults import describe, format_traceback, interruptible, safe_repr, safe_s
 from .ir import BeliefKind, TriggerKind
 from .kb import AddResult, Fact, KnowledgeBase
 from .lazyevent import LazyEvent
-from .messaging import Acceptance
 from .report import StderrReporter
 from .runtime import CompiledPlan, Event, Intention, Op, PlanLibrary, Unground, belief_kinds, no_plans, shared_library
 from .terms import freeze_args
@@ -152,9 +151,10 @@ class Engine(Recovery, Workers, Messaging):
         self.name = str(name)
         self.output_prefix = ""  # what show/show_line write first (an agent's name in a system)
         self._transport: Any = None  # how messages reach peers (R23)
-        self._acceptance = Acceptance()
-        self._senders: dict[int, str] = {}  # id() of a queued event -> the peer whose message raised it
-        self._asked: dict[str, tuple[str, int]] = {}  # ids of this agent's asks waiting for an answer
+        # Shared and empty until the first accept, message or ask (engine_messages makes them its own).
+        self._acceptance = NOTHING_ACCEPTED
+        self._senders: dict[int, str] = NO_ENTRIES  # id() of a queued event -> the peer whose message raised it
+        self._asked: dict[str, tuple[str, int]] = NO_ENTRIES  # ids of this agent's asks waiting for an answer
         self._msg_seq = 0
         self.clock: Clock = clock or RealClock()
         self.poll_period = poll_period

@@ -40,6 +40,12 @@ _Q_ADD = TriggerKind.ADD._value_
 _Q_DEL = TriggerKind.DEL._value_
 _Q_ACHIEVE = TriggerKind.ACHIEVE._value_
 
+# What an engine holds until it accepts, receives from or asks a peer: shared and
+# never changed (most agents of a big system never message), so each writer below
+# makes the engine's own first. Readers may read them, and pop() from the empty dict.
+NOTHING_ACCEPTED = Acceptance()
+NO_ENTRIES: dict = {}
+
 
 class Messaging:
     """R23 for :class:`~profeta_lang.engine.Engine` (a mixin: the engine holds the state)."""
@@ -69,11 +75,13 @@ class Messaging:
 
     def accept(self, performative: str, name: str, arity: int, senders: Any = None) -> None:
         """Accept ``performative name/arity`` from ``senders`` (None: any peer); nothing else is taken (R23)."""
-        self._acceptance.allow(performative, name, arity, senders)
+        self.acceptance.allow(performative, name, arity, senders)
 
     @property
     def acceptance(self) -> Acceptance:
-        """What this agent takes from its peers."""
+        """What this agent takes from its peers (its own: the caller may change it)."""
+        if self._acceptance is NOTHING_ACCEPTED:
+            self._acceptance = Acceptance()
         return self._acceptance
 
     def wants_presence(self) -> bool:
@@ -162,6 +170,8 @@ class Messaging:
     def _mark_sender(self, item: tuple, sender: str) -> None:
         """Remember who sent the event ``item``, if it was queued (for ``source(S)``)."""
         if self._eq and self._eq[-1] is item:
+            if self._senders is NO_ENTRIES:
+                self._senders = {}
             self._senders[id(item)] = sender
 
     def _answer(self, msg: Message) -> None:
@@ -201,6 +211,8 @@ class Messaging:
         # tuple.__new__ directly: a named tuple's own __new__ is one more Python call per send (W9).
         msg = _new_message(Message, (f"{self.name}:{self._msg_seq}", self.name, receiver, performative, name, args, None))
         if performative == "ask":
+            if self._asked is NO_ENTRIES:
+                self._asked = {}
             self._asked[msg.id] = (name, len(args))
         self._transmit(msg)
         return msg

@@ -154,3 +154,27 @@ def test_a_failing_sensor_is_counted_by_its_own_engine_only() -> None:
     assert b.failures == 0 and not b._sensor_faults
     assert engine_module._NO_FAULTS == {}
     assert a.kb.contains("sensor_failing", ("Broken",))
+
+
+def test_accepting_receiving_and_asking_make_the_engine_own_tables() -> None:
+    from profeta_lang import engine_messages
+    from profeta_lang.messaging import LocalBus
+
+    bus = LocalBus()
+    a, b = Engine(VirtualClock(), reporter=_quiet, name="a"), Engine(VirtualClock(), reporter=_quiet, name="b")
+    quiet = Engine(VirtualClock(), reporter=_quiet, name="quiet")
+    for eng in (a, b, quiet):
+        eng.connect(bus)
+    b.accept("tell", "hits", 1)
+    a.acceptance.allow("tell", "hits", 1, ["b"])  # through the property: a's own, not the shared one
+    a.send_message("b", "tell", "hits", (1,))
+    a.send_message("b", "ask", "hits", (1,))
+    for _ in range(3):
+        for eng in (a, b, quiet):
+            eng.run(max_cycles=2)
+    assert b.kb.contains("hits", (1,))
+    assert quiet._acceptance is engine_messages.NOTHING_ACCEPTED and not quiet.acceptance.rules
+    assert engine_messages.NOTHING_ACCEPTED.rules == {}
+    assert engine_messages.NO_ENTRIES == {}
+    assert quiet._senders is quiet._asked is engine_messages.NO_ENTRIES
+    assert a._asked is not engine_messages.NO_ENTRIES  # its ask waits for an answer
