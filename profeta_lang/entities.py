@@ -219,15 +219,18 @@ class PlanHead:
         raise TypeError("a plan has one context: join conditions with '&', as in  / (a(\"X\") & b(\"X\"))")
 
 
-def make_belief_class(name: str, kind: BeliefKind = BeliefKind.BELIEF) -> type[Belief]:
-    """A new belief class named ``name`` (how a ``.pfa`` declaration becomes Python)."""
+def make_belief_class(name: str, kind: BeliefKind = BeliefKind.BELIEF, **attrs: Any) -> type[Belief]:
+    """A new belief class named ``name`` (how a ``.pfa`` declaration becomes Python), with class attributes ``attrs``.
+
+    (Given here rather than set afterwards: setting an attribute of a class costs a third of making it.)
+    """
     base = {BeliefKind.BELIEF: Belief, BeliefKind.SINGLETON: SingletonBelief, BeliefKind.REACTOR: Reactor}[kind]
-    return type(name, (base,), {"__slots__": ()})
+    return type(name, (base,), {"__slots__": (), **attrs})
 
 
-def make_goal_class(name: str) -> type[Goal]:
-    """A new goal class named ``name``."""
-    return type(name, (Goal,), {"__slots__": ()})
+def make_goal_class(name: str, **attrs: Any) -> type[Goal]:
+    """A new goal class named ``name``, with class attributes ``attrs`` (as :func:`make_belief_class`)."""
+    return type(name, (Goal,), {"__slots__": (), **attrs})
 
 
 class Lifecycle:

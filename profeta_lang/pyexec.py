@@ -359,6 +359,9 @@ def _compile(text: str, mode: str, span: Span | None) -> types.CodeType:
 
 
 def _dedent(text: str) -> str:
+    """A snippet without the indentation common to its lines, nor blank lines around it."""
+    if "\n" not in text:  # one line (nearly every statement): what dedent makes of it, without its regexes
+        return text.lstrip(" \t")
     import textwrap
 
     return textwrap.dedent(text).strip("\n")

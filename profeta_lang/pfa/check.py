@@ -23,6 +23,7 @@ from typing import Any
 
 from .. import ir
 from ..errors import Diagnostic, Severity
+from ..pyexec import _dedent
 from ..report import source_line
 from ..ir import BeliefKind, Span, TriggerKind
 from ..terms import Var, is_var_name
@@ -298,12 +299,6 @@ def _py_names(source: str, mode: str, span: Span | None = None, offset: int = 0)
         loads = [(name, where) for name, where in loads if name not in inner]
         stores = [name for name in stores if name not in inner]
     return loads, stores
-
-
-def _dedent(text: str) -> str:
-    import textwrap
-
-    return textwrap.dedent(text).strip("\n")
 
 
 def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:

@@ -66,6 +66,8 @@ class Compiler(Loader, Expander, Declarations, PlanCompiler, SetupLines, Ros2Lin
         self.arg_spans: dict[int, tuple] = {}
         self.str_terms: dict[str, Any] = {}
         """A string argument's term (a Var for "X"), made once per spelling: terms are immutable values."""
+        self.guards: dict[tuple, tuple] = {}
+        """(guard text, namespace id, file) -> (its guard, Python's warnings) for guards over a unit's namespace (plans.py)."""
         self.atom_names: dict[Any, str] = {}
         """An entity class's name in atoms (:func:`~.model.atom_name_of`), once per class."""
         self.used_arity: dict[str, tuple[int, Span | None]] = {}

@@ -95,11 +95,11 @@ class Declarations:
                 "undeclared",
             )
             return
+        # `_pfa_made`: no Python class behind it (an import of one adopts that, the language server says so).
         if kind == DeclKind.GOAL:
-            cls = make_goal_class(name)
+            cls = make_goal_class(name, _pfa_made=True)
         else:
-            cls = make_belief_class(name, BELIEF_KINDS[kind])
-        cls._pfa_made = True
+            cls = make_belief_class(name, BELIEF_KINDS[kind], _pfa_made=True)
         self.entities[name] = Entity(name, kind, item.arity, cls, item.span, "pfa")
 
     def _unknown(self, name: str, span: Span | None, role: str, arity: int | None = None) -> None:

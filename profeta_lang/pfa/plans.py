@@ -30,9 +30,10 @@ from .model import (
 )
 
 # The IR nodes a plan is made of, without the frozen dataclass's __init__ (:mod:`.frozen`).
-_Atom, _Trigger, _BeliefQuery, _AddBelief, _DelBelief, _Achieve, _ActionCall, _Statement, _Plan, _Span = map(
+_Atom, _Trigger, _BeliefQuery, _AddBelief, _DelBelief, _Achieve, _ActionCall, _Statement, _Plan, _Span, _Guard = map(
     maker,
-    (ir.Atom, ir.Trigger, ir.BeliefQuery, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.ActionCall, ir.Statement, ir.Plan, Span),
+    (ir.Atom, ir.Trigger, ir.BeliefQuery, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.ActionCall, ir.Statement, ir.Plan, Span,
+     ir.Guard),
 )
 
 _UNSET = object()
@@ -183,13 +184,25 @@ class PlanCompiler:
 
     def _context_item(self, item: Any, unit: Unit, env: dict, namespace: dict) -> ir.ContextItem:
         if isinstance(item, S.GuardText):
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always")
-                try:
-                    guard = guard_from_source(item.expr, namespace, item.expr_span)
-                except ProfetaError as exc:
-                    self.fail(exc.message, exc.span or item.span, exc.hint, "python")
-            self._python_warnings(caught, item.expr_span, "guard")
+            span = item.expr_span
+            # A guard's text over the same namespace compiles to the same code (programs repeat
+            # guards: W7 has one text in 2,500 plans): compiled once, each plan gets its own span.
+            # (The namespace is a unit's, which lives as long as the compiler: its id stays its own.)
+            key = (item.expr, id(namespace), span.file if span else None) if namespace is unit.namespace else None
+            made = self.guards.get(key) if key is not None else None
+            if made is None:
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always")
+                    try:
+                        guard = guard_from_source(item.expr, namespace, span)
+                    except ProfetaError as exc:
+                        self.fail(exc.message, exc.span or item.span, exc.hint, "python")
+                made = (guard, caught)
+                if key is not None:
+                    self.guards[key] = made
+            else:
+                guard = _Guard(made[0].source, made[0].evaluate, span)
+            self._python_warnings(made[1], span, "guard")
             return guard
         ent = self.entity_for(item, env, "context")
         if not ent.is_belief:
