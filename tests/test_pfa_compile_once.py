@@ -74,3 +74,29 @@ def test_declared_classes_are_made_with_their_attributes() -> None:
 def test_one_line_snippets_are_dedented_as_textwrap_does() -> None:
     for text in ["", " ", "\t", "  x = 1", "x = 1  ", " \t y", "\f x", "  \r", "  a\n  b", "\n  a\n    b\n"]:
         assert _dedent(text) == textwrap.dedent(text).strip("\n"), repr(text)
+
+
+def test_a_lowercase_pattern_string_gives_the_hint_for_an_unbound_variable() -> None:
+    text = 'belief level/1\ngoal g/1\ng("x") / level("y") >> [ show_line("X"), +level("Z") ]\nachieve g(1)\n'
+    unbound = [d for d in compile_text(text, "p.pfa").diagnostics if d.code == "unbound"]
+    assert [d.message for d in unbound] == [
+        'variable "X" is used here, but nothing before it binds it',
+        'variable "Z" is used here, but nothing before it binds it',
+    ]
+    assert 'the trigger or context has "x", a constant' in unbound[0].hint
+    assert unbound[1].hint.startswith('bind "Z" in the trigger or the context')
+
+
+def test_an_action_of_no_declared_arity_is_warned_about_when_its_arity_changes(tmp_path) -> None:
+    (tmp_path / "pfa_arity_helpers.py").write_text(
+        "from profeta_lang import Action\n\nclass go(Action):\n    def execute(self):\n        pass\n"
+    )
+    main = tmp_path / "main.pfa"
+    main.write_text('from pfa_arity_helpers import go\ngoal g/1\ng("X") >> [ go("X"), go(), go("X") ]\nachieve g(1)\n')
+    from profeta_lang.pfa import compile_file
+
+    arity = [d for d in compile_file(str(main)).diagnostics if d.code == "arity"]
+    assert [(d.span.line, d.span.column, d.message.split(" here")[0]) for d in arity] == [
+        (3, 22, "`go` is used with 0 arguments")
+    ]
+    assert arity[0].message.endswith("but with 1 at " + str(main) + ":3:13")

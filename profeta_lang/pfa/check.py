@@ -256,8 +256,12 @@ class _Vars:
         self.first: dict[str, Span | None] = {}
 
     def see(self, name: str, span: Span | None) -> None:
-        self.uses[name] = self.uses.get(name, 0) + 1
-        self.first.setdefault(name, span)
+        uses = self.uses
+        if name in uses:
+            uses[name] += 1
+        else:  # the first use: where "bound here but never used" points
+            uses[name] = 1
+            self.first[name] = span
 
 
 def _atom_vars(atom: ir.Atom, arg_spans: dict) -> list[tuple[str, Span | None]]:
@@ -301,12 +305,15 @@ def _py_names(source: str, mode: str, span: Span | None = None, offset: int = 0)
     return loads, stores
 
 
-def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
-    # Lowercase strings in the patterns: "x" where "X" was meant, for hints.
-    lower = {
+def _lower_constants(plan: ir.Plan) -> set[str]:
+    """Lowercase one-letter strings in the plan's patterns: "x" where "X" was meant, for hints."""
+    return {
         a for atom in [plan.trigger.atom] + [c.atom for c in plan.context if isinstance(c, ir.BeliefQuery)]
         for a in atom.args if type(a) is str and _LOWER_VAR.match(a)
     }
+
+
+def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
     v = _Vars()
     ns = plan.namespace
     _unknown_seen: set[str] = set()
@@ -343,7 +350,7 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
         if atom is None:
             continue
         for name, span in _atom_vars(atom, arg_spans):
-            _use(v, name, span, out, atom.name, lower)
+            _use(v, name, span, out, atom.name, plan)
     for name, count in v.uses.items():
         if count == 1 and name in v.bound and name not in v.errored and _written_here(v.first.get(name), name):
             _warn(
@@ -409,7 +416,7 @@ def _written_here(span: Span | None, name: str) -> bool:
     return text[span.column - 1 :].lstrip().startswith(('"', "'"))
 
 
-def _use(v: _Vars, name: str, span: Span | None, out: list, where: str, lower: set = frozenset()) -> None:
+def _use(v: _Vars, name: str, span: Span | None, out: list, where: str, plan: ir.Plan | None = None) -> None:
     if name == "_":
         _err(
             out,
@@ -421,7 +428,7 @@ def _use(v: _Vars, name: str, span: Span | None, out: list, where: str, lower: s
         return
     v.see(name, span)
     if name not in v.bound:
-        if name.lower() in lower:
+        if plan is not None and name.lower() in _lower_constants(plan):  # (made only for a mistake)
             hint = (
                 f'the trigger or context has "{name.lower()}", a constant; variables start with an '
                 f'uppercase letter: write "{name}" there'

@@ -108,7 +108,8 @@ class PlanCompiler:
                 args.append(a.value)
             else:
                 args.append(self.term_of(a, env, unit))
-        self._check_arity(ent, len(args), call.name_span)
+        if ent.arity != len(args):  # else nothing to say (an arity of None: _check_arity notes the use)
+            self._check_arity(ent, len(args), call.name_span)
         name = self.atom_names.get(ent.cls)
         if name is None:
             name = self.atom_names[ent.cls] = atom_name_of(ent.cls)
