@@ -201,7 +201,7 @@ def _check_shadowed(plans: tuple, out: list, sites: dict | None = None) -> None:
         key = (t.kind, t.atom.name, t.atom.arity)
         gen = _generality(t.atom)
         try:
-            exact_key = (key, tuple(_norm(a) for a in t.atom.args))
+            exact_key = (key, tuple([_norm(a) for a in t.atom.args]))
             hash(exact_key)
         except TypeError:
             exact_key = None

@@ -24,7 +24,7 @@ from typing import Any
 from lark import Token
 
 from ..ir import Span
-from .parser import _Decl, _DeclItem, _Name, _span, call_node, number_node, string_node
+from .parser import _Decl, _DeclItem, _Name, _span, call_node, number_node, signed_node, string_node
 from .scanner import MAX_NESTING, guard_end
 
 __all__ = ["plan_lines"]
@@ -169,7 +169,7 @@ class _Reader:
     def text(self) -> tuple[str, Span]:
         """The next token's text and span (a string, number or name: its kind already looked at), stepping over it.
 
-        (:meth:`value`, :meth:`item` and :meth:`call`, which read most tokens, do the same inline.)
+        (:meth:`value`, :meth:`values`, :meth:`item` and :meth:`call`, which read most tokens, do the same inline.)
         """
         _, value, _, span = self.toks[self.i]
         self.i += 1
@@ -177,7 +177,13 @@ class _Reader:
 
     def plan(self) -> Any:
         t = self.t
-        trigger = t.trigger([self.take("SIGN"), self.call()] if self.kinds[0] == "SIGN" else [self.call()])
+        if self.kinds[0] == "SIGN":  # what the transformer's trigger() makes, without a Lark token
+            _, sign, col, _ = self.toks[0]
+            self.i = 1
+            line = self.line
+            trigger = (sign, self.call(), _span(self.path, line, col, line, col + len(sign)))
+        else:
+            trigger = t.trigger([self.call()])
         children = [trigger]
         kinds = self.kinds
         if kinds[self.i] == "/":
@@ -250,8 +256,14 @@ class _Reader:
         if kind == "STRING" or kind == "NAME":  # a statement, a call or a bare name: read as values are
             return self.value()
         if kind == "SIGN":  # +b(...) or -b(...); a signed number is no step
-            return self.t.signed([self.take("SIGN"), self.call()])
+            return self.signed()
         raise _NotAPlan
+
+    def signed(self) -> Any:
+        """``+call`` or ``-call`` (the next token is the sign), as the transformer's signed() makes it."""
+        _, sign, col, _ = self.toks[self.i]
+        self.i += 1
+        return signed_node(self.path, sign, self.line, col, self.call())
 
     def call(self) -> Any:
         i = self.i
@@ -266,11 +278,22 @@ class _Reader:
         if self.depth > MAX_NESTING // 2:
             raise _NotAPlan  # deep values: the scanner decides whether they are too deep
         kinds = self.kinds
+        toks = self.toks
         value = self.value
         out = []
-        while kinds[self.i] != close:
-            out.append(value())
-            kind = kinds[self.i]
+        while True:
+            i = self.i
+            kind = kinds[i]
+            if kind == "STRING":  # the commonest argument: what value() does, without its call
+                tok = toks[i]
+                out.append(string_node(tok[1], tok[3]))
+                self.i = i = i + 1
+            elif kind == close:
+                break
+            else:
+                out.append(value())
+                i = self.i
+            kind = kinds[i]
             if kind == ",":
                 self.i += 1
             elif kind != close:
@@ -298,10 +321,10 @@ class _Reader:
             return _Name(tok[1], tok[3])
         t = self.t
         if kind == "SIGN":
-            sign = self.take("SIGN")
-            if self.kinds[self.i] == "NUMBER":
+            if self.kinds[i + 1] == "NUMBER":
+                sign = self.take("SIGN")
                 return t.signed_number([sign, self.take("NUMBER")])
-            return t.signed([sign, self.call()])
+            return self.signed()
         if kind == "[":
             self.i += 1
             return t.list(self.values("]"))

@@ -47,6 +47,8 @@ class Loader:
         self.loading.append(key)
         try:
             for st in tree.statements:
+                if type(st) is S.Plan:  # nearly every line, and nothing for pass 1: plans are compiled by emit
+                    continue
                 try:
                     self._load_statement(st, unit, directory)
                 except PlanError:

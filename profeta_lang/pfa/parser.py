@@ -165,6 +165,13 @@ def call_node(path: str, name: str, name_span: Span, args: tuple) -> S.Call:
     return _Call(name, args, full, name_span)
 
 
+def signed_node(path: str, sign: str, line: int, column: int, call: S.Call) -> S.Signed:
+    """``+call`` or ``-call``'s node, the sign at ``line``:``column``; its span runs from the sign to the call's end."""
+    if call.span is None:
+        return _Signed(sign, call, _span(path, line, column, line, column + len(sign)))
+    return _Signed(sign, call, _span(path, line, column, call.span.end_line, call.span.end_column))
+
+
 class _ToSyntax(Transformer):
     """Lark tree -> :mod:`.syntax` nodes, each with its span."""
 
@@ -226,7 +233,7 @@ class _ToSyntax(Transformer):
 
     def signed(self, c):
         sign, call = c
-        return _Signed(str(sign), call, _join(self.path, self._s(sign), call.span))
+        return signed_node(self.path, str(sign), sign.line, sign.column, call)
 
     def guard(self, c):
         tok = c[0]

@@ -97,6 +97,7 @@ class PlanCompiler:
     def atom_of(self, call: S.Call, ent: Entity, env: dict, unit: Unit) -> ir.Atom:
         terms = self.str_terms
         args = []
+        spans = []  # each argument's, for diagnostics (arg_spans)
         for a in call.args:
             kind = type(a)
             if kind is S.Str:  # the commonest argument: what term_of makes of it, looked up
@@ -104,17 +105,20 @@ class PlanCompiler:
                 if term is _UNSET:
                     term = terms[a.value] = to_term(a.value)
                 args.append(term)
+                spans.append(a.span)
             elif kind is S.Num:
                 args.append(a.value)
+                spans.append(a.span)
             else:
                 args.append(self.term_of(a, env, unit))
+                spans.append(getattr(a, "span", None))
         if ent.arity != len(args):  # else nothing to say (an arity of None: _check_arity notes the use)
             self._check_arity(ent, len(args), call.name_span)
         name = self.atom_names.get(ent.cls)
         if name is None:
             name = self.atom_names[ent.cls] = atom_name_of(ent.cls)
         atom = _Atom(name, tuple(args), call.span)
-        self.arg_spans[id(atom)] = tuple([getattr(a, "span", None) for a in call.args])
+        self.arg_spans[id(atom)] = tuple(spans)
         return atom
 
 
