@@ -60,6 +60,14 @@ LINES = [
     "belief   level/2,limit/1   # two",
     "action a/1.5",
     "reactor ping/01",
+    # guards: the tokens are cut up to each guard's head (a head in a string or a comment is none)
+    'g("X") / ((lambda: X > 1)  &  (lambda:X<9) & b("X")) >> [ h("X") ]',
+    'g() / (lambda: "(lambda: 1)" != 1) >> [ show_line("(lambda: 2)") ]',
+    "g() >> [ show_line('(lambda: 3)') ]",
+    'g() >> [ a() ]   # (lambda: 4)',
+    'g() / b(1)  \t  >> [ a() ]  ',
+    'g() / (lambda x: x) >> [ a() ]',
+    'g() / (lambda: (1, ")")) >> [ a() ]',
 ]
 
 BROKEN = [

@@ -25,21 +25,20 @@ from lark import Token
 
 from ..ir import Span
 from .parser import _Decl, _DeclItem, _Name, _span, call_node, number_node, signed_node, string_node
-from .scanner import MAX_NESTING, guard_end
+from .scanner import _GUARD_HEAD, MAX_NESTING, guard_end
 
 __all__ = ["plan_lines"]
 
 # One line's tokens, each with the blanks before it, in the order Lark's
-# priorities would pick them (LAMBDA before "("): a guard's head, strings,
-# names, numbers, ">>", a comment, else one character. No groups: one findall
-# call cuts the line in C, and a piece's first character after its blanks
-# says what it is (_KIND).
+# priorities would pick them: strings, names, numbers, ">>", a comment, else
+# one character. No groups: one findall call cuts the text up to the next
+# guard (_GUARD_HEAD; the scanner finds its end) in C, and a piece's first
+# character after its blanks says what it is (_KIND).
 _PIECE = re.compile(
     r"""
     [\t\ \f]*
     (?:
-      \(\s*lambda\s*:
-    | "[^"\\\n]*(?:\\.[^"\\\n]*)*"
+      "[^"\\\n]*(?:\\.[^"\\\n]*)*"
     | '[^'\\\n]*(?:\\.[^'\\\n]*)*'
     | [A-Za-z_][A-Za-z0-9_]*
     | (?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?j?
@@ -80,27 +79,24 @@ def _tokens(text: str, line: int, path: str, pos: int = 0) -> list[tuple]:
     out = []
     append = out.append
     kinds = _KIND
+    end = len(text)
     while True:
         col = pos + 1
-        for piece in _PIECE.findall(text, pos):
+        # Cut up to the next guard's head only: Python is inside it. (A head inside a string cuts
+        # the string, an unclosed quote below: Lark decides. Inside a comment, the line ends there.)
+        head = _GUARD_HEAD.search(text, pos)
+        stop = head.start() if head is not None else end
+        for piece in _PIECE.findall(text, pos, stop):
             kind = kinds.get(piece[0])
             if kind is _BLANK:
                 token = piece.lstrip(_BLANKS)
-                if not token:  # blanks at the end of the line (a blank taken as "any character")
-                    return out
+                if not token:  # blanks before the cut (a blank taken as "any character")
+                    break
                 col += len(piece) - len(token)
                 piece = token
                 kind = kinds.get(piece[0])
             if kind is _OP:
-                if len(piece) > 1:
-                    if piece[0] == "(":  # a guard's head: the scanner finds its end
-                        close = guard_end(text, col - 1)
-                        if close is None:
-                            raise _NotAPlan
-                        append(("LAMBDA", text[col - 1 : close], col, None))
-                        pos = close
-                        break  # the pieces after the head were cut inside the guard: cut again after it
-                elif piece == ">":
+                if piece == ">":
                     raise _NotAPlan
                 append((piece, piece, col, None))
             elif kind is _STRING:
@@ -122,8 +118,13 @@ def _tokens(text: str, line: int, path: str, pos: int = 0) -> list[tuple]:
             else:
                 raise _NotAPlan
             col += len(piece)
-        else:
+        if head is None:
             return out
+        close = guard_end(text, stop)  # the guard's end, as the scanner finds it for Lark
+        if close is None:
+            raise _NotAPlan
+        append(("LAMBDA", text[stop:close], stop + 1, None))
+        pos = close
 
 
 # Lark's Token constructor without its check for a deprecated keyword argument.

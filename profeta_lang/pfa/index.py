@@ -63,9 +63,10 @@ class Index:
         key = (ref.kind, ref.name, ref.scope)  # ref.key, without the property's call
         mark = (key, s.file, s.line, s.column)
         seen = self._seen
-        if mark in seen:
+        before = len(seen)
+        seen.add(mark)  # (one hash of the mark, where `in` then `add` took two)
+        if len(seen) == before:
             return
-        seen.add(mark)
         same = self._by_key.get(key)
         if same is None:
             self._by_key[key] = [ref]
