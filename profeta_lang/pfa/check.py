@@ -315,19 +315,20 @@ def _lower_constants(plan: ir.Plan) -> set[str]:
 
 def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
     v = _Vars()
+    see, bind = v.see, v.bound.add
     ns = plan.namespace
     _unknown_seen: set[str] = set()
     # Trigger and belief queries bind; guards, statements and steps use.
     for name, span in _atom_vars(plan.trigger.atom, arg_spans):
         if name != "_":
-            v.see(name, span)
-            v.bound.add(name)
+            see(name, span)
+            bind(name)
     for item in plan.context:
-        if isinstance(item, ir.BeliefQuery):
+        if type(item) is ir.BeliefQuery:
             for name, span in _atom_vars(item.atom, arg_spans):
                 if name != "_":
-                    v.see(name, span)
-                    v.bound.add(name)
+                    see(name, span)
+                    bind(name)
         else:
             loads, _ = _py_names(item.source, "eval", item.span)
             _python_uses(v, ns, loads, set(), "guard", _unknown_seen, out,

@@ -293,15 +293,18 @@ class _Walker:
         except (SyntaxError, RecursionError, MemoryError):  # too deep for Python: the compiler says so
             return
         names = _first_line_names(found, text)
+        consts = self.unit.consts
         for node, col in names:
             if node in params:
                 continue
-            start = span.column + offset + lead + col
-            where = _new_span(span.file, span.line, start, span.line, start + len(node))
-            if node in self.unit.consts:
-                self.ref("const", node, where, False, self.unit.path)
+            if node in consts:
+                kind, scope = "const", self.unit.path
             elif node in self.entities and mode == "eval":
-                self.ref("entity", node, where)
+                kind, scope = "entity", None
+            else:
+                continue  # a variable, a Python name: nothing the index knows (and no span to make)
+            start = span.column + offset + lead + col
+            self.ref(kind, node, _new_span(span.file, span.line, start, span.line, start + len(node)), False, scope)
 
 
 def _first_line_names(found: tuple, text: str) -> list[tuple[str, int]]:
