@@ -199,7 +199,6 @@ def _check_shadowed(plans: tuple, out: list, sites: dict | None = None) -> None:
     for plan in plans:
         t = plan.trigger
         key = (t.kind, t.atom.name, t.atom.arity)
-        gen = _generality(t.atom)
         try:
             exact_key = (key, tuple([_norm(a) for a in t.atom.args]))
             hash(exact_key)
@@ -231,7 +230,7 @@ def _check_shadowed(plans: tuple, out: list, sites: dict | None = None) -> None:
             continue
         if plan.context:
             continue
-        if gen == "general":
+        if _generality(t.atom) == "general":
             general.setdefault((key, plan.stage), plan)
         if exact_key is not None:
             exact.setdefault((exact_key, plan.stage), plan)
@@ -368,10 +367,11 @@ def _python_uses(v: "_Vars", ns: dict, loads: list, stores: set, what: str, unkn
                  bind_hint: str) -> None:
     """Check the names a guard or statement reads: module names must exist, variables be bound."""
     for name, where in loads:
-        if is_var_name(name) and name not in v.bound and name not in stores and name not in ns and hasattr(_builtins, name):
+        var = is_var_name(name)
+        if var and name not in v.bound and name not in stores and name not in ns and hasattr(_builtins, name):
             continue  # `Exception`, `ValueError`: Python's own names, as the runtime sees them
         if (
-            not is_var_name(name)
+            not var
             and name not in ns
             and name not in stores
             and not hasattr(_builtins, name)
@@ -386,7 +386,7 @@ def _python_uses(v: "_Vars", ns: dict, loads: list, stores: set, what: str, unkn
                 "python-name",
             )
             continue
-        if not is_var_name(name) or name in ns:
+        if not var or name in ns:
             continue
         v.see(name, where)
         if name not in v.bound and name not in stores:
