@@ -23,6 +23,7 @@ from typing import Any
 
 from .. import ir
 from ..errors import Diagnostic, Severity
+from ..pyexec import _dedent
 from ..report import source_line
 from ..ir import BeliefKind, Span, TriggerKind
 from ..terms import Var, is_var_name
@@ -198,9 +199,8 @@ def _check_shadowed(plans: tuple, out: list, sites: dict | None = None) -> None:
     for plan in plans:
         t = plan.trigger
         key = (t.kind, t.atom.name, t.atom.arity)
-        gen = _generality(t.atom)
         try:
-            exact_key = (key, tuple(_norm(a) for a in t.atom.args))
+            exact_key = (key, tuple([_norm(a) for a in t.atom.args]))
             hash(exact_key)
         except TypeError:
             exact_key = None
@@ -230,7 +230,7 @@ def _check_shadowed(plans: tuple, out: list, sites: dict | None = None) -> None:
             continue
         if plan.context:
             continue
-        if gen == "general":
+        if _generality(t.atom) == "general":
             general.setdefault((key, plan.stage), plan)
         if exact_key is not None:
             exact.setdefault((exact_key, plan.stage), plan)
@@ -255,8 +255,12 @@ class _Vars:
         self.first: dict[str, Span | None] = {}
 
     def see(self, name: str, span: Span | None) -> None:
-        self.uses[name] = self.uses.get(name, 0) + 1
-        self.first.setdefault(name, span)
+        uses = self.uses
+        if name in uses:
+            uses[name] += 1
+        else:  # the first use: where "bound here but never used" points
+            uses[name] = 1
+            self.first[name] = span
 
 
 def _atom_vars(atom: ir.Atom, arg_spans: dict) -> list[tuple[str, Span | None]]:
@@ -300,32 +304,30 @@ def _py_names(source: str, mode: str, span: Span | None = None, offset: int = 0)
     return loads, stores
 
 
-def _dedent(text: str) -> str:
-    import textwrap
-
-    return textwrap.dedent(text).strip("\n")
-
-
-def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
-    # Lowercase strings in the patterns: "x" where "X" was meant, for hints.
-    lower = {
+def _lower_constants(plan: ir.Plan) -> set[str]:
+    """Lowercase one-letter strings in the plan's patterns: "x" where "X" was meant, for hints."""
+    return {
         a for atom in [plan.trigger.atom] + [c.atom for c in plan.context if isinstance(c, ir.BeliefQuery)]
         for a in atom.args if type(a) is str and _LOWER_VAR.match(a)
     }
+
+
+def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
     v = _Vars()
+    see, bind = v.see, v.bound.add
     ns = plan.namespace
     _unknown_seen: set[str] = set()
     # Trigger and belief queries bind; guards, statements and steps use.
     for name, span in _atom_vars(plan.trigger.atom, arg_spans):
         if name != "_":
-            v.see(name, span)
-            v.bound.add(name)
+            see(name, span)
+            bind(name)
     for item in plan.context:
-        if isinstance(item, ir.BeliefQuery):
+        if type(item) is ir.BeliefQuery:
             for name, span in _atom_vars(item.atom, arg_spans):
                 if name != "_":
-                    v.see(name, span)
-                    v.bound.add(name)
+                    see(name, span)
+                    bind(name)
         else:
             loads, _ = _py_names(item.source, "eval", item.span)
             _python_uses(v, ns, loads, set(), "guard", _unknown_seen, out,
@@ -348,7 +350,7 @@ def _check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
         if atom is None:
             continue
         for name, span in _atom_vars(atom, arg_spans):
-            _use(v, name, span, out, atom.name, lower)
+            _use(v, name, span, out, atom.name, plan)
     for name, count in v.uses.items():
         if count == 1 and name in v.bound and name not in v.errored and _written_here(v.first.get(name), name):
             _warn(
@@ -365,10 +367,11 @@ def _python_uses(v: "_Vars", ns: dict, loads: list, stores: set, what: str, unkn
                  bind_hint: str) -> None:
     """Check the names a guard or statement reads: module names must exist, variables be bound."""
     for name, where in loads:
-        if is_var_name(name) and name not in v.bound and name not in stores and name not in ns and hasattr(_builtins, name):
+        var = is_var_name(name)
+        if var and name not in v.bound and name not in stores and name not in ns and hasattr(_builtins, name):
             continue  # `Exception`, `ValueError`: Python's own names, as the runtime sees them
         if (
-            not is_var_name(name)
+            not var
             and name not in ns
             and name not in stores
             and not hasattr(_builtins, name)
@@ -383,7 +386,7 @@ def _python_uses(v: "_Vars", ns: dict, loads: list, stores: set, what: str, unkn
                 "python-name",
             )
             continue
-        if not is_var_name(name) or name in ns:
+        if not var or name in ns:
             continue
         v.see(name, where)
         if name not in v.bound and name not in stores:
@@ -414,7 +417,7 @@ def _written_here(span: Span | None, name: str) -> bool:
     return text[span.column - 1 :].lstrip().startswith(('"', "'"))
 
 
-def _use(v: _Vars, name: str, span: Span | None, out: list, where: str, lower: set = frozenset()) -> None:
+def _use(v: _Vars, name: str, span: Span | None, out: list, where: str, plan: ir.Plan | None = None) -> None:
     if name == "_":
         _err(
             out,
@@ -426,7 +429,7 @@ def _use(v: _Vars, name: str, span: Span | None, out: list, where: str, lower: s
         return
     v.see(name, span)
     if name not in v.bound:
-        if name.lower() in lower:
+        if plan is not None and name.lower() in _lower_constants(plan):  # (made only for a mistake)
             hint = (
                 f'the trigger or context has "{name.lower()}", a constant; variables start with an '
                 f'uppercase letter: write "{name}" there'

@@ -24,22 +24,21 @@ from typing import Any
 from lark import Token
 
 from ..ir import Span
-from .parser import _Decl, _DeclItem, _Name, _span, call_node, number_node, string_node
-from .scanner import MAX_NESTING, guard_end
+from .parser import _Decl, _DeclItem, _Name, _span, call_node, number_node, signed_node, string_node
+from .scanner import _GUARD_HEAD, MAX_NESTING, guard_end
 
 __all__ = ["plan_lines"]
 
 # One line's tokens, each with the blanks before it, in the order Lark's
-# priorities would pick them (LAMBDA before "("): a guard's head, strings,
-# names, numbers, ">>", a comment, else one character. No groups: one findall
-# call cuts the line in C, and a piece's first character after its blanks
-# says what it is (_KIND).
+# priorities would pick them: strings, names, numbers, ">>", a comment, else
+# one character. No groups: one findall call cuts the text up to the next
+# guard (_GUARD_HEAD; the scanner finds its end) in C, and a piece's first
+# character after its blanks says what it is (_KIND).
 _PIECE = re.compile(
     r"""
     [\t\ \f]*
     (?:
-      \(\s*lambda\s*:
-    | "[^"\\\n]*(?:\\.[^"\\\n]*)*"
+      "[^"\\\n]*(?:\\.[^"\\\n]*)*"
     | '[^'\\\n]*(?:\\.[^'\\\n]*)*'
     | [A-Za-z_][A-Za-z0-9_]*
     | (?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?j?
@@ -80,27 +79,24 @@ def _tokens(text: str, line: int, path: str, pos: int = 0) -> list[tuple]:
     out = []
     append = out.append
     kinds = _KIND
+    end = len(text)
     while True:
         col = pos + 1
-        for piece in _PIECE.findall(text, pos):
+        # Cut up to the next guard's head only: Python is inside it. (A head inside a string cuts
+        # the string, an unclosed quote below: Lark decides. Inside a comment, the line ends there.)
+        head = _GUARD_HEAD.search(text, pos)
+        stop = head.start() if head is not None else end
+        for piece in _PIECE.findall(text, pos, stop):
             kind = kinds.get(piece[0])
             if kind is _BLANK:
                 token = piece.lstrip(_BLANKS)
-                if not token:  # blanks at the end of the line (a blank taken as "any character")
-                    return out
+                if not token:  # blanks before the cut (a blank taken as "any character")
+                    break
                 col += len(piece) - len(token)
                 piece = token
                 kind = kinds.get(piece[0])
             if kind is _OP:
-                if len(piece) > 1:
-                    if piece[0] == "(":  # a guard's head: the scanner finds its end
-                        close = guard_end(text, col - 1)
-                        if close is None:
-                            raise _NotAPlan
-                        append(("LAMBDA", text[col - 1 : close], col, None))
-                        pos = close
-                        break  # the pieces after the head were cut inside the guard: cut again after it
-                elif piece == ">":
+                if piece == ">":
                     raise _NotAPlan
                 append((piece, piece, col, None))
             elif kind is _STRING:
@@ -122,8 +118,13 @@ def _tokens(text: str, line: int, path: str, pos: int = 0) -> list[tuple]:
             else:
                 raise _NotAPlan
             col += len(piece)
-        else:
+        if head is None:
             return out
+        close = guard_end(text, stop)  # the guard's end, as the scanner finds it for Lark
+        if close is None:
+            raise _NotAPlan
+        append(("LAMBDA", text[stop:close], stop + 1, None))
+        pos = close
 
 
 # Lark's Token constructor without its check for a deprecated keyword argument.
@@ -169,7 +170,7 @@ class _Reader:
     def text(self) -> tuple[str, Span]:
         """The next token's text and span (a string, number or name: its kind already looked at), stepping over it.
 
-        (:meth:`value`, :meth:`item` and :meth:`call`, which read most tokens, do the same inline.)
+        (:meth:`value`, :meth:`values`, :meth:`item` and :meth:`call`, which read most tokens, do the same inline.)
         """
         _, value, _, span = self.toks[self.i]
         self.i += 1
@@ -177,7 +178,13 @@ class _Reader:
 
     def plan(self) -> Any:
         t = self.t
-        trigger = t.trigger([self.take("SIGN"), self.call()] if self.kinds[0] == "SIGN" else [self.call()])
+        if self.kinds[0] == "SIGN":  # what the transformer's trigger() makes, without a Lark token
+            _, sign, col, _ = self.toks[0]
+            self.i = 1
+            line = self.line
+            trigger = (sign, self.call(), _span(self.path, line, col, line, col + len(sign)))
+        else:
+            trigger = t.trigger([self.call()])
         children = [trigger]
         kinds = self.kinds
         if kinds[self.i] == "/":
@@ -250,8 +257,14 @@ class _Reader:
         if kind == "STRING" or kind == "NAME":  # a statement, a call or a bare name: read as values are
             return self.value()
         if kind == "SIGN":  # +b(...) or -b(...); a signed number is no step
-            return self.t.signed([self.take("SIGN"), self.call()])
+            return self.signed()
         raise _NotAPlan
+
+    def signed(self) -> Any:
+        """``+call`` or ``-call`` (the next token is the sign), as the transformer's signed() makes it."""
+        _, sign, col, _ = self.toks[self.i]
+        self.i += 1
+        return signed_node(self.path, sign, self.line, col, self.call())
 
     def call(self) -> Any:
         i = self.i
@@ -266,11 +279,22 @@ class _Reader:
         if self.depth > MAX_NESTING // 2:
             raise _NotAPlan  # deep values: the scanner decides whether they are too deep
         kinds = self.kinds
+        toks = self.toks
         value = self.value
         out = []
-        while kinds[self.i] != close:
-            out.append(value())
-            kind = kinds[self.i]
+        while True:
+            i = self.i
+            kind = kinds[i]
+            if kind == "STRING":  # the commonest argument: what value() does, without its call
+                tok = toks[i]
+                out.append(string_node(tok[1], tok[3]))
+                self.i = i = i + 1
+            elif kind == close:
+                break
+            else:
+                out.append(value())
+                i = self.i
+            kind = kinds[i]
             if kind == ",":
                 self.i += 1
             elif kind != close:
@@ -298,10 +322,10 @@ class _Reader:
             return _Name(tok[1], tok[3])
         t = self.t
         if kind == "SIGN":
-            sign = self.take("SIGN")
-            if self.kinds[self.i] == "NUMBER":
+            if self.kinds[i + 1] == "NUMBER":
+                sign = self.take("SIGN")
                 return t.signed_number([sign, self.take("NUMBER")])
-            return t.signed([sign, self.call()])
+            return self.signed()
         if kind == "[":
             self.i += 1
             return t.list(self.values("]"))

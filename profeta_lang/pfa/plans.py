@@ -30,9 +30,10 @@ from .model import (
 )
 
 # The IR nodes a plan is made of, without the frozen dataclass's __init__ (:mod:`.frozen`).
-_Atom, _Trigger, _BeliefQuery, _AddBelief, _DelBelief, _Achieve, _ActionCall, _Statement, _Plan, _Span = map(
+_Atom, _Trigger, _BeliefQuery, _AddBelief, _DelBelief, _Achieve, _ActionCall, _Statement, _Plan, _Span, _Guard = map(
     maker,
-    (ir.Atom, ir.Trigger, ir.BeliefQuery, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.ActionCall, ir.Statement, ir.Plan, Span),
+    (ir.Atom, ir.Trigger, ir.BeliefQuery, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.ActionCall, ir.Statement, ir.Plan, Span,
+     ir.Guard),
 )
 
 _UNSET = object()
@@ -96,6 +97,7 @@ class PlanCompiler:
     def atom_of(self, call: S.Call, ent: Entity, env: dict, unit: Unit) -> ir.Atom:
         terms = self.str_terms
         args = []
+        spans = []  # each argument's, for diagnostics (arg_spans)
         for a in call.args:
             kind = type(a)
             if kind is S.Str:  # the commonest argument: what term_of makes of it, looked up
@@ -103,16 +105,20 @@ class PlanCompiler:
                 if term is _UNSET:
                     term = terms[a.value] = to_term(a.value)
                 args.append(term)
+                spans.append(a.span)
             elif kind is S.Num:
                 args.append(a.value)
+                spans.append(a.span)
             else:
                 args.append(self.term_of(a, env, unit))
-        self._check_arity(ent, len(args), call.name_span)
+                spans.append(getattr(a, "span", None))
+        if ent.arity != len(args):  # else nothing to say (an arity of None: _check_arity notes the use)
+            self._check_arity(ent, len(args), call.name_span)
         name = self.atom_names.get(ent.cls)
         if name is None:
             name = self.atom_names[ent.cls] = atom_name_of(ent.cls)
         atom = _Atom(name, tuple(args), call.span)
-        self.arg_spans[id(atom)] = tuple([getattr(a, "span", None) for a in call.args])
+        self.arg_spans[id(atom)] = tuple(spans)
         return atom
 
 
@@ -183,13 +189,25 @@ class PlanCompiler:
 
     def _context_item(self, item: Any, unit: Unit, env: dict, namespace: dict) -> ir.ContextItem:
         if isinstance(item, S.GuardText):
-            with warnings.catch_warnings(record=True) as caught:
-                warnings.simplefilter("always")
-                try:
-                    guard = guard_from_source(item.expr, namespace, item.expr_span)
-                except ProfetaError as exc:
-                    self.fail(exc.message, exc.span or item.span, exc.hint, "python")
-            self._python_warnings(caught, item.expr_span, "guard")
+            span = item.expr_span
+            # A guard's text over the same namespace compiles to the same code (programs repeat
+            # guards: W7 has one text in 2,500 plans): compiled once, each plan gets its own span.
+            # (The namespace is a unit's, which lives as long as the compiler: its id stays its own.)
+            key = (item.expr, id(namespace), span.file if span else None) if namespace is unit.namespace else None
+            made = self.guards.get(key) if key is not None else None
+            if made is None:
+                with warnings.catch_warnings(record=True) as caught:
+                    warnings.simplefilter("always")
+                    try:
+                        guard = guard_from_source(item.expr, namespace, span)
+                    except ProfetaError as exc:
+                        self.fail(exc.message, exc.span or item.span, exc.hint, "python")
+                made = (guard, caught)
+                if key is not None:
+                    self.guards[key] = made
+            else:
+                guard = _Guard(made[0].source, made[0].evaluate, span)
+            self._python_warnings(made[1], span, "guard")
             return guard
         ent = self.entity_for(item, env, "context")
         if not ent.is_belief:
