@@ -86,7 +86,9 @@ def test_signal_stops_at_once_finishes_the_recording_and_runs_stop_hooks(tmp_pat
 def test_a_second_signal_forces_the_exit(tmp_path):
     env = _env(tmp_path)
     proc = _start(["run", str(FIELD / "hanging.pfa")], env)
-    time.sleep(1.5)  # loaded and running (it prints nothing)
+    deadline = time.monotonic() + 30
+    while "hanging start" not in _hooks(tmp_path) and time.monotonic() < deadline:
+        time.sleep(0.02)  # loaded and running (it prints nothing): its start() hook has run
     proc.send_signal(signal.SIGINT)
     deadline = time.monotonic() + 20
     while "hanging stop" not in _hooks(tmp_path) and time.monotonic() < deadline:

@@ -70,6 +70,9 @@ class Session(Sensor):
 class HangingStop(Sensor):
     """A sensor whose stop() never returns (a driver that does not answer)."""
 
+    def start(self):
+        note("hanging start")  # the run has begun: the test's first signal may come
+
     def stop(self):
         note("hanging stop")
         time.sleep(60)
