@@ -53,10 +53,12 @@ _ADD, _DEL, _ACHIEVE, _FAIL = TriggerKind.ADD, TriggerKind.DEL, TriggerKind.ACHI
 _START = "start"
 _REACTOR = BeliefKind.REACTOR
 # How EQ and the input queue hold an event: a plain tuple (sign, name, args,
-# belief kind's value or None) made of strings and ground values, which the
+# belief kind's value or None, sender or None) made of strings and ground values, which the
 # cyclic GC stops tracking after a pass or two (an object per event would be
 # looked at by every collection while it waits: W3 queues 100,000 of them).
-# The signs are the TriggerKind values; compared by identity with these.
+# The signs are the TriggerKind values; compared by identity with these. The
+# sender is the peer whose message raised the event (engine_messages, R23); every
+# event has the fifth item, so that taking one is one unpacking, not a test first.
 # :class:`~profeta_lang.runtime.Event` is the public view of one.
 _Q_ADD, _Q_DEL, _Q_ACHIEVE = _ADD._value_, _DEL._value_, _ACHIEVE._value_
 _Q_SENSE = Q_SENSE  # an AsyncSensor's reading in the input queue (engine_workers)
@@ -310,17 +312,17 @@ class Engine(Recovery, Workers, Messaging):
         # The input is queued as the +b it will raise (if the belief is new):
         # one tuple, not a request and then an event.
         if kind is None and isinstance(belief, Belief):  # _ground's answer for a DSL belief, at once
-            item = (_Q_ADD, belief.name, belief.args, belief.kind._value_)
+            item = (_Q_ADD, belief.name, belief.args, belief.kind._value_, None)
         else:
             name, args, bkind = self._ground(belief, kind)
-            item = (_Q_ADD, name, args, bkind._value_)
+            item = (_Q_ADD, name, args, bkind._value_, None)
         # _queue_input, inlined: this is every feeder's path.
         if self._observers and getattr(IN_ACTION, "active", False):
             self._note_from_action(item)
         if self.input_limit is not None and len(self._inbox) >= self.input_limit:
             self._wait_for_room()
         self._inbox.append(item)
-        if not self._wake.is_set():
+        if not self._wake.flag:  # LazyEvent's flag, read with no call: a set() takes a lock
             self._wake.set()
 
     add_belief = assert_belief
@@ -328,12 +330,12 @@ class Engine(Recovery, Workers, Messaging):
     def retract_belief(self, belief: Any, *, kind: BeliefKind | None = None) -> None:
         """Retract a belief from outside (thread-safe); applied at the start of the next cycle."""
         name, args, bkind = self._ground(belief, kind)
-        self._queue_input((_Q_DEL, name, args, bkind._value_))
+        self._queue_input((_Q_DEL, name, args, bkind._value_, None))
 
     def achieve(self, goal: Any) -> None:
         """Ask for a goal from outside (thread-safe); it enters EQ at the next cycle."""
         name, args = _name_args(goal)
-        self._queue_input((_Q_ACHIEVE, name, args, None))
+        self._queue_input((_Q_ACHIEVE, name, args, None, None))
 
     def _queue_input(self, item: tuple) -> None:
         """Queue external input and wake an idle :meth:`run` (R15).
@@ -347,7 +349,7 @@ class Engine(Recovery, Workers, Messaging):
         if self.input_limit is not None and len(self._inbox) >= self.input_limit:
             self._wait_for_room()
         self._inbox.append(item)
-        if not self._wake.is_set():
+        if not self._wake.flag:  # LazyEvent's flag, read with no call: a set() takes a lock
             self._wake.set()
 
     def _own_list(self, slot: str) -> list:
@@ -756,12 +758,7 @@ class Engine(Recovery, Workers, Messaging):
         """
         eq = self._eq
         while eq:
-            item = eq.popleft()
-            if len(item) == 4:
-                sign, name, args, bkind = item
-                sender = None
-            else:  # an event a peer's message raised carries its sender (engine_messages)
-                sign, name, args, bkind, sender = item
+            sign, name, args, bkind, sender = item = eq.popleft()  # sender: see _Q_ADD (R23)
             if sign is _Q_ADD:
                 waiting = self._pending_add[name]
                 try:  # the key is freeze_args(args), as in _assert
@@ -975,7 +972,7 @@ class Engine(Recovery, Workers, Messaging):
         result = self.kb.add(name, args, kind)
         if result is _ADDED:
             if queued is None:
-                queued = (_Q_ADD, name, args, kind._value_)
+                queued = (_Q_ADD, name, args, kind._value_, None)
             self._eq.append(queued)
             waiting = self._pending_add.get(name)
             if waiting is None:
@@ -1018,7 +1015,7 @@ class Engine(Recovery, Workers, Messaging):
                 if self._observers:
                     self._emit(TraceKind.EVENT_CANCELLED, event=_view(pending))
                 return True
-        self._eq.append((_Q_DEL, name, args, kind._value_))
+        self._eq.append((_Q_DEL, name, args, kind._value_, None))
         return True
 
     def set_stage(self, stage: Any) -> None:

@@ -120,14 +120,14 @@ class Messaging:
             self._wait_for_room()
         inbox.append((Q_MSG, msg, None, None))
         wake = self._wake
-        if not wake.is_set():
+        if not wake.flag:  # as Engine._queue_input reads it
             wake.set()
 
     def _apply_message(self, msg: Message) -> None:
         """R23: a message from the input queue takes effect, or is dropped with a report.
 
-        The event a message raises is queued with its sender as a fifth item,
-        ``(sign, name, args, kind, sender)``, which ``_take_event`` reads to
+        The event a message raises is queued with its sender as its fifth item,
+        ``(sign, name, args, kind, sender)`` (None for other events), which ``_take_event`` reads to
         make ``source(Sender)`` hold (no table on the side: W9).
         """
         _, sender, _, perf, name, args, reply_to = msg  # one unpacking: a named tuple's fields cost a look-up each
@@ -165,7 +165,7 @@ class Messaging:
             for fact in facts:
                 queued = len(eq)
                 if self._retract(name, fact.args) and len(eq) > queued:  # a -b queued (not a +b cancelled)
-                    eq[-1] = eq[-1] + (sender,)
+                    eq[-1] = eq[-1][:4] + (sender,)
         elif perf == "ask":
             self._answer(msg)
 

@@ -25,17 +25,23 @@ _MAKING = threading.Lock()
 class LazyEvent:
     """:class:`threading.Event`'s ``is_set``, ``set``, ``clear`` and ``wait``, made on demand."""
 
-    __slots__ = ("_event", "_flag")
+    __slots__ = ("_event", "flag")
 
     def __init__(self, flag: bool = False) -> None:
         """An unset flag, or a set one with ``flag`` (for an Event whose first use would set it anyway)."""
         self._event: threading.Event | None = None
-        self._flag = flag
+        #: The flag; once a real Event is made, it follows that Event, so that a producer
+        #: can read it with no call and skip a set() that would change nothing (the engine's
+        #: input path reads it once per input: W3, W9). It is made True before the Event is
+        #: set and False after it is cleared: however two threads race, it is never left
+        #: True over a cleared Event, so a producer that reads True and skips its set()
+        #: loses no wake-up. False is always safe (a set() then merely runs).
+        self.flag = flag
 
     def is_set(self) -> bool:
         """Whether the flag is set."""
         event = self._event
-        return self._flag if event is None else event.is_set()
+        return self.flag if event is None else event.is_set()
 
     def set(self) -> None:
         """Set the flag, waking every thread that waits."""
@@ -51,12 +57,14 @@ class LazyEvent:
             with _MAKING:
                 event = self._event
                 if event is None:
-                    self._flag = flag
+                    self.flag = flag
                     return
-        if flag:
+        if flag:  # the order of the two writes: see __init__
+            self.flag = True
             event.set()
         else:
             event.clear()
+            self.flag = False
 
     def set_from_handler(self) -> bool:
         """Set the flag from a signal handler, never blocking; False when it could not be set now.
@@ -75,11 +83,15 @@ class LazyEvent:
             try:
                 event = self._event
                 if event is None:
-                    self._flag = True
+                    self.flag = True
                     return True
             finally:
                 _MAKING.release()
-        return set_from_handler(event)
+        self.flag = True  # first, as set() does (see __init__)
+        if _try_set(event):
+            return True
+        self.flag = False  # not set after all (the stopping engine looks at its stop flag meanwhile)
+        return False
 
     def wait(self, timeout: float | None = None) -> bool:
         """Block until the flag is set or ``timeout`` seconds pass; the flag's state at the end."""
@@ -89,7 +101,7 @@ class LazyEvent:
                 event = self._event
                 if event is None:
                     event = threading.Event()
-                    if self._flag:
+                    if self.flag:
                         event.set()
                     self._event = event
         return event.wait(timeout)
@@ -106,6 +118,11 @@ def set_from_handler(event: "threading.Event | LazyEvent") -> bool:
     """
     if isinstance(event, LazyEvent):
         return event.set_from_handler()
+    return _try_set(event)
+
+
+def _try_set(event: threading.Event) -> bool:
+    """A real Event set without blocking, as :func:`set_from_handler` says; False when its lock is taken."""
     lock = getattr(getattr(event, "_cond", None), "_lock", None)  # CPython's Event: a Condition over a Lock
     if lock is None or not lock.acquire(blocking=False):
         return False
