@@ -70,7 +70,7 @@ _BELIEF_KIND_OF = {k._value_: k for k in BeliefKind}
 _ADDED, _REPLACED = AddResult.ADDED, AddResult.REPLACED
 _OP_ACTION = Op.ACTION
 _BELIEF = BeliefKind.BELIEF
-_SOURCE_KEY = ("source", 1)  # the KB's bucket of source(Sender), R23 (see Engine._choose_from)
+_SOURCE_KEY = ("source", 1)  # the KB's bucket of source(Sender), R23 (see Engine._take_event)
 #: The longest real-time idle wait between two looks at the stop flag (see Engine._wait_real).
 _WAIT_SLICE = 0.2
 _NO_IDS: frozenset = frozenset()  # what an engine's id sets hold until their first id
