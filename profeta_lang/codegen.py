@@ -386,19 +386,30 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
         w("        eng._is.pop()")
         w("        return 1")
         return
+    loop = _tail_self_call(plan)
     w("        stack = eng._is")
-    w("        obs = True if eng._observers else False  # tested once: each `if obs` below is then a plain jump")
+    if loop:
+        w("        me = cur.plan")
+    else:
+        w("        obs = True if eng._observers else False  # tested once: each `if obs` below is then a plain jump")
     w("        b = cur.bindings")
-    w("        pc = cur.pc  # where this call starts")
+    w("        pc = cur.pc  # where this call starts" + (" (less the steps of the rounds before, below)" if loop else ""))
     w("        try:")
+    base = "            "
+    if loop:
+        src.comment(lambda: f"{base}# R07: the last step achieves this plan's own goal; when it chooses this plan again,")
+        src.comment(lambda: f"{base}# the new intention runs in this same call, as the next round of this loop")
+        w(f"{base}while True:")
+        base += "    "
+        w(f"{base}obs = True if eng._observers else False  # tested once a round: each `if obs` below is then a plain jump")
     known = _Bound(bound)
     ir_plan = src.const(plan)
     for k, step in enumerate(body):
         last = k == n - 1
-        ind = "            "
+        ind = base
         src.comment(lambda: f"{ind}# step {k + 1}: {step}  ({_where(_step_span(step))})")
         if k == 0 and n > 1:
-            w(f"{ind}if pc == 0:")
+            w(f"{ind}if pc <= 0:" if loop else f"{ind}if pc == 0:")
             ind += "    "
         elif k > 0:
             w(f"{ind}if pc <= {k}:")
@@ -433,7 +444,11 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
             ckey = None
             if isinstance(step, ir.Achieve):
                 ckey = src.const(canonical((TriggerKind.ACHIEVE._value_, step.atom.name, arity, None)))
-            _block(w, ind, template, args=args, name=name, arity=arity, k=k, kind=kind, goal=goal, ckey=ckey,
+            if isinstance(step, ir.Achieve):
+                tail = _TAIL_SELF if loop and last else _PUSHED
+                template = template.replace("{chosen}\n", _indented(tail["chosen"], "            "))
+                template = template.replace("{unchosen}\n", tail["unchosen"]).replace("{after}\n", tail["after"])
+            _block(w, ind, template, args=args, name=name, arity=arity, k=k, n=n, kind=kind, goal=goal, ckey=ckey,
                    key=src.const(bucket_key(step.atom.name, arity)) if template is _SINGLETON_ADD else None)
         elif isinstance(step, ir.SetStage):
             stage_args = (step.stage,)
@@ -488,6 +503,32 @@ else:
         del bucket[old]
         kb._singletons[{name}] = a
 """
+# What a goal step does once it pushed the intention it chose (the fields of
+# the ACHIEVE template): it returns, and the engine runs the new head of IS ...
+_PUSHED = {"chosen": "return {k} + 1 - pc\n", "unchosen": "", "after": ""}
+# ... or, when it is its plan's last step (popped already, R07) and chose that
+# very plan, the new intention runs in this same call: the next round of
+# ``run``'s loop, its steps counted on (``pc`` less the body's length, so that
+# each return still says how many steps this call ran). It returns where the
+# engine would take over: after about 256 steps (the engine looks up between
+# its chunks of steps, R18, R21), or when halted (R16).
+_TAIL_SELF = {
+    "chosen": """\
+if p is not me or pc < -256 or eng._halted:
+    return {k} + 1 - pc
+cur = chosen  # R07: the tail call, at constant depth
+b = bound
+pc -= {n}
+break
+""",
+    "unchosen": """\
+    else:
+        eng._no_plan_for_goal(cur.plan.steps[{k}], cur, a)
+        break
+    continue
+""",
+    "after": "break\n",
+}
 _TEMPLATES = {
     ir.AddBelief: """\
 eng._assert({name}, {args}, {kind})  # R04
@@ -528,14 +569,34 @@ else:  # Engine._choose unobserved, inline: the first candidate that applies (R0
             chosen.trigger = None
             chosen.goal = {goal}
             stack.append(chosen)
-            return {k} + 1 - pc
+            {chosen}
+{unchosen}
 eng._no_plan_for_goal(cur.plan.steps[{k}], cur, a)
+{after}
 """,
     ir.DropGoal: """\
 eng._drop_goal({name}, {args})  # R11
 return {k} + 1 - pc
 """,
 }
+
+
+def _tail_self_call(plan: ir.Plan) -> bool:
+    """True when ``plan`` is a goal plan whose last step achieves a goal of its own trigger's name and arity.
+
+    Its ``run`` is then a loop (:data:`_TAIL_SELF`): a recursion such as W1's
+    count runs on in one call, without returning to the engine each round.
+    """
+    t = plan.trigger
+    last = plan.body[-1] if plan.body else None
+    return (t.kind is TriggerKind.ACHIEVE and isinstance(last, ir.Achieve)
+            and last.atom.name == t.atom.name and len(last.atom.args) == len(t.atom.args))
+
+
+def _indented(text: str, ind: str) -> str:
+    """``text`` with each line after the first indented by ``ind`` (to fill a field of a template)."""
+    lines = text.splitlines()
+    return "\n".join([lines[0]] + [ind + line for line in lines[1:]]) + "\n"
 
 
 def _block(w: Any, ind: str, template: str, **fields: Any) -> None:
