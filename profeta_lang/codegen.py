@@ -131,6 +131,11 @@ def _one_line(comment: str) -> str:
     return comment.replace("\r", "\\r").replace("\n", "\\n")
 
 
+def _indent(text: str, ind: str) -> str:
+    """``text`` (lines) with each line indented by ``ind``."""
+    return "".join(ind + line + "\n" for line in text.splitlines())
+
+
 def _show(value: Any) -> str:
     if isinstance(value, (ir.Guard,)):
         return f"guard {value.source}"
@@ -209,38 +214,74 @@ def _dict_of(names: list[str]) -> str:
 def _write_applies(src: PlanSource, plan: ir.Plan) -> list[str]:
     """Write ``applies``; the variables bound when it succeeds, in binding order."""
     w = src.lines.append
-    targs = plan.trigger.atom.args
     w("    def applies(kb, args):")
-    src.comment(lambda: f"        # trigger {plan.trigger} (R02)")
-    names = _var_names(targs)
-    simple = all(type(a) is Var for a in targs) and len(names) == len(targs)
-    if simple:
-        for i, name in enumerate(names):
-            w(f"        {_local(name)} = args[{i}]")
-    else:
-        w(f"        t = MATCH({src.const(targs)}, args, {{}})")
-        w("        if t is None:")
-        w("            return None")
-        for name in names:
-            w(f"        {_local(name)} = t[{name!r}]")
-    bound = list(names)
-    if any(isinstance(item, ir.BeliefQuery) for item in plan.context):
-        w("        buckets = kb._buckets")
-    indent = "        "
-    for n, item in enumerate(plan.context):
-        src.comment(lambda: f"{indent}# context: {item}"
-                    + (f"  ({_where(item.span)})" if isinstance(item, ir.Guard) and item.span else ""))
-        if isinstance(item, ir.Guard):
-            indent = _write_guard(src, item, n, bound, indent)
-            continue
-        indent = _write_query(src, item.atom, n, bound, indent)
+    bound, indent, _loops = _write_context(src, plan, "args", "        ", flat=False)
     w(f"{indent}return {_dict_of(bound)}")
     if plan.context:
         w("        return None")
     return bound
 
 
-def _write_guard(src: PlanSource, guard: ir.Guard, n: int, bound: list[str], indent: str) -> str:
+def _write_context(src: PlanSource, plan: ir.Plan, args: str, indent: str, flat: bool) -> tuple[list[str], str, list]:
+    """The trigger's match against ``args`` (R02) and the context (R03); ``(bound, indent, loops)``.
+
+    ``bound``: the variables bound, in binding order; ``indent``: where the
+    code that runs on the first solution goes. Nested (``flat=False``, for
+    ``applies``): each test opens a block, and the code after the last one is
+    reached on a solution. Flat (written inside a loop over the candidate
+    plans, whose ``continue`` tries the next plan): each test that fails
+    ``continue``s the innermost loop; ``loops`` holds the ``(indent of the
+    for, indent of its body)`` of each loop over a bucket, for
+    :func:`_leave_loops`.
+    """
+    w = src.lines.append
+    targs = plan.trigger.atom.args
+    src.comment(lambda: f"{indent}# trigger {plan.trigger} (R02)")
+    names = _var_names(targs)
+    simple = all(type(a) is Var for a in targs) and len(names) == len(targs)
+    if simple:
+        for i, name in enumerate(names):
+            w(f"{indent}{_local(name)} = {args}[{i}]")
+    else:
+        w(f"{indent}t = MATCH({src.const(targs)}, {args}, {{}})")
+        w(f"{indent}if t is None:")
+        w(f"{indent}    {'continue' if flat else 'return None'}")
+        for name in names:
+            w(f"{indent}{_local(name)} = t[{name!r}]")
+    bound = list(names)
+    if any(isinstance(item, ir.BeliefQuery) for item in plan.context):
+        w(f"{indent}buckets = kb._buckets")
+    loops: list[tuple[str, str]] = []
+    for n, item in enumerate(plan.context):
+        src.comment(lambda: f"{indent}# context: {item}"
+                    + (f"  ({_where(item.span)})" if isinstance(item, ir.Guard) and item.span else ""))
+        if isinstance(item, ir.Guard):
+            indent = _write_guard(src, item, n, bound, indent, flat)
+            continue
+        indent = _write_query(src, item.atom, n, bound, indent, flat, loops)
+    return bound, indent, loops
+
+
+def _leave_loops(w: Any, loops: list) -> None:
+    """After a flat context's first solution: out of its loops (``break``), each one's end without a solution ``continue``s the loop around it."""
+    for loop_indent, body_indent in reversed(loops):
+        w(f"{body_indent}break")
+        w(f"{loop_indent}else:")
+        w(f"{loop_indent}    continue")
+
+
+def _test(w: Any, indent: str, cond: str, flat: bool) -> str:
+    """A test of the context: nested, a block that runs when ``cond`` holds; flat, a ``continue`` when it does not."""
+    if flat:
+        negated = cond[:-len(" is not None")] + " is None" if cond.endswith(" is not None") else f"not {cond}" if cond.isidentifier() else f"not ({cond})"
+        w(f"{indent}if {negated}:")
+        w(f"{indent}    continue")
+        return indent
+    w(f"{indent}if {cond}:")
+    return indent + "    "
+
+
+def _write_guard(src: PlanSource, guard: ir.Guard, n: int, bound: list[str], indent: str, flat: bool) -> str:
     """Write the guard's test; the indent inside it.
 
     Written out inline when it is a pure expression of the bound variables
@@ -251,15 +292,13 @@ def _write_guard(src: PlanSource, guard: ir.Guard, n: int, bound: list[str], ind
     call, fn = _guard_call(src, guard, bound)
     inline = _inline(src, fn, _local) if fn is not None else None
     if inline is None:
-        w(f"{indent}if {call}:")
-        return indent + "    "
+        return _test(w, indent, call, flat)
     w(f"{indent}try:")
     # `True if ... else False`: the test then ends in a jump, which CPython specialises (an int comparison, say)
     w(f"{indent}    g{n} = True if {inline} else False")
     w(f"{indent}except Exception:  # again as a call, so that the failure is reported at the guard's own line (R03, R12)")
     w(f"{indent}    g{n} = {call}")
-    w(f"{indent}if g{n}:")
-    return indent + "    "
+    return _test(w, indent, f"g{n}", flat)
 
 
 def _guard_call(src: PlanSource, guard: ir.Guard, bound: list[str]) -> tuple[str, Any]:
@@ -303,8 +342,8 @@ def _inline(src: PlanSource, fn: Any, local: Any) -> str | None:
         return None
 
 
-def _write_query(src: PlanSource, atom: ir.Atom, n: int, bound: list[str], indent: str) -> str:
-    """A belief query: a probe when it is ground, else a loop over its bucket; the indent inside it."""
+def _write_query(src: PlanSource, atom: ir.Atom, n: int, bound: list[str], indent: str, flat: bool, loops: list) -> str:
+    """A belief query: a probe when it is ground, else a loop over its bucket (added to ``loops``); the indent inside it."""
     w = src.lines.append
     checks, new = [], []
     first: dict[str, int] = {}
@@ -324,13 +363,13 @@ def _write_query(src: PlanSource, atom: ir.Atom, n: int, bound: list[str], inden
         # Ground under the bindings: one hash probe, no scan.
         parts = [src.const(a) if type(a) is not Var else _local(a.name) for a in atom.args]
         args = "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
-        w(f"{indent}if kb.contains({src.const(atom.name)}, {args}):")
-        return indent + "    "
+        return _test(w, indent, f"kb.contains({src.const(atom.name)}, {args})", flat)
     key = src.const(bucket_key(atom.name, len(atom.args)))
     w(f"{indent}q{n} = buckets.get({key})")
-    w(f"{indent}if q{n} is not None:")
-    w(f"{indent}    for b{n} in q{n}.values():")
-    inner = indent + "        "
+    indent = _test(w, indent, f"q{n} is not None", flat)
+    w(f"{indent}for b{n} in q{n}.values():")
+    inner = indent + "    "
+    loops.append((indent, inner))
     if checks:
         # Constants first, then variables bound before, then repeats, as
         # terms.match_args compares; a comparison that raises is no match.
@@ -361,6 +400,8 @@ class _Bound:
     def __init__(self, surely: list[str]):
         self.surely = set(surely)  # bound for certain
         self.maybe = set(surely)  # possibly bound (a statement may bind or unbind)
+        self.assigned: list[str] = []  # what the statements written as `b[...] = ...` assign, in order
+        self.opaque = False  # True once a statement runs over the module: the bindings' names are not known
 
 
 def _args_expr(src: PlanSource, step: ir.Step, args: tuple, known: _Bound, recipe: Any) -> str:
@@ -432,7 +473,7 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
             _block(w, ind, template, args=args, k=k)
         elif isinstance(step, (ir.AddBelief, ir.DelBelief, ir.Achieve, ir.DropGoal)):
             args = _args_expr(src, step, step.atom.args, known, _recipe(step.atom.args))
-            template = _TEMPLATES[type(step)]
+            template = _TEMPLATES[type(step)]  # (a goal step: _ACHIEVE)
             kind = src.const(step.kind) if isinstance(step, ir.AddBelief) else None
             name = src.const(step.atom.name)
             arity = len(step.atom.args)
@@ -444,12 +485,12 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
             ckey = None
             if isinstance(step, ir.Achieve):
                 ckey = src.const(canonical((TriggerKind.ACHIEVE._value_, step.atom.name, arity, None)))
-            if isinstance(step, ir.Achieve):
-                tail = _TAIL_SELF if loop and last else _PUSHED
-                template = template.replace("{chosen}\n", _indented(tail["chosen"], "            "))
-                template = template.replace("{unchosen}\n", tail["unchosen"]).replace("{after}\n", tail["after"])
-            _block(w, ind, template, args=args, name=name, arity=arity, k=k, n=n, kind=kind, goal=goal, ckey=ckey,
-                   key=src.const(bucket_key(step.atom.name, arity)) if template is _SINGLETON_ADD else None)
+            fields = dict(args=args, name=name, arity=arity, k=k, kind=kind, goal=goal, ckey=ckey,
+                          key=src.const(bucket_key(step.atom.name, arity)) if template is _SINGLETON_ADD else None)
+            if loop and last:
+                _write_tail_self(src, plan, known, ind, fields)
+            else:
+                _block(w, ind, template, **fields)
         elif isinstance(step, ir.SetStage):
             stage_args = (step.stage,)
             args = _args_expr(src, step, stage_args, known, _recipe(stage_args))
@@ -503,32 +544,6 @@ else:
         del bucket[old]
         kb._singletons[{name}] = a
 """
-# What a goal step does once it pushed the intention it chose (the fields of
-# the ACHIEVE template): it returns, and the engine runs the new head of IS ...
-_PUSHED = {"chosen": "return {k} + 1 - pc\n", "unchosen": "", "after": ""}
-# ... or, when it is its plan's last step (popped already, R07) and chose that
-# very plan, the new intention runs in this same call: the next round of
-# ``run``'s loop, its steps counted on (``pc`` less the body's length, so that
-# each return still says how many steps this call ran). It returns where the
-# engine would take over: after about 256 steps (the engine looks up between
-# its chunks of steps, R18, R21), or when halted (R16).
-_TAIL_SELF = {
-    "chosen": """\
-if p is not me or pc < -256 or eng._halted:
-    return {k} + 1 - pc
-cur = chosen  # R07: the tail call, at constant depth
-b = bound
-pc -= {n}
-break
-""",
-    "unchosen": """\
-    else:
-        eng._no_plan_for_goal(cur.plan.steps[{k}], cur, a)
-        break
-    continue
-""",
-    "after": "break\n",
-}
 _TEMPLATES = {
     ir.AddBelief: """\
 eng._assert({name}, {args}, {kind})  # R04
@@ -538,47 +553,118 @@ a = {args}
 if eng._retract({name}, a) and stack:  # R05
     eng._cancel_intentions({name}, a, cur)  # R09
 """,
-    ir.Achieve: """\
+    ir.DropGoal: """\
+eng._drop_goal({name}, {args})  # R11
+return {k} + 1 - pc
+""",
+}
+
+
+# A goal step (R10), in pieces: its candidates (the global stage's list
+# found by the tuple it is stored under, kb.canonical) ...
+_CANDIDATES = """\
 a = {args}
 stage = eng.stage
 plans = eng._cached_candidates  # read as an attribute, then called: CPython specialises that, not a method call of it
 plans = plans({ckey} if stage is None else (ACHIEVE_SIGN, {name}, {arity}, stage))
 if plans is None:
     plans = eng._library.candidates(ACHIEVE, {name}, {arity}, stage)
-if obs:
-    chosen = eng._choose(plans, {name}, a, None, {goal})  # R10
-    if chosen is not None:
-        stack.append(chosen)
-        return {k} + 1 - pc
-else:  # Engine._choose unobserved, inline: the first candidate that applies (R02, R03)
-    kb = eng.kb
-    for p in plans:
-        try:
-            bound = p.applies  # (as above)
-            bound = bound(kb, a)
-        except KeyboardInterrupt:
-            raise
-        except BaseException as exc:  # noqa: BLE001 - R03, R12: the plan is skipped, reported
-            eng._guard_raised(p, exc)
-            continue
-        if bound is not None:
-            chosen = NEW(INTENTION)  # Intention(p, bound, None, goal), without a call of __init__
-            chosen.plan = p
-            chosen.bindings = bound
-            chosen.pc = 0
-            chosen.trigger = None
-            chosen.goal = {goal}
-            stack.append(chosen)
-            {chosen}
-{unchosen}
-eng._no_plan_for_goal(cur.plan.steps[{k}], cur, a)
-{after}
-""",
-    ir.DropGoal: """\
-eng._drop_goal({name}, {args})  # R11
-return {k} + 1 - pc
-""",
-}
+"""
+# ... chosen by the engine when an observer is attached (PLAN / NO_PLAN) ...
+_OBSERVED = """\
+chosen = eng._choose(plans, {name}, a, None, {goal})  # R10
+if chosen is not None:
+    stack.append(chosen)
+    return {k} + 1 - pc
+"""
+# ... else here (Engine._choose unobserved, inline: the first candidate that
+# applies, R02, R03; a guard that raises is reported and the plan skipped),
+# in the body of a loop over the candidates ``p``.
+_APPLIES = """\
+try:
+    bound = p.applies  # (as above)
+    bound = bound(kb, a)
+except KeyboardInterrupt:
+    raise
+except BaseException as exc:  # noqa: BLE001 - R03, R12: the plan is skipped, reported
+    eng._guard_raised(p, exc)
+    continue
+if bound is not None:
+    chosen = NEW(INTENTION)  # Intention(p, bound, None, goal), without a call of __init__
+    chosen.plan = p
+    chosen.bindings = bound
+    chosen.pc = 0
+    chosen.trigger = None
+    chosen.goal = {goal}
+    stack.append(chosen)
+    return {k} + 1 - pc
+"""
+_NO_PLAN = "eng._no_plan_for_goal(cur.plan.steps[{k}], cur, a)\n"
+_TEMPLATES[ir.Achieve] = (_CANDIDATES + "if obs:\n" + _indent(_OBSERVED, "    ")
+                          + "else:  # Engine._choose unobserved, inline (below)\n    kb = eng.kb\n    for p in plans:\n"
+                          + _indent(_APPLIES, "        ") + _NO_PLAN)
+
+
+def _write_tail_self(src: PlanSource, plan: ir.Plan, known: _Bound, ind: str, fields: dict) -> None:
+    """The last step of a plan that achieves its own goal (:func:`_tail_self_call`), a round of ``run``'s loop.
+
+    The goal step of the templates above, but for the candidate that is this
+    very plan: its context is written out here (``applies``' code, flat) and,
+    when it holds, its intention is this one again (popped already, R07),
+    its bindings laid over the old ones in place when their names are known
+    (those of the context, then of the body's statements, as a fresh
+    ``applies`` dict has them). The body's next round then runs in this call:
+    ``pc`` less the body's length, so that each return still says how many
+    steps this call ran. It returns where the engine would take over: after
+    about 256 steps (the engine looks up between chunks of 256, R18, R21), or
+    when halted (R16). Observed, or for any other candidate, it is the
+    templates' goal step, which returns to the engine.
+    """
+    w = src.lines.append
+    n = len(plan.body)
+    k = fields["k"]
+    _block(w, ind, _CANDIDATES, **fields)
+    w(f"{ind}if obs:")
+    _block(w, ind + "    ", _OBSERVED + _NO_PLAN + "break\n", **fields)
+    w(f"{ind}kb = eng.kb")
+    w(f"{ind}for p in plans:")
+    i1 = ind + "    "
+    w(f"{i1}if p is me:  # this plan again: its context (applies, written out) ...")
+    i2 = i1 + "    "
+    w(f"{i2}try:")
+    at = len(src.lines)
+    bound, _inner, loops = _write_context(src, plan, "a", i2 + "    ", flat=True)
+    _leave_loops(w, loops)
+    if all(line.lstrip().startswith("#") for line in src.lines[at:]):
+        w(f"{i2}    pass")
+    w(f"{i2}except KeyboardInterrupt:")
+    w(f"{i2}    raise")
+    w(f"{i2}except BaseException as exc:  # noqa: BLE001 - R03, R12: the plan is skipped, reported")
+    w(f"{i2}    eng._guard_raised(p, exc)")
+    w(f"{i2}    continue")
+    src.comment(lambda: f"{i2}# ... holds: this intention again, with the new bindings (R07: IS as deep as before)")
+    later = [t for t in dict.fromkeys(known.assigned) if t not in bound]
+    if not known.opaque:
+        w(f"{i2}if len(b) == {len(bound) + len(later)}:  # the bindings of the context, then of the statements")
+        for name in bound:
+            w(f"{i2}    b[{name!r}] = {_local(name)}")
+        for name in later:
+            w(f"{i2}    del b[{name!r}]")
+        w(f"{i2}else:")
+        w(f"{i2}    b = cur.bindings = {_dict_of(bound)}")
+    else:
+        w(f"{i2}b = cur.bindings = {_dict_of(bound)}")
+    w(f"{i2}cur.pc = 0")
+    w(f"{i2}cur.trigger = None")
+    w(f"{i2}cur.goal = {fields['goal']}")
+    w(f"{i2}stack.append(cur)")
+    w(f"{i2}if pc < -256 or eng._halted:")
+    w(f"{i2}    return {k} + 1 - pc")
+    w(f"{i2}pc -= {n}")
+    w(f"{i2}break")
+    _block(w, i1, _APPLIES, **fields)
+    w(f"{ind}else:")
+    _block(w, ind + "    ", _NO_PLAN + "break\n", **fields)
 
 
 def _tail_self_call(plan: ir.Plan) -> bool:
@@ -593,10 +679,6 @@ def _tail_self_call(plan: ir.Plan) -> bool:
             and last.atom.name == t.atom.name and len(last.atom.args) == len(t.atom.args))
 
 
-def _indented(text: str, ind: str) -> str:
-    """``text`` with each line after the first indented by ``ind`` (to fill a field of a template)."""
-    lines = text.splitlines()
-    return "\n".join([lines[0]] + [ind + line for line in lines[1:]]) + "\n"
 
 
 def _block(w: Any, ind: str, template: str, **fields: Any) -> None:
@@ -626,14 +708,17 @@ def _write_statement(src: PlanSource, step: ir.Statement, namespace: dict, known
                 w(f"{ind}b[{target!r}] = r  # R13")
             known.surely.add(target)
             known.maybe.add(target)
+            known.assigned.append(target)
             return
         w(f"{ind}b = cur.bindings = {src.const(run, lambda: f'{step} run over the module (R13)')}(b)  # R13")
         known.surely.add(target)  # it assigned or raised
         known.maybe.add(target)
+        known.opaque = True
         return
     w(f"{ind}b = cur.bindings = {src.const(run, lambda: f'{step} run over the module (R13)')}(b)  # R13")
     known.surely.difference_update(stored)
     known.maybe.update(stored)
+    known.opaque = True
 
 
 # ---------------------------------------------------------------- building
