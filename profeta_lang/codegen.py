@@ -222,7 +222,8 @@ def _write_applies(src: PlanSource, plan: ir.Plan) -> list[str]:
     return bound
 
 
-def _write_context(src: PlanSource, plan: ir.Plan, args: str, indent: str, flat: bool) -> tuple[list[str], str, list]:
+def _write_context(src: PlanSource, plan: ir.Plan, args: str, indent: str, flat: bool,
+                   before: str = "") -> tuple[list[str], str, list]:
     """The trigger's match against ``args`` (R02) and the context (R03); ``(bound, indent, loops)``.
 
     ``bound``: the variables bound, in binding order; ``indent``: where the
@@ -232,7 +233,8 @@ def _write_context(src: PlanSource, plan: ir.Plan, args: str, indent: str, flat:
     plans, whose ``continue`` tries the next plan): each test that fails
     ``continue``s the innermost loop; ``loops`` holds the ``(indent of the
     for, indent of its body)`` of each loop over a bucket, for
-    :func:`_leave_loops`.
+    :func:`_leave_loops`. ``before``: lines written before each call of a
+    guard's own code (:func:`_write_guard`).
     """
     w = src.lines.append
     targs = plan.trigger.atom.args
@@ -256,7 +258,7 @@ def _write_context(src: PlanSource, plan: ir.Plan, args: str, indent: str, flat:
         src.comment(lambda: f"{indent}# context: {item}"
                     + (f"  ({_where(item.span)})" if isinstance(item, ir.Guard) and item.span else ""))
         if isinstance(item, ir.Guard):
-            indent = _write_guard(src, item, n, bound, indent, flat)
+            indent = _write_guard(src, item, n, bound, indent, flat, before)
             continue
         indent = _write_query(src, item.atom, n, bound, indent, flat, loops)
     return bound, indent, loops
@@ -281,22 +283,26 @@ def _test(w: Any, indent: str, cond: str, flat: bool) -> str:
     return indent + "    "
 
 
-def _write_guard(src: PlanSource, guard: ir.Guard, n: int, bound: list[str], indent: str, flat: bool) -> str:
+def _write_guard(src: PlanSource, guard: ir.Guard, n: int, bound: list[str], indent: str, flat: bool,
+                 before: str = "") -> str:
     """Write the guard's test; the indent inside it.
 
     Written out inline when it is a pure expression of the bound variables
     (:func:`pyexec.pure_expression`); else its fast form is called with the
     bound locals, or its general form (``evaluate(bindings)``) with the bindings.
+    ``before``: lines written before that call (the guard's own code).
     """
     w = src.lines.append
     call, fn = _guard_call(src, guard, bound)
     inline = _inline(src, fn, _local) if fn is not None else None
     if inline is None:
+        _block(w, indent, before)
         return _test(w, indent, call, flat)
     w(f"{indent}try:")
     # `True if ... else False`: the test then ends in a jump, which CPython specialises (an int comparison, say)
     w(f"{indent}    g{n} = True if {inline} else False")
     w(f"{indent}except Exception:  # again as a call, so that the failure is reported at the guard's own line (R03, R12)")
+    _block(w, indent + "    ", before)
     w(f"{indent}    g{n} = {call}")
     return _test(w, indent, f"g{n}", flat)
 
@@ -367,9 +373,11 @@ def _write_query(src: PlanSource, atom: ir.Atom, n: int, bound: list[str], inden
     key = src.const(bucket_key(atom.name, len(atom.args)))
     w(f"{indent}q{n} = buckets.get({key})")
     indent = _test(w, indent, f"q{n} is not None", flat)
-    w(f"{indent}for b{n} in q{n}.values():")
+    w(f"{indent}for b{n} in q{n}:  # its keys: each is its value, but a kb.Frozen key (no .values() view to make)")
     inner = indent + "    "
     loops.append((indent, inner))
+    w(f"{inner}if type(b{n}) is not tuple:")
+    w(f"{inner}    b{n} = q{n}[b{n}]")
     if checks:
         # Constants first, then variables bound before, then repeats, as
         # terms.match_args compares; a comparison that raises is no match.
@@ -456,10 +464,14 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
             w(f"{ind}if pc <= {k}:")
             ind += "    "
         w(f"{ind}cur.pc = {k + 1}")
-        if last:
-            w(f"{ind}stack.pop()  # R07: popped before its last step runs")
-        w(f"{ind}if obs:")
-        w(f"{ind}    eng._emit(STEP, step={src.const(step)}, plan={ir_plan}, bindings=dict(b))")
+        emit = f"eng._emit(STEP, step={src.const(step)}, plan={ir_plan}, bindings=dict(b))"
+        if last and loop:
+            pass  # _write_tail_self pops and emits
+        else:
+            if last:
+                w(f"{ind}stack.pop()  # R07: popped before its last step runs")
+            w(f"{ind}if obs:")
+            w(f"{ind}    {emit}")
         if isinstance(step, ir.Statement):
             _write_statement(src, step, plan.namespace, known, ind)
         elif isinstance(step, ir.ActionCall):
@@ -488,7 +500,7 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
             fields = dict(args=args, name=name, arity=arity, k=k, kind=kind, goal=goal, ckey=ckey,
                           key=src.const(bucket_key(step.atom.name, arity)) if template is _SINGLETON_ADD else None)
             if loop and last:
-                _write_tail_self(src, plan, known, ind, fields)
+                _write_tail_self(src, plan, known, ind, dict(fields, emit=emit))
             else:
                 _block(w, ind, template, **fields)
         elif isinstance(step, ir.SetStage):
@@ -610,22 +622,33 @@ def _write_tail_self(src: PlanSource, plan: ir.Plan, known: _Bound, ind: str, fi
 
     The goal step of the templates above, but for the candidate that is this
     very plan: its context is written out here (``applies``' code, flat) and,
-    when it holds, its intention is this one again (popped already, R07),
-    its bindings laid over the old ones in place when their names are known
-    (those of the context, then of the body's statements, as a fresh
-    ``applies`` dict has them). The body's next round then runs in this call:
-    ``pc`` less the body's length, so that each return still says how many
-    steps this call ran. It returns where the engine would take over: after
-    about 256 steps (the engine looks up between chunks of 256, R18, R21), or
-    when halted (R16). Observed, or for any other candidate, it is the
-    templates' goal step, which returns to the engine.
+    when it holds, its intention is this one again (R07), its bindings laid
+    over the old ones in place when their names are known (those of the
+    context, then of the body's statements, as a fresh ``applies`` dict has
+    them). The body's next round then runs in this call: ``pc`` less the
+    body's length, so that each return still says how many steps this call
+    ran. It returns where the engine would take over: after about 256 steps
+    (the engine looks up between chunks of 256, R18, R21), or when halted
+    (R16). Observed, or for any other candidate, it is the templates' goal
+    step, which returns to the engine.
+
+    R07 pops the intention before this step runs. Unobserved, nothing but
+    this step's own code can see IS meanwhile, so it is popped (``up``: not
+    yet) only before code that could: another candidate's ``applies``, a
+    guard's own code, a report; when this plan applies again, the intention
+    stays where it is, as a pop and a push of it would leave it. (The
+    written-out context only compares values and reads the KB.)
     """
     w = src.lines.append
     n = len(plan.body)
     k = fields["k"]
+    pop = "if up:\n    stack.pop()  # R07, before anything could see IS\n    up = False\n"
     _block(w, ind, _CANDIDATES, **fields)
     w(f"{ind}if obs:")
+    w(f"{ind}    stack.pop()  # R07: popped before its last step runs")
+    w(f"{ind}    {fields['emit']}")
     _block(w, ind + "    ", _OBSERVED + _NO_PLAN + "break\n", **fields)
+    w(f"{ind}up = True  # this intention is still on IS: R07's pop is put off (see codegen._write_tail_self)")
     w(f"{ind}kb = eng.kb")
     w(f"{ind}for p in plans:")
     i1 = ind + "    "
@@ -633,15 +656,14 @@ def _write_tail_self(src: PlanSource, plan: ir.Plan, known: _Bound, ind: str, fi
     i2 = i1 + "    "
     w(f"{i2}try:")
     at = len(src.lines)
-    bound, _inner, loops = _write_context(src, plan, "a", i2 + "    ", flat=True)
+    bound, _inner, loops = _write_context(src, plan, "a", i2 + "    ", flat=True, before=pop)
     _leave_loops(w, loops)
     if all(line.lstrip().startswith("#") for line in src.lines[at:]):
         w(f"{i2}    pass")
     w(f"{i2}except KeyboardInterrupt:")
-    w(f"{i2}    raise")
+    _block(w, i2 + "    ", pop + "raise\n")
     w(f"{i2}except BaseException as exc:  # noqa: BLE001 - R03, R12: the plan is skipped, reported")
-    w(f"{i2}    eng._guard_raised(p, exc)")
-    w(f"{i2}    continue")
+    _block(w, i2 + "    ", pop + "eng._guard_raised(p, exc)\ncontinue\n")
     src.comment(lambda: f"{i2}# ... holds: this intention again, with the new bindings (R07: IS as deep as before)")
     later = [t for t in dict.fromkeys(known.assigned) if t not in bound]
     if not known.opaque:
@@ -657,14 +679,15 @@ def _write_tail_self(src: PlanSource, plan: ir.Plan, known: _Bound, ind: str, fi
     w(f"{i2}cur.pc = 0")
     w(f"{i2}cur.trigger = None")
     w(f"{i2}cur.goal = {fields['goal']}")
-    w(f"{i2}stack.append(cur)")
+    w(f"{i2}if not up:")
+    w(f"{i2}    stack.append(cur)")
     w(f"{i2}if pc < -256 or eng._halted:")
     w(f"{i2}    return {k} + 1 - pc")
     w(f"{i2}pc -= {n}")
     w(f"{i2}break")
-    _block(w, i1, _APPLIES, **fields)
+    _block(w, i1, pop + _APPLIES, **fields)
     w(f"{ind}else:")
-    _block(w, ind + "    ", _NO_PLAN + "break\n", **fields)
+    _block(w, ind + "    ", pop + _NO_PLAN + "break\n", **fields)
 
 
 def _tail_self_call(plan: ir.Plan) -> bool:

@@ -1,7 +1,7 @@
 """The knowledge base: ground beliefs indexed by name and arity (docs/semantics.md R04-R06).
 
 Each ``(name, arity)`` has its own insertion-ordered bucket keyed by the
-(frozen) argument tuple, so:
+argument tuple (frozen, as a :class:`Frozen`, when it is not hashable), so:
 
 * a ground look-up or retract is one hash probe (no scan at all);
 * a pattern look-up visits only beliefs of that name and arity, oldest first;
@@ -19,7 +19,7 @@ from typing import Any, Iterator
 from .ir import Atom, BeliefKind
 from .terms import freeze_args, match_args
 
-__all__ = ["Fact", "AddResult", "KnowledgeBase", "bucket_key", "canonical"]
+__all__ = ["Fact", "AddResult", "KnowledgeBase", "Frozen", "bucket_key", "canonical", "frozen_key"]
 
 
 class AddResult(Enum):
@@ -92,6 +92,24 @@ def bucket_key(name: str, arity: int) -> tuple[str, int]:
     return canonical((name, arity))
 
 
+class Frozen(tuple):
+    """A bucket's key for arguments that are not hashable: their frozen form (:func:`terms.freeze_args`).
+
+    Equal to the plain tuple and hashed as it is, so look-ups with the frozen
+    arguments find it. Its own type says that the bucket's value (the
+    arguments as asserted) is not the key itself: every other key *is* its
+    value, so the compiled plans walk a bucket's keys and look up the value
+    only of a key of this type (codegen, "Belief queries").
+    """
+
+    __slots__ = ()
+
+
+def frozen_key(args: tuple) -> Frozen:
+    """The key of unhashable ``args`` in their bucket."""
+    return Frozen(freeze_args(args))
+
+
 _SINGLETON = BeliefKind.SINGLETON
 _BELIEF = BeliefKind.BELIEF
 _ADDED = AddResult.ADDED
@@ -126,7 +144,7 @@ class KnowledgeBase:
                     return AddResult.PRESENT
                 key = args
             except TypeError:
-                key = freeze_args(args)
+                key = frozen_key(args)
                 if key in bucket:
                     return AddResult.PRESENT
             bucket[key] = args
@@ -138,7 +156,7 @@ class KnowledgeBase:
             hash(args)
             key = args
         except TypeError:
-            key = freeze_args(args)
+            key = frozen_key(args)
         arity = len(args)
         old = self._singletons.get(name)
         if old is not None:
