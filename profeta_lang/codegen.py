@@ -666,7 +666,7 @@ def _write_tail_self(src: PlanSource, plan: ir.Plan, known: _Bound, ind: str, fi
     _block(w, i2 + "    ", pop + "eng._guard_raised(p, exc)\ncontinue\n")
     src.comment(lambda: f"{i2}# ... holds: this intention again, with the new bindings (R07: IS as deep as before)")
     later = [t for t in dict.fromkeys(known.assigned) if t not in bound]
-    if not known.opaque:
+    if not known.opaque and (bound or later):
         w(f"{i2}if len(b) == {len(bound) + len(later)}:  # the bindings of the context, then of the statements")
         for name in bound:
             w(f"{i2}    b[{name!r}] = {_local(name)}")
