@@ -223,7 +223,7 @@ def _write_applies(src: PlanSource, plan: ir.Plan) -> list[str]:
 
 
 def _write_context(src: PlanSource, plan: ir.Plan, args: str, indent: str, flat: bool,
-                   before: str = "") -> tuple[list[str], str, list]:
+                   before: str = "", hoisted: dict | None = None) -> tuple[list[str], str, list]:
     """The trigger's match against ``args`` (R02) and the context (R03); ``(bound, indent, loops)``.
 
     ``bound``: the variables bound, in binding order; ``indent``: where the
@@ -234,7 +234,7 @@ def _write_context(src: PlanSource, plan: ir.Plan, args: str, indent: str, flat:
     ``continue``s the innermost loop; ``loops`` holds the ``(indent of the
     for, indent of its body)`` of each loop over a bucket, for
     :func:`_leave_loops`. ``before``: lines written before each call of a
-    guard's own code (:func:`_write_guard`).
+    guard's own code (:func:`_write_guard`). ``hoisted``: see :func:`_write_query`.
     """
     w = src.lines.append
     targs = plan.trigger.atom.args
@@ -251,7 +251,7 @@ def _write_context(src: PlanSource, plan: ir.Plan, args: str, indent: str, flat:
         for name in names:
             w(f"{indent}{_local(name)} = t[{name!r}]")
     bound = list(names)
-    if any(isinstance(item, ir.BeliefQuery) for item in plan.context):
+    if hoisted is None and any(isinstance(item, ir.BeliefQuery) for item in plan.context):
         w(f"{indent}buckets = kb._buckets")
     loops: list[tuple[str, str]] = []
     for n, item in enumerate(plan.context):
@@ -260,7 +260,7 @@ def _write_context(src: PlanSource, plan: ir.Plan, args: str, indent: str, flat:
         if isinstance(item, ir.Guard):
             indent = _write_guard(src, item, n, bound, indent, flat, before)
             continue
-        indent = _write_query(src, item.atom, n, bound, indent, flat, loops)
+        indent = _write_query(src, item.atom, n, bound, indent, flat, loops, hoisted)
     return bound, indent, loops
 
 
@@ -348,8 +348,13 @@ def _inline(src: PlanSource, fn: Any, local: Any) -> str | None:
         return None
 
 
-def _write_query(src: PlanSource, atom: ir.Atom, n: int, bound: list[str], indent: str, flat: bool, loops: list) -> str:
-    """A belief query: a probe when it is ground, else a loop over its bucket (added to ``loops``); the indent inside it."""
+def _write_query(src: PlanSource, atom: ir.Atom, n: int, bound: list[str], indent: str, flat: bool, loops: list,
+                 hoisted: dict | None = None) -> str:
+    """A belief query: a probe when it is ground, else a loop over its bucket (added to ``loops``); the indent inside it.
+
+    ``hoisted``: the bucket ``q{n}`` is looked up before (:func:`_write_tail_self`);
+    its key is recorded there, ``{key: n}``.
+    """
     w = src.lines.append
     checks, new = [], []
     first: dict[str, int] = {}
@@ -370,8 +375,11 @@ def _write_query(src: PlanSource, atom: ir.Atom, n: int, bound: list[str], inden
         parts = [src.const(a) if type(a) is not Var else _local(a.name) for a in atom.args]
         args = "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
         return _test(w, indent, f"kb.contains({src.const(atom.name)}, {args})", flat)
-    key = src.const(bucket_key(atom.name, len(atom.args)))
-    w(f"{indent}q{n} = buckets.get({key})")
+    key = bucket_key(atom.name, len(atom.args))
+    if hoisted is None:
+        w(f"{indent}q{n} = buckets.get({src.const(key)})")
+    else:
+        hoisted.setdefault(key, n)
     indent = _test(w, indent, f"q{n} is not None", flat)
     w(f"{indent}for b{n} in q{n}:  # its keys: each is its value, but a kb.Frozen key (no .values() view to make)")
     inner = indent + "    "
@@ -443,6 +451,8 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
         w("        obs = True if eng._observers else False  # tested once: each `if obs` below is then a plain jump")
     w("        b = cur.bindings")
     w("        pc = cur.pc  # where this call starts" + (" (less the steps of the rounds before, below)" if loop else ""))
+    if loop:
+        w("        same = False  # the look-ups of the last step are made (see _write_tail_self)")
     w("        try:")
     base = "            "
     if loop:
@@ -452,6 +462,7 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
         base += "    "
         w(f"{base}obs = True if eng._observers else False  # tested once a round: each `if obs` below is then a plain jump")
     known = _Bound(bound)
+    hoist = _hoisted_queries(plan) if loop else {}
     ir_plan = src.const(plan)
     for k, step in enumerate(body):
         last = k == n - 1
@@ -472,8 +483,9 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
                 w(f"{ind}stack.pop()  # R07: popped before its last step runs")
             w(f"{ind}if obs:")
             w(f"{ind}    {emit}")
+        pure = False  # only this plan's written-out code ran (see _write_tail_self)
         if isinstance(step, ir.Statement):
-            _write_statement(src, step, plan.namespace, known, ind)
+            pure = _write_statement(src, step, plan.namespace, known, ind, "same = False" if loop else "")
         elif isinstance(step, ir.ActionCall):
             open_args = getattr(step.impl, "_profeta_open_args", False)
             recipe = _open_recipe(step.atom.args) if open_args else _recipe(step.atom.args)
@@ -497,8 +509,15 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
             ckey = None
             if isinstance(step, ir.Achieve):
                 ckey = src.const(canonical((TriggerKind.ACHIEVE._value_, step.atom.name, arity, None)))
-            fields = dict(args=args, name=name, arity=arity, k=k, kind=kind, goal=goal, ckey=ckey,
-                          key=src.const(bucket_key(step.atom.name, arity)) if template is _SINGLETON_ADD else None)
+            fields = dict(args=args, name=name, arity=arity, k=k, kind=kind, goal=goal, ckey=ckey, stale="")
+            if template is _SINGLETON_ADD:
+                key = bucket_key(step.atom.name, arity)
+                fields["bucket"] = f"kb._buckets[{src.const(key)}]"
+                if loop:
+                    pure = True
+                    fields["stale"] = "same = False"
+                    if key in hoist:  # the bucket this round's context looked up
+                        fields["bucket"] = f"q{hoist[key]} if same else {fields['bucket']}"
             if loop and last:
                 _write_tail_self(src, plan, known, ind, dict(fields, emit=emit))
             else:
@@ -509,6 +528,8 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
             w(f"{ind}eng.set_stage({args}[0])  # R08")
         else:
             raise TypeError(f"not a plan step: {step!r}")
+        if loop and not last and not pure:
+            w(f"{ind}same = False")
         if not last:
             w(f"{ind}if eng._halted:  # R16")
             w(f"{ind}    return {k + 1} - pc")
@@ -546,12 +567,14 @@ kb = eng.kb
 old = kb._singletons.get({name})
 if obs or old is None or len(old) != {arity} or old == a:
     eng._assert({name}, a, {kind})  # R04
+    {stale}
 else:
-    bucket = kb._buckets[{key}]
+    bucket = {bucket}
     try:
         bucket[a] = a  # first, so that unhashable values change nothing
     except TypeError:
         eng._assert({name}, a, {kind})  # R04
+        {stale}
     else:  # R04: replaced, no event (kb.KnowledgeBase.add)
         del bucket[old]
         kb._singletons[{name}] = a
@@ -575,7 +598,6 @@ return {k} + 1 - pc
 # A goal step (R10), in pieces: its candidates (the global stage's list
 # found by the tuple it is stored under, kb.canonical) ...
 _CANDIDATES = """\
-a = {args}
 stage = eng.stage
 plans = eng._cached_candidates  # read as an attribute, then called: CPython specialises that, not a method call of it
 plans = plans({ckey} if stage is None else (ACHIEVE_SIGN, {name}, {arity}, stage))
@@ -612,7 +634,7 @@ if bound is not None:
     return {k} + 1 - pc
 """
 _NO_PLAN = "eng._no_plan_for_goal(cur.plan.steps[{k}], cur, a)\n"
-_TEMPLATES[ir.Achieve] = (_CANDIDATES + "if obs:\n" + _indent(_OBSERVED, "    ")
+_TEMPLATES[ir.Achieve] = ("a = {args}\n" + _CANDIDATES + "if obs:\n" + _indent(_OBSERVED, "    ")
                           + "else:  # Engine._choose unobserved, inline (below)\n    kb = eng.kb\n    for p in plans:\n"
                           + _indent(_APPLIES, "        ") + _NO_PLAN)
 
@@ -643,21 +665,28 @@ def _write_tail_self(src: PlanSource, plan: ir.Plan, known: _Bound, ind: str, fi
     n = len(plan.body)
     k = fields["k"]
     pop = "if up:\n    stack.pop()  # R07, before anything could see IS\n    up = False\n"
-    _block(w, ind, _CANDIDATES, **fields)
+    w(f"{ind}a = {fields['args']}")
     w(f"{ind}if obs:")
     w(f"{ind}    stack.pop()  # R07: popped before its last step runs")
     w(f"{ind}    {fields['emit']}")
-    _block(w, ind + "    ", _OBSERVED + _NO_PLAN + "break\n", **fields)
+    _block(w, ind + "    ", _CANDIDATES + _OBSERVED + _NO_PLAN + "break\n", **fields)
+    w(f"{ind}if not same:  # else the candidates and buckets looked up in the round before hold")
+    _block(w, ind + "    ", _CANDIDATES, **fields)
+    w(f"{ind}    kb = eng.kb")
+    hoisted: dict = {}
+    at_lookups = len(src.lines)
     w(f"{ind}up = True  # this intention is still on IS: R07's pop is put off (see codegen._write_tail_self)")
-    w(f"{ind}kb = eng.kb")
     w(f"{ind}for p in plans:")
     i1 = ind + "    "
     w(f"{i1}if p is me:  # this plan again: its context (applies, written out) ...")
     i2 = i1 + "    "
     w(f"{i2}try:")
     at = len(src.lines)
-    bound, _inner, loops = _write_context(src, plan, "a", i2 + "    ", flat=True, before=pop)
+    bound, _inner, loops = _write_context(src, plan, "a", i2 + "    ", flat=True, before=pop, hoisted=hoisted)
     _leave_loops(w, loops)
+    if hoisted:
+        src.lines[at_lookups:at_lookups] = [f"{ind}    buckets = kb._buckets"] + [
+            f"{ind}    q{n} = buckets.get({src.const(key)})" for key, n in hoisted.items()]
     if all(line.lstrip().startswith("#") for line in src.lines[at:]):
         w(f"{i2}    pass")
     w(f"{i2}except KeyboardInterrupt:")
@@ -681,6 +710,7 @@ def _write_tail_self(src: PlanSource, plan: ir.Plan, known: _Bound, ind: str, fi
     w(f"{i2}cur.goal = {fields['goal']}")
     w(f"{i2}if not up:")
     w(f"{i2}    stack.append(cur)")
+    w(f"{i2}same = up  # up: nothing but this code ran since the look-ups")
     w(f"{i2}if pc < -256 or eng._halted:")
     w(f"{i2}    return {k} + 1 - pc")
     w(f"{i2}pc -= {n}")
@@ -688,6 +718,13 @@ def _write_tail_self(src: PlanSource, plan: ir.Plan, known: _Bound, ind: str, fi
     _block(w, i1, pop + _APPLIES, **fields)
     w(f"{ind}else:")
     _block(w, ind + "    ", pop + _NO_PLAN + "break\n", **fields)
+
+
+def _hoisted_queries(plan: ir.Plan) -> dict:
+    """``{bucket key: n}``: the buckets :func:`_write_tail_self` looks up for ``plan``'s context (query ``n``)."""
+    hoisted: dict = {}
+    _write_context(PlanSource(comments=False), plan, "a", "", flat=True, hoisted=hoisted)
+    return hoisted
 
 
 def _tail_self_call(plan: ir.Plan) -> bool:
@@ -707,10 +744,13 @@ def _tail_self_call(plan: ir.Plan) -> bool:
 def _block(w: Any, ind: str, template: str, **fields: Any) -> None:
     """Write ``template`` filled with ``fields``, each line indented by ``ind``."""
     for line in template.format(**fields).splitlines():
-        w(ind + line)
+        if line.strip():  # (a field left empty)
+            w(ind + line)
 
 
-def _write_statement(src: PlanSource, step: ir.Statement, namespace: dict, known: _Bound, ind: str) -> None:
+def _write_statement(src: PlanSource, step: ir.Statement, namespace: dict, known: _Bound, ind: str,
+                     stale: str = "") -> bool:
+    """Write the statement (R13); True when it is written out as a pure expression (``stale``: written in its fallback)."""
     w = src.lines.append
     run, assigned, stored = statement_parts(step, namespace)
     if assigned is not None:
@@ -727,21 +767,24 @@ def _write_statement(src: PlanSource, step: ir.Statement, namespace: dict, known
                 w(f"{ind}try:")
                 w(f"{ind}    r = {inline}")
                 w(f"{ind}except Exception:  # again as a call, so that the failure is reported at the statement's own line (R12)")
+                if stale:
+                    w(f"{ind}    {stale}")
                 w(f"{ind}    r = {call}")
                 w(f"{ind}b[{target!r}] = r  # R13")
             known.surely.add(target)
             known.maybe.add(target)
             known.assigned.append(target)
-            return
+            return inline is not None
         w(f"{ind}b = cur.bindings = {src.const(run, lambda: f'{step} run over the module (R13)')}(b)  # R13")
         known.surely.add(target)  # it assigned or raised
         known.maybe.add(target)
         known.opaque = True
-        return
+        return False
     w(f"{ind}b = cur.bindings = {src.const(run, lambda: f'{step} run over the module (R13)')}(b)  # R13")
     known.surely.difference_update(stored)
     known.maybe.update(stored)
     known.opaque = True
+    return False
 
 
 # ---------------------------------------------------------------- building

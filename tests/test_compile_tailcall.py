@@ -9,9 +9,11 @@ of them measures time.
 
 from __future__ import annotations
 
-from profeta_lang import Action, Belief, Goal, codegen, defining
+from profeta_lang import Action, Belief, Goal, SingletonBelief, codegen, defining
 from profeta_lang.clock import VirtualClock
 from profeta_lang.engine import Engine, RunResult
+from profeta_lang.ir import BeliefKind
+from profeta_lang.kb import KnowledgeBase
 
 LOG: list = []
 
@@ -35,6 +37,17 @@ class stop_at(Action):
             self._engine.halt()
 
 
+class reset(Action):
+    """At ``args[0] == 3``: a new KB, of ``c(5)`` and ``s(3)``: its buckets are other objects."""
+
+    def execute(self):
+        if self._args[0] == 3:
+            kb = KnowledgeBase()
+            kb.add("c", (5,))
+            kb.add("s", (3,), BeliefKind.SINGLETON)
+            self._engine.kb = kb
+
+
 class g(Goal):
     pass
 
@@ -48,6 +61,10 @@ class c(Belief):
 
 
 class item(Belief):
+    pass
+
+
+class s(SingletonBelief):
     pass
 
 
@@ -202,3 +219,25 @@ def test_r18_a_one_step_body_with_no_context_is_a_loop_too():
 
         _log, reports, _outcome, eng = _run(define, False, cycle_step_limit=2000)
         assert any("watchdog" in m for m in reports) and eng.intentions() == []
+
+
+def test_r03_buckets_looked_up_in_a_round_before_are_looked_up_again_after_user_code():
+    def define(eng):
+        g("N") / (c("K") & (lambda: N < K)) >> [reset("N"), "M = N + 1", g("M")]  # noqa: F821
+        g("N") >> [rec("N")]
+        eng.achieve(g(0))
+        eng.assert_belief(c(100))
+
+    assert _both(define)[0] == [5]
+
+
+def test_r04_a_singleton_updated_in_a_round_is_the_one_the_context_reads_after_user_code():
+    def define(eng):
+        g() / (s("X") & c("K") & (lambda: X < K)) >> [reset("X"), "Y = X + 1", +s("Y"), g()]  # noqa: F821
+        g() / s("X") >> [rec("X")]
+        eng.achieve(g())
+        eng.assert_belief(s(0))
+        eng.assert_belief(c(100))
+
+    log, reports, _outcome, _eng = _both(define, cycle_step_limit=100_000)
+    assert log == [5] and reports == []
