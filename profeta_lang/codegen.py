@@ -19,7 +19,8 @@ generated code only saves the interpretation: the opcode dispatch, the
 argument recipes, the closure chain of the context; and it writes out the
 common case of a few of those paths (docs/compile.md, "Inline forms"):
 pure guards and statements as Python expressions over its locals, a
-singleton's replacement, the goal dispatch of an unobserved engine. Each
+singleton's replacement, the goal dispatch of an unobserved engine, and a
+plan's tail call to itself as a loop of its ``run`` ("Tail calls"). Each
 falls back to the engine's general path in every other case.
 
 Every runtime value a plan needs (names, constants, guard functions,

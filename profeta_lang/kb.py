@@ -99,7 +99,7 @@ class Frozen(tuple):
     arguments find it. Its own type says that the bucket's value (the
     arguments as asserted) is not the key itself: every other key *is* its
     value, so the compiled plans walk a bucket's keys and look up the value
-    only of a key of this type (codegen, "Belief queries").
+    only of a key of this type (docs/compile.md).
     """
 
     __slots__ = ()
