@@ -73,8 +73,8 @@ _SOURCE_KEY = ("source", 1)  # the KB's bucket of source(Sender), R23 (see Engin
 _WAIT_SLICE = 0.2
 _NO_IDS: frozenset = frozenset()  # what an engine's id sets hold until their first id
 _NO_PLANS = no_plans()  # an engine's library until its first plan (shared: copied on write)
-# The room and the sensor threads' stop of an engine while nobody waits on them:
-# one shared Event, set, that nothing clears or waits on (see Engine.__init__).
+# The wake-up, the room and the sensor threads' stop of an engine while nobody waits
+# on them: one shared Event, set, that nothing clears or waits on (see Engine.__init__).
 _SET = LazyEvent(True)
 _NO_FAULTS: dict = {}  # an engine's failing sensors until the first (shared: only read)
 # What _started holds first once the engine is started (R20): a mark, not the engine
@@ -100,6 +100,13 @@ class RunResult(Enum):
     """Ctrl-C (SIGINT), or :meth:`Engine.interrupt` out of user code."""
     TERMINATED = "terminated"
     """SIGTERM (set by ``profeta run``, which stops on it as on Ctrl-C)."""
+
+
+# The outcomes as plain module globals: an Enum class's attribute goes through
+# EnumType.__getattr__ (CPython 3.11), some 300 ns a read, and every run() of
+# a many-agent system (W2) reads two of them.
+_HALTED, _STOPPED, _IDLE = RunResult.HALTED, RunResult.STOPPED, RunResult.IDLE
+_CYCLE_LIMIT, _TIME_LIMIT, _INTERRUPTED = RunResult.CYCLE_LIMIT, RunResult.TIME_LIMIT, RunResult.INTERRUPTED
 
 
 class Engine(Recovery, Workers, Messaging):
@@ -190,7 +197,9 @@ class Engine(Recovery, Workers, Messaging):
         # Events with their lock made on the first wait (most engines never wait: lazyevent).
         # The wake-up starts set: the first input would set it (each set of a LazyEvent
         # takes a lock), and the idle wait clears it and looks again before it waits.
-        self._wake: Any = LazyEvent(True)
+        # Set, it is the shared _SET until that first idle wait, which makes the engine's
+        # own instead of clearing it (an engine run until idle, W2, never makes one).
+        self._wake: Any = _SET
         # Set when the engine has emptied a full input queue (R15): the shared _SET until a
         # producer waits for room (_wait_for_room makes the engine's own, which it clears).
         self._room: Any = _SET
@@ -201,7 +210,7 @@ class Engine(Recovery, Workers, Messaging):
         self._stopping = False  # the same, read by the cycle loop (a plain flag is cheaper)
         self._halted = False
         self._observers: list[Callable[[TraceEvent], None]] | tuple = ()
-        self._kinds: dict[str, BeliefKind] = {_START: BeliefKind.REACTOR, "action_failed": BeliefKind.REACTOR}
+        self._kinds: dict[str, BeliefKind] = {_START: _REACTOR, "action_failed": _REACTOR}
         self._async_lock: Any = None  # guards _async_pending; made with the first AsyncAction's pool
         self._async_pending = 0
         self._executor: Any = None
@@ -1104,7 +1113,7 @@ class Engine(Recovery, Workers, Messaging):
                 if outcome is not None:
                     break
         except KeyboardInterrupt:
-            outcome = RunResult.INTERRUPTED
+            outcome = _INTERRUPTED
         finally:
             self._runner = None
             self._wall_end = None
@@ -1114,7 +1123,7 @@ class Engine(Recovery, Workers, Messaging):
             if self._sensor_threads or self._executor is not None:
                 self._stop_threads()
             self._stopping = False
-        if outcome is RunResult.HALTED:
+        if outcome is _HALTED:
             self.shutdown()
         return outcome
 
@@ -1133,24 +1142,24 @@ class Engine(Recovery, Workers, Messaging):
         while budget:
             budget -= 1
             if self._halted:
-                return RunResult.HALTED
+                return _HALTED
             if self._stopping:
-                return RunResult.STOPPED
+                return _STOPPED
             if limited:
                 if max_cycles is not None and self.cycle - start_cycle >= max_cycles:
-                    return RunResult.CYCLE_LIMIT
+                    return _CYCLE_LIMIT
                 if (until is not None and clock.now() >= until) or (wall_end is not None and time.monotonic() >= wall_end):
-                    return RunResult.TIME_LIMIT
+                    return _TIME_LIMIT
             # The cycle's start matters only to an idle wait that sleeps out a polling period.
             started = clock.now() if (self._sensors or max_cycles is not None) else 0.0
             self._cycle()  # run() checked halted and started; it waits below, not step()'s way
             if self._halted:
-                return RunResult.HALTED
+                return _HALTED
             if self._eq or self._inbox or self._stopping:
                 continue  # R16: while EQ holds events, cycles follow at once
             if (stop_when_idle and not (self._sensors or self._async_sensors or self._is or self._timers)
                     and self._async_pending == 0):  # idle(), read inline: EQ and the input queue are empty here
-                return RunResult.IDLE
+                return _IDLE
             self._idle_wait(started, until, wall_end, max_cycles is not None, stop_when_idle)
         return None
 
@@ -1164,7 +1173,10 @@ class Engine(Recovery, Workers, Messaging):
         """
         wake = self._wake
         if wake.is_set():
-            wake.clear()
+            if wake is _SET:  # the shared one, which nobody clears: the engine's own from now on, unset
+                wake = self._wake = LazyEvent()
+            else:
+                wake.clear()
             if self._inbox or self._halted or self._stopping:
                 return
             if stop_when_idle and self.idle() and not (self._sensors or self._async_sensors):

@@ -60,6 +60,32 @@ def test_lazy_event_wakes_an_idle_engine_fed_from_another_thread() -> None:
     assert result is RunResult.STOPPED  # and for the stop, not the timeout
 
 
+def test_engine_wake_up_is_shared_until_its_first_idle_wait() -> None:
+    """R16: the wake-up starts as the shared set Event; the first idle wait makes the engine's own.
+
+    An engine run until idle never waits (W2: none is made); one that waits
+    gets its own, which a feed from another thread still sets (no wake-up lost).
+    """
+    import profeta_lang.engine as engine_module
+
+    quiet = lambda d: None  # noqa: E731
+    a, b = Engine(reporter=quiet), Engine(reporter=quiet)
+    assert a._wake is b._wake is engine_module._SET
+    a.assert_belief(("ping", (1,)))
+    assert a.run(stop_when_idle=True) is RunResult.IDLE
+    assert a._wake is engine_module._SET  # idle at once: it never waited
+    assert b.run(max_cycles=2) is RunResult.CYCLE_LIMIT  # an idle cycle waits out its polling period
+    own = b._wake
+    assert own is not engine_module._SET and not own.is_set()
+    assert engine_module._SET.is_set()  # the shared one is never cleared
+    assert a._wake is engine_module._SET
+    t = threading.Thread(target=lambda: (time.sleep(0.05), b.assert_belief(("ping", (2,))), time.sleep(0.05), b.stop()))
+    t.start()
+    assert b.run(wall_timeout=30) is RunResult.STOPPED
+    t.join(5)
+    assert b.kb.contains("ping", (2,)) and b._wake is own  # made once, then cleared and set
+
+
 def test_engine_lists_are_its_own_after_the_first_item() -> None:
     a, b = Engine(reporter=lambda d: None), Engine(reporter=lambda d: None)
 
