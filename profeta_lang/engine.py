@@ -27,6 +27,7 @@ import dataclasses
 import heapq
 import threading
 import time
+import weakref
 from collections import deque
 from enum import Enum
 from typing import Any, Callable
@@ -77,6 +78,20 @@ _NO_PLANS = no_plans()  # an engine's library until its first plan (shared: copi
 # on them: one shared Event, set, that nothing clears or waits on (see Engine.__init__).
 _SET = LazyEvent(True)
 _NO_FAULTS: dict = {}  # an engine's failing sensors until the first (shared: only read)
+
+
+class _SharedKinds(dict):
+    """A belief-kinds table that many engines hold: only read; an engine copies it before its first change."""
+
+    __slots__ = ()
+
+
+# The kinds every engine starts with; shared until the engine changes its own (_own_kinds).
+_DEFAULT_KINDS = _SharedKinds({_START: _REACTOR, "action_failed": _REACTOR})
+# The kinds of the last shared library loaded into engines with the default kinds:
+# (a weak reference to the library, {**its kinds, **_DEFAULT_KINDS}). Agents of one
+# program (W2) then hold one table, not a dict each (see Engine.load).
+_LAST_KINDS: tuple | None = None
 # What _started holds first once the engine is started (R20): a mark, not the engine
 # itself, which would make each engine a reference cycle for the GC to find.
 _MARK = object()
@@ -131,19 +146,41 @@ class Engine(Recovery, Workers, Messaging):
         name: the agent's name, how its peers send to it (R23).
     """
 
-    # Every attribute is a slot: CPython 3.11 keeps attribute access fast for at most
-    # 30 attributes held in an instance dict, and the engine has more (W3: 13% more
-    # instructions per event without slots). Instances still have a __dict__ (the
-    # mixins have none of their own slots), so callers may add attributes of theirs.
+    # The attributes an engine reads as it runs are slots: CPython 3.11 keeps attribute
+    # access fast for at most 30 attributes held in an instance dict, and the engine has
+    # more (W3: 13% more instructions per event without slots). Instances still have a
+    # __dict__ (the mixins have none of their own slots), so callers may add attributes of theirs.
     __slots__ = (
-        "_async_lock", "_async_pending", "_async_sensors", "_cached_candidates", "_eq", "_executor",
-        "_from_actions", "_halted", "_hooked", "_inbox", "_is", "_kinds", "_library", "_long_cycle",
-        "_observers", "_pending_add", "_report_cycle", "_reports_held", "_reports_in_cycle", "_room",
-        "_room_wanted", "_runner", "_running_hooks", "_sensor_faults", "_sensor_threads", "_sensors",
-        "_started", "_stop", "_stopping", "_timer_seq", "_timers", "_wake", "_wall_end", "clock", "cycle",
-        "cycle_step_limit", "cycle_time_limit", "exit_status", "failures", "hook_timeout", "input_limit", "kb",
-        "poll_period", "program_options", "reporter", "stage", "warnings", "name", "output_prefix", "_transport", "_acceptance", "_asked", "_msg_seq",
+        "_async_pending", "_async_sensors", "_cached_candidates", "_eq", "_executor",
+        "_from_actions", "_halted", "_inbox", "_is", "_kinds", "_library", "_long_cycle",
+        "_observers", "_pending_add", "_reports_held", "_room",
+        "_room_wanted", "_runner", "_sensor_faults", "_sensor_threads", "_sensors",
+        "_started", "_stopping", "_timers", "_wake", "_wall_end", "clock", "cycle",
+        "cycle_step_limit", "cycle_time_limit", "hook_timeout", "input_limit", "kb",
+        "poll_period", "program_options", "reporter", "stage", "name", "_transport",
     )
+
+    # Attributes most engines never change, nor read while they run: class-level
+    # defaults, not set by __init__ (W2 builds thousands of engines); an engine that
+    # changes one holds its own value in its __dict__. Each default is immutable or
+    # shared read-only (copied before a change, as the comments in __init__ say).
+    failures = 0  #: how many errors were reported
+    warnings = 0  #: how many warnings were reported
+    exit_status = 0  #: the status of halt(N) (profeta run exits with it)
+    output_prefix = ""  # what show/show_line write first (an agent's name in a system)
+    # Shared and empty until the first accept, message or ask (engine_messages makes them its own).
+    _acceptance = NOTHING_ACCEPTED
+    _asked: dict[str, tuple[str, int]] = NO_ENTRIES  # ids of this agent's asks waiting for an answer
+    _msg_seq = 0
+    _async_lock: Any = None  # guards _async_pending; made with the first AsyncAction's pool
+    _timer_seq = 0  # R17: the timers' order of making, for equal due times
+    # The stop of the sensor threads: the shared _SET until a run starts threads
+    # (_start_sensor_threads makes each run's own when it finds it set; nothing clears it).
+    _stop: Any = _SET
+    _hooked: set[int] | frozenset = _NO_IDS  # R20: the id()s of what was started (a set of its own from the first)
+    _running_hooks = False  # R20: lifecycle hooks are running (plans and sensors they add wait for them)
+    _report_cycle = -1  # the cycle whose reports _deliver counts (R18)
+    _reports_in_cycle = 0
 
     def __init__(
         self,
@@ -158,12 +195,7 @@ class Engine(Recovery, Workers, Messaging):
         name: str = "agent",
     ):
         self.name = str(name)
-        self.output_prefix = ""  # what show/show_line write first (an agent's name in a system)
         self._transport: Any = None  # how messages reach peers (R23)
-        # Shared and empty until the first accept, message or ask (engine_messages makes them its own).
-        self._acceptance = NOTHING_ACCEPTED
-        self._asked: dict[str, tuple[str, int]] = NO_ENTRIES  # ids of this agent's asks waiting for an answer
-        self._msg_seq = 0
         self.clock: Clock = clock or RealClock()
         self.poll_period = poll_period
         self.reporter = reporter if reporter is not None else StderrReporter()
@@ -204,47 +236,34 @@ class Engine(Recovery, Workers, Messaging):
         # producer waits for room (_wait_for_room makes the engine's own, which it clears).
         self._room: Any = _SET
         self._runner: int | None = None  # the thread in run(), while one is
-        # The stop of the sensor threads: the shared _SET until a run starts threads
-        # (_start_sensor_threads makes each run's own when it finds it set; nothing clears it).
-        self._stop: Any = _SET
-        self._stopping = False  # the same, read by the cycle loop (a plain flag is cheaper)
+        self._stopping = False  # stop() was asked: read by the cycle loop (a plain flag is cheaper than _stop)
         self._halted = False
         self._observers: list[Callable[[TraceEvent], None]] | tuple = ()
-        self._kinds: dict[str, BeliefKind] = {_START: _REACTOR, "action_failed": _REACTOR}
-        self._async_lock: Any = None  # guards _async_pending; made with the first AsyncAction's pool
+        self._kinds: dict[str, BeliefKind] = _DEFAULT_KINDS  # shared until its first change (_own_kinds)
         self._async_pending = 0
         self._executor: Any = None
         self._sensor_threads: list[threading.Thread] | tuple = ()
         self._sensor_faults: dict[int, list] = _NO_FAULTS  # id(sensor) -> [failures, last report time, unreported], R22
         self._timers: list[list] | tuple = ()  # heap of [due, seq, name, args, period or None, live], R17
-        self._timer_seq = 0
         # Once started: _STARTED, then the actions and sensors whose start() ran, in order
         # (R20); a tuple until the first of those (most engines have none: no list of their own).
         self._started: list[Any] | tuple = ()
-        self._hooked: set[int] | frozenset = _NO_IDS  # their id()s (a set of its own from the first)
-        self._running_hooks = False
         self._wall_end: float | None = None  # the wall-clock end of the current run(), read between steps
         self._room_wanted = False  # a producer waits for room in the input queue (R15)
-        self._report_cycle = -1  # the cycle whose reports _deliver counts (R18)
-        self._reports_in_cycle = 0
         self._reports_held = 0
         self._long_cycle: list | None = None  # when the running cycle's intentions began, the plans seen (R18; set by _look_up)
         self.stage: str | None = None
         self.cycle = 0
-        self.failures = 0
-        self.warnings = 0
-        self.exit_status = 0
         self.program_options: dict[str, Any] = {}
 
     # ================================================================ set-up
 
     def load(self, program: ir.Program) -> None:
         """Add a whole program: its plans, then its sensors, beliefs and goals (in order)."""
-        kinds = self._kinds
         for decl in program.declarations:
             kind = _DECL_TO_BELIEF.get(decl.kind)
             if kind is not None:
-                kinds[decl.name] = kind
+                self._own_kinds()[decl.name] = kind
         plans = program.plans
         if self._library is _NO_PLANS:
             # Agents of one program share one plan library (W2: thousands of
@@ -252,7 +271,14 @@ class Engine(Recovery, Workers, Messaging):
             shared = shared_library(plans)
             if shared is not None:
                 # The kinds its plans give, where the engine has none yet (add_plan's setdefault, at once).
-                self._kinds = kinds = {**shared.kinds, **kinds}
+                kinds = self._kinds
+                if kinds is _DEFAULT_KINDS:  # as every engine of the program: one table for them all
+                    global _LAST_KINDS
+                    if _LAST_KINDS is None or _LAST_KINDS[0]() is not shared:
+                        _LAST_KINDS = (weakref.ref(shared), _SharedKinds({**shared.kinds, **kinds}))
+                    self._kinds = _LAST_KINDS[1]
+                else:
+                    self._kinds = {**shared.kinds, **kinds}
                 self._library = shared
                 self._cached_candidates = shared.cached
                 plans = ()  # no action in them: no start hooks to run (R20)
@@ -271,8 +297,11 @@ class Engine(Recovery, Workers, Messaging):
 
     def add_plan(self, plan: ir.Plan) -> None:
         """Append one plan, in program order."""
+        kinds = self._kinds
         for name, kind in belief_kinds(plan):
-            self._kinds.setdefault(name, kind)
+            if name not in kinds:  # the first kind met for a name is kept (setdefault)
+                kinds = self._own_kinds()
+                kinds[name] = kind
         if self._library.shared:  # copy on write: the other engines keep their plans
             self._library = self._library.copy()
             self._cached_candidates = self._library.cached
@@ -358,6 +387,13 @@ class Engine(Recovery, Workers, Messaging):
         self._inbox.append(item)
         if not self._wake.is_set():
             self._wake.set()
+
+    def _own_kinds(self) -> dict[str, BeliefKind]:
+        """The engine's belief-kinds table, made its own first if it is still a shared one."""
+        kinds = self._kinds
+        if type(kinds) is not dict:
+            kinds = self._kinds = dict(kinds)
+        return kinds
 
     def _own_list(self, slot: str) -> list:
         """The list in ``slot``, made the engine's own if it is still the shared empty tuple."""

@@ -15,6 +15,7 @@ import time
 
 import pytest
 
+from profeta_lang import VirtualClock
 from profeta_lang.engine import Engine, RunResult
 from profeta_lang.gcpause import gc_paused
 from profeta_lang.lazyevent import LazyEvent
@@ -84,6 +85,21 @@ def test_engine_wake_up_is_shared_until_its_first_idle_wait() -> None:
     assert b.run(wall_timeout=30) is RunResult.STOPPED
     t.join(5)
     assert b.kb.contains("ping", (2,)) and b._wake is own  # made once, then cleared and set
+
+
+def test_engine_defaults_held_by_the_class_become_each_engines_own_when_changed() -> None:
+    """Counters and flags most engines never change are class-level defaults, not set per engine (W2)."""
+    a, b = Engine(VirtualClock(), reporter=lambda d: None), Engine(VirtualClock(), reporter=lambda d: None)
+    assert (a.failures, a.warnings, a.exit_status, a.output_prefix) == (0, 0, 0, "")
+    a.achieve(("nowhere", ()))  # no plan for the goal: a warning (R02)
+    a.run(stop_when_idle=True)
+    a.halt(3)
+    assert (a.warnings, a.exit_status) == (1, 3) and (b.warnings, b.exit_status) == (0, 0)
+    assert "warnings" not in vars(b) and Engine.warnings == 0
+    a.add_timer(1, "tick")
+    a.add_timer(1, "tock")
+    assert [t[1] for t in a.timers()] == ["tick", "tock"]  # equal due times: in the order made (R17)
+    assert b._timer_seq == 0
 
 
 def test_engine_lists_are_its_own_after_the_first_item() -> None:

@@ -115,3 +115,47 @@ def test_building_under_a_gc_pause_leaves_the_collector_on() -> None:
             eng.load(program)
     assert gc.isenabled()
     assert len({id(e._library) for e in engines}) == 1
+
+
+def test_engines_of_one_program_share_one_kinds_table_until_one_changes_its_own() -> None:
+    """R04: a kind given by a declaration or a plan of one engine never reaches another that shares its table."""
+    from profeta_lang import ir
+    from profeta_lang.ir import BeliefKind
+
+    program = _program()
+    a, b, c = _engine(), _engine(), _engine()
+    for eng in (a, b, c):
+        eng.load(program)
+    assert a._kinds is b._kinds is c._kinds  # one table for the agents of a program (W2)
+    assert a._kinds["hits"] is BeliefKind.BELIEF and a._kinds["start"] is BeliefKind.REACTOR
+    with defining(a):  # a plan of a's own gives a kind: a copies the table first
+        +hits("N") >> [+seen("N")]
+    assert a._kinds is not b._kinds and a._kinds["seen"] is BeliefKind.BELIEF and "seen" not in b._kinds
+    declared = ir.Program(declarations=(ir.Declaration("hits", ir.DeclKind.SINGLETON, 1),))
+    b.load(declared)  # a declaration changes b's kinds only
+    assert b._kinds["hits"] is BeliefKind.SINGLETON and c._kinds["hits"] is BeliefKind.BELIEF
+    c.assert_belief(("hits", (1,)))
+    c.assert_belief(("hits", (2,)))
+    c.run(stop_when_idle=True)
+    b.assert_belief(("hits", (1,)))
+    b.assert_belief(("hits", (2,)))
+    b.run(stop_when_idle=True)
+    assert _hits(c) == [(1,), (2,)] and _hits(b) == [(2,)]  # b's hits is a singleton now (R04), c's is not
+
+
+def test_an_engine_with_kinds_of_its_own_loads_a_shared_program_into_its_own_table() -> None:
+    from profeta_lang import ir
+    from profeta_lang.ir import BeliefKind
+
+    shared = _program()
+    declared = ir.Program(plans=shared.plans, declarations=(ir.Declaration("hits", ir.DeclKind.SINGLETON, 1),))
+    a, b = _engine(), _engine()
+    a.load(declared)
+    b.load(shared)
+    assert a._library is b._library and a._kinds is not b._kinds  # the plans shared, not the kinds
+    assert a._kinds["hits"] is BeliefKind.SINGLETON  # the declaration wins over the plans' kind
+    assert b._kinds["hits"] is BeliefKind.BELIEF
+
+
+class seen(Belief):
+    pass
