@@ -293,7 +293,8 @@ class Engine(Recovery, Workers, Messaging):
                 self.achieve(item.atom)
             elif isinstance(item, ir.Accept):
                 self.accept(item.performative, item.name, item.arity, item.senders)
-        self.program_options.update(program.options)
+        if program.options:  # most programs have none (an update with nothing still costs a call)
+            self.program_options.update(program.options)
 
     def add_plan(self, plan: ir.Plan) -> None:
         """Append one plan, in program order."""
