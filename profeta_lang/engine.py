@@ -27,6 +27,7 @@ import dataclasses
 import heapq
 import threading
 import time
+import weakref
 from collections import deque
 from enum import Enum
 from typing import Any, Callable
@@ -75,10 +76,24 @@ _SOURCE_KEY = ("source", 1)  # the KB's bucket of source(Sender), R23 (see Engin
 _WAIT_SLICE = 0.2
 _NO_IDS: frozenset = frozenset()  # what an engine's id sets hold until their first id
 _NO_PLANS = no_plans()  # an engine's library until its first plan (shared: copied on write)
-# The room and the sensor threads' stop of an engine while nobody waits on them:
-# one shared Event, set, that nothing clears or waits on (see Engine.__init__).
+# The wake-up, the room and the sensor threads' stop of an engine while nobody waits
+# on them: one shared Event, set, that nothing clears or waits on (see Engine.__init__).
 _SET = LazyEvent(True)
 _NO_FAULTS: dict = {}  # an engine's failing sensors until the first (shared: only read)
+
+
+class _SharedKinds(dict):
+    """A belief-kinds table that many engines hold: only read; an engine copies it before its first change."""
+
+    __slots__ = ()
+
+
+# The kinds every engine starts with; shared until the engine changes its own (_own_kinds).
+_DEFAULT_KINDS = _SharedKinds({_START: _REACTOR, "action_failed": _REACTOR})
+# The kinds of the last shared library loaded into engines with the default kinds:
+# (a weak reference to the library, {**its kinds, **_DEFAULT_KINDS}). Agents of one
+# program (W2) then hold one table, not a dict each (see Engine.load).
+_LAST_KINDS: tuple | None = None
 # What _started holds first once the engine is started (R20): a mark, not the engine
 # itself, which would make each engine a reference cycle for the GC to find.
 _MARK = object()
@@ -104,6 +119,13 @@ class RunResult(Enum):
     """SIGTERM (set by ``profeta run``, which stops on it as on Ctrl-C)."""
 
 
+# The outcomes as plain module globals: an Enum class's attribute goes through
+# EnumType.__getattr__ (CPython 3.11), some 300 ns a read, and every run() of
+# a many-agent system (W2) reads two of them.
+_HALTED, _STOPPED, _IDLE = RunResult.HALTED, RunResult.STOPPED, RunResult.IDLE
+_CYCLE_LIMIT, _TIME_LIMIT, _INTERRUPTED = RunResult.CYCLE_LIMIT, RunResult.TIME_LIMIT, RunResult.INTERRUPTED
+
+
 class Engine(Recovery, Workers, Messaging):
     """One PROFETA agent: KB, plan library, sensors, event queue, intentions, stage.
 
@@ -126,19 +148,41 @@ class Engine(Recovery, Workers, Messaging):
         name: the agent's name, how its peers send to it (R23).
     """
 
-    # Every attribute is a slot: CPython 3.11 keeps attribute access fast for at most
-    # 30 attributes held in an instance dict, and the engine has more (W3: 13% more
-    # instructions per event without slots). Instances still have a __dict__ (the
-    # mixins have none of their own slots), so callers may add attributes of theirs.
+    # The attributes an engine reads as it runs are slots: CPython 3.11 keeps attribute
+    # access fast for at most 30 attributes held in an instance dict, and the engine has
+    # more (W3: 13% more instructions per event without slots). Instances still have a
+    # __dict__ (the mixins have none of their own slots), so callers may add attributes of theirs.
     __slots__ = (
-        "_async_lock", "_async_pending", "_async_sensors", "_cached_candidates", "_eq", "_executor",
-        "_from_actions", "_halted", "_hooked", "_inbox", "_is", "_kinds", "_library", "_long_cycle",
-        "_observers", "_pending_add", "_report_cycle", "_reports_held", "_reports_in_cycle", "_room",
-        "_room_wanted", "_runner", "_running_hooks", "_sensor_faults", "_sensor_threads", "_sensors",
-        "_started", "_stop", "_stopping", "_timer_seq", "_timers", "_wake", "_wall_end", "clock", "cycle",
-        "cycle_step_limit", "cycle_time_limit", "exit_status", "failures", "hook_timeout", "input_limit", "kb",
-        "poll_period", "program_options", "reporter", "stage", "warnings", "name", "output_prefix", "_transport", "_acceptance", "_asked", "_msg_seq",
+        "_async_pending", "_async_sensors", "_cached_candidates", "_eq", "_executor",
+        "_from_actions", "_halted", "_inbox", "_is", "_kinds", "_library", "_long_cycle",
+        "_observers", "_pending_add", "_reports_held", "_room",
+        "_room_wanted", "_runner", "_sensor_faults", "_sensor_threads", "_sensors",
+        "_started", "_stopping", "_timers", "_wake", "_wall_end", "clock", "cycle",
+        "cycle_step_limit", "cycle_time_limit", "hook_timeout", "input_limit", "kb",
+        "poll_period", "program_options", "reporter", "stage", "name", "_transport",
     )
+
+    # Attributes most engines never change, nor read while they run: class-level
+    # defaults, not set by __init__ (W2 builds thousands of engines); an engine that
+    # changes one holds its own value in its __dict__. Each default is immutable or
+    # shared read-only (copied before a change, as the comments in __init__ say).
+    failures = 0  #: how many errors were reported
+    warnings = 0  #: how many warnings were reported
+    exit_status = 0  #: the status of halt(N) (profeta run exits with it)
+    output_prefix = ""  # what show/show_line write first (an agent's name in a system)
+    # Shared and empty until the first accept, message or ask (engine_messages makes them its own).
+    _acceptance = NOTHING_ACCEPTED
+    _asked: dict[str, tuple[str, int]] = NO_ENTRIES  # ids of this agent's asks waiting for an answer
+    _msg_seq = 0
+    _async_lock: Any = None  # guards _async_pending; made with the first AsyncAction's pool
+    _timer_seq = 0  # R17: the timers' order of making, for equal due times
+    # The stop of the sensor threads: the shared _SET until a run starts threads
+    # (_start_sensor_threads makes each run's own when it finds it set; nothing clears it).
+    _stop: Any = _SET
+    _hooked: set[int] | frozenset = _NO_IDS  # R20: the id()s of what was started (a set of its own from the first)
+    _running_hooks = False  # R20: lifecycle hooks are running (plans and sensors they add wait for them)
+    _report_cycle = -1  # the cycle whose reports _deliver counts (R18)
+    _reports_in_cycle = 0
 
     def __init__(
         self,
@@ -153,12 +197,7 @@ class Engine(Recovery, Workers, Messaging):
         name: str = "agent",
     ):
         self.name = str(name)
-        self.output_prefix = ""  # what show/show_line write first (an agent's name in a system)
         self._transport: Any = None  # how messages reach peers (R23)
-        # Shared and empty until the first accept, message or ask (engine_messages makes them its own).
-        self._acceptance = NOTHING_ACCEPTED
-        self._asked: dict[str, tuple[str, int]] = NO_ENTRIES  # ids of this agent's asks waiting for an answer
-        self._msg_seq = 0
         self.clock: Clock = clock or RealClock()
         self.poll_period = poll_period
         self.reporter = reporter if reporter is not None else StderrReporter()
@@ -192,52 +231,41 @@ class Engine(Recovery, Workers, Messaging):
         # Events with their lock made on the first wait (most engines never wait: lazyevent).
         # The wake-up starts set: the first input would set it (each set of a LazyEvent
         # takes a lock), and the idle wait clears it and looks again before it waits.
-        self._wake: Any = LazyEvent(True)
+        # Set, it is the shared _SET until that first idle wait, which makes the engine's
+        # own instead of clearing it (an engine run until idle, W2, never makes one).
+        self._wake: Any = _SET
         # Set when the engine has emptied a full input queue (R15): the shared _SET until a
         # producer waits for room (_wait_for_room makes the engine's own, which it clears).
         self._room: Any = _SET
         self._runner: int | None = None  # the thread in run(), while one is
-        # The stop of the sensor threads: the shared _SET until a run starts threads
-        # (_start_sensor_threads makes each run's own when it finds it set; nothing clears it).
-        self._stop: Any = _SET
-        self._stopping = False  # the same, read by the cycle loop (a plain flag is cheaper)
+        self._stopping = False  # stop() was asked: read by the cycle loop (a plain flag is cheaper than _stop)
         self._halted = False
         self._observers: list[Callable[[TraceEvent], None]] | tuple = ()
-        self._kinds: dict[str, BeliefKind] = {_START: BeliefKind.REACTOR, "action_failed": BeliefKind.REACTOR}
-        self._async_lock: Any = None  # guards _async_pending; made with the first AsyncAction's pool
+        self._kinds: dict[str, BeliefKind] = _DEFAULT_KINDS  # shared until its first change (_own_kinds)
         self._async_pending = 0
         self._executor: Any = None
         self._sensor_threads: list[threading.Thread] | tuple = ()
         self._sensor_faults: dict[int, list] = _NO_FAULTS  # id(sensor) -> [failures, last report time, unreported], R22
         self._timers: list[list] | tuple = ()  # heap of [due, seq, name, args, period or None, live], R17
-        self._timer_seq = 0
         # Once started: _STARTED, then the actions and sensors whose start() ran, in order
         # (R20); a tuple until the first of those (most engines have none: no list of their own).
         self._started: list[Any] | tuple = ()
-        self._hooked: set[int] | frozenset = _NO_IDS  # their id()s (a set of its own from the first)
-        self._running_hooks = False
         self._wall_end: float | None = None  # the wall-clock end of the current run(), read between steps
         self._room_wanted = False  # a producer waits for room in the input queue (R15)
-        self._report_cycle = -1  # the cycle whose reports _deliver counts (R18)
-        self._reports_in_cycle = 0
         self._reports_held = 0
         self._long_cycle: list | None = None  # when the running cycle's intentions began, the plans seen (R18; set by _look_up)
         self.stage: str | None = None
         self.cycle = 0
-        self.failures = 0
-        self.warnings = 0
-        self.exit_status = 0
         self.program_options: dict[str, Any] = {}
 
     # ================================================================ set-up
 
     def load(self, program: ir.Program) -> None:
         """Add a whole program: its plans, then its sensors, beliefs and goals (in order)."""
-        kinds = self._kinds
         for decl in program.declarations:
             kind = _DECL_TO_BELIEF.get(decl.kind)
             if kind is not None:
-                kinds[decl.name] = kind
+                self._own_kinds()[decl.name] = kind
         plans = program.plans
         if self._library is _NO_PLANS:
             # Agents of one program share one plan library (W2: thousands of
@@ -245,7 +273,14 @@ class Engine(Recovery, Workers, Messaging):
             shared = shared_library(plans)
             if shared is not None:
                 # The kinds its plans give, where the engine has none yet (add_plan's setdefault, at once).
-                self._kinds = kinds = {**shared.kinds, **kinds}
+                kinds = self._kinds
+                if kinds is _DEFAULT_KINDS:  # as every engine of the program: one table for them all
+                    global _LAST_KINDS
+                    if _LAST_KINDS is None or _LAST_KINDS[0]() is not shared:
+                        _LAST_KINDS = (weakref.ref(shared), _SharedKinds({**shared.kinds, **kinds}))
+                    self._kinds = _LAST_KINDS[1]
+                else:
+                    self._kinds = {**shared.kinds, **kinds}
                 self._library = shared
                 self._cached_candidates = shared.cached
                 plans = ()  # no action in them: no start hooks to run (R20)
@@ -260,12 +295,16 @@ class Engine(Recovery, Workers, Messaging):
                 self.achieve(item.atom)
             elif isinstance(item, ir.Accept):
                 self.accept(item.performative, item.name, item.arity, item.senders)
-        self.program_options.update(program.options)
+        if program.options:  # most programs have none (an update with nothing still costs a call)
+            self.program_options.update(program.options)
 
     def add_plan(self, plan: ir.Plan) -> None:
         """Append one plan, in program order."""
+        kinds = self._kinds
         for name, kind in belief_kinds(plan):
-            self._kinds.setdefault(name, kind)
+            if name not in kinds:  # the first kind met for a name is kept (setdefault)
+                kinds = self._own_kinds()
+                kinds[name] = kind
         if self._library.shared:  # copy on write: the other engines keep their plans
             self._library = self._library.copy()
             self._cached_candidates = self._library.cached
@@ -351,6 +390,13 @@ class Engine(Recovery, Workers, Messaging):
         self._inbox.append(item)
         if not self._wake.flag:  # LazyEvent's flag, read with no call: a set() takes a lock
             self._wake.set()
+
+    def _own_kinds(self) -> dict[str, BeliefKind]:
+        """The engine's belief-kinds table, made its own first if it is still a shared one."""
+        kinds = self._kinds
+        if type(kinds) is not dict:
+            kinds = self._kinds = dict(kinds)
+        return kinds
 
     def _own_list(self, slot: str) -> list:
         """The list in ``slot``, made the engine's own if it is still the shared empty tuple."""
@@ -1101,7 +1147,7 @@ class Engine(Recovery, Workers, Messaging):
                 if outcome is not None:
                     break
         except KeyboardInterrupt:
-            outcome = RunResult.INTERRUPTED
+            outcome = _INTERRUPTED
         finally:
             self._runner = None
             self._wall_end = None
@@ -1111,7 +1157,7 @@ class Engine(Recovery, Workers, Messaging):
             if self._sensor_threads or self._executor is not None:
                 self._stop_threads()
             self._stopping = False
-        if outcome is RunResult.HALTED:
+        if outcome is _HALTED:
             self.shutdown()
         return outcome
 
@@ -1130,24 +1176,24 @@ class Engine(Recovery, Workers, Messaging):
         while budget:
             budget -= 1
             if self._halted:
-                return RunResult.HALTED
+                return _HALTED
             if self._stopping:
-                return RunResult.STOPPED
+                return _STOPPED
             if limited:
                 if max_cycles is not None and self.cycle - start_cycle >= max_cycles:
-                    return RunResult.CYCLE_LIMIT
+                    return _CYCLE_LIMIT
                 if (until is not None and clock.now() >= until) or (wall_end is not None and time.monotonic() >= wall_end):
-                    return RunResult.TIME_LIMIT
+                    return _TIME_LIMIT
             # The cycle's start matters only to an idle wait that sleeps out a polling period.
             started = clock.now() if (self._sensors or max_cycles is not None) else 0.0
             self._cycle()  # run() checked halted and started; it waits below, not step()'s way
             if self._halted:
-                return RunResult.HALTED
+                return _HALTED
             if self._eq or self._inbox or self._stopping:
                 continue  # R16: while EQ holds events, cycles follow at once
             if (stop_when_idle and not (self._sensors or self._async_sensors or self._is or self._timers)
                     and self._async_pending == 0):  # idle(), read inline: EQ and the input queue are empty here
-                return RunResult.IDLE
+                return _IDLE
             self._idle_wait(started, until, wall_end, max_cycles is not None, stop_when_idle)
         return None
 
@@ -1161,7 +1207,10 @@ class Engine(Recovery, Workers, Messaging):
         """
         wake = self._wake
         if wake.is_set():
-            wake.clear()
+            if wake is _SET:  # the shared one, which nobody clears: the engine's own from now on, unset
+                wake = self._wake = LazyEvent()
+            else:
+                wake.clear()
             if self._inbox or self._halted or self._stopping:
                 return
             if stop_when_idle and self.idle() and not (self._sensors or self._async_sensors):
