@@ -13,7 +13,8 @@ tcp/127.0.0.1:7448``). Key expressions, under a fleet name (default
   join and leave (``+peer(name)`` / ``-peer(name)``), also when its process
   dies.
 
-Delivery is reliable and in order per sender while both ends run; there is
+Delivery is reliable and in order per sender and key while both ends run
+(a broadcast may overtake a message to one agent, or the other way); there is
 no persistence: a message to an agent that is not there is lost (the sender
 warns). Zenoh's callbacks only hand a decoded message to the engine's input
 queue (R15); the engine thread decides. :meth:`ZenohTransport.detach` closes
@@ -62,6 +63,7 @@ class ZenohTransport(Transport):
         self._engine: Any = None
         self._keep: list[Any] = []  # subscribers and the token, held until detach
         self._peers: set[str] = set()
+        self._publishers: dict[str, Any] = {}  # key -> its declared publisher (a put through one skips resolving the key)
         self._lock = threading.Lock()
 
     def _config(self) -> Any:
@@ -120,8 +122,11 @@ class ZenohTransport(Transport):
             return False
         with self._lock:
             reachable = msg.receiver in self._peers if msg.receiver is not None else bool(self._peers)
-        key = f"{self.fleet}/agent/{msg.receiver}" if msg.receiver is not None else f"{self.fleet}/all"
-        session.put(key, msg.encode())
+        publisher = self._publishers.get(msg.receiver)
+        if publisher is None:  # the first message to this receiver (None: everyone)
+            key = f"{self.fleet}/agent/{msg.receiver}" if msg.receiver is not None else f"{self.fleet}/all"
+            publisher = self._publishers[msg.receiver] = session.declare_publisher(key)
+        publisher.put(msg.encode())
         return reachable
 
     def peers(self, engine: Any) -> list[str]:
@@ -132,7 +137,8 @@ class ZenohTransport(Transport):
         """Undeclare everything and close the session (peers see this agent leave)."""
         session, self._session = self._session, None
         self._engine = None
-        keep, self._keep = self._keep, []
+        keep, self._keep = self._keep + list(self._publishers.values()), []
+        self._publishers = {}
         for entity in reversed(keep):
             try:
                 entity.undeclare()

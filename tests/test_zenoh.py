@@ -86,3 +86,55 @@ def test_sigint_stops_each_agent_cleanly_and_closes_its_session():
         assert result[name]["rc"] == 130
         assert result[name]["err"] == "profeta: interrupted\n"
     assert result["took"] < 10  # it stopped at all (about 0.1 s); an open session used to hang the exit
+
+
+class _Inbox:
+    """An engine as a transport sees it: a name and a thread-safe receive()."""
+
+    def __init__(self, name: str):
+        import queue
+
+        self.name = name
+        self.got: "queue.Queue" = queue.Queue()
+
+    def receive(self, msg) -> None:
+        self.got.put(msg)
+
+
+def test_a_sender_declares_one_publisher_per_receiver_and_undeclares_them_on_detach():
+    import socket
+    import time
+
+    from profeta_lang.messaging import Message
+    from profeta_lang.zenoh_transport import ZenohTransport
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    a_end, b_end = _Inbox("a"), _Inbox("b")
+    a = ZenohTransport(listen=[f"tcp/127.0.0.1:{port}"], fleet="pubtest")
+    b = ZenohTransport(connect=[f"tcp/127.0.0.1:{port}"], fleet="pubtest")
+    a.attach(a_end)
+    b.attach(b_end)
+    try:
+        deadline = time.monotonic() + 20
+        while "b" not in a.peers(a_end) and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert a.peers(a_end) == ["b"]
+        for n in range(3):
+            assert a.send(Message(f"a:{n}", "a", "b", "tell", "hits", (n,), None))
+        assert a.send(Message("a:3", "a", None, "signal", "hello", (), None))  # a broadcast
+        got = []
+        while len(got) < 4:
+            msg = b_end.got.get(timeout=20)
+            if msg.performative in ("tell", "signal"):
+                got.append((msg.performative, msg.name, msg.args, msg.receiver))
+        # In order per sender and key: the three tells in order; the broadcast travels under
+        # another key and may come before or between them (docs/messages.md, "Delivery guarantees").
+        assert [m for m in got if m[0] == "tell"] == [("tell", "hits", (n,), "b") for n in range(3)]
+        assert ("signal", "hello", (), None) in got
+        assert sorted(a._publishers, key=str) == [None, "b"]  # one each, made at the first send
+    finally:
+        a.detach(a_end)
+        b.detach(b_end)
+    assert a._session is None
