@@ -731,15 +731,13 @@ def _hoisted_queries(plan: ir.Plan) -> dict:
 def _tail_self_call(plan: ir.Plan) -> bool:
     """True when ``plan`` is a goal plan whose last step achieves a goal of its own trigger's name and arity.
 
-    Its ``run`` is then a loop (:data:`_TAIL_SELF`): a recursion such as W1's
+    Its ``run`` is then a loop (:func:`_write_tail_self`): a recursion such as W1's
     count runs on in one call, without returning to the engine each round.
     """
     t = plan.trigger
     last = plan.body[-1] if plan.body else None
     return (t.kind is TriggerKind.ACHIEVE and isinstance(last, ir.Achieve)
             and last.atom.name == t.atom.name and len(last.atom.args) == len(t.atom.args))
-
-
 
 
 def _block(w: Any, ind: str, template: str, **fields: Any) -> None:

@@ -27,7 +27,6 @@ import dataclasses
 import heapq
 import threading
 import time
-import weakref
 from collections import deque
 from enum import Enum
 from typing import Any, Callable
@@ -44,7 +43,7 @@ from .ir import BeliefKind, TriggerKind
 from .kb import AddResult, Fact, KnowledgeBase
 from .lazyevent import LazyEvent
 from .report import StderrReporter
-from .runtime import CompiledPlan, Event, Intention, Op, PlanLibrary, Unground, belief_kinds, no_plans, shared_library
+from .runtime import CompiledPlan, Event, Intention, Op, Unground, belief_kinds, no_plans, shared_library
 from .terms import freeze_args
 from .trace import TraceEvent, TraceKind
 
@@ -90,10 +89,6 @@ class _SharedKinds(dict):
 
 # The kinds every engine starts with; shared until the engine changes its own (_own_kinds).
 _DEFAULT_KINDS = _SharedKinds({_START: _REACTOR, "action_failed": _REACTOR})
-# The kinds of the last shared library loaded into engines with the default kinds:
-# (a weak reference to the library, {**its kinds, **_DEFAULT_KINDS}). Agents of one
-# program (W2) then hold one table, not a dict each (see Engine.load).
-_LAST_KINDS: tuple | None = None
 # What _started holds first once the engine is started (R20): a mark, not the engine
 # itself, which would make each engine a reference cycle for the GC to find.
 _MARK = object()
@@ -274,11 +269,10 @@ class Engine(Recovery, Workers, Messaging):
             if shared is not None:
                 # The kinds its plans give, where the engine has none yet (add_plan's setdefault, at once).
                 kinds = self._kinds
-                if kinds is _DEFAULT_KINDS:  # as every engine of the program: one table for them all
-                    global _LAST_KINDS
-                    if _LAST_KINDS is None or _LAST_KINDS[0]() is not shared:
-                        _LAST_KINDS = (weakref.ref(shared), _SharedKinds({**shared.kinds, **kinds}))
-                    self._kinds = _LAST_KINDS[1]
+                if kinds is _DEFAULT_KINDS:  # as every engine of the program (W2): one table for them all
+                    if shared.engine_kinds is None:
+                        shared.engine_kinds = _SharedKinds({**shared.kinds, **kinds})
+                    self._kinds = shared.engine_kinds
                 else:
                     self._kinds = {**shared.kinds, **kinds}
                 self._library = shared
@@ -1191,8 +1185,7 @@ class Engine(Recovery, Workers, Messaging):
                 return _HALTED
             if self._eq or self._inbox or self._stopping:
                 continue  # R16: while EQ holds events, cycles follow at once
-            if (stop_when_idle and not (self._sensors or self._async_sensors or self._is or self._timers)
-                    and self._async_pending == 0):  # idle(), read inline: EQ and the input queue are empty here
+            if stop_when_idle and not (self._sensors or self._async_sensors) and self.idle():
                 return _IDLE
             self._idle_wait(started, until, wall_end, max_cycles is not None, stop_when_idle)
         return None

@@ -222,12 +222,15 @@ class PlanLibrary:
     before adding a plan of its own.
     """
 
-    __slots__ = ("_plans", "_index", "_merged", "cached", "shared", "source", "kinds", "__weakref__")
+    __slots__ = ("_plans", "_index", "_merged", "cached", "shared", "source", "kinds", "engine_kinds", "__weakref__")
 
     def __init__(self) -> None:
         self.shared = False
         self.source: tuple = ()  # a shared library: the plans it was made from
         self.kinds: dict = {}  # a shared library: belief name -> the kind its plans give it first (read only)
+        # A shared library: the kinds table of every engine that loads it with the default
+        # kinds (its kinds and the engine's defaults, read only; made by Engine.load), or None.
+        self.engine_kinds: dict | None = None
         self._plans: list[CompiledPlan] = []
         # (kind, name, arity) -> {stage or None: [CompiledPlan]}
         self._index: dict[tuple, dict[str | None, list[CompiledPlan]]] = {}
