@@ -136,10 +136,14 @@ def _render_coloured(d: Diagnostic) -> str:
     return cap.get()
 
 
+_sources: dict[str, str] = {}
+"""Resolved path -> the text to compile instead of that file's, for the command being run (:func:`main`)."""
+
+
 def _compile(path: str, *, run_imports: bool = True):
     from .pfa import compile_file
 
-    return compile_file(path, run_imports=run_imports)
+    return compile_file(path, run_imports=run_imports, overrides=_sources)
 
 
 _IMPORT_HELP = ("import the Python modules the files name (their top-level code runs) and evaluate `if` "
@@ -770,8 +774,24 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``profeta`` console script; returns the exit code."""
+def main(argv: list[str] | None = None, *, sources: dict[str, str] | None = None) -> int:
+    """Entry point of the ``profeta`` console script; returns the exit code.
+
+    ``sources`` (for programs that call the CLI, not a flag) maps ``.pfa``
+    paths to the text to use instead of those files' content, for every
+    command: the reports name the real file, and its includes resolve from
+    its folder. ``programs/ros2/forklift_agent.py`` runs ``forklift.pfa``
+    with a few lines swapped so.
+    """
+    global _sources
+    _sources = {str(Path(p).resolve()): text for p, text in (sources or {}).items()}
+    try:
+        return _main(argv)
+    finally:
+        _sources = {}
+
+
+def _main(argv: list[str] | None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)

@@ -6,23 +6,27 @@
 It reads ``programs/forklift.pfa`` and runs its plans as they are written
 there; only the lines that plug the in-process world in (``from warehouse
 import *`` and the ``sensor`` lines) are swapped for ``include
-"forklift_ros2.pfa"``, the ROS 2 bindings, on the same line numbers (a
-report's line is the line of ``forklift.pfa``). Then it is
-``profeta run`` (Ctrl-C, SIGTERM, ``--timeout``, ``--trace`` work as usual).
+"ros2/forklift_ros2.pfa"``, the ROS 2 bindings, on the same line numbers.
+Then it is ``profeta run`` (Ctrl-C, SIGTERM, ``--timeout``, ``--trace`` work
+as usual) on ``programs/forklift.pfa`` with the swapped text in place of the
+file's (``profeta_lang.cli.main(sources=...)``): no copy is written, and
+every report (errors, warnings, traces, ``check``) names
+``programs/forklift.pfa`` at the line the plan has there.
 """
 
 from __future__ import annotations
 
+import os
 import re
 import sys
-import tempfile
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 PROGRAM = HERE.parent / "forklift.pfa"
+INCLUDE = f'include "{HERE.name}/forklift_ros2.pfa"'  # from programs/, where forklift.pfa is
 
 _SWAPS = [
-    (re.compile(r"^from warehouse import \*\s*$"), 'include "forklift_ros2.pfa"'),
+    (re.compile(r"^from warehouse import \*\s*$"), INCLUDE),
     (re.compile(r"^sensor \w+\(\)\s*$"), ""),
 ]
 
@@ -36,7 +40,7 @@ def ros_program(text: str) -> str:
                 line, swapped = replacement, swapped + 1
                 break
         out.append(line)
-    if not any(line == 'include "forklift_ros2.pfa"' for line in out):
+    if INCLUDE not in out:
         raise SystemExit(f"{PROGRAM}: its `from warehouse import *` line is gone; cannot plug ROS 2 in")
     return "\n".join(out) + "\n"
 
@@ -44,14 +48,10 @@ def ros_program(text: str) -> str:
 def main(argv: list[str]) -> int:
     from profeta_lang.cli import main as profeta
 
-    with tempfile.TemporaryDirectory(prefix="forklift_ros2_") as tmp:
-        path = Path(tmp) / "forklift.pfa"
-        path.write_text(ros_program(PROGRAM.read_text()))
-        for name in ("forklift_ros2.py", "forklift_ros2.pfa"):
-            (Path(tmp) / name).symlink_to(HERE / name)
-        command = argv[0] if argv and argv[0] in ("check", "graph") else "run"
-        options = argv[1:] if command != "run" else argv
-        return profeta([command, str(path), *options])
+    command = argv[0] if argv and argv[0] in ("check", "graph") else "run"
+    options = argv[1:] if command != "run" else argv
+    path = os.path.relpath(PROGRAM) if PROGRAM.is_relative_to(Path.cwd()) else str(PROGRAM)
+    return profeta([command, path, *options], sources={path: ros_program(PROGRAM.read_text())})
 
 
 if __name__ == "__main__":
