@@ -185,9 +185,21 @@ def _configure_check(p: argparse.ArgumentParser) -> None:
                    help="colour the text output (default: when writing to a terminal)")
 
 
+def _seen_key(d: Diagnostic) -> tuple:
+    """What makes two findings the same one: the same words at the same place of the same file."""
+    s = d.span
+    where = (str(Path(s.file).resolve()), s.line, s.column) if s is not None else None
+    return d.severity, d.message, where, d.code
+
+
 @command("check", "find mistakes in .pfa files without running them", _configure_check)
 def cmd_check(args: argparse.Namespace) -> int:
+    """Report the findings of each file; a file another includes is checked through it (:mod:`.pfa.fragment`)."""
+    from .pfa.fragment import check_file
+
     everything: list[Diagnostic] = []
+    reported: set[tuple] = set()
+    through: dict[str, str] = {}
     files: list[str] = []
     for path in args.files:
         if Path(path).is_dir():
@@ -198,14 +210,22 @@ def cmd_check(args: argparse.Namespace) -> int:
         if not Path(path).is_file():
             everything.append(Diagnostic(Severity.ERROR, f"no such file: {path}", None, None, "io"))
             continue
-        result = _compile(path, run_imports=args.run_imports)
-        everything.extend(result.diagnostics)
+        checked = check_file(path, run_imports=args.run_imports, overrides=_sources)
+        if checked.includer is not None:
+            through[path] = checked.includer
+            _stderr(f"profeta: {path}: checked as included by {checked.includer}")
+        for d in checked.diagnostics:
+            seen = _seen_key(d)
+            if seen not in reported:  # a finding in an included file, found again when that file is checked
+                reported.add(seen)
+                everything.append(d)
     if args.no_warnings:
         everything = [d for d in everything if d.severity is Severity.ERROR]
     errors, warnings = _count(everything)
     if args.format == "json":
         payload = {
             "files": files,
+            "included_by": through,
             "diagnostics": [_diag_json(d) for d in everything],
             "errors": errors,
             "warnings": warnings,

@@ -144,6 +144,25 @@ async def test_an_error_in_an_included_file_shows_there_and_at_the_include(clien
     assert [(d.range.start.line, d.range.start.character) for d in in_lib if "nosuch" in d.message] == [(1, 11)]
 
 
+async def test_a_fragment_is_checked_as_included_and_shows_only_its_own_findings(client: LanguageClient, tmp_path):
+    # fleet_aisle.pfa uses names fleet_forklift.pfa declares or imports (granted, stop_robot, ...).
+    uri = _open(client, ROOT / "programs" / "fleet_aisle.pfa")
+    assert await _diagnostics(client, uri) == []
+    assert any(m.message.endswith("fleet_aisle.pfa: checked as included by " + str(ROOT / "programs" / "fleet_forklift.pfa"))
+               for m in client.log_messages)
+    # A real mistake in a fragment: that one only, and none of the includer's own findings.
+    (tmp_path / "main.pfa").write_text('reactor ping/1\ninclude "part.pfa"\nbelieve ping("a")\ngoal unused/0\n',
+                                       encoding="utf-8")
+    text = '+ping("X") / (lambda: X != "c") >> [ show_line("X") ]\n+ping("c") >> [ show_line(Y) ]\n'
+    (tmp_path / "part.pfa").write_text(text, encoding="utf-8")
+    uri = _open(client, tmp_path / "part.pfa")
+    found = await _diagnostics(client, uri)
+    assert [(d.range.start.line, d.range.start.character, d.message) for d in found] == [(1, 26, "unknown name `Y`")]
+    _change(client, uri, text.replace("show_line(Y)", 'show_line("y")'))
+    assert await _diagnostics(client, uri) == []
+    assert (tmp_path / "main.pfa").resolve().as_uri() not in client.diagnostics  # its `unused` warning is not published
+
+
 # ---------------------------------------------------------------- navigation
 
 

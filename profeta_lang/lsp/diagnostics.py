@@ -14,8 +14,10 @@ from lsprotocol import types as T
 
 from ..errors import Diagnostic, Severity
 from ..ir import Span
+from ..pfa.fragment import Checked
 from ..pfa.model import Compiled
 from .convert import Lines, uri_of
+from .session import Session
 
 __all__ = ["by_file"]
 
@@ -41,29 +43,35 @@ def _convert(d: Diagnostic, span: Span, lines: Lines, related: list | None = Non
 
 def _reach(result: Compiled, root: str) -> dict[str, Span]:
     """For each file the root includes, directly or not: the root's ``include`` leading to it."""
-    edges: dict[str, list] = {}
+    edges: dict[str, list] = {}  # by resolved path: a fragment's compile may name it otherwise (`../x.pfa`)
     for ref in result.index.refs if result.index is not None else ():
         if ref.kind == "include" and ref.scope:
-            edges.setdefault(ref.span.file, []).append(ref)
+            edges.setdefault(Session.key(ref.span.file), []).append(ref)
     leads: dict[str, Span] = {}
+    root = Session.key(root)
     for first in edges.get(root, ()):
         queue = deque([first.scope])
         while queue:
             file = queue.popleft()
-            if file in leads or file == root:
+            if file in leads or Session.key(file) == root:
                 continue
             leads[file] = first.span
-            queue.extend(r.scope for r in edges.get(file, ()))
+            queue.extend(r.scope for r in edges.get(Session.key(file), ()))
     return leads
 
 
-def by_file(result: Compiled, root: str, lines_of: Callable[[str], Lines]) -> dict[str, list[T.Diagnostic]]:
-    """Diagnostics by file path: the root's, and each included file's (an empty list clears a file)."""
-    out: dict[str, list[T.Diagnostic]] = {f: [] for f in result.files}
+def by_file(checked: Checked, lines_of: Callable[[str], Lines]) -> dict[str, list[T.Diagnostic]]:
+    """Diagnostics by file path: the checked file's, and each included file's (an empty list clears a file).
+
+    A fragment checked through its includer publishes only its own and its
+    includes' findings (:mod:`profeta_lang.pfa.fragment`), not the includer's.
+    """
+    result, root = checked.result, checked.path
+    out: dict[str, list[T.Diagnostic]] = {f: [] for f in checked.files}
     out.setdefault(root, [])
     leads = _reach(result, root)
     at_include: dict[Span, list[Diagnostic]] = {}
-    for d in result.diagnostics:
+    for d in checked.diagnostics:
         span = d.span or Span(root, 1, 1)
         out.setdefault(span.file, []).append(_convert(d, span, lines_of(span.file)))
         if span.file != root and d.severity is Severity.ERROR and span.file in leads:

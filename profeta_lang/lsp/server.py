@@ -45,6 +45,8 @@ class ProfetaServer(LanguageServer):
         """Path -> how many changes it has had (a compile waits for the last of a burst)."""
         self.published: dict[str, set[str]] = {}
         """Root path -> the files its last publication covered (to clear those it no longer reaches)."""
+        self.through: dict[str, str | None] = {}
+        """Root path -> the includer its last check went through (:mod:`profeta_lang.pfa.fragment`)."""
 
     def lines(self, path: str) -> Lines:
         return Lines(self.session.text(path), self.codec)
@@ -52,8 +54,13 @@ class ProfetaServer(LanguageServer):
     def analyse(self, path: str) -> None:
         """Compile every open program ``path`` touches and publish their diagnostics."""
         for root in self.session.affected(path):
-            result = self.session.result(root)
-            found = by_file(result, root, self.lines)
+            checked = self.session.check(root)
+            if checked.includer != self.through.get(root):
+                self.through[root] = checked.includer
+                if checked.includer is not None:  # said once, in the client's log, as `profeta check` says it
+                    self.window_log_message(T.LogMessageParams(
+                        T.MessageType.Info, f"{root}: checked as included by {checked.includer}"))
+            found = by_file(checked, self.lines)
             # An open document publishes its own findings; an included file only when it is not open.
             files = {f for f in found if f == root or f not in self.session.texts}
             for stale in self.published.get(root, set()) - files:

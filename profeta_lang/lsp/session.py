@@ -2,7 +2,9 @@
 
 Each open ``.pfa`` document is compiled as the root of a program, with the
 text of the other open documents in place of their files (an edited,
-unsaved include counts). Compiling reads Python modules without running them
+unsaved include counts); a fragment that another ``.pfa`` file includes, and
+that has findings on its own, is compiled as part of its includer, as
+``profeta check`` does (:mod:`profeta_lang.pfa.fragment`). Compiling reads Python modules without running them
 unless ``run_imports`` is set (the ``importModules`` setting); plans never run.
 """
 
@@ -11,7 +13,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..pfa.compiler import compile_file
+from ..pfa.fragment import Checked, check_file
 from ..pfa.model import Compiled
 
 __all__ = ["Session"]
@@ -24,6 +26,8 @@ class Session:
         self.run_imports = run_imports
         self.texts: dict[str, str] = {}
         self.results: dict[str, Compiled] = {}
+        self.checks: dict[str, Checked] = {}
+        """The last check of each open document: its findings, and the includer it was checked through."""
         self.stale: set[str] = set()
         """Open documents whose last compile is older than their text (or than an open file they include)."""
 
@@ -43,6 +47,7 @@ class Session:
         key = self.key(path)
         self.texts.pop(key, None)
         self.results.pop(key, None)
+        self.checks.pop(key, None)
         self.stale.discard(key)
 
     def affected(self, path: str) -> list[str]:
@@ -55,16 +60,22 @@ class Session:
         return out
 
     def compile(self, path: str) -> Compiled:
-        """Compile the open document ``path`` as a program's root file."""
+        """Compile the open document ``path``: as a program's root file, or through its includer (a fragment)."""
         key = self.key(path)
         text = self.texts.get(key)
         if text is None:
             text = Path(key).read_text(encoding="utf-8", errors="replace")
         overrides = {k: t for k, t in self.texts.items() if k != key}
-        result = compile_file(key, text, run_imports=self.run_imports, overrides=overrides)
-        self.results[key] = result
+        checked = check_file(key, text, run_imports=self.run_imports, overrides=overrides)
+        self.checks[key] = checked
+        self.results[key] = checked.result
         self.stale.discard(key)
-        return result
+        return checked.result
+
+    def check(self, path: str) -> Checked:
+        """The check of ``path``'s current text (compiling it now when the last one is out of date)."""
+        self.result(path)
+        return self.checks[self.key(path)]
 
     def result(self, path: str) -> Compiled:
         """The compile of ``path``'s current text (compiling it now when the last one is out of date)."""
