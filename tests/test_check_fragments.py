@@ -116,3 +116,10 @@ def test_an_unsaved_text_of_the_fragment_is_the_one_checked(tmp_path):
     _pair(tmp_path)
     checked = check_file(str(tmp_path / "part.pfa"), PART.replace("show_line(Y)", 'show_line("y")'))
     assert checked.includer == str(tmp_path / "main.pfa") and checked.diagnostics == []
+
+
+def test_an_includer_that_does_not_parse_is_passed_over(tmp_path, capsys):
+    _pair(tmp_path, main=MAIN + "+ping(\"a\" >> [\n")
+    assert main(["check", str(tmp_path / "part.pfa")]) == EXIT_FINDINGS
+    out = capsys.readouterr()
+    assert out.err == "" and "unknown name `Y`" in out.out  # checked alone, as no includer can read it

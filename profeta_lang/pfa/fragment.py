@@ -14,7 +14,9 @@ what ``profeta check`` and the language server both call, reads a file so:
 3. else it is compiled through its includers, one at a time (direct
    includers first, then theirs; same folder first, then by path) until one
    leaves no finding in the file; the findings kept are those whose span is
-   in the file or in a file it includes;
+   in the file or in a file it includes. An includer with a syntax error of
+   its own is passed over: the checks of a program that does not parse are
+   not run, so it would hide the file's mistakes;
 4. the reading with fewer findings in the file wins (fewer errors, then
    fewer warnings); alone wins a tie, so an error that is one alone and
    through the includer is reported where it is, without naming an
@@ -86,6 +88,8 @@ def check_file(
         files = _reached(result, key)
         if not files:
             continue  # the include is in a branch of an `if` not taken
+        if any(d.code == "syntax" and (d.span is None or _key(d.span.file) not in files) for d in result.diagnostics):
+            continue  # the includer does not parse: its program is not checked (compiler.py), nor the file in it
         found = [_named(d, key, path) for d in result.diagnostics if d.span is not None and _key(d.span.file) in files]
         if _score(found) < score:
             named = tuple(path if _key(f) == key else f for f in result.files if _key(f) in files)
