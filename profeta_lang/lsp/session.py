@@ -2,10 +2,11 @@
 
 Each open ``.pfa`` document is compiled as the root of a program, with the
 text of the other open documents in place of their files (an edited,
-unsaved include counts); a fragment that another ``.pfa`` file includes, and
-that has findings on its own, is compiled as part of its includer, as
-``profeta check`` does (:mod:`profeta_lang.pfa.fragment`). Compiling reads Python modules without running them
-unless ``run_imports`` is set (the ``importModules`` setting); plans never run.
+unsaved include counts); a fragment that another ``.pfa`` file includes,
+and that has findings on its own, is compiled as part of its includer, as
+``profeta check`` does (:mod:`profeta_lang.pfa.fragment`). Compiling reads
+Python modules without running them unless ``run_imports`` is set (the
+``importModules`` setting); plans never run.
 """
 
 from __future__ import annotations
