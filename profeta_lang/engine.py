@@ -36,7 +36,7 @@ from .clock import Clock, RealClock
 from .engine_messages import NO_ENTRIES, NOTHING_ACCEPTED, Q_MSG, Messaging
 from .engine_recovery import Recovery, code_span, step_label
 from .engine_workers import IN_ACTION, MIN_PERIOD, Q_FAULT, Q_SENSE, Workers
-from .entities import Action, Belief, Lifecycle
+from .entities import Action, Belief, Goal, Lifecycle
 from .errors import Diagnostic, PlanFailure, Severity
 from .faults import describe, format_traceback, interruptible, safe_repr, safe_str, user_frame
 from .ir import BeliefKind, TriggerKind
@@ -367,8 +367,11 @@ class Engine(Recovery, Workers, Messaging):
 
     def achieve(self, goal: Any) -> None:
         """Ask for a goal from outside (thread-safe); it enters EQ at the next cycle."""
-        name, args = _name_args(goal)
-        self._queue_input((_Q_ACHIEVE, name, args, None, None))
+        if isinstance(goal, Goal):  # _name_args's answer for a DSL goal, at once (W2: one per agent)
+            self._queue_input((_Q_ACHIEVE, goal.name, goal.args, None, None))
+        else:
+            name, args = _name_args(goal)
+            self._queue_input((_Q_ACHIEVE, name, args, None, None))
 
     def _queue_input(self, item: tuple) -> None:
         """Queue external input and wake an idle :meth:`run` (R15).
@@ -812,12 +815,14 @@ class Engine(Recovery, Workers, Messaging):
             observed = self._observers
             if observed:
                 self._emit(TraceKind.EVENT, event=_view(item))
+            elif name not in self._library.triggers[sign] and sign is not _Q_ACHIEVE and bkind is not _Q_REACTOR:
+                return  # no plan in any stage, nothing to report or remove: the commonest event of all (every -b, say)
             # _select, with the candidate cache read inline.
             plans = self._cached_candidates((sign, name, len(args), self.stage))
             if plans is None:
                 plans = self._library.candidates(_KIND_OF[sign], name, len(args), self.stage)
             if not plans and not observed and sign is not _Q_ACHIEVE and bkind is not _Q_REACTOR:
-                return  # no plan, nothing to report or remove: the commonest event of all (every -b, say)
+                return  # no plan of this arity in this stage, nothing to report or remove
             goal = (name, args) if sign is _Q_ACHIEVE else None
             if sender is None:
                 chosen = self._choose(plans, name, args, item, goal)
@@ -1166,7 +1171,8 @@ class Engine(Recovery, Workers, Messaging):
     ) -> RunResult | None:
         """Up to ``budget`` cycles of :meth:`run`; why it must return, or None to go on."""
         clock = self.clock
-        limited = max_cycles is not None or until is not None or wall_end is not None
+        bounded = max_cycles is not None
+        limited = bounded or until is not None or wall_end is not None
         while budget:
             budget -= 1
             if self._halted:
@@ -1179,15 +1185,15 @@ class Engine(Recovery, Workers, Messaging):
                 if (until is not None and clock.now() >= until) or (wall_end is not None and time.monotonic() >= wall_end):
                     return _TIME_LIMIT
             # The cycle's start matters only to an idle wait that sleeps out a polling period.
-            started = clock.now() if (self._sensors or max_cycles is not None) else 0.0
+            started = clock.now() if (self._sensors or bounded) else 0.0
             self._cycle()  # run() checked halted and started; it waits below, not step()'s way
+            if self._eq or self._inbox or self._stopping:
+                continue  # R16: while EQ holds events, cycles follow at once (a halt is seen at the top)
             if self._halted:
                 return _HALTED
-            if self._eq or self._inbox or self._stopping:
-                continue  # R16: while EQ holds events, cycles follow at once
             if stop_when_idle and not (self._sensors or self._async_sensors) and self.idle():
                 return _IDLE
-            self._idle_wait(started, until, wall_end, max_cycles is not None, stop_when_idle)
+            self._idle_wait(started, until, wall_end, bounded, stop_when_idle)
         return None
 
     def _idle_wait(self, started: float, until: float | None, wall_end: float | None, bounded: bool, stop_when_idle: bool) -> None:

@@ -138,7 +138,7 @@ class KnowledgeBase:
         if kind is not _SINGLETON:  # the common case first, without a call
             bucket = self._buckets.get((name, len(args)))
             if bucket is None:
-                bucket = self._buckets[bucket_key(name, len(args))] = {}
+                bucket = self._new_bucket(name, len(args))
             try:  # freeze_args, inlined: args are most often hashable as they are
                 if args in bucket:
                     return AddResult.PRESENT
@@ -168,23 +168,33 @@ class KnowledgeBase:
                 bucket[key] = args
             else:
                 del self._buckets[(name, len(old))][old]
-                self._bucket(name, arity)[key] = args
+                bucket = self._buckets.get((name, arity))
+                if bucket is None:
+                    bucket = self._new_bucket(name, arity)
+                bucket[key] = args
             self._singletons[name] = key
             return _REPLACED
         self._singletons[name] = key
-        bucket = self._bucket(name, arity)
-        if key in bucket:  # asserted before as a plain belief
+        bucket = self._buckets.get((name, arity))
+        if bucket is None:
+            bucket = self._new_bucket(name, arity)
+        elif key in bucket:  # asserted before as a plain belief
             return AddResult.PRESENT
         bucket[key] = args
         self._kinds[name] = kind
         self._size += 1
         return _ADDED
 
-    def _bucket(self, name: str, arity: int) -> dict:
-        """The bucket of ``name/arity``, made (under its :func:`bucket_key`) when there is none."""
-        bucket = self._buckets.get((name, arity))
-        if bucket is None:
-            bucket = self._buckets[bucket_key(name, arity)] = {}
+    def _new_bucket(self, name: str, arity: int) -> dict:
+        """A new, empty bucket for ``name/arity``, stored under its :func:`bucket_key`.
+
+        The key is made canonical here with the module's table read at once:
+        every first belief of a name in every engine comes here (W2: three
+        per agent), and :func:`bucket_key` would be two calls more each time.
+        """
+        key = (name, arity)
+        found = _KEYS.get(key)
+        bucket = self._buckets[found if found is not None else canonical(key)] = {}
         return bucket
 
     def remove(self, name: str, args: tuple) -> bool:

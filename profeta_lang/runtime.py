@@ -222,7 +222,7 @@ class PlanLibrary:
     before adding a plan of its own.
     """
 
-    __slots__ = ("_plans", "_index", "_merged", "cached", "shared", "source", "kinds", "engine_kinds", "__weakref__")
+    __slots__ = ("_plans", "_index", "_merged", "cached", "triggers", "shared", "source", "kinds", "engine_kinds", "__weakref__")
 
     def __init__(self) -> None:
         self.shared = False
@@ -239,6 +239,10 @@ class PlanLibrary:
         # or None when it has not been built yet: one dict probe, for the
         # engine's hot path (the cache is cleared in place, so this stays valid).
         self.cached = self._merged.get
+        # A trigger kind's value -> the names some plan (of any stage) reacts to with it: an event
+        # whose name is not there has no candidate in any stage, known with no key tuple made
+        # (the engine's test for the commonest event, a -b nobody handles: W3).
+        self.triggers: dict[str, set[str]] = {kind._value_: set() for kind in TriggerKind}
 
     def add(self, plan: ir.Plan) -> CompiledPlan:
         """Compile ``plan`` and append it in program order."""
@@ -249,6 +253,7 @@ class PlanLibrary:
         t = plan.trigger
         key = (t.kind, t.atom.name, t.atom.arity)
         self._index.setdefault(key, {}).setdefault(plan.stage, []).append(compiled)
+        self.triggers[t.kind._value_].add(t.atom.name)
         self._merged.clear()
         return compiled
 
@@ -257,6 +262,7 @@ class PlanLibrary:
         other = PlanLibrary()
         other._plans = list(self._plans)
         other._index = {key: {stage: list(plans) for stage, plans in by_stage.items()} for key, by_stage in self._index.items()}
+        other.triggers = {sign: set(names) for sign, names in self.triggers.items()}
         return other
 
     def clear(self) -> None:
@@ -266,6 +272,8 @@ class PlanLibrary:
         self._plans.clear()
         self._index.clear()
         self._merged.clear()
+        for names in self.triggers.values():
+            names.clear()
 
     def compiled(self) -> list[CompiledPlan]:
         """The compiled plans in program order."""
