@@ -119,6 +119,13 @@ class Workers:
             t.start()
 
     def _sensor_loop(self, sensor: Any, stop: threading.Event) -> None:
+        """An AsyncSensor's thread: poll it every period; queue what it reads, or its failure (R15, R22).
+
+        The thread is a producer on another thread like any other
+        (``_queue_input``): when the input queue is full (an action holds the
+        engine, say) it waits for room, so a fast sensor cannot grow the queue
+        without bound, and the engine takes its readings in order.
+        """
         period = max(float(sensor.period), MIN_PERIOD)
         failing = False
         while not stop.wait(period):
@@ -128,16 +135,13 @@ class Workers:
                 if stop.is_set():
                     return
                 failing = True
-                self._inbox.append((Q_FAULT, sensor, exc, None))
-                self._wake.set()
+                self._queue_input((Q_FAULT, sensor, exc, None))
                 continue
             if failing:  # it works again: the engine says so and retracts sensor_failing
                 failing = False
-                self._inbox.append((Q_FAULT, sensor, None, None))
-                self._wake.set()
+                self._queue_input((Q_FAULT, sensor, None, None))
             if result is not None and not stop.is_set():
-                self._inbox.append((Q_SENSE, sensor, result, None))
-                self._wake.set()
+                self._queue_input((Q_SENSE, sensor, result, None))
 
     def _stop_threads(self) -> None:
         """End the sensor threads and the AsyncAction pool without waiting on user code (R21).

@@ -579,6 +579,47 @@ def test_r15_input_queue_is_bounded_producers_wait_and_nothing_is_lost(diags):
     assert longest[0] <= 500 + 8  # the limit, plus at most one per producer racing the check
 
 
+def test_r15_an_async_sensor_waits_for_room_while_the_engine_is_busy(diags):
+    # A sensor thread is a producer on another thread: while a blocking action holds
+    # the engine, its readings fill the queue up to the limit and then it waits, so
+    # memory stays bounded however long the action takes; nothing it read is lost.
+    eng = Engine(RealClock(), reporter=diags, input_limit=20)
+    readings: list = []
+    longest = [0]
+
+    class fast(AsyncSensor):
+        period = 0.0005
+
+        def __init__(self):
+            self.n = 0
+
+        def sense(self):
+            longest[0] = max(longest[0], len(eng._inbox))
+            self.n += 1
+            return b(self.n)
+
+    class busy(Action):
+        def execute(self):
+            time.sleep(0.3)  # 600 periods of the sensor
+
+    class took(Action):
+        def execute(self):
+            readings.append(self[0])
+
+    class go(Reactor):
+        pass
+
+    with defining(eng):
+        +go() >> [busy()]
+        +b("N") >> [took("N")]
+    eng.add_sensor(fast())
+    eng.assert_belief(go())
+    assert eng.run(wall_timeout=0.6) is RunResult.TIME_LIMIT
+    assert longest[0] <= 20 + 1  # the limit, plus the reading that raced the check
+    assert readings == list(range(1, len(readings) + 1))  # in order, none skipped
+    assert len(readings) > 20  # it went on reading after the action
+
+
 # ---------------------------------------------------------------- compiling leaves nothing behind
 
 

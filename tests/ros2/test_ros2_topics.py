@@ -87,13 +87,17 @@ def test_action_publishes_and_the_round_trip_through_a_robot_node_reaches_a_plan
             _publish(odom_pub, msg.data + 1)
 
     peer.create_subscription(Int32, topic_prefix + "/cmd", on_cmd, 10)
-    run = Running(eng)
+    run = Running(eng, wall_timeout=90)
     assert _connected(odom_pub)
     assert wait_until(lambda: ros.bindings[1].publisher is not None
                       and ros.bindings[1].publisher.get_subscription_count() >= 1)
     sent = time.perf_counter()
     _publish(odom_pub, 0)
-    assert wait_until(lambda: 20 in back)
+    # "It happens at all": in one process with rclpy's executor beside the engine, a hop from
+    # the plan's publish to the robot's callback now and then takes 0.1-1.8 s (seen on main,
+    # 2026-12-22; W11 between two processes measures a 0.4 ms median), so 21 hops may take
+    # more than the usual 10 s.
+    assert wait_until(lambda: 20 in back, 60)
     run.finish()
     assert sorted(back) == list(range(21))  # every command reached the robot, each answer reached the plan
     trips = [back[n] - arrived[n] for n in range(1, 21)]
