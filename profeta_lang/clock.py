@@ -17,6 +17,10 @@ __all__ = ["Clock", "RealClock", "VirtualClock"]
 class Clock:
     """The interface: ``now()``, ``sleep()``, and an interruptible ``wait()``."""
 
+    # No instance dict of its own: RealClock, made with every engine (W2: thousands), is one small
+    # object. A subclass without __slots__ (a user's clock) has a __dict__ as usual.
+    __slots__ = ()
+
     virtual: bool = False
 
     def now(self) -> float:
@@ -34,6 +38,8 @@ class Clock:
 
 class RealClock(Clock):
     """Wall-clock time (monotonic), starting at 0 when created."""
+
+    __slots__ = ("_origin",)
 
     def __init__(self) -> None:
         self._origin = time.monotonic()
