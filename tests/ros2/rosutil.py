@@ -133,15 +133,30 @@ def doubling_service(node, name: str, delay: float = 0.0):
     return node.create_service(BasicTypes, name, serve, callback_group=ReentrantCallbackGroup())
 
 
-@pytest.fixture
-def peer():
-    """A second node in this process, on its own context: the fake robot."""
+def _fake_robot(threads: int):
     from profeta_lang.ros2.node import NodeRuntime
 
-    runtime = NodeRuntime(f"fake_robot_{os.getpid()}", threads=4)
+    runtime = NodeRuntime(f"fake_robot_{os.getpid()}", threads=threads)
     runtime.start()
     yield runtime.node
     runtime.close()
+
+
+@pytest.fixture
+def peer():
+    """A second node in this process, on its own context: the fake robot (4 executor threads, for its servers)."""
+    yield from _fake_robot(4)
+
+
+@pytest.fixture
+def quick_peer():
+    """The fake robot with a single-threaded executor, for tests that time a chain of messages.
+
+    rclpy's multi-threaded executor, spun once at a time, now and then hands a
+    message to its callback 0.1-1.8 s late (measured 2026-12-22: 21 hops of
+    a plan-to-robot round trip took 1-11 s with it, about 10 ms without).
+    """
+    yield from _fake_robot(1)
 
 
 @pytest.fixture

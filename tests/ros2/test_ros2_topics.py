@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import rosutil  # first: skips without ROS 2, keeps discovery local
-from rosutil import peer, topic_prefix  # noqa: F401 - fixtures
+from rosutil import peer, quick_peer, topic_prefix  # noqa: F401 - fixtures
 
 import statistics
 import time
@@ -65,7 +65,8 @@ def test_topic_to_singleton_reactor_and_belief_with_the_first_message_rule(peer,
     assert diags.messages() == []
 
 
-def test_action_publishes_and_the_round_trip_through_a_robot_node_reaches_a_plan(peer, topic_prefix):
+def test_action_publishes_and_the_round_trip_through_a_robot_node_reaches_a_plan(quick_peer, topic_prefix):
+    peer = quick_peer
     ros = RosBridge("agent_rt")
     ros.topic(topic_prefix + "/odom", "std_msgs/msg/Int32", "odom", kind="reactor", fields="data")
     cmd = ros.publisher(topic_prefix + "/cmd", "std_msgs/msg/Int32", "cmd", fields="data")
@@ -87,17 +88,13 @@ def test_action_publishes_and_the_round_trip_through_a_robot_node_reaches_a_plan
             _publish(odom_pub, msg.data + 1)
 
     peer.create_subscription(Int32, topic_prefix + "/cmd", on_cmd, 10)
-    run = Running(eng, wall_timeout=90)
+    run = Running(eng)
     assert _connected(odom_pub)
     assert wait_until(lambda: ros.bindings[1].publisher is not None
                       and ros.bindings[1].publisher.get_subscription_count() >= 1)
     sent = time.perf_counter()
     _publish(odom_pub, 0)
-    # "It happens at all": in one process with rclpy's executor beside the engine, a hop from
-    # the plan's publish to the robot's callback now and then takes 0.1-1.8 s (seen on main,
-    # 2026-12-22; W11 between two processes measures a 0.4 ms median), so 21 hops may take
-    # more than the usual 10 s.
-    assert wait_until(lambda: 20 in back, 60)
+    assert wait_until(lambda: 20 in back)  # about 10 ms with the single-threaded robot (quick_peer)
     run.finish()
     assert sorted(back) == list(range(21))  # every command reached the robot, each answer reached the plan
     trips = [back[n] - arrived[n] for n in range(1, 21)]
