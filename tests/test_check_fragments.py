@@ -31,11 +31,19 @@ def test_the_fleet_fragment_is_clean_checked_through_its_includer(monkeypatch, c
 
 def test_a_declarations_library_is_not_told_its_names_are_unused(monkeypatch, capsys):
     monkeypatch.chdir(ROOT)
-    assert main(["check", "--werror", "programs/fleet.pfa"]) == EXIT_OK  # alone: 6 "declared but never used"
+    # Declarations and no plans: a library, clean alone (its names are for the files that include it).
+    assert main(["check", "--werror", "programs/fleet.pfa", "programs/ros2/forklift_ros2.pfa"]) == EXIT_OK
     out = capsys.readouterr()
-    assert out.out == ""
-    # Two files include it: the one in its folder whose path sorts first.
-    assert "checked as included by programs/fleet_dispatcher.pfa" in out.err
+    assert out.out == "" and out.err == ""
+
+
+def test_a_fragment_with_two_includers_is_checked_through_the_first_in_its_folder(tmp_path, monkeypatch, capsys):
+    (tmp_path / "names.pfa").write_text("goal ping/0\n+start() >> [ ping() ]\n", encoding="utf-8")
+    for name in ("b_agent.pfa", "a_agent.pfa"):
+        (tmp_path / name).write_text('include "names.pfa"\nping() >> [ show("pong") ]\n', encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", "names.pfa"]) == EXIT_OK  # alone: no plan achieves goal `ping`
+    assert capsys.readouterr().err == "profeta: names.pfa: checked as included by a_agent.pfa\n"
 
 
 def test_a_real_error_in_a_fragment_is_reported_at_its_place_with_the_caret(tmp_path, monkeypatch, capsys):

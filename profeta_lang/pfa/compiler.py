@@ -134,7 +134,9 @@ def _compile(path: str, text: str | None, run_imports: bool, overrides: dict[str
     result.groups = dict(comp.groups)
     if not any(d.severity is Severity.ERROR for d in comp.diagnostics if d.code == "syntax"):
         result.diagnostics.extend(check(program, result))
-        if root is not None:
+        # A program with no plans is a library of declarations (ROS 2 bindings, the names agents
+        # share): its names are there for the files that include it, not for it to use.
+        if root is not None and program.plans:
             result.diagnostics.extend(unused_names(result.index, root.path, comp.entities))
     if comp.dropped:
         result.diagnostics[:] = _without_follow_ups(result.diagnostics, comp.dropped, result.index)
