@@ -32,9 +32,13 @@ def test_the_fleet_fragment_is_clean_checked_through_its_includer(monkeypatch, c
 def test_a_declarations_library_is_not_told_its_names_are_unused(monkeypatch, capsys):
     monkeypatch.chdir(ROOT)
     # Declarations and no plans: a library, clean alone (its names are for the files that include it).
-    assert main(["check", "--werror", "programs/fleet.pfa", "programs/ros2/forklift_ros2.pfa"]) == EXIT_OK
+    assert main(["check", "--werror", "programs/fleet.pfa"]) == EXIT_OK
     out = capsys.readouterr()
     assert out.out == "" and out.err == ""
+    # The ROS 2 bindings, the same (without the ros2 extra, its one warning says the ROS types are not checked).
+    main(["check", "programs/ros2/forklift_ros2.pfa"])
+    out = capsys.readouterr()
+    assert "never used" not in out.out and out.err == ""
 
 
 def test_a_fragment_with_two_includers_is_checked_through_the_first_in_its_folder(tmp_path, monkeypatch, capsys):
