@@ -59,6 +59,13 @@ COMMANDS: dict[str, tuple[str, str]] = {
 
 _WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
 
+# Words a user of another BDI tool or shell types for a command that has another name here.
+_SYNONYMS = {
+    "beliefs": "kb", "belief": "kb", "facts": "kb", "bb": "kb", "ls": "kb",
+    "goals": "events", "queue": "events", "stack": "intentions", "intents": "intentions",
+    "go": "run", "continue": "run", "stop": "pause", "next": "step", "cycle": "step", "open": "load",
+}
+
 
 class PacedClock(VirtualClock):
     """A virtual clock that, while :attr:`pacing`, lets time pass at wall-clock speed.
@@ -365,6 +372,8 @@ class Session:
         handler = getattr(self, f"cmd_{word}", None)
         if handler is None or word.startswith("_"):
             close = difflib.get_close_matches(word, [c for c in COMMANDS if c[0].isalpha()], 1)
+            if word in _SYNONYMS:
+                close = [_SYNONYMS[word]]
             hint = f"did you mean `{close[0]}`?" if close else "`help` lists the commands"
             if word in self.goal_names():
                 hint = f"to achieve the goal, write {word}(...)"

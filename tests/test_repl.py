@@ -6,7 +6,7 @@ typed at the prompt. The whole output (each command echoed after ``> ``,
 the program's own output in between) must equal ``<name>.out``.
 Regenerate after an intended change (then review the diff)::
 
-    PROFETA_REGEN_GOLDEN=1 /work/venv/bin/pytest tests/test_repl.py
+    PROFETA_REGEN_GOLDEN=1 .venv/bin/python -m pytest tests/test_repl.py
 """
 
 from __future__ import annotations
