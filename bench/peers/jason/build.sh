@@ -31,12 +31,13 @@ interp="$source_dir/jason-interpreter"
 json_jars=${JSON_JARS:-/usr/share/java/javax.json-api.jar:/usr/share/java/javax.json.jar}
 here=$(cd "$(dirname "$0")" && pwd)
 
+[[ -d "$interp/src/main/java/jason" ]] || { echo "build.sh: $source_dir has no jason-interpreter/src/main/java/jason" >&2; exit 1; }
+
 need() { command -v "$1" >/dev/null || { echo "build.sh: $1 is not installed ($2)" >&2; exit 1; }; }
 need javac "a JDK 17 or newer"
 need jar "a JDK 17 or newer"
 need java "a JDK 17 or newer"
 need javacc "JavaCC, e.g. the Debian package javacc"
-[[ -d "$interp/src/main/java/jason" ]] || { echo "build.sh: $source_dir has no jason-interpreter/src/main/java/jason" >&2; exit 1; }
 IFS=: read -r -a json_list <<< "$json_jars"
 for j in "${json_list[@]}"; do
   [[ -f "$j" ]] || { echo "build.sh: $j not found (javax.json; set JSON_JARS, or install libjsonp-java)" >&2; exit 1; }
