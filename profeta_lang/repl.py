@@ -371,9 +371,8 @@ class Session:
         arg_col = col + m.end() + (len(rest) - len(rest.lstrip()))
         handler = getattr(self, f"cmd_{word}", None)
         if handler is None or word.startswith("_"):
-            close = difflib.get_close_matches(word, [c for c in COMMANDS if c[0].isalpha()], 1)
-            if word in _SYNONYMS:
-                close = [_SYNONYMS[word]]
+            close = ([_SYNONYMS[word]] if word in _SYNONYMS
+                     else difflib.get_close_matches(word, [c for c in COMMANDS if c[0].isalpha()], 1))
             hint = f"did you mean `{close[0]}`?" if close else "`help` lists the commands"
             if word in self.goal_names():
                 hint = f"to achieve the goal, write {word}(...)"
