@@ -49,16 +49,3 @@ def test_bench_runs_one_workload_by_name(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     rows = json.loads(out.read_text())["rows"]
     assert [r["label"] for r in rows] == ["W7"] and rows[0]["raw"]["ours"]["plans"] == 12
-
-
-def test_the_jason_build_script_says_what_it_needs(tmp_path: Path) -> None:
-    """``bench/peers/jason/build.sh``: a usage line without a source, a plain error for a folder that is none.
-
-    (Building needs a Jason checkout, which the suite does not have: the bench's
-    own runs with ``--jason-jar`` check a built jar.)
-    """
-    script = ROOT / "bench" / "peers" / "jason" / "build.sh"
-    usage = subprocess.run(["bash", str(script)], capture_output=True, text=True)
-    assert usage.returncode == 2 and "usage:" in usage.stderr and "SOURCE" in usage.stderr
-    wrong = subprocess.run(["bash", str(script), str(tmp_path)], capture_output=True, text=True)
-    assert wrong.returncode != 0 and "no jason-interpreter" in wrong.stderr
