@@ -19,7 +19,8 @@ generated code only saves the interpretation: the opcode dispatch, the
 argument recipes, the closure chain of the context; and it writes out the
 common case of a few of those paths (docs/compile.md, "Inline forms"):
 pure guards and statements as Python expressions over its locals, a
-singleton's replacement, the goal dispatch of an unobserved engine, and a
+singleton's replacement, a plain belief's retraction, the goal dispatch of
+an unobserved engine, and a
 plan's tail call to itself as a loop of its ``run`` ("Tail calls"). Each
 falls back to the engine's general path in every other case.
 
@@ -61,6 +62,8 @@ _GLOBALS: dict[str, Any] = {
     "STEP": TraceKind.STEP,
     "ACHIEVE_SIGN": TriggerKind.ACHIEVE._value_,
     "ACHIEVE": TriggerKind.ACHIEVE,
+    "DEL_SIGN": TriggerKind.DEL._value_,
+    "BELIEF": ir.BeliefKind.BELIEF,
     "MATCH": match_args,
     "NEW": object.__new__,
     "PlanFailure": PlanFailure,
@@ -511,6 +514,8 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
             if isinstance(step, ir.Achieve):
                 ckey = src.const(canonical((TriggerKind.ACHIEVE._value_, step.atom.name, arity, None)))
             fields = dict(args=args, name=name, arity=arity, k=k, kind=kind, goal=goal, ckey=ckey, stale="")
+            if isinstance(step, ir.DelBelief):
+                fields["bucket"] = f"kb._buckets.get({src.const(bucket_key(step.atom.name, arity))})"
             if template is _SINGLETON_ADD:
                 key = bucket_key(step.atom.name, arity)
                 fields["bucket"] = f"kb._buckets[{src.const(key)}]"
@@ -584,9 +589,25 @@ _TEMPLATES = {
     ir.AddBelief: """\
 eng._assert({name}, {args}, {kind})  # R04
 """,
+    # A retraction's commonest case, unobserved: a plain belief that is present, with no +b of
+    # it waiting. Engine._retract does the same (the belief removed as KnowledgeBase.discard
+    # removes it, its -b queued: R05), and every other case, an unhashable value included.
     ir.DelBelief: """\
 a = {args}
-if eng._retract({name}, a) and stack:  # R05
+kb = eng.kb
+bucket = {bucket}
+waiting = eng._pending_add.get({name})
+try:
+    gone = bucket and not obs and {name} not in kb._singletons and not (waiting and a in waiting) and a in bucket
+except TypeError:
+    gone = False
+if gone:
+    del bucket[a]
+    kb._size -= 1
+    eng._eq.append((DEL_SIGN, {name}, a, kb._kinds.get({name}, BELIEF)._value_, None))  # R05
+else:
+    gone = eng._retract({name}, a)  # R05
+if gone and stack:
     eng._cancel_intentions({name}, a, cur)  # R09
 """,
     ir.DropGoal: """\

@@ -1039,6 +1039,8 @@ class Engine(Recovery, Workers, Messaging):
         """R05: remove a present ``b``; cancel its queued ``+b`` or else enqueue ``-b``.
 
         Returns whether ``b`` was present (retracting an absent belief does nothing).
+        A plan's ``-b`` writes out the commonest case of this itself (codegen,
+        docs/compile.md "Inline forms"): a change here is a change there.
         """
         kind = self.kb.discard(name, args)
         if kind is None:

@@ -258,6 +258,52 @@ def test_a_singleton_of_another_arity_and_one_retracted_take_the_general_path():
     assert LOG == [("added", 1), ("added", 3)]  # reading(3, 4) and reading(5) replaced the instance (R04)
 
 
+# ---------------------------------------------------------------- a plain belief's retraction (R05)
+
+
+def _retraction_run(observed: bool) -> tuple:
+    """Retractions from plan bodies of every kind the inline form meets, or hands to the engine."""
+    eng = _engine(observed=observed)
+    with defining(eng):
+        -level("X") >> [mark("-level", "X")]
+        -reading("X") >> [mark("-reading", "X")]
+        +level(8) >> [step_to(8), mark("never: cancelled by R09")]
+        step_to("N") >> [-level("N"), mark("after -level", "N")]
+        go() >> [
+            -level(1),  # present: removed, -level(1) queued
+            -level(1),  # absent now: nothing
+            -level(42),  # never there
+            +level(5), -level(5),  # its +b still queued: cancelled, no -b (R05)
+            -level([7]),  # unhashable: the engine's path, the same outcome
+            -reading(3),  # a singleton's instance
+            +reading(4),  # asserted again after its retraction: a new instance
+        ]
+    eng.assert_belief(level(1))
+    eng.assert_belief(level([7]))
+    eng.assert_belief(reading(3))
+    eng.achieve(go())
+    _run(eng)
+    eng.assert_belief(level(8))
+    _run(eng)
+    return list(LOG), sorted(str(f) for f in eng.kb), len(eng.kb), eng.kb.singleton("reading"), eng.cycle
+
+
+def test_a_plain_retraction_inline_does_what_the_engine_does():
+    unobserved = _retraction_run(observed=False)
+    assert unobserved == _retraction_run(observed=True)
+    log, kb, size, single, _ = unobserved
+    assert log == [("-level", 1), ("-level", [7]), ("-reading", 3), ("after -level", 8), ("-level", 8)]
+    assert kb == ["reading(4)"] and size == 1 and single == (4,)
+
+
+def test_a_retraction_is_written_inline_with_the_engine_as_its_fallback():
+    eng = _engine()
+    with defining(eng):
+        go() >> [-level(1)]
+    shown = _shown(eng)
+    assert "del bucket[a]" in shown and "eng._retract(" in shown
+
+
 # ---------------------------------------------------------------- goal dispatch (R10)
 
 
