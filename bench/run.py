@@ -325,7 +325,7 @@ def _ros_cases(sizes: dict) -> list[Case]:
 
 def _message_cases(sizes: dict) -> list[Case]:
     """W9 (round trips in one process and over Zenoh) and W10 (a thousand agents on the bus)."""
-    from profeta_lang.zenoh_transport import zenoh_available
+    from profeta_lang.agents.zenoh import zenoh_available
 
     n = sizes.get("W9", 100_000)
 

@@ -6,7 +6,20 @@ subclass (``Belief``, ``SingletonBelief``, ``Reactor``, ``Goal``, ``Action``,
 ``set_stage``, the reactor ``start`` and the built-in actions.
 """
 
-from .builtins import (
+from ._moved import attribute as _moved_attribute
+from ._moved import install as _install_moved
+from .core.clock import RealClock, VirtualClock
+from .core.entities import (
+    Action,
+    AsyncAction,
+    AsyncSensor,
+    Belief,
+    Goal,
+    Reactor,
+    Sensor,
+    SingletonBelief,
+)
+from .engine.builtins import (
     action_failed,
     after,
     broadcast,
@@ -18,28 +31,24 @@ from .builtins import (
     peer,
     send,
     sensor_failing,
-    source,
     set_stage,
     show,
     show_line,
+    source,
     start,
     wait_seconds,
 )
-from .clock import RealClock, VirtualClock
-from .dsl import PROFETA, PlanCollector, defining, stage
-from .engine import Engine, RunResult
-from .entities import (
-    Action,
-    AsyncAction,
-    AsyncSensor,
-    Belief,
-    Goal,
-    Reactor,
-    Sensor,
-    SingletonBelief,
-)
+from .engine.machine import Engine, RunResult
+from .python.dsl import PROFETA, PlanCollector, defining, stage
 
 __version__ = "0.1.0"
+
+_install_moved()  # the modules' names before the layout in layers still import (_moved.py)
+
+
+def __getattr__(name: str):
+    """``profeta_lang.core.clock`` and the other old names, read as attributes before anything imported them."""
+    return _moved_attribute(__name__, name)
 
 __all__ = [
     "Belief",

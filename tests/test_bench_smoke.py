@@ -25,7 +25,7 @@ def test_bench_runs_every_workload_at_tiny_sizes(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     data = json.loads(out.read_text())
     labels = [row["label"] for row in data["rows"]]
-    from profeta_lang.zenoh_transport import zenoh_available
+    from profeta_lang.agents.zenoh import zenoh_available
 
     zenoh = ["W9 (Zenoh)"] if zenoh_available() else []
     ros = ["W11"] if importlib.util.find_spec("rclpy") is not None else []  # W11 needs the ros2 extra

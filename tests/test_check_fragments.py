@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 from profeta_lang.cli import EXIT_FINDINGS, EXIT_OK, main
-from profeta_lang.pfa.fragment import check_file, includers
+from profeta_lang.pfa.compile.fragment import check_file, includers
 
 ROOT = Path(__file__).resolve().parent.parent
 

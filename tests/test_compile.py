@@ -1,4 +1,4 @@
-"""Plans compiled to Python (profeta_lang.codegen, docs/compile.md).
+"""Plans compiled to Python (profeta_lang.engine.codegen, docs/compile.md).
 
 What the generated code must keep: the rules (the compiled context against
 a reference reading of R02/R03; bodies through the rule tests and here),
@@ -13,15 +13,15 @@ from pathlib import Path
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from profeta_lang import Action, Goal, Reactor, defining, ir
-from profeta_lang import codegen, faults
+from profeta_lang import Action, Goal, Reactor, defining
 from profeta_lang.cli import EXIT_LOAD, EXIT_OK, main
-from profeta_lang.clock import VirtualClock
-from profeta_lang.engine import Engine, RunResult
-from profeta_lang.kb import KnowledgeBase
+from profeta_lang.core import faults, ir
+from profeta_lang.core.clock import VirtualClock
+from profeta_lang.core.kb import KnowledgeBase
+from profeta_lang.core.terms import Var, match_args
+from profeta_lang.engine import Engine, RunResult, codegen
+from profeta_lang.engine.pyexec import guard_from_source
 from profeta_lang.pfa import load_program
-from profeta_lang.pyexec import guard_from_source
-from profeta_lang.terms import Var, match_args
 
 PROGRAM = """\
 belief level/2, limit/1

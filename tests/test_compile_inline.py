@@ -13,13 +13,18 @@ from pathlib import Path
 
 import pytest
 
-from profeta_lang import Action, Belief, Goal, Reactor, SingletonBelief, codegen, defining
-from profeta_lang.clock import VirtualClock
-from profeta_lang.engine import Engine, RunResult
-from profeta_lang.ir import BeliefKind
-from profeta_lang.kb import KnowledgeBase
+from profeta_lang import Action, Belief, Goal, Reactor, SingletonBelief, defining
+from profeta_lang.core.clock import VirtualClock
+from profeta_lang.core.ir import BeliefKind
+from profeta_lang.core.kb import KnowledgeBase
+from profeta_lang.engine import Engine, RunResult, codegen
+from profeta_lang.engine.pyexec import (
+    guard_from_source,
+    pure_expression,
+    statement_from_source,
+    statement_parts,
+)
 from profeta_lang.pfa import load_program
-from profeta_lang.pyexec import guard_from_source, pure_expression, statement_parts, statement_from_source
 
 LOG: list = []
 
@@ -354,7 +359,7 @@ def test_goal_dispatch_gives_the_intention_its_goal_and_bindings():
 
 
 def test_buckets_and_candidate_lists_are_stored_under_the_keys_compiled_plans_use():
-    from profeta_lang.kb import bucket_key, canonical
+    from profeta_lang.core.kb import bucket_key, canonical
 
     kb = KnowledgeBase()
     kb.add("level", (1,))

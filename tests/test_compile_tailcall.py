@@ -9,11 +9,11 @@ of them measures time.
 
 from __future__ import annotations
 
-from profeta_lang import Action, Belief, Goal, SingletonBelief, codegen, defining
-from profeta_lang.clock import VirtualClock
-from profeta_lang.engine import Engine, RunResult
-from profeta_lang.ir import BeliefKind
-from profeta_lang.kb import KnowledgeBase
+from profeta_lang import Action, Belief, Goal, SingletonBelief, defining
+from profeta_lang.core.clock import VirtualClock
+from profeta_lang.core.ir import BeliefKind
+from profeta_lang.core.kb import KnowledgeBase
+from profeta_lang.engine import Engine, RunResult, codegen
 
 LOG: list = []
 

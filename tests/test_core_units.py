@@ -18,8 +18,8 @@ from profeta_lang import (
     Engine,
     Goal,
     PlanCollector,
-    RealClock,
     Reactor,
+    RealClock,
     RunResult,
     SingletonBelief,
     VirtualClock,
@@ -29,10 +29,10 @@ from profeta_lang import (
     show_line,
     stage,
 )
-from profeta_lang import ir
-from profeta_lang.ir import BeliefKind, TriggerKind
-from profeta_lang.kb import AddResult, KnowledgeBase
-from profeta_lang.terms import ANON, Var, freeze, is_var_name, match_args, to_term
+from profeta_lang.core import ir
+from profeta_lang.core.ir import BeliefKind, TriggerKind
+from profeta_lang.core.kb import AddResult, KnowledgeBase
+from profeta_lang.core.terms import ANON, Var, freeze, is_var_name, match_args, to_term
 
 # ---------------------------------------------------------------- terms
 

@@ -17,10 +17,17 @@ import threading
 import time
 import weakref
 
-from profeta_lang import AsyncSensor, Belief, Goal, PlanCollector, Sensor, VirtualClock, defining
-from profeta_lang import engine as engine_module
-from profeta_lang import runtime
-from profeta_lang.engine import Engine, RunResult
+from profeta_lang import (
+    AsyncSensor,
+    Belief,
+    Goal,
+    PlanCollector,
+    Sensor,
+    VirtualClock,
+    defining,
+)
+from profeta_lang.engine import Engine, RunResult, runtime
+from profeta_lang.engine import machine as engine_module
 
 
 class hits(Belief):
@@ -157,8 +164,8 @@ def test_a_failing_sensor_is_counted_by_its_own_engine_only() -> None:
 
 
 def test_accepting_receiving_and_asking_make_the_engine_own_tables() -> None:
-    from profeta_lang import engine_messages
-    from profeta_lang.messaging import LocalBus
+    from profeta_lang.core.messages import LocalBus
+    from profeta_lang.engine import messages as engine_messages
 
     bus = LocalBus()
     a, b = Engine(VirtualClock(), reporter=_quiet, name="a"), Engine(VirtualClock(), reporter=_quiet, name="b")

@@ -4,7 +4,7 @@
   sender)``, the sender None unless a peer's message raised it (R23), so that
   taking one is one unpacking;
 * an untell from a peer raises ``-b`` with ``source(Sender)`` holding (R23);
-* the input path reads :attr:`LazyEvent.flag <profeta_lang.lazyevent.LazyEvent.flag>`
+* the input path reads :attr:`LazyEvent.flag <profeta_lang.engine.lazyevent.LazyEvent.flag>`
   instead of calling ``is_set()``: the flag follows the Event before and after
   its first wait, and is never left True over a cleared Event (R15: no wake-up
   is lost).
@@ -14,9 +14,19 @@ from __future__ import annotations
 
 import threading
 
-from profeta_lang import Action, Belief, Engine, Goal, Reactor, VirtualClock, defining, source
-from profeta_lang.lazyevent import LazyEvent, set_from_handler
-from profeta_lang.system import System
+from profeta_lang.agents.system import System
+
+from profeta_lang import (
+    Action,
+    Belief,
+    Engine,
+    Goal,
+    Reactor,
+    VirtualClock,
+    defining,
+    source,
+)
+from profeta_lang.engine.lazyevent import LazyEvent, set_from_handler
 
 SEEN: list = []
 

@@ -8,8 +8,14 @@ and that every case it must not change still behaves as R03 and R13 say.
 from __future__ import annotations
 
 from profeta_lang import Action, Belief, Engine, VirtualClock, defining
+from profeta_lang.engine.pyexec import (
+    guard_fast_form,
+    guard_from_lambda,
+    guard_from_source,
+    statement_from_source,
+    statement_runner,
+)
 from profeta_lang.pfa import load_program
-from profeta_lang.pyexec import guard_fast_form, guard_from_lambda, guard_from_source, statement_from_source, statement_runner
 
 
 class b(Belief):
@@ -185,9 +191,9 @@ def test_r03_r13_constants_are_read_as_globals_unless_a_plan_binds_them():
 from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-from profeta_lang import ir  # noqa: E402
-from profeta_lang.codegen import build  # noqa: E402
-from profeta_lang.terms import Var  # noqa: E402
+from profeta_lang.core import ir  # noqa: E402
+from profeta_lang.core.terms import Var  # noqa: E402
+from profeta_lang.engine.codegen import build  # noqa: E402
 
 _atoms = st.sampled_from(["X", "Y", "Z", "LIMIT", "1", "2", "'a'", "None", "ValueError"])
 _exprs = st.recursive(
@@ -229,7 +235,7 @@ def test_r13_fast_statement_agrees_with_the_general_form(expr, bindings):
     namespace = {"LIMIT": 2}
     stmt = statement_from_source(f"W = {expr}")
     general_run = statement_runner(stmt, namespace)
-    from profeta_lang import pyexec
+    from profeta_lang.engine import pyexec
 
     def general():
         scope = pyexec.scope_class(namespace)(dict(bindings))

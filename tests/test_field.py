@@ -194,22 +194,27 @@ def test_ctrl_c_stops_a_loop_inside_one_cycle(tmp_path):
     assert "Traceback" not in err
 
 
-# Modules of profeta_lang where a signal may raise KeyboardInterrupt (R21): the places that
-# wait on the user's behalf or start a program, and the user-facing front ends. Every other
-# module is the engine's bookkeeping and must be in faults._BOOKKEEPING.
-_INTERRUPTIBLE = {"__init__.py", "builtins.py", "cli.py", "clock.py", "dsl.py", "entities.py", "graph.py",
-                  "launch.py", "repl.py", "signals.py"}
+# Modules of profeta_lang's run-time layers where a signal may raise KeyboardInterrupt (R21):
+# the places that wait on the user's behalf or start a program, and the user-facing front
+# ends. Every other module of these layers is the engine's bookkeeping and must be in
+# faults._BOOKKEEPING. (The tools above them, the .pfa compiler, the language server and
+# the ROS 2 bridge are interruptible as a whole: they are not listed.)
+_LAYERS = ("", "core", "engine", "python", "agents", "launch", "replay", "views", "cli", "repl")
+_INTERRUPTIBLE = {"_moved.py", "core/clock.py", "core/entities.py", "engine/builtins.py", "python/dsl.py",
+                  "views/graph.py", "launch/build.py", "launch/signals.py", "cli/main.py", "cli/__main__.py",
+                  "repl/session.py"}
 
 
 def test_every_engine_module_is_safe_from_a_signal():
     # A module added to the engine and forgotten here lets Ctrl-C land inside its state
     # changes (it happened: lazyevent.py's shared lock, held by an interrupted `with`).
-    from profeta_lang import faults
+    from profeta_lang.core import faults
 
-    package = Path(faults.__file__).parent
-    modules = {p.name for p in package.glob("*.py")}
-    bookkeeping = {Path(p).name for p in faults._BOOKKEEPING if p.endswith(".py")}
-    assert modules - _INTERRUPTIBLE == bookkeeping & modules, (
+    package = Path(faults.__file__).parents[1]
+    modules = {p.relative_to(package).as_posix() for layer in _LAYERS for p in (package / layer).glob("*.py")
+               if p.name != "__init__.py"}
+    bookkeeping = {Path(p).relative_to(package).as_posix() for p in faults._BOOKKEEPING if p.endswith(".py")}
+    assert modules - _INTERRUPTIBLE == bookkeeping, (
         "classify the new module: add it to faults._BOOKKEEPING, or to _INTERRUPTIBLE here")
 
 
@@ -218,7 +223,7 @@ def test_a_signal_handler_never_waits_for_an_events_lock():
     # then (re-taking it inside wait()): a plain set() there waited for itself forever.
     import threading
 
-    from profeta_lang.lazyevent import LazyEvent, set_from_handler
+    from profeta_lang.engine.lazyevent import LazyEvent, set_from_handler
 
     plain = threading.Event()
     lazy = LazyEvent()
@@ -236,7 +241,7 @@ def test_a_stop_that_could_not_wake_the_idle_wait_is_seen_within_a_slice():
     import threading
 
     from profeta_lang import Engine
-    from profeta_lang.engine import _WAIT_SLICE
+    from profeta_lang.engine.machine import _WAIT_SLICE
 
     engine = Engine()
     done = threading.Event()

@@ -54,7 +54,7 @@ def test_the_fleet_shares_the_pallets_and_each_is_delivered_once():
 
 
 def test_the_fleet_over_zenoh_reaches_the_same_summary():
-    from profeta_lang.zenoh_transport import zenoh_available
+    from profeta_lang.agents.zenoh import zenoh_available
 
     if not zenoh_available():
         if os.environ.get("CI"):

@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 
 from profeta_lang.cli import main
-from profeta_lang.graph import ANY, UNKNOWN, stage_graph
 from profeta_lang.pfa import load_program
+from profeta_lang.views.graph import ANY, UNKNOWN, stage_graph
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "tests" / "golden" / "graph"

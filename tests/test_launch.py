@@ -9,10 +9,10 @@ import sys
 from pathlib import Path
 
 from profeta_lang import VirtualClock
-from profeta_lang.clock import RealClock
+from profeta_lang.core.clock import RealClock
 from profeta_lang.launch import build_engine, run_limits, uses_virtual_time
 from profeta_lang.pfa import compile_file
-from profeta_lang.tracefmt import JsonTrace
+from profeta_lang.views.trace import JsonTrace
 
 ROOT = Path(__file__).resolve().parent.parent
 

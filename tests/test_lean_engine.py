@@ -1,10 +1,10 @@
 """What makes many engines cheap (W2) and big compiles quick (W7) changes no behaviour.
 
-* :class:`~profeta_lang.lazyevent.LazyEvent` behaves as a ``threading.Event``
+* :class:`~profeta_lang.engine.lazyevent.LazyEvent` behaves as a ``threading.Event``
   before and after its first wait, across threads;
 * an engine's lists that start as the shared empty tuple become its own at
   the first item, and one engine's items never show in another's;
-* :func:`~profeta_lang.gcpause.gc_paused` leaves the collector as it found it.
+* :func:`~profeta_lang.core.gcpause.gc_paused` leaves the collector as it found it.
 """
 
 from __future__ import annotations
@@ -16,9 +16,9 @@ import time
 import pytest
 
 from profeta_lang import VirtualClock
+from profeta_lang.core.gcpause import gc_paused
 from profeta_lang.engine import Engine, RunResult
-from profeta_lang.gcpause import gc_paused
-from profeta_lang.lazyevent import LazyEvent
+from profeta_lang.engine.lazyevent import LazyEvent
 
 
 def test_lazy_event_is_a_flag_until_the_first_wait() -> None:
@@ -67,7 +67,7 @@ def test_engine_wake_up_is_shared_until_its_first_idle_wait() -> None:
     An engine run until idle never waits (W2: none is made); one that waits
     gets its own, which a feed from another thread still sets (no wake-up lost).
     """
-    import profeta_lang.engine as engine_module
+    import profeta_lang.engine.machine as engine_module
 
     quiet = lambda d: None  # noqa: E731
     a, b = Engine(reporter=quiet), Engine(reporter=quiet)
@@ -141,7 +141,7 @@ def test_gc_paused_leaves_the_collector_as_it_was(enabled: bool) -> None:
 def test_gc_paused_frees_cycles_made_in_a_big_pause_later() -> None:
     import weakref
 
-    import profeta_lang.gcpause as gcpause
+    import profeta_lang.core.gcpause as gcpause
 
     class Node:
         pass

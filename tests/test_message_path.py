@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from profeta_lang import Action, Belief, Engine, Reactor, RunResult, defining, halt, send, source
-from profeta_lang.system import System
+from profeta_lang.agents.system import System
 
 SEEN: list = []
 

@@ -9,17 +9,19 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import Diagnostics
+from profeta_lang.agents.system import System
 
 from profeta_lang import (
     Action,
     Belief,
-    after,
     Engine,
     Goal,
     Reactor,
     RunResult,
     SingletonBelief,
     VirtualClock,
+    after,
     broadcast,
     defining,
     halt,
@@ -27,11 +29,8 @@ from profeta_lang import (
     send,
     source,
 )
-from profeta_lang.messaging import Message, MessageError
-from profeta_lang.system import System
-from profeta_lang.tracefmt import event_record
-
-from conftest import Diagnostics
+from profeta_lang.core.messages import Message, MessageError
+from profeta_lang.views.trace import event_record
 
 LOG: list = []
 
@@ -196,7 +195,7 @@ def test_r23_an_argument_a_message_cannot_hold_is_a_failure_naming_it():
     system.run()
     assert any("argument 1 of pallet" in d.message and "cannot be sent" in d.message for d in diags)
     with pytest.raises(MessageError, match="only an ask may leave arguments open"):
-        from profeta_lang.messaging import ANY
+        from profeta_lang.core.messages import ANY
 
         a.send_message("b", "tell", "pallet", (ANY, 1))
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import textwrap
 
-from profeta_lang.entities import Goal, make_belief_class, make_goal_class
-from profeta_lang.errors import Severity
-from profeta_lang.ir import BeliefKind, Guard
+from profeta_lang.core.entities import Goal, make_belief_class, make_goal_class
+from profeta_lang.core.errors import Severity
+from profeta_lang.core.ir import BeliefKind, Guard
+from profeta_lang.engine.pyexec import _dedent
 from profeta_lang.pfa import compile_text
-from profeta_lang.pyexec import _dedent
 
 GUARDED = """\
 belief level/1

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from profeta_lang.pfa.conditions import Undecided, decide
+from profeta_lang.pfa.compile.conditions import Undecided, decide
 
 
 class _Cls:

@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from profeta_lang.pfa import parser
-from profeta_lang.pfa.fastpath import plan_lines
+from profeta_lang.pfa.syntax import parser
+from profeta_lang.pfa.syntax.fastpath import plan_lines
 
 ROOT = Path(__file__).resolve().parent.parent
 FILES = sorted(p for p in ROOT.rglob("*.pfa") if ".git" not in p.parts)

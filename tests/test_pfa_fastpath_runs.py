@@ -7,10 +7,12 @@ must be equal field by field, spans included (as in test_pfa_fastpath).
 from __future__ import annotations
 
 import pytest
+from test_pfa_fastpath import (  # the same comparison, with and without the fast path
+    _both,
+    _same,
+)
 
-from profeta_lang.pfa import parser
-
-from test_pfa_fastpath import _both, _same  # the same comparison, with and without the fast path
+from profeta_lang.pfa.syntax import parser
 
 TEXTS = [
     # one run, blank lines and comments (one indented) inside it

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from profeta_lang.pfa import compile_text
-from profeta_lang.pfa.fmt import format_text
+from profeta_lang.pfa.syntax.fmt import format_text
 
 DATA = Path(__file__).parent / "data" / "pfa"
 sys.path.insert(0, str(DATA / "paper"))

@@ -8,10 +8,10 @@ import pickle
 
 import pytest
 
-from profeta_lang import ir
-from profeta_lang.pfa import syntax as S
-from profeta_lang.pfa.frozen import maker
-from profeta_lang.pfa.index import Ref
+from profeta_lang.core import ir
+from profeta_lang.pfa.analysis.index import Ref
+from profeta_lang.pfa.syntax import tree as S
+from profeta_lang.pfa.syntax.frozen import maker
 
 
 @pytest.mark.parametrize(

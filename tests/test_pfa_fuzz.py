@@ -8,9 +8,9 @@ from pathlib import Path
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from profeta_lang.errors import Diagnostic
+from profeta_lang.core.errors import Diagnostic
 from profeta_lang.pfa import compile_text
-from profeta_lang.pfa.fmt import format_text
+from profeta_lang.pfa.syntax.fmt import format_text
 
 DATA = Path(__file__).parent / "data" / "pfa"
 sys.path.insert(0, str(DATA / "paper"))

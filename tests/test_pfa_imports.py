@@ -62,7 +62,7 @@ def test_a_declaration_a_module_refuses_is_reported_at_the_users_line(tmp_path):
     from profeta_lang.cli import main
 
     (tmp_path / "decl_mod.py").write_text(
-        "from profeta_lang.errors import SemanticError\nfrom profeta_lang.ir import Span\n"
+        "from profeta_lang.core.errors import SemanticError\nfrom profeta_lang.core.ir import Span\n"
         "raise SemanticError('unknown message type', Span(__file__, 3, 1), 'did you mean Pose?')\n"
     )
     (tmp_path / "p.pfa").write_text("import decl_mod\ngoal g/0\ng() >> [ nop() ]\nachieve g()\n")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from profeta_lang.errors import Severity
+from profeta_lang.core.errors import Severity
 from profeta_lang.pfa import compile_text
 
 TABLE = Path(__file__).parent / "data" / "pfa" / "mistakes.txt"

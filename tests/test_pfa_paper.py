@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from profeta_lang import ir
-from profeta_lang.errors import Severity
+from profeta_lang.core import ir
+from profeta_lang.core.errors import Severity
 from profeta_lang.pfa import compile_file, grammar_path, stdlib_dir
 
 DATA = Path(__file__).parent / "data" / "pfa"

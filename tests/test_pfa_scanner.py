@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 
 from profeta_lang.cli import EXIT_LOAD, EXIT_OK, main
-from profeta_lang.errors import Severity
+from profeta_lang.core.errors import Severity
 from profeta_lang.pfa import compile_text
-from profeta_lang.pfa.scanner import MAX_NESTING, scan
+from profeta_lang.pfa.syntax.scanner import MAX_NESTING, scan
 
 
 def _run(tmp_path: Path, text: str, capsys) -> tuple[int, str, str]:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-from profeta_lang.pfa.snippets import _walk, snippet_names
+from profeta_lang.pfa.analysis.snippets import _walk, snippet_names
 
 
 def test_walk_visits_what_ast_walk_visits_in_the_same_order() -> None:

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from profeta_lang.cli import EXIT_FINDINGS, EXIT_LOAD, EXIT_OK, main
-from profeta_lang.errors import Severity
+from profeta_lang.core.errors import Severity
 from profeta_lang.pfa import compile_file, compile_text
 
 EXAMPLES = Path(__file__).parent / "data" / "pfa" / "examples"

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from lark import Lark
 
-from profeta_lang.pfa import parser, tables
+from profeta_lang.pfa.syntax import parser, tables
 
 
 def _options() -> dict:
@@ -16,7 +16,7 @@ def _options() -> dict:
 def test_shipped_tables_are_made_from_this_grammar() -> None:
     grammar = parser.grammar_path().read_text(encoding="utf-8")
     assert tables.load(grammar, _options()) is not None, (
-        "profeta_lang/pfa/parser_tables.pickle is stale: run `python -m profeta_lang.pfa.tables`"
+        "profeta_lang/pfa/parser_tables.pickle is stale: run `python -m profeta_lang.pfa.syntax.tables`"
     )
 
 

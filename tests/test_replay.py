@@ -16,7 +16,8 @@ import sys
 from pathlib import Path
 
 from profeta_lang.cli import main
-from profeta_lang.replay import RECORD_FORMAT, _decode, _encode, load_recording
+from profeta_lang.replay import RECORD_FORMAT, load_recording
+from profeta_lang.replay.player import _decode, _encode
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "tests" / "golden"

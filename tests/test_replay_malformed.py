@@ -22,9 +22,16 @@ from hypothesis import strategies as st
 
 from profeta_lang import Engine, VirtualClock
 from profeta_lang.cli import main
-from profeta_lang.ir import BeliefKind
+from profeta_lang.core.ir import BeliefKind
 from profeta_lang.pfa import compile_file
-from profeta_lang.replay import RECORD_FORMAT, Recording, ReplayError, load_recording, prepare_replay, replay
+from profeta_lang.replay import (
+    RECORD_FORMAT,
+    Recording,
+    ReplayError,
+    load_recording,
+    prepare_replay,
+    replay,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 HELLO = ROOT / "programs" / "hello.pfa"

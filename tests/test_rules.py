@@ -5,14 +5,16 @@ from __future__ import annotations
 import threading
 import time
 
+from conftest import ScriptedSensor
+
 from profeta_lang import (
     Action,
     AsyncSensor,
     Belief,
     Engine,
     Goal,
-    RealClock,
     Reactor,
+    RealClock,
     RunResult,
     SingletonBelief,
     VirtualClock,
@@ -25,9 +27,7 @@ from profeta_lang import (
     start,
     wait_seconds,
 )
-from profeta_lang.errors import Severity
-
-from conftest import ScriptedSensor
+from profeta_lang.core.errors import Severity
 
 
 class b(Belief):

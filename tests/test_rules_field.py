@@ -13,6 +13,7 @@ import threading
 import time
 
 import pytest
+from conftest import Diagnostics, ScriptedSensor
 
 from profeta_lang import (
     Action,
@@ -21,8 +22,8 @@ from profeta_lang import (
     Belief,
     Engine,
     Goal,
-    RealClock,
     Reactor,
+    RealClock,
     RunResult,
     Sensor,
     VirtualClock,
@@ -35,8 +36,6 @@ from profeta_lang import (
     sensor_failing,
     wait_seconds,
 )
-
-from conftest import Diagnostics, ScriptedSensor
 
 LOG: list = []
 
@@ -392,7 +391,7 @@ def test_r21_interrupt_in_the_engines_bookkeeping_only_stops():
     frame = sys._getframe()  # a test's frame is user code: interrupt raises there
     with pytest.raises(KeyboardInterrupt):
         eng.interrupt(frame)
-    from profeta_lang import engine as engine_module
+    from profeta_lang.engine import machine as engine_module
 
     code = compile("frame = sys._getframe()", engine_module.__file__, "exec")
     scope = {"sys": sys}

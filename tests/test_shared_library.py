@@ -10,8 +10,8 @@ from __future__ import annotations
 import gc
 
 from profeta_lang import Action, Belief, Goal, PlanCollector, VirtualClock, defining
+from profeta_lang.core.gcpause import gc_paused
 from profeta_lang.engine import Engine, RunResult
-from profeta_lang.gcpause import gc_paused
 
 
 class hits(Belief):
@@ -119,8 +119,8 @@ def test_building_under_a_gc_pause_leaves_the_collector_on() -> None:
 
 def test_engines_of_one_program_share_one_kinds_table_until_one_changes_its_own() -> None:
     """R04: a kind given by a declaration or a plan of one engine never reaches another that shares its table."""
-    from profeta_lang import ir
-    from profeta_lang.ir import BeliefKind
+    from profeta_lang.core import ir
+    from profeta_lang.core.ir import BeliefKind
 
     program = _program()
     a, b, c = _engine(), _engine(), _engine()
@@ -144,8 +144,8 @@ def test_engines_of_one_program_share_one_kinds_table_until_one_changes_its_own(
 
 
 def test_an_engine_with_kinds_of_its_own_loads_a_shared_program_into_its_own_table() -> None:
-    from profeta_lang import ir
-    from profeta_lang.ir import BeliefKind
+    from profeta_lang.core import ir
+    from profeta_lang.core.ir import BeliefKind
 
     shared = _program()
     declared = ir.Program(plans=shared.plans, declarations=(ir.Declaration("hits", ir.DeclKind.SINGLETON, 1),))

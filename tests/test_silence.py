@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from profeta_lang.errors import Severity
+from profeta_lang.core.errors import Severity
 from profeta_lang.pfa import compile_text
 
 EXAMPLES = Path(__file__).parent / "data" / "pfa" / "examples"

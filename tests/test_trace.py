@@ -17,7 +17,7 @@ from pathlib import Path
 import pytest
 
 from profeta_lang.cli import main
-from profeta_lang.tracefmt import TRACE_FORMAT_VERSION
+from profeta_lang.views.trace import TRACE_FORMAT_VERSION
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "tests" / "golden" / "trace"
@@ -74,8 +74,8 @@ def test_trace_json_unwritable_file_is_one_line(monkeypatch, capsys, tmp_path):
 
 def test_input_an_action_sends_is_marked_in_the_trace():
     from profeta_lang import Action, Belief, Engine, VirtualClock, defining
-    from profeta_lang.trace import TraceKind
-    from profeta_lang.tracefmt import event_record, text_lines
+    from profeta_lang.core.trace import TraceKind
+    from profeta_lang.views.trace import event_record, text_lines
 
     class seen(Belief):
         pass

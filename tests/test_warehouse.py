@@ -19,7 +19,13 @@ from warehouse.geometry import Point, distance  # noqa: E402
 from warehouse.graph import Graph, NoRoute  # noqa: E402
 from warehouse.layout import NODES, build_graph  # noqa: E402
 from warehouse.robot import Pose  # noqa: E402
-from warehouse.scenario import SCENARIO_DIR, ScenarioError, load_scenario, parse_scenario, select_scenario  # noqa: E402
+from warehouse.scenario import (  # noqa: E402
+    SCENARIO_DIR,
+    ScenarioError,
+    load_scenario,
+    parse_scenario,
+    select_scenario,
+)
 from warehouse.world import OBSTACLE_RANGE, SAFETY_RANGE, World  # noqa: E402
 
 
@@ -372,7 +378,7 @@ class _FakeEngine:
     """Just what the world uses of an engine: a clock, a stage, halt()."""
 
     def __init__(self):
-        from profeta_lang.clock import VirtualClock
+        from profeta_lang.core.clock import VirtualClock
 
         self.clock = VirtualClock()
         self.stage = None

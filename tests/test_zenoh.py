@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from profeta_lang.zenoh_transport import zenoh_available
+from profeta_lang.agents.zenoh import zenoh_available
 
 if not zenoh_available():
     if os.environ.get("CI"):
@@ -105,8 +105,8 @@ def test_a_sender_declares_one_publisher_per_receiver_and_undeclares_them_on_det
     import socket
     import time
 
-    from profeta_lang.messaging import Message
-    from profeta_lang.zenoh_transport import ZenohTransport
+    from profeta_lang.agents.zenoh import ZenohTransport
+    from profeta_lang.core.messages import Message
 
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

@@ -10,8 +10,8 @@ agents round robin until none has work; ours runs each engine until idle.
 from __future__ import annotations
 
 from profeta_lang import PlanCollector
+from profeta_lang.core.gcpause import gc_paused
 from profeta_lang.engine import Engine, RunResult
-from profeta_lang.gcpause import gc_paused
 
 from . import w1_counting as counting
 from .common import asl_source, clocked, quiet

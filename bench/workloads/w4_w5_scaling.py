@@ -8,11 +8,11 @@ the context asks about; every event runs the same context query.
 
 from __future__ import annotations
 
-from profeta_lang import ir
+from profeta_lang.core import ir
+from profeta_lang.core.ir import BeliefKind, TriggerKind
+from profeta_lang.core.terms import Var
 from profeta_lang.engine import Engine
-from profeta_lang.ir import BeliefKind, TriggerKind
-from profeta_lang.pyexec import guard_from_source
-from profeta_lang.terms import Var
+from profeta_lang.engine.pyexec import guard_from_source
 
 from .common import clocked, quiet
 

@@ -45,7 +45,7 @@ def program_text(n: int) -> str:
 
 def ours(n: int) -> dict:
     """Compile a generated ``n``-plan file from disk (as ``profeta check`` would)."""
-    from profeta_lang.errors import Severity
+    from profeta_lang.core.errors import Severity
     from profeta_lang.pfa import compile_file
 
     with tempfile.TemporaryDirectory() as tmp:

@@ -19,7 +19,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 def ours(scenario_runs: int = 1) -> dict:
     """Run the default scenario ``scenario_runs`` times (the world is fresh each time)."""
-    from profeta_lang.clock import VirtualClock
+    from profeta_lang.core.clock import VirtualClock
     from profeta_lang.engine import Engine, RunResult
     from profeta_lang.pfa import load_program
 

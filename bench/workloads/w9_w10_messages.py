@@ -23,7 +23,7 @@ import time
 from pathlib import Path
 
 from profeta_lang import Action, Engine, Reactor, defining, halt, peer, send, source
-from profeta_lang.system import System
+from profeta_lang.agents.system import System
 
 from .common import quiet
 

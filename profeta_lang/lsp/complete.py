@@ -1,7 +1,7 @@
 """Completion: what the grammar accepts at the cursor, filled in with the program's names.
 
 The statement before the cursor is fed to Lark's interactive LALR parser
-(the grammar of :mod:`profeta_lang.pfa.parser`); the terminals it accepts
+(the grammar of :mod:`profeta_lang.pfa.syntax.parser`); the terminals it accepts
 next say whether a keyword, a name or nothing fits. Inside the string of
 ``set_stage("...")`` the stages are offered, inside another string of a plan
 the variables bound earlier in it.
@@ -17,10 +17,10 @@ from lark.exceptions import LarkError
 from lark.lexer import PatternStr
 from lsprotocol import types as T
 
-from .. import builtins as pb
-from ..ir import DeclKind
-from ..pfa.model import Compiled
-from ..pfa.parser import make_lark
+from ..core.ir import DeclKind
+from ..engine import builtins as pb
+from ..pfa.compile.model import Compiled
+from ..pfa.syntax.parser import make_lark
 
 __all__ = ["complete"]
 

@@ -7,7 +7,7 @@ from urllib.parse import unquote, urlparse
 
 from lsprotocol import types as T
 
-from ..ir import Span
+from ..core.ir import Span
 from .positions import Codec
 
 __all__ = ["path_of", "uri_of", "Lines"]

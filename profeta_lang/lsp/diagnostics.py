@@ -12,10 +12,10 @@ from typing import Callable
 
 from lsprotocol import types as T
 
-from ..errors import Diagnostic, Severity
-from ..ir import Span
-from ..pfa.fragment import Checked
-from ..pfa.model import Compiled
+from ..core.errors import Diagnostic, Severity
+from ..core.ir import Span
+from ..pfa.compile.fragment import Checked
+from ..pfa.compile.model import Compiled
 from .convert import Lines, uri_of
 from .session import Session
 
@@ -64,7 +64,7 @@ def by_file(checked: Checked, lines_of: Callable[[str], Lines]) -> dict[str, lis
     """Diagnostics by file path: the checked file's, and each included file's (an empty list clears a file).
 
     A fragment checked through its includer publishes only its own and its
-    includes' findings (:mod:`profeta_lang.pfa.fragment`), not the includer's.
+    includes' findings (:mod:`profeta_lang.pfa.compile.fragment`), not the includer's.
     """
     result, root = checked.result, checked.path
     out: dict[str, list[T.Diagnostic]] = {f: [] for f in checked.files}

@@ -9,11 +9,11 @@ from typing import Any, Callable
 
 from lsprotocol import types as T
 
-from .. import builtins as pb
-from ..ir import Span
-from ..pfa.index import Ref
-from ..pfa.model import Compiled
-from ..pfa.pystatic import source_of
+from ..core.ir import Span
+from ..engine import builtins as pb
+from ..pfa.analysis.index import Ref
+from ..pfa.analysis.pystatic import source_of
+from ..pfa.compile.model import Compiled
 from .convert import Lines, uri_of
 
 __all__ = ["ref_at", "hover", "definition", "references", "rename"]

@@ -7,10 +7,10 @@ from typing import Any, Iterator
 
 from lsprotocol import types as T
 
-from ..ir import DeclKind, Span
-from ..pfa import syntax as S
-from ..pfa.model import Compiled
-from ..terms import is_var_name
+from ..core.ir import DeclKind, Span
+from ..core.terms import is_var_name
+from ..pfa.compile.model import Compiled
+from ..pfa.syntax import tree as S
 from .convert import Lines
 
 __all__ = ["LEGEND", "semantic_tokens", "document_symbols"]

@@ -19,7 +19,7 @@ from lsprotocol import types as T
 from pygls.lsp.server import LanguageServer
 
 from .. import __version__
-from ..pfa.fmt import format_text
+from ..pfa.syntax.fmt import format_text
 from . import navigate
 from .complete import complete
 from .convert import Lines, path_of, uri_of
@@ -46,7 +46,7 @@ class ProfetaServer(LanguageServer):
         self.published: dict[str, set[str]] = {}
         """Root path -> the files its last publication covered (to clear those it no longer reaches)."""
         self.through: dict[str, str | None] = {}
-        """Root path -> the includer its last check went through (:mod:`profeta_lang.pfa.fragment`)."""
+        """Root path -> the includer its last check went through (:mod:`profeta_lang.pfa.compile.fragment`)."""
 
     def lines(self, path: str) -> Lines:
         return Lines(self.session.text(path), self.codec)

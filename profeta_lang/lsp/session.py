@@ -4,7 +4,7 @@ Each open ``.pfa`` document is compiled as the root of a program, with the
 text of the other open documents in place of their files (an edited,
 unsaved include counts); a fragment that another ``.pfa`` file includes,
 and that has findings on its own, is compiled as part of its includer, as
-``profeta check`` does (:mod:`profeta_lang.pfa.fragment`). Compiling reads
+``profeta check`` does (:mod:`profeta_lang.pfa.compile.fragment`). Compiling reads
 Python modules without running them unless ``run_imports`` is set (the
 ``importModules`` setting); plans never run.
 """
@@ -14,8 +14,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from ..pfa.fragment import Checked, check_file
-from ..pfa.model import Compiled
+from ..pfa.compile.fragment import Checked, check_file
+from ..pfa.compile.model import Compiled
 
 __all__ = ["Session"]
 

@@ -9,10 +9,10 @@ See ``docs/language.md`` for the language.
 
 from __future__ import annotations
 
-from ..errors import ProfetaSyntaxError, SemanticError, Severity
-from ..ir import Program
-from .compiler import Compiled, compile_file, compile_text, stdlib_dir
-from .parser import grammar_path, parse
+from ..core.errors import ProfetaSyntaxError, SemanticError, Severity
+from ..core.ir import Program
+from .compile.compiler import Compiled, compile_file, compile_text, stdlib_dir
+from .syntax.parser import grammar_path, parse
 
 __all__ = ["Compiled", "compile_file", "compile_text", "load_program", "parse", "grammar_path", "stdlib_dir"]
 
@@ -25,3 +25,10 @@ def load_program(path: str, text: str | None = None) -> Program:
         cls = ProfetaSyntaxError if first.code in ("syntax", "python") else SemanticError
         raise cls(first.message, first.span, first.hint, first.code)
     return result.program
+
+
+def __getattr__(name: str):
+    """``profeta_lang.pfa.syntax.parser`` and the other old names of moved modules, read as attributes."""
+    from .._moved import attribute
+
+    return attribute(__name__, name)

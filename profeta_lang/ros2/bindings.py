@@ -21,10 +21,10 @@ from __future__ import annotations
 import threading
 from typing import Any, Callable
 
-from .. import ir
-from ..entities import BeliefKind, make_belief_class
-from ..errors import Diagnostic, Severity
-from ..faults import describe
+from ..core import ir
+from ..core.entities import BeliefKind, make_belief_class
+from ..core.errors import Diagnostic, Severity
+from ..core.faults import describe
 from . import messages
 from .errors import Ros2DeclarationError
 from .goals import GoalRecord
@@ -137,7 +137,10 @@ class Binding:
 
     def qos_events(self, role: str, topic: str, settings: dict) -> Any:
         """Event callbacks that turn an incompatible-QoS notice into a user warning (once)."""
-        from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+        from rclpy.event_handler import (
+            PublisherEventCallbacks,
+            SubscriptionEventCallbacks,
+        )
 
         told = []
 
@@ -249,7 +252,7 @@ class TopicBinding(Binding):
 
     def _readings(self, msg: Any) -> list:
         """A message as what a sensor's ``sense()`` returns (lockstep: a sensor of the program takes them)."""
-        from ..entities import Belief, BeliefChange
+        from ..core.entities import Belief, BeliefChange
 
         if self.convert is None:
             return [self.belief_class(*_values(msg, self.paths))]
@@ -268,7 +271,7 @@ class TopicBinding(Binding):
     @staticmethod
     def _apply(engine: Any, name: str, kind: BeliefKind, change: Any) -> None:
         """What ``convert`` returned: None (nothing), the arguments, a belief, ``+b`` or ``-b``."""
-        from ..entities import Belief, BeliefChange
+        from ..core.entities import Belief, BeliefChange
 
         if change is None:
             return

@@ -27,10 +27,17 @@ import threading
 import weakref
 from typing import Any, Callable
 
-from .. import ir
-from ..entities import Action, AsyncSensor, Belief, Reactor, Sensor
-from ..errors import Diagnostic, Severity
-from .bindings import BELIEF_KINDS, Binding, GoalBinding, PublishBinding, ServiceBinding, TopicBinding
+from ..core import ir
+from ..core.entities import Action, AsyncSensor, Belief, Reactor, Sensor
+from ..core.errors import Diagnostic, Severity
+from .bindings import (
+    BELIEF_KINDS,
+    Binding,
+    GoalBinding,
+    PublishBinding,
+    ServiceBinding,
+    TopicBinding,
+)
 from .clock import SimClock
 from .errors import Ros2DeclarationError, caller_span
 from .goals import GoalTracker
@@ -419,7 +426,7 @@ class RosBridge:
                          "until the simulator publishes one")
 
     def _spin_error(self, exc: BaseException) -> None:
-        from ..faults import describe
+        from ..core.faults import describe
 
         self._report(Severity.ERROR, f"a ROS 2 callback raised {describe(exc)}; the node goes on")
 

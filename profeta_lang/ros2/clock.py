@@ -5,7 +5,7 @@ from __future__ import annotations
 import threading
 import time
 
-from ..clock import Clock
+from ..core.clock import Clock
 
 __all__ = ["SimClock"]
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import os
 import sys
 
-from ..errors import SemanticError
-from ..ir import Span
+from ..core.errors import SemanticError
+from ..core.ir import Span
 
 __all__ = ["Ros2DeclarationError", "caller_span"]
 

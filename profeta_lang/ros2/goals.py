@@ -22,9 +22,9 @@ from __future__ import annotations
 import threading
 from typing import Any, Callable
 
-from ..ir import Atom, DropGoal, TriggerKind
-from ..terms import Var
-from ..trace import TraceEvent, TraceKind
+from ..core.ir import Atom, DropGoal, TriggerKind
+from ..core.terms import Var
+from ..core.trace import TraceEvent, TraceKind
 
 __all__ = ["GoalRecord", "GoalTracker", "instantiate"]
 

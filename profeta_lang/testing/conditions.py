@@ -17,8 +17,8 @@ from __future__ import annotations
 import inspect
 from typing import Any, Callable
 
-from ..kb import KnowledgeBase
-from ..terms import match_args
+from ..core.kb import KnowledgeBase
+from ..core.terms import match_args
 from .record import Beliefs, TraceLog, apply_change
 
 __all__ = ["Condition", "action", "plan", "failure", "halted", "belief", "stage", "state"]

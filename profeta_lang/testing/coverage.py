@@ -13,9 +13,9 @@ import os
 from pathlib import Path
 from typing import Any
 
-from .. import ir
-from ..trace import TraceEvent, TraceKind
-from ..tracefmt import plan_text
+from ..core import ir
+from ..core.trace import TraceEvent, TraceKind
+from ..views.trace import plan_text
 
 __all__ = ["PlanCoverage", "active", "activate"]
 

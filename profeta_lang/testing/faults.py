@@ -15,8 +15,8 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
-from .. import ir
-from ..errors import PlanFailure
+from ..core import ir
+from ..core.errors import PlanFailure
 from .script import ScriptError, scripted
 
 __all__ = ["InjectedFault", "Fault", "fail_action", "raise_in_sensor", "prepare"]

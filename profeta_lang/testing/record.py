@@ -20,11 +20,11 @@ import os
 from dataclasses import dataclass, field
 from typing import Any, Iterator
 
-from .. import ir
-from ..kb import Fact, KnowledgeBase
-from ..terms import Var, format_term, match_args
-from ..trace import TraceEvent, TraceKind
-from ..tracefmt import TextTrace, plan_text
+from ..core import ir
+from ..core.kb import Fact, KnowledgeBase
+from ..core.terms import Var, format_term, match_args
+from ..core.trace import TraceEvent, TraceKind
+from ..views.trace import TextTrace, plan_text
 
 __all__ = ["ActionCall", "PlanChoice", "StageChange", "Failure", "Beliefs", "TraceLog"]
 

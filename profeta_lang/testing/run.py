@@ -18,11 +18,11 @@ from collections import deque
 from pathlib import Path
 from typing import Any
 
-from .. import ir
-from ..engine import RunResult
-from ..errors import Diagnostic, Severity
-from ..launch import build_engine, run_limits
-from ..report import render
+from ..core import ir
+from ..core.errors import Diagnostic, Severity
+from ..core.report import render
+from ..engine.machine import RunResult
+from ..launch.build import build_engine, run_limits
 from . import coverage as _coverage
 from .conditions import Condition
 from .faults import Fault, prepare
@@ -56,7 +56,7 @@ class Run:
         outcome: why the run ended (:class:`~profeta_lang.engine.RunResult`), None for a watched engine.
         exit_status: ``halt(N)``'s N (0 when it did not halt).
         output: what the program printed on stdout.
-        diagnostics: every failure and warning reported, as :class:`~profeta_lang.errors.Diagnostic`.
+        diagnostics: every failure and warning reported, as :class:`~profeta_lang.core.errors.Diagnostic`.
         engine: the engine (its ``kb``, ``stage``, ``cycle``, ``clock`` as the run left them).
         program: the program that ran (with scripted sensors and faults in it).
         faults: the faults wired in; each one's ``fired`` lists when it went off.

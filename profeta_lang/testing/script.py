@@ -22,12 +22,12 @@ import re
 from dataclasses import dataclass
 from typing import Any, Callable, Iterable
 
-from .. import ir
-from ..entities import Sensor
-from ..errors import Diagnostic, ProfetaError
-from ..ir import TriggerKind
-from ..report import register_source, render
-from ..terms import is_ground
+from ..core import ir
+from ..core.entities import Sensor
+from ..core.errors import Diagnostic, ProfetaError
+from ..core.ir import TriggerKind
+from ..core.report import register_source, render
+from ..core.terms import is_ground
 
 __all__ = ["ScriptError", "Input", "at", "parse_script", "parse_pattern", "ScriptedSensor", "scripted"]
 
@@ -51,7 +51,7 @@ def parse_pattern(text: str, *, ground: bool = False, what: str = "pattern") -> 
 
     ``ground``: refuse variables (input must be ground, R14).
     """
-    from ..pfa.line import parse_atom
+    from ..pfa.syntax.line import parse_atom
 
     source = f"<{what}: {text.strip()}>"
     register_source(source, text + "\n")
@@ -86,7 +86,7 @@ class Input:
         """Hand this input to ``engine`` (queued external input; a call runs at once)."""
         atom = ir.Atom(self.name, self.args)
         if self.op == "message":  # as a peer's message arrives (R23): accepted or dropped by the program
-            from ..messaging import Message
+            from ..core.messages import Message
 
             engine.receive(Message(f"{self.sender}:script{next(_names)}", self.sender, engine.name,
                                    self.performative, self.name, self.args))

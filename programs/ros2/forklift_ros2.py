@@ -29,9 +29,9 @@ from __future__ import annotations
 import json
 import threading
 
-from profeta_lang.entities import Action, Belief, Sensor, SingletonBelief
+from profeta_lang.core.entities import Action, Belief, Sensor, SingletonBelief
+from profeta_lang.core.trace import TraceKind
 from profeta_lang.ros2 import RosBridge
-from profeta_lang.trace import TraceKind
 
 _round = {"done": 0, "readings": 0}
 _arrived = threading.Condition()

@@ -25,14 +25,13 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # programs/: the warehouse package
 
-from profeta_lang.clock import VirtualClock  # noqa: E402
-from profeta_lang.entities import BeliefChange  # noqa: E402
-from profeta_lang.ir import TriggerKind  # noqa: E402
-from profeta_lang.ros2.node import NodeRuntime  # noqa: E402
-
 import warehouse  # noqa: E402
 from warehouse import bindings as wb  # noqa: E402
 
+from profeta_lang.core.clock import VirtualClock  # noqa: E402
+from profeta_lang.core.entities import BeliefChange  # noqa: E402
+from profeta_lang.core.ir import TriggerKind  # noqa: E402
+from profeta_lang.ros2.node import NodeRuntime  # noqa: E402
 
 
 class SimEngine:

@@ -28,12 +28,12 @@ from __future__ import annotations
 import os
 from typing import Any
 
-from profeta_lang.entities import Action, Belief, Reactor, Sensor, SingletonBelief
+from profeta_lang.core.entities import Action, Belief, Reactor, Sensor, SingletonBelief
 
+from .floor import Floor
 from .geometry import fmt_num
 from .graph import NoRoute
 from .scenario import load_scenario
-from .floor import Floor
 from .world import World, format_args, make_pallets
 
 __all__ = [

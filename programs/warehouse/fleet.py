@@ -24,7 +24,7 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from profeta_lang.entities import Action, Belief, Reactor, Sensor
+from profeta_lang.core.entities import Action, Belief, Reactor, Sensor
 
 from .bindings import current_world
 from .floor import in_yard
@@ -100,7 +100,7 @@ class fleet_summary(Action):
 
 
 def _pattern(name: str, arity: int) -> Any:
-    from profeta_lang import ir
-    from profeta_lang.terms import ANON
+    from profeta_lang.core import ir
+    from profeta_lang.core.terms import ANON
 
     return ir.Atom(name, (ANON,) * arity)

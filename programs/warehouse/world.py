@@ -21,12 +21,12 @@ import sys
 from dataclasses import dataclass, field
 from typing import Any, TextIO
 
-from profeta_lang.clock import RealClock
+from profeta_lang.core.clock import RealClock
 
+from .floor import ROBOT_CLEARANCE
 from .geometry import Point, distance, fmt_num, heading_delta, unit
 from .graph import Graph, NoRoute, Route
 from .layout import DEPOT_RADIUS, DEPOTS, NODES, PARKING, SLOT_OFFSET, build_graph
-from .floor import ROBOT_CLEARANCE
 from .robot import Command, CommandKind, Lift, MotionController, Pose
 from .scenario import Scenario
 

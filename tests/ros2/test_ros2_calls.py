@@ -2,15 +2,21 @@
 
 from __future__ import annotations
 
-import rosutil  # first: skips without ROS 2, keeps discovery local
-from rosutil import peer, topic_prefix  # noqa: F401 - fixtures
-
 import time
+
+import rosutil  # first: skips without ROS 2, keeps discovery local
+from rosutil import (  # noqa: F401 - fixtures
+    Diagnostics,
+    Running,
+    doubling_service,
+    fibonacci_server,
+    peer,
+    topic_prefix,
+    wait_until,
+)
 
 from profeta_lang import Engine, Reactor, defining
 from profeta_lang.ros2 import RosBridge
-
-from rosutil import Diagnostics, Running, doubling_service, fibonacci_server, wait_until
 
 
 class go(Reactor):
@@ -40,7 +46,7 @@ def test_a_service_call_answers_with_a_reactor_and_a_timeout_is_action_failed(pe
     nobody = ros.service(topic_prefix + "/nobody", "test_msgs/srv/BasicTypes", "nobody", fields="int32_value",
                          timeout=0.3)
     doubled, slow_reply = double.reply, slow.reply  # the replies' reactor classes
-    from profeta_lang.builtins import action_failed
+    from profeta_lang.engine.builtins import action_failed
 
     def plans():
         +go("N") >> [double("N", "abc"), slow("N"), nobody("N")]

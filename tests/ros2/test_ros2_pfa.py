@@ -2,24 +2,29 @@
 
 from __future__ import annotations
 
-import rosutil  # first: skips without ROS 2, keeps discovery local
-from rosutil import peer, topic_prefix  # noqa: F401 - fixtures
-
 import os
 import subprocess
 import sys
 import textwrap
 
 import pytest
+import rosutil  # first: skips without ROS 2, keeps discovery local
 from geometry_msgs.msg import Pose2D, Twist
+from rosutil import (  # noqa: F401 - fixtures
+    Diagnostics,
+    Running,
+    doubling_service,
+    fibonacci_server,
+    peer,
+    topic_prefix,
+    wait_until,
+)
 from std_msgs.msg import Empty
 
-from profeta_lang.errors import Severity
+from profeta_lang.core.errors import Severity
 from profeta_lang.launch import build_engine
-from profeta_lang.pfa.compiler import compile_file, compile_text
-from profeta_lang.pfa.fmt import format_text
-
-from rosutil import Diagnostics, Running, doubling_service, fibonacci_server, wait_until
+from profeta_lang.pfa.compile.compiler import compile_file, compile_text
+from profeta_lang.pfa.syntax.fmt import format_text
 
 ROBOT = """\
 ros2 node "{node}"

@@ -1,0 +1,11 @@
+"""Agents that talk: several engines in one process on one clock (:mod:`.system`), and over Zenoh (:mod:`.zenoh`).
+
+A bridge: it carries messages (:mod:`profeta_lang.core.messages`) between
+engines and hands each to its receiver as external input (R15, R23); it knows
+no plan language. May import: :mod:`profeta_lang.core`, :mod:`profeta_lang.engine`,
+and Zenoh (the ``zenoh`` extra) only inside :mod:`.zenoh`.
+"""
+
+from .system import System
+
+__all__ = ["System"]

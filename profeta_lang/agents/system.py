@@ -1,0 +1,179 @@
+"""A multi-agent system in one process: several engines, one clock, one bus (R23).
+
+:class:`System` steps its agents in turn, one cycle each, in the order they
+were added, in one thread; messages go over a
+:class:`~profeta_lang.core.messages.LocalBus`, so a message sent by an agent is
+applied at its receiver's next cycle. When no agent has anything to do, the
+shared clock moves to the first moment one of them will (a polling period,
+a timer, an AsyncSensor's period); on a
+:class:`~profeta_lang.core.clock.VirtualClock` that is a jump, and a run is the
+same every time.
+
+``profeta run r1=forklift.pfa r2=forklift.pfa dispatcher.pfa`` runs one
+(the name before ``=``, else the file's stem, names the agent).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from typing import Any
+
+from ..core.clock import Clock, VirtualClock
+from ..core.messages import LocalBus
+from ..engine.lazyevent import set_from_handler
+from ..engine.machine import Engine, RunResult
+
+__all__ = ["System"]
+
+
+class System:
+    """Engines that share a clock and a :class:`LocalBus`, stepped in turn.
+
+    Args:
+        clock: the shared clock (a new VirtualClock by default).
+    """
+
+    def __init__(self, clock: Clock | None = None):
+        self.clock = clock if clock is not None else VirtualClock()
+        self.bus = LocalBus()
+        self.agents: list[Engine] = []
+        self._stopping = False
+        self._wake = threading.Event()
+
+    def add(self, engine: Engine) -> Engine:
+        """Add an engine (on this system's clock) and connect it to the bus."""
+        if engine.clock is not self.clock:
+            raise ValueError(f"agent {engine.name} is on another clock: make it with the system's clock")
+        if any(a.name == engine.name for a in self.agents):
+            raise ValueError(f"two agents are named {engine.name!r}: give each its own name (r1=file.pfa)")
+        self.agents.append(engine)
+        engine.connect(self.bus)
+        return engine
+
+    def agent(self, name: str) -> Engine:
+        """The agent named ``name``."""
+        for a in self.agents:
+            if a.name == name:
+                return a
+        raise KeyError(name)
+
+    def interrupt(self, frame: Any = None) -> None:
+        """For signal handlers: stop every agent, raising out of blocking user code (see Engine.interrupt)."""
+        self._stopping = True
+        set_from_handler(self._wake)  # never a blocking set in a handler (see Engine.interrupt)
+        for a in self.agents:
+            a.interrupt(None)
+        if self.agents:
+            self.agents[0].interrupt(frame)
+
+    def stop(self) -> None:
+        """Make :meth:`run` return (from any thread, or a signal handler)."""
+        self._stopping = True
+        for a in self.agents:
+            a.stop()
+        self._wake.set()
+
+    def run(self, max_rounds: int | None = None, until: float | None = None, wall_timeout: float | None = None,
+            stop_when_idle: bool = True) -> RunResult:
+        """Step every agent in turn until all have halted, or a limit, or (by default) nothing can happen.
+
+        A round is one cycle of each agent that has not halted; a halted
+        agent is shut down (its peers see ``-peer(name)``).
+        """
+        wall_end = None if wall_timeout is None else time.monotonic() + wall_timeout
+        rounds = 0
+        agents = self.agents
+        clock = self.clock
+        # The agents still running, made again only when one halts or joins: a round of
+        # W9 is two cycles, and rebuilding this list (and asking each agent's `halted`
+        # property three times) cost as much as a cycle's input step.
+        live = [a for a in agents if not a._halted]
+        known = len(agents)
+        try:
+            while True:
+                if not live:
+                    return RunResult.HALTED
+                if self._stopping:
+                    return RunResult.STOPPED
+                if max_rounds is not None and rounds >= max_rounds:
+                    return RunResult.CYCLE_LIMIT
+                if (until is not None and clock.now() >= until) or (wall_end is not None and time.monotonic() >= wall_end):
+                    return RunResult.TIME_LIMIT
+                rounds += 1
+                started = clock.now()
+                changed = False
+                for agent in live:
+                    if agent._halted:  # halted by another agent's code earlier in this round
+                        continue
+                    if agent._started:
+                        agent._cycle()  # what step(advance_time=False) runs once the agent has started
+                    else:
+                        agent.step(advance_time=False)
+                    if agent._halted:
+                        agent.shutdown()
+                        changed = True
+                busy = alive = False
+                for agent in live:
+                    if not agent._halted:
+                        alive = True
+                        if agent._eq or agent._inbox or agent._is:
+                            busy = True
+                            break
+                if len(agents) != known:  # an agent was added during the round: the next one takes it
+                    live = [a for a in agents if not a._halted]
+                    known = len(agents)
+                    continue
+                if not alive:
+                    return RunResult.HALTED
+                if changed:
+                    live = [a for a in live if not a._halted]
+                if busy:
+                    continue  # R16: work waits somewhere, so rounds follow at once
+                due = self._next_due(started)
+                if due is None:
+                    pending = any(a._async_pending for a in agents)
+                    if (stop_when_idle or clock.virtual) and not pending:
+                        return RunResult.IDLE  # nothing can ever happen (on a virtual clock, nothing else can come)
+                    due = started + 0.01
+                if until is not None:
+                    due = min(due, until)
+                self._wait_until(due, wall_end)
+        except KeyboardInterrupt:
+            return RunResult.INTERRUPTED
+        finally:
+            self._stopping = False
+
+    def _next_due(self, started: float) -> float | None:
+        """The first time at which some live agent has something to do, or None when none ever will."""
+        times = []
+        for a in self.agents:
+            if a.halted:
+                continue
+            if a._sensors:
+                times.append(started + a.poll_period)
+            if a._timers:
+                times.append(a._timers[0][0])
+            times.extend(due for _, due in a._async_sensors)
+        return min(times) if times else None
+
+    def _wait_until(self, due: float, wall_end: float | None) -> None:
+        clock = self.clock
+        if clock.virtual:
+            clock.advance_to(due)
+            return
+        left = due - clock.now()
+        if wall_end is not None:
+            left = min(left, wall_end - time.monotonic())
+        if left > 0:
+            self._wake.wait(left)
+            self._wake.clear()
+
+    def shutdown(self) -> None:
+        """Shut every agent down (their stop() hooks, R20)."""
+        for a in self.agents:
+            a.shutdown()
+
+    def exit_status(self) -> int:
+        """The first non-zero exit status among the agents (``halt(N)``), else 0."""
+        return next((a.exit_status for a in self.agents if a.exit_status), 0)

@@ -1,0 +1,151 @@
+"""Messages between agents in different processes or machines, over Eclipse Zenoh (R23).
+
+An optional extra: ``pip install "profeta_lang[zenoh]"`` (the package
+``eclipse-zenoh``). Each agent opens one Zenoh session in peer mode, with
+multicast scouting switched off: it finds its peers only through the
+endpoints it is given (``--listen tcp/127.0.0.1:7447``, ``--connect
+tcp/127.0.0.1:7448``). Key expressions, under a fleet name (default
+``profeta``):
+
+* ``<fleet>/agent/<name>``: messages to the agent ``name`` (its subscriber);
+* ``<fleet>/all``: broadcasts;
+* ``<fleet>/alive/<name>``: the agent's liveliness token, so peers see it
+  join and leave (``+peer(name)`` / ``-peer(name)``), also when its process
+  dies.
+
+Delivery is reliable and in order per sender and key while both ends run
+(a broadcast may overtake a message to one agent, or the other way); there is
+no persistence: a message to an agent that is not there is lost (the sender
+warns). Zenoh's callbacks only hand a decoded message to the engine's input
+queue (R15); the engine thread decides. :meth:`ZenohTransport.detach` closes
+the session (an open session keeps the interpreter from exiting).
+"""
+
+from __future__ import annotations
+
+import json
+import threading
+from typing import Any
+
+from ..core.messages import Message, MessageError, Transport
+
+__all__ = ["ZenohTransport", "zenoh_available"]
+
+
+def zenoh_available() -> bool:
+    """True when the ``eclipse-zenoh`` package can be imported."""
+    try:
+        import zenoh  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+class ZenohTransport(Transport):
+    """One engine's Zenoh session: peer mode, no multicast scouting, explicit endpoints.
+
+    Args:
+        listen: endpoints to listen on (``tcp/127.0.0.1:7447``).
+        connect: endpoints of peers to connect to.
+        fleet: the first part of every key, so that fleets do not hear each other.
+    """
+
+    def __init__(self, listen: list[str] | tuple = (), connect: list[str] | tuple = (), fleet: str = "profeta"):
+        try:
+            import zenoh
+        except ImportError:
+            raise RuntimeError('messages over Zenoh need the zenoh extra: pip install "profeta_lang[zenoh]"') from None
+        self._zenoh = zenoh
+        self.listen = list(listen)
+        self.connect = list(connect)
+        self.fleet = fleet
+        self._session: Any = None
+        self._engine: Any = None
+        self._keep: list[Any] = []  # subscribers and the token, held until detach
+        self._peers: set[str] = set()
+        self._publishers: dict[str, Any] = {}  # key -> its declared publisher (a put through one skips resolving the key)
+        self._lock = threading.Lock()
+
+    def _config(self) -> Any:
+        config = self._zenoh.Config()
+        config.insert_json5("mode", '"peer"')
+        # Never multicast: peers are found only through the endpoints given.
+        config.insert_json5("scouting/multicast/enabled", "false")
+        config.insert_json5("scouting/gossip/enabled", "false")
+        config.insert_json5("listen/endpoints", json.dumps(self.listen))
+        config.insert_json5("connect/endpoints", json.dumps(self.connect))
+        return config
+
+    def attach(self, engine: Any) -> None:
+        if self._session is not None:
+            raise RuntimeError("a ZenohTransport carries one engine's messages")
+        self._engine = engine
+        self._session = self._zenoh.open(self._config())
+        me = engine.name
+        session = self._session
+        self._keep.append(session.declare_subscriber(f"{self.fleet}/agent/{me}", self._on_message))
+        self._keep.append(session.declare_subscriber(f"{self.fleet}/all", self._on_message))
+        self._keep.append(session.liveliness().declare_subscriber(f"{self.fleet}/alive/*", self._on_presence, history=True))
+        self._keep.append(session.liveliness().declare_token(f"{self.fleet}/alive/{me}"))
+
+    # Callbacks: Zenoh's threads only decode and hand over (R15); the engine thread decides.
+
+    def _on_message(self, sample: Any) -> None:
+        engine = self._engine
+        if engine is None:
+            return
+        try:
+            msg = Message.decode(sample.payload.to_bytes())
+        except MessageError:
+            return  # not ours to parse (a foreign publisher on our keys): dropped
+        if msg.sender != engine.name:  # our own broadcast comes back on <fleet>/all
+            engine.receive(msg)
+
+    def _on_presence(self, sample: Any) -> None:
+        engine = self._engine
+        if engine is None:
+            return
+        name = str(sample.key_expr).rsplit("/", 1)[-1]
+        if name == engine.name:
+            return
+        joined = sample.kind == self._zenoh.SampleKind.PUT
+        with self._lock:
+            if joined == (name in self._peers):
+                return
+            (self._peers.add if joined else self._peers.discard)(name)
+        kind = "join" if joined else "leave"
+        engine.receive(Message(f"{name}:{kind}", name, engine.name, kind, "peer", (name,)))
+
+    def send(self, msg: Message) -> bool:
+        session = self._session
+        if session is None:
+            return False
+        with self._lock:
+            reachable = msg.receiver in self._peers if msg.receiver is not None else bool(self._peers)
+        publisher = self._publishers.get(msg.receiver)
+        if publisher is None:  # the first message to this receiver (None: everyone)
+            key = f"{self.fleet}/agent/{msg.receiver}" if msg.receiver is not None else f"{self.fleet}/all"
+            publisher = self._publishers[msg.receiver] = session.declare_publisher(key)
+        publisher.put(msg.encode())
+        return reachable
+
+    def peers(self, engine: Any) -> list[str]:
+        with self._lock:
+            return sorted(self._peers)
+
+    def detach(self, engine: Any) -> None:
+        """Undeclare everything and close the session (peers see this agent leave)."""
+        session, self._session = self._session, None
+        self._engine = None
+        keep, self._keep = self._keep + list(self._publishers.values()), []
+        self._publishers = {}
+        for entity in reversed(keep):
+            try:
+                entity.undeclare()
+            except Exception:  # already gone with its session
+                pass
+        if session is not None:
+            try:
+                session.close()
+            except Exception:
+                pass

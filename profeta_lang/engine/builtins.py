@@ -1,0 +1,236 @@
+"""Built-in actions and the ``start`` reactor (docs/semantics.md, "Built-ins").
+
+Every program can use these without declaring them, in both front ends.
+"""
+
+from __future__ import annotations
+
+import sys
+from typing import Any
+
+from ..core.entities import Action, Belief, Reactor
+from ..core.errors import PlanFailure
+from ..core.ir import SetStage, Span
+from ..core.terms import to_term
+
+__all__ = [
+    "start",
+    "action_failed",
+    "sensor_failing",
+    "show",
+    "show_line",
+    "halt",
+    "fail",
+    "nop",
+    "wait_seconds",
+    "after",
+    "every",
+    "cancel_timer",
+    "send",
+    "broadcast",
+    "peer",
+    "source",
+    "set_stage",
+    "BUILTIN_ACTIONS",
+    "BUILTIN_BELIEFS",
+]
+
+
+class start(Reactor):
+    """Asserted by ``set_stage`` (R08): triggers a stage's start-up plan."""
+
+    __slots__ = ()
+
+
+class action_failed(Reactor):
+    """``action_failed(Name, Args, Error)``: an AsyncAction raised (R19).
+
+    ``Name`` is the action's name, ``Args`` the tuple of its arguments,
+    ``Error`` the exception as ``"Type: message"``. Raised at the next cycle
+    after the failure, on every clock: ``+action_failed("move_to", "_", "E") >> [...]``.
+    """
+
+    __slots__ = ()
+
+
+class sensor_failing(Belief):
+    """``sensor_failing(Name)``: the sensor of class ``Name`` raises when polled (R22).
+
+    Asserted at its first failure, retracted when it answers again, so
+    ``+sensor_failing("Lidar") >> [stop_robot()]`` and ``-sensor_failing(...)`` react to both.
+    """
+
+    __slots__ = ()
+
+
+class peer(Belief):
+    """``peer(Name)``: the agent ``Name`` can be reached (R23); asserted when it joins, retracted when it leaves."""
+
+    __slots__ = ()
+
+
+class source(Belief):
+    """``source(Sender)``: holds, while plans are chosen, for an event a peer's message raised (R23).
+
+    In a context: ``+order("P") / source("S") >> [ ..., send("S", "tell", "taken", "P") ]``.
+    """
+
+    __slots__ = ()
+
+
+def _prefix(action: Action) -> str:
+    """What an agent of a system writes before its output (``[r1] ``); nothing for a lone engine."""
+    return getattr(action.engine, "output_prefix", "")
+
+
+class show(Action):
+    """``show(a, b, ...)``: print ``str()`` of each argument joined by spaces, no newline."""
+
+    def execute(self) -> None:
+        sys.stdout.write(_prefix(self) + " ".join(str(a) for a in self.args))
+        sys.stdout.flush()
+
+
+class show_line(Action):
+    """``show_line(a, b, ...)``: like ``print(a, b, ...)``, flushed."""
+
+    def execute(self) -> None:
+        sys.stdout.write(_prefix(self) + " ".join(str(a) for a in self.args) + "\n")
+        sys.stdout.flush()
+
+
+class halt(Action):
+    """``halt()`` or ``halt(N)``: stop the engine at once; ``run()`` returns (R16).
+
+    ``N`` (default 0) becomes the engine's ``exit_status``, the exit code of ``profeta run``.
+    """
+
+    def execute(self) -> None:
+        self.engine.halt(int(self[0]) if self.args else 0)
+
+
+class fail(Action):
+    """``fail()`` or ``fail("why")``: make the running goal fail (R12)."""
+
+    def execute(self) -> None:
+        raise PlanFailure(" ".join(str(a) for a in self.args) if self.args else "fail() called")
+
+
+class nop(Action):
+    """``nop()``: do nothing."""
+
+    def execute(self) -> None:
+        return None
+
+
+class wait_seconds(Action):
+    """``wait_seconds(S)``: let S seconds pass on the engine's clock (virtual time in simulations).
+
+    It blocks the whole agent, as in the paper: no sensor is polled and no
+    event handled meanwhile. To wait without going blind, use a timer:
+    ``after(S, "name")``.
+    """
+
+    def execute(self) -> None:
+        seconds = float(self[0])
+        if seconds < 0:
+            raise ValueError(f"wait_seconds needs a non-negative number of seconds, got {self[0]!r}")
+        self.engine.clock.sleep(seconds)
+
+
+class after(Action):
+    """``after(S, "name", args...)``: assert ``name(args...)`` in S seconds on the engine's clock (R17).
+
+    Nothing blocks meanwhile: sensors are polled and events handled; the
+    belief (a reactor unless ``name`` is declared otherwise) is asserted at
+    the start of the first cycle at or after that time. ``cancel_timer("name")``
+    cancels it. Deterministic on a virtual clock.
+    """
+
+    def execute(self) -> None:
+        if len(self.args) < 2:
+            raise ValueError('after needs a delay and a belief name: after(2.5, "resume")')
+        self.engine.add_timer(_seconds(self[0], "after"), self[1], tuple(self.args[2:]))
+
+
+class every(Action):
+    """``every(S, "name", args...)``: assert ``name(args...)`` every S seconds, the first in S seconds (R17).
+
+    A ticker on the engine's clock; ticks that a long cycle missed are not
+    made up (the next comes at the next multiple of S). ``cancel_timer("name")`` stops it.
+    """
+
+    def execute(self) -> None:
+        if len(self.args) < 2:
+            raise ValueError('every needs a period and a belief name: every(1.0, "tick")')
+        self.engine.add_timer(_seconds(self[0], "every"), self[1], tuple(self.args[2:]), every=True)
+
+
+class cancel_timer(Action):
+    """``cancel_timer("name")``: cancel every waiting ``after``/``every`` timer of ``name`` (R17)."""
+
+    def execute(self) -> None:
+        if len(self.args) != 1:
+            raise ValueError('cancel_timer takes the belief name of the timers: cancel_timer("resume")')
+        self.engine.cancel_timers(self[0])
+
+
+class send(Action):
+    """``send(To, Performative, Name, args...)``: send a message to the agent named ``To`` (R23).
+
+    ``Performative`` is ``"tell"``, ``"untell"``, ``"achieve"``, ``"signal"``
+    or ``"ask"``; ``Name(args...)`` the belief or goal. The arguments must be
+    JSON values (strings, numbers, booleans, None, lists, tuples); in an
+    ``ask`` an argument may be left unbound (``"X"`` or ``"_"``), to match
+    anything in the receiver's KB. A send that reaches nobody is a warning.
+    """
+
+    _profeta_open_args = True  # an ask may leave arguments unbound (see runtime._open_recipe)
+
+    def execute(self) -> None:
+        args = self._args
+        if len(args) < 3:
+            raise ValueError('send needs an agent, a performative and a name: send("r2", "tell", "ready")')
+        self._engine.send_message(args[0], args[1], args[2], args[3:])
+
+
+class broadcast(Action):
+    """``broadcast(Performative, Name, args...)``: send a message to every peer (R23)."""
+
+    _profeta_open_args = True
+
+    def execute(self) -> None:
+        if len(self.args) < 2:
+            raise ValueError('broadcast needs a performative and a name: broadcast("signal", "hello")')
+        self.engine.send_message(None, self[0], self[1], tuple(self.args[2:]))
+
+
+def _seconds(value: Any, who: str) -> float:
+    try:
+        seconds = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{who} needs a number of seconds, got {value!r}") from None
+    if not 0 <= seconds < float("inf"):
+        raise ValueError(f"{who} needs a finite, non-negative number of seconds, got {value!r}")
+    return seconds
+
+
+def set_stage(name: Any, *, span: Span | None = None) -> SetStage:
+    """``set_stage("s")`` in a plan body: enter stage ``s`` (R08)."""
+    return SetStage(to_term(name), span)
+
+
+#: name -> class of every built-in action (the .pfa compiler resolves names here).
+BUILTIN_ACTIONS: dict[str, type[Action]] = {
+    cls.__name__: cls
+    for cls in (show, show_line, halt, fail, nop, wait_seconds, after, every, cancel_timer, send, broadcast)
+}
+
+#: name -> (class, arity) of every built-in belief and reactor.
+BUILTIN_BELIEFS: dict[str, tuple[type[Belief], int]] = {
+    "start": (start, 0),
+    "action_failed": (action_failed, 3),
+    "sensor_failing": (sensor_failing, 1),
+    "peer": (peer, 1),
+    "source": (source, 1),
+}

@@ -1,0 +1,427 @@
+"""Run-time forms of the IR: compiled plans, the plan library, events and intentions.
+
+The engine never interprets IR nodes on its hot path. Each :class:`ir.Plan`
+is compiled once into a :class:`CompiledPlan`, whose matcher and body are
+Python code generated for it (:mod:`~profeta_lang.engine.codegen`); argument lists
+the generated code cannot write out are recipes for substitution (here).
+"""
+
+from __future__ import annotations
+
+import operator
+import weakref
+from typing import Any
+
+from ..core import ir
+from ..core.ir import TriggerKind
+from ..core.kb import canonical
+from ..core.terms import Var, freeze_args
+
+__all__ = [
+    "Op",
+    "CompiledPlan",
+    "PlanLibrary",
+    "shared_library",
+    "no_plans",
+    "belief_kinds",
+    "Event",
+    "Intention",
+    "Unground",
+    "substitute",
+]
+
+
+class Op:
+    """Opcodes of compiled body steps (plain ints: the dispatch is on the hot path)."""
+
+    ACTION = 0
+    ADD = 1
+    DEL = 2
+    ACHIEVE = 3
+    DROP = 4
+    SET_STAGE = 5
+    STATEMENT = 6
+
+
+class Unground(Exception):
+    """A body argument is an unbound variable or ``_`` (R14)."""
+
+    def __init__(self, var: str, position: int):
+        super().__init__(var, position)
+        self.var = var
+        self.position = position
+
+
+def _recipe(args: tuple) -> Any:
+    """None when ``args`` hold no variable (reuse them as they are), else ``subst(bindings) -> args``.
+
+    The function does what :func:`substitute` does, specialised on where the
+    variables are; on a missing binding it lets :func:`substitute` raise.
+    """
+    if not any(type(a) is Var for a in args):
+        return None
+    if any(type(a) is Var and a.name == "_" for a in args):
+        return lambda bindings: substitute(args, bindings)  # raises Unground (R14)
+    if all(type(a) is Var for a in args):
+        names = tuple(a.name for a in args)
+        if len(names) == 1:
+            (only,) = names
+
+            def one(bindings: dict) -> tuple:
+                try:
+                    return (bindings[only],)
+                except KeyError:
+                    return substitute(args, bindings)
+
+            return one
+        get = operator.itemgetter(*names)
+
+        def each(bindings: dict) -> tuple:
+            try:
+                return get(bindings)
+            except KeyError:
+                return substitute(args, bindings)
+
+        return each
+    positions = tuple((i, a.name) for i, a in enumerate(args) if type(a) is Var)
+
+    def mixed(bindings: dict) -> tuple:
+        out = list(args)
+        try:
+            for i, name in positions:
+                out[i] = bindings[name]
+        except KeyError:
+            return substitute(args, bindings)
+        return tuple(out)
+
+    return mixed
+
+
+def _open_recipe(args: tuple) -> Any:
+    """Like :func:`_recipe`, but an unbound variable (or ``_``) becomes the wildcard ``ANY``, not a failure.
+
+    For the built-ins that send messages: an ``ask`` leaves arguments open
+    (the action itself refuses them in the other performatives, R14).
+    """
+    if not any(type(a) is Var for a in args):
+        return None
+    from ..core.messages import ANY
+
+    positions = tuple((i, a.name) for i, a in enumerate(args) if type(a) is Var)
+
+    def open_args(bindings: dict) -> tuple:
+        out = list(args)
+        for i, name in positions:
+            out[i] = bindings.get(name, ANY) if name != "_" else ANY
+        return tuple(out)
+
+    return open_args
+
+
+def substitute(args: tuple, bindings: dict) -> tuple:
+    """``args`` with every variable replaced by its binding; raises :class:`Unground` (R14)."""
+    out = []
+    for i, a in enumerate(args):
+        if type(a) is Var:
+            try:
+                if a.name == "_":
+                    raise KeyError
+                out.append(bindings[a.name])
+            except KeyError:
+                raise Unground(a.name, i) from None
+        else:
+            out.append(a)
+    return tuple(out)
+
+
+class CompiledPlan:
+    """A plan ready to run: its generated ``applies`` and ``run`` (:mod:`~profeta_lang.engine.codegen`) and its steps.
+
+    ``applies(kb, args)`` is the trigger's match and the context (R02, R03);
+    ``run(engine, intention)`` runs the body from the intention's ``pc``.
+    ``steps`` describe the body, one ``(opcode, IR step, ...)`` tuple per
+    step, for reports (``engine_recovery.step_label``) and for this engine's
+    action instances (``steps[k][4]``).
+    """
+
+    __slots__ = ("plan", "order", "trigger_args", "applies", "run", "steps", "namespace", "length")
+
+    def __init__(self, plan: ir.Plan, order: int):
+        self.plan = plan
+        self.order = order
+        self.namespace = plan.namespace
+        self.trigger_args = plan.trigger.atom.args
+        shared = _SHARED.get(id(plan))
+        if shared is None or shared[0] is not plan:
+            shared = _share(plan)
+        _, self.applies, self.run, steps = shared
+        # Each compiled plan has its own action instances (an engine sets their
+        # arguments before execute()); everything else is shared.
+        self.steps = tuple(_own_action(s) if s[0] == Op.ACTION else s for s in steps)
+        self.length = len(self.steps)
+
+
+# id(ir.Plan) -> (plan, applies, run, steps): what compiling a plan makes
+# holds no engine state, so engines loading the same plans (many agents of
+# one program) share it instead of making thousands of functions each.
+# Bounded: cleared when full. (codegen keeps the compiled code of each plan
+# shape, so a plan equal to one compiled before is not compiled again.)
+_SHARED: dict[int, tuple] = {}
+_SHARED_MAX = 100_000
+
+
+def _share(plan: ir.Plan) -> tuple:
+    from .codegen import build
+
+    if len(_SHARED) >= _SHARED_MAX:
+        _SHARED.clear()
+    applies, run = build(plan)
+    steps = tuple(_compile_step(s, plan.namespace) for s in plan.body)
+    shared = _SHARED[id(plan)] = (plan, applies, run, steps)
+    return shared
+
+
+def _own_action(step: tuple) -> tuple:
+    impl = step[1].impl
+    return (step[0], step[1], step[2], step[3], impl.__new__(impl), step[5])
+
+
+def _compile_step(step: ir.Step, namespace: dict) -> tuple:
+    if isinstance(step, ir.ActionCall):
+        impl = step.impl
+        proto = impl.__new__(impl)
+        is_async = getattr(impl, "_profeta_async", False)
+        recipe = _open_recipe(step.atom.args) if getattr(impl, "_profeta_open_args", False) else _recipe(step.atom.args)
+        return (Op.ACTION, step, step.atom.args, recipe, proto, is_async)
+    if isinstance(step, ir.AddBelief):
+        return (Op.ADD, step, step.atom.args, _recipe(step.atom.args), step.atom.name, step.kind)
+    if isinstance(step, ir.DelBelief):
+        return (Op.DEL, step, step.atom.args, _recipe(step.atom.args), step.atom.name, step.kind)
+    if isinstance(step, ir.Achieve):
+        return (Op.ACHIEVE, step, step.atom.args, _recipe(step.atom.args), step.atom.name)
+    if isinstance(step, ir.DropGoal):
+        return (Op.DROP, step, step.atom.args, _recipe(step.atom.args), step.atom.name)
+    if isinstance(step, ir.SetStage):
+        args = (step.stage,)
+        return (Op.SET_STAGE, step, args, _recipe(args))
+    if isinstance(step, ir.Statement):
+        return (Op.STATEMENT, step, None)  # the generated code runs it (codegen)
+    raise TypeError(f"not a plan step: {step!r}")
+
+
+class PlanLibrary:
+    """Plans indexed by (trigger kind, name, arity) and stage.
+
+    ``candidates`` returns, for an event and the current stage, the global
+    plans and that stage's plans merged in program order (R02). The merged
+    list is built once per key and stage and cached, so selecting a plan
+    never looks at plans with another trigger.
+
+    A library made by :func:`shared_library` is ``shared``: many engines
+    hold it, and none may change it; an engine copies it (:meth:`copy`)
+    before adding a plan of its own.
+    """
+
+    __slots__ = ("_plans", "_index", "_merged", "cached", "triggers", "shared", "source", "kinds", "engine_kinds", "__weakref__")
+
+    def __init__(self) -> None:
+        self.shared = False
+        self.source: tuple = ()  # a shared library: the plans it was made from
+        self.kinds: dict = {}  # a shared library: belief name -> the kind its plans give it first (read only)
+        # A shared library: the kinds table of every engine that loads it with the default
+        # kinds (its kinds and the engine's defaults, read only; made by Engine.load), or None.
+        self.engine_kinds: dict | None = None
+        self._plans: list[CompiledPlan] = []
+        # (kind, name, arity) -> {stage or None: [CompiledPlan]}
+        self._index: dict[tuple, dict[str | None, list[CompiledPlan]]] = {}
+        self._merged: dict[tuple, list[CompiledPlan]] = {}
+        # cached((kind's value, name, arity, stage)) -> the list candidates() returns,
+        # or None when it has not been built yet: one dict probe, for the
+        # engine's hot path (the cache is cleared in place, so this stays valid).
+        self.cached = self._merged.get
+        # A trigger kind's value -> the names some plan (of any stage) reacts to with it: an event
+        # whose name is not there has no candidate in any stage, known with no key tuple made
+        # (the engine's test for the commonest event, a -b nobody handles: W3).
+        self.triggers: dict[str, set[str]] = {kind._value_: set() for kind in TriggerKind}
+
+    def add(self, plan: ir.Plan) -> CompiledPlan:
+        """Compile ``plan`` and append it in program order."""
+        if self.shared:
+            raise RuntimeError("a shared plan library does not change: copy() it first")
+        compiled = CompiledPlan(plan, len(self._plans))
+        self._plans.append(compiled)
+        t = plan.trigger
+        key = (t.kind, t.atom.name, t.atom.arity)
+        self._index.setdefault(key, {}).setdefault(plan.stage, []).append(compiled)
+        self.triggers[t.kind._value_].add(t.atom.name)
+        self._merged.clear()
+        return compiled
+
+    def copy(self) -> PlanLibrary:
+        """A library of its own with the same compiled plans (not shared; for copy on write)."""
+        other = PlanLibrary()
+        other._plans = list(self._plans)
+        other._index = {key: {stage: list(plans) for stage, plans in by_stage.items()} for key, by_stage in self._index.items()}
+        other.triggers = {sign: set(names) for sign, names in self.triggers.items()}
+        return other
+
+    def clear(self) -> None:
+        """Forget every plan."""
+        if self.shared:
+            raise RuntimeError("a shared plan library does not change: copy() it first")
+        self._plans.clear()
+        self._index.clear()
+        self._merged.clear()
+        for names in self.triggers.values():
+            names.clear()
+
+    def compiled(self) -> list[CompiledPlan]:
+        """The compiled plans in program order."""
+        return list(self._plans)
+
+    @property
+    def plans(self) -> tuple[ir.Plan, ...]:
+        """The IR plans in program order."""
+        return tuple(c.plan for c in self._plans)
+
+    def stages(self) -> list[str]:
+        """Every stage that has plans, in order of first appearance."""
+        seen: dict[str, None] = {}
+        for c in self._plans:
+            if c.plan.stage is not None:
+                seen.setdefault(c.plan.stage, None)
+        return list(seen)
+
+    def candidates(self, kind: TriggerKind, name: str, arity: int, stage: str | None) -> list[CompiledPlan]:
+        """Global + ``stage`` plans for this trigger, in program order."""
+        mkey = (kind._value_, name, arity, stage)
+        merged = self._merged.get(mkey)
+        if merged is None:
+            by_stage = self._index.get((kind, name, arity))
+            if not by_stage:
+                merged = []
+            else:
+                merged = list(by_stage.get(None, ()))
+                if stage is not None and stage in by_stage:
+                    merged = sorted(merged + by_stage[stage], key=lambda c: c.order)
+            self._merged[canonical(mkey)] = merged  # the key compiled goal steps look it up with (kb.canonical)
+        return merged
+
+    def __len__(self) -> int:
+        return len(self._plans)
+
+
+def belief_kinds(plan: ir.Plan) -> list[tuple[str, ir.BeliefKind]]:
+    """The (belief name, kind) pairs ``plan`` gives, in order: its trigger's, then its body's ``+b`` / ``-b``.
+
+    An engine takes the first kind it meets for each name (``setdefault``).
+    """
+    t = plan.trigger
+    out = [(t.atom.name, t.belief_kind)] if t.belief_kind is not None else []
+    out.extend((step.atom.name, step.kind) for step in plan.body if isinstance(step, (ir.AddBelief, ir.DelBelief)))
+    return out
+
+
+# id(plans tuple) -> a weak reference to the shared library made from it, while
+# some engine holds it (the library keeps the tuple alive, so its id is not
+# reused meanwhile). A plain dict of references rather than a
+# WeakValueDictionary: its get() is Python code, and every engine of a
+# many-agent system asks once (W2). The reference's callback drops the entry.
+_LIBRARIES: dict[int, weakref.ref] = {}
+
+
+def _forget_library(ref: weakref.ref, key: int) -> None:
+    if _LIBRARIES.get(key) is ref:  # not a newer library made for a tuple with the same id
+        del _LIBRARIES[key]
+
+
+def shared_library(plans: tuple) -> PlanLibrary | None:
+    """One library for every engine that loads this very tuple of plans, or None when it cannot be shared.
+
+    Many agents of one program (W2) then hold one index and one set of
+    compiled plans instead of a copy each: fewer objects to allocate and far
+    fewer for the cyclic GC to walk. Only plans that call no action can be
+    shared: the generated code finds the engine's own action instance in the
+    compiled plan's steps (``steps[k][4]``), so plans with actions stay per
+    engine. The caller must not change the library (its ``shared`` flag says so).
+    """
+    ref = _LIBRARIES.get(id(plans))
+    if ref is not None:
+        library = ref()
+        if library is not None and library.source is plans:
+            return library
+    if type(plans) is not tuple or not plans:
+        return None
+    if any(isinstance(step, ir.ActionCall) for plan in plans for step in plan.body):
+        return None
+    library = PlanLibrary()
+    kinds: dict[str, ir.BeliefKind] = {}
+    for plan in plans:
+        for name, kind in belief_kinds(plan):
+            kinds.setdefault(name, kind)
+        library.add(plan)
+    library.kinds = kinds
+    library.source = plans
+    library.shared = True
+    key = id(plans)
+    _LIBRARIES[key] = weakref.ref(library, lambda ref, key=key: _forget_library(ref, key))
+    return library
+
+
+def no_plans() -> PlanLibrary:
+    """A shared library with no plans: what an engine holds until its first plan (copied on write)."""
+    library = PlanLibrary()
+    library.shared = True
+    return library
+
+
+class Event:
+    """An event in EQ: ``+b``, ``-b`` or a goal to achieve, with the values as raised (R04).
+
+    This is the view given to observers and inspectors (``Engine.events()``);
+    the engine queues events as plain tuples (see ``engine._Q_ADD``).
+    """
+
+    __slots__ = ("kind", "name", "args", "belief_kind")
+
+    def __init__(self, kind: TriggerKind, name: str, args: tuple, belief_kind: ir.BeliefKind | None = None):
+        self.kind = kind
+        self.name = name
+        self.args = args
+        self.belief_kind = belief_kind
+
+    def key(self) -> tuple:
+        """The identity of the belief this event is about."""
+        return (self.name, freeze_args(self.args))
+
+    def __str__(self) -> str:
+        prefix = {TriggerKind.ADD: "+", TriggerKind.DEL: "-", TriggerKind.ACHIEVE: "", TriggerKind.FAIL: "-"}
+        return prefix[self.kind] + str(ir.Atom(self.name, self.args))
+
+    def __repr__(self) -> str:
+        return f"Event({self})"
+
+
+class Intention:
+    """An entry of IS: a chosen plan, its bindings, where it is, and why it runs.
+
+    ``goal`` is ``(name, args)`` for a goal plan (the goal it achieves, R11,
+    R12) and None otherwise; ``trigger`` is the event that chose it, for R09
+    (as the engine queued it: a ``(sign, name, args, belief kind)`` tuple).
+    """
+
+    __slots__ = ("plan", "bindings", "pc", "trigger", "goal")
+
+    def __init__(self, plan: CompiledPlan, bindings: dict, trigger: tuple | None, goal: tuple | None):
+        self.plan = plan
+        self.bindings = bindings
+        self.pc = 0
+        self.trigger = trigger
+        self.goal = goal
+
+    def remaining(self) -> tuple:
+        """The IR steps still to run."""
+        return self.plan.plan.body[self.pc :]
+
+    def __repr__(self) -> str:
+        return f"Intention({self.plan.plan.trigger}, pc={self.pc})"

@@ -1,0 +1,8 @@
+"""What ``profeta check`` finds besides syntax and name errors, and what tools read without running code.
+
+The checks on a compiled program (:mod:`.check`), the reference index of
+every name's definitions and uses (:mod:`.index`), Python modules read with
+:mod:`ast` and never run (:mod:`.pystatic`, :mod:`.ros2static`), and silenced
+findings. May import: :mod:`profeta_lang.core`, :mod:`profeta_lang.engine`,
+:mod:`profeta_lang.ros2` and :mod:`..syntax`.
+"""
