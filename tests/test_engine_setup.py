@@ -164,7 +164,7 @@ def test_a_failing_sensor_is_counted_by_its_own_engine_only() -> None:
 
 
 def test_accepting_receiving_and_asking_make_the_engine_own_tables() -> None:
-    from profeta_lang.core.messages import LocalBus
+    from profeta_lang.agents import LocalBus
     from profeta_lang.engine import messages as engine_messages
 
     bus = LocalBus()

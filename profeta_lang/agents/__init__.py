@@ -1,4 +1,4 @@
-"""Agents that talk: several engines in one process on one clock (:mod:`.system`), and over Zenoh (:mod:`.zenoh`).
+"""Agents that talk: engines on one bus (:mod:`.bus`), in one process on one clock (:mod:`.system`), over Zenoh (:mod:`.zenoh`).
 
 A bridge: it carries messages (:mod:`profeta_lang.core.messages`) between
 engines and hands each to its receiver as external input (R15, R23); it knows
@@ -6,6 +6,7 @@ no plan language. May import: :mod:`profeta_lang.core`, :mod:`profeta_lang.engin
 and Zenoh (the ``zenoh`` extra) only inside :mod:`.zenoh`.
 """
 
+from .bus import LocalBus
 from .system import System
 
-__all__ = ["System"]
+__all__ = ["LocalBus", "System"]

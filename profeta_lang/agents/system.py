@@ -2,7 +2,7 @@
 
 :class:`System` steps its agents in turn, one cycle each, in the order they
 were added, in one thread; messages go over a
-:class:`~profeta_lang.core.messages.LocalBus`, so a message sent by an agent is
+:class:`~profeta_lang.agents.bus.LocalBus`, so a message sent by an agent is
 applied at its receiver's next cycle. When no agent has anything to do, the
 shared clock moves to the first moment one of them will (a polling period,
 a timer, an AsyncSensor's period); on a
@@ -20,7 +20,7 @@ import time
 from typing import Any
 
 from ..core.clock import Clock, VirtualClock
-from ..core.messages import LocalBus
+from .bus import LocalBus
 from ..engine.lazyevent import set_from_handler
 from ..engine.machine import Engine, RunResult
 

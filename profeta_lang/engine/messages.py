@@ -63,7 +63,7 @@ class Messaging:
     # ------------------------------------------------------------ set-up
 
     def connect(self, transport: Transport) -> None:
-        """Join ``transport`` (a :class:`~profeta_lang.core.messages.LocalBus`, a Zenoh transport...)."""
+        """Join ``transport`` (a :class:`~profeta_lang.agents.bus.LocalBus`, a Zenoh transport...)."""
         if self._transport is not None and self._transport is not transport:
             self._transport.detach(self)
         self._transport = transport
