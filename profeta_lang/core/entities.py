@@ -4,7 +4,8 @@ A program subclasses these (``class pose(SingletonBelief): pass``), exactly
 as in the paper's Fig. 3. Instances are *values*: ``pose("X", "Y", "_")`` is
 a pattern, ``+pose(1, 2, 0)`` an assertion. The operators ``+ - / & >>``
 build plan pieces without mutating anything; only the finished plan (``>>``)
-is handed to the engine being defined (see :mod:`profeta_lang.python.dsl`).
+is handed to the engine being defined (see :mod:`profeta_lang.python.dsl`, which
+installs itself here with :func:`set_plan_builder`).
 
 User hooks:
 
@@ -16,7 +17,7 @@ User hooks:
 
 from __future__ import annotations
 
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator
 
 from .ir import Atom, BeliefKind, Span, TriggerKind
 from .terms import to_term
@@ -38,14 +39,27 @@ __all__ = [
     "make_belief_class",
     "make_goal_class",
     "Lifecycle",
+    "set_plan_builder",
 ]
 
 
-def _build(head: Any, body: Any) -> Any:
-    # Imported late: dsl imports this module.
-    from ..python.dsl import build_plan
+# The one point where the operators hand anything on: a finished plan (``>>``) goes to
+# the Python front end, which builds its IR and gives it to the engine being defined.
+# This layer knows no front end: profeta_lang.python installs the builder when it is
+# imported, which ``import profeta_lang`` (and so any import of the package) always does.
+_plan_builder: Callable[[Any, Any], Any] | None = None
 
-    return build_plan(head, body)
+
+def set_plan_builder(builder: Callable[[Any, Any], Any]) -> None:
+    """Make ``builder(head, body)`` what ``head >> [body]`` calls (:func:`profeta_lang.python.dsl.build_plan`)."""
+    global _plan_builder
+    _plan_builder = builder
+
+
+def _build(head: Any, body: Any) -> Any:
+    if _plan_builder is None:  # pragma: no cover - importing the package installs it
+        raise RuntimeError("no plan builder: import profeta_lang (its Python front end builds plans)")
+    return _plan_builder(head, body)
 
 
 class Attitude:

@@ -22,6 +22,8 @@ import json
 from dataclasses import dataclass, field
 from typing import Any, Iterable, NamedTuple
 
+from .terms import format_term
+
 __all__ = [
     "PERFORMATIVES",
     "ANY",
@@ -116,8 +118,6 @@ class Message(NamedTuple):
 
     def describe(self) -> str:
         """``tell pallet(3, 4)``, as reports say it."""
-        from .terms import format_term
-
         return f"{self.performative} {self.name}({', '.join(format_term(a) if a is not ANY else '_' for a in self.args)})"
 
     def to_json(self) -> dict:

@@ -23,6 +23,8 @@ from typing import Any, Callable
 from ..core import ir
 from ..core.clock import Clock, RealClock, VirtualClock
 from ..core.errors import Diagnostic
+from ..engine.machine import Engine
+from ..python.dsl import PROFETA
 
 __all__ = ["uses_virtual_time", "build_engine", "run_limits", "watchdog_options", "DEFAULT_CYCLE_TIME_LIMIT"]
 
@@ -88,8 +90,6 @@ def build_engine(
             ``PROFETA.assert_belief(...)`` inside the program's actions reaches it.
         name: the agent's name (R23); default: ``option name``, else ``agent``.
     """
-    from ..engine.machine import Engine
-
     if clock is None:
         clock = VirtualClock() if uses_virtual_time(program, virtual) else RealClock()
     kwargs: dict[str, Any] = {}
@@ -109,8 +109,6 @@ def build_engine(
     if program is not None and load:
         engine.load(program)
     if default:
-        from ..python.dsl import PROFETA
-
         PROFETA.use(engine)
     return engine
 

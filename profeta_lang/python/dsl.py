@@ -23,8 +23,10 @@ from ..core.entities import (
     Goal,
     GoalFailure,
     PlanHead,
+    set_plan_builder,
 )
 from ..core.ir import TriggerKind
+from ..engine.machine import Engine
 from ..engine.pyexec import guard_from_lambda, statement_from_source
 
 __all__ = ["build_plan", "stage", "defining", "PlanCollector", "PROFETA"]
@@ -180,6 +182,9 @@ def build_plan(head: PlanHead, body: Any) -> ir.Plan:
     return plan
 
 
+set_plan_builder(build_plan)  # what ``head >> [body]`` calls (core.entities knows no front end)
+
+
 # ---------------------------------------------------------------- the PROFETA facade
 
 
@@ -212,8 +217,6 @@ class _Profeta:
         ``start()`` (on the engine made implicitly on first use) are carried
         over, so that their order in a script does not lose them.
         """
-        from ..engine.machine import Engine
-
         previous, carry = self._engine, self._implicit and self._engine is not None
         self._engine = Engine(clock, **engine_options)
         self._default_target = _Target(self._engine)
