@@ -3,8 +3,9 @@
 ``from profeta_lang.clock import VirtualClock`` or ``import profeta_lang.tracefmt``
 keep working: each old name is the very module at its new place (one module
 object under two names, so ``isinstance`` and monkeypatching see the same
-thing). Nothing inside the package uses the old names. :data:`MOVED` is also
-the record of what went where.
+thing). A module that was split in parts is a read-only view of them: its
+names are looked up in each part in turn. Nothing inside the package uses the
+old names. :data:`MOVED` is also the record of what went where.
 """
 
 from __future__ import annotations
@@ -19,9 +20,9 @@ from typing import Any
 
 __all__ = ["MOVED", "install"]
 
-#: Old module name -> the module that holds it now.
-MOVED: dict[str, str] = {
-    f"profeta_lang.{old}": f"profeta_lang.{new}"
+#: Old module name -> the module that holds it now (a tuple: the parts it was split in).
+MOVED: dict[str, str | tuple[str, ...]] = {
+    f"profeta_lang.{old}": f"profeta_lang.{new}" if isinstance(new, str) else tuple(f"profeta_lang.{n}" for n in new)
     for old, new in {
         "terms": "core.terms",
         "ir": "core.ir",
@@ -37,7 +38,7 @@ MOVED: dict[str, str] = {
         "engine_messages": "engine.messages",
         "engine_recovery": "engine.recovery",
         "engine_workers": "engine.workers",
-        "runtime": "engine.runtime",
+        "runtime": ("engine.plans", "engine.queues", "engine.steps"),
         "codegen": "engine.codegen",
         "pyexec": "engine.pyexec",
         "builtins": "engine.builtins",
@@ -100,6 +101,31 @@ class _Alias(importlib.abc.Loader):
         return spec.loader.get_code(self.target)  # type: ignore[union-attr]
 
 
+class _Parts(importlib.abc.Loader):
+    """Loads an old name of a module that was split: a module whose names are the parts' (looked up in order)."""
+
+    def __init__(self, parts: tuple[str, ...]) -> None:
+        self.parts = parts
+
+    def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType | None:
+        return None  # a plain new module
+
+    def exec_module(self, module: ModuleType) -> None:
+        parts = [importlib.import_module(name) for name in self.parts]
+        names = sorted({n for part in parts for n in getattr(part, "__all__", ())})
+
+        def __getattr__(name: str) -> Any:
+            for part in parts:
+                if hasattr(part, name):
+                    return getattr(part, name)
+            raise AttributeError(f"module {module.__name__!r} has no attribute {name!r} (it was split into "
+                                 f"{', '.join(self.parts)})")
+
+        module.__getattr__ = __getattr__  # type: ignore[method-assign]
+        module.__all__ = names
+        module.__doc__ = f"The old name of a module that was split into {', '.join(self.parts)}."
+
+
 class _Finder(importlib.abc.MetaPathFinder):
     """Last on ``sys.meta_path``: asked only for names no file of the package has."""
 
@@ -107,6 +133,8 @@ class _Finder(importlib.abc.MetaPathFinder):
         new = MOVED.get(fullname)
         if new is None:
             return None
+        if not isinstance(new, str):
+            return importlib.machinery.ModuleSpec(fullname, _Parts(new))
         origin = importlib.util.find_spec(new)
         return importlib.machinery.ModuleSpec(fullname, _Alias(new), origin=origin.origin if origin else None)
 

@@ -26,7 +26,8 @@ from profeta_lang import (
     VirtualClock,
     defining,
 )
-from profeta_lang.engine import Engine, RunResult, runtime
+from profeta_lang.engine import Engine, RunResult
+from profeta_lang.engine import plans as runtime_plans
 from profeta_lang.engine import machine as engine_module
 
 
@@ -71,11 +72,11 @@ def test_a_shared_library_lives_while_an_engine_holds_it() -> None:
     for eng in engines:
         eng.load(program)
     library = weakref.ref(engines[0]._library)
-    assert id(program.plans) in runtime._LIBRARIES
+    assert id(program.plans) in runtime_plans._LIBRARIES
     del eng, engines
     gc.collect()
     assert library() is None
-    assert id(program.plans) not in runtime._LIBRARIES  # the entry went with it
+    assert id(program.plans) not in runtime_plans._LIBRARIES  # the entry went with it
     again = Engine(VirtualClock(), reporter=_quiet)
     again.load(program)  # made anew
     again.achieve(go(3))

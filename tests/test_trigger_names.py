@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from profeta_lang import Belief, Goal, PlanCollector, VirtualClock, defining, stage
 from profeta_lang.engine import Engine
-from profeta_lang.engine.runtime import PlanLibrary
+from profeta_lang.engine.plans import PlanLibrary
 
 
 class seen(Belief):

@@ -138,7 +138,8 @@ _BOOKKEEPING = frozenset(
     for name in (
         "core/ir.py", "core/terms.py", "core/kb.py", "core/trace.py", "core/errors.py", "core/faults.py",
         "core/report.py", "core/messages.py",
-        "engine/machine.py", "engine/recovery.py", "engine/workers.py", "engine/messages.py", "engine/runtime.py",
+        "engine/machine.py", "engine/recovery.py", "engine/workers.py", "engine/messages.py", "engine/plans.py",
+        "engine/queues.py", "engine/steps.py",
         "engine/codegen.py", "engine/pyexec.py",
         "agents/bus.py", "agents/system.py", "agents/zenoh.py", "replay/player.py", "views/trace.py",
         # an engine's Events (a KeyboardInterrupt inside `with` on their shared lock could

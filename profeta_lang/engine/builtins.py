@@ -185,7 +185,7 @@ class send(Action):
     anything in the receiver's KB. A send that reaches nobody is a warning.
     """
 
-    _profeta_open_args = True  # an ask may leave arguments unbound (see runtime._open_recipe)
+    _profeta_open_args = True  # an ask may leave arguments unbound (see steps.open_arg_recipe)
 
     def execute(self) -> None:
         args = self._args

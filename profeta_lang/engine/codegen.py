@@ -48,6 +48,8 @@ from ..core.kb import bucket_key, canonical
 from ..core.terms import Var, format_term, match_args
 from ..core.trace import TraceKind
 from .pyexec import guard_fast_form, pure_expression, statement_parts
+from .queues import Intention
+from .steps import arg_recipe, open_arg_recipe
 
 __all__ = ["PlanSource", "plan_source", "build", "compile_program", "cache_info", "GENERATED_FILE"]
 
@@ -71,15 +73,7 @@ _GLOBALS: dict[str, Any] = {
 
 
 
-def _intention_class() -> type:
-    from .runtime import (
-        Intention,  # runtime imports this module when it compiles a plan
-    )
-
-    return Intention
-
-
-_GLOBALS["INTENTION"] = _intention_class()
+_GLOBALS["INTENTION"] = Intention
 
 # The source of a plan's module, comments left out -> its compiled ``make``.
 _CODE: dict[str, types.CodeType] = {}
@@ -438,8 +432,6 @@ def _args_expr(src: PlanSource, step: ir.Step, args: tuple, known: _Bound, recip
 
 
 def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
-    from .runtime import _open_recipe, _recipe
-
     w = src.lines.append
     body = plan.body
     n = len(body)
@@ -494,7 +486,7 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
             pure = _write_statement(src, step, plan.namespace, known, ind, "same = False" if loop else "")
         elif isinstance(step, ir.ActionCall):
             open_args = getattr(step.impl, "_profeta_open_args", False)
-            recipe = _open_recipe(step.atom.args) if open_args else _recipe(step.atom.args)
+            recipe = open_arg_recipe(step.atom.args) if open_args else arg_recipe(step.atom.args)
             if open_args and recipe is not None:
                 args = f"{src.const(recipe, lambda: f'the arguments of {step}, unbound ones left open')}(b)"
             else:
@@ -502,7 +494,7 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
             template = _ASYNC_ACTION if getattr(step.impl, "_profeta_async", False) else _ACTION
             _block(w, ind, template, args=args, k=k)
         elif isinstance(step, (ir.AddBelief, ir.DelBelief, ir.Achieve, ir.DropGoal)):
-            args = _args_expr(src, step, step.atom.args, known, _recipe(step.atom.args))
+            args = _args_expr(src, step, step.atom.args, known, arg_recipe(step.atom.args))
             template = _TEMPLATES[type(step)]  # (a goal step: _ACHIEVE)
             kind = src.const(step.kind) if isinstance(step, ir.AddBelief) else None
             name = src.const(step.atom.name)
@@ -532,7 +524,7 @@ def _write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
                 _block(w, ind, template, **fields)
         elif isinstance(step, ir.SetStage):
             stage_args = (step.stage,)
-            args = _args_expr(src, step, stage_args, known, _recipe(stage_args))
+            args = _args_expr(src, step, stage_args, known, arg_recipe(stage_args))
             w(f"{ind}eng.set_stage({args}[0])  # R08")
         else:
             raise TypeError(f"not a plan step: {step!r}")

@@ -50,17 +50,11 @@ from ..core.terms import freeze_args
 from ..core.trace import TraceEvent, TraceKind
 from .lazyevent import LazyEvent
 from .messages import NO_ENTRIES, NOTHING_ACCEPTED, Q_MSG, Messaging
+from .plans import CompiledPlan, belief_kinds, no_plans, shared_library
+from .queues import Event, Intention
+from .queues import event_view as _view
 from .recovery import Recovery, code_span, step_label
-from .runtime import (
-    CompiledPlan,
-    Event,
-    Intention,
-    Op,
-    Unground,
-    belief_kinds,
-    no_plans,
-    shared_library,
-)
+from .steps import Op, Unground
 from .workers import IN_ACTION, MIN_PERIOD, Q_FAULT, Q_SENSE, Workers
 
 __all__ = ["Engine", "RunResult"]
@@ -75,7 +69,7 @@ _REACTOR = BeliefKind.REACTOR
 # The signs are the TriggerKind values; compared by identity with these. The
 # sender is the peer whose message raised the event (engine_messages, R23); every
 # event has the fifth item, so that taking one is one unpacking, not a test first.
-# :class:`~profeta_lang.engine.runtime.Event` is the public view of one.
+# :class:`~profeta_lang.engine.queues.Event` is the public view of one.
 _Q_ADD, _Q_DEL, _Q_ACHIEVE = _ADD._value_, _DEL._value_, _ACHIEVE._value_
 _Q_SENSE = Q_SENSE  # an AsyncSensor's reading in the input queue (engine_workers)
 _Q_FAULT = Q_FAULT  # an AsyncSensor thread's failure (or recovery) in the input queue
@@ -1376,11 +1370,6 @@ def _unregister(waiting: dict, key: Any, entry: tuple | list, item: tuple) -> bo
     if rest:
         waiting[key] = rest[0] if len(rest) == 1 else rest
     return len(rest) < len(entry)
-
-
-def _view(item: tuple) -> Event:
-    """The public :class:`Event` for a queued event tuple."""
-    return Event(_KIND_OF[item[0]], item[1], item[2], _BELIEF_KIND_OF.get(item[3]))
 
 
 _DECL_TO_BELIEF = {

@@ -16,7 +16,9 @@ from ..core.errors import Severity
 from ..core.faults import describe
 from ..core.ir import TriggerKind
 from ..core.trace import TraceKind
-from .runtime import CompiledPlan, Intention, Op
+from .plans import CompiledPlan
+from .queues import Intention
+from .steps import Op
 
 __all__ = ["Recovery", "describe", "step_label", "step_span", "code_span"]  # describe: from faults
 

@@ -1,137 +1,24 @@
-"""Run-time forms of the IR: compiled plans, the plan library, events and intentions.
+"""Plans ready to run: each compiled once into a :class:`CompiledPlan`, and the plan library that selection reads.
 
 The engine never interprets IR nodes on its hot path. Each :class:`ir.Plan`
 is compiled once into a :class:`CompiledPlan`, whose matcher and body are
-Python code generated for it (:mod:`~profeta_lang.engine.codegen`); argument lists
-the generated code cannot write out are recipes for substitution (here).
+Python code generated for it (:mod:`~profeta_lang.engine.codegen`); its steps
+in their compiled form are :mod:`~profeta_lang.engine.steps`'. The
+:class:`PlanLibrary` indexes plans by trigger and stage (R02); engines that
+load one program's plans share one library (:func:`shared_library`).
 """
 
 from __future__ import annotations
 
-import operator
 import weakref
-from typing import Any
 
 from ..core import ir
 from ..core.ir import TriggerKind
 from ..core.kb import canonical
-from ..core.terms import Var, freeze_args
+from .codegen import build
+from .steps import Op, compile_step, own_action
 
-__all__ = [
-    "Op",
-    "CompiledPlan",
-    "PlanLibrary",
-    "shared_library",
-    "no_plans",
-    "belief_kinds",
-    "Event",
-    "Intention",
-    "Unground",
-    "substitute",
-]
-
-
-class Op:
-    """Opcodes of compiled body steps (plain ints: the dispatch is on the hot path)."""
-
-    ACTION = 0
-    ADD = 1
-    DEL = 2
-    ACHIEVE = 3
-    DROP = 4
-    SET_STAGE = 5
-    STATEMENT = 6
-
-
-class Unground(Exception):
-    """A body argument is an unbound variable or ``_`` (R14)."""
-
-    def __init__(self, var: str, position: int):
-        super().__init__(var, position)
-        self.var = var
-        self.position = position
-
-
-def _recipe(args: tuple) -> Any:
-    """None when ``args`` hold no variable (reuse them as they are), else ``subst(bindings) -> args``.
-
-    The function does what :func:`substitute` does, specialised on where the
-    variables are; on a missing binding it lets :func:`substitute` raise.
-    """
-    if not any(type(a) is Var for a in args):
-        return None
-    if any(type(a) is Var and a.name == "_" for a in args):
-        return lambda bindings: substitute(args, bindings)  # raises Unground (R14)
-    if all(type(a) is Var for a in args):
-        names = tuple(a.name for a in args)
-        if len(names) == 1:
-            (only,) = names
-
-            def one(bindings: dict) -> tuple:
-                try:
-                    return (bindings[only],)
-                except KeyError:
-                    return substitute(args, bindings)
-
-            return one
-        get = operator.itemgetter(*names)
-
-        def each(bindings: dict) -> tuple:
-            try:
-                return get(bindings)
-            except KeyError:
-                return substitute(args, bindings)
-
-        return each
-    positions = tuple((i, a.name) for i, a in enumerate(args) if type(a) is Var)
-
-    def mixed(bindings: dict) -> tuple:
-        out = list(args)
-        try:
-            for i, name in positions:
-                out[i] = bindings[name]
-        except KeyError:
-            return substitute(args, bindings)
-        return tuple(out)
-
-    return mixed
-
-
-def _open_recipe(args: tuple) -> Any:
-    """Like :func:`_recipe`, but an unbound variable (or ``_``) becomes the wildcard ``ANY``, not a failure.
-
-    For the built-ins that send messages: an ``ask`` leaves arguments open
-    (the action itself refuses them in the other performatives, R14).
-    """
-    if not any(type(a) is Var for a in args):
-        return None
-    from ..core.messages import ANY
-
-    positions = tuple((i, a.name) for i, a in enumerate(args) if type(a) is Var)
-
-    def open_args(bindings: dict) -> tuple:
-        out = list(args)
-        for i, name in positions:
-            out[i] = bindings.get(name, ANY) if name != "_" else ANY
-        return tuple(out)
-
-    return open_args
-
-
-def substitute(args: tuple, bindings: dict) -> tuple:
-    """``args`` with every variable replaced by its binding; raises :class:`Unground` (R14)."""
-    out = []
-    for i, a in enumerate(args):
-        if type(a) is Var:
-            try:
-                if a.name == "_":
-                    raise KeyError
-                out.append(bindings[a.name])
-            except KeyError:
-                raise Unground(a.name, i) from None
-        else:
-            out.append(a)
-    return tuple(out)
+__all__ = ["CompiledPlan", "PlanLibrary", "shared_library", "no_plans", "belief_kinds"]
 
 
 class CompiledPlan:
@@ -140,7 +27,7 @@ class CompiledPlan:
     ``applies(kb, args)`` is the trigger's match and the context (R02, R03);
     ``run(engine, intention)`` runs the body from the intention's ``pc``.
     ``steps`` describe the body, one ``(opcode, IR step, ...)`` tuple per
-    step, for reports (``engine_recovery.step_label``) and for this engine's
+    step, for reports (``recovery.step_label``) and for this engine's
     action instances (``steps[k][4]``).
     """
 
@@ -157,7 +44,7 @@ class CompiledPlan:
         _, self.applies, self.run, steps = shared
         # Each compiled plan has its own action instances (an engine sets their
         # arguments before execute()); everything else is shared.
-        self.steps = tuple(_own_action(s) if s[0] == Op.ACTION else s for s in steps)
+        self.steps = tuple(own_action(s) if s[0] == Op.ACTION else s for s in steps)
         self.length = len(self.steps)
 
 
@@ -167,46 +54,18 @@ class CompiledPlan:
 # Bounded: cleared when full. (codegen keeps the compiled code of each plan
 # shape, so a plan equal to one compiled before is not compiled again.)
 _SHARED: dict[int, tuple] = {}
+
+
 _SHARED_MAX = 100_000
 
 
 def _share(plan: ir.Plan) -> tuple:
-    from .codegen import build
-
     if len(_SHARED) >= _SHARED_MAX:
         _SHARED.clear()
     applies, run = build(plan)
-    steps = tuple(_compile_step(s, plan.namespace) for s in plan.body)
+    steps = tuple(compile_step(s, plan.namespace) for s in plan.body)
     shared = _SHARED[id(plan)] = (plan, applies, run, steps)
     return shared
-
-
-def _own_action(step: tuple) -> tuple:
-    impl = step[1].impl
-    return (step[0], step[1], step[2], step[3], impl.__new__(impl), step[5])
-
-
-def _compile_step(step: ir.Step, namespace: dict) -> tuple:
-    if isinstance(step, ir.ActionCall):
-        impl = step.impl
-        proto = impl.__new__(impl)
-        is_async = getattr(impl, "_profeta_async", False)
-        recipe = _open_recipe(step.atom.args) if getattr(impl, "_profeta_open_args", False) else _recipe(step.atom.args)
-        return (Op.ACTION, step, step.atom.args, recipe, proto, is_async)
-    if isinstance(step, ir.AddBelief):
-        return (Op.ADD, step, step.atom.args, _recipe(step.atom.args), step.atom.name, step.kind)
-    if isinstance(step, ir.DelBelief):
-        return (Op.DEL, step, step.atom.args, _recipe(step.atom.args), step.atom.name, step.kind)
-    if isinstance(step, ir.Achieve):
-        return (Op.ACHIEVE, step, step.atom.args, _recipe(step.atom.args), step.atom.name)
-    if isinstance(step, ir.DropGoal):
-        return (Op.DROP, step, step.atom.args, _recipe(step.atom.args), step.atom.name)
-    if isinstance(step, ir.SetStage):
-        args = (step.stage,)
-        return (Op.SET_STAGE, step, args, _recipe(args))
-    if isinstance(step, ir.Statement):
-        return (Op.STATEMENT, step, None)  # the generated code runs it (codegen)
-    raise TypeError(f"not a plan step: {step!r}")
 
 
 class PlanLibrary:
@@ -373,55 +232,3 @@ def no_plans() -> PlanLibrary:
     library = PlanLibrary()
     library.shared = True
     return library
-
-
-class Event:
-    """An event in EQ: ``+b``, ``-b`` or a goal to achieve, with the values as raised (R04).
-
-    This is the view given to observers and inspectors (``Engine.events()``);
-    the engine queues events as plain tuples (see ``engine._Q_ADD``).
-    """
-
-    __slots__ = ("kind", "name", "args", "belief_kind")
-
-    def __init__(self, kind: TriggerKind, name: str, args: tuple, belief_kind: ir.BeliefKind | None = None):
-        self.kind = kind
-        self.name = name
-        self.args = args
-        self.belief_kind = belief_kind
-
-    def key(self) -> tuple:
-        """The identity of the belief this event is about."""
-        return (self.name, freeze_args(self.args))
-
-    def __str__(self) -> str:
-        prefix = {TriggerKind.ADD: "+", TriggerKind.DEL: "-", TriggerKind.ACHIEVE: "", TriggerKind.FAIL: "-"}
-        return prefix[self.kind] + str(ir.Atom(self.name, self.args))
-
-    def __repr__(self) -> str:
-        return f"Event({self})"
-
-
-class Intention:
-    """An entry of IS: a chosen plan, its bindings, where it is, and why it runs.
-
-    ``goal`` is ``(name, args)`` for a goal plan (the goal it achieves, R11,
-    R12) and None otherwise; ``trigger`` is the event that chose it, for R09
-    (as the engine queued it: a ``(sign, name, args, belief kind)`` tuple).
-    """
-
-    __slots__ = ("plan", "bindings", "pc", "trigger", "goal")
-
-    def __init__(self, plan: CompiledPlan, bindings: dict, trigger: tuple | None, goal: tuple | None):
-        self.plan = plan
-        self.bindings = bindings
-        self.pc = 0
-        self.trigger = trigger
-        self.goal = goal
-
-    def remaining(self) -> tuple:
-        """The IR steps still to run."""
-        return self.plan.plan.body[self.pc :]
-
-    def __repr__(self) -> str:
-        return f"Intention({self.plan.plan.trigger}, pc={self.pc})"
