@@ -1,4 +1,4 @@
-"""A plan that achieves its own goal last (codegen._write_tail_self, docs/compile.md "Tail calls").
+"""A plan that achieves its own goal last (codegen.tailcall.write_tail_self, docs/compile.md "Tail calls").
 
 Its ``run`` is a loop: when the goal step chooses the same plan again, the
 intention is reused and the body's next round runs in the same call. Each

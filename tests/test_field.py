@@ -211,7 +211,8 @@ def test_every_engine_module_is_safe_from_a_signal():
     from profeta_lang.core import faults
 
     package = Path(faults.__file__).parents[1]
-    modules = {p.relative_to(package).as_posix() for layer in _LAYERS for p in (package / layer).glob("*.py")
+    modules = {p.relative_to(package).as_posix() for layer in _LAYERS
+               for p in (package / layer).glob("*.py" if layer == "" else "**/*.py")
                if p.name != "__init__.py"}
     bookkeeping = {Path(p).relative_to(package).as_posix() for p in faults._BOOKKEEPING if p.endswith(".py")}
     assert modules - _INTERRUPTIBLE == bookkeeping, (

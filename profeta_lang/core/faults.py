@@ -140,12 +140,14 @@ _BOOKKEEPING = frozenset(
         "core/report.py", "core/messages.py",
         "engine/machine.py", "engine/recovery.py", "engine/workers.py", "engine/messages.py", "engine/plans.py",
         "engine/queues.py", "engine/steps.py",
-        "engine/codegen.py", "engine/pyexec.py",
+        "engine/pyexec.py", "engine/codegen/body.py", "engine/codegen/build.py",
+        "engine/codegen/context.py", "engine/codegen/source.py", "engine/codegen/tailcall.py",
+        "engine/codegen/templates.py",
         "agents/bus.py", "agents/system.py", "agents/zenoh.py", "replay/player.py", "views/trace.py",
         # an engine's Events (a KeyboardInterrupt inside `with` on their shared lock could
         # leave it held, and every sensor thread waiting on it), and the collector's pause
         "engine/lazyevent.py", "core/gcpause.py",
-        "engine/<compiled plans>",  # the plans' generated code (codegen.GENERATED_FILE)
+        "engine/codegen/<compiled plans>",  # the plans' generated code (codegen.GENERATED_FILE)
     )
 )
 
