@@ -28,7 +28,7 @@ from profeta_lang import (
 )
 from profeta_lang.engine import Engine, RunResult
 from profeta_lang.engine import plans as runtime_plans
-from profeta_lang.engine import machine as engine_module
+from profeta_lang.engine import shared
 
 
 class hits(Belief):
@@ -52,12 +52,12 @@ def _program():
 
 def test_an_engine_without_plans_holds_the_shared_empty_library_until_its_first_plan() -> None:
     a, b = Engine(VirtualClock(), reporter=_quiet), Engine(VirtualClock(), reporter=_quiet)
-    assert a._library is b._library is engine_module._NO_PLANS
+    assert a._library is b._library is shared.NO_PLANS
     assert a.plans == () and a.run(max_cycles=2) is RunResult.CYCLE_LIMIT
     with defining(a):
         go("N") >> [+hits("N")]
-    assert a._library is not engine_module._NO_PLANS and len(a.plans) == 1
-    assert engine_module._NO_PLANS.plans == () and b.plans == ()
+    assert a._library is not shared.NO_PLANS and len(a.plans) == 1
+    assert shared.NO_PLANS.plans == () and b.plans == ()
     b.achieve(go(1))  # no plan for it in b: a's plan went to a's own library
     b.run(stop_when_idle=True)
     assert not b.kb.contains("hits", (1,))
@@ -105,7 +105,7 @@ def test_a_run_engine_is_freed_without_the_cyclic_gc() -> None:
 
 def test_producers_waiting_for_room_get_the_engine_own_room_and_the_shared_one_stays_set() -> None:
     eng = Engine(VirtualClock(), reporter=_quiet, input_limit=2)
-    assert eng._room is engine_module._SET
+    assert eng._room is shared.SET_EVENT
     runner = threading.Thread(target=lambda: eng.run(wall_timeout=60))
     runner.start()
     while eng._runner is None:
@@ -126,8 +126,8 @@ def test_producers_waiting_for_room_get_the_engine_own_room_and_the_shared_one_s
     eng.stop()
     runner.join(30)
     assert len(eng.kb) == 600  # nothing lost
-    shared = engine_module._SET
-    assert shared.is_set() and shared._event is None  # never cleared, never waited on
+    set_event = shared.SET_EVENT
+    assert set_event.is_set() and set_event._event is None  # never cleared, never waited on
 
 
 def test_interrupt_stops_a_run_with_sensor_threads_the_first_time_and_the_next() -> None:
@@ -145,8 +145,8 @@ def test_interrupt_stops_a_run_with_sensor_threads_the_first_time_and_the_next()
         assert eng.run(wall_timeout=30) is RunResult.STOPPED
         timer.join()
         assert not eng._sensor_threads
-        assert eng._stop is not engine_module._SET and eng._stop.is_set()
-    assert engine_module._SET.is_set()
+        assert eng._stop is not shared.SET_EVENT and eng._stop.is_set()
+    assert shared.SET_EVENT.is_set()
 
 
 def test_a_failing_sensor_is_counted_by_its_own_engine_only() -> None:
@@ -160,7 +160,7 @@ def test_a_failing_sensor_is_counted_by_its_own_engine_only() -> None:
     b.run(max_cycles=3)
     assert a.failures == 1 and len(a._sensor_faults) == 1
     assert b.failures == 0 and not b._sensor_faults
-    assert engine_module._NO_FAULTS == {}
+    assert shared.NO_FAULTS == {}
     assert a.kb.contains("sensor_failing", ("Broken",))
 
 

@@ -242,7 +242,7 @@ def test_a_stop_that_could_not_wake_the_idle_wait_is_seen_within_a_slice():
     import threading
 
     from profeta_lang import Engine
-    from profeta_lang.engine.machine import _WAIT_SLICE
+    from profeta_lang.engine.loop import _WAIT_SLICE
 
     engine = Engine()
     done = threading.Event()

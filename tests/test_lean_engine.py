@@ -67,19 +67,19 @@ def test_engine_wake_up_is_shared_until_its_first_idle_wait() -> None:
     An engine run until idle never waits (W2: none is made); one that waits
     gets its own, which a feed from another thread still sets (no wake-up lost).
     """
-    import profeta_lang.engine.machine as engine_module
+    from profeta_lang.engine import shared
 
     quiet = lambda d: None  # noqa: E731
     a, b = Engine(reporter=quiet), Engine(reporter=quiet)
-    assert a._wake is b._wake is engine_module._SET
+    assert a._wake is b._wake is shared.SET_EVENT
     a.assert_belief(("ping", (1,)))
     assert a.run(stop_when_idle=True) is RunResult.IDLE
-    assert a._wake is engine_module._SET  # idle at once: it never waited
+    assert a._wake is shared.SET_EVENT  # idle at once: it never waited
     assert b.run(max_cycles=2) is RunResult.CYCLE_LIMIT  # an idle cycle waits out its polling period
     own = b._wake
-    assert own is not engine_module._SET and not own.is_set()
-    assert engine_module._SET.is_set()  # the shared one is never cleared
-    assert a._wake is engine_module._SET
+    assert own is not shared.SET_EVENT and not own.is_set()
+    assert shared.SET_EVENT.is_set()  # the shared one is never cleared
+    assert a._wake is shared.SET_EVENT
     t = threading.Thread(target=lambda: (time.sleep(0.05), b.assert_belief(("ping", (2,))), time.sleep(0.05), b.stop()))
     t.start()
     assert b.run(wall_timeout=30) is RunResult.STOPPED

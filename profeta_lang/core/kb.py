@@ -127,7 +127,7 @@ class KnowledgeBase:
         self._buckets: dict[tuple[str, int], dict[Any, tuple]] = {}
         self._kinds: dict[str, BeliefKind] = {}
         # singleton name -> the frozen args of its one instance (its arity is their length;
-        # the compiled plans replace an instance themselves: codegen._SINGLETON_ADD)
+        # the compiled plans replace an instance themselves: codegen.templates.SINGLETON_ADD)
         self._singletons: dict[str, tuple] = {}
         self._size = 0
 

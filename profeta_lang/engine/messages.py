@@ -21,34 +21,20 @@ from typing import Any
 
 from ..core import ir
 from ..core.errors import Severity
-from ..core.ir import BeliefKind, TriggerKind
-from ..core.messages import (
-    ANY,
-    PERFORMATIVES,
-    Acceptance,
-    Message,
-    MessageError,
-    Transport,
-    encode_value,
-)
+from ..core.ir import BeliefKind
+from ..core.messages import ANY, PERFORMATIVES, Acceptance, Message, MessageError, Transport, encode_value
 from ..core.terms import ANON, freeze_args
 from ..core.trace import TraceKind
+from .queues import Q_ACHIEVE, Q_ADD, Q_MSG, Q_REACTOR
 
-__all__ = ["Messaging", "Q_MSG"]
-
-#: How a received message waits in the input queue: (Q_MSG, message, None, None).
-Q_MSG = "message"
+__all__ = ["Messaging"]
 
 #: Argument types a message holds as they are (the others are checked by encoding them).
 _PLAIN = frozenset((str, int, bool, type(None)))
 _PERFORMATIVES = frozenset(PERFORMATIVES)
 _new_message = tuple.__new__
 
-_Q_ADD = TriggerKind.ADD._value_
-_Q_DEL = TriggerKind.DEL._value_
-_Q_ACHIEVE = TriggerKind.ACHIEVE._value_
 _REACTOR = BeliefKind.REACTOR
-_Q_REACTOR = _REACTOR._value_
 
 # What an engine holds until it accepts, receives from or asks a peer: shared and
 # never changed (most agents of a big system never message), so each writer below
@@ -156,16 +142,16 @@ class Messaging:
         if not accepted:
             self._dropped(msg)
         elif perf == "signal":  # one event for every signal, even while an earlier one waits
-            item = (_Q_ADD, name, args, _Q_REACTOR, sender)
+            item = (Q_ADD, name, args, Q_REACTOR, sender)
             eq = self._eq
             self._assert(name, args, _REACTOR, item)
             if not eq or eq[-1] is not item:  # the reactor was there already (its +r waits): queued all the same
                 self._queue_again(item)
         elif perf == "tell":
             kind = self._kinds.get(name, BeliefKind.BELIEF)
-            self._assert(name, args, kind, (_Q_ADD, name, args, kind._value_, sender))
+            self._assert(name, args, kind, (Q_ADD, name, args, kind._value_, sender))
         elif perf == "achieve":
-            self._eq.append((_Q_ACHIEVE, name, args, None, sender))
+            self._eq.append((Q_ACHIEVE, name, args, None, sender))
         elif perf == "untell":
             pattern = tuple(ANON if a is ANY else a for a in args)
             facts = self.kb.query(ir.Atom(name, pattern)) if ANY in args else [ir.Atom(name, args)]

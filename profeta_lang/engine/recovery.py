@@ -17,13 +17,12 @@ from ..core.faults import describe
 from ..core.ir import TriggerKind
 from ..core.trace import TraceKind
 from .plans import CompiledPlan
-from .queues import Intention
+from .queues import Q_ADD, Intention
 from .steps import Op
 
 __all__ = ["Recovery", "describe", "step_label", "step_span", "code_span"]  # describe: from faults
 
 _FAIL = TriggerKind.FAIL
-_Q_ADD = TriggerKind.ADD._value_  # the sign of a queued +b (engine._Q_ADD)
 
 
 class Recovery:
@@ -54,7 +53,7 @@ class Recovery:
             for e in stack
             if e is current
             or e.trigger is None
-            or e.trigger[0] is not _Q_ADD
+            or e.trigger[0] is not Q_ADD
             or e.trigger[1] != name
             or e.trigger[2] != args
         ]

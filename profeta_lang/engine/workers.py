@@ -21,13 +21,9 @@ from typing import Any, Callable
 from ..core.errors import Severity
 from ..core.faults import describe
 from .lazyevent import LazyEvent
+from .queues import Q_FAULT, Q_SENSE
 
-__all__ = ["Workers", "IN_ACTION", "Q_SENSE", "Q_FAULT", "MIN_PERIOD", "STOP_WAIT"]
-
-#: How an AsyncSensor's reading waits in the input queue: (Q_SENSE, sensor, reading, None).
-Q_SENSE = "sense"
-#: How an AsyncSensor thread reports its state: (Q_FAULT, sensor, exception or None, None).
-Q_FAULT = "fault"
+__all__ = ["Workers", "IN_ACTION", "MIN_PERIOD", "STOP_WAIT"]
 
 #: The shortest period of an AsyncSensor, on either clock (a period of 0 would spin).
 MIN_PERIOD = 0.0005
