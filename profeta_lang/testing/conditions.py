@@ -19,7 +19,8 @@ from typing import Any, Callable
 
 from ..core.kb import KnowledgeBase
 from ..core.terms import match_args
-from .record import Beliefs, TraceLog, apply_change
+from .record import Beliefs, TraceLog, apply_change, plan_matches
+from .script import parse_pattern
 
 __all__ = ["Condition", "action", "plan", "failure", "halted", "belief", "stage", "state"]
 
@@ -67,8 +68,6 @@ class _Happens(Condition):
 
 def action(pattern: str, *, where: Callable[..., bool] | None = None) -> Condition:
     """An action call matching ``pattern`` (``'dock()'``, ``'drive_to("R")'``, ``'vacuum(_)'``)."""
-    from .script import parse_pattern
-
     name, args = parse_pattern(pattern)
 
     def test(call: Any) -> bool:
@@ -82,15 +81,11 @@ def action(pattern: str, *, where: Callable[..., bool] | None = None) -> Conditi
 
 def plan(selector: str) -> Condition:
     """A plan chosen: ``selector`` is its ``file:line`` (``"cleaner.pfa:30"``), its head or its trigger."""
-    from .run import plan_matches
-
     return _Happens(f"plan {selector}", lambda log: log.plans, lambda p: plan_matches(p, selector))
 
 
 def failure(goal: str | None = None) -> Condition:
     """A failure reported (of a goal matching ``goal``, when given: ``'clean("office")'``)."""
-    from .script import parse_pattern
-
     if goal is None:
         return _Happens("a failure", lambda log: log.failures, lambda f: True)
     name, args = parse_pattern(goal)
@@ -159,8 +154,6 @@ class _Holds(Condition):
 
 def belief(pattern: str, *, where: Callable[..., bool] | None = None) -> Condition:
     """A belief matching ``pattern`` is in the KB (and ``where(bindings)`` holds)."""
-    from .script import parse_pattern
-
     name, args = parse_pattern(pattern)
 
     def test(beliefs: Beliefs, _stage: str | None) -> str | None:

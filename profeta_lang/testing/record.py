@@ -17,6 +17,7 @@ readable trace (``profeta run --trace``) for golden files.
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass, field
 from typing import Any, Iterator
 
@@ -25,8 +26,11 @@ from ..core.kb import Fact, KnowledgeBase
 from ..core.terms import Var, format_term, match_args
 from ..core.trace import TraceEvent, TraceKind
 from ..views.trace import TextTrace, plan_text
+from .script import parse_pattern
 
-__all__ = ["ActionCall", "PlanChoice", "StageChange", "Failure", "Beliefs", "TraceLog"]
+__all__ = ["ActionCall", "PlanChoice", "StageChange", "Failure", "Beliefs", "TraceLog", "plan_matches"]
+
+_FILE_LINE = re.compile(r".+:\d+\Z")
 
 
 def _args_text(args: tuple) -> str:
@@ -62,6 +66,13 @@ class PlanChoice:
 
     def __str__(self) -> str:
         return f"{self.plan}  [{self.at or '?'}]"
+
+
+def plan_matches(choice: PlanChoice, selector: str) -> bool:
+    """Whether ``choice`` is the plan ``selector`` names: ``file:line`` (a path suffix will do), head or trigger."""
+    if _FILE_LINE.match(selector) and choice.at:
+        return choice.at == selector or choice.at.replace("\\", "/").endswith("/" + selector)
+    return selector == choice.plan or selector == choice.plan.split(" / ", 1)[0]
 
 
 @dataclass(frozen=True)
@@ -100,8 +111,6 @@ class Beliefs:
 
     def query(self, pattern: str) -> list[dict[str, Any]]:
         """The bindings of every belief matching ``pattern``, oldest first (``{}`` for a ground match)."""
-        from .script import parse_pattern
-
         name, args = parse_pattern(pattern, what="pattern")
         out = []
         for f in self.facts:
@@ -113,8 +122,6 @@ class Beliefs:
 
     def value(self, pattern: str, var: str | None = None) -> Any:
         """The value of ``var`` (default: the only variable) in the first belief matching ``pattern``; None if none."""
-        from .script import parse_pattern
-
         found = self.query(pattern)
         if not found:
             return None

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import contextlib
 import io
-import re
 import time as _time
 from collections import deque
 from pathlib import Path
@@ -27,26 +26,24 @@ from . import coverage as _coverage
 from .conditions import Condition
 from .faults import Fault, prepare
 from .golden import normalise_paths
-from .record import ActionCall, Beliefs, Failure, PlanChoice, StageChange, TraceLog
+from .record import (
+    ActionCall,
+    Beliefs,
+    Failure,
+    PlanChoice,
+    StageChange,
+    TraceLog,
+    plan_matches,
+)
 from .script import Input, ScriptError, parse_script
 
-__all__ = ["LoadError", "Run", "run_program", "watch", "plan_matches", "DEFAULT_WALL_TIMEOUT"]
+__all__ = ["LoadError", "Run", "run_program", "watch", "DEFAULT_WALL_TIMEOUT"]
 
 #: Real seconds after which a test run stops when neither the test nor the program sets a limit.
 DEFAULT_WALL_TIMEOUT = 60.0
 
-_FILE_LINE = re.compile(r".+:\d+\Z")
-
-
 class LoadError(Exception):
     """The program does not compile or does not load; the message has every diagnostic, rendered."""
-
-
-def plan_matches(choice: PlanChoice, selector: str) -> bool:
-    """Whether ``choice`` is the plan ``selector`` names: ``file:line`` (a path suffix will do), head or trigger."""
-    if _FILE_LINE.match(selector) and choice.at:
-        return choice.at == selector or choice.at.replace("\\", "/").endswith("/" + selector)
-    return selector == choice.plan or selector == choice.plan.split(" / ", 1)[0]
 
 
 class Run:
@@ -202,6 +199,8 @@ class Run:
 def _compile(source: Any) -> tuple[ir.Program, Any]:
     if isinstance(source, ir.Program):
         return source, None
+    # Imported here, not at the top: pytest imports the plugin (and so this module) in every
+    # session of a user who has the package installed, and the .pfa compiler is the heavy part.
     from ..pfa import compile_file
 
     path = Path(source)

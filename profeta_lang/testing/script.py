@@ -26,6 +26,7 @@ from ..core import ir
 from ..core.entities import Sensor
 from ..core.errors import Diagnostic, ProfetaError
 from ..core.ir import TriggerKind
+from ..core.messages import Message
 from ..core.report import register_source, render
 from ..core.terms import is_ground
 
@@ -51,6 +52,8 @@ def parse_pattern(text: str, *, ground: bool = False, what: str = "pattern") -> 
 
     ``ground``: refuse variables (input must be ground, R14).
     """
+    # Imported here, not at the top: pytest imports the plugin (and so this module) in every
+    # session of a user who has the package installed, and the .pfa parser is the heavy part.
     from ..pfa.syntax.line import parse_atom
 
     source = f"<{what}: {text.strip()}>"
@@ -86,8 +89,6 @@ class Input:
         """Hand this input to ``engine`` (queued external input; a call runs at once)."""
         atom = ir.Atom(self.name, self.args)
         if self.op == "message":  # as a peer's message arrives (R23): accepted or dropped by the program
-            from ..core.messages import Message
-
             engine.receive(Message(f"{self.sender}:script{next(_names)}", self.sender, engine.name,
                                    self.performative, self.name, self.args))
         elif self.op == "add":
