@@ -17,7 +17,8 @@ from pathlib import Path
 
 from profeta_lang.cli import main
 from profeta_lang.replay import RECORD_FORMAT, load_recording
-from profeta_lang.replay.player import _decode, _encode
+from profeta_lang.replay.recorder import _encode
+from profeta_lang.replay.recording import _decode
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "tests" / "golden"

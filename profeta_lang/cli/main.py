@@ -381,7 +381,7 @@ def _run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -
 
                 engine.add_observer(TextTrace(lambda line, a=agent: _stderr(f"[{a}] {line}"), diagnostics=False))
             if args.record:
-                from ..replay.player import Recorder
+                from ..replay import Recorder
 
                 out = _open_output(args.record.replace("{name}", agent), "recording")
                 if out is None:
@@ -449,7 +449,7 @@ def _run_one(args: argparse.Namespace) -> int:
         _stderr("profeta: --no-sensors goes with --replay")
         return EXIT_USAGE
     if args.replay:
-        from ..replay.player import ReplayError, load_recording
+        from ..replay import ReplayError, load_recording
 
         try:
             recording = load_recording(args.replay)
@@ -532,7 +532,7 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
         closers.append(out.close)
         engine.add_observer(JsonTrace(out))
     if args.record:
-        from ..replay.player import Recorder
+        from ..replay import Recorder
 
         out = _open_output(args.record, "recording")
         if out is None:
@@ -596,13 +596,13 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
 
 
 def _source_digest(path: str) -> str | None:
-    from ..replay.player import source_digest
+    from ..replay import source_digest
 
     return source_digest(path)
 
 
 def _replay(args: argparse.Namespace, engine: Any, program: Any, recording: Any, signals: Any) -> int:
-    from ..replay.player import ReplayError, prepare_replay, replay
+    from ..replay import ReplayError, prepare_replay, replay
 
     try:
         prepare_replay(engine, program, recording, sensors=not args.no_sensors)

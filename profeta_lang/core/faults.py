@@ -140,7 +140,8 @@ _BOOKKEEPING = frozenset(
         "core/report.py", "core/messages.py",
         "engine/machine.py", "engine/recovery.py", "engine/workers.py", "engine/messages.py", "engine/runtime.py",
         "engine/codegen.py", "engine/pyexec.py",
-        "agents/system.py", "agents/zenoh.py", "replay/player.py", "views/trace.py",
+        "agents/system.py", "agents/zenoh.py", "replay/player.py", "replay/recorder.py", "replay/recording.py",
+        "views/trace.py",
         # an engine's Events (a KeyboardInterrupt inside `with` on their shared lock could
         # leave it held, and every sensor thread waiting on it), and the collector's pause
         "engine/lazyevent.py", "core/gcpause.py",

@@ -170,7 +170,7 @@ class Session:
 
     def start_recording(self, path: str) -> None:
         """Record the current engine's external input to ``path`` (for ``profeta run --replay``)."""
-        from ..replay.player import Recorder, source_digest
+        from ..replay import Recorder, source_digest
 
         self._record_path = path
         if path.endswith(".gz"):
