@@ -202,7 +202,8 @@ def test_ctrl_c_stops_a_loop_inside_one_cycle(tmp_path):
 _LAYERS = ("", "core", "engine", "python", "agents", "launch", "replay", "views", "cli", "repl")
 _INTERRUPTIBLE = {"_moved.py", "core/clock.py", "core/entities.py", "engine/builtins.py", "python/dsl.py",
                   "views/graph.py", "launch/build.py", "launch/signals.py", "cli/main.py", "cli/__main__.py",
-                  "repl/session.py"}
+                  "repl/session.py", "repl/attitudes.py", "repl/clock.py", "repl/line.py", "repl/running.py",
+                  "repl/show.py", "repl/terminal.py"}
 
 
 def test_every_engine_module_is_safe_from_a_signal():

@@ -136,7 +136,7 @@ def test_a_program_that_fails_to_load_or_to_run_leaves_the_session_going(tmp_pat
 def test_tab_completes_names_after_signs_and_in_patterns(monkeypatch):
     from prompt_toolkit.document import Document
 
-    from profeta_lang.repl.session import name_completer
+    from profeta_lang.repl.terminal import name_completer
 
     monkeypatch.chdir(ROOT)
     s = Session(lambda _line: None, virtual=True)

@@ -718,7 +718,7 @@ def _configure_repl(p: argparse.ArgumentParser) -> None:
 
 @command("repl", "explore a program interactively: beliefs, goals, plans, intentions, step by step", _configure_repl)
 def cmd_repl(args: argparse.Namespace) -> int:
-    from ..repl.session import main as repl_main
+    from ..repl import main as repl_main
 
     return repl_main(args.file, virtual=args.virtual, record=args.record)
 

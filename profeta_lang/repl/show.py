@@ -1,0 +1,128 @@
+"""The REPL commands that show the engine's state (``kb``, ``plans``, ``stage``, ``intentions``, ...), and their tables.
+
+:class:`ShowCommands` is mixed into :class:`~profeta_lang.repl.session.Session`;
+what it shows goes through the session's ``write``.
+"""
+
+from __future__ import annotations
+
+import time
+
+from ..core import ir
+from ..core.terms import format_term
+from ..views.trace import plan_text, step_text, where
+from .line import WORD, LineError
+
+__all__ = ["ShowCommands"]
+
+
+class ShowCommands:
+    """``kb``, ``plans``, ``stage``, ``stages``, ``intentions``, ``events``; :meth:`table` draws their rows."""
+
+    # ------------------------------------------------------------ tables
+
+    def table(self, headers: list[str], rows: list[list[str]]) -> None:
+        if not rows:
+            return
+        if self.rich_tables:
+            from rich.console import Console
+            from rich.table import Table
+
+            t = Table(*headers, show_edge=False, header_style="bold")
+            for r in rows:
+                t.add_row(*r)
+            console = Console(force_terminal=True, width=max(80, _term_width()), highlight=False)
+            with console.capture() as cap:
+                console.print(t, end="")
+            self.write(cap.get().rstrip("\n"))
+            return
+        widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(headers)]
+        fmt = lambda cells: "  ".join(c.ljust(w) for c, w in zip(cells, widths)).rstrip()  # noqa: E731
+        self.write(fmt(headers))
+        for r in rows:
+            self.write(fmt(r))
+
+    # ------------------------------------------------------------ inspection
+
+    def cmd_kb(self, arg: str, col: int) -> None:
+        pattern = None
+        if arg:
+            name, args, _, _ = self._parse(arg, col)
+            pattern = ir.Atom(name, args)
+        for _ in range(20):  # a background run may change the KB while we read it
+            try:
+                facts = list(self.engine.kb) if pattern is None else self.engine.kb.query(pattern)
+                break
+            except RuntimeError:
+                time.sleep(0.001)
+        else:
+            raise LineError("the KB kept changing while being read: pause first")
+        if not facts:
+            self.write("no beliefs" + (" match" if arg else ""))
+            return
+        self.table(["belief", "kind"], [[str(f), f.kind.value] for f in facts])
+
+    def cmd_plans(self, arg: str, col: int) -> None:
+        name = arg
+        if arg:
+            m = WORD.match(arg)
+            if m is None or m.end() != len(arg.rstrip()):
+                raise LineError("expected a name: plans NAME", col, col + len(arg))
+        sites = getattr(self.compiled, "plan_sites", None) or {}
+        rows = []
+        for i, plan in enumerate(self.engine.plans, 1):
+            if name and plan.trigger.atom.name != name:
+                continue
+            at = where(plan.span) or "?"
+            site = sites.get(id(plan))
+            if site:  # made by a plan group: say which instance
+                call, _, pos = site.partition(" at ")
+                parts = pos.rsplit(":", 2)
+                at += f" ({call.strip('`')} at line {parts[1]})" if len(parts) == 3 else f" ({site})"
+            rows.append([str(i), at, plan.stage or "", str(plan)])
+        if not rows:
+            self.write(f"no plan for `{name}`" if name else "no plans")
+            return
+        self.table(["#", "where", "stage", "plan"], rows)
+
+    def cmd_stage(self, arg: str, col: int) -> None:
+        self._no_arg("stage", arg, col)
+        stage = self.engine.stage
+        self.write(f"stage {stage}" if stage is not None else "no stage yet")
+
+    def cmd_stages(self, arg: str, col: int) -> None:
+        self._no_arg("stages", arg, col)
+        stages = self.engine.stages()
+        if not stages:
+            self.write("the program has no stages")
+            return
+        for s in stages:
+            self.write(("* " if s == self.engine.stage else "  ") + s)
+
+    def cmd_intentions(self, arg: str, col: int) -> None:
+        self._no_arg("intentions", arg, col)
+        stack = self.engine.intentions()
+        if not stack:
+            self.write("no intentions")
+            return
+        for depth, it in enumerate(reversed(stack)):
+            plan = it.plan.plan
+            bind = ", ".join(f"{k}={format_term(v)}" for k, v in it.bindings.items() if not k.startswith("_"))
+            self.write(f"{depth}: {plan_text(plan)}  [{where(plan.span) or '?'}]" + (f"  {bind}" if bind else ""))
+            rest = it.remaining()
+            self.write("     next: " + (", ".join(step_text(s, it.bindings) for s in rest) if rest else "(nothing)"))
+
+    def cmd_events(self, arg: str, col: int) -> None:
+        self._no_arg("events", arg, col)
+        events = self.engine.events()
+        if not events:
+            self.write("no events")
+            return
+        for i, e in enumerate(events):
+            self.write(f"{i}: {e}")
+
+
+def _term_width() -> int:
+    import shutil
+
+    return shutil.get_terminal_size((100, 24)).columns

@@ -1,0 +1,109 @@
+"""``profeta repl``'s front ends: a terminal (prompt_toolkit: history, completion) or piped input.
+
+:func:`main` picks one: interactive on a terminal, line by line when piped
+(each command echoed after ``> ``), which is how tests drive it.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+import threading
+from pathlib import Path
+from typing import Any, Iterable
+
+from .line import LineError
+from .session import Session
+
+__all__ = ["main", "run_piped", "name_completer"]
+
+
+def run_piped(session: Session, lines: Iterable[str]) -> None:
+    """Execute ``lines`` one by one, each echoed after ``> `` (scripts, tests)."""
+    for line in lines:
+        text = line.rstrip("\r\n")
+        session.settle()
+        session.write(f"> {text}")
+        if not session.execute(text):
+            break
+
+
+def name_completer(session: Session) -> Any:
+    """A prompt_toolkit completer of the session's commands and names (after ``+``, ``-``, ``!`` too)."""
+    from prompt_toolkit.completion import Completer, Completion
+
+    class _Names(Completer):
+        def get_completions(self, document, complete_event):  # noqa: ANN001 - prompt_toolkit's API
+            m = _WORD_BEFORE.search(document.text_before_cursor)
+            word = m.group(0) if m else ""
+            if not word:
+                return
+            for name in session.completions():
+                if name.startswith(word) and name != word:
+                    yield Completion(name, start_position=-len(word))
+
+    return _Names()
+
+
+def _interactive(session: Session) -> None:
+    from prompt_toolkit import PromptSession
+    from prompt_toolkit.history import FileHistory, InMemoryHistory
+    from prompt_toolkit.patch_stdout import patch_stdout
+
+    try:
+        history: Any = FileHistory(str(Path.home() / ".profeta_history"))
+    except Exception:
+        history = InMemoryHistory()
+    prompt = PromptSession(history=history, completer=name_completer(session), complete_while_typing=False)
+    with patch_stdout(raw=True):
+        while True:
+            try:
+                line = prompt.prompt("profeta> ")
+            except KeyboardInterrupt:
+                session.interrupted()
+                continue
+            except EOFError:
+                break
+            if not session.execute(line):
+                break
+
+
+_WORD_BEFORE = re.compile(r"[A-Za-z_][A-Za-z0-9_\-]*\Z")
+
+
+def main(path: str | None = None, *, virtual: bool | None = None, record: str | None = None,
+         stdin: Any = None, stdout: Any = None) -> int:
+    """``profeta repl [FILE]``: interactive on a terminal, line by line when piped."""
+    stdin = stdin or sys.stdin
+    interactive = stdin.isatty() and (stdout or sys.stdout).isatty()
+    lock = threading.Lock()
+
+    def write(text: str) -> None:
+        stream = stdout or sys.stdout  # looked up each time: prompt_toolkit's patch_stdout replaces it
+        with lock:
+            stream.write(text + "\n")
+            stream.flush()
+
+    session = Session(write, virtual=virtual, rich_tables=interactive)
+    try:
+        if path is not None:
+            try:
+                session.load(path)
+            except LineError as exc:
+                write(f"profeta: {exc.diagnostic.message}")
+        if record:
+            try:
+                session.start_recording(record)
+            except OSError as exc:
+                write(f"profeta: cannot write the recording {record}: {exc.strerror or exc}")
+                return 2
+        if interactive:
+            write("profeta repl: `help` lists the commands, Ctrl-D leaves")
+            _interactive(session)
+        else:
+            run_piped(session, stdin)
+    except KeyboardInterrupt:
+        pass
+    finally:
+        session.close()
+    return 0
