@@ -1,0 +1,64 @@
+"""What the ways of ``profeta run`` share: the reporter, the files written, agents' names, a signal's exit code."""
+
+from __future__ import annotations
+
+import signal
+import sys
+from pathlib import Path
+from typing import Any, Callable
+
+from ..core.errors import Diagnostic
+from .output import stderr
+
+__all__ = ["make_reporter", "open_output", "agent_name", "close_all", "signal_exit", "program_digest"]
+
+
+def make_reporter(quiet: bool, verbose: bool = False) -> Callable[[Diagnostic], None]:
+    """The run's reporter: errors always, warnings unless ``quiet``, handled failures and tracebacks with ``verbose``."""
+    from ..core.report import StderrReporter
+
+    return StderrReporter(verbose=verbose, quiet=quiet)
+
+
+def open_output(path: str, what: str):
+    try:
+        if path.endswith(".gz"):
+            import gzip
+
+            return gzip.open(path, "wt", encoding="utf-8")
+        return open(path, "w", encoding="utf-8")
+    except OSError as exc:
+        stderr(f"profeta: cannot write the {what} {path}: {exc.strerror or exc}")
+        return None
+
+
+def agent_name(given: str | None, program: Any, path: str) -> str:
+    """An agent's name: the command line's, else the program's ``option name``, else the file's stem."""
+    return given or str(program.options.get("name") or Path(path).stem)
+
+
+def close_all(closers: list[Callable[[], None]]) -> None:
+    """Finish the recording and trace files, whatever went wrong before."""
+    for close in closers:
+        try:
+            close()
+        except Exception:
+            pass
+
+
+def signal_exit(signals: Any) -> int | None:
+    """After a run: the exit code of the SIGINT or SIGTERM that stopped it (said in one line), or None."""
+    from ..launch.signals import SignalStop, exit_code_for
+
+    sys.stdout.flush()
+    if signals.signum not in SignalStop._HANDLED:
+        return None
+    stderr("profeta: interrupted" if signals.signum == signal.SIGINT else "profeta: terminated (SIGTERM)")
+    return exit_code_for(signals.signum)
+
+
+def program_digest(path: str) -> str | None:
+    """The SHA-1 a recording keeps of the program's file (the replay package, imported only when a run records)."""
+    from ..replay import source_digest
+
+    return source_digest(path)
