@@ -80,9 +80,10 @@ if str(PROGRAMS) not in sys.path:
 from warehouse.floor import Floor  # noqa: E402
 from warehouse.geometry import distance  # noqa: E402
 from warehouse.layout import NODES  # noqa: E402
+from warehouse.objects import make_pallets  # noqa: E402
 from warehouse.robot import MotionController, Pose  # noqa: E402
 from warehouse.scenario import parse_scenario  # noqa: E402
-from warehouse.world import World, make_pallets  # noqa: E402
+from warehouse.world import World  # noqa: E402
 
 _TWO = parse_scenario({"pallets": {"c2": "pallet-type-a", "c5": "pallet-type-b"},
                        "bring_to": {"pallet-type-a": "dep1", "pallet-type-b": "dep2"}}, "two")

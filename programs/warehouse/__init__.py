@@ -7,8 +7,10 @@ plug them in: :func:`sensors`, :func:`bring_to_beliefs`, :func:`exit_status`.
 
 Modules: :mod:`.layout` (the Fig. 6 map), :mod:`.graph` (roads and the
 Dijkstra planner, Program 2), :mod:`.robot` (motion controller and lift),
-:mod:`.world` (pallets, people, time, log, end state), :mod:`.scenario`
-(data files), :mod:`.bindings` (the PROFETA classes), :mod:`.svg` (picture).
+:mod:`.objects` (pallets, people), :mod:`.world` (the simulation, on the
+engine's time), :mod:`.report` (log, end state, summary), :mod:`.floor` (what
+a fleet's forklifts share), :mod:`.scenario` (data files), :mod:`.bindings`
+(the PROFETA classes), :mod:`.svg` (picture).
 """
 
 from .bindings import *  # noqa: F401,F403

@@ -33,8 +33,10 @@ from profeta_lang.core.entities import Action, Belief, Reactor, Sensor, Singleto
 from .floor import Floor
 from .geometry import fmt_num
 from .graph import NoRoute
+from .objects import make_pallets
+from .report import format_args
 from .scenario import load_scenario
-from .world import World, format_args, make_pallets
+from .world import World
 
 __all__ = [
     # beliefs (Table 2, and bring_to)

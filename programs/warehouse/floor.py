@@ -23,9 +23,10 @@ from typing import TYPE_CHECKING
 
 from .geometry import Point, distance
 from .layout import NODES, PARKING
+from .objects import Pallet
 
 if TYPE_CHECKING:
-    from .world import Pallet, World
+    from .world import World
 
 __all__ = ["Floor", "in_yard", "YARD_RADIUS", "ROBOT_CLEARANCE"]
 

@@ -12,13 +12,13 @@ same scenario gives the same log, byte for byte.
 
 The world prints its log to ``out`` (stdout by default), one line per
 event, stamped with simulated seconds: ``[  12.340] move_to("c8") ...``.
+The log and the end of a run (check, summary, picture) are mixed in from
+:mod:`.report`; the pallets and people are :mod:`.objects`.
 """
 
 from __future__ import annotations
 
 import math
-import sys
-from dataclasses import dataclass, field
 from typing import Any, TextIO
 
 from profeta_lang.core.clock import RealClock
@@ -26,25 +26,17 @@ from profeta_lang.core.clock import RealClock
 from .floor import ROBOT_CLEARANCE
 from .geometry import Point, distance, fmt_num, heading_delta, unit
 from .graph import Graph, NoRoute, Route
-from .layout import DEPOT_RADIUS, DEPOTS, NODES, PARKING, SLOT_OFFSET, build_graph
+from .layout import DEPOT_RADIUS, DEPOTS, NODES, PARKING, build_graph
+from .objects import Pallet, Person, make_pallets
+from .report import Outcome, RunReport
 from .robot import Command, CommandKind, Lift, MotionController, Pose
 from .scenario import Scenario
 
-__all__ = [
-    "DT_MS",
-    "World",
-    "Pallet",
-    "Person",
-    "Outcome",
-    "format_args",
-    "make_pallets",
-]
+__all__ = ["DT_MS", "World"]
 
 #: The integration substep (ms).
 DT_MS = 10
 
-#: Heading (degrees) a robot must have to fork a pallet standing in a slot.
-SLOT_APPROACH = 90.0
 #: Half the depth of a pallet (m): the forks' base touches its face this far from its centre.
 PALLET_HALF_DEPTH = 0.6
 #: How far (m) the forks may be off the pallet's centre line and still enter it.
@@ -64,84 +56,13 @@ CORRIDOR = 0.6
 SAFETY_RANGE = 0.8
 #: A gap between two polls this long (ms) is logged: the program was blocked.
 SILENCE_MS = 500
-#: The robot is parked when this close (m) to ``p`` and still.
-PARK_TOLERANCE = 0.1
-
-
-@dataclass
-class Pallet:
-    """A pallet. ``name`` is the station it started at."""
-
-    name: str
-    type: str
-    position: Point
-    heading: float
-    """The heading a robot needs to fork it."""
-    station: str | None
-    """The station whose slot it stands in, or None once it has been picked."""
-    on_forks: bool = False
-
-    def describe(self) -> str:
-        return f"pallet {self.name} ({self.type})"
-
-
-@dataclass
-class Person:
-    """A person standing on a road from ``start_ms`` until ``end_ms``."""
-
-    name: str
-    segment: tuple[str, str]
-    position: Point
-    start_ms: int
-    end_ms: int
-
-    def present(self, t_ms: int) -> bool:
-        return self.start_ms <= t_ms < self.end_ms
-
-
-@dataclass
-class Outcome:
-    """How a run ended."""
-
-    ok: bool
-    problems: list[str] = field(default_factory=list)
-
-    @property
-    def exit_status(self) -> int:
-        return 0 if self.ok else 1
-
-
-def format_args(args: tuple) -> str:
-    """Arguments as the log shows them: strings quoted, numbers as Python writes them."""
-    out = []
-    for a in args:
-        if isinstance(a, str):
-            out.append(f'"{a}"')
-        elif isinstance(a, float):
-            out.append(repr(a + 0.0))
-        else:
-            out.append(repr(a))
-    return ", ".join(out)
-
-
-def make_pallets(scenario: Scenario) -> list[Pallet]:
-    """The scenario's pallets, each in the slot of its station."""
-    out = []
-    for station, ptype in scenario.pallets:
-        sx, sy = NODES[station]
-        out.append(Pallet(station, ptype, Point(sx, sy + SLOT_OFFSET), SLOT_APPROACH, station))
-    return out
 
 
 def _ms(seconds: float) -> int:
     return int(math.floor(seconds * 1000.0 + 1e-3))
 
 
-def _stamp(t_ms: int) -> str:
-    return f"[{t_ms // 1000:4d}.{t_ms % 1000:03d}]"
-
-
-class World:
+class World(RunReport):
     """The warehouse of one run.
 
     Args:
@@ -514,7 +435,7 @@ class World:
         self.bumpers_on = True
         self._bump_pending = False
 
-    # ------------------------------------------------------------ log, end of run
+    # ------------------------------------------------------------ which pallets are this robot's
 
     def mine(self, pallet: Pallet) -> bool:
         """Whether ``pallet`` is this robot's to move (every pallet, unless a dispatcher assigned some)."""
@@ -533,89 +454,3 @@ class World:
                 self._reported.add(key)
                 return pallet.name, depot
         return None
-
-    def log(self, message: str) -> None:
-        """One line of the run's log, stamped with simulated time, flushed."""
-        stream = self.out if self.out is not None else sys.stdout
-        stream.write(f"{self.prefix}{_stamp(self.t_ms)} {message}\n")
-        stream.flush()
-
-    def _xy(self, p: Point) -> str:
-        return f"({fmt_num(p.x)}, {fmt_num(p.y)})"
-
-    def _where(self) -> str:
-        p = self.motion.pose
-        near = self.graph.nearest_node(p.point)
-        at = near if distance(p.point, self.graph.nodes[near]) < 0.05 else None
-        base = f"{self._xy(p.point)} heading {fmt_num(p.heading, 1)}"
-        return f"{at} {base}" if at else base
-
-    def check(self) -> list[str]:
-        """What is wrong with the end state: each pallet at its depot, the robot parked."""
-        problems = []
-        for pallet in self.pallets:
-            if not self.mine(pallet):
-                continue  # another forklift's (a fleet)
-            want = self.scenario.depot_for(pallet.type)
-            if pallet.on_forks:
-                where = "on the forks"
-            elif pallet.station is not None:
-                where = f"still at {pallet.station}"
-            else:
-                d = self.depot_at(pallet.position)
-                where = f"at {d}" if d else f"at {self._xy(pallet.position)}"
-            if want is None:
-                problems.append(f"{pallet.describe()} has no depot in bring_to; it is {where}")
-            elif where != f"at {want}":
-                problems.append(f"{pallet.describe()} should be at {want} but is {where}")
-        p = self.motion.pose.point
-        if distance(p, NODES[PARKING]) > PARK_TOLERANCE or not self.motion.idle:
-            problems.append(f"robot is not parked at {PARKING}: it is at {self._where()}")
-        return problems
-
-    def finish(self, failure: str | None = None) -> Outcome:
-        """End the run: print the summary, draw the picture, halt the engine.
-
-        Args:
-            failure: why the program gave up (an alarm, the time limit), if it did.
-        """
-        if self.outcome is not None:
-            return self.outcome
-        problems = ([failure] if failure else []) + self.check()
-        self.outcome = Outcome(not problems, problems)
-        self._print_summary()
-        if self.svg_path:
-            from .svg import render_svg
-
-            with open(self.svg_path, "w", encoding="utf-8") as f:
-                f.write(render_svg(self))
-        sys.stderr.write(f"{self.prefix}wall time: {self._wall.now():.3f} s\n")
-        sys.stderr.flush()
-        if self._engine is not None:
-            self._engine.halt(self.outcome.exit_status)  # profeta run exits with it
-        return self.outcome
-
-    def _print_summary(self) -> None:
-        assert self.outcome is not None
-        lines = [f"---- summary: scenario {self.scenario.name} ----"]
-        if self.assigned is not None:
-            lines.append(f"assigned to this forklift: {', '.join(sorted(self.assigned)) or 'nothing'}")
-        for d in DEPOTS:
-            here = [p for p in self.pallets
-                    if self.mine(p) and not p.on_forks and p.station is None and self.depot_at(p.position) == d]
-            names = ", ".join(f"{p.name} {p.type}" for p in here) or "-"
-            lines.append(f"{d}: {len(here)} pallet{'s' if len(here) != 1 else ''} ({names})")
-        left = [p.station for p in self.pallets if p.station is not None and self.mine(p)]
-        lines.append(f"stations still holding pallets: {', '.join(s for s in left if s) or 'none'}")
-        lines.append(f"obstacles met: {self.obstacles_met}")
-        lines.append(f"distance driven: {fmt_num(self.motion.odometer)} m")
-        lines.append(f"simulated time: {self.t_ms // 1000}.{self.t_ms % 1000:03d} s")
-        lines.append(f"robot: {self._where()}")
-        if self.outcome.ok:
-            lines.append("result: OK (every pallet at its depot, robot parked)")
-        else:
-            lines.append("result: FAILED")
-            lines.extend(f"  - {p}" for p in self.outcome.problems)
-        stream = self.out if self.out is not None else sys.stdout
-        stream.write("".join(f"{self.prefix}{line}\n" for line in lines))
-        stream.flush()
