@@ -18,10 +18,12 @@ import threading
 import time
 from typing import Any, Callable
 
+from ..core.entities import Action
 from ..core.errors import Severity
 from ..core.faults import describe
 from .lazyevent import LazyEvent
 from .queues import Q_FAULT, Q_SENSE
+from .recovery import code_span
 
 __all__ = ["Workers", "IN_ACTION", "MIN_PERIOD", "STOP_WAIT"]
 
@@ -187,13 +189,9 @@ class Workers:
 
 
 def _owner_label(owner: Any) -> str:
-    from ..core.entities import Action
-
     kind = "action" if isinstance(owner, Action) else "sensor"
     return f"{kind} {type(owner).__name__}"
 
 
 def _hook_span(owner: Any, hook: str) -> Any:
-    from .recovery import code_span
-
     return code_span(getattr(type(owner), hook, None))
