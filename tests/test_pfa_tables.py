@@ -1,4 +1,4 @@
-"""The parser's shipped LALR tables (pfa/tables.py) are made from today's grammar and parse alike."""
+"""The parser's shipped LALR tables (pfa/syntax/tables.py) are made from today's grammar and parse alike."""
 
 from __future__ import annotations
 
@@ -7,21 +7,22 @@ from pathlib import Path
 from lark import Lark
 
 from profeta_lang.pfa.syntax import parser, tables
+from profeta_lang.pfa.syntax.grammar import grammar_path, lark_options
 
 
 def _options() -> dict:
-    return parser.lark_options(propagate_positions=False)
+    return lark_options(propagate_positions=False)
 
 
 def test_shipped_tables_are_made_from_this_grammar() -> None:
-    grammar = parser.grammar_path().read_text(encoding="utf-8")
+    grammar = grammar_path().read_text(encoding="utf-8")
     assert tables.load(grammar, _options()) is not None, (
-        "profeta_lang/pfa/parser_tables.pickle is stale: run `python -m profeta_lang.pfa.syntax.tables`"
+        "profeta_lang/pfa/syntax/parser_tables.pickle is stale: run `python -m profeta_lang.pfa.syntax.tables`"
     )
 
 
 def test_tables_parse_as_the_grammar_does() -> None:
-    grammar = parser.grammar_path().read_text(encoding="utf-8")
+    grammar = grammar_path().read_text(encoding="utf-8")
     loaded = tables.load(grammar, _options())
     built = Lark(grammar, **_options())
     root = Path(__file__).resolve().parent.parent
@@ -33,7 +34,7 @@ def test_tables_parse_as_the_grammar_does() -> None:
 
 
 def test_stale_or_missing_tables_are_not_used(tmp_path: Path) -> None:
-    grammar = parser.grammar_path().read_text(encoding="utf-8")
+    grammar = grammar_path().read_text(encoding="utf-8")
     written = tables.write(tmp_path / "t.pickle")
     assert tables.load(grammar, _options(), written) is not None
     assert tables.load(grammar + "\n// edited\n", _options(), written) is None

@@ -1,7 +1,7 @@
 """Completion: what the grammar accepts at the cursor, filled in with the program's names.
 
 The statement before the cursor is fed to Lark's interactive LALR parser
-(the grammar of :mod:`profeta_lang.pfa.syntax.parser`); the terminals it accepts
+(the grammar of :mod:`profeta_lang.pfa.syntax.grammar`); the terminals it accepts
 next say whether a keyword, a name or nothing fits. Inside the string of
 ``set_stage("...")`` the stages are offered, inside another string of a plan
 the variables bound earlier in it.
@@ -20,7 +20,7 @@ from lsprotocol import types as T
 from ..core.ir import DeclKind
 from ..engine import builtins as pb
 from ..pfa.compile.model import Compiled
-from ..pfa.syntax.parser import make_lark
+from ..pfa.syntax.grammar import make_lark
 
 __all__ = ["complete"]
 

@@ -12,7 +12,8 @@ from __future__ import annotations
 from ..core.errors import ProfetaSyntaxError, SemanticError, Severity
 from ..core.ir import Program
 from .compile.compiler import Compiled, compile_file, compile_text, stdlib_dir
-from .syntax.parser import grammar_path, parse
+from .syntax.grammar import grammar_path
+from .syntax.parser import parse
 
 __all__ = ["Compiled", "compile_file", "compile_text", "load_program", "parse", "grammar_path", "stdlib_dir"]
 

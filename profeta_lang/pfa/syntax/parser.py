@@ -1,7 +1,6 @@
 """Parse ``.pfa`` text into a :class:`~.syntax.File`, with errors in a user's words.
 
-The grammar is ``grammar/profeta.lark`` (shipped in the wheel as
-``profeta_lang/_data/grammar/profeta.lark``). Parsing is LALR(1). On a
+The grammar is ``grammar/profeta.lark`` (:mod:`.grammar`). Parsing is LALR(1). On a
 syntax error the logical line that holds it is blanked out and the file is
 parsed again, so that one run reports every broken line (up to
 :data:`MAX_ERRORS`).
@@ -15,7 +14,6 @@ import re
 import threading
 import warnings
 from functools import lru_cache
-from pathlib import Path
 from typing import Any
 
 from lark import Lark, Token, Transformer
@@ -26,12 +24,13 @@ from lark.exceptions import (
     UnexpectedToken,
     VisitError,
 )
-from lark.indenter import DedentError, Indenter
+from lark.indenter import DedentError
 
 from ...core.errors import Diagnostic, ProfetaSyntaxError, Severity
 from ...core.ir import Span
 from . import tree as S
 from .frozen import maker
+from .grammar import grammar_path, lark_options, make_lark  # also exported here, as before the grammar had a module
 from .messages import (
     PREFIX_HINT,
     describe_character,
@@ -45,38 +44,6 @@ __all__ = ["grammar_path", "lark_options", "make_lark", "parse", "parse_or_raise
 
 #: Stop reporting syntax errors in one file after this many.
 MAX_ERRORS = 30
-
-
-def grammar_path() -> Path:
-    """Where ``profeta.lark`` is: inside the installed package, else in the checkout."""
-    here = Path(__file__).resolve().parents[2]  # profeta_lang/
-    installed = here / "_data" / "grammar" / "profeta.lark"
-    if installed.is_file():
-        return installed
-    return here.parent / "grammar" / "profeta.lark"
-
-
-class _PfaIndenter(Indenter):
-    NL_type = "_NL"
-    OPEN_PAREN_types = ["LPAR", "LSQB"]
-    CLOSE_PAREN_types = ["RPAR", "RSQB"]
-    INDENT_type = "_INDENT"
-    DEDENT_type = "_DEDENT"
-    tab_len = 8
-
-
-def lark_options(**options: Any) -> dict[str, Any]:
-    """Lark's options for the .pfa grammar (LALR, contextual lexer, the indenter), ``options`` added."""
-    return dict(parser="lalr", lexer="contextual", postlex=_PfaIndenter(), maybe_placeholders=False, **options)
-
-
-def make_lark(**options: Any) -> Lark:
-    """A Lark LALR parser of the .pfa grammar with its indenter; ``options`` add to Lark's.
-
-    The compiler's parser (below) adds the tree-to-syntax transformer; the
-    language server's completion uses a plain one, to ask what comes next.
-    """
-    return Lark(grammar_path().read_text(encoding="utf-8"), **lark_options(**options))
 
 
 @lru_cache(maxsize=1)

@@ -25,6 +25,10 @@ from typing import Any
 import lark
 from lark import Lark
 
+# Absolute, not relative: ``python -m profeta_lang.pfa.tables`` (the name before the layout, :mod:`profeta_lang._moved`)
+# runs this file in the package profeta_lang.pfa, where ``.grammar`` would be looked for.
+from profeta_lang.pfa.syntax.grammar import grammar_path, lark_options
+
 __all__ = ["TABLES", "fingerprint", "load", "write"]
 
 #: The shipped tables: a fingerprint line, then what ``Lark.save`` writes.
@@ -55,7 +59,7 @@ def fingerprint(grammar: str, options: dict[str, Any]) -> bytes:
 def load(grammar: str, options: dict[str, Any], path: Path = TABLES) -> Lark | None:
     """The parser from the shipped tables, or None when they are missing or were made from something else.
 
-    ``options`` are the ones :func:`~.parser.make_lark` would give Lark,
+    ``options`` are the ones :func:`~.grammar.make_lark` would give Lark,
     ``postlex`` and ``transformer`` included (those are not in the file).
     """
     try:
@@ -72,8 +76,6 @@ def load(grammar: str, options: dict[str, Any], path: Path = TABLES) -> Lark | N
 
 def write(path: Path = TABLES) -> Path:
     """Make the tables from the grammar and write them to ``path`` (what packaging runs after a grammar edit)."""
-    from .parser import grammar_path, lark_options
-
     grammar = grammar_path().read_text(encoding="utf-8")
     options = lark_options(propagate_positions=False)  # the compiler's (the transformer is given at load)
     parser = Lark(grammar, **options)
