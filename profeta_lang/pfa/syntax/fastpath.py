@@ -24,7 +24,7 @@ from typing import Any
 from lark import Token
 
 from ...core.ir import Span
-from .parser import (
+from .nodes import (
     _Decl,
     _DeclItem,
     _Name,
@@ -145,7 +145,7 @@ class _Reader:
 
     Strings, numbers, names and calls (nearly every token) are built from the
     token's text and span by the functions the transformer uses too
-    (:func:`.parser.string_node` and the like), without a Lark token; the rarer
+    (:func:`.nodes.string_node` and the like), without a Lark token; the rarer
     shapes go through the transformer's own methods, with a token.
     """
 
