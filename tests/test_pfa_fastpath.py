@@ -1,4 +1,4 @@
-"""The parser's fast path for one-line plans (pfa/fastpath.py) changes nothing but speed.
+"""The parser's fast path for one-line plans (pfa/syntax/fastpath.py) changes nothing but speed.
 
 Every file is parsed twice, with and without the fast path, and the two
 syntax trees must be equal field by field, spans included; files with
@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from profeta_lang.pfa.syntax import parser
+from profeta_lang.pfa.syntax import lalr, parser
 from profeta_lang.pfa.syntax.fastpath import plan_lines
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -100,16 +100,16 @@ def test_fast_path_on_single_lines(line: str) -> None:
 
 def test_fast_path_leaves_lines_in_an_indented_context_to_lark() -> None:
     lines = ["g() >> []", "    h() >> []", ""]
-    assert plan_lines(lines, parser._TRANSFORMER) == {}
+    assert plan_lines(lines, lalr._TRANSFORMER) == {}
     lines = ["x = [", "g() >> []", "]", ""]
-    assert plan_lines(lines, parser._TRANSFORMER) == {}
+    assert plan_lines(lines, lalr._TRANSFORMER) == {}
     lines = ['s = """', "g() >> []", '"""', ""]
-    assert plan_lines(lines, parser._TRANSFORMER) == {}
+    assert plan_lines(lines, lalr._TRANSFORMER) == {}
 
 
 def test_fast_path_takes_declarations() -> None:
     lines = ["belief level/2, limit/1", "goal g/1", "accept tell b/1", "", "goal h/0,", ""]
-    assert sorted(plan_lines(lines, parser._TRANSFORMER)) == [1, 2]
+    assert sorted(plan_lines(lines, lalr._TRANSFORMER)) == [1, 2]
 
 
 def test_fast_path_takes_plans_with_guards_and_leaves_deep_values_to_lark() -> None:
@@ -120,7 +120,7 @@ def test_fast_path_takes_plans_with_guards_and_leaves_deep_values_to_lark() -> N
         "g() >> [ h(" + "[" * 60 + "1" + "]" * 60 + ") ]",
         "",
     ]
-    assert sorted(plan_lines(lines, parser._TRANSFORMER)) == [1, 2]
+    assert sorted(plan_lines(lines, lalr._TRANSFORMER)) == [1, 2]
 
 
 def test_fast_path_gives_the_same_tree_on_the_w7_program() -> None:
@@ -131,5 +131,5 @@ def test_fast_path_gives_the_same_tree_on_the_w7_program() -> None:
     assert fast_diags == slow_diags == []
     _same(fast, slow)
     lines = text.split("\n")
-    taken = plan_lines(lines, parser._TRANSFORMER)
+    taken = plan_lines(lines, lalr._TRANSFORMER)
     assert len(taken) == sum(1 for line in lines if ">>" in line or line.startswith(("goal ", "belief ", "reactor ")))

@@ -6,7 +6,7 @@ from pathlib import Path
 
 from lark import Lark
 
-from profeta_lang.pfa.syntax import parser, tables
+from profeta_lang.pfa.syntax import lalr, tables
 from profeta_lang.pfa.syntax.grammar import grammar_path, lark_options
 
 
@@ -29,7 +29,7 @@ def test_tables_parse_as_the_grammar_does() -> None:
     files = sorted((root / "programs").rglob("*.pfa"))[:20]
     assert files
     for path in files:
-        text, _, _ = parser._prepare(path.read_text(encoding="utf-8"))
+        text, _, _ = lalr._prepare(path.read_text(encoding="utf-8"))
         assert loaded.parse(text) == built.parse(text), path
 
 
@@ -59,12 +59,12 @@ def test_errors_read_the_same_with_built_tables(monkeypatch) -> None:
 
     with_tables = diagnostics()
     assert any(m for m, _, _ in with_tables)
-    parser._lark.cache_clear()
-    parser._literals.cache_clear()
+    lalr._lark.cache_clear()
+    lalr._literals.cache_clear()
     monkeypatch.setattr(tables, "load", lambda *a, **k: None)
     try:
         built = diagnostics()
     finally:
-        parser._lark.cache_clear()
-        parser._literals.cache_clear()
+        lalr._lark.cache_clear()
+        lalr._literals.cache_clear()
     assert built == with_tables

@@ -43,7 +43,7 @@ def lark_options(**options: Any) -> dict[str, Any]:
 def make_lark(**options: Any) -> Lark:
     """A Lark LALR parser of the .pfa grammar with its indenter; ``options`` add to Lark's.
 
-    The compiler's parser (:mod:`.parser`) adds the tree-to-syntax transformer;
+    The compiler's parser (:mod:`.lalr`) adds the tree-to-syntax transformer;
     the language server's completion uses a plain one, to ask what comes next.
     """
     return Lark(grammar_path().read_text(encoding="utf-8"), **lark_options(**options))

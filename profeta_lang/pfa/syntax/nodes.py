@@ -1,7 +1,7 @@
 """Syntax-tree nodes made from a token's text and span: the transformer Lark calls and the fast path build them alike.
 
-The parser's Lark transformer and the fast path (:mod:`.fastpath`, which
-makes no Lark tokens) make strings, numbers, calls and signed calls with
+The Lark transformer (:mod:`.transformer`) and the fast path (:mod:`.fastpath`,
+which makes no Lark tokens) make strings, numbers, calls and signed calls with
 these functions, so that both give the very same nodes and spans. A literal
 that Python refuses raises :class:`_BadLiteral`, which the parser reports as
 a syntax error.
