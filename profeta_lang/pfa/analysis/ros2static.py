@@ -18,8 +18,10 @@ import ast
 import inspect
 from typing import Any
 
+from ...core.entities import AsyncSensor
 from ...core.errors import Diagnostic, Severity
 from ...core.ir import Span
+from .ros2hints import _ros_missing, field_hint, qos_hint, type_hint
 
 __all__ = ["check_bindings"]
 
@@ -45,8 +47,8 @@ def check_bindings(tree: ast.Module, file: str, names: dict) -> list[Diagnostic]
     node sensor given a name (``robot_node = ros.node``) becomes a stand-in
     sensor class in ``names``, so that ``sensor robot_node()`` is known.
     """
+    # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only bridge declarations need it
     from ...ros2 import RosBridge
-    from ..compile.ros2lines import _ros_missing
 
     bridges: set[str] = set()
     calls = []
@@ -75,8 +77,6 @@ def check_bindings(tree: ast.Module, file: str, names: dict) -> list[Diagnostic]
 
 def _node_sensor(name: str, file: str, line: int) -> type:
     """The stand-in of a bridge's node sensor: opens the node with the program (R20), reads nothing."""
-    from ...core.entities import AsyncSensor
-
     return type(name, (AsyncSensor,), {"__module__": "profeta_lang.ros2.declared", "_pfa_source": (file, line),
                                        "_pfa_static": True, "__doc__": "the ROS 2 node of a bridge: `sensor "
                                        f"{name}()` opens it with the program"})
@@ -104,6 +104,7 @@ def _literal(node: ast.AST) -> Any:
 
 def _arguments(call: ast.Call, method: str) -> dict | None:
     """Argument name -> its node, as the bridge's method would bind them; None for ``*args``/``**kwargs``."""
+    # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only bridge declarations need it
     from ...ros2 import RosBridge
 
     if any(isinstance(a, ast.Starred) for a in call.args) or any(k.arg is None for k in call.keywords):
@@ -117,9 +118,9 @@ def _arguments(call: ast.Call, method: str) -> dict | None:
 
 
 def _check_call(call: ast.Call, file: str, out: list, names: dict) -> None:
+    # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only bridge declarations need it
     from ...ros2 import Ros2DeclarationError, RosBridge, messages
     from ...ros2.qos import check_qos
-    from ..compile.ros2lines import field_hint, qos_hint, type_hint
 
     method = call.func.attr
     args = _arguments(call, method)
@@ -172,6 +173,7 @@ def _check_call(call: ast.Call, file: str, out: list, names: dict) -> None:
                       None if on_depth or not isinstance(qos_value, str) else qos_hint(qos_value))
         kind_node = args.get("kind")
         if method == "topic" and kind_node is not None:
+            # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only bridge declarations need it
             from ...ros2.bindings import BELIEF_KINDS
 
             belief_kind = _literal(kind_node)
@@ -180,6 +182,7 @@ def _check_call(call: ast.Call, file: str, out: list, names: dict) -> None:
     timeout = args.get(_TIMEOUTS.get(method, ""))
     seconds = _literal(timeout) if timeout is not None else _UNKNOWN
     if seconds is not _UNKNOWN:
+        # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only bridge declarations need it
         from ...ros2.bindings import check_seconds
 
         try:
@@ -195,6 +198,7 @@ def _note_arity(args: dict, method: str, interface: type | None, part: str | Non
     fields that are a literal or left out (every leaf field); with it the
     compiler checks the plans' argument counts (``arity``, :mod:`.declare`).
     """
+    # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only bridge declarations need it
     from ...ros2 import messages
 
     node = args.get("fields")

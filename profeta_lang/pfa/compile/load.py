@@ -209,7 +209,7 @@ class Loader:
     def finish_load(self) -> None:
         """Make every entity class visible to the Python of every file (guards, conditions).
 
-        Also report what reading the modules found (ROS 2 declarations, :mod:`.ros2static`).
+        Also report what reading the modules found (ROS 2 declarations, :mod:`..analysis.ros2static`).
         """
         self.diagnostics.extend(self.static.problems)
         self.static.problems.clear()

@@ -24,9 +24,6 @@ and building the program to run is an error that says how to install it.
 
 from __future__ import annotations
 
-import difflib
-import importlib
-import importlib.util
 import inspect
 import re
 from dataclasses import dataclass, field
@@ -37,6 +34,7 @@ from ...core import ir
 from ...core.entities import AsyncSensor, make_belief_class
 from ...core.errors import Severity
 from ...core.ir import BeliefKind, DeclKind, Span
+from ..analysis.ros2hints import _ros_missing, field_hint, qos_hint, type_hint
 from ..syntax import tree as S
 from .model import KIND_WORDS, Entity, PlanError, Unit
 
@@ -55,14 +53,6 @@ _ANSWERS = {"service": ("reply",), "action": ("accepted", "rejected", "feedback"
 _BELIEF_DECL = {"singleton": DeclKind.SINGLETON, "reactor": DeclKind.REACTOR, "belief": DeclKind.BELIEF}
 _NOT_A_NAME = re.compile(r"[^A-Za-z0-9_]")
 _INSTALL = 'install the extra: pip install ".[ros2]" (or "profeta_lang[ros2]")'
-
-
-def _ros_missing() -> bool:
-    """True when rclpy cannot be found (looked up, not imported)."""
-    try:
-        return importlib.util.find_spec("rclpy") is None
-    except (ImportError, ValueError):
-        return True
 
 
 @dataclass(slots=True)
@@ -186,6 +176,7 @@ class Ros2Lines:
 
     def _ros2_endpoint(self, st: S.Ros2) -> None:
         """The topic, service or action server name, spelt as ROS allows (the bridge's own check)."""
+        # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only ROS 2 lines need it
         from ...ros2 import Ros2DeclarationError, RosBridge
 
         try:
@@ -195,6 +186,7 @@ class Ros2Lines:
 
     def _ros2_type(self, st: S.Ros2) -> type | None:
         """The interface class the line names, or None (reported) when it names none."""
+        # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only ROS 2 lines need it
         from ...ros2 import messages
 
         kind = _INTERFACE[st.kind]
@@ -206,6 +198,7 @@ class Ros2Lines:
 
     def _ros2_fields(self, target: S.RosTarget, cls: type | None, what: str) -> tuple[tuple | None, int | None]:
         """(field paths or None for every leaf field, the arity or None when unknown), each path checked."""
+        # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only ROS 2 lines need it
         from ...ros2 import messages
 
         if target.fields is None:
@@ -273,6 +266,7 @@ class Ros2Lines:
 
         ``about`` becomes the docstring of a class made here (the language server's hover shows it).
         """
+        # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only ROS 2 lines need it
         from ...ros2.bridge import RosAction
 
         old = self.entities.get(name)
@@ -309,6 +303,7 @@ class Ros2Lines:
             return
         if ros.missing or ros.failed:
             return
+        # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only ROS 2 lines need it
         from ...ros2 import Ros2DeclarationError
 
         try:
@@ -324,6 +319,7 @@ class Ros2Lines:
     def _ros2_bridge(self, ros: _Program, st: S.Ros2) -> Any:
         if ros.bridge is not None:
             return ros.bridge
+        # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only ROS 2 lines need it
         from ...ros2 import RosBridge
 
         name = self._ros2_node_name(ros)
@@ -376,6 +372,7 @@ def _about(st: S.Ros2, fields: tuple | None, convert: tuple | None) -> str:
 
 def _check_option(word: str, value: Any) -> None:
     """Raise ``ValueError`` for a QoS preset, depth or timeout the bridge would refuse."""
+    # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only ROS 2 lines need it
     from ...ros2.bindings import check_seconds
     from ...ros2.qos import check_qos
 
@@ -396,42 +393,6 @@ def _parts(kind: str, interface: type | None) -> tuple:
     if kind == "action":
         return (interface.Goal, interface.Feedback, interface.Result)
     return (interface, None, None)
-
-
-def qos_hint(value: Any) -> str | None:
-    """``did you mean`` for a QoS preset the bridge does not know."""
-    from ...ros2.qos import PRESETS
-
-    close = difflib.get_close_matches(str(value), list(PRESETS), n=1)
-    return f"did you mean `{close[0]}`?" if close else None
-
-
-def field_hint(path: str, cls: type) -> str | None:
-    """``did you mean`` for a field path that is not in the message ``cls``."""
-    from ...ros2 import messages
-
-    leaves = messages.leaf_paths(cls)
-    close = difflib.get_close_matches(path, leaves, n=1, cutoff=0.6)
-    if close:
-        return f"did you mean `{close[0]}`?"
-    if not leaves:
-        return "a message with no fields takes none: `name()`"
-    # The message names the fields at the level that failed; for a nested message, the whole paths help more.
-    return f"its fields: {', '.join(leaves)}" if any("." in leaf for leaf in leaves) else None
-
-
-def type_hint(name: str, kind: str) -> str | None:
-    """``did you mean`` for a type that is not in its package (the package's types are looked at, not run)."""
-    parts = name.split("/")
-    if len(parts) != 3:
-        return f"write `package/{kind}/Type`, as ROS does: `std_msgs/{kind}/...`"
-    try:
-        module = importlib.import_module(f"{parts[0]}.{kind}")
-    except ImportError:
-        return None
-    known = [n for n in dir(module) if n[:1].isupper()]
-    close = difflib.get_close_matches(parts[2], known, n=1)
-    return f"did you mean `{parts[0]}/{kind}/{close[0]}`?" if close else None
 
 
 def _bind(bridge: Any, line: _Line) -> None:
