@@ -26,6 +26,7 @@ def main() -> int:
     if not available():
         sys.stderr.write('profeta lsp: the language server needs its extra: pip install "profeta_lang[lsp]"\n')
         return 3
+    # deferred: the server imports pygls and lsprotocol, the lsp extra's packages (checked just above)
     from .server import serve
 
     serve()

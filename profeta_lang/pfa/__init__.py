@@ -9,6 +9,7 @@ See ``docs/language.md`` for the language.
 
 from __future__ import annotations
 
+from .._moved import attribute as _moved_attribute
 from ..core.errors import ProfetaSyntaxError, SemanticError, Severity
 from ..core.ir import Program
 from .compile.compiler import Compiled, compile_file, compile_text, stdlib_dir
@@ -29,7 +30,5 @@ def load_program(path: str, text: str | None = None) -> Program:
 
 
 def __getattr__(name: str):
-    """``profeta_lang.pfa.syntax.parser`` and the other old names of moved modules, read as attributes."""
-    from .._moved import attribute
-
-    return attribute(__name__, name)
+    """``profeta_lang.pfa.parser`` and the other old names of moved modules, read as attributes."""
+    return _moved_attribute(__name__, name)

@@ -25,6 +25,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from .ros2static import check_bindings
+
 __all__ = ["Opaque", "StaticModule", "StaticResolver", "module_get", "public_names_of", "source_of"]
 
 _TRUSTED = ("profeta_lang",)
@@ -194,10 +196,7 @@ class StaticResolver:
             self._reading.discard(key)
         if "RosBridge" in module.names or any(isinstance(n, _Later) and n.name.startswith("profeta_lang")
                                               for n in module.names.values()):
-            from .ros2static import (
-                check_bindings,  # a bindings module's literal ROS 2 declarations
-            )
-
+            # A bindings module's literal ROS 2 declarations.
             self.problems.extend(check_bindings(tree, str(path), module.names))
         return module
 

@@ -23,6 +23,7 @@ from ...core import ir
 from ...core.errors import Diagnostic, Severity
 from ...core.gcpause import gc_paused
 from ...core.ir import Span
+from ..analysis.check import check
 from ..analysis.index import Index, build_index, unused_names
 from ..analysis.pystatic import StaticResolver
 from ..analysis.silence import without_silenced
@@ -120,8 +121,6 @@ def compile_file(
 
 
 def _compile(path: str, text: str | None, run_imports: bool, overrides: dict[str, str] | None) -> Compiled:
-    from ..analysis.check import check
-
     comp = Compiler(run_imports=run_imports, overrides=overrides)
     root = comp.load(path, text)
     comp.finish_load()
