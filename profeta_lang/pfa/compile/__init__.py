@@ -4,5 +4,6 @@
 of :mod:`..analysis` on the result. May import: :mod:`profeta_lang.core`,
 :mod:`profeta_lang.engine` (built-in actions, embedded Python), the bridges
 whose ``.pfa`` lines it compiles (:mod:`profeta_lang.ros2`), and
-:mod:`..syntax` and :mod:`..analysis`.
+:mod:`..syntax` and :mod:`..analysis`; not the other front end,
+:mod:`profeta_lang.python`.
 """
