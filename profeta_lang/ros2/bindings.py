@@ -22,7 +22,7 @@ import threading
 from typing import Any, Callable
 
 from ..core import ir
-from ..core.entities import BeliefKind, make_belief_class
+from ..core.entities import Belief, BeliefChange, BeliefKind, make_belief_class
 from ..core.errors import Diagnostic, Severity
 from ..core.faults import describe
 from . import messages
@@ -252,8 +252,6 @@ class TopicBinding(Binding):
 
     def _readings(self, msg: Any) -> list:
         """A message as what a sensor's ``sense()`` returns (lockstep: a sensor of the program takes them)."""
-        from ..core.entities import Belief, BeliefChange
-
         if self.convert is None:
             return [self.belief_class(*_values(msg, self.paths))]
         result = self.convert(msg)
@@ -271,8 +269,6 @@ class TopicBinding(Binding):
     @staticmethod
     def _apply(engine: Any, name: str, kind: BeliefKind, change: Any) -> None:
         """What ``convert`` returned: None (nothing), the arguments, a belief, ``+b`` or ``-b``."""
-        from ..core.entities import Belief, BeliefChange
-
         if change is None:
             return
         if isinstance(change, tuple):

@@ -30,6 +30,7 @@ from typing import Any, Callable
 from ..core import ir
 from ..core.entities import Action, AsyncSensor, Belief, Reactor, Sensor
 from ..core.errors import Diagnostic, Severity
+from ..core.faults import describe
 from .bindings import (
     BELIEF_KINDS,
     Binding,
@@ -426,8 +427,6 @@ class RosBridge:
                          "until the simulator publishes one")
 
     def _spin_error(self, exc: BaseException) -> None:
-        from ..core.faults import describe
-
         self._report(Severity.ERROR, f"a ROS 2 callback raised {describe(exc)}; the node goes on")
 
     def _report(self, severity: Severity, message: str) -> None:
