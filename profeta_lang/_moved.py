@@ -98,7 +98,10 @@ class _Alias(importlib.abc.Loader):
     def get_code(self, fullname: str) -> Any:
         """The new module's code, for ``python -m <old name>`` (runpy runs it as ``__main__``)."""
         spec = importlib.util.find_spec(self.target)
-        return spec.loader.get_code(self.target)  # type: ignore[union-attr]
+        loader: Any = spec.loader if spec is not None else None
+        if not hasattr(loader, "get_code") and spec is not None and spec.origin:
+            loader = importlib.machinery.SourceFileLoader(self.target, spec.origin)  # (an import hook's loader)
+        return loader.get_code(self.target) if loader is not None else None
 
 
 class _Parts(importlib.abc.Loader):
