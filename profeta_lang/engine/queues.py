@@ -16,14 +16,11 @@ Every part of the engine reads these from here, so that none imports another for
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Any
 
 from ..core import ir
 from ..core.ir import BeliefKind, TriggerKind
 from ..core.terms import freeze_args
-
-if TYPE_CHECKING:  # for annotations only: plans.py imports the code generator, which imports this
-    from .plans import CompiledPlan
 
 __all__ = ["Q_ADD", "Q_DEL", "Q_ACHIEVE", "Q_REACTOR", "Q_SENSE", "Q_FAULT", "Q_MSG", "KIND_OF", "BELIEF_KIND_OF",
            "Event", "Intention", "event_view"]
@@ -72,14 +69,16 @@ class Event:
 class Intention:
     """An entry of IS: a chosen plan, its bindings, where it is, and why it runs.
 
-    ``goal`` is ``(name, args)`` for a goal plan (the goal it achieves, R11,
+    ``plan`` is the :class:`~profeta_lang.engine.plans.CompiledPlan` chosen
+    (not imported here: the plans import the code generator, which makes
+    intentions; this module stays below both). ``goal`` is ``(name, args)`` for a goal plan (the goal it achieves, R11,
     R12) and None otherwise; ``trigger`` is the event that chose it, for R09
     (as the engine queued it: a ``(sign, name, args, belief kind)`` tuple).
     """
 
     __slots__ = ("plan", "bindings", "pc", "trigger", "goal")
 
-    def __init__(self, plan: CompiledPlan, bindings: dict, trigger: tuple | None, goal: tuple | None):
+    def __init__(self, plan: Any, bindings: dict, trigger: tuple | None, goal: tuple | None):
         self.plan = plan
         self.bindings = bindings
         self.pc = 0

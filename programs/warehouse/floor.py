@@ -19,16 +19,14 @@ never meet there, and the reservation protocol is what keeps them apart.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 from .geometry import Point, distance
 from .layout import NODES, PARKING
 from .objects import Pallet
+from .robot import MotionController
 
-if TYPE_CHECKING:
-    from .world import World
-
-__all__ = ["Floor", "in_yard", "YARD_RADIUS", "ROBOT_CLEARANCE"]
+__all__ = ["Floor", "Robot", "in_yard", "YARD_RADIUS", "ROBOT_CLEARANCE"]
 
 #: Robots within this distance (m) of the parking node are in the yard: they do not block each other.
 YARD_RADIUS = 2.0
@@ -36,18 +34,25 @@ YARD_RADIUS = 2.0
 ROBOT_CLEARANCE = 1.5
 
 
+class Robot(Protocol):
+    """What the floor reads of a forklift's :class:`~warehouse.world.World`: the name others know it by, its motion."""
+
+    robot_name: str
+    motion: MotionController
+
+
 class Floor:
     """What the worlds of one fleet share: the pallets, and the robots on the roads."""
 
-    def __init__(self, pallets: "list[Pallet]") -> None:
+    def __init__(self, pallets: list[Pallet]) -> None:
         self.pallets = pallets
-        self.robots: list["World"] = []
+        self.robots: list[Robot] = []
 
-    def join(self, world: "World") -> None:
+    def join(self, world: Robot) -> None:
         """``world``'s robot is on this floor from now on."""
         self.robots.append(world)
 
-    def others(self, world: "World") -> list[tuple[str, Point]]:
+    def others(self, world: Robot) -> list[tuple[str, Point]]:
         """(name, position) of every other robot that is out of the yard, in the order they joined."""
         out = []
         for other in self.robots:

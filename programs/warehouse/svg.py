@@ -2,22 +2,33 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Protocol
 from xml.sax.saxutils import escape
 
 from .geometry import fmt_num
+from .graph import Graph
 from .layout import DEPOT_RADIUS, DEPOTS, NODES, PARKING, SLOT_OFFSET, STATIONS
+from .objects import Pallet, Person
+from .robot import MotionController
+from .scenario import Scenario
 
-if TYPE_CHECKING:
-    from .world import World
+__all__ = ["render_svg", "Run"]
 
-__all__ = ["render_svg"]
+
+class Run(Protocol):
+    """What the picture reads of a :class:`~warehouse.world.World`: the scenario, the roads, who and what is where."""
+
+    scenario: Scenario
+    graph: Graph
+    persons: list[Person]
+    pallets: list[Pallet]
+    motion: MotionController
 
 _SCALE = 20.0  # pixels per metre
 _MARGIN = 2.0  # metres around the map
 
 
-def render_svg(world: "World") -> str:
+def render_svg(world: Run) -> str:
     """The SVG text for ``world`` as it is now (deterministic: same run, same bytes)."""
     xs = [p[0] for p in NODES.values()]
     ys = [p[1] for p in NODES.values()] + [NODES[s][1] + SLOT_OFFSET for s in STATIONS]
