@@ -396,7 +396,7 @@ def test_r21_interrupt_in_the_engines_bookkeeping_only_stops():
     code = compile("frame = sys._getframe()", engine_module.__file__, "exec")
     scope = {"sys": sys}
     exec(code, scope)
-    eng.interrupt(scope["frame"])  # a frame of engine.py: no raise, only the stop
+    eng.interrupt(scope["frame"])  # a frame of engine/machine.py: no raise, only the stop
     assert eng.run(max_cycles=5) is RunResult.STOPPED
 
 

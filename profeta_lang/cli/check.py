@@ -36,7 +36,7 @@ def _seen_key(d: Diagnostic) -> tuple:
 
 @command("check", "find mistakes in .pfa files without running them", _configure_check)
 def cmd_check(args: argparse.Namespace) -> int:
-    """Report the findings of each file; a file another includes is checked through it (:mod:`.pfa.fragment`)."""
+    """Report the findings of each file; a file another includes is checked through it (:mod:`profeta_lang.pfa.compile.fragment`)."""
     from ..pfa.compile.fragment import check_file
 
     everything: list[Diagnostic] = []

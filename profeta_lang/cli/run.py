@@ -126,7 +126,7 @@ def _run_one(args: argparse.Namespace) -> int:
             for warning in recording.warnings:
                 stderr(f"profeta: warning: {warning}")
     # The program's options (clock, poll period, watchdog) as every runner applies them
-    # (launch.py); build_engine also makes it PROFETA's engine, for the paper's
+    # (launch/build.py); build_engine also makes it PROFETA's engine, for the paper's
     # PROFETA.assert_belief(...) in the program's actions.
     engine = build_engine(program, virtual=True if recording is not None else args.virtual,
                           reporter=make_reporter(args.quiet, args.verbose), load=False,

@@ -36,7 +36,7 @@ _new_span = maker(Span)  # a span per name a snippet reads: without the frozen d
 
 
 def check(program: ir.Program, compiled: Any) -> list[Diagnostic]:
-    """Every finding on ``program``; ``compiled`` is the :class:`~.compiler.Compiled` it came from."""
+    """Every finding on ``program``; ``compiled`` is the :class:`~..compile.model.Compiled` it came from."""
     out: list[Diagnostic] = []
     plans = compiled.plans if compiled is not None else program.plans
     stages = dict(compiled.stages) if compiled is not None else {s: None for s in program.stages}

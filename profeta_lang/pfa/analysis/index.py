@@ -104,13 +104,13 @@ class Index:
         return None
 
 
-# Made by the ten thousand: without the frozen dataclass's __init__ (:mod:`.frozen`).
+# Made by the ten thousand: without the frozen dataclass's __init__ (:mod:`..syntax.frozen`).
 _new_ref = maker(Ref)
 _new_span = maker(Span)
 
 
 def build_index(units: list, entities: dict, groups: dict, resolve_include: Any) -> Index:
-    """Index every loaded file (``units``: the compiler's :class:`~.model.Unit` list, in load order).
+    """Index every loaded file (``units``: the compiler's :class:`~..compile.model.Unit` list, in load order).
 
     ``resolve_include(target, from_path)`` gives the file an ``include`` names.
     """

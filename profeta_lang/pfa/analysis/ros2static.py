@@ -196,7 +196,7 @@ def _note_arity(args: dict, method: str, interface: type | None, part: str | Non
 
     Only for a class written in the module (``class drive(RosAction)``), and
     fields that are a literal or left out (every leaf field); with it the
-    compiler checks the plans' argument counts (``arity``, :mod:`.declare`).
+    compiler checks the plans' argument counts (``arity``, :mod:`..compile.declare`).
     """
     # deferred: profeta_lang.ros2 takes ~2.5 ms to import, and only bridge declarations need it
     from ...ros2 import messages

@@ -110,7 +110,7 @@ def compile_file(
     """Compile the program whose root file is ``path`` (``text`` replaces its content when given).
 
     ``run_imports=False`` reads the Python modules the files name without
-    running them (:mod:`.pystatic`), and decides ``if`` conditions only when
+    running them (:mod:`..analysis.pystatic`), and decides ``if`` conditions only when
     that needs no code of the program: what ``profeta check`` does. ``overrides``
     maps resolved paths of included files to the text to use instead.
     Never raises for a user mistake: look at ``Compiled.diagnostics``.

@@ -167,7 +167,7 @@ class Loader:
 
 
     def _import(self, module: str, span: Span | None, directory: str) -> Any:
-        """The module (real when imports run, else a :class:`~.pystatic.StaticModule`), or None."""
+        """The module (real when imports run, else a :class:`~..analysis.pystatic.StaticModule`), or None."""
         if self.run_imports:
             found, problem = import_module(module, directory)
         else:

@@ -167,7 +167,7 @@ class Compiled:
     constants: dict[str, Any] = field(default_factory=dict)
     """The root file's ``const`` values, by name (for a REPL typing terms)."""
     index: Any = None
-    """The :class:`~.index.Index` of every name's definitions and uses."""
+    """The :class:`~..analysis.index.Index` of every name's definitions and uses."""
     files: tuple[str, ...] = ()
     """The paths of the program's files, the root first, then what it includes."""
     units: tuple = ()

@@ -29,7 +29,7 @@ from .model import (
 )
 from .setup import ACCEPT_KIND
 
-# The IR nodes a plan is made of, without the frozen dataclass's __init__ (:mod:`.frozen`).
+# The IR nodes a plan is made of, without the frozen dataclass's __init__ (:mod:`..syntax.frozen`).
 _Atom, _Trigger, _BeliefQuery, _AddBelief, _DelBelief, _Achieve, _ActionCall, _Statement, _Plan, _Span, _Guard = map(
     maker,
     (ir.Atom, ir.Trigger, ir.BeliefQuery, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.ActionCall, ir.Statement, ir.Plan, Span,

@@ -1,4 +1,4 @@
-"""Parse ``.pfa`` text into a :class:`~.syntax.File`, with errors in a user's words.
+"""Parse ``.pfa`` text into a :class:`~.tree.File`, with errors in a user's words.
 
 The grammar is ``grammar/profeta.lark`` (:mod:`.grammar`). Parsing is LALR(1). On a
 syntax error the logical line that holds it is blanked out and the file is

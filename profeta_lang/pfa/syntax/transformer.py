@@ -39,7 +39,7 @@ _LAMBDA_HEAD = re.compile(r"\(\s*lambda\s*:")
 
 
 class _ToSyntax(Transformer):
-    """Lark tree -> :mod:`.syntax` nodes, each with its span."""
+    """Lark tree -> :mod:`.tree` nodes, each with its span."""
 
     def __init__(self, path: str):
         super().__init__(visit_tokens=False)

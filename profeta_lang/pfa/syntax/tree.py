@@ -1,7 +1,7 @@
 """The syntax tree of a ``.pfa`` file: what the parser builds, before names mean anything.
 
 Every node is a frozen dataclass with the :class:`~profeta_lang.core.ir.Span` it
-came from. The compiler (:mod:`.compiler`) turns these into the Plan IR;
+came from. The compiler (:mod:`..compile.compiler`) turns these into the Plan IR;
 the formatter and the checker read them too.
 """
 
