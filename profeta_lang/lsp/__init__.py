@@ -5,6 +5,7 @@ A thin layer over the compiler (:mod:`profeta_lang.pfa`): diagnostics as
 completion, semantic tokens, the outline and formatting. It never runs a
 program's plans, and reads the Python modules a program imports without
 running them unless the ``importModules`` setting is on. See docs/editors.md.
+May import: :mod:`profeta_lang.pfa` and what is below it, pygls and lsprotocol.
 """
 
 from __future__ import annotations

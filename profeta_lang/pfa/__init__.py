@@ -4,7 +4,12 @@
 >>> program = load_program("forklift.pfa")      # doctest: +SKIP
 >>> engine.load(program)                         # doctest: +SKIP
 
-See ``docs/language.md`` for the language.
+See ``docs/language.md`` for the language. Inside, three layers:
+:mod:`.syntax` (text to a syntax tree), :mod:`.analysis` (checks and readings
+that run no code) and :mod:`.compile` (the tree to the Plan IR). May import:
+:mod:`profeta_lang.core`, :mod:`profeta_lang.engine` (built-in actions,
+embedded Python), the bridges whose ``.pfa`` lines it compiles
+(:mod:`profeta_lang.ros2`), and Lark.
 """
 
 from __future__ import annotations

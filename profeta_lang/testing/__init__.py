@@ -15,7 +15,9 @@ also usable without the fixture::
     run.eventually(stage("charge"), within=25)
     run.never(action('vacuum("office")'))
 
-``docs/testing.md`` is the tutorial.
+``docs/testing.md`` is the tutorial. May import: :mod:`profeta_lang.launch`,
+:mod:`profeta_lang.views` and what is below them (the ``.pfa`` compiler only on
+first use: pytest loads the plugin in every session).
 """
 
 from .conditions import Condition, action, belief, failure, halted, plan, stage, state
