@@ -27,7 +27,10 @@ __all__ = [
     "Atom",
     "Trigger",
     "BeliefQuery",
+    "RuleQuery",
     "Guard",
+    "Not",
+    "Or",
     "ActionCall",
     "AddBelief",
     "DelBelief",
@@ -35,9 +38,11 @@ __all__ = [
     "DropGoal",
     "SetStage",
     "Statement",
+    "Wait",
     "Step",
     "ContextItem",
     "Plan",
+    "Rule",
     "Declaration",
     "DeclKind",
     "InitialBelief",
@@ -161,7 +166,53 @@ class Guard:
         return f"(lambda: {self.source})"
 
 
-ContextItem = Union[BeliefQuery, Guard]
+@dataclass(frozen=True, slots=True)
+class RuleQuery:
+    """A pattern over a rule's conclusions in a context (R27).
+
+    It holds for each belief of that name and arity in the KB, oldest first,
+    then for each solution of the rules that conclude it, in program order.
+    """
+
+    atom: Atom
+
+    def __str__(self) -> str:
+        return str(self.atom)
+
+
+def _conjunction(items: tuple) -> str:
+    return " & ".join(str(i) for i in items)
+
+
+@dataclass(frozen=True, slots=True)
+class Not:
+    """``not c`` in a context: holds when the conjunction ``items`` has no solution (R26).
+
+    Negation as failure over the KB and the rules, under the bindings made
+    so far; it binds nothing.
+    """
+
+    items: tuple
+    span: Span | None = field(default=None, compare=False)
+
+    def __str__(self) -> str:
+        if len(self.items) == 1 and not isinstance(self.items[0], Or):
+            return f"not {self.items[0]}"
+        return f"not ({_conjunction(self.items)})"
+
+
+@dataclass(frozen=True, slots=True)
+class Or:
+    """``a | b`` in a context: the solutions of each alternative (a conjunction), the first alternative's first (R26)."""
+
+    alternatives: tuple
+    span: Span | None = field(default=None, compare=False)
+
+    def __str__(self) -> str:
+        return "(" + " | ".join(_conjunction(alt) for alt in self.alternatives) + ")"
+
+
+ContextItem = Union[BeliefQuery, RuleQuery, Guard, Not, Or]
 
 
 # ---------------------------------------------------------------- body
@@ -243,7 +294,30 @@ class Statement:
         return '"' + self.source.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-Step = Union[ActionCall, AddBelief, DelBelief, Achieve, DropGoal, SetStage, Statement]
+@dataclass(frozen=True, slots=True)
+class Wait:
+    """``wait(...)`` in a body: this intention waits while the engine goes on with the others (R24, R25).
+
+    ``event``: wait for an event that matches it (``wait(+arrived("W"), 30)``);
+    ``action``: run an AsyncAction and wait for its end (``wait(go_to("W"), 30)``);
+    neither: let ``timeout`` seconds pass (``wait(2.5)``). ``timeout`` (a number,
+    or a variable bound when the step runs) is the limit of the first two,
+    None for none: past it the step fails (R12).
+    """
+
+    event: Trigger | None = None
+    action: ActionCall | None = None
+    timeout: Any = None
+    span: Span | None = field(default=None, compare=False)
+
+    def __str__(self) -> str:
+        what = [str(self.event) if self.event is not None else str(self.action) if self.action is not None else None]
+        if self.timeout is not None:
+            what.append(format_term(self.timeout))
+        return f"wait({', '.join(w for w in what if w is not None)})"
+
+
+Step = Union[ActionCall, AddBelief, DelBelief, Achieve, DropGoal, SetStage, Statement, Wait]
 
 
 def step_span(step: Step) -> Span | None:
@@ -274,6 +348,23 @@ class Plan:
         if self.context:
             text += " / " + " & ".join(str(c) for c in self.context)
         return text + " >> [" + ", ".join(str(s) for s in self.body) + "]"
+
+
+@dataclass(frozen=True, slots=True)
+class Rule:
+    """``rule head :- body``: ``head`` holds for every solution of the context ``body`` (R27).
+
+    The head's arguments are variables; a rule may use other rules and
+    itself. ``namespace`` is what the guards of its body see, as a plan's.
+    """
+
+    head: Atom
+    body: tuple = ()
+    span: Span | None = field(default=None, compare=False)
+    namespace: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def __str__(self) -> str:
+        return f"rule {self.head} :- {_conjunction(self.body)}"
 
 
 class DeclKind(Enum):
@@ -348,11 +439,12 @@ SetupItem = Union[InitialBelief, InitialGoal, SensorSpec, Accept]
 
 @dataclass(frozen=True, slots=True)
 class Program:
-    """A whole program: plans in program order, declared names, and start-up items."""
+    """A whole program: plans in program order, declared names, start-up items, and rules (R27)."""
 
     plans: tuple[Plan, ...] = ()
     declarations: tuple[Declaration, ...] = ()
     setup: tuple[SetupItem, ...] = ()
+    rules: tuple[Rule, ...] = ()
     options: Mapping[str, Any] = field(default_factory=dict, compare=False)
     """Program-level settings (for example ``virtual_time``) that a runner may honour."""
 
