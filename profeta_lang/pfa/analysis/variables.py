@@ -1,0 +1,223 @@
+"""The check of a plan's variables: each used after something binds it (R14), none bound and never used.
+
+Also the names a guard or statement reads that nothing defines.
+"""
+
+from __future__ import annotations
+
+import builtins as _builtins
+import re
+
+from ...core import ir
+from ...core.ir import Span
+from ...core.report import source_line
+from ...core.terms import Var, is_var_name
+from ...engine.pyexec import _dedent
+from ..syntax.frozen import maker
+from .findings import err as _err
+from .findings import warn as _warn
+from .snippets import snippet_names
+
+__all__ = ["check_variables", "atom_vars", "py_names"]
+
+_new_span = maker(Span)  # a span per name a snippet reads: without the frozen dataclass's __init__ (.frozen)
+
+
+class _Vars:
+    __slots__ = ("bound", "uses", "first", "errored")
+
+    def __init__(self) -> None:
+        self.errored: set[str] = set()
+        self.bound: set[str] = set()
+        self.uses: dict[str, int] = {}
+        self.first: dict[str, Span | None] = {}
+
+    def see(self, name: str, span: Span | None) -> None:
+        uses = self.uses
+        if name in uses:
+            uses[name] += 1
+        else:  # the first use: where "bound here but never used" points
+            uses[name] = 1
+            self.first[name] = span
+
+
+def atom_vars(atom: ir.Atom, arg_spans: dict) -> list[tuple[str, Span | None]]:
+    """``(name, span)`` of each variable among the atom's arguments, in order."""
+    out = []
+    spans = None
+    for i, a in enumerate(atom.args):
+        if type(a) is Var:
+            if spans is None:
+                spans = arg_spans.get(id(atom), ())
+            span = spans[i] if i < len(spans) and spans[i] is not None else atom.span
+            out.append((a.name, span))
+    return out
+
+
+def py_names(source: str, mode: str, span: Span | None = None, offset: int = 0) -> tuple[list, list[str]]:
+    """([(name, span)] read, [names] assigned) in a Python snippet.
+
+    ``span`` is where the snippet's first character is in the file and
+    ``offset`` how many characters come before it there (a quote).
+    """
+    text = source.strip() if mode == "eval" else _dedent(source)
+    try:
+        names, inner = snippet_names(text, mode)
+    except (SyntaxError, RecursionError):  # the compiler has reported it
+        return [], []
+    lead = len(source) - len(source.lstrip()) if mode == "exec" and "\n" not in source.strip() else 0
+    loads, stores = [], []
+    for name, stored, lineno, col_offset in names:
+        if stored:
+            stores.append(name)
+        else:
+            where = span
+            if span is not None and lineno == 1:
+                col = span.column + offset + lead + col_offset
+                where = _new_span(span.file, span.line, col, span.line, col + len(name))
+            loads.append((name, where))
+    if inner:
+        loads = [(name, where) for name, where in loads if name not in inner]
+        stores = [name for name in stores if name not in inner]
+    return loads, stores
+
+
+def _lower_constants(plan: ir.Plan) -> set[str]:
+    """Lowercase one-letter strings in the plan's patterns: "x" where "X" was meant, for hints."""
+    return {
+        a for atom in [plan.trigger.atom] + [c.atom for c in plan.context if isinstance(c, ir.BeliefQuery)]
+        for a in atom.args if type(a) is str and _LOWER_VAR.match(a)
+    }
+
+
+def check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
+    v = _Vars()
+    see, bind = v.see, v.bound.add
+    ns = plan.namespace
+    _unknown_seen: set[str] = set()
+    # Trigger and belief queries bind; guards, statements and steps use.
+    for name, span in atom_vars(plan.trigger.atom, arg_spans):
+        if name != "_":
+            see(name, span)
+            bind(name)
+    for item in plan.context:
+        if type(item) is ir.BeliefQuery:
+            for name, span in atom_vars(item.atom, arg_spans):
+                if name != "_":
+                    see(name, span)
+                    bind(name)
+        else:
+            loads, _ = py_names(item.source, "eval", item.span)
+            _python_uses(v, ns, loads, set(), "guard", _unknown_seen, out,
+                         'bind "{name}" in the trigger or in a belief earlier in the context')
+    for step in plan.body:
+        if isinstance(step, ir.Statement):
+            loads, stores = py_names(step.source, "exec", step.span, 1)
+            _python_uses(v, ns, loads, set(stores), "statement", _unknown_seen, out,
+                         'bind "{name}" in the trigger or the context, or assign it in an earlier statement')
+            for name in stores:
+                if is_var_name(name):
+                    v.see(name, step.span)
+                    v.bound.add(name)
+            continue
+        if isinstance(step, ir.SetStage):
+            if type(step.stage) is Var:
+                _use(v, step.stage.name, step.span, out, "set_stage")
+            continue
+        atom = getattr(step, "atom", None)
+        if atom is None:
+            continue
+        for name, span in atom_vars(atom, arg_spans):
+            _use(v, name, span, out, atom.name, plan)
+    for name, count in v.uses.items():
+        if count == 1 and name in v.bound and name not in v.errored and _written_here(v.first.get(name), name):
+            _warn(
+                out,
+                f'variable "{name}" is bound here but never used',
+                v.first.get(name),
+                'write "_" when any value will do',
+                "unused",
+            )
+
+
+
+def _python_uses(v: _Vars, ns: dict, loads: list, stores: set, what: str, unknown_seen: set, out: list,
+                 bind_hint: str) -> None:
+    """Check the names a guard or statement reads: module names must exist, variables be bound."""
+    for name, where in loads:
+        var = is_var_name(name)
+        if var and name not in v.bound and name not in stores and name not in ns and hasattr(_builtins, name):
+            continue  # `Exception`, `ValueError`: Python's own names, as the runtime sees them
+        if (
+            not var
+            and name not in ns
+            and name not in stores
+            and not hasattr(_builtins, name)
+            and name not in unknown_seen
+        ):
+            unknown_seen.add(name)
+            _warn(
+                out,
+                f"`{name}` is not defined for this {what}",
+                where,
+                f"import it (`import {name}` or `from module import {name}`), or define it: `const {name} = ...`",
+                "python-name",
+            )
+            continue
+        if not var or name in ns:
+            continue
+        v.see(name, where)
+        if name not in v.bound and name not in stores:
+            _err(
+                out,
+                f'variable "{name}" is used in this {what}, but nothing before it binds it',
+                where,
+                bind_hint.format(name=name),
+                "unbound",
+            )
+            v.bound.add(name)
+            v.errored.add(name)
+
+_LOWER_VAR = re.compile(r"[a-z]\d?\Z")
+
+
+def _written_here(span: Span | None, name: str) -> bool:
+    """True unless the variable reached this spot through a plan-group parameter.
+
+    In ``moving_to(target)`` instantiated with ``"D"`` the group's author
+    cannot write ``"_"``: an unused-variable warning there would only be noise.
+    """
+    if span is None:
+        return True
+    text = source_line(span.file, span.line)
+    if text is None:
+        return True
+    return text[span.column - 1 :].lstrip().startswith(('"', "'"))
+
+
+def _use(v: _Vars, name: str, span: Span | None, out: list, where: str, plan: ir.Plan | None = None) -> None:
+    if name == "_":
+        _err(
+            out,
+            f'`"_"` cannot be an argument of `{where}` in a body: a step needs values (R14)',
+            span,
+            "use a variable bound in the trigger or the context",
+            "unbound",
+        )
+        return
+    v.see(name, span)
+    if name not in v.bound:
+        if plan is not None and name.lower() in _lower_constants(plan):  # (made only for a mistake)
+            hint = (
+                f'the trigger or context has "{name.lower()}", a constant; variables start with an '
+                f'uppercase letter: write "{name}" there'
+            )
+        else:
+            hint = (
+                f'bind "{name}" in the trigger or the context, or assign it in a Python statement; '
+                "a constant string starts with a lowercase letter"
+            )
+        _err(out, f'variable "{name}" is used here, but nothing before it binds it', span, hint, "unbound")
+        v.bound.add(name)
+        v.errored.add(name)
+
