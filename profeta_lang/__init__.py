@@ -2,8 +2,9 @@
 
 ``from profeta_lang import *`` gives the paper's Python API: the classes to
 subclass (``Belief``, ``SingletonBelief``, ``Reactor``, ``Goal``, ``Action``,
-``AsyncAction``, ``Sensor``, ``AsyncSensor``), ``PROFETA``, ``stage``,
-``set_stage``, the reactor ``start`` and the built-in actions.
+``AsyncAction``, ``Sensor``, ``AsyncSensor``, and ``Rule`` for rules),
+``PROFETA``, ``stage``, ``rule``, ``set_stage``, the reactor ``start`` and
+the built-in actions.
 """
 
 from ._moved import attribute as _moved_attribute
@@ -16,6 +17,7 @@ from .core.entities import (
     Belief,
     Goal,
     Reactor,
+    Rule,
     Sensor,
     SingletonBelief,
 )
@@ -39,7 +41,7 @@ from .engine.builtins import (
     wait_seconds,
 )
 from .engine.machine import Engine, RunResult
-from .python.dsl import PROFETA, PlanCollector, defining, stage
+from .python.dsl import PROFETA, PlanCollector, defining, rule, stage
 
 __version__ = "0.1.0"
 
@@ -59,12 +61,14 @@ __all__ = [
     "AsyncAction",
     "Sensor",
     "AsyncSensor",
+    "Rule",
     "PROFETA",
     "Engine",
     "RunResult",
     "RealClock",
     "VirtualClock",
     "stage",
+    "rule",
     "set_stage",
     "defining",
     "PlanCollector",

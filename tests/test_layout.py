@@ -57,7 +57,7 @@ PAPER_API = {
     "Belief", "SingletonBelief", "Reactor", "Goal", "Action", "AsyncAction", "Sensor", "AsyncSensor", "PROFETA",
     "Engine", "RunResult", "RealClock", "VirtualClock", "stage", "set_stage", "defining", "PlanCollector", "start",
     "show", "show_line", "halt", "fail", "nop", "wait_seconds", "after", "every", "cancel_timer", "action_failed",
-    "sensor_failing", "send", "broadcast", "peer", "source",
+    "sensor_failing", "send", "broadcast", "peer", "source", "Rule", "rule",
 }
 
 

@@ -5,7 +5,10 @@ as in the paper's Fig. 3. Instances are *values*: ``pose("X", "Y", "_")`` is
 a pattern, ``+pose(1, 2, 0)`` an assertion. The operators ``+ - / & >>``
 build plan pieces without mutating anything; only the finished plan (``>>``)
 is handed to the engine being defined (see :mod:`profeta_lang.python.dsl`, which
-installs itself here with :func:`set_plan_builder`).
+installs itself here with :func:`set_plan_builder`). In a context, ``~``
+is ``not`` and ``|`` is ``or`` (R26), with Python's precedence: ``~``
+before ``&`` before ``|``; a :class:`Rule` class names a rule, whose
+instances in a context are rule queries (R27).
 
 User hooks:
 
@@ -31,6 +34,9 @@ __all__ = [
     "BeliefChange",
     "GoalFailure",
     "Condition",
+    "Negation",
+    "Alternatives",
+    "Rule",
     "PlanHead",
     "Action",
     "AsyncAction",
@@ -38,6 +44,7 @@ __all__ = [
     "AsyncSensor",
     "make_belief_class",
     "make_goal_class",
+    "make_rule_class",
     "Lifecycle",
     "set_plan_builder",
 ]
@@ -98,7 +105,28 @@ class Attitude:
         return f"{self.name}({', '.join(repr(a) for a in self.args)})"
 
 
-class Belief(Attitude):
+class _Operand:
+    """What a context is made of, joined as Python writes it: ``a & b`` (and), ``a | b`` (or), ``~a`` (not)."""
+
+    __slots__ = ()
+
+    def __and__(self, other: Any) -> "Condition":
+        return Condition((self,)) & other
+
+    def __rand__(self, other: Any) -> "Condition":
+        return Condition((other, self))
+
+    def __or__(self, other: Any) -> "Alternatives":
+        return Alternatives((self,)) | other
+
+    def __ror__(self, other: Any) -> "Alternatives":
+        return Alternatives((other, self))
+
+    def __invert__(self) -> "Negation":
+        return Negation(self)
+
+
+class Belief(Attitude, _Operand):
     """An ordinary belief. Subclass it to declare one: ``class pallet(Belief): pass``."""
 
     __slots__ = ()
@@ -109,12 +137,6 @@ class Belief(Attitude):
 
     def __neg__(self) -> "BeliefChange":
         return BeliefChange(TriggerKind.DEL, self)
-
-    def __and__(self, other: Any) -> "Condition":
-        return Condition((self,)) & other
-
-    def __rand__(self, other: Any) -> "Condition":
-        return Condition((other, self))
 
     def __rshift__(self, body: Any) -> Any:
         raise TypeError(f"a plan on belief {self!r} needs '+' or '-' before it: +{self!r} >> [...]")
@@ -134,6 +156,31 @@ class Reactor(Belief):
 
     __slots__ = ()
     kind = BeliefKind.REACTOR
+
+
+class Rule(Attitude, _Operand):
+    """A rule's name. Subclass it to name one: ``class reachable(Rule): pass`` (R27).
+
+    ``reachable("A", "B")`` in a context is a rule query: it holds for each
+    belief of that name and arity, then for each solution of the rules
+    defined with ``rule(reachable("A", "B"), edge("A", "B"))``, in order.
+    Rules are not asserted, and no plan reacts to them: a class that is
+    also a :class:`Belief` (``class edge(Belief, Rule)``) is a belief whose
+    queries are rule queries.
+    """
+
+    __slots__ = ()
+
+    def __pos__(self) -> Any:
+        raise TypeError(f"+{self.name}(...): {self.name} is a rule; rules are not asserted, they are queried in contexts")
+
+    def __neg__(self) -> Any:
+        raise TypeError(f"-{self.name}(...): {self.name} is a rule; rules are not retracted, they are queried in contexts")
+
+    def __rshift__(self, body: Any) -> Any:
+        raise TypeError(f"{self.name} is a rule: no plan reacts to it; query it in a context, / {self!r}")
+
+    __truediv__ = __rshift__
 
 
 class Goal(Attitude):
@@ -197,8 +244,8 @@ class GoalFailure:
         return f"-{self.goal!r}"
 
 
-class Condition:
-    """A context: beliefs and lambda guards joined by ``&``, kept in order."""
+class Condition(_Operand):
+    """A context: beliefs, rule queries, lambda guards, negations and alternatives joined by ``&``, kept in order."""
 
     __slots__ = ("items",)
 
@@ -215,6 +262,38 @@ class Condition:
 
     def __repr__(self) -> str:
         return " & ".join(repr(i) for i in self.items)
+
+
+class Negation(_Operand):
+    """``~c`` in a context: holds when ``c`` (a condition or a conjunction) has no solution (R26)."""
+
+    __slots__ = ("condition",)
+
+    def __init__(self, condition: Any):
+        self.condition = condition
+
+    def __repr__(self) -> str:
+        inner = repr(self.condition)
+        return f"~{inner}" if isinstance(self.condition, Attitude) else f"~({inner})"
+
+
+class Alternatives(_Operand):
+    """``a | b`` in a context: the solutions of each alternative in turn (R26)."""
+
+    __slots__ = ("alternatives",)
+
+    def __init__(self, alternatives: tuple):
+        self.alternatives = alternatives
+
+    def __or__(self, other: Any) -> "Alternatives":
+        more = other.alternatives if isinstance(other, Alternatives) else (other,)
+        return Alternatives(self.alternatives + more)
+
+    def __ror__(self, other: Any) -> "Alternatives":
+        return Alternatives((other,) + self.alternatives)
+
+    def __repr__(self) -> str:
+        return "(" + " | ".join(repr(a) for a in self.alternatives) + ")"
 
 
 class PlanHead:
@@ -245,6 +324,11 @@ def make_belief_class(name: str, kind: BeliefKind = BeliefKind.BELIEF, **attrs: 
 def make_goal_class(name: str, **attrs: Any) -> type[Goal]:
     """A new goal class named ``name``, with class attributes ``attrs`` (as :func:`make_belief_class`)."""
     return type(name, (Goal,), {"__slots__": (), **attrs})
+
+
+def make_rule_class(name: str, **attrs: Any) -> type[Rule]:
+    """A new rule class named ``name`` (what a ``.pfa`` rule line names), with class attributes ``attrs``."""
+    return type(name, (Rule,), {"__slots__": (), **attrs})
 
 
 class Lifecycle:

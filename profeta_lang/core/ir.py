@@ -382,6 +382,8 @@ class DeclKind(Enum):
     """An action (Python)."""
     SENSOR = "sensor"
     """A sensor (Python)."""
+    RULE = "rule"
+    """A rule's name (R27): queried in contexts, never asserted."""
 
     # Singletons compared by identity, as TriggerKind's: the front end looks kinds up by the ten thousand.
     __hash__ = object.__hash__

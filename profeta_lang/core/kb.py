@@ -9,6 +9,10 @@ argument tuple (frozen, as a :class:`Frozen`, when it is not hashable), so:
 
 The KB itself raises no events: it reports what an operation did and the
 engine decides which event follows (R04, R05).
+
+It also keeps the program's rules (R27), by the name and arity of their
+heads: a rule query in a context finds the beliefs of that name here, then
+the rules (solved by :mod:`profeta_lang.engine.rules`).
 """
 
 from __future__ import annotations
@@ -119,7 +123,8 @@ _REPLACED = AddResult.REPLACED
 class KnowledgeBase:
     """Beliefs, singleton beliefs and reactors, indexed by ``(name, arity)``."""
 
-    __slots__ = ("_buckets", "_kinds", "_singletons", "_size")
+    # _rules is set by the first add_rule only: most programs have no rules, and W2 makes 100,000 KBs.
+    __slots__ = ("_buckets", "_kinds", "_singletons", "_size", "_rules")
 
     def __init__(self) -> None:
         # (name, arity) -> {frozen args: args}; dicts keep insertion order,
@@ -221,8 +226,31 @@ class KnowledgeBase:
                 del self._singletons[name]
         return self._kinds.get(name, _BELIEF)
 
+    def add_rule(self, rule: Any) -> None:
+        """Add an :class:`~profeta_lang.core.ir.Rule` (its head's arguments are variables), after the rules of its name (R27)."""
+        try:
+            rules = self._rules
+        except AttributeError:
+            rules = self._rules = {}
+        head = rule.head
+        rules.setdefault(bucket_key(head.name, len(head.args)), []).append((rule, tuple(a.name for a in head.args)))
+
+    def rules_of(self, name: str, arity: int) -> list[tuple[Any, tuple[str, ...]]]:
+        """The rules whose head is ``name/arity``, in the order added, each with its head's variable names."""
+        try:
+            return self._rules.get((name, arity), [])
+        except AttributeError:
+            return []
+
+    def rules(self) -> list[Any]:
+        """Every rule, name by name (each name's in the order added)."""
+        try:
+            return [rule for entries in self._rules.values() for rule, _ in entries]
+        except AttributeError:
+            return []
+
     def clear(self) -> None:
-        """Forget every belief."""
+        """Forget every belief (the rules stay: they are the program's, not beliefs)."""
         self._buckets.clear()
         self._kinds.clear()
         self._singletons.clear()

@@ -26,6 +26,7 @@ from ..core.messages import ANY, PERFORMATIVES, Acceptance, Message, MessageErro
 from ..core.terms import ANON, freeze_args
 from ..core.trace import TraceKind
 from .queues import Q_ACHIEVE, Q_ADD, Q_MSG, Q_REACTOR
+from .rules import queried
 
 __all__ = ["Messaging"]
 
@@ -90,9 +91,9 @@ class Messaging:
         for plan in self._library.plans:
             if plan.trigger.atom.name == "peer":
                 return True
-            if any(getattr(getattr(c, "atom", None), "name", None) == "peer" for c in plan.context):
+            if any(atom.name == "peer" for atom in queried(plan.context)):
                 return True
-        return False
+        return any(atom.name == "peer" for rule in self.kb.rules() for atom in queried(rule.body))
 
     def peers(self) -> list[str]:
         """The agents this one can reach now."""

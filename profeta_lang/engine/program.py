@@ -1,4 +1,4 @@
-"""Loading a program into an engine: its plans, sensors, start-up beliefs and goals, and observers."""
+"""Loading a program into an engine: its rules, plans, sensors, start-up beliefs and goals, and observers."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from ..core.entities import AsyncSensor
 from ..core.ir import BeliefKind
 from ..core.trace import TraceEvent
 from .plans import belief_kinds, shared_library
+from .rules import check_rule
 from .shared import DEFAULT_KINDS, NO_PLANS, SharedKinds
 from .workers import MIN_PERIOD
 
@@ -25,7 +26,7 @@ class Loading:
     """Set-up of :class:`~profeta_lang.engine.Engine` (a mixin: the engine holds the state)."""
 
     def load(self, program: ir.Program) -> None:
-        """Add a whole program: its plans, then its sensors, beliefs and goals (in order)."""
+        """Add a whole program: its plans, sensors, beliefs and goals (in order), and its rules."""
         for decl in program.declarations:
             kind = _DECL_TO_BELIEF.get(decl.kind)
             if kind is not None:
@@ -58,6 +59,9 @@ class Loading:
                 self.achieve(item.atom)
             elif isinstance(item, ir.Accept):
                 self.accept(item.performative, item.name, item.arity, item.senders)
+        if program.rules:  # most programs have none (R27); W2 loads one program into 100,000 engines
+            for rule in program.rules:
+                self.add_rule(rule)
         if program.options:  # most programs have none (an update with nothing still costs a call)
             self.program_options.update(program.options)
 
@@ -74,6 +78,21 @@ class Loading:
         compiled = self._library.add(plan)
         if self._started and not self._running_hooks:  # a plan added to a started engine (R20)
             self._start_hooks(self._action_instances([compiled]))
+
+    def add_rule(self, rule: ir.Rule) -> None:
+        """Add a rule (R27): a query of its head's name in a context then finds its solutions too, after the beliefs of that name and the rules added before.
+
+        Raises :class:`~profeta_lang.core.errors.SemanticError` for a rule
+        that could give a query no value: a constant in its head, or a head
+        variable its body never binds.
+        """
+        check_rule(rule)
+        self.kb.add_rule(rule)
+
+    @property
+    def rules(self) -> list[ir.Rule]:
+        """Every rule, name by name (each name's in the order added)."""
+        return self.kb.rules()
 
     @property
     def plans(self) -> tuple[ir.Plan, ...]:

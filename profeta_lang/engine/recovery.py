@@ -18,6 +18,7 @@ from ..core.ir import TriggerKind
 from ..core.trace import TraceKind
 from .plans import CompiledPlan
 from .queues import Q_ADD, Intention
+from .rules import RuleDepthError
 from .steps import Op
 
 __all__ = ["Recovery", "describe", "step_label", "step_span", "code_span"]  # describe: from faults
@@ -40,7 +41,15 @@ class Recovery:
         )
 
     def _guard_raised(self, plan: CompiledPlan, exc: BaseException) -> None:
-        """R12: a raising guard makes its plan inapplicable; reported, selection goes on."""
+        """R12: a raising guard makes its plan inapplicable; reported, selection goes on.
+
+        So does a rule that recursed without end (R27), reported at the rule.
+        """
+        if isinstance(exc, RuleDepthError):
+            where = f"in the context of the plan at {plan.plan.span}" if plan.plan.span else None
+            self._report(Severity.ERROR, f"{exc.message}; plan skipped", exc.span,
+                         hint=f"{exc.hint} ({where})" if where else exc.hint)
+            return
         self._report(Severity.ERROR, f"guard raised {describe(exc)}; plan skipped", plan.plan.span, exc=exc)
 
     def _cancel_intentions(self, name: str, args: tuple, current: Intention) -> None:

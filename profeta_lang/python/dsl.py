@@ -4,7 +4,8 @@
 :class:`~profeta_lang.core.ir.Plan` and hands it to the engine *being defined*:
 by default the engine made by ``PROFETA.start()``; any other engine (or a
 plain collector) inside ``with defining(target):``. Building a plan never
-registers anything else anywhere.
+registers anything else anywhere. ``rule(reachable("A", "B"), edge("A", "B"))``
+hands a :class:`~profeta_lang.core.ir.Rule` to that engine the same way (R27).
 """
 
 from __future__ import annotations
@@ -17,34 +18,44 @@ from typing import Any, Iterator
 from ..core import ir
 from ..core.entities import (
     Action,
+    Alternatives,
     Belief,
     BeliefChange,
     Condition,
     Goal,
     GoalFailure,
+    Negation,
     PlanHead,
+    Rule,
     set_plan_builder,
 )
 from ..core.ir import TriggerKind
 from ..engine.machine import Engine
 from ..engine.pyexec import guard_from_lambda, statement_from_source
+from ..engine.rules import check_rule
 
-__all__ = ["build_plan", "stage", "defining", "PlanCollector", "PROFETA"]
+__all__ = ["build_plan", "rule", "stage", "defining", "PlanCollector", "PROFETA"]
 
 
 class PlanCollector:
-    """A definition target that only collects plans (to compare front ends, or to load later)."""
+    """A definition target that only collects plans and rules (to compare front ends, or to load later)."""
 
     def __init__(self) -> None:
         self.plans: list[ir.Plan] = []
+        self.rules: list[ir.Rule] = []
 
     def add_plan(self, plan: ir.Plan) -> None:
         """Keep ``plan``."""
         self.plans.append(plan)
 
+    def add_rule(self, rule: ir.Rule) -> None:
+        """Keep ``rule`` (refused as :meth:`Engine.add_rule <profeta_lang.engine.machine.Engine.add_rule>` refuses it)."""
+        check_rule(rule)
+        self.rules.append(rule)
+
     def program(self) -> ir.Program:
-        """The collected plans as a :class:`~profeta_lang.core.ir.Program`."""
-        return ir.Program(plans=tuple(self.plans))
+        """The collected plans and rules as a :class:`~profeta_lang.core.ir.Program`."""
+        return ir.Program(plans=tuple(self.plans), rules=tuple(self.rules))
 
 
 class _Target:
@@ -125,6 +136,11 @@ def _trigger(head: Any) -> ir.Trigger:
 
 
 def _context(ctx: Any, span: ir.Span | None) -> tuple[ir.ContextItem, ...]:
+    """A context as a conjunction of IR items: ``&`` flattened, ``~`` a Not, ``|`` an Or (R03, R26, R27).
+
+    An alternative that is itself an ``|`` (``a | (b | c)``) gives its own
+    alternatives, as in ``.pfa``, so both front ends make equal IR.
+    """
     if ctx is None:
         return ()
     items = ctx.items if isinstance(ctx, Condition) else (ctx,)
@@ -132,12 +148,28 @@ def _context(ctx: Any, span: ir.Span | None) -> tuple[ir.ContextItem, ...]:
     for item in items:
         if isinstance(item, Condition):
             out.extend(_context(item, span))
+        elif isinstance(item, Rule):  # before Belief: a class that is both is queried as a rule
+            out.append(ir.RuleQuery(item.atom()))
         elif isinstance(item, Belief):
             out.append(ir.BeliefQuery(item.atom()))
         elif isinstance(item, types.FunctionType):
             out.append(guard_from_lambda(item))
+        elif isinstance(item, Negation):
+            out.append(ir.Not(_context(item.condition, span), span))
+        elif isinstance(item, Alternatives):
+            alternatives: list[tuple] = []
+            for alternative in item.alternatives:
+                conj = _context(alternative, span)
+                if len(conj) == 1 and type(conj[0]) is ir.Or:
+                    alternatives.extend(conj[0].alternatives)
+                else:
+                    alternatives.append(conj)
+            out.append(ir.Or(tuple(alternatives), span))
         else:
-            raise TypeError(f"a context holds beliefs and (lambda: ...) guards, not {item!r}")
+            raise TypeError(
+                f"a context holds beliefs, rule queries and (lambda: ...) guards, joined by & and |, "
+                f"or negated by ~; not {item!r}"
+            )
     return tuple(out)
 
 
@@ -161,6 +193,8 @@ def _step(item: Any, span: ir.Span | None) -> ir.Step:
         raise TypeError(f"belief {item!r} in a plan body needs '+' (assert) or '-' (retract)")
     if isinstance(item, type) and issubclass(item, (Action, Goal, Belief)):
         raise TypeError(f"{item.__name__} in a plan body must be called: {item.__name__}(...)")
+    if isinstance(item, (Rule, Negation, Alternatives, Condition)):
+        raise TypeError(f"{item!r} is a condition: it belongs in a plan's context (after /), not in its body")
     raise TypeError(f"not a plan body item: {item!r}")
 
 
@@ -183,6 +217,30 @@ def build_plan(head: PlanHead, body: Any) -> ir.Plan:
 
 
 set_plan_builder(build_plan)  # what ``head >> [body]`` calls (core.entities knows no front end)
+
+
+def rule(head: Rule, body: Any) -> ir.Rule:
+    """Define a rule and give it to the engine being defined, as ``>>`` gives a plan (R27).
+
+    ``rule(reachable("A", "B"), edge("A", "C") & reachable("C", "B"))``:
+    ``reachable(...)`` holds for each solution of the body, a context like
+    a plan's (``&``, ``|``, ``~``, guards). The head is an instance of a
+    :class:`~profeta_lang.core.entities.Rule` class whose arguments are
+    variables, each bound by the body. Rules belong to no stage.
+    """
+    span, namespace = _caller()
+    if not isinstance(head, Rule):
+        raise TypeError(
+            f"a rule's head is an instance of a Rule class (class {getattr(head, 'name', 'name')}(Rule): pass), "
+            f"not {head!r}"
+        )
+    made = ir.Rule(head.atom(span), _context(body, span), span, namespace)
+    target = _current().sink
+    add = getattr(target, "add_rule", None)
+    if add is None:
+        raise TypeError(f"{target!r} takes plans only, not rules")
+    add(made)
+    return made
 
 
 # ---------------------------------------------------------------- the PROFETA facade

@@ -35,8 +35,9 @@ The parts: :mod:`.source` (a module's text and constants), :mod:`.context`
 (``applies``), :mod:`.body` (``run``), :mod:`.templates` (what each step is
 compiled to), :mod:`.tailcall` (a plan that achieves its own goal last) and
 :mod:`.build` (compiling, caching, ``profeta compile --show``). May import:
-:mod:`profeta_lang.core` and the engine's :mod:`..steps`, :mod:`..queues` and
-:mod:`..pyexec`, never the engine's parts that run the cycle.
+:mod:`profeta_lang.core` and the engine's :mod:`..steps`, :mod:`..queues`,
+:mod:`..pyexec` and :mod:`..rules` (rule queries, ``not`` and ``|``), never
+the engine's parts that run the cycle.
 """
 
 from .build import GENERATED_FILE, build, cache_info, compile_program, plan_source

@@ -13,6 +13,7 @@ from ...core.ir import TriggerKind
 from ...core.terms import match_args
 from ...core.trace import TraceKind
 from ..queues import Intention
+from ..rules import holds, solve
 from .body import write_run
 from .context import write_applies
 from .source import PlanSource, where
@@ -37,6 +38,8 @@ _GLOBALS: dict[str, Any] = {
     "MATCH": match_args,
     "NEW": object.__new__,
     "PlanFailure": PlanFailure,
+    "SOLVE": solve,  # rule queries and `|` (R26, R27)
+    "HOLDS": holds,  # `not` (R26)
 }
 
 _GLOBALS["INTENTION"] = Intention

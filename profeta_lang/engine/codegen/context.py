@@ -2,7 +2,9 @@
 
 Written nested (``applies`` itself) or flat, inside the loop over the
 candidate plans of a tail call (:mod:`.tailcall`); guards are written out
-inline when they are pure expressions of the bound variables.
+inline when they are pure expressions of the bound variables. A rule query,
+a ``not`` and an ``|`` (R26, R27) are calls of :mod:`..rules` with the
+bindings made so far: a loop over the solutions, or a test.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from ...core import ir
 from ...core.kb import bucket_key
 from ...core.terms import Var
 from ..pyexec import guard_fast_form, pure_expression
+from ..rules import surely_binds
 from .source import PlanSource, dict_of, local_name, var_names, where, write_block
 
 __all__ = ["write_applies", "write_context", "leave_loops", "write_test", "write_guard", "inline_expression"]
@@ -66,11 +69,44 @@ def write_context(src: PlanSource, plan: ir.Plan, args: str, indent: str, flat: 
     for n, item in enumerate(plan.context):
         src.comment(lambda: f"{indent}# context: {item}"
                     + (f"  ({where(item.span)})" if isinstance(item, ir.Guard) and item.span else ""))
-        if isinstance(item, ir.Guard):
+        kind = type(item)
+        if kind is ir.Guard:
             indent = write_guard(src, item, n, bound, indent, flat, before)
-            continue
-        indent = _write_query(src, item.atom, n, bound, indent, flat, loops, hoisted)
+        elif kind is ir.BeliefQuery:
+            indent = _write_query(src, item.atom, n, bound, indent, flat, loops, hoisted)
+        else:
+            indent = _write_logic(src, item, n, bound, indent, flat, loops)
     return bound, indent, loops
+
+
+def _write_logic(src: PlanSource, item: ir.ContextItem, n: int, bound: list[str], indent: str, flat: bool,
+                 loops: list) -> str:
+    """A rule query or an ``|``: a loop over its solutions (added to ``loops``); a ``not``: a test. The indent inside.
+
+    :func:`..rules.solve` and :func:`..rules.holds` are called with the
+    bindings made so far; each solution's new bindings become locals.
+    """
+    w = src.lines.append
+    env = dict_of(bound)
+    if type(item) is ir.Not:
+        inner = item.items[0] if len(item.items) == 1 else None
+        if type(inner) is ir.BeliefQuery and all(
+                type(a) is not Var or (a.name != "_" and a.name in bound) for a in inner.atom.args):
+            # `not b(...)`, ground under the bindings: one hash probe, as a ground belief query is
+            parts = [src.const(a) if type(a) is not Var else local_name(a.name) for a in inner.atom.args]
+            args = "(" + ", ".join(parts) + ("," if len(parts) == 1 else "") + ")"
+            return write_test(w, indent, f"not kb.contains({src.const(inner.atom.name)}, {args})", flat)
+        label = lambda: f"the conditions under {item}, for rules.holds (R26)"  # noqa: E731
+        return write_test(w, indent, f"not HOLDS(kb, {src.const(item.items, label)}, {env})", flat)
+    new = [name for name in surely_binds((item,)) if name not in bound]
+    label = lambda: f"the condition {item}, for rules.solve (R26, R27)"  # noqa: E731
+    w(f"{indent}for s{n} in SOLVE(kb, {src.const((item,), label)}, {env}):")
+    inner = indent + "    "
+    loops.append((indent, inner))
+    for name in new:
+        w(f"{inner}{local_name(name)} = s{n}[{name!r}]")
+        bound.append(name)
+    return inner
 
 
 def leave_loops(w: Any, loops: list) -> None:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from ...core import ir
 from ...core.ir import TriggerKind
+from ..rules import uses_logic
 from .context import leave_loops, write_context
 from .source import Bound, PlanSource, dict_of, local_name, write_block
 from .templates import APPLIES, CANDIDATES, NO_PLAN, OBSERVED
@@ -104,9 +105,13 @@ def tail_self_call(plan: ir.Plan) -> bool:
 
     Its ``run`` is then a loop (:func:`write_tail_self`): a recursion such as W1's
     count runs on in one call, without returning to the engine each round.
+    A plan whose context holds a rule query, a ``not`` or an ``|`` (R26, R27)
+    takes the general path: their search runs guards, which the loop's
+    put-off pop of R07 does not expect.
     """
     t = plan.trigger
     last = plan.body[-1] if plan.body else None
     return (t.kind is TriggerKind.ACHIEVE and isinstance(last, ir.Achieve)
-            and last.atom.name == t.atom.name and len(last.atom.args) == len(t.atom.args))
+            and last.atom.name == t.atom.name and len(last.atom.args) == len(t.atom.args)
+            and not uses_logic(plan.context))
 
