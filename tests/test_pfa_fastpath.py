@@ -68,6 +68,12 @@ LINES = [
     'g() / b(1)  \t  >> [ a() ]  ',
     'g() / (lambda x: x) >> [ a() ]',
     'g() / (lambda: (1, ")")) >> [ a() ]',
+    # not, | and rules (R26, R27): left to Lark, the same tree either way
+    'g("X") / b("X") & not c("X") >> [ h("X") ]',
+    'g("X") / (b("X") | not (c("X") & d("X"))) >> [ h("X") ]',
+    'g("X") / b("X") | c("X") >> [ h("X") ]',
+    'rule r("A") :- b("A") & not c("A") | d("A")',
+    'g() / not(b(1)) >> []',
 ]
 
 BROKEN = [
@@ -105,6 +111,18 @@ def test_fast_path_leaves_lines_in_an_indented_context_to_lark() -> None:
     assert plan_lines(lines, lalr._TRANSFORMER) == {}
     lines = ['s = """', "g() >> []", '"""', ""]
     assert plan_lines(lines, lalr._TRANSFORMER) == {}
+
+
+def test_fast_path_leaves_not_or_and_rules_to_lark() -> None:
+    lines = [
+        'g("X") / b("X") & not c("X") >> [ h("X") ]',
+        'g("X") / b("X") | c("X") >> [ h("X") ]',
+        'g() / not(b(1)) >> []',
+        'rule r("A") :- b("A") >> []',
+        'g("X") / b("X") & c("X") >> [ h("X") ]',
+        "",
+    ]
+    assert sorted(plan_lines(lines, lalr._TRANSFORMER)) == [5]
 
 
 def test_fast_path_takes_declarations() -> None:

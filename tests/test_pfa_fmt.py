@@ -137,3 +137,45 @@ PROGRAMS = sorted((Path(__file__).parent.parent / "programs").glob("*.pfa"))
 def test_the_projects_programs_are_in_canonical_layout(path):
     text = path.read_text(encoding="utf-8")
     assert format_text(text, str(path))[0] == text, f"run `profeta fmt {path}`"
+
+
+def test_fmt_lays_out_not_or_and_rules_and_keeps_the_program():
+    text = (
+        'belief edge/2,reserved/1, at/1\nreactor go/0\n'
+        'rule   reachable("A","B"):-edge("A","B")\n'
+        'rule reachable("A", "B") :-edge("A","C")&reachable("C","B")\n'
+        '+go()/at("X")&not reserved("X")&(edge("X","_")|not(at("X")|at(1)))>>[show_line("X")]\n'
+        'believe go()\n'
+    )
+    out, _ = format_text(text)
+    assert out.splitlines()[2:5] == [
+        'rule reachable("A", "B") :- edge("A", "B")',
+        'rule reachable("A", "B") :- edge("A", "C") & reachable("C", "B")',
+        '+go() / at("X") & not reserved("X") & (edge("X", "_") | not (at("X") | at(1))) >> [ show_line("X") ]',
+    ]
+    assert format_text(out)[0] == out
+    path = DATA / "examples" / "fmt.pfa"
+    before, after = compile_text(text, str(path)).program, compile_text(out, str(path)).program
+    assert after.plans == before.plans and after.rules == before.rules and len(after.rules) == 2
+
+
+def test_fmt_wraps_a_long_rule_and_a_long_context_before_each_and_and_or():
+    name = "reachable_through_the_aisles_of_the_warehouse"
+    text = (
+        f"belief edge/2, blocked/1\nreactor go/0\n"
+        f'rule {name}("A", "B") :- edge("A", "C") & not blocked("C") & {name}("C", "B") | edge("A", "B")\n'
+        f'+go() / {name}("a", "X") & not blocked("X") | {name}("X", "a") & edge("a", "X") >> [ show_line("X") ]\n'
+    )
+    out, _ = format_text(text)
+    lines = out.splitlines()
+    assert lines[2:6] == [
+        f'rule {name}("A", "B") :- edge("A", "C") \\',
+        '        & not blocked("C") \\',
+        f'        & {name}("C", "B") \\',
+        '        | edge("A", "B")',
+    ]
+    assert lines[6:9] == [f'+go() / {name}("a", "X") \\', '        & not blocked("X") \\', f'        | {name}("X", "a") \\']
+    assert format_text(out)[0] == out
+    path = DATA / "examples" / "fmt.pfa"
+    before, after = compile_text(text, str(path)).program, compile_text(out, str(path)).program
+    assert after.plans == before.plans and after.rules == before.rules

@@ -86,8 +86,10 @@ def _hover_entity(result: Compiled, name: str) -> str | None:
     signature = f"{ent.kind.value} {name}/{'N' if ent.arity is None else ent.arity}"
     if ent.origin == "builtin":
         return _doc_block(signature, f"built-in {what}", inspect.getdoc(ent.cls))
+    rules = _rules_of(result, name)
     if getattr(ent.cls, "_pfa_made", False):  # declared in a .pfa file, no Python class behind it
-        return _doc_block(signature, what, f"declared at {ent.span}" if ent.span else None)
+        where = None if ent.kind.value == "rule" else f"declared at {ent.span}" if ent.span else None
+        return _doc_block(signature, what, "\n\n".join(p for p in (where, rules) if p) or None)
     where = source_of(ent.cls)
     doc = ent.cls.__doc__ if "__doc__" in vars(ent.cls) else None
     parts = [p for p in (inspect.cleandoc(doc) if doc else None, f"defined in Python at {where[0]}:{where[1]}" if where else None) if p]
@@ -95,7 +97,22 @@ def _hover_entity(result: Compiled, name: str) -> str | None:
         signature = f"{ent.kind.value} {name}{_python_signature(ent.cls)}"
     if ent.span is not None:
         parts.append(f"declared at {ent.span}")
+    if rules:
+        parts.append(rules)
     return _doc_block(signature, what, "\n\n".join(parts) or None)
+
+
+def _rules_of(result: Compiled, name: str) -> str | None:
+    """The rules that conclude ``name`` (R27), a line each with its place, or None."""
+    rules = [r for r in result.rules if r.head.name == name]
+    if not rules:
+        return None
+    lines = [f"{len(rules)} rule{'s' if len(rules) != 1 else ''}, tried in this order after the beliefs of the name:"]
+    for r in rules[:30]:
+        lines.append(f"* `{r}` (line {r.span.line})" if r.span else f"* `{r}`")
+    if len(rules) > 30:
+        lines.append(f"* ... and {len(rules) - 30} more")
+    return "\n".join(lines)
 
 
 def _python_signature(cls: Any) -> str:
@@ -167,7 +184,7 @@ def rename(result: Compiled, path: str, line: int, column: int, new_name: str, l
     """The edits, by URI, that rename the name at the cursor in every ``.pfa`` file of the program."""
     ref = ref_at(result, path, line, column)
     if ref is None or ref.kind not in _RENAMABLE:
-        raise RenameRefused("only a belief, goal, stage, plan group or constant can be renamed here")
+        raise RenameRefused("only a belief, goal, rule, stage, plan group or constant can be renamed here")
     if ref.kind == "stage":
         if not new_name or any(c in new_name for c in "\"'\\\n"):
             raise RenameRefused("a stage name cannot be empty or hold quotes, backslashes or line breaks")

@@ -37,6 +37,7 @@ _ENTITY_TYPE = {
     DeclKind.BELIEF: "struct",
     DeclKind.SINGLETON: "struct",
     DeclKind.REACTOR: "struct",
+    DeclKind.RULE: "struct",
 }
 _REF_TYPE = {"stage": "namespace", "group": "class", "const": "enumMember"}
 
@@ -129,15 +130,13 @@ def _syntax_tokens(lines: tuple, params: frozenset) -> Iterator[tuple[str, Span]
             if _single_line(st.head.name_span):
                 yield "event", st.head.name_span
             yield from _call_tokens(st.head, params)
-            for item in st.context:
-                if isinstance(item, S.GuardText):
-                    if _single_line(item.span):
-                        yield "macro", item.span
-                else:
-                    yield from _call_tokens(item, params)
+            yield from _condition_tokens(st.context, params)
             body = st.body if isinstance(st.body, tuple) else (st.body,)
             for item in body:
                 yield from _value_tokens(item, params, step=True)
+        elif isinstance(st, S.RuleLine):
+            yield from _call_tokens(st.head, params)
+            yield from _condition_tokens(st.body, params)
         elif isinstance(st, S.Def):
             inner = params | frozenset(st.params)
             for span in st.param_spans:
@@ -152,6 +151,16 @@ def _syntax_tokens(lines: tuple, params: frozenset) -> Iterator[tuple[str, Span]
         elif isinstance(st, S.Instance):
             for a in st.call.args:
                 yield from _value_tokens(a, params)
+
+
+def _condition_tokens(items: tuple, params: frozenset) -> Iterator[tuple[str, Span]]:
+    """A context's guards and the variables of its calls, inside ``not`` and ``|`` too."""
+    for item in S.context_leaves(items):
+        if type(item) is S.GuardText:
+            if _single_line(item.span):
+                yield "macro", item.span
+        else:
+            yield from _call_tokens(item, params)
 
 
 def _call_tokens(call: S.Call, params: frozenset) -> Iterator[tuple[str, Span]]:
@@ -211,6 +220,9 @@ def _symbols(lines_of_file: tuple, lines: Lines) -> list[T.DocumentSymbol]:
     for st in lines_of_file:
         if isinstance(st, S.Plan) and st.head.name_span is not None:
             out.append(_symbol(_plan_name(st), T.SymbolKind.Event, st.head.name_span, lines))
+        elif isinstance(st, S.RuleLine) and st.head.name_span is not None:
+            out.append(_symbol(f"rule {st.head.name}/{len(st.head.args)}", T.SymbolKind.Function, st.head.name_span,
+                               lines, detail="rule"))
         elif isinstance(st, S.Def) and st.span is not None:
             out.append(_symbol(f"def {st.name}", T.SymbolKind.Class, st.span, lines, _symbols(st.body, lines),
                                _last_span(st.body), f"({', '.join(st.params)})"))

@@ -34,9 +34,8 @@ class Attitudes:
             if t.kind in kinds:
                 out.setdefault(t.atom.name, set()).add(t.atom.arity)
             if with_body:
-                for c in plan.context:
-                    if isinstance(c, ir.BeliefQuery):
-                        out.setdefault(c.atom.name, set()).add(c.atom.arity)
+                for c in _belief_queries(plan.context):
+                    out.setdefault(c.atom.name, set()).add(c.atom.arity)
                 for s in plan.body:
                     if isinstance(s, (ir.AddBelief, ir.DelBelief)):
                         out.setdefault(s.atom.name, set()).add(s.atom.arity)
@@ -148,3 +147,15 @@ class Attitudes:
 
 def _args(args: tuple) -> str:
     return ", ".join(format_term(a) for a in args)
+
+
+def _belief_queries(items: tuple) -> Iterable[ir.BeliefQuery]:
+    """The belief queries of a context, inside ``not`` and ``|`` too (R26)."""
+    for item in items:
+        if isinstance(item, ir.BeliefQuery):
+            yield item
+        elif isinstance(item, ir.Not):
+            yield from _belief_queries(item.items)
+        elif isinstance(item, ir.Or):
+            for alternative in item.alternatives:
+                yield from _belief_queries(alternative)

@@ -178,7 +178,9 @@ class Session(Attitudes, ShowCommands, RunCommands):
         stages = len(program.stages)
         queued = sum(1 for item in program.setup if isinstance(item, (ir.InitialBelief, ir.InitialGoal)))
         tail = f"; {queued} start-up input{'s' if queued != 1 else ''} queued (step or run)" if queued else ""
-        self.write(f"loaded {path}: {n} plan{'s' if n != 1 else ''}, {stages} stage{'s' if stages != 1 else ''}{tail}")
+        rules = len(program.rules)
+        ruled = f", {rules} rule{'s' if rules != 1 else ''}" if rules else ""
+        self.write(f"loaded {path}: {n} plan{'s' if n != 1 else ''}, {stages} stage{'s' if stages != 1 else ''}{ruled}{tail}")
         return True
 
     def close(self) -> None:

@@ -7,6 +7,8 @@ and runs in time linear in the program:
 * a plan that can never be chosen (an earlier plan in its scope has the same
   trigger and no context, R02);
 * a variable used before anything binds it (R14), and one bound and never used;
+  a ``not`` of an unbound variable, one only some alternatives of an ``|`` bind (R26);
+* a rule's head variable that its body never binds (R27);
 * a ``+`` trigger on a singleton that plans replace (it fires only once, R04);
 * a program with no input at all (no sensor, initial belief or goal): it
   would run silently for ever;
@@ -14,7 +16,7 @@ and runs in time linear in the program:
   sensors: it blocks every sensor for N seconds (issue 10).
 
 The checks of stages and shadowed plans are in :mod:`.reach`, of variables
-in :mod:`.variables`; :func:`check` runs them all.
+in :mod:`.variables`, of rules in :mod:`.rulecheck`; :func:`check` runs them all.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ from ...core.ir import BeliefKind, Span, TriggerKind
 from .findings import at_site as _at_site
 from .findings import warn as _warn
 from .reach import check_shadowed, check_stages
+from .rulecheck import check_rules
 from .variables import check_variables
 
 __all__ = ["check"]
@@ -48,6 +51,7 @@ def check(program: ir.Program, compiled: Any) -> list[Diagnostic]:
         if site:
             found = [_at_site(d, site) for d in found]
         out.extend(found)
+    check_rules(compiled.rules if compiled is not None else program.rules, arg_spans, out)
     _check_singletons(plans, program.setup, out)
     _check_goals_have_plans(plans, program.setup, out)
     _check_has_input(program, plans, out)

@@ -4,7 +4,7 @@ Built from the syntax trees once pass 1 (load) knows every name, so it
 covers lines the emit pass never compiles (a plan group nobody
 instantiates, the branch of an ``if`` not taken). Kinds of names:
 
-``entity``   beliefs, goals, actions, sensors (declared or from Python)
+``entity``   beliefs, goals, actions, sensors (declared or from Python), rules (a ``rule`` line defines its name)
 ``stage``    ``stage("s")`` defines, ``set_stage("s")`` uses
 ``group``    ``def g(...):`` defines, ``g(...)`` on a line of its own uses
 ``const``    ``const C = ...`` defines (per file), ``C`` uses
@@ -53,6 +53,8 @@ class Index:
     """Every :class:`Ref` of a program, with look-ups by name and by position."""
 
     refs: list[Ref] = field(default_factory=list)
+    own_uses: set = field(default_factory=set)
+    """(file, line, column) of each use of a rule's name in the body of a rule of that name: no use by anything else."""
     _by_key: dict[tuple, list[Ref]] = field(default_factory=dict)
     _by_file: dict[str, list[Ref]] = field(default_factory=dict)
     _seen: set = field(default_factory=set)
@@ -122,20 +124,32 @@ def build_index(units: list, entities: dict, groups: dict, resolve_include: Any)
 
 
 def unused_names(index: Index, root: str, entities: dict) -> list[Diagnostic]:
-    """Warnings for names the root file defines and nothing uses: declarations, plan groups, constants.
+    """Warnings for names the root file defines and nothing uses: declarations, rules, plan groups, constants.
+
+    A rule's name used only in the bodies of its own rules is not used (one
+    warning for a name, at its first definition).
 
     Included files are libraries (the standard library's groups are not all
     used by every program), so only the root file's own definitions count.
     """
     out = []
+    reported: set = set()
+    own = index.own_uses
     for ref in index.refs:
-        if not ref.definition or ref.span.file != root or index.uses(ref.key):
+        if not ref.definition or ref.span.file != root:
             continue
+        key = ref.key
+        uses = index.uses(key)
+        if own:  # a recursive rule's use of itself is no use
+            uses = [u for u in uses if (u.span.file, u.span.line, u.span.column) not in own]
+        if uses or key in reported:
+            continue
+        reported.add(key)
         if ref.kind == "entity":
             ent = entities.get(ref.name)
             if ent is None or ent.origin != "pfa":
                 continue
-            what = f"{ent.kind.value} `{ref.name}` is declared"
+            what = f"rule `{ref.name}` is defined" if ent.kind.value == "rule" else f"{ent.kind.value} `{ref.name}` is declared"
         elif ref.kind == "group":
             what = f"plan group `{ref.name}` is defined"
         elif ref.kind == "const":
@@ -174,16 +188,27 @@ class _Walker:
     def line(self, st: Any, params: frozenset) -> None:
         if isinstance(st, S.Plan):
             self.call(st.head, params)
-            for item in st.context:
-                if isinstance(item, S.GuardText):
+            for item in st.context:  # (conditions(), inline for the commonest conditions)
+                kind = type(item)
+                if kind is S.Call:
+                    self.call(item, params)
+                elif kind is S.GuardText:
                     self.python(item.expr, item.expr_span, params, "eval")
                 else:
-                    self.call(item, params)
+                    self.conditions((item,), params)
             if isinstance(st.body, S.Name):
                 self.name(st.body, params)
             else:
                 for item in st.body:
                     self.step(item, params)
+        elif isinstance(st, S.RuleLine):
+            head = st.head
+            self.ref("entity", head.name, head.name_span, True)
+            before = len(self.index.refs)
+            self.conditions(st.body, params)
+            for ref in self.index.refs[before:]:
+                if ref.kind == "entity" and ref.name == head.name:
+                    self.index.own_uses.add((ref.span.file, ref.span.line, ref.span.column))
         elif isinstance(st, S.Instance):
             if st.call.name in self.groups and st.call.name not in params:
                 self.ref("group", st.call.name, st.call.name_span)
@@ -227,6 +252,20 @@ class _Walker:
         elif isinstance(st, S.ProfetaCall):
             for a in st.args:
                 self.value(a, params)
+
+    def conditions(self, items: tuple, params: frozenset) -> None:
+        """A context's calls and guards, inside ``not`` and ``|`` too."""
+        for item in items:
+            kind = type(item)
+            if kind is S.Call:
+                self.call(item, params)
+            elif kind is S.GuardText:
+                self.python(item.expr, item.expr_span, params, "eval")
+            elif kind is S.NotCond:
+                self.conditions(item.items, params)
+            elif kind is S.OrCond:
+                for alternative in item.alternatives:
+                    self.conditions(alternative, params)
 
     def step(self, item: Any, params: frozenset) -> None:
         kind = type(item)

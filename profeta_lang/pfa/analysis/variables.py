@@ -1,6 +1,11 @@
 """The check of a plan's variables: each used after something binds it (R14), none bound and never used.
 
-Also the names a guard or statement reads that nothing defines.
+Also the names a guard or statement reads that nothing defines. In a
+context (R26): a ``not`` binds nothing, and a variable that only its own
+conjunction would bind, used there once, is unbound in it (a join inside it,
+``not (edge("X", "Y") & blocked("Y"))``, is fine); an ``|`` binds what each
+of its alternatives binds. :func:`check_conditions` is also what the checks
+of rule bodies use (:mod:`.rulecheck`).
 """
 
 from __future__ import annotations
@@ -18,19 +23,22 @@ from .findings import err as _err
 from .findings import warn as _warn
 from .snippets import snippet_names
 
-__all__ = ["check_variables", "atom_vars", "py_names"]
+__all__ = ["check_variables", "check_conditions", "Vars", "atom_vars", "py_names", "warn_unused"]
 
 _new_span = maker(Span)  # a span per name a snippet reads: without the frozen dataclass's __init__ (.frozen)
 
 
-class _Vars:
-    __slots__ = ("bound", "uses", "first", "errored")
+class Vars:
+    """What the walk over a plan (or a rule) knows of its variables so far."""
+
+    __slots__ = ("bound", "uses", "first", "errored", "partial")
 
     def __init__(self) -> None:
         self.errored: set[str] = set()
         self.bound: set[str] = set()
         self.uses: dict[str, int] = {}
         self.first: dict[str, Span | None] = {}
+        self.partial: dict[str, Span | None] = {}  # bound by some alternatives of an `|` only: the `|`'s place
 
     def see(self, name: str, span: Span | None) -> None:
         uses = self.uses
@@ -85,13 +93,13 @@ def py_names(source: str, mode: str, span: Span | None = None, offset: int = 0) 
 def _lower_constants(plan: ir.Plan) -> set[str]:
     """Lowercase one-letter strings in the plan's patterns: "x" where "X" was meant, for hints."""
     return {
-        a for atom in [plan.trigger.atom] + [c.atom for c in plan.context if isinstance(c, ir.BeliefQuery)]
+        a for atom in [plan.trigger.atom] + [c.atom for c in _leaves(plan.context) if hasattr(c, "atom")]
         for a in atom.args if type(a) is str and _LOWER_VAR.match(a)
     }
 
 
 def check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
-    v = _Vars()
+    v = Vars()
     see, bind = v.see, v.bound.add
     ns = plan.namespace
     _unknown_seen: set[str] = set()
@@ -101,15 +109,17 @@ def check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
             see(name, span)
             bind(name)
     for item in plan.context:
-        if type(item) is ir.BeliefQuery:
+        kind = type(item)
+        if kind is ir.BeliefQuery:
             for name, span in atom_vars(item.atom, arg_spans):
                 if name != "_":
                     see(name, span)
                     bind(name)
-        else:
+        elif kind is ir.Guard:
             loads, _ = py_names(item.source, "eval", item.span)
-            _python_uses(v, ns, loads, set(), "guard", _unknown_seen, out,
-                         'bind "{name}" in the trigger or in a belief earlier in the context')
+            _python_uses(v, ns, loads, set(), "guard", _unknown_seen, out, _GUARD_HINT)
+        else:
+            check_conditions(v, (item,), ns, arg_spans, _unknown_seen, out)
     for step in plan.body:
         if isinstance(step, ir.Statement):
             loads, stores = py_names(step.source, "exec", step.span, 1)
@@ -129,6 +139,19 @@ def check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
             continue
         for name, span in atom_vars(atom, arg_spans):
             _use(v, name, span, out, atom.name, plan)
+    for name, count in v.uses.items():  # (warn_unused, inline: this runs for every plan)
+        if count == 1 and name in v.bound and name not in v.errored and _written_here(v.first.get(name), name):
+            _warn(
+                out,
+                f'variable "{name}" is bound here but never used',
+                v.first.get(name),
+                'write "_" when any value will do',
+                "unused",
+            )
+
+
+def warn_unused(v: Vars, out: list) -> None:
+    """A warning for each variable bound once and never used."""
     for name, count in v.uses.items():
         if count == 1 and name in v.bound and name not in v.errored and _written_here(v.first.get(name), name):
             _warn(
@@ -140,8 +163,86 @@ def check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
             )
 
 
+_GUARD_HINT = 'bind "{name}" in the trigger or in a belief earlier in the context'
 
-def _python_uses(v: _Vars, ns: dict, loads: list, stores: set, what: str, unknown_seen: set, out: list,
+
+def check_conditions(v: Vars, items: tuple, ns: dict, arg_spans: dict, unknown_seen: set, out: list,
+                     guard_hint: str = _GUARD_HINT) -> None:
+    """Walk a conjunction of conditions in order: queries bind, guards use, ``not`` and ``|`` as R26 says."""
+    bound = v.bound
+    for item in items:
+        kind = type(item)
+        if kind is ir.BeliefQuery or kind is ir.RuleQuery:
+            for name, span in atom_vars(item.atom, arg_spans):
+                if name != "_":
+                    v.see(name, span)
+                    bound.add(name)
+                    v.partial.pop(name, None)
+        elif kind is ir.Guard:
+            loads, _ = py_names(item.source, "eval", item.span)
+            _python_uses(v, ns, loads, set(), "guard", unknown_seen, out, guard_hint)
+        elif kind is ir.Not:
+            before = set(bound)
+            _unbound_in_not(v, item, before, arg_spans, out)
+            check_conditions(v, item.items, ns, arg_spans, unknown_seen, out, guard_hint)
+            bound.intersection_update(before | v.errored)  # `not` binds nothing (R26)
+        elif kind is ir.Or:
+            before = set(bound)
+            each = []
+            for alternative in item.alternatives:
+                bound.clear()
+                bound.update(before)
+                check_conditions(v, alternative, ns, arg_spans, unknown_seen, out, guard_hint)
+                each.append(bound - before)
+            common = set.intersection(*each) if each else set()
+            bound.clear()
+            bound.update(before | common)
+            for name in set().union(*each) - common:
+                v.partial.setdefault(name, item.span)
+
+
+def _unbound_in_not(v: Vars, item: ir.Not, before: set, arg_spans: dict, out: list) -> None:
+    """A variable in a ``not`` that nothing before it binds, written there once: ``not`` of an unbound variable (R26)."""
+    seen: dict[str, list] = {}
+    for leaf in _leaves(item.items):
+        if type(leaf) is ir.Guard:
+            for name, where in py_names(leaf.source, "eval", leaf.span)[0]:
+                if is_var_name(name):
+                    seen.setdefault(name, []).append(None)
+            continue
+        for name, span in atom_vars(leaf.atom, arg_spans):
+            if name != "_":
+                seen.setdefault(name, []).append(span)
+    for name, spans in seen.items():
+        if len(spans) != 1 or spans[0] is None or name in before:
+            continue
+        partial = v.partial.get(name)
+        _err(
+            out,
+            f'variable "{name}" is unbound in this `not`: nothing before it binds it, and `not` binds nothing',
+            spans[0],
+            (f'only some alternatives of the `|` at {partial} bind "{name}"; ' if partial else "")
+            + f'bind "{name}" before the `not` (in the trigger or an earlier condition), or write "_" for any value',
+            "unbound",
+        )
+        v.errored.add(name)
+
+
+def _leaves(items: tuple):
+    """The queries and guards of a conjunction, inside ``not`` and ``|`` too."""
+    for item in items:
+        kind = type(item)
+        if kind is ir.Not:
+            yield from _leaves(item.items)
+        elif kind is ir.Or:
+            for alternative in item.alternatives:
+                yield from _leaves(alternative)
+        else:
+            yield item
+
+
+
+def _python_uses(v: Vars, ns: dict, loads: list, stores: set, what: str, unknown_seen: set, out: list,
                  bind_hint: str) -> None:
     """Check the names a guard or statement reads: module names must exist, variables be bound."""
     for name, where in loads:
@@ -172,11 +273,20 @@ def _python_uses(v: _Vars, ns: dict, loads: list, stores: set, what: str, unknow
                 out,
                 f'variable "{name}" is used in this {what}, but nothing before it binds it',
                 where,
-                bind_hint.format(name=name),
+                _partial_hint(v, name) or bind_hint.format(name=name),
                 "unbound",
             )
             v.bound.add(name)
             v.errored.add(name)
+
+def _partial_hint(v: Vars, name: str) -> str | None:
+    """The hint for a variable only some alternatives of an ``|`` bind (R26), else None."""
+    where = v.partial.get(name)
+    if where is None and name not in v.partial:
+        return None
+    at = f" at {where}" if where is not None else ""
+    return f'only some alternatives of the `|`{at} bind "{name}": bind it in each of them, or after the `|`'
+
 
 _LOWER_VAR = re.compile(r"[a-z]\d?\Z")
 
@@ -195,7 +305,7 @@ def _written_here(span: Span | None, name: str) -> bool:
     return text[span.column - 1 :].lstrip().startswith(('"', "'"))
 
 
-def _use(v: _Vars, name: str, span: Span | None, out: list, where: str, plan: ir.Plan | None = None) -> None:
+def _use(v: Vars, name: str, span: Span | None, out: list, where: str, plan: ir.Plan | None = None) -> None:
     if name == "_":
         _err(
             out,
@@ -217,7 +327,8 @@ def _use(v: _Vars, name: str, span: Span | None, out: list, where: str, plan: ir
                 f'bind "{name}" in the trigger or the context, or assign it in a Python statement; '
                 "a constant string starts with a lowercase letter"
             )
-        _err(out, f'variable "{name}" is used here, but nothing before it binds it', span, hint, "unbound")
+        _err(out, f'variable "{name}" is used here, but nothing before it binds it', span,
+             _partial_hint(v, name) or hint, "unbound")
         v.bound.add(name)
         v.errored.add(name)
 

@@ -6,9 +6,9 @@ Two passes over the include tree:
    constants, options and plan groups (``def``), so that every name is
    known before any plan is compiled (a plan may use a name declared
    further down);
-2. *emit*: walk the lines in program order, compiling plans, expanding
-   group instances in the stage where they appear, and collecting the
-   set-up lines (sensors, initial beliefs and goals).
+2. *emit*: walk the lines in program order, compiling plans and rules,
+   expanding group instances in the stage where they appear, and collecting
+   the set-up lines (sensors, initial beliefs and goals).
 
 Every mistake becomes a :class:`~profeta_lang.core.errors.Diagnostic`; a plan
 with an error is left out and compiling goes on, so one run reports them
@@ -42,14 +42,16 @@ from .model import (
     stdlib_dir,
     with_site,
 )
+from .contexts import ContextCompiler
 from .plans import PlanCompiler
 from .ros2lines import Ros2Lines
+from .rules import RuleLines
 from .setup import SetupLines
 
 __all__ = ["Entity", "Compiled", "compile_file", "compile_text", "stdlib_dir", "KNOWN_OPTIONS", "kind_of_class", "atom_name_of"]
 
 
-class Compiler(Loader, Expander, Declarations, PlanCompiler, SetupLines, Ros2Lines):
+class Compiler(Loader, Expander, Declarations, PlanCompiler, ContextCompiler, RuleLines, SetupLines, Ros2Lines):
     """Compiles one program (a root file and what it includes)."""
 
     def __init__(self, *, run_imports: bool = True, overrides: dict[str, str] | None = None) -> None:
@@ -70,6 +72,15 @@ class Compiler(Loader, Expander, Declarations, PlanCompiler, SetupLines, Ros2Lin
         self.units: dict[str, Unit] = {}
         self.order: list[Unit] = []
         self.plans: list[ir.Plan] = []
+        self.rules: list[ir.Rule] = []
+        self.rule_lines: list[tuple[S.RuleLine, Unit]] = []
+        """Every top-level ``rule`` line, in load order (their names are declared at the end of pass 1)."""
+        self.rule_names: dict[str, tuple[int, Span | None]] = {}
+        """A name rules conclude -> the arity and place of its first rule."""
+        self.bad_rules: set[int] = set()
+        """id() of the rule lines whose name is refused (reported once)."""
+        self.queried_as_rules: set[str] = set()
+        """The names a context queries as rules: those of rule lines, and Rule classes' (made at the end of pass 1)."""
         self.setup: list[Any] = []
         self.options: dict[str, Any] = {}
         self.stages: dict[str, Span | None] = {}
@@ -130,6 +141,7 @@ def _compile(path: str, text: str | None, run_imports: bool, overrides: dict[str
         plans=tuple(comp.plans),
         declarations=comp.declarations(),
         setup=tuple(comp.setup),
+        rules=tuple(comp.rules),
         options=dict(comp.options),
     )
     result = Compiled(
@@ -140,6 +152,7 @@ def _compile(path: str, text: str | None, run_imports: bool, overrides: dict[str
     result.files = tuple(u.path for u in comp.order)
     result.units = tuple(comp.order)
     result.groups = dict(comp.groups)
+    result.rules = tuple(comp.rules)
     if not any(d.severity is Severity.ERROR for d in comp.diagnostics if d.code == "syntax"):
         result.diagnostics.extend(check(program, result))
         # A program with no plans is a library of declarations (ROS 2 bindings, the names agents

@@ -1,4 +1,4 @@
-"""Pass 2, *emit*: walk the lines in program order, expanding plan groups and `if` blocks where they appear."""
+"""Pass 2, *emit*: walk the lines in program order, expanding plan groups and `if` blocks where they appear, compiling plans and rules."""
 
 from __future__ import annotations
 
@@ -32,6 +32,13 @@ class Expander:
                     plan = self.compile_plan(st, unit, env, stage)
                     if plan is not None:
                         self.plans.append(plan)
+                elif isinstance(st, S.RuleLine):
+                    if not toplevel:
+                        self.fail("a `rule` line cannot be inside a `def` or `if` block", st.span,
+                                  "rules belong to the whole program: write it at the top level")
+                    rule = self.compile_rule(st, unit)
+                    if rule is not None:
+                        self.rules.append(rule)
                 elif isinstance(st, S.Stage):
                     if not toplevel:
                         self.fail("`stage(...)` cannot be inside a `def` or `if` block", st.span)

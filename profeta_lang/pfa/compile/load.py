@@ -1,4 +1,4 @@
-"""Pass 1, *load*: parse each file of the include tree, run its imports, read its declarations, constants, options and plan groups."""
+"""Pass 1, *load*: parse each file of the include tree, run its imports, read its declarations, constants, options, plan groups and rule names."""
 
 from __future__ import annotations
 
@@ -134,6 +134,8 @@ class Loader:
             self.load(str(target), included_from=st.target.span)
         elif isinstance(st, S.Ros2):
             self._ros2_load(st, unit)
+        elif isinstance(st, S.RuleLine):
+            self.rule_lines.append((st, unit))  # its name is declared once every declaration is known (rules.py)
         elif isinstance(st, S.Decl):
             for item in st.items:
                 self._declare(item, KIND_OF_DECL[st.kind])
@@ -210,7 +212,9 @@ class Loader:
         """Make every entity class visible to the Python of every file (guards, conditions).
 
         Also report what reading the modules found (ROS 2 declarations, :mod:`..analysis.ros2static`).
+        The names of ``rule`` lines are declared first (:mod:`.rules`).
         """
+        self._declare_rule_names()
         self.diagnostics.extend(self.static.problems)
         self.static.problems.clear()
         for unit in self.order:

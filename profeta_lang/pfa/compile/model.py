@@ -17,6 +17,7 @@ from ...core.entities import (
     Belief,
     Goal,
     Reactor,
+    Rule,
     Sensor,
     SingletonBelief,
 )
@@ -36,7 +37,7 @@ KNOWN_OPTIONS = {
     "use_sim_time": "ROS 2: drive the engine's clock from /clock (a simulator's time)",
 }
 
-_BASES = {Action, AsyncAction, Sensor, AsyncSensor, Belief, SingletonBelief, Reactor, Goal}
+_BASES = {Action, AsyncAction, Sensor, AsyncSensor, Belief, SingletonBelief, Reactor, Goal, Rule}
 KIND_OF_DECL = {
     "belief": DeclKind.BELIEF,
     "singleton": DeclKind.SINGLETON,
@@ -56,6 +57,7 @@ KIND_WORDS = {
     DeclKind.GOAL: "a goal",
     DeclKind.ACTION: "an action",
     DeclKind.SENSOR: "a sensor",
+    DeclKind.RULE: "a rule",
 }
 LITERAL_NAMES = {"True": True, "False": False, "None": None}
 MAX_EXPANSION_DEPTH = 50
@@ -86,12 +88,14 @@ def kind_of_class(cls: Any) -> DeclKind | None:
         return DeclKind.BELIEF
     if issubclass(cls, Goal):
         return DeclKind.GOAL
+    if issubclass(cls, Rule):
+        return DeclKind.RULE
     return None
 
 
 def atom_name_of(cls: type) -> str:
-    """The name a class's instances carry in atoms (``name`` for beliefs and goals)."""
-    if issubclass(cls, (Belief, Goal)):
+    """The name a class's instances carry in atoms (``name`` for beliefs, goals and rules)."""
+    if issubclass(cls, (Belief, Goal, Rule)):
         return cls.name
     return cls.__name__
 
@@ -174,6 +178,8 @@ class Compiled:
     """The loaded files (:class:`Unit`), in the same order: their syntax and constants."""
     groups: dict = field(default_factory=dict)
     """Plan group name -> (its ``def`` syntax, the :class:`Unit` defining it)."""
+    rules: tuple[ir.Rule, ...] = ()
+    """The rules compiled, in program order, even when other lines have errors (R27)."""
 
     @property
     def ok(self) -> bool:

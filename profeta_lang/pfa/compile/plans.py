@@ -1,4 +1,4 @@
-"""Compiling one plan: its trigger, context, body steps and the values in them."""
+"""Compiling one plan: its trigger, context (:mod:`.contexts`), body steps and the values in them."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from ...core.ir import DeclKind, Span, TriggerKind
 from ...core.messages import PERFORMATIVES
 from ...core.terms import Var, is_var_name, to_term
 from ...engine import builtins as pb
-from ...engine.pyexec import guard_from_source, statement_from_source
+from ...engine.pyexec import statement_from_source
 from ..syntax import tree as S
 from ..syntax.frozen import maker
 from .model import (
@@ -30,13 +30,16 @@ from .model import (
 from .setup import ACCEPT_KIND
 
 # The IR nodes a plan is made of, without the frozen dataclass's __init__ (:mod:`..syntax.frozen`).
-_Atom, _Trigger, _BeliefQuery, _AddBelief, _DelBelief, _Achieve, _ActionCall, _Statement, _Plan, _Span, _Guard = map(
+_Atom, _Trigger, _AddBelief, _DelBelief, _Achieve, _ActionCall, _Statement, _Plan, _Span = map(
     maker,
-    (ir.Atom, ir.Trigger, ir.BeliefQuery, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.ActionCall, ir.Statement, ir.Plan, Span,
-     ir.Guard),
+    (ir.Atom, ir.Trigger, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.ActionCall, ir.Statement, ir.Plan, Span),
 )
 
 _UNSET = object()
+
+#: The hint for a rule's name used as a belief (R27).
+_RULE_AS_BELIEF = ("rules are not asserted: to keep beliefs of that name as well, declare it a belief too "
+                   "(`belief {name}/{n}`); a query of it finds those beliefs first, then the rules' solutions")
 
 
 class PlanCompiler:
@@ -183,41 +186,10 @@ class PlanCompiler:
         self.fail(
             f"`{head.name}` is {KIND_WORDS[ent.kind]}; a plan is triggered by a belief event or a goal",
             head.name_span,
-            None,
+            "a rule raises no events: query it in a context, or declare it a belief too (`belief "
+            f"{head.name}/{len(head.args)}`) and react to the beliefs of that name" if ent.kind == DeclKind.RULE else None,
             "kind",
         )
-
-    def _context_item(self, item: Any, unit: Unit, env: dict, namespace: dict) -> ir.ContextItem:
-        if isinstance(item, S.GuardText):
-            span = item.expr_span
-            # A guard's text over the same namespace compiles to the same code (programs repeat
-            # guards: W7 has one text in 2,500 plans): compiled once, each plan gets its own span.
-            # (The namespace is a unit's, which lives as long as the compiler: its id stays its own.)
-            key = (item.expr, id(namespace), span.file if span else None) if namespace is unit.namespace else None
-            made = self.guards.get(key) if key is not None else None
-            if made is None:
-                with warnings.catch_warnings(record=True) as caught:
-                    warnings.simplefilter("always")
-                    try:
-                        guard = guard_from_source(item.expr, namespace, span)
-                    except ProfetaError as exc:
-                        self.fail(exc.message, exc.span or item.span, exc.hint, "python")
-                made = (guard, caught)
-                if key is not None:
-                    self.guards[key] = made
-            else:
-                guard = _Guard(made[0].source, made[0].evaluate, span)
-            self._python_warnings(made[1], span, "guard")
-            return guard
-        ent = self.entity_for(item, env, "context")
-        if not ent.is_belief:
-            self.fail(
-                f"`{item.name}` is {KIND_WORDS[ent.kind]}; a context holds beliefs and `(lambda: ...)` guards",
-                item.name_span,
-                None,
-                "kind",
-            )
-        return _BeliefQuery(self.atom_of(item, ent, env, unit))
 
     def _body_items(self, body: Any, unit: Unit, env: dict):
         if isinstance(body, S.Name):
@@ -324,7 +296,8 @@ class PlanCompiler:
             self.fail(
                 f"`{item.sign}{call.name}(...)`: `{call.name}` is {KIND_WORDS[ent.kind]}, not a belief",
                 item.span,
-                f"call an action without a sign: `{call.name}(...)`" if ent.kind == DeclKind.ACTION else None,
+                f"call an action without a sign: `{call.name}(...)`" if ent.kind == DeclKind.ACTION else
+                _RULE_AS_BELIEF.format(name=call.name, n=len(call.args)) if ent.kind == DeclKind.RULE else None,
                 "kind",
             )
         if isinstance(item, S.Call):
@@ -349,6 +322,9 @@ class PlanCompiler:
                     None,
                     "kind",
                 )
+            if ent.kind == DeclKind.RULE:
+                self.fail(f"`{item.name}` is a rule: it is queried in a context (after `/`), not run in a body",
+                          item.name_span, _RULE_AS_BELIEF.format(name=item.name, n=len(item.args)), "kind")
             self.fail(f"`{item.name}` is a sensor; sensors are added with `sensor {item.name}(...)`", item.name_span)
         what = getattr(item, "raw", None) or type(item).__name__
         self.fail(f"`{what}` is not a plan step", getattr(item, "span", None), None)

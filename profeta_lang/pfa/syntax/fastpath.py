@@ -71,7 +71,7 @@ _KIND.update({"+": _SIGN, "-": _SIGN, "#": _COMMENT})
 # Names the grammar uses as keywords: a line holding one is left to Lark.
 _KEYWORDS = frozenset(
     "PROFETA accept achieve action as belief believe const def elif else from goal if import include "
-    "lambda option pass reactor sensor singleton stage".split()
+    "lambda not option pass reactor rule sensor singleton stage".split()
 )
 
 
@@ -246,7 +246,7 @@ class _Reader:
         while self.kinds[self.i] == "&":
             self.i += 1
             conds.append(self.cond())
-        return self.t.context(conds)
+        return self.t.conj(conds)
 
     def cond(self) -> Any:
         kind = self.kinds[self.i]

@@ -6,9 +6,10 @@ The layout:
 * a plan that would pass :data:`WIDTH` columns puts each body item on its
   own line, ``]`` closing at the plan's indentation; if its head (trigger,
   context, ``>> [``) is still too long, the context is wrapped before each
-  top-level ``&``, the continuation lines indented by :data:`CONTEXT_INDENT`;
-* single spaces around ``/``, ``&``, ``>>`` and ``=``, after ``,``; none
-  inside ``( )``; every list is written like a body, ``[ a(), b() ]``
+  top-level ``&`` and ``|``, the continuation lines indented by
+  :data:`CONTEXT_INDENT`; a rule that long is wrapped so after its ``:-``;
+* single spaces around ``/``, ``&``, ``|``, ``:-``, ``>>`` and ``=``, after
+  ``,`` and after ``not``; none inside ``( )``; every list is written like a body, ``[ a(), b() ]``
   (``[]`` when empty), as in the paper; ``name/N`` in declarations;
 * strings, numbers, guards and ``if`` conditions are kept as written;
 * comments are kept (a comment inside a broken statement moves above it),
@@ -47,7 +48,7 @@ _TOKEN = re.compile(
   | (?P<WS>[ \t\f]+)
   | (?P<NUMBER>(?:\d[\d_]*(?:\.[\d_]*)?|\.\d[\d_]*)(?:[eE][+-]?\d+)?j?)
   | (?P<NAME>[A-Za-z_][A-Za-z0-9_]*)
-  | (?P<OP>>>|->|<-|[()\[\],/&+\-=:.*])
+  | (?P<OP>>>|->|<-|:-|[()\[\],/&|+\-=:.*])
     """,
     re.VERBOSE | re.DOTALL,
 )
@@ -179,7 +180,7 @@ def _without_trailing_commas(tokens: list[Tok]) -> list[Tok]:
 
 
 _WORDS = ("NAME", "NUMBER", "STRING", "GUARD", "COND")
-_BEFORE_A_SIGN = ("(", "[", ",", ">>", "/", "&", "=")
+_BEFORE_A_SIGN = ("(", "[", ",", ">>", "/", "&", "|", "=")
 
 
 def _render(tokens: list[Tok]) -> str:
@@ -190,9 +191,12 @@ def _render(tokens: list[Tok]) -> str:
     prev: Tok | None = None
     toks = _without_trailing_commas(tokens)
     last = len(toks) - 1
+
+    def not_ok(i: int) -> bool:  # `not` where a condition starts: after `/`, `&`, `|`, `(`, `:-` or `not`
+        return i > 0 and toks[i - 1][1] in ("/", "&", "|", "(", ":-", "not")
     for i, (kind, value) in enumerate(toks):
         if kind == "OP":
-            if value in (">>", "&", "="):
+            if value in (">>", "&", "=", "|", ":-"):
                 out.append(" " + value + " ")
             elif value == "/":
                 out.append("/" if is_decl or is_ros2 else " / ")
@@ -214,6 +218,8 @@ def _render(tokens: list[Tok]) -> str:
             if prev is not None and ((prev[0] in _WORDS and kind in _WORDS) or (prev == ("OP", ")") and kind == "NAME")):
                 out.append(" ")
             out.append(value)
+            if kind == "NAME" and value == "not" and i < last and toks[i + 1] == ("OP", "(") and not_ok(i):
+                out.append(" ")  # `not (a & b)`: a negation, not a call
         prev = (kind, value)
     return "".join(out)
 
@@ -235,6 +241,38 @@ def _split_at(tokens: list[Tok], sep: Tok) -> list[list[Tok]]:
     return parts
 
 
+def _conditions(tokens: list[Tok]) -> list[tuple[str, list[Tok]]]:
+    """A context's conditions outside brackets, each with the ``&`` or ``|`` before it (``""`` for the first)."""
+    out: list[tuple[str, list[Tok]]] = [("", [])]
+    level = 0
+    for tok in tokens:
+        kind, value = tok
+        if kind == "OP" and value in ("(", "["):
+            level += 1
+        elif kind == "OP" and value in (")", "]"):
+            level -= 1
+        if level == 0 and kind == "OP" and value in ("&", "|"):
+            out.append((value, []))
+            continue
+        out[-1][1].append(tok)
+    return out
+
+
+def _rule_lines(tokens: list[Tok], indent: str) -> list[str]:
+    """A rule too long for one line: its body wrapped before each ``&`` and ``|`` outside brackets, with ``\\``."""
+    arrow = next((i for i, tok in enumerate(tokens) if tok == ("OP", ":-")), None)
+    if arrow is None:
+        return [indent + _render(tokens)]
+    parts = _conditions(tokens[arrow + 1 :])
+    if len(parts) < 2:
+        return [indent + _render(tokens)]
+    lines = [indent + _render(tokens[: arrow + 1]).rstrip() + " " + _render(parts[0][1])]
+    for op, part in parts[1:]:
+        lines[-1] += " \\"
+        lines.append(indent + CONTEXT_INDENT + op + " " + _render(part))
+    return lines
+
+
 def _head_lines(head: list[Tok], indent: str) -> list[str]:
     """A plan's head (trigger, context, ``>>`` and a body's ``[``), its context wrapped before each ``&`` if too long."""
     line = _render(head)
@@ -248,16 +286,16 @@ def _head_lines(head: list[Tok], indent: str) -> list[str]:
     context, tail = rest[: arrows[-1]], rest[arrows[-1] :]
     # A context in one pair of brackets breaks inside them; a bare one needs `\` at the end of its lines.
     grouped = len(context) > 2 and context[0] == ("OP", "(") and _partners(context).get(len(context) - 1) == 0
-    conditions = _split_at(context[1:-1] if grouped else context, ("OP", "&"))
+    conditions = _conditions(context[1:-1] if grouped else context)
     if len(conditions) < 2:
         return [indent + line]
-    texts = [_render(c) for c in conditions]
+    texts = [_render(c) for _, c in conditions]
     texts[0] = _render(trigger) + " / " + ("(" if grouped else "") + texts[0]
     texts[-1] += (")" if grouped else "") + " " + _render(tail).lstrip()
     joint = "" if grouped else " \\"
     lines = [indent + texts[0] + joint]
     for k, text in enumerate(texts[1:], 1):
-        lines.append(indent + CONTEXT_INDENT + "& " + text + (joint if k < len(texts) - 1 else ""))
+        lines.append(indent + CONTEXT_INDENT + conditions[k][0] + " " + text + (joint if k < len(texts) - 1 else ""))
     return lines
 
 
@@ -333,7 +371,11 @@ def format_text(text: str, path: str = "<string>") -> tuple[str | None, list[Dia
         flush(ind)
         lines.extend(ind + comment for comment in stmt.comments)
         rendered = _render(stmt.tokens)
-        if len(ind + rendered) > WIDTH and any(v == ">>" for _, v in stmt.tokens):
+        if len(ind + rendered) > WIDTH and stmt.tokens[0] == ("NAME", "rule"):
+            if stmt.trailing:
+                lines.append(ind + stmt.trailing)
+            lines.extend(_rule_lines(stmt.tokens, ind))
+        elif len(ind + rendered) > WIDTH and any(v == ">>" for _, v in stmt.tokens):
             # (Only the statement's own length decides, so that a second run decides the same;
             # a trailing comment of a broken statement moves above it.)
             if stmt.trailing:

@@ -23,7 +23,7 @@ __all__ = [
 #: The words that start a line of their own kind (a misspelling of one is offered the word).
 LINE_KEYWORDS = (
     "belief singleton reactor goal action import from include sensor believe achieve const option accept def "
-    "if elif else pass ros2"
+    "if elif else pass ros2 rule"
 ).split()
 
 #: Lark terminal names -> what a user calls them.
@@ -99,11 +99,30 @@ def describe_unexpected(
     hint = None
     before = context.rstrip()
 
-    if re.search(r"(?:^|[/&(])\s*not$", before) and tok in ("NAME", "(", "LAMBDA"):
+    if re.search(r"(?:^|[/&|(]|:-)\s*not$", before) and "(" in exp:
         return (
-            "`not` is Python: a context has no negation",
-            "the paper joins conditions with `&`; negate Python inside a guard, `(lambda: not <condition>)`; "
-            "for a belief that must be absent, put the plan that needs it first (the first applicable plan wins)",
+            f"expected a condition after `not`, found {got}",
+            "`not` negates the condition after it: `not b(...)`, or several in brackets, `not (b(...) & c(...))`",
+        )
+    if tok in ("|", "&") and before.endswith(tok) and "(" in exp:
+        return (
+            f"expected a condition after `{tok}`, found {got}",
+            f"`{tok}{tok}` is not .pfa: a context joins its conditions with one `&` (and) or one `|` (or)",
+        )
+    if exp == {":-"}:
+        return (
+            f"expected `:-` after the rule's head, found {got}",
+            "a rule is `rule head(\"A\", ...) :- conditions`, its body a context as after a plan's `/`",
+        )
+    if "(" in exp and "not" in exp and tok in ("_NL", "$END") and before.rstrip().endswith(":-"):
+        return (
+            f"expected the rule's body after `:-`, found {got}",
+            "a rule's body is a context, as after a plan's `/`: `rule r(\"A\") :- b(\"A\") & not c(\"A\")`",
+        )
+    if tok == ">>" and "_NL" in exp and re.match(r"\s*rule\b", context):
+        return (
+            f"expected the end of the line, found {got}",
+            "a rule has no body of steps: `rule head(...) :- conditions`; a plan is `trigger / context >> [ ... ]`",
         )
     if tok == ":" and re.search(r"lambda\s*$", before):
         if not re.search(r"\(\s*lambda\s*$", before):
@@ -133,16 +152,16 @@ def describe_unexpected(
             hint = "a context starts with `/`; its conditions are joined with `&`"
         return msg, hint
     if ">>" in exp and "&" in exp:
-        msg = f"expected `>>` or `&` after the context condition, found {got}"
+        msg = f"expected `>>`, `&` or `|` after the context condition, found {got}"
         if tok == "[":
             hint = "add `>>` between the context and the body"
         elif tok == "NAME" and value in ("and", "or"):
             hint = (
                 "`and` and `or` are Python: the paper joins conditions with `&`, not `and` (`b(...) & c(...)`); "
-                "for `or`, write two plans"
+                "`|` is or (`b(...) | c(...)`)"
             )
         elif tok in ("(", "NAME", "LAMBDA", ","):
-            hint = "conditions are joined with `&`"
+            hint = "conditions are joined with `&` (and) or `|` (or)"
         return msg, hint
     if {"[", "NAME"} <= exp and before.endswith(">>"):
         msg = f"expected `[` to start the plan's body after `>>`, found {got}"
@@ -226,6 +245,11 @@ def describe_character(char: str, context: str, rest: str) -> tuple[str, str | N
         hint = "a guard is written `(lambda: <condition>)`; blocks (`def`, `if`) end their line with `:`"
     elif char == ">":
         hint = "the body comes after `>>` (two `>`)"
+    elif char in "!~" and re.search(r"(?:[/&|(]|:-|\bnot)\s*$", context):
+        hint = "negation in a context is written `not`: `not b(...)`" + (
+            " (`~` is the Python DSL's)" if char == "~" else "")
+    elif char == "\\" and rest[1:2] == "+":
+        hint = "negation in a context is written `not`: `not b(...)`, not Prolog's `\\+`"
     elif char == "!":
         hint = "goals are written without `!`: `g(...)` achieves g, `-g(...)` drops it"
     elif char == ";":

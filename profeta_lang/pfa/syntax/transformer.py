@@ -122,7 +122,8 @@ class _ToSyntax(Transformer):
             return (str(c[0]), c[1], self._s(c[0]))
         return ("", c[0], c[0].span)
 
-    def context(self, c):
+    def conj(self, c):
+        """Conditions joined by ``&``: ``("ctx", items)``, a bracketed conjunction's items taken in (what a context is)."""
         out = []
         for item in c:
             if isinstance(item, tuple) and item and item[0] == "ctx":
@@ -130,6 +131,31 @@ class _ToSyntax(Transformer):
             else:
                 out.append(item)
         return ("ctx", tuple(out))
+
+    def context(self, c):
+        """Two conjunctions or more joined by ``|`` (one is the conjunction itself: ``?context``): one :class:`~.tree.OrCond`.
+
+        An alternative that is itself an ``|`` in brackets gives its own
+        alternatives, as the Python front end does.
+        """
+        alternatives = []
+        for _, items in c:
+            if len(items) == 1 and type(items[0]) is S.OrCond:
+                alternatives.extend(items[0].alternatives)
+            else:
+                alternatives.append(items)
+        first, last = alternatives[0][0], alternatives[-1][-1]
+        return ("ctx", (S.OrCond(tuple(alternatives), _join(self.path, first.span, last.span)),))
+
+    def negation(self, c):
+        word, cond = c
+        items = cond[1] if isinstance(cond, tuple) else (cond,)
+        end = items[-1].span if items else None
+        return S.NotCond(items, _join(self.path, self._s(word), end))
+
+    def rule(self, c):
+        word, head, _arrow, body = c
+        return S.RuleLine(head, body[1], self._s(word))
 
     def body_list(self, c):
         return tuple(c)

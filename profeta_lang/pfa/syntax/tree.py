@@ -22,8 +22,12 @@ __all__ = [
     "Call",
     "Signed",
     "GuardText",
+    "NotCond",
+    "OrCond",
+    "context_leaves",
     "Value",
     "Plan",
+    "RuleLine",
     "Instance",
     "Stage",
     "Decl",
@@ -125,6 +129,35 @@ class GuardText:
     expr_span: Span | None = _span()
 
 
+@dataclass(frozen=True, slots=True)
+class NotCond:
+    """``not c`` in a context: ``items`` is the conjunction negated (a call, a guard, or a bracketed context's items)."""
+
+    items: tuple
+    span: Span | None = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class OrCond:
+    """``a | b`` in a context: ``alternatives`` are conjunctions (tuples of conditions)."""
+
+    alternatives: tuple
+    span: Span | None = _span()
+
+
+def context_leaves(items: tuple):
+    """Every call and guard of a context (its items, or a conjunction inside it), ``not`` and ``|`` looked through, in order."""
+    for item in items:
+        kind = type(item)
+        if kind is NotCond:
+            yield from context_leaves(item.items)
+        elif kind is OrCond:
+            for alternative in item.alternatives:
+                yield from context_leaves(alternative)
+        else:
+            yield item
+
+
 Value = Union[Str, Num, Name, ListV, TupleV, Call, Signed]
 
 
@@ -139,6 +172,15 @@ class Plan:
     head: Call
     context: tuple
     body: Any
+    span: Span | None = _span()
+
+
+@dataclass(frozen=True, slots=True)
+class RuleLine:
+    """``rule head :- body``: the head a call, the body a context's items (R27)."""
+
+    head: Call
+    body: tuple
     span: Span | None = _span()
 
 
@@ -324,6 +366,7 @@ class Ros2:
 
 Statement = Union[
     Plan,
+    RuleLine,
     Instance,
     Stage,
     Decl,
