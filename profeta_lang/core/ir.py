@@ -196,7 +196,7 @@ class Not:
     span: Span | None = field(default=None, compare=False)
 
     def __str__(self) -> str:
-        if len(self.items) == 1 and not isinstance(self.items[0], Or):
+        if len(self.items) == 1:  # (an Or writes its own brackets)
             return f"not {self.items[0]}"
         return f"not ({_conjunction(self.items)})"
 
