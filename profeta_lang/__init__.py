@@ -36,6 +36,7 @@ from .engine.builtins import (
     show_line,
     source,
     start,
+    wait,
     wait_seconds,
 )
 from .engine.machine import Engine, RunResult
@@ -74,6 +75,7 @@ __all__ = [
     "halt",
     "fail",
     "nop",
+    "wait",
     "wait_seconds",
     "after",
     "every",

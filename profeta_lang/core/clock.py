@@ -3,7 +3,9 @@
 Everything in the project that waits or reads the time goes through a
 clock: ``wait_seconds``, the engine's idle sleep (R16), async sensors'
 periods, simulations. On a :class:`VirtualClock` a program that waits 30 s
-takes no real time, and a run is deterministic.
+takes no real time, and a run is deterministic. Virtual time is exact (R28):
+the clock counts whole nanoseconds, and times computed on it with
+:meth:`Clock.plus` land on that grid, so fifty waits of 0.1 s read 5.0.
 """
 
 from __future__ import annotations
@@ -11,7 +13,10 @@ from __future__ import annotations
 import threading
 import time
 
-__all__ = ["Clock", "RealClock", "VirtualClock"]
+__all__ = ["Clock", "RealClock", "VirtualClock", "TICKS_PER_SECOND"]
+
+#: The virtual clock's resolution: it counts whole nanoseconds.
+TICKS_PER_SECOND = 1_000_000_000
 
 
 class Clock:
@@ -34,6 +39,14 @@ class Clock:
     def wait(self, wake: threading.Event, timeout: float | None) -> bool:
         """Wait until ``wake`` is set or ``timeout`` seconds pass; True when woken."""
         raise NotImplementedError
+
+    def plus(self, t: float, seconds: float) -> float:
+        """The time ``seconds`` after ``t`` on this clock (a timer's due time, a period's next tick).
+
+        A virtual clock's sum lands on its grid of whole nanoseconds (R28), so
+        that comparing it with :meth:`now` later never misses by a rounding error.
+        """
+        return t + seconds
 
 
 class RealClock(Clock):
@@ -60,13 +73,16 @@ class VirtualClock(Clock):
 
     ``wait`` with a timeout advances time too, unless the wake event is
     already set; without a timeout it blocks (in real time) until woken, as
-    nothing else could ever happen.
+    nothing else could ever happen. Time is kept as a whole number of
+    nanoseconds (R28): every step lands on that grid, so adding 0.1 fifty
+    times reads 5.0 and a time prints as it was written.
     """
 
     virtual = True
 
     def __init__(self, start: float = 0.0) -> None:
-        self._now = float(start)
+        self._ticks = _ticks(start)
+        self._now = self._ticks / TICKS_PER_SECOND  # now() as a float, made once per move
         self._lock = threading.Lock()
 
     def now(self) -> float:
@@ -74,14 +90,18 @@ class VirtualClock(Clock):
 
     def sleep(self, seconds: float) -> None:
         if seconds > 0:
+            step = _ticks(seconds)
             with self._lock:
-                self._now += seconds
+                self._ticks += step
+                self._now = self._ticks / TICKS_PER_SECOND
 
     def advance_to(self, t: float) -> None:
         """Move time forward to ``t`` (never backwards)."""
+        target = _ticks(t)
         with self._lock:
-            if t > self._now:
-                self._now = t
+            if target > self._ticks:
+                self._ticks = target
+                self._now = target / TICKS_PER_SECOND
 
     def wait(self, wake: threading.Event, timeout: float | None) -> bool:
         if wake.is_set():
@@ -90,3 +110,14 @@ class VirtualClock(Clock):
             return wake.wait()
         self.sleep(timeout)
         return wake.is_set()
+
+    def plus(self, t: float, seconds: float) -> float:
+        return (_ticks(t) + _ticks(seconds)) / TICKS_PER_SECOND
+
+
+def _ticks(seconds: float) -> int:
+    """``seconds`` as the nearest whole number of the virtual clock's ticks."""
+    try:
+        return round(float(seconds) * TICKS_PER_SECOND)
+    except (OverflowError, ValueError):  # inf, nan: no time on the grid
+        raise ValueError(f"virtual time moves by a finite number of seconds, not {seconds!r}") from None

@@ -44,6 +44,11 @@ class TraceKind(Enum):
     """A belief left the KB: ``fact``, ``silent`` (reactor consumed)."""
     EVENT_CANCELLED = "event_cancelled"
     """A queued ``+b`` was cancelled by ``-b`` (R05): ``event``."""
+    WAIT = "wait"
+    """The running intention waits (R24, R25): ``waiting_for`` (text), ``until`` (its limit or None), ``plan``."""
+    RESUME = "resume"
+    """A waiting intention goes on (R24, R25): ``waiting_for``, ``reason`` (event, time, ended, failed, timeout,
+    dropped), ``plan``, ``bindings``."""
     INTENTIONS_DROPPED = "intentions_dropped"
     """Intentions removed from IS (R09, R11, R12): ``count``, ``reason``."""
     STAGE = "stage"

@@ -8,10 +8,10 @@ from __future__ import annotations
 import sys
 from typing import Any
 
-from ..core.entities import Action, Belief, Reactor
+from ..core.entities import Action, Belief, BeliefChange, Reactor
 from ..core.errors import PlanFailure
-from ..core.ir import SetStage, Span
-from ..core.terms import to_term
+from ..core.ir import ActionCall, SetStage, Span, Trigger, Wait
+from ..core.terms import Var, to_term
 
 __all__ = [
     "start",
@@ -31,6 +31,7 @@ __all__ = [
     "peer",
     "source",
     "set_stage",
+    "wait",
     "BUILTIN_ACTIONS",
     "BUILTIN_BELIEFS",
 ]
@@ -133,8 +134,8 @@ class wait_seconds(Action):
 
     def execute(self) -> None:
         seconds = float(self[0])
-        if seconds < 0:
-            raise ValueError(f"wait_seconds needs a non-negative number of seconds, got {self[0]!r}")
+        if not 0 <= seconds < float("inf"):
+            raise ValueError(f"wait_seconds needs a finite, non-negative number of seconds, got {self[0]!r}")
         self.engine.clock.sleep(seconds)
 
 
@@ -218,6 +219,49 @@ def _seconds(value: Any, who: str) -> float:
 def set_stage(name: Any, *, span: Span | None = None) -> SetStage:
     """``set_stage("s")`` in a plan body: enter stage ``s`` (R08)."""
     return SetStage(to_term(name), span)
+
+
+def wait(what: Any, timeout: Any = None, *, span: Span | None = None) -> Wait:
+    """``wait(...)`` in a plan body: this intention waits, while the engine goes on with the others (R24, R25).
+
+    * ``wait(+arrived("W"), 30)``: until an event that matches ``+arrived(W)``
+      is taken (its bindings flow into the rest of the body), or fail after
+      30 s of the engine's clock; ``wait(-b(...))`` waits for a retraction;
+      without a limit it waits as long as it takes;
+    * ``wait(go_to("W"), 30)``: run the AsyncAction ``go_to`` and wait for its
+      end; it fails when the action raises, or after 30 s (then the action's
+      ``cancel()`` runs);
+    * ``wait(2.5)``: let 2.5 s pass for this intention only (``wait_seconds``
+      blocks the whole agent).
+
+    A time is a number of seconds above 0, or a variable bound when the step runs.
+    """
+    if isinstance(what, BeliefChange):
+        belief = what.belief
+        return Wait(event=Trigger(what.kind, belief.atom(), belief.kind), timeout=_wait_time(timeout, "the limit of wait"),
+                    span=span)
+    if isinstance(what, Action):
+        if not getattr(type(what), "_profeta_async", False):
+            raise TypeError(f"wait({what!r}): {what.name} is not an AsyncAction, so it has ended before the plan goes on; "
+                            "call it without wait, or make it an AsyncAction")
+        return Wait(action=ActionCall(what.atom(), type(what)), timeout=_wait_time(timeout, "the limit of wait"), span=span)
+    if isinstance(what, Belief):
+        raise TypeError(f"wait({what!r}): wait for an event, +{what!r} (asserted) or -{what!r} (retracted)")
+    if timeout is not None:
+        raise TypeError(f"wait({what!r}, {timeout!r}): a plain wait takes one argument, the time to let pass")
+    return Wait(timeout=_wait_time(what, "wait"), span=span)
+
+
+def _wait_time(value: Any, what: str) -> Any:
+    """A wait's time as the IR holds it: a variable, or a number of seconds above 0 (checked when written)."""
+    if value is None:
+        return None
+    term = to_term(value)
+    if type(term) is Var:
+        return term
+    if isinstance(term, bool) or not isinstance(term, (int, float)) or not 0 < term < float("inf"):
+        raise ValueError(f"{what} needs a positive number of seconds, got {value!r}")
+    return term
 
 
 #: name -> class of every built-in action (the .pfa compiler resolves names here).

@@ -11,7 +11,7 @@ from ..core.faults import describe
 from ..core.ir import BeliefKind
 from ..core.trace import TraceKind
 from .lazyevent import LazyEvent
-from .queues import BELIEF_KIND_OF, Q_ACHIEVE, Q_ADD, Q_DEL, Q_FAULT, Q_MSG, Q_SENSE
+from .queues import BELIEF_KIND_OF, Q_ACHIEVE, Q_ADD, Q_DEL, Q_FAULT, Q_MSG, Q_SENSE, Q_WAKE
 from .shared import SET_EVENT
 from .workers import IN_ACTION
 
@@ -132,6 +132,11 @@ class Inputs:
                 continue
             if sign is Q_MSG:  # a message from a peer (R23)
                 self._apply_message(item[1])
+                continue
+            if sign is Q_WAKE:  # an awaited AsyncAction ended (R25): the engine's own doing, never recorded
+                if self._from_actions:
+                    self._from_actions.discard(id(item))
+                self._action_ended(item[1], item[2])
                 continue
             if sign is Q_FAULT:  # an AsyncSensor thread's failure, or its recovery (R22)
                 if item[2] is None:

@@ -16,7 +16,7 @@ __all__ = ["Hooks"]
 # itself, which would make each engine a reference cycle for the GC to find.
 _MARK = object()
 _STARTED = (_MARK,)
-_OP_ACTION = Op.ACTION
+_OP_ACTION, _OP_WAIT = Op.ACTION, Op.WAIT
 
 
 class Hooks:
@@ -46,7 +46,7 @@ class Hooks:
         seen: dict[type, Any] = {}
         for plan in self._library.compiled() if plans is None else plans:
             for step in plan.steps:
-                if step[0] == _OP_ACTION:
+                if step[0] == _OP_ACTION or (step[0] == _OP_WAIT and step[4] is not None):  # (an awaited action, R25)
                     seen.setdefault(type(step[4]), step[4])
         return list(seen.values())
 
@@ -79,6 +79,9 @@ class Hooks:
         Idempotent; a later :meth:`run` starts everything again.
         """
         self._stop_threads()
+        if self._waiting is not None:  # R25: an awaited action is cancelled when its program ends
+            for w in list(self._waiting.values()):
+                self._drop_waiting(w, "shutdown")
         self.disconnect()  # peers see -peer(name)
         started, self._started = self._started, ()
         self._hooked = NO_IDS

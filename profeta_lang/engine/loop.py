@@ -47,7 +47,8 @@ class RunLoop:
 
     def idle(self) -> bool:
         """True when EQ, IS, the input queue and the timers are empty and no async work is pending."""
-        return not self._eq and not self._is and not self._inbox and not self._timers and self._async_pending == 0
+        return (not self._eq and not self._is and not self._inbox and (not self._timers or self._no_live_timers())
+                and self._async_pending == 0 and self._ready is None)
 
     def run(
         self,
@@ -157,7 +158,9 @@ class RunLoop:
             timeout = max(0.0, self.poll_period - (clock.now() - started))
         elif self._async_sensors and not self._sensor_threads:
             timeout = max(0.0, min(due for _, due in self._async_sensors) - clock.now())
-        if self._timers:  # R17: wake for the next timer
+        if self._timers:  # R17: wake for the next timer (or the next wait's limit, R24)
+            self._prune_timers()
+        if self._timers:
             left = max(0.0, self._timers[0][0] - clock.now())
             timeout = left if timeout is None else min(timeout, left)
         if until is not None:

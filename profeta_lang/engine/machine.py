@@ -8,12 +8,13 @@ each cite the rule they implement (docs/semantics.md)::
     poll the sensors    _poll_sensors             R01 (1)  (sensing.py)
     take one event      _take_event               R01 (2), R02, R03, R06  (selection.py)
     run the intentions  _run_steps, _run_intentions  R01 (3), R07-R14, R18  (intentions.py)
+    resume the ready    _resume_ready             R24      (waits.py)
 
 :meth:`Engine.run` loops over cycles and idles without spinning (R16,
 loop.py). The other parts, each a mixin of :class:`Engine` in a module of
 its own: loading a program (program.py), KB changes and their events (R04,
 R05, R08: beliefs.py), the intention stack on failure (R09-R12:
-recovery.py), starting and stopping (R16, R20, R21: lifecycle.py), the
+recovery.py), intentions that wait and awaited actions (R24, R25: waits.py), starting and stopping (R16, R20, R21: lifecycle.py), the
 threads of a real-clock run (R15: workers.py), messages between agents
 (R23: messages.py), and reports and traces (reporting.py). Plans run as
 Python code generated for each of them when it is loaded (codegen/,
@@ -48,13 +49,14 @@ from .selection import Selection
 from .sensing import Sensing
 from .shared import DEFAULT_KINDS, NO_FAULTS, NO_IDS, NO_PLANS, SET_EVENT
 from .timers import Timers
+from .waits import Waits
 from .workers import Workers
 
 __all__ = ["Engine", "RunResult"]
 
 
-class Engine(Loading, Inputs, Timers, Sensing, Selection, Beliefs, Intentions, Recovery, Hooks, RunLoop, Reporting,
-             Workers, Messaging):
+class Engine(Loading, Inputs, Timers, Sensing, Selection, Beliefs, Intentions, Waits, Recovery, Hooks, RunLoop,
+             Reporting, Workers, Messaging):
     """One PROFETA agent: KB, plan library, sensors, event queue, intentions, stage.
 
     Several engines can live in one process; nothing is shared between them.
@@ -88,6 +90,7 @@ class Engine(Loading, Inputs, Timers, Sensing, Selection, Beliefs, Intentions, R
         "_started", "_stopping", "_timers", "_wake", "_wall_end", "clock", "cycle",
         "cycle_step_limit", "cycle_time_limit", "hook_timeout", "input_limit", "kb",
         "poll_period", "program_options", "reporter", "stage", "name", "_transport",
+        "_waiting", "_awaited_events", "_ready",
     )
 
     # Attributes most engines never change, nor read while they run: class-level
@@ -182,6 +185,11 @@ class Engine(Loading, Inputs, Timers, Sensing, Selection, Beliefs, Intentions, R
         self._room_wanted = False  # a producer waits for room in the input queue (R15)
         self._reports_held = 0
         self._long_cycle: list | None = None  # when the running cycle's intentions began, the plans seen (R18; set by _look_up)
+        # R24: the intentions that wait (seq -> Waiter), the event waiters by name, the ones whose wait
+        # ended: None while there are none (most engines never wait; `is None` is the cheapest test).
+        self._waiting: dict | None = None
+        self._awaited_events: dict | None = None
+        self._ready: Any = None
         self.stage: str | None = None
         self.cycle = 0
         self.program_options: dict[str, Any] = {}
@@ -221,6 +229,8 @@ class Engine(Loading, Inputs, Timers, Sensing, Selection, Beliefs, Intentions, R
             self._take_event()
         if self._is and self._run_steps(256) and self._is:  # R01 (3): most cycles end in the first chunk of steps
             self._run_intentions()
+        if self._ready is not None:  # R24: the intentions whose wait ended, after the cycle's own
+            self._resume_ready()
         if self._reports_held:  # reports held back in a flood are summed up (see _deliver)
             self._sum_up_held()
 

@@ -211,8 +211,9 @@ def shared_library(plans: tuple) -> PlanLibrary | None:
             return library
     if type(plans) is not tuple or not plans:
         return None
-    if any(isinstance(step, ir.ActionCall) for plan in plans for step in plan.body):
-        return None
+    if any(isinstance(step, ir.ActionCall) or (isinstance(step, ir.Wait) and step.action is not None)
+           for plan in plans for step in plan.body):
+        return None  # (an awaited action, R25, has its hooks too)
     library = PlanLibrary()
     kinds: dict[str, ir.BeliefKind] = {}
     for plan in plans:

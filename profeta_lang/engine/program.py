@@ -88,7 +88,8 @@ class Loading:
         """Add a sensor; synchronous ones are polled each cycle in the order added (R01)."""
         sensor._engine = self
         if getattr(sensor, "period", None) is not None and _is_async_sensor(sensor):
-            self._own_list("_async_sensors").append([sensor, self.clock.now() + max(float(sensor.period), MIN_PERIOD)])
+            clock = self.clock
+            self._own_list("_async_sensors").append([sensor, clock.plus(clock.now(), max(float(sensor.period), MIN_PERIOD))])
         else:
             self._own_list("_sensors").append(sensor)
         if self._started and not self._running_hooks:  # added to a started engine: started now (R20)

@@ -22,7 +22,7 @@ from ..core import ir
 from ..core.ir import BeliefKind, TriggerKind
 from ..core.terms import freeze_args
 
-__all__ = ["Q_ADD", "Q_DEL", "Q_ACHIEVE", "Q_REACTOR", "Q_SENSE", "Q_FAULT", "Q_MSG", "KIND_OF", "BELIEF_KIND_OF",
+__all__ = ["Q_ADD", "Q_DEL", "Q_ACHIEVE", "Q_REACTOR", "Q_SENSE", "Q_FAULT", "Q_MSG", "Q_WAKE", "KIND_OF", "BELIEF_KIND_OF",
            "Event", "Intention", "event_view"]
 
 Q_ADD, Q_DEL, Q_ACHIEVE = TriggerKind.ADD._value_, TriggerKind.DEL._value_, TriggerKind.ACHIEVE._value_
@@ -34,6 +34,8 @@ Q_SENSE = "sense"
 Q_FAULT = "fault"
 #: A message from a peer: ``(Q_MSG, message)`` (engine.messages, R23).
 Q_MSG = "message"
+#: An awaited AsyncAction ended: ``(Q_WAKE, waiter, exception or None)`` (engine.waits, R25).
+Q_WAKE = "wake"
 #: A sign -> its TriggerKind; a belief kind's value -> its BeliefKind.
 KIND_OF = {k._value_: k for k in TriggerKind}
 BELIEF_KIND_OF = {k._value_: k for k in BeliefKind}

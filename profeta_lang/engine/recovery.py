@@ -44,7 +44,7 @@ class Recovery:
         self._report(Severity.ERROR, f"guard raised {describe(exc)}; plan skipped", plan.plan.span, exc=exc)
 
     def _cancel_intentions(self, name: str, args: tuple, current: Intention) -> None:
-        """R09: drop the intentions chosen by ``+b`` for this belief, except the running one."""
+        """R09: drop the intentions chosen by ``+b`` for this belief, except the running one (IS only: not waiting ones, R24)."""
         stack = self._is
         if not stack:
             return
@@ -63,7 +63,11 @@ class Recovery:
             stack[:] = kept
 
     def _drop_goal(self, name: str, args: tuple) -> None:
-        """R11: pop IS down to the entry achieving the goal, then push a ``-goal`` plan."""
+        """R11: pop IS down to the entry achieving the goal, then push a ``-goal`` plan.
+
+        When IS does not achieve it, a waiting intention that does is dropped
+        down to it instead, with the ``-goal`` plan pushed on what is left (R24).
+        """
         stack = self._is
         goal = (name, args)
         for i in range(len(stack) - 1, -1, -1):
@@ -72,6 +76,9 @@ class Recovery:
                     self._emit(TraceKind.INTENTIONS_DROPPED, count=len(stack) - i, reason=f"-{ir.Atom(name, args)}")
                 del stack[i:]
                 break
+        else:
+            if self._waiting is not None and self._drop_waiting_goal(name, args):
+                return
         chosen = self._select(_FAIL, name, args)
         if chosen is not None:
             stack.append(chosen)

@@ -40,6 +40,8 @@ class Selection:
                     other = waiting.pop(key, None)
                 if other is not item and (other is None or not _unregister(waiting, key, other, item)):
                     continue  # cancelled by a -b before it was taken (R05)
+            if self._awaited_events is not None:  # R24: intentions waiting for this event go on (after this cycle's)
+                self._wake_waiters(sign, name, args)
             observed = self._observers
             if observed:
                 self._emit(TraceKind.EVENT, event=event_view(item))

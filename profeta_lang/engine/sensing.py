@@ -30,7 +30,7 @@ class Sensing:
                 sensor, due = entry
                 if now >= due:
                     period = max(float(sensor.period), MIN_PERIOD)
-                    entry[1] = due + period * (int((now - due) / period) + 1)  # the next due time after now
+                    entry[1] = self.clock.plus(due, period * (int((now - due) / period) + 1))  # the next due time after now
                     self._apply_sensor(sensor)
 
     def _apply_sensor(self, sensor: Any) -> None:

@@ -29,6 +29,7 @@ class Op:
     DROP = 4
     SET_STAGE = 5
     STATEMENT = 6
+    WAIT = 7
 
 
 class Unground(Exception):
@@ -145,4 +146,7 @@ def compile_step(step: ir.Step, namespace: dict) -> tuple:
         return (Op.SET_STAGE, step, args, arg_recipe(args))
     if isinstance(step, ir.Statement):
         return (Op.STATEMENT, step, None)  # the generated code runs it (codegen)
+    if isinstance(step, ir.Wait):  # the engine's Waits._wait reads the rest off the IR node
+        proto = None if step.action is None else step.action.impl.__new__(step.action.impl)
+        return (Op.WAIT, step, None, None, proto)
     raise TypeError(f"not a plan step: {step!r}")

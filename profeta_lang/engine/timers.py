@@ -35,7 +35,8 @@ class Timers:
         if not isinstance(name, str) or not name:
             raise ValueError(f"a timer names the belief it asserts, as a string; got {name!r}")
         self._timer_seq += 1
-        heapq.heappush(self._own_list("_timers"), [self.clock.now() + seconds, self._timer_seq, name, tuple(args), seconds if every else None])
+        clock = self.clock
+        heapq.heappush(self._own_list("_timers"), [clock.plus(clock.now(), seconds), self._timer_seq, name, tuple(args), seconds if every else None])
         self._wake.set()
 
     def cancel_timers(self, name: str) -> int:
@@ -49,7 +50,18 @@ class Timers:
 
     def timers(self) -> list[tuple[float, str, tuple, float | None]]:
         """The timers waiting, soonest first: ``(due time, name, args, period or None)``."""
-        return [(t[0], t[2], t[3], t[4]) for t in sorted(self._timers)]
+        return [(t[0], t[2], t[3], t[4]) for t in sorted(self._timers) if t[2] is not None]  # (not waits' limits)
+
+    def _prune_timers(self) -> None:
+        """Drop the limits of waits that ended from the top of the heap (they are left in it when a wait ends early)."""
+        timers = self._timers
+        while timers and timers[0][2] is None and timers[0][3] is None:
+            heapq.heappop(timers)
+
+    def _no_live_timers(self) -> bool:
+        """True when every timer left is the limit of a wait that ended (R24): none will ever fire."""
+        self._prune_timers()
+        return not self._timers
 
     def _fire_timers(self) -> None:
         """R17: the timers due by now assert their beliefs, in order of due time, before other input."""
@@ -57,10 +69,15 @@ class Timers:
         now = self.clock.now()
         while timers and timers[0][0] <= now:
             due, _, name, args, period = timers[0]
+            if name is None:  # a wait's limit (R24): ``args`` is its waiter, None once the wait ended
+                heapq.heappop(timers)
+                if args is not None:
+                    self._wait_timed_out(args)
+                continue
             if period is None:
                 heapq.heappop(timers)
             else:  # a ticker: the next time is counted from the last due time, so it does not drift
-                timers[0][0] = due + period * (int((now - due) / period) + 1)
+                timers[0][0] = self.clock.plus(due, period * (int((now - due) / period) + 1))
                 heapq.heapreplace(timers, timers[0])
             kind = self._kinds.get(name, _REACTOR)
             if self._observers:

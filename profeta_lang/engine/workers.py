@@ -84,7 +84,8 @@ class _Pool:
 class Workers:
     """AsyncAction workers, AsyncSensor threads and hook calls (a mixin: the engine holds the state)."""
 
-    def _submit_async(self, action: Any, step: tuple) -> None:
+    def _submit_async(self, action: Any, step: tuple, done: Callable[[BaseException | None], None] | None = None) -> None:
+        """Run an AsyncAction on a worker (R19); ``done(exception or None)`` is told how it ended, if given (R25)."""
         if self._executor is None:
             if self._async_lock is None:  # made once, on the engine's thread, before any worker reads it
                 self._async_lock = threading.Lock()
@@ -97,7 +98,13 @@ class Workers:
             try:
                 action.execute()
             except BaseException as exc:  # noqa: BLE001 - R19: whatever it raised is the action's failure
-                self._async_failed(action, step, exc)
+                if done is None:
+                    self._async_failed(action, step, exc)
+                else:
+                    done(exc)
+            else:
+                if done is not None:
+                    done(None)
             finally:
                 with self._async_lock:
                     self._async_pending -= 1

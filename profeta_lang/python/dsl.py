@@ -155,7 +155,8 @@ def _step(item: Any, span: ir.Span | None) -> ir.Step:
         return ir.DropGoal(item.goal.atom())
     if isinstance(item, str):
         return statement_from_source(item, span)
-    if isinstance(item, (ir.SetStage, ir.ActionCall, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.DropGoal, ir.Statement)):
+    if isinstance(item, (ir.SetStage, ir.ActionCall, ir.AddBelief, ir.DelBelief, ir.Achieve, ir.DropGoal, ir.Statement,
+                         ir.Wait)):
         return item
     if isinstance(item, Belief):
         raise TypeError(f"belief {item!r} in a plan body needs '+' (assert) or '-' (retract)")

@@ -157,6 +157,15 @@ def event_record(ev: TraceEvent) -> dict[str, Any]:
             rec["silent"] = bool(d.get("silent"))
     elif k is TraceKind.EVENT_CANCELLED:
         rec["event"] = str(d.get("event"))
+    elif k in (TraceKind.WAIT, TraceKind.RESUME):
+        rec["waiting_for"] = d.get("waiting_for")
+        plan = d.get("plan")
+        rec["plan"] = str(plan.trigger) if plan is not None else None
+        if k is TraceKind.WAIT:
+            rec["until"] = d.get("until")
+        else:
+            rec["reason"] = d.get("reason")
+            rec["bindings"] = _bindings(d.get("bindings") or {})
     elif k is TraceKind.INTENTIONS_DROPPED:
         rec["count"] = d.get("count")
         rec["reason"] = d.get("reason")
@@ -177,6 +186,9 @@ def event_record(ev: TraceEvent) -> dict[str, Any]:
 # ---------------------------------------------------------------- text
 
 _LABEL = 6
+#: Why a waiting intention goes on (R24, R25), as a trace line says it.
+_RESUMED = {"event": "the event came", "time": "its time is up", "ended": "the action ended",
+            "failed": "the action failed", "timeout": "timed out", "dropped": "its goal was dropped"}
 
 
 def _line(label: str, text: str) -> str:
@@ -216,6 +228,12 @@ def text_lines(rec: dict[str, Any]) -> list[str]:
         return [_line("kb", "-" + rec["belief"] + ("  (reactor consumed)" if rec.get("silent") else ""))]
     if k == "event_cancelled":
         return [_line("event", f"{rec['event']} cancelled (retracted before it was taken)")]
+    if k == "wait":
+        until = f" (until t={rec['until']:g})" if rec.get("until") is not None else ""
+        return [_line("wait", f"{rec['waiting_for']}{until}")]
+    if k == "resume":
+        why = _RESUMED.get(rec.get("reason") or "", rec.get("reason") or "")
+        return [_line("wake", f"{rec['waiting_for']} ({why})")]
     if k == "intentions_dropped":
         n = rec["count"]
         return [_line("drop", f"{n} intention{'s' if n != 1 else ''} ({rec['reason']})")]

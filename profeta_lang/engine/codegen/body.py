@@ -13,7 +13,7 @@ from ..steps import arg_recipe, open_arg_recipe
 from .context import inline_expression
 from .source import Bound, PlanSource, step_span, where, write_block
 from .tailcall import hoisted_queries, tail_self_call, write_tail_self
-from .templates import ACTION, ASYNC_ACTION, SINGLETON_ADD, TEMPLATES
+from .templates import ACTION, ASYNC_ACTION, SINGLETON_ADD, TEMPLATES, WAIT
 
 __all__ = ["write_run"]
 
@@ -120,6 +120,12 @@ def write_run(src: PlanSource, plan: ir.Plan, bound: list[str]) -> None:
                 write_tail_self(src, plan, known, ind, dict(fields, emit=emit))
             else:
                 write_block(w, ind, template, **fields)
+        elif isinstance(step, ir.Wait):
+            write_block(w, ind, WAIT, k=k)
+            if step.event is not None:  # the match binds the pattern's variables for the rest of the body (R24)
+                names = [a.name for a in step.event.atom.args if type(a) is Var and a.name != "_"]
+                known.surely.update(names)
+                known.maybe.update(names)
         elif isinstance(step, ir.SetStage):
             stage_args = (step.stage,)
             args = _args_expr(src, step, stage_args, known, arg_recipe(stage_args))

@@ -108,5 +108,6 @@ def tail_self_call(plan: ir.Plan) -> bool:
     t = plan.trigger
     last = plan.body[-1] if plan.body else None
     return (t.kind is TriggerKind.ACHIEVE and isinstance(last, ir.Achieve)
-            and last.atom.name == t.atom.name and len(last.atom.args) == len(t.atom.args))
+            and last.atom.name == t.atom.name and len(last.atom.args) == len(t.atom.args)
+            and not any(isinstance(step, ir.Wait) for step in plan.body))  # a wait returns to the engine (R24)
 

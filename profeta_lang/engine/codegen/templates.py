@@ -9,7 +9,7 @@ from __future__ import annotations
 from ...core import ir
 from .source import indented
 
-__all__ = ["ACTION", "ASYNC_ACTION", "SINGLETON_ADD", "TEMPLATES", "CANDIDATES", "OBSERVED", "APPLIES", "NO_PLAN"]
+__all__ = ["WAIT", "ACTION", "ASYNC_ACTION", "SINGLETON_ADD", "TEMPLATES", "CANDIDATES", "OBSERVED", "APPLIES", "NO_PLAN"]
 
 
 # What each kind of step is compiled to ({k}: the step's index; {args}: its
@@ -26,6 +26,11 @@ else:
 """
 
 
+# R24, R25: the intention waits (it leaves IS): the engine's Waits._wait, then back to the engine.
+WAIT = """\
+eng._wait(cur, cur.plan.steps[{k}])  # R24
+return {k} + 1 - pc
+"""
 ASYNC_ACTION = """\
 eng._run_action(cur.plan.steps[{k}], {args})  # R19: an AsyncAction
 """

@@ -45,11 +45,12 @@ from .model import (
 from .plans import PlanCompiler
 from .ros2lines import Ros2Lines
 from .setup import SetupLines
+from .waits import WaitSteps
 
 __all__ = ["Entity", "Compiled", "compile_file", "compile_text", "stdlib_dir", "KNOWN_OPTIONS", "kind_of_class", "atom_name_of"]
 
 
-class Compiler(Loader, Expander, Declarations, PlanCompiler, SetupLines, Ros2Lines):
+class Compiler(Loader, Expander, Declarations, PlanCompiler, WaitSteps, SetupLines, Ros2Lines):
     """Compiles one program (a root file and what it includes)."""
 
     def __init__(self, *, run_imports: bool = True, overrides: dict[str, str] | None = None) -> None:

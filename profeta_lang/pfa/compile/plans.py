@@ -28,6 +28,7 @@ from .model import (
     py_value,
 )
 from .setup import ACCEPT_KIND
+from .waits import TIMERS
 
 # The IR nodes a plan is made of, without the frozen dataclass's __init__ (:mod:`..syntax.frozen`).
 _Atom, _Trigger, _BeliefQuery, _AddBelief, _DelBelief, _Achieve, _ActionCall, _Statement, _Plan, _Span, _Guard = map(
@@ -333,11 +334,15 @@ class PlanCompiler:
                     self.fail("`set_stage` takes one argument, the stage's name", item.name_span, None, "arity")
                 value = self.value_of(item.args[0], env, unit)
                 return pb.set_stage(value, span=item.span)
+            if item.name == "wait" and item.name not in env:  # R24, R25 (compile/waits.py)
+                return self.wait_step(item, unit, env)
             ent = self.entity_for(item, env, "body")
             atom = self.atom_of(item, ent, env, unit)
             if ent.kind == DeclKind.ACTION:
                 if ent.cls is pb.send or ent.cls is pb.broadcast:
                     self._check_send(atom, ent.cls is pb.send)
+                elif ent.cls in TIMERS:  # R17: what the timer asserts is declared
+                    self.check_timer(atom, ent.cls, item.span)
                 return _ActionCall(atom, ent.cls)
             if ent.kind == DeclKind.GOAL:
                 return _Achieve(atom)
