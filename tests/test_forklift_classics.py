@@ -18,9 +18,9 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 PROGRAMS = ROOT / "programs"
 GOLDEN = ROOT / "tests" / "golden" / "forklift" / "classics"
-# The forklift, the cleaner and the fleet have tests of their own (test_forklift_golden.py,
-# test_cleaner.py, test_fleet.py).
-CLASSICS = sorted(p.stem for p in PROGRAMS.glob("*.pfa") if p.stem not in ("forklift", "cleaner")
+# The forklift, the cleaner, the patrol and the fleet have tests of their own (test_forklift_golden.py,
+# test_cleaner.py, test_patrol.py, test_fleet.py).
+CLASSICS = sorted(p.stem for p in PROGRAMS.glob("*.pfa") if p.stem not in ("forklift", "cleaner", "patrol")
                   and not p.stem.startswith("fleet"))
 
 

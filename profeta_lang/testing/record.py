@@ -199,6 +199,8 @@ class TraceLog:
             self._text(ev)
         if k is TraceKind.STEP:
             step = d.get("step")
+            if isinstance(step, ir.Wait) and step.action is not None:  # an awaited action is called too (R25)
+                step = step.action
             if isinstance(step, ir.ActionCall):
                 plan = d.get("plan")
                 self.actions.append(ActionCall(step.atom.name, _step_args(step, d.get("bindings") or {}), ev.time,

@@ -53,6 +53,15 @@ def step_text(step: Any, bindings: dict | None = None) -> str:
         return _atom_text(step.atom, b)
     if isinstance(step, ir.SetStage):
         return f"set_stage({format_term(_subst(step.stage, b))})"
+    if isinstance(step, ir.Wait):
+        parts = []
+        if step.event is not None:
+            parts.append(("+" if step.event.kind is ir.TriggerKind.ADD else "-") + _atom_text(step.event.atom, b))
+        elif step.action is not None:
+            parts.append(_atom_text(step.action.atom, b))
+        if step.timeout is not None:
+            parts.append(format_term(_subst(step.timeout, b)))
+        return f"wait({', '.join(parts)})"
     return str(step)
 
 
