@@ -185,6 +185,14 @@ async def test_hover_tells_kind_arity_docstring_and_stage_plans(client: Language
     assert "built-in" in builtin
 
 
+async def test_hover_on_wait_tells_its_three_forms(client: LanguageClient, tmp_path):
+    text = 'goal main/0\nreactor go/0\nmain() >> [ wait(+go(), 30), wait(2.5) ]\nachieve main()\n'
+    uri = _open(client, tmp_path / "waits.pfa", text)
+    assert await _diagnostics(client, uri) == []
+    found = await client.text_document_hover_async(T.HoverParams(_doc(uri), _pos(text, "wait(2.5)", 1)))
+    assert "built-in" in found.contents.value and "R24" in found.contents.value
+
+
 async def test_definition_goes_into_pfa_and_into_python(client: LanguageClient, program):
     path, text = program
     uri = _open(client, path)

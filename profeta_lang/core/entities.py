@@ -344,10 +344,22 @@ class AsyncAction(Action):
     virtual time, so that simulated runs stay deterministic. On every clock
     its failure (an exception) does not fail the plan, which has gone on:
     it raises the reactor ``action_failed(Name, Args, Error)`` at the next
-    cycle, which a plan can handle (R19).
+    cycle, which a plan can handle (R19). A plan that must go on only when
+    it ends awaits it: ``wait(go_to("W"), 30)`` (R25).
     """
 
     _profeta_async = True
+
+    def cancel(self) -> None:
+        """Stop what :meth:`execute` is doing: the plan that awaits it does not wait any more (R25).
+
+        Called on the engine's thread, once, when a ``wait(action(...), S)``
+        times out, when the goal the awaiting intention achieves is dropped
+        (``-g``), or when the engine shuts down while it waits; ``execute()``
+        may still be running on its worker then, so tell it to stop (set a
+        flag it reads, stop the motors) rather than wait for it. Does nothing
+        unless overridden; what it raises is reported and the engine goes on.
+        """
 
 
 # ---------------------------------------------------------------- sensors

@@ -146,6 +146,9 @@ def _names(result: Compiled, at_start: bool) -> list[T.CompletionItem]:
     if not at_start:
         items.append(T.CompletionItem(label="set_stage", kind=T.CompletionItemKind.Function,
                                       detail="built-in: set_stage(name)", documentation=pb.set_stage.__doc__))
+        items.append(T.CompletionItem(label="wait", kind=T.CompletionItemKind.Function,
+                                      detail="built-in: wait(+event(...), seconds), wait(action(...), seconds), wait(seconds)",
+                                      documentation=pb.wait.__doc__))
     for name, (definition, _unit) in sorted(result.groups.items()):
         items.append(T.CompletionItem(label=name, kind=T.CompletionItemKind.Module,
                                       detail=f"plan group ({', '.join(definition.params)})"))

@@ -51,6 +51,9 @@ def hover(result: Compiled, path: str, line: int, column: int, line_text: str) -
         word = word_at(line_text, column)
         if word == "set_stage":
             return _doc_block("set_stage(name)", "built-in", inspect.getdoc(pb.set_stage))
+        if word == "wait":
+            return _doc_block("wait(+event(...), seconds) | wait(async_action(...), seconds) | wait(seconds)", "built-in",
+                              inspect.getdoc(pb.wait))
         return None
     if ref.kind == "entity":
         return _hover_entity(result, ref.name)

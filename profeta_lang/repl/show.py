@@ -102,9 +102,17 @@ class ShowCommands:
     def cmd_intentions(self, arg: str, col: int) -> None:
         self._no_arg("intentions", arg, col)
         stack = self.engine.intentions()
-        if not stack:
+        waiting = self.engine.waiting()
+        if not stack and not waiting:
             self.write("no intentions")
             return
+        self._stack(stack)
+        for w in waiting:  # R24: each waits with its own plans
+            until = f", until t={w.until:g}" if w.until is not None else ""
+            self.write(f"waiting for {w.waiting_for} (since t={w.since:g}{until}):")
+            self._stack(w.intentions)
+
+    def _stack(self, stack: list) -> None:
         for depth, it in enumerate(reversed(stack)):
             plan = it.plan.plan
             bind = ", ".join(f"{k}={format_term(v)}" for k, v in it.bindings.items() if not k.startswith("_"))
