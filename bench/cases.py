@@ -34,14 +34,15 @@ class Case:
 # ---------------------------------------------------------------- sizes
 
 DEFAULT = {"W1": 1_000_000, "W2": 10_000, "W2L": 100_000, "W3": 100_000, "W4": 100_000, "W5": 100_000, "W6": 1_000, "W7": 10_000, "W8": 1,
-           "W9": 100_000, "W10": 1_000, "W11": 2_000}
+           "W9": 100_000, "W10": 1_000, "W11": 2_000, "W12": 1_000}
 DEFAULT_PEER = {"W1": 100_000, "W2": 10_000, "W3a": 100_000, "W3b": 10_000}
-TINY = {"W1": 200, "W2": 20, "W2L": 40, "W3": 200, "W4": 200, "W5": 200, "W6": 20, "W7": 40, "W8": 1, "W9": 200, "W10": 20, "W11": 20}
+TINY = {"W1": 200, "W2": 20, "W2L": 40, "W3": 200, "W4": 200, "W5": 200, "W6": 20, "W7": 40, "W8": 1, "W9": 200, "W10": 20, "W11": 20,
+        "W12": 50}
 TINY_PEER = {"W1": 200, "W2": 20, "W3a": 200, "W3b": 200}
 # Jason's W3b is quadratic in the queued events (bench/README.md): 100,000 would
 # take a quarter of an hour, so it runs at 10,000 like python-agentspeak's.
-DEFAULT_JASON = {"W1": 1_000_000, "W2": 10_000, "W3a": 100_000, "W3b": 10_000}
-TINY_JASON = {"W1": 200, "W2": 20, "W3a": 200, "W3b": 200}
+DEFAULT_JASON = {"W1": 1_000_000, "W2": 10_000, "W3a": 100_000, "W3b": 10_000, "W12": 1_000}
+TINY_JASON = {"W1": 200, "W2": 20, "W3a": 200, "W3b": 200, "W12": 50}
 JASON_CALLS = ("jason", "jason_startup")
 NOT_MEASURED = "not measured"
 # W4 and W5 compare a small and a large configuration (the ratio is what counts).
@@ -279,9 +280,32 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict, jason_sizes: dict | 
         }
 
     cases.append(Case("W8", "W8", {"ours": ("w8_forklift", "ours", sizes["W8"])}, w8))
+    cases.append(_waits_case(sizes, jason_sizes))
     cases.extend(_message_cases(sizes))
     cases.extend(_ros_cases(sizes))
     return cases
+
+
+def _waits_case(sizes: dict, jason_sizes: dict) -> Case:
+    """W12: intentions that wait on their own events (R24), woken in random order; Jason's ``.wait`` beside it."""
+    n = sizes.get("W12", 1_000)
+    jn = jason_sizes.get("W12", n)
+
+    def w12_jason(work: float, run: dict, n: int = n, jn: int = jn) -> str:
+        return f"{_n(jn / work)} events/s" + (f" ({_n(jn)} waiters)" if jn != n else "")
+
+    def w12(r: dict, n: int = n, jn: int = jn) -> dict:
+        ours = r["ours"]
+        return {
+            "size": f"{_n(n)} waiting intentions, woken in random order",
+            "ours": f"{_n(ours['events_per_s'])} events/s; {ours['bytes_per_waiting']:,.0f} bytes per waiting intention",
+            "peak": _mb(ours),
+            "target": "report",
+            "met": None,
+            **_jason_cells(r, ours["seconds"], n, jn, w12_jason),
+        }
+
+    return Case("W12", "W12", {"ours": ("w12_waits", "ours", n), **_jason_calls("w12", jn)}, w12, (), JASON_CALLS)
 
 
 def _ros_cases(sizes: dict) -> list[Case]:

@@ -71,6 +71,7 @@ PROGRAMS_BY_NAME = {
     ),
     "w3a": _events("events_one_at_a_time"),
     "w3b": _events("events_queued"),
+    "w12": Program("waits.mas2j", ("waits.asl",), (("waits.asl", r"\bwaiters\((\d+)\)"),), {"waiters": SIZE, "woken": SIZE}),
 }
 
 

@@ -435,3 +435,37 @@ def test_r17_profeta_check_finds_a_misspelled_timer_name():
     assert '`every` asserts beat with 0 arguments, but it takes 1' in messages
     assert '`cancel_timer` names "main", which is a goal: a timer asserts a belief (a reactor)' in messages
     assert len(result.diagnostics) == 3
+
+
+def test_r24_a_recorded_run_with_waits_replays_the_same_decisions(tmp_path):
+    import io
+
+    from profeta_lang import PlanCollector
+    from profeta_lang.replay import Recorder, load_recording, prepare_replay, replay
+
+    def program(target):
+        with defining(target):
+            mission() >> [go("c8"), go("c9"), log("done"), halt()]
+            go("W") >> [wait(+arrived("W"), 0.5), log("at", "W")]
+            -go("W") >> [log("late", "W")]
+
+    eng, _ = _engine(RealClock())
+    program(eng)
+    out = io.StringIO()
+    rec = Recorder(out, eng)
+    eng.add_observer(rec)
+    eng.achieve(mission())
+    threading.Timer(0.1, lambda: eng.assert_belief(arrived("c8"))).start()
+    assert eng.run(wall_timeout=10) is RunResult.HALTED
+    rec.close()
+    recorded = [e[1:] for e in LOG]
+    assert recorded == [("at", "c8"), ("late", "c9"), ("done",)]
+    path = tmp_path / "waits.jsonl"
+    path.write_text(out.getvalue())
+    LOG.clear()
+    collector = PlanCollector()
+    program(collector)
+    again, _ = _engine()
+    prepare_replay(again, collector.program(), load_recording(str(path)))
+    assert replay(again, load_recording(str(path)))
+    assert [e[1:] for e in LOG] == recorded
