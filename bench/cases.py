@@ -291,19 +291,26 @@ def _waits_case(sizes: dict, jason_sizes: dict) -> Case:
     n = sizes.get("W12", 1_000)
     jn = jason_sizes.get("W12", n)
 
-    def w12_jason(work: float, run: dict, n: int = n, jn: int = jn) -> str:
-        return f"{_n(jn / work)} events/s" + (f" ({_n(jn)} waiters)" if jn != n else "")
-
     def w12(r: dict, n: int = n, jn: int = jn) -> dict:
         ours = r["ours"]
-        return {
+        row = {
             "size": f"{_n(n)} waiting intentions, woken in random order",
             "ours": f"{_n(ours['events_per_s'])} events/s; {ours['bytes_per_waiting']:,.0f} bytes per waiting intention",
             "peak": _mb(ours),
             "target": "report",
             "met": None,
-            **_jason_cells(r, ours["seconds"], n, jn, w12_jason),
         }
+        jason = r.get("jason")
+        if "jason" not in r:
+            row["jason"] = NOT_MEASURED
+        elif not jason or "error" in jason:
+            row["jason"] = "failed (see results.json)"
+        else:  # the agent times its own loop of wake-ups (agent_s), as ours is timed: start-up and spawning left out
+            rate = jn / jason["agent_s"]
+            row.update({"jason": f"{_n(rate)} events/s" + (f" ({_n(jn)} waiters)" if jn != n else ""),
+                        "jason_ratio": f"{ours['events_per_s'] / rate:.1f}x", "jason_peak": _mb(jason),
+                        "jason_factor": ours["events_per_s"] / rate})
+        return row
 
     return Case("W12", "W12", {"ours": ("w12_waits", "ours", n), **_jason_calls("w12", jn)}, w12, (), JASON_CALLS)
 

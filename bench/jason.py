@@ -2,7 +2,7 @@
 
 Jason is not installed with the project: the bench measures it only when it is
 given a jar (``python -m bench --jason-jar PATH`` or ``PROFETA_JASON_JAR``), which
-must be Jason 3.3.0 built from its source and run with Java 17 (bench/README.md).
+must be Jason 3.3.0 built from its source and run with Java 21 or newer (bench/README.md).
 
 Every measurement is a fresh ``java`` process running one of the peer programs
 of ``peers/jason/`` (copied into a temporary directory with the workload's size
@@ -85,7 +85,7 @@ def find_jar(option: str | None) -> Path | None:
         source = "--jason-jar" if option is not None else ENV_VAR
         raise JasonError(f"{source} names {value}, which is not a file")
     if shutil.which("java") is None:
-        raise JasonError("measuring Jason needs `java` (Java 17) on PATH, and there is none")
+        raise JasonError("measuring Jason needs `java` (Java 21 or newer) on PATH, and there is none")
     return jar.resolve()
 
 
