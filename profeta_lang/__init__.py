@@ -38,6 +38,7 @@ from .engine.builtins import (
     show_line,
     source,
     start,
+    wait,
     wait_seconds,
 )
 from .engine.machine import Engine, RunResult
@@ -78,6 +79,7 @@ __all__ = [
     "halt",
     "fail",
     "nop",
+    "wait",
     "wait_seconds",
     "after",
     "every",
