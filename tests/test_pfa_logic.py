@@ -162,6 +162,25 @@ believe go()
     assert not any(f[3].startswith("rule `reachable`") for f in found)
 
 
+def test_r27_check_warns_of_a_rule_with_no_base_case(tmp_path):
+    diags = _diagnostics('''belief edge/2, stop/1
+reactor go/0
+rule loop("A") :- edge("A", "B") & loop("B")
+rule a("X") :- b("X")
+rule b("X") :- edge("X", "_") & a("X") | a("X")
+rule fine("A") :- edge("A", "B") & fine("B")
+rule fine("A") :- stop("A")
+rule safe("A") :- edge("A", "_") & not loop("A")
+rule stop("A") :- stop("A")
++go() / loop("q") & a("q") & fine("q") & safe("q") >> []
+believe go()
+''', tmp_path)
+    found = [(d.span.line, d.message.split(":")[0]) for d in diags if d.code == "no-base-case"]
+    assert found == [(3, "rule `loop/1` can never hold"), (4, "rule `a/1` can never hold"),
+                     (5, "rule `b/1` can never hold")]
+    assert all(d.severity is Severity.WARNING for d in diags if d.code == "no-base-case")
+
+
 def test_r27_pfa_and_dsl_give_the_same_ir_and_trace(capsys):
     program = _pfa((EXAMPLES / "routes.pfa").read_text(encoding="utf-8"), "routes.pfa")
 

@@ -89,6 +89,8 @@ class drive(AsyncAction):
         deadline = time.monotonic() + self.seconds
         while time.monotonic() < deadline and not getattr(self, "stopped", False):
             time.sleep(0.005)
+        if getattr(self, "stopped", False):
+            return  # cancelled: a thread left over from one test must not write into the next one's MOTORS
         if self.fails:
             raise RuntimeError(f"blocked on the way to {self[0]}")
         MOTORS.append(("done", self[0]))
@@ -209,6 +211,20 @@ def test_r24_a_bad_time_is_a_failure_when_it_runs_and_a_check_error_when_written
     errors = [(d.span.line, d.span.column, d.message) for d in result.diagnostics]
     assert (3, 21, "the limit of `wait` needs a positive number of seconds, not 0") in errors
     assert any("`wait` needs a positive number of seconds, not 'x'" in e[2] for e in errors)
+
+
+def test_r24_profeta_check_knows_a_wait_pattern_binds_and_an_awaited_action_uses(tmp_path):
+    (tmp_path / "binds_robot.py").write_text(
+        "from profeta_lang import AsyncAction\n\nclass go_to(AsyncAction):\n    def execute(self):\n        pass\n",
+        encoding="utf-8")
+    text = ('from binds_robot import go_to\ngoal g/0\nreactor arrived/1, r/0\n'
+            'g() >> [ wait(+arrived("W"), 5), show_line("at", "W"), wait(go_to("Q")), wait(+r(), "T") ]\n')
+    path = tmp_path / "binds.pfa"
+    path.write_text(text, encoding="utf-8")
+    found = [(d.span.line, d.span.column, d.message) for d in compile_text(text, str(path)).diagnostics]
+    assert (4, 67, 'variable "Q" is used here, but nothing before it binds it') in found
+    assert (4, 85, 'variable "T" is used here, but nothing before it binds it') in found
+    assert not any('"W"' in message for _, _, message in found)
 
 
 def test_r24_an_intention_that_waits_keeps_an_engine_from_idling_only_while_its_limit_runs():

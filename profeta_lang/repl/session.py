@@ -42,7 +42,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "+b(...)": ("", "assert a belief (an undeclared name becomes a plain belief)"),
     "-b(...)": ("", "retract a belief"),
     "!g(...)": ("", "achieve a goal (or just type g(...))"),
-    "kb": ("[PATTERN]", "the beliefs; a pattern with variables (\"X\", _) filters"),
+    "kb": ("[PATTERN]", "the beliefs; a pattern with variables (\"X\", _) filters; of a rule, its solutions"),
     "plans": ("[NAME]", "the plans (of trigger NAME) with their source positions"),
     "stage": ("", "the current stage"),
     "stages": ("", "every stage"),

@@ -9,11 +9,14 @@ from __future__ import annotations
 import time
 
 from ..core import ir
-from ..core.terms import format_term
+from ..core.terms import Var, format_term
 from ..views.trace import plan_text, step_text, where
 from .line import WORD, LineError
 
 __all__ = ["ShowCommands"]
+
+#: ``kb`` of a rule lists at most this many solutions (a recursive rule may have endless ones).
+_MAX_SOLUTIONS = 1000
 
 
 class ShowCommands:
@@ -47,8 +50,14 @@ class ShowCommands:
     def cmd_kb(self, arg: str, col: int) -> None:
         pattern = None
         if arg:
-            name, args, _, _ = self._parse(arg, col)
+            name, args, name_span, _ = self._parse(arg, col)
             pattern = ir.Atom(name, args)
+            kb = self.engine.kb
+            if kb.rules_of(name, len(args)):
+                self._rule_solutions(pattern)
+                return
+            arities = {len(r.head.args) for r in kb.rules() if r.head.name == name}
+            self._check_arity(name, len(args), arities, "rule", name_span)
         for _ in range(20):  # a background run may change the KB while we read it
             try:
                 facts = list(self.engine.kb) if pattern is None else self.engine.kb.query(pattern)
@@ -61,6 +70,27 @@ class ShowCommands:
             self.write("no beliefs" + (" match" if arg else ""))
             return
         self.table(["belief", "kind"], [[str(f), f.kind.value] for f in facts])
+
+    def _rule_solutions(self, pattern: ir.Atom) -> None:
+        """``kb reachable("dock", "X")`` of a rule's name: each solution, as a context would find them (R27)."""
+        from ..engine.rules import RuleDepthError, solve
+
+        query = (ir.RuleQuery(pattern),)
+        rows: list[list[str]] = []
+        try:
+            for env in solve(self.engine.kb, query, {}):
+                args = ", ".join(_shown(a, env) for a in pattern.args)
+                rows.append([f"{pattern.name}({args})"])
+                if len(rows) == _MAX_SOLUTIONS:
+                    break
+        except RuleDepthError as e:  # the rule's place, not the line's: it is where the fix goes
+            raise LineError(f"{e.message} (the rule at {e.span})" if e.span else e.message, hint=e.hint) from None
+        if not rows:
+            self.write("no solutions")
+            return
+        self.table(["solution"], rows)
+        if len(rows) == _MAX_SOLUTIONS:
+            self.write(f"(the first {_MAX_SOLUTIONS} solutions: there may be more)")
 
     def cmd_plans(self, arg: str, col: int) -> None:
         name = arg
@@ -134,3 +164,10 @@ def _term_width() -> int:
     import shutil
 
     return shutil.get_terminal_size((100, 24)).columns
+
+
+def _shown(arg, env: dict) -> str:
+    """An argument of a rule's solution: its value, or ``_`` where the pattern had ``_``."""
+    if type(arg) is Var:
+        return "_" if arg.name == "_" or arg.name not in env else format_term(env[arg.name])
+    return format_term(arg)

@@ -51,7 +51,9 @@ def check(program: ir.Program, compiled: Any) -> list[Diagnostic]:
         if site:
             found = [_at_site(d, site) for d in found]
         out.extend(found)
-    check_rules(compiled.rules if compiled is not None else program.rules, arg_spans, out)
+    beliefs = frozenset(d.name for d in program.declarations
+                        if d.kind in (ir.DeclKind.BELIEF, ir.DeclKind.SINGLETON, ir.DeclKind.REACTOR))
+    check_rules(compiled.rules if compiled is not None else program.rules, arg_spans, out, beliefs)
     _check_singletons(plans, program.setup, out)
     _check_goals_have_plans(plans, program.setup, out)
     _check_has_input(program, plans, out)

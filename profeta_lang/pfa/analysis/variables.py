@@ -134,6 +134,9 @@ def check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
             if type(step.stage) is Var:
                 _use(v, step.stage.name, step.span, out, "set_stage")
             continue
+        if isinstance(step, ir.Wait):
+            _wait_vars(v, step, arg_spans, out, plan)
+            continue
         atom = getattr(step, "atom", None)
         if atom is None:
             continue
@@ -148,6 +151,22 @@ def check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
                 'write "_" when any value will do',
                 "unused",
             )
+
+
+def _wait_vars(v: Vars, step: ir.Wait, arg_spans: dict, out: list, plan: ir.Plan) -> None:
+    """A ``wait`` step (R24, R25): its event pattern binds what is still unbound; an action's arguments and the timeout are uses."""
+    if step.event is not None:
+        for name, span in atom_vars(step.event.atom, arg_spans):
+            if name != "_":
+                v.see(name, span)
+                v.bound.add(name)
+    elif step.action is not None:
+        atom = step.action.atom
+        for name, span in atom_vars(atom, arg_spans):
+            _use(v, name, span, out, atom.name, plan)
+    if type(step.timeout) is Var:
+        span = arg_spans.get(id(step), (None,))[0] or step.span
+        _use(v, step.timeout.name, span, out, "wait", plan)
 
 
 def warn_unused(v: Vars, out: list) -> None:

@@ -39,6 +39,13 @@ class WaitSteps:
                       'wait(+event(...), seconds), wait(async_action(...), seconds) or wait(seconds)', "arity")
         what = args[0]
         timeout = self._wait_time(args[1], unit, env, "the limit of `wait`") if len(args) == 2 else None
+        step = self._wait_of(call, what, timeout, unit, env)
+        if type(step.timeout) is Var:  # where the check points at a timeout no step binds
+            self.arg_spans[id(step)] = (getattr(args[-1], "span", None),)
+        return step
+
+    def _wait_of(self, call: S.Call, what: Any, timeout: Any, unit: Unit, env: dict) -> ir.Wait:
+        args = call.args
         if isinstance(what, S.Signed):
             ent = self.entity_for(what.call, env, "wait")
             if not ent.is_belief:
