@@ -133,6 +133,25 @@ def test_obstacle_cases_really_avoid():
     assert log.count("program blocked for 30.000 s") == 2
 
 
+def test_the_forklift_with_wait_instead_of_wait_seconds_decides_the_same_without_going_blind(profeta, tmp_path):
+    """Program 1 blocks for 30 s when a person stands ahead (wait_seconds): its trace is the paper's, so it stays.
+
+    With ``wait(30)`` (R24) only that intention waits: the robot does the
+    same, and its sensors are polled meanwhile, so no "program blocked" line.
+    """
+    blocking = "wait_seconds(30), drive_to(target) ]"
+    text = (PROGRAMS / "forklift.pfa").read_text(encoding="utf-8")
+    assert text.count(blocking) == 1
+    line = next(l for l in text.splitlines() if blocking in l)
+    waiting = tmp_path / "forklift_waits.pfa"
+    waiting.write_text(text.replace(line, line.split(blocking)[0] + "wait(30), drive_to(target) ]"), encoding="utf-8")
+    set_world(World(load_scenario("obstacle_straight")))
+    run = profeta.run(waiting, wall_timeout=120)
+    assert current_world().outcome is not None and current_world().obstacles_met == 2
+    golden = (GOLDEN / "obstacle_straight.out").read_text(encoding="utf-8").splitlines(keepends=True)
+    assert run.output == "".join(l for l in golden if "program blocked for 30.000 s" not in l)
+
+
 def test_profeta_run_cli_output_is_byte_identical_across_processes():
     outs = []
     for seed in ("1", "2"):
