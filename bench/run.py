@@ -135,7 +135,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-peer", action="store_true", help="skip python-agentspeak")
     parser.add_argument(
         "--jason-jar", default=None, metavar="PATH",
-        help=f"measure Jason too, with this jar (Jason {jason.EXPECTED_VERSION} built from source, Java 17; default: ${jason.ENV_VAR})",
+        help=f"measure Jason too, with this jar (Jason {jason.EXPECTED_VERSION} built from source, Java 21 or newer; default: ${jason.ENV_VAR})",
     )
     parser.add_argument("--jason-size", action="append", default=[], metavar="NAME=N", help="Jason's size (W1, W2, W3a, W3b)")
     parser.add_argument("--jason-timeout", type=float, default=jason.TIMEOUT_S, metavar="S", help="seconds before a Jason run is stopped as failed (default %(default)s)")
