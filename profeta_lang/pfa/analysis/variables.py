@@ -142,15 +142,7 @@ def check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
             continue
         for name, span in atom_vars(atom, arg_spans):
             _use(v, name, span, out, atom.name, plan)
-    for name, count in v.uses.items():  # (warn_unused, inline: this runs for every plan)
-        if count == 1 and name in v.bound and name not in v.errored and _written_here(v.first.get(name), name):
-            _warn(
-                out,
-                f'variable "{name}" is bound here but never used',
-                v.first.get(name),
-                'write "_" when any value will do',
-                "unused",
-            )
+    warn_unused(v, out)
 
 
 def _wait_vars(v: Vars, step: ir.Wait, arg_spans: dict, out: list, plan: ir.Plan) -> None:
