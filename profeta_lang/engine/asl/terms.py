@@ -1,0 +1,600 @@
+"""Jason's terms (AgentSpeak as Jason 3.3 reads it), their unification and how Jason prints them.
+
+The ``.asl`` front end (:mod:`profeta_lang.asl`) reads a program into these;
+the Jason agent (:mod:`.agent`) runs on them. They are not the PEM's terms
+(:mod:`profeta_lang.core.terms`, plain Python values matched one way):
+AgentSpeak unifies both ways, nests structures, lists and annotations.
+
+* an **atom** ``a`` is a :class:`Struct` without arguments, a **structure**
+  ``f(a, X)[annot]`` a :class:`Struct` with them; ``~b`` is one with
+  ``neg=True`` (strong negation);
+* a **string** ``"abc"`` is a Python ``str``, a **number** an ``int`` or a
+  ``float`` (Jason has doubles only: an integral one prints without ``.0``,
+  and ``1 == 1.0``);
+* a **list** ``[a, b]`` is a Python ``tuple``; ``[a | T]`` with a tail not
+  yet known is a :class:`Partial`, which becomes a tuple once its tail is one;
+* a **variable** is a :class:`Var`, equal only to itself: the same name in two
+  rules (or two uses of one rule) is two variables, as :func:`rename` makes;
+* an arithmetic expression (``X + 1``, ``N div 2``) is an :class:`Arith`,
+  evaluated when its arguments are numbers (:func:`resolve`);
+* a logical formula (``a & not b``, ``X < 3``) is a :class:`Formula`, a term
+  as well (``.findall(X, p(X) & X > 1, L)``);
+* a plan or plan body between braces (``{ +!g <- a }``) is a :class:`PlanTerm`.
+
+Bindings are a ``dict`` from :class:`Var` to term. :func:`unify` never
+changes the dict it is given: it returns a new one (or the same, when it bound
+nothing), or ``None`` when the terms do not unify, so a search backtracks by
+keeping its old dict.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from decimal import Decimal
+from typing import Any, Iterator
+
+__all__ = [
+    "Var", "Struct", "Partial", "Arith", "Formula", "PlanTerm", "atom", "TRUE", "FALSE", "EMPTY",
+    "deref", "resolve", "unify", "rename", "is_ground", "variables", "ArithmeticError_",
+    "to_text", "print_text", "is_atom", "source_annot", "with_annot", "without_annots", "annot_list",
+]
+
+
+class Var:
+    """A variable: ``X``, ``_Name``, or the anonymous ``_`` (each ``_`` its own)."""
+
+    __slots__ = ("name",)
+
+    _fresh = itertools.count()
+
+    def __init__(self, name: str = "_"):
+        self.name = name
+
+    @property
+    def anonymous(self) -> bool:
+        return self.name.startswith("_")
+
+    def fresh(self) -> "Var":
+        """Another variable of the same name (a renamed copy, :func:`rename`)."""
+        return Var(self.name)
+
+    def __repr__(self) -> str:
+        return self.name
+
+    # Identity: two Var objects are two variables whatever their names.
+    __hash__ = object.__hash__
+
+    def __eq__(self, other: object) -> bool:
+        return self is other
+
+
+class Struct:
+    """``functor(args...)[annots]``, negated (``~``) or not; an atom when it has no arguments.
+
+    ``annots`` is a tuple of terms (Jason keeps them as a set: order does not
+    matter for equality), or a :class:`Partial` when written with a tail
+    (``b[source(S) | T]``).
+    """
+
+    __slots__ = ("functor", "args", "annots", "neg", "_hash")
+
+    def __init__(self, functor: str, args: tuple = (), annots: Any = (), neg: bool = False):
+        self.functor = functor
+        self.args = args
+        self.annots = annots
+        self.neg = neg
+        self._hash = None
+
+    @property
+    def arity(self) -> int:
+        return len(self.args)
+
+    @property
+    def key(self) -> tuple:
+        """``(functor, arity, neg)``: what a belief base indexes by."""
+        return (self.functor, len(self.args), self.neg)
+
+    def __eq__(self, other: object) -> bool:
+        if self is other:
+            return True
+        if type(other) is not Struct:
+            return False
+        if self.functor != other.functor or self.neg != other.neg or self.args != other.args:
+            return False
+        a, b = self.annots, other.annots
+        if a == b:
+            return True
+        if type(a) is tuple and type(b) is tuple:
+            return len(a) == len(b) and all(x in b for x in a)
+        return False
+
+    def __hash__(self) -> int:
+        h = self._hash
+        if h is None:  # annotations left out: equal structures may list them in another order
+            h = self._hash = hash((self.functor, self.args, self.neg))
+        return h
+
+    def __repr__(self) -> str:
+        return to_text(self)
+
+
+def atom(name: str) -> Struct:
+    """The atom ``name``."""
+    return Struct(name)
+
+
+TRUE = atom("true")
+FALSE = atom("false")
+EMPTY: tuple = ()
+
+
+class Partial:
+    """A list ``[items... | tail]`` whose tail is a variable (or not yet a list)."""
+
+    __slots__ = ("items", "tail")
+
+    def __init__(self, items: tuple, tail: Any):
+        self.items = items
+        self.tail = tail
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is Partial and self.items == other.items and self.tail == other.tail
+
+    def __hash__(self) -> int:
+        return hash(("|", self.items))
+
+    def __repr__(self) -> str:
+        return to_text(self)
+
+
+class Arith:
+    """An arithmetic expression: ``op`` one of ``+ - * / div mod ** neg`` or a function name."""
+
+    __slots__ = ("op", "args")
+
+    def __init__(self, op: str, args: tuple):
+        self.op = op
+        self.args = args
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is Arith and self.op == other.op and self.args == other.args
+
+    def __hash__(self) -> int:
+        return hash((self.op, self.args))
+
+    def __repr__(self) -> str:
+        return to_text(self)
+
+
+class Formula:
+    """A logical formula: ``op`` one of ``& | not`` or a relation (``= == \\== < <= > >= =..``)."""
+
+    __slots__ = ("op", "args")
+
+    def __init__(self, op: str, args: tuple):
+        self.op = op
+        self.args = args
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is Formula and self.op == other.op and self.args == other.args
+
+    def __hash__(self) -> int:
+        return hash((self.op, self.args))
+
+    def __repr__(self) -> str:
+        return to_text(self)
+
+
+class PlanTerm:
+    """A plan, or a plan body, as a term: ``{ +!g : c <- a; b }`` or ``{ a; b }``.
+
+    ``value`` is the front end's node (a plan or a body); ``text`` how Jason
+    prints it. Equal when their texts are.
+    """
+
+    __slots__ = ("value", "text")
+
+    def __init__(self, value: Any, text: str):
+        self.value = value
+        self.text = text
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is PlanTerm and self.text == other.text
+
+    def __hash__(self) -> int:
+        return hash(self.text)
+
+    def __repr__(self) -> str:
+        return "{ " + self.text + " }" if self.text else "{}"
+
+
+# ---------------------------------------------------------------- bindings
+
+
+def deref(t: Any, env: dict) -> Any:
+    """``t`` with its variable chain followed to a value or an unbound variable (one level, not inside)."""
+    while type(t) is Var:
+        v = env.get(t)
+        if v is None:
+            return t
+        t = v
+    return t
+
+
+class ArithmeticError_(Exception):
+    """An arithmetic expression that cannot be evaluated (an unbound variable, a non-number, a division by zero)."""
+
+
+def resolve(t: Any, env: dict) -> Any:
+    """``t`` with every bound variable replaced by its value, and arithmetic evaluated where it can be."""
+    tt = type(t)
+    if tt is Var:
+        v = env.get(t)
+        return t if v is None else resolve(v, env)
+    if tt is Struct:
+        if not t.args and not t.annots:
+            return t
+        args = tuple(resolve(a, env) for a in t.args)
+        annots = t.annots
+        if annots:
+            annots = resolve(annots, env) if type(annots) is Partial else tuple(resolve(a, env) for a in annots)
+        return Struct(t.functor, args, annots, t.neg)
+    if tt is tuple:
+        return tuple(resolve(a, env) for a in t) if t else t
+    if tt is Partial:
+        items = tuple(resolve(a, env) for a in t.items)
+        tail = resolve(t.tail, env)
+        if type(tail) is tuple:
+            return items + tail
+        if type(tail) is Partial:
+            return Partial(items + tail.items, tail.tail)
+        return Partial(items, tail)
+    if tt is Arith:
+        args = tuple(resolve(a, env) for a in t.args)
+        try:
+            return evaluate(t.op, args)
+        except ArithmeticError_:
+            return Arith(t.op, args)
+    if tt is Formula:
+        return Formula(t.op, tuple(resolve(a, env) for a in t.args))
+    return t
+
+
+def _num(x: Any) -> int | float:
+    if type(x) in (int, float):
+        return x
+    if type(x) is bool:
+        return int(x)
+    raise ArithmeticError_(f"{to_text(x)} is not a number")
+
+
+def _tidy(x: float) -> int | float:
+    """Jason's doubles: an integral result is kept as an int, so ``4/2`` prints ``2``."""
+    if type(x) is float and x.is_integer() and abs(x) < 2**53:
+        return int(x)
+    return x
+
+
+def evaluate(op: str, args: tuple) -> int | float:
+    """The value of ``op`` applied to ``args`` (numbers), as Jason computes it."""
+    if op == "neg":
+        return -_num(args[0])
+    if len(args) == 2:
+        a, b = _num(args[0]), _num(args[1])
+        if op == "+":
+            return a + b
+        if op == "-":
+            return a - b
+        if op == "*":
+            return a * b
+        if op == "/":
+            if b == 0:
+                raise ArithmeticError_("division by zero")
+            return _tidy(a / b)
+        if op == "div":
+            if b == 0:
+                raise ArithmeticError_("division by zero")
+            return int(math.trunc(a / b)) if (type(a) is float or type(b) is float) else _int_div(a, b)
+        if op == "mod":
+            if b == 0:
+                raise ArithmeticError_("division by zero")
+            return _int_mod(int(a), int(b))
+        if op == "**":
+            return _tidy(float(a) ** b) if (b < 0 or type(a) is float or type(b) is float) else a ** b
+    raise ArithmeticError_(f"unknown arithmetic operator {op}")
+
+
+def _int_div(a: int, b: int) -> int:
+    """Java's integer division: truncated towards zero."""
+    q = abs(a) // abs(b)
+    return q if (a >= 0) == (b >= 0) else -q
+
+
+def _int_mod(a: int, b: int) -> int:
+    """Java's ``%``: the sign of the dividend."""
+    return a - b * _int_div(a, b)
+
+
+def unify(a: Any, b: Any, env: dict) -> dict | None:
+    """The bindings under which ``a`` and ``b`` are one term (``a``'s annotations a subset of ``b``'s), or None."""
+    a = deref(a, env)
+    b = deref(b, env)
+    if a is b:
+        return env
+    ta, tb = type(a), type(b)
+    if ta is Arith:
+        a = resolve(a, env)
+        ta = type(a)
+    if tb is Arith:
+        b = resolve(b, env)
+        tb = type(b)
+    if ta is Var:
+        if tb is Var and a.name == "_" and b.name == "_":
+            return env
+        return _bind(a, b, env)
+    if tb is Var:
+        return _bind(b, a, env)
+    if ta is Struct:
+        if tb is not Struct or a.functor != b.functor or a.neg != b.neg or len(a.args) != len(b.args):
+            return None
+        for x, y in zip(a.args, b.args):
+            env = unify(x, y, env)
+            if env is None:
+                return None
+        if a.annots:
+            return unify_annots(a.annots, b.annots, env)
+        return env
+    if ta is tuple or ta is Partial:
+        if tb is not tuple and tb is not Partial:
+            return None
+        return _unify_lists(a, b, env)
+    if ta is Formula:
+        if tb is not Formula or a.op != b.op or len(a.args) != len(b.args):
+            return None
+        for x, y in zip(a.args, b.args):
+            env = unify(x, y, env)
+            if env is None:
+                return None
+        return env
+    if ta in (int, float) and tb in (int, float):
+        return env if a == b else None
+    if ta is tb and a == b:
+        return env
+    return None
+
+
+def _bind(v: Var, t: Any, env: dict) -> dict:
+    if v.name == "_" and type(v) is Var and v not in env:
+        # An anonymous variable binds too (a pattern may read it back), in a copy as any binding.
+        pass
+    out = dict(env)
+    out[v] = t
+    return out
+
+
+def _unify_lists(a: Any, b: Any, env: dict) -> dict | None:
+    while True:
+        a = deref(a, env)
+        b = deref(b, env)
+        if type(a) is Var:
+            return _bind(a, b, env) if a is not b else env
+        if type(b) is Var:
+            return _bind(b, a, env)
+        ai = a if type(a) is tuple else a.items if type(a) is Partial else None
+        bi = b if type(b) is tuple else b.items if type(b) is Partial else None
+        if ai is None or bi is None:
+            return unify(a, b, env)
+        n = min(len(ai), len(bi))
+        for x, y in zip(ai[:n], bi[:n]):
+            env = unify(x, y, env)
+            if env is None:
+                return None
+        rest_a = ai[n:] if len(ai) > n or type(a) is tuple else a.tail
+        rest_b = bi[n:] if len(bi) > n or type(b) is tuple else b.tail
+        if len(ai) > n and type(a) is Partial:
+            rest_a = Partial(ai[n:], a.tail)
+        if len(bi) > n and type(b) is Partial:
+            rest_b = Partial(bi[n:], b.tail)
+        if type(rest_a) is tuple and type(rest_b) is tuple:
+            return env if not rest_a and not rest_b else None
+        a, b = rest_a, rest_b
+
+
+def annot_list(annots: Any) -> tuple:
+    """The annotations as a tuple (a partial list's known items)."""
+    if type(annots) is tuple:
+        return annots
+    if type(annots) is Partial:
+        return annots.items
+    return ()
+
+
+def unify_annots(pattern: Any, given: Any, env: dict) -> dict | None:
+    """Each of ``pattern``'s annotations unified with one of ``given``'s (Jason's subset); a tail takes the rest."""
+    items = annot_list(pattern)
+    tail = pattern.tail if type(pattern) is Partial else None
+    pool = list(annot_list(given))
+    for p in items:
+        for i, g in enumerate(pool):
+            e = unify(p, g, env)
+            if e is not None:
+                env = e
+                del pool[i]
+                break
+        else:
+            return None
+    if tail is not None:
+        return unify(tail, tuple(pool), env)
+    return env
+
+
+def rename(t: Any, fresh: dict) -> Any:
+    """``t`` with each variable replaced by a new one (the same new one for the same variable: ``fresh``)."""
+    tt = type(t)
+    if tt is Var:
+        v = fresh.get(t)
+        if v is None:
+            v = fresh[t] = Var(t.name)
+        return v
+    if tt is Struct:
+        if not t.args and not t.annots:
+            return t
+        annots = t.annots
+        if annots:
+            annots = rename(annots, fresh) if type(annots) is Partial else tuple(rename(a, fresh) for a in annots)
+        return Struct(t.functor, tuple(rename(a, fresh) for a in t.args), annots, t.neg)
+    if tt is tuple:
+        return tuple(rename(a, fresh) for a in t) if t else t
+    if tt is Partial:
+        return Partial(tuple(rename(a, fresh) for a in t.items), rename(t.tail, fresh))
+    if tt is Arith:
+        return Arith(t.op, tuple(rename(a, fresh) for a in t.args))
+    if tt is Formula:
+        return Formula(t.op, tuple(rename(a, fresh) for a in t.args))
+    return t
+
+
+def variables(t: Any, out: list | None = None) -> list:
+    """The variables of ``t``, each once, in the order they occur."""
+    if out is None:
+        out = []
+    tt = type(t)
+    if tt is Var:
+        if t not in out:
+            out.append(t)
+    elif tt is Struct:
+        for a in t.args:
+            variables(a, out)
+        variables(t.annots, out)
+    elif tt is tuple:
+        for a in t:
+            variables(a, out)
+    elif tt is Partial:
+        for a in t.items:
+            variables(a, out)
+        variables(t.tail, out)
+    elif tt is Arith or tt is Formula:
+        for a in t.args:
+            variables(a, out)
+    return out
+
+
+def is_ground(t: Any) -> bool:
+    """True when ``t`` holds no variable."""
+    return not variables(t)
+
+
+def is_atom(t: Any) -> bool:
+    return type(t) is Struct and not t.args and not t.neg
+
+
+# ---------------------------------------------------------------- annotations
+
+
+def source_annot(t: Any) -> Any:
+    """The first ``source(S)`` annotation's S, or None."""
+    for a in annot_list(getattr(t, "annots", ())):
+        if type(a) is Struct and a.functor == "source" and len(a.args) == 1:
+            return a.args[0]
+    return None
+
+
+def with_annot(t: Struct, annot: Any) -> Struct:
+    """``t`` with ``annot`` added, unless it has it already."""
+    annots = annot_list(t.annots)
+    if annot in annots:
+        return t
+    return Struct(t.functor, t.args, annots + (annot,), t.neg)
+
+
+def without_annots(t: Struct) -> Struct:
+    return Struct(t.functor, t.args, (), t.neg) if t.annots else t
+
+
+# ---------------------------------------------------------------- how Jason prints terms
+
+
+def _number_text(x: int | float) -> str:
+    """Java's ``NumberTermImpl.toString``: integral values as longs, others as ``Double.toString``."""
+    if type(x) is int:
+        return str(x)
+    if x != x:
+        return "NaN"
+    if x in (math.inf, -math.inf):
+        return "Infinity" if x > 0 else "-Infinity"
+    r = round(x)
+    if x == r and abs(x) < 2**63:
+        return str(int(r))
+    return _java_double(x)
+
+
+def _java_double(x: float) -> str:
+    """``Double.toString``: plain from 10^-3 up to 10^7, else ``d.dddE±n``, with the shortest digits."""
+    if 1e-3 <= abs(x) < 1e7:
+        return repr(x)  # (Python writes these plainly too, with at least one decimal)
+    sign, digits, exp = Decimal(repr(x)).as_tuple()
+    text = "".join(map(str, digits)).rstrip("0") or "0"
+    power = len(digits) - 1 + exp
+    return f"{'-' if sign else ''}{text[0]}.{text[1:] or '0'}E{power}"
+
+
+def to_text(t: Any) -> str:
+    """``t`` as Jason's ``toString`` writes it (strings quoted)."""
+    tt = type(t)
+    if tt is str:
+        return '"' + t + '"'
+    if tt is int or tt is float:
+        return _number_text(t)
+    if tt is bool:
+        return "true" if t else "false"
+    if tt is Var:
+        return t.name
+    if tt is Struct:
+        out = ("~" if t.neg else "") + t.functor
+        if t.args:
+            out += "(" + ",".join(to_text(a) for a in t.args) + ")"
+        if t.annots:
+            out += _annots_text(t.annots)
+        return out
+    if tt is tuple:
+        return "[" + ",".join(to_text(a) for a in t) + "]"
+    if tt is Partial:
+        return "[" + ",".join(to_text(a) for a in t.items) + "|" + to_text(t.tail) + "]"
+    if tt is Arith:
+        if t.op == "neg":
+            return "-" + to_text(t.args[0])
+        if len(t.args) == 2 and not t.op[0].isalpha() or t.op in ("div", "mod"):
+            return "(" + to_text(t.args[0]) + " " + t.op + " " + to_text(t.args[1]) + ")"
+        return t.op + "(" + ",".join(to_text(a) for a in t.args) + ")"
+    if tt is Formula:
+        if t.op == "not":
+            return "not (" + to_text(t.args[0]) + ")"
+        return "(" + to_text(t.args[0]) + " " + t.op + " " + to_text(t.args[1]) + ")"
+    if tt is PlanTerm:
+        return repr(t)
+    if t is None:
+        return "null"
+    return str(t)
+
+
+def _annots_text(annots: Any) -> str:
+    if type(annots) is Partial:
+        return "[" + ",".join(to_text(a) for a in annots.items) + "|" + to_text(annots.tail) + "]"
+    return "[" + ",".join(to_text(a) for a in annots) + "]"
+
+
+def print_text(t: Any) -> str:
+    """``t`` as ``.print`` writes an argument: a string without its quotes, anything else as :func:`to_text`."""
+    if type(t) is str:
+        return t
+    return to_text(t)
+
+
+def iter_list(t: Any, env: dict) -> Iterator[Any]:
+    """The items of a (resolved) list term."""
+    t = deref(t, env)
+    if type(t) is tuple:
+        yield from t
+    elif type(t) is Partial:
+        yield from t.items
