@@ -1,0 +1,440 @@
+"""Jason's internal actions that need the agent: printing, messages, goals and intentions, time, plans.
+
+Two kinds (the pure ones, on terms alone, are in :mod:`.stdlib`):
+
+* ``STEP``: run as a body step, ``fn(agent, intention, im, args, env) -> env | None``;
+  they may raise :class:`~.agent.PlanFailed` or :class:`~.agent.Suspend` (``.wait``);
+* ``CONTEXT``: usable in a context too, ``fn(agent, args, env) -> iterator of envs``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+from .agent import PlanFailed, Suspend, print_args
+from .solver import solve
+from .terms import PlanTerm, Struct, is_ground, resolve, to_text, unify
+
+__all__ = ["STEP", "CONTEXT"]
+
+STEP: dict[str, Callable] = {}
+CONTEXT: dict[str, Callable] = {}
+
+
+def _step(name: str) -> Callable:
+    def register(fn: Callable) -> Callable:
+        STEP[name] = fn
+        return fn
+    return register
+
+
+def _context(name: str) -> Callable:
+    def register(fn: Callable) -> Callable:
+        CONTEXT[name] = fn
+        return fn
+    return register
+
+
+def _arity(name: str, args: tuple, *allowed: int) -> None:
+    if len(args) not in allowed:
+        want = " or ".join(str(n) for n in allowed)
+        raise PlanFailed("wrong_arguments", f"{name} takes {want} arguments, not {len(args)}")
+
+
+# ---------------------------------------------------------------- printing
+
+
+@_step(".print")
+def _print(agent, it, im, args, env):
+    agent.say(print_args(args, env))
+
+
+@_step(".println")
+def _println(agent, it, im, args, env):
+    agent.say(print_args(args, env))
+
+
+@_step(".log")
+def _log(agent, it, im, args, env):
+    """``.log(level, args...)``: as ``.print`` (Jason's console shows every level)."""
+    agent.say(print_args(args[1:], env))
+
+
+# ---------------------------------------------------------------- control
+
+
+@_step(".fail")
+def _fail(agent, it, im, args, env):
+    msg = ""
+    error = "ia_failed"
+    for a in args:
+        a = resolve(a, env)
+        if type(a) is Struct and a.functor == "error_msg" and a.args:
+            msg = a.args[0] if type(a.args[0]) is str else to_text(a.args[0])
+        elif type(a) is Struct and a.functor == "error" and a.args:
+            error = to_text(a.args[0])
+    raise PlanFailed(error, msg)
+
+
+@_step(".stopMAS")
+def _stop_mas(agent, it, im, args, env):
+    agent.runtime.stop()
+
+
+@_step(".nano_time")
+def _nano_time(agent, it, im, args, env):
+    _arity(".nano_time", args, 1)
+    return _bind(args[0], int(agent.clock.now() * 1_000_000_000), env)
+
+
+def _bind(var: Any, value: Any, env: dict) -> dict:
+    e = unify(var, value, env)
+    if e is None:
+        raise PlanFailed("ia_failed", f"cannot unify {to_text(resolve(var, env))} with {to_text(value)}")
+    return e
+
+
+@_step(".wait")
+def _wait(agent, it, im, args, env):
+    """``.wait(ms)``, ``.wait("+b(X)")`` / ``.wait({+b(X)})`` with an optional timeout (ms) and elapsed-time variable."""
+    first = resolve(args[0], env) if args else None
+    now = agent.clock.now()
+    if type(first) in (int, float):
+        return _suspend(until=now + first / 1000.0, what=f"{first} ms")
+    pattern = _event_pattern(agent, first)
+    if pattern is None:
+        raise PlanFailed("wrong_arguments", f".wait takes a time in ms or an event, not {to_text(first)}")
+    timeout = resolve(args[1], env) if len(args) > 1 else None
+    until = now + timeout / 1000.0 if type(timeout) in (int, float) else None
+    elapsed = args[2] if len(args) > 2 else None
+
+    def on_wake(im2):
+        if elapsed is not None:
+            im2.env = _bind(elapsed, int((agent.clock.now() - now) * 1000), im2.env)
+
+    def on_timeout(im2):
+        if elapsed is None:
+            raise PlanFailed("wait_timeout", f"timeout in .wait({to_text(first)})")
+        im2.env = _bind(elapsed, -1, im2.env)
+
+    raise Suspend(until=until, pattern=pattern, on_wake=on_wake, on_timeout=on_timeout, what=to_text(first))
+
+
+def _suspend(**kw) -> None:
+    raise Suspend(**kw)
+
+
+def _event_pattern(agent, t: Any) -> tuple | None:
+    if type(t) is str:
+        parse = agent.runtime.parse_trigger
+        if parse is None:
+            return None
+        try:
+            trig = parse(t)
+        except Exception:
+            return None
+        return (trig.op, trig.kind, trig.literal)
+    if type(t) is PlanTerm:
+        trig = getattr(t.value, "trigger", None)
+        if trig is not None:
+            return (trig.op, trig.kind, trig.literal)
+    return None
+
+
+# ---------------------------------------------------------------- messages
+
+
+@_step(".send")
+def _send(agent, it, im, args, env):
+    """``.send(To, Performative, Content)``, and ``.send(To, askOne|askAll, Content, Answer[, Timeout])``."""
+    _arity(".send", args, 3, 4, 5)
+    to = resolve(args[0], env)
+    perf = resolve(args[1], env)
+    content = resolve(args[2], env)
+    receivers = to if type(to) is tuple else (to,)
+    perf_name = perf.functor if type(perf) is Struct else str(perf)
+    if len(args) >= 4 and perf_name in ("askOne", "askAll", "askHow"):
+        answer = args[3]
+        timeout = resolve(args[4], env) if len(args) == 5 else None
+        msg_id = agent.runtime.send(agent, receivers[0], perf_name, content, expects_reply=True)
+        until = agent.clock.now() + timeout / 1000.0 if type(timeout) in (int, float) else None
+
+        def on_timeout(im2):
+            im2.env = _bind(answer, Struct("timeout"), im2.env)
+
+        raise Suspend(until=until, reply=(msg_id, answer), on_timeout=on_timeout, what=f"an answer to {msg_id}")
+    for r in receivers:
+        agent.runtime.send(agent, r, perf_name, content)
+    return None
+
+
+@_step(".broadcast")
+def _broadcast(agent, it, im, args, env):
+    _arity(".broadcast", args, 2)
+    perf = resolve(args[0], env)
+    content = resolve(args[1], env)
+    for name in agent.runtime.agent_names():
+        if name != agent.name:
+            agent.runtime.send(agent, Struct(name), perf.functor if type(perf) is Struct else str(perf), content)
+
+
+@_context(".my_name")
+def _my_name(agent, args, env):
+    e = unify(args[0], Struct(agent.name), env)
+    if e is not None:
+        yield e
+
+
+@_context(".all_names")
+def _all_names(agent, args, env):
+    e = unify(args[0], tuple(Struct(n) for n in agent.runtime.agent_names()), env)
+    if e is not None:
+        yield e
+
+
+# ---------------------------------------------------------------- the belief base
+
+
+@_context(".findall")
+def _findall(agent, args, env):
+    if len(args) != 3:
+        raise PlanFailed("wrong_arguments", ".findall takes 3 arguments")
+    found = tuple(resolve(args[0], e) for e in solve(agent, args[1], env))
+    e = unify(args[2], found, env)
+    if e is not None:
+        yield e
+
+
+@_context(".setof")
+def _setof(agent, args, env):
+    from .solver import order_key
+
+    found: list = []
+    for e in solve(agent, args[1], env):
+        v = resolve(args[0], e)
+        if v not in found:
+            found.append(v)
+    found.sort(key=order_key)
+    e = unify(args[2], tuple(found), env)
+    if e is not None:
+        yield e
+
+
+@_context(".count")
+def _count(agent, args, env):
+    if len(args) != 2:
+        raise PlanFailed("wrong_arguments", ".count takes 2 arguments")
+    n = sum(1 for _ in solve(agent, args[0], env))
+    e = unify(args[1], n, env)
+    if e is not None:
+        yield e
+
+
+@_step(".abolish")
+def _abolish(agent, it, im, args, env):
+    pattern = resolve(args[0], env)
+    while agent.del_belief(_plain_sources(pattern), env) is not None:
+        pass
+
+
+def _plain_sources(t):
+    return t
+
+
+# ---------------------------------------------------------------- goals and intentions
+
+
+def _goal_literals(agent, state: str):
+    """(literal, intention) for each goal: ``desire``: every goal event and intended goal; ``intend``: intended ones."""
+    out = []
+    if state == "desire":
+        for ev in agent.events:
+            if ev.kind == "achieve" and ev.op == "+":
+                out.append((ev.literal, ev.intention))
+    for it in agent.intentions():
+        for im in it.stack:
+            if im.kind == "achieve" and im.op == "+":
+                out.append((resolve(im.literal, im.env), it))
+    return out
+
+
+@_context(".desire")
+def _desire(agent, args, env):
+    for lit, _ in _goal_literals(agent, "desire"):
+        e = unify(args[0], lit, env)
+        if e is not None:
+            yield e
+
+
+@_context(".intend")
+def _intend(agent, args, env):
+    for lit, _ in _goal_literals(agent, "intend"):
+        e = unify(args[0], lit, env)
+        if e is not None:
+            yield e
+
+
+@_step(".drop_desire")
+def _drop_desire(agent, it, im, args, env):
+    pattern = resolve(args[0], env)
+    for ev in list(agent.events):
+        if ev.kind == "achieve" and ev.op == "+" and unify(pattern, ev.literal, {}) is not None:
+            agent.events.remove(ev)
+    _drop_intentions(agent, pattern, it)
+
+
+@_step(".drop_intention")
+def _drop_intention(agent, it, im, args, env):
+    _drop_intentions(agent, resolve(args[0], env), it)
+
+
+def _drop_intentions(agent, pattern, current) -> None:
+    for other in agent.intentions():
+        for frame in other.stack:
+            if frame.kind == "achieve" and frame.op == "+" and unify(pattern, resolve(frame.literal, frame.env), {}) is not None:
+                agent.drop_intention(other)
+                if other is current:
+                    raise _Dropped()
+                break
+
+
+class _Dropped(PlanFailed):
+    def __init__(self):
+        super().__init__("dropped", "")
+
+
+@_step(".drop_all_desires")
+def _drop_all_desires(agent, it, im, args, env):
+    agent.events.clear()
+    for other in agent.intentions():
+        if other is not it:
+            agent.drop_intention(other)
+
+
+@_step(".succeed_goal")
+def _succeed_goal(agent, it, im, args, env):
+    """``.succeed_goal(G)``: the intended means of G and those above it end as if G were achieved."""
+    pattern = resolve(args[0], env)
+    for other in agent.intentions():
+        for k, frame in enumerate(other.stack):
+            if frame.kind == "achieve" and frame.op == "+" and unify(pattern, resolve(frame.literal, frame.env), {}) is not None:
+                for upper in other.stack[k:]:
+                    upper.todo.clear()
+                if other is not it:
+                    if other not in agent.running:
+                        for ev in list(agent.events):
+                            if ev.intention is other:
+                                agent.events.remove(ev)
+                        if other in agent.waiting:
+                            agent.waiting.remove(other)
+                        agent.clear(other)
+                break
+
+
+@_step(".suspend")
+def _suspend_goal(agent, it, im, args, env):
+    if not args:
+        raise Suspend(what="suspended")
+    pattern = resolve(args[0], env)
+    for other in agent.intentions():
+        if any(f.kind == "achieve" and unify(pattern, resolve(f.literal, f.env), {}) is not None for f in other.stack):
+            other.suspended_by_user = True
+            if other in agent.running and other is not it:
+                agent.running.remove(other)
+                agent.waiting.append(other)
+                other.waiting = Suspend(what="suspended")
+    if it.suspended_by_user:
+        raise Suspend(what="suspended")
+
+
+@_step(".resume")
+def _resume(agent, it, im, args, env):
+    pattern = resolve(args[0], env)
+    for other in list(agent.waiting):
+        if any(f.kind == "achieve" and unify(pattern, resolve(f.literal, f.env), {}) is not None for f in other.stack):
+            other.suspended_by_user = False
+            other.waiting = None
+            agent.waiting.remove(other)
+            agent.clear(other)
+
+
+# ---------------------------------------------------------------- plans
+
+
+@_step(".add_plan")
+def _add_plan(agent, it, im, args, env):
+    plans = resolve(args[0], env)
+    at_start = len(args) > 2 and resolve(args[2], env) == Struct("begin")
+    for p in plans if type(plans) is tuple else (plans,):
+        plan = _plan_of(agent, p)
+        if plan is None:
+            raise PlanFailed("wrong_arguments", f".add_plan: not a plan: {to_text(p)}")
+        agent.add_plan(plan, at_start=at_start)
+
+
+def _plan_of(agent, p: Any):
+    if type(p) is PlanTerm and hasattr(p.value, "trigger"):
+        return p.value
+    if type(p) is str and agent.runtime.parse_plan is not None:
+        try:
+            return agent.runtime.parse_plan(p)
+        except Exception:
+            return None
+    return None
+
+
+@_context(".relevant_plans")
+def _relevant_plans(agent, args, env):
+    pattern = resolve(args[0], env)
+    trig = getattr(getattr(pattern, "value", None), "trigger", None)
+    texts = []
+    if trig is not None:
+        for plan, _ in agent.relevant(trig.op, trig.kind, trig.literal):
+            texts.append(PlanTerm(plan, plan.source or to_text(plan.trigger.literal)))
+    e = unify(args[1], tuple(texts), env)
+    if e is not None:
+        yield e
+
+
+@_step(".remove_plan")
+def _remove_plan(agent, it, im, args, env):
+    label = resolve(args[0], env)
+    if type(label) is Struct:
+        agent.remove_plan(label.functor)
+
+
+@_step(".at")
+def _at(agent, it, im, args, env):
+    """``.at("now +2 s", {+!g})``: the event happens then (``ms``, ``s``, ``m``, ``h``; ``now +N`` or ``N``)."""
+    when = resolve(args[0], env)
+    ev = resolve(args[1], env)
+    seconds = _when(when)
+    pattern = _event_pattern(agent, ev)
+    if seconds is None or pattern is None:
+        raise PlanFailed("wrong_arguments", f".at({to_text(when)}, {to_text(ev)})")
+    agent.runtime.at(agent, agent.clock.now() + seconds, pattern)
+
+
+def _when(text: Any) -> float | None:
+    if type(text) in (int, float):
+        return text / 1000.0
+    if type(text) is not str:
+        return None
+    words = text.replace("now", "").replace("+", " ").split()
+    if not words:
+        return 0.0
+    try:
+        n = float(words[0])
+    except ValueError:
+        return None
+    unit = words[1] if len(words) > 1 else "ms"
+    scale = {"ms": 0.001, "milliseconds": 0.001, "s": 1, "seconds": 1, "second": 1, "m": 60, "minutes": 60,
+             "minute": 60, "h": 3600, "hours": 3600, "hour": 3600, "d": 86400, "days": 86400, "day": 86400}.get(unit)
+    return None if scale is None else n * scale
+
+
+def _ground_or_fail(name: str, t: Any) -> Any:
+    if not is_ground(t):
+        raise PlanFailed("wrong_arguments", f"{name}: {to_text(t)} is not ground")
+    return t
+

@@ -1,0 +1,279 @@
+"""A system of Jason agents: their clock, their messages, their environment, and the loop that runs them.
+
+Agents run in turn, one reasoning cycle each, in the order they were added:
+deterministic on a virtual clock. The system is idle when no agent has an
+event, a message or a running intention; then, with intentions waiting for
+a time (``.wait(500)``) or events planned (``.at``), the clock moves to the
+first of them (a virtual clock jumps, a real one sleeps); with none, the run
+ends (Jason would idle for ever; ``.stopMAS`` ends it sooner).
+
+Messages follow Jason's performatives: ``tell``/``untell`` add and remove
+beliefs with ``source(sender)``, ``achieve``/``unachieve`` post and drop
+goals, ``askOne``/``askAll`` are answered from the receiver's beliefs and
+rules, ``tellHow``/``askHow`` pass plans. A receiver takes one message a
+cycle.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from ...core.clock import Clock, RealClock
+from . import actions
+from .agent import AslAgent, Event, PlanFailed
+from .program import AslProgram
+from .solver import solve
+from .terms import Struct, resolve, to_text, unify
+
+__all__ = ["AslSystem", "Message"]
+
+
+@dataclass(slots=True)
+class Message:
+    """A message between agents: Jason's ``sender``, ``performative``, ``content``, message id and the id it answers."""
+
+    sender: str
+    receiver: str
+    performative: str
+    content: Any
+    msg_id: str
+    in_reply_to: str | None = None
+
+
+def _stdlib() -> dict:
+    try:
+        from .stdlib import REGISTRY
+    except ImportError:  # (the library of pure internal actions is optional while it is written)
+        return {}
+    return {name: getattr(ia, "fn", ia) for name, ia in REGISTRY.items()}
+
+
+class AslSystem:
+    """Jason agents that run together (one process, one clock)."""
+
+    def __init__(self, clock: Clock | None = None, *, out: Callable[[str], None] | None = None,
+                 environment: Any = None, seed: int | None = None):
+        self.clock = clock or RealClock()
+        self.agents: dict[str, AslAgent] = {}
+        self.environment = environment
+        if environment is not None:
+            environment.system = self
+        self._out = out or (lambda line: print(line, flush=True))
+        self.agent_actions = actions.STEP
+        self.context_actions = actions.CONTEXT
+        self.stdlib = _stdlib()
+        self.parse_plan: Callable | None = None
+        self.parse_trigger: Callable | None = None
+        self.parse_term: Callable | None = None
+        self._ids = itertools.count(1)
+        self._timers: list[tuple[float, int, str, tuple]] = []
+        self._stopped = False
+        self.seed = seed
+        self.exit_status = 0
+
+    # ------------------------------------------------------------ agents
+
+    def add_agent(self, name: str, program: AslProgram, *, beliefs: tuple = (), goals: tuple = ()) -> AslAgent:
+        """Add an agent running ``program`` (its initial beliefs and goals posted at once)."""
+        agent = AslAgent(name, program, self, seed=self.seed)
+        self.agents[name] = agent
+        agent.start(beliefs, goals)
+        return agent
+
+    def agent_names(self) -> list[str]:
+        return list(self.agents)
+
+    # ------------------------------------------------------------ output
+
+    def print(self, agent: AslAgent, text: str) -> None:
+        """What ``.print`` writes: ``[agent] text``, as Jason's console shows it."""
+        self._out(f"[{agent.name}] {text}")
+
+    def log(self, agent: AslAgent, text: str) -> None:
+        """The agent's own messages (a goal with no plan, a failure nothing handles): as Jason logs them."""
+        self._out(f"[{agent.name}] {text}")
+
+    # ------------------------------------------------------------ acting
+
+    def act(self, agent: AslAgent, action: Any) -> bool:
+        """An environment action: the environment's ``execute_action`` decides; with no environment it fails."""
+        if self.environment is None:
+            return False
+        try:
+            return bool(self.environment.execute_action(agent.name, action))
+        except Exception as exc:  # the environment's bug: the action fails, the system goes on
+            self.log(agent, f"action {to_text(action)} raised {type(exc).__name__}: {exc}")
+            return False
+
+    # ------------------------------------------------------------ messages
+
+    def send(self, sender: AslAgent, to: Any, performative: str, content: Any, *, expects_reply: bool = False,
+             in_reply_to: str | None = None) -> str:
+        """Queue a message in the receiver's mailbox; its id."""
+        name = to.functor if type(to) is Struct else str(to)
+        msg_id = f"mid{next(self._ids)}"
+        receiver = self.agents.get(name)
+        if receiver is None:
+            raise PlanFailed("unknown_receiver", f"there is no agent named {name}")
+        receiver.mailbox.append(Message(sender.name, name, performative, content, msg_id, in_reply_to))
+        return msg_id
+
+    def handle_message(self, agent: AslAgent, msg: Message) -> None:
+        """What the receiver does with one message (Jason's default communication plans, in one cycle)."""
+        if msg.in_reply_to is not None and self._answer(agent, msg):
+            return
+        src = Struct("source", (Struct(msg.sender),))
+        perf = msg.performative
+        content = msg.content
+        if perf in ("tell", "untell"):
+            for lit in content if type(content) is tuple else (content,):
+                if type(lit) is not Struct:
+                    continue
+                lit = _add_source(lit, src)
+                if perf == "tell":
+                    agent.add_belief(lit, None)
+                else:
+                    agent.del_belief(lit, {})
+        elif perf == "achieve":
+            agent.events.append(Event("+", "achieve", _add_source(content, src)))
+        elif perf == "unachieve":
+            actions.STEP[".drop_desire"](agent, None, None, (content,), {})
+        elif perf in ("askOne", "askAll"):
+            self._reply_to_ask(agent, msg)
+        elif perf == "tellHow":
+            for p in content if type(content) is tuple else (content,):
+                plan = actions._plan_of(agent, p)
+                if plan is not None:
+                    agent.add_plan(plan)
+        elif perf == "askHow":
+            trig = self.parse_trigger(content) if type(content) is str and self.parse_trigger else None
+            plans = []
+            if trig is not None:
+                plans = [p.source for p, _ in agent.relevant(trig.op, trig.kind, trig.literal)]
+            self._reply(agent, msg, "tellHow", tuple(plans))
+        else:
+            self.log(agent, f"unknown performative {perf} from {msg.sender}")
+
+    def _reply_to_ask(self, agent: AslAgent, msg: Message) -> None:
+        query = msg.content
+        if msg.performative == "askOne":
+            for env in solve(agent, query, {}):
+                self._reply(agent, msg, "tell", resolve(query, env))
+                return
+            self._reply(agent, msg, "tell", Struct("false"))
+            return
+        found = tuple(resolve(query, env) for env in solve(agent, query, {}))
+        self._reply(agent, msg, "tell", found)
+
+    def _reply(self, agent: AslAgent, msg: Message, performative: str, content: Any) -> None:
+        asker = self.agents.get(msg.sender)
+        if asker is None:
+            return
+        asker.mailbox.append(Message(agent.name, msg.sender, performative, content, f"mid{next(self._ids)}",
+                                     msg.msg_id))
+
+    def _answer(self, agent: AslAgent, msg: Message) -> bool:
+        """A reply to an ask an intention waits for: bind its answer and let it go on."""
+        for it in list(agent.waiting):
+            sus = it.waiting
+            if sus is None or sus.reply is None or sus.reply[0] != msg.in_reply_to:
+                continue
+            im = it.stack[-1]
+            e = unify(sus.reply[1], msg.content, im.env)
+            agent.waiting.remove(it)
+            it.waiting = None
+            if e is None:
+                agent.fail(it, PlanFailed("ia_failed", f"the answer {to_text(msg.content)} does not unify"))
+                return True
+            im.env = e
+            agent.clear(it)
+            return True
+        if msg.performative == "tell" and msg.in_reply_to is not None:
+            content = msg.content
+            if type(content) is Struct and content != Struct("false"):
+                agent.add_belief(_add_source(content, Struct("source", (Struct(msg.sender),))), None)
+            return True
+        return False
+
+    # ------------------------------------------------------------ time
+
+    def at(self, agent: AslAgent, when: float, pattern: tuple) -> None:
+        """Post the event ``pattern`` to ``agent`` at time ``when`` (``.at``)."""
+        self._timers.append((when, next(self._ids), agent.name, pattern))
+        self._timers.sort(key=lambda t: (t[0], t[1]))
+
+    def _fire_timers(self) -> bool:
+        now = self.clock.now()
+        fired = False
+        while self._timers and self._timers[0][0] <= now:
+            _, _, name, (op, kind, lit) = self._timers.pop(0)
+            agent = self.agents.get(name)
+            if agent is not None:
+                agent.events.append(Event(op, kind, _add_source(lit, Struct("source", (Struct("self"),)))))
+                fired = True
+        return fired
+
+    def next_wake(self) -> float | None:
+        times = [a.next_wake() for a in self.agents.values()]
+        times = [t for t in times if t is not None]
+        if self._timers:
+            times.append(self._timers[0][0])
+        return min(times) if times else None
+
+    # ------------------------------------------------------------ running
+
+    def stop(self) -> None:
+        """``.stopMAS``: the run ends after this cycle."""
+        self._stopped = True
+
+    @property
+    def stopped(self) -> bool:
+        return self._stopped
+
+    def run(self, *, max_cycles: int | None = None, until: float | None = None) -> str:
+        """Run until ``.stopMAS``, quiescence (nothing left to do or wait for), a cycle limit or a time; why it ended."""
+        cycles = 0
+        agents = list(self.agents.values())
+        while not self._stopped:
+            if len(agents) != len(self.agents):
+                agents = list(self.agents.values())
+            self._fire_timers()
+            did = False
+            for agent in agents:
+                if agent.cycle():
+                    did = True
+                if self._stopped:
+                    break
+            cycles += 1
+            if max_cycles is not None and cycles >= max_cycles:
+                return "cycles"
+            if did:
+                continue
+            wake = self.next_wake()
+            if wake is None:
+                return "quiet"
+            if until is not None and wake > until:
+                return "time"
+            self._sleep_until(wake)
+        if self.environment is not None:
+            self.environment.stop()
+        return "stopped"
+
+    def _sleep_until(self, t: float) -> None:
+        clock = self.clock
+        if clock.virtual:
+            clock.advance_to(t)
+        else:
+            clock.sleep(max(0.0, t - clock.now()))
+
+
+def _add_source(lit: Any, src: Struct) -> Any:
+    if type(lit) is not Struct:
+        return lit
+    annots = lit.annots if type(lit.annots) is tuple else ()
+    if src in annots:
+        return lit
+    return Struct(lit.functor, lit.args, annots + (src,), lit.neg)
+
