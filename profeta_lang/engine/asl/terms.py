@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from contextvars import ContextVar
 from decimal import Decimal
 from typing import Any, Iterator
 
@@ -38,6 +39,7 @@ __all__ = [
     "Var", "Struct", "Partial", "Arith", "Formula", "PlanTerm", "atom", "TRUE", "FALSE", "EMPTY",
     "deref", "resolve", "unify", "rename", "is_ground", "variables", "ArithmeticError_",
     "to_text", "print_text", "is_atom", "source_annot", "with_annot", "without_annots", "annot_list",
+    "FUNCTIONS", "FUNCTION_CONTEXT",
 ]
 
 
@@ -276,11 +278,23 @@ def _tidy(x: float) -> int | float:
     return x
 
 
+_OPERATORS = frozenset(("+", "-", "*", "/", "div", "mod", "**"))
+
+#: Jason's arithmetic functions by name (``math.abs``, ``math.max``, ``.length``): ``fn(args, ctx) -> number``,
+#: ``args`` resolved terms, raising :class:`ArithmeticError_` on arguments it cannot take. The stdlib
+#: (:mod:`.stdlib.functions`) fills it; :func:`evaluate` calls one for an ``op`` that is no operator.
+FUNCTIONS: dict = {}
+
+#: The ``ctx`` :func:`evaluate` gives a function: the agent whose step evaluates (``math.random`` draws
+#: from its ``random``). The agent sets it around its reasoning step; outside one it is None.
+FUNCTION_CONTEXT: ContextVar = ContextVar("asl_function_context", default=None)
+
+
 def evaluate(op: str, args: tuple) -> int | float:
-    """The value of ``op`` applied to ``args`` (numbers), as Jason computes it."""
+    """The value of ``op`` applied to ``args`` (numbers), as Jason computes it; a function of :data:`FUNCTIONS` too."""
     if op == "neg":
         return -_num(args[0])
-    if len(args) == 2:
+    if len(args) == 2 and op in _OPERATORS:
         a, b = _num(args[0]), _num(args[1])
         if op == "+":
             return a + b
@@ -302,6 +316,10 @@ def evaluate(op: str, args: tuple) -> int | float:
             return _int_mod(int(a), int(b))
         if op == "**":
             return _tidy(float(a) ** b) if (b < 0 or type(a) is float or type(b) is float) else a ** b
+    # Jason's functions compute doubles: an integral result becomes an int, as the operators' do.
+    fn = FUNCTIONS.get(op)
+    if fn is not None:
+        return _tidy(fn(args, FUNCTION_CONTEXT.get()))
     raise ArithmeticError_(f"unknown arithmetic operator {op}")
 
 
