@@ -527,6 +527,18 @@ def test_the_standard_order_of_terms():
     assert [sort_key(t) for t in got] == [sort_key(t) for t in ordered]
 
 
+def test_sort_orders_a_mixed_list_as_jason_3_3_does():
+    # The list below sorted by Jason 3.3.0's .sort (Collections.sort with its compareTo), printed by Jason.
+    X, Y, T = Var("X"), Var("Y"), Var("T")
+    mixed = (b, "b", 3, (a,), s("a", 1), a, 1.5, "a", (), s("a", 0, 9), a, s("a", neg=True), s("a", annots=(b,)),
+             X, Var("_"), Partial((a,), T), (a, b), "a b", '"', (1,), s("a", 1, 2), s("a", 2), s("f", "s", atom("t")),
+             (a, X), s("a", annots=(c,)), s("a", annots=(b, c)), s("a", 1, neg=True), s("a", X), s("a", Var("_")), Y)
+    R = Var("R")
+    assert print_args((value(".sort", R, mixed, R),)) == (
+        '[1.5,3,""","a b","a","b",[],[1],[a],[a,b],[a,X],[a|T],a,a,a[b],a[b,c],a[c],a(0,9),a(1),a(1,2),a(2),'
+        'a(X),a(_),~a,~a(1),b,f("s",t),X,Y,_]')
+
+
 def test_equal_numbers_have_one_place_in_the_order():
     assert sort_key(1) == sort_key(1.0)
     assert sort_key(s("p", annots=(a, b))) == sort_key(s("p", annots=(b, a)))
