@@ -30,6 +30,7 @@ from .run_common import (
     program_digest,
     signal_exit,
 )
+from .run_asl import is_asl, run_asl
 from .run_replay import run_replay
 from .run_system import run_system
 
@@ -92,9 +93,11 @@ def _agent_specs(files: list[str]) -> list[tuple[str | None, str]]:
     return specs
 
 
-@command("run", "load, check and run a .pfa program (several: a multi-agent system)", _configure_run)
+@command("run", "load, check and run a .pfa program, or Jason's .asl agents and .mas2j projects (several: a multi-agent system)", _configure_run)
 def cmd_run(args: argparse.Namespace) -> int:
     specs = _agent_specs(args.files)
+    if any(is_asl(path) for _, path in specs):
+        return run_asl(args, specs)
     if len(specs) > 1:
         return run_system(args, specs)
     name, args.file = specs[0]

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-from .agent import PlanFailed, Suspend, print_args
+from .intentions import PlanFailed, Suspend
+from .stdlib import print_args
 from .solver import solve
 from .terms import PlanTerm, Struct, is_ground, resolve, to_text, unify
 
@@ -207,14 +208,14 @@ def _findall(agent, args, env):
 
 @_context(".setof")
 def _setof(agent, args, env):
-    from .solver import order_key
+    from .stdlib import sort_key
 
     found: list = []
     for e in solve(agent, args[1], env):
         v = resolve(args[0], e)
         if v not in found:
             found.append(v)
-    found.sort(key=order_key)
+    found.sort(key=sort_key)
     e = unify(args[2], tuple(found), env)
     if e is not None:
         yield e

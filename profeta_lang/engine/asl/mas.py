@@ -43,11 +43,9 @@ class Message:
 
 
 def _stdlib() -> dict:
-    try:
-        from .stdlib import REGISTRY
-    except ImportError:  # (the library of pure internal actions is optional while it is written)
-        return {}
-    return {name: getattr(ia, "fn", ia) for name, ia in REGISTRY.items()}
+    from .stdlib import REGISTRY
+
+    return dict(REGISTRY)
 
 
 class AslSystem:

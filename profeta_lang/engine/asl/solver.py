@@ -14,12 +14,13 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Iterator
 
-from .terms import Arith, Formula, Partial, Struct, Var, deref, rename, resolve, unify
+from .stdlib.order import compare as _order_compare
+from .terms import Arith, Formula, Struct, Var, deref, rename, resolve, unify
 
 if TYPE_CHECKING:
     from .agent import AslAgent
 
-__all__ = ["solve", "holds_once", "compare", "order_key"]
+__all__ = ["solve", "holds_once", "compare"]
 
 
 def solve(agent: "AslAgent", cond: Any, env: dict) -> Iterator[dict]:
@@ -126,30 +127,8 @@ def _univ(t: Any, parts: Any, env: dict) -> dict | None:
     return unify((t, (), ()), parts, env)
 
 
-_RANK = {int: 0, float: 0, Struct: 1, str: 2, tuple: 3, Partial: 3}
-
-
-def order_key(t: Any) -> tuple:
-    """A sort key giving Jason's standard order of terms (numbers, atoms and structures, strings, lists)."""
-    tt = type(t)
-    if tt in (int, float):
-        return (0, t)
-    if tt is Struct:
-        return (1, len(t.args), t.functor, tuple(order_key(a) for a in t.args))
-    if tt is str:
-        return (2, t)
-    if tt is tuple:
-        return (3, len(t), tuple(order_key(a) for a in t))
-    return (4, str(t))
-
-
 def compare(x: Any, y: Any) -> int:
-    """-1, 0 or 1: numbers by value, anything else by :func:`order_key`."""
+    """-1, 0 or 1: numbers by value, anything else in Jason's standard order of terms."""
     if type(x) in (int, float) and type(y) in (int, float):
         return -1 if x < y else (1 if x > y else 0)
-    kx, ky = order_key(x), order_key(y)
-    try:
-        return -1 if kx < ky else (1 if kx > ky else 0)
-    except TypeError:
-        sx, sy = str(kx), str(ky)
-        return -1 if sx < sy else (1 if sx > sy else 0)
+    return _order_compare(x, y)

@@ -30,15 +30,14 @@ keeping its old dict.
 from __future__ import annotations
 
 import itertools
-import math
-from contextvars import ContextVar
-from decimal import Decimal
-from typing import Any, Iterator
+from typing import Any
+
+from .arith import FUNCTION_CONTEXT, FUNCTIONS, ArithmeticError_, evaluate, number_text
 
 __all__ = [
     "Var", "Struct", "Partial", "Arith", "Formula", "PlanTerm", "atom", "TRUE", "FALSE", "EMPTY",
     "deref", "resolve", "unify", "rename", "is_ground", "variables", "ArithmeticError_",
-    "to_text", "print_text", "is_atom", "source_annot", "with_annot", "without_annots", "annot_list",
+    "to_text", "print_text", "is_atom", "annot_list",
     "FUNCTIONS", "FUNCTION_CONTEXT",
 ]
 
@@ -224,10 +223,6 @@ def deref(t: Any, env: dict) -> Any:
     return t
 
 
-class ArithmeticError_(Exception):
-    """An arithmetic expression that cannot be evaluated (an unbound variable, a non-number, a division by zero)."""
-
-
 def resolve(t: Any, env: dict) -> Any:
     """``t`` with every bound variable replaced by its value, and arithmetic evaluated where it can be."""
     tt = type(t)
@@ -261,77 +256,6 @@ def resolve(t: Any, env: dict) -> Any:
     if tt is Formula:
         return Formula(t.op, tuple(resolve(a, env) for a in t.args))
     return t
-
-
-def _num(x: Any) -> int | float:
-    if type(x) in (int, float):
-        return x
-    if type(x) is bool:
-        return int(x)
-    raise ArithmeticError_(f"{to_text(x)} is not a number")
-
-
-def _tidy(x: float) -> int | float:
-    """Jason's doubles: an integral result is kept as an int, so ``4/2`` prints ``2``."""
-    if type(x) is float and x.is_integer() and abs(x) < 2**53:
-        return int(x)
-    return x
-
-
-_OPERATORS = frozenset(("+", "-", "*", "/", "div", "mod", "**"))
-
-#: Jason's arithmetic functions by name (``math.abs``, ``math.max``, ``.length``): ``fn(args, ctx) -> number``,
-#: ``args`` resolved terms, raising :class:`ArithmeticError_` on arguments it cannot take. The stdlib
-#: (:mod:`.stdlib.functions`) fills it; :func:`evaluate` calls one for an ``op`` that is no operator.
-FUNCTIONS: dict = {}
-
-#: The ``ctx`` :func:`evaluate` gives a function: the agent whose step evaluates (``math.random`` draws
-#: from its ``random``). The agent sets it around its reasoning step; outside one it is None.
-FUNCTION_CONTEXT: ContextVar = ContextVar("asl_function_context", default=None)
-
-
-def evaluate(op: str, args: tuple) -> int | float:
-    """The value of ``op`` applied to ``args`` (numbers), as Jason computes it; a function of :data:`FUNCTIONS` too."""
-    if op == "neg":
-        return -_num(args[0])
-    if len(args) == 2 and op in _OPERATORS:
-        a, b = _num(args[0]), _num(args[1])
-        if op == "+":
-            return a + b
-        if op == "-":
-            return a - b
-        if op == "*":
-            return a * b
-        if op == "/":
-            if b == 0:
-                raise ArithmeticError_("division by zero")
-            return _tidy(a / b)
-        if op == "div":
-            if b == 0:
-                raise ArithmeticError_("division by zero")
-            return int(math.trunc(a / b)) if (type(a) is float or type(b) is float) else _int_div(a, b)
-        if op == "mod":
-            if b == 0:
-                raise ArithmeticError_("division by zero")
-            return _int_mod(int(a), int(b))
-        if op == "**":
-            return _tidy(float(a) ** b) if (b < 0 or type(a) is float or type(b) is float) else a ** b
-    # Jason's functions compute doubles: an integral result becomes an int, as the operators' do.
-    fn = FUNCTIONS.get(op)
-    if fn is not None:
-        return _tidy(fn(args, FUNCTION_CONTEXT.get()))
-    raise ArithmeticError_(f"unknown arithmetic operator {op}")
-
-
-def _int_div(a: int, b: int) -> int:
-    """Java's integer division: truncated towards zero."""
-    q = abs(a) // abs(b)
-    return q if (a >= 0) == (b >= 0) else -q
-
-
-def _int_mod(a: int, b: int) -> int:
-    """Java's ``%``: the sign of the dividend."""
-    return a - b * _int_div(a, b)
 
 
 def unify(a: Any, b: Any, env: dict) -> dict | None:
@@ -507,54 +431,7 @@ def is_atom(t: Any) -> bool:
     return type(t) is Struct and not t.args and not t.neg
 
 
-# ---------------------------------------------------------------- annotations
-
-
-def source_annot(t: Any) -> Any:
-    """The first ``source(S)`` annotation's S, or None."""
-    for a in annot_list(getattr(t, "annots", ())):
-        if type(a) is Struct and a.functor == "source" and len(a.args) == 1:
-            return a.args[0]
-    return None
-
-
-def with_annot(t: Struct, annot: Any) -> Struct:
-    """``t`` with ``annot`` added, unless it has it already."""
-    annots = annot_list(t.annots)
-    if annot in annots:
-        return t
-    return Struct(t.functor, t.args, annots + (annot,), t.neg)
-
-
-def without_annots(t: Struct) -> Struct:
-    return Struct(t.functor, t.args, (), t.neg) if t.annots else t
-
-
 # ---------------------------------------------------------------- how Jason prints terms
-
-
-def _number_text(x: int | float) -> str:
-    """Java's ``NumberTermImpl.toString``: integral values as longs, others as ``Double.toString``."""
-    if type(x) is int:
-        return str(x)
-    if x != x:
-        return "NaN"
-    if x in (math.inf, -math.inf):
-        return "Infinity" if x > 0 else "-Infinity"
-    r = round(x)
-    if x == r and abs(x) < 2**63:
-        return str(int(r))
-    return _java_double(x)
-
-
-def _java_double(x: float) -> str:
-    """``Double.toString``: plain from 10^-3 up to 10^7, else ``d.dddE±n``, with the shortest digits."""
-    if 1e-3 <= abs(x) < 1e7:
-        return repr(x)  # (Python writes these plainly too, with at least one decimal)
-    sign, digits, exp = Decimal(repr(x)).as_tuple()
-    text = "".join(map(str, digits)).rstrip("0") or "0"
-    power = len(digits) - 1 + exp
-    return f"{'-' if sign else ''}{text[0]}.{text[1:] or '0'}E{power}"
 
 
 def to_text(t: Any) -> str:
@@ -563,7 +440,7 @@ def to_text(t: Any) -> str:
     if tt is str:
         return '"' + t + '"'
     if tt is int or tt is float:
-        return _number_text(t)
+        return number_text(t)
     if tt is bool:
         return "true" if t else "false"
     if tt is Var:
@@ -607,12 +484,3 @@ def print_text(t: Any) -> str:
     if type(t) is str:
         return t
     return to_text(t)
-
-
-def iter_list(t: Any, env: dict) -> Iterator[Any]:
-    """The items of a (resolved) list term."""
-    t = deref(t, env)
-    if type(t) is tuple:
-        yield from t
-    elif type(t) is Partial:
-        yield from t.items

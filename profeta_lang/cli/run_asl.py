@@ -1,0 +1,49 @@
+"""``profeta run agent.asl`` and ``profeta run project.mas2j``: Jason's AgentSpeak on this project's engine.
+
+One ``.asl`` file is one agent, named by its file's stem (or ``NAME=file.asl``);
+several make a system; a ``.mas2j`` project starts the agents it lists. The
+run ends at ``.stopMAS``, when nothing is left to do or wait for, at a cycle
+limit (``--max-cycles``), a time (``--until``) or on Ctrl-C.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..core.errors import Severity
+from ..core.report import render
+from .commands import EXIT_INTERRUPTED, EXIT_LOAD, EXIT_OK
+from .output import count, plural, stderr
+
+__all__ = ["is_asl", "run_asl"]
+
+_SUFFIXES = (".asl", ".mas2j")
+
+
+def is_asl(path: str) -> bool:
+    """True for the files this verb hands to the Jason front end."""
+    return Path(path).suffix in _SUFFIXES
+
+
+def run_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
+    """Load and run the ``.asl`` agents or the ``.mas2j`` project of ``specs``; the exit status."""
+    from ..asl import load_system
+
+    for _, path in specs:
+        if not Path(path).is_file():
+            stderr(f"profeta: no such file: {path}")
+            return EXIT_LOAD
+    system, diagnostics = load_system(specs, virtual=bool(args.virtual), seed=getattr(args, "seed", None))
+    for d in diagnostics:
+        if d.severity is Severity.ERROR or not args.quiet:
+            stderr(render(d))
+    if system is None:
+        errors, _ = count(diagnostics)
+        stderr(f"profeta: {specs[0][1]} not run: {plural(errors, 'error')}")
+        return EXIT_LOAD
+    try:
+        system.run(max_cycles=args.max_cycles, until=args.until)
+    except KeyboardInterrupt:
+        return EXIT_INTERRUPTED
+    return system.exit_status or EXIT_OK

@@ -1,0 +1,87 @@
+"""A Jason plan that fails: the ``-!g`` event for the nearest goal with a failure plan, or the intention dropped.
+
+Part of :class:`~.agent.AslAgent` (a mixin). The event's literal carries
+Jason's annotations: ``error(Id)``, ``error_msg(M)``, ``code(Step)``,
+``code_src(File)``, ``code_line(Line)``.
+"""
+
+from __future__ import annotations
+
+from .intentions import IM, Event, Intention, PlanFailed, step_term
+from .solver import holds_once
+from .terms import Struct, annot_list, resolve, to_text
+
+__all__ = ["Failures"]
+
+
+class Failures:
+    """The failure handling of an :class:`~.agent.AslAgent`."""
+
+    # ------------------------------------------------------------ failure
+
+    def fail(self, it: Intention, exc: PlanFailed, ev: Event | None = None) -> None:
+        """The plan on top of ``it`` failed: post ``-!g`` for the nearest goal with a failure plan, or drop ``it``."""
+        stack = it.stack
+        annots = self._error_annots(it, exc)
+        if ev is not None and ev.kind == "achieve" and ev.op == "+":
+            # the goal itself found no plan: its own -!g, if any, takes the failure
+            lit = ev.literal
+            flit = Struct(lit.functor, lit.args, annot_list(lit.annots) + annots, lit.neg) if type(lit) is Struct else lit
+            if self.has_relevant("-", "achieve", flit):
+                self._push_failure(it, len(stack), flit, len(stack))
+                return
+        # Below a failure plan already running, only: its own goal has failed once.
+        limit = min((im.fail_base for im in stack if im.fail_base is not None), default=len(stack))
+        for k in range(min(limit, len(stack)) - 1, -1, -1):
+            im = stack[k]
+            if im.op != "+" or im.kind != "achieve":
+                continue
+            lit = resolve(im.literal, im.env)
+            if type(lit) is not Struct:
+                continue
+            flit = Struct(lit.functor, lit.args, annot_list(lit.annots) + annots, lit.neg)
+            if self.has_relevant("-", "achieve", flit):
+                self._push_failure(it, k, flit, k)
+                return
+        self._drop_failed(it, exc, ev)
+
+    def _push_failure(self, it: Intention, base: int, flit: Struct, k: int) -> None:
+        relevant = self.relevant("-", "achieve", flit)
+        for plan, env in relevant:
+            if plan.context is not None:
+                env = holds_once(self, plan.context, env)
+                if env is None:
+                    continue
+            im = IM(plan, env, flit, "-", "achieve")
+            im.fail_base = base
+            it.stack.append(im)
+            self.running.append(it)
+            return
+        self._drop_failed(it, PlanFailed("no_applicable", "no applicable failure plan for -!" + to_text(flit)), None)
+
+    def _drop_failed(self, it: Intention, exc: PlanFailed, ev: Event | None) -> None:
+        goal = it.stack[0].trigger_text() if it.stack else (ev.text() if ev is not None else "?")
+        where = ""
+        if exc.span is not None:
+            where = f" ({exc.span.file}:{exc.span.line})"
+        self.runtime.log(self, f"{exc.msg or exc.error}{where}")
+        self.runtime.log(self, f"No failure event was generated for {goal}")
+        it.stack.clear()
+        if it in self.running:
+            self.running.remove(it)
+
+    def _error_annots(self, it: Intention, exc: PlanFailed) -> tuple:
+        annots = [Struct("error", (Struct(exc.error),))]
+        if exc.msg:
+            annots.append(Struct("error_msg", (exc.msg,)))
+        top = it.stack[-1] if it.stack else None
+        if top is not None and top.todo:
+            s = top.todo[-1]
+            code = step_term(s, top.env)
+            if code is not None:
+                annots.append(Struct("code", (code,)))
+        span = exc.span
+        if span is not None:
+            annots.append(Struct("code_src", (str(span.file),)))
+            annots.append(Struct("code_line", (span.line,)))
+        return tuple(annots)

@@ -1,0 +1,194 @@
+"""What a Jason agent's reasoning works on: events, intended means, intentions, and how a step fails or waits.
+
+Also the small rules of Jason's literals the agent applies: ``source(self)``
+on what an agent adds itself, goals renamed apart before a plan is chosen for
+them, the tail recursion Jason optimises.
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import Any, Callable, Iterator
+
+from . import program as P
+from .terms import Struct, annot_list, rename, resolve, to_text, variables
+
+__all__ = ["PlanFailed", "Suspend", "Event", "IM", "Intention", "SELF", "PERCEPT", "SRC_SELF", "SRC_PERCEPT",
+           "with_source", "fresh", "plain", "tail_call", "step_term", "source_annot", "with_annot"]
+
+SELF = Struct("self")
+PERCEPT = Struct("percept")
+SRC_SELF = Struct("source", (SELF,))
+SRC_PERCEPT = Struct("source", (PERCEPT,))
+
+
+class PlanFailed(Exception):
+    """A step failed: ``error`` is Jason's error id (``ia_failed``, ``action_failed``, ...), ``msg`` its message."""
+
+    def __init__(self, error: str, msg: str = "", span: Any = None):
+        super().__init__(msg or error)
+        self.error = error
+        self.msg = msg
+        self.span = span
+
+
+class Suspend(Exception):
+    """Raised by an internal action run as a step: the intention waits (``.wait``, ``.send(..., askOne, ..., A)``).
+
+    ``until``: a time on the agent's clock; ``pattern``: a trigger ``(op, kind, literal)`` to wait for;
+    ``reply``: a message id whose answer resumes it. ``on_wake(env, value) -> env`` binds what the wake brings.
+    """
+
+    def __init__(self, until: float | None = None, pattern: Any = None, reply: Any = None,
+                 on_wake: Callable | None = None, on_timeout: Callable | None = None, what: str = ""):
+        super().__init__(what)
+        self.until = until
+        self.pattern = pattern
+        self.reply = reply
+        self.on_wake = on_wake
+        self.on_timeout = on_timeout
+        self.what = what
+
+
+class Event:
+    """An event: ``op`` ``+``/``-``, ``kind`` ``belief``/``achieve``/``test``, its literal, and its intention (None: external)."""
+
+    __slots__ = ("op", "kind", "literal", "intention")
+
+    def __init__(self, op: str, kind: str, literal: Any, intention: "Intention | None" = None):
+        self.op = op
+        self.kind = kind
+        self.literal = literal
+        self.intention = intention
+
+    def text(self) -> str:
+        return self.op + {"belief": "", "achieve": "!", "test": "?"}[self.kind] + to_text(self.literal)
+
+
+class IM:
+    """An intended means: a plan, its bindings, the steps left (last first), and the literal it was chosen for."""
+
+    __slots__ = ("plan", "env", "todo", "literal", "op", "kind", "fail_base", "atomic")
+
+    def __init__(self, plan: P.Plan, env: dict, literal: Any, op: str, kind: str):
+        self.plan = plan
+        self.env = env
+        self.todo = list(reversed(plan.body))
+        self.literal = literal
+        self.op = op
+        self.kind = kind
+        self.fail_base: int | None = None
+        self.atomic = plan.label is not None and plan.has_annot("atomic")
+
+    def trigger_text(self) -> str:
+        return self.op + {"belief": "", "achieve": "!", "test": "?"}[self.kind] + to_text(resolve(self.literal, self.env))
+
+
+class Intention:
+    """A stack of intended means (the top last) and what it waits for, if anything."""
+
+    __slots__ = ("id", "stack", "waiting", "suspended_by_user")
+
+    _ids = itertools.count(1)
+
+    def __init__(self) -> None:
+        self.id = next(Intention._ids)
+        self.stack: list[IM] = []
+        self.waiting: Suspend | None = None
+        self.suspended_by_user = False
+
+    @property
+    def atomic(self) -> bool:
+        return any(im.atomic for im in self.stack)
+
+    def top_literals(self) -> list:
+        return [resolve(im.literal, im.env) for im in self.stack]
+
+
+# markers for loops pushed on an IM's steps
+class _WhileAgain:
+    __slots__ = ("node", "backup")
+
+    def __init__(self, node: P.While, backup: dict):
+        self.node = node
+        self.backup = backup
+
+
+class _ForNext:
+    __slots__ = ("node", "solutions", "backup")
+
+    def __init__(self, node: P.For, solutions: Iterator[dict], backup: dict):
+        self.node = node
+        self.solutions = solutions
+        self.backup = backup
+
+
+def tail_call(stack: list, lit: Any) -> None:
+    """Jason's tail recursion optimisation: ``+!g <- ...; !g.`` replaces its own intended means instead of growing the stack.
+
+    The means on top ends with the ``!g`` that posted this event, of the same
+    name and arity: it is popped, so a loop written as recursion runs in
+    constant space. (Its bindings are not passed on: a goal's caller gets
+    them from the last means of the chain.)
+    """
+    top = stack[-1]
+    if top.op != "+" or top.kind != "achieve" or len(top.todo) != 1 or top.fail_base is not None:
+        return
+    step = top.todo[0]
+    if type(step) is not P.Achieve or step.new:
+        return
+    tl = top.literal
+    if type(tl) is not Struct or type(lit) is not Struct or tl.functor != lit.functor or len(tl.args) != len(lit.args):
+        return
+    stack.pop()
+
+
+def plain(t: Any) -> Any:
+    """A goal's literal without annotations: a goal's bindings pass back through its arguments."""
+    if type(t) is Struct and t.annots:
+        return Struct(t.functor, t.args, (), t.neg)
+    return t
+
+
+def with_source(lit: Any, src: Struct, *, replace: bool = False) -> Any:
+    """``lit`` with ``src`` among its annotations, unless it names a source already."""
+    if type(lit) is not Struct:
+        return lit
+    if not replace and source_annot(lit) is not None:
+        return lit
+    return with_annot(lit, src)
+
+
+def fresh(t: Any) -> Any:
+    """``t`` with its free variables renamed apart, so that a plan chosen for it does not share them."""
+    if not variables(t):
+        return t
+    return rename(t, {})
+
+
+def step_term(s: Any, env: dict) -> Any:
+    """The step as a term, for ``code(...)``."""
+    lit = getattr(s, "literal", None) or getattr(s, "term", None) or getattr(s, "formula", None)
+    if lit is None:
+        return None
+    return resolve(lit, env)
+
+
+def source_annot(t: Any) -> Any:
+    """The first ``source(S)`` annotation's S, or None."""
+    for a in annot_list(getattr(t, "annots", ())):
+        if type(a) is Struct and a.functor == "source" and len(a.args) == 1:
+            return a.args[0]
+    return None
+
+
+def with_annot(t: Struct, annot: Any) -> Struct:
+    """``t`` with ``annot`` added, unless it has it already."""
+    annots = annot_list(t.annots)
+    if annot in annots:
+        return t
+    return Struct(t.functor, t.args, annots + (annot,), t.neg)
+
+
+def without_annots(t: Struct) -> Struct:
+    return Struct(t.functor, t.args, (), t.neg) if t.annots else t

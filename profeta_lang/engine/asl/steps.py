@@ -1,0 +1,264 @@
+"""Running a Jason intention: one step of its top intended means, clearing what ended, and waiting.
+
+Part of :class:`~.agent.AslAgent` (a mixin). A step is one of
+:mod:`.program`'s; ``if``, ``while`` and ``for`` push their bodies on the
+intended means' steps, as Jason's do, so each of their rounds is a step too.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Iterator
+
+from . import program as P
+from .intentions import (
+    IM, SRC_SELF, Event, Intention, PlanFailed, Suspend, _ForNext, _WhileAgain, fresh, plain, with_source,
+)
+from .solver import holds_once, solve
+from .terms import PlanTerm, Struct, Var, deref, is_ground, resolve, to_text, unify
+
+__all__ = ["Steps"]
+
+
+class Steps:
+    """Steps, clearing and waiting of an :class:`~.agent.AslAgent`."""
+
+    # ------------------------------------------------------------ running a step
+
+    def step(self, it: Intention) -> None:
+        """Run one step of the intention's top intended means, then clear what ended; requeue it if it runs on."""
+        im = it.stack[-1]
+        if im.todo:
+            s = im.todo.pop()
+            try:
+                keep = self.run_step(it, im, s)
+            except PlanFailed as exc:
+                if exc.span is None:
+                    exc.span = getattr(s, "span", None)
+                im.todo.append(s)  # (for code/code_line of the failure event)
+                self.fail(it, exc)
+                return
+            except Suspend as sus:
+                self._suspend(it, sus)
+                return
+            except RecursionError:
+                im.todo.append(s)
+                self.fail(it, PlanFailed("recursion", "a rule or term recursed too deep", getattr(s, "span", None)))
+                return
+            if keep is False:
+                return  # the intention waits for an event of its own (!g, ?g)
+        self.clear(it)
+
+    def clear(self, it: Intention) -> None:
+        """Pop finished intended means, passing each goal's bindings back to the step that posted it (Jason's ClrInt)."""
+        stack = it.stack
+        while stack:
+            top = stack[-1]
+            if top.todo:
+                self.running.append(it)
+                return
+            stack.pop()
+            if top.fail_base is not None:  # a -!g plan ended: drop the failed goal's means too
+                del stack[top.fail_base:]
+            if not stack:
+                return
+            caller = stack[-1]
+            if caller.todo:
+                s = caller.todo[-1]
+                if type(s) in (P.Achieve, P.Test):
+                    caller.todo.pop()
+                    lit = resolve(top.literal, top.env)
+                    want = resolve(s.literal, caller.env)
+                    e = unify(plain(want), plain(lit), caller.env)
+                    if e is not None:
+                        caller.env = e
+        # the intention ended
+
+    def run_step(self, it: Intention, im: IM, s: Any) -> bool | None:
+        """Run step ``s``; False when the intention now waits for the event it posted."""
+        t = type(s)
+        env = im.env
+        if t is P.Internal:
+            name = s.term.functor
+            fn = self.runtime.agent_actions.get(name)
+            if fn is not None:
+                out = fn(self, it, im, s.term.args, env)
+                if out is not None:
+                    im.env = out
+                return None
+            for e in self.internal_solutions(s.term, env):
+                im.env = e
+                return None
+            raise PlanFailed("ia_failed", f"internal action {name} failed")
+        if t is P.Achieve:
+            lit = with_source(fresh(resolve(s.literal, env)), SRC_SELF)
+            if type(lit) is Var:
+                raise PlanFailed("ia_failed", "!X with X unbound")
+            if s.new:
+                self.events.append(Event("+", "achieve", lit))
+                return None
+            im.todo.append(s)
+            self.events.append(Event("+", "achieve", lit, it))
+            return False
+        if t is P.AddBelief:
+            lit = resolve(s.literal, env)
+            if type(lit) is not Struct:
+                raise PlanFailed("wrong_arguments", f"+{to_text(lit)}: not a literal")
+            if not is_ground(Struct(lit.functor, lit.args)):
+                raise PlanFailed("wrong_arguments", f"+{to_text(lit)}: a belief must be ground")
+            self.add_belief(with_source(lit, SRC_SELF), it, at_start=s.where == "start")
+            return None
+        if t is P.DelBelief:
+            lit = with_source(resolve(s.literal, env), SRC_SELF)
+            e = self.del_belief(lit, env)
+            if e is not None:
+                im.env = e
+            return None
+        if t is P.Replace:
+            lit = resolve(s.literal, env)
+            free = Struct(lit.functor, tuple(Var("_") for _ in lit.args), (SRC_SELF,), lit.neg)
+            while self.del_belief(free, {}) is not None:
+                pass
+            self.add_belief(with_source(lit, SRC_SELF), it)
+            return None
+        if t is P.Check:
+            e = holds_once(self, s.formula, env)
+            if e is None:
+                raise PlanFailed("constraint_failed", f"{to_text(resolve(s.formula, env))} does not hold")
+            im.env = e
+            return None
+        if t is P.Test:
+            lit = resolve(s.literal, env)
+            e = holds_once(self, lit, env)
+            if e is not None:
+                im.env = e
+                return None
+            goal = fresh(with_source(lit, SRC_SELF))
+            if self.has_relevant("+", "test", goal):
+                im.todo.append(s)
+                self.events.append(Event("+", "test", goal, it))
+                return False
+            raise PlanFailed("test_goal_failed", f"test goal ?{to_text(lit)} failed")
+        if t is P.If:
+            for cond, body in s.branches:
+                e = holds_once(self, cond, env)
+                if e is not None:
+                    im.env = e
+                    im.todo.extend(reversed(body))
+                    return None
+            im.todo.extend(reversed(s.otherwise))
+            return None
+        if t is P.While:
+            return self._while(im, _WhileAgain(s, env))
+        if t is _WhileAgain:
+            return self._while(im, s)
+        if t is P.For:
+            return self._for(im, _ForNext(s, iter(list(solve(self, s.condition, env))), env))
+        if t is _ForNext:
+            return self._for(im, s)
+        if t is P.Action:
+            term = deref(s.term, env)
+            if type(term) is PlanTerm:
+                body = getattr(term.value, "body", term.value)
+                im.todo.extend(reversed(tuple(body)))
+                return None
+            act = resolve(term, env)
+            if type(act) is Struct and act.functor.startswith("."):
+                return self.run_step(it, im, P.Internal(act, s.span))
+            ok = self.runtime.act(self, act)
+            if not ok:
+                raise PlanFailed("action_failed", f"action {to_text(act)} failed")
+            return None
+        if t is P.PlanGoal:
+            term = deref(s.term, env)
+            if type(term) is PlanTerm:
+                im.todo.extend(reversed(tuple(getattr(term.value, "body", term.value))))
+                return None
+            return self.run_step(it, im, P.Action(term, s.span))
+        raise PlanFailed("unknown_step", f"cannot run {s!r}")
+
+    def _while(self, im: IM, marker: _WhileAgain) -> None:
+        e = holds_once(self, marker.node.condition, marker.backup)
+        if e is None:
+            im.env = marker.backup
+            return None
+        im.env = e
+        im.todo.append(marker)
+        im.todo.extend(reversed(marker.node.body))
+        return None
+
+    def _for(self, im: IM, marker: _ForNext) -> None:
+        for e in marker.solutions:
+            im.env = e
+            im.todo.append(marker)
+            im.todo.extend(reversed(marker.node.body))
+            return None
+        im.env = marker.backup
+        return None
+
+    def internal_solutions(self, lit: Struct, env: dict) -> Iterator[dict]:
+        """The solutions of an internal action's literal (in a context, or as a step)."""
+        name = lit.functor
+        fn = self.runtime.context_actions.get(name)
+        if fn is not None:
+            yield from fn(self, lit.args, env)
+            return
+        fn = self.runtime.stdlib.get(name)
+        if fn is None:
+            raise PlanFailed("unknown_internal_action", f"unknown internal action {name}")
+        try:
+            yield from fn(lit.args, env, self)
+        except PlanFailed:
+            raise
+        except Exception as exc:  # the library's own errors (wrong arguments) fail the plan
+            error = getattr(exc, "error", None) or "ia_failed"
+            raise PlanFailed(str(error), f"{name}: {exc}") from None
+
+    # ------------------------------------------------------------ waiting
+
+    def _suspend(self, it: Intention, sus: Suspend) -> None:
+        it.waiting = sus
+        self.waiting.append(it)
+
+    def _wake_timed(self) -> None:
+        if not self.waiting:
+            return
+        now = self.clock.now()
+        for it in list(self.waiting):
+            sus = it.waiting
+            if sus is not None and sus.until is not None and now >= sus.until and not it.suspended_by_user:
+                self.waiting.remove(it)
+                it.waiting = None
+                im = it.stack[-1]
+                if sus.on_timeout is not None:
+                    try:
+                        sus.on_timeout(im)
+                    except PlanFailed as exc:
+                        self.fail(it, exc)
+                        continue
+                self.clear(it)
+
+    def wake_on_event(self, op: str, kind: str, lit: Any) -> None:
+        """An event happened: intentions waiting for one like it go on (``.wait("+b")``)."""
+        for it in list(self.waiting):
+            sus = it.waiting
+            if sus is None or sus.pattern is None:
+                continue
+            pop, pkind, plit = sus.pattern
+            if pop != op or pkind != kind:
+                continue
+            im = it.stack[-1]
+            e = unify(plit, lit, im.env)
+            if e is None:
+                continue
+            im.env = e
+            self.waiting.remove(it)
+            it.waiting = None
+            if sus.on_wake is not None:
+                sus.on_wake(im)
+            self.clear(it)
+
+    def next_wake(self) -> float | None:
+        """The earliest time a waiting intention wakes, or None."""
+        times = [it.waiting.until for it in self.waiting if it.waiting is not None and it.waiting.until is not None
+                 and not it.suspended_by_user]
+        return min(times) if times else None
