@@ -35,7 +35,7 @@ from decimal import Decimal
 from typing import Any, Iterator
 
 __all__ = [
-    "Var", "Struct", "Partial", "Arith", "Formula", "PlanTerm", "atom", "TRUE", "FALSE", "EMPTY",
+    "Var", "AnnotVar", "Struct", "Partial", "Arith", "Formula", "PlanTerm", "atom", "TRUE", "FALSE", "EMPTY",
     "deref", "resolve", "unify", "rename", "is_ground", "variables", "ArithmeticError_",
     "to_text", "print_text", "is_atom", "source_annot", "with_annot", "without_annots", "annot_list",
 ]
@@ -186,6 +186,33 @@ class Formula:
         return to_text(self)
 
 
+class AnnotVar:
+    """A variable written with annotations: ``X[a, source(S)]``, ``P[error(E) | R]`` (Jason's VarTerm with annots).
+
+    Added for the ``.asl`` front end: Jason's programs write it in triggers
+    (``-!P[error(E)]``) and tests (``.member(L[test], Ls)``, ``_[code_line(N)] = Label``).
+    As Jason's unifier does, it unifies with a literal that has those
+    annotations (a subset, as a :class:`Struct`'s), binding ``var`` to the
+    literal *without* its annotations; resolved, it is the variable's value
+    with ``annots`` added. ``var`` is the clause's one :class:`Var` of that name.
+    """
+
+    __slots__ = ("var", "annots")
+
+    def __init__(self, var: Var, annots: Any):
+        self.var = var
+        self.annots = annots
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is AnnotVar and self.var is other.var and self.annots == other.annots
+
+    def __hash__(self) -> int:
+        return hash(("AnnotVar", id(self.var)))
+
+    def __repr__(self) -> str:
+        return to_text(self)
+
+
 class PlanTerm:
     """A plan, or a plan body, as a term: ``{ +!g : c <- a; b }`` or ``{ a; b }``.
 
@@ -258,7 +285,24 @@ def resolve(t: Any, env: dict) -> Any:
             return Arith(t.op, args)
     if tt is Formula:
         return Formula(t.op, tuple(resolve(a, env) for a in t.args))
+    if tt is AnnotVar:
+        return _resolve_annot_var(t, env)
     return t
+
+
+def _resolve_annot_var(t: AnnotVar, env: dict) -> Any:
+    """``X[a]`` with X bound to a structure: that structure with ``a`` added to its annotations."""
+    value = resolve(t.var, env)
+    annots = resolve(t.annots, env) if type(t.annots) is Partial else tuple(resolve(a, env) for a in t.annots)
+    if type(value) is not Struct:
+        return AnnotVar(value, annots) if type(value) is Var else value
+    if type(annots) is Partial:
+        return Struct(value.functor, value.args, annots, value.neg)
+    out = annot_list(value.annots)
+    for a in annots:
+        if a not in out:
+            out = out + (a,)
+    return Struct(value.functor, value.args, out, value.neg)
 
 
 def _num(x: Any) -> int | float:
@@ -335,6 +379,10 @@ def unify(a: Any, b: Any, env: dict) -> dict | None:
         return _bind(a, b, env)
     if tb is Var:
         return _bind(b, a, env)
+    if ta is AnnotVar:
+        return _unify_annot_var(a, b, env)
+    if tb is AnnotVar:
+        return _unify_annot_var(b, a, env)
     if ta is Struct:
         if tb is not Struct or a.functor != b.functor or a.neg != b.neg or len(a.args) != len(b.args):
             return None
@@ -362,6 +410,22 @@ def unify(a: Any, b: Any, env: dict) -> dict | None:
     if ta is tb and a == b:
         return env
     return None
+
+
+def _unify_annot_var(a: AnnotVar, b: Any, env: dict) -> dict | None:
+    """``X[annots]`` with ``b``: b's annotations include them, and X is b without its annotations (Jason's unifier)."""
+    value = deref(a.var, env)
+    if type(value) is not Var:
+        return unify(_resolve_annot_var(a, env), b, env)
+    if type(b) is AnnotVar:
+        b = deref(b.var, env)
+        return env if b is value else _bind(value, b, env)
+    if type(b) is not Struct:
+        return None
+    env = unify_annots(a.annots, b.annots, env)
+    if env is None:
+        return None
+    return _bind(value, without_annots(b), env)
 
 
 def _bind(v: Var, t: Any, env: dict) -> dict:
@@ -452,6 +516,8 @@ def rename(t: Any, fresh: dict) -> Any:
         return Arith(t.op, tuple(rename(a, fresh) for a in t.args))
     if tt is Formula:
         return Formula(t.op, tuple(rename(a, fresh) for a in t.args))
+    if tt is AnnotVar:
+        return AnnotVar(rename(t.var, fresh), rename(t.annots, fresh))
     return t
 
 
@@ -477,6 +543,9 @@ def variables(t: Any, out: list | None = None) -> list:
     elif tt is Arith or tt is Formula:
         for a in t.args:
             variables(a, out)
+    elif tt is AnnotVar:
+        variables(t.var, out)
+        variables(t.annots, out)
     return out
 
 
@@ -550,6 +619,8 @@ def to_text(t: Any) -> str:
         return "true" if t else "false"
     if tt is Var:
         return t.name
+    if tt is AnnotVar:
+        return to_text(t.var) + _annots_text(t.annots)
     if tt is Struct:
         out = ("~" if t.neg else "") + t.functor
         if t.args:
