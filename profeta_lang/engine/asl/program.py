@@ -82,6 +82,9 @@ class AslProgram:
     goals: list = field(default_factory=list)  # (literal, span)
     plans: list = field(default_factory=list)
     path: str = ""
+    # `{ register_function("name", N, "pred") }`: the function `name/N` (an Arith whose op is
+    # `name`) is the last argument of `pred`'s first solution, `pred(A1, ..., AN, Result)`.
+    functions: dict = field(default_factory=dict)  # name -> (arity, predicate functor)
 
 
 # ---------------------------------------------------------------- body steps
@@ -122,7 +125,11 @@ class Test:
 
 @dataclass(frozen=True, slots=True)
 class AddBelief:
-    """``+b`` (``where`` ``end``: Jason's default, also ``+>b``) or ``+<b`` (``where`` ``start``)."""
+    """``+b`` and ``+<b`` (``where`` ``start``: Jason's belief base adds at the start) or ``+>b`` (``where`` ``end``).
+
+    The ``.asl`` front end always sets ``where``. ``literal`` may be a
+    :class:`~.terms.PlanTerm` holding a :class:`Rule`: ``+{ p(X) :- q(X) }`` adds a rule.
+    """
 
     literal: Any
     where: str = "end"
@@ -131,7 +138,7 @@ class AddBelief:
 
 @dataclass(frozen=True, slots=True)
 class DelBelief:
-    """``-b``."""
+    """``-b`` (``literal`` a :class:`~.terms.PlanTerm` holding a :class:`Rule` for ``-{ p(X) :- q(X) }``)."""
 
     literal: Any
     span: Span | None = None
