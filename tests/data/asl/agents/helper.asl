@@ -1,0 +1,2 @@
+helper.
++!help <- .print(help).
