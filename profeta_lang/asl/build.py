@@ -188,7 +188,7 @@ class Builder(TermRules):
         raise Unsupported(f"directive blocks (`{{ begin {c[1].functor} }}` ... `{{ end }}`)", self._span(meta))
 
     def end_directive(self, meta, c):
-        raise Unsupported("directive blocks (`{ begin ... }` ... `{ end }`)", self._span(meta))
+        return ("end",)  # its `{ begin ... }` was reported
 
     def directive_pred(self, meta, c):
         return self.pred(meta, c)

@@ -117,7 +117,7 @@ class Loader:
                 program.plans.append(item[1])
             elif kind == "function":
                 program.functions[item[1]] = (item[2], item[3])
-            else:
+            elif kind == "include":
                 self._include(item[1], path, program)
         for w in builder.warnings:
             self.diagnostics.append(Diagnostic(Severity.WARNING, w.message, w.span, w.hint, "asl"))
