@@ -188,7 +188,3 @@ def with_annot(t: Struct, annot: Any) -> Struct:
     if annot in annots:
         return t
     return Struct(t.functor, t.args, annots + (annot,), t.neg)
-
-
-def without_annots(t: Struct) -> Struct:
-    return Struct(t.functor, t.args, (), t.neg) if t.annots else t
