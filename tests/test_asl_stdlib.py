@@ -17,9 +17,24 @@ import pytest
 
 from profeta_lang.core.clock import VirtualClock
 from profeta_lang.engine.asl.stdlib import (
-    FUNCTIONS, REGISTRY, AslActionError, JavaRandom, internal, print_args, sort_key,
+    FUNCTIONS,
+    REGISTRY,
+    AslActionError,
+    JavaRandom,
+    internal,
+    print_args,
+    sort_key,
 )
-from profeta_lang.engine.asl.terms import FUNCTION_CONTEXT, Arith, Partial, PlanTerm, Struct, Var, atom, resolve
+from profeta_lang.engine.asl.terms import (
+    FUNCTION_CONTEXT,
+    Arith,
+    Partial,
+    PlanTerm,
+    Struct,
+    Var,
+    atom,
+    resolve,
+)
 
 a, b, c, d = atom("a"), atom("b"), atom("c"), atom("d")
 

@@ -11,7 +11,7 @@
 
 The grammar is ``grammar.lark`` (:mod:`.grammar`); :mod:`.build` makes the
 nodes, :mod:`.diagnose` words the syntax errors, :mod:`.load` follows
-includes, :mod:`.text` prints plans as Jason does, :mod:`.project` reads
+includes, :mod:`.project` reads
 ``.mas2j`` files.
 """
 
@@ -34,6 +34,7 @@ from .project import AgentSpec, EnvironmentSpec, MasProject, MasResult, parse_ma
 __all__ = [
     "parse_file", "parse_text", "parse_term", "parse_plan", "parse_mas2j",
     "ParseResult", "MasProject", "MasResult", "AgentSpec", "EnvironmentSpec",
+    "load_system", "Environment",
 ]
 
 
@@ -76,3 +77,7 @@ def parse_plan(text: str, path: str = "<plan>") -> Plan:
     """The plan ``text`` holds, its final ``.`` optional (``.add_plan("+!g : c <- a")``)."""
     kind, plan = _parse_one(text, "plan_only", path)
     return plan
+
+
+from ..engine.asl.environment import Environment  # noqa: E402  (after the parsers: .system imports them)
+from .system import load_system  # noqa: E402

@@ -24,7 +24,7 @@ from ..engine.asl import program as P
 from ..engine.asl.terms import TRUE, AnnotVar, Formula, PlanTerm, Struct, Var, atom
 from .errors import BuildError, Unsupported
 from .termrules import TermRules, is_internal
-from .text import body_text, plan_text, rule_text, trigger_text
+from ..engine.asl.text import body_text, plan_text, rule_text, trigger_text
 from .values import FUNCTIONS, _Body, _Context, _GoalCondition
 
 __all__ = ["Builder", "Include"]

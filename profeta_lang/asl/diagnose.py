@@ -12,7 +12,12 @@ supported here yet (forks ``|||``, sub-plans).
 from __future__ import annotations
 
 from lark import Token
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken
+from lark.exceptions import (
+    UnexpectedCharacters,
+    UnexpectedEOF,
+    UnexpectedInput,
+    UnexpectedToken,
+)
 
 from ..core.errors import Diagnostic, Severity
 from ..core.ir import Span

@@ -11,7 +11,16 @@ from typing import Any
 
 from lark import Token, Transformer, v_args
 
-from ..engine.asl.terms import FALSE, TRUE, AnnotVar, Arith, Formula, Partial, Struct, Var
+from ..engine.asl.terms import (
+    FALSE,
+    TRUE,
+    AnnotVar,
+    Arith,
+    Formula,
+    Partial,
+    Struct,
+    Var,
+)
 from .errors import BuildError, Unsupported
 from .values import _Annots, _Args, _Namespace, _Tail, number, string
 

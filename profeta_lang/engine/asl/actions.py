@@ -11,10 +11,12 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
-from .intentions import PlanFailed, Suspend
+from . import program as P
+from .intentions import IntentionDropped, PlanFailed, Suspend
+from .solver import holds_once, solve
 from .stdlib import print_args
-from .solver import solve
-from .terms import PlanTerm, Struct, is_ground, resolve, to_text, unify
+from .terms import AnnotVar, Formula, PlanTerm, Struct, annot_list, is_ground, resolve, to_text
+from .unify import unify, unify_annots
 
 __all__ = ["STEP", "CONTEXT"]
 
@@ -55,9 +57,16 @@ def _println(agent, it, im, args, env):
     agent.say(print_args(args, env))
 
 
+#: The levels of ``.log`` that Jason's console shows (its default logging: ``info`` and above).
+SHOWN_LEVELS = frozenset(("severe", "warning", "info"))
+
+
 @_step(".log")
 def _log(agent, it, im, args, env):
-    """``.log(level, args...)``: as ``.print`` (Jason's console shows every level)."""
+    """``.log(level, args...)``: as ``.print`` for ``severe``, ``warning`` and ``info``; ``fine`` and below are not shown."""
+    level = resolve(args[0], env) if args else None
+    if type(level) is Struct and level.functor not in SHOWN_LEVELS:
+        return
     agent.say(print_args(args[1:], env))
 
 
@@ -101,28 +110,37 @@ def _wait(agent, it, im, args, env):
     first = resolve(args[0], env) if args else None
     now = agent.clock.now()
     if type(first) in (int, float):
-        return _suspend(until=now + first / 1000.0, what=f"{first} ms")
+        sus = Suspend(until=agent.clock.plus(now, first / 1000.0), what=f"{first} ms")
+        sus.ms = first
+        raise sus
     pattern = _event_pattern(agent, first)
+    condition = None
     if pattern is None:
-        raise PlanFailed("wrong_arguments", f".wait takes a time in ms or an event, not {to_text(first)}")
+        if type(first) not in (Struct, Formula):
+            raise PlanFailed("wrong_arguments", f".wait takes a time in ms, an event or a condition, not {to_text(first)}")
+        condition = args[0]  # .wait(Condition[, Timeout[, Elapsed]]): until it holds
     timeout = resolve(args[1], env) if len(args) > 1 else None
-    until = now + timeout / 1000.0 if type(timeout) in (int, float) else None
+    until = agent.clock.plus(now, timeout / 1000.0) if type(timeout) in (int, float) else None
     elapsed = args[2] if len(args) > 2 else None
 
     def on_wake(im2):
         if elapsed is not None:
             im2.env = _bind(elapsed, int((agent.clock.now() - now) * 1000), im2.env)
 
+    def on_wake_now(e):
+        return _bind(elapsed, 0, e) if elapsed is not None else e
+
     def on_timeout(im2):
         if elapsed is None:
             raise PlanFailed("wait_timeout", f"timeout in .wait({to_text(first)})")
         im2.env = _bind(elapsed, -1, im2.env)
 
-    raise Suspend(until=until, pattern=pattern, on_wake=on_wake, on_timeout=on_timeout, what=to_text(first))
-
-
-def _suspend(**kw) -> None:
-    raise Suspend(**kw)
+    if condition is not None:
+        e = holds_once(agent, condition, env)
+        if e is not None:
+            return on_wake_now(e)
+    raise Suspend(until=until, pattern=pattern, on_wake=on_wake, on_timeout=on_timeout, what=to_text(first),
+                  condition=condition)
 
 
 def _event_pattern(agent, t: Any) -> tuple | None:
@@ -136,7 +154,7 @@ def _event_pattern(agent, t: Any) -> tuple | None:
             return None
         return (trig.op, trig.kind, trig.literal)
     if type(t) is PlanTerm:
-        trig = getattr(t.value, "trigger", None)
+        trig = P.trigger_of(t.value)
         if trig is not None:
             return (trig.op, trig.kind, trig.literal)
     return None
@@ -158,7 +176,7 @@ def _send(agent, it, im, args, env):
         answer = args[3]
         timeout = resolve(args[4], env) if len(args) == 5 else None
         msg_id = agent.runtime.send(agent, receivers[0], perf_name, content, expects_reply=True)
-        until = agent.clock.now() + timeout / 1000.0 if type(timeout) in (int, float) else None
+        until = agent.clock.plus(agent.clock.now(), timeout / 1000.0) if type(timeout) in (int, float) else None
 
         def on_timeout(im2):
             im2.env = _bind(answer, Struct("timeout"), im2.env)
@@ -233,13 +251,27 @@ def _count(agent, args, env):
 
 @_step(".abolish")
 def _abolish(agent, it, im, args, env):
+    """``.abolish(b(_))``: every belief the pattern unifies with goes (with its annotations: those only); no events."""
     pattern = resolve(args[0], env)
-    while agent.del_belief(_plain_sources(pattern), env) is not None:
-        pass
-
-
-def _plain_sources(t):
-    return t
+    if type(pattern) is AnnotVar:  # _[source(ag2)]: any belief with those annotations
+        beliefs = list(agent.bb)
+        annots = pattern.annots
+    elif type(pattern) is Struct:
+        beliefs = agent.bb.candidates(pattern.key)
+        annots = pattern.annots
+    else:
+        raise PlanFailed("wrong_arguments", f".abolish takes a literal, not {to_text(pattern)}")
+    for bel in beliefs:
+        if type(pattern) is Struct and unify(Struct(pattern.functor, pattern.args, (), pattern.neg),
+                                             Struct(bel.functor, bel.args, (), bel.neg), {}) is None:
+            continue
+        if annots:
+            e = unify_annots(annots, bel.annots, {})
+            if e is None:
+                continue
+            agent.bb.remove(Struct(bel.functor, bel.args, tuple(resolve(a, e) for a in annot_list(annots)), bel.neg))
+        else:
+            agent.bb.remove(Struct(bel.functor, bel.args, (), bel.neg))
 
 
 # ---------------------------------------------------------------- goals and intentions
@@ -286,6 +318,10 @@ def _drop_desire(agent, it, im, args, env):
 
 @_step(".drop_intention")
 def _drop_intention(agent, it, im, args, env):
+    """``.drop_intention(G)``: the intentions pursuing G go; with no argument, this one."""
+    if not args:
+        agent.drop_intention(it)
+        raise IntentionDropped()
     _drop_intentions(agent, resolve(args[0], env), it)
 
 
@@ -295,13 +331,8 @@ def _drop_intentions(agent, pattern, current) -> None:
             if frame.kind == "achieve" and frame.op == "+" and unify(pattern, resolve(frame.literal, frame.env), {}) is not None:
                 agent.drop_intention(other)
                 if other is current:
-                    raise _Dropped()
+                    raise IntentionDropped()
                 break
-
-
-class _Dropped(PlanFailed):
-    def __init__(self):
-        super().__init__("dropped", "")
 
 
 @_step(".drop_all_desires")
@@ -310,6 +341,25 @@ def _drop_all_desires(agent, it, im, args, env):
     for other in agent.intentions():
         if other is not it:
             agent.drop_intention(other)
+
+
+@_step(".drop_all_events")
+def _drop_all_events(agent, it, im, args, env):
+    """Every event goes; the intentions that waited for one go with it."""
+    for ev in list(agent.events):
+        agent.events.remove(ev)
+        if ev.intention is not None and ev.intention is not it:
+            agent.drop_intention(ev.intention)
+
+
+@_step(".drop_all_intentions")
+def _drop_all_intentions(agent, it, im, args, env):
+    """Every intention goes, this one too (its plan ends here)."""
+    for other in agent.intentions():
+        if other is not it:
+            agent.drop_intention(other)
+    for frame in it.stack:
+        frame.todo.clear()
 
 
 @_step(".succeed_goal")
@@ -384,19 +434,6 @@ def _plan_of(agent, p: Any):
     return None
 
 
-@_context(".relevant_plans")
-def _relevant_plans(agent, args, env):
-    pattern = resolve(args[0], env)
-    trig = getattr(getattr(pattern, "value", None), "trigger", None)
-    texts = []
-    if trig is not None:
-        for plan, _ in agent.relevant(trig.op, trig.kind, trig.literal):
-            texts.append(PlanTerm(plan, plan.source or to_text(plan.trigger.literal)))
-    e = unify(args[1], tuple(texts), env)
-    if e is not None:
-        yield e
-
-
 @_step(".remove_plan")
 def _remove_plan(agent, it, im, args, env):
     label = resolve(args[0], env)
@@ -413,7 +450,7 @@ def _at(agent, it, im, args, env):
     pattern = _event_pattern(agent, ev)
     if seconds is None or pattern is None:
         raise PlanFailed("wrong_arguments", f".at({to_text(when)}, {to_text(ev)})")
-    agent.runtime.at(agent, agent.clock.now() + seconds, pattern)
+    agent.runtime.at(agent, agent.clock.plus(agent.clock.now(), seconds), pattern)
 
 
 def _when(text: Any) -> float | None:

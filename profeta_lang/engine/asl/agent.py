@@ -28,12 +28,24 @@ from . import program as P
 from .bb import BeliefBase
 from .failure import Failures
 from .intentions import (
-    IM, PERCEPT, SELF, SRC_PERCEPT, SRC_SELF, Event, Intention, PlanFailed, Suspend, fresh, tail_call, with_source,
+    IM,
+    PERCEPT,
+    SELF,
+    SRC_PERCEPT,
+    SRC_SELF,
+    Event,
+    Intention,
+    PlanFailed,
+    Suspend,
+    fresh,
+    tail_call,
+    with_source,
 )
 from .solver import holds_once
+from .stdlib import JavaRandom, sort_key
 from .steps import Steps
-from .stdlib import JavaRandom
-from .terms import FUNCTION_CONTEXT, Struct, Var, annot_list, resolve, to_text, unify
+from .terms import FUNCTION_CONTEXT, Struct, annot_list, resolve, to_text
+from .unify import unify
 
 __all__ = ["AslAgent", "Intention", "IM", "Event", "PlanFailed", "Suspend", "SELF", "PERCEPT"]
 
@@ -68,6 +80,7 @@ class AslAgent(Steps, Failures):
         for plan in program.plans:
             self.add_plan(plan)
         self.percepts: set = set()
+        self.current: Intention | None = None  # the intention whose step runs now (.intention(..., current))
 
     # ------------------------------------------------------------ set-up
 
@@ -78,22 +91,54 @@ class AslAgent(Steps, Failures):
         for lit, _span in list(self.program.goals) + [(g, None) for g in extra_goals]:
             self.events.append(Event("+", "achieve", with_source(fresh(lit), SRC_SELF)))
 
-    def add_rule(self, rule: P.Rule) -> None:
-        head = rule.head
-        self.rules.setdefault(head.key, []).append(rule)
+    def add_rule(self, rule: P.Rule, *, at_start: bool = False) -> None:
+        """Add a rule after (or before) the others of its head's key."""
+        rules = self.rules.setdefault(rule.head.key, [])
+        (rules.insert(0, rule) if at_start else rules.append(rule))
 
-    def add_plan(self, plan: P.Plan, *, at_start: bool = False) -> None:
+    def remove_rule(self, rule: P.Rule) -> bool:
+        """Remove the first rule that unifies with ``rule`` (head and body)."""
+        from .terms import PlanTerm
+
+        rules = self.rules.get(rule.head.key, [])
+        for i, r in enumerate(rules):
+            if unify(PlanTerm(rule, ""), PlanTerm(r, ""), {}) is not None:
+                del rules[i]
+                return True
+        return False
+
+    def add_plan(self, plan: P.Plan, *, at_start: bool = False, source: Any = None) -> None:
         """Add a plan to the library (at the end, or first), labelled as Jason does when it has no label."""
-        if plan.label is None:
-            plan.label = Struct(f"l__{next(self._label_ids)}")
+        # A copy: a program's plans are shared by the agents that run it (and by a parse cache).
+        plan = P.Plan(plan.trigger, plan.context, plan.body, self._label(plan, source), plan.span, plan.source)
         lit = plan.trigger.literal
-        if type(lit) is Var:
+        if type(lit) is not Struct:  # +!X, -!P[error(E)]: relevant to any goal
             (self._var_plans.insert(0, plan) if at_start else self._var_plans.append(plan))
         else:
             key = (plan.trigger.op, plan.trigger.kind, lit.functor, len(lit.args), lit.neg)
             bucket = self._index.setdefault(key, [])
             (bucket.insert(0, plan) if at_start else bucket.append(plan))
         (self.plans.insert(0, plan) if at_start else self.plans.append(plan))
+
+    def _label(self, plan: P.Plan, source: Any) -> Struct:
+        """The plan's label as Jason makes it: ``p__N`` when it has none, with ``code_line``, ``code_src``, ``source``, ``url``."""
+        label = plan.label
+        name = label.functor if label is not None and label.functor else f"p__{next(self._label_ids)}"
+        annots = list(annot_list(label.annots)) if label is not None else []
+        names = {a.functor for a in annots if type(a) is Struct}
+        span = plan.span
+        if span is not None and span.file and not span.file.startswith("<"):
+            url = span.file if ":" in span.file.split("/")[0] else "file:" + span.file
+            if "code_line" not in names:
+                annots.append(Struct("code_line", (span.line,)))
+            if "code_src" not in names:
+                annots.append(Struct("code_src", (url,)))
+            if "url" not in names:
+                annots.append(Struct("url", (url,)))
+        if "source" not in names:
+            annots.append(Struct("source", (source if source is not None else SELF,)))
+        annots.sort(key=sort_key)
+        return Struct(name, (), tuple(annots))
 
     def remove_plan(self, label: str) -> bool:
         for plan in self.plans:
@@ -132,13 +177,14 @@ class AslAgent(Steps, Failures):
     # ------------------------------------------------------------ beliefs
 
     def add_belief(self, lit: Struct, intention: Intention | None, *, at_start: bool = False) -> bool:
+        """Add ``lit``; True when the base changed. Its event goes to ``intention`` (Jason's same focus) or is external."""
         added = self.bb.add(lit, at_start=at_start)
         if added is None:
             return False
-        self._post("+", "belief", lit)
+        self._post("+", "belief", added, intention)
         return True
 
-    def del_belief(self, pattern: Struct, env: dict) -> dict | None:
+    def del_belief(self, pattern: Struct, env: dict, intention: Intention | None = None) -> dict | None:
         """Remove the first belief ``pattern`` unifies with (its annotations from it); the bindings, or None."""
         for bel in self.bb.candidates(pattern.key):
             e = env
@@ -150,7 +196,7 @@ class AslAgent(Steps, Failures):
                 annots = resolve(pattern.annots, e) if pattern.annots else ()
                 e2 = e
                 if annots:
-                    from .terms import unify_annots
+                    from .unify import unify_annots
 
                     e2 = unify_annots(pattern.annots, bel.annots, e)
                     if e2 is None:
@@ -159,14 +205,22 @@ class AslAgent(Steps, Failures):
                 target = Struct(bel.functor, bel.args, tuple(annot_list(annots)), bel.neg)
                 removed = self.bb.remove(target)
                 if removed is not None:
-                    self._post("-", "belief", removed)
+                    self._post("-", "belief", removed, intention)
                     return e2
         return None
 
     def _post(self, op: str, kind: str, lit: Any, intention: Intention | None = None) -> None:
-        """Queue an event, if some plan may react to it (Jason skips the others)."""
+        """Queue an event, if some plan may react to it (Jason skips the others); wake who waits for it."""
+        if self.waiting:
+            self.wake_on_event(op, kind, lit)
         if intention is not None or self.has_relevant(op, kind, lit):
             self.events.append(Event(op, kind, lit, intention))
+
+    def post_goal(self, lit: Any, intention: Intention | None = None, kind: str = "achieve") -> None:
+        """Queue ``+!lit`` (or ``+?lit``) for ``intention`` (None: a new one)."""
+        if self.waiting:
+            self.wake_on_event("+", kind, lit)
+        self.events.append(Event("+", kind, lit, intention))
 
     # ------------------------------------------------------------ the cycle
 
@@ -293,6 +347,12 @@ class AslAgent(Steps, Failures):
 
     def _no_plan(self, ev: Event, error: str, msg: str) -> None:
         if ev.kind == "belief":
+            it = ev.intention
+            if it is not None and it.stack:  # the +b that raised it is done: its intention goes on
+                top = it.stack[-1]
+                if top.todo:
+                    top.todo.pop()
+                self.clear(it)
             return  # an external belief event no plan can take: dropped, as in Jason
         if ev.intention is not None:
             self.fail(ev.intention, PlanFailed(error, msg), ev)
@@ -310,7 +370,9 @@ class AslAgent(Steps, Failures):
 
     def intentions(self) -> list[Intention]:
         seen: list[Intention] = []
-        for it in list(self.running) + self.waiting + [e.intention for e in self.events if e.intention is not None]:
+        current = [self.current] if self.current is not None else []
+        for it in current + list(self.running) + self.waiting + [e.intention for e in self.events
+                                                                 if e.intention is not None]:
             if it not in seen and it.stack:
                 seen.append(it)
         return seen

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from typing import Any, Iterator
 
-from .terms import Struct, annot_list, unify, unify_annots
+from .terms import Struct, annot_list
+from .unify import unify, unify_annots
 
 __all__ = ["BeliefBase"]
 

@@ -72,8 +72,7 @@ class Failures:
 
     def _error_annots(self, it: Intention, exc: PlanFailed) -> tuple:
         annots = [Struct("error", (Struct(exc.error),))]
-        if exc.msg:
-            annots.append(Struct("error_msg", (exc.msg,)))
+        annots.append(Struct("error_msg", (exc.msg,)))
         top = it.stack[-1] if it.stack else None
         if top is not None and top.todo:
             s = top.todo[-1]
@@ -82,6 +81,12 @@ class Failures:
                 annots.append(Struct("code", (code,)))
         span = exc.span
         if span is not None:
-            annots.append(Struct("code_src", (str(span.file),)))
+            # Jason names the agent's own file, also for a step of a file it includes.
+            annots.append(Struct("code_src", (_url(self.program.path or span.file),)))
             annots.append(Struct("code_line", (span.line,)))
         return tuple(annots)
+
+
+def _url(path: str) -> str:
+    """A source as Jason names it in ``code_src``: ``file:`` and the path as given."""
+    return path if ":" in path.split("/")[0] else "file:" + str(path)

@@ -11,9 +11,10 @@ import itertools
 from typing import Any, Callable, Iterator
 
 from . import program as P
+from .stdlib.annots import add_annot_sorted
 from .terms import Struct, annot_list, rename, resolve, to_text, variables
 
-__all__ = ["PlanFailed", "Suspend", "Event", "IM", "Intention", "SELF", "PERCEPT", "SRC_SELF", "SRC_PERCEPT",
+__all__ = ["PlanFailed", "IntentionDropped", "Suspend", "Event", "IM", "Intention", "SELF", "PERCEPT", "SRC_SELF", "SRC_PERCEPT",
            "with_source", "fresh", "plain", "tail_call", "step_term", "source_annot", "with_annot"]
 
 SELF = Struct("self")
@@ -32,6 +33,10 @@ class PlanFailed(Exception):
         self.span = span
 
 
+class IntentionDropped(Exception):
+    """Raised by a step that dropped its own intention (``.drop_intention``): nothing more of it runs, no failure."""
+
+
 class Suspend(Exception):
     """Raised by an internal action run as a step: the intention waits (``.wait``, ``.send(..., askOne, ..., A)``).
 
@@ -40,8 +45,11 @@ class Suspend(Exception):
     """
 
     def __init__(self, until: float | None = None, pattern: Any = None, reply: Any = None,
-                 on_wake: Callable | None = None, on_timeout: Callable | None = None, what: str = ""):
+                 on_wake: Callable | None = None, on_timeout: Callable | None = None, what: str = "",
+                 condition: Any = None):
         super().__init__(what)
+        self.condition = condition  # a condition checked each cycle (.wait(not busy, 300))
+        self.ms: Any = None  # .wait(Ms)'s time, for .suspended's reason
         self.until = until
         self.pattern = pattern
         self.reply = reply
@@ -183,8 +191,5 @@ def source_annot(t: Any) -> Any:
 
 
 def with_annot(t: Struct, annot: Any) -> Struct:
-    """``t`` with ``annot`` added, unless it has it already."""
-    annots = annot_list(t.annots)
-    if annot in annots:
-        return t
-    return Struct(t.functor, t.args, annots + (annot,), t.neg)
+    """``t`` with ``annot`` added in Jason's order of annotations, unless it has it already."""
+    return add_annot_sorted(t, annot)

@@ -17,15 +17,18 @@ cycle.
 from __future__ import annotations
 
 import itertools
+from pathlib import Path
 from dataclasses import dataclass
 from typing import Any, Callable
 
 from ...core.clock import Clock, RealClock
-from . import actions
+from . import actions, meta  # noqa: F401  (meta registers its actions into actions' tables)
 from .agent import AslAgent, Event, PlanFailed
 from .program import AslProgram
 from .solver import solve
-from .terms import Struct, resolve, to_text, unify
+from .stdlib.annots import nest_source
+from .terms import Struct, resolve, to_text
+from .unify import unify
 
 __all__ = ["AslSystem", "Message"]
 
@@ -65,6 +68,7 @@ class AslSystem:
         self.parse_plan: Callable | None = None
         self.parse_trigger: Callable | None = None
         self.parse_term: Callable | None = None
+        self.load_agent: Callable | None = None  # path -> AslProgram (raises PlanFailed), for .create_agent
         self._ids = itertools.count(1)
         self._timers: list[tuple[float, int, str, tuple]] = []
         self._stopped = False
@@ -80,6 +84,26 @@ class AslSystem:
         agent.start(beliefs, goals)
         return agent
 
+    def create_agent(self, name: str | None, source: str | None, creator: AslAgent | None = None) -> str:
+        """``.create_agent(Name, "file.asl")``: a new agent from that file (looked for on the source path); its name."""
+        from_file = self.load_agent
+        if from_file is None or source is None:
+            raise PlanFailed("ia_failed", "this system cannot create agents from files")
+        program = from_file(source)
+        name = name or Path(source).stem
+        base, n = name, 1
+        while name in self.agents:
+            n += 1
+            name = f"{base}_{n}"
+        self.add_agent(name, program)
+        return name
+
+    def kill_agent(self, name: str) -> None:
+        """``.kill_agent(Name)``: the agent stops and leaves the system."""
+        agent = self.agents.pop(name, None)
+        if agent is not None:
+            agent.stopped = True
+
     def agent_names(self) -> list[str]:
         return list(self.agents)
 
@@ -88,6 +112,10 @@ class AslSystem:
     def print(self, agent: AslAgent, text: str) -> None:
         """What ``.print`` writes: ``[agent] text``, as Jason's console shows it."""
         self._out(f"[{agent.name}] {text}")
+
+    def print_line(self, text: str) -> None:
+        """A line of the system's own (a file that did not load)."""
+        self._out(text)
 
     def log(self, agent: AslAgent, text: str) -> None:
         """The agent's own messages (a goal with no plan, a failure nothing handles): as Jason logs them."""
@@ -122,20 +150,20 @@ class AslSystem:
         """What the receiver does with one message (Jason's default communication plans, in one cycle)."""
         if msg.in_reply_to is not None and self._answer(agent, msg):
             return
-        src = Struct("source", (Struct(msg.sender),))
+        sender = Struct(msg.sender)
+        src = Struct("source", (sender,))
         perf = msg.performative
         content = msg.content
         if perf in ("tell", "untell"):
             for lit in content if type(content) is tuple else (content,):
                 if type(lit) is not Struct:
                     continue
-                lit = _add_source(lit, src)
                 if perf == "tell":
-                    agent.add_belief(lit, None)
+                    agent.add_belief(nest_source(lit, sender), None)
                 else:
-                    agent.del_belief(lit, {})
+                    agent.del_belief(_add_source(lit, src), {})
         elif perf == "achieve":
-            agent.events.append(Event("+", "achieve", _add_source(content, src)))
+            agent.post_goal(nest_source(content, sender) if type(content) is Struct else content)
         elif perf == "unachieve":
             actions.STEP[".drop_desire"](agent, None, None, (content,), {})
         elif perf in ("askOne", "askAll"):
@@ -179,7 +207,10 @@ class AslSystem:
             if sus is None or sus.reply is None or sus.reply[0] != msg.in_reply_to:
                 continue
             im = it.stack[-1]
-            e = unify(sus.reply[1], msg.content, im.env)
+            content = msg.content
+            if type(content) is Struct and content != Struct("false"):
+                content = nest_source(content, Struct(msg.sender))
+            e = unify(sus.reply[1], content, im.env)
             agent.waiting.remove(it)
             it.waiting = None
             if e is None:
@@ -191,7 +222,7 @@ class AslSystem:
         if msg.performative == "tell" and msg.in_reply_to is not None:
             content = msg.content
             if type(content) is Struct and content != Struct("false"):
-                agent.add_belief(_add_source(content, Struct("source", (Struct(msg.sender),))), None)
+                agent.add_belief(nest_source(content, Struct(msg.sender)), None)
             return True
         return False
 
@@ -240,7 +271,11 @@ class AslSystem:
             self._fire_timers()
             did = False
             for agent in agents:
-                if agent.cycle():
+                try:
+                    if agent.cycle():
+                        did = True
+                except Exception as exc:  # a fault of the engine's own: said, and that agent's intention dropped
+                    self._fault(agent, exc)
                     did = True
                 if self._stopped:
                     break
@@ -258,6 +293,14 @@ class AslSystem:
         if self.environment is not None:
             self.environment.stop()
         return "stopped"
+
+    def _fault(self, agent: AslAgent, exc: Exception) -> None:
+        it = agent.current
+        self.log(agent, f"internal error ({type(exc).__name__}: {exc}); "
+                        f"{'its intention is dropped' if it is not None else 'the cycle is skipped'}")
+        if it is not None:
+            agent.drop_intention(it)
+            agent.current = None
 
     def _sleep_until(self, t: float) -> None:
         clock = self.clock

@@ -21,7 +21,7 @@ from ...core.ir import Span
 __all__ = [
     "Trigger", "Plan", "Rule", "AslProgram",
     "Action", "Internal", "Achieve", "Test", "AddBelief", "DelBelief", "Replace", "Check",
-    "If", "While", "For", "PlanGoal", "Step",
+    "If", "While", "For", "PlanGoal", "Step", "trigger_of",
 ]
 
 # ---------------------------------------------------------------- triggers and plans
@@ -196,3 +196,22 @@ class PlanGoal:
 
 
 Step = Action | Internal | Achieve | Test | AddBelief | DelBelief | Replace | Check | If | While | For | PlanGoal
+
+
+def trigger_of(value: Any) -> Trigger | None:
+    """The trigger a plan term's value stands for: a trigger, a plan's, or a body of one ``+b``/``-b``/``!g``/``?g`` step.
+
+    Jason reads ``{+!g}`` either way (a trigger in ``.relevant_plans({+!g}, L)``,
+    a body elsewhere); where a trigger is wanted, a one-step body is one.
+    """
+    if type(value) is Trigger:
+        return value
+    if type(value) is Plan:
+        return value.trigger
+    if type(value) is tuple and len(value) == 1:
+        s = value[0]
+        kind = {AddBelief: ("+", "belief"), DelBelief: ("-", "belief"), Achieve: ("+", "achieve"),
+                Test: ("+", "test")}.get(type(s))
+        if kind is not None and not getattr(s, "new", False):
+            return Trigger(kind[0], kind[1], s.literal)
+    return None

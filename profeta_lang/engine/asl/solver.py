@@ -15,7 +15,8 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any, Iterator
 
 from .stdlib.order import compare as _order_compare
-from .terms import Arith, Formula, Struct, Var, deref, rename, resolve, unify
+from .terms import Arith, Formula, Struct, Var, deref, rename, resolve
+from .unify import unify
 
 if TYPE_CHECKING:
     from .agent import AslAgent

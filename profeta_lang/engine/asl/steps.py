@@ -11,10 +11,21 @@ from typing import Any, Iterator
 
 from . import program as P
 from .intentions import (
-    IM, SRC_SELF, Event, Intention, PlanFailed, Suspend, _ForNext, _WhileAgain, fresh, plain, with_source,
+    IM,
+    SRC_SELF,
+    Intention,
+    IntentionDropped,
+    PlanFailed,
+    Suspend,
+    _ForNext,
+    _WhileAgain,
+    fresh,
+    plain,
+    with_source,
 )
 from .solver import holds_once, solve
-from .terms import PlanTerm, Struct, Var, deref, is_ground, resolve, to_text, unify
+from .terms import PlanTerm, Struct, Var, deref, resolve, to_text
+from .unify import unify
 
 __all__ = ["Steps"]
 
@@ -27,6 +38,7 @@ class Steps:
     def step(self, it: Intention) -> None:
         """Run one step of the intention's top intended means, then clear what ended; requeue it if it runs on."""
         im = it.stack[-1]
+        self.current = it
         if im.todo:
             s = im.todo.pop()
             try:
@@ -37,12 +49,19 @@ class Steps:
                 im.todo.append(s)  # (for code/code_line of the failure event)
                 self.fail(it, exc)
                 return
+            except IntentionDropped:
+                it.stack.clear()
+                return
             except Suspend as sus:
                 self._suspend(it, sus)
                 return
             except RecursionError:
                 im.todo.append(s)
                 self.fail(it, PlanFailed("recursion", "a rule or term recursed too deep", getattr(s, "span", None)))
+                return
+            except Exception as exc:  # a fault of ours or of Python code called: the plan fails, the agent goes on
+                im.todo.append(s)
+                self.fail(it, PlanFailed("internal_error", f"{type(exc).__name__}: {exc}", getattr(s, "span", None)))
                 return
             if keep is False:
                 return  # the intention waits for an event of its own (!g, ?g)
@@ -64,7 +83,9 @@ class Steps:
             caller = stack[-1]
             if caller.todo:
                 s = caller.todo[-1]
-                if type(s) in (P.Achieve, P.Test):
+                if top.kind == "belief" and type(s) in (P.AddBelief, P.DelBelief, P.Replace):
+                    caller.todo.pop()  # the +b whose event this plan handled
+                elif top.kind != "belief" and type(s) in (P.Achieve, P.Test):
                     caller.todo.pop()
                     lit = resolve(top.literal, top.env)
                     want = resolve(s.literal, caller.env)
@@ -94,31 +115,41 @@ class Steps:
             if type(lit) is Var:
                 raise PlanFailed("ia_failed", "!X with X unbound")
             if s.new:
-                self.events.append(Event("+", "achieve", lit))
+                self.post_goal(lit)
                 return None
             im.todo.append(s)
-            self.events.append(Event("+", "achieve", lit, it))
+            self.post_goal(lit, it)
             return False
         if t is P.AddBelief:
             lit = resolve(s.literal, env)
+            if type(lit) is PlanTerm and type(lit.value) is P.Rule:  # +{ head :- body }: a rule
+                self.add_rule(lit.value, at_start=s.where == "start")
+                return None
             if type(lit) is not Struct:
                 raise PlanFailed("wrong_arguments", f"+{to_text(lit)}: not a literal")
-            if not is_ground(Struct(lit.functor, lit.args)):
-                raise PlanFailed("wrong_arguments", f"+{to_text(lit)}: a belief must be ground")
-            self.add_belief(with_source(lit, SRC_SELF), it, at_start=s.where == "start")
+            if self.add_belief(with_source(lit, SRC_SELF), it, at_start=s.where == "start"):
+                im.todo.append(s)  # Jason's same focus: the intention waits for the +b event's plan
+                return False
             return None
         if t is P.DelBelief:
-            lit = with_source(resolve(s.literal, env), SRC_SELF)
-            e = self.del_belief(lit, env)
+            rule = resolve(s.literal, env)
+            if type(rule) is PlanTerm and type(rule.value) is P.Rule:  # -{ head :- body }
+                self.remove_rule(rule.value)
+                return None
+            lit = with_source(rule, SRC_SELF)
+            e = self.del_belief(lit, env, it)
             if e is not None:
                 im.env = e
+                im.todo.append(s)
+                return False
             return None
         if t is P.Replace:
             lit = resolve(s.literal, env)
             free = Struct(lit.functor, tuple(Var("_") for _ in lit.args), (SRC_SELF,), lit.neg)
-            while self.del_belief(free, {}) is not None:
-                pass
-            self.add_belief(with_source(lit, SRC_SELF), it)
+            self.del_belief(free, {})  # Jason: one belief removed, its event external
+            if self.add_belief(with_source(lit, SRC_SELF), it):
+                im.todo.append(s)
+                return False
             return None
         if t is P.Check:
             e = holds_once(self, s.formula, env)
@@ -135,7 +166,7 @@ class Steps:
             goal = fresh(with_source(lit, SRC_SELF))
             if self.has_relevant("+", "test", goal):
                 im.todo.append(s)
-                self.events.append(Event("+", "test", goal, it))
+                self.post_goal(goal, it, "test")
                 return False
             raise PlanFailed("test_goal_failed", f"test goal ?{to_text(lit)} failed")
         if t is P.If:
@@ -225,6 +256,17 @@ class Steps:
         now = self.clock.now()
         for it in list(self.waiting):
             sus = it.waiting
+            if sus is not None and sus.condition is not None and not it.suspended_by_user:
+                im = it.stack[-1]
+                e = holds_once(self, sus.condition, im.env)  # .wait(Condition): checked each cycle
+                if e is not None:
+                    im.env = e
+                    self.waiting.remove(it)
+                    it.waiting = None
+                    if sus.on_wake is not None:
+                        sus.on_wake(im)
+                    self.clear(it)
+                    continue
             if sus is not None and sus.until is not None and now >= sus.until and not it.suspended_by_user:
                 self.waiting.remove(it)
                 it.waiting = None

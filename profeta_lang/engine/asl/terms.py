@@ -29,6 +29,7 @@ keeping its old dict.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 from typing import Any
 
@@ -36,7 +37,7 @@ from .arith import FUNCTION_CONTEXT, FUNCTIONS, ArithmeticError_, evaluate, numb
 
 __all__ = [
     "Var", "AnnotVar", "Struct", "Partial", "Arith", "Formula", "PlanTerm", "atom", "TRUE", "FALSE", "EMPTY",
-    "deref", "resolve", "unify", "rename", "is_ground", "variables", "ArithmeticError_",
+    "deref", "resolve", "rename", "is_ground", "variables", "ArithmeticError_",
     "to_text", "print_text", "is_atom", "without_annots", "annot_list",
     "FUNCTIONS", "FUNCTION_CONTEXT",
 ]
@@ -284,7 +285,20 @@ def resolve(t: Any, env: dict) -> Any:
         return Formula(t.op, tuple(resolve(a, env) for a in t.args))
     if tt is AnnotVar:
         return _resolve_annot_var(t, env)
+    if tt is PlanTerm and env:
+        return PlanTerm(_in_nodes(t.value, resolve, env), t.text)
     return t
+
+
+def _in_nodes(value: Any, fn: Any, arg: Any) -> Any:
+    """``fn(term, arg)`` applied inside a plan term's value: the program's nodes (dataclasses) field by field."""
+    if type(value) is tuple:
+        return tuple(_in_nodes(v, fn, arg) for v in value)
+    fields = getattr(value, "__dataclass_fields__", None)
+    if fields is None:
+        return fn(value, arg)
+    changes = {name: _in_nodes(getattr(value, name), fn, arg) for name in fields if name not in ("span", "source")}
+    return dataclasses.replace(value, **changes)
 
 
 def _resolve_annot_var(t: AnnotVar, env: dict) -> Any:
@@ -302,116 +316,6 @@ def _resolve_annot_var(t: AnnotVar, env: dict) -> Any:
     return Struct(value.functor, value.args, out, value.neg)
 
 
-def unify(a: Any, b: Any, env: dict) -> dict | None:
-    """The bindings under which ``a`` and ``b`` are one term (``a``'s annotations a subset of ``b``'s), or None."""
-    a = deref(a, env)
-    b = deref(b, env)
-    if a is b:
-        return env
-    ta, tb = type(a), type(b)
-    if ta is Arith:
-        a = resolve(a, env)
-        ta = type(a)
-    if tb is Arith:
-        b = resolve(b, env)
-        tb = type(b)
-    if ta is Var:
-        if tb is Var and a.name == "_" and b.name == "_":
-            return env
-        return _bind(a, b, env)
-    if tb is Var:
-        return _bind(b, a, env)
-    if ta is AnnotVar:
-        return _unify_annot_var(a, b, env)
-    if tb is AnnotVar:
-        return _unify_annot_var(b, a, env)
-    if ta is Struct:
-        if tb is not Struct or a.functor != b.functor or a.neg != b.neg or len(a.args) != len(b.args):
-            return None
-        for x, y in zip(a.args, b.args):
-            env = unify(x, y, env)
-            if env is None:
-                return None
-        if a.annots:
-            return unify_annots(a.annots, b.annots, env)
-        return env
-    if ta is tuple or ta is Partial:
-        if tb is not tuple and tb is not Partial:
-            return None
-        return _unify_lists(a, b, env)
-    if ta is Formula:
-        if tb is not Formula or a.op != b.op or len(a.args) != len(b.args):
-            return None
-        for x, y in zip(a.args, b.args):
-            env = unify(x, y, env)
-            if env is None:
-                return None
-        return env
-    if ta in (int, float) and tb in (int, float):
-        return env if a == b else None
-    if ta is tb and a == b:
-        return env
-    return None
-
-
-def _unify_annot_var(a: AnnotVar, b: Any, env: dict) -> dict | None:
-    """``X[annots]`` with ``b``: b's annotations include them, and X is b without its annotations (Jason's unifier)."""
-    value = deref(a.var, env)
-    if type(value) is not Var:
-        return unify(_resolve_annot_var(a, env), b, env)
-    if type(b) is AnnotVar:
-        b = deref(b.var, env)
-        return env if b is value else _bind(value, b, env)
-    if type(b) is not Struct:
-        return None
-    env = unify_annots(a.annots, b.annots, env)
-    if env is None:
-        return None
-    return _bind(value, without_annots(b), env)
-
-
-def without_annots(t: Struct) -> Struct:
-    """``t`` without annotations."""
-    return Struct(t.functor, t.args, (), t.neg) if t.annots else t
-
-
-def _bind(v: Var, t: Any, env: dict) -> dict:
-    if v.name == "_" and type(v) is Var and v not in env:
-        # An anonymous variable binds too (a pattern may read it back), in a copy as any binding.
-        pass
-    out = dict(env)
-    out[v] = t
-    return out
-
-
-def _unify_lists(a: Any, b: Any, env: dict) -> dict | None:
-    while True:
-        a = deref(a, env)
-        b = deref(b, env)
-        if type(a) is Var:
-            return _bind(a, b, env) if a is not b else env
-        if type(b) is Var:
-            return _bind(b, a, env)
-        ai = a if type(a) is tuple else a.items if type(a) is Partial else None
-        bi = b if type(b) is tuple else b.items if type(b) is Partial else None
-        if ai is None or bi is None:
-            return unify(a, b, env)
-        n = min(len(ai), len(bi))
-        for x, y in zip(ai[:n], bi[:n]):
-            env = unify(x, y, env)
-            if env is None:
-                return None
-        rest_a = ai[n:] if len(ai) > n or type(a) is tuple else a.tail
-        rest_b = bi[n:] if len(bi) > n or type(b) is tuple else b.tail
-        if len(ai) > n and type(a) is Partial:
-            rest_a = Partial(ai[n:], a.tail)
-        if len(bi) > n and type(b) is Partial:
-            rest_b = Partial(bi[n:], b.tail)
-        if type(rest_a) is tuple and type(rest_b) is tuple:
-            return env if not rest_a and not rest_b else None
-        a, b = rest_a, rest_b
-
-
 def annot_list(annots: Any) -> tuple:
     """The annotations as a tuple (a partial list's known items)."""
     if type(annots) is tuple:
@@ -421,23 +325,9 @@ def annot_list(annots: Any) -> tuple:
     return ()
 
 
-def unify_annots(pattern: Any, given: Any, env: dict) -> dict | None:
-    """Each of ``pattern``'s annotations unified with one of ``given``'s (Jason's subset); a tail takes the rest."""
-    items = annot_list(pattern)
-    tail = pattern.tail if type(pattern) is Partial else None
-    pool = list(annot_list(given))
-    for p in items:
-        for i, g in enumerate(pool):
-            e = unify(p, g, env)
-            if e is not None:
-                env = e
-                del pool[i]
-                break
-        else:
-            return None
-    if tail is not None:
-        return unify(tail, tuple(pool), env)
-    return env
+def without_annots(t: Struct) -> Struct:
+    """``t`` without annotations."""
+    return Struct(t.functor, t.args, (), t.neg) if t.annots else t
 
 
 def rename(t: Any, fresh: dict) -> Any:
@@ -465,6 +355,8 @@ def rename(t: Any, fresh: dict) -> Any:
         return Formula(t.op, tuple(rename(a, fresh) for a in t.args))
     if tt is AnnotVar:
         return AnnotVar(rename(t.var, fresh), rename(t.annots, fresh))
+    if tt is PlanTerm:
+        return PlanTerm(_in_nodes(t.value, rename, fresh), t.text)
     return t
 
 

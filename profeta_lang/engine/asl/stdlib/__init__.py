@@ -36,7 +36,15 @@ from .jrandom import JavaRandom
 from .order import compare, sort_key
 from .printing import print_args
 from .registry import (
-    FUNCTIONS, REGISTRY, ArithFunction, AslActionError, InternalAction, function, internal, resolved, wrong,
+    FUNCTIONS,
+    REGISTRY,
+    ArithFunction,
+    AslActionError,
+    InternalAction,
+    function,
+    internal,
+    resolved,
+    wrong,
 )
 
 __all__ = [

@@ -13,7 +13,7 @@ from .order import sort_key
 from .registry import internal, one, resolved, wrong
 from .types import is_list, is_literal
 
-__all__ = ["add_annot_sorted"]
+__all__ = ["add_annot_sorted", "nest_source"]
 
 
 def add_annot_sorted(t: Struct, annot: Any) -> Struct:
@@ -53,14 +53,15 @@ def add_annot(args: tuple, env: dict, ctx: Any) -> tuple:
 def add_nested_source(args: tuple, env: dict, ctx: Any) -> tuple:
     """``.add_nested_source(B, S, R)``: R is B with its sources nested in ``source(S)``: ``b[source(a)]`` gives ``b[source(S)[source(a)]]``."""
     t, source, out = resolved(args, env)
-    return one(_each_literal(t, lambda s: _nest_source(s, source)), out, env)
+    return one(_each_literal(t, lambda s: nest_source(s, source)), out, env)
 
 
 def _is_source(a: Any) -> bool:
     return type(a) is Struct and a.functor == "source" and len(a.args) == 1 and not a.neg
 
 
-def _nest_source(t: Struct, source: Any) -> Struct:
+def nest_source(t: Struct, source: Any) -> Struct:
+    """``t`` with its ``source(...)`` annotations nested in ``source(source)``, as a message's content gets them."""
     annots = annot_list(t.annots)
     old = [a for a in annots if _is_source(a)]
     nested = Struct("source", (source,))

@@ -13,9 +13,19 @@ from __future__ import annotations
 
 from typing import Any, Callable, Iterator
 
-from ..terms import Partial, Var, to_text, unify
+from ..terms import Partial, Var, to_text
+from ..unify import unify
 from .order import sort_key
-from .registry import AslActionError, each, internal, items_of, one, resolved, rng, wrong
+from .registry import (
+    AslActionError,
+    each,
+    internal,
+    items_of,
+    one,
+    resolved,
+    rng,
+    wrong,
+)
 from .strings import java_replace_all, plain, plain_text
 from .types import is_list
 

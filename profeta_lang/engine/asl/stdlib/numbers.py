@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from typing import Any, Iterator
 
-from ..terms import Var, to_text, unify
+from ..terms import Var, to_text
+from ..unify import unify
 from .registry import internal, items_of, one, resolved, rng, wrong
 from .types import is_list
 

@@ -14,7 +14,8 @@ from __future__ import annotations
 
 from typing import Any, Callable, Iterable, Iterator
 
-from ..terms import FUNCTIONS, ArithmeticError_, Partial, resolve, to_text, unify, variables
+from ..terms import FUNCTIONS, ArithmeticError_, Partial, resolve, to_text, variables
+from ..unify import unify
 from .jrandom import JavaRandom
 
 __all__ = [

@@ -12,7 +12,8 @@ from __future__ import annotations
 import re
 from typing import Any, Callable, Iterator
 
-from ..terms import Struct, Var, to_text, unify
+from ..terms import Struct, Var, to_text
+from ..unify import unify
 from .registry import AslActionError, internal, one, resolved, wrong
 
 __all__ = ["plain", "plain_text", "java_replace_all"]

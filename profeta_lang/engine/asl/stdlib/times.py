@@ -13,7 +13,7 @@ from __future__ import annotations
 import time as _time
 from typing import Any
 
-from ..terms import unify
+from ..unify import unify
 from .registry import function, internal, resolved
 
 __all__ = ["wall_seconds"]

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from ..engine.asl import program as P
-from ..engine.asl.terms import Struct, to_text
+from . import program as P
+from .terms import Struct, to_text
 
 __all__ = ["plan_text", "body_text", "step_text", "trigger_text", "rule_text"]
 

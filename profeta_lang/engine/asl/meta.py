@@ -1,0 +1,304 @@
+"""Jason's internal actions on the agent itself: its intentions and plans as terms, other agents, files.
+
+``.intention``, ``.current_intention``, ``.relevant_plans``, ``.plan_label``,
+``.list_plans``, ``.relevant_rules``, ``.drop_event``, ``.fail_goal``,
+``.suspended``, ``.eval``, ``.list_files``, ``.create_agent``, ``.kill_agent``.
+They register into :mod:`.actions`' tables (imported there).
+
+An intention as a term is ``intention(Id, [im(Label, {Trigger}, {Body}, Unifier), ...])``,
+its intended means from the top down, as Jason's ``Intention.getAsTerm``:
+the label with its source annotations, the trigger, the steps left, and the
+bindings as ``[map(Var, Value), ...]``.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from typing import Any
+
+from . import program as P
+from .actions import _context, _step
+from .intentions import IM, Intention, PlanFailed
+from .solver import solve
+from .terms import PlanTerm, Struct, Var, rename, resolve, to_text
+from .text import body_text, plan_text, rule_text, trigger_text
+from .unify import unify
+
+__all__ = ["im_term", "intention_term"]
+
+
+def _steps_left(im: IM) -> tuple:
+    out = []
+    for s in reversed(im.todo):
+        node = getattr(s, "node", None)  # a loop's marker: the loop itself
+        out.append(node if node is not None else s)
+    return tuple(out)
+
+
+def im_term(im: IM) -> Struct:
+    """``im(Label, {Trigger}, {Body}, [map(V, Value), ...])`` for one intended means."""
+    trig = P.Trigger(im.op, im.kind, resolve(im.literal, im.env))
+    body = rename(PlanTerm(_steps_left(im), ""), {}).value  # Jason's makeVarsAnnon: new variables
+    unifier = tuple(Struct("map", (v, resolve(t, im.env))) for v, t in im.env.items() if type(v) is Var)
+    return Struct("im", (im.plan.label, PlanTerm(trig, trigger_text(trig)), PlanTerm(body, body_text(body)), unifier))
+
+
+def intention_term(it: Intention) -> tuple:
+    """The intended means of ``it``, top first."""
+    return tuple(im_term(im) for im in reversed(it.stack))
+
+
+def _state(agent, it: Intention) -> Struct:
+    if it in agent.running:
+        return Struct("running")
+    if it.suspended_by_user:
+        return Struct("suspended")
+    return Struct("waiting")
+
+
+@_step(".intention")
+def _intention_step(agent, it, im, args, env):
+    for e in _intention(agent, args, env, it):
+        return e
+    raise PlanFailed("ia_failed", ".intention found no such intention")
+
+
+def _intention(agent, args, env, current: Intention | None):
+    if len(args) == 4 and resolve(args[3], env) == Struct("current"):
+        if current is None:
+            return
+        e = unify(args[0], current.id, env)
+        e = e and unify(args[1], Struct("running"), e)
+        e = e and unify(args[2], intention_term(current), e)
+        if e is not None:
+            yield e
+        return
+    for other in agent.intentions():
+        e = unify(args[0], other.id, env)
+        e = e and unify(args[1], _state(agent, other), e)
+        if e is not None and len(args) > 2:
+            e = unify(args[2], intention_term(other), e)
+        if e is not None:
+            yield e
+
+
+@_context(".intention")
+def _intention_context(agent, args, env):
+    yield from _intention(agent, args, env, agent.current)
+
+
+@_step(".current_intention")
+def _current_intention(agent, it, im, args, env):
+    e = unify(args[0], Struct("intention", (it.id, intention_term(it))), env)
+    if e is None:
+        raise PlanFailed("ia_failed", ".current_intention does not unify")
+    return e
+
+
+def _trigger_of(t: Any) -> P.Trigger | None:
+    return P.trigger_of(getattr(t, "value", None))
+
+
+def _plan_term(plan: P.Plan) -> PlanTerm:
+    """The plan as a term, its variables new (as Jason's clone: bound to a variable of its own body, it stays finite)."""
+    return rename(PlanTerm(plan, plan_text(plan)), {})
+
+
+@_context(".relevant_plans")
+def _relevant_plans(agent, args, env):
+    trig = _trigger_of(resolve(args[0], env))
+    if trig is None:
+        raise PlanFailed("wrong_arguments", f".relevant_plans takes a trigger term, not {to_text(resolve(args[0], env))}")
+    lit = resolve(trig.literal, env)
+    plans = [plan for plan in agent.plans
+             if plan.trigger.op == trig.op and plan.trigger.kind == trig.kind
+             and unify(lit, plan.trigger.literal, {}) is not None]
+    e = unify(args[1], tuple(_plan_term(p) for p in plans), env)
+    if e is not None and len(args) > 2:
+        e = unify(args[2], tuple(p.label for p in plans), e)
+    if e is not None:
+        yield e
+
+
+@_context(".plan_label")
+def _plan_label(agent, args, env):
+    label = resolve(args[1], env)
+    for plan in agent.plans:
+        if type(label) is Struct and plan.label.functor != label.functor:
+            continue
+        e = unify(args[1], plan.label, env)
+        if e is not None:
+            e = unify(args[0], _plan_term(plan), e)
+        if e is not None:
+            yield e
+            if type(label) is Struct:
+                return
+
+
+@_step(".list_plans")
+def _list_plans(agent, it, im, args, env):
+    trig = _trigger_of(resolve(args[0], env)) if args else None
+    for plan in agent.plans:
+        if trig is None or (plan.trigger.op == trig.op and plan.trigger.kind == trig.kind
+                            and unify(trig.literal, plan.trigger.literal, {}) is not None):
+            agent.say(plan_text(plan))
+
+
+@_context(".relevant_rules")
+def _relevant_rules(agent, args, env):
+    lit = resolve(args[0], env)
+    rules = agent.rules.get(lit.key, []) if type(lit) is Struct else []
+    found = tuple(PlanTerm(r, rule_text(r)) for r in rules if unify(lit, r.head, {}) is not None)
+    e = unify(args[1], found, env)
+    if e is not None:
+        yield e
+
+
+@_context(".eval")
+def _eval(agent, args, env):
+    value = Struct("true") if any(True for _ in solve(agent, args[1], env)) else Struct("false")
+    e = unify(args[0], value, env)
+    if e is not None:
+        yield e
+
+
+@_step(".drop_event")
+def _drop_event(agent, it, im, args, env):
+    pattern = resolve(args[0], env)
+    for ev in list(agent.events):
+        if ev.intention is None and ev.kind == "achieve" and unify(pattern, ev.literal, {}) is not None:
+            agent.events.remove(ev)
+
+
+@_step(".fail_goal")
+def _fail_goal(agent, it, im, args, env):
+    """``.fail_goal(G)``: each intention pursuing G fails there, as if G's plan had failed (``-!G``)."""
+    pattern = resolve(args[0], env)
+    for other in agent.intentions():
+        for k in range(len(other.stack) - 1, -1, -1):
+            frame = other.stack[k]
+            if frame.op == "+" and frame.kind == "achieve" and unify(pattern, resolve(frame.literal, frame.env), {}) is not None:
+                del other.stack[k + 1:]
+                if other is it:
+                    raise PlanFailed("ia_failed", f"goal {to_text(pattern)} failed by .fail_goal")
+                for lst in (agent.running, agent.waiting):
+                    if other in lst:
+                        lst.remove(other)
+                for ev in list(agent.events):
+                    if ev.intention is other:
+                        agent.events.remove(ev)
+                agent.fail(other, PlanFailed("ia_failed", f"goal {to_text(pattern)} failed by .fail_goal"))
+                break
+
+
+@_context(".suspended")
+def _suspended(agent, args, env):
+    pattern = resolve(args[0], env)
+    for other in agent.waiting:
+        if not other.suspended_by_user:
+            continue
+        for frame in other.stack:
+            if frame.kind == "achieve" and unify(pattern, resolve(frame.literal, frame.env), {}) is not None:
+                e = unify(pattern, resolve(frame.literal, frame.env), env)
+                if e is not None and len(args) > 1:
+                    e = unify(args[1], _reason(other), e)
+                if e is not None:
+                    yield e
+                break
+
+
+def _reason(it: Intention) -> Any:
+    """Why a suspended intention waits: ``wait(Id)[time(Ms)]`` inside a ``.wait(Ms)``, as Jason says it."""
+    sus = it.waiting
+    ms = getattr(sus, "ms", None)
+    if ms is not None:
+        return Struct("wait", (it.id,), (Struct("time", (ms,)),))
+    return str(it.id)
+
+
+@_context(".list_files")
+def _list_files(agent, args, env):
+    folder = resolve(args[0], env)
+    pattern = resolve(args[1], env) if len(args) == 3 else ".*"
+    if type(folder) is not str or type(pattern) is not str:
+        raise PlanFailed("wrong_arguments", ".list_files takes a folder and a pattern, as strings")
+    regex = re.compile(pattern)
+    found = []
+    for root, dirs, files in os.walk(folder):
+        dirs.sort()
+        for name in sorted(files):
+            if regex.fullmatch(name):
+                found.append(os.path.join(root, name))
+    e = unify(args[-1], tuple(found), env)
+    if e is not None:
+        yield e
+
+
+@_step(".create_agent")
+def _create_agent(agent, it, im, args, env):
+    name = resolve(args[0], env)
+    source = resolve(args[1], env) if len(args) > 1 else None
+    wanted = name.functor if type(name) is Struct else name if type(name) is str else None
+    made = agent.runtime.create_agent(wanted, source if type(source) is str else None, agent)
+    if type(name) is Var:
+        return unify(name, made, env)
+    return None
+
+
+@_step(".kill_agent")
+def _kill_agent(agent, it, im, args, env):
+    name = resolve(args[0], env) if args else Struct(agent.name)
+    agent.runtime.kill_agent(name.functor if type(name) is Struct else str(name))
+
+
+# ---------------------------------------------------------------- namespaces (``family::brother(bob)``)
+
+
+def _namespaces(agent) -> list[str]:
+    names = ["default"]
+    for bel in agent.bb:
+        ns, sep, _ = bel.functor.partition("::")
+        if sep and ns not in names:
+            names.append(ns)
+    for ns in getattr(agent, "namespace_props", {}):
+        if ns not in names:
+            names.append(ns)
+    return names
+
+
+@_context(".namespace")
+def _namespace(agent, args, env):
+    for ns in _namespaces(agent):
+        e = unify(args[0], Struct(ns), env)
+        if e is not None:
+            yield e
+
+
+def _props(agent, ns: Any) -> dict:
+    table = agent.__dict__.setdefault("namespace_props", {}) if hasattr(agent, "__dict__") else {}
+    return table.setdefault(ns.functor if type(ns) is Struct else to_text(ns), {})
+
+
+@_step(".namespace_set_prop")
+def _namespace_set_prop(agent, it, im, args, env):
+    key = resolve(args[1], env)
+    _props(agent, resolve(args[0], env))[key] = resolve(args[2], env)
+
+
+@_context(".namespace_get_prop")
+def _namespace_get_prop(agent, args, env):
+    """``.namespace_get_prop(NS, K[, V[, Default]])``: its properties, in the order they were set."""
+    props = _props(agent, resolve(args[0], env))
+    key = resolve(args[1], env)
+    if type(key) is not Var and len(args) == 4 and key not in props:
+        e = unify(args[2], resolve(args[3], env), env)
+        if e is not None:
+            yield e
+        return
+    for k, v in list(props.items()):
+        e = unify(args[1], k, env)
+        if e is not None and len(args) > 2:
+            e = unify(args[2], v, e)
+        if e is not None:
+            yield e
