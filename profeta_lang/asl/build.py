@@ -124,13 +124,6 @@ class Builder(TermRules):
         if body and type(body[0]) is P.Action and body[0].term == TRUE:
             body = body[1:]  # `<- true; ...`: Jason drops the leading `true`
         plan = P.Plan(trigger, context, body, label, span, self.text[meta.start_pos : meta.end_pos])
-        if trigger.op == "^":
-            self.warnings.append(
-                Unsupported(
-                    f"meta-events (`{trigger_text(trigger)}`, a goal's change of state): this plan never runs",
-                    span,
-                )
-            )
         return ("plan", plan)
 
     def context(self, meta, c):

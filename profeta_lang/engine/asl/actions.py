@@ -390,6 +390,7 @@ def _suspend_goal(agent, it, im, args, env):
     for other in agent.intentions():
         if any(f.kind == "achieve" and unify(pattern, resolve(f.literal, f.env), {}) is not None for f in other.stack):
             other.suspended_by_user = True
+            agent.goal_state(pattern, "suspended")
             if other in agent.running and other is not it:
                 agent.running.remove(other)
                 agent.waiting.append(other)
@@ -404,6 +405,7 @@ def _resume(agent, it, im, args, env):
     for other in list(agent.waiting):
         if any(f.kind == "achieve" and unify(pattern, resolve(f.literal, f.env), {}) is not None for f in other.stack):
             other.suspended_by_user = False
+            agent.goal_state(pattern, "resumed")
             other.waiting = None
             agent.waiting.remove(other)
             agent.clear(other)

@@ -28,18 +28,7 @@ from . import program as P
 from .bb import BeliefBase
 from .failure import Failures
 from .intentions import (
-    IM,
-    PERCEPT,
-    SELF,
-    SRC_PERCEPT,
-    SRC_SELF,
-    Event,
-    Intention,
-    PlanFailed,
-    Suspend,
-    fresh,
-    tail_call,
-    with_source,
+    IM, PERCEPT, SELF, SRC_PERCEPT, SRC_SELF, Event, Intention, PlanFailed, Suspend, fresh, tail_call, with_source, with_annot,
 )
 from .solver import holds_once
 from .stdlib import JavaRandom, sort_key
@@ -67,6 +56,7 @@ class AslAgent(Steps, Failures):
         self.plans: list[P.Plan] = []
         self._index: dict[tuple, list[P.Plan]] = {}
         self._var_plans: list[P.Plan] = []
+        self._meta_plans = False  # some plan takes a goal's change of state (^!g[state(S)])
         self.events: deque[Event] = deque()
         self.running: deque[Intention] = deque()
         self.waiting: list[Intention] = []
@@ -80,6 +70,7 @@ class AslAgent(Steps, Failures):
         for plan in program.plans:
             self.add_plan(plan)
         self.percepts: set = set()
+        self._meta_events: list[Event] = []  # goal states of this cycle, first in the queue at the next
         self.current: Intention | None = None  # the intention whose step runs now (.intention(..., current))
 
     # ------------------------------------------------------------ set-up
@@ -112,6 +103,8 @@ class AslAgent(Steps, Failures):
         # A copy: a program's plans are shared by the agents that run it (and by a parse cache).
         plan = P.Plan(plan.trigger, plan.context, plan.body, self._label(plan, source), plan.span, plan.source)
         lit = plan.trigger.literal
+        if plan.trigger.op == "^":
+            self._meta_plans = True
         if type(lit) is not Struct:  # +!X, -!P[error(E)]: relevant to any goal
             (self._var_plans.insert(0, plan) if at_start else self._var_plans.append(plan))
         else:
@@ -221,6 +214,17 @@ class AslAgent(Steps, Failures):
         if self.waiting:
             self.wake_on_event("+", kind, lit)
         self.events.append(Event("+", kind, lit, intention))
+        if kind == "achieve" and self._meta_plans:
+            self.goal_state(lit, "pending")
+
+    def goal_state(self, lit: Any, state: str, reason: Any = "") -> None:
+        """Jason's goal-state meta-event ``^!g[state(S)[reason(R)]]``, queued first at the next cycle, if a plan takes it."""
+        if not self._meta_plans or type(lit) is not Struct:
+            return
+        annot = Struct("state", (Struct(state),), (Struct("reason", (reason,)),))
+        meta = with_annot(lit, annot)
+        if self.has_relevant("^", "achieve", meta):
+            self._meta_events.append(Event("^", "achieve", meta))
 
     # ------------------------------------------------------------ the cycle
 
@@ -251,6 +255,9 @@ class AslAgent(Steps, Failures):
     def _cycle(self) -> bool:
         self.cycles += 1
         did = False
+        if self._meta_events:  # Jason: goal states are taken before any other event
+            self.events.extendleft(reversed(self._meta_events))
+            self._meta_events.clear()
         self._wake_timed()
         if self.runtime.environment is not None:
             did = self.perceive() or did
@@ -335,6 +342,8 @@ class AslAgent(Steps, Failures):
                 if env is None:
                     continue
             im = IM(plan, env, ev.literal, ev.op, ev.kind)
+            if ev.op == "+" and ev.kind == "achieve" and self._meta_plans:
+                self.goal_state(ev.literal, "executing")
             it = ev.intention
             if it is None:
                 it = Intention()

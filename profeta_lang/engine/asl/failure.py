@@ -46,6 +46,8 @@ class Failures:
         self._drop_failed(it, exc, ev)
 
     def _push_failure(self, it: Intention, base: int, flit: Struct, k: int) -> None:
+        if self._meta_plans:
+            self.goal_state(Struct(flit.functor, flit.args, (), flit.neg), "failed")
         relevant = self.relevant("-", "achieve", flit)
         for plan, env in relevant:
             if plan.context is not None:

@@ -78,6 +78,10 @@ class Steps:
             stack.pop()
             if top.fail_base is not None:  # a -!g plan ended: drop the failed goal's means too
                 del stack[top.fail_base:]
+            elif top.op == "+" and top.kind == "achieve" and self._meta_plans:
+                lit = resolve(top.literal, top.env)
+                self.goal_state(lit, "achieved")
+                self.goal_state(lit, "finished")
             if not stack:
                 return
             caller = stack[-1]
@@ -249,6 +253,11 @@ class Steps:
     def _suspend(self, it: Intention, sus: Suspend) -> None:
         it.waiting = sus
         self.waiting.append(it)
+        if self._meta_plans:
+            for im in reversed(it.stack):
+                if im.op == "+" and im.kind == "achieve":
+                    self.goal_state(resolve(im.literal, im.env), "suspended" if it.suspended_by_user else "waiting")
+                    break
 
     def _wake_timed(self) -> None:
         if not self.waiting:
