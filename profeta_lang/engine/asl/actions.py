@@ -14,8 +14,18 @@ from typing import Any, Callable
 from . import program as P
 from .intentions import IntentionDropped, PlanFailed, Suspend
 from .solver import holds_once, solve
-from .stdlib import print_args
-from .terms import AnnotVar, Formula, PlanTerm, Struct, annot_list, is_ground, resolve, to_text
+from .stdlib import FUNCTIONS, print_args
+from .terms import (
+    AnnotVar,
+    ArithmeticError_,
+    Formula,
+    PlanTerm,
+    Struct,
+    annot_list,
+    is_ground,
+    resolve,
+    to_text,
+)
 from .unify import unify, unify_annots
 
 __all__ = ["STEP", "CONTEXT"]
@@ -182,8 +192,9 @@ def _send(agent, it, im, args, env):
             im2.env = _bind(answer, Struct("timeout"), im2.env)
 
         raise Suspend(until=until, reply=(msg_id, answer), on_timeout=on_timeout, what=f"an answer to {msg_id}")
+    reply_to = resolve(args[3], env) if len(args) == 4 else None  # .send(S, tell, C, MsgId): an answer
     for r in receivers:
-        agent.runtime.send(agent, r, perf_name, content)
+        agent.runtime.send(agent, r, perf_name, content, in_reply_to=reply_to if type(reply_to) is str else None)
     return None
 
 
@@ -416,13 +427,15 @@ def _resume(agent, it, im, args, env):
 
 @_step(".add_plan")
 def _add_plan(agent, it, im, args, env):
+    """``.add_plan(P[, Source[, begin|end]])``: P a plan term, its text, or a list of them; labelled ``source(Source)``."""
     plans = resolve(args[0], env)
+    source = resolve(args[1], env) if len(args) > 1 else Struct("self")
     at_start = len(args) > 2 and resolve(args[2], env) == Struct("begin")
     for p in plans if type(plans) is tuple else (plans,):
         plan = _plan_of(agent, p)
         if plan is None:
             raise PlanFailed("wrong_arguments", f".add_plan: not a plan: {to_text(p)}")
-        agent.add_plan(plan, at_start=at_start)
+        agent.add_plan(plan, at_start=at_start, source=source, written=False)
 
 
 def _plan_of(agent, p: Any):
@@ -438,9 +451,12 @@ def _plan_of(agent, p: Any):
 
 @_step(".remove_plan")
 def _remove_plan(agent, it, im, args, env):
-    label = resolve(args[0], env)
-    if type(label) is Struct:
-        agent.remove_plan(label.functor)
+    """``.remove_plan(L[, Source])``: the plans of those labels (a label or a list) whose source is Source (self)."""
+    labels = resolve(args[0], env)
+    source = resolve(args[1], env) if len(args) > 1 else Struct("self")
+    for label in labels if type(labels) is tuple else (labels,):
+        if type(label) is Struct:
+            agent.remove_plan(label.functor, source)
 
 
 @_step(".at")
@@ -478,3 +494,15 @@ def _ground_or_fail(name: str, t: Any) -> Any:
         raise PlanFailed("wrong_arguments", f"{name}: {to_text(t)} is not ground")
     return t
 
+
+
+def _count_function(args: tuple, ctx) -> int:
+    """``.count(b(_))`` as a value (``N = .count(b(_)) + 1``): how many solutions the agent finds for it."""
+    if ctx is None or len(args) != 1:
+        raise ArithmeticError_(".count takes one query, in an agent's step")
+    return sum(1 for _ in solve(ctx, args[0], {}))
+
+
+# Registered as it is, not through the library's decorator: its query has variables (a function's arguments are
+# otherwise ground before it is called).
+FUNCTIONS[".count"] = _count_function

@@ -28,7 +28,19 @@ from . import program as P
 from .bb import BeliefBase
 from .failure import Failures
 from .intentions import (
-    IM, PERCEPT, SELF, SRC_PERCEPT, SRC_SELF, Event, Intention, PlanFailed, Suspend, fresh, tail_call, with_source, with_annot,
+    IM,
+    PERCEPT,
+    SELF,
+    SRC_PERCEPT,
+    SRC_SELF,
+    Event,
+    Intention,
+    PlanFailed,
+    Suspend,
+    fresh,
+    tail_call,
+    with_annot,
+    with_source,
 )
 from .solver import holds_once
 from .stdlib import JavaRandom, sort_key
@@ -57,6 +69,8 @@ class AslAgent(Steps, Failures):
         self._index: dict[tuple, list[P.Plan]] = {}
         self._var_plans: list[P.Plan] = []
         self._meta_plans = False  # some plan takes a goal's change of state (^!g[state(S)])
+        self._sleep_plans = False  # some plan takes +jag_sleeping or +jag_awaking
+        self.sleeping = False
         self.events: deque[Event] = deque()
         self.running: deque[Intention] = deque()
         self.waiting: list[Intention] = []
@@ -77,8 +91,8 @@ class AslAgent(Steps, Failures):
 
     def start(self, extra_beliefs: tuple = (), extra_goals: tuple = ()) -> None:
         """Add the initial beliefs (each with its event) and post the initial goals, as Jason does at start."""
-        for lit in list(self.program.beliefs) + list(extra_beliefs):
-            self.add_belief(with_source(lit, SRC_SELF), None)
+        for lit in list(self.program.beliefs) + list(extra_beliefs):  # in their order, as Jason keeps them
+            self.add_belief(with_source(lit, SRC_SELF), None, at_start=False)
         for lit, _span in list(self.program.goals) + [(g, None) for g in extra_goals]:
             self.events.append(Event("+", "achieve", with_source(fresh(lit), SRC_SELF)))
 
@@ -98,13 +112,15 @@ class AslAgent(Steps, Failures):
                 return True
         return False
 
-    def add_plan(self, plan: P.Plan, *, at_start: bool = False, source: Any = None) -> None:
+    def add_plan(self, plan: P.Plan, *, at_start: bool = False, source: Any = None, written: bool = True) -> None:
         """Add a plan to the library (at the end, or first), labelled as Jason does when it has no label."""
         # A copy: a program's plans are shared by the agents that run it (and by a parse cache).
-        plan = P.Plan(plan.trigger, plan.context, plan.body, self._label(plan, source), plan.span, plan.source)
+        plan = P.Plan(plan.trigger, plan.context, plan.body, self._label(plan, source, written), plan.span, plan.source)
         lit = plan.trigger.literal
         if plan.trigger.op == "^":
             self._meta_plans = True
+        if type(lit) is Struct and lit.functor in ("jag_sleeping", "jag_awaking") and not lit.args:
+            self._sleep_plans = True
         if type(lit) is not Struct:  # +!X, -!P[error(E)]: relevant to any goal
             (self._var_plans.insert(0, plan) if at_start else self._var_plans.append(plan))
         else:
@@ -113,14 +129,14 @@ class AslAgent(Steps, Failures):
             (bucket.insert(0, plan) if at_start else bucket.append(plan))
         (self.plans.insert(0, plan) if at_start else self.plans.append(plan))
 
-    def _label(self, plan: P.Plan, source: Any) -> Struct:
+    def _label(self, plan: P.Plan, source: Any, written: bool = True) -> Struct:
         """The plan's label as Jason makes it: ``p__N`` when it has none, with ``code_line``, ``code_src``, ``source``, ``url``."""
         label = plan.label
         name = label.functor if label is not None and label.functor else f"p__{next(self._label_ids)}"
         annots = list(annot_list(label.annots)) if label is not None else []
         names = {a.functor for a in annots if type(a) is Struct}
         span = plan.span
-        if span is not None and span.file and not span.file.startswith("<"):
+        if written and span is not None and span.file and not span.file.startswith("<"):
             url = span.file if ":" in span.file.split("/")[0] else "file:" + span.file
             if "code_line" not in names:
                 annots.append(Struct("code_line", (span.line,)))
@@ -133,9 +149,12 @@ class AslAgent(Steps, Failures):
         annots.sort(key=sort_key)
         return Struct(name, (), tuple(annots))
 
-    def remove_plan(self, label: str) -> bool:
+    def remove_plan(self, label: str, source: Any = None) -> bool:
+        """Remove the plan labelled ``label`` (whose ``source`` is ``source``, when given)."""
         for plan in self.plans:
             if plan.label is not None and plan.label.functor == label:
+                if source is not None and Struct("source", (source,)) not in annot_list(plan.label.annots):
+                    continue
                 self.plans.remove(plan)
                 for bucket in list(self._index.values()) + [self._var_plans]:
                     if plan in bucket:
@@ -169,7 +188,7 @@ class AslAgent(Steps, Failures):
 
     # ------------------------------------------------------------ beliefs
 
-    def add_belief(self, lit: Struct, intention: Intention | None, *, at_start: bool = False) -> bool:
+    def add_belief(self, lit: Struct, intention: Intention | None, *, at_start: bool = True) -> bool:
         """Add ``lit``; True when the base changed. Its event goes to ``intention`` (Jason's same focus) or is external."""
         added = self.bb.add(lit, at_start=at_start)
         if added is None:
@@ -261,6 +280,8 @@ class AslAgent(Steps, Failures):
         self._wake_timed()
         if self.runtime.environment is not None:
             did = self.perceive() or did
+        if self._sleep_plans:
+            did = self._sleep_events() or did
         if self.mailbox:
             self.handle_message(self.mailbox.popleft())
             did = True
@@ -277,6 +298,15 @@ class AslAgent(Steps, Failures):
                 self.step(it)
                 did = True
         return did
+
+    def _sleep_events(self) -> bool:
+        """Jason's ``+jag_sleeping`` when the agent has nothing to do, ``+jag_awaking`` when it has again."""
+        idle = not (self.events or self.running or self.mailbox)
+        if idle == self.sleeping:
+            return False
+        self.sleeping = idle
+        self.events.append(Event("+", "belief", Struct("jag_sleeping" if idle else "jag_awaking")))
+        return True
 
     def _atomic_intention(self) -> Intention | None:
         for it in self.running:

@@ -5,7 +5,7 @@ when ``b[source(self)]`` is there gives ``b[source(self),source(a)]`` and
 raises an event only because something was added. Removing ``b[source(a)]``
 takes that annotation away; the belief goes when no ``source`` is left.
 Beliefs of one key are kept in the order they were first added (Jason adds a
-belief at the end, ``+<b`` at the start).
+belief first, ``+>b`` last; initial beliefs keep their order).
 """
 
 from __future__ import annotations
@@ -50,8 +50,8 @@ class BeliefBase:
             return None
         return bucket.get(_args_key(lit))
 
-    def add(self, lit: Struct, *, at_start: bool = False) -> Struct | None:
-        """Add the ground ``lit``; the literal as added (the annotations new to the base), or None when nothing was new."""
+    def add(self, lit: Struct, *, at_start: bool = True) -> Struct | None:
+        """Add ``lit`` (first of its key, as Jason adds; ``at_start=False``: last); what was new (its new annotations), or None."""
         key = lit.key
         bucket = self._by_key.get(key)
         if bucket is None:

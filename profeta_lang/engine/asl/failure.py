@@ -62,6 +62,12 @@ class Failures:
         self._drop_failed(it, PlanFailed("no_applicable", "no applicable failure plan for -!" + to_text(flit)), None)
 
     def _drop_failed(self, it: Intention, exc: PlanFailed, ev: Event | None) -> None:
+        root = it.stack[0] if it.stack else None
+        if root is not None and root.reply_to is not None:  # an askOne its +? plan could not answer: false
+            msg, system = root.reply_to
+            system.reply_false(self, msg)
+            it.stack.clear()
+            return
         goal = it.stack[0].trigger_text() if it.stack else (ev.text() if ev is not None else "?")
         where = ""
         if exc.span is not None:

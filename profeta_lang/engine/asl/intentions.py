@@ -76,7 +76,7 @@ class Event:
 class IM:
     """An intended means: a plan, its bindings, the steps left (last first), and the literal it was chosen for."""
 
-    __slots__ = ("plan", "env", "todo", "literal", "op", "kind", "fail_base", "atomic")
+    __slots__ = ("plan", "env", "todo", "literal", "op", "kind", "fail_base", "atomic", "reply_to")
 
     def __init__(self, plan: P.Plan, env: dict, literal: Any, op: str, kind: str):
         self.plan = plan
@@ -86,6 +86,7 @@ class IM:
         self.op = op
         self.kind = kind
         self.fail_base: int | None = None
+        self.reply_to: Any = None  # (message, system) when this answers an askOne by a +? plan
         self.atomic = plan.label is not None and plan.has_annot("atomic")
 
     def trigger_text(self) -> str:

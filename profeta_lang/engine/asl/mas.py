@@ -17,14 +17,15 @@ cycle.
 from __future__ import annotations
 
 import itertools
-from pathlib import Path
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Callable
 
 from ...core.clock import Clock, RealClock
 from . import actions, meta  # noqa: F401  (meta registers its actions into actions' tables)
 from .agent import AslAgent, Event, PlanFailed
 from .program import AslProgram
+from .intentions import SRC_SELF, with_source
 from .solver import solve
 from .stdlib.annots import nest_source
 from .terms import Struct, resolve, to_text
@@ -91,8 +92,8 @@ class AslSystem:
             raise PlanFailed("ia_failed", "this system cannot create agents from files")
         program = from_file(source)
         name = name or Path(source).stem
-        base, n = name, 1
-        while name in self.agents:
+        base, n = name, 0
+        while name in self.agents:  # Jason's names for a second agent of one name: a_1, a_2, ...
             n += 1
             name = f"{base}_{n}"
         self.add_agent(name, program)
@@ -154,6 +155,12 @@ class AslSystem:
         src = Struct("source", (sender,))
         perf = msg.performative
         content = msg.content
+        # Jason takes every message through +!kqml_received(Sender, Performative, Content, Id): a plan of the
+        # agent's own for it comes before the default handling below.
+        custom = Struct("kqml_received", (sender, Struct(perf), content, msg.msg_id), (SRC_SELF,))
+        if agent.has_relevant("+", "achieve", custom):
+            agent.post_goal(custom)
+            return
         if perf in ("tell", "untell"):
             for lit in content if type(content) is tuple else (content,):
                 if type(lit) is not Struct:
@@ -173,6 +180,10 @@ class AslSystem:
                 plan = actions._plan_of(agent, p)
                 if plan is not None:
                     agent.add_plan(plan)
+        elif perf == "untellHow":
+            for label in content if type(content) is tuple else (content,):
+                if type(label) is Struct:
+                    agent.remove_plan(label.functor, sender)
         elif perf == "askHow":
             trig = self.parse_trigger(content) if type(content) is str and self.parse_trigger else None
             plans = []
@@ -183,15 +194,45 @@ class AslSystem:
             self.log(agent, f"unknown performative {perf} from {msg.sender}")
 
     def _reply_to_ask(self, agent: AslAgent, msg: Message) -> None:
+        """``askOne``: the first belief (with its annotations) or rule answer; else a ``+?`` plan's; else ``false``."""
         query = msg.content
         if msg.performative == "askOne":
+            if type(query) is Struct:
+                for bel in agent.bb.candidates(query.key):
+                    if unify(query, bel, {}) is not None:
+                        self._reply(agent, msg, "tell", bel)
+                        return
             for env in solve(agent, query, {}):
                 self._reply(agent, msg, "tell", resolve(query, env))
                 return
+            if type(query) is Struct and agent.has_relevant("+", "test", with_source(query, SRC_SELF)):
+                self._ask_by_plan(agent, msg, query)
+                return
             self._reply(agent, msg, "tell", Struct("false"))
             return
-        found = tuple(resolve(query, env) for env in solve(agent, query, {}))
+        if type(query) is Struct and not agent.rules.get(query.key):  # the beliefs themselves, annotations and all
+            found = tuple(bel for bel in agent.bb.candidates(query.key) if unify(query, bel, {}) is not None)
+        else:
+            found = tuple(resolve(query, env) for env in solve(agent, query, {}))
         self._reply(agent, msg, "tell", found)
+
+    def _ask_by_plan(self, agent: AslAgent, msg: Message, query: Struct) -> None:
+        """The receiver's ``+?q`` plan answers (Jason's ``?Content; .send(Sender, tell, Content, Id)``), in an intention of its own."""
+        from . import program as P
+        from .intentions import IM, Intention
+
+        sender = Struct(msg.sender)
+        body = (P.Test(query), P.Internal(Struct(".send", (sender, Struct("tell"), query, msg.msg_id))))
+        plan = P.Plan(P.Trigger("+", "achieve", Struct("kqml_received", (sender, Struct("askOne"), query))),
+                      None, body, Struct("kqml_askOne"))
+        it = Intention()
+        im = IM(plan, {}, plan.trigger.literal, "+", "achieve")
+        im.reply_to = (msg, self)  # a failure answers false (Jason's -!kqml_received: untell)
+        it.stack.append(im)
+        agent.running.append(it)
+
+    def reply_false(self, agent: AslAgent, msg: Message) -> None:
+        self._reply(agent, msg, "tell", Struct("false"))
 
     def _reply(self, agent: AslAgent, msg: Message, performative: str, content: Any) -> None:
         asker = self.agents.get(msg.sender)
@@ -210,6 +251,8 @@ class AslSystem:
             content = msg.content
             if type(content) is Struct and content != Struct("false"):
                 content = nest_source(content, Struct(msg.sender))
+            elif type(content) is tuple:  # askAll: each answer with its nested source
+                content = tuple(nest_source(c, Struct(msg.sender)) if type(c) is Struct else c for c in content)
             e = unify(sus.reply[1], content, im.env)
             agent.waiting.remove(it)
             it.waiting = None

@@ -32,7 +32,7 @@ def plan_text(plan: P.Plan) -> str:
     """``@label +trigger : context <- body`` (no final ``.``, no braces)."""
     out = _label_text(plan.label) + " " if plan.label is not None else ""
     out += trigger_text(plan.trigger)
-    if plan.context is not None:
+    if plan.context is not None and plan.context != Struct("true"):  # Jason prints no `: true`
         out += " : " + to_text(plan.context)
     if plan.body:
         out += " <- " + body_text(plan.body)

@@ -12,7 +12,6 @@ from __future__ import annotations
 from typing import Any
 
 from . import program as P
-from .text import body_text
 from .terms import (
     TRUE,
     AnnotVar,
@@ -28,6 +27,7 @@ from .terms import (
     resolve,
     without_annots,
 )
+from .text import body_text
 
 __all__ = ["unify", "unify_annots"]
 

@@ -63,7 +63,7 @@ def _is_source(a: Any) -> bool:
 def nest_source(t: Struct, source: Any) -> Struct:
     """``t`` with its ``source(...)`` annotations nested in ``source(source)``, as a message's content gets them."""
     annots = annot_list(t.annots)
-    old = [a for a in annots if _is_source(a)]
+    old = [a for a in annots if _is_source(a) and a.args[0] != Struct("self")]  # Jason nests no source(self)
     nested = Struct("source", (source,))
     for a in old:
         nested = add_annot_sorted(nested, a)
