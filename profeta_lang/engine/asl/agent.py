@@ -86,6 +86,7 @@ class AslAgent(Steps, Failures):
         self.percepts: set = set()
         self._meta_events: list[Event] = []  # goal states of this cycle, first in the queue at the next
         self.current: Intention | None = None  # the intention whose step runs now (.intention(..., current))
+        self.current_step: Any = None
 
     # ------------------------------------------------------------ set-up
 
@@ -138,11 +139,7 @@ class AslAgent(Steps, Failures):
         span = plan.span
         if written and span is not None and span.file and not span.file.startswith("<"):
             url = span.file if ":" in span.file.split("/")[0] else "file:" + span.file
-            if "code_line" not in names:
-                annots.append(Struct("code_line", (span.line,)))
-            if "code_src" not in names:
-                annots.append(Struct("code_src", (url,)))
-            if "url" not in names:
+            if "url" not in names:  # (code_line and code_src are added where an intention shows it: .intention)
                 annots.append(Struct("url", (url,)))
         if "source" not in names:
             annots.append(Struct("source", (source if source is not None else SELF,)))
@@ -372,8 +369,13 @@ class AslAgent(Steps, Failures):
                 if env is None:
                     continue
             im = IM(plan, env, ev.literal, ev.op, ev.kind)
-            if ev.op == "+" and ev.kind == "achieve" and self._meta_plans:
-                self.goal_state(ev.literal, "executing")
+            if ev.op == "+" and ev.kind == "achieve":
+                if self._meta_plans:
+                    self.goal_state(ev.literal, "executing")
+                deadline = _hard_deadline(ev.literal)
+                if deadline is not None:
+                    self.runtime.call_at(self.clock.plus(self.clock.now(), deadline / 1000.0),
+                                         lambda: self._deadline_reached(im))
             it = ev.intention
             if it is None:
                 it = Intention()
@@ -383,6 +385,23 @@ class AslAgent(Steps, Failures):
             self.running.append(it)
             return
         self._no_plan(ev, "no_applicable", "Found a goal for which there is no applicable plan:" + ev.text())
+
+    def _deadline_reached(self, im: IM) -> None:
+        """``!g[hard_deadline(Ms)]`` not achieved in time: g fails there (``error(deadline_reached)``)."""
+        for it in self.intentions():
+            if im in it.stack:
+                k = it.stack.index(im)
+                del it.stack[k + 1:]
+                im.todo.clear()
+                for lst in (self.running, self.waiting):
+                    if it in lst:
+                        lst.remove(it)
+                for ev in list(self.events):
+                    if ev.intention is it:
+                        self.events.remove(ev)
+                it.waiting = None
+                self.fail(it, PlanFailed("deadline_reached", "hard deadline reached for " + im.trigger_text()))
+                return
 
     def _no_plan(self, ev: Event, error: str, msg: str) -> None:
         if ev.kind == "belief":
@@ -428,3 +447,13 @@ class AslAgent(Steps, Failures):
 
     def say(self, text: str) -> None:
         self.runtime.print(self, text)
+
+
+def _hard_deadline(lit: Any) -> Any:
+    """The ``hard_deadline(Ms)`` annotation of a goal, or None."""
+    if type(lit) is not Struct:
+        return None
+    for a in annot_list(lit.annots):
+        if type(a) is Struct and a.functor == "hard_deadline" and len(a.args) == 1 and type(a.args[0]) in (int, float):
+            return a.args[0]
+    return None

@@ -28,7 +28,8 @@ from .program import AslProgram
 from .intentions import SRC_SELF, with_source
 from .solver import solve
 from .stdlib.annots import nest_source
-from .terms import Struct, resolve, to_text
+from . import program as P
+from .terms import PlanTerm, Struct, annot_list, resolve, to_text
 from .unify import unify
 
 __all__ = ["AslSystem", "Message"]
@@ -179,17 +180,21 @@ class AslSystem:
             for p in content if type(content) is tuple else (content,):
                 plan = actions._plan_of(agent, p)
                 if plan is not None:
-                    agent.add_plan(plan)
+                    if plan.label is not None:  # the sender's source(self) becomes source(sender)
+                        kept = tuple(a for a in annot_list(plan.label.annots)
+                                     if not (type(a) is Struct and a.functor == "source"))
+                        plan = P.Plan(plan.trigger, plan.context, plan.body, Struct(plan.label.functor, (), kept),
+                                      plan.span, plan.source)
+                    agent.add_plan(plan, source=sender, written=False)
         elif perf == "untellHow":
             for label in content if type(content) is tuple else (content,):
                 if type(label) is Struct:
                     agent.remove_plan(label.functor, sender)
         elif perf == "askHow":
-            trig = self.parse_trigger(content) if type(content) is str and self.parse_trigger else None
-            plans = []
-            if trig is not None:
-                plans = [p.source for p, _ in agent.relevant(trig.op, trig.kind, trig.literal)]
-            self._reply(agent, msg, "tellHow", tuple(plans))
+            trig = self.parse_trigger(content) if type(content) is str and self.parse_trigger else (
+                P.trigger_of(content.value) if type(content) is PlanTerm else None)
+            plans = tuple(meta.plan_term(p) for p in meta.matching_plans(agent, trig)) if trig is not None else ()
+            self._reply(agent, msg, "tellHow", plans)
         else:
             self.log(agent, f"unknown performative {perf} from {msg.sender}")
 
@@ -276,11 +281,21 @@ class AslSystem:
         self._timers.append((when, next(self._ids), agent.name, pattern))
         self._timers.sort(key=lambda t: (t[0], t[1]))
 
+    def call_at(self, when: float, fn: Callable[[], None]) -> None:
+        """Call ``fn`` at the first cycle at or after time ``when`` (a goal's hard deadline)."""
+        self._timers.append((when, next(self._ids), None, fn))
+        self._timers.sort(key=lambda t: (t[0], t[1]))
+
     def _fire_timers(self) -> bool:
         now = self.clock.now()
         fired = False
         while self._timers and self._timers[0][0] <= now:
-            _, _, name, (op, kind, lit) = self._timers.pop(0)
+            _, _, name, what = self._timers.pop(0)
+            if name is None:
+                what()
+                fired = True
+                continue
+            op, kind, lit = what
             agent = self.agents.get(name)
             if agent is not None:
                 agent.events.append(Event(op, kind, _add_source(lit, Struct("source", (Struct("self"),)))))

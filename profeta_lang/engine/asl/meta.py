@@ -13,6 +13,7 @@ bindings as ``[map(Var, Value), ...]``.
 
 from __future__ import annotations
 
+import itertools
 import os
 import re
 from typing import Any
@@ -21,11 +22,12 @@ from . import program as P
 from .actions import _context, _step
 from .intentions import IM, Intention, PlanFailed
 from .solver import solve
-from .terms import PlanTerm, Struct, Var, rename, resolve, to_text
+from .stdlib.annots import add_annot_sorted
+from .terms import PlanTerm, Struct, Var, annot_list, rename, resolve, to_text
 from .text import body_text, plan_text, rule_text, trigger_text
 from .unify import unify
 
-__all__ = ["im_term", "intention_term"]
+__all__ = ["im_term", "intention_term", "plan_term", "matching_plans"]
 
 
 def _steps_left(im: IM) -> tuple:
@@ -36,17 +38,47 @@ def _steps_left(im: IM) -> tuple:
     return tuple(out)
 
 
-def im_term(im: IM) -> Struct:
-    """``im(Label, {Trigger}, {Body}, [map(V, Value), ...])`` for one intended means."""
+_numbers = itertools.count(40)
+
+
+class _Numbered(dict):
+    """Fresh variables named as Jason names renamed ones (``_47``)."""
+
+    def get(self, var, default=None):
+        if var not in self:
+            self[var] = Var(f"_{next(_numbers)}")
+        return self[var]
+
+
+def _label_with_source(plan: P.Plan) -> Struct:
+    """The label with ``code_line`` and ``code_src`` (Jason's ``addSourceInfoAsAnnots``)."""
+    label, span = plan.label, plan.span
+    if span is None or not span.file or span.file.startswith("<"):
+        return label
+    url = span.file if ":" in span.file.split("/")[0] else "file:" + span.file
+    for annot in (Struct("code_line", (span.line,)), Struct("code_src", (url,))):
+        if annot.functor not in {a.functor for a in annot_list(label.annots) if type(a) is Struct}:
+            label = add_annot_sorted(label, annot)
+    return label
+
+
+def im_term(im: IM, current: Any = None) -> Struct:
+    """``im(Label, {Trigger}, {Body}, [map(V, Value), ...])`` for one intended means (``current``: the step running)."""
     trig = P.Trigger(im.op, im.kind, resolve(im.literal, im.env))
-    body = rename(PlanTerm(_steps_left(im), ""), {}).value  # Jason's makeVarsAnnon: new variables
-    unifier = tuple(Struct("map", (v, resolve(t, im.env))) for v, t in im.env.items() if type(v) is Var)
-    return Struct("im", (im.plan.label, PlanTerm(trig, trigger_text(trig)), PlanTerm(body, body_text(body)), unifier))
+    steps = _steps_left(im)
+    if current is not None:
+        steps = (current,) + steps  # Jason takes a step off the body after it ran
+    body = rename(PlanTerm(steps, ""), _Numbered()).value  # Jason's makeVarsAnnon: new variables
+    keys = _Numbered()
+    unifier = tuple(Struct("map", (keys.get(v), resolve(t, im.env))) for v, t in im.env.items() if type(v) is Var)
+    return Struct("im", (_label_with_source(im.plan), PlanTerm(trig, trigger_text(trig)), PlanTerm(body, body_text(body)),
+                         unifier))
 
 
-def intention_term(it: Intention) -> tuple:
-    """The intended means of ``it``, top first."""
-    return tuple(im_term(im) for im in reversed(it.stack))
+def intention_term(it: Intention, step: Any = None) -> tuple:
+    """The intended means of ``it``, top first (``step``: the one its top runs now)."""
+    top = it.stack[-1] if it.stack else None
+    return tuple(im_term(im, step if im is top else None) for im in reversed(it.stack))
 
 
 def _state(agent, it: Intention) -> Struct:
@@ -70,7 +102,7 @@ def _intention(agent, args, env, current: Intention | None):
             return
         e = unify(args[0], current.id, env)
         e = e and unify(args[1], Struct("running"), e)
-        e = e and unify(args[2], intention_term(current), e)
+        e = e and unify(args[2], intention_term(current, agent.current_step), e)
         if e is not None:
             yield e
         return
@@ -100,9 +132,18 @@ def _trigger_of(t: Any) -> P.Trigger | None:
     return P.trigger_of(getattr(t, "value", None))
 
 
-def _plan_term(plan: P.Plan) -> PlanTerm:
-    """The plan as a term, its variables new (as Jason's clone: bound to a variable of its own body, it stays finite)."""
-    return rename(PlanTerm(plan, plan_text(plan)), {})
+def plan_term(plan: P.Plan) -> PlanTerm:
+    """The plan as a term, its variables new and named as Jason names them (``_71``): a clone, so bound to a
+    variable of its own body it stays finite."""
+    copy = rename(PlanTerm(plan, ""), _Numbered()).value
+    return PlanTerm(copy, plan_text(copy))
+
+
+def matching_plans(agent, trig: P.Trigger) -> list:
+    """The plans whose trigger the given one unifies with (``.relevant_plans``, ``askHow``)."""
+    return [plan for plan in agent.plans
+            if plan.trigger.op == trig.op and plan.trigger.kind == trig.kind
+            and unify(trig.literal, plan.trigger.literal, {}) is not None]
 
 
 @_context(".relevant_plans")
@@ -110,11 +151,8 @@ def _relevant_plans(agent, args, env):
     trig = _trigger_of(resolve(args[0], env))
     if trig is None:
         raise PlanFailed("wrong_arguments", f".relevant_plans takes a trigger term, not {to_text(resolve(args[0], env))}")
-    lit = resolve(trig.literal, env)
-    plans = [plan for plan in agent.plans
-             if plan.trigger.op == trig.op and plan.trigger.kind == trig.kind
-             and unify(lit, plan.trigger.literal, {}) is not None]
-    e = unify(args[1], tuple(_plan_term(p) for p in plans), env)
+    plans = matching_plans(agent, P.Trigger(trig.op, trig.kind, resolve(trig.literal, env)))
+    e = unify(args[1], tuple(plan_term(p) for p in plans), env)
     if e is not None and len(args) > 2:
         e = unify(args[2], tuple(p.label for p in plans), e)
     if e is not None:
@@ -129,7 +167,7 @@ def _plan_label(agent, args, env):
             continue
         e = unify(args[1], plan.label, env)
         if e is not None:
-            e = unify(args[0], _plan_term(plan), e)
+            e = unify(args[0], plan_term(plan), e)
         if e is not None:
             yield e
             if type(label) is Struct:
@@ -148,8 +186,11 @@ def _list_plans(agent, it, im, args, env):
 @_context(".relevant_rules")
 def _relevant_rules(agent, args, env):
     lit = resolve(args[0], env)
-    rules = agent.rules.get(lit.key, []) if type(lit) is Struct else []
-    found = tuple(PlanTerm(r, rule_text(r)) for r in rules if unify(lit, r.head, {}) is not None)
+    if type(lit) is Struct:
+        rules = agent.rules.get(lit.key, [])
+    else:  # .relevant_rules(_, L): every rule
+        rules = [r for group in agent.rules.values() for r in group]
+    found = tuple(PlanTerm(r, rule_text(r)) for r in rules if type(lit) is not Struct or unify(lit, r.head, {}) is not None)
     e = unify(args[1], found, env)
     if e is not None:
         yield e

@@ -15,7 +15,9 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any, Iterator
 
 from .stdlib.order import compare as _order_compare
-from .terms import Arith, Formula, Struct, Var, deref, rename, resolve
+from . import program as P
+from .terms import TRUE, Arith, Formula, PlanTerm, Struct, Var, deref, rename, resolve
+from .text import body_text, trigger_text
 from .unify import unify
 
 if TYPE_CHECKING:
@@ -115,8 +117,13 @@ def _same_annots(x: Any, y: Any) -> bool:
 
 
 def _univ(t: Any, parts: Any, env: dict) -> dict | None:
-    """``p(a, b)[x] =.. [p, [a, b], [x]]``, either way."""
+    """``p(a, b)[x] =.. [p, [a, b], [x]]``, either way; a plan term: ``[Label, {Trigger}, Context, {Body}]``."""
     t = resolve(t, env)
+    if type(t) is PlanTerm and type(t.value) is P.Plan:
+        plan = t.value
+        context = plan.context if plan.context is not None else TRUE
+        trig = PlanTerm(plan.trigger, trigger_text(plan.trigger))
+        return unify((plan.label, trig, context, PlanTerm(plan.body, body_text(plan.body))), parts, env)
     if type(t) is Struct:
         return unify((Struct(t.functor), t.args, tuple(t.annots) if type(t.annots) is tuple else ()), parts, env)
     if type(t) is Var:

@@ -41,6 +41,7 @@ class Steps:
         self.current = it
         if im.todo:
             s = im.todo.pop()
+            self.current_step = s
             try:
                 keep = self.run_step(it, im, s)
             except PlanFailed as exc:

@@ -222,11 +222,12 @@ class PlanTerm:
     prints it. Equal when their texts are.
     """
 
-    __slots__ = ("value", "text")
+    __slots__ = ("value", "text", "bare")
 
-    def __init__(self, value: Any, text: str):
+    def __init__(self, value: Any, text: str, bare: bool = False):
         self.value = value
         self.text = text
+        self.bare = bare  # one step taken off a body (``{H; R}``'s H): Jason prints it without braces
 
     def __eq__(self, other: object) -> bool:
         return type(other) is PlanTerm and self.text == other.text
@@ -235,6 +236,8 @@ class PlanTerm:
         return hash(self.text)
 
     def __repr__(self) -> str:
+        if self.bare:
+            return self.text
         return "{ " + self.text + " }" if self.text else "{}"
 
 
@@ -286,7 +289,7 @@ def resolve(t: Any, env: dict) -> Any:
     if tt is AnnotVar:
         return _resolve_annot_var(t, env)
     if tt is PlanTerm and env:
-        return PlanTerm(_in_nodes(t.value, resolve, env), t.text)
+        return PlanTerm(_in_nodes(t.value, resolve, env), t.text, t.bare)
     return t
 
 
@@ -356,7 +359,7 @@ def rename(t: Any, fresh: dict) -> Any:
     if tt is AnnotVar:
         return AnnotVar(rename(t.var, fresh), rename(t.annots, fresh))
     if tt is PlanTerm:
-        return PlanTerm(_in_nodes(t.value, rename, fresh), t.text)
+        return PlanTerm(_in_nodes(t.value, rename, fresh), t.text, t.bare)
     return t
 
 

@@ -162,7 +162,9 @@ def unify_bodies(a: tuple, b: tuple, env: dict) -> dict | None:
                 return unify(v, body_term(b), env)
             if not b:
                 return None
-            env = unify(v, body_term((b[0],)), env)
+            head = body_term((b[0],))
+            head.bare = True
+            env = unify(v, head, env)
             if env is None:
                 return None
             a, b = a[1:], b[1:]
