@@ -221,11 +221,10 @@ def test_step_spans_are_where_the_steps_are_written():
     assert [(s.span.line, s.span.column, s.span.end_column) for s in steps] == [(2, 5, 6), (3, 5, 14)]
 
 
-def test_a_meta_event_plan_is_kept_with_a_not_supported_warning():
+def test_a_meta_event_plan_is_a_plan_for_a_goals_change_of_state():
     result = parse_text("^!g[state(S)] <- a.", "t.asl")
     assert result.ok and result.program.plans[0].trigger.op == "^"
-    (w,) = result.diagnostics
-    assert w.severity is Severity.WARNING and w.message.startswith("not supported yet: meta-events")
+    assert result.diagnostics == []
 
 
 def test_register_function_makes_a_function_of_a_rule():

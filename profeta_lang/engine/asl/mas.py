@@ -22,7 +22,8 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ...core.clock import Clock, RealClock
-from . import actions, meta  # noqa: F401  (meta registers its actions into actions' tables)
+from . import actions, meta
+from . import goals as _goals  # noqa: F401  (goals and meta register their actions into actions' tables)
 from .agent import AslAgent, Event, PlanFailed
 from .program import AslProgram
 from .intentions import SRC_SELF, with_source

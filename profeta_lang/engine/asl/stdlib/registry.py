@@ -83,13 +83,14 @@ class ArithFunction:
     :class:`~..terms.ArithmeticError_`, and the expression stays as it is.
     """
 
-    __slots__ = ("name", "fn", "arities", "doc")
+    __slots__ = ("name", "fn", "arities", "doc", "ground")
 
-    def __init__(self, name: str, fn: Callable, arities: tuple):
+    def __init__(self, name: str, fn: Callable, arities: tuple, ground: bool = True):
         self.name = name
         self.fn = fn
         self.arities = arities
         self.doc = fn.__doc__ or ""  # what the REPL and the editor show
+        self.ground = ground  # False: it takes a query with variables (.count(b(_)))
 
     def accepts(self, n: int) -> bool:
         return n in self.arities
@@ -97,7 +98,7 @@ class ArithFunction:
     def __call__(self, args: tuple, ctx: Any = None) -> int | float:
         if not self.accepts(len(args)):
             raise ArithmeticError_(f"{self.name} does not take {len(args)} argument(s)")
-        if variables(args):
+        if self.ground and variables(args):
             raise ArithmeticError_(f"{self.name}({','.join(to_text(a) for a in args)}) is not ground")
         return self.fn(args, ctx)
 
@@ -124,7 +125,7 @@ def internal(name: str, arity: int | tuple = (0, None)) -> Callable:
     return register
 
 
-def function(name: str, arity: int | tuple = 1) -> Callable:
+def function(name: str, arity: int | tuple = 1, *, ground: bool = True) -> Callable:
     """Register the decorated ``fn(args, ctx) -> number`` as the arithmetic function ``name`` (in :data:`FUNCTIONS`).
 
     ``arity`` is a number or a tuple of the numbers of arguments it takes.
@@ -132,7 +133,7 @@ def function(name: str, arity: int | tuple = 1) -> Callable:
     arities = (arity,) if isinstance(arity, int) else tuple(arity)
 
     def register(fn: Callable) -> Callable:
-        FUNCTIONS[name] = ArithFunction(name, fn, arities)
+        FUNCTIONS[name] = ArithFunction(name, fn, arities, ground)
         return fn
 
     return register

@@ -1,0 +1,149 @@
+"""Jason's internal actions on goals and intentions: ``.desire``, ``.intend``, ``.drop_*``, ``.succeed_goal``, ``.suspend``, ``.resume``.
+
+They register into :mod:`.actions`' tables (imported by :mod:`.mas`).
+"""
+
+from __future__ import annotations
+
+from .actions import _context, _step
+from .intentions import IntentionDropped, Suspend
+from .terms import resolve
+from .unify import unify
+
+__all__: list[str] = []
+
+
+def _goal_literals(agent, state: str):
+    """(literal, intention) for each goal: ``desire``: every goal event and intended goal; ``intend``: intended ones."""
+    out = []
+    if state == "desire":
+        for ev in agent.events:
+            if ev.kind == "achieve" and ev.op == "+":
+                out.append((ev.literal, ev.intention))
+    for it in agent.intentions():
+        for im in it.stack:
+            if im.kind == "achieve" and im.op == "+":
+                out.append((resolve(im.literal, im.env), it))
+    return out
+
+
+@_context(".desire")
+def _desire(agent, args, env):
+    for lit, _ in _goal_literals(agent, "desire"):
+        e = unify(args[0], lit, env)
+        if e is not None:
+            yield e
+
+
+@_context(".intend")
+def _intend(agent, args, env):
+    for lit, _ in _goal_literals(agent, "intend"):
+        e = unify(args[0], lit, env)
+        if e is not None:
+            yield e
+
+
+@_step(".drop_desire")
+def _drop_desire(agent, it, im, args, env):
+    pattern = resolve(args[0], env)
+    for ev in list(agent.events):
+        if ev.kind == "achieve" and ev.op == "+" and unify(pattern, ev.literal, {}) is not None:
+            agent.events.remove(ev)
+    _drop_intentions(agent, pattern, it)
+
+
+@_step(".drop_intention")
+def _drop_intention(agent, it, im, args, env):
+    """``.drop_intention(G)``: the intentions pursuing G go; with no argument, this one."""
+    if not args:
+        agent.drop_intention(it)
+        raise IntentionDropped()
+    _drop_intentions(agent, resolve(args[0], env), it)
+
+
+def _drop_intentions(agent, pattern, current) -> None:
+    for other in agent.intentions():
+        for frame in other.stack:
+            if frame.kind == "achieve" and frame.op == "+" and unify(pattern, resolve(frame.literal, frame.env), {}) is not None:
+                agent.drop_intention(other)
+                if other is current:
+                    raise IntentionDropped()
+                break
+
+
+@_step(".drop_all_desires")
+def _drop_all_desires(agent, it, im, args, env):
+    agent.events.clear()
+    for other in agent.intentions():
+        if other is not it:
+            agent.drop_intention(other)
+
+
+@_step(".drop_all_events")
+def _drop_all_events(agent, it, im, args, env):
+    """Every event goes; the intentions that waited for one go with it."""
+    for ev in list(agent.events):
+        agent.events.remove(ev)
+        if ev.intention is not None and ev.intention is not it:
+            agent.drop_intention(ev.intention)
+
+
+@_step(".drop_all_intentions")
+def _drop_all_intentions(agent, it, im, args, env):
+    """Every intention goes, this one too (its plan ends here)."""
+    for other in agent.intentions():
+        if other is not it:
+            agent.drop_intention(other)
+    for frame in it.stack:
+        frame.todo.clear()
+
+
+@_step(".succeed_goal")
+def _succeed_goal(agent, it, im, args, env):
+    """``.succeed_goal(G)``: the intended means of G and those above it end as if G were achieved."""
+    pattern = resolve(args[0], env)
+    for other in agent.intentions():
+        for k, frame in enumerate(other.stack):
+            if frame.kind == "achieve" and frame.op == "+" and unify(pattern, resolve(frame.literal, frame.env), {}) is not None:
+                for upper in other.stack[k:]:
+                    upper.todo.clear()
+                if other is not it:
+                    if other not in agent.running:
+                        for ev in list(agent.events):
+                            if ev.intention is other:
+                                agent.events.remove(ev)
+                        if other in agent.waiting:
+                            agent.waiting.remove(other)
+                        agent.clear(other)
+                break
+
+
+@_step(".suspend")
+def _suspend_goal(agent, it, im, args, env):
+    if not args:
+        raise Suspend(what="suspended")
+    pattern = resolve(args[0], env)
+    for other in agent.intentions():
+        if any(f.kind == "achieve" and unify(pattern, resolve(f.literal, f.env), {}) is not None for f in other.stack):
+            other.suspended_by_user = True
+            agent.goal_state(pattern, "suspended")
+            if other in agent.running and other is not it:
+                agent.running.remove(other)
+                agent.waiting.append(other)
+                other.waiting = Suspend(what="suspended")
+    if it.suspended_by_user:
+        raise Suspend(what="suspended")
+
+
+@_step(".resume")
+def _resume(agent, it, im, args, env):
+    pattern = resolve(args[0], env)
+    for other in list(agent.waiting):
+        if any(f.kind == "achieve" and unify(pattern, resolve(f.literal, f.env), {}) is not None for f in other.stack):
+            other.suspended_by_user = False
+            agent.goal_state(pattern, "resumed")
+            other.waiting = None
+            agent.waiting.remove(other)
+            agent.clear(other)
+
+
