@@ -58,8 +58,8 @@ def evaluate(op: str, args: tuple) -> int | float:
         if op == "*":
             return a * b
         if op == "/":
-            if b == 0:
-                raise ArithmeticError_("division by zero")
+            if b == 0:  # Java's doubles: Infinity, -Infinity, NaN
+                return math.nan if a == 0 or a != a else math.copysign(math.inf, a) * (1 if math.copysign(1, b) > 0 else -1)
             return _tidy(a / b)
         if op == "div":
             if b == 0:

@@ -12,7 +12,7 @@ from typing import Any, Callable, Iterator
 
 from . import program as P
 from .stdlib.annots import add_annot_sorted
-from .terms import Struct, annot_list, rename, resolve, to_text, variables
+from .terms import ArithmeticError_, Struct, annot_list, rename, resolve, to_text, variables
 
 __all__ = ["PlanFailed", "IntentionDropped", "Suspend", "Event", "IM", "Intention", "SELF", "PERCEPT", "SRC_SELF", "SRC_PERCEPT",
            "with_source", "fresh", "plain", "tail_call", "step_term", "source_annot", "with_annot"]
@@ -180,7 +180,10 @@ def step_term(s: Any, env: dict) -> Any:
     lit = getattr(s, "literal", None) or getattr(s, "term", None) or getattr(s, "formula", None)
     if lit is None:
         return None
-    return resolve(lit, env)
+    try:
+        return resolve(lit, env)
+    except (ArithmeticError_, RecursionError):  # the step failed evaluating it: shown as written
+        return lit
 
 
 def source_annot(t: Any) -> Any:

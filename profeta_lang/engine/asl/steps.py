@@ -24,7 +24,7 @@ from .intentions import (
     with_source,
 )
 from .solver import holds_once, solve
-from .terms import PlanTerm, Struct, Var, deref, resolve, to_text
+from .terms import ArithmeticError_, PlanTerm, Struct, Var, deref, resolve, to_text
 from .unify import unify
 
 __all__ = ["Steps"]
@@ -55,6 +55,10 @@ class Steps:
                 return
             except Suspend as sus:
                 self._suspend(it, sus)
+                return
+            except ArithmeticError_ as exc:
+                im.todo.append(s)
+                self.fail(it, PlanFailed("arithmetic_error", str(exc), getattr(s, "span", None)))
                 return
             except RecursionError:
                 im.todo.append(s)

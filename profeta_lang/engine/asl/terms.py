@@ -283,6 +283,8 @@ def resolve(t: Any, env: dict) -> Any:
         try:
             return evaluate(t.op, args)
         except ArithmeticError_:
+            if t.op in ("div", "mod") and len(args) == 2 and args[1] == 0 and type(args[0]) in (int, float):
+                raise  # Java's integer division by zero: the step fails
             return Arith(t.op, args)
     if tt is Formula:
         return Formula(t.op, tuple(resolve(a, env) for a in t.args))

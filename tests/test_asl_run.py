@@ -1,0 +1,233 @@
+"""Jason's AgentSpeak running on this project: the rules of docs/semantics.md, "Jason's AgentSpeak" (R29-R31).
+
+Each test writes a small ``.asl`` program of our own (none of Jason's files is
+in this repository), runs it on a virtual clock, and checks what its agents
+print, as Jason 3.3 prints it.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from profeta_lang.asl import load_system
+from profeta_lang.cli import main
+
+
+def _run(tmp_path: Path, files: dict[str, str], start: str | None = None, **run) -> list[str]:
+    for name, text in files.items():
+        (tmp_path / name).write_text(text, encoding="utf-8")
+    lines: list[str] = []
+    first = start or next(iter(files))
+    specs = [(None, str(tmp_path / first))] if first.endswith(".mas2j") else [
+        (None, str(tmp_path / name)) for name in files if name.endswith(".asl")]
+    system, diagnostics = load_system(specs, virtual=True, out=lines.append)
+    assert system is not None, [str(d) for d in diagnostics]
+    system.run(**run)
+    return lines
+
+
+# ---------------------------------------------------------------- R29 the reasoning cycle
+
+
+def test_r29_events_are_taken_first_in_first_out_and_the_first_applicable_plan_is_chosen(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        !g(1). !g(2). !g(3).
+        +!g(X) : X > 2 <- .print("big ", X).
+        +!g(X) : X > 1 <- .print("middle ", X).
+        +!g(X) <- .print("small ", X).
+    """})
+    assert out == ["[a] small 1", "[a] middle 2", "[a] big 3"]
+
+
+def test_r29_intentions_take_turns_one_step_each(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        !a. !b.
+        +!a <- .print(a1); .print(a2); .print(a3).
+        +!b <- .print(b1); .print(b2); .print(b3).
+    """})
+    # As Jason 3.3 prints it: !b's intention starts a cycle after !a's (one event a cycle).
+    assert out == ["[a] a1", "[a] a2", "[a] b1", "[a] a3", "[a] b2", "[a] b3"]
+
+
+def test_r29_an_atomic_plan_runs_alone_until_it_ends(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        !a. !b.
+        @l[atomic] +!a <- .print(a1); .print(a2); .print(a3).
+        +!b <- .print(b1); .print(b2).
+    """})
+    assert out == ["[a] a1", "[a] a2", "[a] a3", "[a] b1", "[a] b2"]
+
+
+def test_r29_a_subgoal_suspends_its_intention_and_binds_its_variables(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        !start.
+        +!start <- !double(21, X); .print("X=", X).
+        +!double(N, R) <- R = N * 2.
+    """})
+    assert out == ["[a] X=42"]
+
+
+def test_r29_recursion_in_the_last_step_runs_in_constant_space(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        count(0).
+        !count.
+        +!count : count(X) & X < 20000 <- -+count(X + 1); !count.
+        +!count : count(X) <- .print("counted ", X).
+    """})
+    assert out == ["[a] counted 20000"]
+
+
+def test_r29_one_message_is_taken_a_cycle_and_tell_adds_the_sender_as_source(tmp_path):
+    out = _run(tmp_path, {"bob.asl": """
+        !go.
+        +!go <- .send(maria, tell, vl(10)); .send(maria, tell, vl(20)); .send(maria, achieve, show).
+    """, "maria.asl": """
+        +vl(X)[source(A)] <- .print("got ", X, " from ", A).
+        +!show[source(A)] <- .findall(V, vl(V), L); .print(A, " asked; I know ", L).
+    """})
+    assert out == ["[maria] got 10 from bob", "[maria] got 20 from bob", "[maria] bob asked; I know [20,10]"]
+
+
+def test_r29_ask_one_waits_for_the_answer_and_ask_all_collects(tmp_path):
+    out = _run(tmp_path, {"bob.asl": """
+        !go.
+        +!go <- .send(maria, askOne, vl(X), A); .print("one: ", A);
+                .send(maria, askAll, vl(Y), L); .print("all: ", L);
+                .send(maria, askOne, nothing(Z), N); .print("none: ", N).
+    """, "maria.asl": """
+        vl(1). vl(2).
+    """})
+    assert out == ["[bob] one: vl(1)[source(maria)]", "[bob] all: [vl(1)[source(maria)],vl(2)[source(maria)]]",
+                   "[bob] none: false"]
+
+
+# ---------------------------------------------------------------- R30 beliefs, events and failures
+
+
+def test_r30_a_belief_added_by_a_plan_is_handled_in_the_same_intention_before_it_goes_on(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        !go.
+        +!go <- +seen(1); .print(after).
+        +seen(X) <- .print("seen ", X).
+    """})
+    assert out == ["[a] seen 1", "[a] after"]
+
+
+def test_r30_a_failure_plan_gets_jasons_error_annotations_and_the_caller_goes_on(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        !test.
+        +!test <- !g(X); .print("End, X=", X).
+        +!g(X) <- !h(X).
+        +!h(_) <- .fail.
+        -!g(failure)[error(E), error_msg(M), code(C), code_line(L)] <- .print(E, " '", M, "' by ", C, " at ", L).
+    """})
+    assert out == ["[a] ia_failed '' by .fail at 5", "[a] End, X=failure"]
+
+
+def test_r30_a_goal_without_a_plan_fails_with_no_relevant(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        !test.
+        +!test <- !missing.
+        -!test[error(E)] <- .print("failed: ", E).
+    """})
+    assert out == ["[a] failed: no_relevant"]
+
+
+def test_r30_rules_not_or_and_if_while_for(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        edge(a, b). edge(b, c). edge(c, d).
+        path(X, Y) :- edge(X, Y).
+        path(X, Y) :- edge(X, Z) & path(Z, Y).
+        !go.
+        +!go <- .findall(T, path(a, T), L); .print(L);
+                if (path(d, _) | not edge(d, _)) { .print("d is a sink") } else { .print(no) };
+                -+n(0); while (n(N) & N < 2) { .print("round ", N); -+n(N + 1) };
+                for (.member(X, [1, 2, 3])) { .print(X * 10) }.
+    """})
+    assert out == ["[a] [b,c,d]", "[a] d is a sink", "[a] round 0", "[a] round 1", "[a] 10", "[a] 20", "[a] 30"]
+
+
+def test_r30_waits_on_the_virtual_clock_and_hard_deadlines(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        !go.
+        +!go <- !slow(5)[hard_deadline(2000)]; .wait(500); .nano_time(T); .print("t=", T div 1000000).
+        +!slow(N) <- .wait(N * 1000); .print(done).
+        -!slow(N)[error(E)] <- .print(E, " for ", N).
+    """})
+    assert out == ["[a] deadline_reached for 5", "[a] t=2500"]
+
+
+# ---------------------------------------------------------------- R31 what .print writes
+
+
+def test_r31_print_writes_as_jason_prints(tmp_path):
+    out = _run(tmp_path, {"printer.asl": """
+        !p.
+        +!p <- .print("x=", 1.0, " y=", 2.5, " l=", [a, "s", 1], " f=", f(1, "two")[k], " ", 4/2, " ", 7 div 2).
+    """})
+    assert out == ['[printer] x=1 y=2.5 l=[a,"s",1] f=f(1,"two")[k] 2 3']
+
+
+# ---------------------------------------------------------------- projects, environments, the command
+
+
+def test_a_mas2j_starts_its_agents_with_copies_and_an_environment_class(tmp_path):
+    out = _run(tmp_path, {"house.mas2j": """
+        MAS house {
+            environment: lights.Lights
+            agents: keeper keeper.asl [goals="switch(on)"] #2;
+        }
+    """, "lights.py": """
+from profeta_lang.asl import Environment
+from profeta_lang.engine.asl.terms import Struct
+
+
+class Lights(Environment):
+    def init(self, args):
+        self.add_percept(Struct("light", (Struct("off"),)))
+
+    def execute_action(self, agent, action):
+        if action.functor == "switch":
+            self.clear_percepts()
+            self.add_percept(Struct("light", action.args))
+            return True
+        return False
+""", "keeper.asl": """
+        +!switch(S) <- switch(S); .wait(10); ?light(L); .my_name(Me); .print(Me, " sees the light ", L).
+        +!switch(S) <- .print(cannot).
+    """}, start="house.mas2j")
+    assert sorted(out) == ["[keeper1] keeper1 sees the light on", "[keeper2] keeper2 sees the light on"]
+
+
+def test_profeta_run_reports_a_syntax_error_at_its_place_without_a_traceback(tmp_path, capsys):
+    bad = tmp_path / "bad.asl"
+    bad.write_text("!go.\n+!go <- .print(hi)\n+!other <- true.\n", encoding="utf-8")
+    assert main(["run", str(bad)]) != 0
+    err = capsys.readouterr().err
+    assert f"{bad}:2:" in err and "Traceback" not in err and "not run" in err
+
+
+def test_profeta_run_runs_an_asl_file(tmp_path, capsys):
+    (tmp_path / "hello.asl").write_text('!hello.\n+!hello <- .print("Hello, world!").\n', encoding="utf-8")
+    assert main(["run", str(tmp_path / "hello.asl"), "--virtual-time"]) == 0
+    assert capsys.readouterr().out == "[hello] Hello, world!\n"
+
+
+@pytest.mark.parametrize("text, wanted", [
+    ("!go.\n+!go <- .nosuchaction(1).\n", "unknown internal action .nosuchaction"),
+    ("!go.\n+!go <- X = 1 div 0.\n", "No failure event was generated"),
+    ("!go.\n+!go <- .fail.\n", "No failure event was generated for +!go[source(self)]"),
+])
+def test_an_action_that_fails_is_said_and_the_agent_goes_on(tmp_path, capsys, text, wanted):
+    (tmp_path / "a.asl").write_text(text + "!after.\n+!after <- .print(still_here).\n", encoding="utf-8")
+    assert main(["run", str(tmp_path / "a.asl"), "--virtual-time"]) == 0
+    captured = capsys.readouterr()
+    assert "[a] still_here" in captured.out and "Traceback" not in captured.out + captured.err
+    assert wanted in captured.out
+
+
+def test_r29_a_double_divided_by_zero_is_infinity_as_in_java(tmp_path):
+    out = _run(tmp_path, {"b.asl": "!go.\n+!go <- X = 1 / 0; .print(X); Y = -1 / 0; .print(Y).\n"})
+    assert out == ["[b] Infinity", "[b] -Infinity"]
