@@ -231,3 +231,12 @@ def test_an_action_that_fails_is_said_and_the_agent_goes_on(tmp_path, capsys, te
 def test_r29_a_double_divided_by_zero_is_infinity_as_in_java(tmp_path):
     out = _run(tmp_path, {"b.asl": "!go.\n+!go <- X = 1 / 0; .print(X); Y = -1 / 0; .print(Y).\n"})
     assert out == ["[b] Infinity", "[b] -Infinity"]
+
+
+def test_profeta_check_finds_an_unknown_internal_action_and_a_singleton_variable(tmp_path, capsys):
+    path = tmp_path / "k.asl"
+    path.write_text("!go.\n+!go : b(X) <- .prnt(hello).\n+!go <- .print(ok).\n", encoding="utf-8")
+    assert main(["check", str(path)]) == 1
+    out = capsys.readouterr().out
+    assert f"{path}:2:16: error: unknown internal action .prnt" in out and "did you mean `.print`?" in out
+    assert "warning: the variable X occurs only once" in out and "1 error, 1 warning" in out

@@ -1,4 +1,4 @@
-"""``profeta check``: the findings of .pfa files (or folders of them), as text, in colour or as JSON."""
+"""``profeta check``: the findings of .pfa and .asl files (or folders of them), as text, in colour or as JSON."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ __all__ = ["cmd_check"]
 
 
 def _configure_check(p: argparse.ArgumentParser) -> None:
-    p.add_argument("files", nargs="+", metavar="FILE", help=".pfa files (or folders of them) to check")
+    p.add_argument("files", nargs="+", metavar="FILE", help=".pfa or .asl files (or folders of them) to check")
     p.add_argument("--format", choices=("text", "json"), default="text", help="output format (default: text)")
     p.add_argument("--werror", action="store_true", help="treat warnings as errors (exit 1)")
     p.add_argument("--no-warnings", action="store_true", help="report errors only")
@@ -34,7 +34,7 @@ def _seen_key(d: Diagnostic) -> tuple:
     return d.severity, d.message, where, d.code
 
 
-@command("check", "find mistakes in .pfa files without running them", _configure_check)
+@command("check", "find mistakes in .pfa and .asl files without running them", _configure_check)
 def cmd_check(args: argparse.Namespace) -> int:
     """Report the findings of each file; a file another includes is checked through it (:mod:`profeta_lang.pfa.compile.fragment`)."""
     from ..pfa.compile.fragment import check_file
@@ -45,12 +45,21 @@ def cmd_check(args: argparse.Namespace) -> int:
     files: list[str] = []
     for path in args.files:
         if Path(path).is_dir():
-            files.extend(str(p) for p in sorted(Path(path).rglob("*.pfa")))
+            files.extend(str(p) for p in sorted([*Path(path).rglob("*.pfa"), *Path(path).rglob("*.asl")]))
         else:
             files.append(path)
     for path in files:
         if not Path(path).is_file():
             everything.append(Diagnostic(Severity.ERROR, f"no such file: {path}", None, None, "io"))
+            continue
+        if Path(path).suffix == ".asl":  # Jason's AgentSpeak (docs/jason.md)
+            from ..asl.check import check_asl
+
+            for d in check_asl(path):
+                seen = _seen_key(d)
+                if seen not in reported:
+                    reported.add(seen)
+                    everything.append(d)
             continue
         checked = check_file(path, run_imports=args.run_imports, overrides=given_sources())
         if checked.includer is not None:
