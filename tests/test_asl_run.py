@@ -115,6 +115,15 @@ def test_r30_a_belief_added_by_a_plan_is_handled_in_the_same_intention_before_it
     assert out == ["[a] seen 1", "[a] after"]
 
 
+def test_r30_a_belief_added_with_a_new_focus_is_handled_in_an_intention_of_its_own(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        !go.
+        +!go <- ++seen(1); .print(after).
+        +seen(X) <- .print("seen ", X).
+    """})
+    assert out == ["[a] after", "[a] seen 1"]
+
+
 def test_r30_a_failure_plan_gets_jasons_error_annotations_and_the_caller_goes_on(tmp_path):
     out = _run(tmp_path, {"a.asl": """
         !test.

@@ -300,7 +300,6 @@ def test_an_unclosed_bracket_is_named_in_the_hint():
         ("+!g : a <: b <- c.\n", "goal conditions"),
         ("{ begin mg(x) }\n", "directive blocks"),
         ("{ namespace(ns) }\n", "the directive `{ namespace }`"),
-        ("+!g <- ++b.\n", "`++b`"),
         ("+!g <- X = Y::b.\n", "a variable as a namespace"),
         ("+!g <- ?~X.\n", "a negated variable"),
     ],

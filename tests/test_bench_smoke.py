@@ -49,3 +49,12 @@ def test_bench_runs_one_workload_by_name(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     rows = json.loads(out.read_text())["rows"]
     assert [r["label"] for r in rows] == ["W7"] and rows[0]["raw"]["ours"]["plans"] == 12
+
+
+def test_bench_asl_runs_jasons_peer_programs_on_this_engine_at_tiny_sizes() -> None:
+    # `python -m bench.asl`: the very same .asl files Jason runs; each checks its own RESULT line.
+    proc = subprocess.run([sys.executable, "-m", "bench.asl", "--size", "W1=200", "--size", "W2=5", "--size", "W3a=100",
+                           "--size", "W3b=100", "--size", "W12=20"], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    rows = [line for line in proc.stdout.splitlines() if line.startswith("| W")]
+    assert [row.split(" | ")[0].strip("| ") for row in rows] == ["W1", "W2", "W3a", "W3b", "W12"]

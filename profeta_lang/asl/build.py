@@ -215,10 +215,10 @@ class Builder(TermRules):
         return P.Replace(c[0], self._span(meta))
 
     def add_new_focus_step(self, meta, c):
-        raise Unsupported("`++b` (a belief added in a new intention)", self._span(meta))
+        return P.AddBelief(c[0], "start", self._span(meta), True)
 
     def del_new_focus_step(self, meta, c):
-        raise Unsupported("`--b` (a belief removed in a new intention)", self._span(meta))
+        return P.DelBelief(c[0], self._span(meta), True)
 
     def achieve_step(self, meta, c):
         return P.Achieve(c[0], False, self._span(meta))

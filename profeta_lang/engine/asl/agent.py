@@ -45,7 +45,7 @@ from .intentions import (
 from .solver import holds_once
 from .stdlib import JavaRandom, sort_key
 from .steps import Steps
-from .terms import FUNCTION_CONTEXT, Struct, annot_list, resolve, to_text
+from .terms import FUNCTION_CONTEXT, Struct, annot_list, resolve, to_text, variables
 from .unify import unify
 
 __all__ = ["AslAgent", "Intention", "IM", "Event", "PlanFailed", "Suspend", "SELF", "PERCEPT"]
@@ -85,6 +85,7 @@ class AslAgent(Steps, Failures):
             self.add_plan(plan)
         self.percepts: set = set()
         self._meta_events: list[Event] = []  # goal states of this cycle, first in the queue at the next
+        self._atomic: Intention | None = None  # the intention an [atomic] plan runs in
         self.current: Intention | None = None  # the intention whose step runs now (.intention(..., current))
         self.current_step: Any = None
 
@@ -195,7 +196,13 @@ class AslAgent(Steps, Failures):
 
     def del_belief(self, pattern: Struct, env: dict, intention: Intention | None = None) -> dict | None:
         """Remove the first belief ``pattern`` unifies with (its annotations from it); the bindings, or None."""
-        for bel in self.bb.candidates(pattern.key):
+        args = resolve(pattern.args, env) if pattern.args else ()
+        if not variables(args):  # its arguments known: one lookup, not a scan
+            bel = self.bb.find(Struct(pattern.functor, args, (), pattern.neg))
+            candidates = [bel] if bel is not None else []
+        else:
+            candidates = self.bb.candidates(pattern.key)
+        for bel in candidates:
             e = env
             for p, v in zip(pattern.args, bel.args):
                 e = unify(p, v, e)
@@ -306,22 +313,22 @@ class AslAgent(Steps, Failures):
         return True
 
     def _atomic_intention(self) -> Intention | None:
-        for it in self.running:
-            if it.atomic:
-                return it
-        for ev in self.events:
-            if ev.intention is not None and ev.intention.atomic:
-                return ev.intention
-        for it in self.waiting:
-            if it.atomic:
-                return it
+        """The intention running an ``[atomic]`` plan, if any (remembered: the queues may be long)."""
+        it = self._atomic
+        if it is not None and it.stack and it.atomic:
+            return it
+        self._atomic = None
         return None
 
     def _select_event(self, atomic: Intention | None) -> Event | None:
         if atomic is None:
             return self.events.popleft()
-        for i, ev in enumerate(self.events):
-            if ev.intention is atomic:
+        if atomic in self.running:  # it runs, so no event of its own waits (and no other may be taken)
+            return None
+        # An intention waits for one event of its own at a time, usually the newest: look from the back.
+        for i in range(len(self.events) - 1, -1, -1):
+            if self.events[i].intention is atomic:
+                ev = self.events[i]
                 del self.events[i]
                 return ev
         return None
@@ -382,6 +389,8 @@ class AslAgent(Steps, Failures):
             elif ev.op == "+" and ev.kind == "achieve" and it.stack:
                 tail_call(it.stack, ev.literal)
             it.stack.append(im)
+            if im.atomic:
+                self._atomic = it
             self.running.append(it)
             return
         self._no_plan(ev, "no_applicable", "Found a goal for which there is no applicable plan:" + ev.text())

@@ -22,13 +22,47 @@ def _args_key(lit: Struct) -> tuple:
     return lit.args
 
 
+class _Bucket:
+    """The beliefs of one key in Jason's order: those added first (newest first), then those added last.
+
+    Two dicts keyed by arguments, so that adding at either end, finding and
+    removing are all one lookup.
+    """
+
+    __slots__ = ("front", "back")
+
+    def __init__(self) -> None:
+        self.front: dict[tuple, Struct] = {}  # iterated newest first
+        self.back: dict[tuple, Struct] = {}
+
+    def __len__(self) -> int:
+        return len(self.front) + len(self.back)
+
+    def values(self) -> list[Struct]:
+        return [*reversed(self.front.values()), *self.back.values()]
+
+    def get(self, args: tuple) -> Struct | None:
+        lit = self.front.get(args)
+        return lit if lit is not None else self.back.get(args)
+
+    def replace(self, args: tuple, lit: Struct) -> None:
+        """A belief already here with other annotations: kept at its place."""
+        (self.front if args in self.front else self.back)[args] = lit
+
+    def delete(self, args: tuple) -> None:
+        if args in self.front:
+            del self.front[args]
+        else:
+            del self.back[args]
+
+
 class BeliefBase:
     """Beliefs by ``(functor, arity, neg)``; within a key, by their arguments (annotations merged)."""
 
     __slots__ = ("_by_key", "_size")
 
     def __init__(self) -> None:
-        self._by_key: dict[tuple, dict[tuple, Struct]] = {}
+        self._by_key: dict[tuple, _Bucket] = {}
         self._size = 0
 
     def __len__(self) -> int:
@@ -36,12 +70,12 @@ class BeliefBase:
 
     def __iter__(self) -> Iterator[Struct]:
         for bucket in list(self._by_key.values()):
-            yield from list(bucket.values())
+            yield from bucket.values()
 
     def candidates(self, key: tuple) -> list[Struct]:
-        """The beliefs of ``key``, oldest first (a copy: a plan may change the base while a query runs)."""
+        """The beliefs of ``key`` in Jason's order (a copy: a plan may change the base while a query runs)."""
         bucket = self._by_key.get(key)
-        return list(bucket.values()) if bucket else []
+        return bucket.values() if bucket else []
 
     def find(self, lit: Struct) -> Struct | None:
         """The belief with ``lit``'s functor, arguments and ``~`` (its annotations whatever they are)."""
@@ -55,24 +89,18 @@ class BeliefBase:
         key = lit.key
         bucket = self._by_key.get(key)
         if bucket is None:
-            bucket = self._by_key[key] = {}
+            bucket = self._by_key[key] = _Bucket()
         args = _args_key(lit)
         old = bucket.get(args)
         if old is None:
-            if at_start:
-                items = list(bucket.items())
-                bucket.clear()
-                bucket[args] = lit
-                bucket.update(items)
-            else:
-                bucket[args] = lit
+            (bucket.front if at_start else bucket.back)[args] = lit
             self._size += 1
             return lit
         have = annot_list(old.annots)
         new = tuple(a for a in annot_list(lit.annots) if a not in have)
         if not new:
             return None
-        bucket[args] = Struct(old.functor, old.args, have + new, old.neg)
+        bucket.replace(args, Struct(old.functor, old.args, have + new, old.neg))
         return Struct(lit.functor, lit.args, new, lit.neg)
 
     def remove(self, lit: Struct) -> Struct | None:
@@ -86,7 +114,7 @@ class BeliefBase:
             return None
         gone = annot_list(lit.annots)
         if not gone:
-            del bucket[args]
+            bucket.delete(args)
             self._size -= 1
             return old
         have = annot_list(old.annots)
@@ -94,10 +122,10 @@ class BeliefBase:
             return None
         left = tuple(a for a in have if a not in gone)
         if not any(type(a) is Struct and a.functor == "source" for a in left):
-            del bucket[args]
+            bucket.delete(args)
             self._size -= 1
         else:
-            bucket[args] = Struct(old.functor, old.args, left, old.neg)
+            bucket.replace(args, Struct(old.functor, old.args, left, old.neg))
         return Struct(old.functor, old.args, gone, old.neg)
 
     def query(self, pattern: Struct, env: dict) -> Iterator[dict]:

@@ -134,14 +134,16 @@ class AddBelief:
     literal: Any
     where: str = "end"
     span: Span | None = None
+    new_focus: bool = False  # ``++b``: its event starts a new intention, this one goes on at once
 
 
 @dataclass(frozen=True, slots=True)
 class DelBelief:
-    """``-b`` (``literal`` a :class:`~.terms.PlanTerm` holding a :class:`Rule` for ``-{ p(X) :- q(X) }``)."""
+    """``-b`` (``literal`` a :class:`~.terms.PlanTerm` holding a :class:`Rule` for ``-{ p(X) :- q(X) }``); ``--b``: new focus."""
 
     literal: Any
     span: Span | None = None
+    new_focus: bool = False
 
 
 @dataclass(frozen=True, slots=True)

@@ -136,6 +136,9 @@ class Steps:
                 return None
             if type(lit) is not Struct:
                 raise PlanFailed("wrong_arguments", f"+{to_text(lit)}: not a literal")
+            if s.new_focus:  # ++b: its event is external, this intention goes on
+                self.add_belief(with_source(lit, SRC_SELF), None, at_start=True)
+                return None
             if self.add_belief(with_source(lit, SRC_SELF), it, at_start=s.where == "start"):
                 im.todo.append(s)  # Jason's same focus: the intention waits for the +b event's plan
                 return False
@@ -146,9 +149,11 @@ class Steps:
                 self.remove_rule(rule.value)
                 return None
             lit = with_source(rule, SRC_SELF)
-            e = self.del_belief(lit, env, it)
+            e = self.del_belief(lit, env, None if s.new_focus else it)
             if e is not None:
                 im.env = e
+                if s.new_focus:
+                    return None
                 im.todo.append(s)
                 return False
             return None

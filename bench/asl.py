@@ -1,0 +1,83 @@
+"""The very same AgentSpeak files on both engines: Jason's peer programs (``peers/jason/*.asl``) run by this project.
+
+    python -m bench.asl                          # W1, W2, W3a, W3b, W12 as .asl, on this engine
+    python -m bench.asl --jason-jar PATH         # and on Jason, side by side
+    python -m bench.asl W1 --size W1=20000
+
+Each program is copied with its size written in (as :mod:`bench.jason` does for
+Jason), run by ``python -m profeta_lang.cli run project.mas2j`` in a fresh
+process on the real clock, and its own ``RESULT`` line checked: a run that did
+the wrong work fails instead of scoring. The time is the span the program
+timed itself with ``.nano_time`` (``agent_s``), so start-up (Python's imports
+and the parse here, the JVM there) is left out on both sides; peak memory is
+the whole process's.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from pathlib import Path
+
+from . import jason
+
+__all__ = ["measure_ours", "main"]
+
+#: Default sizes: smaller than Jason's W1/W3 sizes, for this engine runs .asl some 20x slower than Jason for now.
+SIZES = {"W1": 100_000, "W2": 2_000, "W3a": 20_000, "W3b": 20_000, "W12": 1_000}
+_PROGRAM = {"W1": "w1", "W2": "w2", "W3a": "w3a", "W3b": "w3b", "W12": "w12"}
+
+
+def measure_ours(name: str, size: int, timeout: float = jason.TIMEOUT_S) -> dict:
+    """Run peer program ``name`` (``w1`` ...) at ``size`` on this engine; the fields :func:`bench.jason.measure` gives."""
+    program = jason.PROGRAMS_BY_NAME[name]
+    what = f"this engine's {name} (.asl) at {size:,}"
+    with tempfile.TemporaryDirectory(prefix=f"bench-asl-{name}-") as tmp:
+        mas2j = jason._prepare(program, size, Path(tmp))
+        cmd = [sys.executable, "-m", "profeta_lang.cli", "run", mas2j.name]
+        wall, status, usage, output = jason._run_process(cmd, Path(tmp), timeout, what)
+    fields = jason._result_fields(output)
+    expected = {key: str(size) if value is jason.SIZE else value for key, value in program.expects.items()}
+    missing = [key for key, value in expected.items() if key not in fields or value not in (jason.ANY, fields[key])]
+    if status != 0 or not fields or missing:
+        raise jason.JasonError(f"{what} did the wrong work (exit status {status}): got {fields}; "
+                               f"its last output:\n{output[-1500:]}")
+    result: dict = {"seconds": wall, "peak_mb": usage.ru_maxrss / 1024, "cpu_s": usage.ru_utime + usage.ru_stime}
+    if "ns" in fields:
+        result["agent_s"] = int(fields.pop("ns")) / 1e9
+    result.update(fields)
+    return result
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m bench.asl", description=__doc__.splitlines()[0])
+    parser.add_argument("names", nargs="*", metavar="NAME", help="workloads (W1 W2 W3a W3b W12; all by default)")
+    parser.add_argument("--size", action="append", default=[], metavar="NAME=N", help="a workload's size")
+    parser.add_argument("--jason-jar", default=None, metavar="PATH", help="run Jason too, with this jar")
+    args = parser.parse_args(argv)
+    sizes = dict(SIZES)
+    for item in args.size:
+        key, _, value = item.partition("=")
+        sizes[key] = int(value)
+    names = args.names or list(SIZES)
+    jar = jason.find_jar(args.jason_jar)
+    print("| workload | size | ours (.asl) | peak | Jason | peak | ours / Jason |")
+    print("|---|---|---|---|---|---|---|")
+    for name in names:
+        size = sizes[name]
+        ours = measure_ours(_PROGRAM[name], size)
+        theirs = jason.measure(jar, _PROGRAM[name], size) if jar is not None else None
+        t_ours = ours.get("agent_s", ours["seconds"])
+        row = [name, f"{size:,}", f"{t_ours:.3f} s", f"{ours['peak_mb']:.0f} MB"]
+        if theirs is not None:
+            t_theirs = theirs.get("agent_s", theirs["seconds"])
+            row += [f"{t_theirs:.3f} s", f"{theirs['peak_mb']:.0f} MB", f"{t_ours / t_theirs:.1f}x"]
+        else:
+            row += ["-", "-", "-"]
+        print("| " + " | ".join(row) + " |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
