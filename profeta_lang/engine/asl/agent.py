@@ -402,13 +402,7 @@ class AslAgent(Steps, Failures):
                 k = it.stack.index(im)
                 del it.stack[k + 1:]
                 im.todo.clear()
-                for lst in (self.running, self.waiting):
-                    if it in lst:
-                        lst.remove(it)
-                for ev in list(self.events):
-                    if ev.intention is it:
-                        self.events.remove(ev)
-                it.waiting = None
+                self.detach(it)
                 self.fail(it, PlanFailed("deadline_reached", "hard deadline reached for " + im.trigger_text()))
                 return
 
@@ -444,7 +438,8 @@ class AslAgent(Steps, Failures):
                 seen.append(it)
         return seen
 
-    def drop_intention(self, it: Intention) -> None:
+    def detach(self, it: Intention) -> None:
+        """Take ``it`` out of the running and waiting queues, with the events it waits for."""
         if it in self.running:
             self.running.remove(it)
         if it in self.waiting:
@@ -452,6 +447,11 @@ class AslAgent(Steps, Failures):
         for ev in list(self.events):
             if ev.intention is it:
                 self.events.remove(ev)
+        it.waiting = None
+
+    def drop_intention(self, it: Intention) -> None:
+        """``it`` ends here, whatever it was doing."""
+        self.detach(it)
         it.stack.clear()
 
     def say(self, text: str) -> None:

@@ -27,20 +27,23 @@ def _goal_literals(agent, state: str):
     return out
 
 
-@_context(".desire")
-def _desire(agent, args, env):
-    for lit, _ in _goal_literals(agent, "desire"):
-        e = unify(args[0], lit, env)
+def _goals_unifying(agent, state: str, pattern, env):
+    for lit, _ in _goal_literals(agent, state):
+        e = unify(pattern, lit, env)
         if e is not None:
             yield e
+
+
+@_context(".desire")
+def _desire(agent, args, env):
+    """``.desire(G)``: G is a goal posted or pursued."""
+    yield from _goals_unifying(agent, "desire", args[0], env)
 
 
 @_context(".intend")
 def _intend(agent, args, env):
-    for lit, _ in _goal_literals(agent, "intend"):
-        e = unify(args[0], lit, env)
-        if e is not None:
-            yield e
+    """``.intend(G)``: G is a goal an intention pursues."""
+    yield from _goals_unifying(agent, "intend", args[0], env)
 
 
 @_step(".drop_desire")
@@ -109,11 +112,7 @@ def _succeed_goal(agent, it, im, args, env):
                     upper.todo.clear()
                 if other is not it:
                     if other not in agent.running:
-                        for ev in list(agent.events):
-                            if ev.intention is other:
-                                agent.events.remove(ev)
-                        if other in agent.waiting:
-                            agent.waiting.remove(other)
+                        agent.detach(other)
                         agent.clear(other)
                 break
 

@@ -223,12 +223,7 @@ def _fail_goal(agent, it, im, args, env):
                 del other.stack[k + 1:]
                 if other is it:
                     raise PlanFailed("ia_failed", f"goal {to_text(pattern)} failed by .fail_goal")
-                for lst in (agent.running, agent.waiting):
-                    if other in lst:
-                        lst.remove(other)
-                for ev in list(agent.events):
-                    if ev.intention is other:
-                        agent.events.remove(ev)
+                agent.detach(other)
                 agent.fail(other, PlanFailed("ia_failed", f"goal {to_text(pattern)} failed by .fail_goal"))
                 break
 

@@ -279,12 +279,7 @@ class Steps:
                 im = it.stack[-1]
                 e = holds_once(self, sus.condition, im.env)  # .wait(Condition): checked each cycle
                 if e is not None:
-                    im.env = e
-                    self.waiting.remove(it)
-                    it.waiting = None
-                    if sus.on_wake is not None:
-                        sus.on_wake(im)
-                    self.clear(it)
+                    self._wake(it, im, sus, e)
                     continue
             if sus is not None and sus.until is not None and now >= sus.until and not it.suspended_by_user:
                 self.waiting.remove(it)
@@ -309,14 +304,17 @@ class Steps:
                 continue
             im = it.stack[-1]
             e = unify(plit, lit, im.env)
-            if e is None:
-                continue
-            im.env = e
-            self.waiting.remove(it)
-            it.waiting = None
-            if sus.on_wake is not None:
-                sus.on_wake(im)
-            self.clear(it)
+            if e is not None:
+                self._wake(it, im, sus, e)
+
+    def _wake(self, it: Intention, im: IM, sus: Suspend, env: dict) -> None:
+        """The wait of ``it`` is over, with bindings ``env``: it goes on."""
+        im.env = env
+        self.waiting.remove(it)
+        it.waiting = None
+        if sus.on_wake is not None:
+            sus.on_wake(im)
+        self.clear(it)
 
     def next_wake(self) -> float | None:
         """The earliest time a waiting intention wakes, or None."""
