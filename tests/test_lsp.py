@@ -132,6 +132,16 @@ async def test_an_error_is_published_at_its_range_and_cleared_when_fixed(client:
     assert [d for d in found if d.severity == T.DiagnosticSeverity.Error] == []
 
 
+async def test_an_asl_file_gets_its_jason_diagnostics_and_hover_finds_nothing(client: LanguageClient, tmp_path):
+    text = "!go.\n+!go <- .prnt(hello).\n"
+    uri = _open(client, tmp_path / "agent.asl", text)
+    found = await _diagnostics(client, uri)
+    assert [(d.range.start.line, d.message) for d in found] == [(1, "unknown internal action .prnt")]
+    assert await client.text_document_hover_async(T.HoverParams(_doc(uri), _pos(text, "prnt"))) is None
+    _change(client, uri, text.replace(".prnt", ".print"))
+    assert await _diagnostics(client, uri) == []
+
+
 async def test_an_error_in_an_included_file_shows_there_and_at_the_include(client: LanguageClient, tmp_path):
     (tmp_path / "lib2.pfa").write_text("belief ok/0\n+ok() >> [ nosuch() ]\n", encoding="utf-8")
     text = 'include "lib2.pfa"\n+ok() >> [ show(1) ]\n'

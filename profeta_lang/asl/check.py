@@ -17,7 +17,7 @@ from ..engine.asl import program as P
 from ..engine.asl.actions import CONTEXT, STEP
 from ..engine.asl.stdlib import FUNCTIONS, REGISTRY
 from ..engine.asl.terms import AnnotVar, Arith, Formula, Partial, PlanTerm, Struct, Var
-from . import parse_file
+from . import parse_file, parse_text
 
 __all__ = ["check_asl", "known_internal_actions"]
 
@@ -29,9 +29,9 @@ def known_internal_actions() -> set[str]:
     return set(STEP) | set(CONTEXT) | set(REGISTRY) | {".if_then_else", ".loop", ".foreach"}
 
 
-def check_asl(path: str, source_path: Iterable[str] = ()) -> list[Diagnostic]:
-    """The findings of one ``.asl`` file (and what it includes)."""
-    result = parse_file(path, source_path)
+def check_asl(path: str, source_path: Iterable[str] = (), text: str | None = None) -> list[Diagnostic]:
+    """The findings of one ``.asl`` file (and what it includes); ``text``: its content, when not the file's (an editor's)."""
+    result = parse_file(path, source_path) if text is None else parse_text(text, path, source_path)
     found = list(result.diagnostics)
     if result.program is None:
         return found

@@ -67,7 +67,15 @@ class Session:
         if text is None:
             text = Path(key).read_text(encoding="utf-8", errors="replace")
         overrides = {k: t for k, t in self.texts.items() if k != key}
-        checked = check_file(key, text, run_imports=self.run_imports, overrides=overrides)
+        if key.endswith(".asl"):  # Jason's AgentSpeak: its diagnostics (docs/jason.md); no .pfa program to navigate
+            from dataclasses import replace
+
+            from ..asl.check import check_asl
+
+            empty = check_file(key, "", run_imports=False, overrides={})
+            checked = replace(empty, diagnostics=check_asl(key, text=text), files=(key,), includer=None)
+        else:
+            checked = check_file(key, text, run_imports=self.run_imports, overrides=overrides)
         self.checks[key] = checked
         self.results[key] = checked.result
         self.stale.discard(key)
