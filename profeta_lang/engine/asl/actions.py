@@ -22,7 +22,6 @@ from .terms import (
     PlanTerm,
     Struct,
     annot_list,
-    is_ground,
     resolve,
     to_text,
 )
@@ -350,12 +349,6 @@ def _when(text: Any) -> float | None:
     scale = {"ms": 0.001, "milliseconds": 0.001, "s": 1, "seconds": 1, "second": 1, "m": 60, "minutes": 60,
              "minute": 60, "h": 3600, "hours": 3600, "hour": 3600, "d": 86400, "days": 86400, "day": 86400}.get(unit)
     return None if scale is None else n * scale
-
-
-def _ground_or_fail(name: str, t: Any) -> Any:
-    if not is_ground(t):
-        raise PlanFailed("wrong_arguments", f"{name}: {to_text(t)} is not ground")
-    return t
 
 
 

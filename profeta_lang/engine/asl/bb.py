@@ -10,7 +10,7 @@ belief first, ``+>b`` last; initial beliefs keep their order).
 
 from __future__ import annotations
 
-from typing import Any, Iterator
+from typing import Iterator
 
 from .terms import Struct, annot_list
 from .unify import unify, unify_annots
@@ -150,6 +150,3 @@ class BeliefBase:
         self._by_key.clear()
         self._size = 0
 
-    def literals(self) -> list[Any]:
-        """Every belief, key by key."""
-        return list(self)

@@ -110,8 +110,6 @@ class Intention:
     def atomic(self) -> bool:
         return any(im.atomic for im in self.stack)
 
-    def top_literals(self) -> list:
-        return [resolve(im.literal, im.env) for im in self.stack]
 
 
 # markers for loops pushed on an IM's steps

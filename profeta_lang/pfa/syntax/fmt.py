@@ -224,9 +224,8 @@ def _render(tokens: list[Tok]) -> str:
     return "".join(out)
 
 
-def _split_at(tokens: list[Tok], sep: Tok) -> list[list[Tok]]:
-    """``tokens`` cut at each ``sep`` outside brackets."""
-    parts: list[list[Tok]] = [[]]
+def _outside_brackets(tokens: list[Tok]):
+    """Each token with True when it stands outside every bracket (a bracket closing to the top level too)."""
     level = 0
     for tok in tokens:
         kind, value = tok
@@ -234,27 +233,28 @@ def _split_at(tokens: list[Tok], sep: Tok) -> list[list[Tok]]:
             level += 1
         elif kind == "OP" and value in (")", "]"):
             level -= 1
-        if level == 0 and tok == sep:
+        yield tok, level == 0
+
+
+def _split_at(tokens: list[Tok], sep: Tok) -> list[list[Tok]]:
+    """``tokens`` cut at each ``sep`` outside brackets."""
+    parts: list[list[Tok]] = [[]]
+    for tok, outside in _outside_brackets(tokens):
+        if outside and tok == sep:
             parts.append([])
-            continue
-        parts[-1].append(tok)
+        else:
+            parts[-1].append(tok)
     return parts
 
 
 def _conditions(tokens: list[Tok]) -> list[tuple[str, list[Tok]]]:
     """A context's conditions outside brackets, each with the ``&`` or ``|`` before it (``""`` for the first)."""
     out: list[tuple[str, list[Tok]]] = [("", [])]
-    level = 0
-    for tok in tokens:
-        kind, value = tok
-        if kind == "OP" and value in ("(", "["):
-            level += 1
-        elif kind == "OP" and value in (")", "]"):
-            level -= 1
-        if level == 0 and kind == "OP" and value in ("&", "|"):
-            out.append((value, []))
-            continue
-        out[-1][1].append(tok)
+    for tok, outside in _outside_brackets(tokens):
+        if outside and tok[0] == "OP" and tok[1] in ("&", "|"):
+            out.append((tok[1], []))
+        else:
+            out[-1][1].append(tok)
     return out
 
 
