@@ -14,7 +14,7 @@ __all__ = ["cmd_graph"]
 
 
 def _configure_graph(p: argparse.ArgumentParser) -> None:
-    p.add_argument("file", metavar="FILE.pfa", help="the program")
+    p.add_argument("file", metavar="FILE.pfa", help="the program (or Jason's x.asl / project.mas2j: its goal graph)")
     p.add_argument("--format", choices=("mermaid", "dot"), default=None,
                    help="output format (default: from the -o file's extension, else mermaid)")
     p.add_argument("-o", "--output", metavar="FILE", action="append", default=None,
@@ -23,15 +23,22 @@ def _configure_graph(p: argparse.ArgumentParser) -> None:
     p.add_argument("--import", dest="run_imports", action="store_true", help=IMPORT_HELP)
 
 
-@command("graph", "write the stage diagram of a .pfa program (Mermaid or Graphviz DOT)", _configure_graph)
+@command("graph", "write the stage diagram of a .pfa program, or the goal graph of .asl agents (Mermaid or Graphviz DOT)",
+         _configure_graph)
 def cmd_graph(args: argparse.Namespace) -> int:
-    from ..views.graph import stage_graph, to_dot, to_mermaid
-
     path = args.file
-    program = load_program(path, "{path}: no diagram: {errors}", warnings=False, run_imports=args.run_imports)
-    if program is None:
+    if Path(path).suffix in (".asl", ".mas2j"):
+        from ..views.asl_graph import to_dot, to_mermaid
+        from .graph_asl import goal_graphs
+
+        graph = goal_graphs(path)
+    else:
+        from ..views.graph import stage_graph, to_dot, to_mermaid
+
+        program = load_program(path, "{path}: no diagram: {errors}", warnings=False, run_imports=args.run_imports)
+        graph = stage_graph(program) if program is not None else None
+    if graph is None:
         return EXIT_LOAD
-    graph = stage_graph(program)
 
     def text_for(target: str | None) -> str:
         fmt = args.format

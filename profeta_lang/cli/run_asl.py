@@ -29,12 +29,16 @@ def is_asl(path: str) -> bool:
 def run_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
     """Load and run the ``.asl`` agents or the ``.mas2j`` project of ``specs``; the exit status."""
     from ..asl import load_system
+    from .run_asl_tools import AslRunTools
 
     for _, path in specs:
         if not Path(path).is_file():
             stderr(f"profeta: no such file: {path}")
             return EXIT_LOAD
-    system, diagnostics = load_system(specs, virtual=bool(args.virtual), seed=getattr(args, "seed", None))
+    tools = AslRunTools.prepare(args)  # --trace, --trace-json, --record, --replay
+    if tools is None:
+        return EXIT_LOAD
+    system, diagnostics = load_system(specs, virtual=tools.virtual, seed=getattr(args, "seed", None))
     for d in diagnostics:
         if d.severity is Severity.ERROR or not args.quiet:
             stderr(render(d))
@@ -42,8 +46,13 @@ def run_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> in
         errors, _ = count(diagnostics)
         stderr(f"profeta: {specs[0][1]} not run: {plural(errors, 'error')}")
         return EXIT_LOAD
+    failed = tools.start(system, specs)
+    if failed is not None:
+        return failed
     try:
-        system.run(max_cycles=args.max_cycles, until=args.until)
+        outcome = system.run(max_cycles=tools.max_cycles, until=tools.until)
     except KeyboardInterrupt:
-        return EXIT_INTERRUPTED
-    return system.exit_status or EXIT_OK
+        return tools.finish("interrupted", EXIT_INTERRUPTED)
+    except tools.stops() as exc:
+        return tools.stopped(exc)
+    return tools.finish(outcome, system.exit_status or EXIT_OK)

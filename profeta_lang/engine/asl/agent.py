@@ -58,8 +58,11 @@ class AslAgent(Steps, Failures):
     delivers messages, holds the clock and the environment, prints.
     """
 
+    tracer: Any = None  # an engine/asl/trace.AslTracer when the run is traced: each hook is one test of it
+
     def __init__(self, name: str, program: P.AslProgram, runtime: Any, *, seed: int | None = None):
         self.name = name
+        self.tracer = getattr(runtime, "tracer", None)
         self.program = program
         self.runtime = runtime
         self.clock = runtime.clock
@@ -227,6 +230,8 @@ class AslAgent(Steps, Failures):
 
     def _post(self, op: str, kind: str, lit: Any, intention: Intention | None = None) -> None:
         """Queue an event, if some plan may react to it (Jason skips the others); wake who waits for it."""
+        if self.tracer is not None:
+            self.tracer.posted(self, op, kind, lit)
         if self.waiting:
             self.wake_on_event(op, kind, lit)
         if intention is not None or self.has_relevant(op, kind, lit):
@@ -359,6 +364,8 @@ class AslAgent(Steps, Failures):
 
     def handle_event(self, ev: Event) -> None:
         """Choose a plan for ``ev`` and push it (R-J3: the first applicable in source order)."""
+        if self.tracer is not None:
+            self.tracer.event(self, ev)
         relevant = self.relevant(ev.op, ev.kind, ev.literal)
         if not relevant:
             self._no_plan(ev, "no_relevant", "Found a goal for which there is no relevant plan:" + ev.text())
@@ -389,6 +396,8 @@ class AslAgent(Steps, Failures):
             elif ev.op == "+" and ev.kind == "achieve" and it.stack:
                 tail_call(it.stack, ev.literal)
             it.stack.append(im)
+            if self.tracer is not None:
+                self.tracer.plan(self, ev.text(), plan, env, it)
             if im.atomic:
                 self._atomic = it
             self.running.append(it)
@@ -407,6 +416,8 @@ class AslAgent(Steps, Failures):
                 return
 
     def _no_plan(self, ev: Event, error: str, msg: str) -> None:
+        if self.tracer is not None:
+            self.tracer.no_plan(self, ev, error)
         if ev.kind == "belief":
             it = ev.intention
             if it is not None and it.stack:  # the +b that raised it is done: its intention goes on
@@ -425,6 +436,8 @@ class AslAgent(Steps, Failures):
 
     def handle_message(self, msg: Any) -> None:
         """Take one message (one a cycle), as Jason's default communication plans do."""
+        if self.tracer is not None:
+            self.tracer.receive(self, msg)
         self.runtime.handle_message(self, msg)
 
     # ------------------------------------------------------------ goals and intentions (for .desire, .drop_desire, ...)
@@ -451,6 +464,8 @@ class AslAgent(Steps, Failures):
 
     def drop_intention(self, it: Intention) -> None:
         """``it`` ends here, whatever it was doing."""
+        if self.tracer is not None and it.stack:
+            self.tracer.dropped(self, it, "dropped")
         self.detach(it)
         it.stack.clear()
 

@@ -21,6 +21,8 @@ class Failures:
 
     def fail(self, it: Intention, exc: PlanFailed, ev: Event | None = None) -> None:
         """The plan on top of ``it`` failed: post ``-!g`` for the nearest goal with a failure plan, or drop ``it``."""
+        if self.tracer is not None:
+            self.tracer.failure(self, it, exc)
         stack = it.stack
         annots = self._error_annots(it, exc)
         if ev is not None and ev.kind == "achieve" and ev.op == "+":
@@ -57,11 +59,15 @@ class Failures:
             im = IM(plan, env, flit, "-", "achieve")
             im.fail_base = base
             it.stack.append(im)
+            if self.tracer is not None:
+                self.tracer.plan(self, "-!" + to_text(flit), plan, env, it)
             self.running.append(it)
             return
         self._drop_failed(it, PlanFailed("no_applicable", "no applicable failure plan for -!" + to_text(flit)), None)
 
     def _drop_failed(self, it: Intention, exc: PlanFailed, ev: Event | None) -> None:
+        if self.tracer is not None:
+            self.tracer.dropped(self, it, "no failure plan")
         root = it.stack[0] if it.stack else None
         if root is not None and root.reply_to is not None:  # an askOne its +? plan could not answer: false
             msg, system = root.reply_to

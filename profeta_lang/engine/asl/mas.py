@@ -77,6 +77,8 @@ class AslSystem:
         self._stopped = False
         self.seed = seed
         self.exit_status = 0
+        self.tracer: Any = None  # an engine/asl/trace.AslTracer given to every agent (trace.attach)
+        self.rounds = 0  # the rounds run, each agent one cycle in turn (a recording's length)
 
     # ------------------------------------------------------------ agents
 
@@ -146,7 +148,10 @@ class AslSystem:
         receiver = self.agents.get(name)
         if receiver is None:
             raise PlanFailed("unknown_receiver", f"there is no agent named {name}")
-        receiver.mailbox.append(Message(sender.name, name, performative, content, msg_id, in_reply_to))
+        msg = Message(sender.name, name, performative, content, msg_id, in_reply_to)
+        receiver.mailbox.append(msg)
+        if sender.tracer is not None:
+            sender.tracer.send(sender, msg)
         return msg_id
 
     def handle_message(self, agent: AslAgent, msg: Message) -> None:
@@ -244,8 +249,10 @@ class AslSystem:
         asker = self.agents.get(msg.sender)
         if asker is None:
             return
-        asker.mailbox.append(Message(agent.name, msg.sender, performative, content, f"mid{next(self._ids)}",
-                                     msg.msg_id))
+        reply = Message(agent.name, msg.sender, performative, content, f"mid{next(self._ids)}", msg.msg_id)
+        asker.mailbox.append(reply)
+        if agent.tracer is not None:
+            agent.tracer.send(agent, reply)
 
     def _answer(self, agent: AslAgent, msg: Message) -> bool:
         """A reply to an ask an intention waits for: bind its answer and let it go on."""
@@ -339,6 +346,7 @@ class AslSystem:
                 if self._stopped:
                     break
             cycles += 1
+            self.rounds += 1
             if max_cycles is not None and cycles >= max_cycles:
                 return "cycles"
             if did:

@@ -42,6 +42,8 @@ class Steps:
         if im.todo:
             s = im.todo.pop()
             self.current_step = s
+            if self.tracer is not None:
+                self.tracer.step(self, it, im, s)
             try:
                 keep = self.run_step(it, im, s)
             except PlanFailed as exc:
@@ -261,6 +263,8 @@ class Steps:
     # ------------------------------------------------------------ waiting
 
     def _suspend(self, it: Intention, sus: Suspend) -> None:
+        if self.tracer is not None:
+            self.tracer.wait(self, it, sus)
         it.waiting = sus
         self.waiting.append(it)
         if self._meta_plans:

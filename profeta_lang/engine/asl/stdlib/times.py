@@ -24,10 +24,16 @@ def _virtual(ctx: Any) -> Any:
     return clock if clock is not None and getattr(clock, "virtual", False) else None
 
 
+def _reading(ctx: Any, name: str, read: Any) -> Any:
+    """A reading of the computer's clock; a recording or replaying clock (``profeta run --record``) keeps or gives it."""
+    hook = getattr(getattr(ctx, "clock", None), name, None)
+    return hook(read) if hook is not None else read()
+
+
 def wall_seconds(ctx: Any) -> float:
     """Seconds since the epoch: the agent's virtual clock's ``now()``, or the real time."""
     clock = _virtual(ctx)
-    return clock.now() if clock is not None else _time.time()
+    return clock.now() if clock is not None else _reading(ctx, "wall_reading", _time.time)
 
 
 def _calendar(ctx: Any) -> tuple[_time.struct_time, int]:
@@ -69,7 +75,7 @@ def nano_time(args: tuple, env: dict, ctx: Any) -> tuple:
     """``.nano_time(T)``: a time in nanoseconds, for measuring how long something takes (Java's ``System.nanoTime``)."""
     (t,) = resolved(args, env)
     clock = _virtual(ctx)
-    ns = round(clock.now() * 1_000_000_000) if clock is not None else _time.perf_counter_ns()
+    ns = round(clock.now() * 1_000_000_000) if clock is not None else _reading(ctx, "wall_reading", _time.perf_counter_ns)
     return _all([(t, ns)], env)
 
 
