@@ -107,6 +107,13 @@ class AslTracer:
     def __init__(self, sinks: Iterable[Callable[[dict], None]]):
         self.sinks = list(sinks)
         self._open: tuple[str, int] | None = None  # the (agent, cycle) whose `cycle` record was given
+        self._ids: dict[int, int] = {}
+
+    def _id(self, it: Any) -> int | None:
+        """An intention's number in this trace, 1, 2, ... as they appear (the same in a replay, whatever ran before)."""
+        if it is None:
+            return None
+        return self._ids.setdefault(it.id, len(self._ids) + 1)
 
     # ------------------------------------------------------------ records
 
@@ -130,12 +137,12 @@ class AslTracer:
 
     def event(self, agent: Any, ev: Any) -> None:
         """The event taken this cycle."""
-        self._emit(agent, "event", event=ev.text(), intention=ev.intention.id if ev.intention is not None else None)
+        self._emit(agent, "event", event=ev.text(), intention=self._id(ev.intention))
 
     def plan(self, agent: Any, ev_text: str, plan: P.Plan, env: dict, it: Any = None) -> None:
         """The plan chosen for an event (``ev_text``), with the bindings its trigger and context made."""
         self._emit(agent, "plan", plan=plan_head(plan), label=_label(plan), at=where(plan.span), **{"for": ev_text},
-                   bindings=bindings_text(env), intention=it.id if it is not None else None)
+                   bindings=bindings_text(env), intention=self._id(it))
 
     def no_plan(self, agent: Any, ev: Any, error: str) -> None:
         """No plan is relevant (``no_relevant``) or applicable (``no_applicable``) for the event."""
@@ -144,7 +151,7 @@ class AslTracer:
     def step(self, agent: Any, it: Any, im: Any, s: Any) -> None:
         """A step about to run."""
         self._emit(agent, "step", step=step_text(s, im.env), at=where(getattr(s, "span", None)),
-                   plan=_label(im.plan), intention=it.id)
+                   plan=_label(im.plan), intention=self._id(it))
 
     def posted(self, agent: Any, op: str, kind: str, lit: Any) -> None:
         """A belief was added or removed (the event it raises, whether a plan takes it or not)."""
@@ -165,18 +172,18 @@ class AslTracer:
         """The plan on top of ``it`` failed; what handles it (a ``-!g`` plan, or the drop) follows."""
         top = it.stack[-1] if it.stack else None
         self._emit(agent, "failure", error=exc.error, message=exc.msg or exc.error, at=where(exc.span),
-                   goal=top.trigger_text() if top is not None else None, intention=it.id)
+                   goal=top.trigger_text() if top is not None else None, intention=self._id(it))
 
     def dropped(self, agent: Any, it: Any, reason: str) -> None:
         """An intention dropped: no failure plan took its failure, or ``.drop_intention`` and its kin."""
-        self._emit(agent, "intentions_dropped", count=1, reason=reason, goal=_goal(it), intention=it.id)
+        self._emit(agent, "intentions_dropped", count=1, reason=reason, goal=_goal(it), intention=self._id(it))
 
     def wait(self, agent: Any, it: Any, sus: Any) -> None:
         """The intention waits (``.wait``, an ask's answer, ``.suspend``)."""
         until = round(sus.until, 6) if sus.until is not None else None
         top = it.stack[-1] if it.stack else None
         self._emit(agent, "wait", waiting_for=sus.what or None, until=until,
-                   plan=_label(top.plan) if top is not None else None, intention=it.id)
+                   plan=_label(top.plan) if top is not None else None, intention=self._id(it))
 
 
 def attach(system: Any, tracer: AslTracer | None) -> None:
