@@ -20,6 +20,7 @@ from ..core.errors import Diagnostic, Severity
 from ..core.ir import Span
 from ..core.report import register_source
 from ..engine.asl.program import AslProgram
+from ..engine.asl.stdlib.functions import program_function
 from .build import Builder, Include
 from .diagnose import syntax_diagnostic
 from .errors import BuildError
@@ -117,6 +118,7 @@ class Loader:
                 program.plans.append(item[1])
             elif kind == "function":
                 program.functions[item[1]] = (item[2], item[3])
+                program_function(item[1], item[2])  # the agent evaluates it by the rule
             elif kind == "include":
                 self._include(item[1], path, program)
         for w in builder.warnings:

@@ -1,4 +1,4 @@
-"""Jason's internal actions and arithmetic functions that need no agent: lists, strings, types, random, order, printing.
+"""Jason's internal actions and arithmetic functions that need no agent: lists, strings, types, random, order, printing, collections.
 
 The agent (:mod:`..agent`) looks an internal action up in :data:`REGISTRY`
 and calls it::
@@ -23,7 +23,8 @@ resolving ``math.max(A, B) + 1`` computes it. :func:`sort_key` is Jason's
 standard order of terms; :func:`print_args` is what ``.print`` writes.
 
 Modules by topic: :mod:`.lists`, :mod:`.strings`, :mod:`.types`,
-:mod:`.numbers`, :mod:`.times`, :mod:`.annots`, :mod:`.functions`; the
+:mod:`.numbers`, :mod:`.times`, :mod:`.annots`, :mod:`.functions`,
+:mod:`.collections` (``.set.*``, ``.queue.*``, ``.map.*`` and their terms); the
 registry in :mod:`.registry`, the order in :mod:`.order`, printing in
 :mod:`.printing`, Java's generator in :mod:`.jrandom`.
 """
@@ -31,7 +32,7 @@ registry in :mod:`.registry`, the order in :mod:`.order`, printing in
 from __future__ import annotations
 
 # Importing the topic modules registers their actions and functions.
-from . import annots, functions, lists, numbers, strings, times, types  # noqa: F401
+from . import annots, collections, functions, lists, numbers, strings, times, types  # noqa: F401
 from .jrandom import JavaRandom
 from .order import compare, sort_key
 from .printing import print_args

@@ -1,4 +1,5 @@
-"""Jason's arithmetic functions (``jason/functions``): ``math.abs(X)``, ``math.max(A, B)``, ``.length(L)``...
+"""Jason's arithmetic functions (``jason/functions``): ``math.abs(X)``, ``math.max(A, B)``, ``.length(L)``...,
+and those a program defines by a rule (``register_function``, :func:`program_function`).
 
 Each is ``fn(args, ctx) -> number`` in :data:`~..terms.FUNCTIONS`, which
 :func:`~..terms.evaluate` calls while it resolves an expression: ``X =
@@ -17,13 +18,13 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ..terms import ArithmeticError_, to_text
+from ..terms import ArithmeticError_, Struct, Var, resolve, to_text
 from .lists import size_of
 from .order import sort_key
-from .registry import function, items_of, rng
+from .registry import FUNCTIONS, function, items_of, rng
 from .types import is_list
 
-__all__: list[str] = []
+__all__ = ["program_function"]
 
 _MIN_DOUBLE = 5e-324  # Java's Double.MIN_VALUE: the smallest positive double
 _MAX_DOUBLE = 1.7976931348623157e308
@@ -186,3 +187,42 @@ def length(args: tuple, ctx: Any) -> float:
     if size is None:
         raise ArithmeticError_(f"The argument '{to_text(args[0])}' is not a list or a string or a collection!")
     return size
+
+
+# ---------------------------------------------------------------- functions a program defines by a rule
+
+
+def program_function(name: str, arity: int) -> None:
+    """Make ``name`` a function of ``arity`` arguments that each agent answers by its own rule.
+
+    A program's ``{ register_function("search.h", 2, "h") }`` (Jason's
+    ``RuleToFunction``) makes ``search.h(S, G)`` the R of the first answer
+    to ``h(S, G, R)``. :data:`FUNCTIONS` is shared by every agent, so what is
+    registered here only forwards to the evaluating agent's program
+    (``ctx.program.functions``: name -> (arity, predicate)); a function of
+    the library keeps its name.
+    """
+    known = FUNCTIONS.get(name)
+    if known is None:
+        function(name, arity)(_by_rule(name))
+    elif getattr(known.fn, "by_rule", False) and arity not in known.arities:
+        known.arities += (arity,)
+
+
+def _by_rule(name: str) -> Any:
+    def evaluate(args: tuple, ctx: Any) -> Any:
+        own = getattr(getattr(ctx, "program", None), "functions", {}).get(name)
+        if own is None or own[0] != len(args) or not hasattr(ctx, "solve"):
+            raise ArithmeticError_(f"{name}/{len(args)} is no function of this agent")
+        answer = Var("__RuleToFunctionResult")
+        query = Struct(own[1], tuple(args) + (answer,))
+        for env in ctx.solve(query, {}):
+            value = resolve(answer, env)
+            if type(value) is int or type(value) is float:
+                return value
+            raise ArithmeticError_(f"The result of {to_text(query)} (={to_text(value)}) is not numeric!")
+        raise ArithmeticError_(f"No solution was found for rule {to_text(query)}")
+
+    evaluate.__doc__ = f"{name}(...): the last argument of the first answer to the rule a program registered"
+    evaluate.by_rule = True  # type: ignore[attr-defined]
+    return evaluate

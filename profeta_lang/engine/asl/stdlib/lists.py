@@ -13,8 +13,9 @@ from __future__ import annotations
 
 from typing import Any, Callable, Iterator
 
-from ..terms import Partial, Var, to_text
+from ..terms import Partial, Var, is_ground, to_text
 from ..unify import unify
+from .collections import collection_items, collection_size
 from .order import sort_key
 from .registry import (
     AslActionError,
@@ -33,14 +34,14 @@ __all__ = ["size_of", "set_union", "set_intersection", "set_difference"]
 
 
 def size_of(t: Any) -> int | None:
-    """``length.getSize``: a list's number of items, a string's of characters, else None."""
+    """``length.getSize``: a list's number of items, a string's of characters, a set's, map's or queue's, else None."""
     if type(t) is tuple:
         return len(t)
     if type(t) is Partial:
         return len(t.items)
     if type(t) is str:
         return len(t)
-    return None
+    return collection_size(t)
 
 
 @internal(".length", arity=2)
@@ -53,11 +54,20 @@ def length(args: tuple, env: dict, ctx: Any) -> tuple:
 
 @internal(".member", arity=2)
 def member(args: tuple, env: dict, ctx: Any) -> Iterator[dict]:
-    """``.member(X, L)``: X unifies with an item of L; backtracks over each one it unifies with."""
+    """``.member(X, L)``: X unifies with an item of L (a list, a set or a queue); backtracks over each one it unifies with.
+
+    In a set or a queue, a ground X is looked up, as Jason does (not unified:
+    ``.member(c, S)`` does not hold for ``c[x]`` in S).
+    """
     x, lst = resolved(args, env)
-    if not is_list(lst):
+    if is_list(lst):
+        return each(x, iter(items_of(lst)), env)
+    items = collection_items(lst)
+    if items is None:
         raise wrong(".member", "second argument must be a list or a set")
-    return each(x, iter(items_of(lst)), env)
+    if is_ground(x):
+        return (env,) if lst.contains(x) else ()
+    return each(x, iter(items), env)
 
 
 @internal(".concat", arity=(2, None))

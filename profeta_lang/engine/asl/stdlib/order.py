@@ -1,7 +1,8 @@
 """Jason's standard order of terms (the ``compareTo`` of its term classes), as a sort key.
 
-Read from ``NumberTermImpl``, ``StringTermImpl``, ``ListTermImpl``, ``Atom``
-and ``VarTerm``: numbers < strings < lists < atoms and structures < variables.
+Read from ``NumberTermImpl``, ``StringTermImpl``, ``ListTermImpl``, ``Atom``,
+``SetTermImpl`` and ``VarTerm``: numbers < strings < lists < atoms and
+structures < sets, maps, queues < variables.
 
 * numbers by value (``1`` and ``1.0`` are one);
 * strings by their quoted text (Jason compares ``toString``, quotes
@@ -12,6 +13,8 @@ and ``VarTerm``: numbers < strings < lists < atoms and structures < variables.
 * structures by functor, then positive before ``~``, then argument by
   argument, then fewer arguments first (``a < a(1) < a(1,2) < a(2) < b``),
   then their annotations (kept sorted, as Jason keeps them), item by item;
+* sets, maps and queues (:mod:`.collections`) after every structure, by their
+  texts (Jason's ``compareTo`` of them is ``toString``'s);
 * variables by name, the anonymous ones (``_``) after the named.
 
 ``.sort``, ``.min``, ``.max``, ``.union``, ``.intersection`` and
@@ -46,6 +49,9 @@ def sort_key(t: Any) -> tuple:
         return (3, t.op, False, tuple(sort_key(a) for a in t.args), ())
     if tt is PlanTerm:
         return (3, "{}", False, ((1, t.text),), ())
+    own = getattr(t, "order_key", None)  # a set, queue or map (.collections): after the structures
+    if own is not None:
+        return own()
     return (3, to_text(t), False, (), ())
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from ..terms import Arith, Formula, Partial, PlanTerm, Struct, Var, atom, is_ground
+from .collections import AslMap, AslQueue, AslSet
 from .registry import each, internal, resolved
 
 __all__ = [
@@ -72,7 +73,8 @@ def type_names(t: Any) -> list[str]:
 
 _TYPES: tuple[tuple[str, Callable], ...] = (
     ("number", is_number), ("atom", is_atom), ("literal", is_literal), ("string", is_string),
-    ("list", is_list), ("structure", is_structure), ("plan", _is_plan_body),
+    ("list", is_list), ("set", lambda t: type(t) is AslSet), ("map", lambda t: type(t) is AslMap),
+    ("structure", is_structure), ("plan", _is_plan_body), ("queue", lambda t: type(t) is AslQueue),
     ("ground", lambda t: type(t) is not Var and is_ground(t)), ("free", is_var),
 )
 
@@ -95,7 +97,8 @@ for _name, _test in ((".atom", is_atom), (".number", is_number), (".string", is_
 
 @internal(".type", arity=2)
 def type_(args: tuple, env: dict, ctx: Any) -> Any:
-    """``.type(X, T)``: T is one of X's type names (number, atom, literal, string, list, structure, plan, ground, free).
+    """``.type(X, T)``: T is one of X's type names (number, atom, literal, string, list, set, map, structure, plan,
+    queue, ground, free).
 
     With T unbound it backtracks over all of them, in that order.
     """
