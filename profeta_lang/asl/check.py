@@ -1,8 +1,8 @@
 """``profeta check`` for ``.asl`` files: Jason's syntax errors, unknown internal actions, singleton variables.
 
 * what :func:`~profeta_lang.asl.parse_file` finds (``file:line:col``, in words);
-* an internal action no library has (``.prnt``): an error, with the closest
-  known name ("did you mean `.print`?");
+* an internal action no library has (``.prnt``), in a plan or in a rule: an
+  error, with the closest known name ("did you mean `.print`?");
 * a variable that occurs once in a plan or a rule and is not ``_`` or
   ``_Name``: a warning, as Jason's parser gives (it is usually a typo).
 """
@@ -13,7 +13,6 @@ import difflib
 from typing import Any, Iterable
 
 from ..core.errors import Diagnostic, Severity
-from ..engine.asl import program as P
 from ..engine.asl.actions import CONTEXT, STEP
 from ..engine.asl.stdlib import FUNCTIONS, REGISTRY
 from ..engine.asl.terms import AnnotVar, Arith, Formula, Partial, PlanTerm, Struct, Var
@@ -36,12 +35,19 @@ def check_asl(path: str, source_path: Iterable[str] = (), text: str | None = Non
     if result.program is None:
         return found
     known = known_internal_actions()
+    more: list[Diagnostic] = []
     for plan in result.program.plans:
-        found.extend(_internal_actions(plan, known))
-        found.extend(_singletons(plan, plan.span))
+        more.extend(_internal_actions((plan.context, plan.body), plan.span, known))
+        more.extend(_singletons(plan, plan.span))
     for rule in result.program.rules:
-        found.extend(_singletons(rule, rule.span))
-    return found
+        more.extend(_internal_actions(rule.body, rule.span, known))  # (Jason's search demo calls them in rules)
+        more.extend(_singletons(rule, rule.span))
+    files: dict[str, int] = {}
+    for d in more:  # in the order of the source: a file as first met, then line and column
+        if d.span is not None:
+            files.setdefault(d.span.file, len(files))
+    more.sort(key=lambda d: (files[d.span.file], d.span.line, d.span.column) if d.span is not None else (-1, 0, 0))
+    return found + more
 
 
 def _walk(node: Any) -> Iterable[Any]:
@@ -75,17 +81,18 @@ def _walk(node: Any) -> Iterable[Any]:
                     stack.append(getattr(x, name))
 
 
-def _internal_actions(plan: P.Plan, known: set[str]) -> list[Diagnostic]:
+def _internal_actions(node: Any, where: Any, known: set[str]) -> list[Diagnostic]:
+    """The unknown internal actions in ``node`` (a plan's context and body, a rule's body); ``where``: its span."""
     out = []
     spans: dict[int, Any] = {}
-    for x in _walk((plan.context, plan.body)):
+    for x in _walk(node):
         span = getattr(x, "span", None)
         if span is not None:
             for y in _walk(getattr(x, "term", None) or getattr(x, "formula", None) or ()):
                 spans.setdefault(id(y), span)
         if type(x) is Struct and x.functor.startswith(".") and x.functor not in known and x.functor not in FUNCTIONS:
             close = difflib.get_close_matches(x.functor, sorted(known), n=1, cutoff=0.6)
-            out.append(Diagnostic(Severity.ERROR, f"unknown internal action {x.functor}", spans.get(id(x), plan.span),
+            out.append(Diagnostic(Severity.ERROR, f"unknown internal action {x.functor}", spans.get(id(x), where),
                                   f"did you mean `{close[0]}`?" if close else "see docs/jason.md for those that run",
                                   "unknown-internal-action"))
     return out

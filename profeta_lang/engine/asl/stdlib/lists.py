@@ -15,7 +15,7 @@ from typing import Any, Callable, Iterator
 
 from ..terms import Partial, Var, is_ground, to_text
 from ..unify import unify
-from .collections import collection_items, collection_size
+from .collection_terms import collection_items, collection_size
 from .order import sort_key
 from .registry import (
     AslActionError,

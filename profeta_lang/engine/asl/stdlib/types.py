@@ -11,7 +11,7 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from ..terms import Arith, Formula, Partial, PlanTerm, Struct, Var, atom, is_ground
-from .collections import AslMap, AslQueue, AslSet
+from .collection_terms import AslMap, AslQueue, AslSet
 from .registry import each, internal, resolved
 
 __all__ = [
