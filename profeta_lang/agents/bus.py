@@ -80,6 +80,10 @@ class LocalBus(Transport):
             target.receive(msg)
         return bool(targets)
 
+    def engine(self, name: str) -> Any:
+        """The engine (or other member, such as a Jason agent's node) named ``name`` on this bus, or None."""
+        return self._engines.get(name)
+
     def peers(self, engine: Any) -> list[str]:
         with self._lock:
             return [n for n in self._engines if n != engine.name]

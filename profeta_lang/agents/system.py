@@ -11,6 +11,11 @@ same every time.
 
 ``profeta run r1=forklift.pfa r2=forklift.pfa dispatcher.pfa`` runs one
 (the name before ``=``, else the file's stem, names the agent).
+
+A system can also hold *members* that are not engines (:meth:`System.add_member`):
+Jason's agents of ``.asl`` files (an :class:`~profeta_lang.engine.asl.mas.AslSystem`),
+stepped one round each in every round of the system, after the engines, on
+the same clock (R32).
 """
 
 from __future__ import annotations
@@ -38,6 +43,7 @@ class System:
         self.clock = clock if clock is not None else VirtualClock()
         self.bus = LocalBus()
         self.agents: list[Engine] = []
+        self.members: list[Any] = []
         self._stopping = False
         self._wake = threading.Event()
 
@@ -50,6 +56,20 @@ class System:
         self.agents.append(engine)
         engine.connect(self.bus)
         return engine
+
+    def add_member(self, member: Any) -> Any:
+        """Add something that runs in rounds beside the engines (an AslSystem, R32).
+
+        It must have ``round() -> bool`` (one cycle of each of its agents; True
+        when it did something), ``has_work()``, ``next_wake() -> float | None``
+        (the first time it has something to do), ``stopped`` (True ends the
+        whole run, as ``.stopMAS``), ``exit_status`` and ``shutdown()``; it
+        must run on this system's clock.
+        """
+        if member.clock is not self.clock:
+            raise ValueError("a member of a system runs on the system's clock")
+        self.members.append(member)
+        return member
 
     def agent(self, name: str) -> Engine:
         """The agent named ``name``."""
@@ -66,6 +86,10 @@ class System:
             a.interrupt(None)
         if self.agents:
             self.agents[0].interrupt(frame)
+
+    def wake(self) -> None:
+        """Cut a wait on a real clock short: input came from outside (a message for a member, R32)."""
+        self._wake.set()
 
     def stop(self) -> None:
         """Make :meth:`run` return (from any thread, or a signal handler)."""
@@ -90,9 +114,10 @@ class System:
         # property three times) cost as much as a cycle's input step.
         live = [a for a in agents if not a._halted]
         known = len(agents)
+        members = self.members
         try:
             while True:
-                if not live:
+                if not live and not members:
                     return RunResult.HALTED
                 if self._stopping:
                     return RunResult.STOPPED
@@ -114,12 +139,21 @@ class System:
                         agent.shutdown()
                         changed = True
                 busy = alive = False
-                for agent in live:
-                    if not agent._halted:
-                        alive = True
-                        if agent._eq or agent._inbox or agent._is:
+                if members:  # after the engines: what they sent this round is read in this one
+                    alive = True
+                    for member in members:
+                        if member.round():
                             busy = True
-                            break
+                        if member.stopped:
+                            return RunResult.HALTED  # .stopMAS ends the whole run
+                    busy = busy or any(m.has_work() for m in members)
+                if not busy:
+                    for agent in live:
+                        if not agent._halted:
+                            alive = True
+                            if agent._eq or agent._inbox or agent._is:
+                                busy = True
+                                break
                 if len(agents) != known:  # an agent was added during the round: the next one takes it
                     live = [a for a in agents if not a._halted]
                     known = len(agents)
@@ -155,6 +189,10 @@ class System:
             if a._timers:
                 times.append(a._timers[0][0])
             times.extend(due for _, due in a._async_sensors)
+        for member in self.members:
+            due = member.next_wake()
+            if due is not None:
+                times.append(due)
         return min(times) if times else None
 
     def _wait_until(self, due: float, wall_end: float | None) -> None:
@@ -173,7 +211,9 @@ class System:
         """Shut every agent down (their stop() hooks, R20)."""
         for a in self.agents:
             a.shutdown()
+        for member in self.members:
+            member.shutdown()
 
     def exit_status(self) -> int:
         """The first non-zero exit status among the agents (``halt(N)``), else 0."""
-        return next((a.exit_status for a in self.agents if a.exit_status), 0)
+        return next((a.exit_status for a in [*self.agents, *self.members] if a.exit_status), 0)

@@ -94,8 +94,10 @@ class ZenohTransport(Transport):
         engine = self._engine
         if engine is None:
             return
+        # An engine may read the wire itself (a Jason agent's node keeps the "asl" part, R32).
+        decode = getattr(engine, "decode_message", None) or Message.decode
         try:
-            msg = Message.decode(sample.payload.to_bytes())
+            msg = decode(sample.payload.to_bytes())
         except MessageError:
             return  # not ours to parse (a foreign publisher on our keys): dropped
         if msg.sender != engine.name:  # our own broadcast comes back on <fleet>/all

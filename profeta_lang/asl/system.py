@@ -38,8 +38,12 @@ def _parse_trigger(text: str) -> Any:
 
 
 def load_system(specs: list[tuple[str | None, str]], *, virtual: bool = False, seed: int | None = None,
-                out: Any = None) -> tuple[AslSystem | None, list[Diagnostic]]:
-    """The system of ``specs`` (``(name or None, path)``: ``.asl`` files, or one ``.mas2j``), and the findings."""
+                out: Any = None, clock: Any = None) -> tuple[AslSystem | None, list[Diagnostic]]:
+    """The system of ``specs`` (``(name or None, path)``: ``.asl`` files, or one ``.mas2j``), and the findings.
+
+    ``clock`` is the clock to run on (a mixed system's, R32); by default a
+    new one, virtual or real as ``virtual`` says.
+    """
     diagnostics: list[Diagnostic] = []
     agents: list[tuple[str, Any, tuple, tuple]] = []
     environment = None
@@ -56,7 +60,9 @@ def load_system(specs: list[tuple[str | None, str]], *, virtual: bool = False, s
             agents.append((name or Path(path).stem, result.program, (), ()))
     if any(d.severity is Severity.ERROR for d in diagnostics):
         return None, diagnostics
-    system = AslSystem(VirtualClock() if virtual else RealClock(), out=out, environment=environment, seed=seed)
+    if clock is None:
+        clock = VirtualClock() if virtual else RealClock()
+    system = AslSystem(clock, out=out, environment=environment, seed=seed)
     attach_parsers(system)
     system.load_agent = _agent_loader(source_path, system)
     for name, program, beliefs, goals in agents:

@@ -97,7 +97,9 @@ def _agent_specs(files: list[str]) -> list[tuple[str | None, str]]:
 def cmd_run(args: argparse.Namespace) -> int:
     specs = _agent_specs(args.files)
     if any(is_asl(path) for _, path in specs):
-        return run_asl(args, specs)
+        if all(is_asl(path) for _, path in specs) and not (args.listen or args.connect):
+            return run_asl(args, specs)
+        return run_system(args, specs)  # .asl beside .pfa, or over Zenoh (R32)
     if len(specs) > 1:
         return run_system(args, specs)
     name, args.file = specs[0]

@@ -1,4 +1,9 @@
-"""``profeta run a.pfa b.pfa ...``: several programs as the agents of one system, on one clock and one bus."""
+"""``profeta run a.pfa b.pfa ...``: several programs as the agents of one system, on one clock and one bus.
+
+``.asl`` files among them run as Jason's agents on the same clock and bus
+(R32); ``profeta run --listen/--connect agent.asl`` runs one Jason agent
+that talks over Zenoh.
+"""
 
 from __future__ import annotations
 
@@ -9,7 +14,8 @@ from ..core.errors import Diagnostic
 from ..core.faults import describe
 from .commands import EXIT_LIMIT, EXIT_LOAD, EXIT_USAGE
 from .load import load_program
-from .output import stderr
+from .output import count, plural, stderr
+from .run_asl import is_asl
 from .run_common import (
     agent_name,
     close_all,
@@ -32,6 +38,10 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
     from ..launch.build import build_engine, run_limits, uses_virtual_time
     from ..launch.signals import SignalStop
 
+    if any(is_asl(path) for _, path in specs) and (args.listen or args.connect):
+        return _run_asl_over_zenoh(args, specs)
+    asl_specs = [spec for spec in specs if is_asl(spec[1])]
+    specs = [spec for spec in specs if not is_asl(spec[1])]
     for flag, given in (("--replay", args.replay), ("--listen", args.listen), ("--connect", args.connect),
                         ("--name", args.name), ("--trace-json", args.trace_json)):
         if given:
@@ -48,6 +58,11 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
         loaded.append((agent_name(name, program, path), path, program))
     virtual = args.virtual if args.virtual is not None else any(uses_virtual_time(p) for _, _, p in loaded)
     system = System(VirtualClock() if virtual else RealClock())
+    jason = None
+    if asl_specs:
+        jason = _load_asl(args, asl_specs, system.clock)
+        if jason is None:
+            return EXIT_LOAD
     base = make_reporter(args.quiet, args.verbose)
     closers: list[Callable[[], None]] = []
     try:
@@ -78,6 +93,15 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
             except ValueError as exc:
                 stderr(f"profeta: {exc}")
                 return EXIT_USAGE
+        if jason is not None:
+            from ..asl.bridge import Bridge
+
+            try:
+                Bridge(jason, lambda name: system.bus, wake=system.wake)
+            except ValueError as exc:  # a Jason agent named as a .pfa one
+                stderr(f"profeta: {exc}")
+                return EXIT_USAGE
+            system.add_member(jason)
         for (_, path, program), engine in zip(loaded, system.agents):
             try:
                 engine.load(program)
@@ -103,11 +127,86 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
     if outcome is RunResult.IDLE:
         halted = [a.name for a in system.agents if a.halted]
         waiting = [a.name for a in system.agents if not a.halted]
-        stderr(f"profeta: nothing more can happen: {', '.join(waiting)} wait{'s' if len(waiting) == 1 else ''} for "
-               f"input that cannot come" + (f" ({', '.join(halted)} halted)" if halted else ""))
+        if waiting:  # (Jason's agents, like Jason's, end quietly when nothing is left)
+            stderr(f"profeta: nothing more can happen: {', '.join(waiting)} wait{'s' if len(waiting) == 1 else ''} for "
+                   f"input that cannot come" + (f" ({', '.join(halted)} halted)" if halted else ""))
         return system.exit_status()
     if outcome is RunResult.CYCLE_LIMIT:
         stderr(f"profeta: stopped after {limits['max_cycles']} rounds without every agent halting")
     else:
         stderr("profeta: time limit reached before every agent halted")
+    return EXIT_LIMIT
+
+
+def _load_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]], clock: object) -> object:
+    """The Jason agents of ``specs`` on ``clock`` (an AslSystem), their findings said; None when they have errors."""
+    from pathlib import Path
+
+    from ..asl import load_system
+    from ..core.errors import Severity
+    from ..core.report import render
+
+    for _, path in specs:
+        if not Path(path).is_file():
+            stderr(f"profeta: no such file: {path}")
+            return None
+    jason, diagnostics = load_system(specs, seed=getattr(args, "seed", None), clock=clock)
+    for d in diagnostics:
+        if d.severity is Severity.ERROR or not args.quiet:
+            stderr(render(d))
+    if jason is None:
+        errors, _ = count(diagnostics)
+        stderr(f"profeta: {specs[0][1]} not run: {plural(errors, 'error')}")
+    return jason
+
+
+def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
+    """``profeta run --name seller --listen tcp/127.0.0.1:7447 seller.asl``: one Jason agent over Zenoh (R32)."""
+    from ..agents.system import System
+    from ..agents.zenoh import ZenohTransport, zenoh_available
+    from ..asl.bridge import Bridge
+    from ..core.clock import RealClock, VirtualClock
+    from ..engine.machine import RunResult
+    from ..launch.signals import SignalStop
+
+    if len(specs) != 1:
+        stderr("profeta: --listen/--connect take one program: run each agent as its own profeta run")
+        return EXIT_USAGE
+    for flag, given in (("--replay", args.replay), ("--record", args.record), ("--trace-json", args.trace_json)):
+        if given:
+            stderr(f"profeta: {flag} is not supported for .asl agents over Zenoh")
+            return EXIT_USAGE
+    if not zenoh_available():
+        stderr('profeta: --listen/--connect need the zenoh extra: pip install "profeta_lang[zenoh]"')
+        return EXIT_USAGE
+    name, path = specs[0]
+    system = System(VirtualClock() if args.virtual else RealClock())
+    jason = _load_asl(args, [(args.name or name, path)], system.clock)
+    if jason is None:
+        return EXIT_LOAD
+    if len(jason.agents) != 1:
+        stderr(f"profeta: {path} starts {len(jason.agents)} agents: over Zenoh, a process runs one")
+        return EXIT_USAGE
+    try:
+        Bridge(jason, lambda _: ZenohTransport(args.listen, args.connect, args.fleet), wake=system.wake)
+    except Exception as exc:  # a bad endpoint, a port in use: said in one line
+        stderr(f"profeta: cannot open the Zenoh session: {describe(exc)}")
+        return EXIT_USAGE
+    system.add_member(jason)
+    with SignalStop(system) as signals:
+        signals.arm_timeout(args.timeout)
+        try:
+            # Not idle when nothing is left to do: a message can still come from a peer.
+            outcome = system.run(max_rounds=args.max_cycles, until=args.until, wall_timeout=args.timeout,
+                                 stop_when_idle=False)
+        finally:
+            signals.disarm()
+            system.shutdown()
+    stopped = signal_exit(signals)
+    if stopped is not None:
+        return stopped
+    if outcome in (RunResult.HALTED, RunResult.IDLE):
+        return system.exit_status()
+    stderr("profeta: stopped after the cycle limit" if outcome is RunResult.CYCLE_LIMIT else
+           "profeta: time limit reached before .stopMAS")
     return EXIT_LIMIT

@@ -12,6 +12,14 @@ beliefs with ``source(sender)``, ``achieve``/``unachieve`` post and drop
 goals, ``askOne``/``askAll`` are answered from the receiver's beliefs and
 rules, ``tellHow``/``askHow`` pass plans. A receiver takes one message a
 cycle.
+
+Agents outside the system (``.pfa`` agents on the same bus, agents in other
+processes over Zenoh) are reached through a *gateway* (:attr:`AslSystem.gateway`,
+:class:`profeta_lang.asl.bridge.Bridge`): a message to a name the system does
+not hold goes there, and what comes back is put in a mailbox here (R32). The
+system can then be a member of a :class:`profeta_lang.agents.system.System`,
+which runs it a round at a time (:meth:`AslSystem.round`) on the clock it
+shares with the ``.pfa`` agents.
 """
 
 from __future__ import annotations
@@ -77,6 +85,10 @@ class AslSystem:
         self._stopped = False
         self.seed = seed
         self.exit_status = 0
+        # What reaches agents outside this system (R32): None, or an object with
+        # send(sender, receiver, performative, content, msg_id, in_reply_to) -> bool,
+        # peers() -> names, drain() -> bool (hands what arrived to the mailboxes), has_pending() and close().
+        self.gateway: Any = None
 
     # ------------------------------------------------------------ agents
 
@@ -108,7 +120,11 @@ class AslSystem:
             agent.stopped = True
 
     def agent_names(self) -> list[str]:
-        return list(self.agents)
+        """This system's agents, then the ones its gateway reaches (``.all_names``, ``.broadcast``)."""
+        names = list(self.agents)
+        if self.gateway is not None:
+            names.extend(n for n in self.gateway.peers() if n not in self.agents)
+        return names
 
     # ------------------------------------------------------------ output
 
@@ -145,9 +161,20 @@ class AslSystem:
         msg_id = f"mid{next(self._ids)}"
         receiver = self.agents.get(name)
         if receiver is None:
-            raise PlanFailed("unknown_receiver", f"there is no agent named {name}")
+            gateway = self.gateway  # an agent outside: a .pfa peer, another process (R32)
+            if gateway is None or not gateway.send(sender.name, name, performative, content, msg_id, in_reply_to):
+                raise PlanFailed("unknown_receiver", f"there is no agent named {name}")
+            return msg_id
         receiver.mailbox.append(Message(sender.name, name, performative, content, msg_id, in_reply_to))
         return msg_id
+
+    def deliver(self, msg: Message) -> bool:
+        """Put a message from outside (the gateway's) in its receiver's mailbox; False when there is no such agent."""
+        receiver = self.agents.get(msg.receiver)
+        if receiver is None:
+            return False
+        receiver.mailbox.append(msg)
+        return True
 
     def handle_message(self, agent: AslAgent, msg: Message) -> None:
         """What the receiver does with one message (Jason's default communication plans, in one cycle)."""
@@ -173,6 +200,9 @@ class AslSystem:
                     agent.del_belief(_add_source(lit, src), {})
         elif perf == "achieve":
             agent.post_goal(nest_source(content, sender) if type(content) is Struct else content)
+        elif perf == "signal":  # a .pfa peer's reactor (R32): the event +b[source(S)], no belief kept
+            if type(content) is Struct:
+                agent.events.append(Event("+", "belief", nest_source(content, sender)))
         elif perf == "unachieve":
             actions.STEP[".drop_desire"](agent, None, None, (content,), {})
         elif perf in ("askOne", "askAll"):
@@ -243,6 +273,12 @@ class AslSystem:
     def _reply(self, agent: AslAgent, msg: Message, performative: str, content: Any) -> None:
         asker = self.agents.get(msg.sender)
         if asker is None:
+            if self.gateway is not None:  # an ask from outside: answered through the gateway (R32)
+                try:
+                    self.gateway.send(agent.name, msg.sender, performative, content, f"mid{next(self._ids)}",
+                                      msg.msg_id)
+                except PlanFailed as exc:
+                    self.log(agent, f"cannot answer {msg.sender}: {exc}")
             return
         asker.mailbox.append(Message(agent.name, msg.sender, performative, content, f"mid{next(self._ids)}",
                                      msg.msg_id))
@@ -319,6 +355,35 @@ class AslSystem:
     @property
     def stopped(self) -> bool:
         return self._stopped
+
+    def round(self) -> bool:
+        """One cycle of each agent, after the timers due and what the gateway brought; True when one did something."""
+        gateway = self.gateway
+        did = gateway.drain() if gateway is not None else False
+        self._fire_timers()
+        for agent in list(self.agents.values()):
+            try:
+                if agent.cycle():
+                    did = True
+            except Exception as exc:  # a fault of the engine's own: said, and that agent's intention dropped
+                self._fault(agent, exc)
+                did = True
+            if self._stopped:
+                break
+        return did
+
+    def has_work(self) -> bool:
+        """Something for the next round: an agent's event, message or running intention."""
+        gateway = self.gateway
+        return (gateway is not None and gateway.has_pending()) or any(
+            a.has_work() for a in self.agents.values() if not a.stopped)
+
+    def shutdown(self) -> None:
+        """The end of a run: the environment's ``stop()``, and the gateway's transports closed."""
+        if self.environment is not None:
+            self.environment.stop()
+        if self.gateway is not None:
+            self.gateway.close()
 
     def run(self, *, max_cycles: int | None = None, until: float | None = None) -> str:
         """Run until ``.stopMAS``, quiescence (nothing left to do or wait for), a cycle limit or a time; why it ended."""
