@@ -138,3 +138,21 @@ def test_a_sender_declares_one_publisher_per_receiver_and_undeclares_them_on_det
         a.detach(a_end)
         b.detach(b_end)
     assert a._session is None
+
+
+def test_r32_two_asl_agents_in_two_processes_use_every_performative():
+    result = _scenario("asl")
+    _clean(result)
+    assert result["seller"] == {"rc": 0, "err": "", "out": (
+        "[seller] hello from buyer\n[seller] hi\n[seller] hi\n[seller] done, said buyer\n")}
+    assert result["buyer"] == {"rc": 0, "err": "", "out": (
+        "[buyer] price 10\n[buyer] plum false\n"
+        "[buyer] all [price(apple,10)[source(seller)],price(pear,4)[source(seller)]]\n[buyer] plans 1\n")}
+
+
+def test_r32_an_asl_agent_and_a_pfa_agent_in_two_processes():
+    result = _scenario("asl_pfa")
+    _clean(result)
+    assert result["seller"] == {"rc": 0, "err": "", "out": (
+        "[seller] offer 7 from customer\n[seller] budget of customer: 42\n")}
+    assert result["customer"] == {"rc": 0, "err": "", "out": "finished, asked by seller\n"}

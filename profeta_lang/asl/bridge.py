@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import json
 import re
-import threading
 from collections import deque
 from typing import Any, Callable
 
@@ -113,7 +112,11 @@ class AslNode:
 
     def receive(self, msg: Message) -> None:
         """From any thread: queued for the system's next round (R15)."""
-        if msg.performative not in ("join", "leave"):
+        perf = msg.performative
+        if perf == "leave":
+            self._bridge._heard.discard(msg.sender)
+        elif perf != "join":
+            self._bridge._heard.add(msg.sender)
             self._bridge._arrived(self.name, msg)
 
     def wants_presence(self) -> bool:
@@ -153,8 +156,8 @@ class Bridge:
         self.nodes: dict[str, AslNode] = {}
         self._pending: deque = deque()
         self._asks: dict[str, tuple[str, tuple]] = {}  # a .pfa ask's id -> its name and pattern, for the answer
+        self._heard: set[str] = set()  # peers a message came from (there, whatever presence says yet)
         self._wake = wake
-        self._lock = threading.Lock()
         system.gateway = self
         for name in list(system.agents):
             node = AslNode(self, name, transport_for(name))
@@ -178,6 +181,9 @@ class Bridge:
             # a list of literals: one message each (a .pfa message holds one)
             sent = [self.send(sender, receiver, performative, lit, msg_id, None) for lit in content]
             return all(sent) if sent else True
+        fields = self._outer(sender, receiver, performative, content, msg_id, in_reply_to)
+        msg = _jason_message(fields, {"performative": performative, "content": content, "id": msg_id,
+                                      "in_reply_to": in_reply_to})
         lookup = getattr(transport, "engine", None)  # a bus knows its members; Zenoh, only who is there
         if lookup is not None:
             target = lookup(receiver)
@@ -185,12 +191,11 @@ class Bridge:
                 return False
             if not isinstance(target, AslNode):
                 self._check_for_pfa(receiver, performative, content)
-        elif receiver not in transport.peers(node):
+            return transport.send(msg)
+        if receiver not in self._heard and receiver not in transport.peers(node):
             return False  # not put on the wire at all: the .send fails, and a retry does not send it twice
-        fields = self._outer(sender, receiver, performative, content, msg_id, in_reply_to)
-        msg = _jason_message(fields, {"performative": performative, "content": content, "id": msg_id,
-                                      "in_reply_to": in_reply_to})
-        return transport.send(msg)
+        transport.send(msg)  # a peer we heard from is there, even before its liveliness token arrives
+        return True
 
     def _check_for_pfa(self, receiver: str, performative: str, content: Any) -> None:
         if performative not in _OUTER:

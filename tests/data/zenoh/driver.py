@@ -87,6 +87,16 @@ def main(scenario):
         result = finish({"a": a, "b": b}, seen=seen)
         result["took"] = time.monotonic() - sent
         return result
+    if scenario == "asl":  # two Jason agents, each its own process (R32)
+        procs = {"seller": start("seller", "seller.asl", listen)}
+        time.sleep(0.3)
+        procs["buyer"] = start("buyer", "buyer.asl", connect)
+        return finish(procs)
+    if scenario == "asl_pfa":  # a Jason agent and a .pfa agent (R32)
+        procs = {"seller": start("seller", "seller.asl", listen)}
+        time.sleep(0.3)
+        procs["customer"] = start("customer", "customer.pfa", connect, "-q")
+        return finish(procs)
     raise SystemExit(f"unknown scenario {scenario}")
 
 
