@@ -50,6 +50,22 @@ class _Numbered(dict):
         return self[var]
 
 
+class _Cloned(dict):
+    """For :func:`rename`: a bound variable becomes its value, itself cloned; an unbound one stays.
+
+    Jason's ``Unifier.getAsTerm`` clones each value, evaluating nothing: a
+    ``math.random`` inside a plan term bound in the intention does not draw.
+    """
+
+    def __init__(self, env: dict):
+        super().__init__()
+        self.env = env
+
+    def get(self, var, default=None):
+        value = self.env.get(var)
+        return var if value is None else rename(value, self)
+
+
 def _label_with_source(plan: P.Plan) -> Struct:
     """The label with ``code_line`` and ``code_src`` (Jason's ``addSourceInfoAsAnnots``)."""
     label, span = plan.label, plan.span
@@ -70,7 +86,8 @@ def im_term(im: IM, current: Any = None) -> Struct:
         steps = (current,) + steps  # Jason takes a step off the body after it ran
     body = rename(PlanTerm(steps, ""), _Numbered()).value  # Jason's makeVarsAnnon: new variables
     keys = _Numbered()
-    unifier = tuple(Struct("map", (keys.get(v), resolve(t, im.env))) for v, t in im.env.items() if type(v) is Var)
+    cloned = _Cloned(im.env)
+    unifier = tuple(Struct("map", (keys.get(v), rename(t, cloned))) for v, t in im.env.items() if type(v) is Var)
     return Struct("im", (_label_with_source(im.plan), PlanTerm(trig, trigger_text(trig)), PlanTerm(body, body_text(body)),
                          unifier))
 
