@@ -32,3 +32,52 @@ def test_an_intention_as_a_term_evaluates_no_function_inside_a_plan_it_holds(tmp
         +!u <- Y = math.random.
     """)
     assert out == ["[a] 7.320427537419555"]
+
+
+def test_fail_goal_on_a_goal_still_an_event_makes_it_a_deletion_event(tmp_path):
+    # Jason's fail_goal.dropInEvent: +!go's event becomes -!go (no longer a desire), go's state is failed;
+    # the -!go plan's end is go's achieved and finished. Goal states keep their order in the queue.
+    out = _run(tmp_path, """
+        !start.
+        +!go(X, Y) <- .print(go_started); .wait(10).
+        -!go(X, Y) <- .print(go_failed); .wait(10).
+        ^!go(X, Y)[state(S)] <- .print(state(S)).
+        @[atomic] +!start <- !!go(1, 3);
+           if (.desire(go(1, 3))) { .print(d1) } else { .print(nod1) };
+           .fail_goal(go(1, 3));
+           if (.desire(go(1, 3))) { .print(d2) } else { .print(nod2) };
+           .print(done).
+    """)
+    assert out == ["[a] d1", "[a] nod2", "[a] done", "[a] state(pending)", "[a] state(failed)", "[a] go_failed",
+                   "[a] state(achieved)", "[a] state(finished)"]
+
+
+def test_a_failure_gives_the_failed_goal_its_reason_and_has_failure_plan(tmp_path):
+    # Jason's generateGoalDeletion: the top goal (sub) failed[reason(ia_failed)], then executing[reason(
+    # has_failure_plan)]; the -!go plan's end is go's achieved; an initial goal is pending first.
+    out = _run(tmp_path, """
+        !start.
+        +!start <- !go(1); .print(after).
+        +!go(X) <- !sub(X).
+        +!sub(X) <- .fail.
+        -!go(X) <- .print(go_failed).
+        ^!go(X)[state(S)[reason(R)]] <- .print(go(S, R)).
+        ^!sub(X)[state(S)[reason(R)]] <- .print(sub(S, R)).
+        ^!start[state(S)[reason(R)]] <- .print(start(S, R)).
+    """)
+    states = [line for line in out if "(" in line]
+    assert states == ['[a] start(pending,"")', '[a] start(executing,"")', '[a] go(pending,"")', '[a] go(executing,"")',
+                      '[a] sub(pending,"")', '[a] sub(executing,"")', "[a] sub(failed,ia_failed)",
+                      "[a] sub(executing,has_failure_plan)", '[a] go(achieved,"")', '[a] go(finished,"")',
+                      '[a] start(achieved,"")', '[a] start(finished,"")']
+
+
+def test_a_failure_without_a_failure_plan_finishes_every_goal_of_the_intention(tmp_path):
+    out = _run(tmp_path, """
+        !start.
+        +!start <- !go.
+        +!go <- .fail.
+        ^!G[state(S)[reason(R)]] : S \\== pending & S \\== executing <- .print(G, " ", S, " ", R).
+    """)
+    assert [line for line in out if line.startswith(("[a] go ", "[a] start "))] == [
+        "[a] go failed ia_failed", "[a] go finished ", "[a] start failed ", "[a] start finished "]

@@ -96,7 +96,9 @@ class AslAgent(Steps, Failures):
         for lit in list(self.program.beliefs) + list(extra_beliefs):  # in their order, as Jason keeps them
             self.add_belief(with_source(lit, SRC_SELF), None, at_start=False)
         for lit, _span in list(self.program.goals) + [(g, None) for g in extra_goals]:
-            self.events.append(Event("+", "achieve", with_source(fresh(lit), SRC_SELF)))
+            goal = with_source(fresh(lit), SRC_SELF)
+            self.events.append(Event("+", "achieve", goal))
+            self.goal_state(goal, "pending")
 
     def add_rule(self, rule: P.Rule, *, at_start: bool = False) -> None:
         """Add a rule after (or before) the others of its head's key."""
@@ -253,7 +255,7 @@ class AslAgent(Steps, Failures):
 
     def has_work(self) -> bool:
         """Something to do in the next cycle: an event, a message or a running intention."""
-        return bool(self.events or self.running or self.mailbox)
+        return bool(self.events or self.running or self.mailbox or self._meta_events)
 
     def cycle(self) -> bool:
         """One reasoning cycle; True when it did something."""
@@ -278,9 +280,8 @@ class AslAgent(Steps, Failures):
     def _cycle(self) -> bool:
         self.cycles += 1
         did = False
-        if self._meta_events:  # Jason: goal states are taken before any other event
-            self.events.extendleft(reversed(self._meta_events))
-            self._meta_events.clear()
+        if self._meta_events:  # Jason: goal states are taken before any other event, after the older goal states
+            self._queue_meta_events()
         self._wake_timed()
         if self.runtime.environment is not None:
             did = self.perceive() or did
@@ -301,7 +302,21 @@ class AslAgent(Steps, Failures):
             if it is not None:
                 self.step(it)
                 did = True
-        return did
+        return did or bool(self._meta_events)  # (goal states of a wake: a cycle more to take them)
+
+    def _queue_meta_events(self) -> None:
+        """This cycle's goal states into the queue: first, but behind those still there (Jason's insertMetaEvent)."""
+        events, pos = self.events, 0
+        for ev in events:
+            if ev.op != "^":
+                break
+            pos += 1
+        if pos == 0:
+            events.extendleft(reversed(self._meta_events))
+        else:
+            for k, ev in enumerate(self._meta_events):
+                events.insert(pos + k, ev)
+        self._meta_events.clear()
 
     def _sleep_events(self) -> bool:
         """Jason's ``+jag_sleeping`` when the agent has nothing to do, ``+jag_awaking`` when it has again."""

@@ -7,6 +7,8 @@ Jason's annotations: ``error(Id)``, ``error_msg(M)``, ``code(Step)``,
 
 from __future__ import annotations
 
+from typing import Any
+
 from .intentions import IM, Event, Intention, PlanFailed, step_term
 from .solver import holds_once
 from .terms import Struct, annot_list, resolve, to_text
@@ -23,13 +25,16 @@ class Failures:
         """The plan on top of ``it`` failed: post ``-!g`` for the nearest goal with a failure plan, or drop ``it``."""
         stack = it.stack
         annots = self._error_annots(it, exc)
+        goal = None  # the goal that failed, when not the top means' (an event that found no plan)
         if ev is not None and ev.kind == "achieve" and ev.op == "+":
             # the goal itself found no plan: its own -!g, if any, takes the failure
             lit = ev.literal
             flit = Struct(lit.functor, lit.args, annot_list(lit.annots) + annots, lit.neg) if type(lit) is Struct else lit
             if self.has_relevant("-", "achieve", flit):
+                self._failed_states(it, exc, True, lit)
                 self._push_failure(it, len(stack), flit, len(stack))
                 return
+            goal = lit
         # Below a failure plan already running, only: its own goal has failed once.
         limit = min((im.fail_base for im in stack if im.fail_base is not None), default=len(stack))
         for k in range(min(limit, len(stack)) - 1, -1, -1):
@@ -41,13 +46,36 @@ class Failures:
                 continue
             flit = Struct(lit.functor, lit.args, annot_list(lit.annots) + annots, lit.neg)
             if self.has_relevant("-", "achieve", flit):
+                self._failed_states(it, exc, True, goal)
                 self._push_failure(it, k, flit, k)
                 return
+        self._failed_states(it, exc, False, goal)
         self._drop_failed(it, exc, ev)
 
+    def _failed_states(self, it: Intention, exc: PlanFailed, handled: bool, goal: Any = None) -> None:
+        """Jason's goal states of a failure (generateGoalDeletion): the failed goal ``failed[reason(R)]``, then
+        ``executing[reason(has_failure_plan)]`` when a -!g plan takes it, else ``finished``, and the goals below
+        ``failed`` and ``finished``. The failed goal is the top means' (``goal``: the event's that found no plan)."""
+        if not self._meta_plans:
+            return
+        below = [im for im in reversed(it.stack) if im.op == "+" and im.kind == "achieve"]
+        if goal is None:
+            top = it.stack[-1] if it.stack else None
+            if top is None or top.kind != "achieve":
+                return
+            goal = resolve(top.literal, top.env)
+            below = [im for im in below if im is not top]
+        self.goal_state(goal, "failed", _REASONS.get(exc.error, Struct("ia_failed")))
+        if handled:
+            self.goal_state(goal, "executing", Struct("has_failure_plan"))
+            return
+        self.goal_state(goal, "finished")
+        for im in below:
+            lit = resolve(im.literal, im.env)
+            self.goal_state(lit, "failed")
+            self.goal_state(lit, "finished")
+
     def _push_failure(self, it: Intention, base: int, flit: Struct, k: int) -> None:
-        if self._meta_plans:
-            self.goal_state(Struct(flit.functor, flit.args, (), flit.neg), "failed")
         relevant = self.relevant("-", "achieve", flit)
         for plan, env in relevant:
             if plan.context is not None:
@@ -93,6 +121,12 @@ class Failures:
             annots.append(Struct("code_src", (_url(self.program.path or span.file),)))
             annots.append(Struct("code_line", (span.line,)))
         return tuple(annots)
+
+
+#: The ``reason`` of a goal's ``failed`` state: Jason's for each failure (an internal action's: ``ia_failed``).
+_REASONS = {e: Struct(e) for e in ("action_failed", "constraint_failed", "test_goal_failed", "ask_failed",
+                                   "wait_timeout", "deadline_reached")}
+_REASONS.update(no_relevant=Struct("no_relevant_plan"), no_applicable=Struct("no_applicable_plan"))
 
 
 def _url(path: str) -> str:

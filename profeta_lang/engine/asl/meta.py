@@ -233,6 +233,11 @@ def _drop_event(agent, it, im, args, env):
 def _fail_goal(agent, it, im, args, env):
     """``.fail_goal(G)``: each intention pursuing G fails there, as if G's plan had failed (``-!G``)."""
     pattern = resolve(args[0], env)
+    for ev in agent.events:
+        # A goal not yet intended: its event becomes -!G (Jason's fail_goal.dropInEvent), G failed.
+        if ev.op == "+" and ev.kind == "achieve" and unify(pattern, ev.literal, {}) is not None:
+            agent.goal_state(ev.literal, "failed", Struct("drop_by_fail_goal"))
+            ev.op = "-"
     for other in agent.intentions():
         for k in range(len(other.stack) - 1, -1, -1):
             frame = other.stack[k]

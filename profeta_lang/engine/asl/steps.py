@@ -81,12 +81,12 @@ class Steps:
                 self.running.append(it)
                 return
             stack.pop()
-            if top.fail_base is not None:  # a -!g plan ended: drop the failed goal's means too
-                del stack[top.fail_base:]
-            elif top.op == "+" and top.kind == "achieve" and self._meta_plans:
+            if top.kind == "achieve" and top.op != "^" and self._meta_plans:  # a -!g plan's goal too, as Jason
                 lit = resolve(top.literal, top.env)
                 self.goal_state(lit, "achieved")
                 self.goal_state(lit, "finished")
+            if top.fail_base is not None:  # a -!g plan ended: drop the failed goal's means too
+                del stack[top.fail_base:]
             if not stack:
                 return
             caller = stack[-1]
