@@ -81,3 +81,33 @@ def test_a_failure_without_a_failure_plan_finishes_every_goal_of_the_intention(t
     """)
     assert [line for line in out if line.startswith(("[a] go ", "[a] start "))] == [
         "[a] go failed ia_failed", "[a] go finished ", "[a] start failed ", "[a] start finished "]
+
+
+def test_succeed_goal_on_a_goal_still_an_event_removes_it_as_achieved(tmp_path):
+    out = _run(tmp_path, """
+        !start.
+        +!go(X, Y) <- .print(go_started); .wait(200).
+        ^!go(X, Y)[state(S)[reason(R)]] <- .print(state(S, R)).
+        +!start <- !!go(1, 3); .succeed_goal(go(1, 3)); .wait(100);
+           if (.desire(go(1, 3))) { .print(d2) } else { .print(nod2) }.
+    """)
+    assert out == ['[a] state(pending,"")', '[a] state(achieved,"")', '[a] state(finished,"")', "[a] nod2"]
+
+
+def test_succeed_goal_ends_the_means_above_the_goal_and_the_intention_goes_on_after_it(tmp_path):
+    # Jason 3.3 prints just this: only the goal named is achieved (not sub above it); top goes on after !go;
+    # an intention's own goal ends there, the plan that called .succeed_goal with it.
+    out = _run(tmp_path, """
+        !start. !other. !g3.
+        +!go(X) <- !sub(X); .print(go_after_sub).
+        +!sub(X) <- .wait(200); .print(sub_end).
+        +!top <- !go(1); .print(top_after_go).
+        ^!G[state(achieved)] <- .print(G, " achieved").
+        +!start <- !top.
+        +!other <- .wait(50); .succeed_goal(go(_)); .print(other_end).
+        +!g3 <- !self; .print(g3_after_self).
+        +!self <- !s2; .print(self_after_s2).
+        +!s2 <- .succeed_goal(self); .print(not_here).
+    """)
+    assert out == ["[a] g3_after_self", "[a] self achieved", "[a] g3 achieved", "[a] top_after_go", "[a] other_end",
+                   "[a] go(1) achieved", "[a] top achieved", "[a] start achieved", "[a] other achieved"]

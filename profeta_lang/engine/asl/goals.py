@@ -103,18 +103,51 @@ def _drop_all_intentions(agent, it, im, args, env):
 
 @_step(".succeed_goal")
 def _succeed_goal(agent, it, im, args, env):
-    """``.succeed_goal(G)``: the intended means of G and those above it end as if G were achieved."""
+    """``.succeed_goal(G)``: G ends as if achieved (Jason's succeed_goal.drop): its event goes, or its intended
+    means and those above it; the intention below goes on after the ``!G`` step."""
     pattern = resolve(args[0], env)
+    for ev in list(agent.events):
+        other = ev.intention
+        if other is not None and _pursues(other, pattern):
+            continue  # the intention's own goal: dropped below
+        if ev.op == "+" and ev.kind == "achieve" and unify(pattern, ev.literal, {}) is not None:
+            agent.events.remove(ev)
+            _achieved(agent, ev.literal)
+            if other is not None and other.stack:  # the !G step that posted it is done
+                other.stack[-1].todo.pop()
+                agent.clear(other)
     for other in agent.intentions():
-        for k, frame in enumerate(other.stack):
-            if frame.kind == "achieve" and frame.op == "+" and unify(pattern, resolve(frame.literal, frame.env), {}) is not None:
-                for upper in other.stack[k:]:
-                    upper.todo.clear()
-                if other is not it:
-                    if other not in agent.running:
-                        agent.detach(other)
-                        agent.clear(other)
-                break
+        k = _lowest_goal(other, pattern)
+        if k is None:
+            continue
+        frame = other.stack[k]
+        del other.stack[k:]
+        _achieved(agent, resolve(frame.literal, frame.env))
+        if other is it:
+            if it.stack:  # this step's intention: its own !G step is done too (step() clears it after)
+                it.stack[-1].todo.pop()
+            continue
+        agent.detach(other)
+        if other.stack:
+            other.stack[-1].todo.pop()
+            agent.clear(other)
+
+
+def _pursues(it, pattern) -> bool:
+    return _lowest_goal(it, pattern) is not None
+
+
+def _lowest_goal(it, pattern):
+    """The place in the stack of the lowest intended means for goal ``pattern`` (Jason's dropGoal takes all)."""
+    for k, frame in enumerate(it.stack):
+        if frame.kind == "achieve" and frame.op == "+" and unify(pattern, resolve(frame.literal, frame.env), {}) is not None:
+            return k
+    return None
+
+
+def _achieved(agent, lit) -> None:
+    agent.goal_state(lit, "achieved")
+    agent.goal_state(lit, "finished")
 
 
 @_step(".suspend")
