@@ -8,9 +8,19 @@ internal actions of ``jason/stdlib`` (``.suspend``, ``.resume``, ``.desire``,
 
 from __future__ import annotations
 
+import itertools
 from pathlib import Path
 
+import pytest
+
 from profeta_lang.asl import load_system
+from profeta_lang.engine.asl.intentions import Intention
+
+
+@pytest.fixture(autouse=True)
+def _fresh_intention_ids(monkeypatch):
+    """Intention ids count from 1 in each test (Jason's, like ours, count over the whole process)."""
+    monkeypatch.setattr(Intention, "_ids", itertools.count(1))
 
 
 def _run(tmp_path: Path, text: str, **run) -> list[str]:
@@ -111,3 +121,45 @@ def test_succeed_goal_ends_the_means_above_the_goal_and_the_intention_goes_on_af
     """)
     assert out == ["[a] g3_after_self", "[a] self achieved", "[a] g3 achieved", "[a] top_after_go", "[a] other_end",
                    "[a] go(1) achieved", "[a] top achieved", "[a] start achieved", "[a] other achieved"]
+
+
+def test_suspend_takes_a_goal_still_an_event_out_of_the_queue_until_resume(tmp_path):
+    # Jason 3.3 prints just this: a suspended event is still a desire, not an intention; resumed, it is queued
+    # again (pending); .intention says the stepping one is running, a .wait's one waiting[reason(wait(Id)[time(Ms)])].
+    out = _run(tmp_path, """
+        !start.
+        +!go(X, Y) <- .print(go_started); .wait(300); .print(go_end).
+        ^!go(X, Y)[state(S)[reason(R)]] <- .print(state(S, R)).
+        @[atomic] +!start <- !!go(1, 3);
+           .suspend(go(1, 3));
+           if (.desire(go(1, 3))) { .print(d2) } else { .print(nod2) };
+           if (.intend(go(1, 3))) { .print(i2) } else { .print(noi2) };
+           !!later.
+        +!later <- .wait(50);
+           .resume(go(1, 3)); .wait(10);
+           if (.intend(go(1, 3))) { .print(i4) } else { .print(noi4) };
+           .findall(p(I, S), .intention(I, S), L2); .print(L2).
+    """)
+    assert out == ["[a] d2", "[a] noi2", '[a] state(pending,"")', "[a] state(suspended,suspend_ia)",
+                   "[a] state(resumed,resume_ia)", '[a] state(pending,"")', "[a] go_started", '[a] state(executing,"")',
+                   "[a] state(waiting,wait(7)[time(300)])", "[a] i4",
+                   "[a] [p(4,running),p(7,waiting[reason(wait(7)[time(300)])])]", "[a] go_end",
+                   '[a] state(executing,"")', '[a] state(achieved,"")', '[a] state(finished,"")']
+
+
+def test_a_suspended_intention_whose_wait_ends_waits_for_resume_alone(tmp_path):
+    # Jason 3.3 prints just this: suspended in its .wait(100), w is not intended but still desired; its wait
+    # over, it is suspended[reason(suspended-1)] until .resume(w), then executing again.
+    out = _run(tmp_path, """
+        !w. !ctl.
+        +!w <- .wait(100); .print(w2).
+        ^!w[state(S)[reason(R)]] : S \\== pending <- .print(S, " ", R).
+        +!ctl <- .wait(10); .suspend(w); .findall(p(I, S), .intention(I, S), L); .print(L);
+           if (.intend(w)) { .print(iw) } else { .print(noiw) };
+           if (.desire(w)) { .print(dw) } else { .print(nodw) };
+           .wait(200); .print(after_wait); .resume(w); .print(resumed).
+    """)
+    assert out == ["[a] executing ", "[a] waiting wait(1)[time(100)]", "[a] suspended suspend_ia",
+                   "[a] [p(4,running),p(1,suspended),p(5,running)]", "[a] noiw", "[a] dw", "[a] suspended suspended-1",
+                   "[a] after_wait", "[a] w2", "[a] resumed", "[a] resumed resume_ia", "[a] executing ", "[a] achieved ",
+                   "[a] finished "]

@@ -74,6 +74,7 @@ class AslAgent(Steps, Failures):
         self.events: deque[Event] = deque()
         self.running: deque[Intention] = deque()
         self.waiting: list[Intention] = []
+        self.suspended_events: list[Event] = []  # events .suspend(G) took out of the queue, until .resume(G)
         self.mailbox: deque = deque()
         self.random = JavaRandom(seed)
         self.stopped = False
@@ -445,10 +446,12 @@ class AslAgent(Steps, Failures):
     # ------------------------------------------------------------ goals and intentions (for .desire, .drop_desire, ...)
 
     def intentions(self) -> list[Intention]:
+        """Every intention, in Jason's order (Circumstance.getAllIntentions): the one stepping, those whose
+        event is queued, then suspended with it, the waiting ones, the running ones."""
         seen: list[Intention] = []
         current = [self.current] if self.current is not None else []
-        for it in current + list(self.running) + self.waiting + [e.intention for e in self.events
-                                                                 if e.intention is not None]:
+        for it in current + [e.intention for e in self.events if e.intention is not None] + [
+                e.intention for e in self.suspended_events if e.intention is not None] + self.waiting + list(self.running):
             if it not in seen and it.stack:
                 seen.append(it)
         return seen

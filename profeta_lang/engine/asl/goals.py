@@ -7,20 +7,23 @@ from __future__ import annotations
 
 from .actions import _context, _step
 from .intentions import IntentionDropped, Suspend
-from .terms import resolve
+from .terms import Struct, resolve
 from .unify import unify
 
 __all__: list[str] = []
 
 
 def _goal_literals(agent, state: str):
-    """(literal, intention) for each goal: ``desire``: every goal event and intended goal; ``intend``: intended ones."""
+    """(literal, intention) for each goal: ``desire``: every goal event and intended goal; ``intend``: intended ones
+    (not suspended)."""
     out = []
-    if state == "desire":
-        for ev in agent.events:
+    if state == "desire":  # Jason's desire: the events, the suspended ones, then every intention
+        for ev in list(agent.events) + agent.suspended_events:
             if ev.kind == "achieve" and ev.op == "+":
                 out.append((ev.literal, ev.intention))
     for it in agent.intentions():
+        if state == "intend" and it.suspended_by_user:  # Jason's intend leaves the suspended intentions out
+            continue
         for im in it.stack:
             if im.kind == "achieve" and im.op == "+":
                 out.append((resolve(im.literal, im.env), it))
@@ -152,30 +155,84 @@ def _achieved(agent, lit) -> None:
 
 @_step(".suspend")
 def _suspend_goal(agent, it, im, args, env):
+    """``.suspend(G)``: the intentions pursuing G, and G's events, wait for ``.resume(G)`` (Jason's suspend);
+    with no argument, this intention. Their goals' state: ``suspended[reason(suspend_ia)]``."""
     if not args:
+        it.suspended_by_user = True
         raise Suspend(what="suspended")
     pattern = resolve(args[0], env)
-    for other in agent.intentions():
-        if any(f.kind == "achieve" and unify(pattern, resolve(f.literal, f.env), {}) is not None for f in other.stack):
+    for other in list(agent.waiting):  # waiting already (.wait, an answer): suspended as well, where they are
+        if other is not it and _pursues(other, pattern):
             other.suspended_by_user = True
-            agent.goal_state(pattern, "suspended")
-            if other in agent.running and other is not it:
-                agent.running.remove(other)
-                agent.waiting.append(other)
-                other.waiting = Suspend(what="suspended")
-    if it.suspended_by_user:
+            agent.goal_state(pattern, "suspended", _SUSPEND_IA)
+    for other in list(agent.running):
+        if other is not it and _pursues(other, pattern):
+            other.suspended_by_user = True
+            agent.running.remove(other)
+            agent.waiting.append(other)
+            other.waiting = Suspend(what="suspended")
+            _top_state(agent, other, "suspended", _SUSPEND_IA)
+    self_too = _pursues(it, pattern)
+    for ev in list(agent.events):
+        other = ev.intention
+        if (ev.op == "+" and ev.kind == "achieve" and unify(pattern, ev.literal, {}) is not None) or (
+                other is not None and _pursues(other, pattern)):
+            agent.events.remove(ev)
+            agent.suspended_events.append(ev)
+            if other is not None:
+                other.suspended_by_user = True
+            if ev.op == "+" and ev.kind == "achieve":
+                agent.goal_state(ev.literal, "suspended", _SUSPEND_IA)
+    if self_too:
+        it.suspended_by_user = True
         raise Suspend(what="suspended")
 
 
 @_step(".resume")
 def _resume(agent, it, im, args, env):
+    """``.resume(G)``: what ``.suspend(G)`` suspended goes on: ``resumed[reason(resume_ia)]``; an intention
+    that waits for something else too (a ``.wait``) waits on; a suspended event is queued again (``pending``)."""
     pattern = resolve(args[0], env)
     for other in list(agent.waiting):
-        if any(f.kind == "achieve" and unify(pattern, resolve(f.literal, f.env), {}) is not None for f in other.stack):
+        if other.suspended_by_user and _pursues(other, pattern):
             other.suspended_by_user = False
-            agent.goal_state(pattern, "resumed")
-            other.waiting = None
-            agent.waiting.remove(other)
-            agent.clear(other)
+            _top_state(agent, other, "resumed", _RESUME_IA)
+            sus = other.waiting
+            if sus is not None and sus.what == "suspended" and sus.until is None and sus.pattern is None \
+                    and sus.reply is None and sus.condition is None:  # suspended by .suspend only
+                other.waiting = None
+                agent.waiting.remove(other)
+                _top_state(agent, other, "executing", "")
+                agent.clear(other)
+            else:
+                _top_state(agent, other, "waiting", _wait_reason(other))
+    for ev in list(agent.suspended_events):
+        other = ev.intention
+        if (ev.op == "+" and ev.kind == "achieve" and unify(pattern, ev.literal, {}) is not None) or (
+                other is not None and _pursues(other, pattern)):
+            agent.suspended_events.remove(ev)
+            if other is None:
+                agent.goal_state(ev.literal, "resumed", _RESUME_IA)
+            else:
+                other.suspended_by_user = False
+                _top_state(agent, other, "resumed", _RESUME_IA)
+            agent.events.append(ev)
+            if ev.op == "+" and ev.kind == "achieve":
+                agent.goal_state(ev.literal, "pending")
 
 
+_SUSPEND_IA = Struct("suspend_ia")
+_RESUME_IA = Struct("resume_ia")
+
+
+def _top_state(agent, it, state: str, reason) -> None:
+    """A state of the goal on top of ``it`` (Jason's intention listeners look at its top means only)."""
+    top = it.stack[-1] if it.stack else None
+    if top is not None and top.op == "+" and top.kind == "achieve":
+        agent.goal_state(resolve(top.literal, top.env), state, reason)
+
+
+def _wait_reason(it):
+    """Why ``it`` waits, as Jason says it: ``wait(Id)[time(Ms)]`` inside a ``.wait(Ms)``, else ``""``."""
+    ms = getattr(it.waiting, "ms", None)
+    return Struct("wait", (it.id,), (Struct("time", (ms,)),)) if ms is not None else ""

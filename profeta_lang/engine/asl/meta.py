@@ -99,10 +99,15 @@ def intention_term(it: Intention, step: Any = None) -> tuple:
 
 
 def _state(agent, it: Intention) -> Struct:
-    if it in agent.running:
+    """Jason's state by the intention's place: running (also the one stepping and one whose event is queued),
+    suspended, or ``waiting[reason(R)]`` (R: ``wait(Id)[time(Ms)]`` inside a ``.wait(Ms)``)."""
+    if it is agent.current or it in agent.running or any(ev.intention is it for ev in agent.events):
         return Struct("running")
     if it.suspended_by_user:
         return Struct("suspended")
+    reason = _reason(it)
+    if type(reason) is Struct:
+        return Struct("waiting", (), (Struct("reason", (reason,)),))
     return Struct("waiting")
 
 

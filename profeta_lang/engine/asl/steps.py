@@ -263,11 +263,17 @@ class Steps:
     def _suspend(self, it: Intention, sus: Suspend) -> None:
         it.waiting = sus
         self.waiting.append(it)
-        if self._meta_plans:
-            for im in reversed(it.stack):
-                if im.op == "+" and im.kind == "achieve":
-                    self.goal_state(resolve(im.literal, im.env), "suspended" if it.suspended_by_user else "waiting")
-                    break
+        if self._meta_plans:  # Jason's intention listeners: the goal on top, why it waits
+            if it.suspended_by_user:
+                self._top_goal_state(it, "suspended", Struct("suspend_ia"))
+            else:
+                ms = sus.ms
+                self._top_goal_state(it, "waiting", "" if ms is None else Struct("wait", (it.id,), (Struct("time", (ms,)),)))
+
+    def _top_goal_state(self, it: Intention, state: str, reason: Any = "") -> None:
+        top = it.stack[-1] if it.stack else None
+        if top is not None and top.op == "+" and top.kind == "achieve":
+            self.goal_state(resolve(top.literal, top.env), state, reason)
 
     def _wake_timed(self) -> None:
         if not self.waiting:
@@ -281,7 +287,13 @@ class Steps:
                 if e is not None:
                     self._wake(it, im, sus, e)
                     continue
-            if sus is not None and sus.until is not None and now >= sus.until and not it.suspended_by_user:
+            if sus is not None and sus.until is not None and now >= sus.until and it.suspended_by_user:
+                if _plain_wait(sus):
+                    # Jason's .wait(Ms) over while .suspend(G) holds it: it waits for .resume(G) alone now
+                    it.waiting = Suspend(what="suspended")
+                    self._top_goal_state(it, "suspended", Struct(f"suspended-{it.id}"))
+                continue
+            if sus is not None and sus.until is not None and now >= sus.until:
                 self.waiting.remove(it)
                 it.waiting = None
                 im = it.stack[-1]
@@ -291,6 +303,8 @@ class Steps:
                     except PlanFailed as exc:
                         self.fail(it, exc)
                         continue
+                if self._meta_plans:
+                    self._top_goal_state(it, "executing")
                 self.clear(it)
 
     def wake_on_event(self, op: str, kind: str, lit: Any) -> None:
@@ -314,10 +328,17 @@ class Steps:
         it.waiting = None
         if sus.on_wake is not None:
             sus.on_wake(im)
+        if self._meta_plans:
+            self._top_goal_state(it, "executing")
         self.clear(it)
 
     def next_wake(self) -> float | None:
         """The earliest time a waiting intention wakes, or None."""
         times = [it.waiting.until for it in self.waiting if it.waiting is not None and it.waiting.until is not None
-                 and not it.suspended_by_user]
+                 and (not it.suspended_by_user or _plain_wait(it.waiting))]  # (a suspended one's .wait(Ms) ends too)
         return min(times) if times else None
+
+
+def _plain_wait(sus: Suspend) -> bool:
+    """A ``.wait(Ms)``: a time alone, nothing that ends it sooner or fails it."""
+    return sus.on_timeout is None and sus.pattern is None and sus.condition is None and sus.reply is None
