@@ -163,3 +163,15 @@ def test_a_suspended_intention_whose_wait_ends_waits_for_resume_alone(tmp_path):
                    "[a] [p(4,running),p(1,suspended),p(5,running)]", "[a] noiw", "[a] dw", "[a] suspended suspended-1",
                    "[a] after_wait", "[a] w2", "[a] resumed", "[a] resumed resume_ia", "[a] executing ", "[a] achieved ",
                    "[a] finished "]
+
+
+def test_what_a_variable_takes_of_a_plans_body_prints_as_steps_without_braces(tmp_path):
+    # Jason 3.3 prints just this; so .substring(".print(", B, 0) holds for a plan's body B.
+    out = _run(tmp_path, """
+        !t.
+        +!t <- X = { .print(a); .print(b); .print(c) }; X = { A; R }; .print(A, "|", R);
+           Y = {+!g <- .print(a); .print(b)}; Y = {+!T <- B}; .print(B);
+           if (.substring(".print(", B, 0)) { .print(ok) };
+           Z = {+!g <- .print(a); .print(b)}; Z = {+!T2 <- B1; B2}; .print(B1, "|", B2).
+    """)
+    assert out == ["[a] .print(a)|{ .print(b); .print(c) }", "[a] .print(a); .print(b)", "[a] ok", "[a] .print(a)|.print(b)"]

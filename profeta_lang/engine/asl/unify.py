@@ -105,7 +105,7 @@ def _unify_plan_terms(a: Any, b: Any, env: dict) -> dict | None:
         env = unify(a.context if a.context is not None else TRUE, b.context if b.context is not None else TRUE, env)
         if env is None:
             return None
-        return unify_bodies(a.body, b.body, env)
+        return unify_bodies(a.body, b.body, env, in_plan=True)
     if ta is P.Trigger or tb is P.Trigger:  # {+!g} as a trigger against {+!g} read as a body of one step
         x, y = P.trigger_of(a), P.trigger_of(b)
         return None if x is None or y is None else _unify_triggers(x, y, env)
@@ -146,8 +146,10 @@ def step_term(step: Any) -> Any:
     return None
 
 
-def unify_bodies(a: tuple, b: tuple, env: dict) -> dict | None:
-    """Two plan bodies: step by step; a variable step takes one step (``{ A; _ }``), the last one what is left."""
+def unify_bodies(a: tuple, b: tuple, env: dict, in_plan: bool = False) -> dict | None:
+    """Two plan bodies: step by step; a variable step takes one step (``{ A; _ }``), the last one what is left.
+
+    What a variable takes of a plan's body (``{+!g <- B}``) Jason prints without braces, as a step."""
     while True:
         if not a:
             if b and _var_step(b[0]) is not None:
@@ -159,7 +161,9 @@ def unify_bodies(a: tuple, b: tuple, env: dict) -> dict | None:
         v = _var_step(a[0])
         if v is not None:
             if len(a) == 1:
-                return unify(v, body_term(b), env)
+                rest = body_term(b)
+                rest.bare = in_plan
+                return unify(v, rest, env)
             if not b:
                 return None
             head = body_term((b[0],))
