@@ -44,7 +44,7 @@ def test_an_intention_as_a_term_evaluates_no_function_inside_a_plan_it_holds(tmp
     assert out == ["[a] 7.320427537419555"]
 
 
-def test_fail_goal_on_a_goal_still_an_event_makes_it_a_deletion_event(tmp_path):
+def test_r32_fail_goal_on_a_goal_still_an_event_makes_it_a_deletion_event(tmp_path):
     # Jason's fail_goal.dropInEvent: +!go's event becomes -!go (no longer a desire), go's state is failed;
     # the -!go plan's end is go's achieved and finished. Goal states keep their order in the queue.
     out = _run(tmp_path, """
@@ -62,7 +62,7 @@ def test_fail_goal_on_a_goal_still_an_event_makes_it_a_deletion_event(tmp_path):
                    "[a] state(achieved)", "[a] state(finished)"]
 
 
-def test_a_failure_gives_the_failed_goal_its_reason_and_has_failure_plan(tmp_path):
+def test_r32_a_failure_gives_the_failed_goal_its_reason_and_has_failure_plan(tmp_path):
     # Jason's generateGoalDeletion: the top goal (sub) failed[reason(ia_failed)], then executing[reason(
     # has_failure_plan)]; the -!go plan's end is go's achieved; an initial goal is pending first.
     out = _run(tmp_path, """
@@ -93,7 +93,7 @@ def test_a_failure_without_a_failure_plan_finishes_every_goal_of_the_intention(t
         "[a] go failed ia_failed", "[a] go finished ", "[a] start failed ", "[a] start finished "]
 
 
-def test_succeed_goal_on_a_goal_still_an_event_removes_it_as_achieved(tmp_path):
+def test_r32_succeed_goal_on_a_goal_still_an_event_removes_it_as_achieved(tmp_path):
     out = _run(tmp_path, """
         !start.
         +!go(X, Y) <- .print(go_started); .wait(200).
@@ -123,7 +123,7 @@ def test_succeed_goal_ends_the_means_above_the_goal_and_the_intention_goes_on_af
                    "[a] go(1) achieved", "[a] top achieved", "[a] start achieved", "[a] other achieved"]
 
 
-def test_suspend_takes_a_goal_still_an_event_out_of_the_queue_until_resume(tmp_path):
+def test_r32_suspend_takes_a_goal_still_an_event_out_of_the_queue_until_resume(tmp_path):
     # Jason 3.3 prints just this: a suspended event is still a desire, not an intention; resumed, it is queued
     # again (pending); .intention says the stepping one is running, a .wait's one waiting[reason(wait(Id)[time(Ms)])].
     out = _run(tmp_path, """
@@ -147,7 +147,7 @@ def test_suspend_takes_a_goal_still_an_event_out_of_the_queue_until_resume(tmp_p
                    '[a] state(executing,"")', '[a] state(achieved,"")', '[a] state(finished,"")']
 
 
-def test_a_suspended_intention_whose_wait_ends_waits_for_resume_alone(tmp_path):
+def test_r32_a_suspended_intention_whose_wait_ends_waits_for_resume_alone(tmp_path):
     # Jason 3.3 prints just this: suspended in its .wait(100), w is not intended but still desired; its wait
     # over, it is suspended[reason(suspended-1)] until .resume(w), then executing again.
     out = _run(tmp_path, """
@@ -175,3 +175,12 @@ def test_what_a_variable_takes_of_a_plans_body_prints_as_steps_without_braces(tm
            Z = {+!g <- .print(a); .print(b)}; Z = {+!T2 <- B1; B2}; .print(B1, "|", B2).
     """)
     assert out == ["[a] .print(a)|{ .print(b); .print(c) }", "[a] .print(a); .print(b)", "[a] ok", "[a] .print(a)|.print(b)"]
+
+
+def test_list_plans_prints_each_plan_of_the_library_ending_with_a_dot(tmp_path):
+    out = _run(tmp_path, """
+        !t.
+        +!t <- .list_plans({+!g(_)}).
+        +!g(X) <- .print(X).
+    """)
+    assert out == ['[a] @p__2[source(self),url("file:' + str(tmp_path / "a.asl") + '")] +!g(X) <- .print(X).']

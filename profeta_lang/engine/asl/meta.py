@@ -202,7 +202,7 @@ def _list_plans(agent, it, im, args, env):
     for plan in agent.plans:
         if trig is None or (plan.trigger.op == trig.op and plan.trigger.kind == trig.kind
                             and unify(trig.literal, plan.trigger.literal, {}) is not None):
-            agent.say(plan_text(plan))
+            agent.say(plan_text(plan) + ".")  # Jason's Plan.toString: a plan of the library ends with "."
 
 
 @_context(".relevant_rules")
