@@ -50,6 +50,22 @@ class _Numbered(dict):
         return self[var]
 
 
+class _Cloned(dict):
+    """For :func:`rename`: a bound variable becomes its value, itself cloned; an unbound one stays.
+
+    Jason's ``Unifier.getAsTerm`` clones each value, evaluating nothing: a
+    ``math.random`` inside a plan term bound in the intention does not draw.
+    """
+
+    def __init__(self, env: dict):
+        super().__init__()
+        self.env = env
+
+    def get(self, var, default=None):
+        value = self.env.get(var)
+        return var if value is None else rename(value, self)
+
+
 def _label_with_source(plan: P.Plan) -> Struct:
     """The label with ``code_line`` and ``code_src`` (Jason's ``addSourceInfoAsAnnots``)."""
     label, span = plan.label, plan.span
@@ -70,7 +86,8 @@ def im_term(im: IM, current: Any = None) -> Struct:
         steps = (current,) + steps  # Jason takes a step off the body after it ran
     body = rename(PlanTerm(steps, ""), _Numbered()).value  # Jason's makeVarsAnnon: new variables
     keys = _Numbered()
-    unifier = tuple(Struct("map", (keys.get(v), resolve(t, im.env))) for v, t in im.env.items() if type(v) is Var)
+    cloned = _Cloned(im.env)
+    unifier = tuple(Struct("map", (keys.get(v), rename(t, cloned))) for v, t in im.env.items() if type(v) is Var)
     return Struct("im", (_label_with_source(im.plan), PlanTerm(trig, trigger_text(trig)), PlanTerm(body, body_text(body)),
                          unifier))
 
@@ -82,10 +99,15 @@ def intention_term(it: Intention, step: Any = None) -> tuple:
 
 
 def _state(agent, it: Intention) -> Struct:
-    if it in agent.running:
+    """Jason's state by the intention's place: running (also the one stepping and one whose event is queued),
+    suspended, or ``waiting[reason(R)]`` (R: ``wait(Id)[time(Ms)]`` inside a ``.wait(Ms)``)."""
+    if it is agent.current or it in agent.running or any(ev.intention is it for ev in agent.events):
         return Struct("running")
     if it.suspended_by_user:
         return Struct("suspended")
+    reason = _reason(it)
+    if type(reason) is Struct:
+        return Struct("waiting", (), (Struct("reason", (reason,)),))
     return Struct("waiting")
 
 
@@ -180,7 +202,7 @@ def _list_plans(agent, it, im, args, env):
     for plan in agent.plans:
         if trig is None or (plan.trigger.op == trig.op and plan.trigger.kind == trig.kind
                             and unify(trig.literal, plan.trigger.literal, {}) is not None):
-            agent.say(plan_text(plan))
+            agent.say(plan_text(plan) + ".")  # Jason's Plan.toString: a plan of the library ends with "."
 
 
 @_context(".relevant_rules")
@@ -216,6 +238,11 @@ def _drop_event(agent, it, im, args, env):
 def _fail_goal(agent, it, im, args, env):
     """``.fail_goal(G)``: each intention pursuing G fails there, as if G's plan had failed (``-!G``)."""
     pattern = resolve(args[0], env)
+    for ev in agent.events:
+        # A goal not yet intended: its event becomes -!G (Jason's fail_goal.dropInEvent), G failed.
+        if ev.op == "+" and ev.kind == "achieve" and unify(pattern, ev.literal, {}) is not None:
+            agent.goal_state(ev.literal, "failed", Struct("drop_by_fail_goal"))
+            ev.op = "-"
     for other in agent.intentions():
         for k in range(len(other.stack) - 1, -1, -1):
             frame = other.stack[k]
