@@ -17,7 +17,6 @@ the line, a caret, and the engine is untouched.
 
 from __future__ import annotations
 
-import difflib
 import sys
 import threading
 from pathlib import Path
@@ -26,12 +25,13 @@ from typing import Any, Callable
 from ..core import ir
 from ..core.clock import RealClock
 from ..core.errors import Diagnostic, Severity
-from ..core.report import register_source, render
+from ..core.report import render
 from ..launch.build import build_engine, uses_virtual_time
 from ..views.trace import TextTrace
 from .attitudes import Attitudes
+from .base import BaseSession
 from .clock import PacedClock
-from .line import SOURCE, WORD, LineError
+from .line import LineError
 from .running import RunCommands
 from .show import ShowCommands
 
@@ -67,7 +67,7 @@ _SYNONYMS = {
 }
 
 
-class Session(Attitudes, ShowCommands, RunCommands):
+class Session(Attitudes, ShowCommands, RunCommands, BaseSession):
     """One REPL session: a program, its engine, and the commands that act on them.
 
     Args:
@@ -76,6 +76,10 @@ class Session(Attitudes, ShowCommands, RunCommands):
         rich_tables: draw tables with rich (a terminal); plain text otherwise.
         record: record the engine's external input to this file.
     """
+
+    COMMANDS = COMMANDS
+    SYNONYMS = _SYNONYMS
+    VALUES_HELP = "values use the language's syntax: 1, 2.5, \"text\", (1, 2); \"X\" and _ are variables"
 
     def __init__(
         self,
@@ -152,6 +156,9 @@ class Session(Attitudes, ShowCommands, RunCommands):
         self._pause(quiet=True)
         if not Path(path).is_file():
             raise LineError(f"no such file: {path}", column, column + len(path))
+        if Path(path).suffix in (".asl", ".mas2j"):
+            raise LineError(f"{path} is a Jason file: it has a session of its own", column, column + len(path),
+                            f"profeta repl {path}")
         if self.path is not None:
             # A fresh start: the program's own Python modules (a simulated world...) are imported anew.
             _forget_modules_under(Path(path).resolve().parent)
@@ -214,80 +221,8 @@ class Session(Attitudes, ShowCommands, RunCommands):
 
     # ------------------------------------------------------------ executing lines
 
-    def execute(self, line: str) -> bool:
-        """Run one command line; False when the session should end."""
-        text = line.rstrip("\r\n")
-        if not text.strip() or text.lstrip().startswith("#"):
-            return True
-        register_source(SOURCE, text + "\n")
-        try:
-            return self._dispatch(text)
-        except KeyboardInterrupt:
-            self.write("interrupted")
-        except LineError as exc:
-            self.write(render(exc.diagnostic))
-        except Exception as exc:  # never a traceback, never the end of the session
-            self.write(f"error: {type(exc).__name__}: {exc}")
-        return True
-
-    def _dispatch(self, text: str) -> bool:
-        stripped = text.lstrip()
-        col = len(text) - len(stripped) + 1
-        first = stripped[0]
-        if first in "+-!":
-            self._attitude(first, stripped[1:], col + 1)
-            return True
-        m = WORD.match(stripped)
-        if m is None:
-            raise LineError(f"a command starts with a name, +, - or !, not `{first}`", col, col + 1,
-                            "`help` lists the commands")
-        word = m.group(0)
-        rest = stripped[m.end():]
-        if rest.lstrip().startswith("(") and word not in ("kb", "plans"):
-            self._attitude("!", stripped, col)
-            return True
-        arg = rest.strip()
-        arg_col = col + m.end() + (len(rest) - len(rest.lstrip()))
-        handler = getattr(self, f"cmd_{word}", None)
-        if handler is None or word.startswith("_"):
-            close = ([_SYNONYMS[word]] if word in _SYNONYMS
-                     else difflib.get_close_matches(word, [c for c in COMMANDS if c[0].isalpha()], 1))
-            hint = f"did you mean `{close[0]}`?" if close else "`help` lists the commands"
-            if word in self.goal_names():
-                hint = f"to achieve the goal, write {word}(...)"
-            elif word in self.belief_names():
-                hint = f"to assert the belief, write +{word}(...); to see it, kb {word}(...)"
-            raise LineError(f"unknown command `{word}`", col, col + len(word), hint)
-        result = handler(arg, arg_col)
-        return result is not False
-
-    # ------------------------------------------------------------ session
-
-    def cmd_load(self, arg: str, col: int) -> None:
-        if not arg:
-            raise LineError("expected a file: load FILE", col)
-        self.load(arg, col)
-
-    def cmd_reload(self, arg: str, col: int) -> None:
-        self._no_arg("reload", arg, col)
-        if self.path is None:
-            raise LineError("nothing to reload: load FILE first", 1, 7)
-        self.load(self.path)
-
-    def cmd_help(self, arg: str, col: int) -> None:
-        width = max(len(c) + len(a) + 1 for c, (a, _) in COMMANDS.items())
-        for c, (a, text) in COMMANDS.items():
-            self.write(f"  {(c + ' ' + a).strip():<{width}}  {text}")
-        self.write("  values use the language's syntax: 1, 2.5, \"text\", (1, 2); \"X\" and _ are variables")
-
-    def cmd_quit(self, arg: str, col: int) -> bool:
-        return False
-
-    cmd_exit = cmd_quit
-
-    def _no_arg(self, cmd: str, arg: str, col: int) -> None:
-        if arg:
-            raise LineError(f"`{cmd}` takes no argument", col, col + len(arg))
+    def _signed(self, sign: str, text: str, col: int) -> None:
+        self._attitude(sign, text[1:], col + 1)
 
 
 def _forget_modules_under(directory: Path) -> None:

@@ -20,30 +20,7 @@ _MAX_SOLUTIONS = 1000
 
 
 class ShowCommands:
-    """``kb``, ``plans``, ``stage``, ``stages``, ``intentions``, ``events``; :meth:`table` draws their rows."""
-
-    # ------------------------------------------------------------ tables
-
-    def table(self, headers: list[str], rows: list[list[str]]) -> None:
-        if not rows:
-            return
-        if self.rich_tables:
-            from rich.console import Console
-            from rich.table import Table
-
-            t = Table(*headers, show_edge=False, header_style="bold")
-            for r in rows:
-                t.add_row(*r)
-            console = Console(force_terminal=True, width=max(80, _term_width()), highlight=False)
-            with console.capture() as cap:
-                console.print(t, end="")
-            self.write(cap.get().rstrip("\n"))
-            return
-        widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(headers)]
-        fmt = lambda cells: "  ".join(c.ljust(w) for c, w in zip(cells, widths)).rstrip()  # noqa: E731
-        self.write(fmt(headers))
-        for r in rows:
-            self.write(fmt(r))
+    """``kb``, ``plans``, ``stage``, ``stages``, ``intentions``, ``events`` (drawn by the session's ``table``)."""
 
     # ------------------------------------------------------------ inspection
 
@@ -158,12 +135,6 @@ class ShowCommands:
             return
         for i, e in enumerate(events):
             self.write(f"{i}: {e}")
-
-
-def _term_width() -> int:
-    import shutil
-
-    return shutil.get_terminal_size((100, 24)).columns
 
 
 def _shown(arg, env: dict) -> str:

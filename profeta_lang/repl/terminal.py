@@ -12,13 +12,15 @@ import threading
 from pathlib import Path
 from typing import Any, Iterable
 
+from .asl import AslSession, is_asl
+from .base import BaseSession
 from .line import LineError
 from .session import Session
 
 __all__ = ["main", "run_piped", "name_completer"]
 
 
-def run_piped(session: Session, lines: Iterable[str]) -> None:
+def run_piped(session: BaseSession, lines: Iterable[str]) -> None:
     """Execute ``lines`` one by one, each echoed after ``> `` (scripts, tests)."""
     for line in lines:
         text = line.rstrip("\r\n")
@@ -28,7 +30,7 @@ def run_piped(session: Session, lines: Iterable[str]) -> None:
             break
 
 
-def name_completer(session: Session) -> Any:
+def name_completer(session: Any) -> Any:
     """A prompt_toolkit completer of the session's commands and names (after ``+``, ``-``, ``!`` too)."""
     from prompt_toolkit.completion import Completer, Completion
 
@@ -45,7 +47,7 @@ def name_completer(session: Session) -> Any:
     return _Names()
 
 
-def _interactive(session: Session) -> None:
+def _interactive(session: Any) -> None:
     from prompt_toolkit import PromptSession
     from prompt_toolkit.history import FileHistory, InMemoryHistory
     from prompt_toolkit.patch_stdout import patch_stdout
@@ -58,7 +60,7 @@ def _interactive(session: Session) -> None:
     with patch_stdout(raw=True):
         while True:
             try:
-                line = prompt.prompt("profeta> ")
+                line = prompt.prompt(session.prompt_text())
             except KeyboardInterrupt:
                 session.interrupted()
                 continue
@@ -72,8 +74,12 @@ _WORD_BEFORE = re.compile(r"[A-Za-z_][A-Za-z0-9_\-]*\Z")
 
 
 def main(path: str | None = None, *, virtual: bool | None = None, record: str | None = None,
-         stdin: Any = None, stdout: Any = None) -> int:
-    """``profeta repl [FILE]``: interactive on a terminal, line by line when piped."""
+         stdin: Any = None, stdout: Any = None, seed: int | None = None) -> int:
+    """``profeta repl [FILE]``: interactive on a terminal, line by line when piped.
+
+    An ``.asl`` agent or a ``.mas2j`` project gets an :class:`~.asl.AslSession`, anything else a
+    :class:`~.session.Session`.
+    """
     stdin = stdin or sys.stdin
     interactive = stdin.isatty() and (stdout or sys.stdout).isatty()
     lock = threading.Lock()
@@ -84,7 +90,14 @@ def main(path: str | None = None, *, virtual: bool | None = None, record: str | 
             stream.write(text + "\n")
             stream.flush()
 
-    session = Session(write, virtual=virtual, rich_tables=interactive)
+    session: Any
+    if is_asl(path):
+        if record:
+            write("profeta: --record works with .pfa programs only")
+            return 2
+        session = AslSession(write, virtual=virtual, rich_tables=interactive, seed=seed)
+    else:
+        session = Session(write, virtual=virtual, rich_tables=interactive)
     try:
         if path is not None:
             try:

@@ -1,0 +1,2 @@
+!greet.
++!greet <- .send(bob, tell, hello(alice)); .print("told bob").

@@ -1,0 +1,1 @@
++hello(Who)[source(Who)] <- .print("hello from ", Who).
