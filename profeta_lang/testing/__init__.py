@@ -15,11 +15,19 @@ also usable without the fixture::
     run.eventually(stage("charge"), within=25)
     run.never(action('vacuum("office")'))
 
+Jason's agents run with :func:`run_asl` (``profeta.run("agent.asl")``)::
+
+    run = run_asl("counter.asl")
+    assert run.printed() == ["counting", "tick 1", "tick 2", "tick 3", "done"]
+    assert "count(3)" in run.beliefs() and "tick" in run.achieved()
+
 ``docs/testing.md`` is the tutorial. May import: :mod:`profeta_lang.launch`,
 :mod:`profeta_lang.views` and what is below them (the ``.pfa`` compiler only on
 first use: pytest loads the plugin in every session).
 """
 
+from .asl import AslBeliefs, AslRun, python_value, run_asl
+from .asl_watch import AslPlanChoice, GoalOutcome, Printed
 from .conditions import Condition, action, belief, failure, halted, plan, stage, state
 from .coverage import PlanCoverage
 from .faults import Fault, InjectedFault, fail_action, raise_in_sensor
@@ -35,4 +43,5 @@ __all__ = [
     "Condition", "action", "plan", "failure", "halted", "belief", "stage", "state",
     "ActionCall", "PlanChoice", "StageChange", "Failure", "Beliefs", "TraceLog",
     "check_golden", "normalise_paths", "GoldenMismatch", "PlanCoverage",
+    "run_asl", "AslRun", "AslBeliefs", "python_value", "Printed", "GoalOutcome", "AslPlanChoice",
 ]

@@ -4,7 +4,9 @@
 session; every run started by :func:`profeta_lang.testing.run_program` (or
 watched with :func:`profeta_lang.testing.watch`) registers its program's
 plans and counts the plans chosen. The table at the end of the session lists
-every plan with its count, so the plans no test exercised stand out.
+every plan with its count, so the plans no test exercised stand out. An
+``.asl`` run (:func:`profeta_lang.testing.run_asl`) registers and counts its
+agents' plans the same way (:meth:`PlanCoverage.add_plan`).
 """
 
 from __future__ import annotations
@@ -56,6 +58,15 @@ class PlanCoverage:
         for plan in program.plans:
             self.counts.setdefault(_key(plan), 0)
 
+    def add_plan(self, file: str, line: int, head: str, stage: str = "") -> None:
+        """Register one plan by where it is written and its head (an ``.asl`` plan: ``+!g(X) : c(X)``)."""
+        self.counts.setdefault((os.path.abspath(file), line, stage, head), 0)
+
+    def count_plan(self, file: str, line: int, head: str, stage: str = "") -> None:
+        """Count one choice of the plan registered with :meth:`add_plan`."""
+        key = (os.path.abspath(file), line, stage, head)
+        self.counts[key] = self.counts.get(key, 0) + 1
+
     def __call__(self, ev: TraceEvent) -> None:
         """The observer: count each plan chosen."""
         if ev.kind is TraceKind.PLAN:
@@ -79,7 +90,7 @@ class PlanCoverage:
         """The report: a header, one row per plan (count, ``file:line``, stage, head), a total."""
         rows = [(str(c), self._where(f, n), s, head) for (f, n, s, head), c in sorted(self.counts.items())]
         if not rows:
-            return ["no .pfa plans were run"]
+            return ["no plans were run"]
         ran = sum(1 for (_, _, _, _), c in self.counts.items() if c)
         head = ("runs", "where", "stage", "plan")
         widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(head[:3])]

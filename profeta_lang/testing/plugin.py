@@ -19,11 +19,14 @@ from typing import Any
 import pytest
 
 from . import coverage as _coverage
+from .asl import AslRun, run_asl
 from .golden import GoldenMismatch, check_golden
 from .run import LoadError, Run, run_program, watch
 from .script import ScriptError
 
 _WRITTEN = pytest.StashKey[list]()
+_ASL = (".asl", ".mas2j")
+_ASL_OPTIONS = {"until", "max_cycles", "wall_timeout", "virtual", "seed", "capture"}
 _COVERAGE = pytest.StashKey[Any]()
 
 
@@ -83,22 +86,44 @@ class Profeta:
                 return base / p
         return self._request.path.parent / p
 
-    def run(self, program: Any, **options: Any) -> Run:
-        """:func:`~profeta_lang.testing.run_program` on ``program`` (a path is resolved by :meth:`path`).
+    def run(self, program: Any, **options: Any) -> Any:
+        """Run ``program`` and return what happened.
 
-        A program that does not load, or a bad script, fails the test with its diagnostics.
+        A ``.pfa`` path or an ``ir.Program``: :func:`~profeta_lang.testing.run_program`, a
+        :class:`~profeta_lang.testing.Run`. An ``.asl`` agent, a ``.mas2j`` project or a list of
+        ``.asl`` paths: :func:`~profeta_lang.testing.run_asl`, an :class:`~profeta_lang.testing.AslRun`.
+        A path is resolved by :meth:`path`. A program that does not load, or a bad script, fails
+        the test with its diagnostics.
         """
+        if isinstance(program, (list, tuple)):
+            return self._asl([self._found(p) for p in program], options)
         if isinstance(program, (str, Path)):
-            found = self.path(program)
-            if not found.exists():
-                bases = dict.fromkeys(str(b) for b in (self._request.path.parent, Path.cwd(), self._request.config.rootpath))
-                pytest.fail(f"no such file: {program} (looked in {', '.join(bases)})", pytrace=False)
-            program = str(found)
+            program = self._found(program)
+            if Path(program).suffix in _ASL:
+                return self._asl([program], options)
         try:
             return run_program(program, **options)
         except (LoadError, ScriptError) as exc:
             problem = str(exc)
         pytest.fail(problem, pytrace=False)  # outside the except: the report is the diagnostic alone
+
+    def _found(self, program: str | Path) -> str:
+        found = self.path(program)
+        if not found.exists():
+            bases = dict.fromkeys(str(b) for b in (self._request.path.parent, Path.cwd(), self._request.config.rootpath))
+            pytest.fail(f"no such file: {program} (looked in {', '.join(bases)})", pytrace=False)
+        return str(found)
+
+    def _asl(self, paths: list[str], options: dict) -> AslRun:
+        wrong = sorted(set(options) - _ASL_OPTIONS)
+        if wrong:
+            pytest.fail(f"{', '.join(wrong)}: not an option of an .asl run (it takes {', '.join(sorted(_ASL_OPTIONS))})",
+                        pytrace=False)
+        try:
+            return run_asl(paths, **options)
+        except LoadError as exc:
+            problem = str(exc)
+        pytest.fail(problem, pytrace=False)
 
     def watch(self, engine: Any, **options: Any) -> Run:
         """:func:`~profeta_lang.testing.watch`: observe an engine built by the test."""
@@ -129,5 +154,5 @@ class Profeta:
 
 @pytest.fixture
 def profeta(request: pytest.FixtureRequest) -> Profeta:
-    """Run robot programs on virtual time and check them: ``profeta.run(...)``, ``profeta.golden(...)``."""
+    """Run robot programs (``.pfa``, ``.asl``, ``.mas2j``) on virtual time and check them: ``profeta.run(...)``, ``profeta.golden(...)``."""
     return Profeta(request)
