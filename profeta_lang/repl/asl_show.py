@@ -187,6 +187,7 @@ class AslShow:
         self.table(["#", "where", "plan"], rows)
 
     def cmd_intentions(self, arg: str, col: int) -> None:
+        """Each intention, numbered in the agent's order (running, waiting, then those waiting for an event)."""
         from ..engine.asl.terms import resolve, to_text
         from ..engine.asl.text import step_text
 
@@ -197,7 +198,7 @@ class AslShow:
             self.write("no intentions")
             return
         waiting_for_event = {id(e.intention) for e in agent.events if e.intention is not None}
-        for it in found:
+        for n, it in enumerate(found, 1):  # numbered here: Intention ids count over the whole process
             if it.waiting is not None:
                 sus = it.waiting
                 state = f"waiting ({sus.what})" if sus.what else "waiting"
@@ -207,7 +208,7 @@ class AslShow:
                 state = "waiting for its event to be handled"
             else:
                 state = "running"
-            self.write(f"intention {it.id}: {state}")
+            self.write(f"intention {n}: {state}")
             for depth, im in enumerate(reversed(it.stack)):
                 bind = ", ".join(f"{k.name}={to_text(resolve(v, im.env))}" for k, v in im.env.items()
                                  if hasattr(k, "name") and not k.name.startswith("_"))
@@ -226,8 +227,10 @@ class AslShow:
         if not agent.events and not agent.mailbox:
             self.write("no events")
             return
+        number = {id(it): n for n, it in enumerate(agent.intentions(), 1)}  # as `intentions` numbers them
         for i, ev in enumerate(agent.events):
-            self.write(f"{i}: {ev.text()}" + (f"  (of intention {ev.intention.id})" if ev.intention is not None else ""))
+            of = number.get(id(ev.intention)) if ev.intention is not None else None
+            self.write(f"{i}: {ev.text()}" + (f"  (of intention {of})" if of is not None else ""))
         for msg in agent.mailbox:
             self.write(f"message from {msg.sender}: {msg.performative} {to_text(msg.content)}")
 
