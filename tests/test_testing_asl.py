@@ -121,7 +121,8 @@ def test_goals_that_fail_are_named_whether_a_failure_plan_takes_them_or_not(tmp_
     run = run_asl(tmp_path / "f.asl")
     assert run.printed() == ["positive 1", "not positive: -2"]
     assert sorted(run.failed_goals()) == ["boom", "check(-2)", "nothing_for(x)"]
-    assert "check(1)" in run.achieved() and "check(-2)" not in run.achieved()
+    # R33: the goal its failure plan took is achieved when that plan ends; the one none took is not
+    assert "check(1)" in run.achieved() and "check(-2)" in run.achieved() and "boom" not in run.achieved()
     assert run.chose("-!check(X)")
     assert "No failure event was generated for +!boom" in run.output
     assert str(tmp_path) not in run.output  # file positions reduced to file names, for golden files

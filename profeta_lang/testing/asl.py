@@ -172,7 +172,11 @@ class AslRun:
         return list(self.watch.goals)
 
     def achieved(self, agent: str | None = None) -> list[str]:
-        """The goals achieved (of ``agent``), without annotations: ``["tick", "check(1)"]``."""
+        """The goals achieved (of ``agent``), without annotations: ``["tick", "check(1)"]``.
+
+        As Jason's goal states have it (R33), a goal whose failure plan ended is
+        achieved too: it is then in :meth:`failed_goals` and here.
+        """
         return [g.goal for g in self.watch.goals if g.state == "achieved" and (agent is None or g.agent == agent)]
 
     def failed_goals(self, agent: str | None = None) -> list[str]:

@@ -38,6 +38,7 @@ from .intentions import (
     PlanFailed,
     Suspend,
     fresh,
+    hard_deadline,
     tail_call,
     with_annot,
     with_source,
@@ -402,7 +403,7 @@ class AslAgent(Steps, Failures):
             if ev.op == "+" and ev.kind == "achieve":
                 if self._meta_plans:
                     self.goal_state(ev.literal, "executing")
-                deadline = _hard_deadline(ev.literal)
+                deadline = hard_deadline(ev.literal)
                 if deadline is not None:
                     self.runtime.call_at(self.clock.plus(self.clock.now(), deadline / 1000.0),
                                          lambda: self._deadline_reached(im))
@@ -490,12 +491,3 @@ class AslAgent(Steps, Failures):
     def say(self, text: str) -> None:
         self.runtime.print(self, text)
 
-
-def _hard_deadline(lit: Any) -> Any:
-    """The ``hard_deadline(Ms)`` annotation of a goal, or None."""
-    if type(lit) is not Struct:
-        return None
-    for a in annot_list(lit.annots):
-        if type(a) is Struct and a.functor == "hard_deadline" and len(a.args) == 1 and type(a.args[0]) in (int, float):
-            return a.args[0]
-    return None

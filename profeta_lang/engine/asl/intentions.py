@@ -12,7 +12,15 @@ from typing import Any, Callable, Iterator
 
 from . import program as P
 from .stdlib.annots import add_annot_sorted
-from .terms import ArithmeticError_, Struct, annot_list, rename, resolve, to_text, variables
+from .terms import (
+    ArithmeticError_,
+    Struct,
+    annot_list,
+    rename,
+    resolve,
+    to_text,
+    variables,
+)
 
 __all__ = ["PlanFailed", "IntentionDropped", "Suspend", "Event", "IM", "Intention", "SELF", "PERCEPT", "SRC_SELF", "SRC_PERCEPT",
            "with_source", "fresh", "plain", "tail_call", "step_term", "source_annot", "with_annot"]
@@ -195,3 +203,13 @@ def source_annot(t: Any) -> Any:
 def with_annot(t: Struct, annot: Any) -> Struct:
     """``t`` with ``annot`` added in Jason's order of annotations, unless it has it already."""
     return add_annot_sorted(t, annot)
+
+
+def hard_deadline(lit: Any) -> Any:
+    """The ``hard_deadline(Ms)`` annotation of a goal, or None."""
+    if type(lit) is not Struct:
+        return None
+    for a in annot_list(lit.annots):
+        if type(a) is Struct and a.functor == "hard_deadline" and len(a.args) == 1 and type(a.args[0]) in (int, float):
+            return a.args[0]
+    return None
