@@ -26,6 +26,7 @@ from . import actions, meta
 from . import goals as _goals  # noqa: F401  (goals and meta register their actions into actions' tables)
 from .agent import AslAgent, Event, PlanFailed
 from .program import AslProgram
+from .schedule import Rounds
 from .intentions import SRC_SELF, with_source
 from .solver import solve
 from .stdlib.annots import nest_source
@@ -77,6 +78,7 @@ class AslSystem:
         self._stopped = False
         self.seed = seed
         self.exit_status = 0
+        self._rounds: Rounds | None = None  # while run() runs: the agents due in a round
 
     # ------------------------------------------------------------ agents
 
@@ -147,6 +149,7 @@ class AslSystem:
         if receiver is None:
             raise PlanFailed("unknown_receiver", f"there is no agent named {name}")
         receiver.mailbox.append(Message(sender.name, name, performative, content, msg_id, in_reply_to))
+        self._poke(receiver)
         return msg_id
 
     def handle_message(self, agent: AslAgent, msg: Message) -> None:
@@ -246,6 +249,7 @@ class AslSystem:
             return
         asker.mailbox.append(Message(agent.name, msg.sender, performative, content, f"mid{next(self._ids)}",
                                      msg.msg_id))
+        self._poke(asker)
 
     def _answer(self, agent: AslAgent, msg: Message) -> bool:
         """A reply to an ask an intention waits for: bind its answer and let it go on."""
@@ -321,37 +325,45 @@ class AslSystem:
         return self._stopped
 
     def run(self, *, max_cycles: int | None = None, until: float | None = None) -> str:
-        """Run until ``.stopMAS``, quiescence (nothing left to do or wait for), a cycle limit or a time; why it ended."""
+        """Run until ``.stopMAS``, quiescence (nothing left to do or wait for), a cycle limit or a time; why it ended.
+
+        Each round gives a cycle to each agent in turn that may do something
+        (:mod:`.schedule`): an idle agent's cycle would do nothing.
+        """
         cycles = 0
         agents = list(self.agents.values())
-        while not self._stopped:
-            if len(agents) != len(self.agents):
-                agents = list(self.agents.values())
-            self._fire_timers()
-            did = False
-            for agent in agents:
-                try:
-                    if agent.cycle():
-                        did = True
-                except Exception as exc:  # a fault of the engine's own: said, and that agent's intention dropped
-                    self._fault(agent, exc)
-                    did = True
-                if self._stopped:
-                    break
-            cycles += 1
-            if max_cycles is not None and cycles >= max_cycles:
-                return "cycles"
-            if did:
-                continue
-            wake = self.next_wake()
-            if wake is None:
-                return "quiet"
-            if until is not None and wake > until:
-                return "time"
-            self._sleep_until(wake)
+        rounds = self._rounds = Rounds(agents)
+        try:
+            while not self._stopped:
+                if len(agents) != len(self.agents):
+                    agents = list(self.agents.values())
+                    rounds = self._rounds = Rounds(agents)
+                rounds.every = self.environment is not None
+                if self._fire_timers():
+                    rounds.poke_all()
+                did = rounds.run_round(self)
+                cycles += 1
+                if max_cycles is not None and cycles >= max_cycles:
+                    return "cycles"
+                if did:
+                    continue
+                wake = self.next_wake()
+                if wake is None:
+                    return "quiet"
+                if until is not None and wake > until:
+                    return "time"
+                self._sleep_until(wake)
+                rounds.poke_all()
+        finally:
+            self._rounds = None
         if self.environment is not None:
             self.environment.stop()
         return "stopped"
+
+    def _poke(self, agent: AslAgent) -> None:
+        """Something reached ``agent`` from outside its own cycle: it takes a turn again."""
+        if self._rounds is not None:
+            self._rounds.poke(agent)
 
     def _fault(self, agent: AslAgent, exc: Exception) -> None:
         it = agent.current

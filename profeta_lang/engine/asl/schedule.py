@@ -1,0 +1,89 @@
+"""Which agents of an :class:`~.mas.AslSystem` take a turn in a round: those that may do something.
+
+The system runs its agents in rounds, one reasoning cycle each, in the order
+they were added. An agent with nothing to do (no event, message, running or
+waiting intention, goal-state event, environment, ``jag_sleeping`` plan) would
+only count a cycle: such an agent is left out of the round, which is what
+makes 2,000 agents of which one works cost one cycle a round, not 2,000.
+
+An idle agent comes back when something reaches it from outside: a message
+(:meth:`~.mas.AslSystem.send` and replies call :meth:`Rounds.poke`), a timer
+(``.at``, a hard deadline), or a change of the agents. A poked agent that
+comes after the running one in the order still takes its turn in this round,
+as it would in a round over all agents; one before it, in the next. So the
+order of cycles is the very one of a round over every agent.
+"""
+
+from __future__ import annotations
+
+from heapq import heapify, heappop, heappush
+from typing import Any
+
+__all__ = ["Rounds", "may_work"]
+
+
+def may_work(agent: Any) -> bool:
+    """True when the agent's next cycle may do something (else it would only count itself)."""
+    if agent.stopped:
+        return False
+    return bool(agent.events or agent.running or agent.mailbox or agent.waiting or agent._meta_events
+                or agent._sleep_plans)
+
+
+class Rounds:
+    """The agents due in the next round, by their place in the system's order."""
+
+    __slots__ = ("agents", "_index", "_due", "_heap", "_at", "every")
+
+    def __init__(self, agents: list) -> None:
+        self.agents = agents
+        self._index = {id(a): i for i, a in enumerate(agents)}
+        self._due: set[int] = set(range(len(agents)))  # every agent takes its first turn
+        self._heap: list[int] = []
+        self._at = -1  # the place of the agent whose turn it is (-1: between rounds)
+        self.every = False  # an environment: each agent perceives each cycle, so all take every round
+
+    def poke(self, agent: Any) -> None:
+        """Something reached ``agent`` (a message, an event from outside): it takes a turn again."""
+        i = self._index.get(id(agent))
+        if i is None:
+            return
+        if i > self._at >= 0:  # (a place twice in the heap is taken once: see run_round)
+            heappush(self._heap, i)
+        else:
+            self._due.add(i)
+
+    def poke_all(self) -> None:
+        self._due.update(range(len(self.agents)))
+
+    def run_round(self, system: Any) -> bool:
+        """One round: a cycle of each agent due, in order; True when one of them did something."""
+        agents = self.agents
+        if self.every:
+            self._due.update(range(len(agents)))
+        heap = self._heap = list(self._due)
+        self._due = set()
+        heapify(heap)
+        did = False
+        due = self._due
+        last = -1
+        while heap:
+            i = heappop(heap)
+            if i == last:
+                continue
+            last = self._at = i
+            agent = agents[i]
+            try:
+                if agent.cycle():
+                    did = True
+            except Exception as exc:  # a fault of the engine's own: said, and that agent's intention dropped
+                system._fault(agent, exc)
+                did = True
+            if may_work(agent):
+                due.add(i)
+            if system._stopped:
+                due.update(heap)
+                break
+        self._at = -1
+        heap.clear()
+        return did
