@@ -26,6 +26,7 @@ from typing import Any
 
 from . import program as P
 from .bb import BeliefBase
+from .compiled import compiled
 from .failure import Failures
 from .intentions import (
     IM,
@@ -67,6 +68,8 @@ class AslAgent(Steps, Failures):
         self.rules: dict[tuple, list] = {}
         self.plans: list[P.Plan] = []
         self._index: dict[tuple, list[P.Plan]] = {}
+        self._compiled: dict[P.Plan, Any] = {}  # plan -> its closures (compiled.py), made at its first use
+        self._candidates: dict[tuple, tuple] = {}  # (op, kind, key) -> candidates(); emptied when a plan comes or goes
         self._var_plans: list[P.Plan] = []
         self._meta_plans = False  # some plan takes a goal's change of state (^!g[state(S)])
         self._sleep_plans = False  # some plan takes +jag_sleeping or +jag_awaking
@@ -118,6 +121,7 @@ class AslAgent(Steps, Failures):
         """Add a plan to the library (at the end, or first), labelled as Jason does when it has no label."""
         # A copy: a program's plans are shared by the agents that run it (and by a parse cache).
         plan = P.Plan(plan.trigger, plan.context, plan.body, self._label(plan, source, written), plan.span, plan.source)
+        self._candidates.clear()
         lit = plan.trigger.literal
         if plan.trigger.op == "^":
             self._meta_plans = True
@@ -154,14 +158,23 @@ class AslAgent(Steps, Failures):
                 if source is not None and Struct("source", (source,)) not in annot_list(plan.label.annots):
                     continue
                 self.plans.remove(plan)
+                self._compiled.pop(plan, None)
+                self._candidates.clear()
                 for bucket in list(self._index.values()) + [self._var_plans]:
                     if plan in bucket:
                         bucket.remove(plan)
                 return True
         return False
 
-    def candidates(self, op: str, kind: str, lit: Any) -> list[P.Plan]:
-        """The plans whose trigger may unify with the event, in library order."""
+    def candidates(self, op: str, kind: str, lit: Any) -> tuple:
+        """The plans whose trigger may unify with the event, in library order (a tuple, kept until a plan comes or goes)."""
+        key = (op, kind, lit.functor, len(lit.args), lit.neg) if type(lit) is Struct else (op, kind)
+        found = self._candidates.get(key)
+        if found is None:
+            found = self._candidates[key] = tuple(self._find_candidates(op, kind, lit))
+        return found
+
+    def _find_candidates(self, op: str, kind: str, lit: Any) -> list[P.Plan]:
         if type(lit) is not Struct:
             return list(self._var_plans)
         found = self._index.get((op, kind, lit.functor, len(lit.args), lit.neg), ())
@@ -182,7 +195,11 @@ class AslAgent(Steps, Failures):
         return out
 
     def has_relevant(self, op: str, kind: str, lit: Any) -> bool:
-        return any(unify(p.trigger.literal, lit, {}) is not None for p in self.candidates(op, kind, lit))
+        for plan in self.candidates(op, kind, lit):
+            cp = compiled(self, plan)
+            if (cp.match(lit) if cp is not None else unify(plan.trigger.literal, lit, {})) is not None:
+                return True
+        return False
 
     # ------------------------------------------------------------ beliefs
 
@@ -281,7 +298,8 @@ class AslAgent(Steps, Failures):
         if self._meta_events:  # Jason: goal states are taken before any other event
             self.events.extendleft(reversed(self._meta_events))
             self._meta_events.clear()
-        self._wake_timed()
+        if self.waiting:
+            self._wake_timed()
         if self.runtime.environment is not None:
             did = self.perceive() or did
         if self._sleep_plans:
@@ -289,13 +307,13 @@ class AslAgent(Steps, Failures):
         if self.mailbox:
             self.handle_message(self.mailbox.popleft())
             did = True
-        atomic = self._atomic_intention()
+        atomic = self._atomic_intention() if self._atomic is not None else None
         if self.events:
-            ev = self._select_event(atomic)
+            ev = self.events.popleft() if atomic is None else self._select_event(atomic)
             if ev is not None:
                 self.handle_event(ev)
                 did = True
-                atomic = self._atomic_intention()
+                atomic = self._atomic_intention() if self._atomic is not None else None
         if self.running:
             it = self._select_intention(atomic)
             if it is not None:
@@ -359,14 +377,16 @@ class AslAgent(Steps, Failures):
 
     def handle_event(self, ev: Event) -> None:
         """Choose a plan for ``ev`` and push it (R-J3: the first applicable in source order)."""
-        relevant = self.relevant(ev.op, ev.kind, ev.literal)
-        if not relevant:
-            self._no_plan(ev, "no_relevant", "Found a goal for which there is no relevant plan:" + ev.text())
-            return
-        for plan, env in relevant:
+        relevant = False  # (each candidate's trigger unified as it comes: a unification changes nothing)
+        for plan in self.candidates(ev.op, ev.kind, ev.literal):
+            cp = compiled(self, plan)
+            env = cp.match(ev.literal) if cp is not None else unify(plan.trigger.literal, ev.literal, {})
+            if env is None:
+                continue
+            relevant = True
             if plan.context is not None:
                 try:
-                    env = holds_once(self, plan.context, env)
+                    env = cp.context(self, env) if cp is not None else holds_once(self, plan.context, env)
                 except PlanFailed as exc:
                     self.runtime.log(self, f"error in the context of plan {to_text(plan.label)}: {exc.msg or exc.error}")
                     env = None
@@ -375,7 +395,7 @@ class AslAgent(Steps, Failures):
                     env = None
                 if env is None:
                     continue
-            im = IM(plan, env, ev.literal, ev.op, ev.kind)
+            im = IM(plan, env, ev.literal, ev.op, ev.kind, cp.atomic if cp is not None else None)
             if ev.op == "+" and ev.kind == "achieve":
                 if self._meta_plans:
                     self.goal_state(ev.literal, "executing")
@@ -393,7 +413,10 @@ class AslAgent(Steps, Failures):
                 self._atomic = it
             self.running.append(it)
             return
-        self._no_plan(ev, "no_applicable", "Found a goal for which there is no applicable plan:" + ev.text())
+        if not relevant:
+            self._no_plan(ev, "no_relevant", "Found a goal for which there is no relevant plan:")
+        else:
+            self._no_plan(ev, "no_applicable", "Found a goal for which there is no applicable plan:")
 
     def _deadline_reached(self, im: IM) -> None:
         """``!g[hard_deadline(Ms)]`` not achieved in time: g fails there (``error(deadline_reached)``)."""
@@ -406,7 +429,8 @@ class AslAgent(Steps, Failures):
                 self.fail(it, PlanFailed("deadline_reached", "hard deadline reached for " + im.trigger_text()))
                 return
 
-    def _no_plan(self, ev: Event, error: str, msg: str) -> None:
+    def _no_plan(self, ev: Event, error: str, says: str) -> None:
+        """No plan for ``ev``: the goal fails (``says`` and the event, Jason's message); a belief event is dropped."""
         if ev.kind == "belief":
             it = ev.intention
             if it is not None and it.stack:  # the +b that raised it is done: its intention goes on
@@ -415,6 +439,7 @@ class AslAgent(Steps, Failures):
                     top.todo.pop()
                 self.clear(it)
             return  # an external belief event no plan can take: dropped, as in Jason
+        msg = says + ev.text()
         if ev.intention is not None:
             self.fail(ev.intention, PlanFailed(error, msg), ev)
             return

@@ -75,12 +75,17 @@ class BeliefBase:
     def candidates(self, key: tuple) -> list[Struct]:
         """The beliefs of ``key`` in Jason's order (a copy: a plan may change the base while a query runs)."""
         bucket = self._by_key.get(key)
-        return bucket.values() if bucket else []
+        if bucket is None:
+            return []
+        front, back = bucket.front, bucket.back
+        if not front:
+            return list(back.values())
+        return [*reversed(front.values()), *back.values()] if back else list(reversed(front.values()))
 
     def find(self, lit: Struct) -> Struct | None:
         """The belief with ``lit``'s functor, arguments and ``~`` (its annotations whatever they are)."""
         bucket = self._by_key.get(lit.key)
-        if not bucket:
+        if bucket is None:  # (an empty bucket has nothing to give either)
             return None
         return bucket.get(_args_key(lit))
 
@@ -106,7 +111,7 @@ class BeliefBase:
     def remove(self, lit: Struct) -> Struct | None:
         """Take ``lit``'s annotations from its belief (all of it when no ``source`` is left); the removed part, or None."""
         bucket = self._by_key.get(lit.key)
-        if not bucket:
+        if bucket is None:  # (an empty bucket has nothing to give either)
             return None
         args = _args_key(lit)
         old = bucket.get(args)

@@ -78,7 +78,7 @@ class IM:
 
     __slots__ = ("plan", "env", "todo", "literal", "op", "kind", "fail_base", "atomic", "reply_to")
 
-    def __init__(self, plan: P.Plan, env: dict, literal: Any, op: str, kind: str):
+    def __init__(self, plan: P.Plan, env: dict, literal: Any, op: str, kind: str, atomic: bool | None = None):
         self.plan = plan
         self.env = env
         self.todo = list(reversed(plan.body))
@@ -87,7 +87,7 @@ class IM:
         self.kind = kind
         self.fail_base: int | None = None
         self.reply_to: Any = None  # (message, system) when this answers an askOne by a +? plan
-        self.atomic = plan.label is not None and plan.has_annot("atomic")
+        self.atomic = plan.label is not None and plan.has_annot("atomic") if atomic is None else atomic
 
     def trigger_text(self) -> str:
         return self.op + {"belief": "", "achieve": "!", "test": "?"}[self.kind] + to_text(resolve(self.literal, self.env))
@@ -161,6 +161,8 @@ def with_source(lit: Any, src: Struct, *, replace: bool = False) -> Any:
     """``lit`` with ``src`` among its annotations, unless it names a source already."""
     if type(lit) is not Struct:
         return lit
+    if type(lit.annots) is tuple and not lit.annots:  # (what with_annot gives then, without its sort)
+        return Struct(lit.functor, lit.args, (src,), lit.neg)
     if not replace and source_annot(lit) is not None:
         return lit
     return with_annot(lit, src)

@@ -339,7 +339,7 @@ class AslSystem:
                     agents = list(self.agents.values())
                     rounds = self._rounds = Rounds(agents)
                 rounds.every = self.environment is not None
-                if self._fire_timers():
+                if self._timers and self._fire_timers():
                     rounds.poke_all()
                 did = rounds.run_round(self)
                 cycles += 1

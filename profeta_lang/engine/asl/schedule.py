@@ -16,7 +16,7 @@ order of cycles is the very one of a round over every agent.
 
 from __future__ import annotations
 
-from heapq import heapify, heappop, heappush
+from heapq import heappop, heappush
 from typing import Any
 
 __all__ = ["Rounds", "may_work"]
@@ -61,11 +61,10 @@ class Rounds:
         agents = self.agents
         if self.every:
             self._due.update(range(len(agents)))
-        heap = self._heap = list(self._due)
-        self._due = set()
-        heapify(heap)
-        did = False
         due = self._due
+        heap = self._heap = [due.pop()] if len(due) == 1 else sorted(due)  # (a sorted list is a heap)
+        due.clear()
+        did = False
         last = -1
         while heap:
             i = heappop(heap)

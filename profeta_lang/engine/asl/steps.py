@@ -23,8 +23,9 @@ from .intentions import (
     plain,
     with_source,
 )
+from .compiled import first_solution
 from .solver import holds_once, solve
-from .terms import ArithmeticError_, PlanTerm, Struct, Var, deref, resolve, to_text
+from .terms import ArithmeticError_, PlanTerm, Struct, Var, annot_list, deref, resolve, to_text
 from .unify import unify
 
 __all__ = ["Steps"]
@@ -159,14 +160,13 @@ class Steps:
             return None
         if t is P.Replace:
             lit = resolve(s.literal, env)
-            free = Struct(lit.functor, tuple(Var("_") for _ in lit.args), (SRC_SELF,), lit.neg)
-            self.del_belief(free, {})  # Jason: one belief removed, its event external
+            self._remove_own(lit)  # Jason: one belief removed, its event external
             if self.add_belief(with_source(lit, SRC_SELF), it):
                 im.todo.append(s)
                 return False
             return None
         if t is P.Check:
-            e = holds_once(self, s.formula, env)
+            e = first_solution(self, im.plan, s.formula, env)
             if e is None:
                 raise PlanFailed("constraint_failed", f"{to_text(resolve(s.formula, env))} does not hold")
             im.env = e
@@ -185,7 +185,7 @@ class Steps:
             raise PlanFailed("test_goal_failed", f"test goal ?{to_text(lit)} failed")
         if t is P.If:
             for cond, body in s.branches:
-                e = holds_once(self, cond, env)
+                e = first_solution(self, im.plan, cond, env)
                 if e is not None:
                     im.env = e
                     im.todo.extend(reversed(body))
@@ -221,8 +221,26 @@ class Steps:
             return self.run_step(it, im, P.Action(term, s.span))
         raise PlanFailed("unknown_step", f"cannot run {s!r}")
 
+    def _remove_own(self, lit: Any) -> None:
+        """``-+b``'s removal: the first belief of ``b``'s key that has ``source(self)`` loses it.
+
+        What ``del_belief(b(_, ..., _)[source(self)], {})`` does, without its
+        unifications: free arguments take any belief, and the belief base
+        removes ``source(self)`` only from a belief that has it as it is.
+        """
+        if type(lit) is not Struct:
+            free = Struct(lit.functor, tuple(Var("_") for _ in lit.args), (SRC_SELF,), lit.neg)
+            self.del_belief(free, {})
+            return
+        for bel in self.bb.candidates(lit.key):
+            if SRC_SELF in annot_list(bel.annots):
+                removed = self.bb.remove(Struct(bel.functor, bel.args, (SRC_SELF,), bel.neg))
+                if removed is not None:
+                    self._post("-", "belief", removed, None)
+                    return
+
     def _while(self, im: IM, marker: _WhileAgain) -> None:
-        e = holds_once(self, marker.node.condition, marker.backup)
+        e = first_solution(self, im.plan, marker.node.condition, marker.backup)
         if e is None:
             im.env = marker.backup
             return None

@@ -259,15 +259,21 @@ def resolve(t: Any, env: dict) -> Any:
     tt = type(t)
     if tt is Var:
         v = env.get(t)
-        return t if v is None else resolve(v, env)
-    if tt is Struct:
-        if not t.args and not t.annots:
+        if v is None:
             return t
-        args = tuple(resolve(a, env) for a in t.args)
+        tv = type(v)
+        return v if tv is int or tv is str or tv is float else resolve(v, env)
+    if tt is Struct:
+        args = t.args
         annots = t.annots
+        if not args and not annots:
+            return t
+        args = tuple([resolve(a, env) for a in args])  # (a list first: quicker than a generator)
         if annots:
-            annots = resolve(annots, env) if type(annots) is Partial else tuple(resolve(a, env) for a in annots)
+            annots = resolve(annots, env) if type(annots) is Partial else tuple([resolve(a, env) for a in annots])
         return Struct(t.functor, args, annots, t.neg)
+    if tt is int or tt is str or tt is float:
+        return t
     if tt is tuple:
         return tuple(resolve(a, env) for a in t) if t else t
     if tt is Partial:
@@ -279,7 +285,7 @@ def resolve(t: Any, env: dict) -> Any:
             return Partial(items + tail.items, tail.tail)
         return Partial(items, tail)
     if tt is Arith:
-        args = tuple(resolve(a, env) for a in t.args)
+        args = tuple([resolve(a, env) for a in t.args])
         try:
             return evaluate(t.op, args)
         except ArithmeticError_:
