@@ -47,3 +47,32 @@ def test_rounds_that_skip_idle_agents_run_cycles_in_the_order_of_rounds_over_all
     general = _run(tmp_path, _RING, max_cycles=2000)
     assert fast == general
     assert len(fast) > 10 and fast[0] == "[a1] go"
+
+
+_PLANS = {"p.asl": """
+    b(1). b(2). b(3). c(2, x). c(3, y). d("s"). ~n(1).
+    big(X) :- b(X) & X > 1.
+    !run.
+    +!run <- !g(1); !g(2); !g(3); !h(2, 2); !h(2, 3); !k(f(1)); !m; +w(0); !loop; -+b(9); !show.
+    +!g(X) : b(Y) & Y > X & c(Y, Z) & not Z == y <- .print(g, X, Y, Z).
+    +!g(X) : big(Y) & Y \\== X | d(Y) <- .print(g_or, X, Y).
+    +!g(X) : .member(Y, [a, b]) & Y == b & ~n(1) <- .print(g_ia, X, Y).
+    +!h(X, X) <- .print(same, X).
+    +!h(X, Y) : X < Y & b(_) <- .print(less, X, Y).
+    +!k(f(A)) : b(A)[source(S)] <- .print(k, A, S).
+    +!m : b(X) & X >= 3 & X <= 3 & "a" < "b" <- N = X * 2; if (N > 5 & b(3)) { .print(if, N) } else { .print(else) }.
+    +!loop : w(I) & I < 3 <- -+w(I + 1); !loop.
+    +!loop <- while (w(I) & I > 0) { -w(I); +w(I - 1); .print(w, I) }.
+    +!show <- .findall(X, b(X), L); .print(L).
+    +!X[source(self)] : X = zz <- .print(never).
+"""}
+
+
+def test_compiled_plans_choose_and_bind_as_the_general_solver_does(tmp_path, monkeypatch):
+    from profeta_lang.engine.asl import compiled
+
+    fast = _run(tmp_path, _PLANS)
+    monkeypatch.setattr(compiled, "ENABLED", False)
+    general = _run(tmp_path, _PLANS)
+    assert fast == general
+    assert "[p] g1x" not in fast and "[p] [9,2,3]" in fast and "[p] same2" in fast
