@@ -216,7 +216,17 @@ class AslAgent(Steps, Failures):
         args = resolve(pattern.args, env) if pattern.args else ()
         if not variables(args):  # its arguments known: one lookup, not a scan
             bel = self.bb.find(Struct(pattern.functor, args, (), pattern.neg))
-            candidates = [bel] if bel is not None else []
+            if bel is None:
+                return None
+            annots = pattern.annots
+            if type(annots) is tuple and len(annots) == 1 and annots[0] is SRC_SELF and SRC_SELF in annot_list(bel.annots):
+                # -b(known)[source(self)]: what the loop below does, without its unifications (which bind nothing here)
+                removed = self.bb.remove(Struct(bel.functor, bel.args, (SRC_SELF,), bel.neg))
+                if removed is not None:
+                    self._post("-", "belief", removed, intention)
+                    return env
+                return None
+            candidates = [bel]
         else:
             candidates = self.bb.candidates(pattern.key)
         for bel in candidates:

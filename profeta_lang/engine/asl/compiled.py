@@ -146,6 +146,8 @@ def compile_cond(cond: Any, k: Cont) -> Cont:
             return negation
         if op == "=":
             x, y = a
+            if type(x) is Var and type(y) is Arith:
+                return _assign(x, y, k)
 
             def equals(agent: Any, env: dict) -> Any:
                 e = unify(x, y, env)
@@ -154,6 +156,21 @@ def compile_cond(cond: Any, k: Cont) -> Cont:
         if op in _RELATIONS:
             return _relation(op, a[0], a[1], k)
     return _general(cond, k)
+
+
+def _assign(x: Var, y: Arith, k: Cont) -> Cont:
+    """``X = Y + 1``: with X free, X takes the value (what :func:`.unify.unify` does then); else a unification."""
+    def assign(agent: Any, env: dict) -> Any:
+        if x in env:
+            e = unify(x, y, env)
+            return None if e is None else k(agent, e)
+        value = resolve(y, env)
+        if type(value) is Var and x.name == "_" and value.name == "_":
+            return k(agent, env)
+        e = dict(env)
+        e[x] = value
+        return k(agent, e)
+    return assign
 
 
 def _general(cond: Any, k: Cont) -> Cont:

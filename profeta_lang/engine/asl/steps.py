@@ -121,7 +121,11 @@ class Steps:
                 return None
             raise PlanFailed("ia_failed", f"internal action {name} failed")
         if t is P.Achieve:
-            lit = with_source(fresh(resolve(s.literal, env)), SRC_SELF)
+            lit = s.literal
+            if type(lit) is Struct and not lit.args and not lit.annots:  # !g: nothing to resolve or rename
+                lit = Struct(lit.functor, (), (SRC_SELF,), lit.neg)
+            else:
+                lit = with_source(fresh(resolve(lit, env)), SRC_SELF)
             if type(lit) is Var:
                 raise PlanFailed("ia_failed", "!X with X unbound")
             if s.new:

@@ -275,9 +275,9 @@ def resolve(t: Any, env: dict) -> Any:
     if tt is int or tt is str or tt is float:
         return t
     if tt is tuple:
-        return tuple(resolve(a, env) for a in t) if t else t
+        return tuple([resolve(a, env) for a in t]) if t else t
     if tt is Partial:
-        items = tuple(resolve(a, env) for a in t.items)
+        items = tuple([resolve(a, env) for a in t.items])
         tail = resolve(t.tail, env)
         if type(tail) is tuple:
             return items + tail
