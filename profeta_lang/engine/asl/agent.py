@@ -26,7 +26,7 @@ from typing import Any
 
 from . import program as P
 from .bb import BeliefBase
-from .compiled import compiled
+from .compiled import compiled, find_candidates
 from .failure import Failures
 from .intentions import (
     IM,
@@ -171,19 +171,8 @@ class AslAgent(Steps, Failures):
         key = (op, kind, lit.functor, len(lit.args), lit.neg) if type(lit) is Struct else (op, kind)
         found = self._candidates.get(key)
         if found is None:
-            found = self._candidates[key] = tuple(self._find_candidates(op, kind, lit))
+            found = self._candidates[key] = tuple(find_candidates(self, op, kind, lit))
         return found
-
-    def _find_candidates(self, op: str, kind: str, lit: Any) -> list[P.Plan]:
-        if type(lit) is not Struct:
-            return list(self._var_plans)
-        found = self._index.get((op, kind, lit.functor, len(lit.args), lit.neg), ())
-        if not self._var_plans:
-            return list(found)
-        var_plans = [p for p in self._var_plans if p.trigger.op == op and p.trigger.kind == kind]
-        if not var_plans:
-            return list(found)
-        return [p for p in self.plans if p in found or p in var_plans]
 
     def relevant(self, op: str, kind: str, lit: Any) -> list[tuple[P.Plan, dict]]:
         """Each plan whose trigger unifies with the event's, with those bindings."""

@@ -26,7 +26,7 @@ from .unify import unify
 if TYPE_CHECKING:
     from .agent import AslAgent
 
-__all__ = ["CompiledPlan", "compiled", "first_solution", "ENABLED"]
+__all__ = ["CompiledPlan", "compiled", "first_solution", "find_candidates", "ENABLED"]
 
 #: False: every plan goes the general way (:func:`compiled` returns None); the tests compare both.
 ENABLED = True
@@ -73,6 +73,19 @@ def first_solution(agent: "AslAgent", plan: P.Plan, cond: Any, env: dict) -> dic
     for e in solve(agent, cond, env):
         return e
     return None
+
+
+def find_candidates(agent: "AslAgent", op: str, kind: str, lit: Any) -> list[P.Plan]:
+    """The plans whose trigger may unify with an event's (its key's, and those of a variable), in library order."""
+    if type(lit) is not Struct:
+        return list(agent._var_plans)
+    found = agent._index.get((op, kind, lit.functor, len(lit.args), lit.neg), ())
+    if not agent._var_plans:
+        return list(found)
+    var_plans = [p for p in agent._var_plans if p.trigger.op == op and p.trigger.kind == kind]
+    if not var_plans:
+        return list(found)
+    return [p for p in agent.plans if p in found or p in var_plans]
 
 
 def _body_conds(body: tuple, out: dict) -> None:
