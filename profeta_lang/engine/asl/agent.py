@@ -26,6 +26,7 @@ from typing import Any
 
 from . import program as P
 from .bb import BeliefBase
+from .compiled import compiled
 from .failure import Failures
 from .intentions import (
     IM,
@@ -43,8 +44,9 @@ from .intentions import (
     with_annot,
     with_source,
 )
+from .library import Library
 from .solver import holds_once
-from .stdlib import JavaRandom, sort_key
+from .stdlib import JavaRandom
 from .steps import Steps
 from .terms import FUNCTION_CONTEXT, Struct, annot_list, resolve, to_text, variables
 from .unify import unify
@@ -52,7 +54,7 @@ from .unify import unify
 __all__ = ["AslAgent", "Intention", "IM", "Event", "PlanFailed", "Suspend", "SELF", "PERCEPT"]
 
 
-class AslAgent(Steps, Failures):
+class AslAgent(Library, Steps, Failures):
     """A Jason agent: its belief base, rules, plans, events, intentions and mailbox; :meth:`cycle` runs one reasoning cycle.
 
     ``runtime`` is the system it lives in (:class:`~.mas.AslSystem`): it
@@ -71,6 +73,8 @@ class AslAgent(Steps, Failures):
         self.rules: dict[tuple, list] = {}
         self.plans: list[P.Plan] = []
         self._index: dict[tuple, list[P.Plan]] = {}
+        self._compiled: dict[P.Plan, Any] = {}  # plan -> its closures (compiled.py), made at its first use
+        self._candidates: dict[tuple, tuple] = {}  # (op, kind, key) -> candidates(); emptied when a plan comes or goes
         self._var_plans: list[P.Plan] = []
         self._meta_plans = False  # some plan takes a goal's change of state (^!g[state(S)])
         self._sleep_plans = False  # some plan takes +jag_sleeping or +jag_awaking
@@ -105,92 +109,6 @@ class AslAgent(Steps, Failures):
             self.events.append(Event("+", "achieve", goal))
             self.goal_state(goal, "pending")
 
-    def add_rule(self, rule: P.Rule, *, at_start: bool = False) -> None:
-        """Add a rule after (or before) the others of its head's key."""
-        rules = self.rules.setdefault(rule.head.key, [])
-        (rules.insert(0, rule) if at_start else rules.append(rule))
-
-    def remove_rule(self, rule: P.Rule) -> bool:
-        """Remove the first rule that unifies with ``rule`` (head and body)."""
-        from .terms import PlanTerm
-
-        rules = self.rules.get(rule.head.key, [])
-        for i, r in enumerate(rules):
-            if unify(PlanTerm(rule, ""), PlanTerm(r, ""), {}) is not None:
-                del rules[i]
-                return True
-        return False
-
-    def add_plan(self, plan: P.Plan, *, at_start: bool = False, source: Any = None, written: bool = True) -> None:
-        """Add a plan to the library (at the end, or first), labelled as Jason does when it has no label."""
-        # A copy: a program's plans are shared by the agents that run it (and by a parse cache).
-        plan = P.Plan(plan.trigger, plan.context, plan.body, self._label(plan, source, written), plan.span, plan.source)
-        lit = plan.trigger.literal
-        if plan.trigger.op == "^":
-            self._meta_plans = True
-        if type(lit) is Struct and lit.functor in ("jag_sleeping", "jag_awaking") and not lit.args:
-            self._sleep_plans = True
-        if type(lit) is not Struct:  # +!X, -!P[error(E)]: relevant to any goal
-            (self._var_plans.insert(0, plan) if at_start else self._var_plans.append(plan))
-        else:
-            key = (plan.trigger.op, plan.trigger.kind, lit.functor, len(lit.args), lit.neg)
-            bucket = self._index.setdefault(key, [])
-            (bucket.insert(0, plan) if at_start else bucket.append(plan))
-        (self.plans.insert(0, plan) if at_start else self.plans.append(plan))
-
-    def _label(self, plan: P.Plan, source: Any, written: bool = True) -> Struct:
-        """The plan's label as Jason makes it: ``p__N`` when it has none, with ``code_line``, ``code_src``, ``source``, ``url``."""
-        label = plan.label
-        name = label.functor if label is not None and label.functor else f"p__{next(self._label_ids)}"
-        annots = list(annot_list(label.annots)) if label is not None else []
-        names = {a.functor for a in annots if type(a) is Struct}
-        span = plan.span
-        if written and span is not None and span.file and not span.file.startswith("<"):
-            url = span.file if ":" in span.file.split("/")[0] else "file:" + span.file
-            if "url" not in names:  # (code_line and code_src are added where an intention shows it: .intention)
-                annots.append(Struct("url", (url,)))
-        if "source" not in names:
-            annots.append(Struct("source", (source if source is not None else SELF,)))
-        annots.sort(key=sort_key)
-        return Struct(name, (), tuple(annots))
-
-    def remove_plan(self, label: str, source: Any = None) -> bool:
-        """Remove the plan labelled ``label`` (whose ``source`` is ``source``, when given)."""
-        for plan in self.plans:
-            if plan.label is not None and plan.label.functor == label:
-                if source is not None and Struct("source", (source,)) not in annot_list(plan.label.annots):
-                    continue
-                self.plans.remove(plan)
-                for bucket in list(self._index.values()) + [self._var_plans]:
-                    if plan in bucket:
-                        bucket.remove(plan)
-                return True
-        return False
-
-    def candidates(self, op: str, kind: str, lit: Any) -> list[P.Plan]:
-        """The plans whose trigger may unify with the event, in library order."""
-        if type(lit) is not Struct:
-            return list(self._var_plans)
-        found = self._index.get((op, kind, lit.functor, len(lit.args), lit.neg), ())
-        if not self._var_plans:
-            return list(found)
-        var_plans = [p for p in self._var_plans if p.trigger.op == op and p.trigger.kind == kind]
-        if not var_plans:
-            return list(found)
-        return [p for p in self.plans if p in found or p in var_plans]
-
-    def relevant(self, op: str, kind: str, lit: Any) -> list[tuple[P.Plan, dict]]:
-        """Each plan whose trigger unifies with the event's, with those bindings."""
-        out = []
-        for plan in self.candidates(op, kind, lit):
-            env = unify(plan.trigger.literal, lit, {})
-            if env is not None:
-                out.append((plan, env))
-        return out
-
-    def has_relevant(self, op: str, kind: str, lit: Any) -> bool:
-        return any(unify(p.trigger.literal, lit, {}) is not None for p in self.candidates(op, kind, lit))
-
     # ------------------------------------------------------------ beliefs
 
     def add_belief(self, lit: Struct, intention: Intention | None, *, at_start: bool = True) -> bool:
@@ -206,7 +124,17 @@ class AslAgent(Steps, Failures):
         args = resolve(pattern.args, env) if pattern.args else ()
         if not variables(args):  # its arguments known: one lookup, not a scan
             bel = self.bb.find(Struct(pattern.functor, args, (), pattern.neg))
-            candidates = [bel] if bel is not None else []
+            if bel is None:
+                return None
+            annots = pattern.annots
+            if type(annots) is tuple and len(annots) == 1 and annots[0] is SRC_SELF and SRC_SELF in annot_list(bel.annots):
+                # -b(known)[source(self)]: what the loop below does, without its unifications (which bind nothing here)
+                removed = self.bb.remove(Struct(bel.functor, bel.args, (SRC_SELF,), bel.neg))
+                if removed is not None:
+                    self._post("-", "belief", removed, intention)
+                    return env
+                return None
+            candidates = [bel]
         else:
             candidates = self.bb.candidates(pattern.key)
         for bel in candidates:
@@ -289,7 +217,8 @@ class AslAgent(Steps, Failures):
         did = False
         if self._meta_events:  # Jason: goal states are taken before any other event, after the older goal states
             self._queue_meta_events()
-        self._wake_timed()
+        if self.waiting:
+            self._wake_timed()
         if self.runtime.environment is not None:
             did = self.perceive() or did
         if self._sleep_plans:
@@ -297,13 +226,13 @@ class AslAgent(Steps, Failures):
         if self.mailbox:
             self.handle_message(self.mailbox.popleft())
             did = True
-        atomic = self._atomic_intention()
+        atomic = self._atomic_intention() if self._atomic is not None else None
         if self.events:
-            ev = self._select_event(atomic)
+            ev = self.events.popleft() if atomic is None else self._select_event(atomic)
             if ev is not None:
                 self.handle_event(ev)
                 did = True
-                atomic = self._atomic_intention()
+                atomic = self._atomic_intention() if self._atomic is not None else None
         if self.running:
             it = self._select_intention(atomic)
             if it is not None:
@@ -383,14 +312,16 @@ class AslAgent(Steps, Failures):
         """Choose a plan for ``ev`` and push it (R-J3: the first applicable in source order)."""
         if self.tracer is not None:
             self.tracer.event(self, ev)
-        relevant = self.relevant(ev.op, ev.kind, ev.literal)
-        if not relevant:
-            self._no_plan(ev, "no_relevant", "Found a goal for which there is no relevant plan:" + ev.text())
-            return
-        for plan, env in relevant:
+        relevant = False  # (each candidate's trigger unified as it comes: a unification changes nothing)
+        for plan in self.candidates(ev.op, ev.kind, ev.literal):
+            cp = compiled(self, plan)
+            env = cp.match(ev.literal) if cp is not None else unify(plan.trigger.literal, ev.literal, {})
+            if env is None:
+                continue
+            relevant = True
             if plan.context is not None:
                 try:
-                    env = holds_once(self, plan.context, env)
+                    env = cp.context(self, env) if cp is not None else holds_once(self, plan.context, env)
                 except PlanFailed as exc:
                     self.runtime.log(self, f"error in the context of plan {to_text(plan.label)}: {exc.msg or exc.error}")
                     env = None
@@ -399,7 +330,7 @@ class AslAgent(Steps, Failures):
                     env = None
                 if env is None:
                     continue
-            im = IM(plan, env, ev.literal, ev.op, ev.kind)
+            im = IM(plan, env, ev.literal, ev.op, ev.kind, cp.atomic if cp is not None else None)
             if ev.op == "+" and ev.kind == "achieve":
                 if self._meta_plans:
                     self.goal_state(ev.literal, "executing")
@@ -419,7 +350,10 @@ class AslAgent(Steps, Failures):
                 self._atomic = it
             self.running.append(it)
             return
-        self._no_plan(ev, "no_applicable", "Found a goal for which there is no applicable plan:" + ev.text())
+        if not relevant:
+            self._no_plan(ev, "no_relevant", "Found a goal for which there is no relevant plan:")
+        else:
+            self._no_plan(ev, "no_applicable", "Found a goal for which there is no applicable plan:")
 
     def _deadline_reached(self, im: IM) -> None:
         """``!g[hard_deadline(Ms)]`` not achieved in time: g fails there (``error(deadline_reached)``)."""
@@ -432,7 +366,8 @@ class AslAgent(Steps, Failures):
                 self.fail(it, PlanFailed("deadline_reached", "hard deadline reached for " + im.trigger_text()))
                 return
 
-    def _no_plan(self, ev: Event, error: str, msg: str) -> None:
+    def _no_plan(self, ev: Event, error: str, says: str) -> None:
+        """No plan for ``ev``: the goal fails (``says`` and the event, Jason's message); a belief event is dropped."""
         if self.tracer is not None:
             self.tracer.no_plan(self, ev, error)
         if ev.kind == "belief":
@@ -443,6 +378,7 @@ class AslAgent(Steps, Failures):
                     top.todo.pop()
                 self.clear(it)
             return  # an external belief event no plan can take: dropped, as in Jason
+        msg = says + ev.text()
         if ev.intention is not None:
             self.fail(ev.intention, PlanFailed(error, msg), ev)
             return

@@ -32,12 +32,13 @@ from typing import Any, Callable
 from ...core.clock import Clock, RealClock
 from . import actions, meta
 from . import goals as _goals  # noqa: F401  (goals and meta register their actions into actions' tables)
+from . import program as P
 from .agent import AslAgent, Event, PlanFailed
-from .program import AslProgram
 from .intentions import SRC_SELF, with_source
+from .program import AslProgram
+from .schedule import Rounds
 from .solver import solve
 from .stdlib.annots import nest_source
-from . import program as P
 from .terms import PlanTerm, Struct, annot_list, resolve, to_text
 from .unify import unify
 
@@ -91,6 +92,7 @@ class AslSystem:
         # send(sender, receiver, performative, content, msg_id, in_reply_to) -> bool,
         # peers() -> names, drain() -> bool (hands what arrived to the mailboxes), has_pending() and close().
         self.gateway: Any = None
+        self._rounds: Rounds | None = None  # the agents due in a round (None: made again, every agent due)
 
     # ------------------------------------------------------------ agents
 
@@ -98,6 +100,7 @@ class AslSystem:
         """Add an agent running ``program`` (its initial beliefs and goals posted at once)."""
         agent = AslAgent(name, program, self, seed=self.seed)
         self.agents[name] = agent
+        self._rounds = None  # (the schedule is made again over the new set of agents)
         agent.start(beliefs, goals)
         return agent
 
@@ -118,6 +121,7 @@ class AslSystem:
     def kill_agent(self, name: str) -> None:
         """``.kill_agent(Name)``: the agent stops and leaves the system."""
         agent = self.agents.pop(name, None)
+        self._rounds = None
         if agent is not None:
             agent.stopped = True
 
@@ -171,6 +175,7 @@ class AslSystem:
             return msg_id
         msg = Message(sender.name, name, performative, content, msg_id, in_reply_to)
         receiver.mailbox.append(msg)
+        self._poke(receiver)
         if sender.tracer is not None:
             sender.tracer.send(sender, msg)
         return msg_id
@@ -291,6 +296,7 @@ class AslSystem:
         asker.mailbox.append(reply)
         if agent.tracer is not None:
             agent.tracer.send(agent, reply)
+        self._poke(asker)
 
     def _answer(self, agent: AslAgent, msg: Message) -> bool:
         """A reply to an ask an intention waits for: bind its answer and let it go on."""
@@ -366,19 +372,26 @@ class AslSystem:
         return self._stopped
 
     def round(self) -> bool:
-        """One cycle of each agent, after the timers due and what the gateway brought; True when one did something."""
+        """One round from outside :meth:`run` (a member of a mixed system): every agent may take its cycle."""
+        rounds = self._schedule()
+        rounds.poke_all()  # (events may have reached agents by other ways than send and the gateway)
+        return self._round(rounds)
+
+    def _schedule(self) -> Rounds:
+        """The rounds' schedule, made again when agents came or went."""
+        rounds = self._rounds
+        if rounds is None:
+            rounds = self._rounds = Rounds(list(self.agents.values()))
+        rounds.every = self.environment is not None
+        return rounds
+
+    def _round(self, rounds: Rounds) -> bool:
+        """What the gateway brought, the timers due, then a cycle of each agent due; True when one did something."""
         gateway = self.gateway
         did = gateway.drain() if gateway is not None else False
-        self._fire_timers()
-        for agent in list(self.agents.values()):
-            try:
-                if agent.cycle():
-                    did = True
-            except Exception as exc:  # a fault of the engine's own: said, and that agent's intention dropped
-                self._fault(agent, exc)
-                did = True
-            if self._stopped:
-                break
+        if self._timers and self._fire_timers():
+            rounds.poke_all()
+        did = rounds.run_round(self) or did
         self.rounds += 1
         return did
 
@@ -396,38 +409,38 @@ class AslSystem:
             self.gateway.close()
 
     def run(self, *, max_cycles: int | None = None, until: float | None = None) -> str:
-        """Run until ``.stopMAS``, quiescence (nothing left to do or wait for), a cycle limit or a time; why it ended."""
+        """Run until ``.stopMAS``, quiescence (nothing left to do or wait for), a cycle limit or a time; why it ended.
+
+        Each round gives a cycle to each agent in turn that may do something
+        (:mod:`.schedule`): an idle agent's cycle would do nothing.
+        """
         cycles = 0
-        agents = list(self.agents.values())
-        while not self._stopped:
-            if len(agents) != len(self.agents):
-                agents = list(self.agents.values())
-            self._fire_timers()
-            did = False
-            for agent in agents:
-                try:
-                    if agent.cycle():
-                        did = True
-                except Exception as exc:  # a fault of the engine's own: said, and that agent's intention dropped
-                    self._fault(agent, exc)
-                    did = True
-                if self._stopped:
-                    break
-            cycles += 1
-            self.rounds += 1
-            if max_cycles is not None and cycles >= max_cycles:
-                return "cycles"
-            if did:
-                continue
-            wake = self.next_wake()
-            if wake is None:
-                return "quiet"
-            if until is not None and wake > until:
-                return "time"
-            self._sleep_until(wake)
+        try:
+            while not self._stopped:
+                did = self._round(self._schedule())
+                cycles += 1
+                if max_cycles is not None and cycles >= max_cycles:
+                    return "cycles"
+                if did:
+                    continue
+                wake = self.next_wake()
+                if wake is None:
+                    return "quiet"
+                if until is not None and wake > until:
+                    return "time"
+                self._sleep_until(wake)
+                if self._rounds is not None:
+                    self._rounds.poke_all()
+        finally:
+            self._rounds = None
         if self.environment is not None:
             self.environment.stop()
         return "stopped"
+
+    def _poke(self, agent: AslAgent) -> None:
+        """Something reached ``agent`` from outside its own cycle: it takes a turn again."""
+        if self._rounds is not None:
+            self._rounds.poke(agent)
 
     def _fault(self, agent: AslAgent, exc: Exception) -> None:
         it = agent.current

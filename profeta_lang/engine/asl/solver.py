@@ -14,8 +14,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, Iterator
 
-from .stdlib.order import compare as _order_compare
 from . import program as P
+from .stdlib.order import compare as _order_compare
 from .terms import TRUE, Arith, Formula, PlanTerm, Struct, Var, deref, rename, resolve
 from .text import body_text, trigger_text
 from .unify import unify

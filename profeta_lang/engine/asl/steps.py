@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any, Iterator
 
 from . import program as P
+from .compiled import first_solution
 from .intentions import (
     IM,
     SRC_SELF,
@@ -24,7 +25,16 @@ from .intentions import (
     with_source,
 )
 from .solver import holds_once, solve
-from .terms import ArithmeticError_, PlanTerm, Struct, Var, deref, resolve, to_text
+from .terms import (
+    ArithmeticError_,
+    PlanTerm,
+    Struct,
+    Var,
+    annot_list,
+    deref,
+    resolve,
+    to_text,
+)
 from .unify import unify
 
 __all__ = ["Steps"]
@@ -122,7 +132,11 @@ class Steps:
                 return None
             raise PlanFailed("ia_failed", f"internal action {name} failed")
         if t is P.Achieve:
-            lit = with_source(fresh(resolve(s.literal, env)), SRC_SELF)
+            lit = s.literal
+            if type(lit) is Struct and not lit.args and not lit.annots:  # !g: nothing to resolve or rename
+                lit = Struct(lit.functor, (), (SRC_SELF,), lit.neg)
+            else:
+                lit = with_source(fresh(resolve(lit, env)), SRC_SELF)
             if type(lit) is Var:
                 raise PlanFailed("ia_failed", "!X with X unbound")
             if s.new:
@@ -161,14 +175,13 @@ class Steps:
             return None
         if t is P.Replace:
             lit = resolve(s.literal, env)
-            free = Struct(lit.functor, tuple(Var("_") for _ in lit.args), (SRC_SELF,), lit.neg)
-            self.del_belief(free, {})  # Jason: one belief removed, its event external
+            self._remove_own(lit)  # Jason: one belief removed, its event external
             if self.add_belief(with_source(lit, SRC_SELF), it):
                 im.todo.append(s)
                 return False
             return None
         if t is P.Check:
-            e = holds_once(self, s.formula, env)
+            e = first_solution(self, im.plan, s.formula, env)
             if e is None:
                 raise PlanFailed("constraint_failed", f"{to_text(resolve(s.formula, env))} does not hold")
             im.env = e
@@ -187,7 +200,7 @@ class Steps:
             raise PlanFailed("test_goal_failed", f"test goal ?{to_text(lit)} failed")
         if t is P.If:
             for cond, body in s.branches:
-                e = holds_once(self, cond, env)
+                e = first_solution(self, im.plan, cond, env)
                 if e is not None:
                     im.env = e
                     im.todo.extend(reversed(body))
@@ -223,8 +236,26 @@ class Steps:
             return self.run_step(it, im, P.Action(term, s.span))
         raise PlanFailed("unknown_step", f"cannot run {s!r}")
 
+    def _remove_own(self, lit: Any) -> None:
+        """``-+b``'s removal: the first belief of ``b``'s key that has ``source(self)`` loses it.
+
+        What ``del_belief(b(_, ..., _)[source(self)], {})`` does, without its
+        unifications: free arguments take any belief, and the belief base
+        removes ``source(self)`` only from a belief that has it as it is.
+        """
+        if type(lit) is not Struct:
+            free = Struct(lit.functor, tuple(Var("_") for _ in lit.args), (SRC_SELF,), lit.neg)
+            self.del_belief(free, {})
+            return
+        for bel in self.bb.candidates(lit.key):
+            if SRC_SELF in annot_list(bel.annots):
+                removed = self.bb.remove(Struct(bel.functor, bel.args, (SRC_SELF,), bel.neg))
+                if removed is not None:
+                    self._post("-", "belief", removed, None)
+                    return
+
     def _while(self, im: IM, marker: _WhileAgain) -> None:
-        e = holds_once(self, marker.node.condition, marker.backup)
+        e = first_solution(self, im.plan, marker.node.condition, marker.backup)
         if e is None:
             im.env = marker.backup
             return None
