@@ -249,3 +249,17 @@ def test_profeta_check_finds_an_unknown_internal_action_and_a_singleton_variable
     out = capsys.readouterr().out
     assert f"{path}:2:16: error: unknown internal action .prnt" in out and "did you mean `.print`?" in out
     assert "warning: the variable X occurs only once" in out and "1 error, 1 warning" in out
+
+
+def test_an_internal_action_given_too_few_arguments_fails_with_wrong_arguments(tmp_path):
+    # Jason: JasonException.createWrongArgumentNb, error(wrong_arguments); never a Python IndexError
+    out = _run(tmp_path, {"a.asl": (
+        "!s. !c.\n"
+        "+!s <- .my_name; .print(never).\n"
+        "-!s[error(E), error_msg(M)] <- .print(E, \": \", M).\n"
+        "+!c : .my_name <- .print(never).\n"
+        "+!c <- .print(\"the context failed, the next plan applies\").\n")})
+    ctx = ("[a] error in the context of plan p__3[source(self),url(\"file:" + str(tmp_path / "a.asl") + "\")]: "
+           "The internal action 'my_name' has not received the required number of argument(s).")
+    assert out == [ctx, "[a] wrong_arguments: The internal action 'my_name' has not received the required number of "
+                        "argument(s).", "[a] the context failed, the next plan applies"]

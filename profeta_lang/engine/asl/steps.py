@@ -123,7 +123,10 @@ class Steps:
             name = s.term.functor
             fn = self.runtime.agent_actions.get(name)
             if fn is not None:
-                out = fn(self, it, im, s.term.args, env)
+                try:
+                    out = fn(self, it, im, s.term.args, env)
+                except IndexError:  # it looked for an argument the call does not have
+                    raise _too_few(name) from None
                 if out is not None:
                     im.env = out
                 return None
@@ -278,7 +281,10 @@ class Steps:
         name = lit.functor
         fn = self.runtime.context_actions.get(name)
         if fn is not None:
-            yield from fn(self, lit.args, env)
+            try:
+                yield from fn(self, lit.args, env)
+            except IndexError:  # it looked for an argument the call does not have
+                raise _too_few(name) from None
             return
         fn = self.runtime.stdlib.get(name)
         if fn is None:
@@ -377,3 +383,9 @@ class Steps:
 def _plain_wait(sus: Suspend) -> bool:
     """A ``.wait(Ms)``: a time alone, nothing that ends it sooner or fails it."""
     return sus.on_timeout is None and sus.pattern is None and sus.condition is None and sus.reply is None
+
+
+def _too_few(name: str) -> PlanFailed:
+    """Jason's ``wrong_arguments`` failure for an internal action called with too few arguments."""
+    return PlanFailed("wrong_arguments", f"The internal action '{name.lstrip('.')}' has not received the required "
+                                         f"number of argument(s).")
