@@ -152,8 +152,7 @@ def test_a_project_is_asked_agent_by_agent():
     assert run.achieved("alice") == ["greet"]
 
 
-def test_stop_mas_ends_the_run_and_agents_created_later_are_watched(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)  # .create_agent reads its file from the current directory
+def test_stop_mas_ends_the_run_and_agents_created_later_are_watched(tmp_path):
     (tmp_path / "child.asl").write_text("!hi.\n+!hi <- .print(\"child here\").\n", encoding="utf-8")
     (tmp_path / "boss.asl").write_text(
         "!go.\n+!go <- .create_agent(kid, \"child.asl\"); .wait(100); .print(\"bye\"); .stopMAS.\n", encoding="utf-8")
@@ -168,3 +167,32 @@ def test_a_missing_file_or_a_bad_query_is_said_plainly(tmp_path):
     run = run_asl(COUNTER)
     with pytest.raises(ValueError, match="bad query 'count\\(X'"):
         run.query("count(X")
+
+
+def test_the_watch_observes_through_the_tracer_hooks_and_changes_nothing_the_agents_do(tmp_path):
+    """The watch is an observer beside a tracer: both see the run, and no agent's goal states are switched on."""
+    from profeta_lang.asl import load_system
+    from profeta_lang.engine.asl.trace import AslObservers, AslTracer, attach
+    from profeta_lang.testing.asl_watch import AslWatch
+
+    (tmp_path / "w.asl").write_text(
+        "!a. +!a <- !b; .print(\"a done\"). +!b <- .print(\"in b\").\n"
+        "+!c <- .fail. -!c <- .print(\"c failed\").\n"
+        "+go <- .create_agent(helper, \"h.asl\").\n", encoding="utf-8")
+    (tmp_path / "h.asl").write_text("!c. +!c <- .fail. -!c <- .print(\"helper's c failed\").\n", encoding="utf-8")
+    system, _ = load_system([(None, str(tmp_path / "w.asl"))], virtual=True, out=lambda line: None)
+    records: list[dict] = []
+    tracer = AslTracer([records.append])
+    attach(system, tracer)
+    watch = AslWatch(system)
+    assert isinstance(system.tracer, AslObservers) and system.tracer.observers == [tracer, watch]
+    system.agents["w"].add_belief(system.parse_term("go[source(self)]"), None)
+    system.run(max_cycles=50)
+    assert [str(p) for p in watch.printed_lines] == ["[w] in b", "[w] a done", "[helper] helper's c failed"]
+    assert [(g.goal, g.state) for g in watch.goals if g.agent == "w"] == [("b", "achieved"), ("a", "achieved")]
+    assert [(g.goal, g.state) for g in watch.goals if g.agent == "helper"] == [("c", "failed"), ("c", "achieved")]
+    assert [p.event for p in watch.plans if p.agent == "helper"] == ["+!c[source(self)]", "-!c"]
+    assert not any(a._meta_plans for a in system.agents.values())  # no ^!g plan: no goal-state bookkeeping
+    assert any(r["kind"] == "plan" and r["agent"] == "helper" for r in records)  # the tracer saw the new agent too
+    watch.close()
+    assert system.tracer is tracer and system.agents["helper"].tracer is tracer

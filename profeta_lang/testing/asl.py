@@ -160,7 +160,7 @@ class AslRun:
 
     def lines(self, agent: str | None = None) -> list[Printed]:
         """What ``.print`` wrote (of ``agent``), in order, each with its agent and time."""
-        return [p for p in self.watch.printed if agent is None or p.agent == agent]
+        return [p for p in self.watch.printed_lines if agent is None or p.agent == agent]
 
     def printed(self, agent: str | None = None) -> list[str]:
         """The texts ``.print`` wrote (of ``agent``), without the ``[agent]`` prefix."""
@@ -259,8 +259,6 @@ def run_asl(
         errors = [d for d in diagnostics if d.severity is Severity.ERROR]
         raise LoadError("\n".join(render(d) for d in errors) + f"\n{paths[0]} not run: {len(errors)} error(s)")
     watch = AslWatch(system, _coverage.active())
-    for agent in list(system.agents.values()):
-        watch.hook(agent)
     if wall_timeout is None and until is None and max_cycles is None:
         wall_timeout = DEFAULT_WALL_TIMEOUT
     outcome = _drive(system, until=until, max_cycles=max_cycles, wall_timeout=wall_timeout)

@@ -15,6 +15,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+from ..engine.asl.trace import AslObserver
+
 __all__ = ["AslWatch", "Printed", "GoalOutcome", "AslPlanChoice", "goal_text", "plan_head"]
 
 
@@ -71,30 +73,34 @@ def plan_head(plan: Any) -> str:
     return text
 
 
-class AslWatch:
-    """The records of one system's run; ``coverage`` (a :class:`~.coverage.PlanCoverage`) counts the plans chosen too."""
+class AslWatch(AslObserver):
+    """The records of one system's run; ``coverage`` (a :class:`~.coverage.PlanCoverage`) counts the plans chosen too.
+
+    Made, it observes ``system`` (:func:`~profeta_lang.engine.asl.trace.observe`) and counts the plans of
+    the agents already there; :meth:`close` takes it off.
+    """
 
     def __init__(self, system: Any, coverage: Any = None):
+        from ..engine.asl.trace import observe
+
         self.system = system
         self.coverage = coverage
-        self.printed: list[Printed] = []
+        self.printed_lines: list[Printed] = []
         self.goals: list[GoalOutcome] = []
         self.plans: list[AslPlanChoice] = []
-        original_print = system.print
+        for agent in list(system.agents.values()):
+            self.register(agent)
+        observe(system, self)
 
-        def printed(agent: Any, text: str) -> None:
-            self.printed.append(Printed(agent.name, text, system.clock.now()))
-            original_print(agent, text)
+    def close(self) -> None:
+        """Watch no more."""
+        from ..engine.asl.trace import unobserve
 
-        system.print = printed
-        original_add = system.add_agent
+        unobserve(self.system, self)
 
-        def add_agent(name: str, program: Any, **kw: Any) -> Any:
-            agent = original_add(name, program, **kw)
-            self.hook(agent)
-            return agent
-
-        system.add_agent = add_agent
+    def _now(self) -> float:
+        clock = self.system.clock
+        return getattr(clock, "peek", clock.now)()  # a recording clock's reading, not counted as one
 
     def register(self, agent: Any) -> None:
         """Count ``agent``'s plans for coverage (0 until chosen)."""
@@ -105,51 +111,41 @@ class AslWatch:
                 self.coverage.add_plan(plan.span.file, plan.span.line, plan_head(plan))
 
     def hook(self, agent: Any) -> None:
-        """Watch ``agent``: its plans chosen, its goals achieved and failed."""
+        """Kept for callers of the first version: an agent of the system is watched already (its plans counted here)."""
         self.register(agent)
-        clock = self.system.clock
-        handle_event, fail, goal_state = agent.handle_event, agent.fail, agent.goal_state
 
-        def on_event(ev: Any) -> None:
-            it = ev.intention
-            top = it.stack[-1] if it is not None and it.stack else None
-            before = len(agent.running)
-            handle_event(ev)
-            if it is not None:  # the plan is pushed on the event's intention
-                new = it.stack[-1] if it.stack else None
-                picked = new if new is not None and new is not top else None
-            else:  # ... or on a new one, queued last
-                fresh = agent.running[-1] if len(agent.running) > before else None
-                picked = fresh.stack[-1] if fresh is not None and len(fresh.stack) == 1 else None
-            if picked is not None:
-                self._chose(agent, picked.plan, ev.text(), clock.now())
-            elif ev.op == "+" and ev.kind == "achieve" and it is None:  # no plan: the goal is dropped
-                self.goals.append(GoalOutcome(agent.name, goal_text(ev.literal), "failed", clock.now()))
+    # ------------------------------------------------------------ the hooks
 
-        def on_fail(it: Any, exc: Any, ev: Any = None) -> None:
-            from ..engine.asl.terms import resolve
+    def created(self, agent: Any) -> None:
+        self.register(agent)
 
-            goal = ev.literal if ev is not None and ev.kind == "achieve" and ev.op == "+" else None
-            if goal is None:
-                for im in reversed(it.stack):
-                    if im.op == "+" and im.kind == "achieve":
-                        goal = resolve(im.literal, im.env)
-                        break
-            if goal is not None:
-                self.goals.append(GoalOutcome(agent.name, goal_text(goal), "failed", clock.now()))
-            top = it.stack[-1] if it.stack else None
-            fail(it, exc, ev)
-            new = it.stack[-1] if it.stack else None
-            if new is not None and new is not top and new.op == "-":  # a -!g plan took the failure
-                self._chose(agent, new.plan, "-!" + (goal_text(goal) if goal is not None else "?"), clock.now())
+    def printed(self, agent: Any, text: str) -> None:
+        self.printed_lines.append(Printed(agent.name, text, self._now()))
 
-        def on_state(lit: Any, state: str, reason: Any = "") -> None:
-            if state == "achieved":
-                self.goals.append(GoalOutcome(agent.name, goal_text(lit), "achieved", clock.now()))
-            goal_state(lit, state, reason)
+    def plan(self, agent: Any, ev_text: str, plan: Any, env: dict, it: Any = None) -> None:
+        top = it.stack[-1] if it is not None and it.stack else None
+        if top is not None and top.op == "-" and top.kind == "achieve":  # a -!g plan: the goal without its error annotations
+            ev_text = "-!" + goal_text(top.literal)
+        self._chose(agent, plan, ev_text, self._now())
 
-        agent.handle_event, agent.fail, agent.goal_state = on_event, on_fail, on_state
-        agent._meta_plans = True  # goal_state is called for every goal (it still queues no event without ^!g plans)
+    def no_plan(self, agent: Any, ev: Any, error: str) -> None:
+        if ev.op == "+" and ev.kind == "achieve" and ev.intention is None:  # a goal of its own, with no plan: dropped
+            self.goals.append(GoalOutcome(agent.name, goal_text(ev.literal), "failed", self._now()))
+
+    def failure(self, agent: Any, it: Any, exc: Any, ev: Any = None) -> None:
+        from ..engine.asl.terms import resolve
+
+        goal = ev.literal if ev is not None and ev.kind == "achieve" and ev.op == "+" else None
+        if goal is None:  # the goal whose plan failed: the nearest one below the top
+            for im in reversed(it.stack):
+                if im.op == "+" and im.kind == "achieve":
+                    goal = resolve(im.literal, im.env)
+                    break
+        if goal is not None:
+            self.goals.append(GoalOutcome(agent.name, goal_text(goal), "failed", self._now()))
+
+    def achieved(self, agent: Any, lit: Any) -> None:
+        self.goals.append(GoalOutcome(agent.name, goal_text(lit), "achieved", self._now()))
 
     def _chose(self, agent: Any, plan: Any, event: str, time: float) -> None:
         span = plan.span

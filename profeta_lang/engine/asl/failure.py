@@ -24,7 +24,7 @@ class Failures:
     def fail(self, it: Intention, exc: PlanFailed, ev: Event | None = None) -> None:
         """The plan on top of ``it`` failed: post ``-!g`` for the nearest goal with a failure plan, or drop ``it``."""
         if self.tracer is not None:
-            self.tracer.failure(self, it, exc)
+            self.tracer.failure(self, it, exc, ev)
         stack = it.stack
         annots = self._error_annots(it, exc)
         goal = None  # the goal that failed, when not the top means' (an event that found no plan)

@@ -149,6 +149,8 @@ def _lowest_goal(it, pattern):
 
 
 def _achieved(agent, lit) -> None:
+    if agent.tracer is not None:
+        agent.tracer.achieved(agent, lit)
     agent.goal_state(lit, "achieved")
     agent.goal_state(lit, "finished")
 

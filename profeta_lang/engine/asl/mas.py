@@ -101,6 +101,8 @@ class AslSystem:
         agent = AslAgent(name, program, self, seed=self.seed)
         self.agents[name] = agent
         self._rounds = None  # (the schedule is made again over the new set of agents)
+        if agent.tracer is not None:
+            agent.tracer.created(agent)
         agent.start(beliefs, goals)
         return agent
 
@@ -136,6 +138,8 @@ class AslSystem:
 
     def print(self, agent: AslAgent, text: str) -> None:
         """What ``.print`` writes: ``[agent] text``, as Jason's console shows it."""
+        if agent.tracer is not None:
+            agent.tracer.printed(agent, text)
         self._out(f"[{agent.name}] {text}")
 
     def print_line(self, text: str) -> None:

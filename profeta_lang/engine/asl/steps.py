@@ -93,6 +93,8 @@ class Steps:
                 self.running.append(it)
                 return
             stack.pop()
+            if self.tracer is not None and top.kind == "achieve" and top.op != "^":
+                self.tracer.achieved(self, resolve(top.literal, top.env))
             if top.kind == "achieve" and top.op != "^" and self._meta_plans:  # a -!g plan's goal too, as Jason
                 lit = resolve(top.literal, top.env)
                 self.goal_state(lit, "achieved")

@@ -9,6 +9,11 @@ plain dict of strings and numbers (docs/trace.md, "Jason's agents"), given
 to every sink in turn; :mod:`profeta_lang.views.asl_trace` writes them as
 text or JSON lines. A cycle's ``cycle`` record comes before its first other
 record, so cycles in which nothing happened are left out.
+
+:class:`AslObserver` is the set of hooks, each doing nothing: the tracer
+is one observer, the test plugin's watch (``testing/asl_watch.py``) another,
+and :func:`observe` puts several on one system (an :class:`AslObservers`
+fans each call out to them), so a run can be traced and watched at once.
 """
 
 from __future__ import annotations
@@ -19,7 +24,7 @@ from . import program as P
 from .intentions import _ForNext, _WhileAgain
 from .terms import ArithmeticError_, Struct, Var, annot_list, resolve, to_text
 
-__all__ = ["AslTracer", "attach", "step_text", "event_text", "plan_head", "where", "bindings_text"]
+__all__ = ["AslObserver", "AslObservers", "AslTracer", "attach", "observe", "unobserve", "HOOKS", "step_text", "event_text", "plan_head", "where", "bindings_text"]
 
 _MARK = {"belief": "", "achieve": "!", "test": "?"}
 
@@ -101,7 +106,75 @@ def _goal(it: Any) -> str | None:
     return it.stack[0].trigger_text() if it is not None and it.stack else None
 
 
-class AslTracer:
+#: The hooks an agent (and its system) calls on ``agent.tracer``, each at one place in the engine.
+HOOKS = ("created", "event", "plan", "no_plan", "step", "posted", "receive", "send", "failure", "dropped", "wait",
+         "achieved", "printed")
+
+
+class AslObserver:
+    """What an agent tells its ``tracer``: every hook, doing nothing here (a subclass takes the ones it wants)."""
+
+    def created(self, agent: Any) -> None:
+        """A new agent of the system (``.create_agent``, or one loaded), its plans in, before its start."""
+
+    def event(self, agent: Any, ev: Any) -> None:
+        """The event taken this cycle."""
+
+    def plan(self, agent: Any, ev_text: str, plan: P.Plan, env: dict, it: Any = None) -> None:
+        """The plan chosen for an event (``ev_text``) and pushed on ``it``, with its bindings."""
+
+    def no_plan(self, agent: Any, ev: Any, error: str) -> None:
+        """No plan is relevant (``no_relevant``) or applicable (``no_applicable``) for ``ev``."""
+
+    def step(self, agent: Any, it: Any, im: Any, s: Any) -> None:
+        """A step about to run."""
+
+    def posted(self, agent: Any, op: str, kind: str, lit: Any) -> None:
+        """An event raised (a belief added or removed, ...)."""
+
+    def receive(self, agent: Any, msg: Any) -> None:
+        """A message taken from the mailbox."""
+
+    def send(self, agent: Any, msg: Any) -> None:
+        """A message sent."""
+
+    def failure(self, agent: Any, it: Any, exc: Any, ev: Any = None) -> None:
+        """The plan on top of ``it`` failed (``ev``: the goal's event, when the goal found no plan)."""
+
+    def dropped(self, agent: Any, it: Any, reason: str) -> None:
+        """An intention dropped."""
+
+    def wait(self, agent: Any, it: Any, sus: Any) -> None:
+        """An intention waits."""
+
+    def achieved(self, agent: Any, lit: Any) -> None:
+        """A goal achieved (``lit``, with its annotations): its plan ended (a ``-!g`` plan's too, R33), or ``.succeed_goal``."""
+
+    def printed(self, agent: Any, text: str) -> None:
+        """A line ``.print`` wrote (``text``, without ``[agent]``)."""
+
+
+class AslObservers(AslObserver):
+    """Several observers on one system: each hook is called on each, in order."""
+
+    def __init__(self, observers: Iterable[AslObserver] = ()):
+        self.observers = list(observers)
+
+
+def _fan_out(name: str) -> Callable:
+    def hook(self: AslObservers, *args: Any, **kw: Any) -> None:
+        for observer in self.observers:
+            getattr(observer, name)(*args, **kw)
+    hook.__name__ = name
+    hook.__doc__ = getattr(AslObserver, name).__doc__
+    return hook
+
+
+for _name in HOOKS:
+    setattr(AslObservers, _name, _fan_out(_name))
+
+
+class AslTracer(AslObserver):
     """Turns an agent's decisions into trace records and hands each to ``sinks`` (callables taking a dict)."""
 
     def __init__(self, sinks: Iterable[Callable[[dict], None]]):
@@ -168,7 +241,7 @@ class AslTracer:
         self._emit(agent, "send", id=msg.msg_id, **{"from": msg.sender}, to=msg.receiver,
                    message=f"{msg.performative} {to_text(msg.content)}", reply_to=msg.in_reply_to)
 
-    def failure(self, agent: Any, it: Any, exc: Any) -> None:
+    def failure(self, agent: Any, it: Any, exc: Any, ev: Any = None) -> None:
         """The plan on top of ``it`` failed; what handles it (a ``-!g`` plan, or the drop) follows."""
         top = it.stack[-1] if it.stack else None
         self._emit(agent, "failure", error=exc.error, message=exc.msg or exc.error, at=where(exc.span),
@@ -186,8 +259,30 @@ class AslTracer:
                    plan=_label(top.plan) if top is not None else None, intention=self._id(it))
 
 
-def attach(system: Any, tracer: AslTracer | None) -> None:
+def attach(system: Any, tracer: AslObserver | None) -> None:
     """Trace every agent of ``system`` (and those it creates later) with ``tracer``; None: trace no more."""
     system.tracer = tracer
     for agent in system.agents.values():
         agent.tracer = tracer
+
+
+def observe(system: Any, observer: AslObserver) -> None:
+    """Add ``observer`` to those of ``system`` (a tracer already there stays: both are called)."""
+    now = system.tracer
+    if now is None:
+        attach(system, observer)
+    elif isinstance(now, AslObservers):
+        now.observers.append(observer)
+    else:
+        attach(system, AslObservers([now, observer]))
+
+
+def unobserve(system: Any, observer: AslObserver) -> None:
+    """Take ``observer`` off ``system`` (the others stay; with none left, the agents run untraced)."""
+    now = system.tracer
+    if now is observer:
+        attach(system, None)
+    elif isinstance(now, AslObservers) and observer in now.observers:
+        now.observers.remove(observer)
+        if len(now.observers) == 1:
+            attach(system, now.observers[0])
