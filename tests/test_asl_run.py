@@ -263,3 +263,28 @@ def test_an_internal_action_given_too_few_arguments_fails_with_wrong_arguments(t
            "The internal action 'my_name' has not received the required number of argument(s).")
     assert out == [ctx, "[a] wrong_arguments: The internal action 'my_name' has not received the required number of "
                         "argument(s).", "[a] the context failed, the next plan applies"]
+
+
+def test_create_agent_finds_its_file_on_the_project_source_path_not_in_the_current_directory(tmp_path, monkeypatch):
+    """As Jason's SourcePath.fixPath: beside the project, in its source directories; beside a lone agent's file."""
+    project = tmp_path / "proj"
+    (project / "src" / "agt").mkdir(parents=True)
+    (project / "p.mas2j").write_text('MAS p { agents: boss; aslSourcePath: "src/agt"; }\n', encoding="utf-8")
+    (project / "src" / "agt" / "boss.asl").write_text(
+        '!go.\n+!go <- .create_agent(kid, "kid.asl"); .create_agent(top, "top.asl").\n', encoding="utf-8")
+    (project / "src" / "agt" / "kid.asl").write_text('!hi.\n+!hi <- .print("kid here").\n', encoding="utf-8")
+    (project / "top.asl").write_text('!hi.\n+!hi <- .print("top here").\n', encoding="utf-8")
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "kid.asl").write_text('!hi.\n+!hi <- .print("the wrong kid").\n', encoding="utf-8")
+    monkeypatch.chdir(elsewhere)
+    lines: list[str] = []
+    system, diagnostics = load_system([(None, str(project / "p.mas2j"))], virtual=True, out=lines.append)
+    assert system is not None, [str(d) for d in diagnostics]
+    system.run(max_cycles=20)
+    assert sorted(lines) == ["[kid] kid here", "[top] top here"]
+    # a lone .asl agent: the file beside it
+    lines.clear()
+    system, _ = load_system([(None, str(project / "src" / "agt" / "boss.asl"))], virtual=True, out=lines.append)
+    system.run(max_cycles=20)
+    assert "[kid] kid here" in lines and any("top.asl" in line for line in lines)  # top.asl is not beside boss.asl

@@ -64,18 +64,30 @@ def load_system(specs: list[tuple[str | None, str]], *, virtual: bool = False, s
         clock = VirtualClock() if virtual else RealClock()
     system = AslSystem(clock, out=out, environment=environment, seed=seed)
     attach_parsers(system)
-    system.load_agent = _agent_loader(source_path, system)
+    # .create_agent's files: beside the project (and along its source path), or beside the agents' own files
+    homes = [Path(p).resolve().parent for _, p in specs]
+    homes += [Path(prog.path).resolve().parent for _, prog, _, _ in agents if prog.path and Path(prog.path).is_file()]
+    system.load_agent = _agent_loader(source_path, system, list(dict.fromkeys(homes)))
     for name, program, beliefs, goals in agents:
         system.add_agent(name, program, beliefs=beliefs, goals=goals)
     return system, diagnostics
 
 
-def _agent_loader(source_path: list[str], system: AslSystem) -> Any:
-    """What ``.create_agent`` reads a file with: its errors said, then the action fails."""
+def _agent_loader(source_path: list[str], system: AslSystem, homes: list[Path]) -> Any:
+    """What ``.create_agent`` reads a file with: its errors said, then the action fails.
+
+    A relative file is looked for as Jason's source path has it (SourcePath.fixPath, the project's directory
+    its root): in each of ``homes`` (the project's directory, the agents' files' directories), in each
+    source directory under them and as given, and last from the current directory.
+    """
+    dirs = [h / d for h in homes for d in [".", *source_path] if not d.startswith("$")]
+    dirs += [Path(d) for d in source_path if not d.startswith("$")] + [Path(".")]
+    search = [str(d) for d in dict.fromkeys(dirs)]
+
     def load(path: str) -> Any:
-        if not Path(path).is_file():  # as Jason: beside the project, then along its source path
-            path = next((str(Path(d) / path) for d in source_path if (Path(d) / path).is_file()), path)
-        result = parse_file(path, source_path)
+        if not Path(path).is_absolute():
+            path = next((str(Path(d) / path) for d in search if (Path(d) / path).is_file()), path)
+        result = parse_file(path, search)
         if result.program is None:
             for d in result.diagnostics:
                 if d.severity is Severity.ERROR:
