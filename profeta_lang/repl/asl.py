@@ -10,17 +10,20 @@ terms, read with :func:`profeta_lang.asl.parse_term`:
 * ``?b(X) & X > 1`` lists every solution, as a plan's context finds them;
   ``.my_name(N)`` runs an internal action at once and shows its bindings;
 * ``agents`` / ``agent NAME`` list the agents of a system and pick the one
-  the lines talk to.
+  the lines talk to;
+* ``trace on|off``: the per-cycle trace (:mod:`profeta_lang.engine.asl.trace`)
+  while running; ``step`` always shows it, as the ``.pfa`` session's does.
 
 The commands that show and run the system are in :mod:`.asl_show`.
 """
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 import re
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Iterator
 
 from ..core.errors import ProfetaSyntaxError, Severity
 from ..core.report import register_source, render
@@ -46,7 +49,8 @@ ASL_COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("[N]", "run until nothing is left to do or wait for, .stopMAS, or N cycles (10000)"),
     "advance": ("SECONDS", "let virtual time pass, running what falls due"),
     "time": ("", "the clock and the cycle count"),
-    "load": ("FILE", "load another .asl or .mas2j (a fresh system)"),
+    "trace": ("on|off", "show every cycle's decisions while running (step always shows them)"),
+    "load": ("FILE", "load another .asl or .mas2j (a fresh system); a .pfa file: a .pfa session"),
     "reload": ("", "load the files again (a fresh system)"),
     "help": ("", "this list"),
     "quit": ("", "leave (or Ctrl-D)"),
@@ -95,6 +99,9 @@ class AslSession(AslShow, BaseSession):
         self.current: str | None = None
         self.cycle = 0
         self._line = ""
+        self.trace_on = False
+        self._tracer: Any = None  # the system's AslTracer writing here, while one is attached
+        self.switch: Callable[[str, int], bool] | None = None  # a .pfa file loaded: its own session (terminal.py)
 
     # ------------------------------------------------------------ loading
 
@@ -105,6 +112,8 @@ class AslSession(AslShow, BaseSession):
         if not Path(path).is_file():
             raise LineError(f"no such file: {path}", column, column + len(path))
         if not is_asl(path):
+            if self.switch is not None:
+                return self.switch(path, column)
             raise LineError(f"{path} is not an .asl agent or a .mas2j project", column, column + len(path),
                             "a .pfa program has a session of its own: profeta repl FILE.pfa")
         try:
@@ -121,6 +130,9 @@ class AslSession(AslShow, BaseSession):
             return False
         self._stop_environment()
         self.system, self.path, self.cycle = system, path, 0
+        self._tracer = None
+        if self.trace_on:
+            self._trace(True)
         names = system.agent_names()
         self.current = names[0] if names else None
         queued = sum(len(a.events) for a in system.agents.values())
@@ -151,6 +163,39 @@ class AslSession(AslShow, BaseSession):
     def start_recording(self, path: str) -> None:
         """``--record`` is the ``.pfa`` engine's; an ``.asl`` session does not record."""
         raise OSError("--record works with .pfa programs only")
+
+    # ------------------------------------------------------------ trace
+
+    def _trace(self, on: bool) -> None:
+        """Attach (on) or take off this session's tracer: the per-cycle records of engine/asl/trace.py, as text."""
+        from ..engine.asl.trace import AslTracer, observe, unobserve
+        from ..views.asl_trace import AslTextTrace
+
+        if self.system is None:
+            return
+        if on and self._tracer is None:
+            self._tracer = AslTracer([AslTextTrace(self.write)])  # one a system: its intentions keep their numbers
+        if on and self._tracer not in _observers(self.system):
+            observe(self.system, self._tracer)
+        elif not on and self._tracer is not None:
+            unobserve(self.system, self._tracer)
+
+    def cmd_trace(self, arg: str, col: int) -> None:
+        if arg not in ("on", "off"):
+            raise LineError("expected on or off: trace on|off", col, col + max(1, len(arg)))
+        self.trace_on = arg == "on"
+        self._trace(self.trace_on)
+        self.write(f"trace {arg}")
+
+    @contextlib.contextmanager
+    def _traced(self) -> Iterator[None]:
+        """What ``step`` runs is traced, as the .pfa session's ``step`` shows what happened, with trace off too."""
+        self._trace(True)
+        try:
+            yield
+        finally:
+            if not self.trace_on:
+                self._trace(False)
 
     # ------------------------------------------------------------ the agent the lines talk to
 
@@ -331,6 +376,14 @@ class AslSession(AslShow, BaseSession):
         reacts = "its event is queued" if len(agent.events) > before else "no plan reacts to it"
         gone = resolve(pattern, env)
         self.write(f"removed {to_text(match if not gone.annots else gone)}; {reacts}")
+
+
+def _observers(system: Any) -> list:
+    """The observers on ``system``: none, its tracer, or those its fan-out calls."""
+    from ..engine.asl.trace import AslObservers
+
+    now = system.tracer
+    return [] if now is None else list(now.observers) if isinstance(now, AslObservers) else [now]
 
 
 def _any_args(lit: Any) -> Any:

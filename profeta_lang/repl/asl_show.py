@@ -277,11 +277,12 @@ class AslShow:
         if not self._can_run():
             return
         ran = 0
-        for _ in range(n):
-            if self.system.stopped:
-                break
-            self._one_cycle()
-            ran += 1
+        with self._traced():
+            for _ in range(n):
+                if self.system.stopped:
+                    break
+                self._one_cycle()
+                ran += 1
         self._summary(ran)
 
     def cmd_run(self, arg: str, col: int) -> None:

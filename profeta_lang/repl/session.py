@@ -102,6 +102,7 @@ class Session(Attitudes, ShowCommands, RunCommands, BaseSession):
         self._record_path: str | None = None
         self._recorder: Any = None
         self._record_file: Any = None
+        self.switch: Callable[[str, int], bool] | None = None  # a Jason file loaded: its own session (terminal.py)
         self._new_engine(None)
         if record:
             self.start_recording(record)
@@ -157,6 +158,8 @@ class Session(Attitudes, ShowCommands, RunCommands, BaseSession):
         if not Path(path).is_file():
             raise LineError(f"no such file: {path}", column, column + len(path))
         if Path(path).suffix in (".asl", ".mas2j"):
+            if self.switch is not None:  # the terminal's: a Jason session takes over
+                return self.switch(path, column)
             raise LineError(f"{path} is a Jason file: it has a session of its own", column, column + len(path),
                             f"profeta repl {path}")
         if self.path is not None:

@@ -70,6 +70,35 @@ def _interactive(session: Any) -> None:
                 break
 
 
+class _Switching:
+    """The session the lines go to; ``load`` of the other kind of file (.pfa, or .asl/.mas2j) makes one of that kind.
+
+    The new session loads the file first: when that fails, the old one stays, as a failed ``load`` keeps
+    the old program. The old session is closed (its environment stopped, its recording closed).
+    """
+
+    def __init__(self, session: Any, make: Any):
+        self.session = session
+        self._make = make
+        session.switch = self._switch
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self.session, name)
+
+    def _switch(self, path: str, column: int) -> bool:
+        new = self._make(path)
+        new.write(f"{path} is {'a Jason file' if is_asl(path) else 'a .pfa program'}: "
+                  f"a {'Jason' if is_asl(path) else '.pfa'} session takes over")
+        if not new.load(path, column):
+            new.close()
+            new.write("the session goes on as it was")
+            return False
+        self.session.close()
+        self.session = new
+        new.switch = self._switch
+        return True
+
+
 _WORD_BEFORE = re.compile(r"[A-Za-z_][A-Za-z0-9_\-]*\Z")
 
 
@@ -90,14 +119,15 @@ def main(path: str | None = None, *, virtual: bool | None = None, record: str | 
             stream.write(text + "\n")
             stream.flush()
 
-    session: Any
-    if is_asl(path):
-        if record:
-            write("profeta: --record works with .pfa programs only")
-            return 2
-        session = AslSession(write, virtual=virtual, rich_tables=interactive, seed=seed)
-    else:
-        session = Session(write, virtual=virtual, rich_tables=interactive)
+    def make(file: str | None) -> Any:
+        if is_asl(file):
+            return AslSession(write, virtual=virtual, rich_tables=interactive, seed=seed)
+        return Session(write, virtual=virtual, rich_tables=interactive)
+
+    if is_asl(path) and record:
+        write("profeta: --record works with .pfa programs only")
+        return 2
+    session: Any = _Switching(make(path), make)
     try:
         if path is not None:
             try:

@@ -1,0 +1,2 @@
+// A file with a syntax error, for the REPL's load.
++!g <- .print("x"
