@@ -10,6 +10,7 @@ named ``module.Class`` and found beside the project file.
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -81,12 +82,13 @@ def _agent_loader(source_path: list[str], system: AslSystem, homes: list[Path]) 
     source directory under them and as given, and last from the current directory.
     """
     dirs = [h / d for h in homes for d in [".", *source_path] if not d.startswith("$")]
-    dirs += [Path(d) for d in source_path if not d.startswith("$")] + [Path(".")]
+    dirs += [Path(d) for d in source_path if not d.startswith("$")]
     search = [str(d) for d in dict.fromkeys(dirs)]
 
     def load(path: str) -> Any:
+        # (joined, not normalised: the path as written stays in code_src, as Jason's does; as given, last)
         if not Path(path).is_absolute():
-            path = next((str(Path(d) / path) for d in search if (Path(d) / path).is_file()), path)
+            path = next((os.path.join(d, path) for d in search if os.path.isfile(os.path.join(d, path))), path)
         result = parse_file(path, search)
         if result.program is None:
             for d in result.diagnostics:
