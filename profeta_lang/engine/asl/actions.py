@@ -192,6 +192,8 @@ def _send(agent, it, im, args, env):
 
         raise Suspend(until=until, reply=(msg_id, answer), on_timeout=on_timeout, what=f"an answer to {msg_id}")
     reply_to = resolve(args[3], env) if len(args) == 4 else None  # .send(S, tell, C, MsgId): an answer
+    if type(reply_to) is Struct and not reply_to.args:  # (a message id is an atom, as in Jason: mid3)
+        reply_to = reply_to.functor
     for r in receivers:
         agent.runtime.send(agent, r, perf_name, content, in_reply_to=reply_to if type(reply_to) is str else None)
     return None

@@ -368,6 +368,9 @@ class AslAgent(Library, Steps, Failures):
 
     def _no_plan(self, ev: Event, error: str, says: str) -> None:
         """No plan for ``ev``: the goal fails (``says`` and the event, Jason's message); a belief event is dropped."""
+        if getattr(ev, "msg", None) is not None:  # a message no plan of the agent's own takes: Jason's default plan
+            self.runtime.default_plan(self, ev)
+            return
         if self.tracer is not None:
             self.tracer.no_plan(self, ev, error)
         if ev.kind == "belief":
@@ -378,11 +381,12 @@ class AslAgent(Library, Steps, Failures):
                     top.todo.pop()
                 self.clear(it)
             return  # an external belief event no plan can take: dropped, as in Jason
-        msg = says + ev.text()
+        msg = says + " " + ev.text()
         if ev.intention is not None:
             self.fail(ev.intention, PlanFailed(error, msg), ev)
             return
-        if ev.op == "+" and ev.kind == "achieve":
+        if ev.op == "+" and ev.kind == "achieve" and not self.fail_event(ev, error, msg):
+            self.runtime.log(self, f"No fail event was generated for {ev.text()}")
             self.runtime.log(self, msg)
 
     # ------------------------------------------------------------ messages

@@ -54,6 +54,20 @@ class Failures:
         self._failed_states(it, exc, False, goal)
         self._drop_failed(it, exc, ev)
 
+    def fail_event(self, ev: Event, error: str, msg: str) -> bool:
+        """An external ``+!g`` no plan takes: ``-!g[error(E), error_msg(M), code(g)]`` queued when a plan is
+        relevant to it (Jason's generateGoalDeletionFromEvent); False when none is."""
+        lit = ev.literal
+        if type(lit) is not Struct:
+            return False
+        annots = (Struct("error", (Struct(error),)), Struct("error_msg", (msg,)), Struct("code", (lit,)))
+        flit = Struct(lit.functor, lit.args, annot_list(lit.annots) + annots, lit.neg)
+        if not self.has_relevant("-", "achieve", flit):
+            return False
+        self._failed_states(Intention(), PlanFailed(error, msg), True, lit)
+        self.events.append(Event("-", "achieve", flit))
+        return True
+
     def _failed_states(self, it: Intention, exc: PlanFailed, handled: bool, goal: Any = None) -> None:
         """Jason's goal states of a failure (generateGoalDeletion): the failed goal ``failed[reason(R)]``, then
         ``executing[reason(has_failure_plan)]`` when a -!g plan takes it, else ``finished``, and the goals below

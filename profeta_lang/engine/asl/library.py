@@ -24,6 +24,10 @@ __all__ = ["Library"]
 class Library:
     """The rules and plans of an :class:`~.agent.AslAgent`."""
 
+    #: Some plan of the agent's own takes ``+!kqml_received``: every message then goes through that event
+    #: (Jason's ``hasUserKqmlReceivedPlans``; it stays set when the plan goes).
+    user_kqml = False
+
     def add_rule(self, rule: P.Rule, *, at_start: bool = False) -> None:
         """Add a rule after (or before) the others of its head's key."""
         rules = self.rules.setdefault(rule.head.key, [])
@@ -48,6 +52,8 @@ class Library:
             self._meta_plans = True
         if type(lit) is Struct and lit.functor in ("jag_sleeping", "jag_awaking") and not lit.args:
             self._sleep_plans = True
+        if type(lit) is Struct and lit.functor == "kqml_received":
+            self.user_kqml = True
         if type(lit) is not Struct:  # +!X, -!P[error(E)]: relevant to any goal
             (self._var_plans.insert(0, plan) if at_start else self._var_plans.append(plan))
         else:

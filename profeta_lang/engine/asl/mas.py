@@ -30,16 +30,13 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ...core.clock import Clock, RealClock
-from . import actions, meta
-from . import goals as _goals  # noqa: F401  (goals and meta register their actions into actions' tables)
-from . import program as P
+from . import actions, kqml
+from . import goals as _goals  # noqa: F401  (goals, and meta through kqml, register their actions into actions' tables)
 from .agent import AslAgent, Event, PlanFailed
-from .intentions import SRC_SELF, with_source
 from .program import AslProgram
 from .schedule import Rounds
-from .solver import solve
 from .stdlib.annots import nest_source
-from .terms import PlanTerm, Struct, annot_list, resolve, to_text
+from .terms import Struct, to_text
 from .unify import unify
 
 __all__ = ["AslSystem", "Message"]
@@ -189,95 +186,28 @@ class AslSystem:
         return True
 
     def handle_message(self, agent: AslAgent, msg: Message) -> None:
-        """What the receiver does with one message (Jason's default communication plans, in one cycle)."""
+        """What the receiver does with one message, as Jason's ``applyProcMsg``.
+
+        A reply an intention waits for binds its answer. A ``tell``, ``achieve``
+        or ``signal`` of a literal is taken at once while the agent has no plan
+        of its own for ``+!kqml_received``; any other message becomes the event
+        ``+!kqml_received(Sender, Performative, Content, MsgId)``: a plan of the
+        agent's own that is relevant and applicable takes it, else (when the
+        event is selected) Jason's default plan for it (:mod:`.kqml`).
+        """
         if msg.in_reply_to is not None and self._answer(agent, msg):
             return
-        sender = Struct(msg.sender)
-        src = Struct("source", (sender,))
-        perf = msg.performative
-        content = msg.content
-        # Jason takes every message through +!kqml_received(Sender, Performative, Content, Id): a plan of the
-        # agent's own for it comes before the default handling below.
-        custom = Struct("kqml_received", (sender, Struct(perf), content, msg.msg_id), (SRC_SELF,))
-        if agent.has_relevant("+", "achieve", custom):
-            agent.post_goal(custom)
+        if not agent.user_kqml and msg.performative in kqml.AT_ONCE and type(msg.content) is Struct:
+            kqml.act(self, agent, msg)
             return
-        if perf in ("tell", "untell"):
-            for lit in content if type(content) is tuple else (content,):
-                if type(lit) is not Struct:
-                    continue
-                if perf == "tell":
-                    agent.add_belief(nest_source(lit, sender), None)
-                else:
-                    agent.del_belief(_add_source(lit, src), {})
-        elif perf == "achieve":
-            agent.post_goal(nest_source(content, sender) if type(content) is Struct else content)
-        elif perf == "signal":  # a .pfa peer's reactor (R32): the event +b[source(S)], no belief kept
-            if type(content) is Struct:
-                agent.events.append(Event("+", "belief", nest_source(content, sender)))
-        elif perf == "unachieve":
-            actions.STEP[".drop_desire"](agent, None, None, (content,), {})
-        elif perf in ("askOne", "askAll"):
-            self._reply_to_ask(agent, msg)
-        elif perf == "tellHow":
-            for p in content if type(content) is tuple else (content,):
-                plan = actions._plan_of(agent, p)
-                if plan is not None:
-                    if plan.label is not None:  # the sender's source(self) becomes source(sender)
-                        kept = tuple(a for a in annot_list(plan.label.annots)
-                                     if not (type(a) is Struct and a.functor == "source"))
-                        plan = P.Plan(plan.trigger, plan.context, plan.body, Struct(plan.label.functor, (), kept),
-                                      plan.span, plan.source)
-                    agent.add_plan(plan, source=sender, written=False)
-        elif perf == "untellHow":
-            for label in content if type(content) is tuple else (content,):
-                if type(label) is Struct:
-                    agent.remove_plan(label.functor, sender)
-        elif perf == "askHow":
-            trig = self.parse_trigger(content) if type(content) is str and self.parse_trigger else (
-                P.trigger_of(content.value) if type(content) is PlanTerm else None)
-            plans = tuple(meta.plan_term(p) for p in meta.matching_plans(agent, trig)) if trig is not None else ()
-            self._reply(agent, msg, "tellHow", plans)
-        else:
-            self.log(agent, f"unknown performative {perf} from {msg.sender}")
+        lit = Struct("kqml_received", (Struct(msg.sender), Struct(msg.performative), msg.content, Struct(msg.msg_id)))
+        if agent.waiting:
+            agent.wake_on_event("+", "achieve", lit)
+        agent.events.append(kqml.MessageEvent(lit, msg))
 
-    def _reply_to_ask(self, agent: AslAgent, msg: Message) -> None:
-        """``askOne``: the first belief (with its annotations) or rule answer; else a ``+?`` plan's; else ``false``."""
-        query = msg.content
-        if msg.performative == "askOne":
-            if type(query) is Struct:
-                for bel in agent.bb.candidates(query.key):
-                    if unify(query, bel, {}) is not None:
-                        self._reply(agent, msg, "tell", bel)
-                        return
-            for env in solve(agent, query, {}):
-                self._reply(agent, msg, "tell", resolve(query, env))
-                return
-            if type(query) is Struct and agent.has_relevant("+", "test", with_source(query, SRC_SELF)):
-                self._ask_by_plan(agent, msg, query)
-                return
-            self._reply(agent, msg, "tell", Struct("false"))
-            return
-        if type(query) is Struct and not agent.rules.get(query.key):  # the beliefs themselves, annotations and all
-            found = tuple(bel for bel in agent.bb.candidates(query.key) if unify(query, bel, {}) is not None)
-        else:
-            found = tuple(resolve(query, env) for env in solve(agent, query, {}))
-        self._reply(agent, msg, "tell", found)
-
-    def _ask_by_plan(self, agent: AslAgent, msg: Message, query: Struct) -> None:
-        """The receiver's ``+?q`` plan answers (Jason's ``?Content; .send(Sender, tell, Content, Id)``), in an intention of its own."""
-        from . import program as P
-        from .intentions import IM, Intention
-
-        sender = Struct(msg.sender)
-        body = (P.Test(query), P.Internal(Struct(".send", (sender, Struct("tell"), query, msg.msg_id))))
-        plan = P.Plan(P.Trigger("+", "achieve", Struct("kqml_received", (sender, Struct("askOne"), query))),
-                      None, body, Struct("kqml_askOne"))
-        it = Intention()
-        im = IM(plan, {}, plan.trigger.literal, "+", "achieve")
-        im.reply_to = (msg, self)  # a failure answers false (Jason's -!kqml_received: untell)
-        it.stack.append(im)
-        agent.running.append(it)
+    def default_plan(self, agent: AslAgent, ev: Any) -> None:
+        """A message's ``+!kqml_received`` no plan of the agent's own takes: Jason's default plan (:mod:`.kqml`)."""
+        kqml.default_plan(self, agent, ev)
 
     def reply_false(self, agent: AslAgent, msg: Message) -> None:
         self._reply(agent, msg, "tell", Struct("false"))

@@ -1,0 +1,187 @@
+"""Jason's default handling of messages: the plans of its ``kqmlPlans.asl``, as this engine runs them.
+
+A message Jason does not take at once (see :meth:`.mas.AslSystem.handle_message`)
+becomes the event ``+!kqml_received(Sender, Performative, Content, MsgId)``
+(:class:`MessageEvent`). A plan of the agent's own that is relevant and
+applicable takes it; else, when the event is selected, :func:`default_plan`
+gives it an intention that stands for Jason's default plan: as many steps as
+that plan has (the ones before the step that acts do nothing here), under
+its label (``kqmlReceivedTellHow``, ...), ``[atomic]`` where Jason's is. So a
+``tellHow`` adds its plan at its intention's second step, as in Jason, and
+what the receiver does meanwhile comes in Jason's order.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from . import actions, meta
+from . import program as P
+from .intentions import IM, SRC_SELF, Event, Intention, with_source
+from .solver import solve
+from .stdlib.annots import nest_source
+from .terms import PlanTerm, Struct, annot_list, resolve
+from .unify import unify
+
+__all__ = ["AT_ONCE", "MessageEvent", "act", "default_plan"]
+
+#: The performatives Jason takes at once, a literal's, while the agent has no plan for ``+!kqml_received``.
+AT_ONCE = frozenset(("tell", "achieve", "signal"))
+
+#: Jason's default plan for each performative: its label, its steps before the one that acts, atomic or not.
+_DEFAULTS = {
+    "tell": ("kqmlReceivedTellStructure", 0, True), "untell": ("kqmlReceivedUnTell", 0, True),
+    "achieve": ("kqmlReceivedAchieve", 0, False), "unachieve": ("kqmlReceivedUnAchieve", 0, True),
+    "askOne": ("kqmlReceivedAskOne1d", 0, False), "askAll": ("kqmlReceivedAskAll2", 1, False),
+    "tellHow": ("kqmlReceivedTellHow", 1, False), "untellHow": ("kqmlReceivedUnTellHow", 0, False),
+    "askHow": ("kqmlReceivedAskHow", 2, False), "signal": ("kqmlReceivedSignal", 0, False),
+}
+
+# The steps of a default plan: their names cannot be written in a program (a space), so no program calls them.
+_PASS = P.Internal(Struct("kqml step"))
+_ACT = P.Internal(Struct("kqml act"))
+
+
+class MessageEvent(Event):
+    """``+!kqml_received(...)`` for a message, which it keeps for the default handling."""
+
+    __slots__ = ("msg",)
+
+    def __init__(self, literal: Struct, msg: Any):
+        super().__init__("+", "achieve", literal)
+        self.msg = msg
+
+
+def default_plan(system: Any, agent: Any, ev: MessageEvent) -> None:
+    """The intention of Jason's default plan for the message of ``ev`` (no plan of the agent's own took it)."""
+    msg = ev.msg
+    perf = msg.performative
+    if perf == "askOne" and not _known(agent, msg.content):
+        _ask_by_test(system, agent, ev)  # Jason's kqmlReceivedAskOne1c
+        return
+    label, before, atomic = _DEFAULTS.get(perf, ("kqmlError", 0, False))
+    annots = (Struct("atomic"), SRC_SELF) if atomic else (SRC_SELF,)
+    plan = P.Plan(P.Trigger("+", "achieve", ev.literal), None, (_PASS,) * before + (_ACT,), Struct(label, (), annots))
+    _intend(system, agent, ev, plan)
+
+
+def _intend(system: Any, agent: Any, ev: MessageEvent, plan: P.Plan) -> None:
+    it = Intention()
+    im = IM(plan, {}, ev.literal, "+", "achieve")
+    im.reply_to = (ev.msg, system)  # the message the steps act on; a failure answers an ask with false
+    it.stack.append(im)
+    if agent.tracer is not None:
+        agent.tracer.plan(agent, ev.text(), plan, {}, it)
+    if im.atomic:
+        agent._atomic = it  # (as handle_event does for a plan of the library)
+    agent.running.append(it)
+
+
+def _known(agent: Any, query: Any) -> bool:
+    """An askOne a belief or a rule answers (Jason's kqmlReceivedAskOne1d applies)."""
+    if type(query) is Struct and any(unify(query, bel, {}) is not None for bel in agent.bb.candidates(query.key)):
+        return True
+    return any(True for _ in solve(agent, query, {}))
+
+
+def _ask_by_test(system: Any, agent: Any, ev: MessageEvent) -> None:
+    """``?Content[source(Sender)]`` (a ``+?`` plan may answer), then ``.send(Sender, tell, Content, MsgId)``; when the
+    test fails the asker gets ``false`` (Jason's ``-!kqml_received``: untell)."""
+    msg = ev.msg
+    query = msg.content
+    sender = Struct(msg.sender)
+    asked = nest_source(query, sender) if type(query) is Struct else query
+    body = (_PASS, P.Test(asked), _PASS, P.Internal(Struct(".send", (sender, Struct("tell"), query, msg.msg_id))))
+    _intend(system, agent, ev, P.Plan(P.Trigger("+", "achieve", ev.literal), None, body,
+                                      Struct("kqmlReceivedAskOne1c", (), (SRC_SELF,))))
+
+
+@actions._step("kqml step")
+def _step_pass(agent, it, im, args, env):
+    return None
+
+
+@actions._step("kqml act")
+def _step_act(agent, it, im, args, env):
+    msg, system = im.reply_to
+    act(system, agent, msg)
+
+
+def act(system: Any, agent: Any, msg: Any) -> None:
+    """What Jason's default plan for the message does (the step that acts)."""
+    sender = Struct(msg.sender)
+    perf = msg.performative
+    content = msg.content
+    if perf in ("tell", "untell"):
+        for lit in content if type(content) is tuple else (content,):
+            if type(lit) is not Struct:
+                continue
+            if perf == "tell":
+                agent.add_belief(nest_source(lit, sender), None)
+            else:
+                agent.del_belief(_add_source(lit, Struct("source", (sender,))), {})
+    elif perf == "achieve":
+        agent.post_goal(nest_source(content, sender) if type(content) is Struct else content)
+    elif perf == "signal":  # a .pfa peer's reactor (R32): the event +b[source(S)], no belief kept
+        if type(content) is Struct:
+            agent.events.append(Event("+", "belief", nest_source(content, sender)))
+    elif perf == "unachieve":
+        actions.STEP[".drop_desire"](agent, None, None, (content,), {})
+    elif perf in ("askOne", "askAll"):
+        _reply_to_ask(system, agent, msg)
+    elif perf == "tellHow":
+        for p in content if type(content) is tuple else (content,):
+            plan = actions._plan_of(agent, p)
+            if plan is not None:
+                if plan.label is not None:  # the sender's source(self) becomes source(sender)
+                    kept = tuple(a for a in annot_list(plan.label.annots)
+                                 if not (type(a) is Struct and a.functor == "source"))
+                    plan = P.Plan(plan.trigger, plan.context, plan.body, Struct(plan.label.functor, (), kept),
+                                  plan.span, plan.source)
+                agent.add_plan(plan, source=sender, written=False)
+    elif perf == "untellHow":
+        for label in content if type(content) is tuple else (content,):
+            if type(label) is Struct:
+                agent.remove_plan(label.functor, sender)
+    elif perf == "askHow":
+        trig = system.parse_trigger(content) if type(content) is str and system.parse_trigger else (
+            P.trigger_of(content.value) if type(content) is PlanTerm else None)
+        plans = tuple(meta.plan_term(p) for p in meta.matching_plans(agent, trig)) if trig is not None else ()
+        system._reply(agent, msg, "tellHow", plans)
+    else:
+        system.log(agent, f"unknown performative {perf} from {msg.sender}")
+
+
+def _reply_to_ask(system: Any, agent: Any, msg: Any) -> None:
+    """``askOne``: the first belief (with its annotations) or rule answer; else a ``+?`` plan's; else ``false``.
+    ``askAll``: every answer."""
+    query = msg.content
+    if msg.performative == "askOne":
+        if type(query) is Struct:
+            for bel in agent.bb.candidates(query.key):
+                if unify(query, bel, {}) is not None:
+                    system._reply(agent, msg, "tell", bel)
+                    return
+        for env in solve(agent, query, {}):
+            system._reply(agent, msg, "tell", resolve(query, env))
+            return
+        if type(query) is Struct and agent.has_relevant("+", "test", with_source(query, SRC_SELF)):
+            _ask_by_test(system, agent, MessageEvent(
+                Struct("kqml_received", (Struct(msg.sender), Struct("askOne"), query, Struct(msg.msg_id))), msg))
+            return
+        system._reply(agent, msg, "tell", Struct("false"))
+        return
+    if type(query) is Struct and not agent.rules.get(query.key):  # the beliefs themselves, annotations and all
+        found = tuple(bel for bel in agent.bb.candidates(query.key) if unify(query, bel, {}) is not None)
+    else:
+        found = tuple(resolve(query, env) for env in solve(agent, query, {}))
+    system._reply(agent, msg, "tell", found)
+
+
+def _add_source(lit: Any, src: Struct) -> Any:
+    if type(lit) is not Struct:
+        return lit
+    annots = lit.annots if type(lit.annots) is tuple else ()
+    if src in annots:
+        return lit
+    return Struct(lit.functor, lit.args, annots + (src,), lit.neg)
