@@ -83,3 +83,20 @@ def test_a_new_focus_goal_without_a_plan_goes_to_its_failure_plan(tmp_path):
         -!g(X)[error(E)] <- .print("failed ", X, ": ", E).
     """})
     assert out == ["[a] go", "[a] failed 1: no_relevant"]
+
+
+# ---------------------------------------------------------------- plan labels
+
+
+def test_plan_labels_p_n_are_numbered_over_every_agent_of_the_system(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        +!g <- true.
+        @named +!h <- true.
+        +!i <- true.
+    """, "b.asl": """
+        !show.
+        +!show <- .relevant_plans({+!show}, _, L); .print(L); .add_plan({+!later <- true});
+                  .relevant_plans({+!later}, _, M); .print(M).
+    """})
+    # a's unlabelled plans are p__1 and p__2; b's first is p__3, and one added at run time p__4 (as Jason)
+    assert out[0].startswith("[b] [p__3[source(self),url(") and out[1] == "[b] [p__4[source(self)]]", out

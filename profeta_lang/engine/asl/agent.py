@@ -87,7 +87,8 @@ class AslAgent(Library, Steps, Failures):
         self.random = JavaRandom(seed)
         self.stopped = False
         self.cycles = 0
-        self._label_ids = itertools.count(1)
+        # p__N for a plan with no label: numbered over the whole system, as Jason numbers them over its process
+        self._label_ids = getattr(runtime, "label_ids", None) or itertools.count(1)
         for rule in program.rules:
             self.add_rule(rule)
         for plan in program.plans:

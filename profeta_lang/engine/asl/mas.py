@@ -79,6 +79,7 @@ class AslSystem:
         self.parse_term: Callable | None = None
         self.load_agent: Callable | None = None  # path -> AslProgram (raises PlanFailed), for .create_agent
         self._ids = itertools.count(1)
+        self.label_ids = itertools.count(1)  # p__N over every agent (Jason's PlanLibrary counter is static)
         self._timers: list[tuple[float, int, str, tuple]] = []
         self._stopped = False
         self.seed = seed
