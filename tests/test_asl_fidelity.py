@@ -100,3 +100,14 @@ def test_plan_labels_p_n_are_numbered_over_every_agent_of_the_system(tmp_path):
     """})
     # a's unlabelled plans are p__1 and p__2; b's first is p__3, and one added at run time p__4 (as Jason)
     assert out[0].startswith("[b] [p__3[source(self),url(") and out[1] == "[b] [p__4[source(self)]]", out
+
+
+def test_the_plans_an_ask_how_answers_with_carry_the_source_of_the_agent_that_sent_them(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        !start.
+        +!start <- .send(b, askHow, {+!hi}, L); .print(L).
+    """, "b.asl": """
+        @hi[atomic] +!hi <- .print(hi).
+    """})
+    url = f'url("file:{tmp_path / "b.asl"}")'
+    assert out == [f"[a] [{{ @hi[atomic,source(b),{url}] +!hi <- .print(hi) }}]"]

@@ -20,10 +20,12 @@ from . import program as P
 from .intentions import IM, SRC_SELF, Event, Intention, with_source
 from .solver import solve
 from .stdlib.annots import nest_source
+from .stdlib import sort_key
 from .terms import PlanTerm, Struct, annot_list, resolve
+from .text import plan_text
 from .unify import unify
 
-__all__ = ["AT_ONCE", "MessageEvent", "act", "default_plan"]
+__all__ = ["AT_ONCE", "MessageEvent", "act", "answered_plans", "default_plan"]
 
 #: The performatives Jason takes at once, a literal's, while the agent has no plan for ``+!kqml_received``.
 AT_ONCE = frozenset(("tell", "achieve", "signal"))
@@ -133,12 +135,7 @@ def act(system: Any, agent: Any, msg: Any) -> None:
         for p in content if type(content) is tuple else (content,):
             plan = actions._plan_of(agent, p)
             if plan is not None:
-                if plan.label is not None:  # the sender's source(self) becomes source(sender)
-                    kept = tuple(a for a in annot_list(plan.label.annots)
-                                 if not (type(a) is Struct and a.functor == "source"))
-                    plan = P.Plan(plan.trigger, plan.context, plan.body, Struct(plan.label.functor, (), kept),
-                                  plan.span, plan.source)
-                agent.add_plan(plan, source=sender, written=False)
+                agent.add_plan(_sourced(plan, None), source=sender, written=False)
     elif perf == "untellHow":
         for label in content if type(content) is tuple else (content,):
             if type(label) is Struct:
@@ -150,6 +147,28 @@ def act(system: Any, agent: Any, msg: Any) -> None:
         system._reply(agent, msg, "tellHow", plans)
     else:
         system.log(agent, f"unknown performative {perf} from {msg.sender}")
+
+
+def _sourced(plan: P.Plan, source: Any) -> P.Plan:
+    """The plan with the source annotations of its label taken off (Jason's ``.remove_source_annot``), and
+    ``source(Source)`` put in their place when given (``Plan.addSource``)."""
+    if plan.label is None:
+        return plan
+    kept = tuple(a for a in annot_list(plan.label.annots) if not (type(a) is Struct and a.functor == "source"))
+    if source is not None:
+        kept = tuple(sorted(kept + (Struct("source", (source,)),), key=sort_key))
+    return P.Plan(plan.trigger, plan.context, plan.body, Struct(plan.label.functor, (), kept), plan.span, plan.source)
+
+
+def answered_plans(plans: tuple, sender: Struct) -> tuple:
+    """The plans an askHow's answer brings, each with ``source(Sender)`` in its label (Jason's ``resume`` of an ask)."""
+    out = []
+    for p in plans:
+        if type(p) is PlanTerm and type(p.value) is P.Plan:
+            plan = _sourced(p.value, sender)
+            p = PlanTerm(plan, plan_text(plan))
+        out.append(p)
+    return tuple(out)
 
 
 def _reply_to_ask(system: Any, agent: Any, msg: Any) -> None:

@@ -239,6 +239,8 @@ class AslSystem:
             content = msg.content
             if type(content) is Struct and content != Struct("false"):
                 content = nest_source(content, Struct(msg.sender))
+            elif type(content) is tuple and msg.performative == "tellHow":  # askHow: plans, source(sender)
+                content = kqml.answered_plans(content, Struct(msg.sender))
             elif type(content) is tuple:  # askAll: each answer with its nested source
                 content = tuple(nest_source(c, Struct(msg.sender)) if type(c) is Struct else c for c in content)
             e = unify(sus.reply[1], content, im.env)
