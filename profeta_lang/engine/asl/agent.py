@@ -87,7 +87,8 @@ class AslAgent(Library, Steps, Failures):
         self.random = JavaRandom(seed)
         self.stopped = False
         self.cycles = 0
-        self._label_ids = itertools.count(1)
+        # p__N for a plan with no label: numbered over the whole system, as Jason numbers them over its process
+        self._label_ids = getattr(runtime, "label_ids", None) or itertools.count(1)
         for rule in program.rules:
             self.add_rule(rule)
         for plan in program.plans:
@@ -368,6 +369,9 @@ class AslAgent(Library, Steps, Failures):
 
     def _no_plan(self, ev: Event, error: str, says: str) -> None:
         """No plan for ``ev``: the goal fails (``says`` and the event, Jason's message); a belief event is dropped."""
+        if getattr(ev, "msg", None) is not None:  # a message no plan of the agent's own takes: Jason's default plan
+            self.runtime.default_plan(self, ev)
+            return
         if self.tracer is not None:
             self.tracer.no_plan(self, ev, error)
         if ev.kind == "belief":
@@ -378,11 +382,12 @@ class AslAgent(Library, Steps, Failures):
                     top.todo.pop()
                 self.clear(it)
             return  # an external belief event no plan can take: dropped, as in Jason
-        msg = says + ev.text()
+        msg = says + " " + ev.text()
         if ev.intention is not None:
             self.fail(ev.intention, PlanFailed(error, msg), ev)
             return
-        if ev.op == "+" and ev.kind == "achieve":
+        if ev.op == "+" and ev.kind == "achieve" and not self.fail_event(ev, error, msg):
+            self.runtime.log(self, f"No fail event was generated for {ev.text()}")
             self.runtime.log(self, msg)
 
     # ------------------------------------------------------------ messages
