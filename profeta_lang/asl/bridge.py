@@ -158,6 +158,8 @@ class Bridge:
         self._asks: dict[str, tuple[str, tuple]] = {}  # a .pfa ask's id -> its name and pattern, for the answer
         self._heard: set[str] = set()  # peers a message came from (there, whatever presence says yet)
         self._wake = wake
+        #: Called with each message handed to a mailbox (a recording keeps them, replay/asl_gateway.py).
+        self.on_deliver: Callable[[AslMessage], None] | None = None
         system.gateway = self
         for name in list(system.agents):
             node = AslNode(self, name, transport_for(name))
@@ -256,6 +258,8 @@ class Bridge:
                 continue
             if translated is not None and self.system.deliver(translated):
                 did = True
+                if self.on_deliver is not None:
+                    self.on_deliver(translated)
         return did
 
     def _inward(self, receiver: str, msg: Message) -> AslMessage | None:

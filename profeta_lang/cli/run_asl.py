@@ -3,7 +3,8 @@
 One ``.asl`` file is one agent, named by its file's stem (or ``NAME=file.asl``);
 several make a system; a ``.mas2j`` project starts the agents it lists. The
 run ends at ``.stopMAS``, when nothing is left to do or wait for, at a cycle
-limit (``--max-cycles``), a time (``--until``) or on Ctrl-C.
+limit (``--max-cycles``), a time (``--until``), a wall-clock limit
+(``--timeout``, exit status 124 as for a ``.pfa`` program) or on Ctrl-C.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ from pathlib import Path
 
 from ..core.errors import Severity
 from ..core.report import render
-from .commands import EXIT_INTERRUPTED, EXIT_LOAD, EXIT_OK
+from .commands import EXIT_INTERRUPTED, EXIT_LIMIT, EXIT_LOAD, EXIT_OK
 from .output import count, plural, stderr
 
 __all__ = ["is_asl", "run_asl"]
@@ -50,9 +51,14 @@ def run_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> in
     if failed is not None:
         return failed
     try:
-        outcome = system.run(max_cycles=tools.max_cycles, until=tools.until)
+        # (--until-idle is how an .asl run ends anyway: when nothing is left to do or wait for)
+        outcome = system.run(max_cycles=tools.max_cycles, until=tools.until,
+                             wall_timeout=None if tools.recording is not None else args.timeout)
     except KeyboardInterrupt:
         return tools.finish("interrupted", EXIT_INTERRUPTED)
     except tools.stops() as exc:
         return tools.stopped(exc)
+    if outcome == "timeout":  # as a .pfa run's --timeout: said, and the limit's exit status
+        stderr("profeta: time limit reached before .stopMAS")
+        return tools.finish(outcome, EXIT_LIMIT)
     return tools.finish(outcome, system.exit_status or EXIT_OK)

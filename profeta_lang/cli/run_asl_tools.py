@@ -29,6 +29,10 @@ class AslRunTools:
         self.closers: list[Callable[[], None]] = []
         self.max_cycles: int | None = args.max_cycles
         self.until: float | None = args.until
+        #: Beside .pfa agents or over Zenoh: "bus" or "zenoh" (a recording says so, a replay checks it) ...
+        self.gateway: str | None = None
+        #: ... and the .pfa agents beside, each name with its file's SHA-1.
+        self.pfa: dict[str, str | None] = {}
 
     @classmethod
     def prepare(cls, args: argparse.Namespace) -> "AslRunTools | None":
@@ -91,7 +95,8 @@ class AslRunTools:
                 return self._fail(EXIT_USAGE)
             self.closers.append(out.close)
             self.recorder = AslRecorder(out, system, sources=[path for _, path in specs],
-                                        sha1=sources_digest(system, specs), max_cycles=args.max_cycles, until=args.until)
+                                        sha1=sources_digest(system, specs), max_cycles=args.max_cycles, until=args.until,
+                                        gateway=self.gateway, pfa=self.pfa)
         if self.recording is not None:
             from ..replay.asl import AslReplayDiverged, replay_into, sources_digest
 
@@ -101,12 +106,34 @@ class AslRunTools:
                 stderr(f"profeta: {args.replay} was recorded from {names}, not from "
                        f"{', '.join(path for _, path in specs)} as they are now: a replay needs the same sources")
                 return self._fail(EXIT_LOAD)
+            refused = self._other_company(recorded)
+            if refused is not None:
+                stderr(f"profeta: {args.replay} was recorded {refused}: a replay needs the same programs")
+                return self._fail(EXIT_LOAD)
             try:
                 replay_into(system, self.recording, act=not getattr(args, "no_sensors", False), warn=stderr)
             except AslReplayDiverged as exc:
                 stderr(f"profeta: replay: {exc}")
                 return self._fail(EXIT_LOAD)
         return None
+
+    def _other_company(self, recorded: dict) -> str | None:
+        """How the recorded run's company differs from this one's (other .pfa agents, Zenoh or not), or None."""
+        def company(gateway: Any, pfa: Any) -> str:
+            if not gateway:
+                return "with no agents outside the .asl ones"
+            if gateway == "zenoh":
+                return "talking over Zenoh"
+            return "beside the .pfa agents " + (", ".join(sorted(pfa or {})) or "(none)")
+
+        def key(gateway: Any, pfa: Any) -> tuple:
+            return (gateway or None, dict(pfa or {}) if gateway == "bus" else {})
+
+        if key(recorded.get("gateway"), recorded.get("pfa")) == key(self.gateway, self.pfa):
+            return None
+        if recorded.get("gateway") == self.gateway == "bus" and sorted(recorded.get("pfa") or {}) == sorted(self.pfa):
+            return f"beside other versions of the .pfa agents {', '.join(sorted(self.pfa))}"
+        return f"{company(recorded.get('gateway'), recorded.get('pfa'))}, not {company(self.gateway, self.pfa)}"
 
     def stops(self) -> tuple[type[BaseException], ...]:
         """What ends a replay from inside the run: the recording's end, or a run that went another way."""

@@ -8,7 +8,7 @@ that talks over Zenoh.
 from __future__ import annotations
 
 import argparse
-from typing import Callable
+from typing import Any, Callable
 
 from ..core.errors import Diagnostic
 from ..core.faults import describe
@@ -25,7 +25,10 @@ from .run_common import (
     signal_exit,
 )
 
-__all__ = ["run_system"]
+__all__ = ["run_system", "ASL_SIDE"]
+
+#: What ``{name}`` is in the paths of the .asl agents' files (--record, --replay, --trace-json) in a mixed run.
+ASL_SIDE = "asl"
 
 
 def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
@@ -34,7 +37,6 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
 
     from ..agents.system import System
     from ..core.clock import RealClock, VirtualClock
-    from ..engine.machine import RunResult
     from ..launch.build import build_engine, run_limits, uses_virtual_time
     from ..launch.signals import SignalStop
 
@@ -42,13 +44,17 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
         return _run_asl_over_zenoh(args, specs)
     asl_specs = [spec for spec in specs if is_asl(spec[1])]
     specs = [spec for spec in specs if not is_asl(spec[1])]
-    for flag, given in (("--replay", args.replay), ("--listen", args.listen), ("--connect", args.connect),
-                        ("--name", args.name), ("--trace-json", args.trace_json)):
+    for flag, given in (("--listen", args.listen), ("--connect", args.connect), ("--name", args.name)):
         if given:
             stderr(f"profeta: {flag} takes one program; with several, they run as one system in this process")
             return EXIT_USAGE
-    if args.record and "{name}" not in args.record:
-        stderr("profeta: with several programs, --record needs {name} in the path (run-{name}.jsonl): one file an agent")
+    for flag, given in (("--record", args.record), ("--replay", args.replay), ("--trace-json", args.trace_json)):
+        if given and "{name}" not in given:
+            stderr(f"profeta: with several programs, {flag} needs {{name}} in the path (run-{{name}}.jsonl): "
+                   f"one file an agent, {ASL_SIDE} for the .asl agents together")
+            return EXIT_USAGE
+    if args.replay and not asl_specs:
+        stderr("profeta: --replay of several .pfa programs: replay each agent's recording with its own program")
         return EXIT_USAGE
     loaded = []
     for name, path in specs:
@@ -56,6 +62,21 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
         if program is None:
             return EXIT_LOAD
         loaded.append((agent_name(name, program, path), path, program))
+    if any(agent == ASL_SIDE for agent, _, _ in loaded) and (args.record or args.replay or args.trace_json):
+        stderr(f"profeta: a .pfa agent named {ASL_SIDE}: its files would be the .asl agents' ones; give it another name")
+        return EXIT_USAGE
+    tools = None
+    if asl_specs:  # --trace, --trace-json, --record, --replay of the .asl side (its files: {name} = asl)
+        from .run_asl_tools import AslRunTools
+
+        tools = AslRunTools.prepare(_asl_side(args))
+        if tools is None:
+            return EXIT_LOAD
+        tools.gateway, tools.pfa = "bus", {agent: program_digest(path) for agent, path, _ in loaded}
+    if args.replay:
+        from .run_mixed import replay_mixed
+
+        return replay_mixed(args, loaded, asl_specs, tools)
     virtual = args.virtual if args.virtual is not None else any(uses_virtual_time(p) for _, _, p in loaded)
     system = System(VirtualClock() if virtual else RealClock())
     jason = None
@@ -73,10 +94,8 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
             engine = build_engine(program, clock=system.clock, reporter=report, load=False, default=False, name=agent,
                                   cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit)
             engine.output_prefix = f"[{agent}] "
-            if args.verbose:
-                from ..views.trace import TextTrace
-
-                engine.add_observer(TextTrace(lambda line, a=agent: stderr(f"[{a}] {line}"), diagnostics=False))
+            if not _trace_engine(args, engine, agent, closers):
+                return EXIT_USAGE
             if args.record:
                 from ..replay import Recorder
 
@@ -102,6 +121,9 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
                 stderr(f"profeta: {exc}")
                 return EXIT_USAGE
             system.add_member(jason)
+            failed = tools.start(jason, asl_specs)  # after the bridge: the recording keeps what passes it
+            if failed is not None:
+                return failed
         for (_, path, program), engine in zip(loaded, system.agents):
             try:
                 engine.load(program)
@@ -117,8 +139,20 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
             finally:
                 signals.disarm()
                 system.shutdown()
+        code = _exit_code(outcome, system, limits["max_cycles"], signals)
+        if tools is not None:  # the .asl side's recording ends with the run's outcome and exit status
+            tools.finish(outcome.value, code)
+        return code
     finally:
         close_all(closers)
+        if tools is not None:
+            close_all(tools.closers)
+
+
+def _exit_code(outcome: Any, system: Any, max_cycles: int | None, signals: Any) -> int:
+    """A mixed run's exit status, and what it says on stderr of a run that did not end by itself."""
+    from ..engine.machine import RunResult
+
     stopped = signal_exit(signals)
     if stopped is not None:
         return stopped
@@ -132,10 +166,36 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
                    f"input that cannot come" + (f" ({', '.join(halted)} halted)" if halted else ""))
         return system.exit_status()
     if outcome is RunResult.CYCLE_LIMIT:
-        stderr(f"profeta: stopped after {limits['max_cycles']} rounds without every agent halting")
+        stderr(f"profeta: stopped after {max_cycles} rounds without every agent halting")
     else:
         stderr("profeta: time limit reached before every agent halted")
     return EXIT_LIMIT
+
+
+def _asl_side(args: argparse.Namespace) -> argparse.Namespace:
+    """``args`` as the .asl agents' tools take them: their files are the paths with ``{name}`` = ``asl``."""
+    side = argparse.Namespace(**vars(args))
+    for key in ("record", "replay", "trace_json"):
+        if getattr(side, key):
+            setattr(side, key, getattr(side, key).replace("{name}", ASL_SIDE))
+    return side
+
+
+def _trace_engine(args: argparse.Namespace, engine: Any, agent: str, closers: list) -> bool:
+    """A .pfa agent's --trace (lines marked with its name) and --trace-json (its own file); False when one cannot be written."""
+    if args.verbose:
+        from ..views.trace import TextTrace
+
+        engine.add_observer(TextTrace(lambda line, a=agent: stderr(f"[{a}] {line}"), diagnostics=False))
+    if args.trace_json:
+        from ..views.trace import JsonTrace
+
+        out = open_output(args.trace_json.replace("{name}", agent), "trace")
+        if out is None:
+            return False
+        closers.append(out.close)
+        engine.add_observer(JsonTrace(out))
+    return True
 
 
 def _load_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]], clock: object) -> object:

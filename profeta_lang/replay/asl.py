@@ -19,7 +19,9 @@ The format, JSON lines (docs/trace.md): a header
 ``{"format": "profeta-asl-record/1", "sources": [...], "sha1": ..., "clock": "virtual"|"real", ...}``,
 then ``{"now": [t, ...]}``, ``{"wall": [v, ...]}``, ``{"agent": A, "random": STATE}``,
 ``{"agent": A, "c": CYCLE, "percepts": [TEXT, ...]}``,
-``{"agent": A, "c": CYCLE, "action": TEXT, "ok": BOOL, "error": TEXT|null}`` and
+``{"agent": A, "c": CYCLE, "action": TEXT, "ok": BOOL, "error": TEXT|null}``,
+the gateway's lines of a system beside ``.pfa`` agents or over Zenoh
+(:mod:`.asl_gateway`; the header then says ``"gateway"``) and
 ``{"end": ROUNDS, "outcome": ..., "exit": N}``.
 """
 
@@ -33,6 +35,7 @@ from pathlib import Path
 from typing import IO, Any, Callable
 
 from ..engine.asl.terms import to_text
+from .asl_gateway import GatewayLog, RecordingGateway, ReplayGateway, feed_gateway_line
 from .recording import ReplayError
 
 __all__ = ["ASL_RECORD_FORMAT", "AslRecorder", "AslRecording", "AslReplayEnded", "AslReplayDiverged",
@@ -145,13 +148,17 @@ class AslRecorder:
     """Writes the recording of ``system``'s run to ``out``: install it before the run, :meth:`close` after."""
 
     def __init__(self, out: IO[str], system: Any, *, sources: list[str], sha1: str, max_cycles: int | None,
-                 until: float | None):
+                 until: float | None, gateway: str | None = None, pfa: dict | None = None):
         self.out = out
         self.system = system
         self._batches: dict[str, list] = {"now": [], "wall": []}
-        self._line({"format": ASL_RECORD_FORMAT, "sources": sources, "sha1": sha1,
-                    "clock": "virtual" if system.clock.virtual else "real", "seed": system.seed,
-                    "max_cycles": max_cycles, "until": until, "python_random": _python_random()})
+        header = {"format": ASL_RECORD_FORMAT, "sources": sources, "sha1": sha1,
+                  "clock": "virtual" if system.clock.virtual else "real", "seed": system.seed,
+                  "max_cycles": max_cycles, "until": until, "python_random": _python_random()}
+        if system.gateway is not None:  # beside .pfa agents ("bus", their names and digests in "pfa") or over Zenoh
+            header.update(gateway=gateway or "bus", pfa=pfa or {})
+            system.gateway = RecordingGateway(system.gateway, system, self, system.clock)
+        self._line(header)
         if not system.clock.virtual:  # a virtual clock's readings follow from the run itself
             clock = _RecordingClock(system.clock, self)
             system.clock = clock
@@ -208,6 +215,7 @@ class AslRecording:
         self.random: dict[str, deque] = {}
         self.percepts: dict[str, deque] = {}
         self.actions: dict[str, deque] = {}
+        self.gateway = GatewayLog()  # what came and went through the gateway (asl_gateway.py)
         self.end: dict | None = None
 
     @property
@@ -276,6 +284,8 @@ def _feed(path: str, n: int, rec: AslRecording, obj: dict) -> None:
                                                    for v in values):
             raise bad(f'"{kind}" must be a list of numbers')
         getattr(rec, kind).extend(values)
+        return
+    if feed_gateway_line(rec.gateway, obj, bad):
         return
     if "end" in obj:
         if not isinstance(obj["end"], int):
@@ -408,11 +418,13 @@ def replay_into(system: Any, rec: AslRecording, *, act: bool = True, warn: Calla
             agent.clock = clock
     if system.environment is not None or rec.percepts or rec.actions:
         system.environment = _ReplayEnvironment(system.environment, system, rec, act, warn)
+    if rec.header.get("gateway"):  # the agents outside, from the recording: no transport is opened
+        system.gateway = ReplayGateway(system, rec)
 
     def restore(agent: Any) -> None:
         queue = rec.random.get(agent.name)
         if not queue:
-            if self._rec.end is None:  # a recording cut short: the recorded run stopped before this
+            if rec.end is None:  # a recording cut short: the recorded run stopped before this
                 raise AslReplayEnded()
             raise AslReplayDiverged(f"the agent {agent.name} is not in the recorded run")
         state = queue.popleft()

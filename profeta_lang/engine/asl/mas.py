@@ -25,6 +25,7 @@ shares with the ``.pfa`` agents.
 from __future__ import annotations
 
 import itertools
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable
@@ -408,15 +409,21 @@ class AslSystem:
         if self.gateway is not None:
             self.gateway.close()
 
-    def run(self, *, max_cycles: int | None = None, until: float | None = None) -> str:
+    def run(self, *, max_cycles: int | None = None, until: float | None = None,
+            wall_timeout: float | None = None) -> str:
         """Run until ``.stopMAS``, quiescence (nothing left to do or wait for), a cycle limit or a time; why it ended.
 
         Each round gives a cycle to each agent in turn that may do something
-        (:mod:`.schedule`): an idle agent's cycle would do nothing.
+        (:mod:`.schedule`): an idle agent's cycle would do nothing. After
+        ``wall_timeout`` seconds of wall time the run ends with ``"timeout"``
+        (a wait on a real clock is cut short for it).
         """
         cycles = 0
+        wall_end = None if wall_timeout is None else time.monotonic() + wall_timeout
         try:
             while not self._stopped:
+                if wall_end is not None and time.monotonic() >= wall_end:
+                    return "timeout"
                 did = self._round(self._schedule())
                 cycles += 1
                 if max_cycles is not None and cycles >= max_cycles:
@@ -428,6 +435,8 @@ class AslSystem:
                     return "quiet"
                 if until is not None and wake > until:
                     return "time"
+                if wall_end is not None and not self.clock.virtual:  # (a virtual clock's jump takes no wall time)
+                    wake = min(wake, self.clock.now() + max(0.0, wall_end - time.monotonic()))
                 self._sleep_until(wake)
                 if self._rounds is not None:
                     self._rounds.poke_all()
