@@ -7,6 +7,7 @@ checks what the agents print.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 from profeta_lang.cli import main
@@ -150,3 +151,72 @@ def test_r32_two_agents_of_one_name_are_a_usage_error(tmp_path, capsys):
     assert code == 2
     assert "an agent named 'x' is on this bus already" in err
     assert "Traceback" not in err
+
+
+# ---------------------------------------------------------------- the tools of a mixed run
+
+
+def test_a_mixed_run_records_both_sides_and_replays_the_same_output(tmp_path, capsys):
+    rec = str(tmp_path / "run-{name}.jsonl")
+    live = _run(tmp_path, capsys, {"seller.asl": SELLER, "buyer.pfa": BUYER}, "--record", rec)
+    assert live[0] == 0 and "Traceback" not in live[2]
+    asl = [json.loads(line) for line in (tmp_path / "run-asl.jsonl").read_text().splitlines()]
+    assert asl[0]["gateway"] == "bus" and list(asl[0]["pfa"]) == ["buyer"]
+    # What the .pfa agent told the .asl one is in the .asl side's recording, at the round it came.
+    assert {"r": 1, "deliver": {"from": "buyer", "to": "seller", "performative": "tell", "content": "price(10)",
+                                "id": "buyer:1", "reply_to": None}} in asl
+    assert any(line.get("send", {}).get("content") == "pay(apple,10)" and line["ok"] for line in asl)
+    assert (tmp_path / "run-buyer.jsonl").is_file()
+    replayed = _run(tmp_path, capsys, {}, str(tmp_path / "seller.asl"), str(tmp_path / "buyer.pfa"), "--replay", rec)
+    assert replayed == live
+
+
+def test_a_mixed_replay_gives_the_same_failed_sends(tmp_path, capsys):
+    files = {"a.asl": """
+!g1. !g3.
++!g1 <- .send(p, askAll, price(X), L).
++!g3 <- .send(nobody, tell, hi).
+-!G[error(E)] <- .print(G, " failed: ", E).
+""", "p.pfa": "belief price/1\n"}
+    rec = str(tmp_path / "r-{name}.jsonl")
+    live = _run(tmp_path, capsys, files, "--record", rec)
+    assert live[1] == ["[a] g1 failed: ia_failed", "[a] g3 failed: unknown_receiver"], live[2]
+    assert _run(tmp_path, capsys, {}, *(str(tmp_path / n) for n in files), "--replay", rec)[:2] == live[:2]
+
+
+def test_replaying_a_mixed_recording_with_other_programs_is_refused_in_one_line(tmp_path, capsys):
+    rec = str(tmp_path / "run-{name}.jsonl")
+    _run(tmp_path, capsys, {"seller.asl": SELLER, "buyer.pfa": BUYER}, "--record", rec)
+    (tmp_path / "buyer.pfa").write_text(BUYER + "\n", encoding="utf-8")  # edited since
+    code, out, err = _run(tmp_path, capsys, {}, str(tmp_path / "seller.asl"), str(tmp_path / "buyer.pfa"),
+                          "--replay", rec)
+    assert code == 3 and out == []
+    assert err.count("\n") == 1 and "a replay needs the same programs" in err and "Traceback" not in err
+    # The .asl side's recording alone, as if the .asl agents had run by themselves: refused too.
+    code, out, err = _run(tmp_path, capsys, {}, str(tmp_path / "seller.asl"), "--replay",
+                          str(tmp_path / "run-asl.jsonl"))
+    assert code == 3 and err.strip() == (
+        f"profeta: {tmp_path / 'run-asl.jsonl'} was recorded beside the .pfa agents buyer, not with no agents "
+        "outside the .asl ones: a replay needs the same programs")
+
+
+def test_a_mixed_run_traces_the_asl_agents_too(tmp_path, capsys):
+    _run(tmp_path, capsys, {"seller.asl": SELLER, "buyer.pfa": BUYER})
+    code = main(["run", "--virtual-time", "--trace", str(tmp_path / "seller.asl"), str(tmp_path / "buyer.pfa")])
+    err = capsys.readouterr().err
+    assert code == 0
+    assert "[seller] cycle 2  t=0.000" in err and "  recv  tell price(10)  from buyer  (buyer:1)" in err
+    assert "[buyer]   send  tell price(10) to seller  [buyer:1]" in err
+    code, out, err = _run(tmp_path, capsys, {}, str(tmp_path / "seller.asl"), str(tmp_path / "buyer.pfa"),
+                          "--trace-json", str(tmp_path / "t-{name}.jsonl"))
+    assert code == 0, err
+    records = [json.loads(line) for line in (tmp_path / "t-asl.jsonl").read_text().splitlines()]
+    assert {"agent": "seller", "cycle": 2, "time": 0.0, "kind": "receive", "id": "buyer:1", "from": "buyer",
+            "to": "seller", "message": "tell price(10)", "reply_to": None} in records
+    assert (tmp_path / "t-buyer.jsonl").read_text()
+
+
+def test_a_mixed_run_needs_name_in_the_paths_of_its_files(tmp_path, capsys):
+    code, out, err = _run(tmp_path, capsys, {"seller.asl": SELLER, "buyer.pfa": BUYER}, "--record",
+                          str(tmp_path / "one.jsonl"))
+    assert code == 2 and "--record needs {name} in the path" in err and "asl for the .asl agents" in err

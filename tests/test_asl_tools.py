@@ -248,3 +248,30 @@ def test_graph_of_an_asl_file_with_an_error_says_where_without_a_traceback(tmp_p
     assert main(["graph", str(tmp_path / "bad.asl")]) == 3
     err = capsys.readouterr().err
     assert f"{tmp_path / 'bad.asl'}:2:" in err and "no diagram: 1 error" in err and "Traceback" not in err
+
+
+# ---------------------------------------------------------------- --timeout, --until-idle
+
+
+def test_timeout_ends_an_asl_run_that_would_go_on_with_the_limits_exit_status(tmp_path, capsys):
+    _write(tmp_path, {"loop.asl": "!go.\n+!go <- .wait(50); !go.\n+!never <- .wait(100000).\n"})
+    rec = str(tmp_path / "run.rec")
+    code, out, err = _run(capsys, str(tmp_path / "loop.asl"), "--timeout", "0.3", "--record", rec)
+    assert code == 124  # as a .pfa program's --timeout
+    assert err == "profeta: time limit reached before .stopMAS\n"
+    end = json.loads(Path(rec).read_text().splitlines()[-1])
+    assert end["outcome"] == "timeout" and end["exit"] == 124 and end["end"] > 0
+    code, out, err = _run(capsys, str(tmp_path / "loop.asl"), "--replay", rec)
+    assert code == 124 and "Traceback" not in err  # ends where the recorded run ended, with its status
+
+
+def test_timeout_cuts_a_long_wait_on_the_real_clock_short(tmp_path, capsys):
+    _write(tmp_path, {"slow.asl": '!go.\n+!go <- .wait(600000); .print("late").\n'})
+    code, out, err = _run(capsys, str(tmp_path / "slow.asl"), "--timeout", "0.2")
+    assert code == 124 and out == ""  # (600 s not waited out: the test would time out)
+
+
+def test_until_idle_ends_an_asl_run_when_nothing_is_left_with_status_0(tmp_path, capsys):
+    _write(tmp_path, {"count.asl": COUNT})
+    code, out, err = _run(capsys, str(tmp_path / "count.asl"), "--until-idle", "--timeout", "30")
+    assert code == 0 and "[count] big 2" in out

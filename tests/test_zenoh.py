@@ -39,8 +39,8 @@ def _namespace_works() -> bool:
 PRIVATE = _namespace_works()
 
 
-def _scenario(name: str) -> dict:
-    command = [sys.executable, str(DRIVER), name]
+def _scenario(name: str, *extra: str) -> dict:
+    command = [sys.executable, str(DRIVER), name, *extra]
     if PRIVATE:
         command = ["unshare", "-n", "sh", "-c", 'ip link set lo up && exec "$@"', "sh"] + command
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
@@ -156,3 +156,26 @@ def test_r32_an_asl_agent_and_a_pfa_agent_in_two_processes():
     assert result["seller"] == {"rc": 0, "err": "", "out": (
         "[seller] offer 7 from customer\n[seller] budget of customer: 42\n")}
     assert result["customer"] == {"rc": 0, "err": "", "out": "finished, asked by seller\n"}
+
+
+def test_a_mas2j_runs_all_its_agents_in_one_process_over_zenoh_and_replays_without_it(tmp_path, capsys):
+    from profeta_lang.cli import main
+
+    rec = tmp_path / "shop.rec"
+    result = _scenario("asl_mas2j", str(rec))
+    _clean(result)
+    # till and clerk are two nodes of the fleet in one process: the shopper of another process
+    # talks to each by name, and they talk to each other in-process (the till's askOne to the clerk).
+    assert result["shop"] == {"rc": 0, "err": "", "out": (
+        "[clerk] hello from shopper\n[till] thanked by shopper\n[clerk] closing, said till\n")}
+    assert result["shopper"] == {"rc": 0, "err": "", "out": (
+        "[shopper] apple costs 10 at till\n[shopper] welcomed by clerk\n")}
+    lines = [json.loads(line) for line in rec.read_text().splitlines()]
+    assert lines[0]["gateway"] == "zenoh"
+    # What came from the other process is in the recording, at the round it was delivered.
+    assert [(l["deliver"]["to"], l["deliver"]["content"]) for l in lines if "deliver" in l] == [
+        ("till", "quote(apple)"), ("clerk", "hello"), ("till", "thanks")]
+    # The replay opens no session (an endpoint nobody listens on) and prints what the live run printed.
+    code = main(["run", "--connect", "tcp/127.0.0.1:9", str(DRIVER.parent / "shop.mas2j"), "--replay", str(rec)])
+    out, err = capsys.readouterr()
+    assert (code, out, err) == (0, result["shop"]["out"], "")

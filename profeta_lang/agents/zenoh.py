@@ -29,7 +29,7 @@ from typing import Any
 
 from ..core.messages import Message, MessageError, Transport
 
-__all__ = ["ZenohTransport", "zenoh_available"]
+__all__ = ["ZenohNodes", "ZenohTransport", "zenoh_available"]
 
 
 def zenoh_available() -> bool:
@@ -151,3 +151,61 @@ class ZenohTransport(Transport):
                 session.close()
             except Exception:
                 pass
+
+
+class ZenohNodes(ZenohTransport):
+    """One Zenoh session carrying several agents of one process (the Jason agents of a ``.mas2j``, R32).
+
+    Each node attached is an agent of the fleet under its own name (its
+    subscriber, its liveliness token); the session opens at the first attach
+    and closes at the last detach. The nodes' peers are the agents of other
+    processes: a message between two nodes of this session never comes here
+    (their system delivers it itself).
+    """
+
+    def __init__(self, listen: list[str] | tuple = (), connect: list[str] | tuple = (), fleet: str = "profeta"):
+        super().__init__(listen, connect, fleet)
+        self._nodes: dict[str, Any] = {}
+        self._own: dict[str, list[Any]] = {}  # a node's subscriber and token
+
+    def attach(self, engine: Any) -> None:
+        me = engine.name
+        if self._session is None:
+            self._session = self._zenoh.open(self._config())
+            self._engine = engine  # presence news go to the first node (the nodes share one gateway)
+            self._keep.append(self._session.declare_subscriber(f"{self.fleet}/all", self._on_broadcast))
+            self._keep.append(self._session.liveliness().declare_subscriber(
+                f"{self.fleet}/alive/*", self._on_presence, history=True))
+        self._nodes[me] = engine
+        session = self._session
+        self._own[me] = [session.declare_subscriber(f"{self.fleet}/agent/{me}", lambda s, n=engine: self._to(n, s)),
+                         session.liveliness().declare_token(f"{self.fleet}/alive/{me}")]
+
+    def _to(self, engine: Any, sample: Any) -> None:
+        decode = getattr(engine, "decode_message", None) or Message.decode
+        try:
+            msg = decode(sample.payload.to_bytes())
+        except MessageError:
+            return
+        if msg.sender not in self._nodes:
+            engine.receive(msg)
+
+    def _on_broadcast(self, sample: Any) -> None:
+        for engine in list(self._nodes.values()):
+            self._to(engine, sample)
+
+    def _on_presence(self, sample: Any) -> None:
+        if str(sample.key_expr).rsplit("/", 1)[-1] in self._nodes:
+            return  # one of ours
+        super()._on_presence(sample)
+
+    def detach(self, engine: Any) -> None:
+        """The node leaves (its token is undeclared); the last one closes the session."""
+        self._nodes.pop(engine.name, None)
+        for entity in reversed(self._own.pop(engine.name, [])):
+            try:
+                entity.undeclare()
+            except Exception:
+                pass
+        if not self._nodes:
+            super().detach(engine)

@@ -221,52 +221,92 @@ def _load_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]], clo
 
 
 def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
-    """``profeta run --name seller --listen tcp/127.0.0.1:7447 seller.asl``: one Jason agent over Zenoh (R32)."""
+    """``profeta run --listen tcp/127.0.0.1:7447 seller.asl``: Jason agents over Zenoh (R32).
+
+    Every agent of the files (a ``.mas2j``'s too) is a node of the fleet under
+    its own name, on one Zenoh session; they talk among themselves in this
+    process. With ``--replay`` no session is opened: what came from the other
+    processes is the recording's.
+    """
     from ..agents.system import System
-    from ..agents.zenoh import ZenohTransport, zenoh_available
+    from ..agents.zenoh import ZenohNodes, zenoh_available
     from ..asl.bridge import Bridge
     from ..core.clock import RealClock, VirtualClock
     from ..engine.machine import RunResult
     from ..launch.signals import SignalStop
+    from .run_asl_tools import AslRunTools
 
-    if len(specs) != 1:
-        stderr("profeta: --listen/--connect take one program: run each agent as its own profeta run")
+    if any(not is_asl(path) for _, path in specs):
+        stderr("profeta: with --listen/--connect, .asl files run together in one process and a .pfa program in its "
+               "own: run each .pfa agent as its own profeta run")
         return EXIT_USAGE
-    for flag, given in (("--replay", args.replay), ("--record", args.record), ("--trace-json", args.trace_json)):
-        if given:
-            stderr(f"profeta: {flag} is not supported for .asl agents over Zenoh")
-            return EXIT_USAGE
-    if not zenoh_available():
+    if args.name is not None and len(specs) != 1:
+        stderr("profeta: --name names one agent: with several files, name each NAME=file.asl")
+        return EXIT_USAGE
+    if not args.replay and not zenoh_available():
         stderr('profeta: --listen/--connect need the zenoh extra: pip install "profeta_lang[zenoh]"')
         return EXIT_USAGE
-    name, path = specs[0]
-    system = System(VirtualClock() if args.virtual else RealClock())
-    jason = _load_asl(args, [(args.name or name, path)], system.clock)
+    tools = AslRunTools.prepare(args)
+    if tools is None:
+        return EXIT_LOAD
+    tools.gateway = "zenoh"
+    if args.name is not None:
+        specs = [(args.name, specs[0][1])]
+    virtual = tools.virtual if tools.recording is not None else bool(args.virtual)
+    system = System(VirtualClock() if virtual or tools.recording is not None else RealClock())
+    jason = _load_asl(args, specs, system.clock)
     if jason is None:
         return EXIT_LOAD
-    if len(jason.agents) != 1:
-        stderr(f"profeta: {path} starts {len(jason.agents)} agents: over Zenoh, a process runs one")
-        return EXIT_USAGE
+    if tools.recording is not None:
+        return _replay_over_zenoh(tools, jason, specs, system.clock)
+    transport = ZenohNodes(args.listen, args.connect, args.fleet)
     try:
-        Bridge(jason, lambda _: ZenohTransport(args.listen, args.connect, args.fleet), wake=system.wake)
+        Bridge(jason, lambda _: transport, wake=system.wake)
     except Exception as exc:  # a bad endpoint, a port in use: said in one line
         stderr(f"profeta: cannot open the Zenoh session: {describe(exc)}")
         return EXIT_USAGE
     system.add_member(jason)
+    failed = tools.start(jason, specs)
+    if failed is not None:
+        jason.shutdown()
+        return failed
     with SignalStop(system) as signals:
         signals.arm_timeout(args.timeout)
         try:
-            # Not idle when nothing is left to do: a message can still come from a peer.
+            # Not idle when nothing is left to do (a message can still come from a peer), unless --until-idle.
             outcome = system.run(max_rounds=args.max_cycles, until=args.until, wall_timeout=args.timeout,
-                                 stop_when_idle=False)
+                                 stop_when_idle=args.until_idle)
         finally:
             signals.disarm()
             system.shutdown()
-    stopped = signal_exit(signals)
-    if stopped is not None:
-        return stopped
-    if outcome in (RunResult.HALTED, RunResult.IDLE):
-        return system.exit_status()
-    stderr("profeta: stopped after the cycle limit" if outcome is RunResult.CYCLE_LIMIT else
-           "profeta: time limit reached before .stopMAS")
-    return EXIT_LIMIT
+    code = signal_exit(signals)
+    if code is None:
+        code = system.exit_status()
+        if outcome not in (RunResult.HALTED, RunResult.IDLE):
+            stderr("profeta: stopped after the cycle limit" if outcome is RunResult.CYCLE_LIMIT else
+                   "profeta: time limit reached before .stopMAS")
+            code = EXIT_LIMIT
+    return tools.finish(outcome.value, code)
+
+
+def _replay_over_zenoh(tools: Any, jason: Any, specs: list[tuple[str | None, str]], clock: Any) -> int:
+    """The Zenoh run of ``jason`` re-run from ``tools.recording``, with no session opened; the exit status."""
+    import sys
+
+    from ..replay.asl_gateway import replay_rounds
+    from .commands import EXIT_INTERRUPTED, EXIT_OK
+
+    failed = tools.start(jason, specs)
+    if failed is not None:
+        return failed
+    try:
+        replay_rounds(jason, tools.recording, [], clock)
+    except KeyboardInterrupt:
+        return tools.finish("interrupted", EXIT_INTERRUPTED)
+    except tools.stops() as exc:
+        return tools.stopped(exc)
+    finally:
+        jason.shutdown()
+    sys.stdout.flush()
+    end = tools.recording.end
+    return tools.finish("replayed", int(end.get("exit", EXIT_OK)) if end is not None else EXIT_OK)

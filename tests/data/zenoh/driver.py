@@ -26,7 +26,7 @@ def free_port():
 
 
 def start(name, program, *endpoints, **env):
-    args = PROFETA + ["--name", name] + list(endpoints) + [os.path.join(HERE, program)]
+    args = PROFETA + (["--name", name] if name else []) + list(endpoints) + [os.path.join(HERE, program)]
     return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(os.environ, **env))
 
 
@@ -96,6 +96,11 @@ def main(scenario):
         procs = {"seller": start("seller", "seller.asl", listen)}
         time.sleep(0.3)
         procs["customer"] = start("customer", "customer.pfa", connect, "-q")
+        return finish(procs)
+    if scenario == "asl_mas2j":  # a .mas2j's two Jason agents in one process, recorded; a customer in another
+        procs = {"shop": start(None, "shop.mas2j", listen, "--record", sys.argv[2])}
+        time.sleep(0.3)
+        procs["shopper"] = start("shopper", "shopper.asl", connect)
         return finish(procs)
     raise SystemExit(f"unknown scenario {scenario}")
 
