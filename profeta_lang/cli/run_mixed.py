@@ -1,4 +1,4 @@
-"""``profeta run seller.asl buyer.pfa --replay run-{name}.jsonl``: a mixed system re-run from its recordings.
+"""``profeta run seller.asl buyer.pfa --replay run-{name}.jsonl``: a mixed system re-run from its recordings (and the loading and tracing a mixed run shares).
 
 Each ``.pfa`` agent replays its own recording (what reached it, the ``.asl``
 agents' messages among it: :mod:`profeta_lang.replay.player`), the ``.asl``
@@ -18,10 +18,10 @@ from typing import Any
 from ..core.errors import Diagnostic
 from ..core.faults import describe
 from .commands import EXIT_ABORT, EXIT_INTERRUPTED, EXIT_LOAD, EXIT_OK, EXIT_USAGE
-from .output import stderr
-from .run_common import close_all, make_reporter, program_digest
+from .output import count, plural, stderr
+from .run_common import close_all, make_reporter, open_output, program_digest
 
-__all__ = ["replay_mixed"]
+__all__ = ["load_asl", "replay_mixed", "trace_engine"]
 
 
 def replay_mixed(args: argparse.Namespace, loaded: list[tuple[str, str, Any]], asl_specs: list[tuple[str | None, str]],
@@ -31,7 +31,6 @@ def replay_mixed(args: argparse.Namespace, loaded: list[tuple[str, str, Any]], a
     from ..launch.build import build_engine
     from ..replay import ReplayError, load_recording, prepare_replay
     from ..replay.asl_gateway import replay_rounds
-    from .run_system import _load_asl, _trace_engine
 
     clock = VirtualClock()  # the .pfa agents replay on the recorded times; the .asl side's real clock from its readings
     closers: list = []
@@ -58,7 +57,7 @@ def replay_mixed(args: argparse.Namespace, loaded: list[tuple[str, str, Any]], a
             engine = build_engine(program, clock=clock, reporter=report, load=False, default=False, name=agent,
                                   cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit)
             engine.output_prefix = f"[{agent}] "
-            if not _trace_engine(args, engine, agent, closers):
+            if not trace_engine(args, engine, agent, closers):
                 return EXIT_USAGE
             try:
                 prepare_replay(engine, program, recording, sensors=not args.no_sensors)
@@ -66,7 +65,7 @@ def replay_mixed(args: argparse.Namespace, loaded: list[tuple[str, str, Any]], a
                 stderr(f"profeta: {path}: loading the program failed: {getattr(exc, 'message', None) or describe(exc)}")
                 return EXIT_LOAD
             engines.append((engine, recording))
-        jason = _load_asl(args, asl_specs, clock)
+        jason = load_asl(args, asl_specs, clock)
         if jason is None:
             return EXIT_LOAD
         failed = tools.start(jason, asl_specs)  # the recorded sources and company, the gateway from the recording
@@ -90,3 +89,42 @@ def replay_mixed(args: argparse.Namespace, loaded: list[tuple[str, str, Any]], a
         return tools.finish("replayed", int(end.get("exit", EXIT_OK)) if end is not None else EXIT_OK)
     finally:
         close_all(closers)
+
+
+def load_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]], clock: object) -> object:
+    """The Jason agents of ``specs`` on ``clock`` (an AslSystem), their findings said; None when they have errors."""
+    from pathlib import Path
+
+    from ..asl import load_system
+    from ..core.errors import Severity
+    from ..core.report import render
+
+    for _, path in specs:
+        if not Path(path).is_file():
+            stderr(f"profeta: no such file: {path}")
+            return None
+    jason, diagnostics = load_system(specs, seed=getattr(args, "seed", None), clock=clock)
+    for d in diagnostics:
+        if d.severity is Severity.ERROR or not args.quiet:
+            stderr(render(d))
+    if jason is None:
+        errors, _ = count(diagnostics)
+        stderr(f"profeta: {specs[0][1]} not run: {plural(errors, 'error')}")
+    return jason
+
+
+def trace_engine(args: argparse.Namespace, engine: Any, agent: str, closers: list) -> bool:
+    """A .pfa agent's --trace (lines marked with its name) and --trace-json (its own file); False when one cannot be written."""
+    if args.verbose:
+        from ..views.trace import TextTrace
+
+        engine.add_observer(TextTrace(lambda line, a=agent: stderr(f"[{a}] {line}"), diagnostics=False))
+    if args.trace_json:
+        from ..views.trace import JsonTrace
+
+        out = open_output(args.trace_json.replace("{name}", agent), "trace")
+        if out is None:
+            return False
+        closers.append(out.close)
+        engine.add_observer(JsonTrace(out))
+    return True

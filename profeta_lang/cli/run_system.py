@@ -14,7 +14,7 @@ from ..core.errors import Diagnostic
 from ..core.faults import describe
 from .commands import EXIT_LIMIT, EXIT_LOAD, EXIT_USAGE
 from .load import load_program
-from .output import count, plural, stderr
+from .output import stderr
 from .run_asl import is_asl
 from .run_common import (
     agent_name,
@@ -24,8 +24,9 @@ from .run_common import (
     program_digest,
     signal_exit,
 )
+from .run_mixed import load_asl, trace_engine
 
-__all__ = ["run_system", "ASL_SIDE"]
+__all__ = ["ASL_SIDE", "run_system"]
 
 #: What ``{name}`` is in the paths of the .asl agents' files (--record, --replay, --trace-json) in a mixed run.
 ASL_SIDE = "asl"
@@ -81,7 +82,7 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
     system = System(VirtualClock() if virtual else RealClock())
     jason = None
     if asl_specs:
-        jason = _load_asl(args, asl_specs, system.clock)
+        jason = load_asl(args, asl_specs, system.clock)
         if jason is None:
             return EXIT_LOAD
     base = make_reporter(args.quiet, args.verbose)
@@ -94,7 +95,7 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
             engine = build_engine(program, clock=system.clock, reporter=report, load=False, default=False, name=agent,
                                   cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit)
             engine.output_prefix = f"[{agent}] "
-            if not _trace_engine(args, engine, agent, closers):
+            if not trace_engine(args, engine, agent, closers):
                 return EXIT_USAGE
             if args.record:
                 from ..replay import Recorder
@@ -181,45 +182,6 @@ def _asl_side(args: argparse.Namespace) -> argparse.Namespace:
     return side
 
 
-def _trace_engine(args: argparse.Namespace, engine: Any, agent: str, closers: list) -> bool:
-    """A .pfa agent's --trace (lines marked with its name) and --trace-json (its own file); False when one cannot be written."""
-    if args.verbose:
-        from ..views.trace import TextTrace
-
-        engine.add_observer(TextTrace(lambda line, a=agent: stderr(f"[{a}] {line}"), diagnostics=False))
-    if args.trace_json:
-        from ..views.trace import JsonTrace
-
-        out = open_output(args.trace_json.replace("{name}", agent), "trace")
-        if out is None:
-            return False
-        closers.append(out.close)
-        engine.add_observer(JsonTrace(out))
-    return True
-
-
-def _load_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]], clock: object) -> object:
-    """The Jason agents of ``specs`` on ``clock`` (an AslSystem), their findings said; None when they have errors."""
-    from pathlib import Path
-
-    from ..asl import load_system
-    from ..core.errors import Severity
-    from ..core.report import render
-
-    for _, path in specs:
-        if not Path(path).is_file():
-            stderr(f"profeta: no such file: {path}")
-            return None
-    jason, diagnostics = load_system(specs, seed=getattr(args, "seed", None), clock=clock)
-    for d in diagnostics:
-        if d.severity is Severity.ERROR or not args.quiet:
-            stderr(render(d))
-    if jason is None:
-        errors, _ = count(diagnostics)
-        stderr(f"profeta: {specs[0][1]} not run: {plural(errors, 'error')}")
-    return jason
-
-
 def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
     """``profeta run --listen tcp/127.0.0.1:7447 seller.asl``: Jason agents over Zenoh (R32).
 
@@ -254,7 +216,7 @@ def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, 
         specs = [(args.name, specs[0][1])]
     virtual = tools.virtual if tools.recording is not None else bool(args.virtual)
     system = System(VirtualClock() if virtual or tools.recording is not None else RealClock())
-    jason = _load_asl(args, specs, system.clock)
+    jason = load_asl(args, specs, system.clock)
     if jason is None:
         return EXIT_LOAD
     if tools.recording is not None:

@@ -35,7 +35,8 @@ from pathlib import Path
 from typing import IO, Any, Callable
 
 from ..engine.asl.terms import to_text
-from .asl_gateway import GatewayLog, RecordingGateway, ReplayGateway, feed_gateway_line
+from .asl_gateway import (AslReplayDiverged, AslReplayEnded, GatewayLog, RecordingGateway, ReplayGateway,
+                          feed_gateway_line)
 from .recording import ReplayError
 
 __all__ = ["ASL_RECORD_FORMAT", "AslRecorder", "AslRecording", "AslReplayEnded", "AslReplayDiverged",
@@ -45,14 +46,6 @@ __all__ = ["ASL_RECORD_FORMAT", "AslRecorder", "AslRecording", "AslReplayEnded",
 ASL_RECORD_FORMAT = "profeta-asl-record/1"
 
 _BATCH = 512  # clock readings per line
-
-
-class AslReplayEnded(BaseException):
-    """The recording has no more readings: the recorded run stopped here (Ctrl-C, a crash). A BaseException: no agent's fault handler takes it."""
-
-
-class AslReplayDiverged(BaseException):
-    """The replay asked for something the recorded run did not (other sources, an environment that changed)."""
 
 
 def sources_digest(system: Any, specs: list[tuple[str | None, str]]) -> str:

@@ -32,7 +32,15 @@ from ..engine.asl.intentions import PlanFailed
 from ..engine.asl.mas import Message as AslMessage
 from ..engine.asl.terms import to_text
 
-__all__ = ["GatewayLog", "RecordingGateway", "ReplayGateway", "feed_gateway_line", "replay_rounds"]
+__all__ = ["AslReplayDiverged", "AslReplayEnded", "GatewayLog", "RecordingGateway", "ReplayGateway", "feed_gateway_line", "replay_rounds"]
+
+
+class AslReplayEnded(BaseException):
+    """The recording has no more readings: the recorded run stopped here (Ctrl-C, a crash). A BaseException: no agent's fault handler takes it."""
+
+
+class AslReplayDiverged(BaseException):
+    """The replay asked for something the recorded run did not (other sources, an environment that changed)."""
 
 
 class GatewayLog:
@@ -147,8 +155,6 @@ class ReplayGateway:
         self._log: GatewayLog = rec.gateway
 
     def _ended(self) -> BaseException:
-        from .asl import AslReplayDiverged, AslReplayEnded
-
         if self._rec.end is None:  # a recording cut short: the recorded run stopped before this
             return AslReplayEnded()
         return AslReplayDiverged("the recorded run did not get this far")
@@ -166,14 +172,10 @@ class ReplayGateway:
 
     def send(self, sender: str, receiver: str, performative: str, content: Any, msg_id: str,
              in_reply_to: str | None) -> bool:
-        from .asl import AslReplayDiverged
-
         sends = self._log.sends
         now = _sent(receiver, performative, content, msg_id, in_reply_to)
         if not sends:
             if self._rec.end is None:
-                from .asl import AslReplayEnded
-
                 raise AslReplayEnded()
             raise AslReplayDiverged(f"{sender} sends {now['performative']} {now['content']} to {receiver}, "
                                     "which the recorded run did not send")
@@ -203,7 +205,6 @@ def replay_rounds(system: Any, rec: Any, engines: list[tuple[Any, Any]] = (), cl
     on ``clock``, the virtual clock they share; each round they take their
     cycle first, as in :class:`~profeta_lang.agents.system.System`.
     """
-    from .asl import AslReplayEnded
     from .player import _apply_input
 
     log: GatewayLog = rec.gateway
