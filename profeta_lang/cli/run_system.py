@@ -8,13 +8,13 @@ that talks over Zenoh.
 from __future__ import annotations
 
 import argparse
-from typing import Callable
+from typing import Any, Callable
 
 from ..core.errors import Diagnostic
 from ..core.faults import describe
 from .commands import EXIT_LIMIT, EXIT_LOAD, EXIT_USAGE
 from .load import load_program
-from .output import count, plural, stderr
+from .output import stderr
 from .run_asl import is_asl
 from .run_common import (
     agent_name,
@@ -24,8 +24,12 @@ from .run_common import (
     program_digest,
     signal_exit,
 )
+from .run_mixed import load_asl, trace_engine
 
-__all__ = ["run_system"]
+__all__ = ["ASL_SIDE", "run_system"]
+
+#: What ``{name}`` is in the paths of the .asl agents' files (--record, --replay, --trace-json) in a mixed run.
+ASL_SIDE = "asl"
 
 
 def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
@@ -34,7 +38,6 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
 
     from ..agents.system import System
     from ..core.clock import RealClock, VirtualClock
-    from ..engine.machine import RunResult
     from ..launch.build import build_engine, run_limits, uses_virtual_time
     from ..launch.signals import SignalStop
 
@@ -42,13 +45,17 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
         return _run_asl_over_zenoh(args, specs)
     asl_specs = [spec for spec in specs if is_asl(spec[1])]
     specs = [spec for spec in specs if not is_asl(spec[1])]
-    for flag, given in (("--replay", args.replay), ("--listen", args.listen), ("--connect", args.connect),
-                        ("--name", args.name), ("--trace-json", args.trace_json)):
+    for flag, given in (("--listen", args.listen), ("--connect", args.connect), ("--name", args.name)):
         if given:
             stderr(f"profeta: {flag} takes one program; with several, they run as one system in this process")
             return EXIT_USAGE
-    if args.record and "{name}" not in args.record:
-        stderr("profeta: with several programs, --record needs {name} in the path (run-{name}.jsonl): one file an agent")
+    for flag, given in (("--record", args.record), ("--replay", args.replay), ("--trace-json", args.trace_json)):
+        if given and "{name}" not in given:
+            stderr(f"profeta: with several programs, {flag} needs {{name}} in the path (run-{{name}}.jsonl): "
+                   f"one file an agent, {ASL_SIDE} for the .asl agents together")
+            return EXIT_USAGE
+    if args.replay and not asl_specs:
+        stderr("profeta: --replay of several .pfa programs: replay each agent's recording with its own program")
         return EXIT_USAGE
     loaded = []
     for name, path in specs:
@@ -56,11 +63,26 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
         if program is None:
             return EXIT_LOAD
         loaded.append((agent_name(name, program, path), path, program))
+    if any(agent == ASL_SIDE for agent, _, _ in loaded) and (args.record or args.replay or args.trace_json):
+        stderr(f"profeta: a .pfa agent named {ASL_SIDE}: its files would be the .asl agents' ones; give it another name")
+        return EXIT_USAGE
+    tools = None
+    if asl_specs:  # --trace, --trace-json, --record, --replay of the .asl side (its files: {name} = asl)
+        from .run_asl_tools import AslRunTools
+
+        tools = AslRunTools.prepare(_asl_side(args))
+        if tools is None:
+            return EXIT_LOAD
+        tools.gateway, tools.pfa = "bus", {agent: program_digest(path) for agent, path, _ in loaded}
+    if args.replay:
+        from .run_mixed import replay_mixed
+
+        return replay_mixed(args, loaded, asl_specs, tools)
     virtual = args.virtual if args.virtual is not None else any(uses_virtual_time(p) for _, _, p in loaded)
     system = System(VirtualClock() if virtual else RealClock())
     jason = None
     if asl_specs:
-        jason = _load_asl(args, asl_specs, system.clock)
+        jason = load_asl(args, asl_specs, system.clock)
         if jason is None:
             return EXIT_LOAD
     base = make_reporter(args.quiet, args.verbose)
@@ -73,10 +95,8 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
             engine = build_engine(program, clock=system.clock, reporter=report, load=False, default=False, name=agent,
                                   cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit)
             engine.output_prefix = f"[{agent}] "
-            if args.verbose:
-                from ..views.trace import TextTrace
-
-                engine.add_observer(TextTrace(lambda line, a=agent: stderr(f"[{a}] {line}"), diagnostics=False))
+            if not trace_engine(args, engine, agent, closers):
+                return EXIT_USAGE
             if args.record:
                 from ..replay import Recorder
 
@@ -102,6 +122,9 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
                 stderr(f"profeta: {exc}")
                 return EXIT_USAGE
             system.add_member(jason)
+            failed = tools.start(jason, asl_specs)  # after the bridge: the recording keeps what passes it
+            if failed is not None:
+                return failed
         for (_, path, program), engine in zip(loaded, system.agents):
             try:
                 engine.load(program)
@@ -117,8 +140,20 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
             finally:
                 signals.disarm()
                 system.shutdown()
+        code = _exit_code(outcome, system, limits["max_cycles"], signals)
+        if tools is not None:  # the .asl side's recording ends with the run's outcome and exit status
+            tools.finish(outcome.value, code)
+        return code
     finally:
         close_all(closers)
+        if tools is not None:
+            close_all(tools.closers)
+
+
+def _exit_code(outcome: Any, system: Any, max_cycles: int | None, signals: Any) -> int:
+    """A mixed run's exit status, and what it says on stderr of a run that did not end by itself."""
+    from ..engine.machine import RunResult
+
     stopped = signal_exit(signals)
     if stopped is not None:
         return stopped
@@ -132,81 +167,108 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
                    f"input that cannot come" + (f" ({', '.join(halted)} halted)" if halted else ""))
         return system.exit_status()
     if outcome is RunResult.CYCLE_LIMIT:
-        stderr(f"profeta: stopped after {limits['max_cycles']} rounds without every agent halting")
+        stderr(f"profeta: stopped after {max_cycles} rounds without every agent halting")
     else:
         stderr("profeta: time limit reached before every agent halted")
     return EXIT_LIMIT
 
 
-def _load_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]], clock: object) -> object:
-    """The Jason agents of ``specs`` on ``clock`` (an AslSystem), their findings said; None when they have errors."""
-    from pathlib import Path
-
-    from ..asl import load_system
-    from ..core.errors import Severity
-    from ..core.report import render
-
-    for _, path in specs:
-        if not Path(path).is_file():
-            stderr(f"profeta: no such file: {path}")
-            return None
-    jason, diagnostics = load_system(specs, seed=getattr(args, "seed", None), clock=clock)
-    for d in diagnostics:
-        if d.severity is Severity.ERROR or not args.quiet:
-            stderr(render(d))
-    if jason is None:
-        errors, _ = count(diagnostics)
-        stderr(f"profeta: {specs[0][1]} not run: {plural(errors, 'error')}")
-    return jason
+def _asl_side(args: argparse.Namespace) -> argparse.Namespace:
+    """``args`` as the .asl agents' tools take them: their files are the paths with ``{name}`` = ``asl``."""
+    side = argparse.Namespace(**vars(args))
+    for key in ("record", "replay", "trace_json"):
+        if getattr(side, key):
+            setattr(side, key, getattr(side, key).replace("{name}", ASL_SIDE))
+    return side
 
 
 def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
-    """``profeta run --name seller --listen tcp/127.0.0.1:7447 seller.asl``: one Jason agent over Zenoh (R32)."""
+    """``profeta run --listen tcp/127.0.0.1:7447 seller.asl``: Jason agents over Zenoh (R32).
+
+    Every agent of the files (a ``.mas2j``'s too) is a node of the fleet under
+    its own name, on one Zenoh session; they talk among themselves in this
+    process. With ``--replay`` no session is opened: what came from the other
+    processes is the recording's.
+    """
     from ..agents.system import System
-    from ..agents.zenoh import ZenohTransport, zenoh_available
+    from ..agents.zenoh import ZenohNodes, zenoh_available
     from ..asl.bridge import Bridge
     from ..core.clock import RealClock, VirtualClock
     from ..engine.machine import RunResult
     from ..launch.signals import SignalStop
+    from .run_asl_tools import AslRunTools
 
-    if len(specs) != 1:
-        stderr("profeta: --listen/--connect take one program: run each agent as its own profeta run")
+    if any(not is_asl(path) for _, path in specs):
+        stderr("profeta: with --listen/--connect, .asl files run together in one process and a .pfa program in its "
+               "own: run each .pfa agent as its own profeta run")
         return EXIT_USAGE
-    for flag, given in (("--replay", args.replay), ("--record", args.record), ("--trace-json", args.trace_json)):
-        if given:
-            stderr(f"profeta: {flag} is not supported for .asl agents over Zenoh")
-            return EXIT_USAGE
-    if not zenoh_available():
+    if args.name is not None and len(specs) != 1:
+        stderr("profeta: --name names one agent: with several files, name each NAME=file.asl")
+        return EXIT_USAGE
+    if not args.replay and not zenoh_available():
         stderr('profeta: --listen/--connect need the zenoh extra: pip install "profeta_lang[zenoh]"')
         return EXIT_USAGE
-    name, path = specs[0]
-    system = System(VirtualClock() if args.virtual else RealClock())
-    jason = _load_asl(args, [(args.name or name, path)], system.clock)
+    tools = AslRunTools.prepare(args)
+    if tools is None:
+        return EXIT_LOAD
+    tools.gateway = "zenoh"
+    if args.name is not None:
+        specs = [(args.name, specs[0][1])]
+    virtual = tools.virtual if tools.recording is not None else bool(args.virtual)
+    system = System(VirtualClock() if virtual or tools.recording is not None else RealClock())
+    jason = load_asl(args, specs, system.clock)
     if jason is None:
         return EXIT_LOAD
-    if len(jason.agents) != 1:
-        stderr(f"profeta: {path} starts {len(jason.agents)} agents: over Zenoh, a process runs one")
-        return EXIT_USAGE
+    if tools.recording is not None:
+        return _replay_over_zenoh(tools, jason, specs, system.clock)
+    transport = ZenohNodes(args.listen, args.connect, args.fleet)
     try:
-        Bridge(jason, lambda _: ZenohTransport(args.listen, args.connect, args.fleet), wake=system.wake)
+        Bridge(jason, lambda _: transport, wake=system.wake)
     except Exception as exc:  # a bad endpoint, a port in use: said in one line
         stderr(f"profeta: cannot open the Zenoh session: {describe(exc)}")
         return EXIT_USAGE
     system.add_member(jason)
+    failed = tools.start(jason, specs)
+    if failed is not None:
+        jason.shutdown()
+        return failed
     with SignalStop(system) as signals:
         signals.arm_timeout(args.timeout)
         try:
-            # Not idle when nothing is left to do: a message can still come from a peer.
+            # Not idle when nothing is left to do (a message can still come from a peer), unless --until-idle.
             outcome = system.run(max_rounds=args.max_cycles, until=args.until, wall_timeout=args.timeout,
-                                 stop_when_idle=False)
+                                 stop_when_idle=args.until_idle)
         finally:
             signals.disarm()
             system.shutdown()
-    stopped = signal_exit(signals)
-    if stopped is not None:
-        return stopped
-    if outcome in (RunResult.HALTED, RunResult.IDLE):
-        return system.exit_status()
-    stderr("profeta: stopped after the cycle limit" if outcome is RunResult.CYCLE_LIMIT else
-           "profeta: time limit reached before .stopMAS")
-    return EXIT_LIMIT
+    code = signal_exit(signals)
+    if code is None:
+        code = system.exit_status()
+        if outcome not in (RunResult.HALTED, RunResult.IDLE):
+            stderr("profeta: stopped after the cycle limit" if outcome is RunResult.CYCLE_LIMIT else
+                   "profeta: time limit reached before .stopMAS")
+            code = EXIT_LIMIT
+    return tools.finish(outcome.value, code)
+
+
+def _replay_over_zenoh(tools: Any, jason: Any, specs: list[tuple[str | None, str]], clock: Any) -> int:
+    """The Zenoh run of ``jason`` re-run from ``tools.recording``, with no session opened; the exit status."""
+    import sys
+
+    from ..replay.asl_gateway import replay_rounds
+    from .commands import EXIT_INTERRUPTED, EXIT_OK
+
+    failed = tools.start(jason, specs)
+    if failed is not None:
+        return failed
+    try:
+        replay_rounds(jason, tools.recording, [], clock)
+    except KeyboardInterrupt:
+        return tools.finish("interrupted", EXIT_INTERRUPTED)
+    except tools.stops() as exc:
+        return tools.stopped(exc)
+    finally:
+        jason.shutdown()
+    sys.stdout.flush()
+    end = tools.recording.end
+    return tools.finish("replayed", int(end.get("exit", EXIT_OK)) if end is not None else EXIT_OK)
