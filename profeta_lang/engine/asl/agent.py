@@ -313,9 +313,11 @@ class AslAgent(Library, Steps, Failures):
         if self.tracer is not None:
             self.tracer.event(self, ev)
         relevant = False  # (each candidate's trigger unified as it comes: a unification changes nothing)
-        for plan in self.candidates(ev.op, ev.kind, ev.literal):
-            cp = compiled(self, plan)
-            env = cp.match(ev.literal) if cp is not None else unify(plan.trigger.literal, ev.literal, {})
+        lit = ev.literal
+        made = self._compiled
+        for plan in self.candidates(ev.op, ev.kind, lit):
+            cp = made.get(plan) or compiled(self, plan)
+            env = cp.match(lit) if cp is not None else unify(plan.trigger.literal, lit, {})
             if env is None:
                 continue
             relevant = True
@@ -330,11 +332,13 @@ class AslAgent(Library, Steps, Failures):
                     env = None
                 if env is None:
                     continue
-            im = IM(plan, env, ev.literal, ev.op, ev.kind, cp.atomic if cp is not None else None)
+            im = IM(plan, env, lit, ev.op, ev.kind, cp.atomic if cp is not None else None)
             if ev.op == "+" and ev.kind == "achieve":
                 if self._meta_plans:
-                    self.goal_state(ev.literal, "executing")
-                deadline = hard_deadline(ev.literal)
+                    self.goal_state(lit, "executing")
+                annots = getattr(lit, "annots", ())
+                only_source = type(annots) is tuple and len(annots) == 1 and annots[0] is SRC_SELF
+                deadline = None if only_source or not annots else hard_deadline(lit)
                 if deadline is not None:
                     self.runtime.call_at(self.clock.plus(self.clock.now(), deadline / 1000.0),
                                          lambda: self._deadline_reached(im))
@@ -342,7 +346,7 @@ class AslAgent(Library, Steps, Failures):
             if it is None:
                 it = Intention()
             elif ev.op == "+" and ev.kind == "achieve" and it.stack:
-                tail_call(it.stack, ev.literal)
+                tail_call(it.stack, lit)
             it.stack.append(im)
             if self.tracer is not None:
                 self.tracer.plan(self, ev.text(), plan, env, it)

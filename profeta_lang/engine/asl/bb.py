@@ -133,6 +133,27 @@ class BeliefBase:
             bucket.replace(args, Struct(old.functor, old.args, left, old.neg))
         return Struct(old.functor, old.args, gone, old.neg)
 
+    def remove_source_first(self, key: tuple, src: Struct) -> Struct | None:
+        """``-+b``'s removal: ``src`` taken from the first belief of ``key`` (Jason's order) that has it; the removed part.
+
+        What :meth:`remove` does for each candidate in turn, with a belief whose
+        only annotation is ``src`` (the usual ``b[source(self)]``) dropped at once.
+        """
+        bucket = self._by_key.get(key)
+        if bucket is None:
+            return None
+        for bel in self.candidates(key):
+            annots = bel.annots
+            if type(annots) is tuple and len(annots) == 1 and annots[0] == src:
+                bucket.delete(bel.args)
+                self._size -= 1
+                return Struct(bel.functor, bel.args, (src,), bel.neg)
+            if src in annot_list(annots):
+                removed = self.remove(Struct(bel.functor, bel.args, (src,), bel.neg))
+                if removed is not None:
+                    return removed
+        return None
+
     def query(self, pattern: Struct, env: dict) -> Iterator[dict]:
         """Each binding under which ``pattern`` (its annotations a subset) matches a belief, oldest first."""
         for bel in self.candidates(pattern.key):

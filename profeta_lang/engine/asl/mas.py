@@ -36,7 +36,7 @@ from . import program as P
 from .agent import AslAgent, Event, PlanFailed
 from .intentions import SRC_SELF, with_source
 from .program import AslProgram
-from .schedule import Rounds
+from .schedule import Rounds, run_alone
 from .solver import solve
 from .stdlib.annots import nest_source
 from .terms import PlanTerm, Struct, annot_list, resolve, to_text
@@ -417,8 +417,14 @@ class AslSystem:
         cycles = 0
         try:
             while not self._stopped:
-                did = self._round(self._schedule())
+                rounds = self._schedule()
+                did = self._round(rounds)
                 cycles += 1
+                alone = rounds.alone() if did and self.gateway is None and not self._timers else None
+                if alone is not None and not self._stopped:  # one agent at work: its rounds back to back
+                    n, did = run_alone(self, rounds, alone, None if max_cycles is None else max_cycles - cycles)
+                    cycles += n
+                    self.rounds += n
                 if max_cycles is not None and cycles >= max_cycles:
                     return "cycles"
                 if did:

@@ -19,7 +19,9 @@ from __future__ import annotations
 from heapq import heappop, heappush
 from typing import Any
 
-__all__ = ["Rounds", "may_work"]
+from .terms import FUNCTION_CONTEXT
+
+__all__ = ["Rounds", "may_work", "run_alone"]
 
 
 def may_work(agent: Any) -> bool:
@@ -34,6 +36,15 @@ class Rounds:
     """The agents due in the next round, by their place in the system's order."""
 
     __slots__ = ("agents", "_index", "_due", "_heap", "_at", "every")
+
+    def alone(self) -> Any:
+        """The one agent due in the next round (nothing else is), or None."""
+        due = self._due
+        if len(due) != 1 or self.every or self._heap:
+            return None
+        for i in due:
+            return self.agents[i]
+        return None
 
     def __init__(self, agents: list) -> None:
         self.agents = agents
@@ -64,8 +75,12 @@ class Rounds:
         due = self._due
         heap = self._heap = [due.pop()] if len(due) == 1 else sorted(due)  # (a sorted list is a heap)
         due.clear()
+        return self._run_heap(system, heap, -1)
+
+    def _run_heap(self, system: Any, heap: list, last: int) -> bool:
+        """The rest of a round: a cycle of each agent in ``heap``, in order (``last``: the place that ran last)."""
+        agents, due = self.agents, self._due
         did = False
-        last = -1
         while heap:
             i = heappop(heap)
             if i == last:
@@ -86,3 +101,46 @@ class Rounds:
         self._at = -1
         heap.clear()
         return did
+
+
+def run_alone(system: Any, rounds: Rounds, agent: Any, budget: int | None) -> tuple[int, bool]:
+    """Rounds in which ``agent`` alone is due, run back to back (at most ``budget``): how many ran, and
+    whether the last did something.
+
+    Each is the round :meth:`Rounds.run_round` would run, a cycle of that agent,
+    without the round's own bookkeeping: it stops before a round in which
+    anything else may happen (another agent poked, a timer set, a message from
+    outside) and after a cycle that did nothing or that stopped the system, so
+    that the caller's loop takes over just where a round over every agent would be.
+    """
+    due = rounds._due
+    heap = rounds._heap
+    i = rounds._index[id(agent)]
+    n = 0
+    did = True
+    token = FUNCTION_CONTEXT.set(agent)  # once for all these cycles, not once a cycle
+    try:
+        rounds._at = i
+        due.clear()
+        cycle = agent._cycle
+        while budget is None or n < budget:
+            n += 1
+            try:
+                did = cycle()
+            except Exception as exc:  # as run_round: said, and that agent's intention dropped
+                system._fault(agent, exc)
+                did = True
+            stays = may_work(agent)
+            if not stays or not did or due or heap or system._stopped or system._timers:
+                if stays:
+                    due.add(i)
+                if heap and not system._stopped:  # agents after this one poked: their turns in this round
+                    did = rounds._run_heap(system, heap, i) or did
+                break
+        else:
+            due.add(i)
+    finally:
+        FUNCTION_CONTEXT.reset(token)
+        rounds._at = -1
+        heap.clear()
+    return n, did

@@ -30,7 +30,6 @@ from .terms import (
     PlanTerm,
     Struct,
     Var,
-    annot_list,
     deref,
     resolve,
     to_text,
@@ -55,7 +54,8 @@ class Steps:
             if self.tracer is not None:
                 self.tracer.step(self, it, im, s)
             try:
-                keep = self.run_step(it, im, s)
+                run = _RUN.get(type(s))
+                keep = run(self, it, im, s) if run is not None else self.run_step(it, im, s)
             except PlanFailed as exc:
                 if exc.span is None:
                     exc.span = getattr(s, "span", None)
@@ -117,127 +117,154 @@ class Steps:
 
     def run_step(self, it: Intention, im: IM, s: Any) -> bool | None:
         """Run step ``s``; False when the intention now waits for the event it posted."""
-        t = type(s)
+        run = _RUN.get(type(s))
+        if run is None:
+            raise PlanFailed("unknown_step", f"cannot run {s!r}")
+        return run(self, it, im, s)
+
+    def _run_internal(self, it: Intention, im: IM, s: Any) -> bool | None:
         env = im.env
-        if t is P.Internal:
-            name = s.term.functor
-            fn = self.runtime.agent_actions.get(name)
-            if fn is not None:
-                try:
-                    out = fn(self, it, im, s.term.args, env)
-                except IndexError:  # it looked for an argument the call does not have
-                    raise _too_few(name) from None
-                if out is not None:
-                    im.env = out
-                return None
-            for e in self.internal_solutions(s.term, env):
-                im.env = e
-                return None
-            raise PlanFailed("ia_failed", f"internal action {name} failed")
-        if t is P.Achieve:
-            lit = s.literal
-            if type(lit) is Struct and not lit.args and not lit.annots:  # !g: nothing to resolve or rename
-                lit = Struct(lit.functor, (), (SRC_SELF,), lit.neg)
-            else:
-                lit = with_source(fresh(resolve(lit, env)), SRC_SELF)
-            if type(lit) is Var:
-                raise PlanFailed("ia_failed", "!X with X unbound")
-            if s.new:
-                self.post_goal(lit)
-                return None
-            im.todo.append(s)
-            self.post_goal(lit, it)
-            return False
-        if t is P.AddBelief:
-            lit = resolve(s.literal, env)
-            if type(lit) is PlanTerm and type(lit.value) is P.Rule:  # +{ head :- body }: a rule
-                self.add_rule(lit.value, at_start=s.where == "start")
-                return None
-            if type(lit) is not Struct:
-                raise PlanFailed("wrong_arguments", f"+{to_text(lit)}: not a literal")
-            if s.new_focus:  # ++b: its event is external, this intention goes on
-                self.add_belief(with_source(lit, SRC_SELF), None, at_start=True)
-                return None
-            if self.add_belief(with_source(lit, SRC_SELF), it, at_start=s.where == "start"):
-                im.todo.append(s)  # Jason's same focus: the intention waits for the +b event's plan
-                return False
+        name = s.term.functor
+        fn = self.runtime.agent_actions.get(name)
+        if fn is not None:
+            try:
+                out = fn(self, it, im, s.term.args, env)
+            except IndexError:  # it looked for an argument the call does not have
+                raise _too_few(name) from None
+            if out is not None:
+                im.env = out
             return None
-        if t is P.DelBelief:
-            rule = resolve(s.literal, env)
-            if type(rule) is PlanTerm and type(rule.value) is P.Rule:  # -{ head :- body }
-                self.remove_rule(rule.value)
-                return None
-            lit = with_source(rule, SRC_SELF)
-            e = self.del_belief(lit, env, None if s.new_focus else it)
-            if e is not None:
-                im.env = e
-                if s.new_focus:
-                    return None
-                im.todo.append(s)
-                return False
-            return None
-        if t is P.Replace:
-            lit = resolve(s.literal, env)
-            self._remove_own(lit)  # Jason: one belief removed, its event external
-            if self.add_belief(with_source(lit, SRC_SELF), it):
-                im.todo.append(s)
-                return False
-            return None
-        if t is P.Check:
-            e = first_solution(self, im.plan, s.formula, env)
-            if e is None:
-                raise PlanFailed("constraint_failed", f"{to_text(resolve(s.formula, env))} does not hold")
+        for e in self.internal_solutions(s.term, env):
             im.env = e
             return None
-        if t is P.Test:
-            lit = resolve(s.literal, env)
-            e = holds_once(self, lit, env)
+        raise PlanFailed("ia_failed", f"internal action {name} failed")
+
+    def _run_achieve(self, it: Intention, im: IM, s: Any) -> bool | None:
+        env = im.env
+        lit = s.literal
+        if type(lit) is Struct and not lit.args and not lit.annots:  # !g: nothing to resolve or rename
+            lit = Struct(lit.functor, (), (SRC_SELF,), lit.neg)
+        else:
+            lit = with_source(fresh(resolve(lit, env)), SRC_SELF)
+        if type(lit) is Var:
+            raise PlanFailed("ia_failed", "!X with X unbound")
+        if s.new:
+            self.post_goal(lit)
+            return None
+        im.todo.append(s)
+        self.post_goal(lit, it)
+        return False
+
+    def _run_addbelief(self, it: Intention, im: IM, s: Any) -> bool | None:
+        env = im.env
+        lit = resolve(s.literal, env)
+        if type(lit) is PlanTerm and type(lit.value) is P.Rule:  # +{ head :- body }: a rule
+            self.add_rule(lit.value, at_start=s.where == "start")
+            return None
+        if type(lit) is not Struct:
+            raise PlanFailed("wrong_arguments", f"+{to_text(lit)}: not a literal")
+        if s.new_focus:  # ++b: its event is external, this intention goes on
+            self.add_belief(with_source(lit, SRC_SELF), None, at_start=True)
+            return None
+        if self.add_belief(with_source(lit, SRC_SELF), it, at_start=s.where == "start"):
+            im.todo.append(s)  # Jason's same focus: the intention waits for the +b event's plan
+            return False
+        return None
+
+    def _run_delbelief(self, it: Intention, im: IM, s: Any) -> bool | None:
+        env = im.env
+        rule = resolve(s.literal, env)
+        if type(rule) is PlanTerm and type(rule.value) is P.Rule:  # -{ head :- body }
+            self.remove_rule(rule.value)
+            return None
+        lit = with_source(rule, SRC_SELF)
+        e = self.del_belief(lit, env, None if s.new_focus else it)
+        if e is not None:
+            im.env = e
+            if s.new_focus:
+                return None
+            im.todo.append(s)
+            return False
+        return None
+
+    def _run_replace(self, it: Intention, im: IM, s: Any) -> bool | None:
+        env = im.env
+        lit = resolve(s.literal, env)
+        self._remove_own(lit)  # Jason: one belief removed, its event external
+        if self.add_belief(with_source(lit, SRC_SELF), it):
+            im.todo.append(s)
+            return False
+        return None
+
+    def _run_check(self, it: Intention, im: IM, s: Any) -> bool | None:
+        env = im.env
+        e = first_solution(self, im.plan, s.formula, env)
+        if e is None:
+            raise PlanFailed("constraint_failed", f"{to_text(resolve(s.formula, env))} does not hold")
+        im.env = e
+        return None
+
+    def _run_test(self, it: Intention, im: IM, s: Any) -> bool | None:
+        env = im.env
+        lit = resolve(s.literal, env)
+        e = holds_once(self, lit, env)
+        if e is not None:
+            im.env = e
+            return None
+        goal = fresh(with_source(lit, SRC_SELF))
+        if self.has_relevant("+", "test", goal):
+            im.todo.append(s)
+            self.post_goal(goal, it, "test")
+            return False
+        raise PlanFailed("test_goal_failed", f"test goal ?{to_text(lit)} failed")
+
+    def _run_if(self, it: Intention, im: IM, s: Any) -> bool | None:
+        env = im.env
+        for cond, body in s.branches:
+            e = first_solution(self, im.plan, cond, env)
             if e is not None:
                 im.env = e
+                im.todo.extend(reversed(body))
                 return None
-            goal = fresh(with_source(lit, SRC_SELF))
-            if self.has_relevant("+", "test", goal):
-                im.todo.append(s)
-                self.post_goal(goal, it, "test")
-                return False
-            raise PlanFailed("test_goal_failed", f"test goal ?{to_text(lit)} failed")
-        if t is P.If:
-            for cond, body in s.branches:
-                e = first_solution(self, im.plan, cond, env)
-                if e is not None:
-                    im.env = e
-                    im.todo.extend(reversed(body))
-                    return None
-            im.todo.extend(reversed(s.otherwise))
+        im.todo.extend(reversed(s.otherwise))
+        return None
+
+    def _run_while(self, it: Intention, im: IM, s: Any) -> bool | None:
+        env = im.env
+        return self._while(im, _WhileAgain(s, env))
+
+    def _run_whileagain(self, it: Intention, im: IM, s: Any) -> bool | None:
+        return self._while(im, s)
+
+    def _run_for(self, it: Intention, im: IM, s: Any) -> bool | None:
+        env = im.env
+        return self._for(im, _ForNext(s, iter(list(solve(self, s.condition, env))), env))
+
+    def _run_fornext(self, it: Intention, im: IM, s: Any) -> bool | None:
+        return self._for(im, s)
+
+    def _run_action(self, it: Intention, im: IM, s: Any) -> bool | None:
+        env = im.env
+        term = deref(s.term, env)
+        if type(term) is PlanTerm:
+            body = getattr(term.value, "body", term.value)
+            im.todo.extend(reversed(tuple(body)))
             return None
-        if t is P.While:
-            return self._while(im, _WhileAgain(s, env))
-        if t is _WhileAgain:
-            return self._while(im, s)
-        if t is P.For:
-            return self._for(im, _ForNext(s, iter(list(solve(self, s.condition, env))), env))
-        if t is _ForNext:
-            return self._for(im, s)
-        if t is P.Action:
-            term = deref(s.term, env)
-            if type(term) is PlanTerm:
-                body = getattr(term.value, "body", term.value)
-                im.todo.extend(reversed(tuple(body)))
-                return None
-            act = resolve(term, env)
-            if type(act) is Struct and act.functor.startswith("."):
-                return self.run_step(it, im, P.Internal(act, s.span))
-            ok = self.runtime.act(self, act)
-            if not ok:
-                raise PlanFailed("action_failed", f"action {to_text(act)} failed")
+        act = resolve(term, env)
+        if type(act) is Struct and act.functor.startswith("."):
+            return self.run_step(it, im, P.Internal(act, s.span))
+        ok = self.runtime.act(self, act)
+        if not ok:
+            raise PlanFailed("action_failed", f"action {to_text(act)} failed")
+        return None
+
+    def _run_plangoal(self, it: Intention, im: IM, s: Any) -> bool | None:
+        env = im.env
+        term = deref(s.term, env)
+        if type(term) is PlanTerm:
+            im.todo.extend(reversed(tuple(getattr(term.value, "body", term.value))))
             return None
-        if t is P.PlanGoal:
-            term = deref(s.term, env)
-            if type(term) is PlanTerm:
-                im.todo.extend(reversed(tuple(getattr(term.value, "body", term.value))))
-                return None
-            return self.run_step(it, im, P.Action(term, s.span))
-        raise PlanFailed("unknown_step", f"cannot run {s!r}")
+        return self.run_step(it, im, P.Action(term, s.span))
 
     def _remove_own(self, lit: Any) -> None:
         """``-+b``'s removal: the first belief of ``b``'s key that has ``source(self)`` loses it.
@@ -250,12 +277,9 @@ class Steps:
             free = Struct(lit.functor, tuple(Var("_") for _ in lit.args), (SRC_SELF,), lit.neg)
             self.del_belief(free, {})
             return
-        for bel in self.bb.candidates(lit.key):
-            if SRC_SELF in annot_list(bel.annots):
-                removed = self.bb.remove(Struct(bel.functor, bel.args, (SRC_SELF,), bel.neg))
-                if removed is not None:
-                    self._post("-", "belief", removed, None)
-                    return
+        removed = self.bb.remove_source_first(lit.key, SRC_SELF)
+        if removed is not None:
+            self._post("-", "belief", removed, None)
 
     def _while(self, im: IM, marker: _WhileAgain) -> None:
         e = first_solution(self, im.plan, marker.node.condition, marker.backup)
@@ -378,6 +402,25 @@ class Steps:
         times = [it.waiting.until for it in self.waiting if it.waiting is not None and it.waiting.until is not None
                  and (not it.suspended_by_user or _plain_wait(it.waiting))]  # (a suspended one's .wait(Ms) ends too)
         return min(times) if times else None
+
+
+#: The method that runs each kind of step (one look-up, not a test per kind).
+_RUN: dict = {
+    P.Internal: Steps._run_internal,
+    P.Achieve: Steps._run_achieve,
+    P.AddBelief: Steps._run_addbelief,
+    P.DelBelief: Steps._run_delbelief,
+    P.Replace: Steps._run_replace,
+    P.Check: Steps._run_check,
+    P.Test: Steps._run_test,
+    P.If: Steps._run_if,
+    P.While: Steps._run_while,
+    _WhileAgain: Steps._run_whileagain,
+    P.For: Steps._run_for,
+    _ForNext: Steps._run_fornext,
+    P.Action: Steps._run_action,
+    P.PlanGoal: Steps._run_plangoal,
+}
 
 
 def _plain_wait(sus: Suspend) -> bool:
