@@ -76,3 +76,58 @@ def test_compiled_plans_choose_and_bind_as_the_general_solver_does(tmp_path, mon
     general = _run(tmp_path, _PLANS)
     assert fast == general
     assert "[p] g1x" not in fast and "[p] [9,2,3]" in fast and "[p] same2" in fast
+
+
+_ALONE = {
+    "alone.mas2j": "MAS alone { agents: a alone.asl #3; }",
+    "alone.asl": """
+        n(0).
+        !start.
+        +!start : .my_name(a2) <- !count.
+        +!start.
+        +!count : n(N) & N < 30 <- M = N + 1; -+n(M); if (M == 10) { .send(a3, tell, hi(M)); .send(a1, tell, hi(M)) };
+                                   if (M == 20) { .at("now +5 ms", {+!late}) }; !count.
+        +!count : n(N) <- .print(counted, N).
+        +!late <- .print(late).
+        +hi(M)[source(S)] <- .print(hi, M, S); .send(S, tell, back(M)).
+        +back(M)[source(S)] <- .print(back, M, S).
+    """,
+}
+
+
+def test_one_agent_at_work_runs_its_rounds_back_to_back_as_rounds_would(tmp_path, monkeypatch):
+    # One agent counts alone; midway it pokes an agent after it and one before it, and sets a timer.
+    fast = _run(tmp_path, _ALONE)
+    monkeypatch.setattr(schedule.Rounds, "alone", lambda self: None)  # the general way: a round at a time
+    general = _run(tmp_path, _ALONE)
+    assert fast == general
+    assert "[a2] counted30" in fast and "[a3] hi10a2" in fast and "[a2] late" in fast
+
+
+_REPLACE = {"r.asl": """
+    b(1)[source(a)]. b(2)[source(self), source(a)]. b(3). c(1)[source(a)].
+    !run.
+    +!run <- -+b(7); .findall(X[A], b(X)[A], L); .print(L); -+b(8); .findall(X, b(X), L2); .print(L2);
+             -+c(5); .findall(Y[A], c(Y)[A], L3); .print(L3); -+d(1); -+d(2); .findall(Z, d(Z), L4); .print(L4).
+    -b(X)[source(self)] <- .print(gone, X).
+"""}
+
+
+def test_replace_removes_the_belief_the_general_removal_would(tmp_path, monkeypatch):
+    from profeta_lang.engine.asl.bb import BeliefBase
+    from profeta_lang.engine.asl.intentions import SRC_SELF
+    from profeta_lang.engine.asl.terms import Struct, annot_list
+
+    fast = _run(tmp_path, _REPLACE)
+
+    def general(bb, key, src):  # the first belief of the key that has src, through remove() alone
+        for bel in bb.candidates(key):
+            if src in annot_list(bel.annots):
+                removed = bb.remove(Struct(bel.functor, bel.args, (SRC_SELF,), bel.neg))
+                if removed is not None:
+                    return removed
+        return None
+
+    monkeypatch.setattr(BeliefBase, "remove_source_first", general)
+    assert _run(tmp_path, _REPLACE) == fast
+    assert len(fast) >= 5 and any("gone" in line for line in fast)

@@ -234,7 +234,7 @@ class AslAgent(Library, Steps, Failures):
                 did = True
                 atomic = self._atomic_intention() if self._atomic is not None else None
         if self.running:
-            it = self._select_intention(atomic)
+            it = self.running.popleft() if atomic is None else self._select_intention(atomic)
             if it is not None:
                 self.step(it)
                 did = True
