@@ -24,8 +24,8 @@ from . import jason
 
 __all__ = ["measure_ours", "main"]
 
-#: Default sizes: smaller than Jason's W1/W3 sizes. Measured (bench/RESULTS.md): W1 3.1 s (Jason 1.3 s), W2 1.0 s
-#: (0.7 s), W3a 0.52 s (0.53 s), W3b 0.62 s (6.3 s).
+#: Default sizes: smaller than Jason's W1/W3 sizes. Measured (bench/RESULTS.md, second round, a loaded host):
+#: W1 2.3 s (Jason 2.3 s there, 1.3 s on a quiet host), W2 0.97 s (1.7 s), W3a 0.43 s (0.95 s), W3b 0.54 s (9.3 s).
 SIZES = {"W1": 100_000, "W2": 2_000, "W3a": 20_000, "W3b": 20_000, "W12": 1_000}
 _PROGRAM = {"W1": "w1", "W2": "w2", "W3a": "w3a", "W3b": "w3b", "W12": "w12"}
 
