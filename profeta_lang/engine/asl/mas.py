@@ -35,12 +35,15 @@ from . import actions, kqml
 from . import goals as _goals  # noqa: F401  (goals, and meta through kqml, register their actions into actions' tables)
 from .agent import AslAgent, Event, PlanFailed
 from .program import AslProgram
-from .schedule import Rounds
+from .schedule import Rounds, run_alone
 from .stdlib.annots import nest_source
 from .terms import Struct, to_text
 from .unify import unify
 
 __all__ = ["AslSystem", "Message"]
+
+#: With a wall-time limit, how many cycles one agent runs alone before the loop looks at the time.
+_ALONE_CHUNK = 1000
 
 
 @dataclass(slots=True)
@@ -361,8 +364,17 @@ class AslSystem:
             while not self._stopped:
                 if wall_end is not None and time.monotonic() >= wall_end:
                     return "timeout"
-                did = self._round(self._schedule())
+                rounds = self._schedule()
+                did = self._round(rounds)
                 cycles += 1
+                alone = rounds.alone() if did and self.gateway is None and not self._timers else None
+                if alone is not None and not self._stopped:  # one agent at work: its rounds back to back
+                    budget = None if max_cycles is None else max_cycles - cycles
+                    if wall_end is not None:  # (back to the loop now and then, to see the time)
+                        budget = _ALONE_CHUNK if budget is None else min(budget, _ALONE_CHUNK)
+                    n, did = run_alone(self, rounds, alone, budget)
+                    cycles += n
+                    self.rounds += n
                 if max_cycles is not None and cycles >= max_cycles:
                     return "cycles"
                 if did:
