@@ -215,3 +215,13 @@ def hard_deadline(lit: Any) -> Any:
         if type(a) is Struct and a.functor == "hard_deadline" and len(a.args) == 1 and type(a.args[0]) in (int, float):
             return a.args[0]
     return None
+
+
+def add_source(lit: Any, src: Struct) -> Any:
+    """``lit`` with the annotation ``src`` at the end, unless it has it (a message's literal: Jason adds no sort)."""
+    if type(lit) is not Struct:
+        return lit
+    annots = lit.annots if type(lit.annots) is tuple else ()
+    if src in annots:
+        return lit
+    return Struct(lit.functor, lit.args, annots + (src,), lit.neg)

@@ -17,10 +17,10 @@ from typing import Any
 
 from . import actions, meta
 from . import program as P
-from .intentions import IM, SRC_SELF, Event, Intention, with_source
+from .intentions import IM, SRC_SELF, Event, Intention, add_source, with_source
 from .solver import solve
-from .stdlib.annots import nest_source
 from .stdlib import sort_key
+from .stdlib.annots import nest_source
 from .terms import PlanTerm, Struct, annot_list, resolve
 from .text import plan_text
 from .unify import unify
@@ -121,7 +121,7 @@ def act(system: Any, agent: Any, msg: Any) -> None:
             if perf == "tell":
                 agent.add_belief(nest_source(lit, sender), None)
             else:
-                agent.del_belief(_add_source(lit, Struct("source", (sender,))), {})
+                agent.del_belief(add_source(lit, Struct("source", (sender,))), {})
     elif perf == "achieve":
         agent.post_goal(nest_source(content, sender) if type(content) is Struct else content)
     elif perf == "signal":  # a .pfa peer's reactor (R32): the event +b[source(S)], no belief kept
@@ -195,12 +195,3 @@ def _reply_to_ask(system: Any, agent: Any, msg: Any) -> None:
     else:
         found = tuple(resolve(query, env) for env in solve(agent, query, {}))
     system._reply(agent, msg, "tell", found)
-
-
-def _add_source(lit: Any, src: Struct) -> Any:
-    if type(lit) is not Struct:
-        return lit
-    annots = lit.annots if type(lit.annots) is tuple else ()
-    if src in annots:
-        return lit
-    return Struct(lit.functor, lit.args, annots + (src,), lit.neg)

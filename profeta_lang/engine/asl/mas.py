@@ -34,6 +34,7 @@ from ...core.clock import Clock, RealClock
 from . import actions, kqml
 from . import goals as _goals  # noqa: F401  (goals, and meta through kqml, register their actions into actions' tables)
 from .agent import AslAgent, Event, PlanFailed
+from .intentions import add_source
 from .program import AslProgram
 from .schedule import Rounds, run_alone
 from .stdlib.annots import nest_source
@@ -291,7 +292,7 @@ class AslSystem:
             op, kind, lit = what
             agent = self.agents.get(name)
             if agent is not None:
-                agent.events.append(Event(op, kind, _add_source(lit, Struct("source", (Struct("self"),)))))
+                agent.events.append(Event(op, kind, add_source(lit, Struct("source", (Struct("self"),)))))
                 fired = True
         return fired
 
@@ -414,13 +415,3 @@ class AslSystem:
             clock.advance_to(t)
         else:
             clock.sleep(max(0.0, t - clock.now()))
-
-
-def _add_source(lit: Any, src: Struct) -> Any:
-    if type(lit) is not Struct:
-        return lit
-    annots = lit.annots if type(lit.annots) is tuple else ()
-    if src in annots:
-        return lit
-    return Struct(lit.functor, lit.args, annots + (src,), lit.neg)
-
