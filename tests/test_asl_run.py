@@ -135,6 +135,46 @@ def test_r30_a_failure_plan_gets_jasons_error_annotations_and_the_caller_goes_on
     assert out == ["[a] ia_failed '' by .fail at 5", "[a] End, X=failure"]
 
 
+def test_r30_the_failure_search_goes_from_the_top_of_the_intention_as_jasons_does(tmp_path):
+    # Each expected line is what Jason 3.3.0 prints for the same program.
+    loop = _run(tmp_path, {"loop.asl": """
+        !play(3).
+        +!play(0) <- .print(done).
+        +!play(N) : N == 3 | N == 1 <- .print("fail at ", N); .fail.
+        +!play(N) <- .print("ok at ", N); !play(N-1).
+        -!play(N) <- .print("recovered ", N); !play(N-1).
+    """})  # play(1), posted by the failure plan of play(3), has its own -!play(1)
+    assert loop == ["[loop] fail at 3", "[loop] recovered 3", "[loop] ok at 2", "[loop] fail at 1",
+                    "[loop] recovered 1", "[loop] done"]
+    below = _run(tmp_path, {"below.asl": """
+        !top.
+        +!top <- !a; .print("after a").
+        -!top <- .print("top recovered").
+        +!a <- .print(a); .fail.
+        -!a <- .print("recovering a"); .fail.
+    """})  # the failure plan of a fails: on to the goal below a
+    assert below == ["[below] a", "[below] recovering a", "[below] top recovered"]
+    again = _run(tmp_path, {"again.asl": """
+        !a.
+        +!a <- .print(a); .fail.
+        -!a <- .print("recovering a"); !b.
+        +!b <- .print(b); .fail.
+    """}, max_cycles=40)  # b has no failure plan: the failure plan of a below it takes a's failure again
+    assert again[:6] == ["[again] a", "[again] recovering a", "[again] b", "[again] recovering a", "[again] b",
+                         "[again] recovering a"]
+
+
+def test_r30_an_intention_that_grows_without_end_is_dropped(tmp_path):
+    out = _run(tmp_path, {"deep.asl": """
+        !d(0). !other.
+        +!d(N) <- !d(N+1); .print(never).
+        +!other <- .wait(1); .print("the agent goes on").
+    """})
+    assert out == ["[deep] the intention of +!d(0)[source(self)] has 100,000 plans on its stack: it is dropped "
+                   "(a recursion or a failure that never ends?)",
+                   "[deep] the agent goes on"]  # (virtual time moves when nothing else can run)
+
+
 def test_r30_a_goal_without_a_plan_fails_with_no_relevant(tmp_path):
     out = _run(tmp_path, {"a.asl": """
         !test.

@@ -15,9 +15,9 @@ from profeta_lang.cli import main
 COUNT = """c(0).
 !count.
 +!count : c(N) & N < 2 <- .print("n=", N); -+c(N+1); !count.
-+!count <- !risky(1).
++!count <- !risky(1); !lost.
 +!risky(X) <- .fail.
--!risky(X)[error(E)] <- .print("risky failed: ", E); !lost.
+-!risky(X)[error(E)] <- .print("risky failed: ", E).
 +!lost <- .fail.
 +c(N) : N > 1 <- .print("big ", N).
 """
@@ -227,7 +227,7 @@ def test_graph_of_an_asl_file_shows_which_plan_posts_which_goal(tmp_path, capsys
     edge = lambda a, arrow, label, b: f'    {ids[a]} {arrow}|"{label}"| {ids[b]}' in out  # noqa: E731
     assert edge("(start)", "-->", "!", "+!count")
     assert edge("+!count", "-->", "!", "+!count") and edge("+!count", "-->", "!", "+!risky/1")
-    assert edge("+!risky/1", "-.->", "fails", "-!risky/1") and edge("-!risky/1", "-->", "!", "+!lost")
+    assert edge("+!risky/1", "-.->", "fails", "-!risky/1") and edge("+!count", "-->", "!", "+!lost")
     assert edge("+!count", "-->", "+b", "+c/1") and edge("+!spawn", "==>", "!!", "+!count")
     assert f"    style {ids['+!nowhere/1']} stroke-dasharray: 5 5" in out  # no plan takes it
 

@@ -51,6 +51,9 @@ from .steps import Steps
 from .terms import FUNCTION_CONTEXT, Struct, annot_list, resolve, to_text, variables
 from .unify import unify
 
+#: The most intended means an intention may hold: a deeper one is dropped, not left to take all memory.
+MAX_DEPTH = 100_000
+
 __all__ = ["AslAgent", "Intention", "IM", "Event", "PlanFailed", "Suspend", "SELF", "PERCEPT"]
 
 
@@ -348,6 +351,11 @@ class AslAgent(Library, Steps, Failures):
                 it = Intention()
             elif ev.op == "+" and ev.kind == "achieve" and it.stack:
                 tail_call(it.stack, lit)
+            if len(it.stack) >= MAX_DEPTH:  # (Jason would grow it until its heap is gone)
+                self.runtime.log(self, f"the intention of {it.stack[0].trigger_text()} has {MAX_DEPTH:,} plans "
+                                       f"on its stack: it is dropped (a recursion or a failure that never ends?)")
+                self.drop_intention(it)
+                return
             it.stack.append(im)
             if self.tracer is not None:
                 self.tracer.plan(self, ev.text(), plan, env, it)

@@ -37,10 +37,17 @@ class Failures:
                 self._push_failure(it, len(stack), flit, len(stack))
                 return
             goal = lit
-        # Below a failure plan already running, only: its own goal has failed once.
-        limit = min((im.fail_base for im in stack if im.fail_base is not None), default=len(stack))
-        for k in range(min(limit, len(stack)) - 1, -1, -1):
+        # From the top down, as Jason's Intention.findEventForFailure: a failure in a failure plan goes on
+        # below the goal it handles (that goal has failed once); a failure plan met lower down takes its
+        # goal's failure again (Jason finds the -!g plan relevant to that means' own trigger).
+        top = stack[-1] if stack else None
+        k = top.fail_base - 1 if top is not None and top.fail_base is not None else len(stack) - 1
+        while k >= 0:
             im = stack[k]
+            if im.fail_base is not None and im is not top:
+                k = im.fail_base
+                continue
+            k -= 1
             if im.op != "+" or im.kind != "achieve":
                 continue
             lit = resolve(im.literal, im.env)
@@ -49,7 +56,7 @@ class Failures:
             flit = Struct(lit.functor, lit.args, annot_list(lit.annots) + annots, lit.neg)
             if self.has_relevant("-", "achieve", flit):
                 self._failed_states(it, exc, True, goal)
-                self._push_failure(it, k, flit, k)
+                self._push_failure(it, k + 1, flit, k + 1)
                 return
         self._failed_states(it, exc, False, goal)
         self._drop_failed(it, exc, ev)
