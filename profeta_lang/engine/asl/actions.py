@@ -58,11 +58,13 @@ def _arity(name: str, args: tuple, *allowed: int) -> None:
 
 @_step(".print")
 def _print(agent, it, im, args, env):
+    """``.print(T1, ..., Tn)``: prints the terms on the agent's console, strings without their quotes."""
     agent.say(print_args(args, env))
 
 
 @_step(".println")
 def _println(agent, it, im, args, env):
+    """``.println(T1, ..., Tn)``: as ``.print`` (Jason's console adds the line break either way)."""
     agent.say(print_args(args, env))
 
 
@@ -84,6 +86,7 @@ def _log(agent, it, im, args, env):
 
 @_step(".fail")
 def _fail(agent, it, im, args, env):
+    """``.fail`` / ``.fail(error(E), error_msg(M), ...)``: the plan fails, with those annotations on the failure."""
     msg = ""
     error = "ia_failed"
     for a in args:
@@ -97,11 +100,13 @@ def _fail(agent, it, im, args, env):
 
 @_step(".stopMAS")
 def _stop_mas(agent, it, im, args, env):
+    """``.stopMAS``: stops the whole system, every agent."""
     agent.runtime.stop()
 
 
 @_step(".nano_time")
 def _nano_time(agent, it, im, args, env):
+    """``.nano_time(T)``: T is the current time in nanoseconds (the system's clock, virtual or not)."""
     _arity(".nano_time", args, 1)
     return _bind(args[0], int(agent.clock.now() * 1_000_000_000), env)
 
@@ -199,6 +204,7 @@ def _send(agent, it, im, args, env):
 
 @_step(".broadcast")
 def _broadcast(agent, it, im, args, env):
+    """``.broadcast(Performative, Content)``: sends the message to every other agent of the system."""
     _arity(".broadcast", args, 2)
     perf = resolve(args[0], env)
     content = resolve(args[1], env)
@@ -209,6 +215,7 @@ def _broadcast(agent, it, im, args, env):
 
 @_context(".my_name")
 def _my_name(agent, args, env):
+    """``.my_name(N)``: N is this agent's name (an atom)."""
     e = unify(args[0], Struct(agent.name), env)
     if e is not None:
         yield e
@@ -216,6 +223,7 @@ def _my_name(agent, args, env):
 
 @_context(".all_names")
 def _all_names(agent, args, env):
+    """``.all_names(L)``: L is the list of the names of the agents in the system."""
     e = unify(args[0], tuple(Struct(n) for n in agent.runtime.agent_names()), env)
     if e is not None:
         yield e
@@ -226,6 +234,7 @@ def _all_names(agent, args, env):
 
 @_context(".findall")
 def _findall(agent, args, env):
+    """``.findall(T, Query, L)``: L is the list of T for each solution of Query (beliefs and rules), in order."""
     if len(args) != 3:
         raise PlanFailed("wrong_arguments", ".findall takes 3 arguments")
     found = tuple(resolve(args[0], e) for e in solve(agent, args[1], env))
@@ -236,6 +245,7 @@ def _findall(agent, args, env):
 
 @_context(".setof")
 def _setof(agent, args, env):
+    """``.setof(T, Query, S)``: as ``.findall``, the list sorted and without duplicates."""
     from .stdlib import sort_key
 
     found: list = []
@@ -251,6 +261,7 @@ def _setof(agent, args, env):
 
 @_context(".count")
 def _count(agent, args, env):
+    """``.count(Query, N)``: N is how many solutions Query has (beliefs and rules)."""
     if len(args) != 2:
         raise PlanFailed("wrong_arguments", ".count takes 2 arguments")
     n = sum(1 for _ in solve(agent, args[0], env))

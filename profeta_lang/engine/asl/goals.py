@@ -51,6 +51,7 @@ def _intend(agent, args, env):
 
 @_step(".drop_desire")
 def _drop_desire(agent, it, im, args, env):
+    """``.drop_desire(G)``: drops the events ``+!G`` pending and the intentions pursuing a goal G unifies with."""
     pattern = resolve(args[0], env)
     for ev in list(agent.events):
         if ev.kind == "achieve" and ev.op == "+" and unify(pattern, ev.literal, {}) is not None:
@@ -79,6 +80,7 @@ def _drop_intentions(agent, pattern, current) -> None:
 
 @_step(".drop_all_desires")
 def _drop_all_desires(agent, it, im, args, env):
+    """``.drop_all_desires``: drops every pending event and every intention but this one."""
     agent.events.clear()
     for other in agent.intentions():
         if other is not it:

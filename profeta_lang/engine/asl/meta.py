@@ -113,6 +113,7 @@ def _state(agent, it: Intention) -> Struct:
 
 @_step(".intention")
 def _intention_step(agent, it, im, args, env):
+    """``.intention(Id, State[, Stack[, current]])``: an intention of the agent, its state and its stack of goals."""
     for e in _intention(agent, args, env, it):
         return e
     raise PlanFailed("ia_failed", ".intention found no such intention")
@@ -139,11 +140,13 @@ def _intention(agent, args, env, current: Intention | None):
 
 @_context(".intention")
 def _intention_context(agent, args, env):
+    """``.intention(Id, State[, Stack[, current]])``: an intention of the agent, its state and its stack of goals."""
     yield from _intention(agent, args, env, agent.current)
 
 
 @_step(".current_intention")
 def _current_intention(agent, it, im, args, env):
+    """``.current_intention(I)``: I is ``intention(Id, Stack)``, the intention running this step."""
     e = unify(args[0], Struct("intention", (it.id, intention_term(it))), env)
     if e is None:
         raise PlanFailed("ia_failed", ".current_intention does not unify")
@@ -170,6 +173,7 @@ def matching_plans(agent, trig: P.Trigger) -> list:
 
 @_context(".relevant_plans")
 def _relevant_plans(agent, args, env):
+    """``.relevant_plans(Trigger, Plans[, Labels])``: Plans are the plan terms whose trigger unifies with Trigger (Labels their labels)."""
     trig = _trigger_of(resolve(args[0], env))
     if trig is None:
         raise PlanFailed("wrong_arguments", f".relevant_plans takes a trigger term, not {to_text(resolve(args[0], env))}")
@@ -183,6 +187,7 @@ def _relevant_plans(agent, args, env):
 
 @_context(".plan_label")
 def _plan_label(agent, args, env):
+    """``.plan_label(P, L)``: P is the plan term of the plan labelled L."""
     label = resolve(args[1], env)
     for plan in agent.plans:
         if type(label) is Struct and plan.label.functor != label.functor:
@@ -198,6 +203,7 @@ def _plan_label(agent, args, env):
 
 @_step(".list_plans")
 def _list_plans(agent, it, im, args, env):
+    """``.list_plans`` / ``.list_plans(Trigger)``: prints the plans of the library (those for Trigger)."""
     trig = _trigger_of(resolve(args[0], env)) if args else None
     for plan in agent.plans:
         if trig is None or (plan.trigger.op == trig.op and plan.trigger.kind == trig.kind
@@ -207,6 +213,7 @@ def _list_plans(agent, it, im, args, env):
 
 @_context(".relevant_rules")
 def _relevant_rules(agent, args, env):
+    """``.relevant_rules(Head, Rules)``: Rules are the rule terms whose head unifies with Head."""
     lit = resolve(args[0], env)
     if type(lit) is Struct:
         rules = agent.rules.get(lit.key, [])
@@ -220,6 +227,7 @@ def _relevant_rules(agent, args, env):
 
 @_context(".eval")
 def _eval(agent, args, env):
+    """``.eval(R, Query)``: R is ``true`` when Query has a solution, ``false`` otherwise."""
     value = Struct("true") if any(True for _ in solve(agent, args[1], env)) else Struct("false")
     e = unify(args[0], value, env)
     if e is not None:
@@ -228,6 +236,7 @@ def _eval(agent, args, env):
 
 @_step(".drop_event")
 def _drop_event(agent, it, im, args, env):
+    """``.drop_event(G)``: drops the pending events ``+!G`` that are no intention's subgoal."""
     pattern = resolve(args[0], env)
     for ev in list(agent.events):
         if ev.intention is None and ev.kind == "achieve" and unify(pattern, ev.literal, {}) is not None:
@@ -257,6 +266,7 @@ def _fail_goal(agent, it, im, args, env):
 
 @_context(".suspended")
 def _suspended(agent, args, env):
+    """``.suspended(G, Why)``: G is a goal of an intention ``.suspend`` suspended, Why the reason."""
     pattern = resolve(args[0], env)
     for other in agent.waiting:
         if not other.suspended_by_user:
@@ -282,6 +292,7 @@ def _reason(it: Intention) -> Any:
 
 @_context(".list_files")
 def _list_files(agent, args, env):
+    """``.list_files(Folder[, Pattern], L)``: L is the list of the files under Folder whose path matches the regular expression Pattern."""
     folder = resolve(args[0], env)
     pattern = resolve(args[1], env) if len(args) == 3 else ".*"
     if type(folder) is not str or type(pattern) is not str:
@@ -300,6 +311,7 @@ def _list_files(agent, args, env):
 
 @_step(".create_agent")
 def _create_agent(agent, it, im, args, env):
+    """``.create_agent(Name[, Source])``: a new agent of the system named Name (a free Name gets the name made), from the ``.asl`` file Source."""
     name = resolve(args[0], env)
     source = resolve(args[1], env) if len(args) > 1 else None
     wanted = name.functor if type(name) is Struct else name if type(name) is str else None
@@ -311,6 +323,7 @@ def _create_agent(agent, it, im, args, env):
 
 @_step(".kill_agent")
 def _kill_agent(agent, it, im, args, env):
+    """``.kill_agent[(Name)]``: the agent Name (this one by default) stops and leaves the system."""
     name = resolve(args[0], env) if args else Struct(agent.name)
     agent.runtime.kill_agent(name.functor if type(name) is Struct else str(name))
 
@@ -332,6 +345,7 @@ def _namespaces(agent) -> list[str]:
 
 @_context(".namespace")
 def _namespace(agent, args, env):
+    """``.namespace(NS)``: NS is a namespace of the agent (backtracks over each)."""
     for ns in _namespaces(agent):
         e = unify(args[0], Struct(ns), env)
         if e is not None:
@@ -345,6 +359,7 @@ def _props(agent, ns: Any) -> dict:
 
 @_step(".namespace_set_prop")
 def _namespace_set_prop(agent, it, im, args, env):
+    """``.namespace_set_prop(NS, Key, Value)``: sets a property of the namespace NS."""
     key = resolve(args[1], env)
     _props(agent, resolve(args[0], env))[key] = resolve(args[2], env)
 
