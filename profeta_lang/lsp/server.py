@@ -20,7 +20,8 @@ from pygls.lsp.server import LanguageServer
 
 from .. import __version__
 from ..pfa.syntax.fmt import format_text
-from . import navigate
+from . import asl_navigate, navigate
+from .asl_outline import ASL_TRIGGERS, complete as asl_complete, document_symbols as asl_symbols
 from .complete import complete
 from .convert import Lines, path_of, uri_of
 from .diagnostics import by_file
@@ -31,6 +32,7 @@ from .session import Session
 __all__ = ["build_server", "serve"]
 
 RELOAD_COMMAND = "profeta.reloadModules"
+_PFA_TRIGGERS = ['"', "(", " ", ","]
 DEBOUNCE_SECONDS = 0.15
 
 
@@ -71,6 +73,11 @@ class ProfetaServer(LanguageServer):
 
     def _publish(self, path: str, diagnostics: list) -> None:
         self.text_document_publish_diagnostics(T.PublishDiagnosticsParams(uri=uri_of(path), diagnostics=diagnostics))
+
+
+def is_asl(path: str) -> bool:
+    """True for Jason's AgentSpeak (its features are the ``asl_*`` modules), false for ``.pfa``."""
+    return path.endswith(".asl")
 
 
 def _settings(options: Any) -> dict:
@@ -134,14 +141,18 @@ def build_server() -> ProfetaServer:
         return dropped
 
     def at(ls: ProfetaServer, uri: str, pos: T.Position) -> tuple[str, Any, int, int]:
+        """The path, its program (a .pfa compile, or an .asl file's index: see asl_navigate) and the cursor."""
         path = path_of(uri)
         line, column = ls.lines(path).cursor(pos)
-        return path, ls.session.result(path), line, column
+        return path, (ls.session.asl_index(path) if is_asl(path) else ls.session.result(path)), line, column
 
     @server.feature(T.TEXT_DOCUMENT_HOVER)
     def hover(ls: ProfetaServer, params: T.HoverParams) -> T.Hover | None:
         path, result, line, column = at(ls, params.text_document.uri, params.position)
-        text = navigate.hover(result, path, line, column, ls.lines(path).line(line - 1))
+        if is_asl(path):
+            text = asl_navigate.hover(result, path, line, column)
+        else:
+            text = navigate.hover(result, path, line, column, ls.lines(path).line(line - 1))
         if text is None:
             return None
         return T.Hover(contents=T.MarkupContent(kind=T.MarkupKind.Markdown, value=text))
@@ -149,45 +160,60 @@ def build_server() -> ProfetaServer:
     @server.feature(T.TEXT_DOCUMENT_DEFINITION)
     def definition(ls: ProfetaServer, params: T.DefinitionParams) -> list[T.Location]:
         path, result, line, column = at(ls, params.text_document.uri, params.position)
-        return navigate.definition(result, path, line, column, ls.lines)
+        return (asl_navigate if is_asl(path) else navigate).definition(result, path, line, column, ls.lines)
 
     @server.feature(T.TEXT_DOCUMENT_REFERENCES)
     def references(ls: ProfetaServer, params: T.ReferenceParams) -> list[T.Location]:
         path, result, line, column = at(ls, params.text_document.uri, params.position)
-        return navigate.references(result, path, line, column, ls.lines,
-                                   include_declaration=params.context.include_declaration)
+        return (asl_navigate if is_asl(path) else navigate).references(
+            result, path, line, column, ls.lines, include_declaration=params.context.include_declaration)
 
     @server.feature(T.TEXT_DOCUMENT_RENAME)
     def rename(ls: ProfetaServer, params: T.RenameParams) -> T.WorkspaceEdit | None:
         path, result, line, column = at(ls, params.text_document.uri, params.position)
         try:
-            edits = navigate.rename(result, path, line, column, params.new_name, ls.lines)
-        except navigate.RenameRefused as exc:
+            edits = (asl_navigate if is_asl(path) else navigate).rename(
+                result, path, line, column, params.new_name, ls.lines)
+        except (navigate.RenameRefused, asl_navigate.AslRenameRefused) as exc:
             ls.window_show_message(T.ShowMessageParams(type=T.MessageType.Warning, message=str(exc)))
             return None
         return T.WorkspaceEdit(changes=edits)
 
-    @server.feature(T.TEXT_DOCUMENT_COMPLETION, T.CompletionOptions(trigger_characters=['"', "(", " ", ","]))
+    triggers = _PFA_TRIGGERS + [c for c in ASL_TRIGGERS if c not in _PFA_TRIGGERS]
+
+    @server.feature(T.TEXT_DOCUMENT_COMPLETION, T.CompletionOptions(trigger_characters=triggers))
     def completion(ls: ProfetaServer, params: T.CompletionParams) -> T.CompletionList:
         path = path_of(params.text_document.uri)
         lines = ls.lines(path)
         line, column = lines.cursor(params.position)
+        if is_asl(path):
+            items = asl_complete(ls.session.asl_index(path), path, lines, line - 1, column - 1)
+            return T.CompletionList(is_incomplete=False, items=items)
+        typed = params.context.trigger_character if params.context is not None else None
+        if typed is not None and typed not in _PFA_TRIGGERS:  # one of .asl's characters (`.`, `!`...): none of .pfa's
+            return T.CompletionList(is_incomplete=False, items=[])
         items = complete(ls.session.results.get(Session.key(path)), lines.lines, line - 1, column - 1)
         return T.CompletionList(is_incomplete=False, items=items)
 
     @server.feature(T.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL, LEGEND)
     def tokens(ls: ProfetaServer, params: T.SemanticTokensParams) -> T.SemanticTokens:
         path = path_of(params.text_document.uri)
+        if is_asl(path):
+            return T.SemanticTokens(data=[])
         return T.SemanticTokens(data=semantic_tokens(ls.session.result(path), path, ls.lines(path)))
 
     @server.feature(T.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
     def symbols(ls: ProfetaServer, params: T.DocumentSymbolParams) -> list[T.DocumentSymbol]:
         path = path_of(params.text_document.uri)
+        if is_asl(path):
+            return asl_symbols(ls.session.asl_index(path), path, ls.lines(path))
         return document_symbols(ls.session.result(path), path, ls.lines(path))
 
     @server.feature(T.TEXT_DOCUMENT_FORMATTING)
     def formatting(ls: ProfetaServer, params: T.DocumentFormattingParams) -> list[T.TextEdit]:
         path = path_of(params.text_document.uri)
+        if is_asl(path):
+            return []  # `profeta fmt` formats .pfa only
         text = ls.session.text(path)
         formatted, _errors = format_text(text, path)
         if formatted is None or formatted == text:

@@ -7,6 +7,11 @@ and that has findings on its own, is compiled as part of its includer, as
 ``profeta check`` does (:mod:`profeta_lang.pfa.compile.fragment`). Compiling reads
 Python modules without running them unless ``run_imports`` is set (the
 ``importModules`` setting); plans never run.
+
+An open ``.asl`` document (Jason's AgentSpeak) gets ``profeta check``'s
+findings for it (:func:`~profeta_lang.asl.check.check_asl`) and an
+:class:`~.asl_index.AslIndex` of it and its includes, for hover, completion
+and navigation (``asl_*`` modules beside this one).
 """
 
 from __future__ import annotations
@@ -16,6 +21,7 @@ from pathlib import Path
 
 from ..pfa.compile.fragment import Checked, check_file
 from ..pfa.compile.model import Compiled
+from .asl_index import AslIndex, build_index
 
 __all__ = ["Session"]
 
@@ -29,6 +35,8 @@ class Session:
         self.results: dict[str, Compiled] = {}
         self.checks: dict[str, Checked] = {}
         """The last check of each open document: its findings, and the includer it was checked through."""
+        self.asl: dict[str, AslIndex] = {}
+        """The index of each open ``.asl`` document, as of its last compile."""
         self.stale: set[str] = set()
         """Open documents whose last compile is older than their text (or than an open file they include)."""
 
@@ -49,6 +57,7 @@ class Session:
         self.texts.pop(key, None)
         self.results.pop(key, None)
         self.checks.pop(key, None)
+        self.asl.pop(key, None)
         self.stale.discard(key)
 
     def affected(self, path: str) -> list[str]:
@@ -67,19 +76,37 @@ class Session:
         if text is None:
             text = Path(key).read_text(encoding="utf-8", errors="replace")
         overrides = {k: t for k, t in self.texts.items() if k != key}
-        if key.endswith(".asl"):  # Jason's AgentSpeak: its diagnostics (docs/jason.md); no .pfa program to navigate
+        if key.endswith(".asl"):  # Jason's AgentSpeak: its diagnostics (docs/jason.md) and its index; no .pfa program
             from dataclasses import replace
 
             from ..asl.check import check_asl
 
+            index = self.asl[key] = build_index(key, self._asl_text)
             empty = check_file(key, "", run_imports=False, overrides={})
-            checked = replace(empty, diagnostics=check_asl(key, text=text), files=(key,), includer=None)
+            files = tuple(index.files)  # an edit of an open included file checks its includers again (affected)
+            checked = replace(empty, result=replace(empty.result, files=files), diagnostics=check_asl(key, text=text),
+                              files=files, includer=None)
         else:
             checked = check_file(key, text, run_imports=self.run_imports, overrides=overrides)
         self.checks[key] = checked
         self.results[key] = checked.result
         self.stale.discard(key)
         return checked.result
+
+    def _asl_text(self, path: str) -> str | None:
+        key = self.key(path)
+        if key in self.texts:
+            return self.texts[key]
+        try:
+            return Path(key).read_text(encoding="utf-8", errors="replace").removeprefix("\ufeff")
+        except OSError:
+            return None
+
+    def asl_index(self, path: str) -> AslIndex:
+        """The index of the ``.asl`` file ``path``'s current text (and its includes), made now when out of date."""
+        key = self.key(path)
+        self.result(key)
+        return self.asl[key]
 
     def check(self, path: str) -> Checked:
         """The check of ``path``'s current text (compiling it now when the last one is out of date)."""
