@@ -180,8 +180,10 @@ async def test_completion_after_a_dot_a_bang_and_a_plus(client: LanguageClient, 
     typing = text + "+!other <- !"
     _change(client, uri, typing)
     found = await client.text_document_completion_async(T.CompletionParams(_doc(uri), _pos(typing, "<- !", 4)))
-    assert {(i.label, i.detail) for i in found.items} == {("report", "goal report/1: 1 plan"),
-                                                          ("start", "goal start/0: 3 plans")}
+    assert {(i.label, i.detail) for i in found.items} == {
+        ("report", "goal report/1: 1 plan"), ("start", "goal start/0: 3 plans"),
+        ("other", "goal other/0: 1 plan"),  # the plan being typed (it does not parse yet: made from its names)
+    }
     typing = text + "+!other <- -+co"
     _change(client, uri, typing)
     found = await client.text_document_completion_async(T.CompletionParams(_doc(uri), _pos(typing, "<- -+co", 7)))
@@ -194,7 +196,9 @@ async def test_a_text_that_does_not_parse_keeps_its_other_clauses(client: Langua
     uri = _open(client, path, broken)
     assert [d for d in await _diagnostics(client, uri) if d.severity == T.DiagnosticSeverity.Error]
     symbols = await client.text_document_document_symbol_async(T.DocumentSymbolParams(_doc(uri)))
-    assert "+!start" in [s.name for s in symbols] and "+count(X)" not in [s.name for s in symbols]
+    names = [s.name for s in symbols]
+    assert names[:6] == ["lib.asl", "count(0)", "big(X) :- (count(X) & (limit(L) & (X > L)))", "!start", "+!start", "+!start"]
+    assert names[6:] == ["-!start"]  # the clause being typed, made from its names (it runs to the end of the text)
     shown = await _hover(client, uri, broken, "!report(N)", 2)
     assert "`+!report(N)` (lib.asl:2)" in shown
 

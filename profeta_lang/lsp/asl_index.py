@@ -7,7 +7,9 @@ so a clause the builder refuses leaves the others; a text that does not
 parse is cut into its top-level clauses (:mod:`.asl_scan`) and each is
 parsed on its own, so while one clause is being typed the rest of the file
 still has its plans. The names come from the token scan, which needs no
-parse at all.
+parse at all; a clause that neither parses nor builds (being typed, or
+beyond what the builder runs yet: namespaces, ``<:``) gets a clause made
+from its names, so it is still in the outline and a goal still finds it.
 """
 
 from __future__ import annotations
@@ -143,6 +145,46 @@ def read_clauses(text: str, path: str, sc: Scan) -> tuple[list[Clause], bool]:
     return out, False
 
 
+_MARK = {"belief": "", "achieve": "!", "test": "?"}
+
+
+def _offset_span(text: str, path: str, start: int, end: int) -> Span:
+    line = text.count("\n", 0, start) + 1
+    end_line = line + text.count("\n", start, end)
+    return Span(path, line, start - (text.rfind("\n", 0, start) + 1) + 1, end_line, end - (text.rfind("\n", 0, end) + 1) + 1)
+
+
+def _from_names(text: str, path: str, sc: Scan, index: int, start: int, end: int) -> Clause | None:
+    """A clause the parser or the builder refused, as far as its names say what it is."""
+    occs = [o for o in sc.occs if o.clause == index]
+    span = _offset_span(text, path, start, end)
+    label = next((o.name for o in occs if o.role == "label"), None)
+    for o in occs:
+        arity = "" if o.arity in (0, None) else f"/{o.arity}"
+        if o.role == "trigger":
+            return Clause("plan", span, o.name, o.arity, f"{o.op}{_MARK[o.kind]}{o.name}{arity}", label, o.op, o.kind)
+        if o.role in ("fact", "head"):
+            return Clause("rule" if o.role == "head" else "belief", span, o.name, o.arity, f"{o.name}{arity}")
+        if o.role == "initial":
+            return Clause("goal", span, o.name, o.arity, f"!{o.name}{arity}")
+        if o.role not in ("label", "literal"):
+            return None
+    return None
+
+
+def _fill(text: str, path: str, sc: Scan, clauses: list[Clause]) -> list[Clause]:
+    """``clauses`` and, for each top-level clause of the scan that none starts in, one made from its names."""
+    starts = {(c.span.line, c.span.column) for c in clauses}
+    out = list(clauses)
+    for i, (start, end) in enumerate(sc.clauses):
+        span = _offset_span(text, path, start, start)
+        if (span.line, span.column) not in starts:
+            made = _from_names(text, path, sc, i, start, end)
+            if made is not None:
+                out.append(made)
+    return sorted(out, key=lambda c: (c.span.line, c.span.column))
+
+
 def build_index(root: str, text_of: Callable[[str], str | None]) -> AslIndex:
     """The program of the file ``root``; ``text_of(path)`` gives a file's text (an open document's, else the file's)."""
     index = AslIndex(root)
@@ -157,6 +199,7 @@ def build_index(root: str, text_of: Callable[[str], str | None]) -> AslIndex:
             continue
         sc = scan(text, path)
         clauses, parsed = read_clauses(text, path, sc)
+        clauses = _fill(text, path, sc, clauses)
         index.files[path] = AslFile(path, text, clauses, sc, parsed)
         for c in clauses:
             if c.kind == "include":

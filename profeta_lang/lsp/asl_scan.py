@@ -155,8 +155,8 @@ def scan(text: str, path: str) -> Scan:
     clauses = _clauses(toks, len(text))
     for ci, (first, last, _start, _end) in enumerate(clauses):
         head = first
-        if toks[head][1] == "@" and head + 1 <= last:  # a label: `@name[annots]` comes before the trigger
-            head += 2
+        if toks[head][1] == "@" and head + 1 <= last:  # a label: `@name[annots]` or `@[annots]` before the trigger
+            head += 1 if toks[head + 1][1] == "[" else 2
             if head <= last and toks[head][1] == "[":
                 depth = 0
                 while head <= last:
@@ -176,22 +176,20 @@ def scan(text: str, path: str) -> Scan:
                 continue
             if kind != "atom" or tok in _KEYWORDS or (tok == "include" and toks[first][1] == "{"):
                 continue
-            prev = toks[i - 1][1] if i > first else ""
-            prev2 = toks[i - 2][1] if i - 1 > first else ""
+            lit = i - 1 if i > first and toks[i - 1][1] == "~" else i  # strong negation belongs to the literal
+            prev = toks[lit - 1][1] if lit > first else ""
+            prev2 = toks[lit - 2][1] if lit - 1 > first else ""
             span = pos.span(path, start, end)
             arity = _arity(toks, i)
-            if i > first and toks[i - 1][1] == "~":  # strong negation belongs to the literal
-                prev = toks[i - 2][1] if i - 1 > first else ""
-                prev2 = toks[i - 3][1] if i - 2 > first else ""
             if i == first + 1 and toks[first][1] == "@":
                 occs.append(Occ(tok, None, "label", span, ci))
             elif tok.startswith("."):
                 occs.append(Occ(tok, arity, "internal", span, ci))
-            elif prev in ("!", "!!", "?") and prev2 in ("+", "-", "^") and i - 2 == head:
+            elif prev in ("!", "!!", "?") and prev2 in ("+", "-", "^") and lit - 2 == head:
                 occs.append(Occ(tok, arity, "trigger", span, ci, "achieve" if prev == "!" else "test", prev2))
-            elif prev in ("+", "-", "^") and i - 1 == head and toks[first][1] != "{":
+            elif prev in ("+", "-", "^") and lit - 1 == head and toks[first][1] != "{":
                 occs.append(Occ(tok, arity, "trigger", span, ci, "belief", prev))
-            elif prev == "!" and i - 1 == first:
+            elif prev == "!" and lit - 1 == first:
                 occs.append(Occ(tok, arity, "initial", span, ci))
             elif prev in ("!", "!!"):
                 occs.append(Occ(tok, arity, "goal", span, ci))
@@ -199,7 +197,7 @@ def scan(text: str, path: str) -> Scan:
                 occs.append(Occ(tok, arity, "test", span, ci))
             elif prev in _BELIEF_OPS:
                 occs.append(Occ(tok, arity, "belief", span, ci))
-            elif i == first:
+            elif lit == first:
                 occs.append(Occ(tok, arity, "head" if is_rule else "fact", span, ci))
             else:
                 occs.append(Occ(tok, arity, "literal", span, ci))
