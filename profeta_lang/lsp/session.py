@@ -81,11 +81,12 @@ class Session:
 
             from ..asl.check import check_asl
 
+            found = check_asl(key, text=text)  # first: the index then finds the file's tree parsed (parse_tree's cache)
             index = self.asl[key] = build_index(key, self._asl_text)
             empty = check_file(key, "", run_imports=False, overrides={})
             files = tuple(index.files)  # an edit of an open included file checks its includers again (affected)
-            checked = replace(empty, result=replace(empty.result, files=files), diagnostics=check_asl(key, text=text),
-                              files=files, includer=None)
+            checked = replace(empty, result=replace(empty.result, files=files), diagnostics=found, files=files,
+                              includer=None)
         else:
             checked = check_file(key, text, run_imports=self.run_imports, overrides=overrides)
         self.checks[key] = checked
