@@ -1,11 +1,13 @@
-"""``profeta lsp``: a language server for ``.pfa`` files (an optional extra: ``pip install "profeta_lang[lsp]"``).
+"""``profeta lsp``: a language server for ``.pfa`` and ``.asl`` files (an optional extra: ``pip install "profeta_lang[lsp]"``).
 
 A thin layer over the compiler (:mod:`profeta_lang.pfa`): diagnostics as
 ``profeta check`` gives them, hover, go to definition, references, rename,
 completion, semantic tokens, the outline and formatting. It never runs a
 program's plans, and reads the Python modules a program imports without
-running them unless the ``importModules`` setting is on. See docs/editors.md.
-May import: :mod:`profeta_lang.pfa` and what is below it, pygls and lsprotocol.
+running them unless the ``importModules`` setting is on. For Jason's
+``.asl`` files the ``asl_*`` modules read the ``.asl`` front end
+(:mod:`profeta_lang.asl`) and a token scan of the text. See docs/editors.md.
+May import: :mod:`profeta_lang.pfa`, :mod:`profeta_lang.asl` and what is below them, pygls and lsprotocol.
 """
 
 from __future__ import annotations
