@@ -217,3 +217,15 @@ async def test_references_and_rename_of_a_goal_and_a_variable(client: LanguageCl
     assert [(e.range.start.line, e.new_text) for e in edit.changes[uri]] == [(5, "Count")] * 5
     refused = await client.text_document_rename_async(T.RenameParams(_doc(uri), _pos(text, ".print", 1), "say"))
     assert refused is None  # an internal action is not the program's to rename
+
+
+async def test_columns_are_utf16_after_non_ascii_text_and_an_open_include_counts(client: LanguageClient, tmp_path):
+    (tmp_path / "inc.asl").write_text("+!other <- true.\n", encoding="utf-8")
+    text = '{ include("inc.asl") }\n+!go <- .print("é😀"); !greet.\n'
+    uri = _open(client, tmp_path / "main.asl", text)
+    inc_text = "// unsaved: the plan moved down a line\n\n+!greet <- .print(hi).\n"
+    inc_uri = _open(client, tmp_path / "inc.asl", inc_text)
+    found = await client.text_document_definition_async(T.DefinitionParams(_doc(uri), _pos(text, "!greet", 2)))
+    assert [(loc.uri, loc.range.start.line) for loc in found] == [(inc_uri, 2)]
+    shown = await _hover(client, uri, text, "!greet", 2)
+    assert "`+!greet` (inc.asl:3)" in shown

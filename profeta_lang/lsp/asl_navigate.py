@@ -119,10 +119,12 @@ def hover(index: AslIndex, path: str, line: int, column: int) -> str | None:
 def _hover_var(index: AslIndex, path: str, o: Occ) -> str:
     f = index.files[path]
     start, end = f.scan.clauses[o.clause]
-    clause = next((c for c in f.clauses if c.kind in ("plan", "rule") and c.span.line == _line_of(f.text, start)), None)
+    line, column = _line_of(f.text, start), start - (f.text.rfind("\n", 0, start) + 1) + 1
+    clause = next((c for c in f.clauses if c.kind in ("plan", "rule") and (c.span.line, c.span.column) == (line, column)),
+                  None)
     n = sum(1 for x in f.scan.occs if x.role == "var" and x.clause == o.clause and x.name == o.name)
     where = f"in the {clause.kind} `{clause.text}` ({_where(clause, index.root)})" if clause else \
-        f"in the clause at line {_line_of(f.text, start)}"
+        f"in the clause at line {line}"
     anonymous = o.name.startswith("_")
     return _doc_block(o.name, "variable" + (" (anonymous: each one is new)" if anonymous else ""),
                       [where + f", {n} occurrence{'s' if n != 1 else ''}"])
