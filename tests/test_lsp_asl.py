@@ -229,3 +229,14 @@ async def test_columns_are_utf16_after_non_ascii_text_and_an_open_include_counts
     assert [(loc.uri, loc.range.start.line) for loc in found] == [(inc_uri, 2)]
     shown = await _hover(client, uri, text, "!greet", 2)
     assert "`+!greet` (inc.asl:3)" in shown
+
+
+async def test_a_pfa_file_offers_nothing_after_an_asl_trigger_character(client: LanguageClient, tmp_path):
+    text = "belief seen/1\n+seen(\"X\") >> [ show(\"X\") ]\n"
+    uri = _open(client, tmp_path / "plain.pfa", text)
+    at = _pos(text, "show", 0)
+    found = await client.text_document_completion_async(T.CompletionParams(
+        _doc(uri), at, T.CompletionContext(T.CompletionTriggerKind.TriggerCharacter, trigger_character="!")))
+    assert list(found.items) == []
+    found = await client.text_document_completion_async(T.CompletionParams(_doc(uri), at))
+    assert "seen" in {i.label for i in found.items}  # asked otherwise, .pfa's own completion answers

@@ -20,6 +20,7 @@ from .asl_docs import ActionDoc, functions, internal_actions
 from .asl_index import AslIndex, Clause
 from .asl_scan import Occ
 from .convert import Lines, uri_of
+from .navigate import RenameRefused
 
 __all__ = ["occ_at", "hover", "definition", "references", "rename", "AslRenameRefused"]
 
@@ -215,7 +216,7 @@ def references(index: AslIndex, path: str, line: int, column: int, lines_of: Lin
     return [_location(x.span, lines_of) for x in _occurrences(index, o) if include_declaration or x.role not in declared]
 
 
-class AslRenameRefused(Exception):
+class AslRenameRefused(RenameRefused):
     """The name at the cursor cannot be renamed (the message says why)."""
 
 

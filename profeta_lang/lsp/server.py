@@ -8,6 +8,10 @@ Started by ``profeta lsp`` (stdio). Settings, given as ``initializationOptions``
     top-level code, instead of reading them with ``ast``. Plans never run.
     After editing such a module, run the command ``profeta.reloadModules``
     (or save a ``.pfa`` file): the modules are imported again.
+
+A ``.asl`` file (Jason's AgentSpeak) is answered by the ``asl_*`` modules,
+from the session's index of it (:meth:`Session.asl_index`); each request
+below says which reading it takes.
 """
 
 from __future__ import annotations
@@ -174,7 +178,7 @@ def build_server() -> ProfetaServer:
         try:
             edits = (asl_navigate if is_asl(path) else navigate).rename(
                 result, path, line, column, params.new_name, ls.lines)
-        except (navigate.RenameRefused, asl_navigate.AslRenameRefused) as exc:
+        except navigate.RenameRefused as exc:  # (asl_navigate's AslRenameRefused is one)
             ls.window_show_message(T.ShowMessageParams(type=T.MessageType.Warning, message=str(exc)))
             return None
         return T.WorkspaceEdit(changes=edits)
