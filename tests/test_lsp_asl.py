@@ -240,3 +240,13 @@ async def test_a_pfa_file_offers_nothing_after_an_asl_trigger_character(client: 
     assert list(found.items) == []
     found = await client.text_document_completion_async(T.CompletionParams(_doc(uri), at))
     assert "seen" in {i.label for i in found.items}  # asked otherwise, .pfa's own completion answers
+
+
+async def test_an_included_file_sees_the_goals_its_open_includer_posts(client: LanguageClient, agent, tmp_path):
+    path, text = agent
+    lib_uri = _open(client, tmp_path / "lib.asl", LIB)
+    _open(client, path, text)
+    shown = await _hover(client, lib_uri, LIB, "+!report", 3)
+    assert "`+!report(N)` (line 2)" in shown and "posted at:\n* agent.asl:6\n* agent.asl:7" in shown
+    found = await client.text_document_definition_async(T.DefinitionParams(_doc(lib_uri), _pos(LIB, "limit", 1)))
+    assert [loc.range.start.line for loc in found] == [0]

@@ -11,7 +11,9 @@ Python modules without running them unless ``run_imports`` is set (the
 An open ``.asl`` document (Jason's AgentSpeak) gets ``profeta check``'s
 findings for it (:func:`~profeta_lang.asl.check.check_asl`) and an
 :class:`~.asl_index.AslIndex` of it and its includes, for hover, completion
-and navigation (``asl_*`` modules beside this one).
+and navigation (``asl_*`` modules beside this one); an included ``.asl``
+file's index holds the files of its open includers too (its goals' plans
+may be there).
 """
 
 from __future__ import annotations
@@ -83,9 +85,17 @@ class Session:
 
             found = check_asl(key, text=text)  # first: the index then finds the file's tree parsed (parse_tree's cache)
             index = self.asl[key] = build_index(key, self._asl_text)
+            own = tuple(index.files)  # the diagnostics' files: the program's own
+            for file in own[1:]:  # an open file this one includes: made again, to see this one's plans too
+                if file in self.asl and key not in self.asl[file].files:
+                    self.stale.add(file)
+            for other, theirs in list(self.asl.items()):  # an included file sees its open includers' plans and beliefs
+                if other != key and key in theirs.files:
+                    for file, found_there in theirs.files.items():
+                        index.files.setdefault(file, found_there)
             empty = check_file(key, "", run_imports=False, overrides={})
-            files = tuple(index.files)  # an edit of an open included file checks its includers again (affected)
-            checked = replace(empty, result=replace(empty.result, files=files), diagnostics=found, files=files,
+            files = tuple(index.files)  # an edit of any of them makes this index again (affected)
+            checked = replace(empty, result=replace(empty.result, files=files), diagnostics=found, files=own,
                               includer=None)
         else:
             checked = check_file(key, text, run_imports=self.run_imports, overrides=overrides)
