@@ -250,3 +250,27 @@ async def test_an_included_file_sees_the_goals_its_open_includer_posts(client: L
     assert "`+!report(N)` (line 2)" in shown and "posted at:\n* agent.asl:6\n* agent.asl:7" in shown
     found = await client.text_document_definition_async(T.DefinitionParams(_doc(lib_uri), _pos(LIB, "limit", 1)))
     assert [loc.range.start.line for loc in found] == [0]
+
+
+async def test_the_token_scan_gives_each_name_its_role():
+    from profeta_lang.lsp.asl_scan import scan
+
+    text = (
+        '{ include("f.asl") }\n~p(c).\nq(X) :- ~p(X) & r.\n!go.\n@[atomic] +~p(X) : q(X) <- -+r; ?q(Y); .print(Y).\n'
+        "@l1 -!go(N) <- !!go(N+1); .add_plan({ +!h <- x }); +s.\n+!broken <- foo(\n"
+    )
+    found = scan(text, "t.asl")
+    roles = [(o.role, o.name, o.arity, o.kind, o.op) for o in found.occs if o.role != "var"]
+    assert roles == [
+        ("include", "f.asl", None, "", ""), ("fact", "p", 1, "", ""), ("literal", "c", 0, "", ""),
+        ("head", "q", 1, "", ""), ("literal", "p", 1, "", ""), ("literal", "r", 0, "", ""),
+        ("initial", "go", 0, "", ""),
+        ("literal", "atomic", 0, "", ""), ("trigger", "p", 1, "belief", "+"), ("literal", "q", 1, "", ""),
+        ("belief", "r", 0, "", ""), ("test", "q", 1, "", ""), ("internal", ".print", 1, "", ""),
+        ("label", "l1", None, "", ""), ("trigger", "go", 1, "achieve", "-"), ("goal", "go", 1, "", ""),
+        ("internal", ".add_plan", 1, "", ""), ("goal", "h", 0, "", ""), ("literal", "x", 0, "", ""),
+        ("belief", "s", 0, "", ""),
+        ("trigger", "broken", 0, "achieve", "+"), ("literal", "foo", None, "", ""),  # its parenthesis never closes
+    ]
+    assert len(found.clauses) == 7  # the directive, six clauses ended by `.`, and the one being typed
+    assert found.at(5, 20).name == "q" and found.at(5, 21).name == "q"  # `: q(X)`: on the name and just after it
