@@ -93,7 +93,7 @@ def _label(plan: Any) -> str | None:
     return lab.functor
 
 
-def _clause(item: Any, builder_path: str) -> Clause | None:
+def _clause(item: Any) -> Clause | None:
     kind = item[0]
     if kind == "plan":
         plan = item[1]
@@ -118,7 +118,7 @@ def _build(builder: Builder, tree: Any, out: list[Clause]) -> None:
             item = builder.component(child)
         except Exception:  # noqa: BLE001  a clause the builder refuses is in the diagnostics; the editor keeps the rest
             continue
-        c = _clause(item, builder.path)
+        c = _clause(item)
         if c is not None:
             out.append(c)
 

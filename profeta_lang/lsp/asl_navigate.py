@@ -119,7 +119,7 @@ def hover(index: AslIndex, path: str, line: int, column: int) -> str | None:
 
 def _hover_var(index: AslIndex, path: str, o: Occ) -> str:
     f = index.files[path]
-    start, end = f.scan.clauses[o.clause]
+    start, _end = f.scan.clauses[o.clause]
     line, column = _line_of(f.text, start), start - (f.text.rfind("\n", 0, start) + 1) + 1
     clause = next((c for c in f.clauses if c.kind in ("plan", "rule") and (c.span.line, c.span.column) == (line, column)),
                   None)

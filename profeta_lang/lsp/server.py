@@ -25,7 +25,9 @@ from pygls.lsp.server import LanguageServer
 from .. import __version__
 from ..pfa.syntax.fmt import format_text
 from . import asl_navigate, navigate
-from .asl_outline import ASL_TRIGGERS, complete as asl_complete, document_symbols as asl_symbols
+from .asl_outline import ASL_TRIGGERS
+from .asl_outline import complete as asl_complete
+from .asl_outline import document_symbols as asl_symbols
 from .complete import complete
 from .convert import Lines, path_of, uri_of
 from .diagnostics import by_file
