@@ -131,3 +131,37 @@ def test_replace_removes_the_belief_the_general_removal_would(tmp_path, monkeypa
     monkeypatch.setattr(BeliefBase, "remove_source_first", general)
     assert _run(tmp_path, _REPLACE) == fast
     assert len(fast) >= 5 and any("gone" in line for line in fast)
+
+
+_BODY = {"b.asl": """
+    n(0). s("x"). f(1.5).
+    !run.
+    +!run <- !count(0); X = 2; X = 1 + 1; Y = X * 2.5; Z = Y - X; .print(Z); T = f(1); U = T + 1; .print(U);
+             !g(1, "a", 2.5); !g(f(X), b, Y); -+s("y"); -+s(f(2)); .findall(S, s(S), L); .print(L);
+             -+f(Z); -+f(Z); ?f(F); .print(F); !h(3); .print(after_h); !w(0); if (true) { K = Z + 1; -+k(K); !g(K, K, K) };
+             !bad(2).
+    +!count(N) : N < 5 <- M = N + 1; -+n(M); !count(M).
+    +!count(N) <- .print(counted, N).
+    +!g(A, B, C) <- .print(g, A, B, C).
+    +!h(N) : N > 0 <- M = N - 1; .print(h, M); !h(M).
+    +!h(_).
+    +!w(I) : I < 3 <- J = I + 1; -+n(J); while (n(V) & V < 3) { V2 = V + 1; -+n(V2); .print(while, V2) };
+                       !w(J).
+    +!w(I) <- .print(w, I).
+    +n(M) : M == 3 <- .print(plus_n, M).
+    -n(M)[source(self)] : M == 4 <- .print(minus_n, M).
+    +!bad(N) <- M = N + 1; M = N * 2; .print(never, M).
+    -!bad(N)[error(E), code(C)] <- .print(failed, N, E, C).
+"""}
+
+
+def test_compiled_body_steps_bind_add_and_post_as_the_general_steps_do(tmp_path, monkeypatch):
+    # X = A op B, -+b(...), !g(...): each with numbers, strings, a bound X, a structure, plans that react, a failure.
+    from profeta_lang.engine.asl import compiled
+
+    fast = _run(tmp_path, _BODY)
+    monkeypatch.setattr(compiled, "ENABLED", False)
+    general = _run(tmp_path, _BODY)
+    assert fast == general
+    assert "[b] counted5" in fast and "[b] plus_n3" in fast and "[b] minus_n4" in fast and "[b] g444" in fast
+    assert any(line.startswith("[b] failed2") for line in fast)

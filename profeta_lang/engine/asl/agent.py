@@ -337,6 +337,8 @@ class AslAgent(Library, Steps, Failures):
                 if env is None:
                     continue
             im = IM(plan, env, lit, ev.op, ev.kind, cp.atomic if cp is not None else None)
+            if cp is not None and cp.steps:
+                im.fast = cp.steps
             if ev.op == "+" and ev.kind == "achieve":
                 if self._meta_plans:
                     self.goal_state(lit, "executing")

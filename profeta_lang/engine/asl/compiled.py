@@ -19,6 +19,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any, Callable
 
 from . import program as P
+from .fast_steps import body_steps
 from .solver import _same_annots, compare, solve
 from .terms import AnnotVar, Arith, Formula, Struct, Var, resolve
 from .unify import unify
@@ -40,9 +41,9 @@ def _found(agent: Any, env: dict) -> dict:
 
 
 class CompiledPlan:
-    """One plan's closures: ``match(literal)`` (bindings or None), ``context(agent, env)`` (None: no context), ``conds``."""
+    """One plan's closures: ``match(literal)`` (bindings or None), ``context(agent, env)`` (None: no context), ``conds``, ``steps``."""
 
-    __slots__ = ("plan", "match", "context", "atomic", "conds")
+    __slots__ = ("plan", "match", "context", "atomic", "conds", "steps")
 
     def __init__(self, plan: P.Plan):
         self.plan = plan
@@ -51,6 +52,7 @@ class CompiledPlan:
         self.atomic = plan.label is not None and plan.has_annot("atomic")
         self.conds: dict[int, tuple] = {}  # id(condition) -> (condition, its first solution), for the body's steps
         _body_conds(plan.body, self.conds)
+        self.steps = body_steps(plan.body)  # id(step) -> (step, its closure), for the intended means' im.fast
 
 
 def compiled(agent: "AslAgent", plan: P.Plan) -> CompiledPlan | None:

@@ -84,7 +84,7 @@ class Event:
 class IM:
     """An intended means: a plan, its bindings, the steps left (last first), and the literal it was chosen for."""
 
-    __slots__ = ("plan", "env", "todo", "literal", "op", "kind", "fail_base", "atomic", "reply_to")
+    __slots__ = ("plan", "env", "todo", "literal", "op", "kind", "fail_base", "atomic", "reply_to", "fast")
 
     def __init__(self, plan: P.Plan, env: dict, literal: Any, op: str, kind: str, atomic: bool | None = None):
         self.plan = plan
@@ -95,6 +95,7 @@ class IM:
         self.kind = kind
         self.fail_base: int | None = None
         self.reply_to: Any = None  # (message, system) when this answers an askOne by a +? plan
+        self.fast: dict | None = None  # id(step) -> (step, closure) of the plan's compiled steps (fast_steps.py)
         self.atomic = plan.label is not None and plan.has_annot("atomic") if atomic is None else atomic
 
     def trigger_text(self) -> str:

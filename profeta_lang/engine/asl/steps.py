@@ -54,8 +54,13 @@ class Steps:
             if self.tracer is not None:
                 self.tracer.step(self, it, im, s)
             try:
-                run = _RUN.get(type(s))
-                keep = run(self, it, im, s) if run is not None else self.run_step(it, im, s)
+                fast = im.fast
+                f = fast.get(id(s)) if fast is not None else None
+                if f is not None and f[0] is s:  # the step's closure (fast_steps.py)
+                    keep = f[1](self, it, im)
+                else:
+                    run = _RUN.get(type(s))
+                    keep = run(self, it, im, s) if run is not None else self.run_step(it, im, s)
             except PlanFailed as exc:
                 if exc.span is None:
                     exc.span = getattr(s, "span", None)
