@@ -139,7 +139,15 @@ _BODY = {"b.asl": """
     +!run <- !count(0); X = 2; X = 1 + 1; Y = X * 2.5; Z = Y - X; .print(Z); T = f(1); U = T + 1; .print(U);
              !g(1, "a", 2.5); !g(f(X), b, Y); -+s("y"); -+s(f(2)); .findall(S, s(S), L); .print(L);
              -+f(Z); -+f(Z); ?f(F); .print(F); !h(3); .print(after_h); !w(0); if (true) { K = Z + 1; -+k(K); !g(K, K, K) };
-             !bad(2).
+             !bad(2); !e(3); !!late(1); .print(now).
+    +!e(N) <- for (.range(I, 1, N)) { +e(I); +e(I * 2); ++q(I + 1); +<e(0 - I) }; .findall(E, e(E), L); .print(L);
+              -e(2); -e(N + 10); --q(2); -e(I); .findall(Q, q(Q), L2); .print(L2); +e("s"); +e(f(N)); -e(f(3)); -e("s");
+              .findall(E, e(E), L3); .print(L3); !g(N - 1, N + 0.5, "t").
+    +e(I) : I > 5 <- .print(plus_e, I).
+    -e(I) <- .print(minus_e, I).
+    +q(I) <- .print(plus_q, I).
+    -q(I) <- .print(minus_q, I).
+    +!late(N) <- .print(late, N).
     +!count(N) : N < 5 <- M = N + 1; -+n(M); !count(M).
     +!count(N) <- .print(counted, N).
     +!g(A, B, C) <- .print(g, A, B, C).
@@ -164,4 +172,5 @@ def test_compiled_body_steps_bind_add_and_post_as_the_general_steps_do(tmp_path,
     general = _run(tmp_path, _BODY)
     assert fast == general
     assert "[b] counted5" in fast and "[b] plus_n3" in fast and "[b] minus_n4" in fast and "[b] g444" in fast
-    assert any(line.startswith("[b] failed2") for line in fast)
+    assert any(line.startswith("[b] failed2") for line in fast) and "[b] plus_e6" in fast and "[b] minus_q2" in fast
+    assert "[b] g23.5t" in fast

@@ -316,10 +316,14 @@ class AslAgent(Library, Steps, Failures):
         """Choose a plan for ``ev`` and push it (R-J3: the first applicable in source order)."""
         if self.tracer is not None:
             self.tracer.event(self, ev)
-        relevant = False  # (each candidate's trigger unified as it comes: a unification changes nothing)
         lit = ev.literal
+        plans = self.candidates(ev.op, ev.kind, lit)
+        if not plans:  # (a belief event raised by a step of an intention, that no plan takes: the usual case)
+            self._no_plan(ev, "no_relevant", "Found a goal for which there is no relevant plan:")
+            return
+        relevant = False  # (each candidate's trigger unified as it comes: a unification changes nothing)
         made = self._compiled
-        for plan in self.candidates(ev.op, ev.kind, lit):
+        for plan in plans:
             cp = made.get(plan) or compiled(self, plan)
             env = cp.match(lit) if cp is not None else unify(plan.trigger.literal, lit, {})
             if env is None:
@@ -339,7 +343,8 @@ class AslAgent(Library, Steps, Failures):
             im = IM(plan, env, lit, ev.op, ev.kind, cp.atomic if cp is not None else None)
             if cp is not None and cp.steps:
                 im.fast = cp.steps
-            if ev.op == "+" and ev.kind == "achieve":
+            goal = ev.op == "+" and ev.kind == "achieve"
+            if goal:
                 if self._meta_plans:
                     self.goal_state(lit, "executing")
                 annots = getattr(lit, "annots", ())
@@ -351,7 +356,7 @@ class AslAgent(Library, Steps, Failures):
             it = ev.intention
             if it is None:
                 it = Intention()
-            elif ev.op == "+" and ev.kind == "achieve" and it.stack:
+            elif goal and it.stack:
                 tail_call(it.stack, lit)
             if len(it.stack) >= MAX_DEPTH:  # (Jason would grow it until its heap is gone)
                 self.runtime.log(self, f"the intention of {it.stack[0].trigger_text()} has {MAX_DEPTH:,} plans "
@@ -383,7 +388,8 @@ class AslAgent(Library, Steps, Failures):
 
     def _no_plan(self, ev: Event, error: str, says: str) -> None:
         """No plan for ``ev``: the goal fails (``says`` and the event, Jason's message); a belief event is dropped."""
-        if getattr(ev, "msg", None) is not None:  # a message no plan of the agent's own takes: Jason's default plan
+        if type(ev) is not Event and getattr(ev, "msg", None) is not None:  # a message no plan of the agent's own
+            # takes: Jason's default plan (a plain Event has no msg: no getattr that fails inside)
             self.runtime.default_plan(self, ev)
             return
         if self.tracer is not None:

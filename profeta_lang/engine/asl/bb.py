@@ -142,6 +142,14 @@ class BeliefBase:
         bucket = self._by_key.get(key)
         if bucket is None:
             return None
+        front = bucket.front
+        if len(front) == 1 and not bucket.back:  # one belief (a -+b's usual case): no list of candidates
+            for bel in front.values():
+                annots = bel.annots
+                if type(annots) is tuple and len(annots) == 1 and annots[0] == src:
+                    del front[bel.args]
+                    self._size -= 1
+                    return Struct(bel.functor, bel.args, (src,), bel.neg)
         for bel in self.candidates(key):
             annots = bel.annots
             if type(annots) is tuple and len(annots) == 1 and annots[0] == src:

@@ -49,6 +49,10 @@ def _collect(body: tuple, out: dict) -> None:
             fn = _replace(s)
         elif t is P.Achieve:
             fn = _achieve(s)
+        elif t is P.AddBelief:
+            fn = _add(s)
+        elif t is P.DelBelief:
+            fn = _delete(s)
         elif t is P.If:
             for _cond, branch in s.branches:
                 _collect(branch, out)
@@ -60,20 +64,51 @@ def _collect(body: tuple, out: dict) -> None:
 
 
 def _simple_args(lit: Any) -> bool:
-    """A literal ``f(A, ...)`` without annotations whose arguments are variables, numbers or strings."""
-    return (type(lit) is Struct and not lit.annots and bool(lit.args)
-            and all(type(a) is Var or type(a) in _PLAIN for a in lit.args))
+    """A literal ``f(A, ...)`` without annotations whose arguments are variables, numbers, strings or ``A op B``."""
+    return type(lit) is Struct and not lit.annots and all(_simple(a) or _sum(a) for a in lit.args)
+
+
+def _simple(a: Any) -> bool:
+    return type(a) is Var or type(a) in _PLAIN
+
+
+def _sum(a: Any) -> bool:
+    """``A op B`` (``+ - *``), A and B variables or numbers."""
+    return (type(a) is Arith and a.op in _OPS and len(a.args) == 2
+            and all(type(t) is Var or type(t) in (int, float) for t in a.args))
+
+
+_OPS = ("+", "-", "*")
+
+
+def _number(t: Any, env: dict) -> Any:
+    """The number ``t`` is (a variable bound to one), or None."""
+    if type(t) is Var:
+        t = env.get(t)
+    tt = type(t)
+    return t if tt is int or tt is float else None
+
+
+def _apply(op: str, a: Any, b: Any) -> Any:
+    """What :func:`.arith.evaluate` gives for two numbers (Python's own sum, difference, product)."""
+    return a + b if op == "+" else (a - b if op == "-" else a * b)
 
 
 def _values(args: tuple, env: dict) -> tuple | None:
-    """The arguments' values when each is a number or a string (a variable bound to one); else None."""
+    """The arguments' values when each is a number or a string (a variable bound to one, a sum); else None."""
     out = []
     for a in args:
-        if type(a) is Var:
+        ta = type(a)
+        if ta is Var:
             a = env.get(a)
             ta = type(a)
             if ta is not int and ta is not float and ta is not str:
                 return None
+        elif ta is Arith:
+            x, y = _number(a.args[0], env), _number(a.args[1], env)
+            if x is None or y is None:
+                return None
+            a = _apply(a.op, x, y)
         out.append(a)
     return tuple(out)
 
@@ -84,22 +119,18 @@ def _check(s: P.Check) -> Run | None:
     if type(f) is not Formula or f.op != "=" or type(f.args[0]) is not Var or type(f.args[1]) is not Arith:
         return None
     x, y = f.args
-    if y.op not in ("+", "-", "*") or len(y.args) != 2:
+    if not _sum(y):
         return None
     a, b = y.args
-    if not all(type(t) is Var or type(t) in (int, float) for t in (a, b)):
-        return None
     op = y.op
 
     def assign(agent: Any, it: Any, im: Any) -> Any:
         env = im.env
         if x not in env:
-            va = env.get(a) if type(a) is Var else a
-            vb = env.get(b) if type(b) is Var else b
-            ta, tb = type(va), type(vb)
-            if (ta is int or ta is float) and (tb is int or tb is float):  # (arith.evaluate's own sums)
+            va, vb = _number(a, env), _number(b, env)
+            if va is not None and vb is not None:
                 e = dict(env)
-                e[x] = va + vb if op == "+" else (va - vb if op == "-" else va * vb)
+                e[x] = _apply(op, va, vb)
                 im.env = e
                 return None
         return agent.run_step(it, im, s)
@@ -132,6 +163,14 @@ def _achieve(s: P.Achieve) -> Run | None:
     lit = s.literal
     if s.new or not _simple_args(lit):
         return None
+    if not lit.args:
+        goal = Struct(lit.functor, (), (SRC_SELF,), lit.neg)
+
+        def achieve0(agent: Any, it: Any, im: Any) -> Any:
+            im.todo.append(s)
+            agent.post_goal(goal, it)  # (one literal for every post: a Struct is never changed in place)
+            return False
+        return achieve0
     functor, args, neg = lit.functor, lit.args, lit.neg
 
     def achieve(agent: Any, it: Any, im: Any) -> Any:
@@ -142,3 +181,48 @@ def _achieve(s: P.Achieve) -> Run | None:
         agent.post_goal(Struct(functor, vals, (SRC_SELF,), neg), it)
         return False
     return achieve
+
+
+def _add(s: P.AddBelief) -> Run | None:
+    """``+b(A, ...)``, ``++b(...)``: ``b(values)[source(self)]`` added, its event for this intention (or a new one)."""
+    lit = s.literal
+    if not _simple_args(lit):
+        return None
+    functor, args, neg = lit.functor, lit.args, lit.neg
+    new_focus, at_start = s.new_focus, s.where == "start"
+
+    def add(agent: Any, it: Any, im: Any) -> Any:
+        vals = _values(args, im.env)
+        if vals is None:
+            return agent.run_step(it, im, s)
+        if new_focus:
+            agent.add_belief(Struct(functor, vals, (SRC_SELF,), neg), None, at_start=True)
+            return None
+        if agent.add_belief(Struct(functor, vals, (SRC_SELF,), neg), it, at_start=at_start):
+            im.todo.append(s)
+            return False
+        return None
+    return add
+
+
+def _delete(s: P.DelBelief) -> Run | None:
+    """``-b(A, ...)``, ``--b(...)`` with its arguments known: ``b(values)[source(self)]`` removed."""
+    lit = s.literal
+    if not _simple_args(lit):
+        return None
+    functor, args, neg, new_focus = lit.functor, lit.args, lit.neg, s.new_focus
+
+    def delete(agent: Any, it: Any, im: Any) -> Any:
+        env = im.env
+        vals = _values(args, env)
+        if vals is None:
+            return agent.run_step(it, im, s)
+        e = agent.del_belief(Struct(functor, vals, (SRC_SELF,), neg), env, None if new_focus else it)
+        if e is not None:
+            im.env = e
+            if new_focus:
+                return None
+            im.todo.append(s)
+            return False
+        return None
+    return delete

@@ -87,6 +87,10 @@ class Steps:
                 return
             if keep is False:
                 return  # the intention waits for an event of its own (!g, ?g)
+        stack = it.stack
+        if stack and stack[-1].todo:  # (clear's first test, without the call)
+            self.running.append(it)
+            return
         self.clear(it)
 
     def clear(self, it: Intention) -> None:
