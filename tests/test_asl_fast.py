@@ -134,7 +134,7 @@ def test_replace_removes_the_belief_the_general_removal_would(tmp_path, monkeypa
 
 
 _BODY = {"b.asl": """
-    n(0). s("x"). f(1.5).
+    n(0). s("x"). f(1.5). e(7)[source(a)]. e(8)[source(a)].
     !run.
     +!run <- !count(0); X = 2; X = 1 + 1; Y = X * 2.5; Z = Y - X; .print(Z); T = f(1); U = T + 1; .print(U);
              !g(1, "a", 2.5); !g(f(X), b, Y); -+s("y"); -+s(f(2)); .findall(S, s(S), L); .print(L);
@@ -142,7 +142,8 @@ _BODY = {"b.asl": """
              !bad(2); !e(3); !!late(1); .print(now).
     +!e(N) <- for (.range(I, 1, N)) { +e(I); +e(I * 2); ++q(I + 1); +<e(0 - I) }; .findall(E, e(E), L); .print(L);
               -e(2); -e(N + 10); --q(2); -e(I); .findall(Q, q(Q), L2); .print(L2); +e("s"); +e(f(N)); -e(f(3)); -e("s");
-              .findall(E, e(E), L3); .print(L3); !g(N - 1, N + 0.5, "t").
+              .findall(E, e(E), L3); .print(L3); !g(N - 1, N + 0.5, "t");
+              +e(7); -e(7); -e(8); .findall(A, e(7)[A], L4); .findall(A, e(8)[A], L5); .print(L4, L5).
     +e(I) : I > 5 <- .print(plus_e, I).
     -e(I) <- .print(minus_e, I).
     +q(I) <- .print(plus_q, I).
@@ -173,4 +174,4 @@ def test_compiled_body_steps_bind_add_and_post_as_the_general_steps_do(tmp_path,
     assert fast == general
     assert "[b] counted5" in fast and "[b] plus_n3" in fast and "[b] minus_n4" in fast and "[b] g444" in fast
     assert any(line.startswith("[b] failed2") for line in fast) and "[b] plus_e6" in fast and "[b] minus_q2" in fast
-    assert "[b] g23.5t" in fast
+    assert "[b] g23.5t" in fast and "[b] [source(a)][source(a)]" in fast

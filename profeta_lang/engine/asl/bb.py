@@ -133,6 +133,26 @@ class BeliefBase:
             bucket.replace(args, Struct(old.functor, old.args, left, old.neg))
         return Struct(old.functor, old.args, gone, old.neg)
 
+    def remove_only(self, key: tuple, args: tuple, src: Struct) -> Struct | None:
+        """The belief of ``key`` with ``args`` whose one annotation is ``src`` removed: the removed part, as
+        :meth:`remove` gives it for ``b(args)[src]``; None, changing nothing, for any other belief or none."""
+        bucket = self._by_key.get(key)
+        if bucket is None:
+            return None
+        front = bucket.front
+        bel = front.get(args)
+        if bel is None:
+            bel = bucket.back.get(args)
+            if bel is None:
+                return None
+            front = bucket.back
+        annots = bel.annots
+        if type(annots) is tuple and len(annots) == 1 and annots[0] == src:
+            del front[args]
+            self._size -= 1
+            return Struct(bel.functor, bel.args, (src,), bel.neg)
+        return None
+
     def remove_source_first(self, key: tuple, src: Struct) -> Struct | None:
         """``-+b``'s removal: ``src`` taken from the first belief of ``key`` (Jason's order) that has it; the removed part.
 

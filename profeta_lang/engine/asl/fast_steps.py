@@ -210,13 +210,20 @@ def _delete(s: P.DelBelief) -> Run | None:
     lit = s.literal
     if not _simple_args(lit):
         return None
-    functor, args, neg, new_focus = lit.functor, lit.args, lit.neg, s.new_focus
+    functor, args, neg, new_focus, key = lit.functor, lit.args, lit.neg, s.new_focus, lit.key
 
     def delete(agent: Any, it: Any, im: Any) -> Any:
         env = im.env
         vals = _values(args, env)
         if vals is None:
             return agent.run_step(it, im, s)
+        removed = agent.bb.remove_only(key, vals, SRC_SELF)  # b(values)[source(self)], the usual belief
+        if removed is not None:  # (what del_belief does then: nothing bound, the event for this intention)
+            agent._post("-", "belief", removed, None if new_focus else it)
+            if new_focus:
+                return None
+            im.todo.append(s)
+            return False
         e = agent.del_belief(Struct(functor, vals, (SRC_SELF,), neg), env, None if new_focus else it)
         if e is not None:
             im.env = e
