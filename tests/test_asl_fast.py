@@ -175,3 +175,27 @@ def test_compiled_body_steps_bind_add_and_post_as_the_general_steps_do(tmp_path,
     assert "[b] counted5" in fast and "[b] plus_n3" in fast and "[b] minus_n4" in fast and "[b] g444" in fast
     assert any(line.startswith("[b] failed2") for line in fast) and "[b] plus_e6" in fast and "[b] minus_q2" in fast
     assert "[b] g23.5t" in fast and "[b] [source(a)][source(a)]" in fast
+
+
+_SHARED = {
+    "s.mas2j": "MAS s { agents: a s.asl #3; }",
+    "s.asl": """
+        n(0).
+        !start.
+        +!start : .my_name(Me) <- !count(Me); .add_plan({@extra[atomic] +!more(X) : n(N) <- -+n(N + X); .print(more, N)});
+                                  !more(10); !more(1); .print(end, Me).
+        +!count(Me) : n(N) & N < 3 <- M = N + 1; -+n(M); .print(Me, M); !count(Me).
+        +!count(Me) <- .send(a1, tell, done(Me)).
+        +done(A) : .count(done(_), 3) <- .print(all, A).
+    """,
+}
+
+
+def test_agents_of_one_program_share_its_plans_closures_and_act_as_the_general_way(tmp_path, monkeypatch):
+    from profeta_lang.engine.asl import compiled
+
+    fast = _run(tmp_path, _SHARED)
+    monkeypatch.setattr(compiled, "ENABLED", False)
+    general = _run(tmp_path, _SHARED)
+    assert fast == general
+    assert "[a3] a33" in fast and "[a2] more13" in fast and "[a1] enda1" in fast

@@ -16,6 +16,7 @@ the general way gives first (``tests/test_asl_fast.py`` runs programs both ways)
 
 from __future__ import annotations
 
+import weakref
 from typing import TYPE_CHECKING, Any, Callable
 
 from . import program as P
@@ -43,7 +44,7 @@ def _found(agent: Any, env: dict) -> dict:
 class CompiledPlan:
     """One plan's closures: ``match(literal)`` (bindings or None), ``context(agent, env)`` (None: no context), ``conds``, ``steps``."""
 
-    __slots__ = ("plan", "match", "context", "atomic", "conds", "steps")
+    __slots__ = ("plan", "match", "context", "atomic", "conds", "steps", "__weakref__")
 
     def __init__(self, plan: P.Plan):
         self.plan = plan
@@ -55,13 +56,24 @@ class CompiledPlan:
         self.steps = body_steps(plan.body)  # id(step) -> (step, its closure), for the intended means' im.fast
 
 
+#: The closures of the plans in use, by what they are made of: the agents that run one program (each
+#: with its own copy of a plan, for its label) share them. Weak: they go with the last agent that holds them.
+_SHARED: "weakref.WeakValueDictionary[tuple, CompiledPlan]" = weakref.WeakValueDictionary()
+
+
 def compiled(agent: "AslAgent", plan: P.Plan) -> CompiledPlan | None:
     """The plan's closures (made at its first use, kept by the agent), or None when switched off."""
     cp = agent._compiled.get(plan)
     if cp is None:
         if not ENABLED:
             return None
-        cp = agent._compiled[plan] = CompiledPlan(plan)
+        atomic = plan.label is not None and plan.has_annot("atomic")
+        key = (id(plan.trigger), id(plan.context), id(plan.body), atomic)  # (cp.plan keeps those ids taken)
+        cp = _SHARED.get(key)
+        if cp is None or cp.plan.trigger is not plan.trigger or cp.plan.context is not plan.context \
+                or cp.plan.body is not plan.body:
+            cp = _SHARED[key] = CompiledPlan(plan)
+        agent._compiled[plan] = cp
     return cp
 
 
