@@ -131,3 +131,71 @@ def test_replace_removes_the_belief_the_general_removal_would(tmp_path, monkeypa
     monkeypatch.setattr(BeliefBase, "remove_source_first", general)
     assert _run(tmp_path, _REPLACE) == fast
     assert len(fast) >= 5 and any("gone" in line for line in fast)
+
+
+_BODY = {"b.asl": """
+    n(0). s("x"). f(1.5). e(7)[source(a)]. e(8)[source(a)].
+    !run.
+    +!run <- !count(0); X = 2; X = 1 + 1; Y = X * 2.5; Z = Y - X; .print(Z); T = f(1); U = T + 1; .print(U);
+             !g(1, "a", 2.5); !g(f(X), b, Y); -+s("y"); -+s(f(2)); .findall(S, s(S), L); .print(L);
+             -+f(Z); -+f(Z); ?f(F); .print(F); !h(3); .print(after_h); !w(0); if (true) { K = Z + 1; -+k(K); !g(K, K, K) };
+             !bad(2); !e(3); !!late(1); .print(now).
+    +!e(N) <- for (.range(I, 1, N)) { +e(I); +e(I * 2); ++q(I + 1); +<e(0 - I) }; .findall(E, e(E), L); .print(L);
+              -e(2); -e(N + 10); --q(2); -e(I); .findall(Q, q(Q), L2); .print(L2); +e("s"); +e(f(N)); -e(f(3)); -e("s");
+              .findall(E, e(E), L3); .print(L3); !g(N - 1, N + 0.5, "t");
+              +e(7); -e(7); -e(8); .findall(A, e(7)[A], L4); .findall(A, e(8)[A], L5); .print(L4, L5).
+    +e(I) : I > 5 <- .print(plus_e, I).
+    -e(I) <- .print(minus_e, I).
+    +q(I) <- .print(plus_q, I).
+    -q(I) <- .print(minus_q, I).
+    +!late(N) <- .print(late, N).
+    +!count(N) : N < 5 <- M = N + 1; -+n(M); !count(M).
+    +!count(N) <- .print(counted, N).
+    +!g(A, B, C) <- .print(g, A, B, C).
+    +!h(N) : N > 0 <- M = N - 1; .print(h, M); !h(M).
+    +!h(_).
+    +!w(I) : I < 3 <- J = I + 1; -+n(J); while (n(V) & V < 3) { V2 = V + 1; -+n(V2); .print(while, V2) };
+                       !w(J).
+    +!w(I) <- .print(w, I).
+    +n(M) : M == 3 <- .print(plus_n, M).
+    -n(M)[source(self)] : M == 4 <- .print(minus_n, M).
+    +!bad(N) <- M = N + 1; M = N * 2; .print(never, M).
+    -!bad(N)[error(E), code(C)] <- .print(failed, N, E, C).
+"""}
+
+
+def test_compiled_body_steps_bind_add_and_post_as_the_general_steps_do(tmp_path, monkeypatch):
+    # X = A op B, -+b(...), !g(...): each with numbers, strings, a bound X, a structure, plans that react, a failure.
+    from profeta_lang.engine.asl import compiled
+
+    fast = _run(tmp_path, _BODY)
+    monkeypatch.setattr(compiled, "ENABLED", False)
+    general = _run(tmp_path, _BODY)
+    assert fast == general
+    assert "[b] counted5" in fast and "[b] plus_n3" in fast and "[b] minus_n4" in fast and "[b] g444" in fast
+    assert any(line.startswith("[b] failed2") for line in fast) and "[b] plus_e6" in fast and "[b] minus_q2" in fast
+    assert "[b] g23.5t" in fast and "[b] [source(a)][source(a)]" in fast
+
+
+_SHARED = {
+    "s.mas2j": "MAS s { agents: a s.asl #3; }",
+    "s.asl": """
+        n(0).
+        !start.
+        +!start : .my_name(Me) <- !count(Me); .add_plan({@extra[atomic] +!more(X) : n(N) <- -+n(N + X); .print(more, N)});
+                                  !more(10); !more(1); .print(end, Me).
+        +!count(Me) : n(N) & N < 3 <- M = N + 1; -+n(M); .print(Me, M); !count(Me).
+        +!count(Me) <- .send(a1, tell, done(Me)).
+        +done(A) : .count(done(_), 3) <- .print(all, A).
+    """,
+}
+
+
+def test_agents_of_one_program_share_its_plans_closures_and_act_as_the_general_way(tmp_path, monkeypatch):
+    from profeta_lang.engine.asl import compiled
+
+    fast = _run(tmp_path, _SHARED)
+    monkeypatch.setattr(compiled, "ENABLED", False)
+    general = _run(tmp_path, _SHARED)
+    assert fast == general
+    assert "[a3] a33" in fast and "[a2] more13" in fast and "[a1] enda1" in fast

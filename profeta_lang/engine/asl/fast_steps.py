@@ -1,0 +1,235 @@
+"""A Jason plan's body steps made once into Python closures, for the common shapes of step.
+
+What :mod:`.steps` does for any step, done here for one step of one plan,
+decided when the plan is first taken: ``X = Y + 1`` with X free binds X to
+the sum; ``-+b(X)`` and ``!g(X)`` with arguments bound to numbers or strings
+build their literal without :func:`.terms.resolve`, :func:`.intentions.fresh`
+and :func:`.intentions.with_source`. Anything else at run time (a variable
+bound to a structure, X already bound, a non-number) goes the general way,
+through the step's own method (``agent.run_step``).
+
+The intended means keep their program steps (``im.todo``): what reads them
+(failure annotations, ``.intention``, tail calls, the tracer) sees no
+difference. ``im.fast`` maps ``id(step)`` to ``(step, closure)``; the agent
+runs the closure instead of the step's method. ``tests/test_asl_fast.py``
+runs programs both ways.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+from . import program as P
+from .intentions import SRC_SELF
+from .terms import Arith, Formula, Struct, Var
+
+__all__ = ["body_steps"]
+
+Run = Callable[[Any, Any, Any], Any]  # (agent, intention, intended means) -> False when the intention waits
+_PLAIN = (int, float, str)
+
+
+def body_steps(body: tuple) -> dict[int, tuple]:
+    """``id(step) -> (step, closure)`` for the steps of ``body`` (and of its ``if``/``while``/``for``) that have one.
+
+    A closure whose shortcut does not apply runs the step the general way (``agent.run_step``).
+    """
+    out: dict[int, tuple] = {}
+    _collect(body, out)
+    return out
+
+
+def _collect(body: tuple, out: dict) -> None:
+    for s in body:
+        t = type(s)
+        fn = None
+        if t is P.Check:
+            fn = _check(s)
+        elif t is P.Replace:
+            fn = _replace(s)
+        elif t is P.Achieve:
+            fn = _achieve(s)
+        elif t is P.AddBelief:
+            fn = _add(s)
+        elif t is P.DelBelief:
+            fn = _delete(s)
+        elif t is P.If:
+            for _cond, branch in s.branches:
+                _collect(branch, out)
+            _collect(s.otherwise, out)
+        elif t is P.While or t is P.For:
+            _collect(s.body, out)
+        if fn is not None:
+            out[id(s)] = (s, fn)
+
+
+def _simple_args(lit: Any) -> bool:
+    """A literal ``f(A, ...)`` without annotations whose arguments are variables, numbers, strings or ``A op B``."""
+    return type(lit) is Struct and not lit.annots and all(_simple(a) or _sum(a) for a in lit.args)
+
+
+def _simple(a: Any) -> bool:
+    return type(a) is Var or type(a) in _PLAIN
+
+
+def _sum(a: Any) -> bool:
+    """``A op B`` (``+ - *``), A and B variables or numbers."""
+    return (type(a) is Arith and a.op in _OPS and len(a.args) == 2
+            and all(type(t) is Var or type(t) in (int, float) for t in a.args))
+
+
+_OPS = ("+", "-", "*")
+
+
+def _number(t: Any, env: dict) -> Any:
+    """The number ``t`` is (a variable bound to one), or None."""
+    if type(t) is Var:
+        t = env.get(t)
+    tt = type(t)
+    return t if tt is int or tt is float else None
+
+
+def _apply(op: str, a: Any, b: Any) -> Any:
+    """What :func:`.arith.evaluate` gives for two numbers (Python's own sum, difference, product)."""
+    return a + b if op == "+" else (a - b if op == "-" else a * b)
+
+
+def _values(args: tuple, env: dict) -> tuple | None:
+    """The arguments' values when each is a number or a string (a variable bound to one, a sum); else None."""
+    out = []
+    for a in args:
+        ta = type(a)
+        if ta is Var:
+            a = env.get(a)
+            ta = type(a)
+            if ta is not int and ta is not float and ta is not str:
+                return None
+        elif ta is Arith:
+            x, y = _number(a.args[0], env), _number(a.args[1], env)
+            if x is None or y is None:
+                return None
+            a = _apply(a.op, x, y)
+        out.append(a)
+    return tuple(out)
+
+
+def _check(s: P.Check) -> Run | None:
+    """``X = A op B`` (``+ - *``, A and B variables or numbers), X free: X takes the number, as unify would give it."""
+    f = s.formula
+    if type(f) is not Formula or f.op != "=" or type(f.args[0]) is not Var or type(f.args[1]) is not Arith:
+        return None
+    x, y = f.args
+    if not _sum(y):
+        return None
+    a, b = y.args
+    op = y.op
+
+    def assign(agent: Any, it: Any, im: Any) -> Any:
+        env = im.env
+        if x not in env:
+            va, vb = _number(a, env), _number(b, env)
+            if va is not None and vb is not None:
+                e = dict(env)
+                e[x] = _apply(op, va, vb)
+                im.env = e
+                return None
+        return agent.run_step(it, im, s)
+    return assign
+
+
+def _replace(s: P.Replace) -> Run | None:
+    """``-+b(A, ...)``: one belief of b's loses ``source(self)``, ``b(values)[source(self)]`` is added."""
+    lit = s.literal
+    if not _simple_args(lit):
+        return None
+    functor, args, neg, key = lit.functor, lit.args, lit.neg, lit.key
+
+    def replace(agent: Any, it: Any, im: Any) -> Any:
+        vals = _values(args, im.env)
+        if vals is None:
+            return agent.run_step(it, im, s)
+        removed = agent.bb.remove_source_first(key, SRC_SELF)  # (what Steps._remove_own does for a Struct)
+        if removed is not None:
+            agent._post("-", "belief", removed, None)
+        if agent.add_belief(Struct(functor, vals, (SRC_SELF,), neg), it):
+            im.todo.append(s)
+            return False
+        return None
+    return replace
+
+
+def _achieve(s: P.Achieve) -> Run | None:
+    """``!g(A, ...)`` (not ``!!``): the goal ``g(values)[source(self)]``, nothing to rename."""
+    lit = s.literal
+    if s.new or not _simple_args(lit):
+        return None
+    if not lit.args:
+        goal = Struct(lit.functor, (), (SRC_SELF,), lit.neg)
+
+        def achieve0(agent: Any, it: Any, im: Any) -> Any:
+            im.todo.append(s)
+            agent.post_goal(goal, it)  # (one literal for every post: a Struct is never changed in place)
+            return False
+        return achieve0
+    functor, args, neg = lit.functor, lit.args, lit.neg
+
+    def achieve(agent: Any, it: Any, im: Any) -> Any:
+        vals = _values(args, im.env)
+        if vals is None:
+            return agent.run_step(it, im, s)
+        im.todo.append(s)
+        agent.post_goal(Struct(functor, vals, (SRC_SELF,), neg), it)
+        return False
+    return achieve
+
+
+def _add(s: P.AddBelief) -> Run | None:
+    """``+b(A, ...)``, ``++b(...)``: ``b(values)[source(self)]`` added, its event for this intention (or a new one)."""
+    lit = s.literal
+    if not _simple_args(lit):
+        return None
+    functor, args, neg = lit.functor, lit.args, lit.neg
+    new_focus, at_start = s.new_focus, s.where == "start"
+
+    def add(agent: Any, it: Any, im: Any) -> Any:
+        vals = _values(args, im.env)
+        if vals is None:
+            return agent.run_step(it, im, s)
+        if new_focus:
+            agent.add_belief(Struct(functor, vals, (SRC_SELF,), neg), None, at_start=True)
+            return None
+        if agent.add_belief(Struct(functor, vals, (SRC_SELF,), neg), it, at_start=at_start):
+            im.todo.append(s)
+            return False
+        return None
+    return add
+
+
+def _delete(s: P.DelBelief) -> Run | None:
+    """``-b(A, ...)``, ``--b(...)`` with its arguments known: ``b(values)[source(self)]`` removed."""
+    lit = s.literal
+    if not _simple_args(lit):
+        return None
+    functor, args, neg, new_focus, key = lit.functor, lit.args, lit.neg, s.new_focus, lit.key
+
+    def delete(agent: Any, it: Any, im: Any) -> Any:
+        env = im.env
+        vals = _values(args, env)
+        if vals is None:
+            return agent.run_step(it, im, s)
+        removed = agent.bb.remove_only(key, vals, SRC_SELF)  # b(values)[source(self)], the usual belief
+        if removed is not None:  # (what del_belief does then: nothing bound, the event for this intention)
+            agent._post("-", "belief", removed, None if new_focus else it)
+            if new_focus:
+                return None
+            im.todo.append(s)
+            return False
+        e = agent.del_belief(Struct(functor, vals, (SRC_SELF,), neg), env, None if new_focus else it)
+        if e is not None:
+            im.env = e
+            if new_focus:
+                return None
+            im.todo.append(s)
+            return False
+        return None
+    return delete
