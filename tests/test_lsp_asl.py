@@ -7,7 +7,6 @@ in CI (CI=true), where it must run.
 
 from __future__ import annotations
 
-import asyncio
 import os
 import sys
 from pathlib import Path
@@ -21,6 +20,7 @@ if os.environ.get("CI") != "true":
 import pytest_lsp  # noqa: E402
 from lsprotocol import types as T  # noqa: E402
 from pytest_lsp import ClientServerConfig, LanguageClient, client_capabilities  # noqa: E402
+from test_lsp import _change, _diagnostics, _doc, _pos, _versions  # noqa: E402  (the .pfa tests' helpers)
 
 ROOT = Path(__file__).resolve().parent.parent
 pytestmark = pytest.mark.asyncio(loop_scope="module")
@@ -36,8 +36,6 @@ async def client(lsp_client: LanguageClient):
     await lsp_client.shutdown_session()
 
 
-_versions: dict[str, int] = {}
-
 
 def _open(client: LanguageClient, path: Path, text: str) -> str:
     uri = path.resolve().as_uri()
@@ -46,34 +44,6 @@ def _open(client: LanguageClient, path: Path, text: str) -> str:
     client.text_document_did_open(T.DidOpenTextDocumentParams(T.TextDocumentItem(
         uri=uri, language_id="jason", version=1, text=text)))
     return uri
-
-
-def _change(client: LanguageClient, uri: str, text: str) -> None:
-    _versions[uri] += 1
-    client.diagnostics.pop(uri, None)
-    client.text_document_did_change(T.DidChangeTextDocumentParams(
-        T.VersionedTextDocumentIdentifier(uri=uri, version=_versions[uri]),
-        [T.TextDocumentContentChangeWholeDocument(text=text)],
-    ))
-
-
-async def _diagnostics(client: LanguageClient, uri: str, timeout: float = 30.0) -> list[T.Diagnostic]:
-    async with asyncio.timeout(timeout):
-        while uri not in client.diagnostics:
-            await asyncio.sleep(0.02)
-    return list(client.diagnostics[uri])
-
-
-def _pos(text: str, needle: str, offset: int = 0) -> T.Position:
-    """The UTF-16 position of the first ``needle`` in ``text`` (plus ``offset`` characters)."""
-    index = text.index(needle) + offset
-    line = text.count("\n", 0, index)
-    start = text.rfind("\n", 0, index) + 1
-    return T.Position(line, len(text[start:index].encode("utf-16-le")) // 2)
-
-
-def _doc(uri: str) -> T.TextDocumentIdentifier:
-    return T.TextDocumentIdentifier(uri=uri)
 
 
 LIB = 'limit(3).\n+!report(N) <- .print("at ", N).\n'
