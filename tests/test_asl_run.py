@@ -328,3 +328,16 @@ def test_create_agent_finds_its_file_on_the_project_source_path_not_in_the_curre
     system, _ = load_system([(None, str(project / "src" / "agt" / "boss.asl"))], virtual=True, out=lines.append)
     system.run(max_cycles=20)
     assert "[kid] kid here" in lines and any("top.asl" in line for line in lines)  # top.asl is not beside boss.asl
+
+
+def test_waits_for_events_wake_as_a_scan_of_the_waiting_intentions_would(tmp_path):
+    # The waits are filed by the event's key and first argument (engine/asl/waits.py): the same wakes, in the
+    # order the waits began, as when every waiting intention was looked at.
+    out = _run(tmp_path, {"w.asl": """
+        !w(1). !w(2). !any. !x. !go.
+        +!w(N) <- .wait({+ping(N)}); .print("woken ", N).
+        +!any <- .wait({+ping(_)}); .print("any woken").
+        +!x <- .wait({+X}, 50, T); .print("x woken by ", X).
+        +!go <- .wait(1); +ping(2); +ping(1); +ping(3); .wait(100); +ping(4).
+    """})
+    assert out == ["[w] woken 2", "[w] any woken", "[w] x woken by ping(2)[source(self)]", "[w] woken 1"]

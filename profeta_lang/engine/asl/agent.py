@@ -50,6 +50,7 @@ from .stdlib import JavaRandom
 from .steps import Steps
 from .terms import FUNCTION_CONTEXT, Struct, annot_list, resolve, to_text, variables
 from .unify import unify
+from .waits import EventWaits
 
 #: The most intended means an intention may hold: a deeper one is dropped, not left to take all memory.
 MAX_DEPTH = 100_000
@@ -85,6 +86,9 @@ class AslAgent(Library, Steps, Failures):
         self.events: deque[Event] = deque()
         self.running: deque[Intention] = deque()
         self.waiting: list[Intention] = []
+        # the waits a cycle must look at (a condition, a time), as (intention, its Suspend): the others end by an event
+        self._timed: list[tuple[Intention, Suspend]] = []
+        self._event_waits = EventWaits()  # the waits an event ends (.wait({+b})), by the event's key
         self.suspended_events: list[Event] = []  # events .suspend(G) took out of the queue, until .resume(G)
         self.mailbox: deque = deque()
         self.random = JavaRandom(seed)

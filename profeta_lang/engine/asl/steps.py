@@ -339,6 +339,10 @@ class Steps:
             self.tracer.wait(self, it, sus)
         it.waiting = sus
         self.waiting.append(it)
+        if sus.condition is not None or sus.until is not None:
+            self._timed.append((it, sus))
+        if sus.pattern is not None:
+            self._event_waits.add(it, sus, it.stack[-1].env, len(self.waiting))
         if self._meta_plans:  # Jason's intention listeners: the goal on top, why it waits
             if it.suspended_by_user:
                 self._top_goal_state(it, "suspended", Struct("suspend_ia"))
@@ -352,12 +356,16 @@ class Steps:
             self.goal_state(resolve(top.literal, top.env), state, reason)
 
     def _wake_timed(self) -> None:
-        if not self.waiting:
+        timed = self._timed
+        if not timed:
             return
         now = self.clock.now()
-        for it in list(self.waiting):
-            sus = it.waiting
-            if sus is not None and sus.condition is not None and not it.suspended_by_user:
+        self._timed = []
+        for it, sus in timed:  # (in the order they began to wait, as in self.waiting)
+            if it.waiting is not sus:
+                continue  # woken, dropped or waiting for something else now
+            self._timed.append((it, sus))  # (taken out again below when this wait ends)
+            if sus.condition is not None and not it.suspended_by_user:
                 im = it.stack[-1]
                 e = holds_once(self, sus.condition, im.env)  # .wait(Condition): checked each cycle
                 if e is not None:
@@ -385,15 +393,13 @@ class Steps:
 
     def wake_on_event(self, op: str, kind: str, lit: Any) -> None:
         """An event happened: intentions waiting for one like it go on (``.wait("+b")``)."""
-        for it in list(self.waiting):
-            sus = it.waiting
-            if sus is None or sus.pattern is None:
-                continue
-            pop, pkind, plit = sus.pattern
-            if pop != op or pkind != kind:
+        if not self._event_waits:
+            return
+        for it, sus in self._event_waits.candidates(op, kind, lit):
+            if it.waiting is not sus:  # (woken by an earlier one of these)
                 continue
             im = it.stack[-1]
-            e = unify(plit, lit, im.env)
+            e = unify(sus.pattern[2], lit, im.env)
             if e is not None:
                 self._wake(it, im, sus, e)
 
