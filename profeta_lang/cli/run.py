@@ -22,6 +22,7 @@ from .commands import (
 )
 from .load import load_program
 from .output import stderr
+from .run_asl import is_asl, run_asl
 from .run_common import (
     agent_name,
     close_all,
@@ -30,7 +31,6 @@ from .run_common import (
     program_digest,
     signal_exit,
 )
-from .run_asl import is_asl, run_asl
 from .run_replay import run_replay
 from .run_system import run_system
 

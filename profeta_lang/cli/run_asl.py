@@ -17,7 +17,7 @@ from ..core.report import render
 from .commands import EXIT_INTERRUPTED, EXIT_LIMIT, EXIT_LOAD, EXIT_OK
 from .output import count, plural, stderr
 
-__all__ = ["is_asl", "run_asl"]
+__all__ = ["is_asl", "run_asl", "load_asl"]
 
 _SUFFIXES = (".asl", ".mas2j")
 
@@ -27,25 +27,43 @@ def is_asl(path: str) -> bool:
     return Path(path).suffix in _SUFFIXES
 
 
-def run_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
-    """Load and run the ``.asl`` agents or the ``.mas2j`` project of ``specs``; the exit status."""
-    from ..asl import load_system
-    from .run_asl_tools import AslRunTools
-
+def missing_file(specs: list[tuple[str | None, str]]) -> bool:
+    """True (and said) when a file of ``specs`` does not exist."""
     for _, path in specs:
         if not Path(path).is_file():
             stderr(f"profeta: no such file: {path}")
-            return EXIT_LOAD
-    tools = AslRunTools.prepare(args)  # --trace, --trace-json, --record, --replay
-    if tools is None:
-        return EXIT_LOAD
-    system, diagnostics = load_system(specs, virtual=tools.virtual, seed=getattr(args, "seed", None))
+            return True
+    return False
+
+
+def load_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]], **load: object) -> object:
+    """The Jason agents of ``specs`` (an AslSystem; ``load`` goes to ``load_system``: ``clock``, ``virtual``),
+    their findings said; None when a file is missing or has errors."""
+    from ..asl import load_system
+
+    if missing_file(specs):
+        return None
+    system, diagnostics = load_system(specs, seed=getattr(args, "seed", None), **load)
     for d in diagnostics:
         if d.severity is Severity.ERROR or not args.quiet:
             stderr(render(d))
     if system is None:
         errors, _ = count(diagnostics)
         stderr(f"profeta: {specs[0][1]} not run: {plural(errors, 'error')}")
+    return system
+
+
+def run_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
+    """Load and run the ``.asl`` agents or the ``.mas2j`` project of ``specs``; the exit status."""
+    from .run_asl_tools import AslRunTools
+
+    if missing_file(specs):  # (before the tools open their files)
+        return EXIT_LOAD
+    tools = AslRunTools.prepare(args)  # --trace, --trace-json, --record, --replay
+    if tools is None:
+        return EXIT_LOAD
+    system = load_asl(args, specs, virtual=tools.virtual)
+    if system is None:
         return EXIT_LOAD
     failed = tools.start(system, specs)
     if failed is not None:

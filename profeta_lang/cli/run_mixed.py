@@ -18,10 +18,10 @@ from typing import Any
 from ..core.errors import Diagnostic
 from ..core.faults import describe
 from .commands import EXIT_ABORT, EXIT_INTERRUPTED, EXIT_LOAD, EXIT_OK, EXIT_USAGE
-from .output import count, plural, stderr
+from .output import stderr
 from .run_common import close_all, make_reporter, open_output, program_digest
 
-__all__ = ["load_asl", "replay_mixed", "trace_engine"]
+__all__ = ["replay_mixed", "trace_engine"]
 
 
 def replay_mixed(args: argparse.Namespace, loaded: list[tuple[str, str, Any]], asl_specs: list[tuple[str | None, str]],
@@ -31,6 +31,7 @@ def replay_mixed(args: argparse.Namespace, loaded: list[tuple[str, str, Any]], a
     from ..launch.build import build_engine
     from ..replay import ReplayError, load_recording, prepare_replay
     from ..replay.asl_gateway import replay_rounds
+    from .run_asl import load_asl
 
     clock = VirtualClock()  # the .pfa agents replay on the recorded times; the .asl side's real clock from its readings
     closers: list = []
@@ -65,7 +66,7 @@ def replay_mixed(args: argparse.Namespace, loaded: list[tuple[str, str, Any]], a
                 stderr(f"profeta: {path}: loading the program failed: {getattr(exc, 'message', None) or describe(exc)}")
                 return EXIT_LOAD
             engines.append((engine, recording))
-        jason = load_asl(args, asl_specs, clock)
+        jason = load_asl(args, asl_specs, clock=clock)
         if jason is None:
             return EXIT_LOAD
         failed = tools.start(jason, asl_specs)  # the recorded sources and company, the gateway from the recording
@@ -89,28 +90,6 @@ def replay_mixed(args: argparse.Namespace, loaded: list[tuple[str, str, Any]], a
         return tools.finish("replayed", int(end.get("exit", EXIT_OK)) if end is not None else EXIT_OK)
     finally:
         close_all(closers)
-
-
-def load_asl(args: argparse.Namespace, specs: list[tuple[str | None, str]], clock: object) -> object:
-    """The Jason agents of ``specs`` on ``clock`` (an AslSystem), their findings said; None when they have errors."""
-    from pathlib import Path
-
-    from ..asl import load_system
-    from ..core.errors import Severity
-    from ..core.report import render
-
-    for _, path in specs:
-        if not Path(path).is_file():
-            stderr(f"profeta: no such file: {path}")
-            return None
-    jason, diagnostics = load_system(specs, seed=getattr(args, "seed", None), clock=clock)
-    for d in diagnostics:
-        if d.severity is Severity.ERROR or not args.quiet:
-            stderr(render(d))
-    if jason is None:
-        errors, _ = count(diagnostics)
-        stderr(f"profeta: {specs[0][1]} not run: {plural(errors, 'error')}")
-    return jason
 
 
 def trace_engine(args: argparse.Namespace, engine: Any, agent: str, closers: list) -> bool:

@@ -15,7 +15,7 @@ from ..core.faults import describe
 from .commands import EXIT_LIMIT, EXIT_LOAD, EXIT_USAGE
 from .load import load_program
 from .output import stderr
-from .run_asl import is_asl
+from .run_asl import is_asl, load_asl
 from .run_common import (
     agent_name,
     close_all,
@@ -24,7 +24,7 @@ from .run_common import (
     program_digest,
     signal_exit,
 )
-from .run_mixed import load_asl, trace_engine
+from .run_mixed import trace_engine
 
 __all__ = ["ASL_SIDE", "run_system"]
 
@@ -82,7 +82,7 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
     system = System(VirtualClock() if virtual else RealClock())
     jason = None
     if asl_specs:
-        jason = load_asl(args, asl_specs, system.clock)
+        jason = load_asl(args, asl_specs, clock=system.clock)
         if jason is None:
             return EXIT_LOAD
     base = make_reporter(args.quiet, args.verbose)
@@ -216,7 +216,7 @@ def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, 
         specs = [(args.name, specs[0][1])]
     virtual = tools.virtual if tools.recording is not None else bool(args.virtual)
     system = System(VirtualClock() if virtual or tools.recording is not None else RealClock())
-    jason = load_asl(args, specs, system.clock)
+    jason = load_asl(args, specs, clock=system.clock)
     if jason is None:
         return EXIT_LOAD
     if tools.recording is not None:
