@@ -28,6 +28,7 @@ from . import program as P
 from .bb import BeliefBase
 from .compiled import compiled
 from .failure import Failures
+from .hot import MAX_DEPTH, HotCycle
 from .intentions import (
     IM,
     PERCEPT,
@@ -52,13 +53,11 @@ from .terms import FUNCTION_CONTEXT, Struct, annot_list, resolve, to_text, varia
 from .unify import unify
 from .waits import EventWaits
 
-#: The most intended means an intention may hold: a deeper one is dropped, not left to take all memory.
-MAX_DEPTH = 100_000
 
 __all__ = ["AslAgent", "Intention", "IM", "Event", "PlanFailed", "Suspend", "SELF", "PERCEPT"]
 
 
-class AslAgent(Library, Steps, Failures):
+class AslAgent(HotCycle, Library, Steps, Failures):
     """A Jason agent: its belief base, rules, plans, events, intentions and mailbox; :meth:`cycle` runs one reasoning cycle.
 
     ``runtime`` is the system it lives in (:class:`~.mas.AslSystem`): it
@@ -220,7 +219,8 @@ class AslAgent(Library, Steps, Failures):
     def parse_term(self):
         return self.runtime.parse_term
 
-    def _cycle(self) -> bool:
+    def _full_cycle(self) -> bool:
+        """A cycle the general way (:meth:`.hot.HotCycle._cycle` runs the usual ones)."""
         self.cycles += 1
         did = False
         if self._meta_events:  # Jason: goal states are taken before any other event, after the older goal states
@@ -363,9 +363,7 @@ class AslAgent(Library, Steps, Failures):
             elif goal and it.stack:
                 tail_call(it.stack, lit)
             if len(it.stack) >= MAX_DEPTH:  # (Jason would grow it until its heap is gone)
-                self.runtime.log(self, f"the intention of {it.stack[0].trigger_text()} has {MAX_DEPTH:,} plans "
-                                       f"on its stack: it is dropped (a recursion or a failure that never ends?)")
-                self.drop_intention(it)
+                self.drop_too_deep(it)
                 return
             it.stack.append(im)
             if self.tracer is not None:
@@ -378,6 +376,12 @@ class AslAgent(Library, Steps, Failures):
             self._no_plan(ev, "no_relevant", "Found a goal for which there is no relevant plan:")
         else:
             self._no_plan(ev, "no_applicable", "Found a goal for which there is no applicable plan:")
+
+    def drop_too_deep(self, it: Intention) -> None:
+        """``it`` holds :data:`.hot.MAX_DEPTH` intended means: it is dropped, said in the log."""
+        self.runtime.log(self, f"the intention of {it.stack[0].trigger_text()} has {MAX_DEPTH:,} plans "
+                               f"on its stack: it is dropped (a recursion or a failure that never ends?)")
+        self.drop_intention(it)
 
     def _deadline_reached(self, im: IM) -> None:
         """``!g[hard_deadline(Ms)]`` not achieved in time: g fails there (``error(deadline_reached)``)."""

@@ -169,7 +169,7 @@ class BeliefBase:
                 if type(annots) is tuple and len(annots) == 1 and annots[0] == src:
                     del front[bel.args]
                     self._size -= 1
-                    return Struct(bel.functor, bel.args, (src,), bel.neg)
+                    return bel  # (b[src] itself: the removed part, a term never changed in place)
         for bel in self.candidates(key):
             annots = bel.annots
             if type(annots) is tuple and len(annots) == 1 and annots[0] == src:

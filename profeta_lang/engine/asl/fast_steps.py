@@ -20,7 +20,7 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from . import program as P
-from .intentions import SRC_SELF
+from .intentions import SRC_SELF, Event
 from .terms import Arith, Formula, Struct, Var
 
 __all__ = ["body_steps"]
@@ -143,19 +143,40 @@ def _replace(s: P.Replace) -> Run | None:
     if not _simple_args(lit):
         return None
     functor, args, neg, key = lit.functor, lit.args, lit.neg, lit.key
+    minus, plus = ("-", "belief") + key, ("+", "belief") + key  # (the events' keys in the plans' index)
+    one = len(args) == 1 and type(args[0]) is Var and args[0]
 
     def replace(agent: Any, it: Any, im: Any) -> Any:
-        vals = _values(args, im.env)
+        if one:  # -+b(X), X bound to a number or a string: its value without _values
+            v = im.env.get(one)
+            tv = type(v)
+            vals = (v,) if tv is int or tv is float or tv is str else None
+        else:
+            vals = _values(args, im.env)
         if vals is None:
             return agent.run_step(it, im, s)
         removed = agent.bb.remove_source_first(key, SRC_SELF)  # (what Steps._remove_own does for a Struct)
+        quiet = agent.tracer is None and not agent.waiting  # (nobody but a plan sees an event)
         if removed is not None:
-            agent._post("-", "belief", removed, None)
-        if agent.add_belief(Struct(functor, vals, (SRC_SELF,), neg), it):
-            im.todo.append(s)
-            return False
-        return None
+            if not quiet or _plans(agent, minus, removed):
+                agent._post("-", "belief", removed, None)
+        lit = Struct(functor, vals, (SRC_SELF,), neg)
+        added = agent.bb.add(lit)
+        if added is None:
+            return None
+        if quiet:  # (what add_belief's _post does then: the event, for this intention)
+            agent.events.append(Event("+", "belief", added, it, plus))
+        else:
+            agent._post("+", "belief", added, it)
+        im.todo.append(s)
+        return False
     return replace
+
+
+def _plans(agent: Any, key: tuple, lit: Struct) -> tuple:
+    """The candidate plans of an event of ``key`` (``agent.candidates``, its cache read without the call)."""
+    plans = agent._candidates.get(key)
+    return plans if plans is not None else agent.candidates(key[0], key[1], lit)
 
 
 def _achieve(s: P.Achieve) -> Run | None:
@@ -165,20 +186,28 @@ def _achieve(s: P.Achieve) -> Run | None:
         return None
     if not lit.args:
         goal = Struct(lit.functor, (), (SRC_SELF,), lit.neg)
+        gkey = ("+", "achieve", lit.functor, 0, lit.neg)
 
         def achieve0(agent: Any, it: Any, im: Any) -> Any:
             im.todo.append(s)
-            agent.post_goal(goal, it)  # (one literal for every post: a Struct is never changed in place)
+            if agent.waiting or agent._meta_plans:  # (one literal for every post: a Struct is never changed in place)
+                agent.post_goal(goal, it)
+            else:  # (what post_goal does then)
+                agent.events.append(Event("+", "achieve", goal, it, gkey))
             return False
         return achieve0
     functor, args, neg = lit.functor, lit.args, lit.neg
+    gkey = ("+", "achieve", functor, len(args), neg)
 
     def achieve(agent: Any, it: Any, im: Any) -> Any:
         vals = _values(args, im.env)
         if vals is None:
             return agent.run_step(it, im, s)
         im.todo.append(s)
-        agent.post_goal(Struct(functor, vals, (SRC_SELF,), neg), it)
+        if agent.waiting or agent._meta_plans:
+            agent.post_goal(Struct(functor, vals, (SRC_SELF,), neg), it)
+        else:  # (what post_goal does then)
+            agent.events.append(Event("+", "achieve", Struct(functor, vals, (SRC_SELF,), neg), it, gkey))
         return False
     return achieve
 

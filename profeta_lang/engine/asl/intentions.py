@@ -69,13 +69,14 @@ class Suspend(Exception):
 class Event:
     """An event: ``op`` ``+``/``-``, ``kind`` ``belief``/``achieve``/``test``, its literal, and its intention (None: external)."""
 
-    __slots__ = ("op", "kind", "literal", "intention")
+    __slots__ = ("op", "kind", "literal", "intention", "key")
 
-    def __init__(self, op: str, kind: str, literal: Any, intention: "Intention | None" = None):
+    def __init__(self, op: str, kind: str, literal: Any, intention: "Intention | None" = None, key: Any = None):
         self.op = op
         self.kind = kind
         self.literal = literal
         self.intention = intention
+        self.key = key  # (op, kind, functor, arity, neg), when its poster knew it (the plans' index key), or None
 
     def text(self) -> str:
         return self.op + {"belief": "", "achieve": "!", "test": "?"}[self.kind] + to_text(self.literal)

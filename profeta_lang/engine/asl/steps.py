@@ -61,29 +61,8 @@ class Steps:
                 else:
                     run = _RUN.get(type(s))
                     keep = run(self, it, im, s) if run is not None else self.run_step(it, im, s)
-            except PlanFailed as exc:
-                if exc.span is None:
-                    exc.span = getattr(s, "span", None)
-                im.todo.append(s)  # (for code/code_line of the failure event)
-                self.fail(it, exc)
-                return
-            except IntentionDropped:
-                it.stack.clear()
-                return
-            except Suspend as sus:
-                self._suspend(it, sus)
-                return
-            except ArithmeticError_ as exc:
-                im.todo.append(s)
-                self.fail(it, PlanFailed("arithmetic_error", str(exc), getattr(s, "span", None)))
-                return
-            except RecursionError:
-                im.todo.append(s)
-                self.fail(it, PlanFailed("recursion", "a rule or term recursed too deep", getattr(s, "span", None)))
-                return
-            except Exception as exc:  # a fault of ours or of Python code called: the plan fails, the agent goes on
-                im.todo.append(s)
-                self.fail(it, PlanFailed("internal_error", f"{type(exc).__name__}: {exc}", getattr(s, "span", None)))
+            except Exception as exc:  # (the hot cycle, hot.py, hands its step's exceptions to the same method)
+                self.step_failed(it, im, s, exc)
                 return
             if keep is False:
                 return  # the intention waits for an event of its own (!g, ?g)
@@ -92,6 +71,26 @@ class Steps:
             self.running.append(it)
             return
         self.clear(it)
+
+    def step_failed(self, it: Intention, im: IM, s: Any, exc: Exception) -> None:
+        """Step ``s`` of ``im`` raised ``exc``: the plan fails, the intention ends or waits, as the exception says."""
+        if isinstance(exc, PlanFailed):
+            if exc.span is None:
+                exc.span = getattr(s, "span", None)
+            im.todo.append(s)  # (for code/code_line of the failure event)
+            self.fail(it, exc)
+        elif isinstance(exc, IntentionDropped):
+            it.stack.clear()
+        elif isinstance(exc, Suspend):
+            self._suspend(it, exc)
+        else:
+            im.todo.append(s)
+            if isinstance(exc, ArithmeticError_):
+                self.fail(it, PlanFailed("arithmetic_error", str(exc), getattr(s, "span", None)))
+            elif isinstance(exc, RecursionError):
+                self.fail(it, PlanFailed("recursion", "a rule or term recursed too deep", getattr(s, "span", None)))
+            else:  # a fault of ours or of Python code called: the plan fails, the agent goes on
+                self.fail(it, PlanFailed("internal_error", f"{type(exc).__name__}: {exc}", getattr(s, "span", None)))
 
     def clear(self, it: Intention) -> None:
         """Pop finished intended means, passing each goal's bindings back to the step that posted it (Jason's ClrInt)."""
