@@ -95,8 +95,10 @@ class BeliefBase:
         bucket = self._by_key.get(key)
         if bucket is None:
             bucket = self._by_key[key] = _Bucket()
-        args = _args_key(lit)
-        old = bucket.get(args)
+        args = lit.args
+        old = bucket.front.get(args)  # (bucket.get, inline)
+        if old is None:
+            old = bucket.back.get(args)
         if old is None:
             (bucket.front if at_start else bucket.back)[args] = lit
             self._size += 1

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any, Callable
 
 from . import program as P
 from .fast_steps import body_steps
+from .plan_code import generate
 from .solver import _same_annots, compare, solve
 from .terms import AnnotVar, Arith, Formula, Struct, Var, resolve
 from .unify import unify
@@ -49,11 +50,17 @@ class CompiledPlan:
     def __init__(self, plan: P.Plan):
         self.plan = plan
         self.match = _matcher(plan.trigger.literal)
-        self.context = compile_cond(plan.context, _found) if plan.context is not None else None
+        self.context = _context(plan.context) if plan.context is not None else None
         self.atomic = plan.label is not None and plan.has_annot("atomic")
         self.conds: dict[int, tuple] = {}  # id(condition) -> (condition, its first solution), for the body's steps
         _body_conds(plan.body, self.conds)
         self.steps = body_steps(plan.body)  # id(step) -> (step, its closure), for the intended means' im.fast
+
+
+def _context(cond: Any) -> Cont:
+    """The context's one generated function (plan_code.py), or its chain of closures when it has none."""
+    closures = compile_cond(cond, _found)
+    return generate(cond, closures) or closures
 
 
 #: The closures of the plans in use, by what they are made of: the agents that run one program (each

@@ -123,12 +123,15 @@ def _check(s: P.Check) -> Run | None:
         return None
     a, b = y.args
     op = y.op
+    a_var, b_var = type(a) is Var, type(b) is Var
 
     def assign(agent: Any, it: Any, im: Any) -> Any:
         env = im.env
         if x not in env:
-            va, vb = _number(a, env), _number(b, env)
-            if va is not None and vb is not None:
+            va = env.get(a) if a_var else a  # (_number, inline: this runs once a step)
+            vb = env.get(b) if b_var else b
+            ta, tb = type(va), type(vb)
+            if (ta is int or ta is float) and (tb is int or tb is float):
                 e = dict(env)
                 e[x] = _apply(op, va, vb)
                 im.env = e

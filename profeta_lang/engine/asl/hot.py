@@ -142,7 +142,9 @@ class HotCycle:
                 it = Intention()
             stack = it.stack
             if stack:
-                tail_call(stack, lit)
+                top = stack[-1]
+                if len(top.todo) == 1 and top.op == "+" and top.kind == "achieve":  # (tail_call's first test)
+                    tail_call(stack, lit)
                 if len(stack) >= MAX_DEPTH:
                     self.drop_too_deep(it)
                     return
