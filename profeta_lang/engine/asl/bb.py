@@ -168,7 +168,7 @@ class BeliefBase:
         if len(front) == 1 and not bucket.back:  # one belief (a -+b's usual case): no list of candidates
             for bel in front.values():
                 annots = bel.annots
-                if type(annots) is tuple and len(annots) == 1 and annots[0] == src:
+                if type(annots) is tuple and len(annots) == 1 and (annots[0] is src or annots[0] == src):
                     del front[bel.args]
                     self._size -= 1
                     return bel  # (b[src] itself: the removed part, a term never changed in place)
@@ -183,6 +183,22 @@ class BeliefBase:
                 if removed is not None:
                     return removed
         return None
+
+    def replace_first(self, key: tuple, lit: Struct, src: Struct) -> tuple:
+        """``-+b``: :meth:`remove_source_first` of ``key`` and ``src``, then :meth:`add` of ``lit``, in one call:
+        ``(removed part or None, added part or None)``. (Its usual case, one belief ``b(...)[src]`` of the key
+        replaced by ``lit``, changes the one entry without a lookup.)"""
+        bucket = self._by_key.get(key)
+        if bucket is not None:
+            front = bucket.front
+            if len(front) == 1 and not bucket.back:
+                for bel in front.values():
+                    annots = bel.annots
+                    if type(annots) is tuple and len(annots) == 1 and (annots[0] is src or annots[0] == src):
+                        del front[bel.args]
+                        front[lit.args] = lit  # (the bucket was left empty: lit is new, first of its key)
+                        return bel, lit
+        return self.remove_source_first(key, src), self.add(lit)
 
     def query(self, pattern: Struct, env: dict) -> Iterator[dict]:
         """Each binding under which ``pattern`` (its annotations a subset) matches a belief, oldest first."""

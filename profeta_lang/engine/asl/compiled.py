@@ -21,7 +21,7 @@ from typing import TYPE_CHECKING, Any, Callable
 
 from . import program as P
 from .fast_steps import body_steps
-from .plan_code import generate
+from .plan_code import generate, generate_choice
 from .solver import _same_annots, compare, solve
 from .terms import AnnotVar, Arith, Formula, Struct, Var, resolve
 from .unify import unify
@@ -45,7 +45,7 @@ def _found(agent: Any, env: dict) -> dict:
 class CompiledPlan:
     """One plan's closures: ``match(literal)`` (bindings or None), ``context(agent, env)`` (None: no context), ``conds``, ``steps``."""
 
-    __slots__ = ("plan", "match", "context", "atomic", "conds", "steps", "__weakref__")
+    __slots__ = ("plan", "match", "context", "atomic", "conds", "steps", "choose", "__weakref__")
 
     def __init__(self, plan: P.Plan):
         self.plan = plan
@@ -55,6 +55,15 @@ class CompiledPlan:
         self.conds: dict[int, tuple] = {}  # id(condition) -> (condition, its first solution), for the body's steps
         _body_conds(plan.body, self.conds)
         self.steps = body_steps(plan.body)  # id(step) -> (step, its closure), for the intended means' im.fast
+        # choose(agent, literal): match and context in one generated function (plan_code.py), or None
+        self.choose = generate_choice(plan.trigger.literal, plan.context, self._choose)
+
+    def _choose(self, agent: Any, lit: Any) -> Any:
+        """What ``choose`` gives, the general way: the context's bindings, None (no solution) or False (no match)."""
+        env = self.match(lit)
+        if env is None:
+            return False
+        return env if self.context is None else self.context(agent, env)
 
 
 def _context(cond: Any) -> Cont:

@@ -17,6 +17,7 @@ runs programs both ways.
 
 from __future__ import annotations
 
+import operator
 from typing import Any, Callable
 
 from . import program as P
@@ -79,6 +80,7 @@ def _sum(a: Any) -> bool:
 
 
 _OPS = ("+", "-", "*")
+_FUNCTIONS = {"+": operator.add, "-": operator.sub, "*": operator.mul}
 
 
 def _number(t: Any, env: dict) -> Any:
@@ -124,6 +126,7 @@ def _check(s: P.Check) -> Run | None:
     a, b = y.args
     op = y.op
     a_var, b_var = type(a) is Var, type(b) is Var
+    fn = _FUNCTIONS[op]  # (_apply's operation, chosen once)
 
     def assign(agent: Any, it: Any, im: Any) -> Any:
         env = im.env
@@ -133,7 +136,7 @@ def _check(s: P.Check) -> Run | None:
             ta, tb = type(va), type(vb)
             if (ta is int or ta is float) and (tb is int or tb is float):
                 e = dict(env)
-                e[x] = _apply(op, va, vb)
+                e[x] = fn(va, vb)
                 im.env = e
                 return None
         return agent.run_step(it, im, s)
@@ -158,18 +161,21 @@ def _replace(s: P.Replace) -> Run | None:
             vals = _values(args, im.env)
         if vals is None:
             return agent.run_step(it, im, s)
-        removed = agent.bb.remove_source_first(key, SRC_SELF)  # (what Steps._remove_own does for a Struct)
-        quiet = agent.tracer is None and not agent.waiting  # (nobody but a plan sees an event)
-        if removed is not None:
-            if not quiet or _plans(agent, minus, removed):
-                agent._post("-", "belief", removed, None)
         lit = Struct(functor, vals, (SRC_SELF,), neg)
-        added = agent.bb.add(lit)
-        if added is None:
-            return None
-        if quiet:  # (what add_belief's _post does then: the event, for this intention)
-            agent.events.append(Event("+", "belief", added, it, plus))
+        if agent.tracer is None and not agent.waiting:  # nobody but a plan sees an event: both changes at once
+            removed, added = agent.bb.replace_first(key, lit, SRC_SELF)
+            if removed is not None and _plans(agent, minus, removed):
+                agent._post("-", "belief", removed, None)
+            if added is None:
+                return None
+            agent.events.append(Event("+", "belief", added, it, plus))  # (what add_belief's _post does then)
         else:
+            removed = agent.bb.remove_source_first(key, SRC_SELF)  # (what Steps._remove_own does for a Struct)
+            if removed is not None:
+                agent._post("-", "belief", removed, None)
+            added = agent.bb.add(lit)
+            if added is None:
+                return None
             agent._post("+", "belief", added, it)
         im.todo.append(s)
         return False

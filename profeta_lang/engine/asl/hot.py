@@ -15,8 +15,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from . import program as P
 from .compiled import compiled
-from .intentions import IM, SRC_SELF, Event, Intention, PlanFailed, hard_deadline, tail_call
+from .intentions import IM, SRC_SELF, Event, Intention, PlanFailed, hard_deadline
 from .terms import Struct, to_text
 
 __all__ = ["HotCycle", "MAX_DEPTH"]
@@ -55,7 +56,7 @@ class HotCycle:
         im = stack[-1]
         todo = im.todo
         fast = im.fast
-        if not todo or fast is None or self.tracer is not None:
+        if not todo or fast is None:
             self.step(it)
             return True
         s = todo[-1]
@@ -122,29 +123,41 @@ class HotCycle:
             if cp is None:  # (compiled plans switched off: the general method)
                 self.handle_event(ev)
                 return
-            env = cp.match(lit)
-            if env is None:
-                continue
-            relevant = True
-            if cp.context is not None:
+            context = cp.context
+            if cp.choose is not None:  # (the match, done by choose with the context: False when it fails)
+                env, context = lit, cp.choose
+            else:
+                env = cp.match(lit)
+                if env is None:
+                    continue
+            if context is not None:
                 try:
-                    env = cp.context(self, env)
+                    env = context(self, env)
                 except PlanFailed as exc:  # (as handle_event says it)
                     self.runtime.log(self, f"error in the context of plan {to_text(plan.label)}: {exc.msg or exc.error}")
                     env = None
                 except RecursionError:
                     self.runtime.log(self, f"the context of plan {to_text(plan.label)} recurses too deep")
                     env = None
-                if env is None:
+                if env is False:
                     continue
+            relevant = True
+            if env is None:
+                continue
             it = ev.intention
             if it is None:
                 it = Intention()
             stack = it.stack
             if stack:
                 top = stack[-1]
-                if len(top.todo) == 1 and top.op == "+" and top.kind == "achieve":  # (tail_call's first test)
-                    tail_call(stack, lit)
+                todo = top.todo
+                if len(todo) == 1 and top.op == "+" and top.kind == "achieve" and top.fail_base is None:
+                    # tail_call(stack, lit), inline: the means ends with the !g that posted this event
+                    step = todo[0]
+                    tl = top.literal
+                    if type(step) is P.Achieve and not step.new and type(tl) is Struct and tl.functor == lit.functor \
+                            and len(tl.args) == len(lit.args):
+                        stack.pop()
                 if len(stack) >= MAX_DEPTH:
                     self.drop_too_deep(it)
                     return
@@ -160,3 +173,76 @@ class HotCycle:
             self._no_plan(ev, "no_relevant", "Found a goal for which there is no relevant plan:")
         else:
             self._no_plan(ev, "no_applicable", "Found a goal for which there is no applicable plan:")
+
+
+def run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None) -> tuple[int, bool, bool | None]:
+    """The cycles :func:`.schedule.run_alone` runs back to back for a lone agent, in one loop: ``(how many,
+    whether the last did something, whether the agent may work on)``; the last is None when ``budget`` ran out.
+
+    The loop stops after a cycle that did nothing, stopped the system, left the
+    agent nothing to do, or after which anything else may happen (an agent or a
+    timer due). Each cycle is :meth:`HotCycle._cycle` (the general one when it is
+    not a hot one), written again inside the loop: the agent's queues and methods
+    are read once, not once a cycle.
+    """
+    events, running, waiting, mailbox, meta = agent.events, agent.running, agent.waiting, agent.mailbox, \
+        agent._meta_events  # (an agent's queues are never replaced)
+    full, take, clear, step, fault = agent._full_cycle, agent._take, agent.clear, agent.step, system._fault
+    n = 0
+    did = True
+    general = not ENABLED or agent.runtime.environment is not None  # (an environment is the system's from its start)
+    while budget is None or n < budget:
+        n += 1
+        try:
+            if (general or meta or waiting or mailbox or agent._sleep_plans or agent._atomic is not None
+                    or agent.tracer is not None):
+                did = full()
+            else:
+                agent.cycles += 1
+                did = False
+                if events:
+                    take(events.popleft())
+                    did = True
+                    if agent._atomic is not None:  # (as _cycle: the [atomic] plan's intention runs first)
+                        atomic = agent._atomic_intention()
+                        if running:
+                            it = agent._select_intention(atomic)
+                            if it is not None:
+                                step(it)
+                        running = ()  # (this cycle's step is done)
+                if running:
+                    did = True
+                    it = running.popleft()
+                    stack = it.stack
+                    im = stack[-1]
+                    todo = im.todo
+                    fast = im.fast
+                    s = todo[-1] if todo else None
+                    f = fast.get(id(s)) if fast is not None and todo else None
+                    if f is None or f[0] is not s:
+                        step(it)
+                    else:
+                        todo.pop()
+                        agent.current = it
+                        agent.current_step = s
+                        try:
+                            keep = f[1](agent, it, im)
+                        except Exception as exc:  # (as Steps.step)
+                            agent.step_failed(it, im, s, exc)
+                            keep = False
+                        if keep is not False:  # (False: the intention waits for an event of its own, or failed)
+                            if stack and stack[-1].todo:
+                                running.append(it)
+                            else:
+                                clear(it)
+                elif not did:
+                    did = bool(meta)
+                running = agent.running
+        except Exception as exc:  # as run_round: said, and that agent's intention dropped
+            fault(agent, exc)
+            did = True
+            running = agent.running
+        stays = not agent.stopped and bool(events or running or mailbox or waiting or meta or agent._sleep_plans)
+        if not stays or not did or due or heap or system._stopped or system._timers:
+            return n, did, stays
+    return n, did, None

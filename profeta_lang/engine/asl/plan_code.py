@@ -29,6 +29,8 @@ ENABLED = True
 
 _RELATIONS = {"<", "<=", ">", ">=", "==", "\\=="}
 _CONSTANTS = (int, float, str)
+_ODD = frozenset((Var, Arith, AnnotVar))  # a belief's or an event's argument that unify derefs or evaluates
+_NUM = frozenset((int, float))
 
 
 def _conjuncts(cond: Any, out: list) -> bool:
@@ -57,7 +59,8 @@ def generate(cond: Any, fallback: Callable) -> Callable | None:
     if not ENABLED or not _conjuncts(cond, parts) or not any(type(p) is Struct for p in parts):
         return None
     names: dict[str, Any] = {"_unify": unify, "_resolve": resolve, "_compare": compare, "_same": _same_annots,
-                             "_Var": Var, "_Arith": Arith, "_AnnotVar": AnnotVar, "_fallback": fallback}
+                             "_Var": Var, "_Arith": Arith, "_AnnotVar": AnnotVar, "_fallback": fallback,
+                             "_ODD": _ODD, "_NUM": _NUM}
 
     def name(value: Any) -> str:
         n = f"_c{len(names)}"
@@ -111,22 +114,11 @@ def generate(cond: Any, fallback: Callable) -> Callable | None:
                 if type(t) is Var:  # (as compiled._value: a number without the walk of resolve)
                     v = name(t)
                     lines += [f"{pad}{side} = {e}.get({v})",
-                              f"{pad}if type({side}) is not int and type({side}) is not float:",
+                              f"{pad}if type({side}) not in _NUM:",
                               f"{pad}    {side} = _resolve({v}, {e})"]
                 else:
                     lines.append(f"{pad}{side} = {name(t)}")
-            if p.op in ("==", "\\=="):
-                test = "not (x == y and _same(x, y))" if p.op == "==" else "x == y and _same(x, y)"
-                lines += [f"{pad}if {test}:",
-                          f"{pad}    {fail}"]
-            else:
-                test = {"<": "c < 0", "<=": "c <= 0", ">": "c > 0", ">=": "c >= 0"}[p.op]
-                lines += [f"{pad}if (type(x) is int or type(x) is float) and (type(y) is int or type(y) is float):",
-                          f"{pad}    c = -1 if x < y else (1 if x > y else 0)",
-                          f"{pad}else:",
-                          f"{pad}    c = _compare(x, y)",
-                          f"{pad}if not ({test}):",
-                          f"{pad}    {fail}"]
+            lines += _test(p.op, pad, fail)
     lines.append("    " * depth + f"return e{level}")
     lines.append("    return None")
     code = "\n".join(lines) + "\n"
@@ -134,3 +126,116 @@ def generate(cond: Any, fallback: Callable) -> Callable | None:
     fn = names["context"]
     fn.source = code  # (to read when a test or a person wants to see it)
     return fn
+
+
+def generate_choice(trigger: Any, cond: Any, slow: Callable) -> Callable | None:
+    """``f(agent, literal)``: the trigger's match and the context's first solution in one generated function:
+    the bindings, None (relevant, not applicable) or False (not relevant), as ``slow(agent, literal)`` gives them.
+
+    For a trigger ``+!g(A, B, ...)`` (distinct variables, no annotations) and a
+    context of the shape :func:`generate` takes whose comparisons read only
+    variables bound before them. The bindings are made in one dictionary, not
+    a copy a belief tried: a variable bound where it first occurs is bound
+    again there by the next belief tried, and read only after that point, so
+    what a failed try left behind is never read, and the solution has each
+    variable as its last binding made it. A term the fast way does not take
+    (a variable or an expression among the event's or a belief's arguments, a
+    rule for a key) sends the whole choice to ``slow``.
+    """
+    parts: list = []
+    if not ENABLED or type(trigger) is not Struct or trigger.annots:
+        return None
+    targs = trigger.args
+    if not all(type(a) is Var for a in targs) or len({id(a) for a in targs}) != len(targs):
+        return None
+    if cond is not None and not _conjuncts(cond, parts):
+        return None
+    names: dict[str, Any] = {"_unify": unify, "_resolve": resolve, "_compare": compare, "_same": _same_annots,
+                             "_Var": Var, "_Arith": Arith, "_AnnotVar": AnnotVar, "_Struct": Struct, "_slow": slow,
+                             "_ODD": _ODD, "_NUM": _NUM}
+
+    def name(value: Any) -> str:
+        n = f"_c{len(names)}"
+        names[n] = value
+        return n
+
+    odd = "type(t) in _ODD"
+    lines = ["def choose(agent, lit):",
+             f"    if type(lit) is not _Struct or lit.functor != {name(trigger.functor)} or lit.neg != "
+             f"{name(trigger.neg)} or len(lit.args) != {len(targs)}:",
+             "        return _slow(agent, lit)",
+             "    e0 = {}"]
+    if targs:
+        lines.append("    a = lit.args")
+    bound = set()
+    for i, v in enumerate(targs):
+        lines += [f"    t = a[{i}]", f"    if {odd}:", "        return _slow(agent, lit)", f"    e0[{name(v)}] = t"]
+        bound.add(id(v))
+    keys = [name(p.key) for p in parts if type(p) is Struct]
+    if keys:
+        lines += ["    rules = agent.rules",
+                  "    if rules and (" + " or ".join(f"rules.get({k})" for k in keys) + "):",
+                  "        return _slow(agent, lit)",
+                  "    by_key = agent.bb._by_key"]
+    depth, level, k = 1, 0, 0
+    for p in parts:
+        pad = "    " * depth
+        if type(p) is Struct:
+            key = keys[k]
+            k += 1
+            level += 1
+            lines += [f"{pad}b = by_key.get({key})",
+                      f"{pad}if b is None:",
+                      f"{pad}    return None" if level == 1 else f"{pad}    continue",
+                      f"{pad}for bel in (reversed(b.front.values()) if not b.back else b.back.values() if not b.front "
+                      f"else b.values()):",
+                      f"{pad}    e{level} = e{level - 1}",  # (where each belief tried at this level starts)
+                      f"{pad}    a = bel.args"]
+            for i, arg in enumerate(p.args):
+                lines.append(f"{pad}    t = a[{i}]")
+                if type(arg) is Var and id(arg) not in bound:
+                    bound.add(id(arg))
+                    lines += [f"{pad}    if {odd}:", f"{pad}        return _slow(agent, lit)",
+                              f"{pad}    e{level}[{name(arg)}] = t"]
+                else:
+                    lines += [f"{pad}    if {odd}:", f"{pad}        return _slow(agent, lit)",
+                              f"{pad}    e{level} = _unify({name(arg)}, t, e{level})",
+                              f"{pad}    if e{level} is None:",
+                              f"{pad}        continue"]
+            depth += 1
+        else:
+            fail = "return None" if level == 0 else "continue"
+            for side, t in (("x", p.args[0]), ("y", p.args[1])):
+                if type(t) is Var:
+                    if id(t) not in bound:
+                        return None  # (read before it is bound: a failed try's binding could be read)
+                    v = name(t)
+                    lines += [f"{pad}{side} = e{level}.get({v})",
+                              f"{pad}if type({side}) not in _NUM:",
+                              f"{pad}    {side} = _resolve({v}, e{level})"]
+                else:
+                    lines.append(f"{pad}{side} = {name(t)}")
+            lines += _test(p.op, pad, fail)
+    lines.append("    " * depth + f"return e{level}")
+    if level:
+        lines.append("    return None")
+    code = "\n".join(lines) + "\n"
+    exec(compile(code, "<trigger and context of a plan>", "exec"), names)  # noqa: S102 (our own text)
+    fn = names["choose"]
+    fn.source = code
+    return fn
+
+
+def _test(op: str, pad: str, fail: str) -> list[str]:
+    """The lines of a comparison of ``x`` and ``y`` (as compiled._relation), ``fail`` when it does not hold."""
+    if op in ("==", "\\=="):
+        test = "not (x == y and _same(x, y))" if op == "==" else "x == y and _same(x, y)"
+        return [f"{pad}if {test}:", f"{pad}    {fail}"]
+    test = {"<": "c < 0", "<=": "c <= 0", ">": "c > 0", ">=": "c >= 0"}[op]
+    # two numbers: what c = -1 if x < y else (1 if x > y else 0) gives, with no c (a NaN too: c is 0 then)
+    direct = {"<": "x < y", "<=": "not (x > y)", ">": "x > y", ">=": "not (x < y)"}[op]
+    return [f"{pad}if type(x) in _NUM and type(y) in _NUM:",
+            f"{pad}    if not ({direct}):",
+            f"{pad}        {fail}",
+            f"{pad}elif not ({test.replace('c', '_compare(x, y)')}):",
+            f"{pad}    {fail}"]

@@ -19,6 +19,7 @@ from __future__ import annotations
 from heapq import heappop, heappush
 from typing import Any
 
+from .hot import run_cycles
 from .terms import FUNCTION_CONTEXT
 
 __all__ = ["Rounds", "may_work", "run_alone"]
@@ -122,23 +123,14 @@ def run_alone(system: Any, rounds: Rounds, agent: Any, budget: int | None) -> tu
     try:
         rounds._at = i
         due.clear()
-        cycle = agent._cycle
-        while budget is None or n < budget:
-            n += 1
-            try:
-                did = cycle()
-            except Exception as exc:  # as run_round: said, and that agent's intention dropped
-                system._fault(agent, exc)
-                did = True
-            stays = may_work(agent)
-            if not stays or not did or due or heap or system._stopped or system._timers:
-                if stays:
-                    due.add(i)
-                if heap and not system._stopped:  # agents after this one poked: their turns in this round
-                    did = rounds._run_heap(system, heap, i) or did
-                break
-        else:
+        n, did, stays = run_cycles(agent, system, due, heap, budget)
+        if stays is None:  # (the budget ran out)
             due.add(i)
+        else:
+            if stays:
+                due.add(i)
+            if heap and not system._stopped:  # agents after this one poked: their turns in this round
+                did = rounds._run_heap(system, heap, i) or did
     finally:
         FUNCTION_CONTEXT.reset(token)
         rounds._at = -1
