@@ -199,3 +199,62 @@ def test_agents_of_one_program_share_its_plans_closures_and_act_as_the_general_w
     general = _run(tmp_path, _SHARED)
     assert fast == general
     assert "[a3] a33" in fast and "[a2] more13" in fast and "[a1] enda1" in fast
+
+
+_CONTEXTS = {"c.asl": """
+    b(1). b(2). b(3). c(1, 0). c(2, 5). c(3, 9). c(3, 2). d(x). d("s"). n(0). f(2.5). g(f(1)). h(X).
+    big(X) :- b(X) & X > 2.
+    !run. !side.
+    +!run <- !t(1); !t(6); !t(20); !u(2); !u(3); !v; !w(x); !w("s"); !w(y); !cnt; !r; !nope(1); !s(3); !k(f(1));
+             !o(b); !l; !m(1); X = foo; !bad(X); .print(after).
+    +!t(N) : b(X) & c(X, Y) & Y > N <- .print(t, N, X, Y).
+    +!t(N) : N > 10 & b(X) & X > 2 & c(X, Y) & Y < 5 <- .print(t_late, N, X, Y).
+    +!t(N) <- .print(t_none, N).
+    +!u(N) : b(X) & X >= N & X <= N & X == N & c(X, Y) & Y \\== 9 <- .print(u, X, Y).
+    +!v : big(X) & c(X, Y) <- .print(v, X, Y).
+    +!w(A) : d(A) & b(1) & f(F) & F < 3 <- .print(w, A, F).
+    +!w(A) <- .print(w_none, A).
+    +!cnt : n(X) & X < 5 <- -+n(X + 1); !cnt.
+    +!cnt : n(X) <- .print(cnt, X).
+    +n(X) : X == 3 <- .print(saw, X).
+    -n(X) : X == 1 <- .print(lost, X).
+    +!r <- for (.range(I, 1, 3)) { -+m(I) }; ?m(M); .print(m, M).
+    +!nope(X) : X > 5 <- .print(never).
+    -!nope(X) <- .print(failed, X).
+    +!s(N) : c(X, Y) & c(Y, Z) & Z >= N <- .print(s, X, Y, Z).
+    +!k(A) : g(A) & b(1) <- .print(k, A).
+    +!o(X) : h(Y) & Y == X <- .print(o, X).
+    +!o(X) <- .print(o_none, X).
+    +!l : b(X) & X > 1 & b(Y) & Y > X & c(Y, Z) & Z < 9 <- .print(l, X, Y, Z).
+    +!m(N) : c(N, Y) & Y < N <- .print(m_first, Y).
+    +!m(N) : N < 2 & c(3, Y) & Y < 5 <- .print(m, Y).
+    +!bad(X) : X < 3 & b(1) <- .print(bad_never).
+    +!bad(X) <- .print(bad, X).
+    @a1[atomic] +!side <- .print(side1); .print(side2); !!two; .print(side3).
+    +!two <- .wait(1); .print(two); Y = 1; Y = Y + 1; .print(never).
+    -!two[error(E)] <- .print(two_failed, E).
+"""}
+
+
+def test_generated_contexts_and_the_hot_cycle_choose_and_run_as_the_general_way(tmp_path, monkeypatch):
+    # Contexts of belief literals and comparisons (generated, plan_code.py) that backtrack over several beliefs
+    # and levels, read bindings of the trigger, meet a rule, a structure, a variable belief, a failing
+    # comparison of terms that are not numbers; cycles on the hot path (hot.py) beside an [atomic] plan, a wait
+    # and a failed step. Each fast path switched off in turn prints the very same lines.
+    from profeta_lang.engine.asl import compiled, hot, plan_code
+
+    def run(**off) -> list[str]:
+        monkeypatch.setattr(compiled, "_SHARED", type(compiled._SHARED)())  # (no closures of an earlier run)
+        for module, value in ((compiled, off.get("compiled", True)), (hot, off.get("hot", True)),
+                              (plan_code, off.get("code", True))):
+            monkeypatch.setattr(module, "ENABLED", value)
+        return _run(tmp_path, _CONTEXTS)
+
+    fast = run()
+    assert fast == run(code=False) == run(hot=False) == run(hot=False, code=False, compiled=False)
+    assert fast == run(compiled=False)
+    assert fast[3:] == ["[c] t125", "[c] t639", "[c] t_late2032", "[c] u25", "[c] u32", "[c] v39", "[c] wx2.5",
+                        "[c] ws2.5", "[c] w_noney", "[c] lost1", "[c] saw3", "[c] cnt5", "[c] m3", "[c] failed1",
+                        "[c] s325", "[c] kf(1)", "[c] o_noneb", "[c] l232", "[c] m_first0", "[c] badfoo", "[c] after",
+                        "[c] two", "[c] two_failedconstraint_failed"], fast
+    assert fast[:3] == ["[c] side1", "[c] side2", "[c] side3"]  # (the [atomic] plan runs alone)
