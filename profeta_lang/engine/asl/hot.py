@@ -25,6 +25,8 @@ __all__ = ["HotCycle", "MAX_DEPTH"]
 #: The most intended means an intention may hold: a deeper one is dropped, not left to take all memory.
 MAX_DEPTH = 100_000
 
+_ACHIEVE = P.Achieve
+
 #: False: every cycle goes the general way (the tests compare both).
 ENABLED = True
 
@@ -82,7 +84,8 @@ class HotCycle:
 
     def _take(self: Any, ev: Event) -> None:
         """:meth:`~.agent.AslAgent.handle_event` (no tracer): a belief event no plan takes, or the first
-        applicable plan of a goal, without the general method's calls; anything else, that method."""
+        applicable plan of a belief event or a goal ``+!g``, without the general method's calls; anything
+        else (``-!g``, ``+?g``, a message, goal states, a deadline), that method."""
         lit = ev.literal
         if type(lit) is not Struct or type(ev) is not Event:
             self.handle_event(ev)
@@ -108,12 +111,18 @@ class HotCycle:
                 else:
                     self.clear(it)
             return
-        if ev.op != "+" or ev.kind != "achieve" or self._meta_plans:
-            self.handle_event(ev)
-            return
-        annots = lit.annots
-        if annots and not (type(annots) is tuple and len(annots) == 1 and annots[0] is SRC_SELF) \
-                and hard_deadline(lit) is not None:
+        op, kind = ev.op, ev.kind
+        goal = kind == "achieve"
+        if goal:  # +!g: no goal states to post, no deadline to set (-!g, ^!g: the general method)
+            if op != "+" or self._meta_plans:
+                self.handle_event(ev)
+                return
+            annots = lit.annots
+            if annots and not (type(annots) is tuple and len(annots) == 1 and annots[0] is SRC_SELF) \
+                    and hard_deadline(lit) is not None:
+                self.handle_event(ev)
+                return
+        elif kind != "belief":  # (+?g: the general method)
             self.handle_event(ev)
             return
         made = self._compiled
@@ -151,17 +160,17 @@ class HotCycle:
             if stack:
                 top = stack[-1]
                 todo = top.todo
-                if len(todo) == 1 and top.op == "+" and top.kind == "achieve" and top.fail_base is None:
+                if goal and len(todo) == 1 and top.op == "+" and top.kind == "achieve" and top.fail_base is None:
                     # tail_call(stack, lit), inline: the means ends with the !g that posted this event
                     step = todo[0]
                     tl = top.literal
-                    if type(step) is P.Achieve and not step.new and type(tl) is Struct and tl.functor == lit.functor \
+                    if type(step) is _ACHIEVE and not step.new and type(tl) is Struct and tl.functor == lit.functor \
                             and len(tl.args) == len(lit.args):
                         stack.pop()
                 if len(stack) >= MAX_DEPTH:
                     self.drop_too_deep(it)
                     return
-            im = IM(plan, env, lit, "+", "achieve", cp.atomic)
+            im = IM(plan, env, lit, op, kind, cp.atomic)
             if cp.steps:
                 im.fast = cp.steps
             stack.append(im)
@@ -242,7 +251,7 @@ def run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None
             fault(agent, exc)
             did = True
             running = agent.running
-        stays = not agent.stopped and bool(events or running or mailbox or waiting or meta or agent._sleep_plans)
+        stays = not agent.stopped and (events or running or mailbox or waiting or meta or agent._sleep_plans)
         if not stays or not did or due or heap or system._stopped or system._timers:
-            return n, did, stays
+            return n, did, bool(stays)
     return n, did, None
