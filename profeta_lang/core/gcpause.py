@@ -15,7 +15,7 @@ import gc
 from contextlib import contextmanager
 from typing import Iterator
 
-__all__ = ["gc_paused", "SETTLE"]
+__all__ = ["gc_paused", "gc_frozen", "SETTLE"]
 
 #: More new objects than this at the end of a pause: move them to the old generation at once (see gc_paused).
 SETTLE = 100_000
@@ -48,3 +48,26 @@ def gc_paused() -> Iterator[None]:
             gc.freeze()
             gc.unfreeze()
         gc.enable()
+
+
+@contextmanager
+def gc_frozen() -> Iterator[None]:
+    """Run the block with every object made before it left out of the collector's passes.
+
+    For a run that works on a big heap it built before (2,000 agents loaded,
+    W2 in bench/README.md): the collector's full passes during the run would
+    look at every object of the load again each time the survivors grow by a
+    quarter (one such pass was an eighth of W2's run), and would find nothing
+    there to free. Reference counting still frees those objects as usual;
+    only a cycle among them that becomes garbage during the block waits for
+    a collection after it. Nothing is done when the program froze objects
+    itself (unfreezing would undo that) or turned the collector off.
+    """
+    if not gc.isenabled() or gc.get_freeze_count() != 0:
+        yield
+        return
+    gc.freeze()
+    try:
+        yield
+    finally:
+        gc.unfreeze()  # (back to the old generation: the next full collection looks at them again)

@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any, Callable
 
 from ...core.clock import Clock, RealClock
+from ...core.gcpause import gc_frozen
 from . import actions, kqml
 from . import goals as _goals  # noqa: F401  (goals, and meta through kqml, register their actions into actions' tables)
 from .agent import AslAgent, Event, PlanFailed
@@ -359,6 +360,10 @@ class AslSystem:
         ``wall_timeout`` seconds of wall time the run ends with ``"timeout"``
         (a wait on a real clock is cut short for it).
         """
+        with gc_frozen():  # (the agents, loaded before, are not looked at by each full collection of the run)
+            return self._run(max_cycles, until, wall_timeout)
+
+    def _run(self, max_cycles: int | None, until: float | None, wall_timeout: float | None) -> str:
         cycles = 0
         wall_end = None if wall_timeout is None else time.monotonic() + wall_timeout
         try:
