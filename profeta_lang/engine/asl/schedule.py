@@ -73,33 +73,56 @@ class Rounds:
         if self.every:
             self._due.update(range(len(agents)))
         due = self._due
-        heap = self._heap = [due.pop()] if len(due) == 1 else sorted(due)  # (a sorted list is a heap)
+        order = [due.pop()] if len(due) == 1 else sorted(due)
         due.clear()
-        return self._run_heap(system, heap, -1)
+        return self._run_heap(system, order, -1)
 
-    def _run_heap(self, system: Any, heap: list, last: int) -> bool:
-        """The rest of a round: a cycle of each agent in ``heap``, in order (``last``: the place that ran last)."""
-        agents, due = self.agents, self._due
+    def _run_heap(self, system: Any, order: list, last: int) -> bool:
+        """The rest of a round: a cycle of each agent of ``order`` (places, ascending) and of those poked
+        meanwhile after the running one (``self._heap``), in place order (``last``: the place that ran last).
+
+        The round's order is walked as a list, not popped from a heap: the heap
+        holds only the agents poked during the round (usually none), merged in
+        at their place. The agent whose turn it is is set as the function
+        context once a turn, reset once a round (not set and reset each cycle).
+        """
+        agents, due, heap = self.agents, self._due, self._heap
         did = False
-        while heap:
-            i = heappop(heap)
-            if i == last:
-                continue
-            last = self._at = i
-            agent = agents[i]
-            try:
-                if agent.cycle():
+        k, n = 0, len(order)
+        token = FUNCTION_CONTEXT.set(None)
+        try:
+            while True:
+                if heap and (k >= n or heap[0] < order[k]):
+                    i = heappop(heap)
+                elif k < n:
+                    i = order[k]
+                    k += 1
+                else:
+                    break
+                if i == last:  # (a place twice, in the order and poked, or poked twice: taken once)
+                    continue
+                last = self._at = i
+                agent = agents[i]
+                if agent.stopped:  # (its cycle would do nothing; may_work would leave it out)
+                    continue
+                FUNCTION_CONTEXT.set(agent)  # math.random draws from this agent's generator
+                try:
+                    if agent._cycle():
+                        did = True
+                except Exception as exc:  # a fault of the engine's own: said, and that agent's intention dropped
+                    system._fault(agent, exc)
                     did = True
-            except Exception as exc:  # a fault of the engine's own: said, and that agent's intention dropped
-                system._fault(agent, exc)
-                did = True
-            if may_work(agent):
-                due.add(i)
-            if system._stopped:
-                due.update(heap)
-                break
-        self._at = -1
-        heap.clear()
+                if (agent.events or agent.running or agent.mailbox or agent.waiting or agent._meta_events
+                        or agent._sleep_plans) and not agent.stopped:  # may_work(agent), inline: once a cycle
+                    due.add(i)
+                if system._stopped:
+                    due.update(order[k:])
+                    due.update(heap)
+                    break
+        finally:
+            FUNCTION_CONTEXT.reset(token)
+            self._at = -1
+            heap.clear()
         return did
 
 
@@ -135,7 +158,7 @@ def run_alone(system: Any, rounds: Rounds, agent: Any, budget: int | None) -> tu
                 if stays:
                     due.add(i)
                 if heap and not system._stopped:  # agents after this one poked: their turns in this round
-                    did = rounds._run_heap(system, heap, i) or did
+                    did = rounds._run_heap(system, [], i) or did
                 break
         else:
             due.add(i)
