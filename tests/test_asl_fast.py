@@ -199,3 +199,38 @@ def test_agents_of_one_program_share_its_plans_closures_and_act_as_the_general_w
     general = _run(tmp_path, _SHARED)
     assert fast == general
     assert "[a3] a33" in fast and "[a2] more13" in fast and "[a1] enda1" in fast
+
+
+def test_a_trigger_with_source_annotation_binds_as_unification_does():
+    from profeta_lang.engine.asl.compiled import _matcher
+    from profeta_lang.engine.asl.terms import Arith, Partial, Struct, Var
+    from profeta_lang.engine.asl.unify import unify
+
+    x, a, free = Var("X"), Var("A"), Var("F")
+    trigger = Struct("g", (x,), (Struct("source", (a,)),))
+    src = lambda s: Struct("source", (Struct(s),))  # noqa: E731
+    events = [
+        Struct("g", (5,), (src("bob"),)),
+        Struct("g", (5,), (Struct("x"), src("bob"), src("ann"))),  # the first source(...) binds A
+        Struct("g", (Struct("f", (1,)),), (src("self"),)),
+        Struct("g", (5,), ()),  # no source: no match
+        Struct("g", (5,), (Struct("x"),)),
+        Struct("g", (5,), (free, src("bob"))),  # a free annotation takes source(A) first
+        Struct("g", (5,), (Struct("source", (free,)),)),
+        Struct("g", (5,), (Struct("source", (1, 2)), src("bob"))),
+        Struct("g", (5,), (Struct("source", (Struct("bob"),), (), True), src("ann"))),  # ~source(bob) is not one
+        Struct("g", (5,), Partial((src("bob"),), free)),
+        Struct("g", (free,), (src("bob"),)),
+        Struct("g", (Arith("+", (1, 2)),), (src("bob"),)),
+        Struct("g", (5, 6), (src("bob"),)),
+        Struct("h", (5,), (src("bob"),)),
+        Struct("g", (5,), (src("bob"),), True),
+    ]
+    match = _matcher(trigger)
+    assert match(events[1]) == {x: 5, a: Struct("bob")}
+    assert match(events[3]) is None
+    for ev in events:
+        assert match(ev) == unify(trigger, ev, {}), ev
+    both = Struct("g", (x,), (Struct("source", (x,)),))  # A the argument's own variable: the general way
+    assert _matcher(both)(Struct("g", (Struct("bob"),), (src("bob"),))) == {x: Struct("bob")}
+    assert _matcher(both)(Struct("g", (Struct("ann"),), (src("bob"),))) is None

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any, Callable
 from . import program as P
 from .fast_steps import body_steps
 from .solver import _same_annots, compare, solve
-from .terms import AnnotVar, Arith, Formula, Struct, Var, resolve
+from .terms import AnnotVar, Arith, Formula, Struct, Var, annot_list, resolve
 from .unify import unify
 
 if TYPE_CHECKING:
@@ -50,7 +50,7 @@ class CompiledPlan:
         self.plan = plan
         self.match = _matcher(plan.trigger.literal)
         self.context = compile_cond(plan.context, _found) if plan.context is not None else None
-        self.atomic = plan.label is not None and plan.has_annot("atomic")
+        self.atomic = _atomic(plan)
         self.conds: dict[int, tuple] = {}  # id(condition) -> (condition, its first solution), for the body's steps
         _body_conds(plan.body, self.conds)
         self.steps = body_steps(plan.body)  # id(step) -> (step, its closure), for the intended means' im.fast
@@ -67,14 +67,26 @@ def compiled(agent: "AslAgent", plan: P.Plan) -> CompiledPlan | None:
     if cp is None:
         if not ENABLED:
             return None
-        atomic = plan.label is not None and plan.has_annot("atomic")
-        key = (id(plan.trigger), id(plan.context), id(plan.body), atomic)  # (cp.plan keeps those ids taken)
+        # (each agent of a program takes this way once a plan, at its first use: it is kept short)
+        key = (id(plan.trigger), id(plan.context), id(plan.body), _atomic(plan))  # (cp.plan keeps those ids taken)
         cp = _SHARED.get(key)
         if cp is None or cp.plan.trigger is not plan.trigger or cp.plan.context is not plan.context \
                 or cp.plan.body is not plan.body:
             cp = _SHARED[key] = CompiledPlan(plan)
         agent._compiled[plan] = cp
     return cp
+
+
+def _atomic(plan: P.Plan) -> bool:
+    """``plan.has_annot("atomic")``, without its generator: True when the label has the atom ``atomic``."""
+    label = plan.label
+    if label is None:
+        return False
+    annots = label.annots
+    for a in (annots if type(annots) is tuple else annot_list(annots)):
+        if getattr(a, "functor", None) == "atomic" and not a.args:
+            return True
+    return False
 
 
 def first_solution(agent: "AslAgent", plan: P.Plan, cond: Any, env: dict) -> dict | None:
@@ -125,12 +137,15 @@ def _body_conds(body: tuple, out: dict) -> None:
 def _matcher(lit: Any) -> Callable[[Any], dict | None]:
     """``match(event_literal)``: the bindings of the trigger's literal with the event's (as :func:`.unify.unify`)."""
     general = lambda ev_lit: unify(lit, ev_lit, {})  # noqa: E731
-    if type(lit) is not Struct or lit.annots:
+    if type(lit) is not Struct:
         return general
     args = lit.args
     if not all(type(a) is Var for a in args) or len({id(a) for a in args}) != len(args):
         return general
     functor, neg, n = lit.functor, lit.neg, len(args)
+    source = _source_var(lit.annots, args)
+    if lit.annots and source is None:
+        return general
 
     def match(ev_lit: Any) -> dict | None:
         if type(ev_lit) is not Struct or ev_lit.functor != functor or ev_lit.neg != neg or len(ev_lit.args) != n:
@@ -143,7 +158,46 @@ def _matcher(lit: Any) -> Callable[[Any], dict | None]:
             env[v] = a
         return env
 
-    return match
+    if source is None:
+        return match
+
+    def match_source(ev_lit: Any) -> dict | None:
+        # +!g(X)[source(A)]: A takes the argument of the event's first source(...), as unify_annots' first match
+        if type(ev_lit) is not Struct or ev_lit.functor != functor or ev_lit.neg != neg or len(ev_lit.args) != n \
+                or type(ev_lit.annots) is not tuple:
+            return general(ev_lit)
+        env = {}
+        for v, a in zip(args, ev_lit.args):
+            ta = type(a)
+            if ta is Var or ta is Arith or ta is AnnotVar:  # what unify derefs or evaluates: the general way
+                return general(ev_lit)
+            env[v] = a
+        for g in ev_lit.annots:
+            if type(g) is not Struct:  # (a variable there would unify with source(A) first)
+                return general(ev_lit)
+            if g.functor == "source" and len(g.args) == 1 and not g.neg:
+                s = g.args[0]
+                ts = type(s)
+                if ts is Var or ts is Arith or ts is AnnotVar:
+                    return general(ev_lit)
+                env[source] = s
+                return env
+        return None  # no source(...) among the event's annotations: the trigger's is not a subset of them
+
+    return match_source
+
+
+def _source_var(annots: Any, args: tuple) -> Var | None:
+    """The variable A of a trigger's annotations that are exactly ``[source(A)]`` (A not among ``args``), or None."""
+    if type(annots) is not tuple or len(annots) != 1:
+        return None
+    a = annots[0]
+    if type(a) is not Struct or a.functor != "source" or len(a.args) != 1 or a.neg or a.annots:
+        return None
+    v = a.args[0]
+    if type(v) is not Var or any(v is x for x in args):
+        return None
+    return v
 
 
 # ---------------------------------------------------------------- conditions

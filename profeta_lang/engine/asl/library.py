@@ -95,7 +95,15 @@ class Library:
 
     def candidates(self, op: str, kind: str, lit: Any) -> tuple:
         """The plans whose trigger may unify with the event, in library order (a tuple, kept until a plan comes or goes)."""
-        key = (op, kind, lit.functor, len(lit.args), lit.neg) if type(lit) is Struct else (op, kind)
+        if type(lit) is Struct:
+            key = (op, kind, lit.functor, len(lit.args), lit.neg)
+            found = self._candidates.get(key)
+            if found is None:  # (no +!X plan: the index's bucket, whose key is this one; else the merge)
+                found = tuple(self._index.get(key, ())) if not self._var_plans else \
+                    tuple(find_candidates(self, op, kind, lit))
+                self._candidates[key] = found
+            return found
+        key = (op, kind)
         found = self._candidates.get(key)
         if found is None:
             found = self._candidates[key] = tuple(find_candidates(self, op, kind, lit))

@@ -112,8 +112,7 @@ class Rounds:
                 except Exception as exc:  # a fault of the engine's own: said, and that agent's intention dropped
                     system._fault(agent, exc)
                     did = True
-                if (agent.events or agent.running or agent.mailbox or agent.waiting or agent._meta_events
-                        or agent._sleep_plans) and not agent.stopped:  # may_work(agent), inline: once a cycle
+                if may_work(agent):  # (looked up each time: tests/test_asl_fast.py puts the general way there)
                     due.add(i)
                 if system._stopped:
                     due.update(order[k:])

@@ -62,6 +62,8 @@ def _is_source(a: Any) -> bool:
 
 def nest_source(t: Struct, source: Any) -> Struct:
     """``t`` with its ``source(...)`` annotations nested in ``source(source)``, as a message's content gets them."""
+    if type(t.annots) is tuple and not t.annots:  # a message's usual content, b(...) with no annotation
+        return Struct(t.functor, t.args, (Struct("source", (source,)),), t.neg)
     annots = annot_list(t.annots)
     old = [a for a in annots if _is_source(a) and a.args[0] != Struct("self")]  # Jason nests no source(self)
     nested = Struct("source", (source,))
