@@ -234,3 +234,21 @@ def test_a_trigger_with_source_annotation_binds_as_unification_does():
     both = Struct("g", (x,), (Struct("source", (x,)),))  # A the argument's own variable: the general way
     assert _matcher(both)(Struct("g", (Struct("bob"),), (src("bob"),))) == {x: Struct("bob")}
     assert _matcher(both)(Struct("g", (Struct("ann"),), (src("bob"),))) is None
+
+
+def test_agents_of_one_program_share_its_plans_label_annotations(tmp_path):
+    files = {"m.mas2j": "MAS m { agents: a p.asl #3; }",
+             "p.asl": "+!g <- .print(x).\n@l[atomic] +!h <- .print(y).\n"}
+    for name, text in files.items():
+        (tmp_path / name).write_text(text, encoding="utf-8")
+    system, diagnostics = load_system([(None, str(tmp_path / "m.mas2j"))], virtual=True, out=[].append)
+    assert system is not None, [str(d) for d in diagnostics]
+    agents = list(system.agents.values())
+    assert [[p.label.functor for p in a.plans] for a in agents] == [["p__1", "l"], ["p__2", "l"], ["p__3", "l"]]
+    assert all(a.plans[k].label.annots is agents[0].plans[k].label.annots for a in agents for k in (0, 1))
+    system.label_annots = None  # an agent that makes its own: the very same labels, numbered on
+    alone = system.add_agent("b", agents[0].program)
+    assert [p.label.functor for p in alone.plans] == ["p__4", "l"]
+    assert [p.label.annots for p in alone.plans] == [p.label.annots for p in agents[0].plans]
+    assert alone.plans[1].label.annots is not agents[0].plans[1].label.annots
+    assert any(getattr(a, "functor", None) == "atomic" for a in alone.plans[1].label.annots)

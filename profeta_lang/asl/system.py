@@ -67,7 +67,8 @@ def load_system(specs: list[tuple[str | None, str]], *, virtual: bool = False, s
     attach_parsers(system)
     # .create_agent's files: beside the project (and along its source path), or beside the agents' own files
     homes = [Path(p).resolve().parent for _, p in specs]
-    homes += [Path(prog.path).resolve().parent for _, prog, _, _ in agents if prog.path and Path(prog.path).is_file()]
+    paths = dict.fromkeys(prog.path for _, prog, _, _ in agents if prog.path)  # (each file once: 2,000 agents, one file)
+    homes += [Path(path).resolve().parent for path in paths if Path(path).is_file()]
     system.load_agent = _agent_loader(source_path, system, list(dict.fromkeys(homes)))
     for name, program, beliefs, goals in agents:
         system.add_agent(name, program, beliefs=beliefs, goals=goals)

@@ -96,6 +96,7 @@ class AslAgent(Library, Steps, Failures):
         self.cycles = 0
         # p__N for a plan with no label: numbered over the whole system, as Jason numbers them over its process
         self._label_ids = getattr(runtime, "label_ids", None) or itertools.count(1)
+        self._label_annots = getattr(runtime, "label_annots", None)
         for rule in program.rules:
             self.add_rule(rule)
         for plan in program.plans:

@@ -28,6 +28,10 @@ class Library:
     #: (Jason's ``hasUserKqmlReceivedPlans``; it stays set when the plan goes).
     user_kqml = False
 
+    #: id(plan) -> (plan, its label's annotations) for a program's plans, shared by the agents of a system
+    #: (its ``label_annots``); None: each agent makes its own.
+    _label_annots: dict | None = None
+
     def add_rule(self, rule: P.Rule, *, at_start: bool = False) -> None:
         """Add a rule after (or before) the others of its head's key."""
         rules = self.rules.setdefault(rule.head.key, [])
@@ -66,6 +70,13 @@ class Library:
         """The plan's label as Jason makes it: ``p__N`` when it has none, with ``code_line``, ``code_src``, ``source``, ``url``."""
         label = plan.label
         name = label.functor if label is not None and label.functor else f"p__{next(self._label_ids)}"
+        # A program's plan gets the same annotations in each agent that runs it: made once, kept by the system
+        # (by the plan, which the entry keeps so that its id stays its own).
+        cache = self._label_annots if source is None and written else None
+        if cache is not None:
+            hit = cache.get(id(plan))
+            if hit is not None and hit[0] is plan:
+                return Struct(name, (), hit[1])
         annots = list(annot_list(label.annots)) if label is not None else []
         names = {a.functor for a in annots if type(a) is Struct}
         span = plan.span
@@ -76,7 +87,10 @@ class Library:
         if "source" not in names:
             annots.append(Struct("source", (source if source is not None else SELF,)))
         annots.sort(key=sort_key)
-        return Struct(name, (), tuple(annots))
+        made = tuple(annots)
+        if cache is not None:
+            cache[id(plan)] = (plan, made)
+        return Struct(name, (), made)
 
     def remove_plan(self, label: str, source: Any = None) -> bool:
         """Remove the plan labelled ``label`` (whose ``source`` is ``source``, when given)."""

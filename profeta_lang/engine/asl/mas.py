@@ -86,6 +86,7 @@ class AslSystem:
         self.load_agent: Callable | None = None  # path -> AslProgram (raises PlanFailed), for .create_agent
         self._ids = itertools.count(1)
         self.label_ids = itertools.count(1)  # p__N over every agent (Jason's PlanLibrary counter is static)
+        self.label_annots: dict = {}  # a program plan's label annotations, made once for its agents (library.py)
         self._timers: list[tuple[float, int, str, tuple]] = []
         self._stopped = False
         self.seed = seed
