@@ -91,7 +91,8 @@ class AslAgent(Library, Steps, Failures):
         self._event_waits = EventWaits()  # the waits an event ends (.wait({+b})), by the event's key
         self.suspended_events: list[Event] = []  # events .suspend(G) took out of the queue, until .resume(G)
         self.mailbox: deque = deque()
-        self.random = JavaRandom(seed)
+        self._seed = seed
+        self._random: JavaRandom | None = None  # made at its first draw (see random): 2.5 KB an agent, most never draw
         self.stopped = False
         self.cycles = 0
         # p__N for a plan with no label: numbered over the whole system, as Jason numbers them over its process
@@ -106,6 +107,13 @@ class AslAgent(Library, Steps, Failures):
         self._atomic: Intention | None = None  # the intention an [atomic] plan runs in
         self.current: Intention | None = None  # the intention whose step runs now (.intention(..., current))
         self.current_step: Any = None
+
+    @property
+    def random(self) -> Any:
+        """The agent's ``java.util.Random`` (``.random``, ``math.random``), made for the system's seed at its first draw."""
+        if self._random is None:
+            self._random = JavaRandom(self._seed)
+        return self._random
 
     # ------------------------------------------------------------ set-up
 
