@@ -157,3 +157,37 @@ def test_gc_paused_frees_cycles_made_in_a_big_pause_later() -> None:
     gc.collect()
     assert gone() is None
     del keep
+
+
+def test_gc_frozen_leaves_what_was_made_before_out_of_the_blocks_collections() -> None:
+    import weakref
+
+    from profeta_lang.core.gcpause import gc_frozen
+
+    class Node:
+        pass
+
+    was = gc.isenabled()
+    gc.enable()
+    try:
+        a, b = Node(), Node()
+        a.other, b.other = b, a
+        before = weakref.ref(a)
+        with gc_frozen():
+            assert gc.get_freeze_count() > 0
+            del a, b
+            c, d = Node(), Node()
+            c.other, d.other = d, c
+            during = weakref.ref(c)
+            del c, d
+            with gc_frozen():  # nested: the outer block's freeze is left as it is
+                pass
+            assert gc.get_freeze_count() > 0
+            gc.collect()
+            assert during() is None  # made in the block: collected as usual
+            assert before() is not None  # made before: left out until the block ends
+        assert gc.get_freeze_count() == 0
+        gc.collect()
+        assert before() is None
+    finally:
+        (gc.enable if was else gc.disable)()
