@@ -258,3 +258,56 @@ def test_generated_contexts_and_the_hot_cycle_choose_and_run_as_the_general_way(
                         "[c] s325", "[c] kf(1)", "[c] o_noneb", "[c] l232", "[c] m_first0", "[c] badfoo", "[c] after",
                         "[c] two", "[c] two_failedconstraint_failed"], fast
     assert fast[:3] == ["[c] side1", "[c] side2", "[c] side3"]  # (the [atomic] plan runs alone)
+
+
+def test_a_trigger_with_source_annotation_binds_as_unification_does():
+    from profeta_lang.engine.asl.compiled import _matcher
+    from profeta_lang.engine.asl.terms import Arith, Partial, Struct, Var
+    from profeta_lang.engine.asl.unify import unify
+
+    x, a, free = Var("X"), Var("A"), Var("F")
+    trigger = Struct("g", (x,), (Struct("source", (a,)),))
+    src = lambda s: Struct("source", (Struct(s),))  # noqa: E731
+    events = [
+        Struct("g", (5,), (src("bob"),)),
+        Struct("g", (5,), (Struct("x"), src("bob"), src("ann"))),  # the first source(...) binds A
+        Struct("g", (Struct("f", (1,)),), (src("self"),)),
+        Struct("g", (5,), ()),  # no source: no match
+        Struct("g", (5,), (Struct("x"),)),
+        Struct("g", (5,), (free, src("bob"))),  # a free annotation takes source(A) first
+        Struct("g", (5,), (Struct("source", (free,)),)),
+        Struct("g", (5,), (Struct("source", (1, 2)), src("bob"))),
+        Struct("g", (5,), (Struct("source", (Struct("bob"),), (), True), src("ann"))),  # ~source(bob) is not one
+        Struct("g", (5,), Partial((src("bob"),), free)),
+        Struct("g", (free,), (src("bob"),)),
+        Struct("g", (Arith("+", (1, 2)),), (src("bob"),)),
+        Struct("g", (5, 6), (src("bob"),)),
+        Struct("h", (5,), (src("bob"),)),
+        Struct("g", (5,), (src("bob"),), True),
+    ]
+    match = _matcher(trigger)
+    assert match(events[1]) == {x: 5, a: Struct("bob")}
+    assert match(events[3]) is None
+    for ev in events:
+        assert match(ev) == unify(trigger, ev, {}), ev
+    both = Struct("g", (x,), (Struct("source", (x,)),))  # A the argument's own variable: the general way
+    assert _matcher(both)(Struct("g", (Struct("bob"),), (src("bob"),))) == {x: Struct("bob")}
+    assert _matcher(both)(Struct("g", (Struct("ann"),), (src("bob"),))) is None
+
+
+def test_agents_of_one_program_share_its_plans_label_annotations(tmp_path):
+    files = {"m.mas2j": "MAS m { agents: a p.asl #3; }",
+             "p.asl": "+!g <- .print(x).\n@l[atomic] +!h <- .print(y).\n"}
+    for name, text in files.items():
+        (tmp_path / name).write_text(text, encoding="utf-8")
+    system, diagnostics = load_system([(None, str(tmp_path / "m.mas2j"))], virtual=True, out=[].append)
+    assert system is not None, [str(d) for d in diagnostics]
+    agents = list(system.agents.values())
+    assert [[p.label.functor for p in a.plans] for a in agents] == [["p__1", "l"], ["p__2", "l"], ["p__3", "l"]]
+    assert all(a.plans[k].label.annots is agents[0].plans[k].label.annots for a in agents for k in (0, 1))
+    system.label_annots = None  # an agent that makes its own: the very same labels, numbered on
+    alone = system.add_agent("b", agents[0].program)
+    assert [p.label.functor for p in alone.plans] == ["p__4", "l"]
+    assert [p.label.annots for p in alone.plans] == [p.label.annots for p in agents[0].plans]
+    assert alone.plans[1].label.annots is not agents[0].plans[1].label.annots
+    assert any(getattr(a, "functor", None) == "atomic" for a in alone.plans[1].label.annots)
