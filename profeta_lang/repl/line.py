@@ -1,30 +1,5 @@
-"""A command line at the prompt: the source name it is reported under, and :class:`LineError`, a bad one."""
+"""A command line at the prompt: :class:`LineError`, a bad one (defined in :mod:`profeta_lang.launch.lines`, shared with the inspector)."""
 
-from __future__ import annotations
-
-import re
-
-from ..core import ir
-from ..core.errors import Diagnostic, Severity
+from ..launch.lines import SOURCE, WORD, LineError
 
 __all__ = ["SOURCE", "WORD", "LineError"]
-
-SOURCE = "<repl>"
-
-WORD = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
-
-
-class LineError(Exception):
-    """A bad command line: its diagnostic is shown, nothing was done."""
-
-    def __init__(self, message: str, column: int = 1, end_column: int | None = None, hint: str | None = None):
-        super().__init__(message)
-        self.diagnostic = Diagnostic(
-            Severity.ERROR, message, ir.Span(SOURCE, 1, column, 1 if end_column else None, end_column), hint
-        )
-
-    @classmethod
-    def at(cls, message: str, span: ir.Span | None, hint: str | None = None) -> "LineError":
-        if span is None:
-            return cls(message, 1, None, hint)
-        return cls(message, span.column, span.end_column, hint)
