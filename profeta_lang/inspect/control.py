@@ -63,7 +63,7 @@ class Inspector:
         self.until_idle = until_idle
         self._lock = threading.Lock()  # the data: frames, logs, seq
         self._control = threading.RLock()  # the controls, one at a time
-        self._seq = 0
+        self._seq = [0]  # bumped by the watches with each frame, under _lock
         self._paused = bool(paused) or mode == "recording"
         self._pause_wanted = False
         self._paused_at: dict | None = None
@@ -75,7 +75,7 @@ class Inspector:
         self._started = False
         self.watches: dict[str, Watch] = {}
         for engine in engines:
-            w = Watch(engine, self._lock, buffer, self._frame_closed)
+            w = Watch(engine, self._lock, buffer, self._frame_closed, self._seq)
             w.attach()
             self.watches[engine.name] = w
         self._commands = {name: Commands(w, self.programs.get(name), self._command_queued)
@@ -83,10 +83,10 @@ class Inspector:
 
     # ------------------------------------------------------------ frames (run thread)
 
-    def _frame_closed(self, watch: Watch, frame: Frame, hit: int | None) -> None:
+    def _frame_closed(self, watch: Watch, frame: Frame, hit: int) -> None:
+        """A breakpoint's plan was selected in ``frame``'s cycle: pause after it."""
         with self._lock:
-            self._seq += 1
-            if hit is not None and self._paused_at is None and self.mode == "live":
+            if self._paused_at is None and self.mode == "live":
                 self._paused_at = {"agent": watch.name, "cycle": frame.cycle, "plan": hit}
             else:
                 hit = None
@@ -98,7 +98,7 @@ class Inspector:
 
     def _bump(self) -> None:
         with self._lock:
-            self._seq += 1
+            self._seq[0] += 1
 
     # ------------------------------------------------------------ the run
 
@@ -160,6 +160,8 @@ class Inspector:
 
     def _finish(self, outcome: str | None) -> None:
         """The run thread ends: paused (stopped on request), or the run's outcome kept."""
+        for w in self.watches.values():
+            w.refresh()
         with self._lock:
             if outcome is None or (outcome == "stopped" and self._pause_wanted):
                 self._paused = True
@@ -168,7 +170,7 @@ class Inspector:
                 if outcome == "stopped":  # stopped from outside (engine.stop()): as good as paused
                     self._paused = True
                     self._ended = None
-            self._seq += 1
+            self._seq[0] += 1
         self._done.set()
 
     def wait(self, timeout: float | None = None) -> str | None:
@@ -216,7 +218,7 @@ class Inspector:
             self._stop_thread()
             with self._lock:
                 self._paused = True
-                self._seq += 1
+                self._seq[0] += 1
             return {"ok": True, "paused": True, "cycle": self._cycle_now()}
 
     def resume(self) -> dict:
@@ -268,10 +270,13 @@ class Inspector:
                             break
             except Exception as exc:  # noqa: BLE001 - never a traceback to the page
                 return {"ok": False, "error": f"the step stopped: {type(exc).__name__}: {exc}"}
+            finally:
+                for w in self.watches.values():
+                    w.refresh()
             with self._lock:
                 if outcome is not None:
                     self._ended = outcome
-                self._seq += 1
+                self._seq[0] += 1
             return {"ok": True, "cycle": self._cycle_now(), "ended": self._ended}
 
     def _refuse_run(self, what: str) -> dict | None:
@@ -324,7 +329,7 @@ class Inspector:
             breakpoints = set(watch.breakpoints)
             (breakpoints.add if on else breakpoints.discard)(pid)
             watch.breakpoints = breakpoints  # a new set: the run thread reads the old or the new, whole
-            self._seq += 1
+            self._seq[0] += 1
         return {"ok": True, "breakpoints": sorted(breakpoints)}
 
     def breakpoints(self) -> dict[str, list[int]]:
@@ -349,7 +354,7 @@ class Inspector:
                    "paused": self._paused and self._ended is None, "ended": self._ended,
                    "clock": "virtual" if getattr(self.clock, "virtual", False) else "real", "speed": self.speed,
                    "buffer": self.buffer if self.buffer is not None else 0, "agents": agents,
-                   "paused_at": dict(self._paused_at) if self._paused_at else None, "seq": self._seq}
+                   "paused_at": dict(self._paused_at) if self._paused_at else None, "seq": self._seq[0]}
             if self._error:
                 out["error"] = self._error
             return out

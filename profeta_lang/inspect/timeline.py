@@ -74,10 +74,15 @@ class Timeline:
 
     def append(self, frame: Frame) -> None:
         """Add the newest frame; past the limit, the oldest is folded into the base and dropped."""
-        apply_delta(self._now, frame.delta)
-        self._frames.append(frame)
-        if self.limit is not None and len(self._frames) > self.limit:
-            apply_delta(self._base, self._frames.popleft().delta)
+        delta = frame.delta
+        if delta:
+            apply_delta(self._now, delta)
+        frames = self._frames
+        frames.append(frame)
+        if self.limit is not None and len(frames) > self.limit:
+            old = frames.popleft().delta
+            if old:
+                apply_delta(self._base, old)
 
     def __len__(self) -> int:
         return len(self._frames)

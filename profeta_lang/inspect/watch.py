@@ -22,6 +22,7 @@ import time
 from collections import deque
 from typing import Any, Callable
 
+from ..core.ir import BeliefKind
 from ..core.trace import TraceEvent, TraceKind
 from ..views.trace import event_record
 from .state import (
@@ -44,6 +45,7 @@ MAX_LOG = 2000
 
 _ADDED, _REPLACED, _REMOVED = TraceKind.BELIEF_ADDED, TraceKind.BELIEF_REPLACED, TraceKind.BELIEF_REMOVED
 _EVENT, _PLAN, _NO_PLAN = TraceKind.EVENT, TraceKind.PLAN, TraceKind.NO_PLAN
+_SINGLETON = BeliefKind.SINGLETON
 
 
 class Watch:
@@ -53,15 +55,17 @@ class Watch:
         engine: the engine (its KB is copied once, now, as the timeline's base).
         lock: the inspector's lock, held while a frame is handed over and while readers copy.
         limit: frames kept (None: all, for a recording).
-        on_frame: called on the engine's thread, under no lock, after each frame is closed,
-            with ``(watch, frame, plan or None)``: the plan id when a breakpoint's plan was selected.
+        on_frame: called on the engine's thread, under no lock, after a frame is closed in whose
+            cycle a breakpoint's plan was selected, with ``(watch, frame, plan id)``.
+        seq: the inspector's change counter, a one-item list, bumped under ``lock`` with each frame.
     """
 
     def __init__(self, engine: Any, lock: threading.Lock, limit: int | None,
-                 on_frame: Callable[["Watch", Frame, int | None], None]):
+                 on_frame: Callable[["Watch", Frame, int], None], seq: list[int]):
         self.engine = engine
         self.name = engine.name
         self.lock = lock
+        self.seq = seq
         self.plans = PlanIndex(engine)
         base = {belief_key(f.name, f.args, f.kind): belief_entry(f.name, f.args, f.kind) for f in engine.kb}
         self.timeline = Timeline(limit, base)
@@ -72,8 +76,22 @@ class Watch:
         self.actions: list[dict] = []
         self.breakpoints: set[int] = set()
         self._on_frame = on_frame
-        self._last_reading: dict[str, str] = {}
+        self._last_reading: dict[str, TraceEvent] = {}
         self._told: dict[tuple, str] = {}  # (name, args) -> sender: a tell's belief, until it is added (R23)
+        self._handlers = {_ADDED: self._belief_changed, _REPLACED: self._belief_changed, _REMOVED: self._belief_removed,
+                          _EVENT: self._event_taken, _PLAN: self._chosen, _NO_PLAN: self._chosen,
+                          TraceKind.SENSOR: self._reading, TraceKind.SEND: self._message,
+                          TraceKind.RECEIVE: self._message, TraceKind.FAILURE: self._diagnostic,
+                          TraceKind.WARNING: self._diagnostic}
+        get = self._handlers.get
+
+        def observe(ev: TraceEvent) -> None:  # what the engine calls: a closure is the cheapest call (every event)
+            handler = get(ev.kind)
+            if handler is not None:
+                handler(ev)
+
+        self._observe = observe
+        self._latest_at = 0.0  # when timers, sensors and actions were last copied (monotonic)
         self._reset()
         self._original: Any = None
         self.pace: Callable[[], None] | None = None  # set by the inspector while a paced run runs
@@ -84,14 +102,14 @@ class Watch:
     def attach(self) -> None:
         """Observe the engine and wrap its cycle."""
         engine = self.engine
-        engine.add_observer(self)
+        engine.add_observer(self._observe)
         self._original = type(engine)._cycle.__get__(engine)
         engine._cycle = self._cycle  # an instance attribute: this engine only (see the module's docstring)
 
     def detach(self) -> None:
         """Stop observing; the engine's own cycle is its class's again."""
         engine = self.engine
-        engine.remove_observer(self)
+        engine.remove_observer(self._observe)
         if engine.__dict__.get("_cycle") == self._cycle:
             del engine.__dict__["_cycle"]
 
@@ -115,38 +133,46 @@ class Watch:
         self._hit: int | None = None
 
     def __call__(self, ev: TraceEvent) -> None:
-        k = ev.kind
-        d = ev.data
-        if k is _ADDED or k is _REPLACED:
-            fact = d["fact"]
-            told = self._told.pop((fact.name, fact.args), None) if self._told else None
-            key = belief_key(fact.name, fact.args, fact.kind)
-            if key in self._delta and self._delta[key] is None:
-                self._removed = [e for e in self._removed if belief_key(e[0], e[1], _kind(e)) != key]
-            self._delta[key] = belief_entry(fact.name, fact.args, fact.kind, told)
-            if self._changed.get(key) != "added":
-                self._changed[key] = "added" if k is _ADDED else "replaced"
-        elif k is _REMOVED:
-            fact = d["fact"]
-            key = belief_key(fact.name, fact.args, fact.kind)
-            self._delta[key] = None
-            self._changed.pop(key, None)
-            self._removed.append(belief_entry(fact.name, fact.args, fact.kind))
-        elif k is _EVENT:
-            self._event = d.get("event")
-        elif k is _PLAN or k is _NO_PLAN:
-            pid = self.plans.id_of(d["plan"]) if k is _PLAN else None
-            if self._event is not None:  # the choice for the event taken (a subgoal's has no EVENT before it)
-                self._decision = explain(self.engine, self._event, self.plans, pid)
-                self._event = None
-            if pid is not None and pid in self.breakpoints:
-                self._hit = pid
-        elif k is TraceKind.SEND or k is TraceKind.RECEIVE:
-            self._message(ev)
-        elif k is TraceKind.FAILURE or k is TraceKind.WARNING:
-            self._diagnostic(ev)
-        elif k is TraceKind.SENSOR:
-            self._last_reading[str(d.get("sensor"))] = ", ".join(event_record(ev).get("changes") or [])
+        handler = self._handlers.get(ev.kind)  # one probe: most events of a cycle are a sensor's reading
+        if handler is not None:
+            handler(ev)
+
+    def _belief_changed(self, ev: TraceEvent) -> None:
+        fact = ev.data["fact"]
+        name, args, kind = fact.name, fact.args, fact.kind
+        told = self._told.pop((name, args), None) if self._told else None
+        key = name if kind is _SINGLETON else belief_key(name, args, kind)
+        delta = self._delta
+        if self._removed and delta.get(key, 0) is None:  # removed, then back within the cycle
+            self._removed = [e for e in self._removed if belief_key(e[0], e[1], _kind(e)) != key]
+        delta[key] = (name, args, kind._value_, told)
+        changed = self._changed
+        if key not in changed:
+            changed[key] = "added" if ev.kind is _ADDED else "replaced"
+        elif ev.kind is _ADDED:
+            changed[key] = "added"
+
+    def _belief_removed(self, ev: TraceEvent) -> None:
+        fact = ev.data["fact"]
+        key = belief_key(fact.name, fact.args, fact.kind)
+        self._delta[key] = None
+        self._changed.pop(key, None)
+        self._removed.append(belief_entry(fact.name, fact.args, fact.kind))
+
+    def _event_taken(self, ev: TraceEvent) -> None:
+        self._event = ev.data.get("event")
+
+    def _chosen(self, ev: TraceEvent) -> None:
+        pid = self.plans.id_of(ev.data["plan"]) if ev.kind is _PLAN else None
+        if self._event is not None:  # the choice for the event taken (a subgoal's has no EVENT before it)
+            self._decision = explain(self.engine, self._event, self.plans, pid)
+            self._event = None
+        if pid is not None and pid in self.breakpoints:
+            self._hit = pid
+
+    def _reading(self, ev: TraceEvent) -> None:
+        # Kept as it came, made text only when the sensors are shown (most readings never are).
+        self._last_reading[ev.data.get("sensor")] = ev
 
     def _message(self, ev: TraceEvent) -> None:
         msg = ev.data["message"]
@@ -184,26 +210,58 @@ class Watch:
     # ------------------------------------------------------------ frames
 
     def _close(self, time_of: float | None = None) -> None:
-        """Close the frame of the engine's current cycle (on the engine's thread) and hand it over."""
+        """Close the frame of the engine's current cycle (on the engine's thread) and hand it over.
+
+        Only what the cycle touched is copied: an empty queue and stack cost
+        nothing; timers, sensors and actions (shown as they are now, not per
+        cycle) are copied at most 20 times a second here, and whenever the
+        run stops (:meth:`refresh`).
+        """
         engine = self.engine
+        changed = self._changed
+        delta = self._delta
+        if changed:
+            changed = {k: v for k, v in changed.items() if delta.get(k) is not None}
         frame = Frame(engine.cycle, engine.clock.now() if time_of is None else time_of, engine.stage,
-                      engine._halted, self._delta,
-                      {k: v for k, v in self._changed.items() if self._delta.get(k) is not None},
-                      self._removed, event_items(engine), self._decision, intention_items(engine, self.plans))
-        timers = timer_items(engine) if engine._timers else []
-        sensors = sensor_items(engine, self._last_reading) if (engine._sensors or engine._async_sensors) else []
-        actions = action_items(engine) if engine._waiting else []
+                      engine._halted, delta, changed, self._removed,
+                      event_items(engine) if engine._eq else _NONE,
+                      self._decision, intention_items(engine, self.plans) if (engine._is or engine._waiting) else _NONE)
         hit = self._hit
-        self._reset()
+        # _reset(), written out: this runs every cycle
+        self._delta = {}
+        self._changed = {}
+        if self._removed:
+            self._removed = []
+        self._decision = self._event = self._hit = None
+        now = time.monotonic()
+        latest = self._latest(engine) if now - self._latest_at >= 0.05 else None
         with self.lock:
             self.timeline.append(frame)
-            self.timers, self.sensors, self.actions = timers, sensors, actions
-        self._on_frame(self, frame, hit)
+            self.seq[0] += 1
+            if latest is not None:
+                self.timers, self.sensors, self.actions = latest
+                self._latest_at = now
+        if hit is not None:
+            self._on_frame(self, frame, hit)
+
+    def _latest(self, engine: Any) -> tuple:
+        last = {name: ", ".join(event_record(ev).get("changes") or []) for name, ev in self._last_reading.items()}
+        return (timer_items(engine) if engine._timers else [],
+                sensor_items(engine, last) if (engine._sensors or engine._async_sensors) else [],
+                action_items(engine) if engine._waiting else [])
+
+    def refresh(self) -> None:
+        """Copy timers, sensors and actions now (the run stopped: on the thread that ran it)."""
+        latest = self._latest(self.engine)
+        with self.lock:
+            self.timers, self.sensors, self.actions = latest
+            self.seq[0] += 1
+
+
+_NONE: list = []  # a frame's empty queue or stack: one shared list, never changed (readers copy)
 
 
 def _kind(entry: tuple) -> Any:
-    from ..core.ir import BeliefKind
-
     return BeliefKind(entry[2])
 
 
