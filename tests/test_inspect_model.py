@@ -237,3 +237,26 @@ def test_an_engine_without_inspector_is_untouched(counter):
     assert "_cycle" in engine.__dict__
     insp.close()
     assert "_cycle" not in engine.__dict__ and not engine._observers
+
+
+def test_the_timeline_rebuilds_any_cycle_from_base_and_checkpoints():
+    from profeta_lang.inspect.timeline import Frame, Timeline
+
+    def frame(c, delta):
+        return Frame(c, float(c), None, False, delta, {}, [], [], None, [])
+
+    for limit in (None, 50):
+        t = Timeline(limit, {("a", (0,)): ("a", (0,), "belief", None)})
+        truth = {0: {("a", (0,))}}
+        held = {("a", (0,))}
+        for c in range(1, 2000):
+            delta = {("a", (c,)): ("a", (c,), "belief", None)}
+            if c % 3 == 0:
+                delta[("a", (c - 2,))] = None
+            t.append(frame(c, delta))
+            held = (held | {("a", (c,))}) - ({("a", (c - 2,))} if c % 3 == 0 else set())
+            truth[c] = set(held)
+        assert t._checkpoints or limit is not None  # made on the way (a short buffer folds them into its base)
+        first = t.first_cycle
+        for c in (first, first + 1, (first + 1999) // 2, 1998, 1999):
+            assert set(t.beliefs(c)) == truth[c], (limit, c)

@@ -5,7 +5,11 @@ intentions (already JSON-able), and its *belief delta* (what the cycle added,
 replaced and removed). The beliefs themselves are kept twice only: as they
 were before the oldest frame held (the *base*) and as they are after the
 newest (*now*). The beliefs at the end of cycle ``k`` are the base with the
-deltas of the frames up to ``k`` applied. When the buffer is full, the oldest
+deltas of the frames up to ``k`` applied, from the nearest *checkpoint* (a
+copy of the beliefs, made whenever the deltas since the last one add up to as
+many changes as there are beliefs, at least 256: checkpoints never cost more
+memory than the deltas they span, and a look-up applies at most that many
+changes). When the buffer is full, the oldest
 frame's delta goes into the base and the frame is dropped, so memory is
 bounded by the buffer size (and the number of beliefs), whatever the run's
 length. A recording's timeline is unbounded (``limit=None``).
@@ -71,18 +75,30 @@ class Timeline:
         self._frames: deque[Frame] = deque()
         self._base: dict[Any, tuple] = dict(beliefs or {})
         self._now: dict[Any, tuple] = dict(self._base)
+        self._dropped = 0  # frames folded into the base: the serial number of frames[0]
+        self._checkpoints: list[tuple[int, dict]] = []  # (serial of a frame, the beliefs at its end), oldest first
+        self._since = 0  # changes since the last checkpoint
 
     def append(self, frame: Frame) -> None:
         """Add the newest frame; past the limit, the oldest is folded into the base and dropped."""
         delta = frame.delta
-        if delta:
-            apply_delta(self._now, delta)
         frames = self._frames
         frames.append(frame)
+        if delta:
+            now = self._now
+            apply_delta(now, delta)
+            self._since += len(delta)
+            if self._since >= 256 and self._since >= len(now):
+                self._checkpoints.append((self._dropped + len(frames) - 1, dict(now)))
+                self._since = 0
         if self.limit is not None and len(frames) > self.limit:
             old = frames.popleft().delta
+            self._dropped += 1
             if old:
                 apply_delta(self._base, old)
+            checkpoints = self._checkpoints
+            while checkpoints and checkpoints[0][0] < self._dropped:  # older than the base: of no more use
+                checkpoints.pop(0)
 
     def __len__(self) -> int:
         return len(self._frames)
@@ -131,9 +147,24 @@ class Timeline:
                 self._index(cycle)
             return dict(self._now)
         i = self._index(cycle)
-        out = dict(self._base)
-        for k in range(i + 1):
-            apply_delta(out, self._frames[k].delta)
+        serial = self._dropped + i
+        start, out = -1, None  # the index of the frame whose end `out` holds (-1: the base)
+        checkpoints = self._checkpoints
+        lo, hi = 0, len(checkpoints)
+        while lo < hi:  # the last checkpoint at or before the frame
+            mid = (lo + hi) // 2
+            if checkpoints[mid][0] <= serial:
+                lo = mid + 1
+            else:
+                hi = mid
+        if lo:
+            start, out = checkpoints[lo - 1][0] - self._dropped, checkpoints[lo - 1][1]
+        out = dict(self._base if out is None else out)
+        frames = self._frames
+        for k in range(start + 1, i + 1):
+            delta = frames[k].delta
+            if delta:
+                apply_delta(out, delta)
         return out
 
     def frames_between(self, first: int, last: int) -> list[Frame]:
