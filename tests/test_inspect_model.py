@@ -260,3 +260,30 @@ def test_the_timeline_rebuilds_any_cycle_from_base_and_checkpoints():
         first = t.first_cycle
         for c in (first, first + 1, (first + 1999) // 2, 1998, 1999):
             assert set(t.beliefs(c)) == truth[c], (limit, c)
+
+
+PACED = """
+belief rang/0
+reactor ring/0
+goal go/0
+go() >> [ after(1000, "ring") ]
++ring() >> [ +rang() ]
+achieve go()
+"""
+
+
+@pytest.mark.parametrize("speed", [1.0, 0])
+def test_a_paced_run_lets_virtual_time_pass_at_its_speed(tmp_path, speed):
+    engine, path = _engine(tmp_path, PACED)
+    insp = Inspector(engine, programs={"agent": path}, speed=speed)
+    insp.start()
+    if speed == 0:  # unpaced: the virtual clock jumps to the timer at once
+        assert insp.wait(10) == "idle"
+        assert "rang()" in _texts(insp.state("agent")) and insp.state("agent")["time"] >= 1000
+    else:  # real time: 1,000 virtual seconds are far away; a pause cuts the paced wait short
+        assert _until(lambda: insp.state("agent")["cycle"] >= 1)
+        assert insp.pause()["ok"] and not insp.running
+        s = insp.state("agent")
+        assert s["time"] < 1000 and "rang()" not in _texts(s)
+        assert s["timers"] == [{"name": "ring", "due": 1000.0, "every": None}]
+    insp.close()

@@ -23,7 +23,7 @@ from typing import Any
 from ..engine.machine import Engine, RunResult
 from .state import belief_item, belief_text
 from .timeline import Frame
-from .watch import Watch, pacer
+from .watch import Pacer, Watch
 from .commands import Commands
 
 __all__ = ["Inspector", "MAX_BELIEFS"]
@@ -73,6 +73,8 @@ class Inspector:
         self._done = threading.Event()
         self._cancel = threading.Event()  # cuts a pacing sleep short
         self._started = False
+        self._pacer = Pacer(self.clock, self.speed, self._cancel) if (
+            self.speed > 0 and getattr(self.clock, "virtual", False)) else None
         self.watches: dict[str, Watch] = {}
         for engine in engines:
             w = Watch(engine, self._lock, buffer, self._frame_closed, self._seq)
@@ -119,9 +121,9 @@ class Inspector:
         self._cancel.clear()
         self._done.clear()
         self._paused = False
-        pace = None
-        if self.speed > 0 and getattr(self.clock, "virtual", False):
-            pace = pacer(self.clock, self.speed, self._cancel)
+        pace = self._pacer
+        if pace is not None:
+            pace.restart()
         target = self._run_system if self.system is not None else self._run_engine
         self._thread = threading.Thread(target=target, args=(pace,), name="profeta-inspect-run", daemon=True)
         self._bump()
@@ -146,8 +148,8 @@ class Inspector:
         outcome: str | None = None
         try:
             while not self._pause_wanted:
-                if pace is not None:
-                    pace()
+                if pace is not None and not pace():
+                    break  # paused during the paced wait: the round is left for later
                 result = system.run(max_rounds=1, stop_when_idle=self.until_idle)
                 if result is not RunResult.CYCLE_LIMIT and result is not RunResult.STOPPED:
                     outcome = result.value

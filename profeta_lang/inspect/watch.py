@@ -38,7 +38,7 @@ from .state import (
 )
 from .timeline import Frame, Timeline
 
-__all__ = ["Watch", "MAX_LOG"]
+__all__ = ["Watch", "Pacer", "MAX_LOG"]
 
 #: How many messages and diagnostics an agent's log keeps (the newest).
 MAX_LOG = 2000
@@ -94,7 +94,7 @@ class Watch:
         self._latest_at = 0.0  # when timers, sensors and actions were last copied (monotonic)
         self._reset()
         self._original: Any = None
-        self.pace: Callable[[], None] | None = None  # set by the inspector while a paced run runs
+        self.pace: Callable[[], bool] | None = None  # set by the inspector while a paced run runs (Pacer)
         self._close(time_of=engine.clock.now())  # frame of the cycle the engine is at: what a paused start shows
 
     # ------------------------------------------------------------ attaching
@@ -115,8 +115,8 @@ class Watch:
 
     def _cycle(self) -> None:
         pace = self.pace
-        if pace is not None:
-            pace()
+        if pace is not None and not pace():
+            return  # a pause came during the paced wait: this cycle is left for later (see Pacer)
         try:
             self._original()
         finally:
@@ -265,23 +265,36 @@ def _kind(entry: tuple) -> Any:
     return BeliefKind(entry[2])
 
 
-def pacer(clock: Any, speed: float, cancel: threading.Event) -> Callable[[], None]:
-    """A function that, called before each cycle, holds virtual time to ``speed`` virtual seconds per wall second.
+class Pacer:
+    """Called before each cycle (a System: each round), holds virtual time to ``speed`` virtual seconds per wall second.
 
-    The first call sets the origin; each later one sleeps (in wall time, cut
-    short by ``cancel``) until the wall clock has caught up with the virtual
-    time the engine is at. ``speed`` 1.0 is real time, as the REPL's
-    :class:`~profeta_lang.repl.clock.PacedClock` runs a background ``run``.
+    Each run (a start, a resume) begins from the virtual time of the last
+    cycle that ran; then each call sleeps, in wall time, until the wall clock
+    has caught up with the virtual time the engine is at. ``speed`` 1.0 is
+    real time, as the REPL's :class:`~profeta_lang.repl.clock.PacedClock`
+    runs a background ``run``. A virtual clock jumps over an idle wait, so the
+    sleep comes after the jump, before the cycle that the jump led to: when
+    ``cancel`` (a pause) cuts it short, the call returns False and that cycle
+    is not run (the page still shows the cycle before, at its time).
     """
-    origin: list[float] = []
 
-    def pace() -> None:
-        now = clock.now()
-        if not origin:
-            origin.extend((now, time.monotonic()))
-            return
-        delay = origin[1] + (now - origin[0]) / speed - time.monotonic()
-        if delay > 0:
-            cancel.wait(delay)
+    def __init__(self, clock: Any, speed: float, cancel: threading.Event):
+        self.clock = clock
+        self.speed = speed
+        self.cancel = cancel
+        self.origin: tuple[float, float] | None = None  # (virtual, wall) when this run began
+        self.last: float | None = None  # the virtual time of the last cycle let through
 
-    return pace
+    def restart(self) -> None:
+        """A new run: it starts counting from the last cycle's virtual time, now."""
+        self.origin = None
+
+    def __call__(self) -> bool:
+        now = self.clock.now()
+        if self.origin is None:
+            self.origin = (self.last if self.last is not None else now, time.monotonic())
+        delay = self.origin[1] + (now - self.origin[0]) / self.speed - time.monotonic()
+        if delay > 0 and self.cancel.wait(delay):
+            return False
+        self.last = now
+        return True
