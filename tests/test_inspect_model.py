@@ -287,3 +287,19 @@ def test_a_paced_run_lets_virtual_time_pass_at_its_speed(tmp_path, speed):
         assert s["time"] < 1000 and "rang()" not in _texts(s)
         assert s["timers"] == [{"name": "ring", "due": 1000.0, "every": None}]
     insp.close()
+
+
+def test_a_command_after_an_idle_end_runs_again_and_failures_are_listed(tmp_path):
+    engine, path = _engine(tmp_path, COUNTER + 'reactor boom/0\n+boom() >> [ "X = 1 / 0" ]\n')
+    insp = Inspector(engine, programs={"agent": path}, speed=0)
+    insp.start()
+    assert insp.wait(10) == "idle"
+    assert insp.command("agent", "+ping()")["ok"]
+    assert _until(lambda: "pong()" in _texts(insp.state("agent")) and insp.overview()["ended"] == "idle")
+    assert insp.command("agent", "+boom()")["ok"]
+    assert _until(lambda: insp.state("agent")["diagnostics"] and insp.overview()["ended"] == "idle")
+    (diag,) = insp.state("agent")["diagnostics"]
+    assert diag["severity"] == "error" and "ZeroDivisionError" in diag["message"]
+    assert diag["file"] == path and diag["line"] == 9 and diag["plan"] == 3
+    assert insp.state("agent", diag["cycle"] - 1)["diagnostics"] == []  # those up to that cycle only
+    insp.close()
