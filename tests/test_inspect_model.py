@@ -303,3 +303,33 @@ def test_a_command_after_an_idle_end_runs_again_and_failures_are_listed(tmp_path
     assert diag["file"] == path and diag["line"] == 9 and diag["plan"] == 3
     assert insp.state("agent", diag["cycle"] - 1)["diagnostics"] == []  # those up to that cycle only
     insp.close()
+
+
+def test_readers_on_another_thread_never_fail_while_the_run_runs(counter):
+    import threading
+
+    engine, insp = counter(limit=1500, buffer=50)
+    errors, reads = [], [0]
+
+    def read():
+        ended = None
+        while ended is None:  # at least one read, even when the run is over first
+            ended = insp.overview()["ended"]
+            try:
+                s = insp.state("agent")
+                json.dumps(s)
+                insp.beliefs("agent", name="c")
+                json.dumps(insp.overview())
+                reads[0] += 1
+            except Exception as exc:  # noqa: BLE001 - what the test looks for
+                errors.append(repr(exc))
+                return
+
+    reader = threading.Thread(target=read)
+    insp.start()
+    reader.start()
+    assert insp.wait(60) == "idle"
+    reader.join(10)
+    assert errors == [] and reads[0] > 0
+    assert _texts(insp.state("agent")) == ["c(1500)", "done(1500)"]
+    insp.close()
