@@ -31,19 +31,25 @@ class Commands(Attitudes):
         watch: the agent's :class:`~profeta_lang.inspect.watch.Watch` (its engine, its belief copy).
         program: the agent's ``.pfa`` path, compiled once for the names it declares (None: the plans' names only).
         queued: called after a line was queued (a run that ended idle starts again).
+        running: whether the run goes on (else the reply says the input waits for a step or a run).
     """
 
-    running = True  # what the REPL's messages say: the input is applied at the next cycle of the run
-
-    def __init__(self, watch: Any, program: str | None, queued: Callable[[], None]):
+    def __init__(self, watch: Any, program: str | None, queued: Callable[[], None],
+                 running: Callable[[], bool] = lambda: True):
         self._watch = watch
         self.engine = watch.engine
         self._program = program
         self._compiled: Any = None
         self._queued = queued
+        self._running = running
         self.declared: dict[str, int] = {}
         self._said: list[str] = []
         self._lock = threading.Lock()  # one line at a time: `declared` and what was said are per line
+
+    @property
+    def running(self) -> bool:
+        """Whether the run goes on: the REPL's reply then says nothing of stepping (its ``_when``)."""
+        return self._running()
 
     @property
     def compiled(self) -> Any:

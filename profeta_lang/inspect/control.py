@@ -80,7 +80,7 @@ class Inspector:
             w = Watch(engine, self._lock, buffer, self._frame_closed, self._seq)
             w.attach()
             self.watches[engine.name] = w
-        self._commands = {name: Commands(w, self.programs.get(name), self._command_queued)
+        self._commands = {name: Commands(w, self.programs.get(name), self._command_queued, self._will_run)
                           for name, w in self.watches.items()}
 
     # ------------------------------------------------------------ frames (run thread)
@@ -295,6 +295,10 @@ class Inspector:
     def _cycle_now(self) -> int:
         with self._lock:
             return max((w.timeline.last_cycle or 0) for w in self.watches.values()) if self.watches else 0
+
+    def _will_run(self) -> bool:
+        """Whether queued input is taken without a step: the run runs, or ended idle (a command starts it)."""
+        return self.mode == "live" and (self.running or self._ended == "idle")
 
     def _command_queued(self) -> None:
         """A command queued input: a run that ended idle starts again to take it."""
