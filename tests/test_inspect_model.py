@@ -333,3 +333,30 @@ def test_readers_on_another_thread_never_fail_while_the_run_runs(counter):
     assert errors == [] and reads[0] > 0
     assert _texts(insp.state("agent")) == ["c(1500)", "done(1500)"]
     insp.close()
+
+
+def test_a_system_pauses_at_a_breakpoint_and_steps_by_rounds(tmp_path):
+    from profeta_lang.agents.system import System
+    from profeta_lang.core.clock import VirtualClock
+
+    clock = VirtualClock()
+    a, pa = _engine(tmp_path, COUNTER + 'believe c(0)\n+done("N") >> [ send("b", "tell", "got", "N") ]\n', name="a",
+                    clock=clock)
+    b, pb = _engine(tmp_path, 'belief got/1, seen/1\naccept tell got / 1\n+got("N") >> [ +seen("N") ]\n', name="b",
+                    clock=clock)
+    system = System(clock)
+    system.add(a)
+    system.add(b)
+    insp = Inspector(system, programs={"a": pa, "b": pb}, speed=0, paused=True)
+    insp.start()
+    plan = next(p["id"] for p in insp.static("b")["plans"] if p["trigger"] == "+got/1")
+    assert insp.set_breakpoint("b", plan)["ok"]
+    assert insp.resume()["ok"]
+    assert _until(lambda: insp.overview()["paused"])
+    ov = insp.overview()
+    assert ov["paused_at"]["agent"] == "b" and ov["ended"] is None
+    assert "seen(5)" in _texts(insp.state("b"))
+    cycles = [x["cycle"] for x in ov["agents"]]
+    assert insp.step()["ok"]
+    assert [x["cycle"] for x in insp.overview()["agents"]] == [c + 1 for c in cycles]  # one round: a cycle each
+    insp.close()
