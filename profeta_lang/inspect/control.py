@@ -73,6 +73,7 @@ class Inspector:
         self._done = threading.Event()
         self._cancel = threading.Event()  # cuts a pacing sleep short
         self._started = False
+        self.recording: dict | None = None  # set by inspect_recording
         self._pacer = Pacer(self.clock, self.speed, self._cancel) if (
             self.speed > 0 and getattr(self.clock, "virtual", False)) else None
         self.watches: dict[str, Watch] = {}
@@ -346,7 +347,12 @@ class Inspector:
     # ------------------------------------------------------------ what the page reads
 
     def overview(self) -> dict:
-        """The run's mode, state and clock, and each agent's stage, cycle and the cycles the timeline holds."""
+        """The run's mode, state and clock, and each agent's stage, cycle and the cycles the timeline holds.
+
+        ``buffer`` 0 means every cycle is kept (a recording); ``paused_at`` says
+        which breakpoint paused the run; a recording adds ``recording``
+        (its path, last cycle, whether it was cut short, its warnings).
+        """
         with self._lock:
             agents = []
             for name, w in self.watches.items():
@@ -363,6 +369,8 @@ class Inspector:
                    "paused_at": dict(self._paused_at) if self._paused_at else None, "seq": self._seq[0]}
             if self._error:
                 out["error"] = self._error
+            if self.recording is not None:
+                out["recording"] = dict(self.recording)
             return out
 
     def _watch(self, agent: str) -> Watch:
