@@ -8,6 +8,7 @@ const GROUP_CAP = 50;        // belief rows shown per group before "show more"
 const MORE = 200;            // rows "show more" adds
 const GROUPS_CAP = 100;      // belief groups shown before "more groups"
 const OPEN_BELOW = 300;      // with fewer beliefs than this, groups start expanded
+const EVENTS_CAP = 100;      // queued events listed (the rest counted)
 
 const S = {
   ov: null, agent: null, statics: {}, follow: true, cycle: null, state: null, stateKey: "",
@@ -183,7 +184,7 @@ function beliefRow(b) {
   const from = b.sender ? ` <span class="sender" data-testid="sender">from ${esc(b.sender)}</span>` : "";
   const kind = b.kind !== "belief" ? ` <span class="kind">${esc(b.kind)}</span>` : "";
   const changed = b.changed ? ` <span class="tag">${esc(b.changed)}</span>` : "";
-  return `<li class="belief ${b.changed || ""}" data-testid="belief" data-name="${esc(b.name)}">${esc(b.text)}${kind}${from}${changed}</li>`;
+  return `<li class="belief ${b.changed || ""}" data-testid="belief" data-name="${esc(b.name)}" data-text="${esc(b.text)}">${esc(b.text)}${kind}${from}${changed}</li>`;
 }
 
 function renderBeliefs() {
@@ -234,9 +235,10 @@ function renderBeliefs() {
 
 function renderEvents(st) {
   const evs = st.events || [];
-  $("events").innerHTML = evs.length
-    ? evs.map((e) => `<li data-testid="event">${esc(e.text)}${e.sender ? ` <span class="sender">from ${esc(e.sender)}</span>` : ""}</li>`).join("")
-    : `<li class="muted">empty</li>`;
+  const shown = evs.slice(0, EVENTS_CAP).map((e) =>
+    `<li data-testid="event">${esc(e.text)}${e.sender ? ` <span class="sender">from ${esc(e.sender)}</span>` : ""}</li>`);
+  if (evs.length > EVENTS_CAP) shown.push(`<li class="empty muted">… ${evs.length - EVENTS_CAP} more</li>`);
+  $("events").innerHTML = evs.length ? shown.join("") : `<li class="empty muted">empty</li>`;
 }
 
 function renderDecision(st) {
@@ -299,7 +301,7 @@ function renderDiagnostics(st) {
   $("diagnostics").innerHTML = ds.length ? ds.slice(-200).reverse().map((d) =>
     `<li class="${esc(d.severity)}" data-testid="diagnostic">cycle ${d.cycle} · <b>${esc(d.severity)}</b>: ${esc(d.message)}
       ${d.file ? `<a href="#" class="loc" data-testid="diag" data-file="${esc(d.file)}" data-line="${d.line ?? ""}" data-plan="${d.plan ?? ""}">${esc(d.file.split("/").pop())}:${d.line ?? ""}</a>` : ""}</li>`).join("")
-    : `<li class="muted">none</li>`;
+    : `<li class="empty muted">none</li>`;
 }
 
 // ---------------------------------------------------------------- static panels
