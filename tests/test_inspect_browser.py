@@ -67,6 +67,7 @@ def _shot(page, name: str) -> None:
     folder = os.environ.get("PROFETA_SCREENSHOTS")
     if folder:
         Path(folder).mkdir(parents=True, exist_ok=True)
+        page.evaluate("window.scrollTo(0, 0)")  # clicks scrolled it: the sticky bar would float mid-page
         page.screenshot(path=str(Path(folder) / name), full_page=True)
 
 

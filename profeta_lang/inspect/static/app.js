@@ -329,7 +329,7 @@ function openSource(file, line, planId) {
     `<li${i + 1 === Number(line) ? ` class="here" data-testid="source-here"` : ""}><code>${esc(t) || " "}</code></li>`).join("")}</ol>`;
   // scroll the source box alone (scrollIntoView would move the whole page too)
   const here = $("source").querySelector(".here"), box = $("source");
-  if (here) box.scrollTop = here.offsetTop - box.offsetTop - box.clientHeight / 2;
+  if (here) box.scrollTop = here.offsetTop - box.clientHeight / 2;  // #source is the offsetParent
 }
 
 // The stage diagram, laid out on a circle: edges bend to their right, so that
