@@ -403,7 +403,9 @@ function connect() {
     if (data.type === "overview") onOverview(data);
   };
   ws.onclose = () => {
-    // the server went away or refused: poll until a new socket opens
+    // the server went away or refused: say so, and poll until a new socket opens
+    $("status").textContent = "disconnected: the inspector is not answering";
+    $("status").dataset.state = "ended";
     poll = setInterval(async () => {
       try { onOverview(await get("/api/overview")); clearInterval(poll); connect(); } catch (e) { /* still down */ }
     }, 1000);
