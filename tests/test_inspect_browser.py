@@ -7,6 +7,7 @@ PROFETA_SCREENSHOTS=DIR the forklift test saves full-page screenshots in DIR.
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -208,5 +209,56 @@ def test_ten_thousand_beliefs_stay_usable(open_page, tmp_path):
             "[data-testid=belief]", "bs => bs.map(b => b.dataset.text)"))
         page.fill("#belief-filter", "")
         expect(page.locator("[data-testid=group]")).to_have_count(10)
+    finally:
+        inspector.close()
+
+
+ALICE = """\
+option virtual_time = True
+belief go/0
+
++go() >> [ send("bob", "tell", "hello", 1), send("bob", "tell", "secret", 2) ]
+"""
+BOB = """\
+option virtual_time = True
+belief hello/1
+accept tell hello / 1
+
++hello("X") >> [ ]
+"""
+
+
+def test_a_system_shows_each_agent_and_the_messages_between_them(open_page, tmp_path):
+    from profeta_lang.agents.system import System
+
+    system = System()
+    paths = {}
+    for name, text in (("alice", ALICE), ("bob", BOB)):
+        paths[name] = tmp_path / f"{name}.pfa"
+        paths[name].write_text(text)
+        system.add(build_engine(load_program(str(paths[name])), clock=system.clock, default=False, name=name,
+                                reporter=lambda d: None))
+    inspector = Inspector(system, programs={k: str(v) for k, v in paths.items()}, paused=True, speed=0)
+    inspector.start()
+    try:
+        page = open_page(inspector)
+        expect = sync_api.expect
+        expect(page.locator("#agents li")).to_have_count(2, timeout=WAIT)
+        page.click("[data-testid=agent-alice]")
+        expect(page.locator("[data-testid=agent-alice]")).to_have_class(re.compile(r"\bselected\b"), timeout=WAIT)
+        page.fill("#command", "+go()")
+        page.press("#command", "Enter")
+        expect(page.locator("#command-ok")).to_contain_text("+go()", timeout=WAIT)
+        page.fill("#step-count", "3")
+        page.click("#step")
+        expect(page.locator("[data-testid=agent-bob] [data-testid=agent-cycle]")).to_have_text("3", timeout=WAIT)
+        expect(page.locator("[data-testid=message]")).to_have_count(2, timeout=WAIT)  # alice's two, out
+        page.click("[data-testid=agent-bob]")
+        hello = page.locator("[data-testid=belief][data-text='hello(1)']")
+        expect(hello).to_contain_text("from alice", timeout=WAIT)
+        dropped = page.locator("[data-testid=message].dropped")
+        expect(dropped).to_have_count(1)
+        expect(dropped).to_contain_text("secret(2)")
+        expect(page.locator("[data-testid=message]:not(.dropped)")).to_contain_text("hello(1)")
     finally:
         inspector.close()
