@@ -76,8 +76,18 @@ def _stage(page) -> str:
     return page.text_content("[data-testid=agent-forklift] [data-testid=agent-stage]")
 
 
+def _fresh_warehouse() -> None:
+    # the forklift's simulated world lives in its module: a forklift run earlier in this
+    # process (another test) left it with every pallet delivered
+    warehouse = sys.modules.get("warehouse")
+    if warehouse is not None:
+        warehouse.reset_world()
+
+
 def test_the_page_follows_pauses_steps_and_commands_a_running_forklift(open_page):
-    engine = build_engine(load_program(str(FORKLIFT)), name="forklift")
+    program = load_program(str(FORKLIFT))
+    _fresh_warehouse()
+    engine = build_engine(program, name="forklift")
     inspector = Inspector(engine, programs={"forklift": str(FORKLIFT)}, speed=10)
     inspector.start()
     try:
@@ -150,6 +160,7 @@ def test_the_page_follows_pauses_steps_and_commands_a_running_forklift(open_page
         expect(page.locator("[data-testid=agent-forklift] [data-testid=agent-stage]")).to_have_text("pick", timeout=WAIT)
     finally:
         inspector.close()
+        _fresh_warehouse()
 
 
 def test_a_recordings_timeline_scrubs_back_to_cycle_1(open_page, tmp_path):
@@ -158,6 +169,7 @@ def test_a_recordings_timeline_scrubs_back_to_cycle_1(open_page, tmp_path):
     done = subprocess.run([sys.executable, "-m", "profeta_lang.cli", "run", "-q", "--record", str(recording),
                            str(FORKLIFT), "--max-cycles", "300"], capture_output=True, env=env, cwd=ROOT, timeout=120)
     assert done.returncode == 124, done.stderr  # stopped by --max-cycles, as asked
+    _fresh_warehouse()
     inspector = inspect_recording(str(recording), str(FORKLIFT))
     try:
         agent = inspector.overview()["agents"][0]
@@ -178,6 +190,7 @@ def test_a_recordings_timeline_scrubs_back_to_cycle_1(open_page, tmp_path):
         expect(page.locator("#cycle")).to_have_text(str(agent["last_cycle"]), timeout=WAIT)
     finally:
         inspector.close()
+        _fresh_warehouse()
 
 
 def test_ten_thousand_beliefs_stay_usable(open_page, tmp_path):
