@@ -237,3 +237,126 @@ def test_an_engine_without_inspector_is_untouched(counter):
     assert "_cycle" in engine.__dict__
     insp.close()
     assert "_cycle" not in engine.__dict__ and not engine._observers
+
+
+def test_the_timeline_rebuilds_any_cycle_from_base_and_checkpoints():
+    from profeta_lang.inspect.timeline import Frame, Timeline
+
+    def frame(c, delta):
+        return Frame(c, float(c), None, False, delta, {}, [], [], None, [])
+
+    for limit in (None, 50):
+        t = Timeline(limit, {("a", (0,)): ("a", (0,), "belief", None)})
+        truth = {0: {("a", (0,))}}
+        held = {("a", (0,))}
+        for c in range(1, 2000):
+            delta = {("a", (c,)): ("a", (c,), "belief", None)}
+            if c % 3 == 0:
+                delta[("a", (c - 2,))] = None
+            t.append(frame(c, delta))
+            held = (held | {("a", (c,))}) - ({("a", (c - 2,))} if c % 3 == 0 else set())
+            truth[c] = set(held)
+        assert t._checkpoints or limit is not None  # made on the way (a short buffer folds them into its base)
+        first = t.first_cycle
+        for c in (first, first + 1, (first + 1999) // 2, 1998, 1999):
+            assert set(t.beliefs(c)) == truth[c], (limit, c)
+
+
+PACED = """
+belief rang/0
+reactor ring/0
+goal go/0
+go() >> [ after(1000, "ring") ]
++ring() >> [ +rang() ]
+achieve go()
+"""
+
+
+@pytest.mark.parametrize("speed", [1.0, 0])
+def test_a_paced_run_lets_virtual_time_pass_at_its_speed(tmp_path, speed):
+    engine, path = _engine(tmp_path, PACED)
+    insp = Inspector(engine, programs={"agent": path}, speed=speed)
+    insp.start()
+    if speed == 0:  # unpaced: the virtual clock jumps to the timer at once
+        assert insp.wait(10) == "idle"
+        assert "rang()" in _texts(insp.state("agent")) and insp.state("agent")["time"] >= 1000
+    else:  # real time: 1,000 virtual seconds are far away; a pause cuts the paced wait short
+        assert _until(lambda: insp.state("agent")["cycle"] >= 1)
+        assert insp.pause()["ok"] and not insp.running
+        s = insp.state("agent")
+        assert s["time"] < 1000 and "rang()" not in _texts(s)
+        assert s["timers"] == [{"name": "ring", "due": 1000.0, "every": None}]
+    insp.close()
+
+
+def test_a_command_after_an_idle_end_runs_again_and_failures_are_listed(tmp_path):
+    engine, path = _engine(tmp_path, COUNTER + 'reactor boom/0\n+boom() >> [ "X = 1 / 0" ]\n')
+    insp = Inspector(engine, programs={"agent": path}, speed=0)
+    insp.start()
+    assert insp.wait(10) == "idle"
+    assert insp.command("agent", "+ping()")["ok"]
+    assert _until(lambda: "pong()" in _texts(insp.state("agent")) and insp.overview()["ended"] == "idle")
+    assert insp.command("agent", "+boom()")["ok"]
+    assert _until(lambda: insp.state("agent")["diagnostics"] and insp.overview()["ended"] == "idle")
+    (diag,) = insp.state("agent")["diagnostics"]
+    assert diag["severity"] == "error" and "ZeroDivisionError" in diag["message"]
+    assert diag["file"] == path and diag["line"] == 9 and diag["plan"] == 3
+    assert insp.state("agent", diag["cycle"] - 1)["diagnostics"] == []  # those up to that cycle only
+    insp.close()
+
+
+def test_readers_on_another_thread_never_fail_while_the_run_runs(counter):
+    import threading
+
+    engine, insp = counter(limit=1500, buffer=50)
+    errors, reads = [], [0]
+
+    def read():
+        ended = None
+        while ended is None:  # at least one read, even when the run is over first
+            ended = insp.overview()["ended"]
+            try:
+                s = insp.state("agent")
+                json.dumps(s)
+                insp.beliefs("agent", name="c")
+                json.dumps(insp.overview())
+                reads[0] += 1
+            except Exception as exc:  # noqa: BLE001 - what the test looks for
+                errors.append(repr(exc))
+                return
+
+    reader = threading.Thread(target=read)
+    insp.start()
+    reader.start()
+    assert insp.wait(60) == "idle"
+    reader.join(10)
+    assert errors == [] and reads[0] > 0
+    assert _texts(insp.state("agent")) == ["c(1500)", "done(1500)"]
+    insp.close()
+
+
+def test_a_system_pauses_at_a_breakpoint_and_steps_by_rounds(tmp_path):
+    from profeta_lang.agents.system import System
+    from profeta_lang.core.clock import VirtualClock
+
+    clock = VirtualClock()
+    a, pa = _engine(tmp_path, COUNTER + 'believe c(0)\n+done("N") >> [ send("b", "tell", "got", "N") ]\n', name="a",
+                    clock=clock)
+    b, pb = _engine(tmp_path, 'belief got/1, seen/1\naccept tell got / 1\n+got("N") >> [ +seen("N") ]\n', name="b",
+                    clock=clock)
+    system = System(clock)
+    system.add(a)
+    system.add(b)
+    insp = Inspector(system, programs={"a": pa, "b": pb}, speed=0, paused=True)
+    insp.start()
+    plan = next(p["id"] for p in insp.static("b")["plans"] if p["trigger"] == "+got/1")
+    assert insp.set_breakpoint("b", plan)["ok"]
+    assert insp.resume()["ok"]
+    assert _until(lambda: insp.overview()["paused"])
+    ov = insp.overview()
+    assert ov["paused_at"]["agent"] == "b" and ov["ended"] is None
+    assert "seen(5)" in _texts(insp.state("b"))
+    cycles = [x["cycle"] for x in ov["agents"]]
+    assert insp.step()["ok"]
+    assert [x["cycle"] for x in insp.overview()["agents"]] == [c + 1 for c in cycles]  # one round: a cycle each
+    insp.close()

@@ -23,7 +23,7 @@ from typing import Any
 from ..engine.machine import Engine, RunResult
 from .state import belief_item, belief_text
 from .timeline import Frame
-from .watch import Watch, pacer
+from .watch import Pacer, Watch
 from .commands import Commands
 
 __all__ = ["Inspector", "MAX_BELIEFS"]
@@ -63,7 +63,7 @@ class Inspector:
         self.until_idle = until_idle
         self._lock = threading.Lock()  # the data: frames, logs, seq
         self._control = threading.RLock()  # the controls, one at a time
-        self._seq = 0
+        self._seq = [0]  # bumped by the watches with each frame, under _lock
         self._paused = bool(paused) or mode == "recording"
         self._pause_wanted = False
         self._paused_at: dict | None = None
@@ -73,20 +73,23 @@ class Inspector:
         self._done = threading.Event()
         self._cancel = threading.Event()  # cuts a pacing sleep short
         self._started = False
+        self.recording: dict | None = None  # set by inspect_recording
+        self._pacer = Pacer(self.clock, self.speed, self._cancel) if (
+            self.speed > 0 and getattr(self.clock, "virtual", False)) else None
         self.watches: dict[str, Watch] = {}
         for engine in engines:
-            w = Watch(engine, self._lock, buffer, self._frame_closed)
+            w = Watch(engine, self._lock, buffer, self._frame_closed, self._seq)
             w.attach()
             self.watches[engine.name] = w
-        self._commands = {name: Commands(w, self.programs.get(name), self._command_queued)
+        self._commands = {name: Commands(w, self.programs.get(name), self._command_queued, self._will_run)
                           for name, w in self.watches.items()}
 
     # ------------------------------------------------------------ frames (run thread)
 
-    def _frame_closed(self, watch: Watch, frame: Frame, hit: int | None) -> None:
+    def _frame_closed(self, watch: Watch, frame: Frame, hit: int) -> None:
+        """A breakpoint's plan was selected in ``frame``'s cycle: pause after it."""
         with self._lock:
-            self._seq += 1
-            if hit is not None and self._paused_at is None and self.mode == "live":
+            if self._paused_at is None and self.mode == "live":
                 self._paused_at = {"agent": watch.name, "cycle": frame.cycle, "plan": hit}
             else:
                 hit = None
@@ -98,7 +101,7 @@ class Inspector:
 
     def _bump(self) -> None:
         with self._lock:
-            self._seq += 1
+            self._seq[0] += 1
 
     # ------------------------------------------------------------ the run
 
@@ -119,9 +122,9 @@ class Inspector:
         self._cancel.clear()
         self._done.clear()
         self._paused = False
-        pace = None
-        if self.speed > 0 and getattr(self.clock, "virtual", False):
-            pace = pacer(self.clock, self.speed, self._cancel)
+        pace = self._pacer
+        if pace is not None:
+            pace.restart()
         target = self._run_system if self.system is not None else self._run_engine
         self._thread = threading.Thread(target=target, args=(pace,), name="profeta-inspect-run", daemon=True)
         self._bump()
@@ -146,8 +149,8 @@ class Inspector:
         outcome: str | None = None
         try:
             while not self._pause_wanted:
-                if pace is not None:
-                    pace()
+                if pace is not None and not pace():
+                    break  # paused during the paced wait: the round is left for later
                 result = system.run(max_rounds=1, stop_when_idle=self.until_idle)
                 if result is not RunResult.CYCLE_LIMIT and result is not RunResult.STOPPED:
                     outcome = result.value
@@ -160,6 +163,8 @@ class Inspector:
 
     def _finish(self, outcome: str | None) -> None:
         """The run thread ends: paused (stopped on request), or the run's outcome kept."""
+        for w in self.watches.values():
+            w.refresh()
         with self._lock:
             if outcome is None or (outcome == "stopped" and self._pause_wanted):
                 self._paused = True
@@ -168,7 +173,7 @@ class Inspector:
                 if outcome == "stopped":  # stopped from outside (engine.stop()): as good as paused
                     self._paused = True
                     self._ended = None
-            self._seq += 1
+            self._seq[0] += 1
         self._done.set()
 
     def wait(self, timeout: float | None = None) -> str | None:
@@ -216,7 +221,7 @@ class Inspector:
             self._stop_thread()
             with self._lock:
                 self._paused = True
-                self._seq += 1
+                self._seq[0] += 1
             return {"ok": True, "paused": True, "cycle": self._cycle_now()}
 
     def resume(self) -> dict:
@@ -268,10 +273,13 @@ class Inspector:
                             break
             except Exception as exc:  # noqa: BLE001 - never a traceback to the page
                 return {"ok": False, "error": f"the step stopped: {type(exc).__name__}: {exc}"}
+            finally:
+                for w in self.watches.values():
+                    w.refresh()
             with self._lock:
                 if outcome is not None:
                     self._ended = outcome
-                self._seq += 1
+                self._seq[0] += 1
             return {"ok": True, "cycle": self._cycle_now(), "ended": self._ended}
 
     def _refuse_run(self, what: str) -> dict | None:
@@ -288,6 +296,10 @@ class Inspector:
     def _cycle_now(self) -> int:
         with self._lock:
             return max((w.timeline.last_cycle or 0) for w in self.watches.values()) if self.watches else 0
+
+    def _will_run(self) -> bool:
+        """Whether queued input is taken without a step: the run runs, or ended idle (a command starts it)."""
+        return self.mode == "live" and (self.running or self._ended == "idle")
 
     def _command_queued(self) -> None:
         """A command queued input: a run that ended idle starts again to take it."""
@@ -324,7 +336,7 @@ class Inspector:
             breakpoints = set(watch.breakpoints)
             (breakpoints.add if on else breakpoints.discard)(pid)
             watch.breakpoints = breakpoints  # a new set: the run thread reads the old or the new, whole
-            self._seq += 1
+            self._seq[0] += 1
         return {"ok": True, "breakpoints": sorted(breakpoints)}
 
     def breakpoints(self) -> dict[str, list[int]]:
@@ -335,7 +347,12 @@ class Inspector:
     # ------------------------------------------------------------ what the page reads
 
     def overview(self) -> dict:
-        """The run's mode, state and clock, and each agent's stage, cycle and the cycles the timeline holds."""
+        """The run's mode, state and clock, and each agent's stage, cycle and the cycles the timeline holds.
+
+        ``buffer`` 0 means every cycle is kept (a recording); ``paused_at`` says
+        which breakpoint paused the run; a recording adds ``recording``
+        (its path, last cycle, whether it was cut short, its warnings).
+        """
         with self._lock:
             agents = []
             for name, w in self.watches.items():
@@ -349,9 +366,11 @@ class Inspector:
                    "paused": self._paused and self._ended is None, "ended": self._ended,
                    "clock": "virtual" if getattr(self.clock, "virtual", False) else "real", "speed": self.speed,
                    "buffer": self.buffer if self.buffer is not None else 0, "agents": agents,
-                   "paused_at": dict(self._paused_at) if self._paused_at else None, "seq": self._seq}
+                   "paused_at": dict(self._paused_at) if self._paused_at else None, "seq": self._seq[0]}
             if self._error:
                 out["error"] = self._error
+            if self.recording is not None:
+                out["recording"] = dict(self.recording)
             return out
 
     def _watch(self, agent: str) -> Watch:
