@@ -16,7 +16,7 @@ import sys
 
 # Importing a verb's module registers it; the order of these imports is the order in which
 # `profeta --help` lists the verbs.
-from . import check, run, graph, compile, interactive, fmt  # noqa: F401  # isort: skip
+from . import check, run, graph, compile, interactive, fmt, inspect  # noqa: F401  # isort: skip
 from .commands import COMMANDS, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
 from .load import sources_given
 from .output import stderr

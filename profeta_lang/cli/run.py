@@ -31,6 +31,7 @@ from .run_common import (
     program_digest,
     signal_exit,
 )
+from .run_inspect import add_inspect_options, check_inspect_args, run_inspected
 from .run_replay import run_replay
 from .run_system import run_system
 
@@ -79,6 +80,7 @@ def _configure_run(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-sensors", action="store_true",
                    help="with --replay: do not build the program's sensors at all (by default they are "
                         "polled, so a simulated world moves on, but what they return is replaced by the recording)")
+    add_inspect_options(p)
 
 
 def _agent_specs(files: list[str]) -> list[tuple[str | None, str]]:
@@ -96,6 +98,8 @@ def _agent_specs(files: list[str]) -> list[tuple[str | None, str]]:
 @command("run", "load, check and run a .pfa program, or Jason's .asl agents and .mas2j projects (several: a multi-agent system)", _configure_run)
 def cmd_run(args: argparse.Namespace) -> int:
     specs = _agent_specs(args.files)
+    if args.inspect is not None and _inspect_refused(args, specs):
+        return EXIT_USAGE
     if any(is_asl(path) for _, path in specs):
         if all(is_asl(path) for _, path in specs) and not (args.listen or args.connect):
             return run_asl(args, specs)
@@ -105,6 +109,17 @@ def cmd_run(args: argparse.Namespace) -> int:
     name, args.file = specs[0]
     args.name = args.name or name
     return _run_one(args)
+
+
+def _inspect_refused(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> bool:
+    """True (and said) when ``--inspect`` cannot go with this run."""
+    if any(is_asl(path) for _, path in specs):
+        stderr("profeta: --inspect does not show Jason's .asl agents yet: use `profeta repl agent.asl`, or --trace")
+        return True
+    if args.replay:
+        stderr(f"profeta: to inspect a recording: profeta inspect {args.replay} {specs[0][1]}")
+        return True
+    return check_inspect_args(args) is None
 
 
 def _run_one(args: argparse.Namespace) -> int:
@@ -214,9 +229,15 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
     max_cycles, timeout = limits["max_cycles"], limits["wall_timeout"]
     signals.arm_timeout(timeout)
     try:
-        outcome = engine.run(
-            max_cycles=max_cycles, until=args.until, wall_timeout=timeout, stop_when_idle=args.until_idle
-        )
+        if args.inspect is not None:  # the run in the inspector's thread, this one serving the page's address
+            outcome = run_inspected(args, engine, {engine.name: path}, signals, dict(
+                max_cycles=max_cycles, until=args.until, wall_timeout=timeout, stop_when_idle=args.until_idle))
+            if isinstance(outcome, int):
+                return outcome
+        else:
+            outcome = engine.run(
+                max_cycles=max_cycles, until=args.until, wall_timeout=timeout, stop_when_idle=args.until_idle
+            )
     except KeyboardInterrupt:
         outcome = RunResult.INTERRUPTED
     except BaseException as exc:  # noqa: BLE001 - an engine bug: said in one line, the files still finished

@@ -135,8 +135,17 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
         with SignalStop(system) as signals:
             signals.arm_timeout(limits["wall_timeout"])
             try:
-                outcome = system.run(max_rounds=limits["max_cycles"], until=args.until,
-                                     wall_timeout=limits["wall_timeout"])
+                if getattr(args, "inspect", None) is not None:  # the run in the inspector's thread (run_inspect.py)
+                    from .run_inspect import run_inspected
+
+                    outcome = run_inspected(args, system, {agent: path for agent, path, _ in loaded}, signals,
+                                            dict(max_cycles=limits["max_cycles"], until=args.until,
+                                                 wall_timeout=limits["wall_timeout"]))
+                    if isinstance(outcome, int):
+                        return outcome
+                else:
+                    outcome = system.run(max_rounds=limits["max_cycles"], until=args.until,
+                                         wall_timeout=limits["wall_timeout"])
             finally:
                 signals.disarm()
                 system.shutdown()
