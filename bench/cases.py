@@ -281,6 +281,7 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict, jason_sizes: dict | 
 
     cases.append(Case("W8", "W8", {"ours": ("w8_forklift", "ours", sizes["W8"])}, w8))
     cases.append(_waits_case(sizes, jason_sizes))
+    cases.extend(_inspect_cases())
     cases.extend(_message_cases(sizes))
     cases.extend(_ros_cases(sizes))
     return cases
@@ -313,6 +314,27 @@ def _waits_case(sizes: dict, jason_sizes: dict) -> Case:
         return row
 
     return Case("W12", "W12", {"ours": ("w12_waits", "ours", n), **_jason_calls("w12", jn)}, w12, (), JASON_CALLS)
+
+
+def _inspect_cases() -> list[Case]:
+    """W13: the forklift with the inspector attached and its page read ten times a second; needs the inspect extra."""
+    import importlib.util
+
+    if importlib.util.find_spec("starlette") is None or importlib.util.find_spec("uvicorn") is None:
+        return []
+
+    def w13(r: dict) -> dict:
+        o = r["ours"]
+        return {
+            "size": f"default scenario, {_n(o['cycles'])} cycles, page read {_n(o['reads'])} times, "
+                    f"buffer {_n(o['buffer'])}",
+            "ours": f"{o['seconds']:.2f} s inspected vs {o['plain_s']:.2f} s plain = {o['ratio']:.2f}x",
+            "peak": _mb(o),
+            "target": "<= 1.5x",
+            "met": o["ratio"] <= 1.5,
+        }
+
+    return [Case("W13", "W13", {"ours": ("w13_inspect", "ours", 1000)}, w13)]
 
 
 def _ros_cases(sizes: dict) -> list[Case]:
