@@ -14,9 +14,14 @@ from pathlib import Path
 
 import pytest
 
-pytest.importorskip("starlette")
-pytest.importorskip("uvicorn")
-sync_api = pytest.importorskip("playwright.sync_api")
+if os.environ.get("CI") == "true":  # CI installs the extras and Chromium (.ci/run): there they must run
+    import playwright.sync_api as sync_api  # noqa: F401
+    import starlette  # noqa: F401
+    import uvicorn  # noqa: F401
+else:
+    pytest.importorskip("starlette")
+    pytest.importorskip("uvicorn")
+    sync_api = pytest.importorskip("playwright.sync_api")
 
 from profeta_lang.inspect import Inspector, inspect_recording  # noqa: E402
 from profeta_lang.inspect.server import serve  # noqa: E402
@@ -36,6 +41,8 @@ WAIT = 20_000  # ms: what a slow machine may need, never what the test expects
 @pytest.fixture(scope="module")
 def chromium():
     if not CHROMIUM.exists():
+        if os.environ.get("CI") == "true":
+            pytest.fail("CI must run the browser tests: no Chromium at /usr/bin/chromium (apt-get install chromium)")
         pytest.skip("the browser tests need Chromium, no Chromium at /usr/bin/chromium: apt-get install chromium")
     with sync_api.sync_playwright() as p:
         browser = p.chromium.launch(executable_path=str(CHROMIUM), args=ARGS)

@@ -53,13 +53,13 @@ def cmd_inspect(args: argparse.Namespace) -> int:
     from ..replay import ReplayError
 
     try:
-        inspector = inspect_recording(args.recording, args.file, sensors=not args.no_sensors,
-                                      warn=None if args.quiet else stderr)
+        inspector = inspect_recording(args.recording, args.file, sensors=not args.no_sensors)
     except ReplayError as exc:
         stderr(f"profeta: {exc.message}")
         return EXIT_LOAD
-    if inspector is None:  # the program did not load: its diagnostics were said
-        return EXIT_LOAD
+    if not args.quiet:
+        for warning in (inspector.recording or {}).get("warnings", ()):
+            stderr(f"profeta: warning: {warning}")
     try:
         served = serve(inspector, host=host, port=port, token=args.token)
     except InspectError as exc:

@@ -64,13 +64,13 @@ def is_loopback(host: str) -> bool:
 
 def inspector_missing() -> bool:
     """True (and said) when the inspect extra is not installed."""
-    try:
-        import starlette  # noqa: F401
-        import uvicorn  # noqa: F401
-    except ImportError:
-        stderr(f"profeta: --inspect needs the inspect extra: {EXTRA_HINT}")
-        return True
-    return False
+    import importlib.util
+
+    # (looked up, not imported: the web libraries belong to the inspector's server alone)
+    if all(importlib.util.find_spec(name) is not None for name in ("starlette", "uvicorn")):
+        return False
+    stderr(f"profeta: --inspect needs the inspect extra: {EXTRA_HINT}")
+    return True
 
 
 def check_inspect_args(args: argparse.Namespace) -> tuple[str, int] | None:
@@ -108,7 +108,7 @@ def run_inspected(args: argparse.Namespace, target: Any, programs: dict[str, str
 
     host, port = inspect_address(args.inspect)  # (checked by check_inspect_args)
     inspector = Inspector(target, programs=programs, buffer=args.inspect_buffer, speed=args.inspect_speed,
-                          paused=args.inspect_paused, run=run)
+                          paused=args.inspect_paused, limits=run)
     try:
         served = serve(inspector, host=host, port=port, token=args.inspect_token)
     except InspectError as exc:
@@ -119,13 +119,22 @@ def run_inspected(args: argparse.Namespace, target: Any, programs: dict[str, str
     try:
         outcome = None
         inspector.start()
-        while outcome is None and signals.signum is None:
-            outcome = inspector.wait(timeout=0.2)
-        if signals.signum is not None:  # Ctrl-C or SIGTERM: the run stops, the page with it
-            inspector.close()
+        try:
+            while outcome is None and signals.signum is None:
+                outcome = inspector.wait(timeout=0.2)
+                if outcome is None and not inspector.running:  # paused: nothing to join, so no busy loop
+                    time.sleep(0.1)
+        except KeyboardInterrupt:  # the signal handler's way out of a wait: signals.signum says which
+            pass
+        if signals.signum is not None and not inspector.overview().get("ended"):
+            inspector.close()  # Ctrl-C or SIGTERM during the run: it stops, the page with it
             return RunResult.INTERRUPTED
-        linger(served.url, outcome, signals)
-        return _result(outcome)
+        if signals.signum is None:
+            linger(served.url, outcome, signals)
+        else:  # the signal came just as the run ended by itself: that end stands
+            signals.signum = None
+        # (a command from the page may have run it again meanwhile: how it ended last counts)
+        return _result(inspector.overview().get("ended") or outcome)
     finally:
         inspector.close()
         served.close()

@@ -17,6 +17,7 @@ after the cycle whose PLAN event selected its plan.
 from __future__ import annotations
 
 import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +26,7 @@ from .state import belief_item, belief_text
 from .timeline import Frame
 from .watch import Pacer, Watch
 from .commands import Commands
+from .limits import RunLimits
 
 __all__ = ["Inspector", "MAX_BELIEFS"]
 
@@ -48,11 +50,16 @@ class Inspector:
         until_idle: the run ends when nothing is left to do (a command then starts it again).
         mode: ``"live"``, or ``"recording"`` (:func:`~profeta_lang.inspect.recorded.inspect_recording`:
             no run thread, every frame already there; step and resume are refused).
+        limits: the run's limits, as ``profeta run`` gives them: ``max_cycles`` (a System: rounds),
+            ``until`` (the clock's time) and ``wall_timeout`` (seconds of running, pauses left out),
+            each counted over the whole run, however often it is paused and resumed.
     """
 
     def __init__(self, target: Any, *, programs: dict[str, str] | None = None, buffer: int | None = 1000,
-                 speed: float = 1.0, paused: bool = False, until_idle: bool = True, mode: str = "live"):
+                 speed: float = 1.0, paused: bool = False, until_idle: bool = True, mode: str = "live",
+                 limits: dict | None = None):
         self.target = target
+        self._rounds = 0  # a System's rounds run, for its limits' max_cycles
         self.system = None if isinstance(target, Engine) else target
         engines = [target] if self.system is None else list(target.agents)
         self.clock = engines[0].clock if engines else target.clock
@@ -76,6 +83,8 @@ class Inspector:
         self.recording: dict | None = None  # set by inspect_recording
         self._pacer = Pacer(self.clock, self.speed, self._cancel) if (
             self.speed > 0 and getattr(self.clock, "virtual", False)) else None
+        self._first_cycle = engines[0].cycle if engines else 0
+        self.limits = RunLimits(limits, self.clock)
         self.watches: dict[str, Watch] = {}
         for engine in engines:
             w = Watch(engine, self._lock, buffer, self._frame_closed, self._seq)
@@ -135,23 +144,32 @@ class Inspector:
         watch = self.watches[engine.name]
         watch.pace = pace
         outcome: str | None = None
+        began = time.monotonic()
         try:
-            outcome = engine.run(stop_when_idle=self.until_idle).value
+            left = self.limits.left(engine.cycle - self._first_cycle)
+            outcome = left if isinstance(left, str) else engine.run(stop_when_idle=self.until_idle, **left).value
         except BaseException as exc:  # noqa: BLE001 - an engine bug ends the run, said in overview()
             self._error = f"the run stopped: {type(exc).__name__}: {exc}"
             outcome = "aborted"
         finally:
+            self.limits.ran_s += time.monotonic() - began
             watch.pace = None
             self._finish(outcome)
 
     def _run_system(self, pace: Any) -> None:
         system = self.system
         outcome: str | None = None
+        began = time.monotonic()
         try:
             while not self._pause_wanted:
                 if pace is not None and not pace():
                     break  # paused during the paced wait: the round is left for later
-                result = system.run(max_rounds=1, stop_when_idle=self.until_idle)
+                left = self.limits.left(self._rounds, time.monotonic() - began)
+                if isinstance(left, str):
+                    outcome = left
+                    break
+                result = system.run(max_rounds=1, stop_when_idle=self.until_idle, until=left.get("until"))
+                self._rounds += 1
                 if result is not RunResult.CYCLE_LIMIT and result is not RunResult.STOPPED:
                     outcome = result.value
                     break
@@ -159,6 +177,7 @@ class Inspector:
             self._error = f"the run stopped: {type(exc).__name__}: {exc}"
             outcome = "aborted"
         finally:
+            self.limits.ran_s += time.monotonic() - began
             self._finish(outcome)
 
     def _finish(self, outcome: str | None) -> None:
