@@ -34,6 +34,7 @@ stage("busy")
 """
 
 LOCAL = ("127.0.0.1", 50000)
+BASE = "http://127.0.0.1:8765"  # a loopback Host, as a browser on this machine sends it
 
 
 @pytest.fixture
@@ -49,7 +50,7 @@ def inspector(tmp_path):
 
 @pytest.fixture
 def client(inspector):
-    with TestClient(make_app(inspector), client=LOCAL) as c:
+    with TestClient(make_app(inspector), client=LOCAL, base_url=BASE) as c:
         yield c
 
 
@@ -126,7 +127,7 @@ def test_a_breakpoint_set_from_the_page_is_listed(client):
 
 
 def test_the_websocket_pushes_the_overview_when_it_moves(client):
-    with client.websocket_connect("/ws") as ws:
+    with client.websocket_connect("/ws", headers={"host": "127.0.0.1:8765"}) as ws:
         first = ws.receive_json()
         assert first["type"] == "overview" and first["agents"][0]["name"] == "small"
         client.post("/api/control", json={"do": "step"})
@@ -137,10 +138,10 @@ def test_the_websocket_pushes_the_overview_when_it_moves(client):
 def test_without_a_token_only_the_loopback_is_served(inspector):
     app = make_app(inspector)
     for host in ("127.0.0.1", "127.8.9.10", "::1"):
-        with TestClient(app, client=(host, 1)) as c:
+        with TestClient(app, client=(host, 1), base_url=BASE) as c:
             assert c.get("/api/overview").status_code == 200, host
     for host in ("10.0.0.5", "192.168.1.2", "testclient"):
-        with TestClient(app, client=(host, 1)) as c:
+        with TestClient(app, client=(host, 1), base_url=BASE) as c:
             assert c.get("/api/overview").status_code == 403, host
             assert c.get("/").status_code == 403
             with pytest.raises(WebSocketDisconnect):
@@ -194,3 +195,39 @@ def test_serve_listens_before_it_returns(inspector):
         assert httpx.get(base + "api/overview").status_code == 403
     finally:
         served.close()
+
+
+def test_a_page_of_another_site_or_a_rebound_name_gets_nothing():
+    # A web page elsewhere in the user's browser may post to 127.0.0.1: its Origin gives it away;
+    # a DNS name rebound to 127.0.0.1 arrives with its own Host.
+    from profeta_lang.core.clock import VirtualClock
+    from profeta_lang.engine import Engine
+    from profeta_lang.inspect import Inspector
+    from profeta_lang.inspect.server import serve
+
+    inspector = Inspector(Engine(VirtualClock(), name="a"), paused=True)
+    served = serve(inspector, port=0)
+    try:
+        import http.client
+        from urllib.parse import urlsplit
+
+        where = urlsplit(served.url)
+
+        def ask(method: str, headers: dict) -> int:
+            conn = http.client.HTTPConnection(where.hostname, where.port, timeout=10)
+            body = b'{"do": "resume"}' if method == "POST" else None
+            conn.request(method, "/api/control" if method == "POST" else "/api/overview", body=body,
+                         headers={"Content-Type": "application/json", **headers})
+            status = conn.getresponse().status
+            conn.close()
+            return status
+
+        own = f"{where.hostname}:{where.port}"
+        assert ask("GET", {}) == 200
+        assert ask("GET", {"Origin": f"http://{own}"}) == 200  # the page itself
+        assert ask("POST", {"Origin": "http://evil.example"}) == 403
+        assert ask("GET", {"Host": f"rebound.example:{where.port}"}) == 403
+        assert inspector.overview()["paused"] is True  # nothing of that reached the run
+    finally:
+        served.close()
+        inspector.close()

@@ -8,7 +8,10 @@ its lock: nothing here reads a live engine.
 
 Security: without a token only clients on the loopback (127.0.0.0/8, ::1) are served,
 and a non-loopback ``host`` is refused; with a token every request and the WebSocket
-must carry it (``?token=`` or the ``X-Inspect-Token`` header), else 403.
+must carry it (``?token=`` or the ``X-Inspect-Token`` header), else 403. A request
+that another site's page makes (an ``Origin`` other than the page's own) is refused
+in any case, and without a token so is one whose ``Host`` is not a loopback name or
+address (a DNS name rebound to 127.0.0.1).
 """
 from __future__ import annotations
 
@@ -65,9 +68,16 @@ class _Guard:
         self.token = token
 
     def _allowed(self, scope: dict) -> bool:
+        headers = dict(scope.get("headers") or ())
+        host = headers.get(b"host", b"").decode("latin-1")
+        origin = headers.get(b"origin")
+        if origin is not None and origin.decode("latin-1").partition("://")[2].rstrip("/") != host:
+            return False  # another site's page in the user's browser (a cross-site POST or WebSocket)
         if self.token is None:
             client = scope.get("client")
-            return _is_loopback(client[0] if client else None)
+            name = host.rpartition(":")[0] if host.count(":") == 1 or host.endswith("]") else host
+            # the Host a loopback name or address too: a DNS name rebound to 127.0.0.1 gets nothing
+            return _is_loopback(client[0] if client else None) and (not host or _is_loopback(name.strip("[]")))
         given = None
         for key, value in scope.get("headers") or ():
             if key == b"x-inspect-token":
