@@ -34,10 +34,10 @@ class Case:
 # ---------------------------------------------------------------- sizes
 
 DEFAULT = {"W1": 1_000_000, "W2": 10_000, "W2L": 100_000, "W3": 100_000, "W4": 100_000, "W5": 100_000, "W6": 1_000, "W7": 10_000, "W8": 1,
-           "W9": 100_000, "W10": 1_000, "W11": 2_000, "W12": 1_000}
+           "W9": 100_000, "W10": 1_000, "W11": 2_000, "W12": 1_000, "W13": 3}
 DEFAULT_PEER = {"W1": 100_000, "W2": 10_000, "W3a": 100_000, "W3b": 10_000}
 TINY = {"W1": 200, "W2": 20, "W2L": 40, "W3": 200, "W4": 200, "W5": 200, "W6": 20, "W7": 40, "W8": 1, "W9": 200, "W10": 20, "W11": 20,
-        "W12": 50}
+        "W12": 50, "W13": 1}
 TINY_PEER = {"W1": 200, "W2": 20, "W3a": 200, "W3b": 200}
 # Jason's W3b is quadratic in the queued events (bench/README.md): 100,000 would
 # take a quarter of an hour, so it runs at 10,000 like python-agentspeak's.
@@ -281,7 +281,7 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict, jason_sizes: dict | 
 
     cases.append(Case("W8", "W8", {"ours": ("w8_forklift", "ours", sizes["W8"])}, w8))
     cases.append(_waits_case(sizes, jason_sizes))
-    cases.extend(_inspect_cases())
+    cases.extend(_inspect_cases(sizes))
     cases.extend(_message_cases(sizes))
     cases.extend(_ros_cases(sizes))
     return cases
@@ -316,7 +316,7 @@ def _waits_case(sizes: dict, jason_sizes: dict) -> Case:
     return Case("W12", "W12", {"ours": ("w12_waits", "ours", n), **_jason_calls("w12", jn)}, w12, (), JASON_CALLS)
 
 
-def _inspect_cases() -> list[Case]:
+def _inspect_cases(sizes: dict) -> list[Case]:
     """W13: the forklift with the inspector attached and its page read ten times a second; needs the inspect extra."""
     import importlib.util
 
@@ -327,14 +327,14 @@ def _inspect_cases() -> list[Case]:
         o = r["ours"]
         return {
             "size": f"default scenario, {_n(o['cycles'])} cycles, page read {_n(o['reads'])} times, "
-                    f"buffer {_n(o['buffer'])}",
+                    f"buffer {_n(o['buffer'])}, fastest of {o['runs']}",
             "ours": f"{o['seconds']:.2f} s inspected vs {o['plain_s']:.2f} s plain = {o['ratio']:.2f}x",
             "peak": _mb(o),
             "target": "<= 1.5x",
             "met": o["ratio"] <= 1.5,
         }
 
-    return [Case("W13", "W13", {"ours": ("w13_inspect", "ours", 1000)}, w13)]
+    return [Case("W13", "W13", {"ours": ("w13_inspect", "ours", sizes.get("W13", 3))}, w13)]
 
 
 def _ros_cases(sizes: dict) -> list[Case]:

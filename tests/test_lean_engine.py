@@ -109,7 +109,7 @@ def test_engine_lists_are_its_own_after_the_first_item() -> None:
         pass
 
     a.add_observer(fn)
-    assert a._observers == [fn] and not b._observers
+    assert a._observers == (fn,) and not b._observers
     a.remove_observer(fn)
     assert not a._observers
     with pytest.raises(ValueError):

@@ -3,7 +3,7 @@
 The run goes unpaced (``speed=0``) while a client reads what the page reads,
 the overview and the agent's state, ten times a second over HTTP, as the page
 does while it follows a run. Reports the run's wall time beside the same run
-without an inspector (W8's), their ratio and the peak memory; the inspector
+without an inspector (W8's), the fastest of three each, their ratio and the peak memory; the inspector
 holds the last ``buffer`` cycles, so the memory stays bounded whatever the
 run's length.
 """
@@ -25,8 +25,9 @@ from .w8_forklift import _reset_world
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def ours(buffer: int = 1000) -> dict:
-    """The forklift without and then with the inspector (its page polled); both runs' wall times."""
+def ours(runs: int = 3, buffer: int = 1000) -> dict:
+    """The forklift without and with the inspector (its page polled), ``runs`` times each, alternated; the
+    fastest of each (a shared host's noise is larger than the difference measured)."""
     from profeta_lang.core.clock import VirtualClock
     from profeta_lang.engine import Engine, RunResult
     from profeta_lang.inspect import Inspector
@@ -35,8 +36,8 @@ def ours(buffer: int = 1000) -> dict:
 
     path = ROOT / "programs" / "forklift.pfa"
     os.environ.pop("PROFETA_SCENARIO", None)
-    times = {}
-    for inspected in (False, True):
+    times: dict[str, float] = {}
+    for inspected in (False, True) * runs:
         _reset_world()
         with contextlib.redirect_stdout(io.StringIO()) as out:
             program = load_program(str(path))
@@ -66,7 +67,8 @@ def ours(buffer: int = 1000) -> dict:
         if value != RunResult.HALTED.value or engine.exit_status != 0:
             raise AssertionError(f"the forklift run ended {outcome} with status {engine.exit_status}:\n"
                                  f"{out.getvalue()[-2000:]}")
-        times["inspected" if inspected else "plain"] = run_s
+        key = "inspected" if inspected else "plain"
+        times[key] = min(times.get(key, run_s), run_s)
     return {
         "seconds": times["inspected"],
         "plain_s": times["plain"],
@@ -74,6 +76,7 @@ def ours(buffer: int = 1000) -> dict:
         "cycles": cycles,
         "reads": reads[0],
         "buffer": buffer,
+        "runs": runs,
     }
 
 

@@ -7,9 +7,9 @@ JSON lines) live elsewhere; this module only defines the data.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from enum import Enum
-from typing import Any
+from types import MappingProxyType
+from typing import Any, NamedTuple
 
 __all__ = ["TraceKind", "TraceEvent"]
 
@@ -61,11 +61,18 @@ class TraceKind(Enum):
     """``halt()`` ran."""
 
 
-@dataclass(frozen=True, slots=True)
-class TraceEvent:
-    """One trace event: its kind, the cycle number, the engine-clock time and its data."""
+_NO_DATA: Any = MappingProxyType({})  # an event made without data: an empty mapping nobody can fill
+
+
+class TraceEvent(NamedTuple):
+    """One trace event: its kind, the cycle number, the engine-clock time and its data.
+
+    Immutable, and a named tuple rather than a frozen dataclass: an observed engine
+    makes one for every decision, and a frozen dataclass takes three times as long to
+    build (the inspector's cost on the forklift, bench W13).
+    """
 
     kind: TraceKind
     cycle: int
     time: float
-    data: dict[str, Any] = field(default_factory=dict)
+    data: dict[str, Any] = _NO_DATA  # type: ignore[assignment]  # (the engine gives each event a dict of its own)

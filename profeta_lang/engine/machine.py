@@ -171,7 +171,7 @@ class Engine(Loading, Inputs, Timers, Sensing, Selection, Beliefs, Intentions, W
         self._runner: int | None = None  # the thread in run(), while one is
         self._stopping = False  # stop() was asked: read by the cycle loop (a plain flag is cheaper than _stop)
         self._halted = False
-        self._observers: list[Callable[[TraceEvent], None]] | tuple = ()
+        self._observers: tuple[Callable[[TraceEvent], None], ...] = ()  # replaced, never changed (add_observer)
         self._kinds: dict[str, BeliefKind] = DEFAULT_KINDS  # shared until its first change (_own_kinds)
         self._async_pending = 0
         self._executor: Any = None

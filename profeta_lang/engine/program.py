@@ -121,11 +121,15 @@ class Loading:
 
     def add_observer(self, fn: Callable[[TraceEvent], None]) -> None:
         """Call ``fn`` with every :class:`~profeta_lang.core.trace.TraceEvent`."""
-        self._own_list("_observers").append(fn)
+        # A new tuple each time, never changed in place: _emit walks the one it finds without a copy,
+        # and an observer that adds or removes one meanwhile changes the next event's, not this one's.
+        self._observers = (*self._observers, fn)
 
     def remove_observer(self, fn: Callable[[TraceEvent], None]) -> None:
-        """Stop calling ``fn``."""
-        self._own_list("_observers").remove(fn)
+        """Stop calling ``fn`` (ValueError when it was not observing)."""
+        observers = list(self._observers)
+        observers.remove(fn)
+        self._observers = tuple(observers)
 
     def _own_kinds(self) -> dict[str, BeliefKind]:
         """The engine's belief-kinds table, made its own first if it is still a shared one."""

@@ -30,7 +30,7 @@ class Recovery:
     """R09-R12 for :class:`~profeta_lang.engine.Engine` (a mixin: the engine holds the state)."""
 
     _is: list[Intention]
-    _observers: list
+    _observers: tuple
 
     def _no_plan_for_goal(self, step: tuple, current: Intention, args: tuple) -> None:
         """R10: a goal step with no applicable plan is reported and the body goes on."""

@@ -69,7 +69,7 @@ class Reporting:
 
     def _emit(self, kind: TraceKind, **data: Any) -> None:
         event = TraceEvent(kind, self.cycle, self.clock.now(), data)
-        for fn in tuple(self._observers):
+        for fn in self._observers:  # (a tuple, replaced, never changed: add_observer)
             try:
                 fn(event)
             except KeyboardInterrupt:

@@ -218,12 +218,9 @@ class Watch:
         run stops (:meth:`refresh`).
         """
         engine = self.engine
-        changed = self._changed
-        delta = self._delta
-        if changed:
-            changed = {k: v for k, v in changed.items() if delta.get(k) is not None}
+        # (every key of _changed has a delta that is not None: _belief_removed takes it out of _changed)
         frame = Frame(engine.cycle, engine.clock.now() if time_of is None else time_of, engine.stage,
-                      engine._halted, delta, changed, self._removed,
+                      engine._halted, self._delta, self._changed, self._removed,
                       event_items(engine) if engine._eq else _NONE,
                       self._decision, intention_items(engine, self.plans) if (engine._is or engine._waiting) else _NONE)
         hit = self._hit
