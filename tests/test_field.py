@@ -268,3 +268,17 @@ def test_a_stop_that_could_not_wake_the_idle_wait_is_seen_within_a_slice():
     time.sleep(0.2)  # idle, waiting for input with no timeout
     engine._stopping = True  # what interrupt() does when the wake-up's lock was taken
     assert done.wait(_WAIT_SLICE * 10), "the idle wait never looked at the stop flag"
+
+
+def test_an_output_that_closes_ends_the_run_quietly_and_finishes_the_recording(tmp_path):
+    # `profeta run forklift.pfa | head -3`: once head has gone, every line the world printed failed,
+    # the scanner's action with it, and the robot limped on for half an hour with nobody reading.
+    recording = tmp_path / "run.jsonl"
+    forklift = Path(__file__).parents[1] / "programs" / "forklift.pfa"
+    proc = _start(["run", "--record", str(recording), str(forklift)], _env(tmp_path))
+    assert proc.stdout.readline()  # the first line of the run's log: then the reader goes away
+    proc.stdout.close()
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 141, err  # 128 + SIGPIPE, as a Unix tool ends in a closed pipe
+    assert err == ""  # no error from each print that found the pipe gone
+    assert json.loads(recording.read_text().splitlines()[-1])["outcome"] == "interrupted"

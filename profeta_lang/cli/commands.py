@@ -15,6 +15,7 @@ Exit codes:
 4    runtime abort: the engine stopped on an unexpected exception
 124  ``run``: a cycle or wall-time limit was reached before ``halt()``
 130  interrupted (Ctrl-C, SIGINT)
+141  ``run``: its standard output closed (``profeta run prog.pfa | head``): stopped quietly, its files finished
 143  terminated (SIGTERM): the program stopped and its files were finished, as on Ctrl-C
 ==== =====================================================================
 """

@@ -51,6 +51,8 @@ def signal_exit(signals: Any) -> int | None:
     from ..launch.signals import SignalStop, exit_code_for
 
     sys.stdout.flush()
+    if signals.signum == signal.SIGPIPE:  # nobody reads the output any more: ended quietly, as Unix tools end
+        return exit_code_for(signal.SIGPIPE)
     if signals.signum not in SignalStop._HANDLED:
         return None
     stderr("profeta: interrupted" if signals.signum == signal.SIGINT else "profeta: terminated (SIGTERM)")

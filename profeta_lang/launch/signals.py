@@ -12,6 +12,12 @@ process at once.
 A wall-clock limit is kept the same way: an alarm shortly after the limit
 interrupts user code that blocks past it (the engine itself looks at the
 limit between steps).
+
+A standard output that closes (``profeta run prog.pfa | head``) ends the run the
+same way, as it ends any Unix tool: the first write that finds the pipe gone
+stops the engine (``signum`` is then ``SIGPIPE``), later writes go nowhere, and
+the files are finished; without this every action and sensor that prints would
+fail from then on and the program would limp on with nobody to read it.
 """
 
 from __future__ import annotations
@@ -49,10 +55,14 @@ class SignalStop:
         self._armed = True
         self._saved: dict[int, Any] = {}
         self._active = False
+        self._stdout: Any = None  # sys.stdout before the guard
 
     def __enter__(self) -> "SignalStop":
         if threading.current_thread() is not threading.main_thread():
             return self  # signals reach the main thread only: nothing to install
+        if not isinstance(sys.stdout, _PipeGuard):
+            self._stdout = sys.stdout
+            sys.stdout = _PipeGuard(sys.stdout, self._pipe_closed)
         for sig in self._HANDLED + (signal.SIGALRM,):
             try:
                 self._saved[sig] = signal.signal(sig, self._handle)
@@ -90,7 +100,16 @@ class SignalStop:
         # interrupt(None) stops without raising, and without a blocking set in the handler.
         self.engine.interrupt(frame if self._armed else None)
 
+    def _pipe_closed(self) -> None:
+        """The reader of standard output went away: stop as on a signal (see the module's docstring)."""
+        if self.signum is None:
+            self.signum = signal.SIGPIPE
+        self.engine.interrupt(None)
+
     def __exit__(self, *exc: Any) -> None:
+        if self._stdout is not None:
+            sys.stdout = self._stdout
+            self._stdout = None
         self.disarm()
         for sig, old in self._saved.items():
             try:
@@ -99,3 +118,39 @@ class SignalStop:
                 pass
         self._saved.clear()
         self._active = False
+
+
+class _PipeGuard:
+    """``sys.stdout`` while a program runs: what it writes goes through, until the pipe is found closed."""
+
+    def __init__(self, stream: Any, closed: Any):
+        self._stream = stream
+        self._closed = closed
+        self._gone = False
+
+    def _lost(self) -> None:
+        if not self._gone:
+            self._gone = True
+            try:  # the interpreter's own flush at exit would fail (and say so) on the closed pipe
+                os.dup2(os.open(os.devnull, os.O_WRONLY), self._stream.fileno())
+            except (OSError, ValueError, AttributeError):
+                pass
+            self._closed()
+
+    def write(self, text: str) -> int:
+        if not self._gone:
+            try:
+                return self._stream.write(text)
+            except BrokenPipeError:
+                self._lost()
+        return len(text)
+
+    def flush(self) -> None:
+        if not self._gone:
+            try:
+                self._stream.flush()
+            except BrokenPipeError:
+                self._lost()
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)

@@ -381,6 +381,10 @@ class AslAgent(HotCycle, Library, Steps, Failures):
                 self._atomic = it
             self.running.append(it)
             return
+        self._none_applies(ev, relevant)
+
+    def _none_applies(self, ev: Event, relevant: bool) -> None:
+        """No plan for ``ev`` applied: Jason's message says whether some was relevant (R-J3)."""
         if not relevant:
             self._no_plan(ev, "no_relevant", "Found a goal for which there is no relevant plan:")
         else:

@@ -178,10 +178,7 @@ class HotCycle:
                 self._atomic = it
             self.running.append(it)
             return
-        if not relevant:
-            self._no_plan(ev, "no_relevant", "Found a goal for which there is no relevant plan:")
-        else:
-            self._no_plan(ev, "no_applicable", "Found a goal for which there is no applicable plan:")
+        self._none_applies(ev, relevant)
 
 
 def run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None) -> tuple[int, bool, bool | None]:
