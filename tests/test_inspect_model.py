@@ -360,3 +360,35 @@ def test_a_system_pauses_at_a_breakpoint_and_steps_by_rounds(tmp_path):
     assert insp.step()["ok"]
     assert [x["cycle"] for x in insp.overview()["agents"]] == [c + 1 for c in cycles]  # one round: a cycle each
     insp.close()
+
+
+def test_async_actions_in_flight_are_listed_while_they_run():
+    import threading
+
+    from profeta_lang import AsyncAction, Engine, Reactor, defining
+
+    release = threading.Event()
+
+    class slow(AsyncAction):
+        def execute(self):
+            release.wait(10)
+
+    class go(Reactor):
+        pass
+
+    engine = Engine(name="agent", reporter=lambda d: None)  # real clock: the action runs on a worker
+    with defining(engine):
+        +go() >> [slow()]
+    insp = Inspector(engine, speed=0, until_idle=False)
+    try:
+        insp.start()
+        engine.assert_belief(go())
+        assert _until(lambda: insp.state("agent")["actions"])
+        [action] = insp.state("agent")["actions"]
+        assert action["name"] == "slow" and action["awaited"] is False
+        release.set()
+        assert _until(lambda: not insp.state("agent")["actions"])
+    finally:
+        release.set()
+        insp.close()
+    assert engine._in_flight == {}  # what the engine kept while observed is gone with the action

@@ -106,6 +106,7 @@ class Engine(Loading, Inputs, Timers, Sensing, Selection, Beliefs, Intentions, W
     _asked: dict[str, tuple[str, int]] = NO_ENTRIES  # ids of this agent's asks waiting for an answer
     _msg_seq = 0
     _async_lock: Any = None  # guards _async_pending; made with the first AsyncAction's pool
+    _in_flight: dict | None = None  # AsyncActions running while observed: token -> (name, since, awaited), under _async_lock
     _timer_seq = 0  # R17: the timers' order of making, for equal due times
     # The stop of the sensor threads: the shared SET_EVENT until a run starts threads
     # (_start_sensor_threads makes each run's own when it finds it set; nothing clears it).

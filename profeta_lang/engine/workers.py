@@ -90,8 +90,16 @@ class Workers:
             if self._async_lock is None:  # made once, on the engine's thread, before any worker reads it
                 self._async_lock = threading.Lock()
             self._executor = _Pool(_WORKERS)
+        flight = None
+        if self._observers:  # listed while someone observes (the inspector's actions in flight), else nothing kept
+            if self._in_flight is None:
+                self._in_flight = {}
+            flight = object()
+            entry = (getattr(action, "name", None) or type(action).__name__, self.clock.now(), done is not None)
         with self._async_lock:
             self._async_pending += 1
+            if flight is not None:
+                self._in_flight[flight] = entry
 
         def work() -> None:
             IN_ACTION.active = True  # this worker runs only actions
@@ -108,6 +116,8 @@ class Workers:
             finally:
                 with self._async_lock:
                     self._async_pending -= 1
+                    if flight is not None:
+                        self._in_flight.pop(flight, None)
                 self._wake.set()
 
         self._executor.submit(work)

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import Any
 
 from ..engine.machine import Engine, RunResult
-from .state import belief_item, belief_text
+from .state import belief_item, belief_text, flying
 from .timeline import Frame
 from .watch import Pacer, Watch
 from .commands import Commands
@@ -438,6 +438,7 @@ class Inspector:
     def state(self, agent: str, cycle: int | None = None) -> dict:
         """The agent at the end of ``cycle`` (None: now); a cycle outside the buffer raises ValueError."""
         w, frame, beliefs, messages, diagnostics, (timers, sensors, actions) = self._copy(agent, cycle)
+        actions = actions + flying(w.engine)  # (the others run on workers, between cycles too: read as they are now)
         out = {"agent": agent, "cycle": frame.cycle, "time": frame.time, "stage": frame.stage, "halted": frame.halted}
         if len(beliefs) > MAX_BELIEFS:
             out["beliefs"] = None

@@ -24,7 +24,7 @@ from ..engine.queues import event_view
 from ..views.trace import plan_text, step_text
 
 __all__ = ["PlanIndex", "belief_key", "belief_entry", "belief_item", "event_items", "intention_items",
-           "timer_items", "sensor_items", "action_items", "explain", "MAX_EVENTS"]
+           "timer_items", "sensor_items", "action_items", "flying", "explain", "MAX_EVENTS"]
 
 #: The most queued events a frame keeps (a flood of events would otherwise cost every cycle a copy of it).
 MAX_EVENTS = 200
@@ -192,8 +192,22 @@ def action_items(engine: Any) -> list[dict]:
     """The awaited actions in flight (R25): what an intention waits for with ``wait(action(...))``."""
     if not engine._waiting:
         return []
-    return [{"name": getattr(w.action, "name", type(w.action).__name__), "since": w.since}
+    return [{"name": getattr(w.action, "name", type(w.action).__name__), "since": w.since, "awaited": True}
             for w in engine._waiting.values() if w.action is not None]
+
+
+def flying(engine: Any) -> list[dict]:
+    """The AsyncActions running on the engine's workers that no intention awaits (R19), as they are now.
+
+    The engine keeps them while it is observed, under its ``_async_lock``: safe
+    to read from any thread (the workers change them as actions end, between cycles too).
+    """
+    if not engine._in_flight or engine._async_lock is None:
+        return []
+    with engine._async_lock:
+        running = list(engine._in_flight.values())
+    # (an awaited action runs on a worker too: action_items lists it, as awaited)
+    return [{"name": name, "since": since, "awaited": False} for name, since, awaited in running if not awaited]
 
 
 # ---------------------------------------------------------------- the decision

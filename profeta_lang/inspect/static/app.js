@@ -285,7 +285,7 @@ function renderRuntime(st) {
       <td>${s.failing ? "failing" : "ok"}${s.failures ? ` (${s.failures} failures)` : ""}</td></tr>`),
     ["sensor", "last reading", ""]) || `<div class="muted">no sensors</div>`;
   $("actions").innerHTML = table((st.actions || []).map((a) =>
-    `<tr data-testid="action"><td>${esc(a.name)}</td><td>since t=${fmt(a.since)}</td></tr>`), ["action in flight", ""]);
+    `<tr data-testid="action"><td>${esc(a.name)}</td><td>since t=${fmt(a.since)}</td><td>${a.awaited ? "awaited" : ""}</td></tr>`), ["action in flight", "", ""]);
 }
 
 function renderMessages(st) {
