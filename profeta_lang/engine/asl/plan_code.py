@@ -82,13 +82,7 @@ def generate(cond: Any, fallback: Callable) -> Callable | None:
             k += 1
             level += 1
             e, prev = f"e{level}", f"e{level - 1}"
-            lines += [f"{pad}b = by_key.get({key})",
-                      f"{pad}if b is None:",
-                      f"{pad}    return None" if level == 1 else f"{pad}    continue",  # (no belief: the loop above goes on)
-                      f"{pad}for bel in (reversed(b.front.values()) if not b.back else b.back.values() if not b.front "
-                      f"else b.values()):",  # (Jason's order, bb._Bucket.values, without its list when it can)
-                      f"{pad}    {e} = {prev}",
-                      f"{pad}    a = bel.args"]
+            lines += _beliefs_of(pad, key, level)
             for i, arg in enumerate(p.args):
                 if type(arg) is Var:  # (as compiled._literal: a free variable takes a ground argument in a copy)
                     v = name(arg)
@@ -111,13 +105,7 @@ def generate(cond: Any, fallback: Callable) -> Callable | None:
             e = f"e{level}"
             fail = "return None" if level == 0 else "continue"
             for side, t in (("x", p.args[0]), ("y", p.args[1])):
-                if type(t) is Var:  # (as compiled._value: a number without the walk of resolve)
-                    v = name(t)
-                    lines += [f"{pad}{side} = {e}.get({v})",
-                              f"{pad}if type({side}) not in _NUM:",
-                              f"{pad}    {side} = _resolve({v}, {e})"]
-                else:
-                    lines.append(f"{pad}{side} = {name(t)}")
+                lines += _operand(pad, side, name(t), type(t) is Var, e)
             lines += _test(p.op, pad, fail)
     lines.append("    " * depth + f"return e{level}")
     lines.append("    return None")
@@ -184,13 +172,7 @@ def generate_choice(trigger: Any, cond: Any, slow: Callable) -> Callable | None:
             key = keys[k]
             k += 1
             level += 1
-            lines += [f"{pad}b = by_key.get({key})",
-                      f"{pad}if b is None:",
-                      f"{pad}    return None" if level == 1 else f"{pad}    continue",
-                      f"{pad}for bel in (reversed(b.front.values()) if not b.back else b.back.values() if not b.front "
-                      f"else b.values()):",
-                      f"{pad}    e{level} = e{level - 1}",  # (where each belief tried at this level starts)
-                      f"{pad}    a = bel.args"]
+            lines += _beliefs_of(pad, key, level)
             for i, arg in enumerate(p.args):
                 lines.append(f"{pad}    t = a[{i}]")
                 if type(arg) is Var and id(arg) not in bound:
@@ -206,15 +188,9 @@ def generate_choice(trigger: Any, cond: Any, slow: Callable) -> Callable | None:
         else:
             fail = "return None" if level == 0 else "continue"
             for side, t in (("x", p.args[0]), ("y", p.args[1])):
-                if type(t) is Var:
-                    if id(t) not in bound:
-                        return None  # (read before it is bound: a failed try's binding could be read)
-                    v = name(t)
-                    lines += [f"{pad}{side} = e{level}.get({v})",
-                              f"{pad}if type({side}) not in _NUM:",
-                              f"{pad}    {side} = _resolve({v}, e{level})"]
-                else:
-                    lines.append(f"{pad}{side} = {name(t)}")
+                if type(t) is Var and id(t) not in bound:
+                    return None  # (read before it is bound: a failed try's binding could be read)
+                lines += _operand(pad, side, name(t), type(t) is Var, f"e{level}")
             lines += _test(p.op, pad, fail)
     lines.append("    " * depth + f"return e{level}")
     if level:
@@ -224,6 +200,27 @@ def generate_choice(trigger: Any, cond: Any, slow: Callable) -> Callable | None:
     fn = names["choose"]
     fn.source = code
     return fn
+
+
+def _beliefs_of(pad: str, key: str, level: int) -> list[str]:
+    """The lines that try each belief of ``key`` in turn at nesting ``level`` (``e{level}`` starts from the level
+    above's bindings, ``a`` holds the belief's arguments); no belief: the loop above goes on (or none is found)."""
+    return [f"{pad}b = by_key.get({key})",
+            f"{pad}if b is None:",
+            f"{pad}    return None" if level == 1 else f"{pad}    continue",
+            # (Jason's order, bb._Bucket.values, without its list when it can)
+            f"{pad}for bel in (reversed(b.front.values()) if not b.back else b.back.values() if not b.front "
+            f"else b.values()):",
+            f"{pad}    e{level} = e{level - 1}",
+            f"{pad}    a = bel.args"]
+
+
+def _operand(pad: str, side: str, ref: str, is_var: bool, env: str) -> list[str]:
+    """``side = `` the value of a comparison's operand ``ref`` (a variable read from ``env``: a number without
+    the walk of resolve, as compiled._value)."""
+    if not is_var:
+        return [f"{pad}{side} = {ref}"]
+    return [f"{pad}{side} = {env}.get({ref})", f"{pad}if type({side}) not in _NUM:", f"{pad}    {side} = _resolve({ref}, {env})"]
 
 
 def _test(op: str, pad: str, fail: str) -> list[str]:
