@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ast
 import importlib
+import os
 import importlib.util
 import re
 import subprocess
@@ -61,6 +62,10 @@ PAPER_API = {
 }
 
 
+#: The packages of optional extras (the inspector's server imports them at its top).
+OPTIONAL = {"starlette", "uvicorn"}
+
+
 def resolve(dotted: str) -> object:
     """The object a dotted name stands for: the longest prefix that imports as a module, then attributes."""
     parts = dotted.split(".")
@@ -91,7 +96,12 @@ def documented_names() -> set[str]:
 
 @pytest.mark.parametrize("name", sorted(documented_names()))
 def test_every_name_the_docs_show_imports(name: str) -> None:
-    resolve(name)
+    try:
+        resolve(name)
+    except ModuleNotFoundError as exc:  # a module of an optional extra that is not installed (its docs say which)
+        if exc.name not in OPTIONAL or os.environ.get("CI") == "true":
+            raise
+        pytest.skip(f"{name} needs {exc.name}, an optional extra's package")
 
 
 @pytest.mark.parametrize("name", SHOWN_BEFORE)
