@@ -72,7 +72,9 @@ def resolve(dotted: str) -> object:
     for cut in range(len(parts), 0, -1):
         try:
             obj: object = importlib.import_module(".".join(parts[:cut]))
-        except ModuleNotFoundError:
+        except ModuleNotFoundError as exc:
+            if exc.name in OPTIONAL:  # the module is there, an extra it needs is not
+                raise
             continue
         for attr in parts[cut:]:
             obj = getattr(obj, attr)
