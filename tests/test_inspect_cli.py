@@ -164,3 +164,17 @@ def test_without_the_inspect_extra_the_command_says_what_to_install(monkeypatch,
     monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None if name == "uvicorn" else real(name, *a))
     assert run_inspect.inspector_missing() is True
     assert 'pip install "profeta_lang[inspect]"' in capsys.readouterr().err
+
+
+def test_ctrl_c_while_the_program_runs_stops_it_and_the_page_with_exit_130():
+    fleet = ["r1=programs/fleet_forklift.pfa", "r2=programs/fleet_forklift.pfa", "programs/fleet_dispatcher.pfa"]
+    proc = _profeta("run", "-q", "--inspect", "0", "--inspect-speed", "1", *fleet)
+    try:
+        url = _url(proc)
+        overview = _wait_for(lambda: (o := _get(url, "/api/overview"))["agents"][0]["cycle"] > 0 and o, "cycles")
+        assert [a["name"] for a in overview["agents"]] == ["r1", "r2", "dispatcher"]  # (its `option name`)
+        assert overview["running"] and not overview["ended"]
+    finally:
+        code, _, err = _leave(proc)
+    assert code == 130, err
+    assert "Traceback" not in err and err.strip().endswith("profeta: interrupted")

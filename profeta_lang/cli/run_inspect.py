@@ -127,8 +127,7 @@ def run_inspected(args: argparse.Namespace, target: Any, programs: dict[str, str
         except KeyboardInterrupt:  # the signal handler's way out of a wait: signals.signum says which
             pass
         if signals.signum is not None and not inspector.overview().get("ended"):
-            inspector.close()  # Ctrl-C or SIGTERM during the run: it stops, the page with it
-            return RunResult.INTERRUPTED
+            return RunResult.INTERRUPTED  # Ctrl-C or SIGTERM during the run: it stops (below), the page with it
         if signals.signum is None:
             linger(served.url, outcome, signals)
         else:  # the signal came just as the run ended by itself: that end stands

@@ -107,9 +107,10 @@ class Watch:
         engine._cycle = self._cycle  # an instance attribute: this engine only (see the module's docstring)
 
     def detach(self) -> None:
-        """Stop observing; the engine's own cycle is its class's again."""
+        """Stop observing; the engine's own cycle is its class's again (a second call changes nothing)."""
         engine = self.engine
-        engine.remove_observer(self._observe)
+        if self._observe in engine._observers:
+            engine.remove_observer(self._observe)
         if engine.__dict__.get("_cycle") == self._cycle:
             del engine.__dict__["_cycle"]
 
