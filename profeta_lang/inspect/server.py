@@ -273,7 +273,7 @@ def _bind(host: str, port: int) -> socket.socket:
     except OSError as e:
         sock.close()
         if e.errno in (98, 48, 10048):  # EADDRINUSE on Linux, macOS, Windows
-            raise InspectError(f"port {port} on {host} is taken: pick another with --port "
+            raise InspectError(f"port {port} on {host} is taken (another inspector?): pick another port "
                                "(0 takes a free one)") from None
         raise InspectError(f"cannot serve the inspector on {host}:{port}: {e.strerror}") from None
     sock.listen(64)
