@@ -149,7 +149,7 @@ def test_the_page_follows_pauses_steps_and_commands_a_running_forklift(open_page
         expect(page.locator("#command-ok")).to_contain_text("+pallet(1.0, 0.5)", timeout=WAIT)
         page.click("#resume")
         expect(page.locator("#breakpoint-hit")).to_be_visible(timeout=WAIT)
-        expect(page.locator("#breakpoint-hit")).to_contain_text(f"plan #{plan_id}")
+        expect(page.locator("#breakpoint-hit")).to_contain_text('+pallet("_", "_") >> [stop_robot(), set_stage("pick")] (forklift.pfa:33)')
         chosen = page.locator("[data-testid=candidate].chosen")
         expect(chosen).to_have_attribute("data-plan", str(plan_id), timeout=WAIT)
         expect(page.locator("[data-testid=decision-event]")).to_contain_text("+pallet(")

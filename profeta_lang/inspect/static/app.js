@@ -79,7 +79,10 @@ function renderStatus() {
   const hit = $("breakpoint-hit");
   if (ov.paused_at && ov.paused) {
     hit.hidden = false;
-    hit.textContent = `paused at a breakpoint: ${ov.paused_at.agent}, cycle ${ov.paused_at.cycle}, plan #${ov.paused_at.plan}`;
+    const at = ov.paused_at;
+    const plan = ((S.statics[at.agent] || {}).plans || []).find((p) => p.id === at.plan);
+    const where = plan ? `${plan.text}${plan.line ? " (" + plan.file.split("/").pop() + ":" + plan.line + ")" : ""}` : `plan #${at.plan}`;
+    hit.textContent = `paused at a breakpoint: ${at.agent}, cycle ${at.cycle}, ${where}`;
   } else {
     hit.hidden = true;
   }
