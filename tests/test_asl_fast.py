@@ -311,3 +311,36 @@ def test_agents_of_one_program_share_its_plans_label_annotations(tmp_path):
     assert [p.label.annots for p in alone.plans] == [p.label.annots for p in agents[0].plans]
     assert alone.plans[1].label.annots is not agents[0].plans[1].label.annots
     assert any(getattr(a, "functor", None) == "atomic" for a in alone.plans[1].label.annots)
+
+
+_INLINE = {"i.asl": """
+    n(0). m(4).
+    !run.
+    +!run <- !cnt(0); .add_plan({@late +n(X) : X > 2 <- .print(late_n, X)}); !cnt(1); .remove_plan(late); !cnt(2);
+             !dl[hard_deadline(5000)]; !f(1); !f(7); .add_plan({^!cnt(X)[state(S)] : X == 3 <- .print(state, X, S)});
+             !cnt(3); ?n(N); .print(end, N); !deep(0).
+    +!cnt(X) : m(M) & X < M <- -+n(X); Y = X + 1; !cnt(Y).
+    +!cnt(X) <- .print(cnt, X).
+    +n(X) : X == 2 <- .print(saw, X).
+    +!dl <- .print(dl).
+    +!f(X) : X > 5 <- .print(f, X).
+    -!f(X) <- .print(failed, X).
+    +!deep(X) : X < 3 <- !deep(X + 1); .print(back, X).
+    +!deep(X) <- .print(bottom, X).
+"""}
+
+
+def test_events_taken_inside_the_lone_agent_loop_run_as_the_general_way(tmp_path, monkeypatch):
+    # hot.run_cycles takes a belief event or a +!g inline (plans and closures found by hot_entry, kept until a
+    # plan comes or goes): beside plans added and removed while it runs, a deadline, a failure, goal states,
+    # goals that are no tail calls. Each way prints the very same lines.
+    from profeta_lang.engine.asl import hot
+
+    fast = _run(tmp_path, _INLINE)
+    monkeypatch.setattr(hot, "INLINE", False)
+    assert _run(tmp_path, _INLINE) == fast
+    monkeypatch.setattr(hot, "ENABLED", False)
+    assert _run(tmp_path, _INLINE) == fast
+    assert "[i] saw2" in fast and "[i] late_n3" in fast and "[i] dl" in fast and "[i] failed1" in fast, fast
+    assert "[i] f7" in fast and "[i] end3" in fast and "[i] back0" in fast and "[i] bottom3" in fast, fast
+    assert fast.count("[i] late_n3") == 1 and any(line.startswith("[i] state3") for line in fast), fast

@@ -78,6 +78,7 @@ class AslAgent(HotCycle, Library, Steps, Failures):
         self._index: dict[tuple, list[P.Plan]] = {}
         self._compiled: dict[P.Plan, Any] = {}  # plan -> its closures (compiled.py), made at its first use
         self._candidates: dict[tuple, tuple] = {}  # (op, kind, key) -> candidates(); emptied when a plan comes or goes
+        self._chosen: dict[tuple, Any] = {}  # event key -> hot.hot_entry's plans and closures; emptied with _candidates
         self._var_plans: list[P.Plan] = []
         self._meta_plans = False  # some plan takes a goal's change of state (^!g[state(S)])
         self._sleep_plans = False  # some plan takes +jag_sleeping or +jag_awaking

@@ -20,7 +20,7 @@ from .compiled import compiled
 from .intentions import IM, SRC_SELF, Event, Intention, PlanFailed, hard_deadline
 from .terms import Struct, to_text
 
-__all__ = ["HotCycle", "MAX_DEPTH"]
+__all__ = ["HotCycle", "MAX_DEPTH", "hot_entry", "run_cycles"]
 
 #: The most intended means an intention may hold: a deeper one is dropped, not left to take all memory.
 MAX_DEPTH = 100_000
@@ -29,6 +29,11 @@ _ACHIEVE = P.Achieve
 
 #: False: every cycle goes the general way (the tests compare both).
 ENABLED = True
+
+#: False: run_cycles takes no event inline, each goes through HotCycle._take (the tests compare both).
+INLINE = True
+
+new_im = object.__new__
 
 
 class HotCycle:
@@ -181,6 +186,33 @@ class HotCycle:
         self._none_applies(ev, relevant)
 
 
+def hot_entry(agent: Any, key: tuple, lit: Struct) -> Any:
+    """What :func:`run_cycles` needs to take an event of ``key`` inline, made once a key until a plan comes or
+    goes (kept in ``agent._chosen``): ``(goal, plans)`` with each candidate plan as ``(plan, choose, match,
+    context, steps, atomic, body)`` (its compiled closures, ``body`` its steps last first), or False when an
+    event of that key goes through :meth:`HotCycle._take` (``-!g``, ``+?g``, no plan for a goal, compiled
+    plans switched off, goal states)."""
+    op, kind = key[0], key[1]
+    goal = kind == "achieve"
+    entry: Any = False
+    if (kind == "belief" or (goal and op == "+" and not agent._meta_plans)):
+        plans = agent._candidates.get(key)
+        if plans is None:
+            plans = agent.candidates(op, kind, lit)
+        made = []
+        for plan in plans:
+            cp = compiled(agent, plan)
+            if cp is None:
+                made = None
+                break
+            made.append((plan, cp.choose, cp.match, cp.context, cp.steps or None, cp.atomic,
+                         tuple(reversed(plan.body))))
+        if made is not None and (made or not goal):
+            entry = (goal, tuple(made))
+    agent._chosen[key] = entry
+    return entry
+
+
 def run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None) -> tuple[int, bool, bool | None]:
     """The cycles :func:`.schedule.run_alone` runs back to back for a lone agent, in one loop: ``(how many,
     whether the last did something, whether the agent may work on)``; the last is None when ``budget`` ran out.
@@ -189,11 +221,14 @@ def run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None
     agent nothing to do, or after which anything else may happen (an agent or a
     timer due). Each cycle is :meth:`HotCycle._cycle` (the general one when it is
     not a hot one), written again inside the loop: the agent's queues and methods
-    are read once, not once a cycle.
+    are read once, not once a cycle. An event whose key :func:`hot_entry` takes
+    is taken here too (what :meth:`HotCycle._take` does, with the candidate plans
+    and their closures found in one look-up): one function runs the whole cycle.
     """
     events, running, waiting, mailbox, meta = agent.events, agent.running, agent.waiting, agent.mailbox, \
         agent._meta_events  # (an agent's queues are never replaced)
     full, take, clear, step, fault = agent._full_cycle, agent._take, agent.clear, agent.step, system._fault
+    chosen = agent._chosen  # (emptied, never replaced, when a plan comes or goes)
     n = 0
     did = True
     general = not ENABLED or agent.runtime.environment is not None  # (an environment is the system's from its start)
@@ -207,8 +242,93 @@ def run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None
                 agent.cycles += 1
                 did = False
                 if events:
-                    take(events.popleft())
                     did = True
+                    ev = events.popleft()
+                    key = ev.key  # (set only on a plain Event of a Struct, by fast_steps.py)
+                    entry = chosen.get(key) if key is not None else False
+                    if entry is None:
+                        entry = hot_entry(agent, key, ev.literal)
+                    if entry is False or not INLINE:
+                        take(ev)
+                    else:  # HotCycle._take, inline
+                        goal, plans = entry
+                        lit = ev.literal
+                        if not plans:  # a belief event no plan takes: dropped, its intention goes on (_no_plan)
+                            it = ev.intention
+                            if it is not None and it.stack:
+                                todo = it.stack[-1].todo
+                                if todo:
+                                    todo.pop()
+                                if todo:
+                                    running.append(it)
+                                else:
+                                    clear(it)
+                        elif goal and (annots := lit.annots) and not (
+                                type(annots) is tuple and len(annots) == 1 and annots[0] is SRC_SELF) \
+                                and hard_deadline(lit) is not None:
+                            take(ev)
+                        else:
+                            relevant = False
+                            for plan, choose, match, context, steps, atomic, body in plans:
+                                if choose is None:  # (else the match, done by choose with the context)
+                                    env = match(lit)
+                                    if env is None:
+                                        continue
+                                try:
+                                    if choose is not None:
+                                        env = choose(agent, lit)  # (False: no match)
+                                    elif context is not None:
+                                        env = context(agent, env)
+                                except PlanFailed as exc:  # (as handle_event says it)
+                                    agent.runtime.log(agent, f"error in the context of plan {to_text(plan.label)}: "
+                                                             f"{exc.msg or exc.error}")
+                                    env = None
+                                except RecursionError:
+                                    agent.runtime.log(agent, f"the context of plan {to_text(plan.label)} recurses too deep")
+                                    env = None
+                                if env is False:
+                                    continue
+                                relevant = True
+                                if env is not None:
+                                    break
+                            else:
+                                agent._none_applies(ev, relevant)
+                                env = None
+                            if env is not None:  # plan applies: its intended means on top of the event's intention
+                                it = ev.intention
+                                if it is None:
+                                    it = Intention()
+                                stack = it.stack
+                                if stack:
+                                    top = stack[-1]
+                                    todo = top.todo
+                                    if goal and len(todo) == 1 and top.op == "+" and top.kind == "achieve" \
+                                            and top.fail_base is None:
+                                        # tail_call(stack, lit), inline: the means ends with the !g that posted this
+                                        s = todo[0]
+                                        tl = top.literal
+                                        if type(s) is _ACHIEVE and not s.new and type(tl) is Struct \
+                                                and tl.functor == lit.functor and len(tl.args) == len(lit.args):
+                                            stack.pop()
+                                    if len(stack) >= MAX_DEPTH:
+                                        agent.drop_too_deep(it)
+                                        env = None
+                                if env is not None:
+                                    im = new_im(IM)  # (IM.__init__, with the plan's steps reversed once)
+                                    im.plan = plan
+                                    im.env = env
+                                    im.todo = list(body)
+                                    im.literal = lit
+                                    im.op = ev.op
+                                    im.kind = ev.kind
+                                    im.fail_base = None
+                                    im.reply_to = None
+                                    im.fast = steps
+                                    im.atomic = atomic
+                                    stack.append(im)
+                                    if atomic:
+                                        agent._atomic = it
+                                    running.append(it)
                     if agent._atomic is not None:  # (as _cycle: the [atomic] plan's intention runs first)
                         atomic = agent._atomic_intention()
                         if running:

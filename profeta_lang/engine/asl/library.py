@@ -51,6 +51,7 @@ class Library:
         # A copy: a program's plans are shared by the agents that run it (and by a parse cache).
         plan = P.Plan(plan.trigger, plan.context, plan.body, self._label(plan, source, written), plan.span, plan.source)
         self._candidates.clear()
+        self._chosen.clear()
         lit = plan.trigger.literal
         if plan.trigger.op == "^":
             self._meta_plans = True
@@ -101,6 +102,7 @@ class Library:
                 self.plans.remove(plan)
                 self._compiled.pop(plan, None)
                 self._candidates.clear()
+                self._chosen.clear()
                 for bucket in list(self._index.values()) + [self._var_plans]:
                     if plan in bucket:
                         bucket.remove(plan)
