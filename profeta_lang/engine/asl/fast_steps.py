@@ -21,7 +21,7 @@ import operator
 from typing import Any, Callable
 
 from . import program as P
-from .intentions import SRC_SELF, Event
+from .intentions import SELF_ONLY, SRC_SELF, Event
 from .terms import Arith, Formula, Struct, Var
 
 __all__ = ["body_steps"]
@@ -161,11 +161,15 @@ def _replace(s: P.Replace) -> Run | None:
             vals = _values(args, im.env)
         if vals is None:
             return agent.run_step(it, im, s)
-        lit = Struct(functor, vals, (SRC_SELF,), neg)
+        lit = Struct(functor, vals, SELF_ONLY, neg)
         if agent.tracer is None and not agent.waiting:  # nobody but a plan sees an event: both changes at once
             removed, added = agent.bb.replace_first(key, lit, SRC_SELF)
-            if removed is not None and _plans(agent, minus, removed):
-                agent._post("-", "belief", removed, None)
+            if removed is not None:
+                plans = agent._candidates.get(minus)  # (_plans, inline)
+                if plans is None:
+                    plans = agent.candidates("-", "belief", removed)
+                if plans:
+                    agent._post("-", "belief", removed, None)
             if added is None:
                 return None
             agent.events.append(Event("+", "belief", added, it, plus))  # (what add_belief's _post does then)
@@ -194,7 +198,7 @@ def _achieve(s: P.Achieve) -> Run | None:
     if s.new or not _simple_args(lit):
         return None
     if not lit.args:
-        goal = Struct(lit.functor, (), (SRC_SELF,), lit.neg)
+        goal = Struct(lit.functor, (), SELF_ONLY, lit.neg)
         gkey = ("+", "achieve", lit.functor, 0, lit.neg)
 
         def achieve0(agent: Any, it: Any, im: Any) -> Any:
@@ -214,9 +218,9 @@ def _achieve(s: P.Achieve) -> Run | None:
             return agent.run_step(it, im, s)
         im.todo.append(s)
         if agent.waiting or agent._meta_plans:
-            agent.post_goal(Struct(functor, vals, (SRC_SELF,), neg), it)
+            agent.post_goal(Struct(functor, vals, SELF_ONLY, neg), it)
         else:  # (what post_goal does then)
-            agent.events.append(Event("+", "achieve", Struct(functor, vals, (SRC_SELF,), neg), it, gkey))
+            agent.events.append(Event("+", "achieve", Struct(functor, vals, SELF_ONLY, neg), it, gkey))
         return False
     return achieve
 
@@ -234,9 +238,9 @@ def _add(s: P.AddBelief) -> Run | None:
         if vals is None:
             return agent.run_step(it, im, s)
         if new_focus:
-            agent.add_belief(Struct(functor, vals, (SRC_SELF,), neg), None, at_start=True)
+            agent.add_belief(Struct(functor, vals, SELF_ONLY, neg), None, at_start=True)
             return None
-        if agent.add_belief(Struct(functor, vals, (SRC_SELF,), neg), it, at_start=at_start):
+        if agent.add_belief(Struct(functor, vals, SELF_ONLY, neg), it, at_start=at_start):
             im.todo.append(s)
             return False
         return None
@@ -262,7 +266,7 @@ def _delete(s: P.DelBelief) -> Run | None:
                 return None
             im.todo.append(s)
             return False
-        e = agent.del_belief(Struct(functor, vals, (SRC_SELF,), neg), env, None if new_focus else it)
+        e = agent.del_belief(Struct(functor, vals, SELF_ONLY, neg), env, None if new_focus else it)
         if e is not None:
             im.env = e
             if new_focus:

@@ -17,7 +17,7 @@ from typing import Any
 
 from . import program as P
 from .compiled import compiled
-from .intentions import IM, SRC_SELF, Event, Intention, PlanFailed, hard_deadline
+from .intentions import IM, SELF_ONLY, SRC_SELF, Event, Intention, PlanFailed, hard_deadline
 from .terms import Struct, to_text
 
 __all__ = ["HotCycle", "MAX_DEPTH", "hot_entry", "run_cycles"]
@@ -263,9 +263,9 @@ def run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None
                                     running.append(it)
                                 else:
                                     clear(it)
-                        elif goal and (annots := lit.annots) and not (
+                        elif goal and (annots := lit.annots) and annots is not SELF_ONLY and not (
                                 type(annots) is tuple and len(annots) == 1 and annots[0] is SRC_SELF) \
-                                and hard_deadline(lit) is not None:
+                                and hard_deadline(lit) is not None:  # (a deadline to set: the general method)
                             take(ev)
                         else:
                             relevant = False
@@ -343,9 +343,8 @@ def run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None
                     im = stack[-1]
                     todo = im.todo
                     fast = im.fast
-                    s = todo[-1] if todo else None
-                    f = fast.get(id(s)) if fast is not None and todo else None
-                    if f is None or f[0] is not s:
+                    # (no check that f[0] is s: the dict holds each of its steps, so no other live object has its id)
+                    if not todo or fast is None or (f := fast.get(id(s := todo[-1]))) is None:
                         step(it)
                     else:
                         todo.pop()

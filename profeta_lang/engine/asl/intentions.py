@@ -22,13 +22,15 @@ from .terms import (
     variables,
 )
 
-__all__ = ["PlanFailed", "IntentionDropped", "Suspend", "Event", "IM", "Intention", "SELF", "PERCEPT", "SRC_SELF", "SRC_PERCEPT",
+__all__ = ["PlanFailed", "IntentionDropped", "Suspend", "Event", "IM", "Intention", "SELF", "PERCEPT", "SRC_SELF", "SRC_PERCEPT", "SELF_ONLY",
            "with_source", "fresh", "plain", "tail_call", "step_term", "source_annot", "with_annot"]
 
 SELF = Struct("self")
 PERCEPT = Struct("percept")
 SRC_SELF = Struct("source", (SELF,))
 SRC_PERCEPT = Struct("source", (PERCEPT,))
+#: The annotations of what an agent adds itself, one tuple for all: the hot cycle knows it by identity (hot.py).
+SELF_ONLY = (SRC_SELF,)
 
 
 class PlanFailed(Exception):
