@@ -7,6 +7,7 @@ checks that the agents print the very same lines in the same order.
 
 from __future__ import annotations
 
+from collections import deque
 from pathlib import Path
 
 from profeta_lang.asl import load_system
@@ -344,3 +345,37 @@ def test_events_taken_inside_the_lone_agent_loop_run_as_the_general_way(tmp_path
     assert "[i] saw2" in fast and "[i] late_n3" in fast and "[i] dl" in fast and "[i] failed1" in fast, fast
     assert "[i] f7" in fast and "[i] end3" in fast and "[i] back0" in fast and "[i] bottom3" in fast, fast
     assert fast.count("[i] late_n3") == 1 and any(line.startswith("[i] state3") for line in fast), fast
+
+
+def test_what_the_hot_paths_make_without_a_constructor_has_each_of_its_slots_set(tmp_path):
+    # hot.run_cycles makes an intended means, fast_steps.py an Event, as object.__new__ and one assignment a
+    # slot: a slot added to either class must be set there too. Each slot of those the loop made is set.
+    from profeta_lang.engine.asl.intentions import IM, Event
+
+    seen: list = []
+    system, _ = load_system([(None, str(_write(tmp_path)))], virtual=True, out=seen.append)
+    agent = next(iter(system.agents.values())) if isinstance(system.agents, dict) else system.agents[0]
+    made: list = []
+    means: list = []  # (the intended means of the intention that posts an event, as it posts it)
+
+    class Kept(deque):  # (each event queued is kept, to look at after the run)
+        def append(self, ev):
+            made.append(ev)
+            means.extend(ev.intention.stack if ev.intention else ())
+            super().append(ev)
+
+    agent.events = Kept(agent.events)  # (before the run: the loop reads the agent's queues as it starts)
+    system.run()
+    assert seen == ["[w] 3"]
+    assert made and all(type(ev) is Event for ev in made)
+    assert len(means) > 5
+    for obj, cls in [(ev, Event) for ev in made] + [(im, IM) for im in means]:
+        for slot in cls.__slots__:
+            getattr(obj, slot)  # (AttributeError: a slot the hot path left unset)
+
+
+def _write(tmp_path: Path) -> Path:
+    path = tmp_path / "w.asl"
+    path.write_text("n(0).\n!c.\n+!c : n(X) & X < 3 <- Y = X + 1; -+n(Y); !c.\n+!c : n(X) <- .print(X).\n",
+                    encoding="utf-8")
+    return path

@@ -29,6 +29,10 @@ __all__ = ["body_steps"]
 Run = Callable[[Any, Any, Any], Any]  # (agent, intention, intended means) -> False when the intention waits
 _PLAIN = (int, float, str)
 
+#: An Event made as ``_new(Event)`` with each of its slots set after: Event(...) without the call of its
+#: __init__, in the closures that run once a count of a loop (tests/test_asl_fast.py checks the slots).
+_new = object.__new__
+
 
 def body_steps(body: tuple) -> dict[int, tuple]:
     """``id(step) -> (step, closure)`` for the steps of ``body`` (and of its ``if``/``while``/``for``) that have one.
@@ -172,7 +176,13 @@ def _replace(s: P.Replace) -> Run | None:
                     agent._post("-", "belief", removed, None)
             if added is None:
                 return None
-            agent.events.append(Event("+", "belief", added, it, plus))  # (what add_belief's _post does then)
+            ev = _new(Event)  # (what add_belief's _post does then; Event.__init__ without its call, see _new)
+            ev.op = "+"
+            ev.kind = "belief"
+            ev.literal = added
+            ev.intention = it
+            ev.key = plus
+            agent.events.append(ev)
         else:
             removed = agent.bb.remove_source_first(key, SRC_SELF)  # (what Steps._remove_own does for a Struct)
             if removed is not None:
@@ -206,7 +216,13 @@ def _achieve(s: P.Achieve) -> Run | None:
             if agent.waiting or agent._meta_plans:  # (one literal for every post: a Struct is never changed in place)
                 agent.post_goal(goal, it)
             else:  # (what post_goal does then)
-                agent.events.append(Event("+", "achieve", goal, it, gkey))
+                ev = _new(Event)
+                ev.op = "+"
+                ev.kind = "achieve"
+                ev.literal = goal
+                ev.intention = it
+                ev.key = gkey
+                agent.events.append(ev)
             return False
         return achieve0
     functor, args, neg = lit.functor, lit.args, lit.neg
