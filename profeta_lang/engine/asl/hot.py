@@ -9,6 +9,9 @@ case written inline (a Python call is what such a cycle costs most). Any other
 cycle, and any event or step off that path, goes the general way
 (``_full_cycle``, ``handle_event``, ``step``): what a cycle does, and in which
 order, is the same either way (``tests/test_asl_fast.py`` runs programs both ways).
+A lone agent's cycles (:func:`run_cycles`) take their events inline as well, the
+candidate plans of an event's key and their closures found in one look-up
+(:func:`hot_entry`).
 """
 
 from __future__ import annotations
