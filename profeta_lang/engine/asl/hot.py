@@ -235,7 +235,11 @@ def run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None
     n = 0
     did = True
     general = not ENABLED or agent.runtime.environment is not None  # (an environment is the system's from its start)
-    while budget is None or n < budget:
+    # (`while True`: the loop's jump back is one that counts toward CPython 3.11 specialising this function's
+    # bytecode, which a conditional jump back does not; called once a run, it would run unspecialised)
+    while True:
+        if budget is not None and n >= budget:
+            return n, did, None
         n += 1
         try:
             if (general or meta or waiting or mailbox or agent._sleep_plans or agent._atomic is not None
@@ -373,4 +377,3 @@ def run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None
         stays = not agent.stopped and (events or running or mailbox or waiting or meta or agent._sleep_plans)
         if not stays or not did or due or heap or system._stopped or system._timers:
             return n, did, bool(stays)
-    return n, did, None
