@@ -10,13 +10,12 @@ are :mod:`profeta_lang.inspect` (the ``inspect`` extra).
 from __future__ import annotations
 
 import argparse
-import ipaddress
 import time
 from typing import Any
 
 from .output import stderr
 
-__all__ = ["add_inspect_options", "inspect_address", "inspector_missing", "run_inspected", "linger", "EXTRA_HINT"]
+__all__ = ["add_inspect_options", "inspect_address", "inspector_missing", "is_loopback", "run_inspected", "linger", "EXTRA_HINT"]
 
 #: What to install when the inspector's packages are missing.
 EXTRA_HINT = 'pip install "profeta_lang[inspect]"'
@@ -53,13 +52,10 @@ def inspect_address(text: str) -> tuple[str, int] | str:
 
 
 def is_loopback(host: str) -> bool:
-    """True for ``localhost`` and the addresses of 127.0.0.0/8 and ``::1``."""
-    if host == "localhost":
-        return True
-    try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
-        return False
+    """True for this machine's own addresses (imported when asked: ``profeta run`` stays light without --inspect)."""
+    from ..inspect.address import is_loopback as loopback
+
+    return loopback(host)
 
 
 def inspector_missing() -> bool:

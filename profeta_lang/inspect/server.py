@@ -18,7 +18,6 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import hmac
-import ipaddress
 import json
 import socket
 import threading
@@ -36,6 +35,8 @@ from starlette.routing import Mount, Route, WebSocketRoute
 from starlette.staticfiles import StaticFiles
 from starlette.websockets import WebSocket, WebSocketDisconnect
 
+from .address import is_loopback
+
 __all__ = ["serve", "make_app", "Served", "InspectError", "STATIC"]
 
 #: The page's files, shipped in the wheel beside this module.
@@ -47,17 +48,6 @@ _PUSH_PERIOD = 0.1
 
 class InspectError(Exception):
     """The server cannot start (port taken, a non-loopback host without a token): a one-line message."""
-
-
-def _is_loopback(host: str | None) -> bool:
-    if host is None:
-        return False
-    if host == "localhost":
-        return True
-    try:
-        return ipaddress.ip_address(host.split("%")[0]).is_loopback
-    except ValueError:
-        return False
 
 
 class _Guard:
@@ -77,7 +67,7 @@ class _Guard:
             client = scope.get("client")
             name = host.rpartition(":")[0] if host.count(":") == 1 or host.endswith("]") else host
             # the Host a loopback name or address too: a DNS name rebound to 127.0.0.1 gets nothing
-            return _is_loopback(client[0] if client else None) and (not host or _is_loopback(name.strip("[]")))
+            return is_loopback(client[0] if client else None) and (not host or is_loopback(name.strip("[]")))
         given = None
         for key, value in scope.get("headers") or ():
             if key == b"x-inspect-token":
@@ -287,7 +277,7 @@ def serve(inspector: Any, host: str = "127.0.0.1", port: int = 8765, token: str 
         InspectError: a non-loopback ``host`` without a ``token``, the port taken, or
             the server not started within 10 seconds.
     """
-    if not token and not _is_loopback(host):
+    if not token and not is_loopback(host):
         raise InspectError(f"the inspector on {host} (not the loopback) needs a token: "
                            "anyone who reaches the port could drive the robot")
     sock = _bind(host, port)

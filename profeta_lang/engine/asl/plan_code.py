@@ -68,12 +68,7 @@ def generate(cond: Any, fallback: Callable) -> Callable | None:
         return n
 
     keys = [name(p.key) for p in parts if type(p) is Struct]
-    lines = ["def context(agent, env):",
-             "    rules = agent.rules",
-             "    if rules and (" + " or ".join(f"rules.get({k})" for k in keys) + "):",
-             "        return _fallback(agent, env)",
-             "    by_key = agent.bb._by_key",
-             "    e0 = env"]
+    lines = ["def context(agent, env):", *_beliefs_only(keys, "_fallback(agent, env)"), "    e0 = env"]
     depth, level, k = 1, 0, 0
     for p in parts:
         pad = "    " * depth
@@ -161,10 +156,7 @@ def generate_choice(trigger: Any, cond: Any, slow: Callable) -> Callable | None:
         bound.add(id(v))
     keys = [name(p.key) for p in parts if type(p) is Struct]
     if keys:
-        lines += ["    rules = agent.rules",
-                  "    if rules and (" + " or ".join(f"rules.get({k})" for k in keys) + "):",
-                  "        return _slow(agent, lit)",
-                  "    by_key = agent.bb._by_key"]
+        lines += _beliefs_only(keys, "_slow(agent, lit)")
     depth, level, k = 1, 0, 0
     for p in parts:
         pad = "    " * depth
@@ -200,6 +192,15 @@ def generate_choice(trigger: Any, cond: Any, slow: Callable) -> Callable | None:
     fn = names["choose"]
     fn.source = code
     return fn
+
+
+def _beliefs_only(keys: list[str], general: str) -> list[str]:
+    """The first lines of a generated function: a key that has rules sends it all the general way (``general``),
+    else ``by_key`` is the belief base's index."""
+    return ["    rules = agent.rules",
+            "    if rules and (" + " or ".join(f"rules.get({k})" for k in keys) + "):",
+            f"        return {general}",
+            "    by_key = agent.bb._by_key"]
 
 
 def _beliefs_of(pad: str, key: str, level: int) -> list[str]:
