@@ -23,6 +23,7 @@ from .core.entities import (
 )
 from .engine.builtins import (
     action_failed,
+    ask_failed,
     after,
     broadcast,
     cancel_timer,
@@ -85,6 +86,7 @@ __all__ = [
     "every",
     "cancel_timer",
     "action_failed",
+    "ask_failed",
     "sensor_failing",
     "send",
     "broadcast",

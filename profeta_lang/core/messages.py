@@ -5,7 +5,7 @@ A message is one of Jason's performatives applied to a belief or goal:
 ``achieve`` (the receiver gets the goal), ``signal`` (a one-shot reactor
 event) and ``ask`` (the receiver's runtime answers from its KB, without
 running a plan: a ``tell`` of the first match, or an ``untell`` when nothing
-matches). Plans send with the built-ins ``send(To, Performative, Name,
+matches; one it does not accept, a ``refuse``, R35). Plans send with the built-ins ``send(To, Performative, Name,
 args...)`` and ``broadcast(Performative, Name, args...)``.
 
 A received message is external input (R15): it takes effect at the start of
@@ -26,6 +26,8 @@ from .terms import format_term
 
 __all__ = [
     "PERFORMATIVES",
+    "PRESENCE",
+    "REPLIES",
     "ANY",
     "Message",
     "MessageError",
@@ -39,6 +41,10 @@ __all__ = [
 PERFORMATIVES = ("tell", "untell", "achieve", "signal", "ask")
 #: Presence, sent by transports (not by plans): a peer joined or left.
 PRESENCE = ("join", "leave")
+#: Sent by a runtime, not by plans: ``refuse`` answers an ``ask`` the receiver does not accept (R35).
+#: A new performative, not an ``untell`` with a flag: an asker of an older version would
+#: take such an untell as "nothing matches" and retract its beliefs; it drops a refusal instead.
+REPLIES = ("refuse",)
 
 
 class _Any:
@@ -149,7 +155,7 @@ class Message(NamedTuple):
         receiver = obj.get("to")
         if receiver is not None and not isinstance(receiver, str):
             raise MessageError('"to" must be a string or null')
-        if obj["performative"] not in PERFORMATIVES + PRESENCE:
+        if obj["performative"] not in _READ:
             raise MessageError(f"unknown performative {obj['performative']!r}")
         args = obj.get("args", [])
         if not isinstance(args, list):
@@ -169,6 +175,9 @@ class Message(NamedTuple):
             raise MessageError(f"not a message: {exc}") from None
         return cls.from_json(obj)
 
+
+#: Every performative a message read from a wire or a recording may have.
+_READ = frozenset(PERFORMATIVES + PRESENCE + REPLIES)
 
 # ---------------------------------------------------------------- acceptance
 

@@ -16,6 +16,7 @@ from ..core.terms import Var, to_term
 __all__ = [
     "start",
     "action_failed",
+    "ask_failed",
     "sensor_failing",
     "show",
     "show_line",
@@ -49,6 +50,18 @@ class action_failed(Reactor):
     ``Name`` is the action's name, ``Args`` the tuple of its arguments,
     ``Error`` the exception as ``"Type: message"``. Raised at the next cycle
     after the failure, on every clock: ``+action_failed("move_to", "_", "E") >> [...]``.
+    """
+
+    __slots__ = ()
+
+
+class ask_failed(Reactor):
+    """``ask_failed(To, Name, Reason)``: this agent's ``ask`` of ``Name`` to ``To`` got no answer (R35).
+
+    ``Reason`` is ``"refused"`` (``To`` does not accept that ask), ``"timeout"``
+    (no answer within the engine's ``ask_timeout`` seconds) or
+    ``"unreachable"`` (no agent ``To`` when it was sent, or ``To`` left before
+    answering): ``+ask_failed("P", "pallet", "Why") >> [...]``.
     """
 
     __slots__ = ()
@@ -274,6 +287,7 @@ BUILTIN_ACTIONS: dict[str, type[Action]] = {
 BUILTIN_BELIEFS: dict[str, tuple[type[Belief], int]] = {
     "start": (start, 0),
     "action_failed": (action_failed, 3),
+    "ask_failed": (ask_failed, 3),
     "sensor_failing": (sensor_failing, 1),
     "peer": (peer, 1),
     "source": (source, 1),

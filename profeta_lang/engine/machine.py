@@ -35,6 +35,7 @@ from ..core.kb import KnowledgeBase
 from ..core.report import StderrReporter
 from ..core.terms import freeze_args
 from ..core.trace import TraceEvent, TraceKind
+from .asks import DEFAULT_ASK_TIMEOUT, PendingAsk
 from .beliefs import Beliefs
 from .inputs import Inputs
 from .intentions import Intentions
@@ -103,7 +104,10 @@ class Engine(Loading, Inputs, Timers, Sensing, Selection, Beliefs, Intentions, W
     output_prefix = ""  # what show/show_line write first (an agent's name in a system)
     # Shared and empty until the first accept, message or ask (messages.py makes them its own).
     _acceptance = NOTHING_ACCEPTED
-    _asked: dict[str, tuple[str, int]] = NO_ENTRIES  # ids of this agent's asks waiting for an answer
+    _asked: dict[str, PendingAsk] = NO_ENTRIES  # ids of this agent's asks waiting for an answer
+    #: Seconds an ask to one agent waits for its answer before ``ask_failed(To, Name, "timeout")`` (R35);
+    #: None or 0: no limit. ``option ask_timeout`` sets it when the program is loaded.
+    ask_timeout: float | None = DEFAULT_ASK_TIMEOUT
     _msg_seq = 0
     _async_lock: Any = None  # guards _async_pending; made with the first AsyncAction's pool
     _in_flight: dict | None = None  # AsyncActions running while observed: token -> (name, since, awaited), under _async_lock

@@ -25,6 +25,7 @@ from ..core.ir import BeliefKind
 from ..core.messages import ANY, PERFORMATIVES, Acceptance, Message, MessageError, Transport, encode_value
 from ..core.terms import ANON, freeze_args
 from ..core.trace import TraceKind
+from .asks import expect_answer, peer_left, refused, take_answer
 from .queues import Q_ACHIEVE, Q_ADD, Q_MSG, Q_REACTOR
 from .rules import queried
 
@@ -133,8 +134,13 @@ class Messaging:
                 self._assert("peer", (sender,), BeliefKind.BELIEF)
             else:
                 self._retract("peer", (sender,))
+                if self._asked:
+                    peer_left(self, sender)  # its asks will get no answer (R35)
             return
-        if reply_to is not None and self._asked.pop(reply_to, None) == (name, len(args)):
+        if perf == "refuse":  # a peer does not accept this agent's ask (R35)
+            refused(self, msg)
+            return
+        if reply_to is not None and self._asked and take_answer(self, msg):
             accepted = True  # the answer to this agent's own ask
         else:
             accepted = self._acceptance.accepts(msg)
@@ -142,6 +148,8 @@ class Messaging:
             self._emit(TraceKind.RECEIVE, message=msg, accepted=accepted)
         if not accepted:
             self._dropped(msg)
+            if perf == "ask":  # the asker's runtime ends its ask as refused (R35)
+                self._transmit(Message(self._next_id(), self.name, sender, "refuse", name, args, msg.id))
         elif perf == "signal":  # one event for every signal, even while an earlier one waits
             item = (Q_ADD, name, args, Q_REACTOR, sender)
             eq = self._eq
@@ -215,14 +223,22 @@ class Messaging:
         # tuple.__new__ directly: a named tuple's own __new__ is one more Python call per send (W9).
         msg = _new_message(Message, (f"{self.name}:{self._msg_seq}", self.name, receiver, performative, name, args, None))
         if performative == "ask":
-            if self._asked is NO_ENTRIES:
-                self._asked = {}
-            self._asked[msg.id] = (name, len(args))
+            return self._send_ask(msg)
         transport = self._transport  # _transmit, inlined for the common case: delivered, not observed
         if transport is None or not transport.send(msg):
             self._sent(msg, False)
         elif self._observers:
             self._sent(msg, True)
+        return msg
+
+    def _send_ask(self, msg: Message) -> Message:
+        """Send an ask and wait for its outcome (R35): its answer is applied on this engine's thread, after this step."""
+        if self._asked is NO_ENTRIES:
+            self._asked = {}
+        transport = self._transport
+        delivered = transport is not None and transport.send(msg)
+        self._sent(msg, delivered)
+        expect_answer(self, msg, delivered)
         return msg
 
     def _next_id(self) -> str:

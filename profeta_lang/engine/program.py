@@ -64,6 +64,8 @@ class Loading:
                 self.add_rule(rule)
         if program.options:  # most programs have none (an update with nothing still costs a call)
             self.program_options.update(program.options)
+            if "ask_timeout" in program.options:  # R35 (the compiler checked the value)
+                self.ask_timeout = program.options["ask_timeout"] or None
 
     def add_plan(self, plan: ir.Plan) -> None:
         """Append one plan, in program order."""

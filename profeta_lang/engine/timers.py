@@ -7,6 +7,7 @@ import heapq
 from ..core import ir
 from ..core.ir import BeliefKind
 from ..core.trace import TraceKind
+from .asks import PendingAsk, timed_out
 from .workers import MIN_PERIOD
 
 __all__ = ["Timers"]
@@ -69,9 +70,11 @@ class Timers:
         now = self.clock.now()
         while timers and timers[0][0] <= now:
             due, _, name, args, period = timers[0]
-            if name is None:  # a wait's limit (R24): ``args`` is its waiter, None once the wait ended
+            if name is None:  # a wait's limit (R24) or an ask's (R35): its waiter, None once it ended
                 heapq.heappop(timers)
-                if args is not None:
+                if type(args) is PendingAsk:
+                    timed_out(self, args)
+                elif args is not None:
                     self._wait_timed_out(args)
                 continue
             if period is None:

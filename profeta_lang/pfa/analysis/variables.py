@@ -31,7 +31,7 @@ _new_span = maker(Span)  # a span per name a snippet reads: without the frozen d
 class Vars:
     """What the walk over a plan (or a rule) knows of its variables so far."""
 
-    __slots__ = ("bound", "uses", "first", "errored", "partial")
+    __slots__ = ("bound", "uses", "first", "errored", "partial", "asked")
 
     def __init__(self) -> None:
         self.errored: set[str] = set()
@@ -39,6 +39,7 @@ class Vars:
         self.uses: dict[str, int] = {}
         self.first: dict[str, Span | None] = {}
         self.partial: dict[str, Span | None] = {}  # bound by some alternatives of an `|` only: the `|`'s place
+        self.asked: set[str] = set()  # left open in an ask (R23): for the hint when a later step uses them
 
     def see(self, name: str, span: Span | None) -> None:
         uses = self.uses
@@ -140,9 +141,47 @@ def check_variables(plan: ir.Plan, arg_spans: dict, out: list) -> None:
         atom = getattr(step, "atom", None)
         if atom is None:
             continue
-        for name, span in atom_vars(atom, arg_spans):
-            _use(v, name, span, out, atom.name, plan)
+        opened = _ask_opens(step)
+        for i, (name, span) in enumerate(atom_vars(atom, arg_spans)):
+            if opened is not None and _arg_index(atom, i) >= opened and name not in v.bound:
+                if name != "_":  # left open: the ask's wildcard (R23), bound by nothing after it
+                    v.see(name, span)
+                    v.asked.add(name)
+                continue
+            _use(v, name, span, out, atom.name, plan, opened is None and _sends(step))
     warn_unused(v, out)
+
+
+def _sends(step) -> bool:
+    """True for a step that runs ``send`` or ``broadcast`` (an action that may leave an ask's arguments open)."""
+    return type(step) is ir.ActionCall and getattr(step.impl, "_profeta_open_args", False)
+
+
+def _ask_opens(step) -> int | None:
+    """For a ``send``/``broadcast`` of the constant performative ``"ask"``: the index of its first content argument.
+
+    An ask's content arguments may be left open (an unbound variable or
+    ``"_"`` matches anything in the receiver's KB, R23); the recipient, the
+    performative and the name may not. None for every other step.
+    """
+    if not _sends(step):
+        return None
+    args = step.atom.args
+    at = 1 if step.atom.name == "send" else 0  # where the performative is
+    if len(args) > at + 1 and type(args[at]) is str and args[at] == "ask":
+        return at + 2
+    return None
+
+
+def _arg_index(atom: ir.Atom, nth_var: int) -> int:
+    """The position among ``atom``'s arguments of its ``nth_var``-th variable."""
+    seen = -1
+    for i, a in enumerate(atom.args):
+        if type(a) is Var:
+            seen += 1
+            if seen == nth_var:
+                return i
+    return -1
 
 
 def _wait_vars(v: Vars, step: ir.Wait, arg_spans: dict, out: list, plan: ir.Plan) -> None:
@@ -316,11 +355,14 @@ def _written_here(span: Span | None, name: str) -> bool:
     return text[span.column - 1 :].lstrip().startswith(('"', "'"))
 
 
-def _use(v: Vars, name: str, span: Span | None, out: list, where: str, plan: ir.Plan | None = None) -> None:
+def _use(v: Vars, name: str, span: Span | None, out: list, where: str, plan: ir.Plan | None = None,
+         sends: bool = False) -> None:
+    """A use of variable ``name`` in a step; ``sends``: the step is a send that is not an ask."""
+    only_ask = "; only an ask may leave arguments open (R23)" if sends else ""
     if name == "_":
         _err(
             out,
-            f'`"_"` cannot be an argument of `{where}` in a body: a step needs values (R14)',
+            f'`"_"` cannot be an argument of `{where}` in a body: a step needs values (R14){only_ask}',
             span,
             "use a variable bound in the trigger or the context",
             "unbound",
@@ -333,12 +375,15 @@ def _use(v: Vars, name: str, span: Span | None, out: list, where: str, plan: ir.
                 f'the trigger or context has "{name.lower()}", a constant; variables start with an '
                 f'uppercase letter: write "{name}" there'
             )
+        elif name in v.asked:
+            hint = (f'the ask before this step leaves "{name}" open and binds nothing: its answer comes later, '
+                    "as a tell (a `+b(...)` plan takes it) or an untell (R23)")
         else:
             hint = (
                 f'bind "{name}" in the trigger or the context, or assign it in a Python statement; '
                 "a constant string starts with a lowercase letter"
             )
-        _err(out, f'variable "{name}" is used here, but nothing before it binds it', span,
+        _err(out, f'variable "{name}" is used here, but nothing before it binds it{only_ask}', span,
              _partial_hint(v, name) or hint, "unbound")
         v.bound.add(name)
         v.errored.add(name)

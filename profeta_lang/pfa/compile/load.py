@@ -157,6 +157,9 @@ class Loader:
                     st.span,
                     f"did you mean `{close[0]}`?" if close else "known options: " + ", ".join(KNOWN_OPTIONS),
                 )
+            if st.name == "ask_timeout" and not _seconds_or_none(value):
+                self.error(f"`option ask_timeout` is a number of seconds (0 or None: no limit), not {value!r}", st.span)
+                return
             self.options[st.name] = value
         elif isinstance(st, S.Def):
             if st.name in self.groups:
@@ -221,3 +224,9 @@ class Loader:
             for name, ent in self.entities.items():
                 unit.namespace.setdefault(name, ent.cls)
 
+
+def _seconds_or_none(value: object) -> bool:
+    """True for None or a finite, non-negative number (not a bool): what a time option may be."""
+    if value is None:
+        return True
+    return type(value) in (int, float) and 0 <= value < float("inf")

@@ -34,6 +34,7 @@ KNOWN_OPTIONS = {
     "cycle_time_limit": "the watchdog's time budget for one cycle, in seconds (0: none)",
     "cycle_step_limit": "the watchdog's step budget for one cycle (0: none)",
     "name": "the agent's name, how its peers send to it",
+    "ask_timeout": "seconds an ask to one agent waits for its answer before ask_failed (R35; 0 or None: no limit)",
     "use_sim_time": "ROS 2: drive the engine's clock from /clock (a simulator's time)",
 }
 
