@@ -92,8 +92,14 @@ def replay_mixed(args: argparse.Namespace, loaded: list[tuple[str, str, Any]], a
         close_all(closers)
 
 
-def trace_engine(args: argparse.Namespace, engine: Any, agent: str, closers: list) -> bool:
-    """A .pfa agent's --trace (lines marked with its name) and --trace-json (its own file); False when one cannot be written."""
+def trace_engine(args: argparse.Namespace, engine: Any, agent: str, closers: list, joined: dict | None = None) -> bool:
+    """A .pfa agent's --trace (lines marked with its name) and --trace-json; False when one cannot be written.
+
+    ``--trace-json`` with ``{name}`` is a file for each agent; without it
+    (``joined``, a dict the caller keeps for the run), one file all the
+    agents share, every record naming its ``"agent"``, in the order the
+    system ran them.
+    """
     if args.verbose:
         from ..views.trace import TextTrace
 
@@ -101,6 +107,15 @@ def trace_engine(args: argparse.Namespace, engine: Any, agent: str, closers: lis
     if args.trace_json:
         from ..views.trace import JsonTrace
 
+        if joined is not None and "{name}" not in args.trace_json:
+            out = joined.get("out")
+            if out is None:
+                out = joined["out"] = open_output(args.trace_json, "trace")
+                if out is None:
+                    return False
+                closers.append(out.close)
+            engine.add_observer(JsonTrace(out, agent=agent))
+            return True
         out = open_output(args.trace_json.replace("{name}", agent), "trace")
         if out is None:
             return False

@@ -50,9 +50,11 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
             stderr(f"profeta: {flag} takes one program; with several, they run as one system in this process")
             return EXIT_USAGE
     for flag, given in (("--record", args.record), ("--replay", args.replay), ("--trace-json", args.trace_json)):
-        if given and "{name}" not in given:
+        if given and "{name}" not in given and (flag != "--trace-json" or asl_specs):
+            why = ("a recording is one agent's input, replayed alone" if flag != "--trace-json"
+                   else "a joined trace is for .pfa agents only")
             stderr(f"profeta: with several programs, {flag} needs {{name}} in the path (run-{{name}}.jsonl): "
-                   f"one file an agent, {ASL_SIDE} for the .asl agents together")
+                   f"one file an agent, {ASL_SIDE} for the .asl agents together ({why})")
             return EXIT_USAGE
     if args.replay and not asl_specs:
         stderr("profeta: --replay of several .pfa programs: replay each agent's recording with its own program")
@@ -87,6 +89,7 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
             return EXIT_LOAD
     base = make_reporter(args.quiet, args.verbose)
     closers: list[Callable[[], None]] = []
+    joined: dict = {}  # --trace-json without {name}: the one file the agents share
     try:
         for agent, path, program in loaded:
             def report(d: Diagnostic, agent: str = agent) -> None:
@@ -95,7 +98,7 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
             engine = build_engine(program, clock=system.clock, reporter=report, load=False, default=False, name=agent,
                                   cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit)
             engine.output_prefix = f"[{agent}] "
-            if not trace_engine(args, engine, agent, closers):
+            if not trace_engine(args, engine, agent, closers, joined):
                 return EXIT_USAGE
             if args.record:
                 from ..replay import Recorder

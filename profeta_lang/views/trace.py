@@ -308,13 +308,21 @@ class TextTrace:
 
 
 class JsonTrace:
-    """Observer writing one JSON object per trace event (cycle records included), one per line."""
+    """Observer writing one JSON object per trace event (cycle records included), one per line.
 
-    def __init__(self, stream: IO[str]):
+    ``agent``: the engine's name, written first in every record as
+    ``"agent"``, for one file that several agents of a system share.
+    """
+
+    def __init__(self, stream: IO[str], agent: str | None = None):
         self._stream = stream
+        self._agent = agent
 
     def __call__(self, ev: TraceEvent) -> None:
-        self._stream.write(json.dumps(event_record(ev), ensure_ascii=False) + "\n")
+        record = event_record(ev)
+        if self._agent is not None:
+            record = {"agent": self._agent, **record}
+        self._stream.write(json.dumps(record, ensure_ascii=False) + "\n")
 
     def close(self) -> None:
         """Flush (the caller owns the stream)."""
