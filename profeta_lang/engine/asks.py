@@ -50,11 +50,21 @@ class PendingAsk:
         self.arity = arity
         self.entry: list | None = None
 
-    def cancel(self) -> None:
-        """Its timeout will not fire: the entry stays in the heap as a dead one (as an ended wait's limit, R24)."""
+    def cancel(self, engine: Any) -> None:
+        """Its timeout will not fire: the entry leaves the heap.
+
+        Taken out, not left dead in it as an ended wait's limit is (R24): a
+        system reads its agents' soonest timer to move a virtual clock, and
+        would move it to a timeout that no longer counts.
+        """
         entry, self.entry = self.entry, None
         if entry is not None:
-            entry[3] = None
+            timers = engine._timers
+            try:
+                timers.remove(entry)
+            except ValueError:  # (fired meanwhile)
+                return
+            heapq.heapify(timers)
 
 
 def expect_answer(engine: Any, msg: Message, delivered: bool) -> None:
@@ -81,7 +91,7 @@ def take_answer(engine: Any, msg: Message) -> bool:
     if pending is None or pending.name != msg.name or pending.arity != len(msg.args):
         return False
     del asked[msg.reply_to]
-    pending.cancel()
+    pending.cancel(engine)
     return True
 
 
@@ -93,7 +103,7 @@ def refused(engine: Any, msg: Message) -> None:
         engine._emit(TraceKind.RECEIVE, message=msg, accepted=mine)
     if mine:
         del engine._asked[msg.reply_to]
-        pending.cancel()
+        pending.cancel(engine)
         _failed(engine, pending, "refused", msg.sender)
 
 
@@ -116,7 +126,7 @@ def peer_left(engine: Any, peer: str) -> None:
     gone = [key for key, p in engine._asked.items() if p.receiver == peer]
     for key in gone:
         pending = engine._asked.pop(key)
-        pending.cancel()
+        pending.cancel(engine)
         _failed(engine, pending, "unreachable", None)
 
 
