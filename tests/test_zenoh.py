@@ -179,3 +179,72 @@ def test_a_mas2j_runs_all_its_agents_in_one_process_over_zenoh_and_replays_witho
     code = main(["run", "--connect", "tcp/127.0.0.1:9", str(DRIVER.parent / "shop.mas2j"), "--replay", str(rec)])
     out, err = capsys.readouterr()
     assert (code, out, err) == (0, result["shop"]["out"], "")
+
+
+def test_r35_an_ask_over_zenoh_is_answered_refused_or_times_out():
+    """R35 across sessions: one answer, one refusal, one peer that never answers (real clock, short timeout)."""
+    import queue
+    import socket
+    import threading
+    import time
+
+    from profeta_lang.agents.zenoh import ZenohTransport
+
+    from profeta_lang import Action, Belief, Engine, Goal, ask_failed, defining, send, source
+
+    outcomes: "queue.Queue" = queue.Queue()
+
+    class note(Action):
+        def execute(self):
+            outcomes.put(tuple(self.args))
+
+    class go(Goal):
+        pass
+
+    class pallet(Belief):
+        pass
+
+    ports = []
+    for _ in range(2):
+        with socket.socket() as s:
+            s.bind(("127.0.0.1", 0))
+            ports.append(s.getsockname()[1])
+    b_at, a_at = (f"tcp/127.0.0.1:{p}" for p in ports)
+    a = Engine(name="a")
+    b = Engine(name="b")
+    a.ask_timeout = 0.5
+    a.accept("tell", "pallet", 2)
+    b.accept("ask", "pallet", 2)  # not stock/1: that ask is refused
+    b.kb.add("pallet", (1, 2))
+    with defining(a):
+        go() >> [send("b", "ask", "pallet", "X", "_"), send("b", "ask", "stock", "_"), send("c", "ask", "pallet", "_", "_")]
+        +pallet("X", "Y") / source("S") >> [note("answer", "X", "Y", "S")]
+        +ask_failed("P", "N", "R") >> [note("failed", "P", "N", "R")]
+    # Gossip is off: each session finds only the endpoints it is given, so c connects to both.
+    silent, c_end = ZenohTransport(connect=[b_at, a_at], fleet="asktest"), _Inbox("c")
+    b.connect(ZenohTransport(listen=[b_at], fleet="asktest"))
+    a.connect(ZenohTransport(listen=[a_at], connect=[b_at], fleet="asktest"))
+    silent.attach(c_end)  # a peer that takes messages and never answers
+    threads = [threading.Thread(target=e.run, daemon=True) for e in (a, b)]
+    for t in threads:
+        t.start()
+    try:
+        deadline = time.monotonic() + 20
+        while sorted(a.peers()) != ["b", "c"] and time.monotonic() < deadline:
+            time.sleep(0.02)
+        assert sorted(a.peers()) == ["b", "c"]
+        a.achieve(go())
+        got = {outcomes.get(timeout=20) for _ in range(3)}
+        assert got == {("answer", 1, 2, "b"), ("failed", "b", "stock", "refused"), ("failed", "c", "pallet", "timeout")}
+        asked = c_end.got.get(timeout=20)
+        while asked.performative != "ask":
+            asked = c_end.got.get(timeout=20)
+        assert asked.describe() == "ask pallet(_, _)"  # the ask reached c: its failure is the timeout
+    finally:
+        for e in (a, b):
+            e.stop()
+        for t in threads:
+            t.join(timeout=20)
+        for e in (a, b):
+            e.shutdown()
+        silent.detach(c_end)
