@@ -207,3 +207,16 @@ def test_trace_json_without_name_joins_a_systems_agents_in_one_file(tmp_path, ca
     assert code == 2 and not Path(tmp_path / "all.rec").exists()
     assert err == ("profeta: with several programs, --record needs {name} in the path (run-{name}.jsonl): one file "
                    "an agent, asl for the .asl agents together (a recording is one agent's input, replayed alone)\n")
+
+
+def test_r35_the_language_server_agrees_with_check_on_open_ask_arguments(tmp_path):
+    from profeta_lang.lsp.session import Session
+
+    path = str(tmp_path / "a.pfa")
+    text = ('belief pallet/2\nreactor go/0\n'
+            '+go() >> [ send("b", "ask", "pallet", "X", "_"), send("b", "tell", "pallet", "Y", 1) ]\n')
+    session = Session()
+    session.open(path, text)
+    found = [d.message for d in session.check(path).diagnostics if d.severity.value == "error"]
+    assert found == [d.message for d in _errors(text)] == [
+        'variable "Y" is used here, but nothing before it binds it; only an ask may leave arguments open (R23)']
