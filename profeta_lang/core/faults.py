@@ -138,7 +138,7 @@ _BOOKKEEPING = frozenset(
     for name in (
         "core/ir.py", "core/terms.py", "core/kb.py", "core/trace.py", "core/errors.py", "core/faults.py",
         "core/report.py", "core/messages.py",
-        "engine/machine.py", "engine/program.py", "engine/inputs.py", "engine/timers.py", "engine/sensing.py",
+        "engine/machine.py", "engine/program.py", "engine/inputs.py", "engine/timers.py", "engine/asks.py", "engine/sensing.py",
         "engine/selection.py", "engine/beliefs.py", "engine/intentions.py", "engine/lifecycle.py", "engine/loop.py",
         "engine/reporting.py", "engine/shared.py", "engine/recovery.py", "engine/workers.py", "engine/messages.py",
         "engine/waits.py",
