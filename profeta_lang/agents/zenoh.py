@@ -101,7 +101,11 @@ class ZenohTransport(Transport):
         except MessageError:
             return  # not ours to parse (a foreign publisher on our keys): dropped
         if msg.sender != engine.name:  # our own broadcast comes back on <fleet>/all
-            engine.receive(msg)
+            self._deliver(engine, msg)
+
+    def _deliver(self, engine: Any, msg: Message) -> None:
+        """Hand a message from a peer to ``engine`` (a lock-step fleet holds it back instead, agents/lockstep.py)."""
+        engine.receive(msg)
 
     def _on_presence(self, sample: Any) -> None:
         engine = self._engine
@@ -115,6 +119,10 @@ class ZenohTransport(Transport):
             if joined == (name in self._peers):
                 return
             (self._peers.add if joined else self._peers.discard)(name)
+        self._announce(engine, name, joined)
+
+    def _announce(self, engine: Any, name: str, joined: bool) -> None:
+        """Tell ``engine`` that ``name`` joined or left (a lock-step fleet says it itself, in turn)."""
         kind = "join" if joined else "leave"
         engine.receive(Message(f"{name}:{kind}", name, engine.name, kind, "peer", (name,)))
 

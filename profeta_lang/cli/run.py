@@ -51,6 +51,10 @@ def _configure_run(p: argparse.ArgumentParser) -> None:
                    help="talk to agents in other processes over Zenoh, connecting to ENDPOINT; repeatable")
     p.add_argument("--fleet", default="profeta", metavar="NAME",
                    help="with --listen/--connect: the fleet's name, the first part of every Zenoh key (default: profeta)")
+    p.add_argument("--lockstep", default=None, metavar="A,B,...",
+                   help="with --listen/--connect: run the fleet on one virtual clock, in rounds as one process "
+                        "runs them; give every agent the same list of the fleet's agents, in the order they run "
+                        "(the first leads)")
     p.add_argument("--max-cycles", type=int, default=None, metavar="N", help="stop after N cycles")
     p.add_argument("--timeout", type=float, default=None, metavar="SECONDS", help="stop after SECONDS of wall time")
     p.add_argument("--until", type=float, default=None, metavar="T", help="stop when the engine clock reaches T")
@@ -100,6 +104,12 @@ def cmd_run(args: argparse.Namespace) -> int:
     specs = _agent_specs(args.files)
     if args.inspect is not None and _inspect_refused(args, specs):
         return EXIT_USAGE
+    if args.lockstep and any(is_asl(path) for _, path in specs):
+        stderr("profeta: --lockstep runs .pfa agents only (Jason's .asl agents over Zenoh have no lock-step yet)")
+        return EXIT_USAGE
+    if args.lockstep and len(specs) > 1:
+        stderr("profeta: --lockstep takes one program: run each agent of the fleet as its own profeta run")
+        return EXIT_USAGE
     if any(is_asl(path) for _, path in specs):
         if all(is_asl(path) for _, path in specs) and not (args.listen or args.connect):
             return run_asl(args, specs)
@@ -123,7 +133,7 @@ def _inspect_refused(args: argparse.Namespace, specs: list[tuple[str | None, str
 
 
 def _run_one(args: argparse.Namespace) -> int:
-    from ..launch.build import build_engine
+    from ..launch.build import build_engine, uses_virtual_time
 
     path = args.file
     program = load_program(path, "{path} not run: {errors}", warnings=not args.quiet)
@@ -148,10 +158,22 @@ def _run_one(args: argparse.Namespace) -> int:
     # The program's options (clock, poll period, watchdog) as every runner applies them
     # (launch/build.py); build_engine also makes it PROFETA's engine, for the paper's
     # PROFETA.assert_belief(...) in the program's actions.
-    engine = build_engine(program, virtual=True if recording is not None else args.virtual,
+    from .run_lockstep import lockstep_names, lockstep_refusal
+
+    name = agent_name(args.name, program, path)
+    lockstep = lockstep_names(args) if recording is None else []
+    refused = None if recording is not None else lockstep_refusal(
+        args, name, uses_virtual_time(program, args.virtual) or bool(lockstep))
+    if refused is not None:
+        stderr(refused)
+        return EXIT_USAGE
+    if lockstep and args.inspect is not None:
+        stderr("profeta: --inspect does not show a lock-step fleet yet: use --trace or --trace-json")
+        return EXIT_USAGE
+    engine = build_engine(program, virtual=True if recording is not None or lockstep else args.virtual,
                           reporter=make_reporter(args.quiet, args.verbose), load=False,
                           cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit,
-                          name=agent_name(args.name, program, path))
+                          name=name)
     from ..launch.signals import SignalStop
 
     if (args.listen or args.connect) and recording is None:
@@ -161,7 +183,12 @@ def _run_one(args: argparse.Namespace) -> int:
             stderr('profeta: --listen/--connect need the zenoh extra: pip install "profeta_lang[zenoh]"')
             return EXIT_USAGE
         try:
-            engine.connect(ZenohTransport(args.listen, args.connect, args.fleet))
+            if lockstep:
+                from ..agents.lockstep import Lockstep
+
+                engine.connect(Lockstep(lockstep, args.listen, args.connect, args.fleet))
+            else:
+                engine.connect(ZenohTransport(args.listen, args.connect, args.fleet))
         except Exception as exc:  # a bad endpoint, a port in use: said in one line
             stderr(f"profeta: cannot open the Zenoh session: {describe(exc)}")
             return EXIT_USAGE
@@ -228,6 +255,10 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
     limits = run_limits(program, max_cycles=args.max_cycles, wall_timeout=args.timeout)
     max_cycles, timeout = limits["max_cycles"], limits["wall_timeout"]
     signals.arm_timeout(timeout)
+    if getattr(engine._transport, "leader", None) is not None:  # a lock-step fleet (R34): its rounds, its outcome
+        from .run_lockstep import run_lockstep
+
+        return run_lockstep(args, engine, engine._transport, signals, max_cycles, timeout)
     try:
         if args.inspect is not None:  # the run in the inspector's thread, this one serving the page's address
             outcome = run_inspected(args, engine, {engine.name: path}, signals, dict(

@@ -26,7 +26,7 @@ from .run_common import (
 )
 from .run_mixed import trace_engine
 
-__all__ = ["ASL_SIDE", "run_system"]
+__all__ = ["ASL_SIDE", "fleet_outcome", "run_system"]
 
 #: What ``{name}`` is in the paths of the .asl agents' files (--record, --replay, --trace-json) in a mixed run.
 ASL_SIDE = "asl"
@@ -161,25 +161,32 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
 
 def _exit_code(outcome: Any, system: Any, max_cycles: int | None, signals: Any) -> int:
     """A mixed run's exit status, and what it says on stderr of a run that did not end by itself."""
-    from ..engine.machine import RunResult
-
     stopped = signal_exit(signals)
     if stopped is not None:
         return stopped
+    line, code = fleet_outcome(outcome, system, max_cycles)
+    if line is not None:
+        stderr(line)
+    return code
+
+
+def fleet_outcome(outcome: Any, system: Any, max_cycles: int | None) -> tuple[str | None, int]:
+    """How a system's run ended: the line to say (None: nothing) and the exit status (also a lock-step fleet's)."""
+    from ..engine.machine import RunResult
+
     if outcome is RunResult.HALTED:
-        return system.exit_status()
+        return None, system.exit_status()
     if outcome is RunResult.IDLE:
         halted = [a.name for a in system.agents if a.halted]
         waiting = [a.name for a in system.agents if not a.halted]
+        line = None
         if waiting:  # (Jason's agents, like Jason's, end quietly when nothing is left)
-            stderr(f"profeta: nothing more can happen: {', '.join(waiting)} wait{'s' if len(waiting) == 1 else ''} for "
-                   f"input that cannot come" + (f" ({', '.join(halted)} halted)" if halted else ""))
-        return system.exit_status()
+            line = (f"profeta: nothing more can happen: {', '.join(waiting)} wait{'s' if len(waiting) == 1 else ''} "
+                    f"for input that cannot come" + (f" ({', '.join(halted)} halted)" if halted else ""))
+        return line, system.exit_status()
     if outcome is RunResult.CYCLE_LIMIT:
-        stderr(f"profeta: stopped after {max_cycles} rounds without every agent halting")
-    else:
-        stderr("profeta: time limit reached before every agent halted")
-    return EXIT_LIMIT
+        return f"profeta: stopped after {max_cycles} rounds without every agent halting", EXIT_LIMIT
+    return "profeta: time limit reached before every agent halted", EXIT_LIMIT
 
 
 def _asl_side(args: argparse.Namespace) -> argparse.Namespace:
@@ -213,6 +220,11 @@ def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, 
         return EXIT_USAGE
     if args.name is not None and len(specs) != 1:
         stderr("profeta: --name names one agent: with several files, name each NAME=file.asl")
+        return EXIT_USAGE
+    if not args.replay and args.virtual:
+        from .run_lockstep import ASL_REFUSAL
+
+        stderr(ASL_REFUSAL)
         return EXIT_USAGE
     if not args.replay and not zenoh_available():
         stderr('profeta: --listen/--connect need the zenoh extra: pip install "profeta_lang[zenoh]"')

@@ -1,0 +1,130 @@
+"""``profeta run --lockstep a,b,c,d --listen/--connect ... a.pfa``: one virtual clock for a fleet of processes (R34).
+
+Every agent of the fleet is started with the same ``--lockstep`` list; the
+first name leads (agents/lockstep.py holds the protocol). Without it, a
+virtual clock over the network is refused: each process would have a clock of
+its own, and an idle one would jump straight to its timeouts.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from typing import Any
+
+from .commands import EXIT_ABORT, EXIT_INTERRUPTED, EXIT_LIMIT
+from .output import stderr
+
+__all__ = ["REFUSAL", "ASL_REFUSAL", "lockstep_names", "lockstep_refusal", "run_lockstep"]
+
+#: What a virtual clock over --listen/--connect without --lockstep is told.
+REFUSAL = ("profeta: virtual time over the network needs one clock for the whole fleet: give every agent "
+           "--lockstep a,b,c,d (the fleet's agents, in the order they run), or run with --real-time")
+#: ... and the same for Jason's agents over Zenoh, which do not run in lock-step yet.
+ASL_REFUSAL = ("profeta: virtual time over the network needs one clock for the whole fleet, and Jason's .asl "
+               "agents over Zenoh have no lock-step yet: run them with --real-time (the default)")
+
+
+def lockstep_names(args: argparse.Namespace) -> list[str]:
+    """The agents of ``--lockstep a,b,c`` (empty without it)."""
+    given = getattr(args, "lockstep", None)
+    return [n.strip() for n in given.split(",")] if given else []
+
+
+def lockstep_refusal(args: argparse.Namespace, name: str, virtual: bool) -> str | None:
+    """Why this run's clock and network options cannot go together (one line), or None."""
+    names = lockstep_names(args)
+    networked = bool(args.listen or args.connect)
+    if not names:
+        return REFUSAL if networked and virtual else None
+    if not networked:
+        return "profeta: --lockstep goes with --listen/--connect (agents in one process share a clock anyway)"
+    if args.virtual is False:
+        return "profeta: --lockstep runs the fleet on one virtual clock: leave out --real-time"
+    if any(not n for n in names) or len(set(names)) != len(names):
+        return f"profeta: --lockstep {args.lockstep}: give each agent's name once, separated by commas"
+    if name not in names:
+        return f"profeta: --lockstep {args.lockstep} does not name this agent, {name}: list every agent of the fleet"
+    return None
+
+
+def run_lockstep(args: argparse.Namespace, engine: Any, transport: Any, signals: Any, max_cycles: int | None,
+                 timeout: float | None) -> int:
+    """Lead or follow the fleet's rounds until the leader says the run is over; the exit status."""
+    wall_end = None if timeout is None else time.monotonic() + timeout
+
+    def stopping() -> bool:
+        return signals.signum is not None
+
+    try:
+        if engine.name == transport.leader:
+            return _lead(args, engine, transport, stopping, wall_end, max_cycles, timeout)
+        return _follow(engine, transport, stopping, wall_end)
+    finally:
+        transport.close()
+
+
+def _lead(args: argparse.Namespace, engine: Any, transport: Any, stopping: Any, wall_end: float | None,
+          max_cycles: int | None, timeout: float | None) -> int:
+    from ..agents.lockstep import Conductor, LockstepError
+    from ..agents.system import System
+    from ..engine.machine import RunResult
+    from .run_system import fleet_outcome
+
+    conductor = Conductor(transport, engine, stopping, wall_end)
+    system = System(engine.clock)
+    for member in conductor.members:
+        system.add(member)
+    try:
+        conductor.start()
+        # The fleet's rounds are System.run's own: its members are this engine and the other processes.
+        outcome = system.run(max_rounds=max_cycles, until=args.until, wall_timeout=timeout)
+        line, code = fleet_outcome(outcome, system, max_cycles)
+        if outcome is RunResult.INTERRUPTED and not stopping():
+            line, code = "profeta: time limit reached before every agent halted", EXIT_LIMIT
+    except LockstepError as exc:
+        line, code = f"profeta: {exc}", EXIT_ABORT
+    except KeyboardInterrupt:
+        line, code = None, EXIT_INTERRUPTED
+    if stopping():  # said by profeta run itself; the followers are told who stopped
+        line, code = f"profeta: the fleet's leader {engine.name} was stopped: the run ends", EXIT_INTERRUPTED
+        conductor.finish(line, code)
+        return code
+    if line is not None:
+        stderr(line)
+    conductor.finish(line, code)
+    return code
+
+
+def _follow(engine: Any, transport: Any, stopping: Any, wall_end: float | None) -> int:
+    from ..agents.lockstep import LockstepError
+
+    leader = transport.leader
+    try:
+        transport.wait_for_fleet(stopping, wall_end)
+        msg = None
+        while msg is None:  # "ready" again and again: the leader may not hear the first ones yet
+            transport.publish(kind="ready", to=leader, fleet=transport.names)
+            soon = time.monotonic() + 0.2
+            try:
+                msg = transport.next_clock(leader, ("go", "end"), stopping, soon if wall_end is None else min(soon, wall_end),
+                                           (leader,))
+            except TimeoutError:
+                if wall_end is not None and time.monotonic() >= wall_end:
+                    raise
+        while msg["kind"] == "go":
+            done = transport.run_cycle(msg, stopping, wall_end)
+            transport.publish(kind="done", to=leader, seq=msg["seq"], **done)
+            msg = transport.next_clock(leader, ("go", "end"), stopping, wall_end, (leader,))
+    except LockstepError as exc:
+        stderr(f"profeta: {exc}")
+        return EXIT_ABORT
+    except TimeoutError:
+        stderr("profeta: time limit reached before every agent halted")
+        return EXIT_LIMIT
+    except KeyboardInterrupt:
+        return EXIT_INTERRUPTED  # said by profeta run (signal_exit)
+    transport.publish(kind="bye", to=leader)
+    if msg.get("line"):
+        stderr(msg["line"])
+    return int(msg.get("code", 0))
