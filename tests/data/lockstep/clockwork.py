@@ -1,4 +1,4 @@
-"""What the lock-step fleet's agents say: the time on their engine's clock, with each line."""
+"""What the lock-step fleet's agents say first on each line: the time on their engine's clock."""
 
 import sys
 
@@ -6,10 +6,9 @@ from profeta_lang.core.entities import Action
 
 
 class stamp(Action):
-    """``stamp(a, b, ...)``: one line, ``t=<engine clock>`` first, then the arguments."""
+    """``stamp()``: ``t=<engine clock>`` and a space, no newline (a ``show_line`` follows)."""
 
     def execute(self) -> None:
         prefix = getattr(self.engine, "output_prefix", "")
-        words = " ".join(str(a) for a in self.args)
-        sys.stdout.write(f"{prefix}t={self.engine.clock.now():.3f} {words}\n")
+        sys.stdout.write(f"{prefix}t={self.engine.clock.now():.3f} ")
         sys.stdout.flush()
