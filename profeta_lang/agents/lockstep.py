@@ -83,7 +83,8 @@ class Lockstep(ZenohTransport):
         super().attach(engine)
         me = engine.name
         session = self._session
-        self._clock_pub = session.declare_publisher(f"{self.fleet}/clock/from/{me}")
+        # express: not held back to be batched with later puts (each round waits for this one)
+        self._clock_pub = session.declare_publisher(f"{self.fleet}/clock/from/{me}", express=True)
         self._keep.append(session.declare_subscriber(f"{self.fleet}/clock/**", self._on_clock))
 
     def detach(self, engine: Any) -> None:

@@ -15,14 +15,11 @@ from typing import Any
 from .commands import EXIT_ABORT, EXIT_INTERRUPTED, EXIT_LIMIT
 from .output import stderr
 
-__all__ = ["REFUSAL", "ASL_REFUSAL", "lockstep_names", "lockstep_refusal", "run_lockstep"]
+__all__ = ["REFUSAL", "lockstep_names", "lockstep_refusal", "run_lockstep"]
 
 #: What a virtual clock over --listen/--connect without --lockstep is told.
 REFUSAL = ("profeta: virtual time over the network needs one clock for the whole fleet: give every agent "
            "--lockstep a,b,c,d (the fleet's agents, in the order they run), or run with --real-time")
-#: ... and the same for Jason's agents over Zenoh, which do not run in lock-step yet.
-ASL_REFUSAL = ("profeta: virtual time over the network needs one clock for the whole fleet, and Jason's .asl "
-               "agents over Zenoh have no lock-step yet: run them with --real-time (the default)")
 
 
 def lockstep_names(args: argparse.Namespace) -> list[str]:

@@ -28,6 +28,10 @@ from .run_mixed import trace_engine
 
 __all__ = ["ASL_SIDE", "fleet_outcome", "run_system"]
 
+#: Virtual time for Jason's agents over Zenoh: each process would have a clock of its own (R34).
+ASL_REFUSAL = ("profeta: virtual time over the network needs one clock for the whole fleet, and Jason's .asl "
+               "agents over Zenoh have no lock-step yet: run them with --real-time (the default)")
+
 #: What ``{name}`` is in the paths of the .asl agents' files (--record, --replay, --trace-json) in a mixed run.
 ASL_SIDE = "asl"
 
@@ -222,8 +226,6 @@ def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, 
         stderr("profeta: --name names one agent: with several files, name each NAME=file.asl")
         return EXIT_USAGE
     if not args.replay and args.virtual:
-        from .run_lockstep import ASL_REFUSAL
-
         stderr(ASL_REFUSAL)
         return EXIT_USAGE
     if not args.replay and not zenoh_available():

@@ -2,6 +2,7 @@
 
     python driver.py fleet OUT     -> the four agents in lock-step, their traces in OUT; one JSON object
     python driver.py killed OUT    -> the same, with a worker killed in the middle of the run
+    python driver.py rounds OUT N  -> four tickers for N rounds: rounds per second (not a test: a measure)
 
 The test runs it inside a private network namespace where the machine allows
 (`unshare -n`, loopback brought up); every endpoint is on 127.0.0.1 and
@@ -30,9 +31,9 @@ def free_ports(n):
     return ports
 
 
-def start(i, ports, out, *extra):
+def start(i, ports, out, *extra, program=None):
     name = FLEET[i]
-    program = "dispatcher.pfa" if name == "dispatcher" else "worker.pfa"
+    program = program or ("dispatcher.pfa" if name == "dispatcher" else "worker.pfa")
     args = PROFETA + ["--name", name, "--lockstep", ",".join(FLEET), "--timeout", "60",
                       f"--listen=tcp/127.0.0.1:{ports[i]}"]
     args += [f"--connect=tcp/127.0.0.1:{p}" for p in ports[:i]]
@@ -43,6 +44,8 @@ def start(i, ports, out, *extra):
 
 def main(scenario, out):
     ports = free_ports(len(FLEET))
+    if scenario == "rounds":
+        return rounds(ports, out, int(sys.argv[3]))
     began = time.monotonic()
     # The last worker first: a follower started before its leader waits for it.
     procs = {FLEET[i]: start(i, ports, out) for i in (3, 2, 1, 0)}
@@ -58,6 +61,18 @@ def main(scenario, out):
     for name, proc in procs.items():
         stdout, stderr = proc.communicate(timeout=120)
         result[name] = {"rc": proc.returncode, "out": seen.get(name, "") + stdout, "err": stderr}
+    result["took"] = time.monotonic() - began
+    return result
+
+
+def rounds(ports, out, n):
+    """Four tickers, the leader stopping after ``n`` rounds: exit codes and the wall time of the whole run.
+
+    Two runs of different ``n`` give the cost of a round (their start-up cancels out).
+    """
+    began = time.monotonic()
+    procs = {FLEET[i]: start(i, ports, out, "--max-cycles", str(n), program="ticker.pfa") for i in (3, 2, 1, 0)}
+    result = {name: [proc.communicate(timeout=300)[1], proc.returncode] for name, proc in procs.items()}
     result["took"] = time.monotonic() - began
     return result
 
