@@ -41,10 +41,12 @@ from typing import Any, Callable
 from ..core.messages import Message
 from .zenoh import ZenohTransport
 
-__all__ = ["Lockstep", "LockstepError", "Member", "Conductor"]
+__all__ = ["Conductor", "Lockstep", "LockstepError", "Member"]
 
 #: How often a follower says it is ready until the leader starts, in seconds.
 _READY_EVERY = 0.2
+#: After how many seconds of waiting for the fleet a follower or the leader says who is missing.
+_NOTE_AFTER = 5.0
 #: The slice of every wait: between slices a stop, a lost peer and the wall-clock limit are looked at.
 _SLICE = 0.1
 
@@ -191,7 +193,7 @@ class Lockstep(ZenohTransport):
         engine = self._engine
         for sender, count, left in deliver:
             if count:
-                self._wait(lambda: len(self._held.get(sender, ())) >= count, stopping, wall_end,
+                self._wait(lambda s=sender, n=count: len(self._held.get(s, ())) >= n, stopping, wall_end,
                            f"{count} message(s) from {sender}")
                 with self._cond:
                     held = sorted(self._held.pop(sender), key=lambda item: item[0])
@@ -238,15 +240,28 @@ class Lockstep(ZenohTransport):
         self._wait(ready, stopping, wall_end, f"{'/'.join(kinds)} from {sender}", watch)
         return found[0]
 
-    def wait_for_fleet(self, stopping: Callable[[], bool], wall_end: float | None) -> None:
-        """Wait until every agent of the fleet is seen (its subscribers are declared before its token)."""
+    def wait_for_fleet(self, stopping: Callable[[], bool], wall_end: float | None,
+                       note: Callable[[str], None] | None = None) -> None:
+        """Wait until every agent of the fleet is seen (its subscribers are declared before its token).
+
+        ``note`` is told once, after a few seconds, who is not seen yet (an agent not started, or not connected).
+        """
         others = [n for n in self.names if n != self._engine.name]
-        try:
-            self._wait(lambda: all(n in self._alive for n in others), stopping, wall_end, "the fleet", ())
-        except TimeoutError:
-            missing = ", ".join(n for n in others if n not in self._alive)
-            raise LockstepError(f"the fleet never came together: {missing} not seen (start every agent with "
-                                "--lockstep and the same --fleet, and connect them)") from None
+
+        def missing() -> str:
+            return ", ".join(n for n in others if n not in self._alive)
+
+        soon = time.monotonic() + _NOTE_AFTER
+        for until in ((soon if wall_end is None else min(soon, wall_end)), wall_end):
+            try:
+                self._wait(lambda: all(n in self._alive for n in others), stopping, until, "the fleet", ())
+                return
+            except TimeoutError:
+                if wall_end is not None and time.monotonic() >= wall_end:
+                    raise LockstepError(f"the fleet never came together: {missing()} not seen (start every agent "
+                                        "with --lockstep and the same --fleet, and connect each to the others)") from None
+                if note is not None:
+                    note(f"profeta: waiting for the fleet: {missing()} not seen yet")
 
 
 def _presence(kind: str, peer: str, receiver: str) -> Message:
@@ -271,6 +286,7 @@ class Conductor:
         self.engine = engine
         self.stopping = stopping
         self.wall_end = wall_end
+        self.note: Callable[[str], None] | None = None  # told who is missing while the fleet comes together
         self.due: dict[str, list[list]] = {n: [] for n in transport.names}  # [sender, count, left] in cycle order
         self.members = [Member(n, self) for n in transport.names]
         self._seq = 0
@@ -278,7 +294,7 @@ class Conductor:
     def start(self) -> None:
         """Wait for every follower's "ready" (with the same fleet list), then the run may begin."""
         transport = self.transport
-        transport.wait_for_fleet(self.stopping, self.wall_end)
+        transport.wait_for_fleet(self.stopping, self.wall_end, self.note)
         for name in transport.names[1:]:
             try:
                 ready = transport.next_clock(name, ("ready",), self.stopping, self.wall_end)
@@ -313,13 +329,13 @@ class Conductor:
         return done
 
     def finish(self, line: str | None, code: int) -> None:
-        """Tell every follower how the run ended; wait (briefly) for each to take it."""
+        """Tell every follower how the run ended; wait (briefly, whatever stopped the run) for each to take it."""
         transport = self.transport
         transport.publish(kind="end", to="*", line=line, code=code)
         end = time.monotonic() + 2.0
         for name in transport.names[1:]:
             try:
-                transport.next_clock(name, ("bye",), self.stopping, end, (name,))
+                transport.next_clock(name, ("bye",), lambda: False, end, (name,))
             except (TimeoutError, LockstepError, KeyboardInterrupt):
                 pass
 

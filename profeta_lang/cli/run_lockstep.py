@@ -9,6 +9,7 @@ its own, and an idle one would jump straight to its timeouts.
 from __future__ import annotations
 
 import argparse
+import signal
 import time
 from typing import Any
 
@@ -48,44 +49,52 @@ def lockstep_refusal(args: argparse.Namespace, name: str, virtual: bool) -> str 
 def run_lockstep(args: argparse.Namespace, engine: Any, transport: Any, signals: Any, max_cycles: int | None,
                  timeout: float | None) -> int:
     """Lead or follow the fleet's rounds until the leader says the run is over; the exit status."""
+    from ..core.faults import describe
+
     wall_end = None if timeout is None else time.monotonic() + timeout
 
-    def stopping() -> bool:
+    def stopping() -> bool:  # a signal came (SIGINT, SIGTERM, the wall-clock alarm...): every wait gives up
         return signals.signum is not None
 
     try:
         if engine.name == transport.leader:
-            return _lead(args, engine, transport, stopping, wall_end, max_cycles, timeout)
-        return _follow(engine, transport, stopping, wall_end)
+            return _lead(args, engine, transport, signals, stopping, wall_end, max_cycles, timeout)
+        return _follow(engine, transport, signals, stopping, wall_end)
+    except Exception as exc:  # noqa: BLE001 - an engine or transport bug: one line, the files still finished
+        stderr(f"profeta: runtime abort: {describe(exc)}")
+        return EXIT_ABORT
     finally:
         transport.close()
 
 
-def _lead(args: argparse.Namespace, engine: Any, transport: Any, stopping: Any, wall_end: float | None,
-          max_cycles: int | None, timeout: float | None) -> int:
+def _lead(args: argparse.Namespace, engine: Any, transport: Any, signals: Any, stopping: Any,
+          wall_end: float | None, max_cycles: int | None, timeout: float | None) -> int:
     from ..agents.lockstep import Conductor, LockstepError
     from ..agents.system import System
     from ..engine.machine import RunResult
     from .run_system import fleet_outcome
 
     conductor = Conductor(transport, engine, stopping, wall_end)
+    conductor.note = stderr
     system = System(engine.clock)
     for member in conductor.members:
         system.add(member)
+    outcome = None
     try:
         conductor.start()
         # The fleet's rounds are System.run's own: its members are this engine and the other processes.
         outcome = system.run(max_rounds=max_cycles, until=args.until, wall_timeout=timeout)
         line, code = fleet_outcome(outcome, system, max_cycles)
-        if outcome is RunResult.INTERRUPTED and not stopping():
-            line, code = "profeta: time limit reached before every agent halted", EXIT_LIMIT
     except LockstepError as exc:
         line, code = f"profeta: {exc}", EXIT_ABORT
     except KeyboardInterrupt:
+        outcome = RunResult.INTERRUPTED
         line, code = None, EXIT_INTERRUPTED
-    if stopping():  # said by profeta run itself; the followers are told who stopped
-        line, code = f"profeta: the fleet's leader {engine.name} was stopped: the run ends", EXIT_INTERRUPTED
-        conductor.finish(line, code)
+    if signals.signum == signal.SIGALRM or (outcome is RunResult.INTERRUPTED and signals.signum is None):
+        line, code = "profeta: time limit reached before every agent halted", EXIT_LIMIT
+    elif signals.signum is not None:  # SIGINT, SIGTERM: profeta run says it here; the followers are told who
+        code = 128 + int(signals.signum)
+        conductor.finish(f"profeta: the fleet's leader {engine.name} was stopped: the run ends", code)
         return code
     if line is not None:
         stderr(line)
@@ -93,12 +102,12 @@ def _lead(args: argparse.Namespace, engine: Any, transport: Any, stopping: Any, 
     return code
 
 
-def _follow(engine: Any, transport: Any, stopping: Any, wall_end: float | None) -> int:
+def _follow(engine: Any, transport: Any, signals: Any, stopping: Any, wall_end: float | None) -> int:
     from ..agents.lockstep import LockstepError
 
     leader = transport.leader
     try:
-        transport.wait_for_fleet(stopping, wall_end)
+        transport.wait_for_fleet(stopping, wall_end, note=stderr)
         msg = None
         while msg is None:  # "ready" again and again: the leader may not hear the first ones yet
             transport.publish(kind="ready", to=leader, fleet=transport.names)
@@ -116,11 +125,11 @@ def _follow(engine: Any, transport: Any, stopping: Any, wall_end: float | None) 
     except LockstepError as exc:
         stderr(f"profeta: {exc}")
         return EXIT_ABORT
-    except TimeoutError:
+    except (TimeoutError, KeyboardInterrupt):
+        if signals.signum not in (None, signal.SIGALRM):
+            return EXIT_INTERRUPTED  # said by profeta run (signal_exit), with the signal's own status
         stderr("profeta: time limit reached before every agent halted")
         return EXIT_LIMIT
-    except KeyboardInterrupt:
-        return EXIT_INTERRUPTED  # said by profeta run (signal_exit)
     transport.publish(kind="bye", to=leader)
     if msg.get("line"):
         stderr(msg["line"])
