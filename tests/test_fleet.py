@@ -1,6 +1,7 @@
 """The fleet in the warehouse (docs/messages.md, programs/README.md "The fleet"): a dispatcher and
 two forklifts running the paper's Program 1, in one process on virtual time (golden runs), and
-as three `profeta run` processes over Zenoh, which reach the same fleet summary.
+as three `profeta run` processes over Zenoh in lock-step on one virtual clock (R34), whose
+dispatcher says what the one-process run's does, line for line.
 """
 
 from __future__ import annotations
@@ -71,6 +72,9 @@ def test_the_fleet_over_zenoh_reaches_the_same_summary():
                           env=dict(os.environ, PROFETA_SCENARIO="default"))
     assert done.returncode == 0, done.stdout + done.stderr
     assert _summary(done.stdout) == _summary(here.stdout)
+    # In lock-step on one clock (R34), the dispatcher's every line is the one-process run's.
+    alone = [line.removeprefix("[dispatcher] ") for line in here.stdout.splitlines() if line.startswith("[dispatcher] ")]
+    assert done.stdout.splitlines() == alone
 
 
 # ---------------------------------------------------------------- one floor, two robots
