@@ -94,6 +94,10 @@ def test_r34_a_fleet_in_four_processes_runs_as_in_one_process(tmp_path):
             assert agent["err"] == "", (name, agent["err"])
             assert agent["out"].splitlines() == expected[name]["out"], (run, name)
             assert _decisions(out / f"{name}.jsonl") == expected[name]["trace"], (run, name)
+        # A lock-step agent's recording replays alone, with no fleet and no session (R21, R23).
+        replay = _run("-q", "--name", "w1", "--replay", str(out / "w1.rec"), str(DATA / "worker.pfa"))
+        assert replay.returncode == 0, replay.stderr
+        assert replay.stdout.splitlines() == expected["w1"]["out"]
 
 
 def test_r34_a_follower_killed_in_the_middle_ends_the_run_naming_it(tmp_path):

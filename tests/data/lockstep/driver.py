@@ -1,6 +1,7 @@
 """Runs one lock-step scenario of tests/test_lockstep.py: the fleet as `profeta run` processes on 127.0.0.1.
 
-    python driver.py fleet OUT     -> the four agents in lock-step, their traces in OUT; one JSON object
+    python driver.py fleet OUT     -> the four agents in lock-step, their traces (and w1's recording) in OUT;
+                                      one JSON object
     python driver.py killed OUT    -> the same, with a worker killed in the middle of the run
     python driver.py rounds OUT N  -> four tickers for N rounds: rounds per second (not a test: a measure)
 
@@ -37,7 +38,9 @@ def start(i, ports, out, *extra, program=None):
     args = PROFETA + ["--name", name, "--lockstep", ",".join(FLEET), "--timeout", "60",
                       f"--listen=tcp/127.0.0.1:{ports[i]}"]
     args += [f"--connect=tcp/127.0.0.1:{p}" for p in ports[:i]]
-    args += ["--trace-json", os.path.join(out, f"{name}.jsonl"), *extra, os.path.join(HERE, program)]
+    if out is not None:
+        args += ["--trace-json", os.path.join(out, f"{name}.jsonl")]
+    args += [*extra, os.path.join(HERE, program)]
     env = dict(os.environ, PYTHONPATH=HERE + os.pathsep + os.environ.get("PYTHONPATH", ""))
     return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
 
@@ -48,7 +51,8 @@ def main(scenario, out):
         return rounds(ports, out, int(sys.argv[3]))
     began = time.monotonic()
     # The last worker first: a follower started before its leader waits for it.
-    procs = {FLEET[i]: start(i, ports, out) for i in (3, 2, 1, 0)}
+    procs = {FLEET[i]: start(i, ports, out, *(["--record", os.path.join(out, "w1.rec")] if i == 1 else []))
+             for i in (3, 2, 1, 0)}
     if scenario == "killed":
         victim = procs["w2"]
         line = victim.stdout.readline()  # its first line: the run is under way
@@ -66,12 +70,12 @@ def main(scenario, out):
 
 
 def rounds(ports, out, n):
-    """Four tickers, the leader stopping after ``n`` rounds: exit codes and the wall time of the whole run.
+    """Four tickers (no traces), the leader stopping after ``n`` rounds: exit codes and the wall time of the whole run.
 
     Two runs of different ``n`` give the cost of a round (their start-up cancels out).
     """
     began = time.monotonic()
-    procs = {FLEET[i]: start(i, ports, out, "--max-cycles", str(n), program="ticker.pfa") for i in (3, 2, 1, 0)}
+    procs = {FLEET[i]: start(i, ports, None, "--max-cycles", str(n), program="ticker.pfa") for i in (3, 2, 1, 0)}
     result = {name: [proc.communicate(timeout=300)[1], proc.returncode] for name, proc in procs.items()}
     result["took"] = time.monotonic() - began
     return result
