@@ -111,6 +111,14 @@ def test_r34_a_follower_killed_in_the_middle_ends_the_run_naming_it(tmp_path):
             "profeta: agent w2 left the fleet in the middle of the run (its process ended): the lock-step run ends"]
 
 
+def test_r34_two_agents_that_both_lead_are_told_so(tmp_path):
+    result = _scenario("conflict", tmp_path)
+    says = [result[name]["err"] for name in ("dispatcher", "w1")]
+    assert all(result[name]["rc"] == 4 for name in ("dispatcher", "w1")), says
+    assert any("leads a fleet too" in err for err in says), says
+    assert not any("Traceback" in err for err in says), says
+
+
 def _run(*args: str) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "profeta_lang.cli", "run", *args], capture_output=True, text=True,
                           timeout=60, env=_env(), cwd=str(ROOT))

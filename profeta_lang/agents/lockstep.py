@@ -26,8 +26,9 @@ process is still there (one whose token goes in the middle of a run ends the
 run for all, :class:`LockstepError`, naming it).
 
 Clock messages are JSON, published under ``<fleet>/clock/from/<name>`` only
-and read from ``<fleet>/clock/**``: ``ready`` (a follower that sees the whole
-fleet, until the first go), ``go``, ``done``, ``end`` (the run's outcome line and
+and read from ``<fleet>/clock/**``: ``lead`` (the leader's fleet list, until
+every follower is ready), ``ready`` (a follower that sees the whole fleet,
+until the first go), ``go``, ``done``, ``end`` (the run's outcome line and
 exit status, for all) and ``bye`` (a follower took the end).
 """
 
@@ -78,6 +79,7 @@ class Lockstep(ZenohTransport):
         self._sent: dict[str, int] = {}  # messages sent to each agent in the running cycle
         self._clock_pub: Any = None
         self._closed = False
+        self._conflict: str | None = None  # another agent leads, or the leader has another list: the run cannot start
 
     # ------------------------------------------------------------ the session
 
@@ -110,6 +112,12 @@ class Lockstep(ZenohTransport):
         engine = self._engine
         if not isinstance(data, dict) or engine is None or data.get("to") not in (engine.name, "*"):
             return
+        if data.get("kind") == "lead" and (sender != self.leader or data.get("fleet") != self.names):
+            given = ",".join(map(str, data.get("fleet") or []))
+            self._conflict = (f"agent {sender} leads a fleet too (its --lockstep {given}): give every agent the same "
+                              "list, its leader first") if sender != self.leader else (
+                f"the leader {sender} was given --lockstep {given}, this agent {','.join(self.names)}: give every "
+                "agent the same list")
         with self._cond:
             self._clock_in.append((sender, data))
             self._cond.notify_all()
@@ -214,6 +222,8 @@ class Lockstep(ZenohTransport):
         watch = tuple(self.names) if watch is None else watch
         with self._cond:
             while not ready():
+                if self._conflict is not None:
+                    raise LockstepError(self._conflict)
                 lost = [n for n in watch if n in self._gone]
                 if lost:
                     raise LockstepError(f"agent {lost[0]} left the fleet in the middle of the run (its process "
@@ -296,10 +306,16 @@ class Conductor:
         transport = self.transport
         transport.wait_for_fleet(self.stopping, self.wall_end, self.note)
         for name in transport.names[1:]:
-            try:
-                ready = transport.next_clock(name, ("ready",), self.stopping, self.wall_end)
-            except TimeoutError:
-                raise LockstepError(f"agent {name} never said it was ready") from None
+            ready = None
+            while ready is None:  # "lead" again and again: a follower's clock subscriber may come after its token
+                transport.publish(kind="lead", to="*", fleet=transport.names)
+                soon = time.monotonic() + _READY_EVERY
+                try:
+                    ready = transport.next_clock(name, ("ready",), self.stopping,
+                                                 soon if self.wall_end is None else min(soon, self.wall_end))
+                except TimeoutError:
+                    if self.wall_end is not None and time.monotonic() >= self.wall_end:
+                        raise LockstepError(f"agent {name} never said it was ready") from None
             if ready.get("fleet") != transport.names:
                 raise LockstepError(f"agent {name} was given --lockstep {','.join(map(str, ready.get('fleet') or []))}, "
                                     f"the leader {','.join(transport.names)}: give every agent the same list")

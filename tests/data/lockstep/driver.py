@@ -3,6 +3,7 @@
     python driver.py fleet OUT     -> the four agents in lock-step, their traces (and w1's recording) in OUT;
                                       one JSON object
     python driver.py killed OUT    -> the same, with a worker killed in the middle of the run
+    python driver.py conflict OUT  -> two tickers, each given itself first in --lockstep: both must say so
     python driver.py rounds OUT N  -> four tickers for N rounds: rounds per second (not a test: a measure)
 
 The test runs it inside a private network namespace where the machine allows
@@ -49,6 +50,10 @@ def main(scenario, out):
     ports = free_ports(len(FLEET))
     if scenario == "rounds":
         return rounds(ports, out, int(sys.argv[3]))
+    if scenario == "conflict":
+        procs = {"w1": start(1, ports, None, "--lockstep", "w1,dispatcher", program="ticker.pfa"),
+                 "dispatcher": start(0, ports, None, "--lockstep", "dispatcher,w1", program="ticker.pfa")}
+        return {name: {"rc": proc.wait(timeout=120), "err": proc.stderr.read()} for name, proc in procs.items()}
     began = time.monotonic()
     # The last worker first: a follower started before its leader waits for it.
     procs = {FLEET[i]: start(i, ports, out, *(["--record", os.path.join(out, "w1.rec")] if i == 1 else []))
