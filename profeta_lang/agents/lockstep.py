@@ -112,14 +112,16 @@ class Lockstep(ZenohTransport):
         engine = self._engine
         if not isinstance(data, dict) or engine is None or data.get("to") not in (engine.name, "*"):
             return
-        if data.get("kind") == "lead" and (sender != self.leader or data.get("fleet") != self.names):
-            given = ",".join(map(str, data.get("fleet") or []))
-            self._conflict = (f"agent {sender} leads a fleet too (its --lockstep {given}): give every agent the same "
-                              "list, its leader first") if sender != self.leader else (
-                f"the leader {sender} was given --lockstep {given}, this agent {','.join(self.names)}: give every "
-                "agent the same list")
         with self._cond:
-            self._clock_in.append((sender, data))
+            if data.get("kind") == "lead":  # only looked at, never waited for: not kept
+                if sender != self.leader or data.get("fleet") != self.names:
+                    given = ",".join(map(str, data.get("fleet") or []))
+                    self._conflict = (f"agent {sender} leads a fleet too (its --lockstep {given}): give every agent "
+                                      "the same list, its leader first") if sender != self.leader else (
+                        f"the leader {sender} was given --lockstep {given}, this agent {','.join(self.names)}: give "
+                        "every agent the same list")
+            else:
+                self._clock_in.append((sender, data))
             self._cond.notify_all()
 
     def _deliver(self, engine: Any, msg: Message) -> None:
@@ -180,7 +182,6 @@ class Lockstep(ZenohTransport):
         engine = self._engine
         engine.clock.advance_to(float(go["now"]))
         self._take(go.get("deliver", ()), stopping, wall_end)
-        self._sent = {}
         if engine._started:
             engine._cycle()
         else:
@@ -188,12 +189,13 @@ class Lockstep(ZenohTransport):
         if engine._halted:
             engine.shutdown()  # as System.run does at once (stop() hooks, R20); the session stays open
         timers = engine._timers
+        sent, self._sent = self._sent, {}  # (what was sent before the first cycle counts with it)
         return {
             "halted": engine._halted, "work": bool(engine._eq or engine._is), "inbox": bool(engine._inbox),
             "sensors": bool(engine._sensors), "poll": engine.poll_period,
             "timer": timers[0][0] if timers else None, "async": [due for _, due in engine._async_sensors],
             "pending": engine._async_pending, "exit": int(engine.exit_status or 0),
-            "listening": self.listening, "sent": self._sent,
+            "listening": self.listening, "sent": sent,
         }
 
     def _take(self, deliver: Any, stopping: Callable[[], bool], wall_end: float | None) -> None:
