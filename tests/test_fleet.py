@@ -63,13 +63,16 @@ def test_the_fleet_over_zenoh_reaches_the_same_summary():
         pytest.skip("the zenoh extra is not installed")
     from test_zenoh import PRIVATE
 
-    here = _fleet("default")
+    # One pallet, not the default five: in lock-step every round is a turn of each process (about
+    # 2 ms here), and the default scenario's 61,000 rounds took two minutes; one pallet is the same
+    # protocol (jobs offered, taken, delivered, robots parked) in a fraction of the rounds.
+    here = _fleet("one_pallet")
     script = ROOT / "tests" / "data" / "zenoh" / "fleet.sh"
     command = ["sh", str(script), sys.executable]
     if PRIVATE:
         command = ["unshare", "-n", "sh", "-c", 'ip link set lo up && exec "$@"', "sh"] + command
     done = subprocess.run(command, capture_output=True, text=True, timeout=300, cwd=ROOT,
-                          env=dict(os.environ, PROFETA_SCENARIO="default"))
+                          env=dict(os.environ, PROFETA_SCENARIO="one_pallet"))
     assert done.returncode == 0, done.stdout + done.stderr
     assert _summary(done.stdout) == _summary(here.stdout)
     # In lock-step on one clock (R34), the dispatcher's every line is the one-process run's.
