@@ -376,6 +376,89 @@ def test_what_the_hot_paths_make_without_a_constructor_has_each_of_its_slots_set
 
 def _write(tmp_path: Path) -> Path:
     path = tmp_path / "w.asl"
-    path.write_text("n(0).\n!c.\n+!c : n(X) & X < 3 <- Y = X + 1; -+n(Y); !c.\n+!c : n(X) <- .print(X).\n",
-                    encoding="utf-8")
+    # (a plan for +n, which never applies: -+n posts its event, as it does not when no plan takes +n)
+    path.write_text("n(0).\n!c.\n+!c : n(X) & X < 3 <- Y = X + 1; -+n(Y); !c.\n+!c : n(X) <- .print(X).\n"
+                    "+n(X) : X > 9 <- .print(never).\n", encoding="utf-8")
     return path
+
+
+_AT_ONCE = {
+    "alone.asl": """
+        n(0). k(0).
+        !a.
+        +!a : n(X) & X < 3 <- Y = X + 1; -+n(Y); .count(n(_), C); .print(a, Y, C); !a.
+        +!a : n(3) <- !!b; -+n(4); .print(a_forks); !a.
+        +!a : n(X) & X < 8 <- Y = X + 1; -+n(Y); .count(n(_), C); .print(a, Y, C); !a.
+        +!a <- .print(a_done).
+        +!b : k(X) & X < 4 <- Y = X + 1; !!side(Y); !!side(Y); -+k(Y); .print(b, Y);
+                              if (.desire(a)) { .print(b_sees_a) } else { .print(b_no_a) }; !b.
+        +!b : k(4) <- .wait(3); -+k(5); .add_plan({+n(V) <- .print(late, V)}); -+n(10); .print(b_done); !c.
+        +!side(Y) <- .print(side, Y).
+        -k(X) : X > 1 <- .print(minus_k, X).
+        +!c <- .wait({+k(_)}, 5, E); .print(c, E); -+k(6); -+n(11); .print(c_done).
+    """,
+}
+
+_AT_ONCE_MAS = {
+    "m.mas2j": "MAS m { agents: p1 a.asl; p2 b.asl; }",
+    "a.asl": """
+        n(0).
+        !go.
+        +!go : n(X) & X < 10 <- Y = X + 1; -+n(Y); .print(Y); if (Y == 6) { .send(p2, tell, hi(Y)) }; !go.
+        +!go <- .print(go_done).
+        +back(Z) <- .print(back, Z).
+    """,
+    "b.asl": """
+        !go.
+        +!go <- .print(b_started).
+        +hi(Y)[source(S)] <- .print(hi, Y, S); .send(S, tell, back(Y)).
+    """,
+}
+
+
+def test_a_belief_event_no_plan_takes_is_taken_at_once_as_it_would_be_next_cycle(tmp_path, monkeypatch):
+    # hot.AT_ONCE: -+b with no plan for +b, posted into an empty queue, ends with its intention going on at
+    # once instead of an event taken next cycle. Beside other intentions, .count and .desire, .wait (for a time
+    # and for an event), a plan for +b added later and messages, each agent prints the same lines in the
+    # same order and runs the same number of cycles either way; the fast way made fewer events.
+    from profeta_lang.engine.asl import agent as agent_module, hot
+
+    def run(files: dict, at_once: bool) -> tuple[list[str], list[int], int]:
+        monkeypatch.setattr(hot, "AT_ONCE", at_once)
+        posted = [0]
+
+        class Counted(deque):
+            def append(self, ev):
+                posted[0] += 1
+                super().append(ev)
+
+        made = agent_module.AslAgent.__init__
+
+        def init(self, *args, **kwargs):
+            made(self, *args, **kwargs)
+            self.events = Counted(self.events)
+
+        monkeypatch.setattr(agent_module.AslAgent, "__init__", init)
+        for name, text in files.items():
+            (tmp_path / name).write_text(text, encoding="utf-8")
+        first = next(iter(files))
+        specs = [(None, str(tmp_path / first))]
+        lines: list[str] = []
+        system, diagnostics = load_system(specs, virtual=True, out=lines.append)
+        assert system is not None, [str(d) for d in diagnostics]
+        system.run()
+        monkeypatch.setattr(agent_module.AslAgent, "__init__", made)
+        return lines, [a.cycles for a in system.agents.values()], posted[0]
+
+    for files in (_AT_ONCE, _AT_ONCE_MAS):
+        fast, fast_cycles, fast_posted = run(files, True)
+        general, general_cycles, general_posted = run(files, False)
+        assert fast == general and fast_cycles == general_cycles
+        assert fast_posted < general_posted, (fast_posted, general_posted)
+    lines = run(_AT_ONCE, True)[0]
+    assert "[alone] a81" in lines and "[alone] late10" in lines and "[alone] b_sees_a" in lines, lines
+    assert "[alone] late11" in lines and "[alone] c_done" in lines, lines
+    assert lines.index("[alone] a_forks") < lines.index("[alone] b1") < lines.index("[alone] a51"), lines
+    mas = run(_AT_ONCE_MAS, True)[0]
+    assert "[p2] hi6p1" in mas and "[p1] back6" in mas and mas.count("[p1] go_done") == 1, mas
+    assert mas.index("[p1] 6") < mas.index("[p1] back6") < mas.index("[p1] go_done"), mas

@@ -176,6 +176,15 @@ def _replace(s: P.Replace) -> Run | None:
                     agent._post("-", "belief", removed, None)
             if added is None:
                 return None
+            lone = agent._lone  # (due, heap, system) while hot.run_cycles runs this agent alone, else None
+            if (lone is not None and not agent.events and not lone[0] and not lone[1] and not (sy := lone[2])._timers
+                    and not sy._stopped and not agent.mailbox and not agent._meta_events and agent._atomic is None
+                    and not agent._sleep_plans and not agent.stopped):
+                plans = agent._candidates.get(plus)
+                if plans is None:
+                    plans = agent.candidates("+", "belief", added)
+                if not plans:  # no plan takes +b: taken at once, not next cycle (hot.AT_ONCE says why that is the same)
+                    return None
             ev = _new(Event)  # (what add_belief's _post does then; Event.__init__ without its call, see _new)
             ev.op = "+"
             ev.kind = "belief"

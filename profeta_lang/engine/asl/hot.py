@@ -36,11 +36,29 @@ ENABLED = True
 #: False: run_cycles takes no event inline, each goes through HotCycle._take (the tests compare both).
 INLINE = True
 
+#: False: a belief event no plan takes is always posted, to be taken next cycle (the tests compare both).
+#:
+#: True: while :func:`run_cycles` runs a lone agent, ``-+b`` (fast_steps.py) whose ``+b`` no plan takes,
+#: posted into an empty event queue, does not post it: the step ends there and its intention goes on at
+#: once, at the end of ``running``. That is the same in every order one can see. Posted, the event would
+#: be the first of the next cycle, which would take it before anything else and do only this with it:
+#: drop it and put the intention at the end of ``running`` (no plan, no wait, no tracer, no goal states to
+#: see it). Nothing comes between the step and that take: the step is a cycle's last act, and the agent's
+#: next cycle follows at once (no agent due, no timer, no message, nothing stopped, cycles left in the
+#: budget, no [atomic] intention, no jag_sleeping plans: the step checks all of those); no plan can come
+#: for +b in between, and what a later step reads (.count, .desire, .intention) no longer holds the event
+#: in both ways. So both ways run the same cycles, each with the same intention in the same place; the
+#: event is only not made. Any of those conditions not met: the event is posted, as before.
+AT_ONCE = True
+
 new_im = object.__new__
 
 
 class HotCycle:
     """The hot path of an :class:`~.agent.AslAgent`'s cycle (``_cycle``); ``_full_cycle`` is the general one."""
+
+    #: ``(due, heap, system)`` while :func:`run_cycles` runs this agent alone with a next cycle to come (see AT_ONCE)
+    _lone: Any = None
 
     def _cycle(self: Any) -> bool:
         if (self._meta_events or self.waiting or self.mailbox or self._sleep_plans or self._atomic is not None
@@ -208,7 +226,8 @@ def hot_entry(agent: Any, key: tuple, lit: Struct) -> Any:
             if cp is None:
                 made = None
                 break
-            made.append((plan, cp.choose, cp.match, cp.context, cp.steps or None, cp.atomic,
+            choose = cp.choose
+            made.append((plan, choose.keyed if choose is not None else None, cp.match, cp.context, cp.steps or None, cp.atomic,
                          tuple(reversed(plan.body))))
         if made is not None and (made or not goal):
             entry = (goal, tuple(made))
@@ -217,6 +236,16 @@ def hot_entry(agent: Any, key: tuple, lit: Struct) -> Any:
 
 
 def run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None) -> tuple[int, bool, bool | None]:
+    """:func:`_run_cycles`, with ``agent._lone`` set while they run (see AT_ONCE)."""
+    if AT_ONCE and ENABLED and agent.runtime.environment is None:
+        agent._lone = (due, heap, system)
+    try:
+        return _run_cycles(agent, system, due, heap, budget)
+    finally:
+        agent._lone = None
+
+
+def _run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None) -> tuple[int, bool, bool | None]:
     """The cycles :func:`.schedule.run_alone` runs back to back for a lone agent, in one loop: ``(how many,
     whether the last did something, whether the agent may work on)``; the last is None when ``budget`` ran out.
 
@@ -238,8 +267,11 @@ def run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None
     # (`while True`: the loop's jump back is one that counts toward CPython 3.11 specialising this function's
     # bytecode, which a conditional jump back does not; called once a run, it would run unspecialised)
     while True:
-        if budget is not None and n >= budget:
-            return n, did, None
+        if budget is not None:
+            if n >= budget:
+                return n, did, None
+            if n + 1 >= budget:  # (the last cycle of this loop: none follows it at once)
+                agent._lone = None
         n += 1
         try:
             if (general or meta or waiting or mailbox or agent._sleep_plans or agent._atomic is not None
@@ -374,6 +406,9 @@ def run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | None
             fault(agent, exc)
             did = True
             running = agent.running
+        if did and (events or running) and not due and not heap and not agent.stopped and not system._stopped \
+                and not system._timers:
+            continue  # (the usual case of the test below, in fewer steps)
         stays = not agent.stopped and (events or running or mailbox or waiting or meta or agent._sleep_plans)
         if not stays or not did or due or heap or system._stopped or system._timers:
             return n, did, bool(stays)

@@ -188,9 +188,13 @@ def generate_choice(trigger: Any, cond: Any, slow: Callable) -> Callable | None:
     if level:
         lines.append("    return None")
     code = "\n".join(lines) + "\n"
-    exec(compile(code, "<trigger and context of a plan>", "exec"), names)  # noqa: S102 (our own text)
+    # keyed(agent, lit): the same without the first test, for an event whose key (functor, arity, ~) is the
+    # trigger's, a Struct (hot.run_cycles: the plans of an event's key are those indexed under it)
+    keyed = "\n".join(["def keyed(agent, lit):", *lines[3:]]) + "\n"
+    exec(compile(code + keyed, "<trigger and context of a plan>", "exec"), names)  # noqa: S102 (our own text)
     fn = names["choose"]
     fn.source = code
+    fn.keyed = names["keyed"]
     return fn
 
 
