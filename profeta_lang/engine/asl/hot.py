@@ -21,6 +21,7 @@ from typing import Any
 from . import program as P
 from .compiled import compiled
 from .intentions import IM, SELF_ONLY, SRC_SELF, Event, Intention, PlanFailed, hard_deadline
+from .plan_code import keyed
 from .terms import Struct, to_text
 
 __all__ = ["HotCycle", "MAX_DEPTH", "hot_entry", "run_cycles"]
@@ -210,7 +211,8 @@ class HotCycle:
 def hot_entry(agent: Any, key: tuple, lit: Struct) -> Any:
     """What :func:`run_cycles` needs to take an event of ``key`` inline, made once a key until a plan comes or
     goes (kept in ``agent._chosen``): ``(goal, plans)`` with each candidate plan as ``(plan, choose, match,
-    context, steps, atomic, body)`` (its compiled closures, ``body`` its steps last first), or False when an
+    context, steps, atomic, body)`` (its compiled closures, ``choose`` the keyed one of plan_code.keyed,
+    ``body`` its steps last first), or False when an
     event of that key goes through :meth:`HotCycle._take` (``-!g``, ``+?g``, no plan for a goal, compiled
     plans switched off, goal states)."""
     op, kind = key[0], key[1]
@@ -227,7 +229,7 @@ def hot_entry(agent: Any, key: tuple, lit: Struct) -> Any:
                 made = None
                 break
             choose = cp.choose
-            made.append((plan, choose.keyed if choose is not None else None, cp.match, cp.context, cp.steps or None, cp.atomic,
+            made.append((plan, keyed(choose) if choose is not None else None, cp.match, cp.context, cp.steps or None, cp.atomic,
                          tuple(reversed(plan.body))))
         if made is not None and (made or not goal):
             entry = (goal, tuple(made))

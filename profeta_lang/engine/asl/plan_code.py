@@ -22,7 +22,7 @@ from .solver import _same_annots, compare
 from .terms import AnnotVar, Arith, Formula, Struct, Var, resolve
 from .unify import unify
 
-__all__ = ["generate", "ENABLED"]
+__all__ = ["generate", "generate_choice", "keyed", "ENABLED"]
 
 #: False: no context is generated (the closures of :mod:`.compiled` take every one).
 ENABLED = True
@@ -151,8 +151,11 @@ def generate_choice(trigger: Any, cond: Any, slow: Callable) -> Callable | None:
     if targs:
         lines.append("    a = lit.args")
     bound = set()
+    local: dict[int, str] = {}  # id(variable) -> the Python local that holds its binding too (see _compare_locals)
     for i, v in enumerate(targs):
-        lines += [f"    t = a[{i}]", f"    if {odd}:", "        return _slow(agent, lit)", f"    e0[{name(v)}] = t"]
+        local[id(v)] = f"v{len(local)}"
+        lines += [f"    t = a[{i}]", f"    if {odd}:", "        return _slow(agent, lit)",
+                  f"    e0[{name(v)}] = {local[id(v)]} = t"]
         bound.add(id(v))
     keys = [name(p.key) for p in parts if type(p) is Struct]
     if keys:
@@ -169,8 +172,9 @@ def generate_choice(trigger: Any, cond: Any, slow: Callable) -> Callable | None:
                 lines.append(f"{pad}    t = a[{i}]")
                 if type(arg) is Var and id(arg) not in bound:
                     bound.add(id(arg))
+                    local[id(arg)] = f"v{len(local)}"
                     lines += [f"{pad}    if {odd}:", f"{pad}        return _slow(agent, lit)",
-                              f"{pad}    e{level}[{name(arg)}] = t"]
+                              f"{pad}    e{level}[{name(arg)}] = {local[id(arg)]} = t"]
                 else:
                     lines += [f"{pad}    if {odd}:", f"{pad}        return _slow(agent, lit)",
                               f"{pad}    e{level} = _unify({name(arg)}, t, e{level})",
@@ -179,22 +183,34 @@ def generate_choice(trigger: Any, cond: Any, slow: Callable) -> Callable | None:
             depth += 1
         else:
             fail = "return None" if level == 0 else "continue"
-            for side, t in (("x", p.args[0]), ("y", p.args[1])):
-                if type(t) is Var and id(t) not in bound:
-                    return None  # (read before it is bound: a failed try's binding could be read)
-                lines += _operand(pad, side, name(t), type(t) is Var, f"e{level}")
-            lines += _test(p.op, pad, fail)
+            if any(type(t) is Var and id(t) not in bound for t in p.args):
+                return None  # (read before it is bound: a failed try's binding could be read)
+            if p.op in ("==", "\\=="):
+                for side, t in (("x", p.args[0]), ("y", p.args[1])):
+                    lines += _operand(pad, side, name(t), type(t) is Var, f"e{level}")
+                lines += _test(p.op, pad, fail)
+            else:
+                lines += _compare_locals(pad, p, [(name(t), local.get(id(t))) for t in p.args], f"e{level}", fail)
     lines.append("    " * depth + f"return e{level}")
     if level:
         lines.append("    return None")
     code = "\n".join(lines) + "\n"
-    # keyed(agent, lit): the same without the first test, for an event whose key (functor, arity, ~) is the
-    # trigger's, a Struct (hot.run_cycles: the plans of an event's key are those indexed under it)
-    keyed = "\n".join(["def keyed(agent, lit):", *lines[3:]]) + "\n"
-    exec(compile(code + keyed, "<trigger and context of a plan>", "exec"), names)  # noqa: S102 (our own text)
+    exec(compile(code, "<trigger and context of a plan>", "exec"), names)  # noqa: S102 (our own text)
     fn = names["choose"]
     fn.source = code
-    fn.keyed = names["keyed"]
+    fn.keyed_source = "\n".join(["def keyed(agent, lit):", *lines[3:]]) + "\n"  # (see keyed)
+    return fn
+
+
+def keyed(choose: Callable) -> Callable:
+    """``choose`` (of :func:`generate_choice`) without its first test, for an event whose key (functor, arity,
+    ``~``) is the trigger's and whose literal is a Struct (hot.run_cycles: the plans of an event's key are
+    those indexed under it); made at its first use (most plans of most agents never need it), then kept."""
+    fn = getattr(choose, "keyed", None)
+    if fn is None:
+        names = choose.__globals__  # (the constants the generated text names)
+        exec(compile(choose.keyed_source, "<trigger and context of a plan>", "exec"), names)  # noqa: S102
+        fn = choose.keyed = names["keyed"]
     return fn
 
 
@@ -226,6 +242,25 @@ def _operand(pad: str, side: str, ref: str, is_var: bool, env: str) -> list[str]
     if not is_var:
         return [f"{pad}{side} = {ref}"]
     return [f"{pad}{side} = {env}.get({ref})", f"{pad}if type({side}) not in _NUM:", f"{pad}    {side} = _resolve({ref}, {env})"]
+
+
+def _compare_locals(pad: str, p: Formula, operands: list, env: str, fail: str) -> list[str]:
+    """The lines of ``<``, ``<=``, ``>``, ``>=`` in a choose function, each operand a constant or a variable
+    whose binding a Python local holds (bound at its first place, read after it): two numbers are compared
+    at once; anything else is resolved and compared as :func:`_test` does it."""
+    lines, checks = [], []
+    for side, (ref, loc) in zip(("x", "y"), operands):
+        lines.append(f"{pad}{side} = {loc or ref}")
+        if loc is not None:
+            checks.append(f"type({side}) in _NUM")
+    direct = {"<": "x < y", "<=": "not (x > y)", ">": "x > y", ">=": "not (x < y)"}[p.op]
+    if not checks:
+        return lines + [f"{pad}if not ({direct}):", f"{pad}    {fail}"]
+    lines += [f"{pad}if {' and '.join(checks)}:", f"{pad}    if not ({direct}):", f"{pad}        {fail}", f"{pad}else:"]
+    for side, (ref, loc) in zip(("x", "y"), operands):
+        if loc is not None:
+            lines.append(f"{pad}    {side} = _resolve({ref}, {env})")
+    return lines + [f"{pad}    " + line for line in _test(p.op, "", fail)]
 
 
 def _test(op: str, pad: str, fail: str) -> list[str]:
