@@ -348,9 +348,10 @@ def test_events_taken_inside_the_lone_agent_loop_run_as_the_general_way(tmp_path
 
 
 def test_what_the_hot_paths_make_without_a_constructor_has_each_of_its_slots_set(tmp_path):
-    # hot.run_cycles makes an intended means, fast_steps.py an Event, as object.__new__ and one assignment a
-    # slot: a slot added to either class must be set there too. Each slot of those the loop made is set.
+    # hot.run_cycles makes an intended means, fast_steps.py an Event and a belief, as object.__new__ and one
+    # assignment a slot: a slot added to any of those classes must be set there too. Each slot of those made is set.
     from profeta_lang.engine.asl.intentions import IM, Event
+    from profeta_lang.engine.asl.terms import Struct, to_text
 
     seen: list = []
     system, _ = load_system([(None, str(_write(tmp_path)))], virtual=True, out=seen.append)
@@ -369,7 +370,9 @@ def test_what_the_hot_paths_make_without_a_constructor_has_each_of_its_slots_set
     assert seen == ["[w] 3"]
     assert made and all(type(ev) is Event for ev in made)
     assert len(means) > 5
-    for obj, cls in [(ev, Event) for ev in made] + [(im, IM) for im in means]:
+    beliefs = list(agent.bb)  # (n(3), made by -+n's closure as a Struct without its constructor)
+    assert [to_text(b) for b in beliefs] == ["n(3)[source(self)]"]
+    for obj, cls in [(ev, Event) for ev in made] + [(im, IM) for im in means] + [(b, Struct) for b in beliefs]:
         for slot in cls.__slots__:
             getattr(obj, slot)  # (AttributeError: a slot the hot path left unset)
 

@@ -29,8 +29,8 @@ __all__ = ["body_steps"]
 Run = Callable[[Any, Any, Any], Any]  # (agent, intention, intended means) -> False when the intention waits
 _PLAIN = (int, float, str)
 
-#: An Event made as ``_new(Event)`` with each of its slots set after: Event(...) without the call of its
-#: __init__, in the closures that run once a count of a loop (tests/test_asl_fast.py checks the slots).
+#: An Event (a Struct) made as ``_new(Event)`` with each of its slots set after: Event(...) without the call of
+#: its __init__, in the closures that run once a count of a loop (tests/test_asl_fast.py checks the slots).
 _new = object.__new__
 
 
@@ -165,9 +165,25 @@ def _replace(s: P.Replace) -> Run | None:
             vals = _values(args, im.env)
         if vals is None:
             return agent.run_step(it, im, s)
-        lit = Struct(functor, vals, SELF_ONLY, neg)
+        lit = _new(Struct)  # (Struct(functor, vals, SELF_ONLY, neg) without the call, see _new)
+        lit.functor = functor
+        lit.args = vals
+        lit.annots = SELF_ONLY
+        lit.neg = neg
+        lit._hash = None
         if agent.tracer is None and not agent.waiting:  # nobody but a plan sees an event: both changes at once
-            removed, added = agent.bb.replace_first(key, lit, SRC_SELF)
+            bucket = agent.bb._by_key.get(key)
+            if bucket is not None and len(front := bucket.front) == 1 and not bucket.back:
+                for removed in front.values():  # (bb.replace_first's usual case, inline: the one belief b(...)[self])
+                    break
+                annots = removed.annots
+                if type(annots) is tuple and len(annots) == 1 and (annots[0] is SRC_SELF or annots[0] == SRC_SELF):
+                    del front[removed.args]
+                    front[vals] = added = lit  # (the bucket was left empty: lit is new, first of its key)
+                else:
+                    removed, added = agent.bb.replace_first(key, lit, SRC_SELF)
+            else:
+                removed, added = agent.bb.replace_first(key, lit, SRC_SELF)
             if removed is not None:
                 plans = agent._candidates.get(minus)  # (_plans, inline)
                 if plans is None:
