@@ -131,6 +131,20 @@ def _check(s: P.Check) -> Run | None:
     op = y.op
     a_var, b_var = type(a) is Var, type(b) is Var
     fn = _FUNCTIONS[op]  # (_apply's operation, chosen once)
+    if op == "+" and a_var and not b_var:  # X = A + 1, the usual count: one operand to look up and check
+
+        def increment(agent: Any, it: Any, im: Any) -> Any:
+            env = im.env
+            if x not in env:
+                va = env.get(a)
+                ta = type(va)
+                if ta is int or ta is float:
+                    e = dict(env)
+                    e[x] = va + b  # (b a number of the plan's text: what fn(va, b) gives)
+                    im.env = e
+                    return None
+            return agent.run_step(it, im, s)
+        return increment
 
     def assign(agent: Any, it: Any, im: Any) -> Any:
         env = im.env
