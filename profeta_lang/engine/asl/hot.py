@@ -145,7 +145,8 @@ class HotCycle:
                 self.handle_event(ev)
                 return
             annots = lit.annots
-            if annots and not (type(annots) is tuple and len(annots) == 1 and annots[0] is SRC_SELF) \
+            if annots and annots is not SELF_ONLY and not (
+                    type(annots) is tuple and len(annots) == 1 and annots[0] is SRC_SELF) \
                     and hard_deadline(lit) is not None:
                 self.handle_event(ev)
                 return
