@@ -424,7 +424,8 @@ def test_a_belief_event_no_plan_takes_is_taken_at_once_as_it_would_be_next_cycle
     # once instead of an event taken next cycle. Beside other intentions, .count and .desire, .wait (for a time
     # and for an event), a plan for +b added later and messages, each agent prints the same lines in the
     # same order and runs the same number of cycles either way; the fast way made fewer events.
-    from profeta_lang.engine.asl import agent as agent_module, hot
+    from profeta_lang.engine.asl import agent as agent_module
+    from profeta_lang.engine.asl import hot
 
     def run(files: dict, at_once: bool) -> tuple[list[str], list[int], int]:
         monkeypatch.setattr(hot, "AT_ONCE", at_once)

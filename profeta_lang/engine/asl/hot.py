@@ -212,10 +212,9 @@ class HotCycle:
 def hot_entry(agent: Any, key: tuple, lit: Struct) -> Any:
     """What :func:`run_cycles` needs to take an event of ``key`` inline, made once a key until a plan comes or
     goes (kept in ``agent._chosen``): ``(goal, plans)`` with each candidate plan as ``(plan, choose, match,
-    context, steps, atomic, body)`` (its compiled closures, ``choose`` the keyed one of plan_code.keyed,
-    ``body`` its steps last first), or False when an
-    event of that key goes through :meth:`HotCycle._take` (``-!g``, ``+?g``, no plan for a goal, compiled
-    plans switched off, goal states)."""
+    context, steps, atomic, body)`` (its compiled closures, ``choose`` the one of plan_code.keyed, ``body``
+    its steps last first), or False when an event of that key goes through :meth:`HotCycle._take` (``-!g``,
+    ``+?g``, no plan for a goal, compiled plans switched off, goal states)."""
     op, kind = key[0], key[1]
     goal = kind == "achieve"
     entry: Any = False
@@ -229,9 +228,8 @@ def hot_entry(agent: Any, key: tuple, lit: Struct) -> Any:
             if cp is None:
                 made = None
                 break
-            choose = cp.choose
-            made.append((plan, keyed(choose) if choose is not None else None, cp.match, cp.context, cp.steps or None, cp.atomic,
-                         tuple(reversed(plan.body))))
+            choose = keyed(cp.choose) if cp.choose is not None else None
+            made.append((plan, choose, cp.match, cp.context, cp.steps or None, cp.atomic, tuple(reversed(plan.body))))
         if made is not None and (made or not goal):
             entry = (goal, tuple(made))
     agent._chosen[key] = entry
