@@ -29,8 +29,8 @@ __all__ = ["body_steps"]
 Run = Callable[[Any, Any, Any], Any]  # (agent, intention, intended means) -> False when the intention waits
 _PLAIN = (int, float, str)
 
-#: An Event made as ``_new(Event)`` with each of its slots set after: Event(...) without the call of its
-#: __init__, in the closures that run once a count of a loop (tests/test_asl_fast.py checks the slots).
+#: An Event (a Struct) made as ``_new(Event)`` with each of its slots set after: Event(...) without the call of
+#: its __init__, in the closures that run once a count of a loop (tests/test_asl_fast.py checks the slots).
 _new = object.__new__
 
 
@@ -131,6 +131,20 @@ def _check(s: P.Check) -> Run | None:
     op = y.op
     a_var, b_var = type(a) is Var, type(b) is Var
     fn = _FUNCTIONS[op]  # (_apply's operation, chosen once)
+    if op == "+" and a_var and not b_var:  # X = A + 1, the usual count: one operand to look up and check
+
+        def increment(agent: Any, it: Any, im: Any) -> Any:
+            env = im.env
+            if x not in env:
+                va = env.get(a)
+                ta = type(va)
+                if ta is int or ta is float:
+                    e = dict(env)
+                    e[x] = va + b  # (b a number of the plan's text: what fn(va, b) gives)
+                    im.env = e
+                    return None
+            return agent.run_step(it, im, s)
+        return increment
 
     def assign(agent: Any, it: Any, im: Any) -> Any:
         env = im.env
@@ -165,9 +179,25 @@ def _replace(s: P.Replace) -> Run | None:
             vals = _values(args, im.env)
         if vals is None:
             return agent.run_step(it, im, s)
-        lit = Struct(functor, vals, SELF_ONLY, neg)
+        lit = _new(Struct)  # (Struct(functor, vals, SELF_ONLY, neg) without the call, see _new)
+        lit.functor = functor
+        lit.args = vals
+        lit.annots = SELF_ONLY
+        lit.neg = neg
+        lit._hash = None
         if agent.tracer is None and not agent.waiting:  # nobody but a plan sees an event: both changes at once
-            removed, added = agent.bb.replace_first(key, lit, SRC_SELF)
+            bucket = agent.bb._by_key.get(key)
+            if bucket is not None and len(front := bucket.front) == 1 and not bucket.back:
+                for removed in front.values():  # (bb.replace_first's usual case, inline: the one belief b(...)[self])
+                    break
+                annots = removed.annots
+                if type(annots) is tuple and len(annots) == 1 and (annots[0] is SRC_SELF or annots[0] == SRC_SELF):
+                    del front[removed.args]
+                    front[vals] = added = lit  # (the bucket was left empty: lit is new, first of its key)
+                else:
+                    removed, added = agent.bb.replace_first(key, lit, SRC_SELF)
+            else:
+                removed, added = agent.bb.replace_first(key, lit, SRC_SELF)
             if removed is not None:
                 plans = agent._candidates.get(minus)  # (_plans, inline)
                 if plans is None:
@@ -176,6 +206,15 @@ def _replace(s: P.Replace) -> Run | None:
                     agent._post("-", "belief", removed, None)
             if added is None:
                 return None
+            lone = agent._lone  # (due, heap, system) while hot.run_cycles runs this agent alone, else None
+            if (lone is not None and not agent.events and not lone[0] and not lone[1] and not (sy := lone[2])._timers
+                    and not sy._stopped and not agent.mailbox and not agent._meta_events and agent._atomic is None
+                    and not agent._sleep_plans and not agent.stopped):
+                plans = agent._candidates.get(plus)
+                if plans is None:
+                    plans = agent.candidates("+", "belief", added)
+                if not plans:  # no plan takes +b: taken at once, not next cycle (hot.AT_ONCE says why that is the same)
+                    return None
             ev = _new(Event)  # (what add_belief's _post does then; Event.__init__ without its call, see _new)
             ev.op = "+"
             ev.kind = "belief"
