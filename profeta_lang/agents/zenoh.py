@@ -4,14 +4,25 @@ An optional extra: ``pip install "profeta_lang[zenoh]"`` (the package
 ``eclipse-zenoh``). Each agent opens one Zenoh session in peer mode, with
 multicast scouting switched off: it finds its peers only through the
 endpoints it is given (``--listen tcp/127.0.0.1:7447``, ``--connect
-tcp/127.0.0.1:7448``). Key expressions, under a fleet name (default
-``profeta``):
+tcp/127.0.0.1:7448``). Or, given a router's client settings
+(:func:`~profeta_lang.agents.fleet.client_settings`), it joins the fleet's
+router (:mod:`.router`) as a client, logged in. Key expressions, under a fleet
+name (default ``profeta``):
 
-* ``<fleet>/agent/<name>``: messages to the agent ``name`` (its subscriber);
-* ``<fleet>/all``: broadcasts;
+* ``<fleet>/agent/<name>/from/<sender>``: messages to the agent ``name`` from
+  ``sender`` (``name`` subscribes to ``<fleet>/agent/<name>/from/*``);
+* ``<fleet>/all/from/<sender>``: broadcasts;
 * ``<fleet>/alive/<name>``: the agent's liveliness token, so peers see it
   join and leave (``+peer(name)`` / ``-peer(name)``), also when its process
-  dies.
+  dies;
+* ``<fleet>/clock/from/<name>``: kept for the fleet's clock.
+
+The sender is the key's: a message whose ``from`` names another agent than its
+key is dropped (with a warning, at most one every :attr:`Refusals.period`
+seconds), as is one whose key's sender is no agent name. Through a router with
+access control an agent can put under its own ``from/<name>`` only, so the
+sender cannot be forged; in peer mode any process that reaches the network can
+put under any name: peer mode trusts its network.
 
 Delivery is reliable and in order per sender and key while both ends run
 (a broadcast may overtake a message to one agent, or the other way); there is
@@ -24,12 +35,15 @@ the session (an open session keeps the interpreter from exiting).
 from __future__ import annotations
 
 import json
+import sys
 import threading
-from typing import Any
+import time
+from typing import Any, Callable
 
 from ..core.messages import Message, MessageError, Transport
+from .fleet import valid_agent_name
 
-__all__ = ["ZenohNodes", "ZenohTransport", "zenoh_available"]
+__all__ = ["Refusals", "ZenohNodes", "ZenohTransport", "zenoh_available"]
 
 
 def zenoh_available() -> bool:
@@ -41,16 +55,80 @@ def zenoh_available() -> bool:
     return True
 
 
+def _warn_on_stderr(text: str) -> None:
+    sys.stderr.write(f"profeta: warning: {text}\n")
+    sys.stderr.flush()
+
+
+class Refusals:
+    """Warnings about dropped messages, at most one every ``period`` seconds (a flood makes one line, not one each).
+
+    The first comes at once; those within the period after it are counted and
+    the count is said with the next one.
+    """
+
+    period = 10.0
+
+    def __init__(self, warn: Callable[[str], None] = _warn_on_stderr):
+        self.warn = warn
+        self.dropped = 0  # every message dropped so, said or not
+        self._lock = threading.Lock()
+        self._quiet_until = float("-inf")
+        self._held = 0
+
+    def note(self, text: str) -> None:
+        """One message dropped, because of ``text``; said unless a warning was said less than a period ago."""
+        with self._lock:
+            self.dropped += 1
+            now = time.monotonic()
+            if now < self._quiet_until:
+                self._held += 1
+                return
+            held, self._held = self._held, 0
+            self._quiet_until = now + self.period
+        self.warn(text + (f" ({held} more dropped since the last warning)" if held else ""))
+
+
+def _key_sender(key: Any) -> str | None:
+    """The sender of a message's key (``.../from/<sender>``), None when that part is no agent name."""
+    sender = str(key).rsplit("/", 1)[-1]
+    return sender if valid_agent_name(sender) else None
+
+
+def decode_checked(engine: Any, sample: Any, refusals: Refusals) -> Message | None:
+    """The message of ``sample`` for ``engine``, or None: not a message, or its ``from`` is not its key's sender."""
+    sender = _key_sender(sample.key_expr)
+    if sender is None:
+        refusals.note(f"dropped a message on {sample.key_expr}: the key's sender is no agent name")
+        return None
+    # An engine may read the wire itself (a Jason agent's node keeps the "asl" part, R32).
+    decode = getattr(engine, "decode_message", None) or Message.decode
+    try:
+        msg = decode(sample.payload.to_bytes())
+    except MessageError:
+        return None  # not ours to parse (a foreign publisher on our keys): dropped
+    if msg.sender != sender:
+        refusals.note(f"dropped a message from {sender} that says it is from {msg.sender!r} "
+                      f"(key {sample.key_expr}): a sender is the one its key names")
+        return None
+    return msg
+
+
 class ZenohTransport(Transport):
-    """One engine's Zenoh session: peer mode, no multicast scouting, explicit endpoints.
+    """One engine's Zenoh session: peer mode, no multicast scouting, explicit endpoints; or a router's client.
 
     Args:
         listen: endpoints to listen on (``tcp/127.0.0.1:7447``).
         connect: endpoints of peers to connect to.
         fleet: the first part of every key, so that fleets do not hear each other.
+        client: Zenoh settings to join a fleet's router instead
+            (:func:`~profeta_lang.agents.fleet.client_settings`: client mode, its
+            endpoint, the login and TLS files); they override ``listen``/``connect``.
+        warn: where warnings about dropped messages go (default: stderr).
     """
 
-    def __init__(self, listen: list[str] | tuple = (), connect: list[str] | tuple = (), fleet: str = "profeta"):
+    def __init__(self, listen: list[str] | tuple = (), connect: list[str] | tuple = (), fleet: str = "profeta",
+                 client: dict[str, Any] | None = None, warn: Callable[[str], None] = _warn_on_stderr):
         try:
             import zenoh
         except ImportError:
@@ -59,6 +137,8 @@ class ZenohTransport(Transport):
         self.listen = list(listen)
         self.connect = list(connect)
         self.fleet = fleet
+        self.client = dict(client or {})
+        self.refusals = Refusals(warn)
         self._session: Any = None
         self._engine: Any = None
         self._keep: list[Any] = []  # subscribers and the token, held until detach
@@ -74,6 +154,8 @@ class ZenohTransport(Transport):
         config.insert_json5("scouting/gossip/enabled", "false")
         config.insert_json5("listen/endpoints", json.dumps(self.listen))
         config.insert_json5("connect/endpoints", json.dumps(self.connect))
+        for path, value in self.client.items():  # through a router: client mode, the login, TLS
+            config.insert_json5(path, json.dumps(value))
         return config
 
     def attach(self, engine: Any) -> None:
@@ -83,8 +165,8 @@ class ZenohTransport(Transport):
         self._session = self._zenoh.open(self._config())
         me = engine.name
         session = self._session
-        self._keep.append(session.declare_subscriber(f"{self.fleet}/agent/{me}", self._on_message))
-        self._keep.append(session.declare_subscriber(f"{self.fleet}/all", self._on_message))
+        self._keep.append(session.declare_subscriber(f"{self.fleet}/agent/{me}/from/*", self._on_message))
+        self._keep.append(session.declare_subscriber(f"{self.fleet}/all/from/*", self._on_message))
         self._keep.append(session.liveliness().declare_subscriber(f"{self.fleet}/alive/*", self._on_presence, history=True))
         self._keep.append(session.liveliness().declare_token(f"{self.fleet}/alive/{me}"))
 
@@ -94,13 +176,8 @@ class ZenohTransport(Transport):
         engine = self._engine
         if engine is None:
             return
-        # An engine may read the wire itself (a Jason agent's node keeps the "asl" part, R32).
-        decode = getattr(engine, "decode_message", None) or Message.decode
-        try:
-            msg = decode(sample.payload.to_bytes())
-        except MessageError:
-            return  # not ours to parse (a foreign publisher on our keys): dropped
-        if msg.sender != engine.name:  # our own broadcast comes back on <fleet>/all
+        msg = decode_checked(engine, sample, self.refusals)
+        if msg is not None and msg.sender != engine.name:  # our own broadcast comes back on <fleet>/all/from/<me>
             engine.receive(msg)
 
     def _on_presence(self, sample: Any) -> None:
@@ -124,12 +201,19 @@ class ZenohTransport(Transport):
             return False
         with self._lock:
             reachable = msg.receiver in self._peers if msg.receiver is not None else bool(self._peers)
-        publisher = self._publishers.get(msg.receiver)
+        publisher = self._publishers.get(self._publisher_id(msg))
         if publisher is None:  # the first message to this receiver (None: everyone)
-            key = f"{self.fleet}/agent/{msg.receiver}" if msg.receiver is not None else f"{self.fleet}/all"
-            publisher = self._publishers[msg.receiver] = session.declare_publisher(key)
+            publisher = self._publishers[self._publisher_id(msg)] = session.declare_publisher(self._key(msg))
         publisher.put(msg.encode())
         return reachable
+
+    def _publisher_id(self, msg: Message) -> Any:
+        return msg.receiver  # one sender: one publisher per receiver
+
+    def _key(self, msg: Message) -> str:
+        """The key ``msg`` goes under: its receiver's inbox (or the broadcasts), from its sender."""
+        to = f"agent/{msg.receiver}" if msg.receiver is not None else "all"
+        return f"{self.fleet}/{to}/from/{msg.sender}"
 
     def peers(self, engine: Any) -> list[str]:
         with self._lock:
@@ -163,8 +247,9 @@ class ZenohNodes(ZenohTransport):
     (their system delivers it itself).
     """
 
-    def __init__(self, listen: list[str] | tuple = (), connect: list[str] | tuple = (), fleet: str = "profeta"):
-        super().__init__(listen, connect, fleet)
+    def __init__(self, listen: list[str] | tuple = (), connect: list[str] | tuple = (), fleet: str = "profeta",
+                 client: dict[str, Any] | None = None, warn: Callable[[str], None] = _warn_on_stderr):
+        super().__init__(listen, connect, fleet, client, warn)
         self._nodes: dict[str, Any] = {}
         self._own: dict[str, list[Any]] = {}  # a node's subscriber and token
 
@@ -173,22 +258,22 @@ class ZenohNodes(ZenohTransport):
         if self._session is None:
             self._session = self._zenoh.open(self._config())
             self._engine = engine  # presence news go to the first node (the nodes share one gateway)
-            self._keep.append(self._session.declare_subscriber(f"{self.fleet}/all", self._on_broadcast))
+            self._keep.append(self._session.declare_subscriber(f"{self.fleet}/all/from/*", self._on_broadcast))
             self._keep.append(self._session.liveliness().declare_subscriber(
                 f"{self.fleet}/alive/*", self._on_presence, history=True))
         self._nodes[me] = engine
         session = self._session
-        self._own[me] = [session.declare_subscriber(f"{self.fleet}/agent/{me}", lambda s, n=engine: self._to(n, s)),
+        self._own[me] = [session.declare_subscriber(f"{self.fleet}/agent/{me}/from/*",
+                                                    lambda s, n=engine: self._to(n, s)),
                          session.liveliness().declare_token(f"{self.fleet}/alive/{me}")]
 
     def _to(self, engine: Any, sample: Any) -> None:
-        decode = getattr(engine, "decode_message", None) or Message.decode
-        try:
-            msg = decode(sample.payload.to_bytes())
-        except MessageError:
-            return
-        if msg.sender not in self._nodes:
+        msg = decode_checked(engine, sample, self.refusals)
+        if msg is not None and msg.sender not in self._nodes:  # not one of ours (a broadcast of ours comes back)
             engine.receive(msg)
+
+    def _publisher_id(self, msg: Message) -> Any:
+        return msg.sender, msg.receiver  # each node publishes under its own from/<name>
 
     def _on_broadcast(self, sample: Any) -> None:
         for engine in list(self._nodes.values()):
