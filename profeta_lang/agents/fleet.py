@@ -38,8 +38,18 @@ from typing import Any
 from ..core.errors import ProfetaError
 from ..core.ir import Span
 
-__all__ = ["Fleet", "FleetAgent", "FleetError", "FleetTls", "load_fleet", "access_control", "valid_agent_name", "client_settings", "router_settings",
-           "KEY_PART"]
+__all__ = [
+    "KEY_PART",
+    "Fleet",
+    "FleetAgent",
+    "FleetError",
+    "FleetTls",
+    "access_control",
+    "client_settings",
+    "load_fleet",
+    "router_settings",
+    "valid_agent_name",
+]
 
 #: An agent's name as one chunk of a Zenoh key: no wildcard (``*``), no ``$``, ``#``, ``?``, no ``/``.
 KEY_PART = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.\-]*\Z")
@@ -104,8 +114,12 @@ class _Where:
         return FleetError(message, self.span(*needles))
 
 
-def load_fleet(path: str | os.PathLike, environ: dict[str, str] | None = None) -> Fleet:
-    """Read and check the fleet file at ``path``; :class:`FleetError` (with its line) on a mistake."""
+def load_fleet(path: str | os.PathLike, environ: dict[str, str] | None = None, require_tls_files: bool = True) -> Fleet:
+    """Read and check the fleet file at ``path``; :class:`FleetError` (with its line) on a mistake.
+
+    ``require_tls_files=False`` accepts ``[tls]`` files that are not there yet
+    (``profeta router --certs`` is about to write them).
+    """
     path = str(path)
     environ = os.environ if environ is None else environ
     try:
@@ -131,7 +145,7 @@ def load_fleet(path: str | os.PathLike, environ: dict[str, str] | None = None) -
     listen = data.get("listen")
     if not isinstance(listen, list) or not listen or not all(isinstance(e, str) and "/" in e for e in listen):
         raise where.error('listen must be a list of endpoints, e.g. listen = ["tcp/0.0.0.0:7447"]', "listen")
-    tls = _tls(data.get("tls"), where, base)
+    tls = _tls(data.get("tls"), where, base, require_tls_files)
     if tls is None and any(e.startswith(("tls/", "quic/")) for e in listen):
         raise where.error("a tls/ endpoint needs a [tls] table (ca, certificate, key)", "listen")
     agents = data.get("agents")
@@ -153,7 +167,7 @@ def load_fleet(path: str | os.PathLike, environ: dict[str, str] | None = None) -
     return Fleet(name, tuple(listen), logins, tls, path)
 
 
-def _tls(spec: Any, where: _Where, base: Path) -> FleetTls | None:
+def _tls(spec: Any, where: _Where, base: Path, require_files: bool) -> FleetTls | None:
     if spec is None:
         return None
     if not isinstance(spec, dict):
@@ -164,7 +178,7 @@ def _tls(spec: Any, where: _Where, base: Path) -> FleetTls | None:
         if not isinstance(value, str):
             raise where.error(f"[tls] needs {key} = \"FILE\" (PEM)", "tls")
         file = base / value
-        if not file.is_file():
+        if require_files and not file.is_file():
             raise where.error(f"[tls] {key}: no file {value}", key, "tls")
         files[key] = str(file)
     mutual = spec.get("mutual", True)
@@ -184,8 +198,8 @@ def _agent(user: str, spec: Any, where: _Where, base: Path, environ: Any, tls: F
         raise where.error(f"agents.{user} must be a table: [agents.{user}]", table, "agents")
     unknown = set(spec) - {"password", "password_file", "password_env", "names"}
     if unknown:
-        raise where.error(f"[{table}] has no key {sorted(unknown)[0]!r} (password, password_file, password_env, "
-                          "names)", table)
+        raise where.error(f"[{table}] has no key {min(unknown)!r} (password, password_file, password_env, "
+                          "names)", min(unknown), table)
     names = spec.get("names", [user])
     if not isinstance(names, list) or not names or not all(valid_agent_name(n) for n in names):
         raise where.error(f"[{table}] names must be a list of agent names", table)

@@ -3,7 +3,7 @@
 Verbs are registered in :data:`~.commands.COMMANDS` (name -> (help,
 configure, handler)), so new ones plug in without touching the others: each
 lives in a module of its own that this one imports (``check``, ``run``,
-``graph``, ``compile``, ``repl`` and ``lsp``, ``fmt``). ``run --trace``,
+``graph``, ``compile``, ``repl`` and ``lsp``, ``fmt``, ``inspect``, ``router``). ``run --trace``,
 ``--trace-json``, ``--record`` and ``--replay`` are described in
 ``docs/trace.md``, ``repl`` in ``docs/repl.md``; the exit codes are listed in
 :mod:`.commands`.
@@ -16,7 +16,7 @@ import sys
 
 # Importing a verb's module registers it; the order of these imports is the order in which
 # `profeta --help` lists the verbs.
-from . import check, run, graph, compile, interactive, fmt, inspect  # noqa: F401  # isort: skip
+from . import check, run, graph, compile, interactive, fmt, inspect, router  # noqa: F401  # isort: skip
 from .commands import COMMANDS, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
 from .load import sources_given
 from .output import stderr

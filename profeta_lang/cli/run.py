@@ -31,6 +31,7 @@ from .run_common import (
     program_digest,
     signal_exit,
 )
+from .run_fleet import add_fleet_options, open_failed, over_zenoh, zenoh_transport
 from .run_inspect import add_inspect_options, check_inspect_args, run_inspected
 from .run_replay import run_replay
 from .run_system import run_system
@@ -51,6 +52,7 @@ def _configure_run(p: argparse.ArgumentParser) -> None:
                    help="talk to agents in other processes over Zenoh, connecting to ENDPOINT; repeatable")
     p.add_argument("--fleet", default="profeta", metavar="NAME",
                    help="with --listen/--connect: the fleet's name, the first part of every Zenoh key (default: profeta)")
+    add_fleet_options(p)
     p.add_argument("--max-cycles", type=int, default=None, metavar="N", help="stop after N cycles")
     p.add_argument("--timeout", type=float, default=None, metavar="SECONDS", help="stop after SECONDS of wall time")
     p.add_argument("--until", type=float, default=None, metavar="T", help="stop when the engine clock reaches T")
@@ -101,7 +103,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.inspect is not None and _inspect_refused(args, specs):
         return EXIT_USAGE
     if any(is_asl(path) for _, path in specs):
-        if all(is_asl(path) for _, path in specs) and not (args.listen or args.connect):
+        if all(is_asl(path) for _, path in specs) and not over_zenoh(args):
             return run_asl(args, specs)
         return run_system(args, specs)  # .asl beside .pfa, or over Zenoh (R32)
     if len(specs) > 1:
@@ -154,17 +156,14 @@ def _run_one(args: argparse.Namespace) -> int:
                           name=agent_name(args.name, program, path))
     from ..launch.signals import SignalStop
 
-    if (args.listen or args.connect) and recording is None:
-        from ..agents.zenoh import ZenohTransport, zenoh_available
-
-        if not zenoh_available():
-            stderr('profeta: --listen/--connect need the zenoh extra: pip install "profeta_lang[zenoh]"')
+    if over_zenoh(args) and recording is None:
+        transport = zenoh_transport(args, [engine.name])
+        if transport is None:
             return EXIT_USAGE
         try:
-            engine.connect(ZenohTransport(args.listen, args.connect, args.fleet))
-        except Exception as exc:  # a bad endpoint, a port in use: said in one line
-            stderr(f"profeta: cannot open the Zenoh session: {describe(exc)}")
-            return EXIT_USAGE
+            engine.connect(transport)
+        except Exception as exc:  # a bad endpoint, a port in use, a router that refused: said in one line
+            return open_failed(args, exc)
 
     if args.verbose:
         engine.add_observer(_trace_printer())

@@ -24,6 +24,7 @@ from .run_common import (
     program_digest,
     signal_exit,
 )
+from .run_fleet import open_failed, over_zenoh, zenoh_transport
 from .run_mixed import trace_engine
 
 __all__ = ["ASL_SIDE", "run_system"]
@@ -41,11 +42,12 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
     from ..launch.build import build_engine, run_limits, uses_virtual_time
     from ..launch.signals import SignalStop
 
-    if any(is_asl(path) for _, path in specs) and (args.listen or args.connect):
+    if any(is_asl(path) for _, path in specs) and over_zenoh(args):
         return _run_asl_over_zenoh(args, specs)
     asl_specs = [spec for spec in specs if is_asl(spec[1])]
     specs = [spec for spec in specs if not is_asl(spec[1])]
-    for flag, given in (("--listen", args.listen), ("--connect", args.connect), ("--name", args.name)):
+    for flag, given in (("--listen", args.listen), ("--connect", args.connect), ("--router", args.router),
+                        ("--name", args.name)):
         if given:
             stderr(f"profeta: {flag} takes one program; with several, they run as one system in this process")
             return EXIT_USAGE
@@ -200,7 +202,7 @@ def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, 
     processes is the recording's.
     """
     from ..agents.system import System
-    from ..agents.zenoh import ZenohNodes, zenoh_available
+    from ..agents.zenoh import zenoh_available
     from ..asl.bridge import Bridge
     from ..core.clock import RealClock, VirtualClock
     from ..engine.machine import RunResult
@@ -215,7 +217,7 @@ def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, 
         stderr("profeta: --name names one agent: with several files, name each NAME=file.asl")
         return EXIT_USAGE
     if not args.replay and not zenoh_available():
-        stderr('profeta: --listen/--connect need the zenoh extra: pip install "profeta_lang[zenoh]"')
+        stderr('profeta: --listen/--connect/--router need the zenoh extra: pip install "profeta_lang[zenoh]"')
         return EXIT_USAGE
     tools = AslRunTools.prepare(args)
     if tools is None:
@@ -230,12 +232,13 @@ def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, 
         return EXIT_LOAD
     if tools.recording is not None:
         return _replay_over_zenoh(tools, jason, specs, system.clock)
-    transport = ZenohNodes(args.listen, args.connect, args.fleet)
+    transport = zenoh_transport(args, list(jason.agents), nodes=True)
+    if transport is None:
+        return EXIT_USAGE
     try:
         Bridge(jason, lambda _: transport, wake=system.wake)
-    except Exception as exc:  # a bad endpoint, a port in use: said in one line
-        stderr(f"profeta: cannot open the Zenoh session: {describe(exc)}")
-        return EXIT_USAGE
+    except Exception as exc:  # a bad endpoint, a port in use, a router that refused: said in one line
+        return open_failed(args, exc)
     system.add_member(jason)
     failed = tools.start(jason, specs)
     if failed is not None:
