@@ -1,0 +1,351 @@
+"""A fleet through its router: senders that cannot be forged, logins, mutual TLS (docs/messages.md, R23).
+
+Real Zenoh sessions on 127.0.0.1 with ports chosen here; multicast scouting is
+off everywhere. Run the suite inside a private network namespace (``unshare
+-rn``) as the other Zenoh tests; the end-to-end test starts its processes in
+one itself when the machine allows. In CI (CI=true) the Zenoh tests must run.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from profeta_lang.agents.fleet import (
+    Fleet,
+    FleetAgent,
+    FleetError,
+    FleetTls,
+    access_control,
+    client_settings,
+    load_fleet,
+)
+from profeta_lang.agents.zenoh import zenoh_available
+from profeta_lang.core.messages import Message
+
+ROOT = Path(__file__).resolve().parent.parent
+DATA = ROOT / "tests" / "data" / "zenoh"
+
+
+@pytest.fixture
+def zenoh():
+    if not zenoh_available():
+        if os.environ.get("CI"):
+            raise RuntimeError('CI must run the Zenoh tests: pip install ".[zenoh]"')
+        pytest.skip('the zenoh extra is not installed (pip install ".[zenoh]")')
+    import zenoh
+
+    return zenoh
+
+
+def _port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _open(zenoh, settings: dict):
+    from profeta_lang.agents.router import configure
+
+    return zenoh.open(configure(zenoh, settings))
+
+
+class _Inbox:
+    """An engine as a transport sees it: a name and a thread-safe receive()."""
+
+    def __init__(self, name: str):
+        self.name = name
+        self.got: queue.Queue = queue.Queue()
+
+    def receive(self, msg) -> None:
+        self.got.put(msg)
+
+
+def _drain(got: queue.Queue, until, timeout: float = 20) -> list:
+    """What arrived in ``got`` until ``until(items)`` holds (or the timeout: the test then fails on its asserts)."""
+    items: list = []
+    deadline = time.monotonic() + timeout
+    while not until(items) and time.monotonic() < deadline:
+        try:
+            items.append(got.get(timeout=0.05))
+        except queue.Empty:
+            pass
+    return items
+
+
+def _fleet(port: int) -> Fleet:
+    return Fleet("f", (f"tcp/127.0.0.1:{port}",), (FleetAgent("a", ("a",), "pa"), FleetAgent("b", ("b",), "pb")))
+
+
+@pytest.mark.parametrize("acl", [True, False], ids=["access-control", "no-access-control"])
+def test_a_forged_sender_is_refused_by_the_router_and_delivered_without_access_control(zenoh, monkeypatch, acl):
+    import profeta_lang.agents.router as router_module
+    from profeta_lang.agents.router import Router
+
+    if not acl:  # the same router with its access control off: the forged put gets through, so the test can fail
+        settings = router_module.router_settings
+        monkeypatch.setattr(router_module, "router_settings",
+                            lambda fleet, dictionary: {**settings(fleet, dictionary), "access_control": {"enabled": False}})
+    port = _port()
+    got: queue.Queue = queue.Queue()
+    with Router(_fleet(port)):
+        endpoint = f"tcp/127.0.0.1:{port}"
+        b = _open(zenoh, client_settings(endpoint, "b", "pb"))
+        a = _open(zenoh, client_settings(endpoint, "a", "pa"))
+        try:
+            b.declare_subscriber("f/agent/b/from/*", lambda s: got.put(str(s.key_expr)))
+            b.declare_subscriber("f/clock/**", lambda s: got.put(str(s.key_expr)))
+            time.sleep(0.3)  # the subscriptions reach the router (a put before would find nobody)
+            for key in ("f/agent/b/from/c", "f/clock/from/c", "f/agent/b/from/a", "f/clock/from/a"):
+                a.put(key, b"{}")
+            keys = _drain(got, lambda items: len(items) >= (2 if acl else 4), timeout=10)
+            time.sleep(0.2)
+            while not got.empty():
+                keys.append(got.get())
+        finally:
+            a.close()
+            b.close()
+    if acl:
+        assert sorted(keys) == ["f/agent/b/from/a", "f/clock/from/a"]  # a speaks as a, never as c
+    else:
+        assert sorted(keys) == ["f/agent/b/from/a", "f/agent/b/from/c", "f/clock/from/a", "f/clock/from/c"]
+
+
+def test_through_the_router_two_transports_talk_and_see_each_other(zenoh):
+    from profeta_lang.agents.router import Router
+    from profeta_lang.agents.zenoh import ZenohTransport
+
+    port = _port()
+    endpoint = f"tcp/127.0.0.1:{port}"
+    a_end, b_end = _Inbox("a"), _Inbox("b")
+    with Router(_fleet(port)):
+        a = ZenohTransport(fleet="f", client=client_settings(endpoint, "a", "pa"))
+        b = ZenohTransport(fleet="f", client=client_settings(endpoint, "b", "pb"))
+        a.attach(a_end)
+        b.attach(b_end)
+        try:
+            joined = _drain(a_end.got, lambda items: any(m.performative == "join" for m in items))
+            assert [(m.performative, m.sender) for m in joined] == [("join", "b")]
+            for n in range(3):  # more than one: a router's access control once let only the first through
+                assert a.send(Message(f"a:{n}", "a", "b", "tell", "hits", (n,), None))
+            assert a.send(Message("a:3", "a", None, "signal", "hello", (), None))
+            got = _drain(b_end.got, lambda items: len([m for m in items if m.performative != "join"]) >= 4)
+            assert sorted((m.performative, m.args) for m in got if m.performative != "join") == [
+                ("signal", ()), ("tell", (0,)), ("tell", (1,)), ("tell", (2,))]
+        finally:
+            a.detach(a_end)
+            b.detach(b_end)
+
+
+def test_a_payload_naming_another_sender_than_its_key_is_dropped_in_peer_mode(zenoh):
+    from profeta_lang.agents.zenoh import ZenohTransport
+
+    port = _port()
+    warnings: list[str] = []
+    b_end = _Inbox("b")
+    b = ZenohTransport(listen=[f"tcp/127.0.0.1:{port}"], fleet="f", warn=warnings.append)
+    b.attach(b_end)
+    raw = _open(zenoh, {"mode": "peer", "scouting/multicast/enabled": False, "scouting/gossip/enabled": False,
+                        "connect/endpoints": [f"tcp/127.0.0.1:{port}"], "listen/endpoints": []})
+    try:
+        time.sleep(0.5)  # b's subscription reaches the raw peer
+        forged = Message("c:1", "c", "b", "tell", "order", (1,), None).encode()
+        for _ in range(5):
+            raw.put("f/agent/b/from/a", forged)  # says it is from c, under a's key
+        raw.put("f/all/from/a", Message("c:2", "c", None, "tell", "order", (2,), None).encode())
+        raw.put("f/agent/b/from/no body", Message("no body:1", "no body", "b", "tell", "order", (3,), None).encode())
+        raw.put("f/agent/b/from/a", Message("a:1", "a", "b", "tell", "order", (4,), None).encode())
+        got = _drain(b_end.got, lambda items: any(m.args == (4,) for m in items))
+        time.sleep(0.2)
+    finally:
+        raw.close()
+        b.detach(b_end)
+    assert [(m.sender, m.args) for m in got] == [("a", (4,))]  # only the honest one
+    assert b.refusals.dropped == 7
+    # Rate-limited: the first says who the key names and who the payload claims; the flood after it is counted.
+    assert len(warnings) == 1, warnings
+    assert warnings[0].startswith("dropped a message from a that says it is from 'c' (key f/")  # the inbox or all
+    assert "more dropped" not in warnings[0]  # the first one, said at once
+
+
+def test_the_asl_gateway_drops_a_forged_sender_and_keeps_jasons_part(zenoh):
+    from profeta_lang.agents.zenoh import ZenohNodes
+
+    class Node(_Inbox):
+        def decode_message(self, data: bytes) -> Message:  # a Jason node reads its own wire (the "asl" part)
+            import json
+
+            obj = json.loads(data)
+            assert obj.get("asl") == {"performative": "tell", "content": "hi"}
+            return Message.from_json(obj)
+
+    port = _port()
+    warnings: list[str] = []
+    till, clerk = Node("till"), Node("clerk")
+    nodes = ZenohNodes(listen=[f"tcp/127.0.0.1:{port}"], fleet="f", warn=warnings.append)
+    nodes.attach(till)
+    nodes.attach(clerk)
+    raw = _open(zenoh, {"mode": "peer", "scouting/multicast/enabled": False, "scouting/gossip/enabled": False,
+                        "connect/endpoints": [f"tcp/127.0.0.1:{port}"], "listen/endpoints": []})
+    try:
+        time.sleep(0.5)
+        wire = {"id": "shopper:1", "from": "shopper", "to": "till", "performative": "tell", "name": "hi", "args": [],
+                "asl": {"performative": "tell", "content": "hi"}}
+        import json
+
+        raw.put("f/agent/till/from/mallory", json.dumps(wire).encode())
+        raw.put("f/agent/till/from/shopper", json.dumps(wire).encode())
+        got = _drain(till.got, lambda items: len(items) >= 1)
+        time.sleep(0.2)
+    finally:
+        raw.close()
+        nodes.detach(till)
+        nodes.detach(clerk)
+    assert [(m.sender, m.receiver) for m in got] == [("shopper", "till")]
+    assert clerk.got.empty()
+    assert len(warnings) == 1 and "from mallory that says it is from 'shopper'" in warnings[0]
+
+
+def test_a_wrong_password_cannot_join(zenoh):
+    from profeta_lang.agents.router import Router
+
+    port = _port()
+    with Router(_fleet(port)):
+        with pytest.raises(Exception, match="Unable to connect"):
+            _open(zenoh, client_settings(f"tcp/127.0.0.1:{port}", "a", "pb"))  # b's password
+        with pytest.raises(Exception, match="Unable to connect"):
+            _open(zenoh, client_settings(f"tcp/127.0.0.1:{port}", "c", "pa"))  # no such login
+        _open(zenoh, client_settings(f"tcp/127.0.0.1:{port}", "a", "pa")).close()  # the right one joins
+
+
+def test_mutual_tls_lets_in_an_agent_with_its_certificate_only(zenoh, tmp_path):
+    pytest.importorskip("cryptography")
+    from profeta_lang.agents.certs import make_certificates
+    from profeta_lang.agents.router import Router
+
+    certs, other = tmp_path / "certs", tmp_path / "other"
+    make_certificates(certs, ["a", "b"])
+    make_certificates(other, ["a"])  # another CA's certificate for the name a
+    assert (certs / "a.key").stat().st_mode & 0o777 == 0o600
+    port = _port()
+    endpoint = f"tls/127.0.0.1:{port}"
+    fleet = Fleet("f", (endpoint,), (FleetAgent("a", ("a",)), FleetAgent("b", ("b",))),
+                  FleetTls(str(certs / "ca.pem"), str(certs / "router.pem"), str(certs / "router.key"), True))
+
+    def tls(name, ca=certs, own=certs):
+        return client_settings(endpoint, None, None, str(ca / "ca.pem"), str(own / f"{name}.pem") if name else None,
+                               str(own / f"{name}.key") if name else None)
+
+    got: queue.Queue = queue.Queue()
+    with Router(fleet):
+        b = _open(zenoh, tls("b"))
+        a = _open(zenoh, tls("a"))
+        try:
+            b.declare_subscriber("f/agent/b/from/*", lambda s: got.put(str(s.key_expr)))
+            time.sleep(0.3)
+            a.put("f/agent/b/from/b", b"{}")  # a's certificate does not make it b
+            a.put("f/agent/b/from/a", b"{}")
+            keys = _drain(got, lambda items: len(items) >= 1)
+            time.sleep(0.2)
+        finally:
+            a.close()
+            b.close()
+        assert keys == ["f/agent/b/from/a"]
+        with pytest.raises(Exception, match="Unable to connect"):
+            _open(zenoh, tls(None))  # no certificate
+        with pytest.raises(Exception, match="Unable to connect"):
+            _open(zenoh, tls("a", own=other))  # a certificate of another CA
+        with pytest.raises(Exception, match="Unable to connect"):
+            _open(zenoh, tls("a", ca=other, own=other))  # does not trust the router either
+
+
+def test_the_access_rules_let_each_login_speak_only_as_its_names():
+    fleet = Fleet("w", ("tcp/127.0.0.1:7447",), (FleetAgent("r1", ("r1",), "x"), FleetAgent("shop", ("till", "clerk"), "y")))
+    acl = access_control(fleet)
+    assert acl["default_permission"] == "deny"
+    rules = {r["id"]: r for r in acl["rules"]}
+    assert rules["in1"]["key_exprs"] == ["w/agent/*/from/till", "w/all/from/till", "w/clock/from/till",
+                                         "w/agent/*/from/clerk", "w/all/from/clerk", "w/clock/from/clerk"]
+    assert rules["in0"]["flows"] == ["ingress"] and rules["in0"]["messages"] == ["put"]
+    assert rules["token0"]["key_exprs"] == ["w/alive/r1"]
+    assert rules["sub0"]["key_exprs"] == ["w/agent/r1/from/*", "w/all/from/*", "w/clock/**"]
+    assert [s["usernames"] for s in acl["subjects"]] == [["r1"], ["shop"]]
+    assert [p["subjects"] for p in acl["policies"]] == [["login0"], ["login1"]]
+
+
+@pytest.mark.parametrize("text, where, message", [
+    ('fleet = "w"\nlisten = ["tcp/127.0.0.1:7447"]\n[agents.a]\npasword = "x"\n', ":4:1:", "has no key 'pasword'"),
+    ('fleet = "w"\nlisten = [tcp]\n', ":2:11:", "not TOML"),
+    ('fleet = "w"\nlisten = ["tcp/127.0.0.1:7447"]\n[agents.a]\n', ":3:1:", "needs password, password_file or"),
+    ('fleet = "w"\nlisten = ["tcp/127.0.0.1:7447"]\n[agents.a]\npassword_env = "NO_SUCH_VAR_X"\n', ":3:1:",
+     "the environment has no NO_SUCH_VAR_X"),
+    ('fleet = "w/x"\nlisten = ["tcp/127.0.0.1:7447"]\n', ":1:1:", "fleet must be a name"),
+    ('listen = ["tls/127.0.0.1:7447"]\n[agents.a]\npassword = "x"\n', ":1:1:", "needs a [tls] table"),
+    ('listen = ["tcp/127.0.0.1:7447"]\n[agents.a]\npassword = "x"\nnames = ["b"]\n[agents.b]\npassword = "y"\n',
+     ":5:1:", "spoken for by both 'a' and 'b'"),
+])
+def test_a_bad_fleet_file_is_reported_at_its_line(tmp_path, capsys, text, where, message):
+    from profeta_lang.cli import main
+
+    path = tmp_path / "fleet.toml"
+    path.write_text(text)
+    with pytest.raises(FleetError, match=message.replace("[", r"\[")):
+        load_fleet(path, environ={})
+    assert main(["router", str(path)]) == 3
+    out, err = capsys.readouterr()
+    assert err.startswith(f"{path}{where} error: ") and message in err and "Traceback" not in err
+    assert "^" in err  # the line and a caret under it
+
+
+def test_a_fleet_file_reads_passwords_from_a_file_and_the_environment(tmp_path):
+    (tmp_path / "r1.password").write_text("secret one\n")
+    path = tmp_path / "fleet.toml"
+    path.write_text('fleet = "w"\nlisten = ["tcp/0.0.0.0:7447"]\n[agents.r1]\npassword_file = "r1.password"\n'
+                    '[agents.r2]\npassword_env = "R2_PW"\n')
+    fleet = load_fleet(path, environ={"R2_PW": "secret two"})
+    assert [(a.user, a.names, a.password) for a in fleet.agents] == [
+        ("r1", ("r1",), "secret one"), ("r2", ("r2",), "secret two")]
+    assert "secret" not in repr(fleet)  # a password never shows in a repr (a log, a traceback)
+
+
+def _namespaced(command: list[str]) -> list[str]:
+    from test_zenoh import PRIVATE
+
+    return ["unshare", "-n", "sh", "-c", 'ip link set lo up && exec "$@"', "sh"] + command if PRIVATE else command
+
+
+def test_two_profeta_run_agents_talk_through_profeta_router(zenoh, tmp_path):
+    port = _port()
+    (tmp_path / "pinger.password").write_text("ping secret\n")
+    fleet = tmp_path / "fleet.toml"
+    fleet.write_text(f'fleet = "lab"\nlisten = ["tcp/127.0.0.1:{port}"]\n'
+                     '[agents.pinger]\npassword_file = "pinger.password"\n[agents.ponger]\npassword_env = "PONGER_PW"\n')
+    script = tmp_path / "run.sh"
+    # One shell in one namespace: the router, then the two agents; a wrong password last.
+    script.write_text(f"""
+PONGER_PW=pong-secret {sys.executable} -m profeta_lang.cli router {fleet} > {tmp_path}/router.out 2>&1 & R=$!
+for i in $(seq 100); do grep -q "profeta: router" {tmp_path}/router.out && break; sleep 0.1; done
+run="{sys.executable} -m profeta_lang.cli run --router tcp/127.0.0.1:{port} --fleet lab --timeout 60"
+$run --password-file {tmp_path}/pinger.password {DATA}/pinger.pfa > {tmp_path}/pinger.out 2>&1 & P=$!
+PROFETA_PASSWORD=pong-secret $run {DATA}/ponger.pfa > {tmp_path}/ponger.out 2>&1; echo "ponger $?"
+wait $P; echo "pinger $?"
+PROFETA_PASSWORD=wrong $run {DATA}/ponger.pfa > {tmp_path}/wrong.out 2>&1; echo "wrong $?"
+kill -TERM $R; wait $R; echo "router $?"
+""")
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    done = subprocess.run(_namespaced(["sh", str(script)]), capture_output=True, text=True, timeout=180, env=env,
+                          cwd=str(DATA))
+    read = {name: (tmp_path / f"{name}.out").read_text() for name in ("router", "pinger", "ponger", "wrong")}
+    assert done.stdout.split("\n") == ["ponger 0", "pinger 0", "wrong 2", "router 143", ""], (done.stderr, read)
+    assert read["pinger"] == "done with ponger after 200\nall done\n"
+    assert read["ponger"] == "finished, asked by pinger\n"
+    assert read["router"] == f"profeta: router for fleet lab on tcp/127.0.0.1:{port} (2 agents)\nprofeta: terminated\n"
+    assert read["wrong"] == (f"profeta: the router at tcp/127.0.0.1:{port} refused this agent: wrong user or password, "
+                             "or a certificate it does not accept (or no router listens there)\n")
