@@ -209,7 +209,10 @@ _INTERRUPTIBLE = {"_moved.py", "core/clock.py", "core/entities.py", "engine/buil
                   "repl/show.py", "repl/terminal.py", "repl/base.py", "repl/asl.py", "repl/asl_show.py",
                   "cli/run_asl.py", "cli/run_asl_tools.py", "cli/graph_asl.py",
                   "views/asl_graph.py", "views/asl_trace.py", "replay/asl.py", "replay/asl_gateway.py",
-                  "cli/run_mixed.py", "cli/run_inspect.py", "cli/inspect.py"}
+                  "cli/run_mixed.py", "cli/run_inspect.py", "cli/inspect.py", "cli/run_fleet.py", "cli/router.py",
+                  # read on the main thread before any run (fleet file, certificates); the router's own
+                  # handler only notes a signal, it never raises inside a session call
+                  "agents/fleet.py", "agents/certs.py", "agents/router.py"}
 # The Jason agent (engine/asl) runs in the thread of `profeta run`, which Ctrl-C stops as a whole:
 # no state of it outlives the interrupt, so all of it may be interrupted.
 _INTERRUPTIBLE |= {p.relative_to(Path(__file__).resolve().parents[1] / "profeta_lang").as_posix()
