@@ -349,3 +349,67 @@ kill -TERM $R; wait $R; echo "router $?"
     assert read["router"] == f"profeta: router for fleet lab on tcp/127.0.0.1:{port} (2 agents)\nprofeta: terminated\n"
     assert read["wrong"] == (f"profeta: the router at tcp/127.0.0.1:{port} refused this agent: wrong user or password, "
                              "or a certificate it does not accept (or no router listens there)\n")
+
+
+def test_jason_agents_join_a_mutual_tls_router_with_certificates_it_made(zenoh, tmp_path):
+    pytest.importorskip("cryptography")
+    port = _port()
+    fleet = tmp_path / "fleet.toml"
+    # No passwords: each process's certificate is its login; the shop's login speaks as till and clerk.
+    fleet.write_text(f'fleet = "mall"\nlisten = ["tls/127.0.0.1:{port}"]\n'
+                     '[tls]\nca = "certs/ca.pem"\ncertificate = "certs/router.pem"\nkey = "certs/router.key"\n'
+                     '[agents.shop]\nnames = ["till", "clerk"]\n[agents.shopper]\n')
+    certs = tmp_path / "certs"
+    script = tmp_path / "run.sh"
+    script.write_text(f"""
+{sys.executable} -m profeta_lang.cli router --certs {certs} {fleet} > {tmp_path}/certs.out 2>&1; echo "certs $?"
+{sys.executable} -m profeta_lang.cli router {fleet} > {tmp_path}/router.out 2>&1 & R=$!
+for i in $(seq 100); do grep -q "profeta: router" {tmp_path}/router.out && break; sleep 0.1; done
+run="{sys.executable} -m profeta_lang.cli run --router tls/127.0.0.1:{port} --fleet mall --timeout 60 --tls-ca {certs}/ca.pem"
+$run --user shop --tls-cert {certs}/shop.pem --tls-key {certs}/shop.key {DATA}/shop.mas2j > {tmp_path}/shop.out 2>&1 & S=$!
+sleep 0.3
+$run --tls-cert {certs}/shopper.pem --tls-key {certs}/shopper.key {DATA}/shopper.asl > {tmp_path}/shopper.out 2>&1
+echo "shopper $?"
+wait $S; echo "shop $?"
+PROFETA_PASSWORD=guess $run {DATA}/shopper.asl > {tmp_path}/nocert.out 2>&1; echo "nocert $?"
+kill -INT $R; wait $R; echo "router $?"
+""")
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    done = subprocess.run(_namespaced(["sh", str(script)]), capture_output=True, text=True, timeout=180, env=env,
+                          cwd=str(DATA))
+    read = {p.stem: p.read_text() for p in tmp_path.glob("*.out")}
+    assert done.stdout.split("\n") == ["certs 0", "shopper 0", "shop 0", "nocert 2", "router 130", ""], (
+        done.stderr, read)
+    assert read["shop"] == "[clerk] hello from shopper\n[till] thanked by shopper\n[clerk] closing, said till\n"
+    assert read["shopper"] == "[shopper] apple costs 10 at till\n[shopper] welcomed by clerk\n"
+    assert read["nocert"] == (f"profeta: the router at tls/127.0.0.1:{port} refused this agent: wrong user or "
+                              "password, or a certificate it does not accept (or no router listens there)\n")
+    assert read["router"].endswith("profeta: interrupted\n") and "Traceback" not in read["router"]
+
+
+@pytest.mark.parametrize("argv, said", [
+    (["--user", "a"], "profeta: --user goes with --router ENDPOINT\n"),
+    (["--router", "tcp/127.0.0.1:9", "--connect", "tcp/127.0.0.1:9"],
+     "profeta: --router joins through the fleet's router: no --listen/--connect with it\n"),
+    (["--router", "127.0.0.1:9"], "profeta: --router 127.0.0.1:9: an endpoint is tcp/HOST:PORT or tls/HOST:PORT\n"),
+    (["--router", "tcp/127.0.0.1:9", "--tls-cert", "a.pem"],
+     "profeta: --tls-cert and --tls-key go together (the agent's certificate and its key)\n"),
+    (["--router", "tls/127.0.0.1:9", "--password-env", "NO_SUCH_VAR_X"],
+     "profeta: a tls/ router needs --tls-ca FILE (the fleet's CA certificate)\n"),
+    (["--router", "tcp/127.0.0.1:9", "--password-env", "NO_SUCH_VAR_X"],
+     "profeta: --router needs a login: --password-file FILE or $NO_SUCH_VAR_X (or, with mutual TLS, --tls-cert and "
+     "--tls-key)\n"),
+    (["--router", "tcp/127.0.0.1:9", "--password-file", "/no/such/file"],
+     "profeta: --password-file /no/such/file: cannot read a password from it (No such file or directory)\n"),
+    (["--listen", "tcp/127.0.0.1:9", "--name", "r*"],
+     "profeta: 'r*' cannot be an agent's name over Zenoh: letters, digits, _ . - (one part of a key); name it with "
+     "--name\n"),
+])
+def test_a_mistake_in_the_router_options_is_one_line_and_the_usage_code(zenoh, capsys, argv, said):
+    # idler.pfa never halts: a mistake let through would hang here, so each run also has a time limit
+    argv = [*argv, "--timeout", "20"]
+    from profeta_lang.cli import main
+
+    assert main(["run", *argv, str(DATA / "idler.pfa")]) == 2
+    out, err = capsys.readouterr()
+    assert err == said

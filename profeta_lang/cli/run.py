@@ -31,7 +31,7 @@ from .run_common import (
     program_digest,
     signal_exit,
 )
-from .run_fleet import add_fleet_options, open_failed, over_zenoh, zenoh_transport
+from .run_fleet import add_fleet_options, misplaced_fleet_option, open_failed, over_zenoh, zenoh_transport
 from .run_inspect import add_inspect_options, check_inspect_args, run_inspected
 from .run_replay import run_replay
 from .run_system import run_system
@@ -100,6 +100,8 @@ def _agent_specs(files: list[str]) -> list[tuple[str | None, str]]:
 @command("run", "load, check and run a .pfa program, or Jason's .asl agents and .mas2j projects (several: a multi-agent system)", _configure_run)
 def cmd_run(args: argparse.Namespace) -> int:
     specs = _agent_specs(args.files)
+    if misplaced_fleet_option(args):
+        return EXIT_USAGE
     if args.inspect is not None and _inspect_refused(args, specs):
         return EXIT_USAGE
     if any(is_asl(path) for _, path in specs):

@@ -20,7 +20,7 @@ from ..core.faults import describe
 from .commands import EXIT_USAGE
 from .output import stderr
 
-__all__ = ["add_fleet_options", "open_failed", "over_zenoh", "zenoh_transport"]
+__all__ = ["add_fleet_options", "misplaced_fleet_option", "open_failed", "over_zenoh", "zenoh_transport"]
 
 #: The environment variable a password is read from by default.
 PASSWORD_ENV = "PROFETA_PASSWORD"
@@ -43,6 +43,18 @@ def add_fleet_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tls-key", default=None, metavar="FILE", help="with --tls-cert: its private key (PEM)")
 
 
+def misplaced_fleet_option(args: argparse.Namespace) -> bool:
+    """True (and said) when a login or TLS option is given without ``--router``."""
+    if getattr(args, "router", None) is not None:
+        return False
+    given = [flag for flag, value in (("--user", args.user), ("--password-file", args.password_file),
+                                      ("--tls-ca", args.tls_ca), ("--tls-cert", args.tls_cert),
+                                      ("--tls-key", args.tls_key)) if value]
+    if given:
+        stderr(f"profeta: {given[0]} goes with --router ENDPOINT")
+    return bool(given)
+
+
 def over_zenoh(args: argparse.Namespace) -> bool:
     """True when the run talks to other processes over Zenoh (as a peer or through a router)."""
     return bool(args.listen or args.connect or getattr(args, "router", None))
@@ -53,16 +65,9 @@ def _client(args: argparse.Namespace, names: list[str]) -> dict[str, Any] | None
     from ..agents.fleet import client_settings
 
     router = getattr(args, "router", None)
-    tls = {"--tls-ca": args.tls_ca, "--tls-cert": args.tls_cert, "--tls-key": args.tls_key} if router is not None \
-        else {}
     if router is None:
-        given = [flag for flag, value in (("--user", args.user), ("--password-file", args.password_file),
-                                          ("--tls-ca", args.tls_ca), ("--tls-cert", args.tls_cert),
-                                          ("--tls-key", args.tls_key)) if value]
-        if given:
-            stderr(f"profeta: {given[0]} goes with --router ENDPOINT")
-            return None
         return {}
+    tls = {"--tls-ca": args.tls_ca, "--tls-cert": args.tls_cert, "--tls-key": args.tls_key}
     if args.listen or args.connect:
         stderr("profeta: --router joins through the fleet's router: no --listen/--connect with it")
         return None
