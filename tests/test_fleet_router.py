@@ -133,7 +133,8 @@ def test_through_the_router_two_transports_talk_and_see_each_other(zenoh):
         try:
             joined = _drain(a_end.got, lambda items: any(m.performative == "join" for m in items))
             assert [(m.performative, m.sender) for m in joined] == [("join", "b")]
-            for n in range(3):  # more than one: a router's access control once let only the first through
+            # More than one: access control that hid the subscribers from a publisher let its first put through only.
+            for n in range(3):
                 assert a.send(Message(f"a:{n}", "a", "b", "tell", "hits", (n,), None))
             assert a.send(Message("a:3", "a", None, "signal", "hello", (), None))
             got = _drain(b_end.got, lambda items: len([m for m in items if m.performative != "join"]) >= 4)
@@ -278,6 +279,10 @@ def test_the_access_rules_let_each_login_speak_only_as_its_names():
     assert rules["sub0"]["key_exprs"] == ["w/agent/r1/from/*", "w/all/from/*", "w/clock/**"]
     assert [s["usernames"] for s in acl["subjects"]] == [["r1"], ["shop"]]
     assert [p["subjects"] for p in acl["policies"]] == [["login0"], ["login1"]]
+    # Publishers learn of the subscribers they match (else a declared publisher's later puts are dropped).
+    assert rules["hears0"] == {"id": "hears0", "permission": "allow", "flows": ["egress"],
+                               "messages": ["declare_subscriber"],
+                               "key_exprs": ["w/agent/*/from/*", "w/all/from/*", "w/clock/**"]}
 
 
 @pytest.mark.parametrize("text, where, message", [

@@ -239,7 +239,8 @@ def access_control(fleet: Fleet) -> dict:
     ``<fleet>/clock/from/<name>``, hold its liveliness token at ``<fleet>/alive/<name>``, and
     subscribe to its own inboxes, the broadcasts, the clock and the liveliness of
     ``<fleet>/alive/*`` (with the query that gives a late joiner who is there already).
-    The router hands it only what it may subscribe to (the egress rules).
+    The router hands it only what it may subscribe to, and tells it of the fleet's
+    subscribers (the egress rules; Zenoh's publishers need them).
     """
     f = fleet.name
     rules: list[dict] = []
@@ -255,7 +256,11 @@ def access_control(fleet: Fleet) -> dict:
         alive = _rule(f"alive{n}", "ingress", ["declare_liveliness_subscriber", "liveliness_query"], [f"{f}/alive/*"])
         out = _rule(f"out{n}", "egress", ["put"], inbox + [f"{f}/all/from/*", f"{f}/clock/**"])
         seen = _rule(f"seen{n}", "egress", ["liveliness_token", "reply"], [f"{f}/alive/*"])
-        group = [ingress, tokens, listens, alive, out, seen]
+        # A publisher hears of the subscribers it matches (Zenoh filters at the writer): denied those
+        # declarations, a declared publisher's first put got through and every later one was dropped.
+        hears = _rule(f"hears{n}", "egress", ["declare_subscriber"],
+                      [f"{f}/agent/*/from/*", f"{f}/all/from/*", f"{f}/clock/**"])
+        group = [ingress, tokens, listens, alive, out, seen, hears]
         rules += group
         subject: dict[str, Any] = {"id": f"login{n}"}
         if login.password is not None:

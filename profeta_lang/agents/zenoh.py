@@ -201,11 +201,6 @@ class ZenohTransport(Transport):
             return False
         with self._lock:
             reachable = msg.receiver in self._peers if msg.receiver is not None else bool(self._peers)
-        if self.client:
-            # Through a router: a put on the session each time. The router's access control (zenoh 1.10)
-            # lets a declared publisher's first put through and drops the later ones (measured).
-            session.put(self._key(msg), msg.encode())
-            return reachable
         publisher = self._publishers.get(self._publisher_id(msg))
         if publisher is None:  # the first message to this receiver (None: everyone)
             publisher = self._publishers[self._publisher_id(msg)] = session.declare_publisher(self._key(msg))
