@@ -65,8 +65,8 @@ class Lockstep(ZenohTransport):
     """
 
     def __init__(self, names: list[str], listen: list[str] | tuple = (), connect: list[str] | tuple = (),
-                 fleet: str = "profeta"):
-        super().__init__(listen, connect, fleet)
+                 fleet: str = "profeta", **options: Any):
+        super().__init__(listen, connect, fleet, **options)
         self.names = list(names)
         self.leader = self.names[0]
         self._cond = threading.Condition()

@@ -31,6 +31,7 @@ from .run_common import (
     program_digest,
     signal_exit,
 )
+from .run_fleet import add_fleet_options, misplaced_fleet_option, open_failed, over_zenoh, zenoh_transport
 from .run_inspect import add_inspect_options, check_inspect_args, run_inspected
 from .run_replay import run_replay
 from .run_system import run_system
@@ -52,9 +53,10 @@ def _configure_run(p: argparse.ArgumentParser) -> None:
     p.add_argument("--fleet", default="profeta", metavar="NAME",
                    help="with --listen/--connect: the fleet's name, the first part of every Zenoh key (default: profeta)")
     p.add_argument("--lockstep", default=None, metavar="A,B,...",
-                   help="with --listen/--connect: run the fleet on one virtual clock, in rounds as one process "
+                   help="with --listen/--connect/--router: run the fleet on one virtual clock, in rounds as one process "
                         "runs them; give every agent the same list of the fleet's agents, in the order they run "
                         "(the first leads)")
+    add_fleet_options(p)
     p.add_argument("--max-cycles", type=int, default=None, metavar="N", help="stop after N cycles")
     p.add_argument("--timeout", type=float, default=None, metavar="SECONDS", help="stop after SECONDS of wall time")
     p.add_argument("--until", type=float, default=None, metavar="T", help="stop when the engine clock reaches T")
@@ -102,6 +104,8 @@ def _agent_specs(files: list[str]) -> list[tuple[str | None, str]]:
 @command("run", "load, check and run a .pfa program, or Jason's .asl agents and .mas2j projects (several: a multi-agent system)", _configure_run)
 def cmd_run(args: argparse.Namespace) -> int:
     specs = _agent_specs(args.files)
+    if misplaced_fleet_option(args):
+        return EXIT_USAGE
     if args.inspect is not None and _inspect_refused(args, specs):
         return EXIT_USAGE
     if args.lockstep and any(is_asl(path) for _, path in specs):
@@ -111,7 +115,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         stderr("profeta: --lockstep takes one program: run each agent of the fleet as its own profeta run")
         return EXIT_USAGE
     if any(is_asl(path) for _, path in specs):
-        if all(is_asl(path) for _, path in specs) and not (args.listen or args.connect):
+        if all(is_asl(path) for _, path in specs) and not over_zenoh(args):
             return run_asl(args, specs)
         return run_system(args, specs)  # .asl beside .pfa, or over Zenoh (R32)
     if len(specs) > 1:
@@ -176,22 +180,14 @@ def _run_one(args: argparse.Namespace) -> int:
                           name=name)
     from ..launch.signals import SignalStop
 
-    if (args.listen or args.connect) and recording is None:
-        from ..agents.zenoh import ZenohTransport, zenoh_available
-
-        if not zenoh_available():
-            stderr('profeta: --listen/--connect need the zenoh extra: pip install "profeta_lang[zenoh]"')
+    if over_zenoh(args) and recording is None:
+        transport = zenoh_transport(args, [engine.name], lockstep=lockstep or None)
+        if transport is None:
             return EXIT_USAGE
         try:
-            if lockstep:
-                from ..agents.lockstep import Lockstep
-
-                engine.connect(Lockstep(lockstep, args.listen, args.connect, args.fleet))
-            else:
-                engine.connect(ZenohTransport(args.listen, args.connect, args.fleet))
-        except Exception as exc:  # a bad endpoint, a port in use: said in one line
-            stderr(f"profeta: cannot open the Zenoh session: {describe(exc)}")
-            return EXIT_USAGE
+            engine.connect(transport)
+        except Exception as exc:  # a bad endpoint, a port in use, a router that refused: said in one line
+            return open_failed(args, exc)
 
     if args.verbose:
         engine.add_observer(_trace_printer())

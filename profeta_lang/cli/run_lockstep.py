@@ -15,6 +15,7 @@ from typing import Any
 
 from .commands import EXIT_ABORT, EXIT_INTERRUPTED, EXIT_LIMIT
 from .output import stderr
+from .run_fleet import over_zenoh
 
 __all__ = ["REFUSAL", "lockstep_names", "lockstep_refusal", "run_lockstep"]
 
@@ -32,11 +33,11 @@ def lockstep_names(args: argparse.Namespace) -> list[str]:
 def lockstep_refusal(args: argparse.Namespace, name: str, virtual: bool) -> str | None:
     """Why this run's clock and network options cannot go together (one line), or None."""
     names = lockstep_names(args)
-    networked = bool(args.listen or args.connect)
+    networked = over_zenoh(args)
     if not names:
         return REFUSAL if networked and virtual else None
     if not networked:
-        return "profeta: --lockstep goes with --listen/--connect (agents in one process share a clock anyway)"
+        return "profeta: --lockstep goes with --listen/--connect/--router (agents in one process share a clock anyway)"
     if args.virtual is False:
         return "profeta: --lockstep runs the fleet on one virtual clock: leave out --real-time"
     if any(not n for n in names) or len(set(names)) != len(names):
