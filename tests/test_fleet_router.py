@@ -169,11 +169,13 @@ def test_a_payload_naming_another_sender_than_its_key_is_dropped_in_peer_mode(ze
         raw.close()
         b.detach(b_end)
     assert [(m.sender, m.args) for m in got] == [("a", (4,))]  # only the honest one
-    assert b.refusals.dropped == 7
-    # Rate-limited: the first says who the key names and who the payload claims; the flood after it is counted.
-    assert len(warnings) == 1, warnings
-    assert warnings[0].startswith("dropped a message from a that says it is from 'c' (key f/")  # the inbox or all
-    assert "more dropped" not in warnings[0]  # the first one, said at once
+    assert b.admission.dropped == 7
+    # Summed up: the first forged one says who the key names and who the payload claims (under the inbox's
+    # key or the broadcasts'), the five after it are one line when b closes; the key with no agent's name, one.
+    assert len(warnings) == 3, warnings
+    assert warnings[0] == "dropped a message from a: it says it is from 'c', but a sender is the one its key names"
+    assert "dropped a message from an unnamed sender: the key f/agent/b/from/no body names no agent" in warnings
+    assert warnings[-1].startswith("dropped 5 more messages from a in ")
 
 
 def test_the_asl_gateway_drops_a_forged_sender_and_keeps_jasons_part(zenoh):
@@ -211,7 +213,7 @@ def test_the_asl_gateway_drops_a_forged_sender_and_keeps_jasons_part(zenoh):
         nodes.detach(clerk)
     assert [(m.sender, m.receiver) for m in got] == [("shopper", "till")]
     assert clerk.got.empty()
-    assert len(warnings) == 1 and "from mallory that says it is from 'shopper'" in warnings[0]
+    assert len(warnings) == 1 and "from mallory: it says it is from 'shopper'" in warnings[0]
 
 
 def test_a_wrong_password_cannot_join(zenoh):

@@ -18,8 +18,10 @@ name (default ``profeta``):
 * ``<fleet>/clock/from/<name>``: kept for the fleet's clock.
 
 The sender is the key's: a message whose ``from`` names another agent than its
-key is dropped (with a warning, at most one every :attr:`Refusals.period`
-seconds), as is one whose key's sender is no agent name. Through a router with
+key is dropped, as is one whose key's sender is no agent name, one too large
+or from a sender faster than its allowance, and one that is not a message,
+each with a warning naming the sender, summed up rather than one line a message
+(:mod:`.guard`). Through a router with
 access control an agent can put under its own ``from/<name>`` only, so the
 sender cannot be forged; in peer mode any process that reaches the network can
 put under any name: peer mode trusts its network.
@@ -37,13 +39,13 @@ from __future__ import annotations
 import json
 import sys
 import threading
-import time
 from typing import Any, Callable
 
 from ..core.messages import Message, MessageError, Transport
 from .fleet import valid_agent_name
+from .guard import BURST, MAX_BYTES, RATE, Admission
 
-__all__ = ["Refusals", "ZenohNodes", "ZenohTransport", "zenoh_available"]
+__all__ = ["ZenohNodes", "ZenohTransport", "zenoh_available"]
 
 
 def zenoh_available() -> bool:
@@ -60,56 +62,40 @@ def _warn_on_stderr(text: str) -> None:
     sys.stderr.flush()
 
 
-class Refusals:
-    """Warnings about dropped messages, at most one every ``period`` seconds (a flood makes one line, not one each).
-
-    The first comes at once; those within the period after it are counted and
-    the count is said with the next one.
-    """
-
-    period = 10.0
-
-    def __init__(self, warn: Callable[[str], None] = _warn_on_stderr):
-        self.warn = warn
-        self.dropped = 0  # every message dropped so, said or not
-        self._lock = threading.Lock()
-        self._quiet_until = float("-inf")
-        self._held = 0
-
-    def note(self, text: str) -> None:
-        """One message dropped, because of ``text``; said unless a warning was said less than a period ago."""
-        with self._lock:
-            self.dropped += 1
-            now = time.monotonic()
-            if now < self._quiet_until:
-                self._held += 1
-                return
-            held, self._held = self._held, 0
-            self._quiet_until = now + self.period
-        self.warn(text + (f" ({held} more dropped since the last warning)" if held else ""))
-
-
 def _key_sender(key: Any) -> str | None:
     """The sender of a message's key (``.../from/<sender>``), None when that part is no agent name."""
     sender = str(key).rsplit("/", 1)[-1]
     return sender if valid_agent_name(sender) else None
 
 
-def decode_checked(engine: Any, sample: Any, refusals: Refusals) -> Message | None:
-    """The message of ``sample`` for ``engine``, or None: not a message, or its ``from`` is not its key's sender."""
-    sender = _key_sender(sample.key_expr)
+def decode_checked(engine: Any, sample: Any, admission: Admission) -> Message | None:
+    """The message of ``sample`` for ``engine``, or None when it is dropped, with a warning naming the sender
+    (:class:`~.guard.Admission`): its key names no agent, it is too large or comes too fast, it is not a message,
+    its ``from`` is not its key's sender, or the agent's input queue is full."""
+    key = sample.key_expr
+    sender = _key_sender(key)
     if sender is None:
-        refusals.note(f"dropped a message on {sample.key_expr}: the key's sender is no agent name")
+        admission.refuse("an unnamed sender", f"the key {key} names no agent")
+        return None
+    payload = sample.payload
+    if not admission.take(sender, len(payload)):
         return None
     # An engine may read the wire itself (a Jason agent's node keeps the "asl" part, R32).
     decode = getattr(engine, "decode_message", None) or Message.decode
     try:
-        msg = decode(sample.payload.to_bytes())
-    except MessageError:
-        return None  # not ours to parse (a foreign publisher on our keys): dropped
+        msg = decode(payload.to_bytes())
+    except MessageError as exc:
+        text = str(exc)
+        why = f"not JSON ({text[len('not a message: '):]})" if text.startswith("not a message: ") else text
+        admission.refuse(sender, why, "a payload that is not a message")
+        return None
     if msg.sender != sender:
-        refusals.note(f"dropped a message from {sender} that says it is from {msg.sender!r} "
-                      f"(key {sample.key_expr}): a sender is the one its key names")
+        admission.refuse(sender, f"it says it is from {msg.sender!r}, but a sender is the one its key names")
+        return None
+    full = getattr(engine, "input_full", None)
+    if full is not None and full():  # (never wait in Zenoh's thread: the agent is not keeping up)
+        admission.refuse(sender, "the agent's input queue is full (it takes messages slower than they come)",
+                         msg.describe())
         return None
     return msg
 
@@ -124,11 +110,15 @@ class ZenohTransport(Transport):
         client: Zenoh settings to join a fleet's router instead
             (:func:`~profeta_lang.agents.fleet.client_settings`: client mode, its
             endpoint, the login and TLS files); they override ``listen``/``connect``.
-        warn: where warnings about dropped messages go (default: stderr).
+        warn: where warnings about dropped traffic go when the engine has no ``warn_later`` (an
+            :class:`~profeta_lang.engine.Engine` has: its warnings are its own, in its trace); default stderr.
+        max_bytes, rate, burst: what :class:`~.guard.Admission` lets through (a payload's size; a
+            sender's messages a second, and its bursts); None: no limit.
     """
 
     def __init__(self, listen: list[str] | tuple = (), connect: list[str] | tuple = (), fleet: str = "profeta",
-                 client: dict[str, Any] | None = None, warn: Callable[[str], None] = _warn_on_stderr):
+                 client: dict[str, Any] | None = None, warn: Callable[[str], None] = _warn_on_stderr,
+                 max_bytes: int | None = MAX_BYTES, rate: float | None = RATE, burst: int = BURST):
         try:
             import zenoh
         except ImportError:
@@ -138,7 +128,10 @@ class ZenohTransport(Transport):
         self.connect = list(connect)
         self.fleet = fleet
         self.client = dict(client or {})
-        self.refusals = Refusals(warn)
+        self._warn = warn
+        self._limits = (max_bytes, rate, burst)
+        #: The gate for bad traffic (made again at attach, warning through the engine when it can).
+        self.admission = Admission(warn, max_bytes=max_bytes, rate=rate, burst=burst)
         self._session: Any = None
         self._engine: Any = None
         self._keep: list[Any] = []  # subscribers and the token, held until detach
@@ -162,6 +155,7 @@ class ZenohTransport(Transport):
         if self._session is not None:
             raise RuntimeError("a ZenohTransport carries one engine's messages")
         self._engine = engine
+        self._watch(engine)
         self._session = self._zenoh.open(self._config())
         me = engine.name
         session = self._session
@@ -176,7 +170,7 @@ class ZenohTransport(Transport):
         engine = self._engine
         if engine is None:
             return
-        msg = decode_checked(engine, sample, self.refusals)
+        msg = decode_checked(engine, sample, self.admission)
         if msg is not None and msg.sender != engine.name:  # our own broadcast comes back on <fleet>/all/from/<me>
             self._deliver(engine, msg)
 
@@ -227,10 +221,21 @@ class ZenohTransport(Transport):
         with self._lock:
             return sorted(self._peers)
 
+    def _watch(self, engine: Any) -> None:
+        """Warn of dropped traffic through ``engine`` when it can (an Engine's ``warn_later``: its own warnings,
+        in its trace, quiet with -q), else where ``warn`` says."""
+        warn = getattr(engine, "warn_later", None) or self._warn
+        max_bytes, rate, burst = self._limits
+        self.admission = Admission(warn, max_bytes=max_bytes, rate=rate, burst=burst)
+
     def detach(self, engine: Any) -> None:
-        """Undeclare everything and close the session (peers see this agent leave)."""
+        """Undeclare everything and close the session (peers see this agent leave); what was dropped and not
+        said yet is said now (on the engine's thread, which is stopping: not queued)."""
         session, self._session = self._session, None
         self._engine = None
+        say = getattr(engine, "warn", None) or self._warn
+        for text in self.admission.close():
+            say(text)
         keep, self._keep = self._keep + list(self._publishers.values()), []
         self._publishers = {}
         for entity in reversed(keep):
@@ -256,8 +261,9 @@ class ZenohNodes(ZenohTransport):
     """
 
     def __init__(self, listen: list[str] | tuple = (), connect: list[str] | tuple = (), fleet: str = "profeta",
-                 client: dict[str, Any] | None = None, warn: Callable[[str], None] = _warn_on_stderr):
-        super().__init__(listen, connect, fleet, client, warn)
+                 client: dict[str, Any] | None = None, warn: Callable[[str], None] = _warn_on_stderr,
+                 max_bytes: int | None = MAX_BYTES, rate: float | None = RATE, burst: int = BURST):
+        super().__init__(listen, connect, fleet, client, warn, max_bytes, rate, burst)
         self._nodes: dict[str, Any] = {}
         self._own: dict[str, list[Any]] = {}  # a node's subscriber and token
 
@@ -266,6 +272,7 @@ class ZenohNodes(ZenohTransport):
         if self._session is None:
             self._session = self._zenoh.open(self._config())
             self._engine = engine  # presence news go to the first node (the nodes share one gateway)
+            self._watch(engine)
             self._keep.append(self._session.declare_subscriber(f"{self.fleet}/all/from/*", self._on_broadcast))
             self._keep.append(self._session.liveliness().declare_subscriber(
                 f"{self.fleet}/alive/*", self._on_presence, history=True))
@@ -276,7 +283,7 @@ class ZenohNodes(ZenohTransport):
                          session.liveliness().declare_token(f"{self.fleet}/alive/{me}")]
 
     def _to(self, engine: Any, sample: Any) -> None:
-        msg = decode_checked(engine, sample, self.refusals)
+        msg = decode_checked(engine, sample, self.admission)
         if msg is not None and msg.sender not in self._nodes:  # not one of ours (a broadcast of ours comes back)
             engine.receive(msg)
 

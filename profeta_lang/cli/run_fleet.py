@@ -20,7 +20,7 @@ from ..core.faults import describe
 from .commands import EXIT_USAGE
 from .output import stderr
 
-__all__ = ["add_fleet_options", "misplaced_fleet_option", "open_failed", "over_zenoh", "zenoh_transport"]
+__all__ = ["add_fleet_options", "misplaced_fleet_option", "open_failed", "over_zenoh", "zenoh_limits", "zenoh_transport"]
 
 #: The environment variable a password is read from by default.
 PASSWORD_ENV = "PROFETA_PASSWORD"
@@ -41,6 +41,53 @@ def add_fleet_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tls-cert", default=None, metavar="FILE",
                    help="with a tls/ router: this agent's certificate, its common name the agent's name (mutual TLS)")
     p.add_argument("--tls-key", default=None, metavar="FILE", help="with --tls-cert: its private key (PEM)")
+    p.add_argument("--message-limit", type=_byte_count, default=None, metavar="BYTES",
+                   help="over Zenoh: drop, with a warning, a message larger than BYTES (1000000, 500kB, 2MB; "
+                        "default 1MB; 0: no limit)")
+    p.add_argument("--message-rate", type=_rate, default=None, metavar="N",
+                   help="over Zenoh: take from one sender at most N messages a second on average, in bursts of up "
+                        "to 2.5 s of that; more are dropped with a warning (default 2000; 0: no limit)")
+
+
+def _byte_count(text: str) -> int:
+    """``1000000``, ``500kB``, ``2MB`` as bytes (for argparse: a bad one is its usage error)."""
+    units = {"kb": 1_000, "k": 1_000, "mb": 1_000_000, "m": 1_000_000, "b": 1}
+    low = text.strip().lower()
+    for unit in ("kb", "mb", "k", "m", "b"):
+        if low.endswith(unit):
+            number, scale = low[: -len(unit)].strip(), units[unit]
+            break
+    else:
+        number, scale = low, 1
+    try:
+        value = int(float(number) * scale)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of bytes (1000000, 500kB, 2MB)") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError("a message size limit cannot be negative")
+    return value
+
+
+def _rate(text: str) -> float:
+    """Messages a second, 0 or more (for argparse)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of messages a second") from None
+    if not value >= 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError("a message rate is 0 (no limit) or more messages a second")
+    return value
+
+
+def zenoh_limits(args: argparse.Namespace) -> dict:
+    """``--message-limit`` and ``--message-rate`` as a Zenoh transport's keyword arguments (0: no limit)."""
+    from ..agents.guard import MAX_BYTES, RATE, burst_for
+
+    limit = getattr(args, "message_limit", None)
+    rate = getattr(args, "message_rate", None)
+    limit = MAX_BYTES if limit is None else (limit or None)
+    rate = RATE if rate is None else (rate or None)
+    return {"max_bytes": limit, "rate": rate, "burst": burst_for(rate)}
 
 
 def misplaced_fleet_option(args: argparse.Namespace) -> bool:
@@ -132,8 +179,9 @@ def zenoh_transport(args: argparse.Namespace, names: list[str], nodes: bool = Fa
     if lockstep:
         from ..agents.lockstep import Lockstep
 
-        return Lockstep(lockstep, args.listen, args.connect, args.fleet, client=client, warn=warn)
-    return (ZenohNodes if nodes else ZenohTransport)(args.listen, args.connect, args.fleet, client=client, warn=warn)
+        return Lockstep(lockstep, args.listen, args.connect, args.fleet, client=client, warn=warn, **zenoh_limits(args))
+    return (ZenohNodes if nodes else ZenohTransport)(args.listen, args.connect, args.fleet, client=client, warn=warn,
+                                                     **zenoh_limits(args))
 
 
 def _warn(text: str) -> None:

@@ -7,11 +7,12 @@ from typing import Any
 
 from ..core import ir
 from ..core.entities import Belief, Goal
+from ..core.errors import Severity
 from ..core.faults import describe
 from ..core.ir import BeliefKind
 from ..core.trace import TraceKind
 from .lazyevent import LazyEvent
-from .queues import BELIEF_KIND_OF, Q_ACHIEVE, Q_ADD, Q_DEL, Q_FAULT, Q_MSG, Q_SENSE, Q_WAKE
+from .queues import BELIEF_KIND_OF, Q_ACHIEVE, Q_ADD, Q_DEL, Q_FAULT, Q_MSG, Q_NOTE, Q_SENSE, Q_WAKE
 from .shared import SET_EVENT
 from .workers import IN_ACTION
 
@@ -77,6 +78,26 @@ class Inputs:
             ids = self._from_actions = set()
         ids.add(id(item))
 
+    def warn(self, text: str) -> None:
+        """Say the warning ``text`` now, through the reporter and the trace (from the engine's own thread)."""
+        self._report(Severity.WARNING, text, None)
+
+    def warn_later(self, text: str) -> None:
+        """Say the warning ``text`` at the start of the next cycle, from the engine's thread (thread-safe).
+
+        For code on other threads, such as a transport's callbacks that drop bad
+        traffic: the warning goes through the reporter and the trace as the
+        engine's own do. It never waits for room (a full queue takes it anyway:
+        a warning must not block the thread that drops a flood).
+        """
+        self._inbox.append((Q_NOTE, text, None, None, None))
+        if not self._wake.flag:
+            self._wake.set()
+
+    def input_full(self) -> bool:
+        """Whether the input queue is at its limit (``input_limit``): a producer that must not wait drops instead."""
+        return self.input_limit is not None and len(self._inbox) >= self.input_limit
+
     def _wait_for_room(self) -> None:
         """R15: the input queue is full; a producer on another thread waits until the engine empties it.
 
@@ -137,6 +158,9 @@ class Inputs:
                 if self._from_actions:
                     self._from_actions.discard(id(item))
                 self._action_ended(item[1], item[2])
+                continue
+            if sign is Q_NOTE:  # another thread's warning (warn_later)
+                self._report(Severity.WARNING, item[1], None)
                 continue
             if sign is Q_FAULT:  # an AsyncSensor thread's failure, or its recovery (R22)
                 if item[2] is None:
