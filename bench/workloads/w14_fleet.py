@@ -1,0 +1,222 @@
+"""W14: a fleet of agents in several processes through one local router (docs/messages.md, "Running a fleet").
+
+``agents`` agents in ``processes`` worker processes, each agent an Engine with
+its own Zenoh session, logged in to one ``profeta router`` on 127.0.0.1 (with
+access control, and with mutual TLS when ``tls``). Each agent pings a peer
+drawn at random (seeded) and the peer answers at once (``signal ping`` /
+``signal pong``, the sender read from ``source``); the pinger measures the
+round trip on its own clock. Pings are paced: in each phase the fleet sends
+``rate`` pings a second in all, spread over its agents; a phase's result is
+the messages a second that were carried (pings and pongs) and the round trip's
+p50 and p99. Time to start the fleet (sessions opened, every agent seeing
+every other) is reported apart.
+
+    python -m bench.workloads.w14_fleet [--agents 1000] [--processes 8] [--tls]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+__all__ = ["fleet_through_router", "main"]
+
+#: Pings a second, fleet-wide, in each phase, and how long each lasts.
+PHASES = (500, 2_000, 8_000)
+PHASE_S = 4.0
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _names(agents: int) -> list[str]:
+    return [f"a{i}" for i in range(agents)]
+
+
+def _fleet_file(d: Path, agents: int, port: int, tls: bool) -> Path:
+    lines = ['fleet = "w14"', f'listen = ["{"tls" if tls else "tcp"}/127.0.0.1:{port}"]', ""]
+    if tls:
+        lines += ["[tls]", 'ca = "certs/ca.pem"', 'certificate = "certs/router.pem"', 'key = "certs/router.key"',
+                  "mutual = true", ""]
+    for name in _names(agents):
+        lines += [f"[agents.{name}]", f'password = "pw-{name}"']
+    path = d / "fleet.toml"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def worker(first: int, count: int, agents: int, port: int, tls: bool, certs: str, out: str, go_file: str) -> None:
+    """One worker process: agents ``first .. first+count-1``, each its own engine, session and thread."""
+    from profeta_lang import Action, Engine, Reactor, defining, send, source
+    from profeta_lang.agents.fleet import client_settings
+    from profeta_lang.agents.zenoh import ZenohTransport
+
+    class ping(Reactor):
+        pass
+
+    class pong(Reactor):
+        pass
+
+    class tick(Reactor):
+        pass
+
+    names = _names(agents)
+    samples: list[tuple[int, float]] = []  # (phase, round trip in seconds)
+    phase = [0]
+
+    class ping_someone(Action):
+        def execute(self):
+            engine = self.engine
+            peer = engine.name
+            while peer == engine.name:
+                peer = RNG[engine.name].choice(names)
+            engine.send_message(peer, "signal", "ping", (time.perf_counter(),))
+
+    class took(Action):
+        def execute(self):
+            samples.append((phase[0], time.perf_counter() - self[0]))
+
+    RNG = {}
+    engines = []
+    endpoint = f"{'tls' if tls else 'tcp'}/127.0.0.1:{port}"
+    for i in range(first, first + count):
+        name = names[i]
+        RNG[name] = random.Random(i)
+        engine = Engine(name=name, reporter=lambda d: None)
+        engine.accept("signal", "ping", 1)
+        engine.accept("signal", "pong", 1)
+        with defining(engine):
+            +tick() >> [ping_someone()]
+            +ping("T") / source("S") >> [send("S", "signal", "pong", "T")]
+            +pong("T") >> [took("T")]
+        settings = client_settings(endpoint, user=name, password=f"pw-{name}",
+                                   tls_ca=f"{certs}/ca.pem" if tls else None,
+                                   tls_cert=f"{certs}/{name}.pem" if tls else None,
+                                   tls_key=f"{certs}/{name}.key" if tls else None)
+        transport = ZenohTransport(fleet="w14", client=settings, rate=None)
+        engine.connect(transport)
+        engines.append((engine, transport))
+    opened = time.perf_counter()
+    threads = [threading.Thread(target=e.run, kwargs=dict(stop_when_idle=False), daemon=True) for e, _ in engines]
+    for t in threads:
+        t.start()
+    while any(len(t.peers(e)) < agents - 1 for e, t in engines):  # every agent sees every other
+        time.sleep(0.05)
+    ready = time.perf_counter() - opened
+    Path(out + ".ready").write_text(json.dumps({"ready_s": ready}))
+    while not os.path.exists(go_file):
+        time.sleep(0.01)
+    for n, rate in enumerate(PHASES, start=1):  # this process's share of the fleet's pings, evenly spaced
+        phase[0] = n
+        gap = agents / rate / count  # seconds between two ticks of this process
+        end = time.perf_counter() + PHASE_S
+        k = 0
+        nxt = time.perf_counter()
+        while nxt < end:
+            engines[k % count][0].assert_belief(tick())
+            k += 1
+            nxt += gap
+            left = nxt - time.perf_counter()
+            if left > 0:
+                time.sleep(left)
+        time.sleep(0.5)  # the last answers come in
+    Path(out).write_text(json.dumps(samples))
+    for e, _ in engines:
+        e.stop()
+    for t in threads:
+        t.join(timeout=10)
+    for e, _ in engines:
+        e.shutdown()
+
+
+def fleet_through_router(agents: int = 1000, processes: int = 8, tls: bool = False) -> dict:
+    """Run the fleet; per phase: messages a second carried, round trip p50 and p99 (microseconds)."""
+    env = dict(os.environ)
+    with tempfile.TemporaryDirectory(prefix="w14-") as tmp:
+        d = Path(tmp)
+        port = _free_port()
+        fleet = _fleet_file(d, agents, port, tls)
+        cli = [sys.executable, "-m", "profeta_lang.cli"]
+        if tls:
+            subprocess.run(cli + ["router", "--certs", str(d / "certs"), str(fleet)], check=True,
+                           capture_output=True, env=env)
+        router = subprocess.Popen(cli + ["router", str(fleet)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                  text=True, env=env)
+        try:
+            line = router.stdout.readline()
+            if "router for fleet" not in line:
+                raise RuntimeError(f"the router did not start: {line}{router.stderr.read()[-2000:]}")
+            per = -(-agents // processes)
+            go = d / "go"
+            started = time.perf_counter()
+            workers = []
+            for p in range(processes):
+                first = p * per
+                count = min(per, agents - first)
+                if count <= 0:
+                    break
+                out = str(d / f"w{p}.json")
+                cmd = [sys.executable, "-m", "bench.workloads.w14_fleet", "--worker", str(first), str(count),
+                       "--agents", str(agents), "--port", str(port), "--certs", str(d / "certs"), "--out", out,
+                       "--go", str(go)] + (["--tls"] if tls else [])
+                workers.append((out, subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE, text=True)))
+            for out, proc in workers:
+                while not os.path.exists(out + ".ready"):
+                    if proc.poll() is not None:
+                        raise RuntimeError(f"a worker failed: {proc.stderr.read()[-3000:]}")
+                    time.sleep(0.05)
+            ready_s = time.perf_counter() - started
+            go.write_text("go")
+            samples: list[tuple[int, float]] = []
+            for out, proc in workers:
+                proc.wait(timeout=PHASE_S * len(PHASES) + 120)
+                if proc.returncode != 0:
+                    raise RuntimeError(f"a worker failed: {proc.stderr.read()[-3000:]}")
+                samples += [tuple(s) for s in json.loads(Path(out).read_text())]
+        finally:
+            router.terminate()
+            router.wait(timeout=30)
+    phases = []
+    for n, rate in enumerate(PHASES, start=1):
+        rtt = sorted(s * 1e6 for p, s in samples if p == n)
+        sent = rate * PHASE_S
+        phases.append({"pings_per_s": rate, "answered": len(rtt), "sent": int(sent),
+                       "messages_per_s": 2 * len(rtt) / PHASE_S,
+                       "p50_us": statistics.median(rtt) if rtt else None,
+                       "p99_us": rtt[min(len(rtt) - 1, int(len(rtt) * 0.99))] if rtt else None})
+    return {"agents": agents, "processes": processes, "tls": tls, "start_s": ready_s, "phases": phases}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m bench.workloads.w14_fleet", description=__doc__.splitlines()[0])
+    parser.add_argument("--agents", type=int, default=1000)
+    parser.add_argument("--processes", type=int, default=8)
+    parser.add_argument("--tls", action="store_true")
+    parser.add_argument("--worker", nargs=2, type=int, default=None, metavar=("FIRST", "COUNT"))
+    parser.add_argument("--port", type=int, default=0)
+    parser.add_argument("--certs", default="")
+    parser.add_argument("--out", default="")
+    parser.add_argument("--go", default="")
+    args = parser.parse_args(argv)
+    if args.worker is not None:
+        worker(args.worker[0], args.worker[1], args.agents, args.port, args.tls, args.certs, args.out, args.go)
+        return 0
+    print(json.dumps(fleet_through_router(args.agents, args.processes, args.tls), indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
