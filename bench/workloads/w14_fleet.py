@@ -113,8 +113,13 @@ def worker(first: int, count: int, agents: int, port: int, tls: bool, certs: str
     threads = [threading.Thread(target=e.run, kwargs=dict(stop_when_idle=False), daemon=True) for e, _ in engines]
     for t in threads:
         t.start()
+    waited = time.perf_counter()
     while any(len(t.peers(e)) < agents - 1 for e, t in engines):  # every agent sees every other
         time.sleep(0.05)
+        if time.perf_counter() - waited > 10:  # (say how far the fleet has come together)
+            waited = time.perf_counter()
+            seen = sorted(len(t.peers(e)) for e, t in engines)
+            print(f"w14 worker {first}: peers seen {seen[0]}..{seen[-1]} of {agents - 1}", file=sys.stderr, flush=True)
     ready = time.perf_counter() - opened
     Path(out + ".ready").write_text(json.dumps({"ready_s": ready}))
     while not os.path.exists(go_file):
@@ -172,11 +177,11 @@ def fleet_through_router(agents: int = 1000, processes: int = 8, tls: bool = Fal
                 cmd = [sys.executable, "-m", "bench.workloads.w14_fleet", "--worker", str(first), str(count),
                        "--agents", str(agents), "--port", str(port), "--certs", str(d / "certs"), "--out", out,
                        "--go", str(go)] + (["--tls"] if tls else [])
-                workers.append((out, subprocess.Popen(cmd, env=env, stderr=subprocess.PIPE, text=True)))
+                workers.append((out, subprocess.Popen(cmd, env=env, stderr=None)))  # (its notes on our stderr)
             for out, proc in workers:
                 while not os.path.exists(out + ".ready"):
                     if proc.poll() is not None:
-                        raise RuntimeError(f"a worker failed: {proc.stderr.read()[-3000:]}")
+                        raise RuntimeError(f"a worker failed (exit status {proc.returncode})")
                     time.sleep(0.05)
             ready_s = time.perf_counter() - started
             go.write_text("go")
@@ -184,7 +189,7 @@ def fleet_through_router(agents: int = 1000, processes: int = 8, tls: bool = Fal
             for out, proc in workers:
                 proc.wait(timeout=PHASE_S * len(PHASES) + 120)
                 if proc.returncode != 0:
-                    raise RuntimeError(f"a worker failed: {proc.stderr.read()[-3000:]}")
+                    raise RuntimeError(f"a worker failed (exit status {proc.returncode})")
                 samples += [tuple(s) for s in json.loads(Path(out).read_text())]
         finally:
             router.terminate()
