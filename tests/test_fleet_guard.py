@@ -108,15 +108,6 @@ def test_bad_limits_on_the_command_line_are_usage_errors():
         assert done.returncode == 2 and text in done.stderr and "Traceback" not in done.stderr
 
 
-def _namespace_works() -> bool:
-    import shutil
-
-    if shutil.which("unshare") is None or shutil.which("ip") is None:
-        return False
-    probe = subprocess.run(["unshare", "-n", "sh", "-c", "ip link set lo up"], capture_output=True, timeout=30)
-    return probe.returncode == 0
-
-
 def test_malformed_oversized_and_flooding_traffic_leave_the_agent_running():
     from profeta_lang.agents.zenoh import zenoh_available
 
@@ -124,8 +115,10 @@ def test_malformed_oversized_and_flooding_traffic_leave_the_agent_running():
         if os.environ.get("CI"):
             raise RuntimeError('CI must run the Zenoh tests: pip install ".[zenoh]"')
         pytest.skip('the zenoh extra is not installed (pip install ".[zenoh]")')
+    from test_zenoh import PRIVATE
+
     command = [sys.executable, str(FLOOD)]
-    if _namespace_works():
+    if PRIVATE:
         command = ["unshare", "-n", "sh", "-c", 'ip link set lo up && exec "$@"', "sh"] + command
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
     done = subprocess.run(command, capture_output=True, text=True, timeout=180, env=env, cwd=str(ROOT))

@@ -30,14 +30,7 @@ ROOT = Path(__file__).resolve().parent.parent
 FLEET = ["dispatcher", "w1", "w2", "w3"]
 
 
-def _namespace_works() -> bool:
-    if shutil.which("unshare") is None or shutil.which("ip") is None:
-        return False
-    probe = subprocess.run(["unshare", "-n", "sh", "-c", "ip link set lo up"], capture_output=True, timeout=30)
-    return probe.returncode == 0
-
-
-PRIVATE = _namespace_works()
+from test_zenoh import PRIVATE  # noqa: E402 (whether a private network namespace can be made here)
 
 
 def _env() -> dict:
