@@ -394,6 +394,39 @@ kill -INT $R; wait $R; echo "router $?"
     assert read["router"].endswith("profeta: interrupted\n") and "Traceback" not in read["router"]
 
 
+def test_r34_a_lockstep_fleet_runs_through_the_router_as_in_one_process(zenoh, tmp_path):
+    # The lock-step clock's messages pass the router's access control (each agent puts under its own
+    # <fleet>/clock/from/<name>); the dispatcher says what it says in one process, line for line.
+    lockstep = ROOT / "tests" / "data" / "lockstep"
+    port = _port()
+    fleet = tmp_path / "fleet.toml"
+    fleet.write_text(f'fleet = "ls"\nlisten = ["tcp/127.0.0.1:{port}"]\n'
+                     '[agents.dispatcher]\npassword = "pd"\n[agents.w1]\npassword = "p1"\n[agents.w2]\npassword = "p2"\n')
+    script = tmp_path / "run.sh"
+    script.write_text(f"""
+{sys.executable} -m profeta_lang.cli router {fleet} > {tmp_path}/router.out 2>&1 & R=$!
+for i in $(seq 100); do grep -q "profeta: router" {tmp_path}/router.out && break; sleep 0.1; done
+run="{sys.executable} -m profeta_lang.cli run -q --router tcp/127.0.0.1:{port} --fleet ls --lockstep dispatcher,w1,w2 --timeout 90"
+PROFETA_PASSWORD=pd $run dispatcher.pfa > {tmp_path}/dispatcher.out 2>&1 & D=$!
+PROFETA_PASSWORD=p1 $run --name w1 worker.pfa > {tmp_path}/w1.out 2>&1 & A=$!
+PROFETA_PASSWORD=p2 $run --name w2 worker.pfa > {tmp_path}/w2.out 2>&1
+echo "w2 $?"; wait $A; echo "w1 $?"; wait $D; echo "dispatcher $?"
+kill -TERM $R; wait $R
+""")
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), str(lockstep), os.environ.get("PYTHONPATH", "")]))
+    done = subprocess.run(_namespaced(["sh", str(script)]), capture_output=True, text=True, timeout=240, env=env,
+                          cwd=str(lockstep))
+    read = {p.stem: p.read_text() for p in tmp_path.glob("*.out")}
+    assert done.stdout.split("\n") == ["w2 0", "w1 0", "dispatcher 0", ""], (done.stderr, read)
+    alone = subprocess.run([sys.executable, "-m", "profeta_lang.cli", "run", "-q", "dispatcher=dispatcher.pfa",
+                            "w1=worker.pfa", "w2=worker.pfa"], capture_output=True, text=True, timeout=120, env=env,
+                           cwd=str(lockstep))
+    assert alone.returncode == 0, alone.stderr
+    theirs = [line.replace("[dispatcher] ", "") for line in alone.stdout.splitlines() if "[dispatcher] " in line]
+    assert read["dispatcher"].splitlines() == theirs
+    assert "all six in" in read["dispatcher"]
+
+
 @pytest.mark.parametrize("argv, said", [
     (["--user", "a"], "profeta: --user goes with --router ENDPOINT\n"),
     (["--router", "tcp/127.0.0.1:9", "--connect", "tcp/127.0.0.1:9"],
