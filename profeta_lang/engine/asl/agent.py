@@ -346,12 +346,8 @@ class AslAgent(HotCycle, Library, Steps, Failures):
             if plan.context is not None:
                 try:
                     env = cp.context(self, env) if cp is not None else holds_once(self, plan.context, env)
-                except PlanFailed as exc:
-                    self.runtime.log(self, f"error in the context of plan {to_text(plan.label)}: {exc.msg or exc.error}")
-                    env = None
-                except RecursionError:
-                    self.runtime.log(self, f"the context of plan {to_text(plan.label)} recurses too deep")
-                    env = None
+                except (PlanFailed, RecursionError) as exc:
+                    env = self.context_failed(plan, exc)
                 if env is None:
                     continue
             im = IM(plan, env, lit, ev.op, ev.kind, cp.atomic if cp is not None else None)
@@ -383,6 +379,15 @@ class AslAgent(HotCycle, Library, Steps, Failures):
             self.running.append(it)
             return
         self._none_applies(ev, relevant)
+
+    def context_failed(self, plan: Any, exc: BaseException) -> None:
+        """Say that ``plan``'s context raised ``exc`` (a PlanFailed, or a RecursionError); None: the plan does not
+        apply (the general cycle and both hot paths of hot.py say it so)."""
+        if isinstance(exc, PlanFailed):
+            self.runtime.log(self, f"error in the context of plan {to_text(plan.label)}: {exc.msg or exc.error}")
+        else:
+            self.runtime.log(self, f"the context of plan {to_text(plan.label)} recurses too deep")
+        return None
 
     def _none_applies(self, ev: Event, relevant: bool) -> None:
         """No plan for ``ev`` applied: Jason's message says whether some was relevant (R-J3)."""

@@ -22,7 +22,7 @@ from . import program as P
 from .compiled import compiled
 from .intentions import IM, SELF_ONLY, SRC_SELF, Event, Intention, PlanFailed, hard_deadline
 from .plan_code import keyed
-from .terms import Struct, to_text
+from .terms import Struct
 
 __all__ = ["HotCycle", "MAX_DEPTH", "hot_entry", "run_cycles"]
 
@@ -170,12 +170,8 @@ class HotCycle:
             if context is not None:
                 try:
                     env = context(self, env)
-                except PlanFailed as exc:  # (as handle_event says it)
-                    self.runtime.log(self, f"error in the context of plan {to_text(plan.label)}: {exc.msg or exc.error}")
-                    env = None
-                except RecursionError:
-                    self.runtime.log(self, f"the context of plan {to_text(plan.label)} recurses too deep")
-                    env = None
+                except (PlanFailed, RecursionError) as exc:  # (as handle_event says it)
+                    env = self.context_failed(plan, exc)
                 if env is False:
                     continue
             relevant = True
@@ -319,13 +315,8 @@ def _run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | Non
                                         env = choose(agent, lit)  # (False: no match)
                                     elif context is not None:
                                         env = context(agent, env)
-                                except PlanFailed as exc:  # (as handle_event says it)
-                                    agent.runtime.log(agent, f"error in the context of plan {to_text(plan.label)}: "
-                                                             f"{exc.msg or exc.error}")
-                                    env = None
-                                except RecursionError:
-                                    agent.runtime.log(agent, f"the context of plan {to_text(plan.label)} recurses too deep")
-                                    env = None
+                                except (PlanFailed, RecursionError) as exc:  # (as handle_event says it)
+                                    env = agent.context_failed(plan, exc)
                                 if env is False:
                                     continue
                                 relevant = True
