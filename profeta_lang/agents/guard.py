@@ -104,7 +104,7 @@ class Admission:
         self._drop(sender, why, what)
 
     def _drop(self, sender: str, why: str, what: str) -> None:
-        reason = _WHY.get(why, "{why}").format(limit=_size(self.max_bytes), rate=_count(self.rate), why=why)
+        reason = self._reason(why)
         now = self._clock()
         with self._lock:
             self.dropped += 1
@@ -131,11 +131,11 @@ class Admission:
             left = [(key, held) for key, held in self._held.items() if held[0]]
             self._held.clear()
             now = self._clock()
-        out = []
-        for (sender, why), (count, since) in left:
-            reason = _WHY.get(why, "{why}").format(limit=_size(self.max_bytes), rate=_count(self.rate), why=why)
-            out.append(_summary(count, sender, reason, now - since))
-        return out
+        return [_summary(count, sender, self._reason(why), now - since) for (sender, why), (count, since) in left]
+
+    def _reason(self, why: str) -> str:
+        """A drop's reason in plain words: ``why`` itself, or what ``large`` and ``fast`` stand for."""
+        return _WHY.get(why, "{why}").format(limit=_size(self.max_bytes), rate=_count(self.rate), why=why)
 
     def _say(self, text: str) -> None:
         try:

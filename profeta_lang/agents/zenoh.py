@@ -129,8 +129,7 @@ class ZenohTransport(Transport):
         self.fleet = fleet
         self.client = dict(client or {})
         self._warn = warn
-        self._limits = (max_bytes, rate, burst)
-        #: The gate for bad traffic (made again at attach, warning through the engine when it can).
+        #: The gate for bad traffic (its warnings go through the engine once it attaches, when it can).
         self.admission = Admission(warn, max_bytes=max_bytes, rate=rate, burst=burst)
         self._session: Any = None
         self._engine: Any = None
@@ -224,9 +223,7 @@ class ZenohTransport(Transport):
     def _watch(self, engine: Any) -> None:
         """Warn of dropped traffic through ``engine`` when it can (an Engine's ``warn_later``: its own warnings,
         in its trace, quiet with -q), else where ``warn`` says."""
-        warn = getattr(engine, "warn_later", None) or self._warn
-        max_bytes, rate, burst = self._limits
-        self.admission = Admission(warn, max_bytes=max_bytes, rate=rate, burst=burst)
+        self.admission.warn = getattr(engine, "warn_later", None) or self._warn
 
     def detach(self, engine: Any) -> None:
         """Undeclare everything and close the session (peers see this agent leave); what was dropped and not
