@@ -65,3 +65,14 @@ def test_an_included_library_is_not_blamed_for_what_the_program_leaves_unused(tm
     assert not [d for d in result.diagnostics if d.code == "unused-name"]
     includes = [r for r in result.index.refs if r.kind == "include"]
     assert [(r.name, r.scope) for r in includes] == [("lib.pfa", str((tmp_path / "lib.pfa").resolve()))]
+
+
+def test_a_name_a_message_sends_is_a_use_of_its_declaration(tmp_path):
+    # The check asks a sent name to be declared (R23), so the declaration must not then be "never used".
+    text = ('reactor ping/1\nreactor pong/1\nreactor news/0\nreactor spare/0\naccept signal ping / 1\n'
+            '+ping("X") / source("S") >> [ send("S", "signal", "pong", "X"), broadcast("signal", "news") ]\n')
+    result, path = _compile(tmp_path, text)
+    assert _where(result.index.uses(("entity", "pong", None))) == [(6, 52, False)]
+    assert _where(result.index.uses(("entity", "news", None))) == [(6, 86, False)]
+    unused = [d.message for d in result.diagnostics if d.code == "unused-name"]
+    assert unused == ["reactor `spare` is declared but never used"]

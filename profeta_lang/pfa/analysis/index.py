@@ -160,6 +160,10 @@ def unused_names(index: Index, root: str, entities: dict) -> list[Diagnostic]:
     return out
 
 
+#: The actions that send a message, and where the message's name is among their arguments.
+_SENDS = {"send": 2, "broadcast": 1}
+
+
 def _inner(span: Span) -> Span:
     """The span of a string literal's text, without its quotes."""
     if span.end_column is not None and span.end_column - span.column >= 2:
@@ -288,6 +292,10 @@ class _Walker:
                 self.ref("entity", call.name, call.name_span)
             elif call.name in self.groups:
                 self.ref("group", call.name, call.name_span)
+            if call.name in _SENDS:  # send("P", "signal", "pong", X) uses `pong`: the check asks it declared (R23)
+                at = _SENDS[call.name]
+                if len(call.args) > at and isinstance(call.args[at], S.Str) and call.args[at].value in self.entities:
+                    self.ref("entity", call.args[at].value, _inner(call.args[at].span) if call.args[at].span else None)
         for a in call.args:
             kind = type(a)
             if kind is not S.Str and kind is not S.Num:  # literals name nothing
