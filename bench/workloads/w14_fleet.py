@@ -1,17 +1,21 @@
 """W14: a fleet of agents in several processes through one local router (docs/messages.md, "Running a fleet").
 
-``agents`` agents in ``processes`` worker processes, each agent an Engine with
-its own Zenoh session, logged in to one ``profeta router`` on 127.0.0.1 (with
-access control, and with mutual TLS when ``tls``). Each agent pings a peer
-drawn at random (seeded) and the peer answers at once (``signal ping`` /
-``signal pong``, the sender read from ``source``); the pinger measures the
-round trip on its own clock. Pings are paced: in each phase the fleet sends
-``rate`` pings a second in all, spread over its agents; a phase's result is
-the messages a second that were carried (pings and pongs) and the round trip's
+``agents`` agents in ``processes`` worker processes, logged in to one
+``profeta router`` on 127.0.0.1 (with access control, and with mutual TLS
+when ``tls``). Each worker process runs its agents as ``profeta run`` runs
+several programs over the network: one System (one thread, one clock) on a
+ZenohBus, one session and one login for all its agents (``--sessions
+agent``: each agent an Engine on its own thread with its own session and
+login, as one ``profeta run`` an agent). Each agent pings a peer drawn at
+random (seeded) and the peer answers at once (``signal ping`` / ``signal
+pong``, the sender read from ``source``); the pinger measures the round trip
+on its own clock. Pings are paced: in each phase the fleet sends ``rate``
+pings a second in all, spread over its agents; a phase's result is the
+messages a second that were carried (pings and pongs) and the round trip's
 p50 and p99. Time to start the fleet (sessions opened, every agent seeing
 every other) is reported apart.
 
-    python -m bench.workloads.w14_fleet [--agents 1000] [--processes 8] [--tls]
+    python -m bench.workloads.w14_fleet [--agents 1000] [--processes 8] [--tls] [--sessions process|agent]
 """
 
 from __future__ import annotations
@@ -46,23 +50,31 @@ def _names(agents: int) -> list[str]:
     return [f"a{i}" for i in range(agents)]
 
 
-def _fleet_file(d: Path, agents: int, port: int, tls: bool) -> Path:
+def _fleet_file(d: Path, agents: int, port: int, tls: bool, logins: list[list[str]]) -> Path:
+    """The fleet file: one login for each list of ``logins`` (its first name is the login), carrying those names."""
     lines = ['fleet = "w14"', f'listen = ["{"tls" if tls else "tcp"}/127.0.0.1:{port}"]', ""]
     if tls:
         lines += ["[tls]", 'ca = "certs/ca.pem"', 'certificate = "certs/router.pem"', 'key = "certs/router.key"',
                   "mutual = true", ""]
-    for name in _names(agents):
-        lines += [f"[agents.{name}]", f'password = "pw-{name}"']
+    for names in logins:
+        lines += [f"[agents.{names[0]}]", f'password = "pw-{names[0]}"']
+        if len(names) > 1:
+            lines.append("names = [" + ", ".join(f'"{n}"' for n in names) + "]")
     path = d / "fleet.toml"
     path.write_text("\n".join(lines) + "\n")
     return path
 
 
-def worker(first: int, count: int, agents: int, port: int, tls: bool, certs: str, out: str, go_file: str) -> None:
-    """One worker process: agents ``first .. first+count-1``, each its own engine, session and thread."""
+def worker(first: int, count: int, agents: int, port: int, tls: bool, certs: str, out: str, go_file: str,
+           shared: bool = True) -> None:
+    """One worker process: agents ``first .. first+count-1``; with ``shared``, one System on one ZenohBus (one
+    session, one login: the first agent's name), else each agent its own engine thread, session and login."""
     from profeta_lang import Action, Engine, Reactor, defining, send, source
     from profeta_lang.agents.fleet import client_settings
+    from profeta_lang.agents.system import System
     from profeta_lang.agents.zenoh import ZenohTransport
+    from profeta_lang.agents.zenoh_bus import ZenohBus
+    from profeta_lang.core.clock import RealClock
 
     class ping(Reactor):
         pass
@@ -89,28 +101,42 @@ def worker(first: int, count: int, agents: int, port: int, tls: bool, certs: str
         def execute(self):
             samples.append((phase[0], time.perf_counter() - self[0]))
 
+    def settings(login: str) -> dict:
+        endpoint = f"{'tls' if tls else 'tcp'}/127.0.0.1:{port}"
+        return client_settings(endpoint, user=login, password=f"pw-{login}",
+                               tls_ca=f"{certs}/ca.pem" if tls else None,
+                               tls_cert=f"{certs}/{login}.pem" if tls else None,
+                               tls_key=f"{certs}/{login}.key" if tls else None)
+
     RNG = {}
+    system = System(RealClock()) if shared else None
+    if shared:
+        system.bus = ZenohBus(fleet="w14", client=settings(names[first]), rate=None, wake=system.wake)
     engines = []
-    endpoint = f"{'tls' if tls else 'tcp'}/127.0.0.1:{port}"
     for i in range(first, first + count):
         name = names[i]
         RNG[name] = random.Random(i)
-        engine = Engine(name=name, reporter=lambda d: None)
+        engine = Engine(name=name, reporter=lambda d: None, clock=system.clock if shared else None)
         engine.accept("signal", "ping", 1)
         engine.accept("signal", "pong", 1)
         with defining(engine):
             +tick() >> [ping_someone()]
             +ping("T") / source("S") >> [send("S", "signal", "pong", "T")]
             +pong("T") >> [took("T")]
-        settings = client_settings(endpoint, user=name, password=f"pw-{name}",
-                                   tls_ca=f"{certs}/ca.pem" if tls else None,
-                                   tls_cert=f"{certs}/{name}.pem" if tls else None,
-                                   tls_key=f"{certs}/{name}.key" if tls else None)
-        transport = ZenohTransport(fleet="w14", client=settings, rate=None)
-        engine.connect(transport)
-        engines.append((engine, transport))
+        if shared:
+            system.add(engine)
+            engines.append((engine, system.bus))
+        else:
+            transport = ZenohTransport(fleet="w14", client=settings(name), rate=None)
+            engine.connect(transport)
+            engines.append((engine, transport))
     opened = time.perf_counter()
-    threads = [threading.Thread(target=e.run, kwargs=dict(stop_when_idle=False), daemon=True) for e, _ in engines]
+    if shared:
+        threads = [threading.Thread(target=system.run, kwargs=dict(stop_when_idle=False), daemon=True)]
+        wake = system.wake
+    else:
+        threads = [threading.Thread(target=e.run, kwargs=dict(stop_when_idle=False), daemon=True) for e, _ in engines]
+        wake = lambda: None  # noqa: E731  (each engine's own input wakes it)
     for t in threads:
         t.start()
     waited = time.perf_counter()
@@ -132,6 +158,7 @@ def worker(first: int, count: int, agents: int, port: int, tls: bool, certs: str
         nxt = time.perf_counter()
         while nxt < end:
             engines[k % count][0].assert_belief(tick())
+            wake()
             k += 1
             nxt += gap
             left = nxt - time.perf_counter()
@@ -139,21 +166,29 @@ def worker(first: int, count: int, agents: int, port: int, tls: bool, certs: str
                 time.sleep(left)
         time.sleep(0.5)  # the last answers come in
     Path(out).write_text(json.dumps(samples))
+    if shared:
+        system.stop()
     for e, _ in engines:
         e.stop()
     for t in threads:
         t.join(timeout=10)
+    if shared:
+        system.shutdown()
     for e, _ in engines:
         e.shutdown()
 
 
-def fleet_through_router(agents: int = 1000, processes: int = 8, tls: bool = False) -> dict:
+def fleet_through_router(agents: int = 1000, processes: int = 8, tls: bool = False, sessions: str = "process") -> dict:
     """Run the fleet; per phase: messages a second carried, round trip p50 and p99 (microseconds)."""
     env = dict(os.environ)
     with tempfile.TemporaryDirectory(prefix="w14-") as tmp:
         d = Path(tmp)
         port = _free_port()
-        fleet = _fleet_file(d, agents, port, tls)
+        per = -(-agents // processes)
+        names = _names(agents)
+        shared = sessions == "process"
+        logins = [names[i:i + per] for i in range(0, agents, per)] if shared else [[n] for n in names]
+        fleet = _fleet_file(d, agents, port, tls, logins)
         cli = [sys.executable, "-m", "profeta_lang.cli"]
         if tls:
             subprocess.run(cli + ["router", "--certs", str(d / "certs"), str(fleet)], check=True,
@@ -164,7 +199,6 @@ def fleet_through_router(agents: int = 1000, processes: int = 8, tls: bool = Fal
             line = router.stdout.readline()
             if "router for fleet" not in line:
                 raise RuntimeError(f"the router did not start: {line}{router.stderr.read()[-2000:]}")
-            per = -(-agents // processes)
             go = d / "go"
             started = time.perf_counter()
             workers = []
@@ -176,7 +210,7 @@ def fleet_through_router(agents: int = 1000, processes: int = 8, tls: bool = Fal
                 out = str(d / f"w{p}.json")
                 cmd = [sys.executable, "-m", "bench.workloads.w14_fleet", "--worker", str(first), str(count),
                        "--agents", str(agents), "--port", str(port), "--certs", str(d / "certs"), "--out", out,
-                       "--go", str(go)] + (["--tls"] if tls else [])
+                       "--go", str(go), "--sessions", sessions] + (["--tls"] if tls else [])
                 workers.append((out, subprocess.Popen(cmd, env=env, stderr=None)))  # (its notes on our stderr)
             for out, proc in workers:
                 while not os.path.exists(out + ".ready"):
@@ -202,7 +236,8 @@ def fleet_through_router(agents: int = 1000, processes: int = 8, tls: bool = Fal
                        "messages_per_s": 2 * len(rtt) / PHASE_S,
                        "p50_us": statistics.median(rtt) if rtt else None,
                        "p99_us": rtt[min(len(rtt) - 1, int(len(rtt) * 0.99))] if rtt else None})
-    return {"agents": agents, "processes": processes, "tls": tls, "start_s": ready_s, "phases": phases}
+    return {"agents": agents, "processes": processes, "tls": tls, "sessions": sessions, "start_s": ready_s,
+            "phases": phases}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -215,11 +250,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--certs", default="")
     parser.add_argument("--out", default="")
     parser.add_argument("--go", default="")
+    parser.add_argument("--sessions", choices=("process", "agent"), default="process",
+                        help="one Zenoh session (and login) a process, as profeta run with several programs, or one "
+                             "an agent")
     args = parser.parse_args(argv)
     if args.worker is not None:
-        worker(args.worker[0], args.worker[1], args.agents, args.port, args.tls, args.certs, args.out, args.go)
+        worker(args.worker[0], args.worker[1], args.agents, args.port, args.tls, args.certs, args.out, args.go,
+               shared=args.sessions == "process")
         return 0
-    print(json.dumps(fleet_through_router(args.agents, args.processes, args.tls), indent=1))
+    print(json.dumps(fleet_through_router(args.agents, args.processes, args.tls, args.sessions), indent=1))
     return 0
 
 

@@ -18,7 +18,7 @@ several machines"). The file::
     password_env = "WAREHOUSE_DISPATCHER_PASSWORD"
     [agents.r1]
     password_file = "secrets/r1.password"
-    [agents.shop]                        # one process carrying several Jason agents
+    [agents.shop]                        # one process carrying several agents
     password = "change me"
     names = ["till", "clerk"]
 

@@ -37,11 +37,13 @@ class System:
 
     Args:
         clock: the shared clock (a new VirtualClock by default).
+        bus: the transport every agent joins (a new :class:`LocalBus` by default; a
+            :class:`~profeta_lang.agents.zenoh_bus.ZenohBus` reaches agents in other processes too).
     """
 
-    def __init__(self, clock: Clock | None = None):
+    def __init__(self, clock: Clock | None = None, bus: Any = None):
         self.clock = clock if clock is not None else VirtualClock()
-        self.bus = LocalBus()
+        self.bus = bus if bus is not None else LocalBus()
         self.agents: list[Engine] = []
         self.members: list[Any] = []
         self._stopping = False

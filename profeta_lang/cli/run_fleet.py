@@ -20,7 +20,12 @@ from ..core.faults import describe
 from .commands import EXIT_USAGE
 from .output import stderr
 
-__all__ = ["add_fleet_options", "misplaced_fleet_option", "open_failed", "over_zenoh", "zenoh_limits", "zenoh_transport"]
+__all__ = ["VIRTUAL_REFUSAL", "add_fleet_options", "misplaced_fleet_option", "open_failed", "over_zenoh", "zenoh_limits",
+           "zenoh_transport"]
+
+#: Virtual time over the network without one clock for the fleet (R34).
+VIRTUAL_REFUSAL = ("profeta: virtual time over the network needs one clock for the whole fleet: give every agent "
+                   "--lockstep a,b,c,d (the fleet's agents, in the order they run), or run with --real-time")
 
 #: The environment variable a password is read from by default.
 PASSWORD_ENV = "PROFETA_PASSWORD"
@@ -155,9 +160,10 @@ def _client(args: argparse.Namespace, names: list[str]) -> dict[str, Any] | None
 
 
 def zenoh_transport(args: argparse.Namespace, names: list[str], nodes: bool = False,
-                    lockstep: list[str] | None = None) -> Any:
+                    lockstep: list[str] | None = None, bus: bool = False, wake: Any = None) -> Any:
     """A Zenoh transport for the agents ``names`` (a ZenohNodes for several Jason agents, a Lockstep for an agent
-    of a fleet in lock-step, R34); None when refused (said).
+    of a fleet in lock-step, R34, a ZenohBus for a system of several .pfa agents, calling ``wake`` when
+    something comes); None when refused (said).
 
     The session opens when the first agent attaches: :func:`open_failed` says why it could not.
     """
@@ -180,6 +186,11 @@ def zenoh_transport(args: argparse.Namespace, names: list[str], nodes: bool = Fa
         from ..agents.lockstep import Lockstep
 
         return Lockstep(lockstep, args.listen, args.connect, args.fleet, client=client, warn=warn, **zenoh_limits(args))
+    if bus:
+        from ..agents.zenoh_bus import ZenohBus
+
+        return ZenohBus(args.listen, args.connect, args.fleet, client=client, warn=warn, wake=wake,
+                        **zenoh_limits(args))
     return (ZenohNodes if nodes else ZenohTransport)(args.listen, args.connect, args.fleet, client=client, warn=warn,
                                                      **zenoh_limits(args))
 

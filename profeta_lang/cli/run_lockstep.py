@@ -15,13 +15,13 @@ from typing import Any
 
 from .commands import EXIT_ABORT, EXIT_INTERRUPTED, EXIT_LIMIT
 from .output import stderr
-from .run_fleet import over_zenoh
+from .run_fleet import VIRTUAL_REFUSAL, over_zenoh
 
 __all__ = ["REFUSAL", "lockstep_names", "lockstep_refusal", "run_lockstep"]
 
 #: What a virtual clock over --listen/--connect without --lockstep is told.
-REFUSAL = ("profeta: virtual time over the network needs one clock for the whole fleet: give every agent "
-           "--lockstep a,b,c,d (the fleet's agents, in the order they run), or run with --real-time")
+#: (Said where virtual time meets the network: in run_fleet, which the system runner imports too.)
+REFUSAL = VIRTUAL_REFUSAL
 
 
 def lockstep_names(args: argparse.Namespace) -> list[str]:

@@ -2,7 +2,9 @@
 
 ``.asl`` files among them run as Jason's agents on the same clock and bus
 (R32); ``profeta run --listen/--connect agent.asl`` runs one Jason agent
-that talks over Zenoh.
+that talks over Zenoh. Several ``.pfa`` programs with ``--listen/--connect/--router``
+run as one system whose bus reaches other processes over one Zenoh session
+(agents/zenoh_bus.py).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from .run_common import (
     program_digest,
     signal_exit,
 )
-from .run_fleet import open_failed, over_zenoh, zenoh_transport
+from .run_fleet import VIRTUAL_REFUSAL, open_failed, over_zenoh, zenoh_transport
 from .run_mixed import trace_engine
 
 __all__ = ["ASL_SIDE", "fleet_outcome", "run_system"]
@@ -50,11 +52,10 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
         return _run_asl_over_zenoh(args, specs)
     asl_specs = [spec for spec in specs if is_asl(spec[1])]
     specs = [spec for spec in specs if not is_asl(spec[1])]
-    for flag, given in (("--listen", args.listen), ("--connect", args.connect), ("--router", args.router),
-                        ("--name", args.name)):
-        if given:
-            stderr(f"profeta: {flag} takes one program; with several, they run as one system in this process")
-            return EXIT_USAGE
+    networked = over_zenoh(args)  # several .pfa agents of this process on one session (agents/zenoh_bus.py)
+    if args.name:
+        stderr("profeta: --name takes one program; with several, name each NAME=file.pfa")
+        return EXIT_USAGE
     for flag, given in (("--record", args.record), ("--replay", args.replay), ("--trace-json", args.trace_json)):
         if given and "{name}" not in given and (flag != "--trace-json" or asl_specs):
             why = ("a recording is one agent's input, replayed alone" if flag != "--trace-json"
@@ -87,7 +88,14 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
 
         return replay_mixed(args, loaded, asl_specs, tools)
     virtual = args.virtual if args.virtual is not None else any(uses_virtual_time(p) for _, _, p in loaded)
+    if networked and virtual:
+        stderr(VIRTUAL_REFUSAL)
+        return EXIT_USAGE
     system = System(VirtualClock() if virtual else RealClock())
+    if networked:
+        system.bus = zenoh_transport(args, [agent for agent, _, _ in loaded], bus=True, wake=system.wake)
+        if system.bus is None:
+            return EXIT_USAGE
     jason = None
     if asl_specs:
         jason = load_asl(args, asl_specs, clock=system.clock)
@@ -122,6 +130,10 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
             except ValueError as exc:
                 stderr(f"profeta: {exc}")
                 return EXIT_USAGE
+            except Exception as exc:  # the session: a bad endpoint, a port in use, a router that refused
+                if not networked:
+                    raise
+                return open_failed(args, exc)
         if jason is not None:
             from ..asl.bridge import Bridge
 
@@ -153,8 +165,10 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
                     if isinstance(outcome, int):
                         return outcome
                 else:
+                    # Over the network, not idle when nothing is left to do (a peer can still speak).
                     outcome = system.run(max_rounds=limits["max_cycles"], until=args.until,
-                                         wall_timeout=limits["wall_timeout"])
+                                         wall_timeout=limits["wall_timeout"],
+                                         stop_when_idle=args.until_idle or not networked)
             finally:
                 signals.disarm()
                 system.shutdown()
