@@ -146,8 +146,8 @@ def _run_process(cmd: list[str], cwd: Path, timeout: float, what: str) -> tuple[
     return wall, proc.returncode, usage, output
 
 
-def measure(jar: Path, name: str, size: int | None = None, timeout: float = TIMEOUT_S) -> dict:
-    """Run peer program ``name`` (``startup``, ``w1``, ``w2``, ``w3a``, ``w3b``) at ``size`` once.
+def measure(jar: Path, name: str, size: int | None = None, timeout: float = TIMEOUT_S, flags: tuple = ()) -> dict:
+    """Run peer program ``name`` (``startup``, ``w1``, ``w2``, ``w3a``, ``w3b``) at ``size`` once (``flags``: the JVM's).
 
     Returns ``seconds`` (wall, the whole process), ``peak_mb``, ``cpu_s`` (user
     and system), ``agent_s`` (the span the program timed itself, when it does)
@@ -158,7 +158,7 @@ def measure(jar: Path, name: str, size: int | None = None, timeout: float = TIME
     what = f"Jason {name}" + (f" at {size:,}" if size is not None else "")
     with tempfile.TemporaryDirectory(prefix=f"bench-jason-{name}-") as tmp:
         mas2j = _prepare(program, size, Path(tmp))
-        cmd = ["java", "-cp", str(jar), RUNNER, mas2j.name, "--no-net", "--log-conf", LOG_CONF]
+        cmd = ["java", *flags, "-cp", str(jar), RUNNER, mas2j.name, "--no-net", "--log-conf", LOG_CONF]
         wall, status, usage, output = _run_process(cmd, Path(tmp), timeout, what)
     fields = _result_fields(output)
     if not fields:

@@ -59,3 +59,22 @@ def test_bench_asl_runs_jasons_peer_programs_on_this_engine_at_tiny_sizes() -> N
     assert proc.returncode == 0, proc.stderr
     rows = [line for line in proc.stdout.splitlines() if line.startswith("| W")]
     assert [row.split(" | ")[0].strip("| ") for row in rows] == ["W1", "W2", "W3a", "W3b", "W12"]
+
+
+def test_bench_steady_reports_a_slope_for_each_of_our_rows_at_tiny_sizes(tmp_path: Path) -> None:
+    # `python -m bench.steady`: two sizes a workload, the slope between them; the floor and the inside-fed and
+    # reporting variants each check their own outcome. No timing asserted.
+    out = tmp_path / "steady.json"
+    proc = subprocess.run([sys.executable, "-m", "bench.steady", "--sizes", "W1=100,300", "--sizes", "W2=5,15",
+                           "--sizes", "W3a=100,300", "--sizes", "W3b=100,300", "--asl", "--json", str(out)],
+                          cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    rows = json.loads(out.read_text())["rows"]
+    assert [(r["workload"], r["side"]) for r in rows] == [
+        ("W1", "ours"), ("W1", "ours, the .asl peer program"),
+        ("W2", "ours"), ("W2", "ours, reporting by message"), ("W2", "ours, the .asl peer program"),
+        ("W3a", "ours, fed from Python"), ("W3a", "ours, fed from inside"), ("W3a", "hand-written floor"),
+        ("W3a", "ours, the .asl peer program"),
+        ("W3b", "ours, queued first"), ("W3b", "hand-written floor"), ("W3b", "ours, the .asl peer program")]
+    assert all(len(r["seconds"]) == 2 and all(t > 0 for t in r["seconds"]) for r in rows)
+    assert proc.stdout.count("| W") == len(rows)  # the table

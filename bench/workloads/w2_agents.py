@@ -64,3 +64,52 @@ def peer(n: int) -> dict:
     return {"seconds": build_s + run_s, "build_s": build_s, "run_s": run_s}
 
 
+
+
+def ours_reporting(n: int) -> dict:
+    """W2 as Jason's peer program does it: each agent reports ``achieve counted(5)`` to a monitor agent by message,
+    then halts; the run is done when the monitor has counted ``n`` reports (one System, one clock, the in-process bus).
+    The work of W2 plus a message an agent, as on Jason's side (bench/peers/jason/monitor.asl)."""
+    from profeta_lang import Goal, SingletonBelief, defining, halt, send
+    from profeta_lang.agents.system import System
+
+    class counted(Goal):
+        pass
+
+    class done(SingletonBelief):
+        pass
+
+    collector = PlanCollector()
+    with defining(collector):
+        counting.startcount() / (counting.init_count("X") & counting.max_count("Y")) >> [
+            +counting.actual_count("X"), counting.count()]
+        counting.count() / (counting.actual_count("X") & counting.max_count("Y") & (lambda: X < Y)) >> [  # noqa: F821
+            "NewCount = X + 1", +counting.actual_count("NewCount"), counting.count()]
+        counting.count() / (counting.actual_count("X") & counting.max_count("Y") & (lambda: X >= Y)) >> [  # noqa: F821
+            send("monitor", "achieve", "counted", "X"), halt()]  # (a halted agent leaves the system's rounds)
+    program = collector.program()
+
+    def build() -> System:
+        system = System()
+        monitor = Engine(name="monitor", clock=system.clock, reporter=quiet)
+        monitor.accept("achieve", "counted", 1)
+        with defining(monitor):
+            counted("C") / (done("D") & (lambda: C == LIMIT)) >> ["E = D + 1", +done("E")]  # noqa: F821
+        monitor.assert_belief(done(0))
+        system.add(monitor)
+        with gc_paused():
+            for i in range(n):
+                engine = Engine(name=f"a{i}", clock=system.clock, reporter=quiet)
+                engine.load(program)
+                engine.assert_belief(counting.init_count(0))
+                engine.assert_belief(counting.max_count(LIMIT))
+                engine.achieve(counting.startcount())
+                system.add(engine)
+        return system
+
+    build_s, system = clocked(build)
+    run_s, _ = clocked(system.run)
+    got = system.agent("monitor").kb.singleton("done")
+    if got != (n,):
+        raise AssertionError(f"the monitor counted {got} reports of {n}")
+    return {"seconds": build_s + run_s, "build_s": build_s, "run_s": run_s}

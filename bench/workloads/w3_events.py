@@ -7,7 +7,7 @@ each; (b) all N are queued first, then the agent runs. The handler is
 
 from __future__ import annotations
 
-from profeta_lang import Belief, defining
+from profeta_lang import Belief, Goal, defining
 from profeta_lang.engine import Engine
 
 from .common import asl_source, clocked, quiet
@@ -45,6 +45,23 @@ def ours(n: int, queued: int) -> dict:
         engine.run(stop_when_idle=True)
 
     seconds, _ = clocked(all_first if queued else one_at_a_time)
+    _check(engine)
+    return {"seconds": seconds, "events_per_s": n / seconds}
+
+
+class feed(Goal):
+    pass
+
+
+def ours_inside(n: int) -> dict:
+    """W3a fed from inside the agent language, as Jason's peer program feeds itself: a goal asserts ``e(I)`` and
+    goes on to ``I + 1`` only once ``+e(I)``'s plan has run (the next step of the loop is a new cycle's)."""
+    engine = _engine()
+    with defining(engine):
+        feed("I") / (lambda: I < n) >> [+e("I"), "J = I + 1", feed("J")]  # noqa: F821
+        feed("I") >> []
+    engine.achieve(feed(0))
+    seconds, _ = clocked(lambda: engine.run(stop_when_idle=True))
     _check(engine)
     return {"seconds": seconds, "events_per_s": n / seconds}
 
