@@ -162,17 +162,22 @@ def test_a_payload_naming_another_sender_than_its_key_is_dropped_in_peer_mode(ze
             raw.put("f/agent/b/from/a", forged)  # says it is from c, under a's key
         raw.put("f/all/from/a", Message("c:2", "c", None, "tell", "order", (2,), None).encode())
         raw.put("f/agent/b/from/no body", Message("no body:1", "no body", "b", "tell", "order", (3,), None).encode())
+        raw.put("f/agent/b/from/a", Message("a:0", "a", "c", "tell", "order", (5,), None).encode())  # c's, in b's inbox
+        raw.put("f/all/from/a", Message("a:0", "a", "b", "tell", "order", (6,), None).encode())  # b's, as a broadcast
+        raw.liveliness().declare_token("f/alive/no body")  # a token no agent can hold: no presence news
         raw.put("f/agent/b/from/a", Message("a:1", "a", "b", "tell", "order", (4,), None).encode())
         got = _drain(b_end.got, lambda items: any(m.args == (4,) for m in items))
         time.sleep(0.2)
     finally:
         raw.close()
         b.detach(b_end)
-    assert [(m.sender, m.args) for m in got] == [("a", (4,))]  # only the honest one
-    assert b.admission.dropped == 7
+    assert [(m.sender, m.args) for m in got] == [("a", (4,))]  # only the honest one, and no +peer("no body")
+    assert b.admission.dropped == 9
     # Summed up: the first forged one says who the key names and who the payload claims (under the inbox's
     # key or the broadcasts'), the five after it are one line when b closes; the key with no agent's name, one.
-    assert len(warnings) == 3, warnings
+    assert len(warnings) == 5, warnings
+    assert "dropped a message from a: it is addressed to 'c', but it came under b's inbox" in warnings
+    assert "dropped a message from a: it is addressed to 'b', but it came under the broadcasts' key" in warnings
     assert warnings[0] == "dropped a message from a: it says it is from 'c', but a sender is the one its key names"
     assert "dropped a message from an unnamed sender: the key f/agent/b/from/no body names no agent" in warnings
     assert warnings[-1].startswith("dropped 5 more messages from a in ")

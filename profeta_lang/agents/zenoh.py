@@ -18,7 +18,7 @@ name (default ``profeta``):
 * ``<fleet>/clock/from/<name>``: kept for the fleet's clock.
 
 The sender is the key's: a message whose ``from`` names another agent than its
-key is dropped, as is one whose key's sender is no agent name, one too large
+key is dropped, as is one addressed to another agent than the inbox it came under, as is one whose key's sender is no agent name, one too large
 or from a sender faster than its allowance, and one that is not a message,
 each with a warning naming the sender, summed up rather than one line a message
 (:mod:`.guard`). Through a router with
@@ -68,6 +68,12 @@ def _key_sender(key: Any) -> str | None:
     return sender if valid_agent_name(sender) else None
 
 
+def _key_receiver(key: Any) -> str | None:
+    """The receiver of a message's key: ``<to>`` of ``.../agent/<to>/from/<sender>``, None for the broadcasts'."""
+    parts = str(key).split("/")
+    return parts[-3] if len(parts) >= 4 and parts[-4] == "agent" else None
+
+
 def decode_checked(engine: Any, sample: Any, admission: Admission) -> Message | None:
     """The message of ``sample`` for ``engine``, or None when it is dropped, with a warning naming the sender
     (:class:`~.guard.Admission`): its key names no agent, it is too large or comes too fast, it is not a message,
@@ -91,6 +97,11 @@ def decode_checked(engine: Any, sample: Any, admission: Admission) -> Message | 
         return None
     if msg.sender != sender:
         admission.refuse(sender, f"it says it is from {msg.sender!r}, but a sender is the one its key names")
+        return None
+    to = _key_receiver(key)
+    if msg.receiver != to:  # (a broadcast is for everyone; a message under one inbox, for that agent only)
+        admission.refuse(sender, f"it is addressed to {msg.receiver!r}, but it came under "
+                                 + ("the broadcasts' key" if to is None else f"{to}'s inbox"))
         return None
     full = getattr(engine, "input_full", None)
     if full is not None and full():  # (never wait in Zenoh's thread: the agent is not keeping up)
@@ -182,7 +193,7 @@ class ZenohTransport(Transport):
         if engine is None:
             return
         name = str(sample.key_expr).rsplit("/", 1)[-1]
-        if name == engine.name:
+        if name == engine.name or not valid_agent_name(name):  # (in peer mode anyone may hold any token)
             return
         joined = sample.kind == self._zenoh.SampleKind.PUT
         with self._lock:
