@@ -75,3 +75,61 @@ def test_a_declaration_a_module_refuses_is_reported_at_the_users_line(tmp_path):
     assert errors[0].message == "unknown message type"
     assert "the module is imported at" in errors[0].hint and "p.pfa:1" in errors[0].hint
     assert main(["check", "--import", str(tmp_path / "p.pfa")]) == 1
+
+
+_BAD_MODULES = {
+    "base_exception": "class Boom(BaseException):\n    pass\n\nraise Boom('bang')\n",
+    "str_raises": "class E(Exception):\n    def __str__(self):\n        raise RuntimeError('no str')\n\nraise E()\n",
+    "exits": "import sys\nsys.exit(7)\n",
+}
+
+
+def _importer(tmp_path, module, body):
+    (tmp_path / f"{module}.py").write_text(body)
+    path = tmp_path / f"{module}_main.pfa"
+    path.write_text(f"goal g/0\nimport {module}\ng() >> [ nop() ]\nachieve g()\n")
+    return path
+
+
+def _forget(tmp_path, module):
+    sys.modules.pop(module, None)
+    while str(tmp_path) in sys.path:
+        sys.path.remove(str(tmp_path))
+
+
+def test_a_module_that_raises_anything_at_import_is_a_diagnostic_at_the_import_line(tmp_path, capsys):
+    """A BaseException, an exception whose str() raises, sys.exit(7): each one line at `import`, no traceback."""
+    from profeta_lang.cli import main
+
+    for module, body in _BAD_MODULES.items():
+        path = _importer(tmp_path, module, body)
+        try:
+            for argv, expected in ((["check", "--import", str(path)], 1), (["run", "--max-cycles", "5", str(path)], 3)):
+                assert main(argv) == expected, (module, argv)
+                said = capsys.readouterr()
+                err = said.out + said.err  # check reports on stdout, run on stderr
+                assert "Traceback" not in err, (module, err)
+                assert f"{path}:2:8: error: importing `{module}` failed" in err, (module, err)
+        finally:
+            _forget(tmp_path, module)
+    err_of_exit = None
+    path = _importer(tmp_path, "exits", _BAD_MODULES["exits"])
+    try:
+        main(["check", "--import", str(path)])
+        err_of_exit = capsys.readouterr().out
+    finally:
+        _forget(tmp_path, "exits")
+    assert "sys.exit(7)" in err_of_exit
+
+
+def test_r21_timeout_covers_loading_a_module_that_sleeps_at_import(tmp_path, capsys):
+    from profeta_lang.cli import main
+
+    path = _importer(tmp_path, "sleeps_at_import", "import time\ntime.sleep(60)\n")
+    try:
+        assert main(["run", "--timeout", "0.3", str(path)]) == 124
+    finally:
+        _forget(tmp_path, "sleeps_at_import")
+    err = capsys.readouterr().err
+    assert "Traceback" not in err
+    assert f"{path}:2:8: error: importing `sleeps_at_import` did not finish within the 0.3 s of --timeout" in err

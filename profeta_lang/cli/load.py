@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 import contextlib
+import signal
+import threading
 from pathlib import Path
-from typing import Iterator
+from typing import Any, Iterator
 
-from ..core.errors import Severity
+from ..core.errors import Diagnostic, LoadTimeLimit, Severity
 from ..core.report import render
 from .output import count, plural, stderr
 
-__all__ = ["IMPORT_HELP", "load_program", "given_sources", "sources_given"]
+__all__ = ["IMPORT_HELP", "load_program", "load_time_limit", "given_sources", "sources_given"]
 
 _sources: dict[str, str] = {}
 """Resolved path -> the text to compile instead of that file's, for the command being run (:func:`sources_given`)."""
@@ -53,7 +55,11 @@ def load_program(path: str, refusal: str, *, warnings: bool, run_imports: bool =
     if Path(path).suffix == ".py":
         stderr(f"profeta: {path} is a Python program: run it with `python {path}` (profeta takes .pfa files)")
         return None
-    result = _compile(path, run_imports=run_imports)
+    try:
+        result = _compile(path, run_imports=run_imports)
+    except LoadTimeLimit as exc:
+        _say_time_limit(path, exc)
+        raise
     for d in result.diagnostics:
         if d.severity is Severity.ERROR or warnings:
             stderr(render(d))
@@ -62,3 +68,39 @@ def load_program(path: str, refusal: str, *, warnings: bool, run_imports: bool =
         stderr("profeta: " + refusal.format(path=path, errors=plural(errors, "error")))
         return None
     return result.program
+
+
+@contextlib.contextmanager
+def load_time_limit(seconds: float | None) -> Iterator[None]:
+    """While programs load: after ``seconds`` of wall time, :class:`~..core.errors.LoadTimeLimit` is raised
+    into whatever runs, a module's top-level code that sleeps or loops included (``--timeout``, R21).
+
+    :func:`load_program` says where it stopped and re-raises it; the command exits as on any time limit.
+    Only on the main thread (where signals arrive); None: no limit.
+    """
+    if seconds is None or threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
+        yield
+        return
+
+    def expired(signum: int, frame: Any) -> None:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        raise LoadTimeLimit(seconds)
+
+    saved = signal.signal(signal.SIGALRM, expired)
+    signal.setitimer(signal.ITIMER_REAL, max(0.001, float(seconds)))
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, saved)
+
+
+def _say_time_limit(path: str, exc: LoadTimeLimit) -> None:
+    limit = f"the {exc.seconds:g} s of --timeout"
+    if exc.span is not None:
+        stderr(render(Diagnostic(Severity.ERROR, f"importing `{exc.module}` did not finish within {limit}",
+                                 exc.span, "its top-level code still ran: it sleeps, waits or loops at import",
+                                 "import")))
+    else:
+        stderr(f"profeta: {path}: loading did not finish within {limit}")
+    stderr(f"profeta: {path} not run: time limit reached while loading")

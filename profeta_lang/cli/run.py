@@ -9,6 +9,7 @@ import traceback
 from pathlib import Path
 from typing import Any, Callable
 
+from ..core.errors import LoadTimeLimit
 from ..core.faults import describe
 from .commands import (
     EXIT_ABORT,
@@ -20,7 +21,7 @@ from .commands import (
     EXIT_USAGE,
     command,
 )
-from .load import load_program
+from .load import load_program, load_time_limit
 from .output import stderr
 from .run_asl import is_asl, run_asl
 from .run_common import (
@@ -140,7 +141,11 @@ def _run_one(args: argparse.Namespace) -> int:
     from ..launch.build import build_engine, uses_virtual_time
 
     path = args.file
-    program = load_program(path, "{path} not run: {errors}", warnings=not args.quiet)
+    try:
+        with load_time_limit(args.timeout):  # --timeout covers a module that never finishes importing
+            program = load_program(path, "{path} not run: {errors}", warnings=not args.quiet)
+    except LoadTimeLimit:
+        return EXIT_LIMIT  # said by load_program
     if program is None:
         return EXIT_LOAD
     options = dict(program.options)

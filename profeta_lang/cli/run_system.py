@@ -10,10 +10,10 @@ from __future__ import annotations
 import argparse
 from typing import Any, Callable
 
-from ..core.errors import Diagnostic
+from ..core.errors import Diagnostic, LoadTimeLimit
 from ..core.faults import describe
 from .commands import EXIT_LIMIT, EXIT_LOAD, EXIT_USAGE
-from .load import load_program
+from .load import load_program, load_time_limit
 from .output import stderr
 from .run_asl import is_asl, load_asl
 from .run_common import (
@@ -66,11 +66,15 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
         stderr("profeta: --replay of several .pfa programs: replay each agent's recording with its own program")
         return EXIT_USAGE
     loaded = []
-    for name, path in specs:
-        program = load_program(path, "{path} not run: {errors}", warnings=not args.quiet)
-        if program is None:
-            return EXIT_LOAD
-        loaded.append((agent_name(name, program, path), path, program))
+    try:
+        with load_time_limit(args.timeout):  # --timeout covers loading every program, a module's import included
+            for name, path in specs:
+                program = load_program(path, "{path} not run: {errors}", warnings=not args.quiet)
+                if program is None:
+                    return EXIT_LOAD
+                loaded.append((agent_name(name, program, path), path, program))
+    except LoadTimeLimit:
+        return EXIT_LIMIT  # said by load_program
     if any(agent == ASL_SIDE for agent, _, _ in loaded) and (args.record or args.replay or args.trace_json):
         stderr(f"profeta: a .pfa agent named {ASL_SIDE}: its files would be the .asl agents' ones; give it another name")
         return EXIT_USAGE

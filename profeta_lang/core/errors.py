@@ -19,6 +19,7 @@ __all__ = [
     "SemanticError",
     "PlanFailure",
     "ProfetaRuntimeError",
+    "LoadTimeLimit",
 ]
 
 
@@ -94,3 +95,18 @@ class ProfetaRuntimeError(ProfetaError):
 
 class PlanFailure(Exception):
     """Raised inside a plan step to make the running goal fail (R12); ``fail()`` raises it."""
+
+
+class LoadTimeLimit(BaseException):
+    """Raised into a module's top-level code that is still running when loading's time is up (``--timeout``).
+
+    A ``BaseException``, like ``KeyboardInterrupt``, so that no ``except
+    Exception`` of the user's swallows it. The compiler notes where the
+    module was imported (``span``, ``module``) on its way out.
+    """
+
+    def __init__(self, seconds: float):
+        super().__init__(seconds)
+        self.seconds = seconds
+        self.span: Span | None = None
+        self.module: str | None = None

@@ -6,7 +6,8 @@ import difflib
 from pathlib import Path
 from typing import Any
 
-from ...core.errors import Diagnostic, Severity
+from ...core.errors import Diagnostic, LoadTimeLimit, Severity
+from ...core.faults import describe
 from ...core.ir import DeclKind, Span
 from ..syntax import tree as S
 from .conditions import Undecided, decide
@@ -123,8 +124,10 @@ class Expander:
         scope.update(params)
         try:
             return bool(eval(code, scope))
-        except Exception as exc:
-            self.fail(f"this condition raised {type(exc).__name__}: {exc}", span)
+        except (KeyboardInterrupt, LoadTimeLimit):
+            raise
+        except BaseException as exc:  # noqa: BLE001 - the user's code: sys.exit() and str() that raises too
+            self.fail(f"this condition raised {describe(exc)}", span)
 
     def _instantiate(self, call: S.Call, unit: Unit, env: dict, stage: str | None, depth: int) -> None:
         group = self.groups.get(call.name)

@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ...core.errors import LoadTimeLimit
 from ...core.ir import Span
 from ...core.report import register_source
 from ..analysis.pystatic import module_get, public_names_of
@@ -174,7 +175,12 @@ class Loader:
     def _import(self, module: str, span: Span | None, directory: str) -> Any:
         """The module (real when imports run, else a :class:`~..analysis.pystatic.StaticModule`), or None."""
         if self.run_imports:
-            found, problem = import_module(module, directory)
+            try:
+                found, problem = import_module(module, directory)
+            except LoadTimeLimit as exc:  # loading's time ran out inside the module: said at this import
+                if exc.span is None:
+                    exc.span, exc.module = span, module
+                raise
         else:
             found, problem = self.static.module(module, directory)
         if problem is not None:
@@ -190,7 +196,9 @@ class Loader:
             return self.static.module(name, directory)[0]
         try:
             return importlib.import_module(name)
-        except Exception:
+        except (KeyboardInterrupt, LoadTimeLimit):
+            raise
+        except BaseException:  # noqa: BLE001 - sys.exit() too: the import line reports the module
             return None
 
     def _resolve_include(self, target: str, from_path: str) -> Path | None:

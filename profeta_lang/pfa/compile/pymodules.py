@@ -8,7 +8,8 @@ import traceback
 from pathlib import Path
 from typing import Any
 
-from ...core.errors import ProfetaError
+from ...core.errors import LoadTimeLimit, ProfetaError
+from ...core.faults import describe, safe_repr
 
 
 def forget_other_copy(top: str, directory: str) -> None:
@@ -65,7 +66,19 @@ def import_module(module: str, directory: str) -> tuple[Any, tuple[str, str | No
         if exc.span is not None:
             return None, (exc.message, exc.hint, exc.span)  # reported where it was written
         return None, (f"importing `{module}` failed: {exc.message}", exc.hint)
-    except Exception as exc:  # the user's module raised while importing
+    except (KeyboardInterrupt, LoadTimeLimit):  # Ctrl-C, or --timeout: the load stops, not just this import
+        raise
+    except SystemExit as exc:  # the module ended the process: only this import fails
+        return None, (f"importing `{module}` failed: it called sys.exit({safe_repr(exc.code)})",
+                      "a module a .pfa file imports must not end the process at import")
+    except BaseException as exc:  # noqa: BLE001 - the user's module raised while importing: anything may come out
+        return None, (f"importing `{module}` failed: {describe(exc)}{_where(exc)}", None)
+
+
+def _where(exc: BaseException) -> str:
+    """`` at file:line`` of the innermost frame that raised, or nothing."""
+    try:
         frames = traceback.extract_tb(exc.__traceback__)
-        where = f" at {frames[-1].filename}:{frames[-1].lineno}" if frames else ""
-        return None, (f"importing `{module}` failed: {type(exc).__name__}: {exc}{where}", None)
+    except Exception:  # a traceback we cannot read adds no place
+        return ""
+    return f" at {frames[-1].filename}:{frames[-1].lineno}" if frames else ""
