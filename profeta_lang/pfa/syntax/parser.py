@@ -81,30 +81,38 @@ def _logical_extent(lines: list[str], line_no: int) -> tuple[int, int]:
     return start, end
 
 
-def _blank(lines: list[str], start: int, end: int) -> None:
+def _blank(lines: list[str], start: int, end: int, *, tidy: bool = True) -> None:
+    """Blank lines ``start``..``end``; with ``tidy``, also the block headers left empty (one pass over the file).
+
+    Blanking many extents at once passes ``tidy=False`` for each and tidies once
+    at the end: tidying after each one re-read the whole file per broken line.
+    """
     for k in range(start - 1, end):
         lines[k] = ""
-    _drop_empty_blocks(lines)
+    if tidy:
+        _drop_empty_blocks(lines)
 
 
 _BLOCK_HEAD = re.compile(r"\s*(def|if|elif|else)\b.*:\s*(#.*)?$")
 
 
 def _drop_empty_blocks(lines: list[str]) -> None:
-    """Blank block headers whose lines were all blanked (they would only give layout errors)."""
-    changed = True
-    while changed:
-        changed = False
-        for i, line in enumerate(lines):
-            if not line.strip() or not _BLOCK_HEAD.match(line):
-                continue
-            indent = len(line) - len(line.lstrip())
-            j = i + 1
-            while j < len(lines) and (not lines[j].strip() or lines[j].lstrip().startswith("#")):
-                j += 1
-            if j >= len(lines) or len(lines[j]) - len(lines[j].lstrip()) <= indent:
-                lines[i] = ""
-                changed = True
+    """Blank block headers whose lines were all blanked (they would only give layout errors).
+
+    One pass from the bottom up: a header blanked here can only empty the
+    headers above it, which are read after it.
+    """
+    following: int | None = None  # the indentation of the next line that holds code, None at end of file
+    for i in range(len(lines) - 1, -1, -1):
+        line = lines[i]
+        stripped = line.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        indent = len(line) - len(line.lstrip())
+        if _BLOCK_HEAD.match(line) and (following is None or following <= indent):
+            lines[i] = ""
+            continue
+        following = indent
 
 
 # ---------------------------------------------------------------- entry points
@@ -131,7 +139,9 @@ def parse(text: str, path: str = "<string>") -> tuple[S.File | None, list[Diagno
         start, end = _logical_extent(lines, problem.line)
         if problem.kind == "string" and len(problem.text) == 3:
             end = len(lines)  # the rest of the file is inside the string
-        _blank(lines, start, end)
+        _blank(lines, start, end, tidy=False)
+    if problems:
+        _drop_empty_blocks(lines)
     seen_lines: set[int] = set()
     for _ in range(MAX_ERRORS + 1):
         try:

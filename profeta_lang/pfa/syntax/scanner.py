@@ -129,7 +129,9 @@ def guard_end(line: str, start: int) -> int | None:
 def scan(text: str) -> Scan:
     """Scan ``text`` once; see the module's docstring for what is reported."""
     out = Scan()
-    stack: list[tuple[int, str, bool]] = []  # (offset, bracket, is a guard) of each open bracket
+    # (offset, bracket, is a guard, (line, column)) of each open bracket: its place kept from when it
+    # opened, since counting the lines before it when it is reported re-read the file per broken line
+    stack: list[tuple[int, str, bool, tuple[int, int]]] = []
     guards_open = 0  # how many entries of the stack are guards (Python inside: any depth)
     line_no = 1
     line_start = 0
@@ -153,8 +155,7 @@ def scan(text: str) -> Scan:
             return line_start
         indent = len(body) - len(stripped)
         if stack and not continued and indent <= stmt_indent and _STMT_START.match(stripped):
-            offset, bracket, is_guard = stack[0]
-            line, col = _line_col(text, offset)
+            _, bracket, is_guard, (line, col) = stack[0]
             out.problems.append(Problem("guard" if is_guard else "bracket", line, col, bracket))
             stack.clear()
             guards_open = 0
@@ -221,7 +222,7 @@ def scan(text: str) -> Scan:
             if ch == "{" and not guards_open:
                 continue  # not .pfa: the grammar says so in its own words
             is_guard = ch == "(" and _GUARD_HEAD.match(text, i) is not None
-            stack.append((i, ch, is_guard))
+            stack.append((i, ch, is_guard, where(i)))
             if is_guard:
                 guards_open += 1
             elif not guards_open and len(stack) > MAX_NESTING and not deep_reported:
@@ -233,17 +234,12 @@ def scan(text: str) -> Scan:
         if ch == "}" and not guards_open:
             continue
         if stack and stack[-1][1] == _CLOSE[ch]:
-            offset, _, is_guard = stack.pop()
+            offset, _, is_guard, _ = stack.pop()
             if is_guard:
                 guards_open -= 1
                 if not guards_open:
                     out.guards[offset] = i + 1
     return out
-
-
-def _line_col(text: str, offset: int) -> tuple[int, int]:
-    line = text.count("\n", 0, offset) + 1
-    return line, offset - (text.rfind("\n", 0, offset) + 1) + 1
 
 
 def mask(text: str, found: Scan) -> str:
