@@ -17,7 +17,9 @@ below says which reading it takes.
 from __future__ import annotations
 
 import asyncio
-from typing import Any
+import sys
+import threading
+from typing import Any, BinaryIO
 
 from lsprotocol import types as T
 from pygls.lsp.server import LanguageServer
@@ -31,6 +33,7 @@ from .asl_outline import document_symbols as asl_symbols
 from .complete import complete
 from .convert import Lines, path_of, uri_of
 from .diagnostics import by_file
+from .framing import serve_stdio
 from .outline import LEGEND, document_symbols, semantic_tokens
 from .positions import Codec
 from .session import Session
@@ -56,6 +59,19 @@ class ProfetaServer(LanguageServer):
         self.through: dict[str, str | None] = {}
         """Root path -> the includer its last check went through (:mod:`profeta_lang.pfa.compile.fragment`)."""
 
+    def start_io(self, stdin: BinaryIO | None = None, stdout: BinaryIO | None = None) -> None:
+        """Serve on stdin/stdout, reading frames with :mod:`.framing` (a bad frame is answered, not fatal)."""
+        self._stop_event = threading.Event()
+        self.protocol.set_writer(_Writer(stdout or sys.stdout.buffer))
+        try:
+            asyncio.run(serve_stdio(self, stdin or sys.stdin.buffer, self._stop_event))
+        except BrokenPipeError:  # the client went away
+            pass
+        except (KeyboardInterrupt, SystemExit):
+            pass
+        finally:
+            self.shutdown()
+
     def lines(self, path: str) -> Lines:
         return Lines(self.session.text(path), self.codec)
 
@@ -79,6 +95,20 @@ class ProfetaServer(LanguageServer):
 
     def _publish(self, path: str, diagnostics: list) -> None:
         self.text_document_publish_diagnostics(T.PublishDiagnosticsParams(uri=uri_of(path), diagnostics=diagnostics))
+
+
+class _Writer:
+    """pygls's writer over a binary stream: each message flushed as written."""
+
+    def __init__(self, stream: BinaryIO):
+        self._stream = stream
+
+    def close(self) -> None:
+        self._stream.close()
+
+    def write(self, data: bytes) -> None:
+        self._stream.write(data)
+        self._stream.flush()
 
 
 def is_asl(path: str) -> bool:
