@@ -32,6 +32,7 @@ from .asl_outline import complete as asl_complete
 from .asl_outline import document_symbols as asl_symbols
 from .complete import complete
 from .convert import Lines, path_of, uri_of
+from .checks import Checker
 from .diagnostics import by_file
 from .framing import serve_stdio
 from .outline import LEGEND, document_symbols, semantic_tokens
@@ -52,8 +53,8 @@ class ProfetaServer(LanguageServer):
         super().__init__("profeta", __version__)
         self.session = Session()
         self.codec = Codec("utf-16")
-        self.changes: dict[str, int] = {}
-        """Path -> how many changes it has had (a compile waits for the last of a burst)."""
+        self.checker = Checker(self.session, self.published_check)
+        """Checks the documents on a worker thread (:mod:`.checks`); requests are answered meanwhile."""
         self.published: dict[str, set[str]] = {}
         """Root path -> the files its last publication covered (to clear those it no longer reaches)."""
         self.through: dict[str, str | None] = {}
@@ -75,23 +76,29 @@ class ProfetaServer(LanguageServer):
     def lines(self, path: str) -> Lines:
         return Lines(self.session.text(path), self.codec)
 
-    def analyse(self, path: str) -> None:
-        """Compile every open program ``path`` touches and publish their diagnostics."""
-        for root in self.session.affected(path):
-            checked = self.session.check(root)
-            if checked.includer != self.through.get(root):
-                self.through[root] = checked.includer
-                if checked.includer is not None:  # said once, in the client's log, as `profeta check` says it
-                    self.window_log_message(T.LogMessageParams(
-                        T.MessageType.Info, f"{root}: checked as included by {checked.includer}"))
-            found = by_file(checked, self.lines)
-            # An open document publishes its own findings; an included file only when it is not open.
-            files = {f for f in found if f == root or f not in self.session.texts}
-            for stale in self.published.get(root, set()) - files:
-                self._publish(stale, [])
-            for file in files:
-                self._publish(file, found[file])
-            self.published[root] = files
+    def analyse(self, path: str, delay: float = 0.0) -> None:
+        """Check again (on the checker's thread) every open program ``path`` touches; their diagnostics are published."""
+        self.checker.schedule(path, delay)
+
+    def shutdown(self) -> None:
+        self.checker.shutdown()
+        super().shutdown()
+
+    def published_check(self, root: str, checked: Any) -> None:
+        """Publish the diagnostics of ``root``'s newest check (on the event loop's thread)."""
+        if checked.includer != self.through.get(root):
+            self.through[root] = checked.includer
+            if checked.includer is not None:  # said once, in the client's log, as `profeta check` says it
+                self.window_log_message(T.LogMessageParams(
+                    T.MessageType.Info, f"{root}: checked as included by {checked.includer}"))
+        found = by_file(checked, self.lines)
+        # An open document publishes its own findings; an included file only when it is not open.
+        files = {f for f in found if f == root or f not in self.session.texts}
+        for stale in self.published.get(root, set()) - files:
+            self._publish(stale, [])
+        for file in files:
+            self._publish(file, found[file])
+        self.published[root] = files
 
     def _publish(self, path: str, diagnostics: list) -> None:
         self.text_document_publish_diagnostics(T.PublishDiagnosticsParams(uri=uri_of(path), diagnostics=diagnostics))
@@ -144,17 +151,13 @@ def build_server() -> ProfetaServer:
         ls.analyse(path)
 
     @server.feature(T.TEXT_DOCUMENT_DID_CHANGE)
-    async def did_change(ls: ProfetaServer, params: T.DidChangeTextDocumentParams) -> None:
+    def did_change(ls: ProfetaServer, params: T.DidChangeTextDocumentParams) -> None:
         path = path_of(params.text_document.uri)
         doc = ls.workspace.get_text_document(params.text_document.uri)
         ls.session.open(path, doc.source)
-        # While the user types, compile once the changes pause; a request (hover...) in
-        # between compiles the current text itself (Session.result).
-        ls.changes[path] = ls.changes.get(path, 0) + 1
-        seen = ls.changes[path]
-        await asyncio.sleep(DEBOUNCE_SECONDS)
-        if ls.changes.get(path) == seen:
-            ls.analyse(path)
+        # While the user types, check once the changes pause (a newer change drops the waiting
+        # check); a request (hover...) in between has the current text checked at once.
+        ls.analyse(path, DEBOUNCE_SECONDS)
 
     @server.feature(T.TEXT_DOCUMENT_DID_SAVE)
     def did_save(ls: ProfetaServer, params: T.DidSaveTextDocumentParams) -> None:
@@ -176,15 +179,24 @@ def build_server() -> ProfetaServer:
             ls.analyse(root)
         return dropped
 
-    def at(ls: ProfetaServer, uri: str, pos: T.Position) -> tuple[str, Any, int, int]:
+    async def reading(ls: ProfetaServer, path: str) -> Any:
+        """What a request on ``path`` reads: its compile, or its index for an .asl file (see asl_navigate).
+
+        From the checker (:mod:`.checks`): a check of another file never holds the request up.
+        """
+        result = await ls.checker.fresh(path)
+        return ls.session.asl.get(Session.key(path)) if is_asl(path) else result
+
+    async def at(ls: ProfetaServer, uri: str, pos: T.Position) -> tuple[str, Any, int, int]:
         """The path, its program (a .pfa compile, or an .asl file's index: see asl_navigate) and the cursor."""
         path = path_of(uri)
+        found = await reading(ls, path)
         line, column = ls.lines(path).cursor(pos)
-        return path, (ls.session.asl_index(path) if is_asl(path) else ls.session.result(path)), line, column
+        return path, found, line, column
 
     @server.feature(T.TEXT_DOCUMENT_HOVER)
-    def hover(ls: ProfetaServer, params: T.HoverParams) -> T.Hover | None:
-        path, result, line, column = at(ls, params.text_document.uri, params.position)
+    async def hover(ls: ProfetaServer, params: T.HoverParams) -> T.Hover | None:
+        path, result, line, column = await at(ls, params.text_document.uri, params.position)
         if is_asl(path):
             text = asl_navigate.hover(result, path, line, column)
         else:
@@ -194,19 +206,19 @@ def build_server() -> ProfetaServer:
         return T.Hover(contents=T.MarkupContent(kind=T.MarkupKind.Markdown, value=text))
 
     @server.feature(T.TEXT_DOCUMENT_DEFINITION)
-    def definition(ls: ProfetaServer, params: T.DefinitionParams) -> list[T.Location]:
-        path, result, line, column = at(ls, params.text_document.uri, params.position)
+    async def definition(ls: ProfetaServer, params: T.DefinitionParams) -> list[T.Location]:
+        path, result, line, column = await at(ls, params.text_document.uri, params.position)
         return (asl_navigate if is_asl(path) else navigate).definition(result, path, line, column, ls.lines)
 
     @server.feature(T.TEXT_DOCUMENT_REFERENCES)
-    def references(ls: ProfetaServer, params: T.ReferenceParams) -> list[T.Location]:
-        path, result, line, column = at(ls, params.text_document.uri, params.position)
+    async def references(ls: ProfetaServer, params: T.ReferenceParams) -> list[T.Location]:
+        path, result, line, column = await at(ls, params.text_document.uri, params.position)
         return (asl_navigate if is_asl(path) else navigate).references(
             result, path, line, column, ls.lines, include_declaration=params.context.include_declaration)
 
     @server.feature(T.TEXT_DOCUMENT_RENAME)
-    def rename(ls: ProfetaServer, params: T.RenameParams) -> T.WorkspaceEdit | None:
-        path, result, line, column = at(ls, params.text_document.uri, params.position)
+    async def rename(ls: ProfetaServer, params: T.RenameParams) -> T.WorkspaceEdit | None:
+        path, result, line, column = await at(ls, params.text_document.uri, params.position)
         try:
             edits = (asl_navigate if is_asl(path) else navigate).rename(
                 result, path, line, column, params.new_name, ls.lines)
@@ -218,12 +230,12 @@ def build_server() -> ProfetaServer:
     triggers = _PFA_TRIGGERS + [c for c in ASL_TRIGGERS if c not in _PFA_TRIGGERS]
 
     @server.feature(T.TEXT_DOCUMENT_COMPLETION, T.CompletionOptions(trigger_characters=triggers))
-    def completion(ls: ProfetaServer, params: T.CompletionParams) -> T.CompletionList:
+    async def completion(ls: ProfetaServer, params: T.CompletionParams) -> T.CompletionList:
         path = path_of(params.text_document.uri)
         lines = ls.lines(path)
         line, column = lines.cursor(params.position)
         if is_asl(path):
-            items = asl_complete(ls.session.asl_index(path), path, lines, line - 1, column - 1)
+            items = asl_complete(await reading(ls, path), path, lines, line - 1, column - 1)
             return T.CompletionList(is_incomplete=False, items=items)
         typed = params.context.trigger_character if params.context is not None else None
         if typed is not None and typed not in _PFA_TRIGGERS:  # one of .asl's characters (`.`, `!`...): none of .pfa's
@@ -232,18 +244,19 @@ def build_server() -> ProfetaServer:
         return T.CompletionList(is_incomplete=False, items=items)
 
     @server.feature(T.TEXT_DOCUMENT_SEMANTIC_TOKENS_FULL, LEGEND)
-    def tokens(ls: ProfetaServer, params: T.SemanticTokensParams) -> T.SemanticTokens:
+    async def tokens(ls: ProfetaServer, params: T.SemanticTokensParams) -> T.SemanticTokens:
         path = path_of(params.text_document.uri)
         if is_asl(path):
             return T.SemanticTokens(data=[])
-        return T.SemanticTokens(data=semantic_tokens(ls.session.result(path), path, ls.lines(path)))
+        return T.SemanticTokens(data=semantic_tokens(await reading(ls, path), path, ls.lines(path)))
 
     @server.feature(T.TEXT_DOCUMENT_DOCUMENT_SYMBOL)
-    def symbols(ls: ProfetaServer, params: T.DocumentSymbolParams) -> list[T.DocumentSymbol]:
+    async def symbols(ls: ProfetaServer, params: T.DocumentSymbolParams) -> list[T.DocumentSymbol]:
         path = path_of(params.text_document.uri)
+        found = await reading(ls, path)
         if is_asl(path):
-            return asl_symbols(ls.session.asl_index(path), path, ls.lines(path))
-        return document_symbols(ls.session.result(path), path, ls.lines(path))
+            return asl_symbols(found, path, ls.lines(path))
+        return document_symbols(found, path, ls.lines(path))
 
     @server.feature(T.TEXT_DOCUMENT_FORMATTING)
     def formatting(ls: ProfetaServer, params: T.DocumentFormattingParams) -> list[T.TextEdit]:

@@ -14,11 +14,17 @@ findings for it (:func:`~profeta_lang.asl.check.check_asl`) and an
 and navigation (``asl_*`` modules beside this one); an included ``.asl``
 file's index holds the files of its open includers too (its goals' plans
 may be there).
+
+The server compiles on a worker thread (:mod:`.checks`) while the requests
+are answered on its own: the state here is kept under one lock, held while
+it is read or changed, never while a ``.pfa`` file compiles; a compile whose
+text changed while it ran is said to be superseded (:meth:`Session.check_now`).
 """
 
 from __future__ import annotations
 
 import sys
+import threading
 from pathlib import Path
 
 from ..pfa.compile.fragment import Checked, check_file
@@ -41,6 +47,9 @@ class Session:
         """The index of each open ``.asl`` document, as of its last compile."""
         self.stale: set[str] = set()
         """Open documents whose last compile is older than their text (or than an open file they include)."""
+        self.generation: dict[str, int] = {}
+        """Open document -> how many times its text (or an open file it includes) changed: a compile of an older one is superseded."""
+        self.lock = threading.RLock()
 
     @staticmethod
     def key(path: str) -> str:
@@ -49,60 +58,89 @@ class Session:
 
     def open(self, path: str, text: str) -> list[str]:
         """Record ``text`` for ``path``; the open documents to compile again (``path`` first)."""
-        self.texts[self.key(path)] = text
-        roots = self.affected(path)
-        self.stale.update(roots)
-        return roots
+        with self.lock:
+            self.texts[self.key(path)] = text
+            roots = self.affected(path)
+            self.stale.update(roots)
+            for root in roots:
+                self.generation[root] = self.generation.get(root, 0) + 1
+            return roots
 
     def close(self, path: str) -> None:
         key = self.key(path)
-        self.texts.pop(key, None)
-        self.results.pop(key, None)
-        self.checks.pop(key, None)
-        self.asl.pop(key, None)
-        self.stale.discard(key)
+        with self.lock:
+            self.texts.pop(key, None)
+            self.results.pop(key, None)
+            self.checks.pop(key, None)
+            self.asl.pop(key, None)
+            self.stale.discard(key)
+            self.generation.pop(key, None)
 
     def affected(self, path: str) -> list[str]:
         """``path`` (if open) and every open document whose program includes it."""
         key = self.key(path)
-        out = [key] if key in self.texts else []
-        for root, result in self.results.items():
-            if root != key and root in self.texts and key in map(self.key, result.files):
-                out.append(root)
-        return out
+        with self.lock:
+            out = [key] if key in self.texts else []
+            for root, result in self.results.items():
+                if root != key and root in self.texts and key in map(self.key, result.files):
+                    out.append(root)
+            return out
 
     def compile(self, path: str) -> Compiled:
         """Compile the open document ``path``: as a program's root file, or through its includer (a fragment)."""
+        return self.check_now(path)[0].result
+
+    def check_now(self, path: str) -> tuple[Checked, bool]:
+        """Check ``path``'s text as it is now; (the check, current).
+
+        Not current: the text (or an open file it includes) changed while it
+        was compiled; its findings are not kept (unless there were none yet)
+        and ``path`` stays stale.
+        """
         key = self.key(path)
-        text = self.texts.get(key)
+        with self.lock:
+            is_open = key in self.texts
+            text = self.texts.get(key)
+            generation = self.generation.get(key, 0)
+            overrides = {k: t for k, t in self.texts.items() if k != key}
+            if key.endswith(".asl"):  # the .asl index reads and writes the other indexes: all under the lock
+                return self._keep(key, self._check_asl(key, text), is_open, generation)
         if text is None:
             text = Path(key).read_text(encoding="utf-8", errors="replace")
-        overrides = {k: t for k, t in self.texts.items() if k != key}
-        if key.endswith(".asl"):  # Jason's AgentSpeak: its diagnostics (docs/jason.md) and its index; no .pfa program
-            from dataclasses import replace
+        checked = check_file(key, text, run_imports=self.run_imports, overrides=overrides)
+        with self.lock:
+            return self._keep(key, checked, is_open, generation)
 
-            from ..asl.check import check_asl
+    def _keep(self, key: str, checked: Checked, was_open: bool, generation: int) -> tuple[Checked, bool]:
+        current = self.generation.get(key, 0) == generation and (key in self.texts) == was_open
+        if current or (key not in self.results and key in self.texts):
+            self.checks[key] = checked
+            self.results[key] = checked.result
+        if current:
+            self.stale.discard(key)
+        return checked, current
 
-            found = check_asl(key, text=text)  # first: the index then finds the file's tree parsed (parse_tree's cache)
-            index = self.asl[key] = build_index(key, self._asl_text)
-            own = tuple(index.files)  # the diagnostics' files: the program's own
-            for file in own[1:]:  # an open file this one includes: made again, to see this one's plans too
-                if file in self.asl and key not in self.asl[file].files:
-                    self.stale.add(file)
-            for other, theirs in list(self.asl.items()):  # an included file sees its open includers' plans and beliefs
-                if other != key and key in theirs.files:
-                    for file, found_there in theirs.files.items():
-                        index.files.setdefault(file, found_there)
-            empty = check_file(key, "", run_imports=False, overrides={})
-            files = tuple(index.files)  # an edit of any of them makes this index again (affected)
-            checked = replace(empty, result=replace(empty.result, files=files), diagnostics=found, files=own,
-                              includer=None)
-        else:
-            checked = check_file(key, text, run_imports=self.run_imports, overrides=overrides)
-        self.checks[key] = checked
-        self.results[key] = checked.result
-        self.stale.discard(key)
-        return checked.result
+    def _check_asl(self, key: str, text: str | None) -> Checked:
+        """Jason's AgentSpeak: its diagnostics (docs/jason.md) and its index; no .pfa program."""
+        from dataclasses import replace
+
+        from ..asl.check import check_asl
+
+        if text is None:
+            text = Path(key).read_text(encoding="utf-8", errors="replace")
+        found = check_asl(key, text=text)  # first: the index then finds the file's tree parsed (parse_tree's cache)
+        index = self.asl[key] = build_index(key, self._asl_text)
+        own = tuple(index.files)  # the diagnostics' files: the program's own
+        for file in own[1:]:  # an open file this one includes: made again, to see this one's plans too
+            if file in self.asl and key not in self.asl[file].files:
+                self.stale.add(file)
+        for other, theirs in list(self.asl.items()):  # an included file sees its open includers' plans and beliefs
+            if other != key and key in theirs.files:
+                for file, found_there in theirs.files.items():
+                    index.files.setdefault(file, found_there)
+        empty = check_file(key, "", run_imports=False, overrides={})
+        files = tuple(index.files)  # an edit of any of them makes this index again (affected)
+        return replace(empty, result=replace(empty.result, files=files), diagnostics=found, files=own, includer=None)
 
     def _asl_text(self, path: str) -> str | None:
         key = self.key(path)
@@ -127,8 +165,11 @@ class Session:
     def result(self, path: str) -> Compiled:
         """The compile of ``path``'s current text (compiling it now when the last one is out of date)."""
         key = self.key(path)
-        found = self.results.get(key)
-        return found if found is not None and key not in self.stale else self.compile(key)
+        with self.lock:
+            found = self.results.get(key)
+            if found is not None and key not in self.stale:
+                return found
+        return self.compile(key)
 
     def text(self, path: str) -> str:
         """The text of ``path``: the open document's, else the file's ("" when unreadable)."""
@@ -154,5 +195,8 @@ class Session:
                 gone.append(name)
         for name in gone:
             del sys.modules[name]
-        self.stale.update(self.texts)
+        with self.lock:
+            self.stale.update(self.texts)
+            for key in self.texts:
+                self.generation[key] = self.generation.get(key, 0) + 1
         return len(gone)
