@@ -18,7 +18,7 @@ from pathlib import Path
 from profeta_lang.cli import main
 from profeta_lang.replay import RECORD_FORMAT, load_recording
 from profeta_lang.replay.recorder import _encode
-from profeta_lang.replay.recording import _decode
+from profeta_lang.replay.values import _decode
 
 ROOT = Path(__file__).resolve().parent.parent
 GOLDEN = ROOT / "tests" / "golden"

@@ -147,7 +147,7 @@ _BOOKKEEPING = frozenset(
         "engine/codegen/context.py", "engine/codegen/source.py", "engine/codegen/tailcall.py",
         "engine/codegen/templates.py",
         "agents/bus.py", "agents/system.py", "agents/zenoh.py", "agents/guard.py", "replay/player.py", "replay/recorder.py",
-        "replay/recording.py", "views/trace.py",
+        "replay/recording.py", "replay/values.py", "views/trace.py",
         # an engine's Events (a KeyboardInterrupt inside `with` on their shared lock could
         # leave it held, and every sensor thread waiting on it), and the collector's pause
         "engine/lazyevent.py", "core/gcpause.py",

@@ -4,6 +4,13 @@ A recording comes from outside, so :func:`load_recording` checks every line
 as it decodes it and refuses a bad one with :class:`ReplayError`
 (``file:line: ...`` in plain words); a recording cut short loads with
 ``Recording.truncated`` set and a warning, and keeps its complete cycles.
+
+A recording is read as a stream, twice: once by :func:`load_recording`, to
+check every line before anything replays (keeping only what it says of the
+whole: header, last cycle, outcome, warnings), then while it replays, a
+cycle at a time (:class:`_Window`): what is held at once is the cycles being
+replayed, never the file (a small compressed file may inflate to hundreds
+of megabytes).
 """
 
 from __future__ import annotations
@@ -11,14 +18,14 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 from ..core.errors import ProfetaError
-from ..core.ir import BeliefKind
-from ..core.messages import Message, MessageError
 from ..engine.machine import RunResult
+from .values import _args, _Bad, _belief_kind, _cycle_number, _message, _name, _plural, _read_changes, _time, _what
 
-__all__ = ["RECORD_FORMAT", "MAX_LINE_BYTES", "Recording", "ReplayError", "load_recording"]
+__all__ = ["RECORD_FORMAT", "MAX_LINE_BYTES", "MAX_CYCLE_LINES", "Recording", "ReplayError", "load_recording"]
 
 #: The ``format`` of a recording's header line.
 RECORD_FORMAT = "profeta-record/1"
@@ -38,12 +45,10 @@ class ReplayError(ProfetaError):
 #: The longest line a recording may hold; a longer one (or ``/dev/zero``) is an error naming it.
 MAX_LINE_BYTES = 16 * 1024 * 1024
 
-#: How deep argument values may nest (lists or tuples inside lists or tuples).
-MAX_DEPTH = 64
+#: The most lines one cycle may have: a replay holds a cycle's lines at once (an engine's input queue holds 100,000).
+MAX_CYCLE_LINES = 1_000_000
 
 _GZIP_MAGIC = b"\x1f\x8b"
-_SCALARS = (str, int, float, bool, type(None))
-_BELIEF_KINDS = {k.value: k for k in BeliefKind}
 _OUTCOMES = frozenset(r.value for r in RunResult)
 _INPUT_OPS = ("add", "del", "achieve", "sense", "message")
 
@@ -60,9 +65,9 @@ class Recording:
     """
 
     header: dict
-    times: dict[int, float]
-    inputs: dict[int, list[tuple]]
-    readings: dict[int, list[tuple]]
+    times: Mapping[int, float]
+    inputs: Mapping[int, list[tuple]]
+    readings: Mapping[int, list[tuple]]
     last_cycle: int
     """The last cycle to replay: every cycle from 1 to it was recorded."""
     unrecorded: int = 0
@@ -73,101 +78,24 @@ class Recording:
     only its complete cycles are kept."""
     warnings: list[str] = dataclasses.field(default_factory=list)
     """What was odd but not fatal, as ``FILE[:LINE]: ...`` sentences (``profeta run`` prints them)."""
-    sent: dict[int, list[tuple]] = dataclasses.field(default_factory=dict)
+    sent: Mapping[int, list[tuple]] = dataclasses.field(default_factory=dict)
     """The messages the agent sent, by cycle: ``(Message, delivered)`` (R23); a replay checks its own against them."""
+    window: Any = dataclasses.field(default=None, repr=False, compare=False)
+    """Reads the cycles as they are asked for (the tables above read through it); None: all held."""
+
+    @property
+    def held(self) -> int:
+        """How many recorded items (cycle times, inputs, readings, sent messages) are held in memory now."""
+        return self.window.held if self.window is not None else _count(self.times, self.inputs, self.readings, self.sent)
+
+    @property
+    def most_held(self) -> int:
+        """The most recorded items held at once since the recording was loaded."""
+        return self.window.most_held if self.window is not None else self.held
 
 
-class _Bad(Exception):
-    """A value that does not belong in a recording (the loader adds ``file:line``)."""
-
-
-def _what(value: Any) -> str:
-    """A JSON value in plain words, short whatever its size (for messages)."""
-    if value is None:
-        return "null"
-    if value is True or value is False:
-        return "true" if value else "false"
-    if isinstance(value, (int, float)):
-        text = repr(value)
-        return f"the number {text if len(text) <= 24 else text[:20] + '...'}"
-    if isinstance(value, str):
-        return "the string " + json.dumps(value if len(value) <= 30 else value[:30] + "...")
-    return "a list" if isinstance(value, list) else "an object"
-
-
-def _plural(n: int, word: str) -> str:
-    return f"{n} {word}{'' if n == 1 else 's'}"
-
-
-def _decode(value: Any, depth: int = 0) -> Any:
-    """A recorded argument as the engine takes it; :class:`_Bad` when it is not one."""
-    if isinstance(value, _SCALARS):
-        return value
-    if depth >= MAX_DEPTH:
-        raise _Bad(f"an argument nests lists or tuples more than {MAX_DEPTH} deep")
-    if type(value) is list:
-        return [_decode(v, depth + 1) for v in value]
-    if type(value) is dict and len(value) == 1 and type(value.get("tuple")) is list:
-        return tuple(_decode(v, depth + 1) for v in value["tuple"])
-    raise _Bad('an argument must be a string, number, boolean, null, list or {"tuple": [...]}, '
-               f"not {_what(value)}")
-
-
-def _args(value: Any) -> tuple:
-    if type(value) is not list:
-        raise _Bad(f'"args" must be a list of arguments, not {_what(value)}')
-    return tuple(v if isinstance(v, _SCALARS) else _decode(v, 1) for v in value)
-
-
-def _name(value: Any, key: str = "name") -> str:
-    if type(value) is not str or not value:
-        raise _Bad(f'"{key}" must be a name (a non-empty string), not {_what(value)}')
-    return value
-
-
-def _belief_kind(value: Any) -> BeliefKind:
-    kind = _BELIEF_KINDS.get(value) if type(value) is str else None
-    if kind is None:
-        raise _Bad(f'a belief kind must be one of {", ".join(map(json.dumps, _BELIEF_KINDS))}, not {_what(value)}')
-    return kind
-
-
-def _read_changes(value: Any) -> list[tuple]:
-    """A sensor's ``changes``: ``[[sign, name, args, kind], ...]``."""
-    if type(value) is not list:
-        raise _Bad(f'"changes" must be a list, not {_what(value)}')
-    out = []
-    for item in value:
-        if type(item) is not list or len(item) != 4:
-            raise _Bad(f'each of "changes" must be a list [sign, name, args, kind], not {_what(item)}'
-                       + (f" of {len(item)}" if type(item) is list else ""))
-        sign, name, args, kind = item
-        if sign != "+" and sign != "-":
-            raise _Bad(f'a change\'s sign must be "+" or "-", not {_what(sign)}')
-        out.append((sign, _name(name), _args(args), _belief_kind(kind)))
-    return out
-
-
-def _message(value: Any) -> Message:
-    """A recorded message (R23), checked as a transport checks one."""
-    try:
-        return Message.from_json(value)
-    except MessageError as exc:
-        raise _Bad(f"not a message: {exc}") from None
-
-
-def _time(value: Any, after: float) -> float:
-    if type(value) not in (int, float) or not math.isfinite(value):
-        raise _Bad(f'"t" must be a time in seconds (a finite number), not {_what(value)}')
-    if value < after:
-        raise _Bad(f"the time goes back: {value!r} after {after!r}")
-    return float(value)
-
-
-def _cycle_number(value: Any, key: str, least: int = 1) -> int:
-    if type(value) is not int or value < least:
-        raise _Bad(f'"{key}" must be a cycle number (a whole number from {least} on), not {_what(value)}')
-    return value
+def _count(*tables: Mapping) -> int:
+    return sum(len(v) if isinstance(v, list) else 1 for table in tables for v in table.values())
 
 
 class _Loader:
@@ -187,6 +115,17 @@ class _Loader:
         self.unrecorded = 0
         self.outcome: str | None = None
         self.warnings: list[str] = []
+        self.cycle_lines = 0  # lines of the cycle being read
+
+    @property
+    def tables(self) -> tuple[dict, ...]:
+        return self.times, self.inputs, self.readings, self.sent
+
+    def forget_before(self, cycle: int) -> None:
+        """Let go of what was read for the cycles before ``cycle``."""
+        for table in self.tables:
+            for c in [c for c in table if c < cycle]:
+                del table[c]
 
     def feed(self, n: int, obj: Any) -> None:
         """Check and take line ``n`` (parsed JSON); :class:`_Bad` when it does not belong."""
@@ -225,8 +164,11 @@ class _Loader:
                 missing = f"cycle {c - 1} is" if c == self.cycle + 2 else f"cycles {self.cycle + 1} to {c - 1} are"
                 raise _Bad(f"cycle {c} follows cycle {self.cycle}: {missing} missing")
             self.time = self.times[c] = _time(obj["t"], self.time)
-            self.cycle = c
+            self.cycle, self.cycle_lines = c, 0
             return
+        self.cycle_lines += 1
+        if self.cycle_lines > MAX_CYCLE_LINES:
+            raise _Bad(f"cycle {c} has more than {MAX_CYCLE_LINES:,} lines: more than a replay holds at once")
         if not ("input" in obj or "sensor" in obj or "unrecorded" in obj or "sent" in obj):
             raise _Bad('a line of no known kind: besides "c" it needs "t" (a cycle begins), "input", "sensor" '
                        'or "unrecorded"')
@@ -302,8 +244,81 @@ class _Loader:
             # Only the compressed stream can end early past the end line (its trailer is cut).
             self.warnings.append(f"{self.path}: the compressed data stops early, but after the end line: "
                                  "nothing is missing")
-        return Recording(self.header, self.times, self.inputs, self.readings, last, self.unrecorded,
-                         self.outcome, truncated, self.warnings, self.sent)
+        window = _Window(self.path, last)
+        return Recording(self.header, _Table(window, 0), _Table(window, 1), _Table(window, 2), last, self.unrecorded,
+                         self.outcome, truncated, self.warnings, _Table(window, 3), window)
+
+
+class _Window:
+    """The cycles of a recording around the one being replayed, read from the file as they are asked for.
+
+    Asking for cycle ``c`` reads on to its end and lets go of the cycles
+    before ``c - 1``; asking for one already let go of reads the file again
+    from its start (an inspector going back). The file was checked whole by
+    :func:`load_recording`; one changed since is refused as it is read.
+    """
+
+    def __init__(self, path: str, last: int):
+        self.path, self.last = path, last
+        self.loader: _Loader | None = None
+        self._lines: Iterator[None] | None = None
+        self._done = True
+        self.first = 1  # the oldest cycle still held
+        self.most_held = 0
+
+    @property
+    def held(self) -> int:
+        return _count(*self.loader.tables) if self.loader is not None else 0
+
+    def table(self, which: int, cycle: int) -> dict:
+        """The table ``which`` (times, inputs, readings, sent) with cycle ``cycle`` read whole."""
+        if self.loader is None or cycle < self.first:
+            self._restart()
+        loader = self.loader
+        while not self._done and loader.cycle <= cycle:
+            try:
+                next(self._lines)
+            except StopIteration:
+                self._done = True
+            except _Bad as exc:
+                raise ReplayError(f"{self.path}: the recording changed since it was loaded: {exc}", None) from None
+        if cycle - 1 > self.first:
+            self.first = cycle - 1
+            loader.forget_before(self.first)
+        self.most_held = max(self.most_held, self.held)
+        return loader.tables[which]
+
+    def _restart(self) -> None:
+        if self._lines is not None:
+            self._lines.close()
+        self.loader = _Loader(self.path)
+        self._lines = _read(self.path, self.loader)
+        self._done, self.first = False, 1
+
+
+class _Table(Mapping):
+    """One of a recording's tables by cycle (times, inputs, readings, sent), read through its :class:`_Window`."""
+
+    def __init__(self, window: _Window, which: int):
+        self._window, self._which = window, which
+
+    def __getitem__(self, cycle: int) -> Any:
+        if type(cycle) is not int or not 1 <= cycle <= self._window.last:
+            raise KeyError(cycle)
+        return self._window.table(self._which, cycle)[cycle]
+
+    def __iter__(self) -> Iterator[int]:
+        return (c for c in range(1, self._window.last + 1) if c in self)
+
+    def __contains__(self, cycle: object) -> bool:
+        try:
+            self[cycle]  # type: ignore[index]
+        except KeyError:
+            return False
+        return True
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)
 
 
 def _json_problem(exc: ValueError) -> str:
@@ -318,12 +333,34 @@ def load_recording(path: str) -> Recording:
     Raises :class:`ReplayError` with ``file:line: ...`` in plain words when it
     is not one (or cannot be read). A recording cut short (no end line, a
     compressed stream ending early, a last line cut mid-way) loads with
-    ``truncated`` set and a warning: its complete cycles replay.
+    ``truncated`` set and a warning: its complete cycles replay. Every line
+    is checked here, but what the cycles hold is read again as they replay
+    (see the module's docstring): only a cycle or two is held at once.
+    """
+    loader = _Loader(path)
+    lines = _read(path, loader)
+    while True:
+        try:
+            next(lines)
+        except StopIteration as end:
+            cut = end.value
+            break
+        except _Bad as exc:
+            raise ReplayError(str(exc), None) from None
+        if loader.cycle > 1:
+            loader.forget_before(loader.cycle)
+    return loader.finish(cut)
+
+
+def _read(path: str, loader: _Loader) -> Iterator[None]:
+    """Feed ``path``'s lines to ``loader``, yielding after each; returns how the file ended early (or None).
+
+    Raises :class:`ReplayError` for a file that is not a recording, and
+    :class:`_Bad` (``file:line: ...``) for a line that does not belong.
     """
     import gzip
     import zlib
 
-    loader = _Loader(path)
     cut: str | None = None
     n = 0
     try:
@@ -379,7 +416,8 @@ def load_recording(path: str) -> Recording:
                     try:
                         loader.feed(n, obj)
                     except _Bad as exc:
-                        raise ReplayError(f"{path}:{n}: {exc}", None) from None
+                        raise _Bad(f"{path}:{n}: {exc}") from None
+                    yield
     except OSError as exc:  # a read error of the device, not of the format
         raise ReplayError(f"{path}:{n + 1}: cannot read the recording: {exc.strerror or exc}", None) from None
-    return loader.finish(cut)
+    return cut
