@@ -66,3 +66,20 @@ def test_a_cycle_with_more_lines_than_a_replay_holds_is_refused(tmp_path, monkey
         assert exc.message == f"{path}:8: cycle 1 has more than 5 lines: more than a replay holds at once"
     else:
         raise AssertionError("a cycle wider than MAX_CYCLE_LINES was loaded")
+
+
+def test_a_recording_changed_after_loading_is_refused_not_misread(tmp_path):
+    from profeta_lang.replay import ReplayError
+
+    path = tmp_path / "run.rec"
+    lines = [{"format": RECORD_FORMAT}, {"c": 1, "t": 0.0}, {"c": 1, "input": "achieve", "name": "main", "args": []},
+             {"end": 1}]
+    path.write_text("".join(json.dumps(line) + "\n" for line in lines))
+    recording = load_recording(str(path))
+    path.write_text("".join(json.dumps(line) + "\n" for line in lines[:2] + lines[3:]))  # its input gone
+    try:
+        recording.inputs.get(1)
+    except ReplayError as exc:
+        assert "changed since it was loaded" in exc.message
+    else:
+        raise AssertionError("a changed recording was read as the one checked")

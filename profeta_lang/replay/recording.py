@@ -18,6 +18,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 from collections.abc import Iterator, Mapping
 from typing import Any
 
@@ -116,6 +117,7 @@ class _Loader:
         self.outcome: str | None = None
         self.warnings: list[str] = []
         self.cycle_lines = 0  # lines of the cycle being read
+        self.stream = True  # the file can be read again (not a pipe): its cycles are let go of once checked
 
     @property
     def tables(self) -> tuple[dict, ...]:
@@ -244,6 +246,9 @@ class _Loader:
             # Only the compressed stream can end early past the end line (its trailer is cut).
             self.warnings.append(f"{self.path}: the compressed data stops early, but after the end line: "
                                  "nothing is missing")
+        if not self.stream:  # read once only (a pipe): what was kept is all of it
+            return Recording(self.header, self.times, self.inputs, self.readings, last, self.unrecorded,
+                             self.outcome, truncated, self.warnings, self.sent)
         window = _Window(self.path, last)
         return Recording(self.header, _Table(window, 0), _Table(window, 1), _Table(window, 2), last, self.unrecorded,
                          self.outcome, truncated, self.warnings, _Table(window, 3), window)
@@ -265,6 +270,7 @@ class _Window:
         self._done = True
         self.first = 1  # the oldest cycle still held
         self.most_held = 0
+        self._stamp = _stamp(path)  # as checked: a file changed since is not read as if it were the same
 
     @property
     def held(self) -> int:
@@ -291,9 +297,19 @@ class _Window:
     def _restart(self) -> None:
         if self._lines is not None:
             self._lines.close()
+        if _stamp(self.path) != self._stamp:
+            raise ReplayError(f"{self.path}: the recording changed since it was loaded: load it again", None)
         self.loader = _Loader(self.path)
         self._lines = _read(self.path, self.loader)
         self._done, self.first = False, 1
+
+
+def _stamp(path: str) -> tuple | None:
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    return st.st_size, st.st_mtime_ns
 
 
 class _Table(Mapping):
@@ -338,6 +354,7 @@ def load_recording(path: str) -> Recording:
     (see the module's docstring): only a cycle or two is held at once.
     """
     loader = _Loader(path)
+    loader.stream = os.path.isfile(path)  # a pipe (--replay /dev/stdin) is read once: all of it kept
     lines = _read(path, loader)
     while True:
         try:
@@ -347,7 +364,7 @@ def load_recording(path: str) -> Recording:
             break
         except _Bad as exc:
             raise ReplayError(str(exc), None) from None
-        if loader.cycle > 1:
+        if loader.cycle > 1 and loader.stream:
             loader.forget_before(loader.cycle)
     return loader.finish(cut)
 
