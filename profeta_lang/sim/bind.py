@@ -129,7 +129,7 @@ class Sim:
                 world = self._world = sim.world_for(self.engine)
                 world.users += 1
             world.sync()
-            if world.steps == self._seen and self._told:
+            if world.steps == self._seen and (world.over is None or self._told):
                 return None
             self._seen = world.steps
             changes = _changes(self._held, observe(world.reading(sim.agent_for(self.engine, world))))
@@ -171,7 +171,7 @@ def _changes(held: dict, beliefs: Any) -> list:
         if held.get(key) != b or key not in held:
             out.append(b)
     for key, b in held.items():
-        if key not in now and not isinstance(b, SingletonBelief):
+        if key not in now:  # what the last reading held and this one does not: no longer true
             out.append(-b)
     held.clear()
     held.update(now)
