@@ -83,6 +83,9 @@ def _configure_run(p: argparse.ArgumentParser) -> None:
     p.add_argument("--cycle-step-limit", type=int, default=None, metavar="N",
                    help="watchdog: cut short a cycle whose plans run more than N steps (default: "
                         "`option cycle_step_limit`, else none)")
+    p.add_argument("--render", metavar="FILE", default=None,
+                   help="pictures of a simulated world (profeta_lang.sim, docs/simulators.md): "
+                        "FILE.gif for an animation, any other path for a folder of PNG frames")
     p.add_argument("--no-sensors", action="store_true",
                    help="with --replay: do not build the program's sensors at all (by default they are "
                         "polled, so a simulated world moves on, but what they return is replaced by the recording)")
@@ -104,6 +107,10 @@ def _agent_specs(files: list[str]) -> list[tuple[str | None, str]]:
 @command("run", "load, check and run a .pfa program, or Jason's .asl agents and .mas2j projects (several: a multi-agent system)", _configure_run)
 def cmd_run(args: argparse.Namespace) -> int:
     specs = _agent_specs(args.files)
+    if args.render:  # asked before the programs load: their worlds are made with it
+        from ..sim import request_render
+
+        request_render(args.render)
     if misplaced_fleet_option(args):
         return EXIT_USAGE
     if args.inspect is not None and _inspect_refused(args, specs):

@@ -44,6 +44,8 @@ class RoverEnv(gymnasium.Env):
         if self.sim is not None:
             self.sim.end(0)
         self.sim = irsim.make(WORLD, display=False, headless=self.render_mode is None, seed=seed, log_level="ERROR")
+        if self.render_mode is not None:
+            self.sim._env_plot.fig.set_dpi(50)  # 500 x 400 pixels: a GIF of the run stays small
         return self._obs(), {}
 
     @property
@@ -163,7 +165,7 @@ def observe(reading):
 
 
 sim = Sim(lambda: RoverEnv(render=_rendering()), seed=7, noop=[0.0, 0.0], hold=True, max_steps=3000,
-          frame=lambda env: env.render(), render_every=5)
+          frame=lambda env: env.render(), render_every=10)
 World = sim.sensor("World", observe)
 
 
