@@ -121,8 +121,8 @@ def steer(target):
     return policy
 
 
-def _rover(reading) -> Rover:
-    world = reading.world
+def _rover(world) -> Rover:
+    """The run's rover (a world's, made with it: each run, on its own clock, has its own)."""
     if not hasattr(world, "rover"):
         world.rover = Rover()
     return world.rover
@@ -146,7 +146,7 @@ class charged(Reactor):
 
 def observe(reading):
     """Pose and lidar to beliefs: arrival at the target, something close, the battery."""
-    rover = _rover(reading)
+    rover = _rover(reading.world)
     rover.update(reading)
     x, y, _ = reading.obs["pose"]
     out = [battery(int(rover.battery))]
@@ -179,7 +179,7 @@ class go_to(sim.Command):
     """``go_to(W)``: steer towards waypoint ``W`` every step until told otherwise."""
 
     def command(self, w):
-        sim.world_for(self.engine).rover.target = w
+        _rover(sim.world_for(self.engine)).target = w
         return steer(w)
 
 
@@ -187,7 +187,7 @@ class halt_motors(sim.Command):
     """``halt_motors()``: stand still."""
 
     def command(self):
-        sim.world_for(self.engine).rover.target = None
+        _rover(sim.world_for(self.engine)).target = None
         return [0.0, 0.0]
 
 
@@ -195,7 +195,7 @@ class charge(Action):
     """``charge()``: start charging (on the dock: the program goes there first)."""
 
     def execute(self):
-        sim.world_for(self.engine).rover.charging = True
+        _rover(sim.world_for(self.engine)).charging = True
 
 
 class say(Action):
@@ -210,5 +210,6 @@ class report(Action):
 
     def execute(self):
         world = sim.world_for(self.engine)
+        rover = _rover(world)
         print(f"---- patrol summary ----\nsteps: {world.steps}  time: {world.time:.1f} s  "
-              f"driven: {world.rover.driven:.2f} m  battery: {int(world.rover.battery)} %")
+              f"driven: {rover.driven:.2f} m  battery: {int(rover.battery)} %")
