@@ -29,6 +29,14 @@ class _Null(io.TextIOBase):
 
 
 _NULL = _Null()
+_devnull: int | None = None  # the null device, opened once: quiet() runs at every step of a world
+
+
+def _null_fd() -> int:
+    global _devnull
+    if _devnull is None:
+        _devnull = os.open(os.devnull, os.O_WRONLY)
+    return _devnull
 
 
 @contextlib.contextmanager
@@ -38,7 +46,7 @@ def quiet() -> Iterator[None]:
         with contextlib.suppress(Exception):
             stream.flush()  # what the program wrote before stays, in its order
     saved: list[tuple[int, int]] = []
-    devnull = os.open(os.devnull, os.O_WRONLY)
+    devnull = _null_fd()
     try:
         for fd in (1, 2):
             try:
@@ -56,4 +64,3 @@ def quiet() -> Iterator[None]:
         for fd, copy in saved:
             os.dup2(copy, fd)
             os.close(copy)
-        os.close(devnull)
