@@ -86,3 +86,16 @@ def test_the_rware_fleet_renders_a_gif(tmp_path):
     assert proc.returncode == 0, proc.stderr
     with Image.open(gif) as image:
         assert image.n_frames > 50 and image.size == (160, 176)
+
+
+def test_the_docs_cartpole_binding_runs_as_written(tmp_path):
+    import re
+
+    text = (ROOT / "docs" / "simulators.md").read_text(encoding="utf-8")
+    binding = re.findall(r"```python\n(.*?)```", text, re.S)[0]
+    program = re.findall(r"```\n(# cartpole.pfa.*?)```", text, re.S)[0]
+    assert len(binding.splitlines()) < 30  # "a new environment in under 30 lines"
+    (tmp_path / "cartpole_world.py").write_text(binding, encoding="utf-8")
+    (tmp_path / "cartpole.pfa").write_text(program, encoding="utf-8")
+    proc = _profeta(str(tmp_path / "cartpole.pfa"))
+    assert (proc.returncode, proc.stdout, proc.stderr) == (0, "over: terminated\n", "")
