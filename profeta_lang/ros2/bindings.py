@@ -29,6 +29,7 @@ from . import messages
 from .errors import Ros2DeclarationError
 from .goals import GoalRecord
 from .qos import check_qos, describe_qos, make_profile
+from .startup import publish, when_ready
 
 __all__ = ["TopicBinding", "PublishBinding", "ServiceBinding", "GoalBinding", "BELIEF_KINDS", "check_seconds"]
 
@@ -217,6 +218,7 @@ class TopicBinding(Binding):
             cls.__module__ = "profeta_lang.ros2.declared"
         self.belief_class = cls
         self.arity = None if convert is not None else len(self.paths)
+        self.last_msg: Any = None  # the latest message, for the watcher (liveness.py: R36)
 
     def open(self, node: Any, engine: Any) -> None:
         atom_kind = self.belief_kind
@@ -229,6 +231,7 @@ class TopicBinding(Binding):
         order = bridge.bindings.index(self)
 
         def on_message(msg: Any) -> None:
+            self.last_msg = msg
             try:
                 if bridge.lockstep:
                     for reading in self._readings(msg):
@@ -312,7 +315,7 @@ class PublishBinding(Binding):
         publisher = self.publisher
         if publisher is None:
             raise RuntimeError(self.bridge.not_open_message())
-        publisher.publish(_fill(self.cls, self.paths, args))
+        publish(self, publisher, _fill(self.cls, self.paths, args))  # held until matched, at start-up
 
 
 class ServiceBinding(Binding):
@@ -345,17 +348,17 @@ class ServiceBinding(Binding):
         if client is None:
             raise RuntimeError(self.bridge.not_open_message())
         request = _fill(self.srv.Request, self.paths, args)
-        seen_server = client.service_is_ready()
-        future = client.call_async(request)
+        sent: list = []  # the request's future, once the server is there (startup.py)
         settled = threading.Lock()  # the reply and the timeout race: the first one wins
 
         def on_timeout() -> None:
             if settled.acquire(blocking=False):
                 try:
-                    client.remove_pending_request(future)
+                    for future in sent:
+                        client.remove_pending_request(future)
                 except Exception:  # noqa: BLE001
                     pass
-                why = "" if seen_server else " (no server for it was seen)"
+                why = "" if sent else " (no server for it was seen)"
                 self.fail_async(args, f"no reply from service {self.service} within {self.timeout:g} s{why}")
 
         timer = threading.Timer(self.timeout, on_timeout)
@@ -373,8 +376,12 @@ class ServiceBinding(Binding):
                 return
             self.event(self.reply, args + values)
 
+        def send() -> None:
+            sent.append(client.call_async(request))
+            sent[0].add_done_callback(on_done)
+
         timer.start()
-        future.add_done_callback(on_done)
+        when_ready(client.service_is_ready, send, self.timeout)
 
 
 class GoalBinding(Binding):
@@ -418,7 +425,6 @@ class GoalBinding(Binding):
         tracker.add(record)
         events = self.events
         settled = threading.Lock()
-        seen_server = client.server_is_ready()
 
         early: list = []  # feedback can overtake the server's answer to the goal: it waits for `accepted`
         answered = [False]
@@ -441,6 +447,8 @@ class GoalBinding(Binding):
                 self.event(events["feedback"], args + values)
 
         def on_result(done: Any) -> None:
+            if getattr(record, "lost", False):
+                return  # failed already: its server went away (liveness.py)
             tracker.finished(record)
             try:
                 answer = done.result()
@@ -472,12 +480,13 @@ class GoalBinding(Binding):
         def on_timeout() -> None:
             if settled.acquire(blocking=False):
                 tracker.finished(record)
-                why = "" if seen_server else " (no server for it was seen)"
+                why = "" if client.server_is_ready() else " (no server for it was seen)"
                 self.fail_async(args, f"action server {self.server} did not answer the goal within "
                                 f"{self.accept_timeout:g} s{why}")
 
         timer = threading.Timer(self.accept_timeout, on_timeout)
         timer.daemon = True
         timer.start()
-        client.send_goal_async(_fill(self.type.Goal, self.paths, args), feedback_callback=on_feedback) \
-            .add_done_callback(on_goal_response)
+        goal = _fill(self.type.Goal, self.paths, args)
+        when_ready(client.server_is_ready, lambda: client.send_goal_async(goal, feedback_callback=on_feedback)
+                   .add_done_callback(on_goal_response), self.accept_timeout)

@@ -38,11 +38,14 @@ from .bindings import (
     PublishBinding,
     ServiceBinding,
     TopicBinding,
+    _checked,
 )
 from .clock import SimClock
 from .errors import Ros2DeclarationError, caller_span
 from .goals import GoalTracker
+from .liveness import GOAL_LOST_AFTER, Watcher, set_lost_after
 from .node import NodeRuntime, ros_available
+from .startup import wait_for_subscriber, wait_matched
 
 __all__ = ["RosBridge", "RosAction"]
 
@@ -137,6 +140,7 @@ class RosBridge:
         self.engine: Any = None
         self.runtime: NodeRuntime | None = None
         self.tracker: GoalTracker | None = None
+        self.watcher: Watcher | None = None
         self.clock = SimClock() if self.use_sim_time else None
         self._users = 0
         self._lock = threading.RLock()
@@ -187,7 +191,7 @@ class RosBridge:
 
     def topic(self, topic: str, msg_type: str, belief: Any, *, kind: str | None = None, fields: Any = None,
               qos: Any = "reliable", depth: int | None = None, convert: Callable | None = None,
-              span: ir.Span | None = None) -> type:
+              lost_after: float | None = None, span: ir.Span | None = None) -> type:
         """Messages on ``topic`` become the belief ``belief(values...)``; returns its class.
 
         ``kind``: ``"singleton"`` for state (the latest pose; under R04 only
@@ -201,6 +205,8 @@ class RosBridge:
         ``"reliable"`` or ``"latched"``, or a dict (see :mod:`.qos`).
         ``convert(msg)`` may also return what a sensor's ``sense()`` does:
         None, a belief, ``+b``, ``-b`` (a retraction) or a list of those.
+        ``lost_after``: no message for that many seconds makes the topic lost
+        (R36, :mod:`.liveness`), as its last publisher leaving does.
         ``span``, for every declaration: where it is written (by default the
         caller's line; the ``.pfa`` compiler gives its ``ros2`` line).
         """
@@ -215,14 +221,17 @@ class RosBridge:
         self._check_topic(topic, span)
         binding = TopicBinding(self, belief, topic, msg_type, kind or "singleton", fields, qos, depth, convert, span,
                                cls)
+        _checked(set_lost_after, binding, lost_after, span=span)
         self._add(binding, belief)
         if binding.arity is not None:
             binding.belief_class.arity = binding.arity  # for the compiler's argument counts, as an action's
         return binding.belief_class
 
     def publisher(self, topic: str, msg_type: str, action: Any, *, fields: Any = None, qos: Any = "reliable",
-                  depth: int | None = None, span: ir.Span | None = None) -> type:
+                  depth: int | None = None, wait_match: float | None = None, span: ir.Span | None = None) -> type:
         """The action ``action(args...)`` publishes a message on ``topic``, an argument per field path.
+
+        ``wait_match``: at start-up, hold messages until a subscriber matched, up to that many seconds (2; 0: none).
 
         ``action`` is a name, or a :class:`RosAction` subclass written in the
         bindings module (as for every declaration here: what ``profeta check``
@@ -233,6 +242,7 @@ class RosBridge:
         self._claim(action, "action", span)
         self._check_topic(topic, span)
         binding = PublishBinding(self, action, topic, msg_type, fields, qos, depth, span)
+        _checked(wait_for_subscriber, binding, wait_match, span=span)
         self._add(binding, action)
         return self._action_class(binding, cls)
 
@@ -259,7 +269,7 @@ class RosBridge:
     def action(self, server: str, action_type: str, action: Any, *, fields: Any = None, feedback_fields: Any = None,
                result_fields: Any = None, accepted: Any = None, rejected: Any = None,
                feedback: Any = None, result: Any = None, accept_timeout: float = 5.0,
-               span: ir.Span | None = None) -> type:
+               lost_after: float | None = None, span: ir.Span | None = None) -> type:
         """The action ``action(args...)`` sends a goal to the ROS 2 action ``server``.
 
         Its answers are reactors, each starting with the goal's arguments:
@@ -269,7 +279,9 @@ class RosBridge:
         ``"succeeded"``, ``"canceled"`` or ``"aborted"``. No answer to the goal
         within ``accept_timeout`` seconds raises ``action_failed``. The goal
         is cancelled when the intention it serves is dropped (R09, R11, R12)
-        or the program stops.
+        or the program stops. A goal that waits for its server's result fails
+        (``action_failed``) when the server leaves or answers no probe for
+        ``lost_after`` seconds (2 by default; R36, :mod:`.liveness`).
         """
         span = span or caller_span()
         action, cls = self._named(action, "action", RosAction, span)
@@ -286,6 +298,7 @@ class RosBridge:
         binding = GoalBinding(self, action, server, action_type, fields, feedback_fields, result_fields, events,
                               accept_timeout, span)
         binding.event_classes.update(classes)
+        _checked(set_lost_after, binding, lost_after, GOAL_LOST_AFTER, span=span)
         self._add(binding, action, *events.values())
         return self._action_class(binding, cls)
 
@@ -366,16 +379,7 @@ class RosBridge:
 
     def wait_matched(self, names: tuple[str, ...], seconds: float) -> bool:
         """Wait until each named topic or publisher has a peer (a publisher its subscriber and so on)."""
-        import time
-
-        end = time.monotonic() + seconds
-        bindings = [self._names[n] for n in names]
-        while time.monotonic() < end:
-            node = self.runtime.node if self.runtime is not None else None
-            if node is not None and all(b.matched(node) for b in bindings):
-                return True
-            time.sleep(0.02)
-        return False
+        return wait_matched(self, [self._names[n] for n in names], seconds)
 
     def not_open_message(self) -> str:
         return (f"the ROS 2 node {self.node_name} is not open: add `sensor {self.node.__name__}()` to the program "
@@ -412,6 +416,9 @@ class RosBridge:
             if any(isinstance(b, GoalBinding) for b in self.bindings):
                 self.tracker = GoalTracker(engine)
                 self.tracker.observe()
+            if not self.lockstep:  # a simulator in lock-step has no graph to watch (R36)
+                self.watcher = Watcher(self, node, engine)
+                self.watcher.start()
 
     def _follow_clock(self, node: Any, engine: Any) -> None:
         from rclpy.qos import qos_profile_sensor_data
@@ -449,8 +456,10 @@ class RosBridge:
     def close(self, cancel_wait: float = 0.4) -> None:
         """Cancel active goals (waiting briefly for the servers to hear it), then close the node."""
         with self._lock:
-            runtime, tracker = self.runtime, self.tracker
-            self.runtime = self.tracker = None
+            runtime, tracker, watcher = self.runtime, self.tracker, self.watcher
+            self.runtime = self.tracker = self.watcher = None
+            if watcher is not None:
+                watcher.stop()
             if tracker is not None:
                 tracker.unobserve()
                 records = tracker.cancel_all("the program stops")
