@@ -9,6 +9,7 @@ actions and sensors and knows no plan language. May import:
 from .bridge import RosAction, RosBridge
 from .clock import SimClock
 from .errors import Ros2DeclarationError
+from .liveness import ros2_lost
 from .qos import PRESETS as QOS_PRESETS
 
-__all__ = ["RosBridge", "RosAction", "SimClock", "Ros2DeclarationError", "QOS_PRESETS"]
+__all__ = ["RosBridge", "RosAction", "SimClock", "Ros2DeclarationError", "QOS_PRESETS", "ros2_lost"]

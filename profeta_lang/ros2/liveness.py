@@ -38,14 +38,22 @@ import time
 from typing import Any
 
 from ..core import ir
-from ..core.entities import BeliefKind
+from ..core.entities import Belief, BeliefKind
 from ..core.errors import Diagnostic, Severity
 from . import graph, messages
 
-__all__ = ["Watcher", "LOST", "TICK", "GOAL_LOST_AFTER", "set_lost_after"]
+__all__ = ["Watcher", "LOST", "TICK", "GOAL_LOST_AFTER", "set_lost_after", "ros2_lost"]
 
 #: The belief that says a topic lost its source: ``ros2_lost(Topic)``.
 LOST = "ros2_lost"
+
+
+class ros2_lost(Belief):  # noqa: N801 - named as plans name it
+    """``ros2_lost(Topic)``: the topic lost its source (R36); a bindings module imports it for its plans."""
+
+    arity = 1
+
+
 #: How often the watcher looks at the graph, seconds.
 TICK = 0.1
 #: How long a running goal's server may stay silent before the goal fails, seconds, by default.

@@ -44,10 +44,10 @@ __all__ = ["Ros2Lines"]
 _INTERFACE = {"topic": "msg", "publish": "msg", "service": "srv", "action": "action"}
 _OPTIONS = {
     "node": ("namespace", "lockstep"),
-    "topic": ("qos", "depth", "convert"),
-    "publish": ("qos", "depth"),
+    "topic": ("qos", "depth", "convert", "lost_after"),
+    "publish": ("qos", "depth", "wait_match"),
     "service": ("timeout",),
-    "action": ("timeout",),
+    "action": ("timeout", "lost_after"),
 }
 _ANSWERS = {"service": ("reply",), "action": ("accepted", "rejected", "feedback", "result")}
 _BELIEF_DECL = {"singleton": DeclKind.SINGLETON, "reactor": DeclKind.REACTOR, "belief": DeclKind.BELIEF}
@@ -119,6 +119,9 @@ class Ros2Lines:
                 self.warning("ROS 2 is not installed here: the ROS types, fields and QoS of the `ros2` lines are "
                              "not checked", st.span, _INSTALL, "ros2")
         self._ros2_endpoint(st)
+        if "ros2_lost" not in self.entities:  # the watcher's belief (R36): plans may name it
+            self._ros2_entity("ros2_lost", DeclKind.BELIEF, 1, st.span, None,
+                              "ros2_lost(Topic): the topic lost its source (docs/ros2.md, R36)")
         interface = None if ros.missing else self._ros2_type(st)
         kind = st.kind
         parts = _parts(kind, interface)
@@ -380,8 +383,10 @@ def _check_option(word: str, value: Any) -> None:
         check_qos(value)
     elif word == "depth":
         check_qos("reliable", value)
-    elif word == "timeout":
-        check_seconds(value, "timeout")
+    elif word in ("timeout", "lost_after"):
+        check_seconds(value, word)
+    elif word == "wait_match" and (not isinstance(value, (int, float)) or isinstance(value, bool) or value < 0):
+        raise ValueError(f"wait_match is a number of seconds, 0 or more, not {value!r}")
 
 
 def _parts(kind: str, interface: type | None) -> tuple:
@@ -406,10 +411,11 @@ def _bind(bridge: Any, line: _Line) -> None:
     if st.kind == "topic":
         convert = opt("convert")
         bridge.topic(st.endpoint.value, st.type_name, line.cls, fields=line.fields, qos=opt("qos", "reliable"),
-                     depth=opt("depth"), convert=line.unit.namespace[convert] if convert else None, span=span)
+                     depth=opt("depth"), convert=line.unit.namespace[convert] if convert else None,
+                     lost_after=opt("lost_after"), span=span)
     elif st.kind == "publish":
         bridge.publisher(st.endpoint.value, st.type_name, line.cls, fields=line.fields, qos=opt("qos", "reliable"),
-                         depth=opt("depth"), span=span)
+                         depth=opt("depth"), wait_match=opt("wait_match"), span=span)
     elif st.kind == "service":
         reply, reply_fields = line.answers["reply"]
         bridge.service(st.endpoint.value, st.type_name, line.cls, fields=line.fields, reply=reply,
@@ -419,4 +425,5 @@ def _bind(bridge: Any, line: _Line) -> None:
         bridge.action(st.endpoint.value, st.type_name, line.cls, fields=line.fields,
                       feedback_fields=a["feedback"][1], result_fields=a["result"][1], accepted=a["accepted"][0],
                       rejected=a["rejected"][0], feedback=a["feedback"][0], result=a["result"][0],
-                      accept_timeout=opt("timeout", 5.0), span=span)
+                      accept_timeout=opt("timeout", 5.0), lost_after=opt("lost_after"), span=span)
+    bridge.bindings[-1].type_span = st.type_span  # a type the graph contradicts is an error at its token (R36)

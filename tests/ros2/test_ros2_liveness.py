@@ -1,0 +1,107 @@
+"""R36: a robot node that goes away is seen: its topics are lost (and back), its running goals fail.
+
+The robot is a process of its own (field_robot.py), killed or stopped
+under the program, which runs in this process (an engine on a thread).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import rosutil  # first: skips without ROS 2, keeps discovery local
+from rosutil import Diagnostics, Running, reap, topic_prefix, wait_until  # noqa: F401 - fixtures
+
+from profeta_lang.launch import build_engine
+from profeta_lang.pfa.compile.compiler import compile_file
+
+HERE = Path(__file__).resolve().parent
+
+PROGRAM = """\
+ros2 node "live_{pid}"
+ros2 topic "{p}/battery" std_msgs/msg/Float32 -> singleton battery(data){lost}
+ros2 action "{p}/fib" test_msgs/action/Fibonacci <- fib(order) -> result fib_done(sequence) lost_after 1
+
++battery("B") >> [ "seen.append(('battery', B))", fib(40) ]
++ros2_lost("T") >> [ "seen.append(('lost', T))" ]
+-ros2_lost("T") >> [ "seen.append(('back', T))" ]
++fib_accepted(40) >> [ "seen.append(('accepted',))" ]
++fib_done(40, "Status", "_") >> [ "seen.append(('result', Status))" ]
++action_failed("fib", "Args", "Error") >> [ "seen.append(('failed', Error))" ]
+"""
+
+
+def robot(prefix: str, *args: str) -> subprocess.Popen:
+    """The robot process, once it says it is up."""
+    proc = subprocess.Popen([sys.executable, str(HERE / "field_robot.py"), prefix, *args], stdout=subprocess.PIPE,
+                            text=True, env=dict(os.environ))
+    assert proc.stdout.readline().strip() == "up"
+    return proc
+
+
+def program(tmp_path, prefix: str, lost: str = ""):
+    """The program's engine, its reporter and the list its plans append to."""
+    path = tmp_path / "live.pfa"
+    path.write_text(PROGRAM.format(pid=os.getpid(), p=prefix, lost=lost))
+    compiled = compile_file(str(path))
+    assert compiled.ok, compiled.diagnostics
+    seen: list = []
+    for plan in compiled.program.plans:
+        plan.namespace["seen"] = seen
+    diags = Diagnostics()
+    return build_engine(compiled.program, reporter=diags), diags, seen
+
+
+def battery_held(engine) -> bool:
+    return any(b.name == "battery" for b in engine.kb)
+
+
+def lost_held(engine) -> bool:
+    return any(b.name == "ros2_lost" for b in engine.kb)
+
+
+def test_r36_a_robot_killed_mid_goal_loses_its_topic_and_fails_the_goal(tmp_path, topic_prefix):
+    proc = robot(topic_prefix)
+    engine, diags, seen = program(tmp_path, topic_prefix, " lost_after 0.5")
+    run = Running(engine)
+    try:
+        assert wait_until(lambda: ("battery", 0.5) in seen, 10)
+        assert wait_until(lambda: ("accepted",) in seen, 10), (seen, diags.messages())
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        # lost_after 0.5 on the topic and 1 on the action: both well inside this "it happens at all" wait
+        assert wait_until(lambda: any(e[0] == "failed" for e in seen) and ("lost", topic_prefix + "/battery") in seen,
+                          8), (seen, diags.messages())
+        assert wait_until(lambda: not battery_held(engine), 2)  # the last reading is no longer believed
+        assert lost_held(engine)
+    finally:
+        run.finish()
+        reap(proc)
+    error = next(e[1] for e in seen if e[0] == "failed")
+    assert f"action server {topic_prefix}/fib" in error and "did not answer for 1 s" in error
+    assert not any(e[0] == "result" for e in seen)  # failed once, no result after it
+    assert any("lost its source: no message for 0.5 s" in m for m in diags.messages())
+
+
+def test_r36_a_robot_that_leaves_the_graph_is_lost_and_back_when_it_returns(tmp_path, topic_prefix):
+    proc = robot(topic_prefix)
+    engine, diags, seen = program(tmp_path, topic_prefix)  # no lost_after: the graph alone tells
+    run = Running(engine)
+    again = None
+    try:
+        assert wait_until(lambda: ("battery", 0.5) in seen, 10)
+        proc.send_signal(signal.SIGINT)  # a clean exit: its node leaves the graph at once
+        proc.wait(10)
+        assert wait_until(lambda: ("lost", topic_prefix + "/battery") in seen, 8), (seen, diags.messages())
+        assert wait_until(lambda: not battery_held(engine), 2)
+        again = robot(topic_prefix)
+        assert wait_until(lambda: ("back", topic_prefix + "/battery") in seen, 8), (seen, diags.messages())
+        assert wait_until(lambda: seen.count(("battery", 0.5)) == 2, 5)  # +battery again: a reading once more
+        assert not lost_held(engine)
+    finally:
+        run.finish()
+        reap(proc, *([again] if again else []))
+    assert any("its last publisher left the ROS graph; battery(...) is retracted" in m for m in diags.messages())
