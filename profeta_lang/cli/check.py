@@ -10,7 +10,7 @@ from pathlib import Path
 
 from ..core.errors import Diagnostic, Severity
 from ..core.report import render
-from .commands import EXIT_FINDINGS, EXIT_OK, command
+from .commands import EXIT_FINDINGS, EXIT_OK, EXIT_USAGE, command
 from .load import IMPORT_HELP, given_sources
 from .output import count, diag_json, plural, render_coloured, stderr
 
@@ -23,6 +23,10 @@ def _configure_check(p: argparse.ArgumentParser) -> None:
     p.add_argument("--werror", action="store_true", help="treat warnings as errors (exit 1)")
     p.add_argument("--no-warnings", action="store_true", help="report errors only")
     p.add_argument("--import", dest="run_imports", action="store_true", help=IMPORT_HELP)
+    p.add_argument("--ros-graph", action="store_true",
+                   help="also compare the types of the `ros2` lines with a running ROS 2 graph (needs the ros2 extra)")
+    p.add_argument("--ros-graph-wait", type=float, default=1.5, metavar="SECONDS",
+                   help="how long --ros-graph waits for the graph to show the lines' names (default: 1.5)")
     p.add_argument("--color", choices=("auto", "always", "never"), default="auto",
                    help="colour the text output (default: when writing to a terminal)")
 
@@ -70,6 +74,11 @@ def cmd_check(args: argparse.Namespace) -> int:
             if seen not in reported:  # a finding in an included file, found again when that file is checked
                 reported.add(seen)
                 everything.append(d)
+    if args.ros_graph:
+        found = _against_graph(files, args.ros_graph_wait)
+        if found is None:
+            return EXIT_USAGE
+        everything.extend(found)
     if args.no_warnings:
         everything = [d for d in everything if d.severity is Severity.ERROR]
     errors, warnings = count(everything)
@@ -93,3 +102,28 @@ def cmd_check(args: argparse.Namespace) -> int:
     if errors or (args.werror and warnings):
         return EXIT_FINDINGS
     return EXIT_OK
+
+
+def _against_graph(files: list[str], wait: float) -> list[Diagnostic] | None:
+    """``--ros-graph``: the ``ros2`` lines of the ``.pfa`` files against the running graph; None when it cannot run."""
+    from ..pfa import parse
+    from ..pfa.analysis.ros2hints import _ros_missing
+    from ..pfa.syntax import tree as S
+
+    if not (wait > 0):
+        stderr(f"profeta: --ros-graph-wait is a number of seconds above 0, not {wait:g}")
+        return None
+    if _ros_missing():
+        stderr('profeta: --ros-graph needs ROS 2, which is not installed here: pip install ".[ros2]"')
+        return None
+    from ..ros2.graph import Declared, check_lines
+
+    lines = []
+    for path in files:
+        if Path(path).suffix != ".pfa" or not Path(path).is_file():
+            continue
+        tree, _ = parse(Path(path).read_text(encoding="utf-8"), path)
+        for st in tree.statements if tree is not None else ():
+            if isinstance(st, S.Ros2) and st.kind != "node" and st.type_name:
+                lines.append(Declared(st.kind, st.endpoint.value, st.type_name, st.type_span))
+    return check_lines(lines, wait)

@@ -86,14 +86,14 @@ def check_lines(lines: list[Declared], wait: float = 1.5) -> list[Diagnostic]:
         end = time.monotonic() + wait
         while True:
             seen = _advertised(node, kinds)
-            if all((_WHAT[d.kind], d.name) in seen for d in lines) or time.monotonic() >= end:
+            if all((_WHAT[d.kind], d.name if d.name.startswith("/") else "/" + d.name) in seen for d in lines) or time.monotonic() >= end:
                 break
             time.sleep(0.05)
     finally:
         runtime.close()
     out = []
     for d in lines:
-        types = seen.get((_WHAT[d.kind], d.name))
+        types = seen.get((_WHAT[d.kind], d.name if d.name.startswith("/") else "/" + d.name))
         if not types:
             out.append(Diagnostic(Severity.WARNING, f"{_WHAT[d.kind]} {d.name} is not on the ROS graph (waited "
                                   f"{wait:g} s): its type is not checked", d.span,

@@ -4,7 +4,8 @@
 
 Publishes ``PREFIX/battery`` (``std_msgs/msg/Float32`` 0.5 every 0.05 s, or
 ``Int32`` 7 with ``Int32``), serves ``test_msgs/action/Fibonacci`` on
-``PREFIX/fib`` (a step every 0.1 s) and subscribes ``PREFIX/cmd_vel``.
+``PREFIX/fib`` (a step every 0.1 s), serves ``test_msgs/srv/BasicTypes`` on
+``PREFIX/double`` (int32_value doubled) and subscribes ``PREFIX/cmd_vel``.
 Prints ``up`` when all of it exists, then ``goal N``, ``done N`` and
 ``cmd X`` lines (flushed) as they happen. SIGINT and SIGTERM end it cleanly
 (its node leaves the graph at once); SIGKILL is a robot that dies.
@@ -23,6 +24,7 @@ from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from std_msgs.msg import Float32, Int32
 from test_msgs.action import Fibonacci
+from test_msgs.srv import BasicTypes
 
 
 def main() -> None:
@@ -51,6 +53,12 @@ def main() -> None:
         return Fibonacci.Result(sequence=seq)
 
     ActionServer(node, Fibonacci, prefix + "/fib", execute, callback_group=group)
+
+    def double(request, response):
+        response.int32_value = request.int32_value * 2
+        return response
+
+    node.create_service(BasicTypes, prefix + "/double", double, callback_group=group)
     executor = MultiThreadedExecutor(num_threads=4)
     executor.add_node(node)
     print("up", flush=True)
