@@ -25,8 +25,8 @@ def _configure_check(p: argparse.ArgumentParser) -> None:
     p.add_argument("--import", dest="run_imports", action="store_true", help=IMPORT_HELP)
     p.add_argument("--ros-graph", action="store_true",
                    help="also compare the types of the `ros2` lines with a running ROS 2 graph (needs the ros2 extra)")
-    p.add_argument("--ros-graph-wait", type=float, default=1.5, metavar="SECONDS",
-                   help="how long --ros-graph waits for the graph to show the lines' names (default: 1.5)")
+    p.add_argument("--ros-graph-wait", type=float, default=3.0, metavar="SECONDS",
+                   help="at most how long --ros-graph waits for the graph to show the lines' names (default: 3)")
     p.add_argument("--color", choices=("auto", "always", "never"), default="auto",
                    help="colour the text output (default: when writing to a terminal)")
 

@@ -69,7 +69,7 @@ def _advertised(node: Any, kinds: set[str]) -> dict[tuple[str, str], list[str]]:
     return out
 
 
-def check_lines(lines: list[Declared], wait: float = 1.5) -> list[Diagnostic]:
+def check_lines(lines: list[Declared], wait: float = 3.0) -> list[Diagnostic]:
     """Findings of ``lines`` against the running graph: a wrong type is an error, one not seen a warning.
 
     Opens a node of its own for up to ``wait`` seconds (discovery takes a

@@ -38,7 +38,9 @@ def robot(prefix: str, *args: str) -> subprocess.Popen:
     """The robot process, once it says it is up."""
     proc = subprocess.Popen([sys.executable, str(HERE / "field_robot.py"), prefix, *args], stdout=subprocess.PIPE,
                             text=True, env=dict(os.environ))
-    assert proc.stdout.readline().strip() == "up"
+    if proc.stdout.readline().strip() != "up":
+        reap(proc)
+        raise AssertionError("the robot process did not start")
     return proc
 
 
@@ -64,8 +66,8 @@ def lost_held(engine) -> bool:
 
 
 def test_r36_a_robot_killed_mid_goal_loses_its_topic_and_fails_the_goal(tmp_path, topic_prefix):
-    proc = robot(topic_prefix)
     engine, diags, seen = program(tmp_path, topic_prefix, " lost_after 0.5")
+    proc = robot(topic_prefix)
     run = Running(engine)
     try:
         assert wait_until(lambda: ("battery", 0.5) in seen, 10)
@@ -87,8 +89,8 @@ def test_r36_a_robot_killed_mid_goal_loses_its_topic_and_fails_the_goal(tmp_path
 
 
 def test_r36_a_robot_that_leaves_the_graph_is_lost_and_back_when_it_returns(tmp_path, topic_prefix):
-    proc = robot(topic_prefix)
     engine, diags, seen = program(tmp_path, topic_prefix)  # no lost_after: the graph alone tells
+    proc = robot(topic_prefix)
     run = Running(engine)
     again = None
     try:
