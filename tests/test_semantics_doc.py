@@ -11,7 +11,7 @@ DOC = ROOT / "docs" / "semantics.md"
 
 def _test_names() -> set[str]:
     names: set[str] = set()
-    for path in (ROOT / "tests").glob("test_*.py"):
+    for path in [*(ROOT / "tests").glob("test_*.py"), *(ROOT / "tests" / "ros2").glob("test_*.py")]:  # R36: ROS 2
         names.update(re.findall(r"^def (test_\w+)", path.read_text(encoding="utf-8"), re.M))
     return names
 
