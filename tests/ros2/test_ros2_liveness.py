@@ -107,3 +107,41 @@ def test_r36_a_robot_that_leaves_the_graph_is_lost_and_back_when_it_returns(tmp_
         run.finish()
         reap(proc, *([again] if again else []))
     assert any("its last publisher left the ROS graph; battery(...) is retracted" in m for m in diags.messages())
+
+
+def test_the_field_options_are_checked_at_their_tokens_and_ros2_lost_is_known(tmp_path):
+    from profeta_lang.core.errors import Severity
+
+    path = tmp_path / "opts.pfa"
+    path.write_text(
+        'ros2 topic "/battery" std_msgs/msg/Float32 -> singleton battery(data) lost_after 0\n'
+        'ros2 publish "/cmd_vel" geometry_msgs/msg/Twist <- drive(linear.x, angular.z) wait_match -1\n'
+        'ros2 service "/double" test_msgs/srv/BasicTypes <- double(int32_value) lost_after 2\n'
+        'ros2 action "/fib" test_msgs/action/Fibonacci <- fib(order) lost_after 1.5\n'
+        'ros2 publish "/cmd" geometry_msgs/msg/Twist <- go(linear.x) wait_match 0\n'
+        '\n'
+        '+battery("_") >> [ drive(1, 2), double(3), fib(2), go(1) ]\n'
+        '+ros2_lost("T") >> [ show_line("T") ]\n')
+    compiled = compile_file(str(path), run_imports=False)
+    errors = [(d.span.line, d.span.column, d.message) for d in compiled.diagnostics if d.severity is Severity.ERROR]
+    assert errors == [
+        (1, 71, "lost_after is a number of seconds above 0, not 0"),
+        (2, 79, "wait_match is a number of seconds, 0 or more, not -1"),
+        (3, 72, "`lost_after` does not go on a `ros2 service` line"),
+    ]
+    assert compiled.entities["ros2_lost"].arity == 1  # the watcher's belief, declared by the lines
+
+
+def test_python_declarations_take_the_field_options_and_refuse_bad_ones():
+    import pytest
+
+    from profeta_lang.ros2 import Ros2DeclarationError, RosBridge
+
+    ros = RosBridge("opts")
+    ros.topic("/battery", "std_msgs/msg/Float32", "battery", lost_after=1.0)
+    ros.publisher("/cmd_vel", "geometry_msgs/msg/Twist", "drive", wait_match=0)
+    ros.action("/fib", "test_msgs/action/Fibonacci", "fib")
+    assert [getattr(b, "lost_after", None) for b in ros.bindings] == [1.0, None, 2.0]  # a goal's default: 2 s
+    assert ros.bindings[1].wait_match == 0 and ros.bindings[1].startup_done  # publishes at once
+    with pytest.raises(Ros2DeclarationError, match="lost_after is a number of seconds above 0, not -1"):
+        ros.topic("/other", "std_msgs/msg/Float32", "other", lost_after=-1)
