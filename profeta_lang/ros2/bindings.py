@@ -381,7 +381,7 @@ class ServiceBinding(Binding):
             sent[0].add_done_callback(on_done)
 
         timer.start()
-        when_ready(client.service_is_ready, send, self.timeout)
+        when_ready(client.service_is_ready, send, self.timeout, settled.locked)
 
 
 class GoalBinding(Binding):
@@ -489,4 +489,4 @@ class GoalBinding(Binding):
         timer.start()
         goal = _fill(self.type.Goal, self.paths, args)
         when_ready(client.server_is_ready, lambda: client.send_goal_async(goal, feedback_callback=on_feedback)
-                   .add_done_callback(on_goal_response), self.accept_timeout)
+                   .add_done_callback(on_goal_response), self.accept_timeout, settled.locked)

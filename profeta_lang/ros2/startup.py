@@ -90,18 +90,24 @@ def _release(binding: Any, publisher: Any) -> None:
                        "start the robot first, or raise `wait_match` on this line")
 
 
-def when_ready(is_ready: Callable[[], bool], send: Callable[[], None], timeout: float) -> None:
-    """``send()`` now if ``is_ready()``, else as soon as it is, within ``timeout`` seconds (then never)."""
+def when_ready(is_ready: Callable[[], bool], send: Callable[[], None], timeout: float,
+               settled: Callable[[], bool] = lambda: False) -> None:
+    """``send()`` now if ``is_ready()``, else as soon as it is, within ``timeout`` seconds (then never).
+
+    ``settled()`` True means the call ended meanwhile (its timeout fired): a
+    goal sent then would run on the robot for a program that gave it up.
+    """
     if is_ready():
         send()
         return
 
     def wait() -> None:
         end = time.monotonic() + timeout
-        while time.monotonic() < end:
+        while time.monotonic() < end and not settled():
             try:
                 if is_ready():
-                    send()
+                    if not settled():
+                        send()
                     return
             except Exception:  # noqa: BLE001 - the node closed under the wait: the timeout reports it
                 return
