@@ -425,6 +425,7 @@ class GoalBinding(Binding):
         tracker.add(record)
         events = self.events
         settled = threading.Lock()
+        sent: list = []  # True once the goal went out (its server was seen: startup.py)
 
         early: list = []  # feedback can overtake the server's answer to the goal: it waits for `accepted`
         answered = [False]
@@ -480,7 +481,7 @@ class GoalBinding(Binding):
         def on_timeout() -> None:
             if settled.acquire(blocking=False):
                 tracker.finished(record)
-                why = "" if client.server_is_ready() else " (no server for it was seen)"
+                why = "" if sent else " (no server for it was seen)"
                 self.fail_async(args, f"action server {self.server} did not answer the goal within "
                                 f"{self.accept_timeout:g} s{why}")
 
@@ -489,4 +490,4 @@ class GoalBinding(Binding):
         timer.start()
         goal = _fill(self.type.Goal, self.paths, args)
         when_ready(client.server_is_ready, lambda: client.send_goal_async(goal, feedback_callback=on_feedback)
-                   .add_done_callback(on_goal_response), self.accept_timeout, settled.locked)
+                   .add_done_callback(on_goal_response), self.accept_timeout, settled.locked, sent)

@@ -91,12 +91,16 @@ def _release(binding: Any, publisher: Any) -> None:
 
 
 def when_ready(is_ready: Callable[[], bool], send: Callable[[], None], timeout: float,
-               settled: Callable[[], bool] = lambda: False) -> None:
+               settled: Callable[[], bool] = lambda: False, sent: list | None = None) -> None:
     """``send()`` now if ``is_ready()``, else as soon as it is, within ``timeout`` seconds (then never).
 
     ``settled()`` True means the call ended meanwhile (its timeout fired): a
     goal sent then would run on the robot for a program that gave it up.
+    ``sent`` gets True appended when it is sent (the timeout's message
+    says whether a server was seen, without asking a node that may be gone).
     """
+    if sent is not None:
+        inner, send = send, lambda: (sent.append(True), inner())
     if is_ready():
         send()
         return
