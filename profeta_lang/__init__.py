@@ -24,6 +24,7 @@ from .core.entities import (
 from .engine.builtins import (
     action_failed,
     ask_failed,
+    stopping,
     after,
     broadcast,
     cancel_timer,
@@ -87,6 +88,7 @@ __all__ = [
     "cancel_timer",
     "action_failed",
     "ask_failed",
+    "stopping",
     "sensor_failing",
     "send",
     "broadcast",

@@ -199,7 +199,7 @@ def _run_one(args: argparse.Namespace) -> int:
             code = _run_engine(args, engine, program, options, recording, closers, signals)
         finally:
             signals.disarm()
-            engine.shutdown()  # stop() hooks, threads (R20)
+            engine.shutdown(signals.reason())  # the stop plans (R37), stop() hooks, threads (R20)
             close_all(closers)
     stopped = signal_exit(signals)
     return code if stopped is None else stopped

@@ -17,6 +17,7 @@ __all__ = [
     "start",
     "action_failed",
     "ask_failed",
+    "stopping",
     "sensor_failing",
     "show",
     "show_line",
@@ -62,6 +63,21 @@ class ask_failed(Reactor):
     (no answer within the engine's ``ask_timeout`` seconds) or
     ``"unreachable"`` (no agent ``To`` when it was sent, or ``To`` left before
     answering): ``+ask_failed("P", "pallet", "Why") >> [...]``.
+    """
+
+    __slots__ = ()
+
+
+class stopping(Reactor):
+    """``stopping(Why)``: the agent stops; its plans run before anything closes (R37).
+
+    Raised once when the engine shuts down, before the sensor threads stop
+    and the ``stop()`` hooks (R20) run: ``+stopping("Why") >> [ drive(0, 0) ]``
+    publishes a zero velocity while the ROS 2 node is still open. ``Why`` is
+    ``"halt"``, ``"interrupt"`` (Ctrl-C), ``"terminate"`` (SIGTERM),
+    ``"limit"``, ``"idle"``, ``"error"`` or ``"end"``. Its plans run alone
+    (no sensor, input or timer meanwhile), within the engine's
+    ``stop_time_limit`` seconds (2 by default).
     """
 
     __slots__ = ()
@@ -288,6 +304,7 @@ BUILTIN_BELIEFS: dict[str, tuple[type[Belief], int]] = {
     "start": (start, 0),
     "action_failed": (action_failed, 3),
     "ask_failed": (ask_failed, 3),
+    "stopping": (stopping, 1),
     "sensor_failing": (sensor_failing, 1),
     "peer": (peer, 1),
     "source": (source, 1),

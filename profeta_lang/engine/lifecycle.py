@@ -9,6 +9,7 @@ from ..core.faults import interruptible
 from .plans import CompiledPlan
 from .shared import NO_IDS
 from .steps import Op
+from .stopping import DEFAULT_STOP_TIME_LIMIT, run_stop_plans, stop_reason
 
 __all__ = ["Hooks"]
 
@@ -20,7 +21,15 @@ _OP_ACTION, _OP_WAIT = Op.ACTION, Op.WAIT
 
 
 class Hooks:
-    """R16, R20 and R21 for :class:`~profeta_lang.engine.Engine` (a mixin: the engine holds the state)."""
+    """R16, R20, R21 and R37 for :class:`~profeta_lang.engine.Engine` (a mixin: the engine holds the state)."""
+
+    #: Real seconds the stop plans (R37) may run in all; ``option stop_time_limit`` sets it (0 or None: no limit).
+    stop_time_limit: float | None = DEFAULT_STOP_TIME_LIMIT
+    #: Set by ``profeta run`` (launch/signals.py): ``alarm(seconds)`` interrupts blocking user code of the
+    #: stop plans after ``seconds``, ``alarm(None)`` disarms it.
+    stop_alarm: Any = None
+    _stop_plans_ran = False  # R37: the stop plans run (or ran) for this shutdown
+    _last_outcome: Any = None  # what the last run() returned: the default reason of stopping(Why)
 
     def start(self) -> None:
         """Call the ``start()`` hook of every sensor and action class that has one (R20).
@@ -70,14 +79,23 @@ class Hooks:
         finally:
             self._running_hooks = False
 
-    def shutdown(self) -> None:
-        """Stop the threads and call every ``stop()`` hook, in reverse order of starting (R20, R21).
+    def shutdown(self, reason: str | None = None) -> None:
+        """Run the stop plans, stop the threads and call every ``stop()`` hook, in reverse order of starting (R20, R21, R37).
 
         ``profeta run`` and the REPL call it when they end, a halted engine
         calls it itself, and ``with Engine(...) as engine:`` calls it on
-        leaving the block. Each hook may take ``hook_timeout`` seconds at most.
-        Idempotent; a later :meth:`run` starts everything again.
+        leaving the block. First the plans for ``+stopping(Why)`` run (R37;
+        ``reason`` is ``Why``, by default what the last :meth:`run` ended
+        with, see :data:`~profeta_lang.engine.stopping.STOP_REASONS`), while
+        every sensor and hook is still up. Each hook may take
+        ``hook_timeout`` seconds at most. Idempotent; a later :meth:`run`
+        starts everything again.
         """
+        if self._started and not self._stop_plans_ran:
+            try:
+                run_stop_plans(self, reason or stop_reason(self._last_outcome))
+            finally:
+                self._stop_plans_ran = False
         self._stop_threads()
         if self._waiting is not None:  # R25: an awaited action is cancelled when its program ends
             for w in list(self._waiting.values()):

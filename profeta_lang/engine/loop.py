@@ -94,8 +94,9 @@ class RunLoop:
             if self._sensor_threads or self._executor is not None:
                 self._stop_threads()
             self._stopping = False
+        self._last_outcome = outcome
         if outcome is _HALTED:
-            self.shutdown()
+            self.shutdown("halt")
         return outcome
 
     def _run_cycles(

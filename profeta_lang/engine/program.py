@@ -66,6 +66,8 @@ class Loading:
             self.program_options.update(program.options)
             if "ask_timeout" in program.options:  # R35 (the compiler checked the value)
                 self.ask_timeout = program.options["ask_timeout"] or None
+            if "stop_time_limit" in program.options:  # R37 (the compiler checked the value)
+                self.stop_time_limit = program.options["stop_time_limit"] or None
 
     def add_plan(self, plan: ir.Plan) -> None:
         """Append one plan, in program order."""

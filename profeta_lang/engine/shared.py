@@ -32,4 +32,4 @@ class SharedKinds(dict):
 
 # The kinds every engine starts with; shared until the engine changes its own (_own_kinds).
 DEFAULT_KINDS = SharedKinds({"start": BeliefKind.REACTOR, "action_failed": BeliefKind.REACTOR,
-                             "ask_failed": BeliefKind.REACTOR})
+                             "ask_failed": BeliefKind.REACTOR, "stopping": BeliefKind.REACTOR})

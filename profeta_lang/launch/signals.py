@@ -56,6 +56,7 @@ class SignalStop:
         self._saved: dict[int, Any] = {}
         self._active = False
         self._stdout: Any = None  # sys.stdout before the guard
+        self._stop_alarm = False  # the alarm ends the stop plans (R37) that block past their limit
 
     def __enter__(self) -> "SignalStop":
         if threading.current_thread() is not threading.main_thread():
@@ -69,7 +70,16 @@ class SignalStop:
             except (ValueError, OSError):  # pragma: no cover - a platform without it
                 pass
         self._active = True
+        if hasattr(signal, "setitimer") and hasattr(self.engine, "stop_alarm"):
+            self.engine.stop_alarm = self.arm_stop_plans  # the engine arms it around its stop plans (R37)
         return self
+
+    def arm_stop_plans(self, seconds: float | None) -> None:
+        """While the stop plans run (R37): interrupt user code that still blocks ``seconds`` from now; None: disarm."""
+        if not self._active:
+            return
+        self._stop_alarm = seconds is not None
+        signal.setitimer(signal.ITIMER_REAL, 0 if seconds is None else max(0.001, float(seconds)))
 
     def arm_timeout(self, seconds: float | None) -> None:
         """Interrupt user code that still blocks ``seconds`` (plus a short grace) from now."""
@@ -85,7 +95,10 @@ class SignalStop:
 
     def _handle(self, signum: int, frame: Any) -> None:
         if signum == signal.SIGALRM:
-            if self.signum is None and self._armed:
+            if self._stop_alarm:  # the stop plans' limit (R37): not a reason of its own for the exit status
+                self._stop_alarm = False
+                self.engine.interrupt(frame)
+            elif self.signum is None and self._armed:
                 self.signum = signum
                 self.engine.interrupt(frame)
             return
@@ -100,6 +113,11 @@ class SignalStop:
         # interrupt(None) stops without raising, and without a blocking set in the handler.
         self.engine.interrupt(frame if self._armed else None)
 
+    def reason(self) -> str | None:
+        """The ``Why`` of ``stopping(Why)`` (R37) for the signal received; None when none came."""
+        return {signal.SIGINT: "interrupt", signal.SIGTERM: "terminate", signal.SIGALRM: "limit"}.get(
+            self.signum, None if self.signum is None else "end")
+
     def _pipe_closed(self) -> None:
         """The reader of standard output went away: stop as on a signal (see the module's docstring)."""
         if self.signum is None:
@@ -111,6 +129,9 @@ class SignalStop:
             sys.stdout = self._stdout
             self._stdout = None
         self.disarm()
+        self._stop_alarm = False
+        if getattr(self.engine, "stop_alarm", None) == self.arm_stop_plans:
+            self.engine.stop_alarm = None
         for sig, old in self._saved.items():
             try:
                 signal.signal(sig, old)

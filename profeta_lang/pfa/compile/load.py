@@ -157,8 +157,8 @@ class Loader:
                     st.span,
                     f"did you mean `{close[0]}`?" if close else "known options: " + ", ".join(KNOWN_OPTIONS),
                 )
-            if st.name == "ask_timeout" and not _seconds_or_none(value):
-                self.error(f"`option ask_timeout` is a number of seconds (0 or None: no limit), not {value!r}", st.span)
+            if st.name in ("ask_timeout", "stop_time_limit") and not _seconds_or_none(value):
+                self.error(f"`option {st.name}` is a number of seconds (0 or None: no limit), not {value!r}", st.span)
                 return
             self.options[st.name] = value
         elif isinstance(st, S.Def):

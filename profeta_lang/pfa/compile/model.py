@@ -35,6 +35,7 @@ KNOWN_OPTIONS = {
     "cycle_step_limit": "the watchdog's step budget for one cycle (0: none)",
     "name": "the agent's name, how its peers send to it",
     "ask_timeout": "seconds an ask to one agent waits for its answer before ask_failed (R35; 0 or None: no limit)",
+    "stop_time_limit": "real seconds the stop plans (+stopping(Why), R37) may run in all (default 2; 0 or None: none)",
     "use_sim_time": "ROS 2: drive the engine's clock from /clock (a simulator's time)",
 }
 
