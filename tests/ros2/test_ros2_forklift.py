@@ -16,7 +16,7 @@ GOLDEN = ROOT / "tests" / "golden" / "forklift"
 
 def test_program_1_over_ros2_prints_the_in_process_log_and_summary():
     env = dict(os.environ, PROFETA_SCENARIO="one_pallet")
-    env.pop("PYTHONPATH", None)
+    env["PYTHONPATH"] = str(ROOT)  # this tree's profeta_lang, whatever the environment installed
     warehouse = subprocess.Popen([sys.executable, str(ROOT / "programs" / "ros2" / "warehouse_node.py")], env=env,
                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     agent = subprocess.Popen([sys.executable, str(ROOT / "programs" / "ros2" / "forklift_agent.py")], env=env,

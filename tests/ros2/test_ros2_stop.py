@@ -58,3 +58,28 @@ def test_r37_sigint_and_sigterm_leave_a_zero_velocity_as_the_robots_last_command
     assert wait_until(lambda: seen[-1] == 0.0, 5.0), seen[-5:]
     assert seen[-1] == 0.0 and 0.3 in seen  # the robot's last command is the stop plan's, not the last 0.3 m/s
     assert "Traceback" not in err, err
+
+
+def test_r37_the_forklift_over_ros2_stops_its_robot_on_sigint():
+    # The showcase (programs/ros2): Program 1 drives the warehouse node; Ctrl-C while the robot drives
+    # makes forklift_ros2.pfa's stop plan the warehouse's last commands, before the program's node goes.
+    env = dict(_env(), PROFETA_SCENARIO="one_pallet")
+    warehouse = subprocess.Popen([sys.executable, str(ROOT / "programs" / "ros2" / "warehouse_node.py")], env=env,
+                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    agent = subprocess.Popen([sys.executable, str(ROOT / "programs" / "ros2" / "forklift_agent.py"), "--verbose"],
+                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        for line in agent.stderr:  # the trace: the first route is sent, the robot drives
+            if line.strip().startswith("step  dijkstra_move_to"):
+                break
+        agent.send_signal(signal.SIGINT)
+        _, agent_err = agent.communicate(timeout=60)
+        out, err = warehouse.communicate(timeout=60)
+    finally:
+        reap(agent, warehouse)
+    assert agent.returncode == 130, agent_err[-2000:]
+    log = [line.split("] ", 1)[1] for line in out.splitlines()]
+    assert log[0] == "stage area-scan" and log[1].startswith('dijkstra_move_to("start")'), out
+    assert log[-3].startswith("stop_robot(): stopped at") and log[-2:] == ["lift_stop(): lift at 0.0 cm",
+                                                                            "stop_scanner()"], out
+    assert "the program's node is gone" in err
