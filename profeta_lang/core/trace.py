@@ -25,6 +25,10 @@ class TraceKind(Enum):
     """A message was taken from a peer (R23): ``message`` (messaging.Message), ``accepted``."""
     SEND = "send"
     """A message was sent (R23): ``message`` (messaging.Message), ``delivered`` (False: nobody to take it)."""
+    OUTPUT = "output"
+    """The agent sent something out that is no message: a ROS 2 publish, service call or goal. ``via``
+    (``"ros2"``), ``op`` (``"publish"``, ``"call"``, ``"goal"``), ``to`` (the topic, service or action server),
+    ``name`` (the action that sent it) and ``args`` (a tuple). A recording keeps it for a replay to check."""
     SENSOR = "sensor"
     """A sensor returned something: ``sensor``, ``result``, ``queued`` (True for an
     AsyncSensor's reading applied with the external input, R15)."""

@@ -19,7 +19,7 @@ import time
 from typing import Any, Callable
 
 from ..core.entities import Action
-from ..core.errors import Severity
+from ..core.errors import ProfetaError, Severity
 from ..core.faults import describe
 from .lazyevent import LazyEvent
 from .queues import Q_FAULT, Q_SENSE
@@ -201,6 +201,10 @@ class Workers:
         if t.is_alive():
             self._report(Severity.ERROR, f"{label} did not return within {self.hook_timeout:g} s; "
                          "the engine goes on without waiting for it", _hook_span(owner, hook))
+        elif isinstance(outcome[0] if outcome else None, ProfetaError) and outcome[0].span is not None:
+            # A mistake of the program's (a ROS 2 line that cannot run here): at its line, not in the hook.
+            self._report(Severity.ERROR, f"{label} failed: {outcome[0].message}", outcome[0].span,
+                         hint=outcome[0].hint)
         elif outcome:
             self._report(Severity.ERROR, f"{label} raised {describe(outcome[0])}", _hook_span(owner, hook), exc=outcome[0])
 

@@ -23,7 +23,7 @@ from ..core.ir import BeliefKind, TriggerKind
 from ..core.messages import Message, Transport
 from .recording import Recording, ReplayError
 
-__all__ = ["prepare_replay", "replay"]
+__all__ = ["prepare_replay", "replay", "RecordedOutputs"]
 
 
 class _Reading:
@@ -129,6 +129,42 @@ class RecordedPeers(Transport):
         return True
 
 
+class RecordedOutputs:
+    """What the agent sends out besides messages in a replay (a ROS 2 publish, call, goal): checked, never sent.
+
+    A bridge that finds it on its engine (``engine.replayed_outputs``) opens
+    no node (docs/ros2.md, "Replaying a ROS 2 run"): its actions hand
+    :meth:`check` what they would have sent, and the answers that came from
+    ROS are the recording's input. A difference is reported once per cycle
+    as a divergence, as :class:`RecordedPeers` does for messages.
+    """
+
+    def __init__(self, recording: Recording):
+        self._outputs = recording.outputs
+        self._cursor: dict[int, int] = {}
+        self._told: set[int] = set()
+
+    def check(self, engine: Any, via: str, op: str, to: str, name: str, args: tuple) -> None:
+        """``name(args)`` would now send ``op`` to ``to``: say so when the recording did otherwise at this cycle."""
+        cycle = engine.cycle
+        expected = self._outputs.get(cycle, [])
+        i = self._cursor.get(cycle, 0)
+        self._cursor[cycle] = i + 1
+        if i < len(expected) and expected[i] == (via, op, to, name, tuple(args)):
+            return
+        if cycle in self._told:
+            return
+        self._told.add(cycle)
+        said = (f"the recording has {expected[i][1]} {expected[i][2]} {ir.Atom(expected[i][3], expected[i][4])}"
+                if i < len(expected) else "the recording has nothing more")
+        engine._report(Severity.WARNING, f"replay diverges at cycle {cycle}: {name}{_show(args)} would {op} "
+                       f"{to}; {said}", None)
+
+
+def _show(args: tuple) -> str:
+    return str(ir.Atom("", tuple(args)))
+
+
 def _muted_factory(spec: ir.SensorSpec):
     def build(*args: Any) -> Any:
         sensor = spec.factory(*args)
@@ -153,6 +189,7 @@ def prepare_replay(engine: Any, program: ir.Program, recording: Recording, *, se
                 setup.append(dataclasses.replace(item, factory=_muted_factory(item)))
         elif not isinstance(item, (ir.InitialBelief, ir.InitialGoal)):
             setup.append(item)
+    engine.replayed_outputs = RecordedOutputs(recording)  # a ROS 2 bridge opens no node: it checks against this
     engine.add_sensor(RecordedSensors(recording.readings))
     engine.connect(RecordedPeers(recording))  # sends are checked against the recording, never transmitted
     engine.load(dataclasses.replace(program, setup=tuple(setup)))

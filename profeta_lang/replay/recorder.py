@@ -125,6 +125,9 @@ class Recorder:
             self._write({"c": ev.cycle, "input": "message", "message": ev.data["message"].to_json()})
         elif k is TraceKind.SEND:  # kept so that a replay can check that it sends the same
             self._write({"c": ev.cycle, "sent": ev.data["message"].to_json(), "delivered": bool(ev.data.get("delivered"))})
+        elif k is TraceKind.OUTPUT:  # a ROS 2 publish, call or goal: kept so that a replay can check it
+            self._write({"c": ev.cycle, "out": ev.data["op"], "via": ev.data["via"], "to": ev.data["to"],
+                         "name": ev.data["name"], "args": [_encode(a) for a in ev.data["args"]]})
         elif k is TraceKind.SENSOR:
             changes = _changes(self._engine, ev.data["result"])
             if ev.data.get("queued"):

@@ -75,6 +75,8 @@ class Recording:
     """What was odd but not fatal, as ``FILE[:LINE]: ...`` sentences (``profeta run`` prints them)."""
     sent: dict[int, list[tuple]] = dataclasses.field(default_factory=dict)
     """The messages the agent sent, by cycle: ``(Message, delivered)`` (R23); a replay checks its own against them."""
+    outputs: dict[int, list[tuple]] = dataclasses.field(default_factory=dict)
+    """What else it sent out, by cycle: ``(via, op, to, name, args)`` (a ROS 2 publish, call or goal); checked too."""
 
 
 class _Bad(Exception):
@@ -179,6 +181,7 @@ class _Loader:
         self.times: dict[int, float] = {}
         self.inputs: dict[int, list[tuple]] = {}
         self.sent: dict[int, list[tuple]] = {}
+        self.outputs: dict[int, list[tuple]] = {}
         self.readings: dict[int, list[tuple]] = {}
         self.cycle = 0  # the cycle the lines are at
         self.time = -math.inf
@@ -227,7 +230,7 @@ class _Loader:
             self.time = self.times[c] = _time(obj["t"], self.time)
             self.cycle = c
             return
-        if not ("input" in obj or "sensor" in obj or "unrecorded" in obj or "sent" in obj):
+        if not ("input" in obj or "sensor" in obj or "unrecorded" in obj or "sent" in obj or "out" in obj):
             raise _Bad('a line of no known kind: besides "c" it needs "t" (a cycle begins), "input", "sensor" '
                        'or "unrecorded"')
         if c != self.cycle:
@@ -240,6 +243,10 @@ class _Loader:
             if type(delivered) is not bool:
                 raise _Bad(f'"delivered" must be true or false, not {_what(delivered)}')
             self.sent.setdefault(c, []).append((_message(obj["sent"]), delivered))
+        elif "out" in obj:
+            self.outputs.setdefault(c, []).append((_name(obj.get("via"), "via"), _name(obj["out"], "out"),
+                                                   _name(obj.get("to"), "to"), _name(obj.get("name")),
+                                                   _args(obj.get("args"))))
         elif "sensor" in obj:
             _name(obj["sensor"], "sensor")
             self.readings.setdefault(c, []).extend(_read_changes(obj.get("changes")))
@@ -293,7 +300,7 @@ class _Loader:
             # The last cycle's lines may be missing (readings, input): leave it out rather
             # than replay a cycle that did not happen that way.
             last = max(self.cycle - 1, 0)
-            for table in (self.times, self.inputs, self.readings, self.sent):
+            for table in (self.times, self.inputs, self.readings, self.sent, self.outputs):
                 table.pop(self.cycle, None)
             left_out = f"; cycle {self.cycle}, the last, may be incomplete and is not replayed" if self.cycle else ""
             self.warnings.append(f"{self.path}: the recording is cut short ({cut or 'it has no end line'}): "
@@ -303,7 +310,7 @@ class _Loader:
             self.warnings.append(f"{self.path}: the compressed data stops early, but after the end line: "
                                  "nothing is missing")
         return Recording(self.header, self.times, self.inputs, self.readings, last, self.unrecorded,
-                         self.outcome, truncated, self.warnings, self.sent)
+                         self.outcome, truncated, self.warnings, self.sent, self.outputs)
 
 
 def _json_problem(exc: ValueError) -> str:

@@ -21,6 +21,7 @@ from __future__ import annotations
 import threading
 from typing import Any, Callable
 
+from .replay import replayed, sent
 from ..core import ir
 from ..core.entities import Belief, BeliefChange, BeliefKind, make_belief_class
 from ..core.errors import Diagnostic, Severity
@@ -311,8 +312,12 @@ class PublishBinding(Binding):
         _arg_count(self.name, self.paths, args)
         publisher = self.publisher
         if publisher is None:
+            if self.bridge.replayed is not None:  # a replay (ros2/replay.py): built and checked, not sent
+                _fill(self.cls, self.paths, args)
+                return replayed(self, "publish", self.topic, args)
             raise RuntimeError(self.bridge.not_open_message())
         publisher.publish(_fill(self.cls, self.paths, args))
+        sent(self, "publish", self.topic, args)
 
 
 class ServiceBinding(Binding):
@@ -343,8 +348,12 @@ class ServiceBinding(Binding):
         _arg_count(self.name, self.paths, args)
         client = self.client
         if client is None:
+            if self.bridge.replayed is not None:  # a replay: the reply is the recording's input
+                _fill(self.srv.Request, self.paths, args)
+                return replayed(self, "call", self.service, args)
             raise RuntimeError(self.bridge.not_open_message())
         request = _fill(self.srv.Request, self.paths, args)
+        sent(self, "call", self.service, args)
         seen_server = client.service_is_ready()
         future = client.call_async(request)
         settled = threading.Lock()  # the reply and the timeout race: the first one wins
@@ -413,7 +422,11 @@ class GoalBinding(Binding):
         _arg_count(self.name, self.paths, args)
         client, tracker = self.client, self.bridge.tracker
         if client is None or tracker is None:
+            if self.bridge.replayed is not None:  # a replay: its answers are the recording's input
+                _fill(self.type.Goal, self.paths, args)
+                return replayed(self, "goal", self.server, args)
             raise RuntimeError(self.bridge.not_open_message())
+        sent(self, "goal", self.server, args)
         record = GoalRecord(self.name, args, tracker.owners_now())
         tracker.add(record)
         events = self.events

@@ -43,6 +43,7 @@ from .clock import SimClock
 from .errors import Ros2DeclarationError, caller_span
 from .goals import GoalTracker
 from .node import NodeRuntime, ros_available
+from .replay import attach_replayed, replay_outputs
 
 __all__ = ["RosBridge", "RosAction"]
 
@@ -129,6 +130,8 @@ class RosBridge:
         self.use_sim_time = bool(use_sim_time)
         self.virtual_time = bool(virtual_time or lockstep)
         self.lockstep = bool(lockstep)
+        self.replayed: Any = None  # a replay's RecordedOutputs: no node opens (ros2/replay.py)
+        self._refused: Any = None  # the engine whose virtual clock was refused (said once)
         self._held: list = []  # (declaration order, reading), with lockstep
         self._held_changed = threading.Condition()
         self.span = span
@@ -387,13 +390,21 @@ class RosBridge:
             if self.engine is not None and self.engine is not engine:
                 raise RuntimeError(f"the ROS 2 node {self.node_name} already runs for another engine")
             self._users += 1
-            if self.runtime is not None:
+            if self.runtime is not None or self.replayed is not None:
+                return
+            outputs = replay_outputs(engine)
+            if outputs is not None:  # a replay: no node, no graph; the recording answers (ros2/replay.py)
+                attach_replayed(self, engine, outputs)
                 return
             if engine.clock.virtual and not self.virtual_time:
                 self._users -= 1
-                raise RuntimeError("a ROS 2 program runs on real time, but this engine's clock is virtual "
-                                   "(option virtual_time); drop it, or use RosBridge(use_sim_time=True) for a "
-                                   "simulator's /clock")
+                if self._refused is engine:
+                    return  # said once, at the line (each hook of the node's would say it again)
+                self._refused = engine
+                raise Ros2DeclarationError(
+                    "a ROS 2 program runs on real time, but this engine's clock is virtual (option virtual_time)",
+                    self.span, "drop it, or follow a simulator's /clock (`option use_sim_time = True`); "
+                    "`--replay` runs a recorded ROS 2 run on virtual time without a node", "ros2")
             self.engine = engine
             runtime = NodeRuntime(self.node_name, self.namespace, use_sim_time=self.use_sim_time)
             runtime.on_spin_error = self._spin_error
@@ -450,7 +461,7 @@ class RosBridge:
         """Cancel active goals (waiting briefly for the servers to hear it), then close the node."""
         with self._lock:
             runtime, tracker = self.runtime, self.tracker
-            self.runtime = self.tracker = None
+            self.runtime = self.tracker = self.replayed = None
             if tracker is not None:
                 tracker.unobserve()
                 records = tracker.cancel_all("the program stops")

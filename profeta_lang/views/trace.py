@@ -136,6 +136,9 @@ def event_record(ev: TraceEvent) -> dict[str, Any]:
             rec["accepted"] = bool(d.get("accepted", True))
         else:
             rec["delivered"] = bool(d.get("delivered", True))
+    elif k is TraceKind.OUTPUT:
+        args = tuple(d.get("args", ()))
+        rec.update({"via": d.get("via"), "op": d.get("op"), "to": d.get("to"), "action": str(ir.Atom(d.get("name", "?"), args))})
     elif k is TraceKind.SENSOR:
         rec["sensor"] = d.get("sensor")
         rec["changes"] = _change_texts(d.get("result"))
@@ -255,6 +258,8 @@ def text_lines(rec: dict[str, Any]) -> list[str]:
         return [_line("warn", f"{rec['at'] or '?'}: {rec['message']}")]
     if k == "halt":
         return [_line("halt", "")]
+    if k == "output":
+        return [_line("out", f"{rec['via']} {rec['op']} {rec['to']} {rec['action']}")]
     return []
 
 
