@@ -395,6 +395,7 @@ class RosBridge:
             outputs = replay_outputs(engine)
             if outputs is not None:  # a replay: no node, no graph; the recording answers (ros2/replay.py)
                 attach_replayed(self, engine, outputs)
+                _ATTACHED[engine] = self  # RosBridge.of(engine) finds it, as in the recorded run
                 return
             if engine.clock.virtual and not self.virtual_time:
                 self._users -= 1

@@ -32,11 +32,8 @@ def replay_outputs(engine: Any) -> Any:
 
 def attach_replayed(bridge: Any, engine: Any, outputs: Any) -> None:
     """Attach ``bridge`` to a replaying ``engine`` without a node (called by ``RosBridge.attach``, under its lock)."""
-    from .bridge import _ATTACHED
-
     bridge.engine = engine
     bridge.replayed = outputs
-    _ATTACHED[engine] = bridge  # RosBridge.of(engine) finds it, as in the recorded run
 
 
 def sent(binding: Any, op: str, to: str, args: tuple) -> None:
