@@ -69,8 +69,10 @@ def test_r37_the_forklift_over_ros2_stops_its_robot_on_sigint():
     agent = subprocess.Popen([sys.executable, str(ROOT / "programs" / "ros2" / "forklift_agent.py"), "--verbose"],
                              env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        for line in agent.stderr:  # the trace: the first route is sent, the robot drives
-            if line.strip().startswith("step  dijkstra_move_to"):
+        routed = False
+        for line in agent.stderr:  # the trace: the first route was sent (a cycle after its step), the robot drives
+            routed = routed or line.strip().startswith("step  dijkstra_move_to")
+            if routed and line.startswith("cycle "):
                 break
         agent.send_signal(signal.SIGINT)
         _, agent_err = agent.communicate(timeout=60)
