@@ -162,6 +162,8 @@ def test_r37_check_fmt_and_the_language_server_accept_stop_plans(tmp_path, capsy
     assert compile_text(text, "s.pfa").diagnostics == []
     assert main(["check", str(path)]) == 0
     assert main(["fmt", "--check", str(path)]) == 0
+    # Stop plans alone are a library to include (programs/ros2/forklift_stop.pfa), not a program with no input.
+    assert compile_text('+stopping("Why") >> [ show_line("Why") ]\n', "only.pfa").diagnostics == []
     capsys.readouterr()
     wrong = 'option stop_time_limit = "soon"\n+stopping() >> [ show_line("x") ]\n'
     errors = [d.message for d in compile_text(wrong, "w.pfa").diagnostics if d.severity.value == "error"]

@@ -6,7 +6,8 @@
 It reads ``programs/forklift.pfa`` and runs its plans as they are written
 there; only the lines that plug the in-process world in (``from warehouse
 import *`` and the ``sensor`` lines) are swapped for ``include
-"ros2/forklift_ros2.pfa"``, the ROS 2 bindings, on the same line numbers.
+"ros2/forklift_ros2.pfa"``, the ROS 2 bindings, and ``include
+"ros2/forklift_stop.pfa"``, the stop plan (R37), on the same line numbers.
 Then it is ``profeta run`` (Ctrl-C, SIGTERM, ``--timeout``, ``--trace`` work
 as usual) on ``programs/forklift.pfa`` with the swapped text in place of the
 file's (``profeta_lang.cli.main(sources=...)``): no copy is written, and
@@ -25,6 +26,9 @@ HERE = Path(__file__).resolve().parent
 PROGRAM = HERE.parent / "forklift.pfa"
 INCLUDE = f'include "{HERE.name}/forklift_ros2.pfa"'  # from programs/, where forklift.pfa is
 
+#: The stop plan (R37): in the first `sensor` line's place, so that Program 1's plans stay as written.
+STOP = f'include "{HERE.name}/forklift_stop.pfa"'
+
 _SWAPS = [
     (re.compile(r"^from warehouse import \*\s*$"), INCLUDE),
     (re.compile(r"^sensor \w+\(\)\s*$"), ""),
@@ -37,6 +41,8 @@ def ros_program(text: str) -> str:
     for line in text.splitlines():
         for pattern, replacement in _SWAPS:
             if pattern.match(line):
+                if replacement == "" and STOP not in out:
+                    replacement = STOP
                 line, swapped = replacement, swapped + 1
                 break
         out.append(line)

@@ -70,6 +70,8 @@ def _check_has_input(program: ir.Program, plans: tuple, out: list) -> None:
 
     Accepted messages and plans on peers joining or leaving are input too (R23).
     """
+    # Stop plans (R37) run when a program stops, not while it runs: a file with only those is a library too.
+    plans = tuple(p for p in plans if not (p.trigger.atom.name == "stopping" and p.trigger.kind is ir.TriggerKind.ADD))
     if program.setup or not plans:
         return  # no plans: a library of declarations and groups (an empty file: the reader says so)
     if any(p.trigger.atom.name == "peer" and p.trigger.kind in (ir.TriggerKind.ADD, ir.TriggerKind.DEL) for p in plans):
