@@ -204,3 +204,14 @@ def test_r37_profeta_run_says_why_and_cuts_a_blocking_stop_plan_at_the_limit(tmp
         assert proc.returncode == status, err
         assert out.splitlines() == [f"stopping: {why}"]  # "never": the wait was interrupted at the limit
         assert "the stop plans ran past the stop time limit (0.5 s)" in err and "Traceback" not in err
+
+
+def test_r37_each_agent_of_a_system_runs_its_stop_plans(tmp_path, capsys):
+    for name, body in (("a", 'show_line("a works"), halt()'), ("b", 'show_line("b works")')):
+        (tmp_path / f"{name}.pfa").write_text(f'goal main/0\nmain() >> [ {body} ]\n'
+                                              f'+stopping("W") >> [ show_line("{name} stops:", "W") ]\n'
+                                              'achieve main()\n', encoding="utf-8")
+    assert main(["run", "-q", "--virtual-time", str(tmp_path / "a.pfa"), str(tmp_path / "b.pfa")]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    # a halts (its stop plan runs at once, in the round), b stops when the run ends.
+    assert lines == ["[a] a works", "[a] a stops: halt", "[b] b works", "[b] b stops: end"]

@@ -207,10 +207,10 @@ class System:
             self._wake.wait(left)
             self._wake.clear()
 
-    def shutdown(self) -> None:
-        """Shut every agent down (their stop() hooks, R20)."""
+    def shutdown(self, reason: str | None = None) -> None:
+        """Shut every agent down (their stop plans with ``stopping(reason)``, R37, and stop() hooks, R20)."""
         for a in self.agents:
-            a.shutdown()
+            a.shutdown(reason)
         for member in self.members:
             member.shutdown()
 

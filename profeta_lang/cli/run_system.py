@@ -157,7 +157,7 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
                                          wall_timeout=limits["wall_timeout"])
             finally:
                 signals.disarm()
-                system.shutdown()
+                system.shutdown(signals.reason())
         code = _exit_code(outcome, system, limits["max_cycles"], signals)
         if tools is not None:  # the .asl side's recording ends with the run's outcome and exit status
             tools.finish(outcome.value, code)
@@ -269,7 +269,7 @@ def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, 
                                  stop_when_idle=args.until_idle)
         finally:
             signals.disarm()
-            system.shutdown()
+            system.shutdown(signals.reason())
     code = signal_exit(signals)
     if code is None:
         code = system.exit_status()

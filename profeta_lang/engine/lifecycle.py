@@ -93,7 +93,7 @@ class Hooks:
         """
         if self._started and not self._stop_plans_ran:
             try:
-                run_stop_plans(self, reason or stop_reason(self._last_outcome))
+                run_stop_plans(self, reason or ("halt" if self._halted else stop_reason(self._last_outcome)))
             finally:
                 self._stop_plans_ran = False
         self._stop_threads()
