@@ -81,13 +81,15 @@ class Recording:
     """What was odd but not fatal, as ``FILE[:LINE]: ...`` sentences (``profeta run`` prints them)."""
     sent: Mapping[int, list[tuple]] = dataclasses.field(default_factory=dict)
     """The messages the agent sent, by cycle: ``(Message, delivered)`` (R23); a replay checks its own against them."""
+    outputs: Mapping[int, list[tuple]] = dataclasses.field(default_factory=dict)
+    """What else it sent out, by cycle: ``(via, op, to, name, args)`` (a ROS 2 publish, call or goal); checked too."""
     window: Any = dataclasses.field(default=None, repr=False, compare=False)
     """Reads the cycles as they are asked for (the tables above read through it); None: all held."""
 
     @property
     def held(self) -> int:
-        """How many recorded items (cycle times, inputs, readings, sent messages) are held in memory now."""
-        return self.window.held if self.window is not None else _count(self.times, self.inputs, self.readings, self.sent)
+        """How many recorded items (cycle times, inputs, readings, sent messages and outputs) are held in memory now."""
+        return self.window.held if self.window is not None else _count(self.times, self.inputs, self.readings, self.sent, self.outputs)
 
     @property
     def most_held(self) -> int:
@@ -108,6 +110,7 @@ class _Loader:
         self.times: dict[int, float] = {}
         self.inputs: dict[int, list[tuple]] = {}
         self.sent: dict[int, list[tuple]] = {}
+        self.outputs: dict[int, list[tuple]] = {}
         self.readings: dict[int, list[tuple]] = {}
         self.cycle = 0  # the cycle the lines are at
         self.time = -math.inf
@@ -121,7 +124,7 @@ class _Loader:
 
     @property
     def tables(self) -> tuple[dict, ...]:
-        return self.times, self.inputs, self.readings, self.sent
+        return self.times, self.inputs, self.readings, self.sent, self.outputs
 
     def forget_before(self, cycle: int) -> None:
         """Let go of what was read for the cycles before ``cycle``."""
@@ -171,7 +174,7 @@ class _Loader:
         self.cycle_lines += 1
         if self.cycle_lines > MAX_CYCLE_LINES:
             raise _Bad(f"cycle {c} has more than {MAX_CYCLE_LINES:,} lines: more than a replay holds at once")
-        if not ("input" in obj or "sensor" in obj or "unrecorded" in obj or "sent" in obj):
+        if not ("input" in obj or "sensor" in obj or "unrecorded" in obj or "sent" in obj or "out" in obj):
             raise _Bad('a line of no known kind: besides "c" it needs "t" (a cycle begins), "input", "sensor" '
                        'or "unrecorded"')
         if c != self.cycle:
@@ -184,6 +187,10 @@ class _Loader:
             if type(delivered) is not bool:
                 raise _Bad(f'"delivered" must be true or false, not {_what(delivered)}')
             self.sent.setdefault(c, []).append((_message(obj["sent"]), delivered))
+        elif "out" in obj:
+            self.outputs.setdefault(c, []).append((_name(obj.get("via"), "via"), _name(obj["out"], "out"),
+                                                   _name(obj.get("to"), "to"), _name(obj.get("name")),
+                                                   _args(obj.get("args"))))
         elif "sensor" in obj:
             _name(obj["sensor"], "sensor")
             self.readings.setdefault(c, []).extend(_read_changes(obj.get("changes")))
@@ -237,7 +244,7 @@ class _Loader:
             # The last cycle's lines may be missing (readings, input): leave it out rather
             # than replay a cycle that did not happen that way.
             last = max(self.cycle - 1, 0)
-            for table in (self.times, self.inputs, self.readings, self.sent):
+            for table in (self.times, self.inputs, self.readings, self.sent, self.outputs):
                 table.pop(self.cycle, None)
             left_out = f"; cycle {self.cycle}, the last, may be incomplete and is not replayed" if self.cycle else ""
             self.warnings.append(f"{self.path}: the recording is cut short ({cut or 'it has no end line'}): "
@@ -248,10 +255,10 @@ class _Loader:
                                  "nothing is missing")
         if not self.stream:  # read once only (a pipe): what was kept is all of it
             return Recording(self.header, self.times, self.inputs, self.readings, last, self.unrecorded,
-                             self.outcome, truncated, self.warnings, self.sent)
+                             self.outcome, truncated, self.warnings, self.sent, self.outputs)
         window = _Window(self.path, last)
         return Recording(self.header, _Table(window, 0), _Table(window, 1), _Table(window, 2), last, self.unrecorded,
-                         self.outcome, truncated, self.warnings, _Table(window, 3), window)
+                         self.outcome, truncated, self.warnings, _Table(window, 3), _Table(window, 4), window)
 
 
 class _Window:
@@ -277,7 +284,7 @@ class _Window:
         return _count(*self.loader.tables) if self.loader is not None else 0
 
     def table(self, which: int, cycle: int) -> dict:
-        """The table ``which`` (times, inputs, readings, sent) with cycle ``cycle`` read whole."""
+        """The table ``which`` (times, inputs, readings, sent, outputs) with cycle ``cycle`` read whole."""
         if self.loader is None or cycle < self.first:
             self._restart()
         loader = self.loader
@@ -313,7 +320,7 @@ def _stamp(path: str) -> tuple | None:
 
 
 class _Table(Mapping):
-    """One of a recording's tables by cycle (times, inputs, readings, sent), read through its :class:`_Window`."""
+    """One of a recording's tables by cycle (times, inputs, readings, sent, outputs), read through its :class:`_Window`."""
 
     def __init__(self, window: _Window, which: int):
         self._window, self._which = window, which

@@ -28,7 +28,9 @@ from ..core.faults import describe
 from . import messages
 from .errors import Ros2DeclarationError
 from .goals import GoalRecord
-from .qos import check_qos, describe_qos, make_profile
+from .qos import check_qos, incompatible_qos_events, make_profile
+from .replay import replayed
+from .replay import sent as note_output  # (`sent` names the futures below)
 from .startup import publish, when_ready
 
 __all__ = ["TopicBinding", "PublishBinding", "ServiceBinding", "GoalBinding", "BELIEF_KINDS", "check_seconds"]
@@ -138,28 +140,7 @@ class Binding:
 
     def qos_events(self, role: str, topic: str, settings: dict) -> Any:
         """Event callbacks that turn an incompatible-QoS notice into a user warning (once)."""
-        from rclpy.event_handler import (
-            PublisherEventCallbacks,
-            SubscriptionEventCallbacks,
-        )
-
-        told = []
-
-        def incompatible(info: Any) -> None:
-            if told:
-                return
-            told.append(True)
-            policy = getattr(getattr(info, "last_policy_kind", None), "name", "a QoS policy")
-            other = "subscriber" if role == "publisher" else "publisher"
-            self.report(Severity.WARNING,
-                        f"topic {topic}: a {other} with incompatible QoS ({policy}) was found; the two exchange "
-                        f"nothing. This {role}: {describe_qos(settings)}",
-                        "make both ends use the same preset (a best-effort publisher cannot feed a reliable "
-                        "subscriber; transient local needs a transient-local publisher)")
-
-        if role == "publisher":
-            return PublisherEventCallbacks(incompatible_qos=incompatible)
-        return SubscriptionEventCallbacks(incompatible_qos=incompatible)
+        return incompatible_qos_events(role, topic, settings, lambda text, hint: self.report(Severity.WARNING, text, hint))
 
     def fail_async(self, args: tuple, error: str) -> None:
         """The outcome of a request failed: ``action_failed(Name, Args, Error)``, as R19 has it."""
@@ -314,8 +295,12 @@ class PublishBinding(Binding):
         _arg_count(self.name, self.paths, args)
         publisher = self.publisher
         if publisher is None:
+            if self.bridge.replayed is not None:  # a replay (ros2/replay.py): built and checked, not sent
+                _fill(self.cls, self.paths, args)
+                return replayed(self, "publish", self.topic, args)
             raise RuntimeError(self.bridge.not_open_message())
         publish(self, publisher, _fill(self.cls, self.paths, args))  # held until matched, at start-up
+        note_output(self, "publish", self.topic, args)
 
 
 class ServiceBinding(Binding):
@@ -346,8 +331,12 @@ class ServiceBinding(Binding):
         _arg_count(self.name, self.paths, args)
         client = self.client
         if client is None:
+            if self.bridge.replayed is not None:  # a replay: the reply is the recording's input
+                _fill(self.srv.Request, self.paths, args)
+                return replayed(self, "call", self.service, args)
             raise RuntimeError(self.bridge.not_open_message())
         request = _fill(self.srv.Request, self.paths, args)
+        note_output(self, "call", self.service, args)
         sent: list = []  # the request's future, once the server is there (startup.py)
         settled = threading.Lock()  # the reply and the timeout race: the first one wins
 
@@ -420,7 +409,11 @@ class GoalBinding(Binding):
         _arg_count(self.name, self.paths, args)
         client, tracker = self.client, self.bridge.tracker
         if client is None or tracker is None:
+            if self.bridge.replayed is not None:  # a replay: its answers are the recording's input
+                _fill(self.type.Goal, self.paths, args)
+                return replayed(self, "goal", self.server, args)
             raise RuntimeError(self.bridge.not_open_message())
+        note_output(self, "goal", self.server, args)
         record = GoalRecord(self.name, args, tracker.owners_now())
         tracker.add(record)
         events = self.events

@@ -91,3 +91,26 @@ def describe_qos(settings: dict[str, Any]) -> str:
     """``reliable, transient_local, keep_last 1``: how a warning names a QoS."""
     history = settings["history"] + (f" {settings['depth']}" if settings["history"] == "keep_last" else "")
     return f"{settings['reliability']}, {settings['durability']}, {history}"
+
+
+def incompatible_qos_events(role: str, topic: str, settings: dict[str, Any], warn: Any) -> Any:
+    """rclpy event callbacks for a ``role`` ("publisher" or "subscriber") of ``topic`` that call
+    ``warn(text, hint)`` once when an end with incompatible QoS is found."""
+    from rclpy.event_handler import PublisherEventCallbacks, SubscriptionEventCallbacks
+
+    told = []
+
+    def incompatible(info: Any) -> None:
+        if told:
+            return
+        told.append(True)
+        policy = getattr(getattr(info, "last_policy_kind", None), "name", "a QoS policy")
+        other = "subscriber" if role == "publisher" else "publisher"
+        warn(f"topic {topic}: a {other} with incompatible QoS ({policy}) was found; the two exchange "
+             f"nothing. This {role}: {describe_qos(settings)}",
+             "make both ends use the same preset (a best-effort publisher cannot feed a reliable "
+             "subscriber; transient local needs a transient-local publisher)")
+
+    if role == "publisher":
+        return PublisherEventCallbacks(incompatible_qos=incompatible)
+    return SubscriptionEventCallbacks(incompatible_qos=incompatible)
