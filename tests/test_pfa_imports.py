@@ -75,3 +75,31 @@ def test_a_declaration_a_module_refuses_is_reported_at_the_users_line(tmp_path):
     assert errors[0].message == "unknown message type"
     assert "the module is imported at" in errors[0].hint and "p.pfa:1" in errors[0].hint
     assert main(["check", "--import", str(tmp_path / "p.pfa")]) == 1
+
+
+def test_load_program_and_compile_file_take_a_path_object(tmp_path, capsys):
+    """``profeta.path()`` of the pytest plugin gives a Path: the loaders take one as they take a str."""
+    from pathlib import Path
+
+    from profeta_lang.core.errors import SemanticError
+    from profeta_lang.pfa import compile_file
+
+    path = _program(tmp_path / "one", "first")
+    try:
+        engine = Engine(VirtualClock(), reporter=lambda d: None)
+        engine.load(load_program(Path(path)))
+        engine.run(stop_when_idle=True)
+        assert capsys.readouterr().out == "report first guard\n"
+        assert compile_file(Path(path)).program is not None
+        bad = tmp_path / "bad.pfa"
+        bad.write_text("achieve nowhere()\n")
+        try:
+            load_program(Path(bad))
+        except SemanticError as error:
+            assert error.span.file == str(bad)
+        else:
+            raise AssertionError("an undeclared goal loaded")
+    finally:
+        sys.modules.pop("pfa_helpers_same_name", None)
+        while str(tmp_path / "one") in sys.path:
+            sys.path.remove(str(tmp_path / "one"))

@@ -14,6 +14,8 @@ embedded Python), the bridges whose ``.pfa`` lines it compiles
 
 from __future__ import annotations
 
+import os
+
 from .._moved import attribute as _moved_attribute
 from ..core.errors import ProfetaSyntaxError, SemanticError, Severity
 from ..core.ir import Program
@@ -24,8 +26,8 @@ from .syntax.parser import parse
 __all__ = ["Compiled", "compile_file", "compile_text", "load_program", "parse", "grammar_path", "stdlib_dir"]
 
 
-def load_program(path: str, text: str | None = None) -> Program:
-    """Compile ``path`` and return its program; raise the first error (syntax or semantic)."""
+def load_program(path: str | os.PathLike[str], text: str | None = None) -> Program:
+    """Compile ``path`` (a str or a :class:`pathlib.Path`) and return its program; raise the first error (syntax or semantic)."""
     result = compile_file(path, text)
     if result.program is None:
         first = next(d for d in result.diagnostics if d.severity is Severity.ERROR)

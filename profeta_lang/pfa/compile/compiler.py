@@ -17,6 +17,7 @@ all. Nothing here raises for a user mistake.
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 from ...core import ir
@@ -118,9 +119,11 @@ class Compiler(Loader, Expander, Declarations, PlanCompiler, ContextCompiler, Ru
 
 
 def compile_file(
-    path: str, text: str | None = None, *, run_imports: bool = True, overrides: dict[str, str] | None = None
+    path: str | os.PathLike[str], text: str | None = None, *, run_imports: bool = True, overrides: dict[str, str] | None = None
 ) -> Compiled:
     """Compile the program whose root file is ``path`` (``text`` replaces its content when given).
+
+    ``path`` is a str or a :class:`pathlib.Path`; diagnostics name it as given.
 
     ``run_imports=False`` reads the Python modules the files name without
     running them (:mod:`..analysis.pystatic`), and decides ``if`` conditions only when
@@ -130,7 +133,8 @@ def compile_file(
     The cyclic garbage collector is paused meanwhile (:mod:`profeta_lang.core.gcpause`).
     """
     with gc_paused():
-        return _compile(path, text, run_imports, overrides)
+        # Everything below reads paths as str (spans, the include resolver).
+        return _compile(os.fspath(path), text, run_imports, overrides)
 
 
 def _compile(path: str, text: str | None, run_imports: bool, overrides: dict[str, str] | None) -> Compiled:
