@@ -143,7 +143,7 @@ def test_a_failing_vacuum_is_handled_by_the_failure_plan(profeta):
     assert run.failed_goals() == ['scrub("kitchen")', 'clean("office")']
     assert run.chose('-scrub("R")') and "skipping kitchen" in run.output
     assert run.exit_status == 1  # the kitchen is still dirty
-    assert "vacuum() failed: fault injected by the test at t=17.000" in run.errors
+    assert 'vacuum("kitchen") failed: fault injected by the test at t=17.000' in run.errors
 
 
 def test_a_raising_sensor_is_reported_and_the_robot_goes_on(profeta):

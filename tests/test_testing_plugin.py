@@ -7,6 +7,7 @@ import sys
 import pytest
 
 from profeta_lang import Engine, Goal, RunResult, VirtualClock, defining, show_line
+from profeta_lang.core.report import render
 from profeta_lang.testing import (
     ScriptError,
     action,
@@ -217,3 +218,39 @@ def test_a_program_built_in_python_runs_like_a_pfa_one():
     run = run_program(collector.program(), virtual=True, script=["at 2: +bell(1)", "at 4.5: +bell(2)"])
     assert [(a.time, str(a)) for a in run.actions()] == [(2.0, 'show_line("ring", 1)'), (4.5, 'show_line("ring", 2)')]
     assert run.output == "ring 1\nring 2\n" and run.outcome is RunResult.IDLE
+
+
+ROBOT = """\
+from robot_acts import go_to
+option virtual_time = True
+goal patrol/1
+
+patrol("C") >> [ go_to("C") ]
+-patrol("C") >> [ show_line("gave up", "C") ]
+
+achieve patrol("c8")
+"""
+
+
+def test_errors_are_a_list_of_diagnostics_that_still_reads_as_the_old_text(tmp_path, monkeypatch):
+    (tmp_path / "robot_acts.py").write_text(
+        "from profeta_lang import Action\n\nclass go_to(Action):\n    def execute(self):\n        pass\n",
+        encoding="utf-8")
+    (tmp_path / "robot.pfa").write_text(ROBOT, encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    from profeta_lang.testing import fail_action
+
+    run = run_program("robot.pfa", faults=[fail_action("go_to", error="blocked")])
+    assert len(run.errors) == 1 and [e.severity for e in run.errors] == ["error"]
+    error = run.errors[0]
+    # the action's arguments stay in the message, as the plan called it
+    assert error.message.startswith('go_to("c8") failed: blocked')
+    assert error.at == "robot.pfa:5" and error.plan == 'patrol("C")'
+    # the old uses: a substring test, and str() is every diagnostic rendered as `profeta run` prints them
+    assert 'go_to("c8") failed: blocked' in run.errors
+    assert str(run.errors) == "".join(render(d) + "\n" for d in run.diagnostics)
+    assert str(error) == render(run.diagnostics[0])
+    assert "no such text" not in run.errors
+    clean = run_program("robot.pfa")
+    assert clean.errors == [] and str(clean.errors) == ""

@@ -17,6 +17,7 @@ from typing import Any, Callable
 
 from ..core import ir
 from ..core.errors import PlanFailure
+from ..core.terms import format_term
 from .script import ScriptError, scripted
 
 __all__ = ["InjectedFault", "Fault", "fail_action", "raise_in_sensor", "prepare"]
@@ -50,13 +51,14 @@ class Fault:
         self.fired.append(now)
         return True
 
-    def exception(self, now: float) -> BaseException:
-        """The exception to raise at ``now``."""
+    def exception(self, now: float, args: tuple = ()) -> BaseException:
+        """The exception to raise at ``now`` (for an action called with ``args``)."""
         if isinstance(self.error, BaseException):
             return self.error
         text = self.error or f"fault injected by the test at t={now:.3f}"
         if self.kind == "action":
-            return PlanFailure(f"{self.target}() failed: {text}")
+            # the call as the plan made it, go_to("c8"): which call failed is what a test reads
+            return PlanFailure(f"{self.target}({', '.join(format_term(a) for a in args)}) failed: {text}")
         return InjectedFault(text)
 
     def __str__(self) -> str:
@@ -82,7 +84,7 @@ def _faulty_action(impl: type, fault: Fault) -> type:
     def execute(self: Any) -> Any:
         now = self.engine.clock.now()
         if fault.due(now):
-            raise fault.exception(now)
+            raise fault.exception(now, tuple(self.args))
         return impl.execute(self)
 
     return type(impl.__name__, (impl,), {"execute": execute, "__module__": impl.__module__, "__doc__": impl.__doc__})

@@ -184,8 +184,11 @@ class TraceLog:
         self._text = TextTrace(self.lines.append) if self.text else None
         self._cwd = os.getcwd()  # paths are shown from where the run started
         self._files: dict[str, str] = {}
+        # (message, span) of a failure -> the head of the plan whose step failed, for Run.errors
+        # (not the diagnostic itself: the one delivered is a copy once a -g plan handles it).
+        self.failed_plans: dict[tuple[str, Any], str] = {}
 
-    def _where(self, span: ir.Span | None) -> str | None:
+    def where(self, span: ir.Span | None) -> str | None:
         """``file:line`` of ``span``."""
         if span is None:
             return None
@@ -204,7 +207,7 @@ class TraceLog:
             if isinstance(step, ir.ActionCall):
                 plan = d.get("plan")
                 self.actions.append(ActionCall(step.atom.name, _step_args(step, d.get("bindings") or {}), ev.time,
-                                               ev.cycle, self._where(ir.step_span(step)), str(plan.trigger) if plan else ""))
+                                               ev.cycle, self.where(ir.step_span(step)), str(plan.trigger) if plan else ""))
         elif k is TraceKind.BELIEF_ADDED:
             self.changes.append((ev.time, "+", d["fact"]))
         elif k is TraceKind.BELIEF_REPLACED:
@@ -214,7 +217,7 @@ class TraceLog:
         elif k is TraceKind.PLAN:
             plan: ir.Plan = d["plan"]
             bindings = {n: v for n, v in (d.get("bindings") or {}).items() if not n.startswith("_")}
-            self.plans.append(PlanChoice(plan_text(plan), self._where(plan.span), plan.stage, str(d.get("event")),
+            self.plans.append(PlanChoice(plan_text(plan), self.where(plan.span), plan.stage, str(d.get("event")),
                                          bindings, ev.time, ev.cycle))
         elif k is TraceKind.STAGE:
             self.stages.append(StageChange(d.get("old"), d.get("new"), ev.time, ev.cycle))
@@ -222,7 +225,9 @@ class TraceLog:
             diag = d.get("diagnostic")
             span = getattr(diag, "span", None)
             goal = d.get("goal")
-            at = f"{self._where(span)}:{span.column}" if span is not None else None
+            if d.get("plan") is not None and diag is not None:
+                self.failed_plans[(diag.message, diag.span)] = plan_text(d["plan"])
+            at = f"{self.where(span)}:{span.column}" if span is not None else None
             rec = Failure(getattr(diag, "message", str(diag)), at,
                           str(ir.Atom(*goal)) if goal else None, ev.time, ev.cycle)
             (self.failures if k is TraceKind.FAILURE else self.warnings).append(rec)

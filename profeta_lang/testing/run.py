@@ -35,6 +35,7 @@ from .record import (
     TraceLog,
     plan_matches,
 )
+from .reported import Errors, reported
 from .script import Input, ScriptError, parse_script
 
 __all__ = ["LoadError", "Run", "run_program", "watch", "DEFAULT_WALL_TIMEOUT"]
@@ -91,9 +92,14 @@ class Run:
         return self.engine.clock.now()
 
     @property
-    def errors(self) -> str:
-        """Every diagnostic rendered as ``profeta run`` prints them on stderr."""
-        return "".join(render(d) + "\n" for d in self.diagnostics)
+    def errors(self) -> Errors:
+        """Every diagnostic reported, as a list of :class:`~profeta_lang.testing.reported.Reported`.
+
+        Each has its ``message``, ``at`` (``file:line``) and ``plan``; ``str(run.errors)`` is
+        every diagnostic rendered as ``profeta run`` prints them on stderr, and
+        ``"words" in run.errors`` looks in that text.
+        """
+        return reported(self.diagnostics, self.log.where, self.log.failed_plans)
 
     # ------------------------------------------------------------ what happened
 
