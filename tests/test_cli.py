@@ -155,3 +155,21 @@ def test_ctrl_c_stops_cleanly(tmp_path):
 def test_run_halt_status(tmp_path, capsys):
     path = _write(tmp_path, "goal g/0\ng() >> [ halt(7) ]\nachieve g()\n")
     assert main(["run", path]) == 7
+
+
+def test_fmt_diff_shows_what_would_change_and_writes_nothing(tmp_path, capsys):
+    text = 'goal g/0\ng()>>[show_line( 1 )]\n'
+    path = _write(tmp_path, text)
+    assert main(["fmt", "--diff", path]) == EXIT_FINDINGS
+    assert Path(path).read_text() == text
+    out = capsys.readouterr().out
+    assert out.splitlines() == [
+        f"--- {path}", f"+++ {path} (formatted)", "@@ -1,2 +1,2 @@", " goal g/0",
+        "-g()>>[show_line( 1 )]", "+g() >> [ show_line(1) ]",
+    ]
+    assert main(["fmt", "--check", "--diff", path]) == EXIT_FINDINGS
+    assert capsys.readouterr().out == out
+    assert main(["fmt", path]) == EXIT_OK
+    capsys.readouterr()
+    assert main(["fmt", "--diff", path]) == EXIT_OK
+    assert capsys.readouterr().out == ""

@@ -179,3 +179,15 @@ def test_fmt_wraps_a_long_rule_and_a_long_context_before_each_and_and_or():
     path = DATA / "examples" / "fmt.pfa"
     before, after = compile_text(text, str(path)).program, compile_text(out, str(path)).program
     assert after.plans == before.plans and after.rules == before.rules
+
+
+def test_fmt_writes_name_slash_n_in_accept_lines_as_declarations_do():
+    src = ('goal g/0\nbelief fetched/2\n'
+           'accept tell fetched / 2, untell fetched/2 from "r2"\naccept achieve g / 0\n'
+           'g() / fetched("A", "B") >> [ show_line("A") ]\n')
+    out, diags = format_text(src)
+    assert diags == []
+    assert out == ('goal g/0\nbelief fetched/2\n'
+                   'accept tell fetched/2, untell fetched/2 from "r2"\naccept achieve g/0\n'
+                   'g() / fetched("A", "B") >> [ show_line("A") ]\n')
+    assert format_text(out)[0] == out

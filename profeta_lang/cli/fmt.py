@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import difflib
 import sys
 from pathlib import Path
 
@@ -17,6 +18,8 @@ __all__ = ["cmd_fmt"]
 def _configure_fmt(p: argparse.ArgumentParser) -> None:
     p.add_argument("files", nargs="+", metavar="FILE", help=".pfa files to format in place")
     p.add_argument("--check", action="store_true", help="only report the files that would change (exit 1)")
+    p.add_argument("--diff", action="store_true",
+                   help="as --check, showing each change as a unified diff instead of the file's name")
 
 
 @command("fmt", "rewrite .pfa files in canonical layout", _configure_fmt)
@@ -44,10 +47,21 @@ def cmd_fmt(args: argparse.Namespace) -> int:
             continue
         if formatted == text:
             continue
-        if args.check:
+        if args.diff:
+            sys.stdout.writelines(_diff(path, text, formatted))
+            status = status or EXIT_FINDINGS
+        elif args.check:
             sys.stdout.write(f"{path}: would be reformatted\n")
             status = status or EXIT_FINDINGS
         else:
             Path(path).write_text(bom + formatted, encoding="utf-8")  # a BOM the file had stays
             sys.stdout.write(f"{path}: reformatted\n")
     return status
+
+
+def _diff(path: str, text: str, formatted: str) -> list[str]:
+    """What formatting would change in ``path``, as a unified diff (every line ending in a newline)."""
+    lines = difflib.unified_diff(text.splitlines(keepends=True), formatted.splitlines(keepends=True),
+                                 f"{path}", f"{path} (formatted)")
+    # A last line without its newline would run into the next file's header.
+    return [line if line.endswith("\n") else line + "\n" for line in lines]

@@ -10,7 +10,7 @@ The layout:
   :data:`CONTEXT_INDENT`; a rule that long is wrapped so after its ``:-``;
 * single spaces around ``/``, ``&``, ``|``, ``:-``, ``>>`` and ``=``, after
   ``,`` and after ``not``; none inside ``( )``; every list is written like a body, ``[ a(), b() ]``
-  (``[]`` when empty), as in the paper; ``name/N`` in declarations;
+  (``[]`` when empty), as in the paper; ``name/N`` in declarations and ``accept`` lines;
 * strings, numbers, guards and ``if`` conditions are kept as written;
 * comments are kept (a comment inside a broken statement moves above it),
   runs of blank lines become one, and the blank line after a header
@@ -53,7 +53,8 @@ _TOKEN = re.compile(
     re.VERBOSE | re.DOTALL,
 )
 
-_DECL = {"belief", "singleton", "reactor", "goal", "action"}
+#: Lines whose ``/`` is only ever ``name/N``: declarations, and ``accept`` lines, which name declared entities.
+_DECL = {"belief", "singleton", "reactor", "goal", "action", "accept"}
 
 Tok = tuple[str, str]
 
