@@ -375,3 +375,40 @@ def test_buckets_and_candidate_lists_are_stored_under_the_keys_compiled_plans_us
     assert LOG == [1]
     assert all(key is canonical(key) for key in eng._library._merged)
     assert canonical(("a", 1)) is canonical(("a", 1)) and canonical(("a", 1)) == ("a", 1)
+
+
+# ---------------------------------------------------------------- now(): the engine's time in .pfa
+
+
+NOW_PROGRAM = """\
+goal go/0, tick/0
+option virtual_time = True
+
+go() >> [ wait(1.5), "T = now()", show_line("at", "T"), tick(), wait(2), tick() ]
+tick() / (lambda: now() >= 3) >> [ "L = now()", show_line("late", "L") ]
+tick() >> [ "S = round(now() * 2)", show_line("early", "S") ]
+
+achieve go()
+"""
+
+
+def test_now_is_the_engine_time_in_statements_and_guards(tmp_path, capsys):
+    from profeta_lang.pfa import compile_file
+
+    path = tmp_path / "clock.pfa"
+    path.write_text(NOW_PROGRAM, encoding="utf-8")
+    assert [d.message for d in compile_file(str(path), run_imports=False).diagnostics] == []  # check knows now()
+    for observed in (False, True):
+        eng = Engine(VirtualClock(), reporter=lambda d: pytest.fail(d.message))
+        if observed:
+            eng.add_observer(lambda ev: None)
+        eng.load(load_program(str(path)))
+        assert eng.run(stop_when_idle=True) is RunResult.IDLE
+        assert capsys.readouterr().out == "at 1.5\nearly 3\nlate 3.5\n"
+
+
+def test_now_outside_a_running_engine_says_so():
+    from profeta_lang.engine.running import now
+
+    with pytest.raises(RuntimeError, match="now\\(\\) is the time of the engine running"):
+        now()

@@ -303,3 +303,30 @@ def test_r23_a_test_script_feeds_messages_from_peers(profeta, tmp_path):
                                             "at 2.0: from stranger achieve job(4)"], until=5)
     assert run.output == "job 3 from dispatcher\n"
     assert any("dropped a message from stranger: achieve job(4)" in d.message for d in run.diagnostics)
+
+
+def test_r23_in_a_system_what_python_actions_print_names_the_agent_as_show_line_does(tmp_path, capsys):
+    from profeta_lang.cli import main
+
+    (tmp_path / "talk.py").write_text(
+        "import sys\nfrom profeta_lang import Action\n\n"
+        "class say(Action):\n    def execute(self):\n"
+        "        print('says', *self.args)\n        sys.stdout.write('two\\nlines\\n')\n"
+        "        sys.stdout.write(self.engine.output_prefix + 'own\\n')\n",
+        encoding="utf-8")
+    program = ('from talk import say\ngoal go/0\noption virtual_time = True\n'
+               'go() >> [ wait(WHEN), say("hello"), "T = now()", show_line("at", "T"), halt() ]\nachieve go()\n')
+    (tmp_path / "a.pfa").write_text(program.replace("WHEN", "1"), encoding="utf-8")
+    (tmp_path / "b.pfa").write_text(program.replace("WHEN", "2"), encoding="utf-8")
+    sys.path.insert(0, str(tmp_path))
+    try:
+        assert main(["run", str(tmp_path / "a.pfa"), str(tmp_path / "b.pfa")]) == 0
+    finally:
+        sys.path.remove(str(tmp_path))
+        sys.modules.pop("talk", None)
+    assert capsys.readouterr().out.splitlines() == [
+        "[a] says hello", "[a] two", "[a] lines", "[a] own", "[a] at 1.0",
+        "[b] says hello", "[b] two", "[b] lines", "[b] own", "[b] at 2.0",
+    ]
+    print("after the run", flush=True)  # the process's stdout is its own again
+    assert capsys.readouterr().out == "after the run\n"

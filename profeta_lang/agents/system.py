@@ -28,6 +28,7 @@ from ..core.clock import Clock, VirtualClock
 from .bus import LocalBus
 from ..engine.lazyevent import set_from_handler
 from ..engine.machine import Engine, RunResult
+from ..engine.running import RUNNING
 
 __all__ = ["System"]
 
@@ -115,6 +116,7 @@ class System:
         live = [a for a in agents if not a._halted]
         known = len(agents)
         members = self.members
+        outer = getattr(RUNNING, "engine", None)
         try:
             while True:
                 if not live and not members:
@@ -131,6 +133,7 @@ class System:
                 for agent in live:
                     if agent._halted:  # halted by another agent's code earlier in this round
                         continue
+                    RUNNING.engine = agent  # what now() reads, whose name its output carries (engine/running.py)
                     if agent._started:
                         agent._cycle()  # what step(advance_time=False) runs once the agent has started
                     else:
@@ -138,6 +141,7 @@ class System:
                     if agent._halted:
                         agent.shutdown()
                         changed = True
+                RUNNING.engine = outer
                 busy = alive = False
                 if members:  # after the engines: what they sent this round is read in this one
                     alive = True
@@ -176,6 +180,7 @@ class System:
         except KeyboardInterrupt:
             return RunResult.INTERRUPTED
         finally:
+            RUNNING.engine = outer
             self._stopping = False
 
     def _next_due(self, started: float) -> float | None:

@@ -93,7 +93,13 @@ class source(Belief):
 
 
 def _prefix(action: Action) -> str:
-    """What an agent of a system writes before its output (``[r1] ``); nothing for a lone engine."""
+    """What an agent of a system writes before its output (``[r1] ``); nothing for a lone engine.
+
+    Nothing either when standard output writes each agent's prefix itself
+    (a system run by ``profeta run``: :mod:`profeta_lang.agents.output`).
+    """
+    if getattr(sys.stdout, "prefixes_agents", False):
+        return ""
     return getattr(action.engine, "output_prefix", "")
 
 

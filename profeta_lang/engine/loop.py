@@ -9,6 +9,7 @@ from typing import Callable
 
 from ..core.clock import RealClock
 from .lazyevent import LazyEvent
+from .running import RUNNING
 from .shared import SET_EVENT
 
 __all__ = ["RunLoop", "RunResult"]
@@ -74,6 +75,8 @@ class RunLoop:
         wall_end = None if wall_timeout is None else time.monotonic() + wall_timeout
         self._runner = threading.get_ident()
         self._wall_end = wall_end
+        outer = getattr(RUNNING, "engine", None)  # what now() reads meanwhile (engine/running.py)
+        RUNNING.engine = self
         try:
             if not self._started:
                 self.start()
@@ -86,6 +89,7 @@ class RunLoop:
         except KeyboardInterrupt:
             outcome = _INTERRUPTED
         finally:
+            RUNNING.engine = outer
             self._runner = None
             self._wall_end = None
             room = self._room

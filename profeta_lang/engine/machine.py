@@ -45,6 +45,7 @@ from .messages import NO_ENTRIES, NOTHING_ACCEPTED, Messaging
 from .program import Loading
 from .queues import Q_ADD, Event, Intention, event_view
 from .recovery import Recovery
+from .running import RUNNING
 from .reporting import Reporting
 from .selection import Selection
 from .sensing import Sensing
@@ -209,10 +210,15 @@ class Engine(Loading, Inputs, Timers, Sensing, Selection, Beliefs, Intentions, W
         """
         if self._halted:
             return
-        if not self._started:
-            self.start()
-        started = self.clock.now()
-        self._cycle()
+        outer = getattr(RUNNING, "engine", None)  # what now() reads meanwhile (engine/running.py)
+        RUNNING.engine = self
+        try:
+            if not self._started:
+                self.start()
+            started = self.clock.now()
+            self._cycle()
+        finally:
+            RUNNING.engine = outer
         if advance_time and self.clock.virtual and not (self._halted or self._eq or self._inbox):
             self._idle_wait(started, None, None, True, False)
 

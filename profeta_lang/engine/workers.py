@@ -24,6 +24,7 @@ from ..core.faults import describe
 from .lazyevent import LazyEvent
 from .queues import Q_FAULT, Q_SENSE
 from .recovery import code_span
+from .running import RUNNING
 
 __all__ = ["Workers", "IN_ACTION", "MIN_PERIOD", "STOP_WAIT"]
 
@@ -103,6 +104,7 @@ class Workers:
 
         def work() -> None:
             IN_ACTION.active = True  # this worker runs only actions
+            RUNNING.engine = self  # (a pool's thread may have run another engine's last time)
             try:
                 action.execute()
             except BaseException as exc:  # noqa: BLE001 - R19: whatever it raised is the action's failure
@@ -143,6 +145,7 @@ class Workers:
         """
         period = max(float(sensor.period), MIN_PERIOD)
         failing = False
+        RUNNING.engine = self
         while not stop.wait(period):
             try:
                 result = sensor.sense()
@@ -190,6 +193,7 @@ class Workers:
 
         def call() -> None:
             IN_ACTION.active = True
+            RUNNING.engine = self
             try:
                 getattr(owner, hook)()
             except BaseException as exc:  # noqa: BLE001 - reported below, on the engine thread

@@ -11,6 +11,7 @@ from typing import Any
 
 from ...core.ir import Span
 from ...core.report import register_source
+from ...engine.running import now
 from ..analysis.pystatic import module_get, public_names_of
 from ..syntax import tree as S
 from ..syntax.parser import parse
@@ -45,7 +46,9 @@ class Loader:
         register_source(path, text if text.endswith("\n") else text + "\n")
         tree, diags = parse(text, path)
         self.diagnostics.extend(diags)
-        namespace: dict = {"__builtins__": _py_builtins, "__name__": f"pfa:{Path(path).stem}", "__file__": path}
+        # `now()`: the engine's time, for guards and statements, with no import (an import of another `now` wins)
+        namespace: dict = {"__builtins__": _py_builtins, "__name__": f"pfa:{Path(path).stem}", "__file__": path,
+                           "now": now}
         unit = Unit(path, tree, namespace)
         self.units[key] = unit
         self.order.append(unit)
