@@ -173,3 +173,44 @@ def test_fmt_diff_shows_what_would_change_and_writes_nothing(tmp_path, capsys):
     capsys.readouterr()
     assert main(["fmt", "--diff", path]) == EXIT_OK
     assert capsys.readouterr().out == ""
+
+
+BROKEN_SENSOR = """\
+from eyes import Eyes
+belief seen/1
+sensor Eyes()
+option virtual_time = True
++seen("X") >> [ show_line("saw", "X") ]
+"""
+
+
+def test_run_fail_fast_stops_at_the_first_failure_with_its_diagnostic(tmp_path, capsys, monkeypatch):
+    (tmp_path / "eyes.py").write_text(
+        "from profeta_lang import Sensor\n\nclass Eyes(Sensor):\n    def sense(self):\n"
+        "        raise OSError('camera unplugged')\n", encoding="utf-8")
+    path = _write(tmp_path, BROKEN_SENSOR)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    # R22: without it, a failing sensor is reported once and the run goes on, here to the cycle limit
+    assert main(["run", path, "--max-cycles", "50"]) == EXIT_LIMIT
+    assert capsys.readouterr().err.count("error: sensor Eyes raised") == 1
+    assert main(["run", path, "--fail-fast"]) == EXIT_FINDINGS
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].endswith("error: sensor Eyes raised OSError: camera unplugged") and err[0].startswith(str(tmp_path))
+    assert err[-1] == "profeta: stopped at the first failure (--fail-fast)"
+    assert sum("error:" in line for line in err) == 1
+    # a failure a -g plan handles is the program's own business: the run goes on
+    handled = _write(tmp_path, 'goal g/0\ng() >> [ fail() ]\n-g() >> [ show_line("handled"), halt(5) ]\nachieve g()\n',
+                     "handled.pfa")
+    assert main(["run", handled, "--fail-fast"]) == 5
+    assert capsys.readouterr().out == "handled\n"
+
+
+def test_run_fail_fast_stops_a_system_and_is_refused_where_it_cannot_work(tmp_path, capsys):
+    one = _write(tmp_path, 'goal g/0\ng() >> [ "X = 1 // 0" ]\nachieve g()\n', "one.pfa")
+    two = _write(tmp_path, 'reactor never/0\n+never() >> [ show_line("no") ]\n', "two.pfa")
+    assert main(["run", one, two, "--fail-fast", "--real-time"]) == EXIT_FINDINGS
+    err = capsys.readouterr().err
+    assert "[one] ZeroDivisionError" in err or "[one] statement" in err
+    assert err.endswith("profeta: stopped at the first failure (--fail-fast)\n")
+    assert main(["run", one, "--fail-fast", "--replay", str(tmp_path / "r.jsonl")]) == 2
+    assert capsys.readouterr().err == "profeta: --fail-fast does not go with --replay: a replay runs its recording to the end\n"

@@ -9,7 +9,7 @@ Exit codes:
 ==== =====================================================================
 0    ``run``: the program called ``halt()`` (``halt(N)`` exits with N), or went idle with ``--until-idle``;
      ``check``/``fmt``: nothing to report; ``graph``, ``repl``: done
-1    ``check``: errors found; ``fmt --check``: a file would change
+1    ``check``: errors found; ``fmt --check``/``--diff``: a file would change; ``run --fail-fast``: stopped at a failure
 2    wrong command line
 3    the program could not be loaded (syntax or semantic errors, import failures)
 4    runtime abort: the engine stopped on an unexpected exception

@@ -12,6 +12,7 @@ from typing import Any, Callable
 from ..core.faults import describe
 from .commands import (
     EXIT_ABORT,
+    EXIT_FINDINGS,
     EXIT_INTERRUPTED,
     EXIT_LIMIT,
     EXIT_LOAD,
@@ -24,6 +25,8 @@ from .load import load_program
 from .output import stderr
 from .run_asl import is_asl, run_asl
 from .run_common import (
+    FAIL_FAST_LINE,
+    FailFast,
     agent_name,
     close_all,
     make_reporter,
@@ -65,6 +68,9 @@ def _configure_run(p: argparse.ArgumentParser) -> None:
                        help="run on a virtual clock (the default when the program says `option virtual_time = True`)")
     clock.add_argument("--real-time", dest="virtual", action="store_false", help="run on the real clock")
     p.add_argument("--until-idle", action="store_true", help="stop (exit 0) when nothing is left to do")
+    p.add_argument("--fail-fast", action="store_true",
+                   help="for development: stop at the first failure no plan handles, after its diagnostic (exit 1); "
+                        "without it a failing sensor or plan is reported and the run goes on (R12, R22)")
     verbosity = p.add_mutually_exclusive_group()
     verbosity.add_argument("-q", "--quiet", action="store_true", help="no warnings, only errors, on stderr")
     verbosity.add_argument("-v", "--verbose", "--trace", dest="verbose", action="store_true",
@@ -110,6 +116,12 @@ def cmd_run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     if args.lockstep and any(is_asl(path) for _, path in specs):
         stderr("profeta: --lockstep runs .pfa agents only (Jason's .asl agents over Zenoh have no lock-step yet)")
+        return EXIT_USAGE
+    if args.fail_fast and (args.replay or args.lockstep or any(is_asl(path) for _, path in specs)):
+        stderr("profeta: --fail-fast does not go with " + (
+            "--replay: a replay runs its recording to the end" if args.replay else
+            "--lockstep: a lock-step fleet ends together" if args.lockstep else
+            "Jason's .asl agents yet: it stops .pfa programs"))
         return EXIT_USAGE
     if args.lockstep and len(specs) > 1:
         stderr("profeta: --lockstep takes one program: run each agent of the fleet as its own profeta run")
@@ -174,10 +186,15 @@ def _run_one(args: argparse.Namespace) -> int:
     if lockstep and args.inspect is not None:
         stderr("profeta: --inspect does not show a lock-step fleet yet: use --trace or --trace-json")
         return EXIT_USAGE
+    reporter = make_reporter(args.quiet, args.verbose)
+    if args.fail_fast:
+        reporter = FailFast(reporter)
     engine = build_engine(program, virtual=True if recording is not None or lockstep else args.virtual,
-                          reporter=make_reporter(args.quiet, args.verbose), load=False,
+                          reporter=reporter, load=False,
                           cycle_time_limit=args.cycle_time_limit, cycle_step_limit=args.cycle_step_limit,
                           name=name)
+    if isinstance(reporter, FailFast):
+        reporter.attach(engine.stop)
     from ..launch.signals import SignalStop
 
     if over_zenoh(args) and recording is None:
@@ -202,6 +219,10 @@ def _run_one(args: argparse.Namespace) -> int:
             engine.shutdown()  # stop() hooks, threads (R20)
             close_all(closers)
     stopped = signal_exit(signals)
+    if stopped is None and isinstance(reporter, FailFast) and reporter.failed and code not in (
+            EXIT_USAGE, EXIT_LOAD, EXIT_ABORT):
+        stderr(FAIL_FAST_LINE)
+        return EXIT_FINDINGS
     return code if stopped is None else stopped
 
 

@@ -10,7 +10,11 @@ from typing import Any, Callable
 from ..core.errors import Diagnostic
 from .output import stderr
 
-__all__ = ["make_reporter", "open_output", "agent_name", "close_all", "signal_exit", "program_digest"]
+__all__ = ["make_reporter", "FailFast", "FAIL_FAST_LINE", "open_output", "agent_name", "close_all", "signal_exit",
+           "program_digest"]
+
+#: What ``profeta run --fail-fast`` says last, after the failure's own diagnostic.
+FAIL_FAST_LINE = "profeta: stopped at the first failure (--fail-fast)"
 
 
 def make_reporter(quiet: bool, verbose: bool = False) -> Callable[[Diagnostic], None]:
@@ -18,6 +22,34 @@ def make_reporter(quiet: bool, verbose: bool = False) -> Callable[[Diagnostic], 
     from ..core.report import StderrReporter
 
     return StderrReporter(verbose=verbose, quiet=quiet)
+
+
+class FailFast:
+    """``--fail-fast``: a reporter that passes every diagnostic on and stops the run at the first failure.
+
+    A failure is an error no plan handled (a ``-g`` plan that takes a failing
+    goal over is the program's own recovery, R12); warnings never stop a run.
+    ``stop`` is the engine's or the system's ``stop`` (safe from any thread);
+    :attr:`failed` says whether it was called.
+    """
+
+    def __init__(self, report: Callable[[Diagnostic], None]):
+        self.report = report
+        self.stop: Callable[[], None] | None = None
+        self.failed = False
+
+    def attach(self, stop: Callable[[], None]) -> None:
+        """Stop the run with ``stop``; at once if a failure came already (while the program loaded)."""
+        self.stop = stop
+        if self.failed:
+            stop()
+
+    def __call__(self, diagnostic: Diagnostic) -> None:
+        self.report(diagnostic)
+        if diagnostic.severity.value == "error" and not diagnostic.handled and not self.failed:
+            self.failed = True
+            if self.stop is not None:
+                self.stop()
 
 
 def open_output(path: str, what: str):

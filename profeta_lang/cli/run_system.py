@@ -12,11 +12,13 @@ from typing import Any, Callable
 
 from ..core.errors import Diagnostic
 from ..core.faults import describe
-from .commands import EXIT_LIMIT, EXIT_LOAD, EXIT_USAGE
+from .commands import EXIT_FINDINGS, EXIT_LIMIT, EXIT_LOAD, EXIT_USAGE
 from .load import load_program
 from .output import stderr
 from .run_asl import is_asl, load_asl
 from .run_common import (
+    FAIL_FAST_LINE,
+    FailFast,
     agent_name,
     close_all,
     make_reporter,
@@ -38,7 +40,18 @@ ASL_SIDE = "asl"
 
 
 def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
-    """``profeta run a.pfa b.pfa ...``: the programs as agents of one system, one clock, one bus (R23)."""
+    """``profeta run a.pfa b.pfa ...``: the programs as agents of one system, one clock, one bus (R23).
+
+    Every line an agent's code writes on stdout starts with its name, ``[r1] ``, what its Python
+    actions print as what ``show_line`` prints (:mod:`profeta_lang.agents.output`).
+    """
+    from ..agents.output import agent_output
+
+    with agent_output():
+        return _run_system(args, specs)
+
+
+def _run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -> int:
     import dataclasses
 
     from ..agents.system import System
@@ -94,6 +107,9 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
         if jason is None:
             return EXIT_LOAD
     base = make_reporter(args.quiet, args.verbose)
+    if args.fail_fast:
+        base = FailFast(base)
+        base.attach(system.stop)
     closers: list[Callable[[], None]] = []
     joined: dict = {}  # --trace-json without {name}: the one file the agents share
     try:
@@ -158,7 +174,11 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
             finally:
                 signals.disarm()
                 system.shutdown()
-        code = _exit_code(outcome, system, limits["max_cycles"], signals)
+        if isinstance(base, FailFast) and base.failed and signals.signum is None:
+            stderr(FAIL_FAST_LINE)  # (a system stopped reads as a time limit to fleet_outcome)
+            code = EXIT_FINDINGS
+        else:
+            code = _exit_code(outcome, system, limits["max_cycles"], signals)
         if tools is not None:  # the .asl side's recording ends with the run's outcome and exit status
             tools.finish(outcome.value, code)
         return code
