@@ -107,8 +107,10 @@ class SetupLines:
         for performative, item in st.items:
             ent = self.entities.get(item.name)
             if ent is None:
+                close = self._accepted_like(item.name, performative == "achieve")
                 self.error(f"`accept {performative} {item.name}/...`: `{item.name}` is not declared",
-                           item.span, f"declare it first: `{ACCEPT_KIND[performative]} {item.name}/{item.arity}`",
+                           item.span, f"did you mean `{close}`?" if close else
+                           f"declare it first: `{ACCEPT_KIND[performative]} {item.name}/{item.arity}`",
                            "undeclared")
                 continue
             wanted_goal = performative == "achieve"
@@ -125,6 +127,13 @@ class SetupLines:
                            f"see its declaration at {ent.span}" if ent.span else None, "arity")
                 continue
             self.setup.append(ir.Accept(performative, atom_name_of(ent.cls), item.arity, st.senders, item.span))
+
+    def _accepted_like(self, name: str, goal: bool) -> str | None:
+        """The declared name closest to a misspelled ``name`` of an accept line: of its kind first (a goal or a belief)."""
+        fitting = [n for n, e in self.entities.items() if (e.kind == DeclKind.GOAL) == goal and (goal or e.is_belief)]
+        close = difflib.get_close_matches(name, fitting, n=1, cutoff=0.75) or difflib.get_close_matches(
+            name, list(self.entities), n=1, cutoff=0.75)
+        return close[0] if close else None
 
     def _require_ground(self, atom: ir.Atom, call: S.Call, what: str) -> None:
         for arg, node in zip(atom.args, call.args):
