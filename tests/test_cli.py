@@ -214,3 +214,18 @@ def test_run_fail_fast_stops_a_system_and_is_refused_where_it_cannot_work(tmp_pa
     assert err.endswith("profeta: stopped at the first failure (--fail-fast)\n")
     assert main(["run", one, "--fail-fast", "--replay", str(tmp_path / "r.jsonl")]) == 2
     assert capsys.readouterr().err == "profeta: --fail-fast does not go with --replay: a replay runs its recording to the end\n"
+
+
+def test_check_names_an_included_file_relative_as_the_main_file_is(tmp_path, capsys, monkeypatch):
+    (tmp_path / "inc").mkdir()
+    (tmp_path / "inc" / "lib.pfa").write_text("belief fetched/2\nbelief x/1\nbelief x/2\n", encoding="utf-8")
+    (tmp_path / "inc" / "main.pfa").write_text('include "lib.pfa"\naccept tell fetched/3\n', encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", "inc/main.pfa"]) == EXIT_FINDINGS
+    out = capsys.readouterr().out
+    assert "inc/lib.pfa:3:8: error: `x` was declared with 1 argument at inc/lib.pfa:2:8; here with 2" in out
+    assert "hint: see its declaration at inc/lib.pfa:1:8" in out
+    assert str(tmp_path) not in out
+    # given as an absolute path, the main file's includes are named absolute too
+    assert main(["check", str(tmp_path / "inc" / "main.pfa")]) == EXIT_FINDINGS
+    assert f"at {tmp_path / 'inc' / 'lib.pfa'}:1:8" in capsys.readouterr().out

@@ -5,6 +5,7 @@ from __future__ import annotations
 import builtins as _py_builtins
 import difflib
 import importlib
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -134,7 +135,7 @@ class Loader:
                     "include",
                 )
                 return
-            self.load(str(target), included_from=st.target.span)
+            self.load(_named_as(target, unit.path), included_from=st.target.span)
         elif isinstance(st, S.Ros2):
             self._ros2_load(st, unit)
         elif isinstance(st, S.RuleLine):
@@ -226,6 +227,24 @@ class Loader:
         for unit in self.order:
             for name, ent in self.entities.items():
                 unit.namespace.setdefault(name, ent.cls)
+
+
+def _named_as(target: Path, includer: str) -> str:
+    """How diagnostics name an included file: relative to the working folder when its includer's path is relative.
+
+    ``profeta check inc/main.pfa`` then reports ``inc/lib.pfa:3:8``, not the
+    absolute path the include resolved to; a file of the standard library
+    keeps its absolute path.
+    """
+    if includer.startswith("<") or Path(includer).is_absolute():
+        return str(target)
+    try:
+        shown = os.path.relpath(target)
+    except ValueError:  # (another drive, on Windows)
+        return str(target)
+    if Path(target).is_relative_to(stdlib_dir().resolve()):
+        return str(target)
+    return shown
 
 
 def _seconds_or_none(value: object) -> bool:
