@@ -152,3 +152,27 @@ def test_tab_completes_names_after_signs_and_in_patterns(monkeypatch):
     assert words("inten") == ["intentions"]
     assert words("to-d") == ["to-depot"]
     assert words("+pallet(1, ") == []
+
+
+def test_step_with_seconds_runs_cycles_until_that_much_engine_time_has_passed(tmp_path, capsys):
+    (tmp_path / "ticks.pfa").write_text(
+        'reactor tick/0\ngoal go/0\noption virtual_time = True\noption poll_period = 0.5\n'
+        'go() >> [ after(2, "tick") ]\n+tick() >> [ "T = now()", show_line("tick at", "T"), after(2, "tick") ]\n'
+        'achieve go()\n', encoding="utf-8")
+    out: list[str] = []
+    s = Session(out.append, virtual=True)
+    s.load(str(tmp_path / "ticks.pfa"))
+    out.clear()
+    s.execute("step 5s")
+    assert s.engine.clock.now() == 5.0
+    assert capsys.readouterr().out == "tick at 2.0\ntick at 4.0\n"  # what the program printed
+    assert out[-1] == "3 cycles run; now cycle 3, t=5.000"
+    assert out[-1].endswith("t=5.000")
+    out.clear()
+    s.execute("step 0.5s")
+    assert s.engine.clock.now() == 5.5 and out[-1].endswith("t=5.500")
+    for bad in ("step 0s", "step -1s", "step 5 s", "step xs", "step 5m"):
+        out.clear()
+        s.execute(bad)
+        assert any("expected a number of cycles or of seconds: step N, step 5s" in line for line in out), (bad, out)
+    assert s.engine.clock.now() == 5.5

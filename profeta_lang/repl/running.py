@@ -7,6 +7,7 @@ a background run is a thread on the session's engine, paced on a
 
 from __future__ import annotations
 
+import re
 import threading
 import time
 
@@ -15,6 +16,9 @@ from .clock import PacedClock
 from .line import LineError
 
 __all__ = ["RunCommands"]
+
+#: ``step 5s``, ``step 0.5s``: a number of seconds of engine time.
+_SECONDS = re.compile(r"(\d+(?:\.\d*)?|\.\d+)s\Z")
 
 
 class RunCommands:
@@ -27,11 +31,15 @@ class RunCommands:
         return self._thread is not None and self._thread.is_alive()
 
     def cmd_step(self, arg: str, col: int) -> None:
-        n = 1
+        n, seconds = 1, None
         if arg:
-            if not arg.isdigit() or int(arg) < 1:
-                raise LineError("expected a number of cycles: step N", col, col + len(arg))
-            n = int(arg)
+            m = _SECONDS.match(arg)
+            if m is not None and float(m.group(1)) > 0:
+                seconds = float(m.group(1))
+            elif not arg.isdigit() or int(arg) < 1:
+                raise LineError("expected a number of cycles or of seconds: step N, step 5s", col, col + len(arg))
+            else:
+                n = int(arg)
         if self.running:
             raise LineError("the program is running in the background: pause first", 1, 5)
         if self.engine.halted:
@@ -43,7 +51,9 @@ class RunCommands:
             self.engine.add_observer(trace)
         start = self.engine.cycle
         try:
-            for _ in range(n):
+            if seconds is not None:
+                self._step_for(seconds)
+            for _ in range(n if seconds is None else 0):
                 if self.engine.halted:
                     break
                 self.engine.step()
@@ -55,6 +65,17 @@ class RunCommands:
         if self.engine.halted:
             summary += f"; halted (status {self.engine.exit_status})"
         self.write(summary)
+
+    def _step_for(self, seconds: float) -> None:
+        """``step 5s``: the cycles of the next ``seconds`` of engine time, as ``profeta run --until`` runs them.
+
+        On a virtual clock that takes no wall time (idle stretches are jumped
+        over, as a run jumps them); on a real clock it takes those seconds.
+        """
+        engine = self.engine
+        if not engine.clock.virtual:
+            self.write(f"stepping {seconds:g} s on the real clock")
+        engine.run(until=engine.clock.now() + seconds)
 
     def cmd_run(self, arg: str, col: int) -> None:
         self._no_arg("run", arg, col)

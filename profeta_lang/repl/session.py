@@ -48,7 +48,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "stages": ("", "every stage"),
     "intentions": ("", "the intention stack, top first, with each intention's remaining steps"),
     "events": ("", "the event queue, oldest first"),
-    "step": ("[N]", "run N cycles (default 1) and show what happened"),
+    "step": ("[N|Ss]", "run N cycles (default 1), or S seconds of engine time (step 5s), and show what happened"),
     "run": ("", "run in the background (the prompt stays usable)"),
     "pause": ("", "stop a background run"),
     "wait": ("[SECONDS]", "wait until a background run halts or has nothing left to do (at most SECONDS, 10)"),
