@@ -33,6 +33,7 @@ from .coverage import PlanCoverage
 from .faults import Fault, InjectedFault, fail_action, raise_in_sensor
 from .golden import GoldenMismatch, check_golden, normalise_paths
 from .record import ActionCall, Beliefs, Failure, PlanChoice, StageChange, TraceLog
+from .reported import Errors, Reported
 from .run import DEFAULT_WALL_TIMEOUT, LoadError, Run, run_program, watch
 from .script import Input, ScriptedSensor, ScriptError, at, parse_script, scripted
 
@@ -41,7 +42,7 @@ __all__ = [
     "at", "parse_script", "Input", "ScriptedSensor", "scripted", "ScriptError",
     "fail_action", "raise_in_sensor", "Fault", "InjectedFault",
     "Condition", "action", "plan", "failure", "halted", "belief", "stage", "state",
-    "ActionCall", "PlanChoice", "StageChange", "Failure", "Beliefs", "TraceLog",
+    "ActionCall", "PlanChoice", "StageChange", "Failure", "Beliefs", "TraceLog", "Errors", "Reported",
     "check_golden", "normalise_paths", "GoldenMismatch", "PlanCoverage",
     "run_asl", "AslRun", "AslBeliefs", "python_value", "Printed", "GoalOutcome", "AslPlanChoice",
 ]
