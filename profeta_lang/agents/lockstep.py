@@ -40,6 +40,7 @@ import time
 from typing import Any, Callable
 
 from ..core.messages import Message
+from ..engine.running import RUNNING
 from .zenoh import ZenohTransport
 
 __all__ = ["Conductor", "Lockstep", "LockstepError", "Member"]
@@ -182,6 +183,7 @@ class Lockstep(ZenohTransport):
         engine = self._engine
         engine.clock.advance_to(float(go["now"]))
         self._take(go.get("deliver", ()), stopping, wall_end)
+        RUNNING.engine = engine  # what now() reads (engine/running.py): this thread runs this engine only
         if engine._started:
             engine._cycle()
         else:

@@ -47,6 +47,8 @@ class System:
         self.members: list[Any] = []
         self._stopping = False
         self._wake = threading.Event()
+        #: the agent whose cycle runs now, while :meth:`run` steps them (None between agents)
+        self.stepping: Engine | None = None
 
     def add(self, engine: Engine) -> Engine:
         """Add an engine (on this system's clock) and connect it to the bus."""
@@ -116,7 +118,10 @@ class System:
         live = [a for a in agents if not a._halted]
         known = len(agents)
         members = self.members
+        # On this thread the system stands for the agent it steps (System.stepping): a plain
+        # attribute set per agent, where setting the thread-local each time cost W9 a few per cent.
         outer = getattr(RUNNING, "engine", None)
+        RUNNING.engine = self
         try:
             while True:
                 if not live and not members:
@@ -133,7 +138,7 @@ class System:
                 for agent in live:
                     if agent._halted:  # halted by another agent's code earlier in this round
                         continue
-                    RUNNING.engine = agent  # what now() reads, whose name its output carries (engine/running.py)
+                    self.stepping = agent  # what now() reads, whose name its output carries (engine/running.py)
                     if agent._started:
                         agent._cycle()  # what step(advance_time=False) runs once the agent has started
                     else:
@@ -141,7 +146,7 @@ class System:
                     if agent._halted:
                         agent.shutdown()
                         changed = True
-                RUNNING.engine = outer
+                self.stepping = None
                 busy = alive = False
                 if members:  # after the engines: what they sent this round is read in this one
                     alive = True
@@ -180,6 +185,7 @@ class System:
         except KeyboardInterrupt:
             return RunResult.INTERRUPTED
         finally:
+            self.stepping = None
             RUNNING.engine = outer
             self._stopping = False
 

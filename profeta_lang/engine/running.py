@@ -4,9 +4,10 @@ A guard, a statement or an action is plain Python: it does not get the
 engine it runs for. :data:`RUNNING` holds that engine for the thread
 running it: :meth:`Engine.run <profeta_lang.engine.Engine.run>` and
 :meth:`~profeta_lang.engine.Engine.step` set it, a
-:class:`~profeta_lang.agents.system.System` sets it before each agent's
-cycle, and the engine's own threads (AsyncAction workers, AsyncSensor
-threads, ``start()``/``stop()`` hooks) set it for their engine.
+:class:`~profeta_lang.agents.system.System` sets itself, standing for the
+agent whose cycle it runs (``System.stepping``), and the engine's own
+threads (AsyncAction workers, AsyncSensor threads, ``start()``/``stop()``
+hooks) set it for their engine.
 """
 
 from __future__ import annotations
@@ -22,7 +23,9 @@ RUNNING = threading.local()
 
 def running_engine() -> Any:
     """The engine whose code runs on this thread, or None."""
-    return getattr(RUNNING, "engine", None)
+    engine = getattr(RUNNING, "engine", None)
+    # A system stepping its agents stands for the one it steps now (System.stepping).
+    return getattr(engine, "stepping", engine)
 
 
 def now() -> float:
@@ -32,7 +35,7 @@ def now() -> float:
     ``(lambda: now() > 30)`` in a context. In a system, every agent reads
     the one clock they share.
     """
-    engine = getattr(RUNNING, "engine", None)
+    engine = running_engine()
     if engine is None:
         raise RuntimeError("now() is the time of the engine running the code that calls it, "
                            "and no engine runs on this thread")
