@@ -214,7 +214,10 @@ _INTERRUPTIBLE = {"_moved.py", "core/clock.py", "core/entities.py", "engine/buil
                   # handler only notes a signal, it never raises inside a session call
                   "agents/fleet.py", "agents/certs.py", "agents/router.py",
                   # the lock-step fleet's waits (R34): a signal ends the run, the leader's System says so
-                  "agents/lockstep.py", "cli/run_lockstep.py"}
+                  "agents/lockstep.py", "cli/run_lockstep.py",
+                  # now() reads a clock for user code; a system's stdout writes for it (a write blocked on a
+                  # full pipe must stay interruptible; its lock is released by `with` on the way out)
+                  "engine/running.py", "agents/output.py"}
 # The Jason agent (engine/asl) runs in the thread of `profeta run`, which Ctrl-C stops as a whole:
 # no state of it outlives the interrupt, so all of it may be interrupted.
 _INTERRUPTIBLE |= {p.relative_to(Path(__file__).resolve().parents[1] / "profeta_lang").as_posix()
