@@ -45,8 +45,8 @@ from .messages import NO_ENTRIES, NOTHING_ACCEPTED, Messaging
 from .program import Loading
 from .queues import Q_ADD, Event, Intention, event_view
 from .recovery import Recovery
-from .running import RUNNING
 from .reporting import Reporting
+from .running import RUNNING
 from .selection import Selection
 from .sensing import Sensing
 from .shared import DEFAULT_KINDS, NO_FAULTS, NO_IDS, NO_PLANS, SET_EVENT

@@ -104,7 +104,7 @@ class Workers:
 
         def work() -> None:
             IN_ACTION.active = True  # this worker runs only actions
-            RUNNING.engine = self  # (a pool's thread may have run another engine's last time)
+            RUNNING.engine = self  # what now() reads, whose name a system's output carries
             try:
                 action.execute()
             except BaseException as exc:  # noqa: BLE001 - R19: whatever it raised is the action's failure
