@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 from typing import Any, Callable
 
-from ..core.errors import Diagnostic
+from ..core.errors import Diagnostic, Severity
 from .output import stderr
 
 __all__ = ["make_reporter", "FailFast", "FAIL_FAST_LINE", "open_output", "agent_name", "close_all", "signal_exit",
@@ -46,7 +46,7 @@ class FailFast:
 
     def __call__(self, diagnostic: Diagnostic) -> None:
         self.report(diagnostic)
-        if diagnostic.severity.value == "error" and not diagnostic.handled and not self.failed:
+        if diagnostic.severity is Severity.ERROR and not diagnostic.handled and not self.failed:
             self.failed = True
             if self.stop is not None:
                 self.stop()
