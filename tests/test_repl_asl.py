@@ -108,3 +108,19 @@ def test_a_file_with_errors_is_not_loaded_and_the_old_system_stays(monkeypatch, 
     assert any(line.startswith(f"{tmp_path / 'bad.asl'}:") and "error" in line for line in out)
     assert out[-1].endswith("not loaded: 1 error; the previous system is still loaded")
     assert s.agent.name == "counter"
+
+
+def test_step_with_seconds_advances_as_advance_does_and_shows_the_cycles(monkeypatch):
+    s, out = _session(monkeypatch)
+    s.execute("run")
+    s.execute("!nap(2000)")
+    out.clear()
+    s.execute("step 1s")
+    assert s.system.clock.now() == 1.0 and "[counter] awake after 2000" not in out
+    s.execute("step 1.5s")
+    assert s.system.clock.now() == 2.5 and "[counter] awake after 2000" in out
+    assert "[counter] cycle 14  t=2.000" in out  # what ran is traced, as step traces it
+    out.clear()
+    s.execute("step 0s")
+    assert any("expected a number of cycles or of seconds: step N, step 5s" in line for line in out)
+    assert s.system.clock.now() == 2.5

@@ -45,7 +45,7 @@ ASL_COMMANDS: dict[str, tuple[str, str]] = {
     "events": ("", "the event queue, oldest first (and the mailbox)"),
     "agents": ("", "the agents of the system, * on the one the lines talk to"),
     "agent": ("NAME", "talk to another agent"),
-    "step": ("[N]", "run N reasoning cycles of every agent (default 1)"),
+    "step": ("[N|Ss]", "run N reasoning cycles of every agent (default 1), or S seconds (step 5s, as advance)"),
     "run": ("[N]", "run until nothing is left to do or wait for, .stopMAS, or N cycles (10000)"),
     "advance": ("SECONDS", "let virtual time pass, running what falls due"),
     "time": ("", "the clock and the cycle count"),

@@ -14,6 +14,7 @@ from typing import Any, Iterator
 
 from ..views.trace import where
 from .line import WORD, LineError
+from .running import SECONDS
 
 __all__ = ["AslShow"]
 
@@ -240,7 +241,9 @@ class AslShow:
         if not arg:
             return default
         if not arg.isdigit() or int(arg) < 1:
-            raise LineError(f"expected a number of cycles: {cmd} N", col, col + len(arg))
+            wanted = "step N, step 5s" if cmd == "step" else f"{cmd} N"
+            raise LineError(f"expected a number of cycles{' or of seconds' if cmd == 'step' else ''}: {wanted}",
+                            col, col + len(arg))
         return int(arg)
 
     def _can_run(self) -> bool:
@@ -273,6 +276,11 @@ class AslShow:
         self.write(text)
 
     def cmd_step(self, arg: str, col: int) -> None:
+        seconds = SECONDS.match(arg)
+        if seconds is not None and float(seconds.group(1)) > 0:  # `step 5s`: advance, traced as a step is
+            with self._traced():
+                self.cmd_advance(seconds.group(1), col)
+            return
         n = self._count(arg, col, "step", 1)
         if not self._can_run():
             return

@@ -17,8 +17,8 @@ from .line import LineError
 
 __all__ = ["RunCommands"]
 
-#: ``step 5s``, ``step 0.5s``: a number of seconds of engine time.
-_SECONDS = re.compile(r"(\d+(?:\.\d*)?|\.\d+)s\Z")
+#: ``step 5s``, ``step 0.5s``: a number of seconds of engine time (both sessions' ``step``).
+SECONDS = re.compile(r"(\d+(?:\.\d*)?|\.\d+)s\Z")
 
 
 class RunCommands:
@@ -33,7 +33,7 @@ class RunCommands:
     def cmd_step(self, arg: str, col: int) -> None:
         n, seconds = 1, None
         if arg:
-            m = _SECONDS.match(arg)
+            m = SECONDS.match(arg)
             if m is not None and float(m.group(1)) > 0:
                 seconds = float(m.group(1))
             elif not arg.isdigit() or int(arg) < 1:
