@@ -412,3 +412,13 @@ def test_now_outside_a_running_engine_says_so():
 
     with pytest.raises(RuntimeError, match="now\\(\\) is the time of the engine running"):
         now()
+
+
+def test_a_program_that_declares_its_own_now_sees_its_own(tmp_path, capsys):
+    path = tmp_path / "mine.pfa"
+    path.write_text('belief now/1\ngoal g/0\ng() / (lambda: isinstance(now, type)) >> [ +now(3), show_line("mine") ]\n'
+                    "achieve g()\n", encoding="utf-8")
+    eng = Engine(VirtualClock(), reporter=lambda d: pytest.fail(d.message))
+    eng.load(load_program(str(path)))
+    eng.run(stop_when_idle=True)
+    assert capsys.readouterr().out == "mine\n"

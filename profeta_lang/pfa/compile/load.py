@@ -226,7 +226,8 @@ class Loader:
         self.static.problems.clear()
         for unit in self.order:
             for name, ent in self.entities.items():
-                unit.namespace.setdefault(name, ent.cls)
+                if unit.namespace.setdefault(name, ent.cls) is now:  # a declared `now` wins over the built-in
+                    unit.namespace[name] = ent.cls
 
 
 def _named_as(target: Path, includer: str) -> str:
