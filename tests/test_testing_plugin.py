@@ -253,4 +253,5 @@ def test_errors_are_a_list_of_diagnostics_that_still_reads_as_the_old_text(tmp_p
     assert str(error) == render(run.diagnostics[0])
     assert "no such text" not in run.errors
     clean = run_program("robot.pfa")
-    assert clean.errors == [] and str(clean.errors) == ""
+    assert clean.errors == [] and str(clean.errors) == "" and clean.errors == ""
+    assert run.errors != "" and run.errors == str(run.errors)

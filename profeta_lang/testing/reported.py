@@ -4,7 +4,8 @@
 gave characters. It is now a list of :class:`Reported`, one a diagnostic,
 each with its ``message``, ``severity``, ``at`` (``file:line``) and the
 ``plan`` whose step failed. The old uses keep working: ``str(run.errors)`` is
-the old text, and ``"some words" in run.errors`` looks for them in that text.
+the old text, ``run.errors == ""`` compares it, and ``"some words" in
+run.errors`` looks for them in that text.
 """
 
 from __future__ import annotations
@@ -39,7 +40,9 @@ class Reported:
 
 
 class Errors(list):
-    """A list of :class:`Reported`; ``str()`` and ``in`` with a str read the rendered text, as before."""
+    """A list of :class:`Reported`; ``str()``, ``==`` and ``in`` with a str read the rendered text, as before."""
+
+    __hash__ = None  # type: ignore[assignment]  (a list, unhashable)
 
     def __init__(self, items: Iterable[Reported] = ()):
         super().__init__(items)
@@ -52,6 +55,15 @@ class Errors(list):
         if isinstance(item, str):
             return item in str(self)
         return super().__contains__(item)
+
+    def __eq__(self, other: object) -> bool:
+        # `run.errors == ""` compared the text: keep it a comparison of the text.
+        if isinstance(other, str):
+            return str(self) == other
+        return super().__eq__(other)
+
+    def __ne__(self, other: object) -> bool:
+        return not self == other
 
 
 def reported(diagnostics: Iterable[Diagnostic], where: Any, plans: dict[tuple[str, Any], str]) -> Errors:
