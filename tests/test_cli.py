@@ -155,3 +155,77 @@ def test_ctrl_c_stops_cleanly(tmp_path):
 def test_run_halt_status(tmp_path, capsys):
     path = _write(tmp_path, "goal g/0\ng() >> [ halt(7) ]\nachieve g()\n")
     assert main(["run", path]) == 7
+
+
+def test_fmt_diff_shows_what_would_change_and_writes_nothing(tmp_path, capsys):
+    text = 'goal g/0\ng()>>[show_line( 1 )]\n'
+    path = _write(tmp_path, text)
+    assert main(["fmt", "--diff", path]) == EXIT_FINDINGS
+    assert Path(path).read_text() == text
+    out = capsys.readouterr().out
+    assert out.splitlines() == [
+        f"--- {path}", f"+++ {path} (formatted)", "@@ -1,2 +1,2 @@", " goal g/0",
+        "-g()>>[show_line( 1 )]", "+g() >> [ show_line(1) ]",
+    ]
+    assert main(["fmt", "--check", "--diff", path]) == EXIT_FINDINGS
+    assert capsys.readouterr().out == out
+    assert main(["fmt", path]) == EXIT_OK
+    capsys.readouterr()
+    assert main(["fmt", "--diff", path]) == EXIT_OK
+    assert capsys.readouterr().out == ""
+
+
+BROKEN_SENSOR = """\
+from eyes import Eyes
+belief seen/1
+sensor Eyes()
+option virtual_time = True
++seen("X") >> [ show_line("saw", "X") ]
+"""
+
+
+def test_run_fail_fast_stops_at_the_first_failure_with_its_diagnostic(tmp_path, capsys, monkeypatch):
+    (tmp_path / "eyes.py").write_text(
+        "from profeta_lang import Sensor\n\nclass Eyes(Sensor):\n    def sense(self):\n"
+        "        raise OSError('camera unplugged')\n", encoding="utf-8")
+    path = _write(tmp_path, BROKEN_SENSOR)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    # R22: without it, a failing sensor is reported once and the run goes on, here to the cycle limit
+    assert main(["run", path, "--max-cycles", "50"]) == EXIT_LIMIT
+    assert capsys.readouterr().err.count("error: sensor Eyes raised") == 1
+    assert main(["run", path, "--fail-fast"]) == EXIT_FINDINGS
+    err = capsys.readouterr().err.splitlines()
+    assert err[0].endswith("error: sensor Eyes raised OSError: camera unplugged") and err[0].startswith(str(tmp_path))
+    assert err[-1] == "profeta: stopped at the first failure (--fail-fast)"
+    assert sum("error:" in line for line in err) == 1
+    # a failure a -g plan handles is the program's own business: the run goes on
+    handled = _write(tmp_path, 'goal g/0\ng() >> [ fail() ]\n-g() >> [ show_line("handled"), halt(5) ]\nachieve g()\n',
+                     "handled.pfa")
+    assert main(["run", handled, "--fail-fast"]) == 5
+    assert capsys.readouterr().out == "handled\n"
+
+
+def test_run_fail_fast_stops_a_system_and_is_refused_where_it_cannot_work(tmp_path, capsys):
+    one = _write(tmp_path, 'goal g/0\ng() >> [ "X = 1 // 0" ]\nachieve g()\n', "one.pfa")
+    two = _write(tmp_path, 'reactor never/0\n+never() >> [ show_line("no") ]\n', "two.pfa")
+    assert main(["run", one, two, "--fail-fast", "--real-time"]) == EXIT_FINDINGS
+    err = capsys.readouterr().err
+    assert "[one] ZeroDivisionError" in err or "[one] statement" in err
+    assert err.endswith("profeta: stopped at the first failure (--fail-fast)\n")
+    assert main(["run", one, "--fail-fast", "--replay", str(tmp_path / "r.jsonl")]) == 2
+    assert capsys.readouterr().err == "profeta: --fail-fast does not go with --replay: a replay runs its recording to the end\n"
+
+
+def test_check_names_an_included_file_relative_as_the_main_file_is(tmp_path, capsys, monkeypatch):
+    (tmp_path / "inc").mkdir()
+    (tmp_path / "inc" / "lib.pfa").write_text("belief fetched/2\nbelief x/1\nbelief x/2\n", encoding="utf-8")
+    (tmp_path / "inc" / "main.pfa").write_text('include "lib.pfa"\naccept tell fetched/3\n', encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    assert main(["check", "inc/main.pfa"]) == EXIT_FINDINGS
+    out = capsys.readouterr().out
+    assert "inc/lib.pfa:3:8: error: `x` was declared with 1 argument at inc/lib.pfa:2:8; here with 2" in out
+    assert "hint: see its declaration at inc/lib.pfa:1:8" in out
+    assert str(tmp_path) not in out
+    # given as an absolute path, the main file's includes are named absolute too
+    assert main(["check", str(tmp_path / "inc" / "main.pfa")]) == EXIT_FINDINGS
+    assert f"at {tmp_path / 'inc' / 'lib.pfa'}:1:8" in capsys.readouterr().out

@@ -46,6 +46,7 @@ from .program import Loading
 from .queues import Q_ADD, Event, Intention, event_view
 from .recovery import Recovery
 from .reporting import Reporting
+from .running import RUNNING
 from .selection import Selection
 from .sensing import Sensing
 from .shared import DEFAULT_KINDS, NO_FAULTS, NO_IDS, NO_PLANS, SET_EVENT
@@ -209,10 +210,15 @@ class Engine(Loading, Inputs, Timers, Sensing, Selection, Beliefs, Intentions, W
         """
         if self._halted:
             return
-        if not self._started:
-            self.start()
-        started = self.clock.now()
-        self._cycle()
+        outer = getattr(RUNNING, "engine", None)  # what now() reads meanwhile (engine/running.py)
+        RUNNING.engine = self
+        try:
+            if not self._started:
+                self.start()
+            started = self.clock.now()
+            self._cycle()
+        finally:
+            RUNNING.engine = outer
         if advance_time and self.clock.virtual and not (self._halted or self._eq or self._inbox):
             self._idle_wait(started, None, None, True, False)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import builtins as _py_builtins
 import difflib
 import importlib
+import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -12,6 +13,7 @@ from typing import Any
 from ...core.errors import LoadTimeLimit
 from ...core.ir import Span
 from ...core.report import register_source
+from ...engine.running import now
 from ..analysis.pystatic import module_get, public_names_of
 from ..syntax import tree as S
 from ..syntax.parser import parse
@@ -46,7 +48,9 @@ class Loader:
         register_source(path, text if text.endswith("\n") else text + "\n")
         tree, diags = parse(text, path)
         self.diagnostics.extend(diags)
-        namespace: dict = {"__builtins__": _py_builtins, "__name__": f"pfa:{Path(path).stem}", "__file__": path}
+        # `now()`: the engine's time, for guards and statements, with no import (an import of another `now` wins)
+        namespace: dict = {"__builtins__": _py_builtins, "__name__": f"pfa:{Path(path).stem}", "__file__": path,
+                           "now": now}
         unit = Unit(path, tree, namespace)
         self.units[key] = unit
         self.order.append(unit)
@@ -132,7 +136,7 @@ class Loader:
                     "include",
                 )
                 return
-            self.load(str(target), included_from=st.target.span)
+            self.load(_named_as(target, unit.path), included_from=st.target.span)
         elif isinstance(st, S.Ros2):
             self._ros2_load(st, unit)
         elif isinstance(st, S.RuleLine):
@@ -230,7 +234,26 @@ class Loader:
         self.static.problems.clear()
         for unit in self.order:
             for name, ent in self.entities.items():
-                unit.namespace.setdefault(name, ent.cls)
+                if unit.namespace.setdefault(name, ent.cls) is now:  # a declared `now` wins over the built-in
+                    unit.namespace[name] = ent.cls
+
+
+def _named_as(target: Path, includer: str) -> str:
+    """How diagnostics name an included file: relative to the working folder when its includer's path is relative.
+
+    ``profeta check inc/main.pfa`` then reports ``inc/lib.pfa:3:8``, not the
+    absolute path the include resolved to; a file of the standard library
+    keeps its absolute path.
+    """
+    if includer.startswith("<") or Path(includer).is_absolute():
+        return str(target)
+    try:
+        shown = os.path.relpath(target)
+    except ValueError:  # (another drive, on Windows)
+        return str(target)
+    if Path(target).is_relative_to(stdlib_dir().resolve()):
+        return str(target)
+    return shown
 
 
 def _seconds_or_none(value: object) -> bool:
