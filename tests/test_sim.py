@@ -85,8 +85,9 @@ def test_r39_the_agents_of_one_clock_share_one_world_and_their_commands_make_one
     assert proc.returncode == 0, proc.stderr
     lines = proc.stdout.splitlines()
     both = "actions [{'a': 1, 'b': 1}, {'a': 0, 'b': 0}, {'a': 0, 'b': 0}, {'a': 0, 'b': 0}]"
-    assert lines == [f"a: steps 4 time 2.0 rewards [('a', 1.0), ('b', 1.0)]", f"a: {both}",
-                     f"b: steps 4 time 2.0 rewards [('a', 1.0), ('b', 1.0)]", f"b: {both}"]
+    # (In a system what an agent's Python code prints carries its name, as show_line's lines do.)
+    assert lines == [f"[a] a: steps 4 time 2.0 rewards [('a', 1.0), ('b', 1.0)]", f"[a] a: {both}",
+                     f"[b] b: steps 4 time 2.0 rewards [('a', 1.0), ('b', 1.0)]", f"[b] b: {both}"]
 
 
 def test_r39_a_simulated_run_replays_from_its_recording(tmp_path):

@@ -21,6 +21,7 @@ from ..core.errors import Severity
 from ..core.ir import BeliefKind, TriggerKind
 from ..core.trace import TraceKind
 from .queues import Q_ADD, Q_REACTOR
+from .running import RUNNING
 
 __all__ = ["STOP_REASONS", "DEFAULT_STOP_TIME_LIMIT", "has_stop_plans", "run_stop_plans", "stop_reason"]
 
@@ -77,6 +78,8 @@ def run_stop_plans(engine: Any, reason: str) -> bool:
     alarm = engine.stop_alarm  # profeta run's: interrupts a stop plan's action that blocks past the limit
     if alarm is not None and end is not None:
         alarm(float(limit))
+    outer = getattr(RUNNING, "engine", None)  # (what now() reads, whose name a system's output carries)
+    RUNNING.engine = engine
     try:
         args = (reason,)
         engine._assert("stopping", args, _REACTOR, (Q_ADD, "stopping", args, Q_REACTOR, None))
@@ -98,6 +101,7 @@ def run_stop_plans(engine: Any, reason: str) -> bool:
         if not engine._halted and end is not None and time.monotonic() >= end - 0.05:
             _said_over(engine, limit)
     finally:
+        RUNNING.engine = outer
         if alarm is not None and end is not None:
             alarm(None)
         (engine._eq, engine._is, engine._pending_add, engine._halted, engine._stopping, engine._wall_end,

@@ -218,7 +218,7 @@ class say(Action):
     """``say(Text)``: one line of the log, with the time and the agent."""
 
     def execute(self):
-        print(f"[{self.engine.clock.now():6.1f}] {self.engine.name}: {self[0]}")
+        print(f"[{self.engine.clock.now():6.1f}] {self[0]}")  # (a system names the agent before the line)
 
 
 class fleet_report(Action):
