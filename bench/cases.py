@@ -33,10 +33,10 @@ class Case:
 
 # ---------------------------------------------------------------- sizes
 
-DEFAULT = {"W1": 1_000_000, "W2": 10_000, "W2L": 100_000, "W3": 100_000, "W4": 100_000, "W5": 100_000, "W6": 1_000, "W7": 10_000, "W8": 1,
+DEFAULT = {"W1": 1_000_000, "W2": 10_000, "W2L": 100_000, "W2S": 100_000, "W3": 100_000, "W4": 100_000, "W5": 100_000, "W6": 1_000, "W7": 10_000, "W8": 1,
            "W9": 100_000, "W10": 1_000, "W11": 2_000, "W12": 1_000, "W13": 3}
 DEFAULT_PEER = {"W1": 100_000, "W2": 10_000, "W3a": 100_000, "W3b": 10_000}
-TINY = {"W1": 200, "W2": 20, "W2L": 40, "W3": 200, "W4": 200, "W5": 200, "W6": 20, "W7": 40, "W8": 1, "W9": 200, "W10": 20, "W11": 20,
+TINY = {"W1": 200, "W2": 20, "W2L": 40, "W2S": 40, "W3": 200, "W4": 200, "W5": 200, "W6": 20, "W7": 40, "W8": 1, "W9": 200, "W10": 20, "W11": 20,
         "W12": 50, "W13": 1}
 TINY_PEER = {"W1": 200, "W2": 20, "W3a": 200, "W3b": 200}
 # Jason's W3b is quadratic in the queued events (bench/README.md): 100,000 would
@@ -189,6 +189,21 @@ def build_cases(sizes: dict, peer_sizes: dict, scale: dict, jason_sizes: dict | 
         }
 
     cases.append(Case("W2", "W2-large", {"ours": ("w2_agents", "ours", n)}, w2_large))
+
+    # W2-system: the same agents in one System (one clock, one bus), run in rounds; System.add must be linear.
+    n = sizes["W2S"]
+
+    def w2_system(r: dict, n: int = n) -> dict:
+        ours = r["ours"]
+        return {
+            "size": f"{_n(n)} agents in one system x 5 counts",
+            "ours": f"{_s(ours['seconds'])} ({ours['build_s']:.2f} make + {ours['add_s']:.2f} add + {ours['run_s']:.2f} run)",
+            "peak": _mb(ours),
+            "target": "System.add linear: add < make",
+            "met": ours["add_s"] < ours["build_s"],
+        }
+
+    cases.append(Case("W2", "W2-system", {"ours": ("w2_agents", "system", n)}, w2_system))
 
     # W3 -------------------------------------------------------------------
     n = sizes["W3"]

@@ -128,8 +128,8 @@ def _parse_sizes(items: list[str], option: str) -> dict[str, int]:
 def main(argv: list[str] | None = None) -> int:
     """The benchmark command (``python -m bench --help``)."""
     parser = argparse.ArgumentParser(prog="python -m bench", description=__doc__.split("\n\n")[0])
-    parser.add_argument("workloads", nargs="*", metavar="NAME", help="workloads to run (W1 .. W12; W2-large, W3a, W3b); all by default")
-    parser.add_argument("--size", action="append", default=[], metavar="NAME=N", help="our size for a workload (W4/W5: events; W2L: W2-large's agents)")
+    parser.add_argument("workloads", nargs="*", metavar="NAME", help="workloads to run (W1 .. W12; W2-large, W2-system, W3a, W3b); all by default")
+    parser.add_argument("--size", action="append", default=[], metavar="NAME=N", help="our size for a workload (W4/W5: events; W2L: W2-large's agents; W2S: W2-system's)")
     parser.add_argument("--peer-size", action="append", default=[], metavar="NAME=N", help="python-agentspeak's size (W1, W2, W3a, W3b)")
     parser.add_argument("--tiny", action="store_true", help="toy sizes, to check that everything runs")
     parser.add_argument("--no-peer", action="store_true", help="skip python-agentspeak")
@@ -165,7 +165,7 @@ def main(argv: list[str] | None = None) -> int:
     known = {c.workload.upper() for c in cases} | {c.label.upper() for c in cases}
     unknown = wanted - known
     if unknown:
-        raise SystemExit(f"bench: no workload {', '.join(sorted(unknown))} (known: W1 .. W12, W2-large, W3a, W3b)")
+        raise SystemExit(f"bench: no workload {', '.join(sorted(unknown))} (known: W1 .. W12, W2-large, W2-system, W3a, W3b)")
     if wanted:
         cases = [c for c in cases if c.workload.upper() in wanted or c.label.upper() in wanted]
 

@@ -30,7 +30,7 @@ def test_bench_runs_every_workload_at_tiny_sizes(tmp_path: Path) -> None:
     zenoh = ["W9 (Zenoh)"] if zenoh_available() else []
     ros = ["W11"] if importlib.util.find_spec("rclpy") is not None else []  # W11 needs the ros2 extra
     inspect = ["W13"] if importlib.util.find_spec("starlette") and importlib.util.find_spec("uvicorn") else []
-    assert labels == ["W1", "W1 (.pfa)", "W2", "W2-large", "W3a", "W3b", "W4", "W5", "W6", "W7", "W8", "W12", *inspect,
+    assert labels == ["W1", "W1 (.pfa)", "W2", "W2-large", "W2-system", "W3a", "W3b", "W4", "W5", "W6", "W7", "W8", "W12", *inspect,
                       "W9 (in process)", *zenoh, "W10", *ros]
     assert data["machine"]["python"].split()[-1] == ".".join(map(str, sys.version_info[:3]))
     assert data["machine"]["cpu"]

@@ -1,5 +1,10 @@
 """W2: N agents each counting to 5 (python-agentspeak's own benchmark), build + run.
 
+W2-system (:func:`system`) puts the same agents in one
+:class:`~profeta_lang.agents.system.System` (one clock, one bus) and runs
+them in rounds: ``System.add`` must stay linear (issue 30: it scanned every
+agent's name and the bus walked every engine, 106 s at 20,000 agents).
+
 python-agentspeak parses the source once and copies a prototype agent N
 times; ours builds the plans once (DSL into a collector) and loads them
 into N engines (which then share one plan library), with the cyclic GC
@@ -10,6 +15,8 @@ agents round robin until none has work; ours runs each engine until idle.
 from __future__ import annotations
 
 from profeta_lang import PlanCollector
+from profeta_lang.agents.system import System
+from profeta_lang.core.clock import VirtualClock
 from profeta_lang.core.gcpause import gc_paused
 from profeta_lang.engine import Engine, RunResult
 
@@ -19,7 +26,7 @@ from .common import asl_source, clocked, quiet
 LIMIT = 5
 
 
-def _build(n: int) -> list[Engine]:
+def _build(n: int, clock: VirtualClock | None = None) -> list[Engine]:
     collector = PlanCollector()
     counting.define(collector)
     program = collector.program()
@@ -29,7 +36,7 @@ def _build(n: int) -> list[Engine]:
     # again and again (13 of them at 100,000 agents, two thirds of the build).
     with gc_paused():
         for _ in range(n):
-            engine = Engine(reporter=quiet)
+            engine = Engine(clock, reporter=quiet, name=f"a{len(engines)}")
             engine.load(program)
             engine.assert_belief(counting.init_count(0))
             engine.assert_belief(counting.max_count(LIMIT))
@@ -49,6 +56,24 @@ def ours(n: int) -> dict:
     build_s, engines = clocked(lambda: _build(n))
     run_s, _ = clocked(lambda: _run(engines))
     return {"seconds": build_s + run_s, "build_s": build_s, "run_s": run_s}
+
+
+def system(n: int) -> dict:
+    """Make ``n`` counting engines on one clock, add them to a System (timed on its own), run it."""
+    clock = VirtualClock()
+    make_s, engines = clocked(lambda: _build(n, clock))
+    world = System(clock)
+
+    def add() -> None:
+        with gc_paused():
+            for engine in engines:
+                world.add(engine)
+
+    add_s, _ = clocked(add)
+    run_s, result = clocked(world.run)
+    if result is not RunResult.IDLE or any(e.kb.singleton("actual_count") != (LIMIT,) for e in engines):
+        raise AssertionError("an agent of the system did not count to 5")
+    return {"seconds": make_s + add_s + run_s, "build_s": make_s, "add_s": add_s, "run_s": run_s}
 
 
 def peer(n: int) -> dict:

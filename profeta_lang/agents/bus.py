@@ -24,15 +24,24 @@ class LocalBus(Transport):
     def __init__(self) -> None:
         self._engines: dict[str, Any] = {}
         self._lock = threading.Lock()
-        self._listening: set[str] = set()  # agents told of presence (see presence_for)
+        # Agents told of presence (see presence_for), name -> when it attached: a join or leave is
+        # told to these alone, in the order they attached (as a walk of every engine would).
+        self._listening: dict[str, int] = {}
+        self._order: dict[str, int] = {}
+        self._attached = 0
 
     def attach(self, engine: Any) -> None:
         with self._lock:
             name = engine.name
             if name in self._engines and self._engines[name] is not engine:
                 raise ValueError(f"an agent named {name!r} is on this bus already: agents need distinct names")
+            if self._engines.get(name) is not engine:
+                self._attached += 1
+                self._order[name] = self._attached
             self._engines[name] = engine
-            listening = [e for n, e in self._engines.items() if n != name and n in self._listening]
+            # Only the agents that read presence are told: those are walked, not every engine, so
+            # that a system of 100,000 agents, most of which never read peer(...), is built in linear time.
+            listening = self._told(name)
         for other in listening:
             other.receive(_presence("join", name, other.name))
 
@@ -46,7 +55,7 @@ class LocalBus(Transport):
         if not engine.wants_presence():
             return
         with self._lock:
-            self._listening.add(engine.name)
+            self._listening[engine.name] = self._order.get(engine.name, 0)
             others = [n for n in self._engines if n != engine.name]
         for name in others:
             engine.receive(_presence("join", name, engine.name))
@@ -56,10 +65,17 @@ class LocalBus(Transport):
             if self._engines.get(engine.name) is not engine:
                 return
             del self._engines[engine.name]
-            others = [e for e in self._engines.values() if e.name in self._listening]
-            self._listening.discard(engine.name)
+            self._order.pop(engine.name, None)
+            self._listening.pop(engine.name, None)
+            others = self._told(engine.name)
         for other in others:
             other.receive(_presence("leave", engine.name, other.name))
+
+    def _told(self, name: str) -> list[Any]:
+        """The engines to tell that ``name`` joined or left: those listening, in the order they attached."""
+        engines = self._engines
+        names = sorted((n for n in self._listening if n != name and n in engines), key=self._listening.__getitem__)
+        return [engines[n] for n in names]
 
     def send(self, msg: Message) -> bool:
         receiver = msg.receiver

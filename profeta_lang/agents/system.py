@@ -43,6 +43,7 @@ class System:
         self.clock = clock if clock is not None else VirtualClock()
         self.bus = LocalBus()
         self.agents: list[Engine] = []
+        self._by_name: dict[str, Engine] = {}  # name -> agent: add and agent() look up, never scan (issue 30)
         self.members: list[Any] = []
         self._stopping = False
         self._wake = threading.Event()
@@ -51,8 +52,10 @@ class System:
         """Add an engine (on this system's clock) and connect it to the bus."""
         if engine.clock is not self.clock:
             raise ValueError(f"agent {engine.name} is on another clock: make it with the system's clock")
-        if any(a.name == engine.name for a in self.agents):
-            raise ValueError(f"two agents are named {engine.name!r}: give each its own name (r1=file.pfa)")
+        name = engine.name
+        if name in self._by_name:
+            raise ValueError(f"two agents are named {name!r}: give each its own name (r1=file.pfa)")
+        self._by_name[name] = engine
         self.agents.append(engine)
         engine.connect(self.bus)
         return engine
@@ -72,11 +75,8 @@ class System:
         return member
 
     def agent(self, name: str) -> Engine:
-        """The agent named ``name``."""
-        for a in self.agents:
-            if a.name == name:
-                return a
-        raise KeyError(name)
+        """The agent named ``name`` (KeyError when there is none)."""
+        return self._by_name[name]
 
     def interrupt(self, frame: Any = None) -> None:
         """For signal handlers: stop every agent, raising out of blocking user code (see Engine.interrupt)."""
