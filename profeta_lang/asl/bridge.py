@@ -25,12 +25,11 @@ included.
 
 from __future__ import annotations
 
-import json
 import re
 from collections import deque
 from typing import Any, Callable
 
-from ..core.messages import ANY, Message, MessageError, Transport
+from ..core.messages import ANY, Message, MessageError, Transport, read_wire
 from ..engine.asl.intentions import PlanFailed
 from ..engine.asl.mas import AslSystem
 from ..engine.asl.mas import Message as AslMessage
@@ -124,10 +123,7 @@ class AslNode:
 
     def decode_message(self, data: bytes) -> Message:
         """A message off the wire; a Jason peer's keeps its ``"asl"`` part (a .pfa decoder would drop it)."""
-        try:
-            obj = json.loads(data.decode("utf-8"))
-        except (UnicodeDecodeError, ValueError, RecursionError) as exc:
-            raise MessageError(f"not a message: {exc}") from None
+        obj = read_wire(data)  # (NaN and infinity refused, as for a .pfa agent)
         ext = obj.get("asl") if isinstance(obj, dict) else None
         if not isinstance(ext, dict):
             return Message.from_json(obj)

@@ -35,6 +35,7 @@ __all__ = [
     "Transport",
     "encode_value",
     "decode_value",
+    "read_wire",
 ]
 
 #: What a message can ask of its receiver.
@@ -103,6 +104,38 @@ def decode_value(value: Any, depth: int = 0) -> Any:
     raise MessageError(f"not a message value: {value!r}")
 
 
+def _no_constant(name: str) -> Any:
+    raise MessageError(f"{name} is not a JSON number: a message holds finite numbers only")
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if value in (_INF, -_INF):  # 1e999: JSON's grammar allows it, but it reads as infinity
+        raise MessageError(f"{text} is not a finite number: a message holds finite numbers only")
+    return value
+
+
+_INF = float("inf")
+
+
+def read_wire(data: bytes) -> Any:
+    """The JSON of a message off the wire, refusing what :func:`encode_value` never sends.
+
+    ``NaN``, ``Infinity`` (Python's JSON reads them) and a number too large
+    for a float (``1e999``, read as infinity) are :class:`MessageError`:
+    refused at the transport, with its warning, rather than acted on. A
+    recording (JSON, read back by the replay) cannot hold them either, so a
+    message with one would be taken in the run and missing from its replay
+    (issue 30); no sender of this project sends one.
+    """
+    try:
+        return json.loads(data.decode("utf-8"), parse_constant=_no_constant, parse_float=_finite_float)
+    except MessageError:
+        raise
+    except (UnicodeDecodeError, ValueError, RecursionError) as exc:
+        raise MessageError(f"not a message: {exc}") from None
+
+
 # ---------------------------------------------------------------- messages
 
 
@@ -168,12 +201,8 @@ class Message(NamedTuple):
 
     @classmethod
     def decode(cls, data: bytes) -> "Message":
-        """A message from bytes; :class:`MessageError` when they are not one."""
-        try:
-            obj = json.loads(data.decode("utf-8"))
-        except (UnicodeDecodeError, ValueError, RecursionError) as exc:
-            raise MessageError(f"not a message: {exc}") from None
-        return cls.from_json(obj)
+        """A message from bytes; :class:`MessageError` when they are not one (or hold NaN or infinity)."""
+        return cls.from_json(read_wire(data))
 
 
 #: Every performative a message read from a wire or a recording may have.
