@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import traceback
 from pathlib import Path
@@ -30,6 +29,7 @@ from .run_common import (
     open_output,
     program_digest,
     signal_exit,
+    signalled_outcome,
 )
 from .run_fleet import add_fleet_options, misplaced_fleet_option, open_failed, over_zenoh, zenoh_transport
 from .run_inspect import add_inspect_options, check_inspect_args, run_inspected
@@ -274,12 +274,7 @@ def _run_engine(args: argparse.Namespace, engine: Any, program: Any, options: di
         return EXIT_ABORT
     signals.disarm()
     sys.stdout.flush()
-    if signals.signum == signal.SIGALRM:  # the wall-clock limit, reached inside user code that blocked
-        outcome = RunResult.TIME_LIMIT
-    elif signals.signum == signal.SIGTERM:
-        outcome = RunResult.TERMINATED
-    elif signals.signum is not None:
-        outcome = RunResult.INTERRUPTED
+    outcome = signalled_outcome(outcome, signals)
     if args.record:
         recorder.outcome = outcome.value
     if args.record and getattr(recorder, "unrecorded", 0):

@@ -59,6 +59,20 @@ def signal_exit(signals: Any) -> int | None:
     return exit_code_for(signals.signum)
 
 
+def signalled_outcome(outcome: Any, signals: Any) -> Any:
+    """How a run ended, for its recordings: ``outcome``, unless a signal stopped it (SIGTERM: terminated,
+    SIGINT: interrupted, the wall-clock alarm: the time limit), which the run itself sees as a stop."""
+    from ..engine.machine import RunResult
+
+    if signals.signum == signal.SIGALRM:  # the wall-clock limit, reached inside user code that blocked
+        return RunResult.TIME_LIMIT
+    if signals.signum == signal.SIGTERM:
+        return RunResult.TERMINATED
+    if signals.signum is not None:
+        return RunResult.INTERRUPTED
+    return outcome
+
+
 def program_digest(path: str) -> str | None:
     """The SHA-1 a recording keeps of the program's file (the replay package, imported only when a run records)."""
     from ..replay import source_digest

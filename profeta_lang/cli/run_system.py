@@ -23,6 +23,7 @@ from .run_common import (
     open_output,
     program_digest,
     signal_exit,
+    signalled_outcome,
 )
 from .run_fleet import open_failed, over_zenoh, zenoh_transport
 from .run_mixed import trace_engine
@@ -95,6 +96,7 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
             return EXIT_LOAD
     base = make_reporter(args.quiet, args.verbose)
     closers: list[Callable[[], None]] = []
+    recorders: list = []  # (engine, recorder): each end line says how the run ended for its agent
     joined: dict = {}  # --trace-json without {name}: the one file the agents share
     try:
         for agent, path, program in loaded:
@@ -117,6 +119,7 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
                                     clock="virtual" if virtual else "real", source_sha1=program_digest(path))
                 closers.insert(0, recorder.close)
                 engine.add_observer(recorder)
+                recorders.append((engine, recorder))
             try:
                 system.add(engine)
             except ValueError as exc:
@@ -158,6 +161,9 @@ def run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) ->
             finally:
                 signals.disarm()
                 system.shutdown()
+        outcome = signalled_outcome(outcome, signals)
+        for engine, recorder in recorders:  # (an agent that halted ended so, whatever stopped the others)
+            recorder.outcome = "halted" if engine.halted else outcome.value
         code = _exit_code(outcome, system, limits["max_cycles"], signals)
         if tools is not None:  # the .asl side's recording ends with the run's outcome and exit status
             tools.finish(outcome.value, code)
@@ -271,6 +277,7 @@ def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, 
             signals.disarm()
             system.shutdown()
     code = signal_exit(signals)
+    outcome = signalled_outcome(outcome, signals)  # the recording says the run was terminated, not just stopped
     if code is None:
         code = system.exit_status()
         if outcome not in (RunResult.HALTED, RunResult.IDLE):
