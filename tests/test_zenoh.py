@@ -39,11 +39,11 @@ def _namespace_works() -> bool:
 PRIVATE = _namespace_works()
 
 
-def _scenario(name: str, *extra: str) -> dict:
+def _scenario(name: str, *extra: str, env: dict | None = None) -> dict:
     command = [sys.executable, str(DRIVER), name, *extra]
     if PRIVATE:
         command = ["unshare", "-n", "sh", "-c", 'ip link set lo up && exec "$@"', "sh"] + command
-    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""), **(env or {}))
     done = subprocess.run(command, capture_output=True, text=True, timeout=180, env=env, cwd=str(ROOT))
     assert done.returncode == 0, done.stderr
     return json.loads(done.stdout)
@@ -60,6 +60,20 @@ def test_two_processes_play_200_round_trips():
     _clean(result)
     assert result["pinger"] == {"rc": 0, "out": "done with ponger after 200\nall done\n", "err": ""}
     assert result["ponger"] == {"rc": 0, "out": "finished, asked by pinger\n", "err": ""}
+
+
+@pytest.mark.parametrize("count, size, extra", [(2000, 10_000, ()), (200, 500_000, ()),
+                                               (3, 20_000_000, ("--message-limit", "0"))])
+def test_a_burst_of_large_messages_arrives_whole_and_in_order_even_when_the_sender_halts_at_once(count, size, extra):
+    # Issue 30: with Zenoh's default congestion control (drop) 0-856 of 2,000 signals of 10 KB were lost,
+    # silently, and 3 of 3 of 60 MB; the burster halts right after its last send (its flush must hold the close).
+    result = _scenario("burst", *extra, env={"BURST_N": str(count), "BURST_BYTES": str(size)})
+    _clean(result)
+    assert result["burster"]["rc"] == 0, result["burster"]["err"]
+    assert result["burster"]["out"] == f"sent {count}\n"
+    assert result["sink"]["rc"] == 0, result["sink"]["err"]
+    assert result["sink"]["out"] == f"took {count} from burster\n"  # none lost, none out of order
+    assert result["burster"]["err"] == result["sink"]["err"] == ""  # nothing to warn about
 
 
 def test_three_processes():

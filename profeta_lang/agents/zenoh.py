@@ -15,7 +15,9 @@ name (default ``profeta``):
 * ``<fleet>/alive/<name>``: the agent's liveliness token, so peers see it
   join and leave (``+peer(name)`` / ``-peer(name)``), also when its process
   dies;
-* ``<fleet>/clock/from/<name>``: kept for the fleet's clock.
+* ``<fleet>/clock/from/<name>``: kept for the fleet's clock;
+* ``<fleet>/flush/<name>``: the agent's queryable that confirms it has taken
+  everything sent to it before the query (see below).
 
 The sender is the key's: a message whose ``from`` names another agent than its
 key is dropped, as is one whose key's sender is no agent name, one too large
@@ -27,7 +29,15 @@ sender cannot be forged; in peer mode any process that reaches the network can
 put under any name: peer mode trusts its network.
 
 Delivery is reliable and in order per sender and key while both ends run
-(a broadcast may overtake a message to one agent, or the other way); there is
+(a broadcast may overtake a message to one agent, or the other way). Zenoh's
+default congestion control drops a put when its queue is full, silently: a
+burst of large messages lost hundreds (issue 30). So publishers here are
+reliable and block instead (a fast sender is slowed down to the network's
+pace), and an agent that stops flushes before it closes its session: a query
+to the ``flush`` queryables of its peers, answered on the same links after
+every earlier put has been taken, so what was queued when it halted is not
+lost with the session; a peer that does not confirm within
+:data:`FLUSH_SECONDS` is warned about, and so is a put Zenoh refuses. There is
 no persistence: a message to an agent that is not there is lost (the sender
 warns). Zenoh's callbacks only hand a decoded message to the engine's input
 queue (R15); the engine thread decides. :meth:`ZenohTransport.detach` closes
@@ -45,7 +55,10 @@ from ..core.messages import Message, MessageError, Transport
 from .fleet import valid_agent_name
 from .guard import BURST, MAX_BYTES, RATE, Admission
 
-__all__ = ["ZenohNodes", "ZenohTransport", "zenoh_available"]
+__all__ = ["FLUSH_SECONDS", "ZenohNodes", "ZenohTransport", "zenoh_available"]
+
+#: How long a stopping agent waits for its peers to confirm what it sent them (its flush).
+FLUSH_SECONDS = 5.0
 
 
 def zenoh_available() -> bool:
@@ -136,6 +149,7 @@ class ZenohTransport(Transport):
         self._keep: list[Any] = []  # subscribers and the token, held until detach
         self._peers: set[str] = set()
         self._publishers: dict[str, Any] = {}  # key -> its declared publisher (a put through one skips resolving the key)
+        self._unflushed: set[str | None] = set()  # receivers (None: everyone) sent to: the flush at detach confirms them
         self._lock = threading.Lock()
 
     def _config(self) -> Any:
@@ -162,6 +176,19 @@ class ZenohTransport(Transport):
         self._keep.append(session.declare_subscriber(f"{self.fleet}/all/from/*", self._on_message))
         self._keep.append(session.liveliness().declare_subscriber(f"{self.fleet}/alive/*", self._on_presence, history=True))
         self._keep.append(session.liveliness().declare_token(f"{self.fleet}/alive/{me}"))
+        self._keep.append(self._flush_queryable(me))
+
+    def _flush_queryable(self, me: str) -> Any:
+        """``me``'s answer to a stopping peer's flush: an empty reply, sent after every earlier put was taken."""
+        key = f"{self.fleet}/flush/{me}"
+
+        def confirm(query: Any) -> None:
+            try:
+                query.reply(key, b"")
+            except Exception:  # noqa: BLE001 - the asker gave up or left: nothing to confirm to
+                pass
+
+        return self._session.declare_queryable(key, confirm)
 
     # Callbacks: Zenoh's threads only decode and hand over (R15); the engine thread decides.
 
@@ -203,10 +230,25 @@ class ZenohTransport(Transport):
         with self._lock:
             reachable = msg.receiver in self._peers if msg.receiver is not None else bool(self._peers)
         publisher = self._publishers.get(self._publisher_id(msg))
-        if publisher is None:  # the first message to this receiver (None: everyone)
-            publisher = self._publishers[self._publisher_id(msg)] = session.declare_publisher(self._key(msg))
-        publisher.put(msg.encode())
+        try:
+            if publisher is None:  # the first message to this receiver (None: everyone)
+                zenoh = self._zenoh
+                # Reliable, and blocking rather than dropping when Zenoh's queue is full (see the module's docstring).
+                publisher = self._publishers[self._publisher_id(msg)] = session.declare_publisher(
+                    self._key(msg), congestion_control=zenoh.CongestionControl.BLOCK,
+                    reliability=zenoh.Reliability.RELIABLE)
+            publisher.put(msg.encode())
+        except Exception as exc:  # noqa: BLE001 - the session is closing, or Zenoh refused the put
+            self._say(f"could not send {msg.describe()} to {msg.receiver or 'every agent'}: {exc}")
+            return False
+        self._unflushed.add(msg.receiver)
         return reachable
+
+    def _say(self, text: str) -> None:
+        """A warning from the engine's thread (its own, in its trace), else where ``warn`` says."""
+        engine = self._engine
+        say = getattr(engine, "warn", None) if engine is not None else None
+        (say or self._warn)(text)
 
     def _publisher_id(self, msg: Message) -> Any:
         return msg.receiver  # one sender: one publisher per receiver
@@ -220,6 +262,26 @@ class ZenohTransport(Transport):
         with self._lock:
             return sorted(self._peers)
 
+    def _flush(self) -> list[str]:
+        """Wait (at most :data:`FLUSH_SECONDS`) until the peers sent to confirm they took it all; a warning
+        for each that did not: what it was sent may be lost when this session closes."""
+        sent, self._unflushed = self._unflushed, set()
+        confirmed: set[str] = set()
+        try:
+            zenoh = self._zenoh
+            replies = self._session.get(f"{self.fleet}/flush/*", target=zenoh.QueryTarget.ALL, timeout=FLUSH_SECONDS,
+                                        allowed_destination=zenoh.Locality.REMOTE)  # (not this session's own)
+            for reply in replies:
+                if reply.ok is not None:
+                    confirmed.add(str(reply.ok.key_expr).rsplit("/", 1)[-1])
+        except Exception:  # noqa: BLE001 - the session is going: nobody can confirm now
+            pass
+        with self._lock:
+            peers = set(self._peers)
+        waiting = sorted((peers if None in sent else {n for n in sent if n is not None} & peers) - confirmed)
+        return [f"messages sent to {name} may be lost: it did not confirm it took them within "
+                f"{FLUSH_SECONDS:g} s before this agent closed its session" for name in waiting]
+
     def _watch(self, engine: Any) -> None:
         """Warn of dropped traffic through ``engine`` when it can (an Engine's ``warn_later``: its own warnings,
         in its trace, quiet with -q), else where ``warn`` says."""
@@ -228,9 +290,12 @@ class ZenohTransport(Transport):
     def detach(self, engine: Any) -> None:
         """Undeclare everything and close the session (peers see this agent leave); what was dropped and not
         said yet is said now (on the engine's thread, which is stopping: not queued)."""
+        say = getattr(engine, "warn", None) or self._warn
+        if self._session is not None and self._unflushed:
+            for text in self._flush():
+                say(text)
         session, self._session = self._session, None
         self._engine = None
-        say = getattr(engine, "warn", None) or self._warn
         for text in self.admission.close():
             say(text)
         keep, self._keep = self._keep + list(self._publishers.values()), []
@@ -277,7 +342,8 @@ class ZenohNodes(ZenohTransport):
         session = self._session
         self._own[me] = [session.declare_subscriber(f"{self.fleet}/agent/{me}/from/*",
                                                     lambda s, n=engine: self._to(n, s)),
-                         session.liveliness().declare_token(f"{self.fleet}/alive/{me}")]
+                         session.liveliness().declare_token(f"{self.fleet}/alive/{me}"),
+                         self._flush_queryable(me)]
 
     def _to(self, engine: Any, sample: Any) -> None:
         msg = decode_checked(engine, sample, self.admission)

@@ -102,6 +102,12 @@ def main(scenario):
         time.sleep(0.3)
         procs["shopper"] = start("shopper", "shopper.asl", connect)
         return finish(procs)
+    if scenario == "burst":  # BURST_N signals of BURST_BYTES as fast as the sender goes; it halts at once after
+        extra = sys.argv[2:]  # (options for both agents: --message-limit 0)
+        procs = {"sink": start("sink", "sink.pfa", listen, "--timeout", "90", *extra)}
+        time.sleep(0.3)
+        procs["burster"] = start("burster", "burster.pfa", connect, "--timeout", "90", *extra)
+        return finish(procs, timeout=120)
     raise SystemExit(f"unknown scenario {scenario}")
 
 
