@@ -12,7 +12,8 @@ from ..core.faults import describe
 from ..core.ir import BeliefKind
 from ..core.trace import TraceKind
 from .lazyevent import LazyEvent
-from .queues import BELIEF_KIND_OF, Q_ACHIEVE, Q_ADD, Q_DEL, Q_FAULT, Q_MSG, Q_NOTE, Q_SENSE, Q_WAKE
+from .backlog import MESSAGE_ROOM, held_count, hold_or_apply, release
+from .queues import BELIEF_KIND_OF, Q_ACHIEVE, Q_ADD, Q_DEL, Q_FAULT, Q_HELD, Q_MSG, Q_NOTE, Q_SENSE, Q_WAKE
 from .shared import SET_EVENT
 from .workers import IN_ACTION
 
@@ -95,8 +96,9 @@ class Inputs:
             self._wake.set()
 
     def input_full(self) -> bool:
-        """Whether the input queue is at its limit (``input_limit``): a producer that must not wait drops instead."""
-        return self.input_limit is not None and len(self._inbox) >= self.input_limit
+        """Whether the input queue is at its limit (``input_limit``, the messages held back included, R38):
+        a producer that must not wait drops instead."""
+        return self.input_limit is not None and len(self._inbox) + held_count(self) >= self.input_limit
 
     def _wait_for_room(self) -> None:
         """R15: the input queue is full; a producer on another thread waits until the engine empties it.
@@ -109,7 +111,7 @@ class Inputs:
         limit = self.input_limit
         while (
             limit is not None
-            and len(self._inbox) >= limit
+            and len(self._inbox) + held_count(self) >= limit
             and self._runner is not None
             and self._runner != me
             and not self._stopping
@@ -151,8 +153,14 @@ class Inputs:
             if sign is Q_SENSE:  # an AsyncSensor's reading, from its own thread
                 self._sensor_result(item[1], item[2], queued=True)
                 continue
-            if sign is Q_MSG:  # a message from a peer (R23)
-                self._apply_message(item[1])
+            if sign is Q_MSG:  # a message from a peer (R23), held back while EQ is full (R38)
+                if self._backlog is None and len(self._eq) < MESSAGE_ROOM:
+                    self._apply_message(item[1])
+                else:
+                    hold_or_apply(self, item[1])
+                continue
+            if sign is Q_HELD:  # messages held back (R38): their turn, while EQ has room
+                release(self)
                 continue
             if sign is Q_WAKE:  # an awaited AsyncAction ended (R25): the engine's own doing, never recorded
                 if self._from_actions:

@@ -117,6 +117,7 @@ class Engine(Loading, Inputs, Timers, Sensing, Selection, Beliefs, Intentions, W
     _stop: Any = SET_EVENT
     _hooked: set[int] | frozenset = NO_IDS  # R20: the id()s of what was started (a set of its own from the first)
     _running_hooks = False  # R20: lifecycle hooks are running (plans and sensors they add wait for them)
+    _backlog: Any = None  # R38: the messages held back while EQ is full (backlog.py), made at the first
     _report_cycle = -1  # the cycle whose reports _deliver counts (R18)
     _reports_in_cycle = 0
 

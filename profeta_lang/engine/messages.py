@@ -112,8 +112,9 @@ class Messaging:
         note also outlived the message, whose id a later input could reuse.
         """
         inbox = self._inbox
-        if self.input_limit is not None and len(inbox) >= self.input_limit:
-            self._wait_for_room()
+        limit = self.input_limit
+        if limit is not None and len(inbox) + (0 if self._backlog is None else self._backlog.count) >= limit:
+            self._wait_for_room()  # (the messages held back count too, R38)
         inbox.append((Q_MSG, msg, None, None))
         wake = self._wake
         if not wake.flag:  # as Engine._queue_input reads it

@@ -22,7 +22,8 @@ from ..core import ir
 from ..core.ir import BeliefKind, TriggerKind
 from ..core.terms import freeze_args
 
-__all__ = ["Q_ADD", "Q_DEL", "Q_ACHIEVE", "Q_REACTOR", "Q_SENSE", "Q_FAULT", "Q_MSG", "Q_WAKE", "Q_NOTE", "KIND_OF", "BELIEF_KIND_OF",
+__all__ = ["Q_ADD", "Q_DEL", "Q_ACHIEVE", "Q_REACTOR", "Q_SENSE", "Q_FAULT", "Q_MSG", "Q_WAKE", "Q_NOTE", "Q_HELD", "KIND_OF",
+           "BELIEF_KIND_OF",
            "Event", "Intention", "event_view"]
 
 Q_ADD, Q_DEL, Q_ACHIEVE = TriggerKind.ADD._value_, TriggerKind.DEL._value_, TriggerKind.ACHIEVE._value_
@@ -38,6 +39,8 @@ Q_MSG = "message"
 Q_WAKE = "wake"
 #: A warning from another thread (a transport's, about traffic it dropped): ``(Q_NOTE, text)``, said by the engine.
 Q_NOTE = "note"
+#: The marker of messages held back while EQ is full (engine.backlog, R38): ``(Q_HELD, ...)``, never recorded.
+Q_HELD = "held"
 #: A sign -> its TriggerKind; a belief kind's value -> its BeliefKind.
 KIND_OF = {k._value_: k for k in TriggerKind}
 BELIEF_KIND_OF = {k._value_: k for k in BeliefKind}
