@@ -285,6 +285,10 @@ def test_the_access_rules_let_each_login_speak_only_as_its_names():
     assert rules["hears0"] == {"id": "hears0", "permission": "allow", "flows": ["egress"],
                                "messages": ["declare_subscriber"],
                                "key_exprs": ["w/agent/*/from/*", "w/all/from/*", "w/clock/**"]}
+    # A stopping agent's flush (issue 30): each answers under its own names, and may ask all.
+    assert rules["confirm1"]["key_exprs"] == ["w/flush/till", "w/flush/clerk"]
+    assert rules["confirm1"]["messages"] == ["declare_queryable", "reply"] and rules["confirm1"]["flows"] == ["ingress"]
+    assert rules["flush0"]["messages"] == ["query"] and rules["flush0"]["key_exprs"] == ["w/flush/*"]
 
 
 @pytest.mark.parametrize("text, where, message", [

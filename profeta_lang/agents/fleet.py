@@ -238,7 +238,8 @@ def access_control(fleet: Fleet) -> dict:
     A login may put under ``<fleet>/agent/*/from/<name>``, ``<fleet>/all/from/<name>`` and
     ``<fleet>/clock/from/<name>``, hold its liveliness token at ``<fleet>/alive/<name>``, and
     subscribe to its own inboxes, the broadcasts, the clock and the liveliness of
-    ``<fleet>/alive/*`` (with the query that gives a late joiner who is there already).
+    ``<fleet>/alive/*`` (with the query that gives a late joiner who is there already), and
+    answer a stopping peer's flush at ``<fleet>/flush/<name>`` (and ask ``<fleet>/flush/*`` itself).
     The router hands it only what it may subscribe to, and tells it of the fleet's
     subscribers (the egress rules; Zenoh's publishers need them).
     """
@@ -260,7 +261,13 @@ def access_control(fleet: Fleet) -> dict:
         # declarations, a declared publisher's first put got through and every later one was dropped.
         hears = _rule(f"hears{n}", "egress", ["declare_subscriber"],
                       [f"{f}/agent/*/from/*", f"{f}/all/from/*", f"{f}/clock/**"])
-        group = [ingress, tokens, listens, alive, out, seen, hears]
+        # The flush of a stopping agent (agents/zenoh.py): it asks <fleet>/flush/*, each peer's queryable
+        # answers under its own name only.
+        flushes = [f"{f}/flush/{a}" for a in names]
+        confirms = _rule(f"confirm{n}", "ingress", ["declare_queryable", "reply"], flushes)
+        asks = _rule(f"flush{n}", "ingress", ["query"], [f"{f}/flush/*"])
+        flushed = _rule(f"flushed{n}", "egress", ["query", "reply", "declare_queryable"], [f"{f}/flush/*"])
+        group = [ingress, tokens, listens, alive, out, seen, hears, confirms, asks, flushed]
         rules += group
         subject: dict[str, Any] = {"id": f"login{n}"}
         if login.password is not None:
