@@ -141,7 +141,7 @@ _BOOKKEEPING = frozenset(
         "engine/machine.py", "engine/program.py", "engine/inputs.py", "engine/timers.py", "engine/asks.py", "engine/sensing.py",
         "engine/selection.py", "engine/beliefs.py", "engine/intentions.py", "engine/lifecycle.py", "engine/loop.py",
         "engine/reporting.py", "engine/shared.py", "engine/recovery.py", "engine/workers.py", "engine/messages.py",
-        "engine/waits.py",
+        "engine/waits.py", "engine/backlog.py",
         "engine/plans.py", "engine/queues.py", "engine/steps.py", "engine/rules.py",
         "engine/pyexec.py", "engine/codegen/body.py", "engine/codegen/build.py",
         "engine/codegen/context.py", "engine/codegen/source.py", "engine/codegen/tailcall.py",
