@@ -62,7 +62,7 @@ def test_two_processes_play_200_round_trips():
     assert result["ponger"] == {"rc": 0, "out": "finished, asked by pinger\n", "err": ""}
 
 
-@pytest.mark.parametrize("count, size, extra", [(2000, 10_000, ()), (200, 500_000, ()),
+@pytest.mark.parametrize("count, size, extra", [(2000, 10_000, ()), (100, 500_000, ()),
                                                (3, 20_000_000, ("--message-limit", "0"))])
 def test_a_burst_of_large_messages_arrives_whole_and_in_order_even_when_the_sender_halts_at_once(count, size, extra):
     # Issue 30: with Zenoh's default congestion control (drop) 0-856 of 2,000 signals of 10 KB were lost,

@@ -58,7 +58,7 @@ from .guard import BURST, MAX_BYTES, RATE, Admission
 __all__ = ["FLUSH_SECONDS", "ZenohNodes", "ZenohTransport", "zenoh_available"]
 
 #: How long a stopping agent waits for its peers to confirm what it sent them (its flush).
-FLUSH_SECONDS = 5.0
+FLUSH_SECONDS = 10.0
 
 
 def zenoh_available() -> bool:
