@@ -130,7 +130,10 @@ def zenoh(n: int, burst: int = 20_000) -> dict:
                                   env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
         time.sleep(0.3)
         start = time.perf_counter()
-        ponger = subprocess.run(cmd + ["--name", "ponger", f"--connect=tcp/127.0.0.1:{port}", str(d / "ponger.pfa")],
+        # The ponger takes the whole burst (--message-rate 0): its gate would drop what passes 2,000 a second
+        # after 5,000 at once, and the finish with it, now that Zenoh delivers all of a burst (issue 30).
+        ponger = subprocess.run(cmd + ["--name", "ponger", "--message-rate", "0", f"--connect=tcp/127.0.0.1:{port}",
+                                       str(d / "ponger.pfa")],
                                 env=env, capture_output=True, text=True, timeout=300)
         pinger.wait(timeout=60)
         seconds = time.perf_counter() - start
