@@ -27,6 +27,7 @@ from .run_common import (
     open_output,
     program_digest,
     signal_exit,
+    signalled_outcome,
 )
 from .run_fleet import VIRTUAL_REFUSAL, open_failed, over_zenoh, zenoh_transport
 from .run_mixed import trace_engine
@@ -123,6 +124,7 @@ def _run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -
         base = FailFast(base)
         base.attach(system.stop)
     closers: list[Callable[[], None]] = []
+    recorders: list = []  # (engine, recorder): each end line says how the run ended for its agent
     joined: dict = {}  # --trace-json without {name}: the one file the agents share
     try:
         for agent, path, program in loaded:
@@ -145,6 +147,7 @@ def _run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -
                                     clock="virtual" if virtual else "real", source_sha1=program_digest(path))
                 closers.insert(0, recorder.close)
                 engine.add_observer(recorder)
+                recorders.append((engine, recorder))
             try:
                 system.add(engine)
             except ValueError as exc:
@@ -192,6 +195,9 @@ def _run_system(args: argparse.Namespace, specs: list[tuple[str | None, str]]) -
             finally:
                 signals.disarm()
                 system.shutdown(signals.reason())
+        outcome = signalled_outcome(outcome, signals)
+        for engine, recorder in recorders:  # (an agent that halted ended so, whatever stopped the others)
+            recorder.outcome = "halted" if engine.halted else outcome.value
         if isinstance(base, FailFast) and base.failed and signals.signum is None:
             stderr(FAIL_FAST_LINE)  # (a system stopped reads as a time limit to fleet_outcome)
             code = EXIT_FINDINGS
@@ -309,6 +315,7 @@ def _run_asl_over_zenoh(args: argparse.Namespace, specs: list[tuple[str | None, 
             signals.disarm()
             system.shutdown(signals.reason())
     code = signal_exit(signals)
+    outcome = signalled_outcome(outcome, signals)  # the recording says the run was terminated, not just stopped
     if code is None:
         code = system.exit_status()
         if outcome not in (RunResult.HALTED, RunResult.IDLE):
