@@ -102,7 +102,13 @@ class ZenohBus(ZenohNodes):
             return False
         with self._lock:
             reachable = msg.receiver in self._peers if msg.receiver is not None else bool(self._peers)
-        session.put(self._key(msg), msg.encode())
+        zenoh = self._zenoh
+        try:  # blocking rather than dropping when Zenoh's queue is full, as a publisher is (a put is reliable)
+            session.put(self._key(msg), msg.encode(), congestion_control=zenoh.CongestionControl.BLOCK)
+        except Exception as exc:  # noqa: BLE001 - the session is closing, or Zenoh refused the put
+            self._say(f"could not send {msg.describe()} to {msg.receiver or 'every agent'}: {exc}")
+            return False
+        self._unflushed.add(msg.receiver)  # (the last agent to leave flushes, agents/zenoh.py)
         return reachable
 
     def peers(self, engine: Any) -> list[str]:
