@@ -290,8 +290,18 @@ class ZenohTransport(Transport):
         with self._lock:
             peers = set(self._peers)
         waiting = sorted((peers if None in sent else {n for n in sent if n is not None} & peers) - confirmed)
+        if waiting:  # a peer that stopped meanwhile (its leave not heard yet) took what it took: not worth a warning
+            waiting = [name for name in waiting if self._still_there(name)]
         return [f"messages sent to {name} may be lost: it did not confirm it took them within "
                 f"{FLUSH_SECONDS:g} s before this agent closed its session" for name in waiting]
+
+    def _still_there(self, name: str) -> bool:
+        """Whether ``name``'s liveliness token is still held (asked of the network, at most half a second)."""
+        try:
+            replies = self._session.liveliness().get(f"{self.fleet}/alive/{name}", timeout=0.5)
+            return any(reply.ok is not None for reply in replies)
+        except Exception:  # noqa: BLE001 - the session is going: say what is known
+            return True
 
     def _watch(self, engine: Any) -> None:
         """Warn of dropped traffic through ``engine`` when it can (an Engine's ``warn_later``: its own warnings,
