@@ -14,6 +14,8 @@ agents round robin until none has work; ours runs each engine until idle.
 
 from __future__ import annotations
 
+from typing import Any
+
 from profeta_lang import PlanCollector
 from profeta_lang.agents.system import System
 from profeta_lang.core.clock import VirtualClock
@@ -26,10 +28,12 @@ from .common import asl_source, clocked, quiet
 LIMIT = 5
 
 
-def _build(n: int, clock: VirtualClock | None = None) -> list[Engine]:
-    collector = PlanCollector()
-    counting.define(collector)
-    program = collector.program()
+def _build(n: int, clock: VirtualClock | None = None, program: Any = None) -> list[Engine]:
+    """``n`` counting agents (``program``: another program than counting's)."""
+    if program is None:
+        collector = PlanCollector()
+        counting.define(collector)
+        program = collector.program()
     engines = []
     # As docs/engine-api.md ("Many agents of one program") says to: without
     # the pause, CPython's full collections walk every engine built so far
@@ -122,14 +126,8 @@ def ours_reporting(n: int) -> dict:
             counted("C") / (done("D") & (lambda: C == LIMIT)) >> ["E = D + 1", +done("E")]  # noqa: F821
         monitor.assert_belief(done(0))
         system.add(monitor)
-        with gc_paused():
-            for i in range(n):
-                engine = Engine(name=f"a{i}", clock=system.clock, reporter=quiet)
-                engine.load(program)
-                engine.assert_belief(counting.init_count(0))
-                engine.assert_belief(counting.max_count(LIMIT))
-                engine.achieve(counting.startcount())
-                system.add(engine)
+        for engine in _build(n, system.clock, program):
+            system.add(engine)
         return system
 
     build_s, system = clocked(build)
