@@ -80,6 +80,8 @@ class Checker:
         loop = asyncio.get_running_loop()
         if key not in self.session.texts:  # a file that is not open: compiled on the worker like the others
             return await loop.run_in_executor(self._pool, self.session.result, key)
+        if key.endswith(".asl"):
+            await self._others_checked(key, loop)
         with self.session.lock:
             ready = key in self.session.results and key not in self.session.stale
             have = key in self.session.results
@@ -95,6 +97,20 @@ class Checker:
                     break  # checked, or answered from the last check (of an older text)
                 # dropped for a newer text that came meanwhile: that one's check is waited for
         return self.session.results.get(key)
+
+    async def _others_checked(self, key: str, loop: asyncio.AbstractEventLoop) -> None:
+        """Wait (at most :data:`FRESH_WAIT`) for the other open ``.asl`` documents' pending checks.
+
+        An included ``.asl`` file's index holds its open includers' plans, but
+        which files a document includes is known only once it is checked: an
+        includer opened just before a request on the included file marks that
+        file stale only when its own check runs (Session._check_asl), so the
+        request waits for it rather than answer from the index without it.
+        """
+        pending = {task for root, task in self._tasks.items()
+                   if root != key and root.endswith(".asl") and not task.done()}
+        if pending:
+            await asyncio.wait(pending, timeout=FRESH_WAIT)
 
     def shutdown(self) -> None:
         """Stop taking checks; one compiling is left to end on its own."""
