@@ -422,3 +422,13 @@ def test_a_program_that_declares_its_own_now_sees_its_own(tmp_path, capsys):
     eng.load(load_program(str(path)))
     eng.run(stop_when_idle=True)
     assert capsys.readouterr().out == "mine\n"
+
+
+def test_now_given_as_an_argument_points_at_a_statement(tmp_path):
+    from profeta_lang.pfa import compile_file
+
+    path = tmp_path / "t.pfa"
+    path.write_text('goal go/0\ngo() >> [ show_line("t =", now()) ]\nachieve go()\n', encoding="utf-8")
+    [d] = compile_file(str(path), run_imports=False).diagnostics
+    assert (d.message, d.span.line, d.span.column) == ("`now(...)` cannot be an argument here", 2, 28)
+    assert d.hint == 'read the time in a statement first, `"T = now()"`, and give "T"'

@@ -62,11 +62,11 @@ class PlanCompiler:
             if group_arg:
                 return Thunk(node, env, unit)
             what = f"`{node.name}(...)`" if isinstance(node, S.Call) else f"`{node.sign}{node.call.name}(...)`"
-            self.fail(
-                f"{what} cannot be an argument here",
-                node.span,
-                "arguments are values: strings, numbers, variables in quotes (\"X\") or constants",
-            )
+            hint = "arguments are values: strings, numbers, variables in quotes (\"X\") or constants"
+            if isinstance(node, S.Call) and node.name == "now" and self.entities.get("now") is None:
+                # The engine's time is read where Python runs (a statement or a guard), not passed as a call.
+                hint = 'read the time in a statement first, `"T = now()"`, and give "T"'
+            self.fail(f"{what} cannot be an argument here", node.span, hint)
         self.fail(f"not a value: {node!r}", getattr(node, "span", None))
 
     def _lookup(self, node: S.Name, env: dict, unit: Unit) -> Any:
