@@ -112,3 +112,78 @@ def test_a_put_zenoh_refuses_is_a_warning_and_not_delivered():
     engine = transport._engine
     assert transport.send(Message("a:1", "a", "b", "tell", "x", (1,))) is False
     assert engine.said == ["could not send tell x(1) to b: session closed"]
+
+
+class _SlowSession(_Session):
+    """A flush query that b confirms at once and c, stopping itself, never answers (its queryable gone)."""
+
+    def __init__(self):
+        super().__init__(confirming=["b"])
+        self.release = __import__("threading").Event()
+
+    def get(self, selector, **kw):
+        self.asked.append((selector, kw))
+
+        def replies():
+            yield _Reply("fleet/flush/b")
+            self.release.wait(60)  # c's reply never comes; the real query would end at its timeout
+
+        return replies()
+
+
+def test_a_peer_that_leaves_during_the_flush_is_not_waited_for():
+    import threading
+
+    session = _SlowSession()
+    transport = _transport(session, ["b", "c"])
+    engine = transport._engine
+    transport.send(Message("a:1", "a", None, "tell", "x", (1,)))  # b and c must confirm
+    stopping = threading.Thread(target=transport.detach, args=(engine,))
+    stopping.start()
+    try:
+        with transport._lock:
+            transport._peers.discard("c")  # c's liveliness token goes, as when it stops (what _on_presence does)
+        stopping.join(FLUSH_SECONDS / 2)
+        assert not stopping.is_alive(), "the flush waited for a peer that had left"
+        assert engine.said == []  # b confirmed; c left: nothing to warn of
+    finally:
+        session.release.set()
+        stopping.join()
+
+
+class _Payload:
+    def __init__(self, data):
+        self.data = data
+
+    def __len__(self):
+        return len(self.data)
+
+    def to_bytes(self):
+        return self.data
+
+
+class _Sample:
+    def __init__(self, key, msg):
+        self.key_expr, self.payload = key, _Payload(msg.encode())
+
+
+class _Receiving(_Engine):
+    def __init__(self):
+        super().__init__()
+        self.got = []
+
+    def receive(self, msg):
+        self.got.append(msg)
+
+
+def test_an_answer_to_a_peer_whose_token_is_not_heard_yet_is_sent_as_reachable():
+    # Under load a peer's first message can come before its liveliness token: the answer to it is not
+    # "to no agent" (the sender's warning), since a message just came from it.
+    session = _Session(confirming=["far"])
+    transport = _transport(session, [])
+    engine = transport._engine = _Receiving()
+    assert transport.send(Message("a:1", "a", "far", "signal", "pong", ("hi",))) is False  # nobody heard of far
+    transport._on_message(_Sample("fleet/agent/a/from/far", Message("far:1", "far", "a", "signal", "ping", ("hi",))))
+    assert [m.name for m in engine.got] == ["ping"]
+    assert transport.send(Message("a:2", "a", "far", "signal", "pong", ("hi",))) is True
+    assert transport.send(Message("a:3", "a", "elsewhere", "signal", "pong", ("hi",))) is False

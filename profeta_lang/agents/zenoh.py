@@ -49,6 +49,7 @@ from __future__ import annotations
 import json
 import sys
 import threading
+import time
 from typing import Any, Callable
 
 from ..core.messages import Message, MessageError, Transport
@@ -159,6 +160,9 @@ class ZenohTransport(Transport):
         self._engine: Any = None
         self._keep: list[Any] = []  # subscribers and the token, held until detach
         self._peers: set[str] = set()
+        # Agents a message came from whose token is not heard yet: under load a peer's first message can
+        # overtake its liveliness token, and an answer to it is not sent to "no agent" (see _reachable).
+        self._heard: set[str] = set()
         self._publishers: dict[str, Any] = {}  # key -> its declared publisher (a put through one skips resolving the key)
         self._unflushed: set[str | None] = set()  # receivers (None: everyone) sent to: the flush at detach confirms them
         self._lock = threading.Lock()
@@ -209,7 +213,21 @@ class ZenohTransport(Transport):
             return
         msg = decode_checked(engine, sample, self.admission)
         if msg is not None and msg.sender != engine.name:  # our own broadcast comes back on <fleet>/all/from/<me>
+            self._heard_from(msg.sender)
             self._deliver(engine, msg)
+
+    def _heard_from(self, name: str) -> None:
+        """A message came from ``name`` (the key's sender, checked): it is there, whether or not its token is heard."""
+        if name not in self._peers:
+            with self._lock:
+                self._heard.add(name)
+
+    def _reachable(self, receiver: str | None) -> bool:
+        """Whether a message to ``receiver`` (None: everyone) can reach an agent: a peer, or one just heard from."""
+        with self._lock:
+            if receiver is None:
+                return bool(self._peers or self._heard)
+            return receiver in self._peers or receiver in self._heard
 
     def _deliver(self, engine: Any, msg: Message) -> None:
         """Hand a message from a peer to ``engine`` (a lock-step fleet holds it back instead, agents/lockstep.py)."""
@@ -224,6 +242,7 @@ class ZenohTransport(Transport):
             return
         joined = sample.kind == self._zenoh.SampleKind.PUT
         with self._lock:
+            self._heard.discard(name)  # its token is heard now, or its leave
             if joined == (name in self._peers):
                 return
             (self._peers.add if joined else self._peers.discard)(name)
@@ -238,8 +257,7 @@ class ZenohTransport(Transport):
         session = self._session
         if session is None:
             return False
-        with self._lock:
-            reachable = msg.receiver in self._peers if msg.receiver is not None else bool(self._peers)
+        reachable = self._reachable(msg.receiver)
         publisher = self._publishers.get(self._publisher_id(msg))
         try:
             if publisher is None:  # the first message to this receiver (None: everyone)
@@ -275,21 +293,45 @@ class ZenohTransport(Transport):
 
     def _flush(self) -> list[str]:
         """Wait (at most :data:`FLUSH_SECONDS`) until the peers sent to confirm they took it all; a warning
-        for each that did not: what it was sent may be lost when this session closes."""
+        for each that did not: what it was sent may be lost when this session closes.
+
+        A peer that leaves meanwhile (its liveliness token gone) is not waited for: it took what it took, and
+        a peer stopping at the same moment as this agent would otherwise hold its stop up for the whole wait
+        (its flush queryable undeclared while the query was on its way: issue 30, seen in CI under load).
+        """
         sent, self._unflushed = self._unflushed, set()
-        confirmed: set[str] = set()
+        with self._lock:
+            peers = set(self._peers)
+        wanted = peers if None in sent else {n for n in sent if n is not None} & peers
+        confirmed: list[str] = []  # appended by the thread reading the replies
+        answered = threading.Event()
         try:
             zenoh = self._zenoh
             replies = self._session.get(f"{self.fleet}/flush/*", target=zenoh.QueryTarget.ALL, timeout=FLUSH_SECONDS,
                                         allowed_destination=zenoh.Locality.REMOTE)  # (not this session's own)
-            for reply in replies:
-                if reply.ok is not None:
-                    confirmed.add(str(reply.ok.key_expr).rsplit("/", 1)[-1])
         except Exception:  # noqa: BLE001 - the session is going: nobody can confirm now
-            pass
+            replies = ()
+
+        def read() -> None:
+            try:
+                for reply in replies:
+                    if reply.ok is not None:
+                        confirmed.append(str(reply.ok.key_expr).rsplit("/", 1)[-1])
+            except Exception:  # noqa: BLE001 - the session is going: what came, came
+                pass
+            finally:
+                answered.set()
+
+        threading.Thread(target=read, name="profeta-flush", daemon=True).start()
+        deadline = time.monotonic() + FLUSH_SECONDS
+        while not answered.wait(0.02) and time.monotonic() < deadline:
+            with self._lock:
+                present = set(self._peers)
+            if not (wanted - set(confirmed[:])) & present:  # each confirmed or left
+                break
         with self._lock:
-            peers = set(self._peers)
-        waiting = sorted((peers if None in sent else {n for n in sent if n is not None} & peers) - confirmed)
+            present = set(self._peers)
+        waiting = sorted((wanted - set(confirmed[:])) & present)
         if waiting:  # a peer that stopped meanwhile (its leave not heard yet) took what it took: not worth a warning
             waiting = [name for name in waiting if self._still_there(name)]
         return [f"messages sent to {name} may be lost: it did not confirm it took them within "

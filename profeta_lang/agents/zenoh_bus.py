@@ -59,6 +59,7 @@ class ZenohBus(ZenohNodes):
     def _to(self, engine: Any, sample: Any) -> None:
         msg = decode_checked(engine, sample, self.admission)
         if msg is not None and msg.sender not in self._nodes:  # (our own broadcast comes back)
+            self._heard_from(msg.sender)
             engine.receive(msg)
             self._wake()
 
@@ -69,6 +70,7 @@ class ZenohBus(ZenohNodes):
         msg = decode_checked(nodes[0], sample, self.admission)  # once for all (one sender's allowance, once)
         if msg is None or msg.sender in self._nodes:
             return
+        self._heard_from(msg.sender)
         for node in nodes:
             node.receive(msg)
         self._wake()
@@ -100,8 +102,7 @@ class ZenohBus(ZenohNodes):
         session = self._session
         if session is None:
             return False
-        with self._lock:
-            reachable = msg.receiver in self._peers if msg.receiver is not None else bool(self._peers)
+        reachable = self._reachable(msg.receiver)
         zenoh = self._zenoh
         try:  # blocking rather than dropping when Zenoh's queue is full, as a publisher is (a put is reliable)
             session.put(self._key(msg), msg.encode(), congestion_control=zenoh.CongestionControl.BLOCK)
