@@ -4,7 +4,11 @@ LALR(1) with Lark's contextual lexer; the tree keeps positions
 (``propagate_positions``) because every node of the program gets a span.
 Three start symbols: ``start`` (a file), ``term_only`` (:func:`~profeta_lang.asl.parse_term`)
 and ``plan_only`` (:func:`~profeta_lang.asl.parse_plan`). Building the
-tables costs about a third of a second, once per process, on first use.
+LALR tables costs Lark about a third of a second and 8 MB at the peak, so
+they are made when the grammar changes and shipped beside it
+(``grammar_tables.pickle``, written by ``python -m profeta_lang.asl.tables``;
+:mod:`profeta_lang.larktables`), and loaded in some 25 ms. Tables made from
+another grammar or Lark are not used: the parser is then built as before.
 
 A file's tree is kept (:func:`parse_tree`, by its text): the file that every
 agent of a project includes is read once. Trees are never changed by the
@@ -18,25 +22,30 @@ from pathlib import Path
 
 from lark import Lark, Tree
 
-__all__ = ["GRAMMAR", "asl_parser", "parse_tree"]
+from .. import larktables
+
+__all__ = ["GRAMMAR", "TABLES", "OPTIONS", "asl_parser", "parse_tree"]
 
 GRAMMAR = Path(__file__).with_name("grammar.lark")
+
+#: The shipped LALR tables of ``grammar.lark`` (a fingerprint line, then what ``Lark.save`` writes).
+TABLES = Path(__file__).with_name("grammar_tables.pickle")
+
+#: The parser's options.
+OPTIONS = {"parser": "lalr", "lexer": "contextual", "start": ["start", "term_only", "plan_only"],
+           "propagate_positions": True, "maybe_placeholders": False}
 
 
 @lru_cache(maxsize=1)
 def asl_parser() -> Lark:
-    """The parser of ``grammar.lark`` (made on first use, then shared)."""
-    return Lark(
-        GRAMMAR.read_text(encoding="utf-8"),
-        parser="lalr",
-        lexer="contextual",
-        start=["start", "term_only", "plan_only"],
-        propagate_positions=True,
-        maybe_placeholders=False,
-    )
+    """The parser of ``grammar.lark`` (made on first use, then shared): from the shipped tables when they
+    were made from this grammar and this Lark, else built."""
+    grammar = GRAMMAR.read_text(encoding="utf-8")
+    return larktables.load(TABLES, larktables.fingerprint(grammar, OPTIONS)) or Lark(grammar, **OPTIONS)
 
 
 @lru_cache(maxsize=128)
 def parse_tree(text: str, start: str = "start") -> Tree:
     """The tree of ``text`` from ``start`` (raises Lark's ``UnexpectedInput``, which is not kept)."""
     return asl_parser().parse(text, start=start)
+

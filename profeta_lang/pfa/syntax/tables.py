@@ -17,13 +17,12 @@ file is stale. Nothing is written at run time: this is not a cache.
 
 from __future__ import annotations
 
-import hashlib
-import io
 from pathlib import Path
 from typing import Any
 
-import lark
 from lark import Lark
+
+from profeta_lang import larktables
 
 # Absolute, not relative: ``python -m profeta_lang.pfa.tables`` (the name before the layout, :mod:`profeta_lang._moved`)
 # runs this file in the package profeta_lang.pfa, where ``.grammar`` would be looked for.
@@ -44,16 +43,12 @@ def fingerprint(grammar: str, options: dict[str, Any]) -> bytes:
     The post-lexer is given again at load, but its settings shape the tables
     (Lark keeps the terminals it always accepts), so they count too.
     """
-    shaping = sorted((k, repr(v)) for k, v in options.items() if k not in _GIVEN_AT_LOAD)
     postlex = options.get("postlex")
+    extra = ""
     if postlex is not None:
         settings = {k: v for k, v in vars(type(postlex)).items() if not k.startswith("_") and not callable(v)}
-        shaping.append(("postlex", f"{type(postlex).__qualname__} {sorted(settings.items())!r}"))
-    digest = hashlib.sha256()
-    for part in (grammar, lark.__version__, repr(shaping)):
-        digest.update(part.encode("utf-8"))
-        digest.update(b"\0")
-    return digest.hexdigest().encode("ascii")
+        extra = f"{type(postlex).__qualname__} {sorted(settings.items())!r}"
+    return larktables.fingerprint(grammar, options, _GIVEN_AT_LOAD, extra)
 
 
 def load(grammar: str, options: dict[str, Any], path: Path = TABLES) -> Lark | None:
@@ -62,27 +57,15 @@ def load(grammar: str, options: dict[str, Any], path: Path = TABLES) -> Lark | N
     ``options`` are the ones :func:`~.grammar.make_lark` would give Lark,
     ``postlex`` and ``transformer`` included (those are not in the file).
     """
-    try:
-        data = path.read_bytes()
-    except OSError:
-        return None
-    head, _, body = data.partition(b"\n")
-    if head != fingerprint(grammar, options):
-        return None
     given = {k: options[k] for k in _GIVEN_AT_LOAD if k in options}
-    # Lark's public Lark.load takes no options; _load is what its own cache=True uses.
-    return Lark.__new__(Lark)._load(io.BytesIO(body), **given)
+    return larktables.load(path, fingerprint(grammar, options), given)
 
 
 def write(path: Path = TABLES) -> Path:
     """Make the tables from the grammar and write them to ``path`` (what packaging runs after a grammar edit)."""
     grammar = grammar_path().read_text(encoding="utf-8")
     options = lark_options(propagate_positions=False)  # the compiler's (the transformer is given at load)
-    parser = Lark(grammar, **options)
-    out = io.BytesIO()
-    parser.save(out, set(_GIVEN_AT_LOAD))
-    path.write_bytes(fingerprint(grammar, options) + b"\n" + out.getvalue())
-    return path
+    return larktables.save(Lark(grammar, **options), path, fingerprint(grammar, options), _GIVEN_AT_LOAD)
 
 
 if __name__ == "__main__":
