@@ -35,13 +35,27 @@ def _version() -> str:
         return __version__
 
 
+class _VersionAction(argparse.Action):
+    """``--version``, the version looked up only when asked for: importlib.metadata costs every other
+    command some 30 ms and 4.5 MB of memory (W3a's peak is measured against Jason's, issue 24)."""
+
+    def __init__(self, option_strings: list[str], dest: str = argparse.SUPPRESS, **kwargs: object) -> None:
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS,
+                         help="show the version and exit")
+
+    def __call__(self, parser: argparse.ArgumentParser, namespace: object, values: object,
+                 option_string: str | None = None) -> None:
+        sys.stdout.write(f"profeta {_version()}\n")  # on stdout, as argparse's own version action writes it
+        parser.exit()
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every registered subcommand."""
     parser = argparse.ArgumentParser(
         prog="profeta",
         description="PROFETA: BDI programs for robots. Run, check and format .pfa plan files.",
     )
-    parser.add_argument("--version", action="version", version=f"profeta {_version()}")
+    parser.add_argument("--version", action=_VersionAction)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (help_text, configure, _handler) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
