@@ -20,10 +20,11 @@ def _files() -> list[Path]:
 
 
 def test_shipped_tables_are_made_from_this_grammar() -> None:
-    text = grammar.GRAMMAR.read_text(encoding="utf-8")
-    assert larktables.load(grammar.TABLES, larktables.fingerprint(text, grammar.OPTIONS)) is not None, (
-        "profeta_lang/asl/grammar_tables.pickle is stale: run `python -m profeta_lang.asl.tables`"
-    )
+    for grammar_file, tables_file, options in grammar.SHIPPED:
+        text = grammar_file.read_text(encoding="utf-8")
+        assert larktables.load(tables_file, larktables.fingerprint(text, options)) is not None, (
+            f"profeta_lang/asl/{tables_file.name} is stale: run `python -m profeta_lang.asl.tables`"
+        )
     grammar.asl_parser.cache_clear()
     try:
         assert grammar.asl_parser().options.propagate_positions  # the tables keep the parser's options
@@ -50,6 +51,17 @@ def test_tables_parse_as_the_grammar_does() -> None:
         assert loaded.parse(source) == expected, path
         [first] = [t for t in expected.iter_subtrees_topdown()][:1]
         assert first.meta.line == loaded.parse(source).meta.line  # positions kept
+
+
+def test_the_mas2j_tables_parse_as_its_grammar_does() -> None:
+    text = grammar.MAS2J.read_text(encoding="utf-8")
+    loaded = larktables.load(grammar.MAS2J_TABLES, larktables.fingerprint(text, grammar.MAS2J_OPTIONS))
+    built = Lark(text, **grammar.MAS2J_OPTIONS)
+    files = sorted((ROOT / "tests").rglob("*.mas2j")) + sorted((ROOT / "bench" / "peers").rglob("*.mas2j"))
+    assert files
+    for path in files:
+        source = path.read_text(encoding="utf-8")
+        assert loaded.parse(source) == built.parse(source), path
 
 
 def test_stale_or_missing_tables_are_not_used(tmp_path: Path) -> None:

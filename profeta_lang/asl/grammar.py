@@ -24,7 +24,7 @@ from lark import Lark, Tree
 
 from .. import larktables
 
-__all__ = ["GRAMMAR", "TABLES", "OPTIONS", "asl_parser", "parse_tree"]
+__all__ = ["GRAMMAR", "TABLES", "OPTIONS", "MAS2J", "SHIPPED", "asl_parser", "parse_tree", "shipped_parser"]
 
 GRAMMAR = Path(__file__).with_name("grammar.lark")
 
@@ -36,12 +36,26 @@ OPTIONS = {"parser": "lalr", "lexer": "contextual", "start": ["start", "term_onl
            "propagate_positions": True, "maybe_placeholders": False}
 
 
+#: The ``.mas2j`` grammar (asl/project.py), its tables and its parser's options.
+MAS2J = Path(__file__).with_name("mas2j.lark")
+MAS2J_TABLES = Path(__file__).with_name("mas2j_tables.pickle")
+MAS2J_OPTIONS = {"parser": "lalr", "propagate_positions": True, "maybe_placeholders": False}
+
+#: What :mod:`.tables` writes: (grammar, tables, options).
+SHIPPED = ((GRAMMAR, TABLES, OPTIONS), (MAS2J, MAS2J_TABLES, MAS2J_OPTIONS))
+
+
+def shipped_parser(grammar_file: Path, tables: Path, options: dict) -> Lark:
+    """The parser of ``grammar_file``: from its shipped ``tables`` when they were made from this grammar and
+    this Lark, else built from the grammar."""
+    grammar = grammar_file.read_text(encoding="utf-8")
+    return larktables.load(tables, larktables.fingerprint(grammar, options)) or Lark(grammar, **options)
+
+
 @lru_cache(maxsize=1)
 def asl_parser() -> Lark:
-    """The parser of ``grammar.lark`` (made on first use, then shared): from the shipped tables when they
-    were made from this grammar and this Lark, else built."""
-    grammar = GRAMMAR.read_text(encoding="utf-8")
-    return larktables.load(TABLES, larktables.fingerprint(grammar, OPTIONS)) or Lark(grammar, **OPTIONS)
+    """The parser of ``grammar.lark`` (made on first use, then shared)."""
+    return shipped_parser(GRAMMAR, TABLES, OPTIONS)
 
 
 @lru_cache(maxsize=128)

@@ -32,6 +32,7 @@ from ..core.errors import Diagnostic, Severity
 from ..core.ir import Span
 from ..core.report import register_source
 from .load import read_text
+from .grammar import MAS2J, MAS2J_OPTIONS, MAS2J_TABLES, shipped_parser
 
 __all__ = ["MasProject", "MasResult", "AgentSpec", "EnvironmentSpec", "parse_mas2j"]
 
@@ -85,8 +86,7 @@ class MasResult:
 
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
-    grammar = Path(__file__).with_name("mas2j.lark").read_text(encoding="utf-8")
-    return Lark(grammar, parser="lalr", propagate_positions=True, maybe_placeholders=False)
+    return shipped_parser(MAS2J, MAS2J_TABLES, MAS2J_OPTIONS)  # (its tables shipped, as the .asl grammar's)
 
 
 def parse_mas2j(path: str) -> MasResult:
