@@ -192,21 +192,34 @@ class System:
             self._stopping = False
 
     def _next_due(self, started: float) -> float | None:
-        """The first time at which some live agent has something to do, or None when none ever will."""
-        times = []
+        """The first time at which some live agent has something to do, or None when none ever will.
+
+        Asked after every round that leaves nothing to do at once (in a fleet, after each message): one
+        pass over plain attributes, no list or generator made per agent (a list of times and a generator
+        each cost 125 idle agents 0.2 ms a round, W14).
+        """
+        best = None
         for a in self.agents:
-            if a.halted:
+            if a._halted:
                 continue
             if a._sensors:
-                times.append(started + a.poll_period)
-            if a._timers:
-                times.append(a._timers[0][0])
-            times.extend(due for _, due in a._async_sensors)
+                due = started + a.poll_period
+                if best is None or due < best:
+                    best = due
+            timers = a._timers
+            if timers:
+                due = timers[0][0]
+                if best is None or due < best:
+                    best = due
+            if a._async_sensors:
+                for _, due in a._async_sensors:
+                    if best is None or due < best:
+                        best = due
         for member in self.members:
             due = member.next_wake()
-            if due is not None:
-                times.append(due)
-        return min(times) if times else None
+            if due is not None and (best is None or due < best):
+                best = due
+        return best
 
     def _wait_until(self, due: float, wall_end: float | None) -> None:
         clock = self.clock
