@@ -12,11 +12,9 @@ propagate: only text is dropped.
 
 from __future__ import annotations
 
-import contextlib
 import io
 import os
 import sys
-from typing import Iterator
 
 __all__ = ["quiet"]
 
@@ -39,28 +37,43 @@ def _null_fd() -> int:
     return _devnull
 
 
-@contextlib.contextmanager
-def quiet() -> Iterator[None]:
-    """Drop what is written to stdout and stderr, at the Python and the file-descriptor level."""
-    for stream in (sys.stdout, sys.stderr):
-        with contextlib.suppress(Exception):
-            stream.flush()  # what the program wrote before stays, in its order
-    saved: list[tuple[int, int]] = []
-    devnull = _null_fd()
-    try:
-        for fd in (1, 2):
-            try:
-                saved.append((fd, os.dup(fd)))
-                os.dup2(devnull, fd)
-            except OSError:  # no such descriptor (a daemon): nothing to silence there
-                pass
+class quiet:
+    """Drop what is written to stdout and stderr, at the Python and the file-descriptor level.
+
+    ``with quiet(): ...``. A class rather than a generator: a world goes
+    through it at every step, and a generator-based context manager cost
+    more than the descriptors' swaps it makes (W15, bench/README.md).
+    """
+
+    __slots__ = ("_saved", "_out", "_err")
+
+    def __enter__(self) -> None:
         out, err = sys.stdout, sys.stderr
-        sys.stdout = sys.stderr = _NULL
+        for stream in (out, err):
+            try:
+                stream.flush()  # what the program wrote before stays, in its order
+            except Exception:  # noqa: BLE001 - a closed or odd stream: nothing to keep
+                pass
+        saved = self._saved = []
+        devnull = _devnull if _devnull is not None else _null_fd()
         try:
-            yield
-        finally:
-            sys.stdout, sys.stderr = out, err
-    finally:
-        for fd, copy in saved:
+            for fd in (1, 2):
+                try:
+                    saved.append((fd, os.dup(fd)))
+                    os.dup2(devnull, fd)
+                except OSError:  # no such descriptor (a daemon): nothing to silence there
+                    pass
+        except BaseException:
+            self._restore()
+            raise
+        self._out, self._err = out, err
+        sys.stdout = sys.stderr = _NULL
+
+    def __exit__(self, *exc: object) -> None:
+        sys.stdout, sys.stderr = self._out, self._err
+        self._restore()
+
+    def _restore(self) -> None:
+        for fd, copy in self._saved:
             os.dup2(copy, fd)
             os.close(copy)
