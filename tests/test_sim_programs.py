@@ -99,3 +99,16 @@ def test_the_docs_cartpole_binding_runs_as_written(tmp_path):
     (tmp_path / "cartpole.pfa").write_text(program, encoding="utf-8")
     proc = _profeta(str(tmp_path / "cartpole.pfa"))
     assert (proc.returncode, proc.stdout, proc.stderr) == (0, "over: terminated\n", "")
+
+
+def test_the_w15_bench_replays_the_controllers_answers_and_steps_the_same_actions():
+    # W15 (bench/README.md) takes the programs' own policies out by replaying their answers: that must
+    # give the world the very actions computing them gives, and the direct side must take them all.
+    from bench.workloads.w15_sim import Workload
+
+    work = Workload("rware")
+    assert len(work.actions) == 300 and len(work.answers) > 0
+    computed = work.through_adapter([], keep=True)
+    assert computed == work.actions
+    assert work.through_adapter() == work.actions  # replayed: checked inside too
+    work.directly()
