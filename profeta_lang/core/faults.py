@@ -144,7 +144,7 @@ _BOOKKEEPING = frozenset(
         "engine/waits.py", "engine/stopping.py", "engine/backlog.py",
         "engine/plans.py", "engine/queues.py", "engine/steps.py", "engine/rules.py",
         "engine/pyexec.py", "engine/codegen/body.py", "engine/codegen/build.py",
-        "engine/codegen/context.py", "engine/codegen/source.py", "engine/codegen/tailcall.py",
+        "engine/codegen/context.py", "engine/codegen/evpath.py", "engine/codegen/source.py", "engine/codegen/tailcall.py",
         "engine/codegen/templates.py",
         "agents/bus.py", "agents/system.py", "agents/zenoh.py", "agents/zenoh_bus.py", "agents/guard.py",
         "replay/player.py", "replay/recorder.py", "replay/recording.py", "replay/values.py", "views/trace.py",

@@ -133,16 +133,18 @@ class Inputs:
                 kind = self._kinds.get(name, BeliefKind.BELIEF)
         return name, args, kind
 
-    def _apply_external_input(self) -> None:
+    def _apply_external_input(self, left: int | None = None) -> None:
         """R15: queued external input takes effect in arrival order, before sensor polling.
 
         What is queued while this runs waits for the next cycle (so that busy
         producers cannot keep a cycle from ending). The wake-up Event is not
         cleared here but just before an idle wait (:meth:`_idle_wait`), the
-        one place where it is read.
+        one place where it is read. ``left``: how many of the queued items
+        are this cycle's, when an event path (codegen.evpath) applied the first ones.
         """
         inbox = self._inbox
-        left = len(inbox)
+        if left is None:
+            left = len(inbox)
         while left:
             left -= 1
             item = inbox.popleft()  # a queued event (assert, retract, achieve) or a sensor's reading

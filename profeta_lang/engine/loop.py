@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 from enum import Enum
-from typing import Callable
+from typing import Any, Callable
 
 from ..core.clock import RealClock
+from ..core.trace import TraceKind
+from .codegen.evpath import build_event_path
 from .lazyevent import LazyEvent
 from .running import RUNNING
 from .shared import SET_EVENT
@@ -39,6 +42,12 @@ class RunResult(Enum):
 _HALTED, _STOPPED, _IDLE = RunResult.HALTED, RunResult.STOPPED, RunResult.IDLE
 _CYCLE_LIMIT, _TIME_LIMIT, _INTERRUPTED = RunResult.CYCLE_LIMIT, RunResult.TIME_LIMIT, RunResult.INTERRUPTED
 
+
+def _general(engine: Any, stop_when_idle: bool) -> RunResult | None:
+    """Up to 256 cycles of an unbounded run the general way (:attr:`RunLoop.event_paths` False)."""
+    return engine._run_cycles(256, engine.cycle, None, None, None, stop_when_idle)
+
+
 #: The longest real-time idle wait between two looks at the stop flag (see Engine._wait_real).
 _WAIT_SLICE = 0.2
 
@@ -46,8 +55,16 @@ _WAIT_SLICE = 0.2
 class RunLoop:
     """R16 for :class:`~profeta_lang.engine.Engine` (a mixin: the engine holds the state)."""
 
+    #: Whether an unbounded :meth:`run` goes through the program's event path (codegen.evpath, docs/compile.md);
+    #: False (or the environment's PROFETA_EVENT_PATHS=0): through the general cycle only. The same program
+    #: gives the same lines and traces either way.
+    event_paths = os.environ.get("PROFETA_EVENT_PATHS", "1") != "0"
+
     def idle(self) -> bool:
-        """True when EQ, IS, the input queue and the timers are empty and no async work is pending."""
+        """True when EQ, IS, the input queue and the timers are empty and no async work is pending.
+
+        The event path (codegen.evpath) writes this test out: a change here is a change there.
+        """
         return (not self._eq and not self._is and not self._inbox and (not self._timers or self._no_live_timers())
                 and self._async_pending == 0 and self._ready is None)
 
@@ -82,10 +99,21 @@ class RunLoop:
                 self.start()
             if self._async_sensors:
                 self._start_sensor_threads()
-            while True:  # in short calls, for the reason given in _run_steps
-                outcome = self._run_cycles(256, start_cycle, max_cycles, until, wall_end, stop_when_idle)
-                if outcome is not None:
-                    break
+            if max_cycles is None and until is None and wall_end is None:
+                # Unbounded: the program's event path (codegen.evpath), made for its plans and stage at the
+                # first such run; it runs each cycle as _cycle would, the general way whenever it must.
+                while True:
+                    path = self._library.evpaths.get(self.stage)
+                    if path is None:
+                        path = self._event_path()
+                    outcome = path(self, stop_when_idle)
+                    if outcome is not None:
+                        break
+            else:
+                while True:  # in short calls, for the reason given in _run_steps
+                    outcome = self._run_cycles(256, start_cycle, max_cycles, until, wall_end, stop_when_idle)
+                    if outcome is not None:
+                        break
         except KeyboardInterrupt:
             outcome = _INTERRUPTED
         finally:
@@ -102,6 +130,17 @@ class RunLoop:
         if outcome is _HALTED:
             self.shutdown("halt")
         return outcome
+
+    def _event_path(self) -> Callable[[Any, bool], RunResult | None]:
+        """The event path of the engine's plans in its stage, made now and kept by its library (one for all its engines).
+
+        With :attr:`event_paths` False, the general loop (every cycle :meth:`_cycle`): tests run programs both ways.
+        """
+        library, stage = self._library, self.stage
+        if not self.event_paths:
+            return _general
+        path = library.evpaths[stage] = build_event_path(library, stage, (_HALTED, _STOPPED, _IDLE), TraceKind.HALT)
+        return path
 
     def _run_cycles(
         self,

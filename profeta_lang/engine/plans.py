@@ -81,7 +81,8 @@ class PlanLibrary:
     before adding a plan of its own.
     """
 
-    __slots__ = ("_plans", "_index", "_merged", "cached", "triggers", "shared", "source", "kinds", "engine_kinds", "__weakref__")
+    __slots__ = ("_plans", "_index", "_merged", "cached", "triggers", "shared", "source", "kinds", "engine_kinds", "evpaths",
+                 "__weakref__")
 
     def __init__(self) -> None:
         self.shared = False
@@ -102,6 +103,9 @@ class PlanLibrary:
         # whose name is not there has no candidate in any stage, known with no key tuple made
         # (the engine's test for the commonest event, a -b nobody handles: W3).
         self.triggers: dict[str, set[str]] = {kind._value_: set() for kind in TriggerKind}
+        # Stage -> the event path made for these plans in it (codegen.evpath, made by the engine at a run):
+        # a new table whenever the plans change, which each path's guard compares with the one it is in.
+        self.evpaths: dict = {}
 
     def add(self, plan: ir.Plan) -> CompiledPlan:
         """Compile ``plan`` and append it in program order."""
@@ -114,6 +118,7 @@ class PlanLibrary:
         self._index.setdefault(key, {}).setdefault(plan.stage, []).append(compiled)
         self.triggers[t.kind._value_].add(t.atom.name)
         self._merged.clear()
+        self.evpaths = {}
         return compiled
 
     def copy(self) -> PlanLibrary:
@@ -131,6 +136,7 @@ class PlanLibrary:
         self._plans.clear()
         self._index.clear()
         self._merged.clear()
+        self.evpaths = {}
         for names in self.triggers.values():
             names.clear()
 

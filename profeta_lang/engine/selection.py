@@ -77,13 +77,24 @@ class Selection:
                         if bucket.pop(key, None) is not None:
                             kb._size -= 1
             if sign is Q_ADD and bkind is Q_REACTOR:
-                if self.kb.discard(name, args) is not None and observed:
-                    self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(name, args, BeliefKind.REACTOR), silent=True)
+                self._reactor_taken(name, args, observed)
             if chosen is not None:
                 self._is.append(chosen)
             elif goal is not None:
-                self._report(Severity.WARNING, f"no applicable plan for goal {ir.Atom(name, args)}", None)
+                self._goal_unhandled(name, args)
             return
+
+    def _reactor_taken(self, name: str, args: tuple, observed: tuple = ()) -> None:
+        """R06: a reactor's belief is removed silently once its event is taken (and its plan chosen).
+
+        ``observed``: the observers when the event was taken (the trace says so only if there were some then).
+        """
+        if self.kb.discard(name, args) is not None and observed:
+            self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(name, args, BeliefKind.REACTOR), silent=True)
+
+    def _goal_unhandled(self, name: str, args: tuple) -> None:
+        """R10: a goal taken from EQ that no plan applies to is reported."""
+        self._report(Severity.WARNING, f"no applicable plan for goal {ir.Atom(name, args)}", None)
 
     def _select(self, kind: TriggerKind, name: str, args: tuple) -> Intention | None:
         """R02, R03: an intention of the first plan (global + current stage, program order) that applies."""
