@@ -76,8 +76,9 @@ class Selection:
                     finally:
                         if bucket.pop(key, None) is not None:
                             kb._size -= 1
-            if sign is Q_ADD and bkind is Q_REACTOR:
-                self._reactor_taken(name, args, observed)
+            if sign is Q_ADD and bkind is Q_REACTOR:  # _reactor_taken, written out: every signal a peer sends (W9)
+                if self.kb.discard(name, args) is not None and observed:
+                    self._emit(TraceKind.BELIEF_REMOVED, fact=Fact(name, args, BeliefKind.REACTOR), silent=True)
             if chosen is not None:
                 self._is.append(chosen)
             elif goal is not None:
@@ -85,7 +86,7 @@ class Selection:
             return
 
     def _reactor_taken(self, name: str, args: tuple, observed: tuple = ()) -> None:
-        """R06: a reactor's belief is removed silently once its event is taken (and its plan chosen).
+        """R06: a reactor's belief is removed silently once its event is taken (and its plan chosen); the event path's.
 
         ``observed``: the observers when the event was taken (the trace says so only if there were some then).
         """
