@@ -14,6 +14,7 @@ Prints ``up`` when all of it exists, then ``goal N``, ``done N`` and
 from __future__ import annotations
 
 import sys
+import threading
 import time
 
 import rclpy
@@ -27,6 +28,16 @@ from test_msgs.action import Fibonacci
 from test_msgs.srv import BasicTypes
 
 
+_SAY = threading.Lock()
+
+
+def say(*words) -> None:
+    """One whole line on stdout: the executor's threads print at once, and print() writes word by word."""
+    with _SAY:
+        sys.stdout.write(" ".join(map(str, words)) + "\n")
+        sys.stdout.flush()
+
+
 def main() -> None:
     prefix = sys.argv[1]
     int_battery = len(sys.argv) > 2 and sys.argv[2] == "Int32"
@@ -35,11 +46,11 @@ def main() -> None:
     group = ReentrantCallbackGroup()
     battery = node.create_publisher(Int32 if int_battery else Float32, prefix + "/battery", 10)
     node.create_timer(0.05, lambda: battery.publish(Int32(data=7) if int_battery else Float32(data=0.5)))
-    node.create_subscription(Twist, prefix + "/cmd_vel", lambda m: print("cmd", m.linear.x, flush=True), 10)
+    node.create_subscription(Twist, prefix + "/cmd_vel", lambda m: say("cmd", m.linear.x), 10)
 
     def execute(handle):
         order = handle.request.order
-        print("goal", order, flush=True)
+        say("goal", order)
         seq = [0, 1]
         for _ in range(1, order):
             if handle.is_cancel_requested:
@@ -49,7 +60,7 @@ def main() -> None:
             handle.publish_feedback(Fibonacci.Feedback(sequence=seq))
             time.sleep(0.1)
         handle.succeed()
-        print("done", order, flush=True)
+        say("done", order)
         return Fibonacci.Result(sequence=seq)
 
     ActionServer(node, Fibonacci, prefix + "/fib", execute, callback_group=group)
@@ -61,7 +72,7 @@ def main() -> None:
     node.create_service(BasicTypes, prefix + "/double", double, callback_group=group)
     executor = MultiThreadedExecutor(num_threads=4)
     executor.add_node(node)
-    print("up", flush=True)
+    say("up")
     try:
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
