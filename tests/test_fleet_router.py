@@ -27,11 +27,17 @@ from profeta_lang.agents.fleet import (
     client_settings,
     load_fleet,
 )
+from profeta_lang.agents.keys import inbox, message_key, shelf
 from profeta_lang.agents.zenoh import zenoh_available
 from profeta_lang.core.messages import Message
 
 ROOT = Path(__file__).resolve().parent.parent
 DATA = ROOT / "tests" / "data" / "zenoh"
+
+
+def _key(to: str, sender: str) -> str:
+    """The key of a message to ``to`` from ``sender`` in the fleet ``f`` (agents/keys.py)."""
+    return message_key("f", to, sender)
 
 
 @pytest.fixture
@@ -100,10 +106,10 @@ def test_a_forged_sender_is_refused_by_the_router_and_delivered_without_access_c
         b = _open(zenoh, client_settings(endpoint, "b", "pb"))
         a = _open(zenoh, client_settings(endpoint, "a", "pa"))
         try:
-            b.declare_subscriber("f/agent/b/from/*", lambda s: got.put(str(s.key_expr)))
+            b.declare_subscriber(inbox("f", "b"), lambda s: got.put(str(s.key_expr)))
             b.declare_subscriber("f/clock/**", lambda s: got.put(str(s.key_expr)))
             time.sleep(0.3)  # the subscriptions reach the router (a put before would find nobody)
-            for key in ("f/agent/b/from/c", "f/clock/from/c", "f/agent/b/from/a", "f/clock/from/a"):
+            for key in (_key("b", "c"), "f/clock/from/c", _key("b", "a"), "f/clock/from/a"):
                 a.put(key, b"{}")
             keys = _drain(got, lambda items: len(items) >= (2 if acl else 4), timeout=10)
             time.sleep(0.2)
@@ -113,9 +119,9 @@ def test_a_forged_sender_is_refused_by_the_router_and_delivered_without_access_c
             a.close()
             b.close()
     if acl:
-        assert sorted(keys) == ["f/agent/b/from/a", "f/clock/from/a"]  # a speaks as a, never as c
+        assert sorted(keys) == [_key("b", "a"), "f/clock/from/a"]  # a speaks as a, never as c
     else:
-        assert sorted(keys) == ["f/agent/b/from/a", "f/agent/b/from/c", "f/clock/from/a", "f/clock/from/c"]
+        assert sorted(keys) == [_key("b", "a"), _key("b", "c"), "f/clock/from/a", "f/clock/from/c"]
 
 
 def test_through_the_router_two_transports_talk_and_see_each_other(zenoh):
@@ -159,13 +165,13 @@ def test_a_payload_naming_another_sender_than_its_key_is_dropped_in_peer_mode(ze
         time.sleep(0.5)  # b's subscription reaches the raw peer
         forged = Message("c:1", "c", "b", "tell", "order", (1,), None).encode()
         for _ in range(5):
-            raw.put("f/agent/b/from/a", forged)  # says it is from c, under a's key
+            raw.put(_key("b", "a"), forged)  # says it is from c, under a's key
         raw.put("f/all/from/a", Message("c:2", "c", None, "tell", "order", (2,), None).encode())
-        raw.put("f/agent/b/from/no body", Message("no body:1", "no body", "b", "tell", "order", (3,), None).encode())
-        raw.put("f/agent/b/from/a", Message("a:0", "a", "c", "tell", "order", (5,), None).encode())  # c's, in b's inbox
+        raw.put(_key("b", "no body"), Message("no body:1", "no body", "b", "tell", "order", (3,), None).encode())
+        raw.put(_key("b", "a"), Message("a:0", "a", "c", "tell", "order", (5,), None).encode())  # c's, in b's inbox
         raw.put("f/all/from/a", Message("a:0", "a", "b", "tell", "order", (6,), None).encode())  # b's, as a broadcast
         raw.liveliness().declare_token("f/alive/no body")  # a token no agent can hold: no presence news
-        raw.put("f/agent/b/from/a", Message("a:1", "a", "b", "tell", "order", (4,), None).encode())
+        raw.put(_key("b", "a"), Message("a:1", "a", "b", "tell", "order", (4,), None).encode())
         got = _drain(b_end.got, lambda items: any(m.args == (4,) for m in items))
         time.sleep(0.2)
     finally:
@@ -179,7 +185,7 @@ def test_a_payload_naming_another_sender_than_its_key_is_dropped_in_peer_mode(ze
     assert "dropped a message from a: it is addressed to 'c', but it came under b's inbox" in warnings
     assert "dropped a message from a: it is addressed to 'b', but it came under the broadcasts' key" in warnings
     assert warnings[0] == "dropped a message from a: it says it is from 'c', but a sender is the one its key names"
-    assert "dropped a message from an unnamed sender: the key f/agent/b/from/no body names no agent" in warnings
+    assert f"dropped a message from an unnamed sender: the key {_key('b', 'no body')} names no agent" in warnings
     assert warnings[-1].startswith("dropped 5 more messages from a in ")
 
 
@@ -208,8 +214,8 @@ def test_the_asl_gateway_drops_a_forged_sender_and_keeps_jasons_part(zenoh):
                 "asl": {"performative": "tell", "content": "hi"}}
         import json
 
-        raw.put("f/agent/till/from/mallory", json.dumps(wire).encode())
-        raw.put("f/agent/till/from/shopper", json.dumps(wire).encode())
+        raw.put(_key("till", "mallory"), json.dumps(wire).encode())
+        raw.put(_key("till", "shopper"), json.dumps(wire).encode())
         got = _drain(till.got, lambda items: len(items) >= 1)
         time.sleep(0.2)
     finally:
@@ -256,16 +262,16 @@ def test_mutual_tls_lets_in_an_agent_with_its_certificate_only(zenoh, tmp_path):
         b = _open(zenoh, tls("b"))
         a = _open(zenoh, tls("a"))
         try:
-            b.declare_subscriber("f/agent/b/from/*", lambda s: got.put(str(s.key_expr)))
+            b.declare_subscriber(inbox("f", "b"), lambda s: got.put(str(s.key_expr)))
             time.sleep(0.3)
-            a.put("f/agent/b/from/b", b"{}")  # a's certificate does not make it b
-            a.put("f/agent/b/from/a", b"{}")
+            a.put(_key("b", "b"), b"{}")  # a's certificate does not make it b
+            a.put(_key("b", "a"), b"{}")
             keys = _drain(got, lambda items: len(items) >= 1)
             time.sleep(0.2)
         finally:
             a.close()
             b.close()
-        assert keys == ["f/agent/b/from/a"]
+        assert keys == [_key("b", "a")]
         with pytest.raises(Exception, match="Unable to connect"):
             _open(zenoh, tls(None))  # no certificate
         with pytest.raises(Exception, match="Unable to connect"):
@@ -279,17 +285,17 @@ def test_the_access_rules_let_each_login_speak_only_as_its_names():
     acl = access_control(fleet)
     assert acl["default_permission"] == "deny"
     rules = {r["id"]: r for r in acl["rules"]}
-    assert rules["in1"]["key_exprs"] == ["w/agent/*/from/till", "w/all/from/till", "w/clock/from/till",
-                                         "w/agent/*/from/clerk", "w/all/from/clerk", "w/clock/from/clerk"]
+    assert rules["in1"]["key_exprs"] == ["w/agent/*/*/*/from/till", "w/all/from/till", "w/clock/from/till",
+                                         "w/agent/*/*/*/from/clerk", "w/all/from/clerk", "w/clock/from/clerk"]
     assert rules["in0"]["flows"] == ["ingress"] and rules["in0"]["messages"] == ["put"]
     assert rules["token0"]["key_exprs"] == ["w/alive/r1"]
-    assert rules["sub0"]["key_exprs"] == ["w/agent/r1/from/*", "w/all/from/*", "w/clock/**"]
+    assert rules["sub0"]["key_exprs"] == [f"w/agent/{shelf('r1')}/r1/from/*", "w/all/from/*", "w/clock/**"]
     assert [s["usernames"] for s in acl["subjects"]] == [["r1"], ["shop"]]
     assert [p["subjects"] for p in acl["policies"]] == [["login0"], ["login1"]]
     # Publishers learn of the subscribers they match (else a declared publisher's later puts are dropped).
     assert rules["hears0"] == {"id": "hears0", "permission": "allow", "flows": ["egress"],
                                "messages": ["declare_subscriber"],
-                               "key_exprs": ["w/agent/*/from/*", "w/all/from/*", "w/clock/**"]}
+                               "key_exprs": ["w/agent/*/*/*/from/*", "w/all/from/*", "w/clock/**"]}
     # A stopping agent's flush (issue 30): each answers under its own names, and may ask all.
     assert rules["confirm1"]["key_exprs"] == ["w/flush/till", "w/flush/clerk"]
     assert rules["confirm1"]["messages"] == ["declare_queryable", "reply"] and rules["confirm1"]["flows"] == ["ingress"]

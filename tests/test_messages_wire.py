@@ -13,6 +13,7 @@ from __future__ import annotations
 import pytest
 
 from profeta_lang.agents.guard import Admission
+from profeta_lang.agents.keys import message_key
 from profeta_lang.agents.zenoh import decode_checked
 from profeta_lang.core.messages import Message, MessageError
 
@@ -48,7 +49,7 @@ class _Payload:
 
 class _Sample:
     def __init__(self, data: bytes):
-        self.key_expr = "profeta/agent/a/from/m"
+        self.key_expr = message_key("profeta", "a", "m")
         self.payload = _Payload(data)
 
 

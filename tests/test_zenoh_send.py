@@ -11,6 +11,7 @@ import os
 
 import pytest
 
+from profeta_lang.agents.keys import message_key
 from profeta_lang.agents.zenoh import FLUSH_SECONDS, zenoh_available
 from profeta_lang.core.messages import Message
 
@@ -81,7 +82,7 @@ def test_publishers_block_rather_than_drop_and_a_stopping_agent_flushes():
     engine = transport._engine
     assert transport.send(Message("a:1", "a", "b", "tell", "x", (1,)))
     key, qos = session.publishers[0]
-    assert key == "fleet/agent/b/from/a"
+    assert key == message_key("fleet", "b", "a")
     assert qos == {"congestion_control": zenoh.CongestionControl.BLOCK, "reliability": zenoh.Reliability.RELIABLE}
     transport.detach(engine)
     assert [s for s, _ in session.asked] == ["fleet/flush/*"]  # asked once, before the session closed
@@ -183,7 +184,7 @@ def test_an_answer_to_a_peer_whose_token_is_not_heard_yet_is_sent_as_reachable()
     transport = _transport(session, [])
     engine = transport._engine = _Receiving()
     assert transport.send(Message("a:1", "a", "far", "signal", "pong", ("hi",))) is False  # nobody heard of far
-    transport._on_message(_Sample("fleet/agent/a/from/far", Message("far:1", "far", "a", "signal", "ping", ("hi",))))
+    transport._on_message(_Sample(message_key("fleet", "a", "far"), Message("far:1", "far", "a", "signal", "ping", ("hi",))))
     assert [m.name for m in engine.got] == ["ping"]
     assert transport.send(Message("a:2", "a", "far", "signal", "pong", ("hi",))) is True
     assert transport.send(Message("a:3", "a", "elsewhere", "signal", "pong", ("hi",))) is False

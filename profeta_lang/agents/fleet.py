@@ -37,6 +37,8 @@ from typing import Any
 
 from ..core.errors import ProfetaError
 from ..core.ir import Span
+from .keys import ANY_INBOX, FROM_ANY_INBOX
+from .keys import inbox as inbox_of
 
 __all__ = [
     "KEY_PART",
@@ -235,7 +237,7 @@ def _rule(rid: str, flow: str, messages: list[str], keys: list[str]) -> dict:
 def access_control(fleet: Fleet) -> dict:
     """Zenoh's ``access_control`` section for ``fleet``: deny by default; each login speaks as its names only.
 
-    A login may put under ``<fleet>/agent/*/from/<name>``, ``<fleet>/all/from/<name>`` and
+    A login may put under ``<fleet>/agent/*/*/*/from/<name>`` (any inbox, :mod:`.keys`), ``<fleet>/all/from/<name>`` and
     ``<fleet>/clock/from/<name>``, hold its liveliness token at ``<fleet>/alive/<name>``, and
     subscribe to its own inboxes, the broadcasts, the clock and the liveliness of
     ``<fleet>/alive/*`` (with the query that gives a late joiner who is there already), and
@@ -250,9 +252,9 @@ def access_control(fleet: Fleet) -> dict:
     for n, login in enumerate(fleet.agents):
         names = login.names
         ingress = _rule(f"in{n}", "ingress", ["put"],
-                        [k for a in names for k in (f"{f}/agent/*/from/{a}", f"{f}/all/from/{a}", f"{f}/clock/from/{a}")])
+                        [k for a in names for k in (f"{f}/{FROM_ANY_INBOX}{a}", f"{f}/all/from/{a}", f"{f}/clock/from/{a}")])
         tokens = _rule(f"token{n}", "ingress", ["liveliness_token"], [f"{f}/alive/{a}" for a in names])
-        inbox = [f"{f}/agent/{a}/from/*" for a in names]
+        inbox = [inbox_of(f, a) for a in names]
         listens = _rule(f"sub{n}", "ingress", ["declare_subscriber"], inbox + [f"{f}/all/from/*", f"{f}/clock/**"])
         alive = _rule(f"alive{n}", "ingress", ["declare_liveliness_subscriber", "liveliness_query"], [f"{f}/alive/*"])
         out = _rule(f"out{n}", "egress", ["put"], inbox + [f"{f}/all/from/*", f"{f}/clock/**"])
@@ -260,7 +262,7 @@ def access_control(fleet: Fleet) -> dict:
         # A publisher hears of the subscribers it matches (Zenoh filters at the writer): denied those
         # declarations, a declared publisher's first put got through and every later one was dropped.
         hears = _rule(f"hears{n}", "egress", ["declare_subscriber"],
-                      [f"{f}/agent/*/from/*", f"{f}/all/from/*", f"{f}/clock/**"])
+                      [f"{f}/{ANY_INBOX}", f"{f}/all/from/*", f"{f}/clock/**"])
         # The flush of a stopping agent (agents/zenoh.py): it asks <fleet>/flush/*, each peer's queryable
         # answers under its own name only.
         flushes = [f"{f}/flush/{a}" for a in names]

@@ -3,7 +3,7 @@
 The router authenticates every agent (user and password from the fleet file,
 mutual TLS, or both) and applies the access control of
 :func:`.fleet.access_control`, so an agent cannot publish as another: the
-sender in a message's key (``<fleet>/agent/<to>/from/<sender>``) is then the
+sender in a message's key (``.../from/<sender>``, :mod:`.keys`) is then the
 agent that put it. The passwords go to Zenoh in a dictionary file that only
 this process can read (a private temporary directory, mode 0600), removed as soon as
 Zenoh has read it.

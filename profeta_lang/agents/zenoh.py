@@ -9,8 +9,10 @@ tcp/127.0.0.1:7448``). Or, given a router's client settings
 router (:mod:`.router`) as a client, logged in. Key expressions, under a fleet
 name (default ``profeta``):
 
-* ``<fleet>/agent/<name>/from/<sender>``: messages to the agent ``name`` from
-  ``sender`` (``name`` subscribes to ``<fleet>/agent/<name>/from/*``);
+* ``<fleet>/agent/<shelf>/<name>/from/<sender>``: messages to the agent
+  ``name`` from ``sender`` (``name`` subscribes to its inbox,
+  ``<fleet>/agent/<shelf>/<name>/from/*``; ``<shelf>``, two key parts made
+  from the name, keeps a router's key tree narrow: :mod:`.keys`);
 * ``<fleet>/all/from/<sender>``: broadcasts;
 * ``<fleet>/alive/<name>``: the agent's liveliness token, so peers see it
   join and leave (``+peer(name)`` / ``-peer(name)``), also when its process
@@ -55,6 +57,7 @@ from typing import Any, Callable
 from ..core.messages import Message, MessageError, Transport
 from .fleet import valid_agent_name
 from .guard import BURST, MAX_BYTES, RATE, Admission
+from .keys import inbox, key_receiver, key_sender, message_key
 
 __all__ = ["FLUSH_SECONDS", "ZenohNodes", "ZenohTransport", "zenoh_available"]
 
@@ -78,14 +81,8 @@ def _warn_on_stderr(text: str) -> None:
 
 def _key_sender(key: Any) -> str | None:
     """The sender of a message's key (``.../from/<sender>``), None when that part is no agent name."""
-    sender = str(key).rsplit("/", 1)[-1]
+    sender = key_sender(key)
     return sender if valid_agent_name(sender) else None
-
-
-def _key_receiver(key: Any) -> str | None:
-    """The receiver of a message's key: ``<to>`` of ``.../agent/<to>/from/<sender>``, None for the broadcasts'."""
-    parts = str(key).split("/")
-    return parts[-3] if len(parts) >= 4 and parts[-4] == "agent" else None
 
 
 def decode_checked(engine: Any, sample: Any, admission: Admission) -> Message | None:
@@ -112,7 +109,7 @@ def decode_checked(engine: Any, sample: Any, admission: Admission) -> Message | 
     if msg.sender != sender:
         admission.refuse(sender, f"it says it is from {msg.sender!r}, but a sender is the one its key names")
         return None
-    to = _key_receiver(key)
+    to = key_receiver(key)
     if msg.receiver != to:  # (a broadcast is for everyone; a message under one inbox, for that agent only)
         admission.refuse(sender, f"it is addressed to {msg.receiver!r}, but it came under "
                                  + ("the broadcasts' key" if to is None else f"{to}'s inbox"))
@@ -187,7 +184,7 @@ class ZenohTransport(Transport):
         self._session = self._zenoh.open(self._config())
         me = engine.name
         session = self._session
-        self._keep.append(session.declare_subscriber(f"{self.fleet}/agent/{me}/from/*", self._on_message))
+        self._keep.append(session.declare_subscriber(inbox(self.fleet, me), self._on_message))
         self._keep.append(session.declare_subscriber(f"{self.fleet}/all/from/*", self._on_message))
         self._keep.append(session.liveliness().declare_subscriber(f"{self.fleet}/alive/*", self._on_presence, history=True))
         self._keep.append(session.liveliness().declare_token(f"{self.fleet}/alive/{me}"))
@@ -284,8 +281,7 @@ class ZenohTransport(Transport):
 
     def _key(self, msg: Message) -> str:
         """The key ``msg`` goes under: its receiver's inbox (or the broadcasts), from its sender."""
-        to = f"agent/{msg.receiver}" if msg.receiver is not None else "all"
-        return f"{self.fleet}/{to}/from/{msg.sender}"
+        return message_key(self.fleet, msg.receiver, msg.sender)
 
     def peers(self, engine: Any) -> list[str]:
         with self._lock:
@@ -403,8 +399,7 @@ class ZenohNodes(ZenohTransport):
                 f"{self.fleet}/alive/*", self._on_presence, history=True))
         self._nodes[me] = engine
         session = self._session
-        self._own[me] = [session.declare_subscriber(f"{self.fleet}/agent/{me}/from/*",
-                                                    lambda s, n=engine: self._to(n, s)),
+        self._own[me] = [session.declare_subscriber(inbox(self.fleet, me), lambda s, n=engine: self._to(n, s)),
                          session.liveliness().declare_token(f"{self.fleet}/alive/{me}"),
                          self._flush_queryable(me)]
 

@@ -5,7 +5,7 @@ agents as one :class:`~profeta_lang.agents.system.System` (one thread, one
 clock) whose bus is a :class:`ZenohBus`: a message between two agents of the
 process is a call, as on the :class:`~profeta_lang.agents.bus.LocalBus`; one
 to an agent elsewhere goes over the process's one session, under
-``<fleet>/agent/<to>/from/<sender>``, as each agent's own
+``<fleet>/agent/<shelf>/<to>/from/<sender>`` (:mod:`.keys`), as each agent's own
 :class:`~profeta_lang.agents.zenoh.ZenohTransport` would put it. Each agent
 holds its own inbox subscriber and liveliness token, so peers see every agent
 join and leave; a router's login carries all the process's agent names

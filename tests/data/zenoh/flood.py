@@ -19,6 +19,8 @@ import time
 
 import zenoh
 
+from profeta_lang.agents.keys import message_key
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 FLEET = "guardtest"
 FLOOD = 20_000
@@ -32,7 +34,7 @@ def free_port():
 
 
 def inbox_key(to, sender):
-    return f"{FLEET}/agent/{to}/from/{sender}"
+    return message_key(FLEET, to, sender)
 
 
 def message(n, performative, name, args):
