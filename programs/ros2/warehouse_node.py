@@ -83,6 +83,8 @@ class Warehouse:
     def wait_for_program(self, seconds: float = 30.0) -> bool:
         end = time.monotonic() + seconds
         while time.monotonic() < end:
+            if self.served:  # its commands came (the graph this node sees may lag behind what it hears)
+                return True
             if self.node.count_subscribers("/forklift/round") and self.node.count_publishers("/forklift/command"):
                 time.sleep(0.5)  # every topic matched by then
                 return True
