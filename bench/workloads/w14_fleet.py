@@ -9,13 +9,17 @@ agent``: each agent an Engine on its own thread with its own session and
 login, as one ``profeta run`` an agent). Each agent pings a peer drawn at
 random (seeded) and the peer answers at once (``signal ping`` / ``signal
 pong``, the sender read from ``source``); the pinger measures the round trip
-on its own clock. Pings are paced: in each phase the fleet sends ``rate``
+on its own clock. ``--sessions floor`` is the transport's floor: the same
+processes, sessions, logins and keys with no engine, a ping answered in the
+Zenoh callback that brought it (what the engines add is the distance to
+it). Pings are paced: in each phase the fleet sends ``rate``
 pings a second in all, spread over its agents; a phase's result is the
-messages a second that were carried (pings and pongs) and the round trip's
-p50 and p99. Time to start the fleet (sessions opened, every agent seeing
+messages a second that were carried (pings and pongs), the round trip's
+p50 and p99, and the CPU the worker processes spent in the phase (every
+thread: engines, Zenoh) for each round trip answered. Time to start the fleet (sessions opened, every agent seeing
 every other) is reported apart.
 
-    python -m bench.workloads.w14_fleet [--agents 1000] [--processes 8] [--tls] [--sessions process|agent]
+    python -m bench.workloads.w14_fleet [--agents 1000] [--processes 8] [--tls] [--sessions process|agent|floor]
 """
 
 from __future__ import annotations
@@ -150,8 +154,10 @@ def worker(first: int, count: int, agents: int, port: int, tls: bool, certs: str
     Path(out + ".ready").write_text(json.dumps({"ready_s": ready}))
     while not os.path.exists(go_file):
         time.sleep(0.01)
+    cpu = []  # this process's CPU seconds in each phase (every thread: the engines', Zenoh's)
     for n, rate in enumerate(PHASES, start=1):  # this process's share of the fleet's pings, evenly spaced
         phase[0] = n
+        cpu_start = time.process_time()
         gap = agents / rate / count  # seconds between two ticks of this process
         end = time.perf_counter() + PHASE_S
         k = 0
@@ -165,7 +171,8 @@ def worker(first: int, count: int, agents: int, port: int, tls: bool, certs: str
             if left > 0:
                 time.sleep(left)
         time.sleep(0.5)  # the last answers come in
-    Path(out).write_text(json.dumps(samples))
+        cpu.append(time.process_time() - cpu_start)
+    Path(out).write_text(json.dumps({"samples": samples, "cpu": cpu}))
     if shared:
         system.stop()
     for e, _ in engines:
@@ -178,6 +185,67 @@ def worker(first: int, count: int, agents: int, port: int, tls: bool, certs: str
         e.shutdown()
 
 
+def floor_worker(first: int, count: int, agents: int, port: int, out: str, go_file: str) -> None:
+    """The floor: one plain Zenoh session a process, logged in as the fleet's worker is, each of its names
+    subscribed to its inbox (agents/keys.py); a ping is answered in the callback that brought it, a pong timed
+    in its own. No engine, no System, no message encoding: what Zenoh, the router and Python's callbacks cost."""
+    import struct
+
+    import zenoh
+
+    from profeta_lang.agents.fleet import client_settings
+    from profeta_lang.agents.keys import inbox, message_key
+
+    names = _names(agents)
+    mine = names[first:first + count]
+    samples: list[tuple[int, float]] = []
+    phase = [0]
+    config = zenoh.Config()
+    config.insert_json5("scouting/multicast/enabled", "false")  # (as every agent's session: never multicast)
+    config.insert_json5("scouting/gossip/enabled", "false")
+    for key, value in client_settings(f"tcp/127.0.0.1:{port}", user=mine[0], password=f"pw-{mine[0]}").items():
+        config.insert_json5(key, json.dumps(value))
+    session = zenoh.open(config)
+    keep = []
+    for name in mine:
+        def answer(sample, me=name):
+            kind, sent = struct.unpack("<Bd", sample.payload.to_bytes())
+            if kind == 0:  # a ping: answered from here, under our own name, to its sender
+                session.put(message_key("w14", str(sample.key_expr).rsplit("/", 1)[-1], me),
+                            struct.pack("<Bd", 1, sent))
+            else:
+                samples.append((phase[0], time.perf_counter() - sent))
+        keep.append(session.declare_subscriber(inbox("w14", name), answer))
+    time.sleep(1.0)  # the subscriptions reach the router
+    Path(out + ".ready").write_text(json.dumps({"ready_s": 1.0}))
+    while not os.path.exists(go_file):
+        time.sleep(0.01)
+    rng = random.Random(first)
+    cpu = []
+    for n, rate in enumerate(PHASES, start=1):
+        phase[0] = n
+        cpu_start = time.process_time()
+        gap = agents / rate / count
+        end = time.perf_counter() + PHASE_S
+        k = 0
+        nxt = time.perf_counter()
+        while nxt < end:
+            me = mine[k % count]
+            peer = me
+            while peer == me:
+                peer = rng.choice(names)
+            session.put(message_key("w14", peer, me), struct.pack("<Bd", 0, time.perf_counter()))
+            k += 1
+            nxt += gap
+            left = nxt - time.perf_counter()
+            if left > 0:
+                time.sleep(left)
+        time.sleep(0.5)
+        cpu.append(time.process_time() - cpu_start)
+    Path(out).write_text(json.dumps({"samples": samples, "cpu": cpu}))
+    session.close()
+
+
 def fleet_through_router(agents: int = 1000, processes: int = 8, tls: bool = False, sessions: str = "process") -> dict:
     """Run the fleet; per phase: messages a second carried, round trip p50 and p99 (microseconds)."""
     env = dict(os.environ)
@@ -186,7 +254,7 @@ def fleet_through_router(agents: int = 1000, processes: int = 8, tls: bool = Fal
         port = _free_port()
         per = -(-agents // processes)
         names = _names(agents)
-        shared = sessions == "process"
+        shared = sessions != "agent"
         logins = [names[i:i + per] for i in range(0, agents, per)] if shared else [[n] for n in names]
         fleet = _fleet_file(d, agents, port, tls, logins)
         cli = [sys.executable, "-m", "profeta_lang.cli"]
@@ -220,11 +288,14 @@ def fleet_through_router(agents: int = 1000, processes: int = 8, tls: bool = Fal
             ready_s = time.perf_counter() - started
             go.write_text("go")
             samples: list[tuple[int, float]] = []
+            cpu: list[float] = []  # the workers' CPU seconds in each phase, summed
             for out, proc in workers:
                 proc.wait(timeout=PHASE_S * len(PHASES) + 120)
                 if proc.returncode != 0:
                     raise RuntimeError(f"a worker failed (exit status {proc.returncode})")
-                samples += [tuple(s) for s in json.loads(Path(out).read_text())]
+                got = json.loads(Path(out).read_text())
+                samples += [tuple(s) for s in got["samples"]]
+                cpu = [a + b for a, b in zip(cpu, got["cpu"])] if cpu else got["cpu"]
         finally:
             router.terminate()
             router.wait(timeout=30)
@@ -234,6 +305,7 @@ def fleet_through_router(agents: int = 1000, processes: int = 8, tls: bool = Fal
         sent = rate * PHASE_S
         phases.append({"pings_per_s": rate, "answered": len(rtt), "sent": int(sent),
                        "messages_per_s": 2 * len(rtt) / PHASE_S,
+                       "workers_cpu_us_a_round_trip": 1e6 * cpu[n - 1] / len(rtt) if rtt else None,
                        "p50_us": statistics.median(rtt) if rtt else None,
                        "p99_us": rtt[min(len(rtt) - 1, int(len(rtt) * 0.99))] if rtt else None})
     return {"agents": agents, "processes": processes, "tls": tls, "sessions": sessions, "start_s": ready_s,
@@ -250,10 +322,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--certs", default="")
     parser.add_argument("--out", default="")
     parser.add_argument("--go", default="")
-    parser.add_argument("--sessions", choices=("process", "agent"), default="process",
+    parser.add_argument("--sessions", choices=("process", "agent", "floor"), default="process",
                         help="one Zenoh session (and login) a process, as profeta run with several programs, or one "
-                             "an agent")
+                             "an agent; floor: a session a process and no engine (the transport's floor)")
     args = parser.parse_args(argv)
+    if args.worker is not None and args.sessions == "floor":
+        floor_worker(args.worker[0], args.worker[1], args.agents, args.port, args.out, args.go)
+        return 0
     if args.worker is not None:
         worker(args.worker[0], args.worker[1], args.agents, args.port, args.tls, args.certs, args.out, args.go,
                shared=args.sessions == "process")
