@@ -368,6 +368,8 @@ class Member:
     agent's last "done" reported, and its ``_inbox`` is what is due to it.
     """
 
+    _dozes = False  # its agent's cycle runs in another process: stepped every round (agents/dozing.py)
+
     def __init__(self, name: str, conductor: Conductor):
         self.name = name
         self.clock = conductor.engine.clock

@@ -22,10 +22,12 @@ from __future__ import annotations
 
 import threading
 import time
+from collections import deque
 from typing import Any
 
 from ..core.clock import Clock, VirtualClock
 from .bus import LocalBus
+from .dozing import DOZE_AFTER, DOZE_FROM, doze, insert, is_idle, wake_all, wake_up
 from ..engine.lazyevent import set_from_handler
 from ..engine.machine import Engine, RunResult
 from ..engine.running import RUNNING
@@ -47,6 +49,11 @@ class System:
         self.bus = bus if bus is not None else LocalBus()
         self.agents: list[Engine] = []
         self._by_name: dict[str, Engine] = {}  # name -> agent: add and agent() look up, never scan (issue 30)
+        self._position: dict[Any, int] = {}  # agent -> its place in the order of stepping
+        # Agents with nothing to do are left out of the rounds until input comes (dozing.py).
+        self._dozing: dict[Any, Any] = {}  # agent -> its Rouse
+        self._roused: deque = deque()  # the Rouses set since they were last looked at (any thread)
+        self._round = 0  # rounds run by every run() so far (what a dozing agent's cycle count is made up from)
         self.members: list[Any] = []
         self._stopping = False
         self._wake = threading.Event()
@@ -61,6 +68,7 @@ class System:
         if name in self._by_name:
             raise ValueError(f"two agents are named {name!r}: give each its own name (r1=file.pfa)")
         self._by_name[name] = engine
+        self._position[engine] = len(self.agents)
         self.agents.append(engine)
         engine.connect(self.bus)
         return engine
@@ -114,19 +122,25 @@ class System:
         rounds = 0
         agents = self.agents
         clock = self.clock
-        # The agents still running, made again only when one halts or joins: a round of
-        # W9 is two cycles, and rebuilding this list (and asking each agent's `halted`
-        # property three times) cost as much as a cycle's input step.
-        live = [a for a in agents if not a._halted]
+        # The agents a round steps, in the system's order, made again only when one halts, joins,
+        # dozes or wakes: a round of W9 is two cycles, and rebuilding this list (and asking each
+        # agent's `halted` property three times) cost as much as a cycle's input step.
+        dozing = self._dozing
+        roused = self._roused
+        position = self._position
+        live = [a for a in agents if not a._halted and a not in dozing]
         known = len(agents)
         members = self.members
         # On this thread the system stands for the agent it steps (System.stepping): a plain
         # attribute set per agent, where setting the thread-local each time cost W9 a few per cent.
         outer = getattr(RUNNING, "engine", None)
         RUNNING.engine = self
+        base = self._round  # the system's rounds before this run (round `base + rounds` is this run's `rounds`th)
+        now = base
+        early = None  # dozing agents woken after their turn in a round: the next round's
         try:
             while True:
-                if not live and not members:
+                if not live and not members and not dozing and not roused:
                     return RunResult.HALTED
                 if self._stopping:
                     return RunResult.STOPPED
@@ -137,10 +151,22 @@ class System:
                 rounds += 1
                 started = clock.now()
                 changed = False
+                # (Nobody dozes in a run's first rounds, nor in a small system: then `roused` and `dozing`,
+                # emptied when a run returns, are empty, and a round does not look at them. W9: 1 %.)
+                may_doze = known > DOZE_AFTER and rounds > DOZE_FROM
+                if may_doze:
+                    now = base + rounds
+                    while roused:  # input came for dozing agents between rounds: this round steps them
+                        agent = wake_up(roused.popleft(), dozing, now)
+                        if agent is not None:
+                            insert(live, agent, position)
+                # A dozing agent whose turn in this round is still to come is put into `live` after the
+                # agent being stepped: a list's iterator reads the list as it is at each step, so it comes.
+                # (Who halts or dozes leaves `live` after the round.)
                 for agent in live:
                     if agent._halted:  # halted by another agent's code earlier in this round
                         continue
-                    self.stepping = agent  # what now() reads, whose name its output carries (engine/running.py)
+                    self.stepping = agent  # what now() reads, whose name its output carries
                     if agent._started:
                         agent._cycle()  # what step(advance_time=False) runs once the agent has started
                     else:
@@ -148,6 +174,21 @@ class System:
                     if agent._halted:
                         agent.shutdown()
                         changed = True
+                    elif may_doze and agent._dozes and is_idle(agent) and doze(agent, now, roused, self._wake, dozing):
+                        changed = True
+                    while may_doze and roused:  # input for a dozing agent
+                        rouse = roused.popleft()
+                        later = position[rouse.agent] > position[agent]
+                        back = wake_up(rouse, dozing, now if later else now + 1)
+                        if back is not None and rouse.since != now:  # (one that dozed in this round is in it)
+                            if later:
+                                insert(live, back, position)
+                            else:
+                                early = [back] if early is None else [*early, back]
+                if early is not None:
+                    for agent in early:
+                        insert(live, agent, position)
+                    early = None
                 self.stepping = None
                 busy = alive = False
                 if members:  # after the engines: what they sent this round is read in this one
@@ -165,17 +206,20 @@ class System:
                             if agent._eq or agent._inbox or agent._is:
                                 busy = True
                                 break
+                if may_doze and (dozing or roused):
+                    alive = True
+                    busy = busy or bool(roused)  # input came for a dozing agent in the members' turn
                 if len(agents) != known:  # an agent was added during the round: the next one takes it
-                    live = [a for a in agents if not a._halted]
+                    live = [a for a in agents if not a._halted and a not in dozing]
                     known = len(agents)
                     continue
                 if not alive:
                     return RunResult.HALTED
                 if changed:
-                    live = [a for a in live if not a._halted]
+                    live = [a for a in live if not a._halted and a not in dozing]
                 if busy:
                     continue  # R16: work waits somewhere, so rounds follow at once
-                due = self._next_due(started)
+                due = self._next_due(started, live)
                 if due is None:
                     pending = any(a._async_pending for a in agents)
                     if (stop_when_idle or clock.virtual) and not pending:
@@ -187,19 +231,24 @@ class System:
         except KeyboardInterrupt:
             return RunResult.INTERRUPTED
         finally:
+            stepped = self.stepping  # (an interrupt in the middle of a round left it set)
             self.stepping = None
             RUNNING.engine = outer
             self._stopping = False
+            self._round = base + rounds
+            if dozing or roused:  # every agent back, each with the cycles it would have counted
+                wake_all(dozing, roused, self._round, position, stepped)
 
-    def _next_due(self, started: float) -> float | None:
-        """The first time at which some live agent has something to do, or None when none ever will.
+    def _next_due(self, started: float, live: list) -> float | None:
+        """The first time at which some agent of ``live`` (or a member) has something to do, or None when none ever
+        will (a dozing agent has no sensor or timer).
 
         Asked after every round that leaves nothing to do at once (in a fleet, after each message): one
         pass over plain attributes, no list or generator made per agent (a list of times and a generator
         each cost 125 idle agents 0.2 ms a round, W14).
         """
         best = None
-        for a in self.agents:
+        for a in live:
             if a._halted:
                 continue
             if a._sensors:

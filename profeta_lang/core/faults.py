@@ -146,7 +146,8 @@ _BOOKKEEPING = frozenset(
         "engine/pyexec.py", "engine/codegen/body.py", "engine/codegen/build.py",
         "engine/codegen/context.py", "engine/codegen/evpath.py", "engine/codegen/source.py", "engine/codegen/tailcall.py",
         "engine/codegen/templates.py",
-        "agents/bus.py", "agents/system.py", "agents/zenoh.py", "agents/zenoh_bus.py", "agents/guard.py",
+        "agents/bus.py", "agents/system.py", "agents/dozing.py", "agents/keys.py", "agents/zenoh.py",
+        "agents/zenoh_bus.py", "agents/guard.py",
         "replay/player.py", "replay/recorder.py", "replay/recording.py", "replay/values.py", "views/trace.py",
         # an engine's Events (a KeyboardInterrupt inside `with` on their shared lock could
         # leave it held, and every sensor thread waiting on it), and the collector's pause

@@ -120,6 +120,7 @@ class Engine(Loading, Inputs, Timers, Sensing, Selection, Beliefs, Intentions, W
     _running_hooks = False  # R20: lifecycle hooks are running (plans and sensors they add wait for them)
     _backlog: Any = None  # R38: the messages held back while EQ is full (backlog.py), made at the first
     _report_cycle = -1  # the cycle whose reports _deliver counts (R18)
+    _dozes = True  # a System may leave it out of its rounds while it has nothing to do (agents/dozing.py)
     _reports_in_cycle = 0
 
     def __init__(

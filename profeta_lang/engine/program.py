@@ -117,6 +117,7 @@ class Loading:
             self._own_list("_sensors").append(sensor)
         if self._started and not self._running_hooks:  # added to a started engine: started now (R20)
             self._start_hooks([sensor])
+        self._wake.set()  # it has work now (an idle agent of a System is stepped again: agents/dozing.py)
 
     @property
     def sensors(self) -> tuple:
@@ -128,6 +129,7 @@ class Loading:
         # A new tuple each time, never changed in place: _emit walks the one it finds without a copy,
         # and an observer that adds or removes one meanwhile changes the next event's, not this one's.
         self._observers = (*self._observers, fn)
+        self._wake.set()  # its cycles are seen now (an idle agent of a System is stepped again: agents/dozing.py)
 
     def remove_observer(self, fn: Callable[[TraceEvent], None]) -> None:
         """Stop calling ``fn`` (ValueError when it was not observing)."""

@@ -50,6 +50,8 @@ class Reporting:
         self._reports_in_cycle += 1
         if self._reports_in_cycle > self._MAX_REPORTS_PER_CYCLE:
             self._reports_held += 1
+            if not self._wake.flag:  # a dozing agent in a system (agents/dozing.py) cycles to sum them up
+                self._wake.set()
             return
         self._hand_over(diag)
 
