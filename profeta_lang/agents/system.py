@@ -221,7 +221,7 @@ class System:
                     continue  # R16: work waits somewhere, so rounds follow at once
                 due = self._next_due(started, live)
                 if due is None:
-                    pending = any(a._async_pending for a in agents)
+                    pending = any(a._async_pending for a in live)  # (a dozing agent has no action in flight)
                     if (stop_when_idle or clock.virtual) and not pending:
                         return RunResult.IDLE  # nothing can ever happen (on a virtual clock, nothing else can come)
                     due = started + 0.01
