@@ -152,7 +152,7 @@ class System:
                 started = clock.now()
                 changed = False
                 # (Nobody dozes in a run's first rounds, nor in a small system: then `roused` and `dozing`,
-                # emptied when a run returns, are empty, and a round does not look at them. W9: 1 %.)
+                # emptied when a run returns, are empty, and a round does not look at them: W9 +0.5 % instructions.)
                 may_doze = known > DOZE_AFTER and rounds > DOZE_FROM
                 if may_doze:
                     now = base + rounds
