@@ -198,6 +198,18 @@ def test_r30_rules_not_or_and_if_while_for(tmp_path):
     assert out == ["[a] [b,c,d]", "[a] d is a sink", "[a] round 0", "[a] round 1", "[a] 10", "[a] 20", "[a] 30"]
 
 
+def test_r30_for_takes_its_solutions_one_at_a_time_as_jasons_iterator_does(tmp_path):
+    # The second a(X) queries b again after the body added b(y): a list made at the loop's start would not see it.
+    out = _run(tmp_path, {"a.asl": """
+        a(1). a(2). b(x).
+        !go.
+        +!go <- for (a(X) & b(Y)) { .print(X, Y); if (X == 1) { +b(y) } };
+                for (.range(I, 1, 1000000000000)) { .print(I); if (I >= 2) { .fail } }.
+        -!go <- .print("stopped").
+    """})
+    assert out == ["[a] 1x", "[a] 2y", "[a] 2x", "[a] 1", "[a] 2", "[a] stopped"]
+
+
 def test_r30_waits_on_the_virtual_clock_and_hard_deadlines(tmp_path):
     out = _run(tmp_path, {"a.asl": """
         !go.

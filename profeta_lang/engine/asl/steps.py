@@ -248,7 +248,7 @@ class Steps:
 
     def _run_for(self, it: Intention, im: IM, s: Any) -> bool | None:
         env = im.env
-        return self._for(im, _ForNext(s, iter(list(solve(self, s.condition, env))), env))
+        return self._for(im, _ForNext(s, solve(self, s.condition, env), env))
 
     def _run_fornext(self, it: Intention, im: IM, s: Any) -> bool | None:
         return self._for(im, s)
