@@ -7,6 +7,10 @@ subclass (``Belief``, ``SingletonBelief``, ``Reactor``, ``Goal``, ``Action``,
 the built-in actions.
 """
 
+from ._deferred import defer as _defer
+
+_defer()  # before Lark is imported: its hashlib maps OpenSSL (_deferred.py)
+
 from ._moved import attribute as _moved_attribute
 from ._moved import install as _install_moved
 from .core.clock import RealClock, VirtualClock

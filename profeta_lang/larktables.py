@@ -7,7 +7,7 @@ and the ``.asl`` one (``asl/grammar.py``) each ship their tables, made by
 profeta_lang.asl.grammar``. Loading them takes some 25 ms and, for ``.asl``,
 8 MB less memory at the peak than building them.
 
-A tables file starts with a fingerprint of what it was made from (the
+A tables file starts with a fingerprint (a length and two checksums) of what it was made from (the
 grammar's text, Lark's version, the options that shape the parser). When that
 does not match, the tables are not used and the caller builds the parser from
 the grammar: slower, never wrong. Each front end has a test that fails while
@@ -16,8 +16,8 @@ its shipped file is stale. Nothing is written at run time: this is not a cache.
 
 from __future__ import annotations
 
-import hashlib
 import io
+import zlib
 from pathlib import Path
 from typing import Any, Iterable
 
@@ -35,11 +35,11 @@ def fingerprint(grammar: str, options: dict[str, Any], given: Iterable[str] = ()
     """
     left_out = set(given)
     shaping = sorted((k, repr(v)) for k, v in options.items() if k not in left_out)
-    digest = hashlib.sha256()
-    for part in (grammar, lark.__version__, repr(shaping), extra):
-        digest.update(part.encode("utf-8"))
-        digest.update(b"\0")
-    return digest.hexdigest().encode("ascii")
+    # Two 32-bit checksums and the length, not a cryptographic digest: this tells a stale file from a
+    # current one (the tables ship with the package, nobody forges them), and hashlib would map OpenSSL
+    # in every process that parses (_deferred.py).
+    text = "\0".join((grammar, lark.__version__, repr(shaping), extra)).encode("utf-8")
+    return f"{len(text)}-{zlib.crc32(text):08x}-{zlib.adler32(text):08x}".encode("ascii")
 
 
 def load(path: Path, expected: bytes, given: dict[str, Any] | None = None) -> Lark | None:

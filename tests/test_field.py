@@ -200,7 +200,7 @@ def test_ctrl_c_stops_a_loop_inside_one_cycle(tmp_path):
 # faults._BOOKKEEPING (larktables.py loads a front end's parser before anything runs). (The tools above them, the .pfa compiler, the language server and
 # the ROS 2 bridge are interruptible as a whole: they are not listed.)
 _LAYERS = ("", "core", "engine", "python", "agents", "launch", "replay", "views", "cli", "repl")
-_INTERRUPTIBLE = {"_moved.py", "larktables.py", "core/clock.py", "core/entities.py", "engine/builtins.py", "python/dsl.py",
+_INTERRUPTIBLE = {"_moved.py", "larktables.py", "_deferred.py", "core/clock.py", "core/entities.py", "engine/builtins.py", "python/dsl.py",
                   "views/graph.py", "launch/build.py", "launch/signals.py", "launch/attitudes.py", "launch/lines.py", "cli/main.py", "cli/__main__.py",
                   "cli/commands.py", "cli/output.py", "cli/load.py", "cli/check.py", "cli/run.py", "cli/run_common.py",
                   "cli/run_system.py", "cli/run_replay.py", "cli/graph.py", "cli/compile.py", "cli/interactive.py",
