@@ -41,6 +41,7 @@ from .bindings import (
     _checked,
 )
 from .clock import SimClock
+from .closing import linger, wait_for_cancels
 from .errors import Ros2DeclarationError, caller_span
 from .goals import GoalTracker
 from .liveness import GOAL_LOST_AFTER, Watcher, set_lost_after
@@ -466,7 +467,7 @@ class RosBridge:
                 self.close()
 
     def close(self, cancel_wait: float = 0.4) -> None:
-        """Cancel active goals (waiting briefly for the servers to hear it), then close the node."""
+        """Cancel active goals (waiting briefly for the servers to hear it), linger past the last message, close the node."""
         with self._lock:
             runtime, tracker, watcher = self.runtime, self.tracker, self.watcher
             self.runtime = self.tracker = self.watcher = self.replayed = None
@@ -475,7 +476,8 @@ class RosBridge:
             if tracker is not None:
                 tracker.unobserve()
                 records = tracker.cancel_all("the program stops")
-                _wait_for_cancels(records, cancel_wait)
+                wait_for_cancels(records, cancel_wait)
+            linger(self)  # the last messages reach the robot before the node goes (closing.py)
             for binding in self.bindings:
                 binding.close()
             if runtime is not None:
@@ -487,13 +489,3 @@ class RosBridge:
 
 #: engine -> the bridge whose node runs for it (:meth:`RosBridge.of`).
 _ATTACHED: "weakref.WeakKeyDictionary[Any, RosBridge]" = weakref.WeakKeyDictionary()
-
-
-def _wait_for_cancels(records: list, seconds: float) -> None:
-    import time
-
-    end = time.monotonic() + seconds
-    for record in records:
-        future = record.cancel_future
-        while future is not None and not future.done() and time.monotonic() < end:
-            time.sleep(0.01)

@@ -23,6 +23,7 @@ import time
 from typing import Any, Callable
 
 from ..core.errors import Severity
+from .closing import note_sent
 
 __all__ = ["publish", "when_ready", "wait_for_subscriber", "wait_matched", "POLL", "WAIT_MATCH"]
 
@@ -48,6 +49,7 @@ def publish(binding: Any, publisher: Any, msg: Any) -> None:
     """Publish ``msg`` for ``binding`` (a PublishBinding), held while its start-up wait lasts."""
     if binding.startup_done:
         publisher.publish(msg)
+        note_sent(binding)
         return
     with binding.startup_lock:
         if binding.startup_done:
@@ -63,6 +65,7 @@ def publish(binding: Any, publisher: Any, msg: Any) -> None:
         else:
             binding.startup_done = True
     publisher.publish(msg)
+    note_sent(binding)
 
 
 def _release(binding: Any, publisher: Any) -> None:
@@ -84,6 +87,8 @@ def _release(binding: Any, publisher: Any) -> None:
             return  # closed meanwhile: nothing to publish on
         for msg in held:
             publisher.publish(msg)
+        if held:
+            note_sent(binding)
     if not matched:
         binding.report(Severity.WARNING, f"topic {binding.topic}: no subscriber matched within {binding.wait_match:g} s "
                        f"of start-up; {len(held)} held message(s) were published to nobody",

@@ -85,3 +85,42 @@ def test_r37_the_forklift_over_ros2_stops_its_robot_on_sigint():
     assert log[-3].startswith("stop_robot(): stopped at") and log[-2:] == ["lift_stop(): lift at 0.0 cm",
                                                                             "stop_scanner()"], out
     assert "the program's node is gone" in err
+
+
+def test_r37_a_node_lingers_past_its_last_message_before_it_closes(peer, topic_prefix):
+    # A writer destroyed right after its last publish can take that message with it (closing.py): the stop
+    # plan's zero was seen lost once. The node closes no sooner than LINGER after the last message it sent.
+    import time
+
+    from std_msgs.msg import Int32
+
+    from profeta_lang import Engine, Reactor, defining
+    from profeta_lang.ros2 import RosBridge
+    from profeta_lang.ros2.closing import LINGER
+    from rosutil import Diagnostics, Running
+
+    seen: list[int] = []
+    peer.create_subscription(Int32, f"{topic_prefix}/said", lambda m: seen.append(m.data), 10)
+    ros = RosBridge("agent_linger")
+    say = ros.publisher(f"{topic_prefix}/said", "std_msgs/msg/Int32", "say", fields="data")
+    ros.publisher(f"{topic_prefix}/unused", "std_msgs/msg/Int32", "unused", fields="data")
+    class speak(Reactor):
+        pass
+
+    engine = Engine(reporter=Diagnostics())
+    with defining(engine):
+        +speak() >> [say(7)]
+    engine.add_sensor(ros.node())
+    run = Running(engine)
+    engine.assert_belief(speak())
+    try:
+        assert wait_until(lambda: seen == [7], 10.0), seen
+    finally:
+        run.finish()  # the bridge's node closes here
+    assert ros.runtime is None and time.monotonic() >= ros.last_sent + LINGER
+    quiet = RosBridge("agent_quiet")  # published nothing: nothing to linger for
+    quiet.publisher(f"{topic_prefix}/quiet", "std_msgs/msg/Int32", "hush", fields="data")
+    engine = Engine(reporter=Diagnostics())
+    engine.add_sensor(quiet.node())
+    Running(engine).finish()
+    assert getattr(quiet, "last_sent", None) is None
