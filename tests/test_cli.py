@@ -137,7 +137,9 @@ def test_ctrl_c_stops_cleanly(tmp_path):
     import signal
     import time
 
-    (tmp_path / "spin.pfa").write_text("goal g/0\n")
+    # It says "ready" from its first cycle, so the signal comes once the run is under way: a fixed sleep
+    # sent it during the imports on a loaded host, where Python's own handler printed a traceback.
+    (tmp_path / "spin.pfa").write_text('goal g/0\ng() >> [ show_line("ready") ]\nachieve g()\n')
     env = dict(os.environ)
     env["PYTHONPATH"] = str(Path(__file__).resolve().parent.parent) + os.pathsep + env.get("PYTHONPATH", "")
     proc = subprocess.Popen(
@@ -145,7 +147,8 @@ def test_ctrl_c_stops_cleanly(tmp_path):
         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
-    time.sleep(1.0)
+    assert proc.stdout.readline().strip() == "ready"
+    time.sleep(0.2)  # idle now, waiting for input that never comes
     proc.send_signal(signal.SIGINT)
     out, err = proc.communicate(timeout=30)
     assert proc.returncode == 130

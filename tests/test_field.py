@@ -183,9 +183,11 @@ def test_ctrl_c_in_the_repl_pauses_a_background_run(tmp_path):
 
 def test_ctrl_c_stops_a_loop_inside_one_cycle(tmp_path):
     spin = tmp_path / "spin.pfa"
-    spin.write_text('goal spin/1\nspin("N") >> [ "M = N + 1", spin("M") ]\nachieve spin(0)\n')
+    spin.write_text('goal go/0\ngoal spin/1\ngo() >> [ show_line("looping"), spin(0) ]\n'
+                    'spin("N") >> [ "M = N + 1", spin("M") ]\nachieve go()\n')
     proc = _start(["run", "--cycle-time-limit", "0", str(spin)], _env(tmp_path))
-    time.sleep(1.5)  # compiled and looping (it prints nothing)
+    _wait_for_line(proc, "looping")  # running (a fixed sleep could end while it still imported, on a loaded host)
+    time.sleep(0.3)  # in the loop
     sent = time.monotonic()
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=30)

@@ -13,6 +13,7 @@ import queue
 import socket
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -86,6 +87,38 @@ def _drain(got: queue.Queue, until, timeout: float = 20) -> list:
     return items
 
 
+#: The payload of a probe: put until heard, so that a test waits for a subscription to be routed rather than
+#: sleeping a fixed time (too short on a loaded host: the puts after it found nobody).
+PROBE = b"probe"
+
+
+def _keys_into(got: queue.Queue, heard: "threading.Event"):
+    """A raw subscriber's callback: each key into ``got``, except a probe's, which sets ``heard``."""
+    def callback(sample) -> None:
+        if sample.payload.to_bytes() == PROBE:
+            heard.set()
+        else:
+            got.put(str(sample.key_expr))
+    return callback
+
+
+def _until_heard(put_probe, heard, timeout: float = 20) -> None:
+    """Call ``put_probe()`` every 50 ms until ``heard()`` holds: the subscription it is for reached the sender."""
+    deadline = time.monotonic() + timeout
+    while not heard() and time.monotonic() < deadline:
+        put_probe()
+        time.sleep(0.05)
+    assert heard(), "the subscription never reached the sender"
+
+
+def _probe_message(sender: str, to: str) -> bytes:
+    return Message(f"{sender}:probe", sender, to, "tell", "probe", (), None).encode()
+
+
+def _not_probes(messages: list) -> list:
+    return [m for m in messages if m.name != "probe"]
+
+
 def _fleet(port: int) -> Fleet:
     return Fleet("f", (f"tcp/127.0.0.1:{port}",), (FleetAgent("a", ("a",), "pa"), FleetAgent("b", ("b",), "pb")))
 
@@ -106,9 +139,11 @@ def test_a_forged_sender_is_refused_by_the_router_and_delivered_without_access_c
         b = _open(zenoh, client_settings(endpoint, "b", "pb"))
         a = _open(zenoh, client_settings(endpoint, "a", "pa"))
         try:
-            b.declare_subscriber(inbox("f", "b"), lambda s: got.put(str(s.key_expr)))
-            b.declare_subscriber("f/clock/**", lambda s: got.put(str(s.key_expr)))
-            time.sleep(0.3)  # the subscriptions reach the router (a put before would find nobody)
+            to_inbox, to_clock = threading.Event(), threading.Event()
+            b.declare_subscriber(inbox("f", "b"), _keys_into(got, to_inbox))
+            b.declare_subscriber("f/clock/**", _keys_into(got, to_clock))
+            _until_heard(lambda: (a.put(_key("b", "a"), PROBE), a.put("f/clock/from/a", PROBE)),
+                         lambda: to_inbox.is_set() and to_clock.is_set())  # both subscriptions reached the router
             for key in (_key("b", "c"), "f/clock/from/c", _key("b", "a"), "f/clock/from/a"):
                 a.put(key, b"{}")
             keys = _drain(got, lambda items: len(items) >= (2 if acl else 4), timeout=10)
@@ -162,7 +197,8 @@ def test_a_payload_naming_another_sender_than_its_key_is_dropped_in_peer_mode(ze
     raw = _open(zenoh, {"mode": "peer", "scouting/multicast/enabled": False, "scouting/gossip/enabled": False,
                         "connect/endpoints": [f"tcp/127.0.0.1:{port}"], "listen/endpoints": []})
     try:
-        time.sleep(0.5)  # b's subscription reaches the raw peer
+        _until_heard(lambda: raw.put(_key("b", "a"), _probe_message("a", "b")),
+                     lambda: not b_end.got.empty())  # b's subscription reached the raw peer
         forged = Message("c:1", "c", "b", "tell", "order", (1,), None).encode()
         for _ in range(5):
             raw.put(_key("b", "a"), forged)  # says it is from c, under a's key
@@ -177,7 +213,7 @@ def test_a_payload_naming_another_sender_than_its_key_is_dropped_in_peer_mode(ze
     finally:
         raw.close()
         b.detach(b_end)
-    assert [(m.sender, m.args) for m in got] == [("a", (4,))]  # only the honest one, and no +peer("no body")
+    assert [(m.sender, m.args) for m in _not_probes(got)] == [("a", (4,))]  # only the honest one, and no +peer("no body")
     assert b.admission.dropped == 9
     # Summed up: the first forged one says who the key names and who the payload claims (under the inbox's
     # key or the broadcasts'), the five after it are one line when b closes; the key with no agent's name, one.
@@ -208,21 +244,26 @@ def test_the_asl_gateway_drops_a_forged_sender_and_keeps_jasons_part(zenoh):
     nodes.attach(clerk)
     raw = _open(zenoh, {"mode": "peer", "scouting/multicast/enabled": False, "scouting/gossip/enabled": False,
                         "connect/endpoints": [f"tcp/127.0.0.1:{port}"], "listen/endpoints": []})
+    import json
+
+    def probe() -> bytes:
+        return json.dumps({"id": "shopper:probe", "from": "shopper", "to": "till", "performative": "tell",
+                           "name": "probe", "args": [], "asl": {"performative": "tell", "content": "hi"}}).encode()
+
     try:
-        time.sleep(0.5)
+        _until_heard(lambda: raw.put(_key("till", "shopper"), probe()), lambda: not till.got.empty())
         wire = {"id": "shopper:1", "from": "shopper", "to": "till", "performative": "tell", "name": "hi", "args": [],
                 "asl": {"performative": "tell", "content": "hi"}}
-        import json
 
         raw.put(_key("till", "mallory"), json.dumps(wire).encode())
         raw.put(_key("till", "shopper"), json.dumps(wire).encode())
-        got = _drain(till.got, lambda items: len(items) >= 1)
+        got = _drain(till.got, lambda items: len(_not_probes(items)) >= 1)
         time.sleep(0.2)
     finally:
         raw.close()
         nodes.detach(till)
         nodes.detach(clerk)
-    assert [(m.sender, m.receiver) for m in got] == [("shopper", "till")]
+    assert [(m.sender, m.receiver) for m in _not_probes(got)] == [("shopper", "till")]
     assert clerk.got.empty()
     assert len(warnings) == 1 and "from mallory: it says it is from 'shopper'" in warnings[0]
 
@@ -262,8 +303,9 @@ def test_mutual_tls_lets_in_an_agent_with_its_certificate_only(zenoh, tmp_path):
         b = _open(zenoh, tls("b"))
         a = _open(zenoh, tls("a"))
         try:
-            b.declare_subscriber(inbox("f", "b"), lambda s: got.put(str(s.key_expr)))
-            time.sleep(0.3)
+            heard = threading.Event()
+            b.declare_subscriber(inbox("f", "b"), _keys_into(got, heard))
+            _until_heard(lambda: a.put(_key("b", "a"), PROBE), heard.is_set)
             a.put(_key("b", "b"), b"{}")  # a's certificate does not make it b
             a.put(_key("b", "a"), b"{}")
             keys = _drain(got, lambda items: len(items) >= 1)
