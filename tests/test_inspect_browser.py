@@ -10,6 +10,7 @@ import os
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -120,9 +121,14 @@ def test_the_page_follows_pauses_steps_and_commands_a_running_forklift(open_page
 
         page.click("#pause")
         expect(page.locator("#status")).to_have_attribute("data-state", "paused", timeout=WAIT)
-        page.wait_for_timeout(300)  # the last push of the paused run
-        before = int(page.text_content("[data-testid=agent-cycle]"))
-        assert before == inspector.overview()["agents"][0]["cycle"]
+        # the page shows the paused run's cycle once its last push came (a fixed 300 ms wait was too short under load)
+        deadline = time.monotonic() + WAIT / 1000
+        while True:
+            before = inspector.overview()["agents"][0]["cycle"]
+            if page.text_content("[data-testid=agent-cycle]") == str(before) or time.monotonic() > deadline:
+                break
+            page.wait_for_timeout(50)
+        assert int(page.text_content("[data-testid=agent-cycle]")) == before
         page.click("#step")
         expect(page.locator("[data-testid=agent-cycle]")).to_have_text(str(before + 1), timeout=WAIT)
         expect(page.locator("#status")).to_have_attribute("data-state", "paused")
