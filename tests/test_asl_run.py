@@ -210,6 +210,16 @@ def test_r30_for_takes_its_solutions_one_at_a_time_as_jasons_iterator_does(tmp_p
     assert out == ["[a] 1x", "[a] 2y", "[a] 2x", "[a] 1", "[a] 2", "[a] stopped"]
 
 
+def test_namespaces_are_listed_before_and_after_one_gets_a_property(tmp_path):
+    out = _run(tmp_path, {"a.asl": """
+        ns1::b(1).
+        !go.
+        +!go <- .findall(N, .namespace(N), L); .print(L);
+                .namespace_set_prop(ns2, colour, blue); .findall(M, .namespace(M), L2); .print(L2).
+    """})
+    assert out == ["[a] [default,ns1]", "[a] [default,ns1,ns2]"]
+
+
 def test_r30_waits_on_the_virtual_clock_and_hard_deadlines(tmp_path):
     out = _run(tmp_path, {"a.asl": """
         !go.

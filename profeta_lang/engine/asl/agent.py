@@ -64,11 +64,22 @@ class AslAgent(HotCycle, Library, Steps, Failures):
     delivers messages, holds the clock and the environment, prints.
     """
 
-    tracer: Any = None  # an engine/asl/trace.AslTracer when the run is traced: each hook is one test of it
+    # Slots, not a __dict__: an agent has more attributes than CPython 3.11 shares the keys of (30), so
+    # each agent's dict was a table of its own (1.6 KB), read at every attribute by a hint; slots are
+    # 8 bytes each and read at a fixed offset (W2: 2,000 agents' state is walked every round).
+    __slots__ = ("name", "tracer", "program", "runtime", "clock", "bb", "rules", "plans", "_index", "_compiled",
+                 "_candidates", "_chosen", "_var_plans", "_meta_plans", "_sleep_plans", "sleeping", "events",
+                 "running", "waiting", "_timed", "_event_waits", "suspended_events", "mailbox", "_seed", "_random",
+                 "stopped", "cycles", "_label_ids", "_label_annots", "percepts", "_meta_events", "_atomic",
+                 "current", "current_step", "user_kqml", "_lone", "namespace_props", "__weakref__")
 
     def __init__(self, name: str, program: P.AslProgram, runtime: Any, *, seed: int | None = None):
         self.name = name
+        # tracer: an engine/asl/trace.AslTracer when the run is traced (each hook is one test of it)
         self.tracer = getattr(runtime, "tracer", None)
+        self.user_kqml = False  # (Library: set by add_plan below)
+        self._lone = None  # (HotCycle: while run_cycles runs this agent alone)
+        self.namespace_props: dict | None = None  # .namespace_set_prop's table, made at its first use (meta.py)
         self.program = program
         self.runtime = runtime
         self.clock = runtime.clock

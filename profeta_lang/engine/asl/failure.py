@@ -19,6 +19,8 @@ __all__ = ["Failures"]
 class Failures:
     """The failure handling of an :class:`~.agent.AslAgent`."""
 
+    __slots__ = ()  # (the state is the agent's slots)
+
     # ------------------------------------------------------------ failure
 
     def fail(self, it: Intention, exc: PlanFailed, ev: Event | None = None) -> None:

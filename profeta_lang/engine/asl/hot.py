@@ -58,8 +58,9 @@ new_im = object.__new__
 class HotCycle:
     """The hot path of an :class:`~.agent.AslAgent`'s cycle (``_cycle``); ``_full_cycle`` is the general one."""
 
-    #: ``(due, heap, system)`` while :func:`run_cycles` runs this agent alone with a next cycle to come (see AT_ONCE)
-    _lone: Any = None
+    # The state is AslAgent's slots; ``_lone`` is ``(due, heap, system)`` while :func:`run_cycles` runs
+    # the agent alone with a next cycle to come (see AT_ONCE), else None.
+    __slots__ = ()
 
     def _cycle(self: Any) -> bool:
         if (self._meta_events or self.waiting or self.mailbox or self._sleep_plans or self._atomic is not None

@@ -22,15 +22,16 @@ __all__ = ["Library"]
 
 
 class Library:
-    """The rules and plans of an :class:`~.agent.AslAgent`."""
+    """The rules and plans of an :class:`~.agent.AslAgent`.
 
-    #: Some plan of the agent's own takes ``+!kqml_received``: every message then goes through that event
-    #: (Jason's ``hasUserKqmlReceivedPlans``; it stays set when the plan goes).
-    user_kqml = False
+    Its state is the agent's slots: ``user_kqml``, True once some plan of the agent's own takes
+    ``+!kqml_received`` (every message then goes through that event, Jason's ``hasUserKqmlReceivedPlans``;
+    it stays set when the plan goes), and ``_label_annots``, id(plan) -> (plan, its label's annotations)
+    for a program's plans, shared by the agents of a system (its ``label_annots``; None: each agent
+    makes its own).
+    """
 
-    #: id(plan) -> (plan, its label's annotations) for a program's plans, shared by the agents of a system
-    #: (its ``label_annots``); None: each agent makes its own.
-    _label_annots: dict | None = None
+    __slots__ = ()
 
     def add_rule(self, rule: P.Rule, *, at_start: bool = False) -> None:
         """Add a rule after (or before) the others of its head's key."""

@@ -337,7 +337,7 @@ def _namespaces(agent) -> list[str]:
         ns, sep, _ = bel.functor.partition("::")
         if sep and ns not in names:
             names.append(ns)
-    for ns in getattr(agent, "namespace_props", {}):
+    for ns in agent.namespace_props or ():
         if ns not in names:
             names.append(ns)
     return names
@@ -353,7 +353,9 @@ def _namespace(agent, args, env):
 
 
 def _props(agent, ns: Any) -> dict:
-    table = agent.__dict__.setdefault("namespace_props", {}) if hasattr(agent, "__dict__") else {}
+    table = agent.namespace_props
+    if table is None:
+        table = agent.namespace_props = {}
     return table.setdefault(ns.functor if type(ns) is Struct else to_text(ns), {})
 
 

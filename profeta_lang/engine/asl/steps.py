@@ -42,6 +42,8 @@ __all__ = ["Steps"]
 class Steps:
     """Steps, clearing and waiting of an :class:`~.agent.AslAgent`."""
 
+    __slots__ = ()  # (the state is the agent's slots)
+
     # ------------------------------------------------------------ running a step
 
     def step(self, it: Intention) -> None:
