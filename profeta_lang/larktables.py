@@ -7,8 +7,9 @@ and the ``.asl`` one (``asl/grammar.py``) each ship their tables, made by
 profeta_lang.asl.grammar``. Loading them takes some 25 ms and, for ``.asl``,
 8 MB less memory at the peak than building them.
 
-A tables file starts with a fingerprint (a length and two checksums) of what it was made from (the
-grammar's text, Lark's version, the options that shape the parser). When that
+A tables file starts with a fingerprint of what it was made from (a length
+and two checksums of the grammar's text, Lark's version and the options that
+shape the parser). When that
 does not match, the tables are not used and the caller builds the parser from
 the grammar: slower, never wrong. Each front end has a test that fails while
 its shipped file is stale. Nothing is written at run time: this is not a cache.

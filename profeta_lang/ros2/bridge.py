@@ -136,6 +136,7 @@ class RosBridge:
         self.lockstep = bool(lockstep)
         self.replayed: Any = None  # a replay's RecordedOutputs: no node opens (ros2/replay.py)
         self._refused: Any = None  # the engine whose virtual clock was refused (said once)
+        self.last_sent: float | None = None  # when a publisher last sent (time.monotonic): close() lingers after it
         self._held: list = []  # (declaration order, reading), with lockstep
         self._held_changed = threading.Condition()
         self.span = span

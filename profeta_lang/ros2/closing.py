@@ -31,7 +31,7 @@ def note_sent(binding: Any) -> None:
 
 def linger(bridge: Any, seconds: float = LINGER) -> None:
     """Wait until ``seconds`` have passed since ``bridge``'s last published message (at once when they have)."""
-    left = getattr(bridge, "last_sent", None)
+    left = bridge.last_sent
     if left is None:
         return
     left += seconds - time.monotonic()

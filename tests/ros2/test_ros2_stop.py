@@ -123,4 +123,4 @@ def test_r37_a_node_lingers_past_its_last_message_before_it_closes(peer, topic_p
     engine = Engine(reporter=Diagnostics())
     engine.add_sensor(quiet.node())
     Running(engine).finish()
-    assert getattr(quiet, "last_sent", None) is None
+    assert quiet.last_sent is None
