@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Iterator
 
-from .terms import Struct, annot_list
+from .terms import Struct, annot_list, interned
 from .unify import unify, unify_annots
 
 __all__ = ["BeliefBase"]
@@ -94,7 +94,7 @@ class BeliefBase:
         key = lit.key
         bucket = self._by_key.get(key)
         if bucket is None:
-            bucket = self._by_key[key] = _Bucket()
+            bucket = self._by_key[interned(key)] = _Bucket()  # (the key the plans' code holds: terms.interned)
         args = lit.args
         old = bucket.front.get(args)  # (bucket.get, inline)
         if old is None:

@@ -45,7 +45,7 @@ def _found(agent: Any, env: dict) -> dict:
 class CompiledPlan:
     """One plan's closures: ``match(literal)`` (bindings or None), ``context(agent, env)`` (None: no context), ``conds``, ``steps``."""
 
-    __slots__ = ("plan", "match", "context", "atomic", "conds", "steps", "choose", "__weakref__")
+    __slots__ = ("plan", "match", "context", "atomic", "conds", "steps", "choose", "body", "__weakref__")
 
     def __init__(self, plan: P.Plan):
         self.plan = plan
@@ -54,7 +54,8 @@ class CompiledPlan:
         self.atomic = _atomic(plan)
         self.conds: dict[int, tuple] = {}  # id(condition) -> (condition, its first solution), for the body's steps
         _body_conds(plan.body, self.conds)
-        self.steps = body_steps(plan.body)  # id(step) -> (step, its closure), for the intended means' im.fast
+        self.steps = body_steps(plan.body) or None  # id(step) -> (step, closure, lone), for the means' im.fast
+        self.body = tuple(reversed(plan.body))  # (an intended means' first todo, the steps last first)
         # choose(agent, literal): match and context in one generated function (plan_code.py), or None
         self.choose = generate_choice(plan.trigger.literal, plan.context, self._choose)
 

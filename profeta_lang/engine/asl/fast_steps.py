@@ -10,8 +10,9 @@ through the step's own method (``agent.run_step``).
 
 The intended means keep their program steps (``im.todo``): what reads them
 (failure annotations, ``.intention``, tail calls, the tracer) sees no
-difference. ``im.fast`` maps ``id(step)`` to ``(step, closure)``; the agent
-runs the closure instead of the step's method. ``tests/test_asl_fast.py``
+difference. ``im.fast`` maps ``id(step)`` to ``(step, closure, lone)``; the agent
+runs the closure instead of the step's method (``lone``: what
+:mod:`.lone` needs to run it inline, or None). ``tests/test_asl_fast.py``
 runs programs both ways.
 """
 
@@ -22,9 +23,16 @@ from typing import Any, Callable
 
 from . import program as P
 from .intentions import SELF_ONLY, SRC_SELF, Event
-from .terms import Arith, Formula, Struct, Var
+from .terms import Arith, Formula, Struct, Var, interned
 
-__all__ = ["body_steps"]
+__all__ = ["body_steps", "ACHIEVE", "INCREMENT", "REPLACE"]
+
+#: The kinds of step :func:`.lone.run_lone` runs inline, a closure's ``lone`` (the third of its ``im.fast`` entry):
+#: ``(INCREMENT, X, A, n)`` is ``X = A + n``; ``(REPLACE, X, functor, neg, key, minus key, plus key)`` is ``-+b(X)``.
+#: ``(ACHIEVE, goal, key)`` is ``!g`` with no arguments (the goal's literal made once, its event's key).
+INCREMENT = "X = A + n"
+REPLACE = "-+b(X)"
+ACHIEVE = "!g"
 
 Run = Callable[[Any, Any, Any], Any]  # (agent, intention, intended means) -> False when the intention waits
 _PLAIN = (int, float, str)
@@ -35,7 +43,7 @@ _new = object.__new__
 
 
 def body_steps(body: tuple) -> dict[int, tuple]:
-    """``id(step) -> (step, closure)`` for the steps of ``body`` (and of its ``if``/``while``/``for``) that have one.
+    """``id(step) -> (step, closure, lone)`` for the steps of ``body`` (and of its ``if``/``while``/``for``) that have one.
 
     A closure whose shortcut does not apply runs the step the general way (``agent.run_step``).
     """
@@ -65,7 +73,7 @@ def _collect(body: tuple, out: dict) -> None:
         elif t is P.While or t is P.For:
             _collect(s.body, out)
         if fn is not None:
-            out[id(s)] = (s, fn)
+            out[id(s)] = (s, fn, getattr(fn, "lone", None))
 
 
 def _simple_args(lit: Any) -> bool:
@@ -144,6 +152,7 @@ def _check(s: P.Check) -> Run | None:
                     im.env = e
                     return None
             return agent.run_step(it, im, s)
+        increment.lone = (INCREMENT, x, a, b)  # (what lone.run_lone does inline)
         return increment
 
     def assign(agent: Any, it: Any, im: Any) -> Any:
@@ -166,8 +175,8 @@ def _replace(s: P.Replace) -> Run | None:
     lit = s.literal
     if not _simple_args(lit):
         return None
-    functor, args, neg, key = lit.functor, lit.args, lit.neg, lit.key
-    minus, plus = ("-", "belief") + key, ("+", "belief") + key  # (the events' keys in the plans' index)
+    functor, args, neg, key = lit.functor, lit.args, lit.neg, interned(lit.key)
+    minus, plus = interned(("-", "belief") + key), interned(("+", "belief") + key)  # (the events' keys in the plans' index)
     one = len(args) == 1 and type(args[0]) is Var and args[0]
 
     def replace(agent: Any, it: Any, im: Any) -> Any:
@@ -232,6 +241,8 @@ def _replace(s: P.Replace) -> Run | None:
             agent._post("+", "belief", added, it)
         im.todo.append(s)
         return False
+    if one:
+        replace.lone = (REPLACE, one, functor, neg, key, minus, plus)  # (what lone.run_lone does inline)
     return replace
 
 
@@ -248,7 +259,7 @@ def _achieve(s: P.Achieve) -> Run | None:
         return None
     if not lit.args:
         goal = Struct(lit.functor, (), SELF_ONLY, lit.neg)
-        gkey = ("+", "achieve", lit.functor, 0, lit.neg)
+        gkey = interned(("+", "achieve", lit.functor, 0, lit.neg))
 
         def achieve0(agent: Any, it: Any, im: Any) -> Any:
             im.todo.append(s)
@@ -263,9 +274,10 @@ def _achieve(s: P.Achieve) -> Run | None:
                 ev.key = gkey
                 agent.events.append(ev)
             return False
+        achieve0.lone = (ACHIEVE, goal, gkey)  # (what lone.run_lone does inline)
         return achieve0
     functor, args, neg = lit.functor, lit.args, lit.neg
-    gkey = ("+", "achieve", functor, len(args), neg)
+    gkey = interned(("+", "achieve", functor, len(args), neg))
 
     def achieve(agent: Any, it: Any, im: Any) -> Any:
         vals = _values(args, im.env)
@@ -307,7 +319,7 @@ def _delete(s: P.DelBelief) -> Run | None:
     lit = s.literal
     if not _simple_args(lit):
         return None
-    functor, args, neg, new_focus, key = lit.functor, lit.args, lit.neg, s.new_focus, lit.key
+    functor, args, neg, new_focus, key = lit.functor, lit.args, lit.neg, s.new_focus, interned(lit.key)
 
     def delete(agent: Any, it: Any, im: Any) -> Any:
         env = im.env

@@ -11,13 +11,15 @@ cycle, and any event or step off that path, goes the general way
 order, is the same either way (``tests/test_asl_fast.py`` runs programs both ways).
 A lone agent's cycles (:func:`run_cycles`) take their events inline as well, the
 candidate plans of an event's key and their closures found in one look-up
-(:func:`hot_entry`).
+(:func:`hot_entry`); when one intention is left and no event, after a step
+:mod:`.lone` knows, the cycles that follow run there, back to back.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from . import lone
 from . import program as P
 from .compiled import compiled
 from .intentions import IM, SELF_ONLY, SRC_SELF, Event, Intention, PlanFailed, hard_deadline
@@ -195,9 +197,17 @@ class HotCycle:
                 if len(stack) >= MAX_DEPTH:
                     self.drop_too_deep(it)
                     return
-            im = IM(plan, env, lit, op, kind, cp.atomic)
-            if cp.steps:
-                im.fast = cp.steps
+            im = new_im(IM)  # (IM.__init__, with the plan's steps reversed once: as run_cycles makes it)
+            im.plan = plan
+            im.env = env
+            im.todo = list(cp.body)
+            im.literal = lit
+            im.op = op
+            im.kind = kind
+            im.fail_base = None
+            im.reply_to = None
+            im.fast = cp.steps
+            im.atomic = cp.atomic
             stack.append(im)
             if cp.atomic:
                 self._atomic = it
@@ -226,7 +236,7 @@ def hot_entry(agent: Any, key: tuple, lit: Struct) -> Any:
                 made = None
                 break
             choose = keyed(cp.choose) if cp.choose is not None else None
-            made.append((plan, choose, cp.match, cp.context, cp.steps or None, cp.atomic, tuple(reversed(plan.body))))
+            made.append((plan, choose, cp.match, cp.context, cp.steps, cp.atomic, cp.body))
         if made is not None and (made or not goal):
             entry = (goal, tuple(made))
     agent._chosen[key] = entry
@@ -261,6 +271,7 @@ def _run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | Non
     chosen = agent._chosen  # (emptied, never replaced, when a plan comes or goes)
     n = 0
     did = True
+    hint = None
     general = not ENABLED or agent.runtime.environment is not None  # (an environment is the system's from its start)
     # (`while True`: the loop's jump back is one that counts toward CPython 3.11 specialising this function's
     # bytecode, which a conditional jump back does not; called once a run, it would run unspecialised)
@@ -384,6 +395,7 @@ def _run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | Non
                         agent.current_step = s
                         try:
                             keep = f[1](agent, it, im)
+                            hint = f[2]  # (the lone kind of the step run last, if any: see below)
                         except Exception as exc:  # (as Steps.step)
                             agent.step_failed(it, im, s, exc)
                             keep = False
@@ -401,7 +413,19 @@ def _run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | Non
             running = agent.running
         if did and (events or running) and not due and not heap and not agent.stopped and not system._stopped \
                 and not system._timers:
-            continue  # (the usual case of the test below, in fewer steps)
+            if hint is None or events or len(running) != 1 or not lone.ENABLED:
+                continue  # (the usual case of the test below, in fewer steps)
+            # One intention and no event, after a step of a kind lone.py runs inline (=, -+, !g: a count, most
+            # likely, whose cycles can run back to back; a call there for one cycle would cost more than it saves).
+            hint = None
+            c0 = agent.cycles  # (each cycle run_lone runs counts one, as here)
+            try:
+                lone.run_lone(agent, system, due, heap, None if budget is None else budget - n, MAX_DEPTH, hot_entry)
+            except Exception as exc:  # (as above)
+                fault(agent, exc)
+            if agent.cycles == c0:
+                continue
+            n += agent.cycles - c0
         stays = not agent.stopped and (events or running or mailbox or waiting or meta or agent._sleep_plans)
         if not stays or not did or due or heap or system._stopped or system._timers:
             return n, did, bool(stays)

@@ -98,7 +98,7 @@ class IM:
         self.kind = kind
         self.fail_base: int | None = None
         self.reply_to: Any = None  # (message, system) when this answers an askOne by a +? plan
-        self.fast: dict | None = None  # id(step) -> (step, closure) of the plan's compiled steps (fast_steps.py)
+        self.fast: dict | None = None  # id(step) -> (step, closure, lone) of the plan's compiled steps (fast_steps.py)
         self.atomic = plan.label is not None and plan.has_annot("atomic") if atomic is None else atomic
 
     def trigger_text(self) -> str:

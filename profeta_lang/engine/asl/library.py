@@ -15,7 +15,7 @@ from . import program as P
 from .compiled import compiled, find_candidates
 from .intentions import SELF
 from .stdlib import sort_key
-from .terms import PlanTerm, Struct, annot_list
+from .terms import PlanTerm, Struct, annot_list, interned
 from .unify import unify
 
 __all__ = ["Library"]
@@ -63,7 +63,7 @@ class Library:
         if type(lit) is not Struct:  # +!X, -!P[error(E)]: relevant to any goal
             (self._var_plans.insert(0, plan) if at_start else self._var_plans.append(plan))
         else:
-            key = (plan.trigger.op, plan.trigger.kind, lit.functor, len(lit.args), lit.neg)
+            key = interned((plan.trigger.op, plan.trigger.kind, lit.functor, len(lit.args), lit.neg))
             bucket = self._index.setdefault(key, [])
             (bucket.insert(0, plan) if at_start else bucket.append(plan))
         (self.plans.insert(0, plan) if at_start else self.plans.append(plan))
@@ -118,7 +118,7 @@ class Library:
             if found is None:  # (no +!X plan: the index's bucket, whose key is this one; else the merge)
                 found = tuple(self._index.get(key, ())) if not self._var_plans else \
                     tuple(find_candidates(self, op, kind, lit))
-                self._candidates[key] = found
+                self._candidates[interned(key)] = found  # (the key the closures hold: terms.interned)
             return found
         key = (op, kind)
         found = self._candidates.get(key)

@@ -19,7 +19,7 @@ from __future__ import annotations
 from typing import Any, Callable
 
 from .solver import _same_annots, compare
-from .terms import AnnotVar, Arith, Formula, Struct, Var, resolve
+from .terms import AnnotVar, Arith, Formula, Struct, Var, interned, resolve
 from .unify import unify
 
 __all__ = ["generate", "generate_choice", "keyed", "ENABLED"]
@@ -67,7 +67,7 @@ def generate(cond: Any, fallback: Callable) -> Callable | None:
         names[n] = value
         return n
 
-    keys = [name(p.key) for p in parts if type(p) is Struct]
+    keys = [name(interned(p.key)) for p in parts if type(p) is Struct]
     lines = ["def context(agent, env):", *_beliefs_only(keys, "_fallback(agent, env)"), "    e0 = env"]
     depth, level, k = 1, 0, 0
     for p in parts:
@@ -157,7 +157,7 @@ def generate_choice(trigger: Any, cond: Any, slow: Callable) -> Callable | None:
         lines += [f"    t = a[{i}]", f"    if {odd}:", "        return _slow(agent, lit)",
                   f"    e0[{name(v)}] = {local[id(v)]} = t"]
         bound.add(id(v))
-    keys = [name(p.key) for p in parts if type(p) is Struct]
+    keys = [name(interned(p.key)) for p in parts if type(p) is Struct]
     if keys:
         lines += _beliefs_only(keys, "_slow(agent, lit)")
     depth, level, k = 1, 0, 0

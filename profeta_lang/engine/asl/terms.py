@@ -71,6 +71,24 @@ class Var:
         return self is other
 
 
+#: One tuple object for each key of the belief base and the plans' index (``interned``), stored as their dicts'
+#: keys and held by the closures and generated code that look them up: a dict finds a key by identity before it
+#: compares it, and two equal tuples are compared item by item at each look-up. (A key made at run time, as
+#: ``Struct.key`` makes it, is looked up as before: interning it would cost the hash that it saves a compare of.)
+_KEYS: dict[tuple, tuple] = {}
+_KEYS_MAX = 100_000  # (beyond, a key is its own: a program that makes functors without end does not grow this)
+
+
+def interned(key: tuple) -> tuple:
+    """The one tuple equal to ``key`` that the belief base and the plans' index use (``key`` itself the first time)."""
+    got = _KEYS.get(key)
+    if got is None:
+        if len(_KEYS) >= _KEYS_MAX:
+            return key
+        _KEYS[key] = got = key
+    return got
+
+
 class Struct:
     """``functor(args...)[annots]``, negated (``~``) or not; an atom when it has no arguments.
 
