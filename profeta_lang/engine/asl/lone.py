@@ -60,8 +60,8 @@ def run_lone(agent: Any, system: Any, due: set, heap: list, limit: int | None, m
     taken = False  # True: this cycle's event was taken here, its step comes next
     # What makes a cycle other than a hot one of this intention alone. A step's closure (fast_steps.py: =, -+, +, -,
     # !g, their general way too) may post events and, through goal states, goal-state events; it never makes a wait,
-    # an [atomic] intention, a jag_sleeping plan or a tracer: those are looked at once, here. What may come from
-    # outside (a message, a stop, a timer, an agent poked) is looked at before each cycle.
+    # an [atomic] intention or a jag_sleeping plan: those are looked at once, here. What may come from outside (a
+    # message, a stop, a timer, an agent poked, a tracer attached) is looked at before each cycle.
     if agent.waiting or agent._sleep_plans or agent._atomic is not None or agent.tracer is not None:
         running.appendleft(it)
         return 0
@@ -74,7 +74,7 @@ def run_lone(agent: Any, system: Any, due: set, heap: list, limit: int | None, m
                 if k + 1 >= limit:  # (the loop's last cycle: none follows it at once, see hot.AT_ONCE)
                     agent._lone = None
             if (events or running or due or heap or agent._meta_events or agent.mailbox or agent.stopped
-                    or system._stopped or system._timers):
+                    or system._stopped or system._timers or agent.tracer is not None):
                 break
         todo = im.todo
         fast = im.fast
@@ -163,7 +163,7 @@ def run_lone(agent: Any, system: Any, due: set, heap: list, limit: int | None, m
         found = None
         if not agent.rules and (limit is None or k < limit) and not (
                 due or heap or agent._meta_events or agent.mailbox or agent.stopped or system._stopped
-                or system._timers):
+                or system._timers or agent.tracer is not None):
             entry = chosen.get(key)
             if entry is None:
                 entry = entry_of(agent, key, lit)
