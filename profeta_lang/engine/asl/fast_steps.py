@@ -27,9 +27,10 @@ from .terms import Arith, Formula, Struct, Var, interned
 
 __all__ = ["body_steps", "ACHIEVE", "INCREMENT", "REPLACE"]
 
-#: The kinds of step :func:`.lone.run_lone` runs inline, a closure's ``lone`` (the third of its ``im.fast`` entry):
-#: ``(INCREMENT, X, A, n)`` is ``X = A + n``; ``(REPLACE, X, functor, neg, key, minus key, plus key)`` is ``-+b(X)``.
-#: ``(ACHIEVE, goal, key)`` is ``!g`` with no arguments (the goal's literal made once, its event's key).
+#: The kinds of step after which :func:`.lone.run_lone` is worth calling (a count's), a closure's ``lone`` (the
+#: third of its ``im.fast`` entry); it runs the last two inline. ``(INCREMENT, X, A, n)`` is ``X = A + n``;
+#: ``(REPLACE, X, functor, neg, key, minus key, plus key)`` is ``-+b(X)``; ``(ACHIEVE, goal, key)`` is ``!g`` with
+#: no arguments (the goal's literal made once, its event's key).
 INCREMENT = "X = A + n"
 REPLACE = "-+b(X)"
 ACHIEVE = "!g"
@@ -152,7 +153,7 @@ def _check(s: P.Check) -> Run | None:
                     im.env = e
                     return None
             return agent.run_step(it, im, s)
-        increment.lone = (INCREMENT, x, a, b)  # (what lone.run_lone does inline)
+        increment.lone = (INCREMENT, x, a, b)  # (a count's step: see INCREMENT)
         return increment
 
     def assign(agent: Any, it: Any, im: Any) -> Any:

@@ -32,8 +32,8 @@ from __future__ import annotations
 from typing import Any
 
 from . import program as P
-from .fast_steps import ACHIEVE, INCREMENT, REPLACE
-from .intentions import IM, SELF_ONLY, SRC_SELF, Event, Intention, PlanFailed
+from .fast_steps import ACHIEVE, REPLACE
+from .intentions import IM, SELF_ONLY, SRC_SELF, Intention, PlanFailed
 from .terms import Struct
 
 __all__ = ["ENABLED", "run_lone"]
@@ -101,17 +101,6 @@ def run_lone(agent: Any, system: Any, due: set, heap: list, limit: int | None, m
                     keep = queued = False
                     lit = spec[1]
                     key = spec[2]
-            elif kind is INCREMENT:
-                _, x, a, b = spec
-                env = im.env
-                if x not in env:
-                    va = env.get(a)
-                    ta = type(va)
-                    if ta is int or ta is float:
-                        e = dict(env)
-                        e[x] = va + b
-                        im.env = e
-                        keep = None
             elif kind is REPLACE and agent._lone is not None:  # -+b(X), no plan for -b, +b
                 _, x, functor, neg, key, minus, plus = spec
                 v = im.env.get(x)
@@ -191,14 +180,9 @@ def run_lone(agent: Any, system: Any, due: set, heap: list, limit: int | None, m
             if len(stack) - tail >= max_depth:
                 found = None
         if found is None:  # (the loop's to take, or to say that no plan applies)
-            if not queued:  # (what the closure does: fast_steps._achieve)
-                ev = _new(Event)
-                ev.op = "+"
-                ev.kind = "achieve"
-                ev.literal = lit
-                ev.intention = it
-                ev.key = key
-                events.append(ev)
+            if not queued:  # (the !g step's closure posts its event: the step, pushed back above, taken off again)
+                im.todo.pop()
+                f[1](agent, it, im)
             return k
         # The next cycle, from here: its event taken, then its step (at the top of the loop).
         if limit is not None and k + 1 >= limit:
