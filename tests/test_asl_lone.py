@@ -139,3 +139,32 @@ def test_a_count_alone_runs_in_the_lone_cycles(tmp_path, monkeypatch):
     lines = _run(tmp_path, files, True, None)[0]
     assert lines == ["[c] done"]
     assert max(entered) >= 140, entered  # (50 counts of 3 cycles: nearly all of them in one call)
+
+
+def test_ctrl_c_inside_the_lone_cycles_leaves_the_intention_to_go_on_with(tmp_path):
+    # Ctrl-C (a KeyboardInterrupt between two of the lone cycles): the intention is back in running, as the loop
+    # holds it between cycles, and a run after it counts on to the end.
+    (tmp_path / "c.asl").write_text("n(0).\n!c.\n+!c : n(X) & X < 500 <- Y = X + 1; -+n(Y); !c.\n"
+                                    "+!c : n(X) <- .print(done, X).\n", encoding="utf-8")
+    lines: list[str] = []
+    system, diagnostics = load_system([(None, str(tmp_path / "c.asl"))], virtual=True, out=lines.append)
+    assert system is not None, [str(d) for d in diagnostics]
+    reads = [0]
+    stored = {"value": system.__dict__.pop("_stopped")}
+
+    def get(self):
+        reads[0] += 1
+        if reads[0] == 300:
+            raise KeyboardInterrupt
+        return stored["value"]
+
+    def put(self, value):
+        stored["value"] = value
+
+    system.__class__ = type("Interrupted", (type(system),), {"_stopped": property(get, put)})
+    with pytest.raises(KeyboardInterrupt):
+        system.run()
+    agent = system.agents["c"]
+    assert lines == [] and len(agent.intentions()) == 1 and 100 < agent.cycles < 1400, (lines, agent.cycles)
+    system.run()
+    assert lines == ["[c] done500"], lines

@@ -24,7 +24,9 @@ Otherwise the event is queued for the loop, which chooses again and gets the
 same plan (or says that none applies). What a cycle does, and in
 which order, is the same either way (``tests/test_asl_lone.py`` runs programs
 both ways and compares what they printed, each agent's cycles, beliefs, events
-and intentions, after every number of cycles).
+and intentions, after every number of cycles). A Ctrl-C in here leaves the
+intention in running, where the loop holds it between two cycles, so that a
+REPL's next ``run`` goes on with it.
 """
 
 from __future__ import annotations
@@ -53,8 +55,23 @@ def run_lone(agent: Any, system: Any, due: set, heap: list, limit: int | None, m
     ``entry_of(agent, key, literal)`` is :func:`.hot.hot_entry` (passed in: hot
     imports this module). 0: none was run, the intention is where it was.
     """
-    events, running, chosen = agent.events, agent.running, agent._chosen
+    running = agent.running
     it: Intention = running.popleft()
+    try:
+        return _cycles(agent, it, system, due, heap, limit, max_depth, entry_of)
+    except BaseException:
+        # Ctrl-C, or a fault of the engine's own, here: the loop holds the intention in running between two cycles,
+        # so it is given back there, unless it is somewhere already (it waits for its event, or ended).
+        if it.stack and it not in running and it not in agent.waiting and all(
+                ev.intention is not it for ev in agent.events):
+            running.append(it)
+        raise
+
+
+def _cycles(agent: Any, it: Intention, system: Any, due: set, heap: list, limit: int | None, max_depth: int,
+            entry_of: Any) -> int:
+    """:func:`run_lone`'s cycles, ``it`` taken out of running."""
+    events, running, chosen = agent.events, agent.running, agent._chosen
     stack = it.stack
     k = 0
     taken = False  # True: this cycle's event was taken here, its step comes next
