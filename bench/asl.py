@@ -3,6 +3,7 @@
     python -m bench.asl                          # W1, W2, W3a, W3b, W12 as .asl, on this engine
     python -m bench.asl --jason-jar PATH         # and on Jason, side by side
     python -m bench.asl W1 --size W1=20000
+    python -m bench.asl W1 W2 --jason-jar PATH --repeat 3   # each side's fastest of three, runs alternated
 
 Each program is copied with its size written in (as :mod:`bench.jason` does for
 Jason), run by ``python -m profeta_lang.cli run project.mas2j`` in a fresh
@@ -10,7 +11,10 @@ process on the real clock, and its own ``RESULT`` line checked: a run that did
 the wrong work fails instead of scoring. The time is the span the program
 timed itself with ``.nano_time`` (``agent_s``), so start-up (Python's imports
 and the parse here, the JVM there) is left out on both sides; peak memory is
-the whole process's.
+the whole process's. With ``--repeat R`` each side runs R times, the two
+sides alternated (the host's speed changes from one minute to the next, and
+each side then meets the same minutes), and each side's fastest run is kept;
+the peak is the highest of its runs.
 """
 
 from __future__ import annotations
@@ -51,12 +55,21 @@ def measure_ours(name: str, size: int, timeout: float = jason.TIMEOUT_S) -> dict
     return result
 
 
+def _best(runs: list[dict]) -> tuple[float, float]:
+    """The fastest of the runs' times (each the program's own, else the process's) and the highest peak."""
+    return min(r.get("agent_s", r["seconds"]) for r in runs), max(r["peak_mb"] for r in runs)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench.asl", description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", metavar="NAME", help="workloads (W1 W2 W3a W3b W12; all by default)")
     parser.add_argument("--size", action="append", default=[], metavar="NAME=N", help="a workload's size")
     parser.add_argument("--jason-jar", default=None, metavar="PATH", help="run Jason too, with this jar")
+    parser.add_argument("--repeat", type=int, default=1, metavar="R",
+                        help="runs a side, alternated with the other's; the fastest kept")
     args = parser.parse_args(argv)
+    if args.repeat < 1:
+        parser.error("--repeat must be at least 1")
     sizes = dict(SIZES)
     for item in args.size:
         key, _, value = item.partition("=")
@@ -67,13 +80,16 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---|---|---|---|")
     for name in names:
         size = sizes[name]
-        ours = measure_ours(_PROGRAM[name], size)
-        theirs = jason.measure(jar, _PROGRAM[name], size) if jar is not None else None
-        t_ours = ours.get("agent_s", ours["seconds"])
-        row = [name, f"{size:,}", f"{t_ours:.3f} s", f"{ours['peak_mb']:.0f} MB"]
-        if theirs is not None:
-            t_theirs = theirs.get("agent_s", theirs["seconds"])
-            row += [f"{t_theirs:.3f} s", f"{theirs['peak_mb']:.0f} MB", f"{t_ours / t_theirs:.1f}x"]
+        ours_runs, their_runs = [], []
+        for _ in range(args.repeat):  # (alternated: both sides meet the same minutes of the host)
+            ours_runs.append(measure_ours(_PROGRAM[name], size))
+            if jar is not None:
+                their_runs.append(jason.measure(jar, _PROGRAM[name], size))
+        t_ours, peak_ours = _best(ours_runs)
+        row = [name, f"{size:,}", f"{t_ours:.3f} s", f"{peak_ours:.0f} MB"]
+        if their_runs:
+            t_theirs, peak_theirs = _best(their_runs)
+            row += [f"{t_theirs:.3f} s", f"{peak_theirs:.0f} MB", f"{t_ours / t_theirs:.1f}x"]
         else:
             row += ["-", "-", "-"]
         print("| " + " | ".join(row) + " |", flush=True)

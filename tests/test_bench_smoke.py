@@ -61,6 +61,16 @@ def test_bench_asl_runs_jasons_peer_programs_on_this_engine_at_tiny_sizes() -> N
     assert [row.split(" | ")[0].strip("| ") for row in rows] == ["W1", "W2", "W3a", "W3b", "W12"]
 
 
+def test_bench_asl_keeps_the_fastest_of_its_repeats_and_refuses_none() -> None:
+    proc = subprocess.run([sys.executable, "-m", "bench.asl", "W1", "--size", "W1=200", "--repeat", "2"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert [line.split(" | ")[:2] for line in proc.stdout.splitlines() if line.startswith("| W")] == [["| W1", "200"]]
+    proc = subprocess.run([sys.executable, "-m", "bench.asl", "W1", "--repeat", "0"], cwd=ROOT,
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and "--repeat must be at least 1" in proc.stderr, proc.stderr
+
+
 def test_bench_steady_reports_a_slope_for_each_of_our_rows_at_tiny_sizes(tmp_path: Path) -> None:
     # `python -m bench.steady`: two sizes a workload, the slope between them; the floor and the inside-fed and
     # reporting variants each check their own outcome. No timing asserted.
