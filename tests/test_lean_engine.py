@@ -191,3 +191,29 @@ def test_gc_frozen_leaves_what_was_made_before_out_of_the_blocks_collections() -
         assert before() is None
     finally:
         (gc.enable if was else gc.disable)()
+
+
+def test_gc_frozen_collects_the_young_generation_less_often_for_the_block_only() -> None:
+    # (a run's young collections find nothing: W2's 48 collected 0 objects, core/gcpause.py)
+    import pytest
+
+    from profeta_lang.core.gcpause import YOUNG, gc_frozen
+
+    was, old = gc.isenabled(), gc.get_threshold()
+    gc.enable()
+    try:
+        gc.set_threshold(700, 10, 10)
+        with gc_frozen():
+            assert gc.get_threshold() == (YOUNG, 10, 10)
+        assert gc.get_threshold() == (700, 10, 10)
+        with pytest.raises(RuntimeError):
+            with gc_frozen():
+                raise RuntimeError("a run that failed")
+        assert gc.get_threshold() == (700, 10, 10) and gc.get_freeze_count() == 0
+        gc.set_threshold(50_000, 10, 10)  # a program's own, higher: left as it is
+        with gc_frozen():
+            assert gc.get_threshold() == (50_000, 10, 10)
+        assert gc.get_threshold() == (50_000, 10, 10)
+    finally:
+        gc.set_threshold(*old)
+        (gc.enable if was else gc.disable)()

@@ -15,10 +15,12 @@ import gc
 from contextlib import contextmanager
 from typing import Iterator
 
-__all__ = ["gc_paused", "gc_frozen", "SETTLE"]
+__all__ = ["gc_paused", "gc_frozen", "SETTLE", "YOUNG"]
 
 #: More new objects than this at the end of a pause: move them to the old generation at once (see gc_paused).
 SETTLE = 100_000
+#: The young generation's threshold inside gc_frozen (Python's default is 700).
+YOUNG = 10_000
 
 
 @contextmanager
@@ -62,12 +64,23 @@ def gc_frozen() -> Iterator[None]:
     only a cycle among them that becomes garbage during the block waits for
     a collection after it. Nothing is done when the program froze objects
     itself (unfreezing would undo that) or turned the collector off.
+
+    The young generation is collected after ``YOUNG`` new objects instead of
+    Python's 700, for the block: a run's new objects (events, bindings,
+    intended means) are freed by reference counting, and its young collections
+    find nothing. W2's run made 48 of them and 4 of the middle generation,
+    which collected 0 objects and took 5 % of its instructions. A cycle made
+    during the block waits for at most ``YOUNG`` more allocations.
     """
     if not gc.isenabled() or gc.get_freeze_count() != 0:
         yield
         return
     gc.freeze()
+    thresholds = gc.get_threshold()
+    if 0 < thresholds[0] < YOUNG:
+        gc.set_threshold(YOUNG, *thresholds[1:])
     try:
         yield
     finally:
+        gc.set_threshold(*thresholds)
         gc.unfreeze()  # (back to the old generation: the next full collection looks at them again)
