@@ -69,8 +69,9 @@ def gc_frozen() -> Iterator[None]:
     Python's 700, for the block: a run's new objects (events, bindings,
     intended means) are freed by reference counting, and its young collections
     find nothing. W2's run made 48 of them and 4 of the middle generation,
-    which collected 0 objects and took 5 % of its instructions. A cycle made
-    during the block waits for at most ``YOUNG`` more allocations.
+    which collected 0 objects; with ``YOUNG``, W2 costs 2.9 % fewer
+    instructions and W3a 2.7 % (bench/RESULTS.md). A cycle made during the
+    block waits for at most ``YOUNG`` more allocations.
     """
     if not gc.isenabled() or gc.get_freeze_count() != 0:
         yield

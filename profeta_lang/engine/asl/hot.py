@@ -415,8 +415,8 @@ def _run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | Non
                 and not system._timers:
             if hint is None or events or len(running) != 1 or not lone.ENABLED:
                 continue  # (the usual case of the test below, in fewer steps)
-            # One intention and no event, after a step of a kind lone.py runs inline (=, -+, !g: a count, most
-            # likely, whose cycles can run back to back; a call there for one cycle would cost more than it saves).
+            # One intention and no event, after a count's kind of step (=, -+, !g: fast_steps.INCREMENT...), whose
+            # cycles can most likely run back to back; a call there for one cycle would cost more than it saves.
             hint = None
             c0 = agent.cycles  # (each cycle run_lone runs counts one, as here)
             try:
