@@ -3,9 +3,12 @@
 A thread of the bridge looks every :data:`TICK` seconds at the peers of
 each declaration:
 
-* **Topics.** A topic that had a source loses it when its last publisher
-  (of the declared type) leaves the graph, or, with ``lost_after S``, when
-  no message came for S seconds. Then the belief ``ros2_lost(Topic)`` is
+* **Topics.** A topic that had a source (a publisher of the declared type
+  in the graph, or a message heard) loses it when its last publisher leaves
+  the graph, or, with ``lost_after S``, when no message came for S seconds.
+  A source known only by its messages (it came and went between two looks,
+  or the graph has not shown it yet) is lost by the graph once the graph
+  shows none and no message came for :data:`GRAPH_LAG` seconds. Then the belief ``ros2_lost(Topic)`` is
   asserted (``+ros2_lost("/battery")`` is the event to react to), and a
   ``singleton`` topic's belief is retracted (``-battery(...)``): a reading
   that is no longer true is not kept as if it were. A ``belief`` topic's
@@ -42,7 +45,7 @@ from ..core.entities import Belief, BeliefKind
 from ..core.errors import Diagnostic, Severity
 from . import graph, messages
 
-__all__ = ["Watcher", "LOST", "TICK", "GOAL_LOST_AFTER", "set_lost_after", "ros2_lost"]
+__all__ = ["Watcher", "LOST", "TICK", "GRAPH_LAG", "GOAL_LOST_AFTER", "set_lost_after", "ros2_lost"]
 
 #: The belief that says a topic lost its source: ``ros2_lost(Topic)``.
 LOST = "ros2_lost"
@@ -56,6 +59,10 @@ class ros2_lost(Belief):  # noqa: N801 - named as plans name it
 
 #: How often the watcher looks at the graph, seconds.
 TICK = 0.1
+#: How long a source heard but never seen in the graph may stay out of it before it is lost, seconds.
+#: The graph learns of a publisher a little after its first message may arrive; a source known
+#: only by its messages is not declared lost inside that lag.
+GRAPH_LAG = 0.5
 #: How long a running goal's server may stay silent before the goal fails, seconds, by default.
 GOAL_LOST_AFTER = 2.0
 
@@ -71,7 +78,7 @@ def set_lost_after(binding: Any, seconds: Any, default: float | None = None) -> 
 
 
 class _TopicState:
-    __slots__ = ("count", "ours", "msg", "heard", "lost", "by_graph", "had_ours", "told")
+    __slots__ = ("count", "ours", "msg", "heard", "lost", "by_graph", "had_ours", "had_msg", "told")
 
     def __init__(self) -> None:
         self.count = 0  # publishers on the topic's name, any type
@@ -81,6 +88,7 @@ class _TopicState:
         self.lost = False
         self.by_graph = False  # lost because the publishers left (not by silence)
         self.had_ours = False  # a publisher of the declared type was seen (since the last loss)
+        self.had_msg = False  # a message was heard (since the last loss): a publisher was there
         self.told: set = set()  # mismatched types reported already
 
 
@@ -122,13 +130,15 @@ class Watcher:
             self._thread.join(1.0)
 
     def _run(self) -> None:
-        while not self._stop.wait(TICK):
+        while True:  # the first look at once: what the graph holds when the program starts
             try:
                 self.look(time.monotonic())
             except Exception as exc:  # noqa: BLE001 - the node closing under a look ends nothing else
                 if self._stop.is_set():
                     return
                 self.bridge._spin_error(exc)
+            if self._stop.wait(TICK):
+                return
 
     # ------------------------------------------------------------ one look
 
@@ -160,7 +170,7 @@ class Watcher:
         self._types(binding, state, "topic", self.node.count_publishers, self.node.get_publishers_info_by_topic)
         msg = binding.last_msg
         if msg is not state.msg:
-            state.msg, state.heard = msg, now
+            state.msg, state.heard, state.had_msg = msg, now, True
             if state.lost:
                 self._back(binding, state, "a message arrived")
         if state.ours and not state.had_ours:
@@ -171,8 +181,10 @@ class Watcher:
                 self._back(binding, state, "a publisher is back")
         if state.lost:
             return
-        if state.had_ours and state.ours == 0:
-            state.had_ours = False
+        if state.ours == 0 and (state.had_ours or (state.had_msg and now - state.heard >= GRAPH_LAG)):
+            # had_msg alone: a publisher the looks never saw (it came and went between two of them,
+            # or under load before the first), gone from the graph with no message for GRAPH_LAG
+            state.had_ours = state.had_msg = False
             self._lose(binding, state, "its last publisher left the ROS graph", True)
         elif (binding.lost_after is not None and (state.had_ours or state.msg is not None)
               and now - state.heard > binding.lost_after):

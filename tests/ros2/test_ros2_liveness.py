@@ -109,6 +109,43 @@ def test_r36_a_robot_that_leaves_the_graph_is_lost_and_back_when_it_returns(tmp_
     assert any("its last publisher left the ROS graph; battery(...) is retracted" in m for m in diags.messages())
 
 
+def test_r36_a_robot_heard_but_gone_before_the_watch_saw_it_in_the_graph_is_lost(tmp_path, topic_prefix):
+    """Under load the watch's first look can come after a short-lived robot has come and gone."""
+    from profeta_lang.ros2 import RosBridge
+    from profeta_lang.ros2.liveness import GRAPH_LAG
+
+    engine, diags, seen = program(tmp_path, topic_prefix)
+    run = Running(engine)
+    proc = None
+    try:
+        def watcher():
+            try:
+                return RosBridge.of(engine).watcher
+            except LookupError:  # the node opens when the engine's thread starts it
+                return None
+
+        assert wait_until(lambda: watcher() is not None, 10)
+        watcher = watcher()
+        watcher.stop()  # its looks are taken by hand below, at the moments the race would give them
+        binding = next(iter(watcher.topics))
+        proc = robot(topic_prefix)
+        assert wait_until(lambda: ("battery", 0.5) in seen, 10)
+        proc.send_signal(signal.SIGINT)
+        proc.wait(10)
+        assert wait_until(lambda: watcher.node.count_publishers(binding.topic) == 0, 10)
+        now = 1000.0
+        watcher.look(now)  # the first look: a message heard, no publisher in the graph (never seen there)
+        assert not lost_held(engine)  # inside the graph's lag: not lost yet
+        watcher.look(now + GRAPH_LAG + 0.01)
+        assert wait_until(lambda: ("lost", topic_prefix + "/battery") in seen, 5), (seen, diags.messages())
+        assert wait_until(lambda: not battery_held(engine), 2)
+    finally:
+        run.finish()
+        if proc is not None:
+            reap(proc)
+    assert any("its last publisher left the ROS graph; battery(...) is retracted" in m for m in diags.messages())
+
+
 def test_the_field_options_are_checked_at_their_tokens_and_ros2_lost_is_known(tmp_path):
     from profeta_lang.core.errors import Severity
 
