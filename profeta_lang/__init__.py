@@ -13,51 +13,40 @@ _defer()  # before Lark is imported: its hashlib maps OpenSSL (_deferred.py)
 
 from ._moved import attribute as _moved_attribute
 from ._moved import install as _install_moved
-from .core.clock import RealClock, VirtualClock
-from .core.entities import (
-    Action,
-    AsyncAction,
-    AsyncSensor,
-    Belief,
-    Goal,
-    Reactor,
-    Rule,
-    Sensor,
-    SingletonBelief,
-)
-from .engine.builtins import (
-    action_failed,
-    ask_failed,
-    stopping,
-    after,
-    broadcast,
-    cancel_timer,
-    every,
-    fail,
-    halt,
-    nop,
-    peer,
-    send,
-    sensor_failing,
-    set_stage,
-    show,
-    show_line,
-    source,
-    start,
-    wait,
-    wait_seconds,
-)
-from .engine.machine import Engine, RunResult
-from .python.dsl import PROFETA, PlanCollector, defining, rule, stage
 
 __version__ = "0.1.0"
 
 _install_moved()  # the modules' names before the layout in layers still import (_moved.py)
 
+#: Where each public name lives. They are imported at their first use, not here: a process that runs a
+#: ``.asl`` program, or a command that only checks a file, never loads the PROFETA engine or the Python
+#: DSL (some 2 MB of a process's memory). ``from profeta_lang import *`` reads each through __getattr__.
+_API = {
+    **dict.fromkeys(("RealClock", "VirtualClock"), "core.clock"),
+    **dict.fromkeys(("Action", "AsyncAction", "AsyncSensor", "Belief", "Goal", "Reactor", "Rule", "Sensor",
+                     "SingletonBelief"), "core.entities"),
+    **dict.fromkeys(("action_failed", "ask_failed", "stopping", "after", "broadcast", "cancel_timer", "every",
+                     "fail", "halt", "nop", "peer", "send", "sensor_failing", "set_stage", "show", "show_line",
+                     "source", "start", "wait", "wait_seconds"), "engine.builtins"),
+    **dict.fromkeys(("Engine", "RunResult"), "engine.machine"),
+    **dict.fromkeys(("PROFETA", "PlanCollector", "defining", "rule", "stage"), "python.dsl"),
+}
+
 
 def __getattr__(name: str):
-    """``profeta_lang.core.clock`` and the other old names, read as attributes before anything imported them."""
+    """A public name (imported from its module at its first use), or an old module's name (``profeta_lang.clock``)."""
+    where = _API.get(name)
+    if where is not None:
+        from importlib import import_module
+
+        value = getattr(import_module(f"{__name__}.{where}"), name)
+        globals()[name] = value  # (looked up here once)
+        return value
     return _moved_attribute(__name__, name)
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *_API})
 
 __all__ = [
     "Belief",

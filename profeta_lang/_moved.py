@@ -11,7 +11,6 @@ old names. :data:`MOVED` is also the record of what went where.
 from __future__ import annotations
 
 import importlib
-import importlib.abc
 import importlib.machinery
 import importlib.util
 import sys
@@ -79,8 +78,12 @@ MOVED: dict[str, str | tuple[str, ...]] = {
 }
 
 
-class _Alias(importlib.abc.Loader):
-    """Loads an old name as the module at its new place (imported there first, under its own name)."""
+class _Alias:
+    """Loads an old name as the module at its new place (imported there first, under its own name).
+
+    The loaders and the finder here are plain classes with the methods the import system calls:
+    importlib.abc would import importlib.resources and pathlib in every process, for a base class.
+    """
 
     def __init__(self, target: str) -> None:
         self.target = target
@@ -104,7 +107,7 @@ class _Alias(importlib.abc.Loader):
         return loader.get_code(self.target) if loader is not None else None
 
 
-class _Parts(importlib.abc.Loader):
+class _Parts:
     """Loads an old name of a module that was split: a module whose names are the parts' (looked up in order)."""
 
     def __init__(self, parts: tuple[str, ...]) -> None:
@@ -129,7 +132,7 @@ class _Parts(importlib.abc.Loader):
         module.__doc__ = f"The old name of a module that was split into {', '.join(self.parts)}."
 
 
-class _Finder(importlib.abc.MetaPathFinder):
+class _Finder:
     """Last on ``sys.meta_path``: asked only for names no file of the package has."""
 
     def find_spec(self, fullname: str, path: Any = None, target: Any = None) -> importlib.machinery.ModuleSpec | None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import difflib
 import sys
 from pathlib import Path
 
@@ -61,6 +60,8 @@ def cmd_fmt(args: argparse.Namespace) -> int:
 
 def _diff(path: str, text: str, formatted: str) -> list[str]:
     """What formatting would change in ``path``, as a unified diff (every line ending in a newline)."""
+    import difflib  # (only for --diff: not loaded by every command)
+
     lines = difflib.unified_diff(text.splitlines(keepends=True), formatted.splitlines(keepends=True),
                                  f"{path}", f"{path} (formatted)")
     # A last line without its newline would run into the next file's header.

@@ -9,6 +9,14 @@ the worker threads of a real-clock run, messages between agents. May import:
 terminal library (the import contracts in ``pyproject.toml``).
 """
 
-from .machine import Engine, RunResult
-
 __all__ = ["Engine", "RunResult"]
+
+
+def __getattr__(name: str):
+    """``Engine`` and ``RunResult``, imported at their first use: ``profeta_lang.engine.asl`` (Jason's
+    engine, a subpackage) runs without loading this one's machine."""
+    if name in __all__:
+        from . import machine
+
+        return getattr(machine, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
