@@ -241,6 +241,17 @@ def test_r31_print_writes_as_jason_prints(tmp_path):
     assert out == ['[printer] x=1 y=2.5 l=[a,"s",1] f=f(1,"two")[k] 2 3']
 
 
+def test_r31_an_integer_beyond_a_double_s_exact_range_prints_as_jasons_double(tmp_path):
+    # Jason's numbers are doubles; here an integer stays exact, and prints as Jason's would (Jason 3.3 printed
+    # these very lines).
+    out = _run(tmp_path, {"big.asl": """
+        !p.
+        +!p <- X = 2 ** 70; .print(X, " ", 3 ** 39, " ", 9007199254740993, " ", -X, " ", 2 ** 53).
+    """})
+    assert out == ["[big] 1.1805916207174113E21 4052555153018976256 9007199254740992 -1.1805916207174113E21 "
+                   "9007199254740992"]
+
+
 # ---------------------------------------------------------------- projects, environments, the command
 
 

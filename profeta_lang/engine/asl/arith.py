@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import math
 from contextvars import ContextVar
-from decimal import Decimal
 from typing import Any
 
 __all__ = ["ArithmeticError_", "evaluate", "FUNCTIONS", "FUNCTION_CONTEXT", "number_text"]
@@ -89,10 +88,20 @@ def _int_mod(a: int, b: int) -> int:
     return a - b * _int_div(a, b)
 
 
+#: The largest integer a double holds exactly (2**53): up to it, Jason's numbers and Python's ints agree.
+_EXACT = 2**53
+
+
 def number_text(x: int | float) -> str:
     """Java's ``NumberTermImpl.toString``: integral values as longs, others as ``Double.toString``."""
     if type(x) is int:
-        return str(x)
+        if -_EXACT <= x <= _EXACT:
+            return str(x)
+        # Jason's numbers are doubles: a larger integer (kept exact here) prints as its double would
+        try:
+            x = float(x)
+        except OverflowError:
+            return "Infinity" if x > 0 else "-Infinity"
     if x != x:
         return "NaN"
     if x in (math.inf, -math.inf):
@@ -107,6 +116,8 @@ def _java_double(x: float) -> str:
     """``Double.toString``: plain from 10^-3 up to 10^7, else ``d.dddE±n``, with the shortest digits."""
     if 1e-3 <= abs(x) < 1e7:
         return repr(x)  # (Python writes these plainly too, with at least one decimal)
+    from decimal import Decimal  # (here: a number this large or small is rare, and decimal costs 0.4 MB)
+
     sign, digits, exp = Decimal(repr(x)).as_tuple()
     text = "".join(map(str, digits)).rstrip("0") or "0"
     power = len(digits) - 1 + exp
