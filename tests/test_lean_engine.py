@@ -4,7 +4,8 @@
   before and after its first wait, across threads;
 * an engine's lists that start as the shared empty tuple become its own at
   the first item, and one engine's items never show in another's;
-* :func:`~profeta_lang.core.gcpause.gc_paused` leaves the collector as it found it.
+* :func:`~profeta_lang.core.gcpause.gc_paused` leaves the collector as it found it;
+* an engine run until idle gives back R05's emptied tables, and R05 holds after.
 """
 
 from __future__ import annotations
@@ -117,6 +118,33 @@ def test_engine_lists_are_its_own_after_the_first_item() -> None:
     a.add_timer(10, "tick")
     assert [t[1] for t in a.timers()] == ["tick"] and b.timers() == []
     assert a.cancel_timers("tick") == 1 and b.cancel_timers("tick") == 0
+
+
+def test_an_engine_run_until_idle_gives_back_its_queued_plus_b_tables_and_r05_still_holds() -> None:
+    from profeta_lang import Belief, defining
+
+    class b(Belief):  # noqa: N801 - a belief is named as plans name it
+        pass
+
+    class c(Belief):  # noqa: N801
+        pass
+
+    engine = Engine(VirtualClock(), reporter=lambda d: None)
+    with defining(engine):
+        +b("X") >> [+c("X")]
+    for i in range(3):
+        engine.assert_belief(b(i))
+    engine.run(max_cycles=1)  # the inputs asserted, +b(0) taken: +b(1) and +b(2) queued
+    held = engine._pending_add
+    assert len(held["b"]) == 2  # R05's table of the queued +b
+    assert engine.run(stop_when_idle=True) is RunResult.IDLE
+    assert [f.args for f in engine.kb if f.name == "c"] == [(0,), (1,), (2,)]
+    assert engine._pending_add == {} and engine._pending_add is not held  # the emptied table is not kept
+    engine.assert_belief(b(7))
+    engine.assert_belief(b(8))
+    engine.retract_belief(b(7))  # R05 as before: the queued +b(7) is cancelled, +b(8) stays
+    assert engine.run(stop_when_idle=True) is RunResult.IDLE
+    assert [f.args for f in engine.kb if f.name == "c"] == [(0,), (1,), (2,), (8,)]
 
 
 @pytest.mark.parametrize("enabled", [True, False])

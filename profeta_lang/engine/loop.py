@@ -114,6 +114,8 @@ class RunLoop:
                     outcome = self._run_cycles(256, start_cycle, max_cycles, until, wall_end, stop_when_idle)
                     if outcome is not None:
                         break
+            if outcome is _IDLE and self._pending_add:
+                self._release_pending()
         except KeyboardInterrupt:
             outcome = _INTERRUPTED
         finally:
@@ -130,6 +132,13 @@ class RunLoop:
         if outcome is _HALTED:
             self.shutdown("halt")
         return outcome
+
+    def _release_pending(self) -> None:
+        """Idle, with no event queued: give back R05's tables of queued ``+b``, empty now but still sized
+        for what they held (W2's engines: 670 of their 4,650 bytes). Run on the engine's thread, in run()."""
+        pending = self._pending_add
+        if not any(pending.values()):
+            self._pending_add = {}
 
     def _event_path(self) -> Callable[[Any, bool], RunResult | None]:
         """The event path of the engine's plans in its stage, made now and kept by its library (one for all its engines).
