@@ -238,10 +238,10 @@ def test_gc_frozen_collects_the_young_generation_less_often_for_the_block_only()
             with gc_frozen():
                 raise RuntimeError("a run that failed")
         assert gc.get_threshold() == (700, 10, 10) and gc.get_freeze_count() == 0
-        gc.set_threshold(50_000, 10, 10)  # a program's own, higher: left as it is
+        gc.set_threshold(200_000, 10, 10)  # a program's own, higher: left as it is
         with gc_frozen():
-            assert gc.get_threshold() == (50_000, 10, 10)
-        assert gc.get_threshold() == (50_000, 10, 10)
+            assert gc.get_threshold() == (200_000, 10, 10)
+        assert gc.get_threshold() == (200_000, 10, 10)
     finally:
         gc.set_threshold(*old)
         (gc.enable if was else gc.disable)()

@@ -20,7 +20,7 @@ __all__ = ["gc_paused", "gc_frozen", "SETTLE", "YOUNG"]
 #: More new objects than this at the end of a pause: move them to the old generation at once (see gc_paused).
 SETTLE = 100_000
 #: The young generation's threshold inside gc_frozen (Python's default is 700).
-YOUNG = 10_000
+YOUNG = 100_000
 
 
 @contextmanager
@@ -70,8 +70,12 @@ def gc_frozen() -> Iterator[None]:
     intended means) are freed by reference counting, and its young collections
     find nothing. W2's run made 48 of them and 4 of the middle generation,
     which collected 0 objects; with ``YOUNG``, W2 costs 2.9 % fewer
-    instructions and W3a 2.7 % (bench/RESULTS.md). A cycle made during the
-    block waits for at most ``YOUNG`` more allocations.
+    instructions and W3a 2.7 % (bench/RESULTS.md). Each young collection
+    walks every object the run holds alive (an intention or two an agent),
+    so with many agents fewer collections matter most: at 10,000 W2 agents,
+    100,000 instead of 10,000 took the run's collections from 19 (155-194 ms,
+    a tenth of the run) to one (32-39 ms). A cycle made during the block
+    waits for at most ``YOUNG`` more allocations.
     """
     if not gc.isenabled() or gc.get_freeze_count() != 0:
         yield
