@@ -14,7 +14,8 @@ and the parse here, the JVM there) is left out on both sides; peak memory is
 the whole process's. With ``--repeat R`` each side runs R times, the two
 sides alternated (the host's speed changes from one minute to the next, and
 each side then meets the same minutes), and each side's fastest run is kept;
-the peak is the highest of its runs.
+the peak is the highest of its runs. "vs Jason" is Jason's time over ours
+(``3.2x faster``), "peak vs Jason" our peak as a part of Jason's (``1/6.3``).
 """
 
 from __future__ import annotations
@@ -60,6 +61,13 @@ def _best(runs: list[dict]) -> tuple[float, float]:
     return min(r.get("agent_s", r["seconds"]) for r in runs), max(r["peak_mb"] for r in runs)
 
 
+def _versus(theirs: float, ours: float) -> str:
+    """How many times faster (or slower) ours ran than Jason: ``3.2x faster``, ``1.1x slower``."""
+    if ours <= 0 or theirs <= 0:
+        return "-"
+    return f"{theirs / ours:.1f}x faster" if theirs >= ours else f"{ours / theirs:.1f}x slower"
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m bench.asl", description=__doc__.splitlines()[0])
     parser.add_argument("names", nargs="*", metavar="NAME", help="workloads (W1 W2 W3a W3b W12; all by default)")
@@ -76,8 +84,8 @@ def main(argv: list[str] | None = None) -> int:
         sizes[key] = int(value)
     names = args.names or list(SIZES)
     jar = jason.find_jar(args.jason_jar)
-    print("| workload | size | ours (.asl) | peak | Jason | peak | ours / Jason |")
-    print("|---|---|---|---|---|---|---|")
+    print("| workload | size | ours (.asl) | peak | Jason | peak | vs Jason | peak vs Jason |")
+    print("|---|---|---|---|---|---|---|---|")
     for name in names:
         size = sizes[name]
         ours_runs, their_runs = [], []
@@ -89,9 +97,10 @@ def main(argv: list[str] | None = None) -> int:
         row = [name, f"{size:,}", f"{t_ours:.3f} s", f"{peak_ours:.0f} MB"]
         if their_runs:
             t_theirs, peak_theirs = _best(their_runs)
-            row += [f"{t_theirs:.3f} s", f"{peak_theirs:.0f} MB", f"{t_ours / t_theirs:.1f}x"]
+            row += [f"{t_theirs:.3f} s", f"{peak_theirs:.0f} MB", _versus(t_theirs, t_ours),
+                    f"1/{peak_theirs / peak_ours:.1f}" if peak_ours else "-"]
         else:
-            row += ["-", "-", "-"]
+            row += ["-", "-", "-", "-"]
         print("| " + " | ".join(row) + " |", flush=True)
     return 0
 
