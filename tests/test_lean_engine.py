@@ -245,3 +245,29 @@ def test_gc_frozen_collects_the_young_generation_less_often_for_the_block_only()
     finally:
         gc.set_threshold(*old)
         (gc.enable if was else gc.disable)()
+
+
+def test_a_system_of_many_asl_agents_is_made_without_the_collector_s_passes(tmp_path, monkeypatch) -> None:
+    # (asl/system.py: each full pass would look at every agent made so far again; 10,000 agents: 5 passes)
+    from profeta_lang.asl import load_system
+    from profeta_lang.engine.asl.mas import AslSystem
+
+    (tmp_path / "c.asl").write_text("n(0).\n!go.\n+!go : n(X) <- -+n(X + 1).\n", encoding="utf-8")
+    (tmp_path / "p.mas2j").write_text("MAS p {\n agents: c c.asl #300;\n}\n", encoding="utf-8")
+    collector_on: list[bool] = []
+    add = AslSystem.add_agent
+
+    def adding(self, *args, **kwargs):
+        collector_on.append(gc.isenabled())
+        return add(self, *args, **kwargs)
+
+    monkeypatch.setattr(AslSystem, "add_agent", adding)
+    was = gc.isenabled()
+    gc.enable()
+    try:
+        system, diagnostics = load_system([(None, str(tmp_path / "p.mas2j"))], virtual=True)
+        after = gc.isenabled()
+    finally:
+        (gc.enable if was else gc.disable)()
+    assert not diagnostics and len(system.agents) == 300
+    assert collector_on == [False] * 300 and after  # paused while the agents were made, on again after

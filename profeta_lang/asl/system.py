@@ -17,6 +17,7 @@ from typing import Any
 
 from ..core.clock import RealClock, VirtualClock
 from ..core.errors import Diagnostic, ProfetaSyntaxError, Severity
+from ..core.gcpause import gc_paused
 from ..core.report import render
 from ..engine.asl.environment import Environment
 from ..engine.asl.intentions import PlanFailed
@@ -70,8 +71,11 @@ def load_system(specs: list[tuple[str | None, str]], *, virtual: bool = False, s
     paths = dict.fromkeys(prog.path for _, prog, _, _ in agents if prog.path)  # (each file once: 2,000 agents, one file)
     homes += [Path(path).resolve().parent for path in paths if Path(path).is_file()]
     system.load_agent = _agent_loader(source_path, system, list(dict.fromkeys(homes)))
-    for name, program, beliefs, goals in agents:
-        system.add_agent(name, program, beliefs=beliefs, goals=goals)
+    # (the collector paused while the agents are made: its full passes would look at every agent made so
+    # far again and again, and find nothing to free; 10,000 agents: 5 passes, about half a second)
+    with gc_paused():
+        for name, program, beliefs, goals in agents:
+            system.add_agent(name, program, beliefs=beliefs, goals=goals)
     return system, diagnostics
 
 
