@@ -1,4 +1,4 @@
-"""Shared test helpers: engines on virtual time, collected diagnostics, scripted sensors."""
+"""Shared test helpers: engines on virtual time, collected diagnostics, scripted sensors, a fresh process."""
 
 from __future__ import annotations
 
@@ -7,6 +7,18 @@ import pytest
 pytest_plugins = ["pytester"]  # the profeta plugin's own options are tested in a pytester session
 
 from profeta_lang import Engine, Sensor, VirtualClock, defining
+
+
+def fresh_python(code: str, cwd) -> list[str]:
+    """Run ``code`` (dedented) in a new Python process in ``cwd``: the words of its output (its stderr fails the test)."""
+    import subprocess
+    import sys
+    import textwrap
+
+    done = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], cwd=cwd, capture_output=True, text=True,
+                          timeout=120)
+    assert done.returncode == 0, done.stderr
+    return done.stdout.split()
 
 
 class Diagnostics(list):

@@ -3,24 +3,16 @@ hashes never maps OpenSSL, and one that hashes gets the real module."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-import textwrap
 from pathlib import Path
+
+from conftest import fresh_python
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def _python(code: str, cwd: Path) -> list[str]:
-    done = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], cwd=cwd, capture_output=True, text=True,
-                          timeout=120)
-    assert done.returncode == 0, done.stderr
-    return done.stdout.split()
-
-
 def test_an_asl_and_a_pfa_run_never_execute_hashlib(tmp_path: Path) -> None:
     (tmp_path / "a.asl").write_text("!g.\n+!g <- .print(done).\n", encoding="utf-8")
-    out = _python(f"""
+    out = fresh_python(f"""
         import sys
         from profeta_lang.cli import main
         main(["run", "a.asl"])
@@ -33,7 +25,7 @@ def test_an_asl_and_a_pfa_run_never_execute_hashlib(tmp_path: Path) -> None:
 
 
 def test_the_first_use_executes_the_real_module(tmp_path: Path) -> None:
-    out = _python("""
+    out = fresh_python("""
         import sys
         import profeta_lang
         import hashlib, hmac
@@ -46,7 +38,7 @@ def test_the_first_use_executes_the_real_module(tmp_path: Path) -> None:
 
 
 def test_a_module_imported_before_is_left_as_it_is(tmp_path: Path) -> None:
-    out = _python("""
+    out = fresh_python("""
         import hashlib
         import profeta_lang
         import sys

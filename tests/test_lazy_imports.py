@@ -4,24 +4,15 @@ gives every name."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-import textwrap
 from pathlib import Path
 
 import pytest
-
-
-def _python(code: str, cwd: Path) -> list[str]:
-    done = subprocess.run([sys.executable, "-c", textwrap.dedent(code)], cwd=cwd, capture_output=True, text=True,
-                          timeout=120)
-    assert done.returncode == 0, done.stderr
-    return done.stdout.split()
+from conftest import fresh_python
 
 
 def test_an_asl_run_loads_neither_the_profeta_engine_nor_what_it_does_not_use(tmp_path: Path) -> None:
     (tmp_path / "a.asl").write_text("!g.\n+!g <- X = 2 ** 70; .print(done, \" \", X).\n", encoding="utf-8")
-    out = _python("""
+    out = fresh_python("""
         import sys
         from profeta_lang.cli import main
         main(["run", "a.asl"])
@@ -33,7 +24,7 @@ def test_an_asl_run_loads_neither_the_profeta_engine_nor_what_it_does_not_use(tm
 
 
 def test_every_public_name_imports_and_is_its_module_s_own(tmp_path: Path) -> None:
-    out = _python("""
+    out = fresh_python("""
         import sys
         import profeta_lang
         loaded = "profeta_lang.engine.machine" in sys.modules
