@@ -48,6 +48,7 @@ def __getattr__(name: str):
 def __dir__() -> list[str]:
     return sorted({*globals(), *_API})
 
+
 __all__ = [
     "Belief",
     "SingletonBelief",

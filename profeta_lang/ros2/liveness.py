@@ -4,19 +4,21 @@ A thread of the bridge looks every :data:`TICK` seconds at the peers of
 each declaration:
 
 * **Topics.** A topic that had a source (a publisher of the declared type
-  in the graph, or a message heard) loses it when its last publisher leaves
-  the graph, or, with ``lost_after S``, when no message came for S seconds.
-  A source known only by its messages (it came and went between two looks,
-  or the graph has not shown it yet) is lost by the graph once the graph
-  shows none and no message came for :data:`GRAPH_LAG` seconds. Then the belief ``ros2_lost(Topic)`` is
-  asserted (``+ros2_lost("/battery")`` is the event to react to), and a
+  in the graph, or a message heard) loses it when its last publisher
+  leaves the graph, or, with ``lost_after S``, when no message came for S
+  seconds. A source known only by its messages (it came and went between
+  two looks, or the graph has not shown it yet) is lost by the graph once
+  the graph shows none and no message came for :data:`GRAPH_LAG` seconds.
+  Then the belief ``ros2_lost(Topic)`` is asserted
+  (``+ros2_lost("/battery")`` is the event to react to), and a
   ``singleton`` topic's belief is retracted (``-battery(...)``): a reading
   that is no longer true is not kept as if it were. A ``belief`` topic's
   facts stay (each was true when said; a plan may retract them on
   ``+ros2_lost``); a reactor has nothing to retract. The topic is back
   when a message arrives again (or, without ``lost_after``, when a
-  publisher reappears): ``ros2_lost(Topic)`` is retracted (``-ros2_lost``),
-  and the next message asserts the singleton again (``+battery``).
+  publisher reappears): ``ros2_lost(Topic)`` is retracted
+  (``-ros2_lost``), and the next message asserts the singleton again
+  (``+battery``).
 * **Goals.** While a goal of an action runs (accepted, no result yet), the
   bridge asks its server every ``lost_after / 4`` seconds whether it is
   there: a cancel request for a goal id nobody has, which a live server
