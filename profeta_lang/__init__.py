@@ -11,8 +11,38 @@ from ._deferred import defer as _defer
 
 _defer()  # before Lark is imported: its hashlib maps OpenSSL (_deferred.py)
 
+from typing import TYPE_CHECKING
+
 from ._moved import attribute as _moved_attribute
 from ._moved import install as _install_moved
+
+if TYPE_CHECKING:  # what editors and type checkers read; at run time each name comes at its first use (_API)
+    from .core.clock import RealClock, VirtualClock
+    from .core.entities import Action, AsyncAction, AsyncSensor, Belief, Goal, Reactor, Rule, Sensor, SingletonBelief
+    from .engine.builtins import (
+        action_failed,
+        after,
+        ask_failed,
+        broadcast,
+        cancel_timer,
+        every,
+        fail,
+        halt,
+        nop,
+        peer,
+        send,
+        sensor_failing,
+        set_stage,
+        show,
+        show_line,
+        source,
+        start,
+        stopping,
+        wait,
+        wait_seconds,
+    )
+    from .engine.machine import Engine, RunResult
+    from .python.dsl import PROFETA, PlanCollector, defining, rule, stage
 
 __version__ = "0.1.0"
 

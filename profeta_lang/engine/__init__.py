@@ -9,6 +9,11 @@ the worker threads of a real-clock run, messages between agents. May import:
 terminal library (the import contracts in ``pyproject.toml``).
 """
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # (for editors and type checkers; at run time, __getattr__ below)
+    from .machine import Engine, RunResult
+
 __all__ = ["Engine", "RunResult"]
 
 
