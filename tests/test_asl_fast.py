@@ -50,6 +50,27 @@ def test_rounds_that_skip_idle_agents_run_cycles_in_the_order_of_rounds_over_all
     assert len(fast) > 10 and fast[0] == "[a1] go"
 
 
+def test_a_function_in_a_round_draws_from_the_agent_whose_turn_it_is(tmp_path):
+    # (schedule.Rounds.turn: the round's function context, set once a round, says whose turn it is)
+    files = {"r.mas2j": "MAS r {\n agents: r r.asl #3;\n}\n", "r.asl": """
+        !go(3).
+        +!go(0).
+        +!go(N) <- X = math.random(100); .my_name(M); .print(M, " ", X); !go(N - 1).
+    """}
+    for name, text in files.items():
+        (tmp_path / name).write_text(text, encoding="utf-8")
+    lines: list[str] = []
+    system, _ = load_system([(None, str(tmp_path / "r.mas2j"))], virtual=True, seed=42, out=lines.append)
+    system.run()
+    draws = {}
+    for line in lines:
+        name, value = line.split()[1:]
+        draws.setdefault(name, []).append(value)
+    # each agent's own generator, made for the one seed: the three draw the same numbers, in their turns
+    assert len(lines) == 9 and draws["r1"] == draws["r2"] == draws["r3"] and len(set(draws["r1"])) == 3
+    assert [line.split()[0] for line in lines[:3]] == ["[r1]", "[r2]", "[r3]"]
+
+
 _PLANS = {"p.asl": """
     b(1). b(2). b(3). c(2, x). c(3, y). d("s"). ~n(1).
     big(X) :- b(X) & X > 1.

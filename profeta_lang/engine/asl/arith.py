@@ -39,9 +39,17 @@ _OPERATORS = frozenset(("+", "-", "*", "/", "div", "mod", "**"))
 #: (:mod:`.stdlib.functions`) fills it; :func:`evaluate` calls one for an ``op`` that is no operator.
 FUNCTIONS: dict = {}
 
-#: The ``ctx`` :func:`evaluate` gives a function: the agent whose step evaluates (``math.random`` draws
-#: from its ``random``). The agent sets it around its reasoning step; outside one it is None.
+#: Who evaluates: the agent whose step it is (``math.random`` draws from its ``random``), set around its
+#: reasoning step, or a round's schedule (an object with ``turn()``: the agent whose turn it is), set once
+#: a round, not once a turn; outside a step, None. :func:`evaluate` gives a function the agent.
 FUNCTION_CONTEXT: ContextVar = ContextVar("asl_function_context", default=None)
+
+
+def function_agent() -> Any:
+    """The agent a function evaluates for (``ctx`` of :data:`FUNCTIONS`), or None outside a step."""
+    ctx = FUNCTION_CONTEXT.get()
+    turn = getattr(ctx, "turn", None)
+    return turn() if turn is not None else ctx
 
 
 def evaluate(op: str, args: tuple) -> int | float:
@@ -73,7 +81,7 @@ def evaluate(op: str, args: tuple) -> int | float:
     # Jason's functions compute doubles: an integral result becomes an int, as the operators' do.
     fn = FUNCTIONS.get(op)
     if fn is not None:
-        return _tidy(fn(args, FUNCTION_CONTEXT.get()))
+        return _tidy(fn(args, function_agent()))
     raise ArithmeticError_(f"unknown arithmetic operator {op}")
 
 

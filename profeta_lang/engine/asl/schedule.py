@@ -65,6 +65,10 @@ class Rounds:
         else:
             self._due.add(i)
 
+    def turn(self) -> Any:
+        """The agent whose turn it is in the round that runs (None between rounds): what a function reads."""
+        return self.agents[self._at] if self._at >= 0 else None
+
     def poke_all(self) -> None:
         self._due.update(range(len(self.agents)))
 
@@ -84,13 +88,15 @@ class Rounds:
 
         The round's order is walked as a list, not popped from a heap: the heap
         holds only the agents poked during the round (usually none), merged in
-        at their place. The agent whose turn it is is set as the function
-        context once a turn, reset once a round (not set and reset each cycle).
+        at their place. The function context (``arith.FUNCTION_CONTEXT``) is
+        the schedule itself, set once a round: :meth:`turn` says whose turn it
+        is, when a function (``math.random``) asks; a ContextVar's set each
+        turn would cost 0.15 us a cycle.
         """
         agents, due, heap = self.agents, self._due, self._heap
         did = False
         k, n = 0, len(order)
-        token = FUNCTION_CONTEXT.set(None)
+        token = FUNCTION_CONTEXT.set(self)
         try:
             while True:
                 if heap and (k >= n or heap[0] < order[k]):
@@ -106,7 +112,6 @@ class Rounds:
                 agent = agents[i]
                 if agent.stopped:  # (its cycle would do nothing; may_work would leave it out)
                     continue
-                FUNCTION_CONTEXT.set(agent)  # math.random draws from this agent's generator
                 try:
                     if agent._cycle():
                         did = True
