@@ -303,7 +303,11 @@ class ZenohTransport(Transport):
         answered = threading.Event()
         try:
             zenoh = self._zenoh
+            # Each confirmation as it comes (consolidation NONE): the default for a key with a wildcard holds
+            # every reply back until all the queryables it reached have finished, so one peer closing its
+            # session as it answered could hold the others' answers up to the timeout.
             replies = self._session.get(f"{self.fleet}/flush/*", target=zenoh.QueryTarget.ALL, timeout=FLUSH_SECONDS,
+                                        consolidation=zenoh.ConsolidationMode.NONE,
                                         allowed_destination=zenoh.Locality.REMOTE)  # (not this session's own)
         except Exception:  # noqa: BLE001 - the session is going: nobody can confirm now
             replies = ()
