@@ -415,14 +415,15 @@ class RosBridge:
             self.engine = engine
             runtime = NodeRuntime(self.node_name, self.namespace, use_sim_time=self.use_sim_time)
             runtime.on_spin_error = self._spin_error
-            try:
-                node = runtime.start()
+            def prepare(node: Any) -> None:  # before the executor spins (NodeRuntime.start says why)
                 for binding in self.bindings:
                     binding.open(node, engine)
                 if self.clock is not None:  # after the topics: the executor takes a tick's readings before its time
                     self._follow_clock(node, engine)
+
+            try:
+                node = runtime.start(prepare)
             except BaseException:
-                runtime.close()
                 self.engine, self._users = None, 0
                 raise
             self.runtime = runtime

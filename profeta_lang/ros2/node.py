@@ -77,8 +77,14 @@ class NodeRuntime:
         """True between :meth:`start` and :meth:`close`."""
         return self.node is not None
 
-    def start(self) -> Any:
-        """Create the context, the node and the executor thread; returns the node."""
+    def start(self, prepare: Callable[[Any], None] | None = None) -> Any:
+        """Create the context, the node and the executor thread; returns the node.
+
+        ``prepare(node)``, when given, makes the node's publishers, subscriptions and clients before
+        the executor thread spins. rclpy's ``ActionClient`` joins the node's waitables before it has
+        made its own lock, so one made while the executor spins can be asked for its entities half
+        built (``'ActionClient' object has no attribute '_lock'``, many times over, under load).
+        """
         keep_discovery_local()
         import rclpy
         from rclpy.context import Context
@@ -102,6 +108,12 @@ class NodeRuntime:
             raise
         self._context, self.node, self._executor = context, node, executor
         self._closing.clear()
+        if prepare is not None:
+            try:
+                prepare(node)
+            except BaseException:
+                self.close()
+                raise
         self._thread = threading.Thread(target=self._spin, name=f"ros2-{self.name}", daemon=True)
         self._thread.start()
         _OPEN.add(self)

@@ -6,6 +6,8 @@ import os
 import subprocess
 import sys
 import textwrap
+import threading
+import time
 
 import pytest
 import rosutil  # first: skips without ROS 2, keeps discovery local
@@ -25,6 +27,7 @@ from profeta_lang.core.errors import Severity
 from profeta_lang.launch import build_engine
 from profeta_lang.pfa.compile.compiler import compile_file, compile_text
 from profeta_lang.pfa.syntax.fmt import format_text
+from profeta_lang.ros2.bindings import GoalBinding
 
 ROBOT = """\
 ros2 node "{node}"
@@ -85,6 +88,36 @@ def test_pfa_declarations_bind_topics_publishers_services_and_actions_to_real_no
     assert ("doubled", 42) in seen
     assert ("result", "succeeded", (0, 1, 1, 2, 3)) in seen
     assert [e for e in seen if e[0] == "feedback"]  # the default `<action>_feedback`, every field
+    assert diags.messages() == []
+
+
+def test_a_node_with_many_action_clients_opens_them_all_before_its_executor_spins(topic_prefix, tmp_path, monkeypatch):
+    # rclpy's ActionClient joins the node's waitables before it makes its own lock: one made while the
+    # executor spins can be asked for its entities half built ("'ActionClient' object has no attribute
+    # '_lock'", dozens of times, under load). The bridge makes every binding before the executor thread.
+    lines = ['ros2 node "many_actions"']
+    lines += [f'ros2 action "{topic_prefix}/fib{i}" test_msgs/action/Fibonacci <- fib{i}(order)' for i in range(150)]
+    path = tmp_path / "many.pfa"
+    path.write_text("\n".join(lines) + "\nreactor go/0\n+go() >> [ fib0(3) ]\n")
+    compiled = compile_file(str(path))
+    assert compiled.ok, compiled.diagnostics
+    diags = Diagnostics()
+    engine = build_engine(compiled.program, reporter=diags)
+    spinning_at_open: list = []
+    real_open = GoalBinding.open
+
+    def open_and_look(self, node, engine):
+        spinning_at_open.append(any(t.name == "ros2-many_actions" for t in threading.enumerate()))
+        real_open(self, node, engine)
+
+    monkeypatch.setattr(GoalBinding, "open", open_and_look)
+    run = Running(engine)
+    try:
+        assert wait_until(lambda: len(spinning_at_open) == 150)
+        time.sleep(0.5)  # the executor has spun over every client
+    finally:
+        run.finish()
+    assert spinning_at_open == [False] * 150
     assert diags.messages() == []
 
 
