@@ -9,6 +9,18 @@ pytest_plugins = ["pytester"]  # the profeta plugin's own options are tested in 
 from profeta_lang import Engine, Sensor, VirtualClock, defining
 
 
+def asl_states(system) -> list:
+    """Each Jason agent of ``system`` as the tests compare them: name, cycles, beliefs, events, intentions' stacks."""
+    from profeta_lang.engine.asl.terms import to_text
+
+    out = []
+    for name, agent in system.agents.items():
+        stacks = [[(to_text(im.literal), len(im.todo), sorted((repr(k), repr(v)) for k, v in im.env.items()))
+                   for im in it.stack] for it in agent.intentions()]
+        out.append((name, agent.cycles, [to_text(b) for b in agent.bb], [ev.text() for ev in agent.events], stacks))
+    return out
+
+
 def fresh_python(code: str, cwd) -> list[str]:
     """Run ``code`` (dedented) in a new Python process in ``cwd``: the words of its output (its stderr fails the test)."""
     import subprocess

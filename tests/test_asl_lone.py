@@ -11,10 +11,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from conftest import asl_states
 
 from profeta_lang.asl import load_system
-from profeta_lang.engine.asl import hot, lone
-from profeta_lang.engine.asl.terms import to_text
+from profeta_lang.engine.asl import ahead, hot, lone
 
 _COUNTS = """
     n(0). max(12). k(0).
@@ -72,15 +72,6 @@ _PAIR = {
 }
 
 
-def _state(system) -> list:
-    out = []
-    for name, agent in system.agents.items():
-        stacks = [[(to_text(im.literal), len(im.todo), sorted((repr(k), repr(v)) for k, v in im.env.items()))
-                   for im in it.stack] for it in agent.intentions()]
-        out.append((name, agent.cycles, [to_text(b) for b in agent.bb], [ev.text() for ev in agent.events], stacks))
-    return out
-
-
 def _run(tmp_path: Path, files: dict[str, str], enabled: bool, max_cycles: int | None) -> tuple[list, list, str]:
     lone.ENABLED = enabled
     try:
@@ -93,7 +84,7 @@ def _run(tmp_path: Path, files: dict[str, str], enabled: bool, max_cycles: int |
         system, diagnostics = load_system(specs, virtual=True, out=lines.append)
         assert system is not None, [str(d) for d in diagnostics]
         why = system.run(max_cycles=max_cycles)
-        return lines, _state(system), why
+        return lines, asl_states(system), why
     finally:
         lone.ENABLED = True
 
@@ -136,6 +127,7 @@ def test_a_count_alone_runs_in_the_lone_cycles(tmp_path, monkeypatch):
         entered.append(agent.cycles - before)
 
     monkeypatch.setattr(lone, "run_lone", spy)
+    monkeypatch.setattr(ahead, "ENABLED", False)  # (its first round's cycles would be run ahead: ahead.py)
     lines = _run(tmp_path, files, True, None)[0]
     assert lines == ["[c] done"]
     assert max(entered) >= 140, entered  # (50 counts of 3 cycles: nearly all of them in one call)

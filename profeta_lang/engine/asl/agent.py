@@ -71,7 +71,7 @@ class AslAgent(HotCycle, Library, Steps, Failures):
                  "_candidates", "_chosen", "_var_plans", "_meta_plans", "_sleep_plans", "sleeping", "events",
                  "running", "waiting", "_timed", "_event_waits", "suspended_events", "mailbox", "_seed", "_random",
                  "stopped", "cycles", "_label_ids", "_label_annots", "percepts", "_meta_events", "_atomic",
-                 "current", "current_step", "user_kqml", "_lone", "namespace_props", "__weakref__")
+                 "current", "current_step", "user_kqml", "_lone", "_ahead", "namespace_props", "__weakref__")
 
     def __init__(self, name: str, program: P.AslProgram, runtime: Any, *, seed: int | None = None):
         self.name = name
@@ -79,6 +79,7 @@ class AslAgent(HotCycle, Library, Steps, Failures):
         self.tracer = getattr(runtime, "tracer", None)
         self.user_kqml = False  # (Library: set by add_plan below)
         self._lone = None  # (HotCycle: while run_cycles runs this agent alone)
+        self._ahead: list | None = None  # (ahead.py: cycles run ahead of its turns, and a failure to tell)
         self.namespace_props: dict | None = None  # .namespace_set_prop's table, made at its first use (meta.py)
         self.program = program
         self.runtime = runtime

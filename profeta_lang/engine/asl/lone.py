@@ -47,18 +47,23 @@ _ACHIEVE = P.Achieve
 _new = object.__new__
 
 
-def run_lone(agent: Any, system: Any, due: set, heap: list, limit: int | None, max_depth: int,
-             entry_of: Any) -> int:
+def run_lone(agent: Any, system: Any, due: Any, heap: Any, limit: int | None, max_depth: int,
+             entry_of: Any, failed: list | None = None) -> int:
     """Run the cycles of ``agent``'s one running intention (nothing else queued) while they can be run here; how many.
 
     ``limit``: the most cycles left in the caller's budget (None: no budget).
     ``entry_of(agent, key, literal)`` is :func:`.hot.hot_entry` (passed in: hot
     imports this module). 0: none was run, the intention is where it was.
+
+    ``failed`` (a list): the cycles are run ahead of the agent's turns (:mod:`.ahead`, with ``due`` and
+    ``heap`` empty): a step that fails is not told to the agent but put there, ``(it, im, step, exc)``,
+    and it is the last cycle run; a goal's plan is taken here only when its first step is one of these
+    cycles' own, so that every cycle run stays one nobody else can see.
     """
     running = agent.running
     it: Intention = running.popleft()
     try:
-        return _cycles(agent, it, system, due, heap, limit, max_depth, entry_of)
+        return _cycles(agent, it, system, due, heap, limit, max_depth, entry_of, failed)
     except BaseException:
         # Ctrl-C, or a fault of the engine's own, here: the loop holds the intention in running between two cycles,
         # so it is given back there, unless it is somewhere already (it waits for its event, or ended).
@@ -68,8 +73,8 @@ def run_lone(agent: Any, system: Any, due: set, heap: list, limit: int | None, m
         raise
 
 
-def _cycles(agent: Any, it: Intention, system: Any, due: set, heap: list, limit: int | None, max_depth: int,
-            entry_of: Any) -> int:
+def _cycles(agent: Any, it: Intention, system: Any, due: Any, heap: Any, limit: int | None, max_depth: int,
+            entry_of: Any, failed: list | None) -> int:
     """:func:`run_lone`'s cycles, ``it`` taken out of running."""
     events, running, chosen = agent.events, agent.running, agent._chosen
     stack = it.stack
@@ -144,7 +149,10 @@ def _cycles(agent: Any, it: Intention, system: Any, due: set, heap: list, limit:
             try:
                 keep = f[1](agent, it, im)
             except Exception as exc:  # (as Steps.step)
-                agent.step_failed(it, im, s, exc)
+                if failed is None:
+                    agent.step_failed(it, im, s, exc)
+                else:
+                    failed.append((it, im, s, exc))  # (told at the agent's turn for this cycle: ahead.py)
                 return k
             if keep is not False:
                 if not stack:
@@ -183,8 +191,9 @@ def _cycles(agent: Any, it: Intention, system: Any, due: set, heap: list, limit:
                         break
                     if env is False or env is None:
                         continue
-                    if not atomic:
-                        found = plan
+                    if not atomic and (failed is None or (body and steps is not None and (first := steps.get(id(body[-1]))) is not None
+                                                          and first[0] is body[-1])):
+                        found = plan  # (ahead: its first step one of these cycles', not the loop's general way)
                     break
         if found is not None:
             todo = im.todo

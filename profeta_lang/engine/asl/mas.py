@@ -32,7 +32,7 @@ from typing import Any, Callable
 
 from ...core.clock import Clock, RealClock
 from ...core.gcpause import gc_frozen
-from . import actions, kqml
+from . import actions, ahead, hot, kqml, lone
 from . import goals as _goals  # noqa: F401  (goals, and meta through kqml, register their actions into actions' tables)
 from .agent import AslAgent, Event, PlanFailed
 from .intentions import add_source
@@ -98,6 +98,7 @@ class AslSystem:
         # peers() -> names, drain() -> bool (hands what arrived to the mailboxes), has_pending() and close().
         self.gateway: Any = None
         self._rounds: Rounds | None = None  # the agents due in a round (None: made again, every agent due)
+        self._sealed: frozenset[int] | None = None  # while run() runs: the places of agents ahead.py may run ahead
 
     # ------------------------------------------------------------ agents
 
@@ -326,6 +327,7 @@ class AslSystem:
         rounds = self._rounds
         if rounds is None:
             rounds = self._rounds = Rounds(list(self.agents.values()))
+            rounds.sealed = self._sealed
         rounds.every = self.environment is not None
         return rounds
 
@@ -367,6 +369,12 @@ class AslSystem:
     def _run(self, max_cycles: int | None, until: float | None, wall_timeout: float | None) -> str:
         cycles = 0
         wall_end = None if wall_timeout is None else time.monotonic() + wall_timeout
+        # Agents nobody can reach run private cycles ahead of their turns (ahead.py): not where an agent's
+        # state is read between two rounds (a cycle budget, a tracer), nor with anything from outside.
+        if (max_cycles is None and self.gateway is None and self.environment is None and self.tracer is None
+                and ahead.ENABLED and lone.ENABLED and hot.ENABLED):
+            self._sealed = ahead.sealed(list(self.agents.values()))
+            self._rounds = None  # (made again with them)
         try:
             while not self._stopped:
                 if wall_end is not None and time.monotonic() >= wall_end:
@@ -397,7 +405,7 @@ class AslSystem:
                 if self._rounds is not None:
                     self._rounds.poke_all()
         finally:
-            self._rounds = None
+            self._rounds = self._sealed = None
         if self.environment is not None:
             self.environment.stop()
         return "stopped"

@@ -19,6 +19,7 @@ from __future__ import annotations
 from heapq import heappop, heappush
 from typing import Any
 
+from . import ahead as _ahead
 from .hot import run_cycles
 from .terms import FUNCTION_CONTEXT
 
@@ -36,7 +37,7 @@ def may_work(agent: Any) -> bool:
 class Rounds:
     """The agents due in the next round, by their place in the system's order."""
 
-    __slots__ = ("agents", "_index", "_due", "_heap", "_at", "every")
+    __slots__ = ("agents", "_index", "_due", "_heap", "_at", "every", "sealed")
 
     def alone(self) -> Any:
         """The one agent due in the next round (nothing else is), or None."""
@@ -44,7 +45,8 @@ class Rounds:
         if len(due) != 1 or self.every or self._heap:
             return None
         for i in due:
-            return self.agents[i]
+            agent = self.agents[i]
+            return agent if agent._ahead is None else None  # (its banked turns are spent in rounds)
         return None
 
     def __init__(self, agents: list) -> None:
@@ -54,6 +56,7 @@ class Rounds:
         self._heap: list[int] = []
         self._at = -1  # the place of the agent whose turn it is (-1: between rounds)
         self.every = False  # an environment: each agent perceives each cycle, so all take every round
+        self.sealed: frozenset[int] | None = None  # the places of agents that may run ahead (ahead.py), or None
 
     def poke(self, agent: Any) -> None:
         """Something reached ``agent`` (a message, an event from outside): it takes a turn again."""
@@ -93,7 +96,7 @@ class Rounds:
         is, when a function (``math.random``) asks; a ContextVar's set each
         turn would cost 0.15 us a cycle.
         """
-        agents, due, heap = self.agents, self._due, self._heap
+        agents, due, heap, sealed = self.agents, self._due, self._heap, self.sealed
         did = False
         k, n = 0, len(order)
         token = FUNCTION_CONTEXT.set(self)
@@ -112,14 +115,31 @@ class Rounds:
                 agent = agents[i]
                 if agent.stopped:  # (its cycle would do nothing; may_work would leave it out)
                     continue
+                bank = agent._ahead
+                if bank is not None:  # this turn's cycle was run ahead (ahead.py): spent, doing nothing now
+                    did = True
+                    bank[0] -= 1
+                    if bank[0]:
+                        due.add(i)
+                        continue
+                    try:
+                        _ahead.settle(agent)
+                    except Exception as exc:  # (as a cycle's, below)
+                        system._fault(agent, exc)
+                    if may_work(agent):
+                        due.add(i)
+                    continue
                 try:
                     if agent._cycle():
+                        did = True
+                    if (sealed is not None and i in sealed and len(agent.running) == 1 and not agent.events
+                            and not system._stopped and not system._timers and _ahead.run_ahead(agent, system)):
                         did = True
                 except Exception as exc:  # a fault of the engine's own: said, and that agent's intention dropped
                     system._fault(agent, exc)
                     did = True
-                if may_work(agent):  # (looked up each time: tests/test_asl_fast.py puts the general way there)
-                    due.add(i)
+                if agent._ahead is not None or may_work(agent):  # (may_work looked up each time: tests/test_asl_fast.py
+                    due.add(i)  # puts the general way there)
                 if system._stopped:
                     due.update(order[k:])
                     due.update(heap)
