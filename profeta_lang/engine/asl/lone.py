@@ -57,8 +57,10 @@ def run_lone(agent: Any, system: Any, due: Any, heap: Any, limit: int | None, ma
 
     ``failed`` (a list): the cycles are run ahead of the agent's turns (:mod:`.ahead`, with ``due`` and
     ``heap`` empty): a step that fails is not told to the agent but put there, ``(it, im, step, exc)``,
-    and it is the last cycle run; a goal's plan is taken here only when its first step is one of these
-    cycles' own, so that every cycle run stays one nobody else can see.
+    and it is the last cycle run. A goal's plan whose first step is not one of these cycles' own is
+    taken here, its cycle not counted: the agent's turn for it runs that step, the event already taken
+    (nothing can come between, and a take only reads the agent's own beliefs), so that every step run
+    here stays one nobody else can see.
     """
     running = agent.running
     it: Intention = running.popleft()
@@ -175,6 +177,7 @@ def _cycles(agent: Any, it: Intention, system: Any, due: Any, heap: Any, limit: 
             if ev.intention is not it or key is None or key[1] != "achieve" or lit.annots is not SELF_ONLY:
                 return k
         found = None
+        late = False
         if not agent.rules and (limit is None or k < limit) and not (
                 due or heap or agent._meta_events or agent.mailbox or agent.stopped or system._stopped
                 or system._timers or agent.tracer is not None):
@@ -191,9 +194,12 @@ def _cycles(agent: Any, it: Intention, system: Any, due: Any, heap: Any, limit: 
                         break
                     if env is False or env is None:
                         continue
-                    if not atomic and (failed is None or (body and steps is not None and (first := steps.get(id(body[-1]))) is not None
-                                                          and first[0] is body[-1])):
-                        found = plan  # (ahead: its first step one of these cycles', not the loop's general way)
+                    if not atomic:
+                        found = plan
+                        # (ahead, a first step that is not one of these cycles': the take is made here, the
+                        # cycle left to the agent's turn, where it runs that step, the take already made)
+                        late = failed is not None and not (body and steps is not None and (
+                            first := steps.get(id(body[-1]))) is not None and first[0] is body[-1])
                     break
         if found is not None:
             todo = im.todo
@@ -211,12 +217,15 @@ def _cycles(agent: Any, it: Intention, system: Any, due: Any, heap: Any, limit: 
                 f[1](agent, it, im)
             return k
         # The next cycle, from here: its event taken, then its step (at the top of the loop).
-        if limit is not None and k + 1 >= limit:
+        if late:
+            pass  # (the cycle is counted at the agent's turn: _cycle, with no event left to take, runs the step)
+        elif limit is not None and k + 1 >= limit:
             agent._lone = None
         if queued:
             events.popleft()
-        k += 1
-        agent.cycles += 1
+        if not late:
+            k += 1
+            agent.cycles += 1
         if tail:
             stack.pop()
         im = _new(IM)  # (as hot.run_cycles makes it)
@@ -231,6 +240,8 @@ def _cycles(agent: Any, it: Intention, system: Any, due: Any, heap: Any, limit: 
         im.fast = steps
         im.atomic = atomic
         stack.append(im)
+        if late:
+            break
         taken = True
     running.append(it)  # (handed back where the loop holds it: alone in running)
     return k
