@@ -152,7 +152,7 @@ class BeliefBase:
         if type(annots) is tuple and len(annots) == 1 and annots[0] == src:
             del front[args]
             self._size -= 1
-            return Struct(bel.functor, bel.args, (src,), bel.neg)
+            return bel  # (b(args)[src] itself: a term is never changed once made, and this one is all removed)
         return None
 
     def remove_source_first(self, key: tuple, src: Struct) -> Struct | None:
