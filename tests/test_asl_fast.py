@@ -228,7 +228,7 @@ _CONTEXTS = {"c.asl": """
     big(X) :- b(X) & X > 2.
     !run. !side.
     +!run <- !t(1); !t(6); !t(20); !u(2); !u(3); !v; !w(x); !w("s"); !w(y); !cnt; !r; !nope(1); !s(3); !k(f(1));
-             !o(b); !l; !m(1); X = foo; !bad(X); .print(after).
+             !o(b); !l; !m(1); !p(3); !p(5); !q; !z(5); X = foo; !bad(X); .print(after).
     +!t(N) : b(X) & c(X, Y) & Y > N <- .print(t, N, X, Y).
     +!t(N) : N > 10 & b(X) & X > 2 & c(X, Y) & Y < 5 <- .print(t_late, N, X, Y).
     +!t(N) <- .print(t_none, N).
@@ -250,6 +250,10 @@ _CONTEXTS = {"c.asl": """
     +!l : b(X) & X > 1 & b(Y) & Y > X & c(Y, Z) & Z < 9 <- .print(l, X, Y, Z).
     +!m(N) : c(N, Y) & Y < N <- .print(m_first, Y).
     +!m(N) : N < 2 & c(3, Y) & Y < 5 <- .print(m, Y).
+    +!p(N) : b(X) & X + 1 < N & c(X, Y) & Y * 2 >= N - 1 <- .print(p, N, X, Y).
+    +!p(N) <- .print(p_none, N).
+    +!q : f(F) & F * 2 > 4 & b(X) & X - 1 == 1 <- .print(q, F, X).
+    +!z(N)[source(self)] : b(X) & X * 3 > N <- .print(z, N, X).
     +!bad(X) : X < 3 & b(1) <- .print(bad_never).
     +!bad(X) <- .print(bad, X).
     @a1[atomic] +!side <- .print(side1); .print(side2); !!two; .print(side3).
@@ -261,7 +265,7 @@ _CONTEXTS = {"c.asl": """
 def test_generated_contexts_and_the_hot_cycle_choose_and_run_as_the_general_way(tmp_path, monkeypatch):
     # Contexts of belief literals and comparisons (generated, plan_code.py) that backtrack over several beliefs
     # and levels, read bindings of the trigger, meet a rule, a structure, a variable belief, a failing
-    # comparison of terms that are not numbers; cycles on the hot path (hot.py) beside an [atomic] plan, a wait
+    # comparison of terms that are not numbers, sums compared (`X + 1 < N`); cycles on the hot path (hot.py) beside an [atomic] plan, a wait
     # and a failed step. Each fast path switched off in turn prints the very same lines.
     from profeta_lang.engine.asl import compiled, hot, plan_code
 
@@ -277,7 +281,8 @@ def test_generated_contexts_and_the_hot_cycle_choose_and_run_as_the_general_way(
     assert fast == run(compiled=False)
     assert fast[3:] == ["[c] t125", "[c] t639", "[c] t_late2032", "[c] u25", "[c] u32", "[c] v39", "[c] wx2.5",
                         "[c] ws2.5", "[c] w_noney", "[c] lost1", "[c] saw3", "[c] cnt5", "[c] m3", "[c] failed1",
-                        "[c] s325", "[c] kf(1)", "[c] o_noneb", "[c] l232", "[c] m_first0", "[c] badfoo", "[c] after",
+                        "[c] s325", "[c] kf(1)", "[c] o_noneb", "[c] l232", "[c] m_first0", "[c] p_none3", "[c] p525",
+                        "[c] q2.52", "[c] z52", "[c] badfoo", "[c] after",
                         "[c] two", "[c] two_failedconstraint_failed"], fast
     assert fast[:3] == ["[c] side1", "[c] side2", "[c] side3"]  # (the [atomic] plan runs alone)
 

@@ -46,10 +46,23 @@ def _conjuncts(cond: Any, out: list) -> bool:
         out.append(cond)
         return True
     if type(cond) is Formula and cond.op in _RELATIONS and len(cond.args) == 2:
-        if all(type(a) is Var or type(a) in (int, float) for a in cond.args):
+        if all(type(a) is Var or type(a) in (int, float) or _sum(a) for a in cond.args):
             out.append(cond)
             return True
     return False
+
+
+def _sum(t: Any) -> bool:
+    """``A + B``, ``A - B``, ``A * B`` of variables and numbers (``D + 1 < N``): evaluated as compiled._value does."""
+    return type(t) is Arith and t.op in ("+", "-", "*") and len(t.args) == 2 and all(
+        type(a) is Var or type(a) in (int, float) for a in t.args)
+
+
+def _variables(t: Any) -> list:
+    """The variables of a relation's operand (itself, or those of a sum)."""
+    if type(t) is Var:
+        return [t]
+    return [a for a in t.args if type(a) is Var] if type(t) is Arith else []
 
 
 def generate(cond: Any, fallback: Callable) -> Callable | None:
@@ -100,7 +113,7 @@ def generate(cond: Any, fallback: Callable) -> Callable | None:
             e = f"e{level}"
             fail = "return None" if level == 0 else "continue"
             for side, t in (("x", p.args[0]), ("y", p.args[1])):
-                lines += _operand(pad, side, name(t), type(t) is Var, e)
+                lines += _operand(pad, side, name(t), t, e)
             lines += _test(p.op, pad, fail)
     lines.append("    " * depth + f"return e{level}")
     lines.append("    return None")
@@ -183,11 +196,11 @@ def generate_choice(trigger: Any, cond: Any, slow: Callable) -> Callable | None:
             depth += 1
         else:
             fail = "return None" if level == 0 else "continue"
-            if any(type(t) is Var and id(t) not in bound for t in p.args):
+            if any(id(v) not in bound for t in p.args for v in _variables(t)):
                 return None  # (read before it is bound: a failed try's binding could be read)
-            if p.op in ("==", "\\=="):
+            if p.op in ("==", "\\==") or any(type(t) is Arith for t in p.args):
                 for side, t in (("x", p.args[0]), ("y", p.args[1])):
-                    lines += _operand(pad, side, name(t), type(t) is Var, f"e{level}")
+                    lines += _operand(pad, side, name(t), t, f"e{level}")
                 lines += _test(p.op, pad, fail)
             else:
                 lines += _compare_locals(pad, p, [(name(t), local.get(id(t))) for t in p.args], f"e{level}", fail)
@@ -236,10 +249,12 @@ def _beliefs_of(pad: str, key: str, level: int) -> list[str]:
             f"{pad}    a = bel.args"]
 
 
-def _operand(pad: str, side: str, ref: str, is_var: bool, env: str) -> list[str]:
-    """``side = `` the value of a comparison's operand ``ref`` (a variable read from ``env``: a number without
-    the walk of resolve, as compiled._value)."""
-    if not is_var:
+def _operand(pad: str, side: str, ref: str, term: Any, env: str) -> list[str]:
+    """``side = `` the value of a comparison's operand ``ref`` (``term``), as compiled._value gives it: a variable
+    read from ``env`` (a number without the walk of resolve), a sum evaluated by resolve, a constant as it is."""
+    if type(term) is Arith:
+        return [f"{pad}{side} = _resolve({ref}, {env})"]
+    if type(term) is not Var:
         return [f"{pad}{side} = {ref}"]
     return [f"{pad}{side} = {env}.get({ref})", f"{pad}if type({side}) not in _NUM:", f"{pad}    {side} = _resolve({ref}, {env})"]
 
