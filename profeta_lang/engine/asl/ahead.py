@@ -7,8 +7,9 @@ generated choice: :mod:`.lone`'s cycles), would do in those cycles what it
 does now: nothing of the others' can reach it in between, and nothing of its
 own is seen by them. So at its turn such an agent runs up to :data:`LIMIT` of
 those cycles at once, while its state is still in the CPU's caches, and
-*banks* them (``agent._ahead``, ``[cycles left, failure]``): each of its
-following turns spends one, doing nothing, until the bank is empty and its
+*banks* them (``agent._ahead``, ``[round, failure]``): it is left out of the
+rounds whose cycles it ran (:class:`~.schedule.Rounds` counts them as rounds
+in which it did something), comes back at the round of the last one, and its
 next cycle, the one that may be seen (``.send``, ``.print``, ``.stopMAS`` ...),
 comes at its own turn of its own round. A step of theirs that fails is told
 (its failure event, or the agent's warning) at the turn of its cycle, not
@@ -152,7 +153,9 @@ def sealed(agents: list) -> frozenset[int] | None:
 
 
 def run_ahead(agent: Any, system: Any) -> bool:
-    """After ``agent``'s turn: its next private cycles, up to :data:`LIMIT`, run now and banked; True when any ran."""
+    """After ``agent``'s turn: its next private cycles, up to :data:`LIMIT`, run now and banked; True when any ran.
+
+    The bank is ``[how many, failure]``; the schedule makes the first the round of the last of them."""
     failed: list = []
     agent._lone = ((), (), system)  # (its next cycle follows its last: see hot.AT_ONCE, fast_steps' -+b)
     try:
@@ -166,7 +169,7 @@ def run_ahead(agent: Any, system: Any) -> bool:
 
 
 def settle(agent: Any) -> None:
-    """The turn of the last banked cycle: a step that failed in it is told now, as at that cycle."""
+    """The turn of the last cycle run ahead: a step that failed in it is told now, as at that cycle."""
     bank = agent._ahead
     agent._ahead = None
     if bank[1] is not None:

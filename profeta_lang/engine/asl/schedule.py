@@ -37,12 +37,12 @@ def may_work(agent: Any) -> bool:
 class Rounds:
     """The agents due in the next round, by their place in the system's order."""
 
-    __slots__ = ("agents", "_index", "_due", "_heap", "_at", "every", "sealed")
+    __slots__ = ("agents", "_index", "_due", "_heap", "_at", "every", "sealed", "_wake", "_waking")
 
     def alone(self) -> Any:
         """The one agent due in the next round (nothing else is), or None."""
         due = self._due
-        if len(due) != 1 or self.every or self._heap:
+        if len(due) != 1 or self.every or self._heap or self._wake:
             return None
         for i in due:
             agent = self.agents[i]
@@ -57,6 +57,10 @@ class Rounds:
         self._at = -1  # the place of the agent whose turn it is (-1: between rounds)
         self.every = False  # an environment: each agent perceives each cycle, so all take every round
         self.sealed: frozenset[int] | None = None  # the places of agents that may run ahead (ahead.py), or None
+        # An agent whose cycles of the next rounds were run ahead is left out of them: it comes back at the
+        # round of its last one (the system's round number -> places), to tell a failure and go on.
+        self._wake: dict[int, list[int]] = {}
+        self._waking: set[int] = set()
 
     def poke(self, agent: Any) -> None:
         """Something reached ``agent`` (a message, an event from outside): it takes a turn again."""
@@ -81,11 +85,21 @@ class Rounds:
         if self.every:
             self._due.update(range(len(agents)))
         due = self._due
+        wake = self._wake
+        if wake and (back := wake.pop(system.rounds, None)) is not None:
+            due.update(back)
+            self._waking.difference_update(back)
         order = [due.pop()] if len(due) == 1 else sorted(due)
         due.clear()
-        return self._run_heap(system, order, -1)
+        # (an agent away till a later round did something in this one: its cycle, run ahead)
+        return self._run_heap(system, order, -1) or bool(wake)
 
-    def _run_heap(self, system: Any, order: list, last: int) -> bool:
+    def _away(self, i: int, until: int) -> None:
+        """Place ``i`` takes no turn before round ``until``, whose turn is the last of those it ran ahead."""
+        self._wake.setdefault(until, []).append(i)
+        self._waking.add(i)
+
+    def _run_heap(self, system: Any, order: list, last: int, ahead: bool = True) -> bool:
         """The rest of a round: a cycle of each agent of ``order`` (places, ascending) and of those poked
         meanwhile after the running one (``self._heap``), in place order (``last``: the place that ran last).
 
@@ -96,7 +110,9 @@ class Rounds:
         is, when a function (``math.random``) asks; a ContextVar's set each
         turn would cost 0.15 us a cycle.
         """
-        agents, due, heap, sealed = self.agents, self._due, self._heap, self.sealed
+        agents, due, heap = self.agents, self._due, self._heap
+        sealed = self.sealed if ahead else None
+        now = system.rounds  # (the round that runs: AslSystem counts it after)
         did = False
         k, n = 0, len(order)
         token = FUNCTION_CONTEXT.set(self)
@@ -118,9 +134,9 @@ class Rounds:
                 bank = agent._ahead
                 if bank is not None:  # this turn's cycle was run ahead (ahead.py): spent, doing nothing now
                     did = True
-                    bank[0] -= 1
-                    if bank[0]:
-                        due.add(i)
+                    if bank[0] > now:  # (here before its round: every agent poked, a new schedule)
+                        if i not in self._waking:
+                            self._away(i, bank[0])
                         continue
                     try:
                         _ahead.settle(agent)
@@ -135,11 +151,15 @@ class Rounds:
                     if (sealed is not None and i in sealed and len(agent.running) == 1 and not agent.events
                             and not system._stopped and not system._timers and _ahead.run_ahead(agent, system)):
                         did = True
+                        bank = agent._ahead
+                        bank[0] += now  # (the round of its last cycle run ahead)
+                        self._away(i, bank[0])
+                        continue
                 except Exception as exc:  # a fault of the engine's own: said, and that agent's intention dropped
                     system._fault(agent, exc)
                     did = True
-                if agent._ahead is not None or may_work(agent):  # (may_work looked up each time: tests/test_asl_fast.py
-                    due.add(i)  # puts the general way there)
+                if may_work(agent):  # (looked up each time: tests/test_asl_fast.py puts the general way there)
+                    due.add(i)
                 if system._stopped:
                     due.update(order[k:])
                     due.update(heap)
@@ -177,7 +197,7 @@ def run_alone(system: Any, rounds: Rounds, agent: Any, budget: int | None) -> tu
             if stays:
                 due.add(i)
             if heap and not system._stopped:  # agents after this one poked: their turns in this round
-                did = rounds._run_heap(system, [], i) or did
+                did = rounds._run_heap(system, [], i, False) or did  # (no round number here: none run ahead)
     finally:
         FUNCTION_CONTEXT.reset(token)
         rounds._at = -1
