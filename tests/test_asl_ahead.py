@@ -16,16 +16,18 @@ from profeta_lang.asl import load_system
 from profeta_lang.engine.asl import ahead
 
 # Counters of different lengths report to a monitor, which prints each report as it takes it: the order of the
-# lines is the order of the rounds in which the sends were made. Some counters print on their way.
+# lines is the order of the rounds in which the sends were made. Some counters print on their way. Each waits for
+# its own `+started` and `+reported` events (no plan takes them): the first is taken ahead, the second ends it.
 _MONITOR = """
     +!counted(C)[source(A)] <- .print(A, " counted ", C).
 """
 _COUNTER = """
     n(0).
-    !count.
+    !go.
+    +!go <- +started(1); !count.
     +!count : n(X) & top(T) & X < T <- Y = X + 1; -+n(Y); !count.
     +!count : n(X) & X == 7 <- .print(seven); -+n(8); !count.
-    +!count : n(X) <- .send(monitor, achieve, counted(X)).
+    +!count : n(X) <- .send(monitor, achieve, counted(X)); +reported(X).
 """
 _LOUD = """
     k(0).
@@ -66,10 +68,12 @@ def _counters(tops: list[int], extra: str = "") -> dict[str, str]:
             "monitor.asl": _MONITOR, "counter.asl": _COUNTER, "loud.asl": _LOUD}
 
 
-@pytest.mark.parametrize("tops", [[5, 3, 9, 1, 12], [40, 2, 40, 7, 0, 33, 6]], ids=["short", "long"])
+@pytest.mark.parametrize("tops,loud", [([5, 3, 9, 1, 12], True), ([40, 2, 40, 7, 0, 33, 6], True),
+                                       ([5, 3, 8, 7], False)], ids=["short", "long", "quiet"])
 def test_r29_agents_nobody_can_reach_run_ahead_and_what_is_seen_keeps_the_order_of_rounds(tmp_path, monkeypatch,
-                                                                                          tops):
-    files = _counters(tops, "loud loud.asl;")
+                                                                                          tops, loud):
+    files = _counters(tops, "loud loud.asl;" if loud else "marker marker.asl;")
+    files["marker.asl"] = "!mark.\n+!mark <- +marked(1).\n"  # (its +marked, taken ahead, is its last cycle)
     on = _run(tmp_path, files, True, monkeypatch)
     off = _run(tmp_path, files, False, monkeypatch)
     assert on[:3] == off[:3]
@@ -77,7 +81,7 @@ def test_r29_agents_nobody_can_reach_run_ahead_and_what_is_seen_keeps_the_order_
     lines = on[0]
     reports = [line for line in lines if " counted " in line]
     assert sorted(reports) == sorted(f"[monitor] c{i} counted {8 if t == 7 else t}" for i, t in enumerate(tops)), lines
-    assert "[loud] loud_done" in lines, lines
+    assert ("[loud] loud_done" in lines) == loud, lines
     assert ("[c3] seven" in lines) == (tops[3] == 7), lines
 
 

@@ -38,6 +38,7 @@ from . import actions, hot
 from . import program as P
 from .lone import run_lone
 from .stdlib.registry import REGISTRY
+from .intentions import Event
 from .terms import Arith, Struct
 
 __all__ = ["ENABLED", "LIMIT", "run_ahead", "sealed", "settle"]
@@ -155,17 +156,55 @@ def sealed(agents: list) -> frozenset[int] | None:
 def run_ahead(agent: Any, system: Any) -> bool:
     """After ``agent``'s turn: its next private cycles, up to :data:`LIMIT`, run now and banked; True when any ran.
 
+    The agent has one running intention and no event, or no running intention and one event: that
+    intention's own ``+b`` that no plan takes (a plan's ``+b``, whose intention waits for it). Its take
+    is the next cycle's: made here, as :meth:`~.hot.HotCycle._take` makes it, that cycle's step is the
+    first of :func:`.lone.run_lone`'s (or, when there is none, the agent's turn runs it).
     The bank is ``[how many, failure]``; the schedule makes the first the round of the last of them."""
-    failed: list = []
-    agent._lone = ((), (), system)  # (its next cycle follows its last: see hot.AT_ONCE, fast_steps' -+b)
-    try:
-        k = run_lone(agent, system, (), (), LIMIT, hot.MAX_DEPTH, hot.hot_entry, failed)
-    finally:
-        agent._lone = None
-    if not k:
+    events, running = agent.events, agent.running
+    taken = 0
+    if events:
+        if not _drops(agent, events[0]):
+            return False
+        it = events.popleft().intention  # (what _take does with a belief event no plan takes)
+        todo = it.stack[-1].todo
+        if todo:
+            todo.pop()
+        if todo:
+            running.append(it)
+        else:
+            agent.clear(it)
+        if not running:  # (the intention ended: that cycle was the take alone)
+            agent.cycles += 1
+            taken = 1
+    k = 0
+    if running:
+        failed: list = []
+        agent._lone = ((), (), system)  # (its next cycle follows its last: see hot.AT_ONCE, fast_steps' -+b)
+        try:
+            k = run_lone(agent, system, (), (), LIMIT, hot.MAX_DEPTH, hot.hot_entry, failed)
+        finally:
+            agent._lone = None
+    if not k and not taken:
         return False
-    agent._ahead = [k, failed[0] if failed else None]
+    agent._ahead = [k + taken, failed[0] if k and failed else None]
     return True
+
+
+def _drops(agent: Any, ev: Any) -> bool:
+    """True when taking ``ev``, the one event of an agent with no running intention, in a hot cycle only drops it:
+    its intention's own ``+b``/``-b`` that no plan takes (nothing else of the cycle's: no message, wait, goal
+    state, ``[atomic]`` plan, tracer)."""
+    if (type(ev) is not Event or ev.kind != "belief" or type(lit := ev.literal) is not Struct
+            or (it := ev.intention) is None or not it.stack or len(agent.events) != 1 or agent.running
+            or agent._meta_events or agent.waiting or agent.mailbox or agent._sleep_plans
+            or agent._atomic is not None or agent.tracer is not None or agent.stopped):
+        return False
+    key = ev.key
+    plans = agent._candidates.get(key if key is not None else (ev.op, ev.kind, lit.functor, len(lit.args), lit.neg))
+    if plans is None:
+        plans = agent.candidates(ev.op, ev.kind, lit)
+    return not plans
 
 
 def settle(agent: Any) -> None:

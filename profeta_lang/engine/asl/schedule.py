@@ -148,7 +148,7 @@ class Rounds:
                 try:
                     if agent._cycle():
                         did = True
-                    if (sealed is not None and i in sealed and len(agent.running) == 1 and not agent.events
+                    if (sealed is not None and i in sealed and len(agent.running) + len(agent.events) == 1
                             and not system._stopped and not system._timers and _ahead.run_ahead(agent, system)):
                         did = True
                         bank = agent._ahead
