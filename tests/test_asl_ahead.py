@@ -143,6 +143,26 @@ def test_r29_an_agent_sent_to_takes_each_cycle_at_its_turn_and_reads_the_message
     assert on[3] > 0  # (a runs ahead: nobody sends to it)
 
 
+def test_r29_an_agent_run_ahead_and_poked_before_its_round_comes_back_at_its_round(tmp_path, monkeypatch):
+    # Every agent is poked before each round (as a timer that fires, or a driver from outside, pokes them):
+    # a counter away till a later round takes no turn before it, and all do what they do without running ahead.
+    from profeta_lang.engine.asl.mas import AslSystem
+
+    real = AslSystem._round
+
+    def poking(self, rounds):
+        rounds.poke_all()
+        return real(self, rounds)
+
+    monkeypatch.setattr(AslSystem, "_round", poking)
+    files = _counters([30, 12, 45], "waiter waiter.asl;")
+    files["waiter.asl"] = "!w.\n+!w <- .print(w0); .wait(5); .print(w1).\n"
+    on = _run(tmp_path, files, True, monkeypatch)
+    off = _run(tmp_path, files, False, monkeypatch)
+    assert on[:3] == off[:3]
+    assert on[3] > 0 and "[waiter] w1" in on[0], on
+
+
 def _sealed(tmp_path: Path, files: dict[str, str]) -> set[str] | None:
     system = _system(tmp_path, files, [])
     agents = list(system.agents.values())
