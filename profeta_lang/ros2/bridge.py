@@ -415,7 +415,15 @@ class RosBridge:
             self.engine = engine
             runtime = NodeRuntime(self.node_name, self.namespace, use_sim_time=self.use_sim_time)
             runtime.on_spin_error = self._spin_error
+
             def prepare(node: Any) -> None:  # before the executor spins (NodeRuntime.start says why)
+                # (attached first: once a binding is made, a peer may see the node in the graph, and a program's
+                # code that saw it there finds the bridge: RosBridge.of)
+                self.runtime = runtime
+                _ATTACHED[engine] = self
+                if any(isinstance(b, GoalBinding) for b in self.bindings):
+                    self.tracker = GoalTracker(engine)
+                    self.tracker.observe()
                 for binding in self.bindings:
                     binding.open(node, engine)
                 if self.clock is not None:  # after the topics: the executor takes a tick's readings before its time
@@ -424,13 +432,12 @@ class RosBridge:
             try:
                 node = runtime.start(prepare)
             except BaseException:
-                self.engine, self._users = None, 0
+                if _ATTACHED.get(engine) is self:
+                    del _ATTACHED[engine]
+                if self.tracker is not None:
+                    self.tracker.unobserve()
+                self.engine, self._users, self.runtime, self.tracker = None, 0, None, None
                 raise
-            self.runtime = runtime
-            _ATTACHED[engine] = self
-            if any(isinstance(b, GoalBinding) for b in self.bindings):
-                self.tracker = GoalTracker(engine)
-                self.tracker.observe()
             if not self.lockstep:  # a simulator in lock-step has no graph to watch (R36)
                 self.watcher = Watcher(self, node, engine)
                 self.watcher.start()

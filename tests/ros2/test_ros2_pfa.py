@@ -27,6 +27,7 @@ from profeta_lang.core.errors import Severity
 from profeta_lang.launch import build_engine
 from profeta_lang.pfa.compile.compiler import compile_file, compile_text
 from profeta_lang.pfa.syntax.fmt import format_text
+from profeta_lang.ros2 import RosBridge
 from profeta_lang.ros2.bindings import GoalBinding
 
 ROBOT = """\
@@ -91,7 +92,7 @@ def test_pfa_declarations_bind_topics_publishers_services_and_actions_to_real_no
     assert diags.messages() == []
 
 
-def test_a_node_with_many_action_clients_opens_them_all_before_its_executor_spins(topic_prefix, tmp_path, monkeypatch):
+def test_a_node_with_many_action_clients_opens_them_all_attached_before_its_executor_spins(topic_prefix, tmp_path, monkeypatch):
     # rclpy's ActionClient joins the node's waitables before it makes its own lock: one made while the
     # executor spins can be asked for its entities half built ("'ActionClient' object has no attribute
     # '_lock'", dozens of times, under load). The bridge makes every binding before the executor thread.
@@ -104,10 +105,15 @@ def test_a_node_with_many_action_clients_opens_them_all_before_its_executor_spin
     diags = Diagnostics()
     engine = build_engine(compiled.program, reporter=diags)
     spinning_at_open: list = []
+    attached_at_open: list = []
     real_open = GoalBinding.open
 
     def open_and_look(self, node, engine):
         spinning_at_open.append(any(t.name == "ros2-many_actions" for t in threading.enumerate()))
+        try:  # (a peer may see the node in the graph from the first binding on: the bridge is attached by then)
+            attached_at_open.append(RosBridge.of(engine) is self.bridge)
+        except LookupError:
+            attached_at_open.append(False)
         real_open(self, node, engine)
 
     monkeypatch.setattr(GoalBinding, "open", open_and_look)
@@ -118,6 +124,7 @@ def test_a_node_with_many_action_clients_opens_them_all_before_its_executor_spin
     finally:
         run.finish()
     assert spinning_at_open == [False] * 150
+    assert attached_at_open == [True] * 150
     assert diags.messages() == []
 
 
