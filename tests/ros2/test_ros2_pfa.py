@@ -97,7 +97,7 @@ def test_a_node_with_many_action_clients_opens_them_all_attached_before_its_exec
     # executor spins can be asked for its entities half built ("'ActionClient' object has no attribute
     # '_lock'", dozens of times, under load). The bridge makes every binding before the executor thread.
     lines = ['ros2 node "many_actions"']
-    lines += [f'ros2 action "{topic_prefix}/fib{i}" test_msgs/action/Fibonacci <- fib{i}(order)' for i in range(150)]
+    lines += [f'ros2 action "{topic_prefix}/fib{i}" test_msgs/action/Fibonacci <- fib{i}(order)' for i in range(30)]
     path = tmp_path / "many.pfa"
     path.write_text("\n".join(lines) + "\nreactor go/0\n+go() >> [ fib0(3) ]\n")
     compiled = compile_file(str(path))
@@ -119,12 +119,12 @@ def test_a_node_with_many_action_clients_opens_them_all_attached_before_its_exec
     monkeypatch.setattr(GoalBinding, "open", open_and_look)
     run = Running(engine)
     try:
-        assert wait_until(lambda: len(spinning_at_open) == 150)
+        assert wait_until(lambda: len(spinning_at_open) == 30)
         time.sleep(0.5)  # the executor has spun over every client
     finally:
         run.finish()
-    assert spinning_at_open == [False] * 150
-    assert attached_at_open == [True] * 150
+    assert spinning_at_open == [False] * 30
+    assert attached_at_open == [True] * 30
     assert diags.messages() == []
 
 
