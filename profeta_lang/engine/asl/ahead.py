@@ -166,14 +166,7 @@ def run_ahead(agent: Any, system: Any) -> bool:
     if events:
         if not _drops(agent, events[0]):
             return False
-        it = events.popleft().intention  # (what _take does with a belief event no plan takes)
-        todo = it.stack[-1].todo
-        if todo:
-            todo.pop()
-        if todo:
-            running.append(it)
-        else:
-            agent.clear(it)
+        hot.goes_on(agent, events.popleft().intention)  # (what _take does with a belief event no plan takes)
         if not running:  # (the intention ended: that cycle was the take alone)
             agent.cycles += 1
             taken = 1

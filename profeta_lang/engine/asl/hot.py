@@ -26,7 +26,7 @@ from .intentions import IM, SELF_ONLY, SRC_SELF, Event, Intention, PlanFailed, h
 from .plan_code import keyed
 from .terms import Struct
 
-__all__ = ["HotCycle", "MAX_DEPTH", "hot_entry", "run_cycles"]
+__all__ = ["HotCycle", "MAX_DEPTH", "goes_on", "hot_entry", "run_cycles"]
 
 #: The most intended means an intention may hold: a deeper one is dropped, not left to take all memory.
 MAX_DEPTH = 100_000
@@ -132,14 +132,7 @@ class HotCycle:
                 return
             it = ev.intention  # (what _no_plan does for a belief event: dropped; its intention goes on)
             if it is not None and it.stack:
-                top = it.stack[-1]
-                todo = top.todo
-                if todo:
-                    todo.pop()
-                if todo:
-                    self.running.append(it)
-                else:
-                    self.clear(it)
+                goes_on(self, it)
             return
         op, kind = ev.op, ev.kind
         goal = kind == "achieve"
@@ -214,6 +207,18 @@ class HotCycle:
             self.running.append(it)
             return
         self._none_applies(ev, relevant)
+
+
+def goes_on(agent: Any, it: Intention) -> None:
+    """What a belief event no plan takes leaves its intention (``it``, with a stack): the step that posted it
+    done, and the intention on at the end of ``running``, or cleared when that was its last step."""
+    todo = it.stack[-1].todo
+    if todo:
+        todo.pop()
+    if todo:
+        agent.running.append(it)
+    else:
+        agent.clear(it)
 
 
 def hot_entry(agent: Any, key: tuple, lit: Struct) -> Any:
@@ -301,7 +306,7 @@ def _run_cycles(agent: Any, system: Any, due: set, heap: list, budget: int | Non
                     else:  # HotCycle._take, inline
                         goal, plans = entry
                         lit = ev.literal
-                        if not plans:  # a belief event no plan takes: dropped, its intention goes on (_no_plan)
+                        if not plans:  # a belief event no plan takes: dropped, its intention goes on (goes_on, inline)
                             it = ev.intention
                             if it is not None and it.stack:
                                 todo = it.stack[-1].todo
