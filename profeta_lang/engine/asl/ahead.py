@@ -17,8 +17,8 @@ before. What the agents print and send, and in which order, is then the
 order of the rounds, step for step; so is each agent's count of cycles at
 the end of a run. What differs is only when an agent's own state is read
 from outside between two rounds: a run with a cycle budget (the REPL's
-``run N``, the pytest plugin), a tracer, an environment, a gateway (``.pfa``
-agents, other processes) or an inspector runs every cycle at its turn; and
+``run N``, the pytest plugin), a tracer, an environment or a gateway (``.pfa``
+agents, other processes) runs every cycle at its turn; and
 after another agent's ``.stopMAS`` an agent's beliefs may be up to
 :data:`LIMIT` private cycles further on.
 
@@ -36,9 +36,9 @@ from typing import Any
 
 from . import actions, hot
 from . import program as P
+from .intentions import Event
 from .lone import run_lone
 from .stdlib.registry import REGISTRY
-from .intentions import Event
 from .terms import Arith, Struct
 
 __all__ = ["ENABLED", "LIMIT", "run_ahead", "sealed", "settle"]
@@ -67,11 +67,11 @@ def _names(term: Any) -> list[str] | None:
         return [term.functor]
     if type(term) is str:
         return [term]
-    if type(term) is tuple:
+    if type(term) is tuple:  # (a list of names; a list in it is not one)
         out: list[str] = []
         for item in term:
-            names = _names(item)
-            if names is None or type(item) is tuple:
+            names = None if type(item) is tuple else _names(item)
+            if names is None:
                 return None
             out += names
         return out

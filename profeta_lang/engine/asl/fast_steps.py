@@ -25,7 +25,7 @@ from . import program as P
 from .intentions import SELF_ONLY, SRC_SELF, Event
 from .terms import Arith, Formula, Struct, Var, interned
 
-__all__ = ["body_steps", "ACHIEVE", "INCREMENT", "REPLACE"]
+__all__ = ["body_steps", "simple_sum", "ACHIEVE", "INCREMENT", "REPLACE"]
 
 #: The kinds of step after which :func:`.lone.run_lone` is worth calling (a count's), a closure's ``lone`` (the
 #: third of its ``im.fast`` entry); it runs the last two inline. ``(INCREMENT, X, A, n)`` is ``X = A + n``;
@@ -79,15 +79,16 @@ def _collect(body: tuple, out: dict) -> None:
 
 def _simple_args(lit: Any) -> bool:
     """A literal ``f(A, ...)`` without annotations whose arguments are variables, numbers, strings or ``A op B``."""
-    return type(lit) is Struct and not lit.annots and all(_simple(a) or _sum(a) for a in lit.args)
+    return type(lit) is Struct and not lit.annots and all(_simple(a) or simple_sum(a) for a in lit.args)
 
 
 def _simple(a: Any) -> bool:
     return type(a) is Var or type(a) in _PLAIN
 
 
-def _sum(a: Any) -> bool:
-    """``A op B`` (``+ - *``), A and B variables or numbers."""
+def simple_sum(a: Any) -> bool:
+    """``A op B`` (``+ - *``), A and B variables or numbers: what a fast ``X = A op B`` and a generated
+    comparison (plan_code.py) evaluate."""
     return (type(a) is Arith and a.op in _OPS and len(a.args) == 2
             and all(type(t) is Var or type(t) in (int, float) for t in a.args))
 
@@ -134,7 +135,7 @@ def _check(s: P.Check) -> Run | None:
     if type(f) is not Formula or f.op != "=" or type(f.args[0]) is not Var or type(f.args[1]) is not Arith:
         return None
     x, y = f.args
-    if not _sum(y):
+    if not simple_sum(y):
         return None
     a, b = y.args
     op = y.op

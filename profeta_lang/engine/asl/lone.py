@@ -217,9 +217,8 @@ def _cycles(agent: Any, it: Intention, system: Any, due: Any, heap: Any, limit: 
                 f[1](agent, it, im)
             return k
         # The next cycle, from here: its event taken, then its step (at the top of the loop).
-        if late:
-            pass  # (the cycle is counted at the agent's turn: _cycle, with no event left to take, runs the step)
-        elif limit is not None and k + 1 >= limit:
+        # (late: the cycle is counted at the agent's turn, where _cycle, with no event left to take, runs the step)
+        if not late and limit is not None and k + 1 >= limit:
             agent._lone = None
         if queued:
             events.popleft()

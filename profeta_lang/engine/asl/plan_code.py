@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from typing import Any, Callable
 
+from .fast_steps import simple_sum
 from .solver import _same_annots, compare
 from .terms import AnnotVar, Arith, Formula, Struct, Var, interned, resolve
 from .unify import unify
@@ -46,16 +47,10 @@ def _conjuncts(cond: Any, out: list) -> bool:
         out.append(cond)
         return True
     if type(cond) is Formula and cond.op in _RELATIONS and len(cond.args) == 2:
-        if all(type(a) is Var or type(a) in (int, float) or _sum(a) for a in cond.args):
+        if all(type(a) is Var or type(a) in (int, float) or simple_sum(a) for a in cond.args):  # (D + 1 < N)
             out.append(cond)
             return True
     return False
-
-
-def _sum(t: Any) -> bool:
-    """``A + B``, ``A - B``, ``A * B`` of variables and numbers (``D + 1 < N``): evaluated as compiled._value does."""
-    return type(t) is Arith and t.op in ("+", "-", "*") and len(t.args) == 2 and all(
-        type(a) is Var or type(a) in (int, float) for a in t.args)
 
 
 def _variables(t: Any) -> list:
